@@ -90,10 +90,13 @@ class AliveBehaviour(Behaviour):
         self.settings = settings
         self.nominal = NominalBody.of(robot)
         self.estimator = estimator or Estimator(robot)
-        self.controller: Controller = controller or StandController(self.nominal)
         library = load_mood_library(settings.moods_dir, settings.gestures_file)
         self.gestures = Gestures(library, settings.mood or library.settings.mood, gesture_seed(seed, robot.name),
                                  gesture_limits_for(robot, self.nominal))
+        # Quiet stance frees a foot now and then for the gestures' settling shuffles.
+        stand = (settings.behaviour or BehaviourSettings()).stand
+        self.controller: Controller = controller or StandController(
+            self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures)
         self.ik = WholeBodyIK(robot, settings.ik)
         self.feedback = CoMFeedback(robot, settings.feedback)
         self.last: TickTrace | None = None
@@ -162,9 +165,11 @@ class AliveBehaviour(Behaviour):
             out = self.controller.cycle(state, dt_s)
             self._support = (out.support, out.support_pose)
         with timer.stage("gestures"):
-            offsets = self.gestures.sample(measured.t_s, free_foot=False)
+            # A foot the controller freed for them (never one that carries weight, nor a step's swing).
+            free_foot = out.free_foot_gain > 0.0 and not out.swing_foot_loaded
+            offsets = self.gestures.sample(measured.t_s, free_foot=free_foot)
         with timer.stage("ik"):
-            targets = compose_targets(out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=False)
+            targets = compose_targets(out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot)
             result = self.ik.solve(targets, dt_s)
         with timer.stage("feedback"):
             self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)

@@ -51,6 +51,6 @@ def compose_targets(out: ControllerOutput, offsets: GestureOffsets, nominal: Nom
     gaze = pelvis_rot @ gaze_direction(base_yaw + offsets.head_yaw_rad, base_pitch + offsets.head_pitch_rad)
     swing = out.swing_foot
     if free_foot and not out.swing_foot_loaded:
-        swing = Pose(swing.pos_m + heading @ offsets.free_foot_pos_m, swing.rot)
+        swing = Pose(swing.pos_m + out.free_foot_gain * (heading @ offsets.free_foot_pos_m), swing.rot)
     return IKTargets(support=out.support, swing_foot=swing, pelvis=Pose(pelvis_pos, pelvis_rot),
                      left_hand_m=left, right_hand_m=right, gaze_dir=gaze)

@@ -35,6 +35,7 @@ class BodyState:
     trunk_tilt_rad: float  # from the IMU when present, else from kinematics
     kinematic_tilt_rad: float
     fallen: bool
+    other_sole_m: np.ndarray | None = None  # where the non-support sole is, from the joint encoders
 
 
 def _tilt_of(rot: np.ndarray) -> float:
@@ -84,4 +85,5 @@ class Estimator:
         capture = com[:2] + self._com_vel[:2] / omega
         return BodyState(t_s=measured.t_s, support=support, com_m=com, com_vel_m_s=self._com_vel.copy(),
                          capture_point_m=capture, omega_rad_s=omega, trunk_tilt_rad=tilt,
-                         kinematic_tilt_rad=kin_tilt, fallen=tilt > FALLEN_TILT_RAD)
+                         kinematic_tilt_rad=kin_tilt, fallen=tilt > FALLEN_TILT_RAD,
+                         other_sole_m=kin.sole_pose(support.other).pos_m.copy())

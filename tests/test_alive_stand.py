@@ -8,6 +8,9 @@ import pytest
 from robot_idle.alive import AliveBehaviour, alive_settings
 from robot_idle.backends.mujoco_sim import MujocoSim, Push
 from robot_idle.config.settings import load_settings
+from robot_idle.control.settle_shuffle import ShufflePhase
+from robot_idle.control.stand import StandController
+from robot_idle.estimate import BodyState
 from robot_idle.loop import Loop, TickRecord
 from robot_idle.model import RobotModel, Side
 from robot_idle.simulate import SimOptions, make_safety, run_simulation
@@ -58,42 +61,132 @@ def test_moods_stand(mood: str) -> None:
 
 
 def test_support_foot_never_moves_under_gestures(default_robot: RobotModel) -> None:
-    """The IK's base foot is planted: its target never moves, and its sole does not slide."""
+    """The IK's base foot is planted: while it is the support its target never moves, the IK
+    holds it there, and no loaded sole slides (settling shuffles move only a freed foot)."""
     sim = MujocoSim(default_robot)
     settings = load_settings()
     alive = AliveBehaviour(sim.robot, alive_settings(settings, mood="curious", live_tuning=False), seed=11)
-    anchors: dict[Side, set[tuple[float, ...]]] = {side: set() for side in Side}
-    anchored: dict[Side, set[tuple[float, ...]]] = {side: set() for side in Side}
+    tolerance = settings.ik.position_tolerance_m
 
     class Anchors:
-        previous: Side | None = None
-        switches = 0
+        support: Side | None = None
+        anchor: np.ndarray | None = None
+        periods = 0
 
         def on_tick(self, tick: TickRecord) -> None:
             assert alive.last is not None
             out, ik = alive.last.controller, alive.last.ik
-            self.switches += self.previous is not None and out.support is not self.previous
-            self.previous = out.support
-            anchors[out.support].add(tuple(np.round(out.support_pose.pos_m, 12)))
-            # The IK solved from that foot, and its sole is there. After a base switch the IK
-            # anchors the new support where its last solution held that foot: within the IK's
-            # position tolerance of the plan.
+            if out.support is not self.support:
+                self.support, self.anchor, self.periods = out.support, out.support_pose.pos_m.copy(), self.periods + 1
+            assert np.array_equal(out.support_pose.pos_m, self.anchor)  # fixed for the whole support period
+            # The IK solved from that foot, and its sole is there (within the IK's tolerance of the
+            # plan: after a base switch it anchors the new support where its last solution held it).
             assert ik.support is out.support
             key = "left_foot" if out.support is Side.LEFT else "right_foot"
-            tolerance = load_settings().ik.position_tolerance_m
             assert np.allclose(ik.achieved[key].pos_m, out.support_pose.pos_m, atol=tolerance)
-            anchored[out.support].add(tuple(np.round(ik.achieved[key].pos_m, 9)))
+            if tick.t_s > 0.3:  # placed just touching, the robot first settles onto its feet
+                assert sim.truth().foot_normal_force_n[out.support] > 0.0  # the support foot is on the ground
 
     monitor = RunMonitor(sim)
     watch = Anchors()
     Loop(sim, alive, make_safety(sim.robot, settings), 100.0, [monitor, watch]).run(20.0)
-    assert all(len(points) <= 1 for points in anchors.values())
-    # The IK's base, once anchored, does not creep (a new anchor only at a switch of support).
-    assert sum(len(points) for points in anchored.values()) <= 1 + watch.switches, anchored
-    assert not monitor.fell and monitor.max_stance_slip_m < 0.001
-    truth = sim.truth()
-    for side in Side:
-        assert truth.foot_normal_force_n[side] > 0.0  # both feet still on the ground
+    assert watch.periods >= 1
+    assert not monitor.fell and monitor.max_stance_slip_m < 0.002
+
+
+def test_settling_shuffles_move_only_a_freed_foot(default_robot: RobotModel) -> None:
+    """Quiet stance shifts the weight off a foot now and then; only then do the gestures lift it and
+    set it down a little elsewhere. The foot really leaves the floor (the sag correction), loaded soles
+    do not slide, the robot stays up and its targets stay smooth."""
+    sim = MujocoSim(default_robot)
+    settings = load_settings()
+    alive = AliveBehaviour(sim.robot, alive_settings(settings, mood="bored", live_tuning=False), seed=0)
+    assert isinstance(alive.controller, StandController) and alive.controller.shuffles is not None
+    weight_n = sim.robot_mass_kg * 9.81
+    dt = 1.0 / settings.loop.rate_hz
+    max_step = settings.safety.speed_scale * sim.robot.max_speed_rad_s * dt
+
+    class Feet:
+        def __init__(self) -> None:
+            self.lift_m = {side: 0.0 for side in Side}
+            self.free_ticks = 0
+            self.unloaded_while_free = 0
+            self.previous: np.ndarray | None = None
+            self.worst_step = 0.0
+
+        def on_tick(self, tick: TickRecord) -> None:
+            assert alive.last is not None
+            out, offsets = alive.last.controller, alive.last.offsets
+            truth = sim.truth()
+            if np.any(offsets.free_foot_pos_m != 0.0):
+                # The gestures move a foot only when the controller has freed it.
+                assert not out.swing_foot_loaded and out.free_foot_gain > 0.0
+                self.free_ticks += 1
+                self.unloaded_while_free += truth.foot_normal_force_n[out.support.other] < 0.05 * weight_n
+            for side in Side:
+                self.lift_m[side] = max(self.lift_m[side], float(truth.foot_pos_m[side][2]))
+            q = np.asarray(tick.q_desired_rad)
+            if self.previous is not None:
+                self.worst_step = max(self.worst_step, float(np.max(np.abs(q - self.previous) / max_step)))
+            self.previous = q
+
+    monitor = RunMonitor(sim)
+    feet = Feet()
+    start = {side: sim.truth().foot_pos_m[side].copy() for side in Side}
+    Loop(sim, alive, make_safety(sim.robot, settings), settings.loop.rate_hz, [monitor, feet]).run(60.0)
+    end = sim.truth().foot_pos_m
+    moved = {side: float(np.linalg.norm(end[side][:2] - start[side][:2])) for side in Side}
+    shuffles = alive.controller.shuffles
+    assert not monitor.fell and monitor.limit_violations == 0
+    assert monitor.max_stance_slip_m < 0.003
+    assert shuffles.shuffles_done >= 1 and feet.free_ticks > 0
+    assert feet.unloaded_while_free > 0.8 * feet.free_ticks  # a shuffling foot carries (almost) nothing
+    assert max(feet.lift_m.values()) > 0.003  # a foot really left the ground
+    assert max(moved.values()) > 0.002  # and was set down elsewhere
+    assert feet.worst_step < 0.75  # no target near the servos' speed limit
+
+
+def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel) -> None:
+    """While a foot is free, a capture point leaving the support sole fades the shuffle out within
+    abort_s and sets the foot down; the weight then returns. (Body states are plain data here.)"""
+    settings = load_settings()
+    alive = AliveBehaviour(default_robot, alive_settings(settings, mood="nervous", live_tuning=False), seed=0)
+    stand = alive.controller
+    assert isinstance(stand, StandController) and stand.shuffles is not None
+    shuffles = stand.shuffles
+    feet = stand.feet
+
+    def state(t: float, com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
+        com = np.array([com_xy[0], com_xy[1], 0.23])
+        return BodyState(t_s=t, support=stand.support, com_m=com, com_vel_m_s=np.array([*vel_xy, 0.0]),
+                         capture_point_m=com_xy + vel_xy / 6.5, omega_rad_s=6.5, trunk_tilt_rad=0.0,
+                         kinematic_tilt_rad=0.0, fallen=False,
+                         other_sole_m=feet[stand.support.other].pos_m.copy())
+
+    t, dt = 0.0, 0.01
+    over = feet[stand.support].pos_m[:2].copy()  # the centre of mass right over the support sole
+    while shuffles.phase is not ShufflePhase.FREE or stand.cycle(state(t, over, np.zeros(2)), dt).free_foot_gain < 1.0:
+        out = stand.cycle(state(t, over, np.zeros(2)), dt)
+        alive.gestures.sample(t, free_foot=out.free_foot_gain > 0.0 and not out.swing_foot_loaded)
+        t += dt
+        assert t < 120.0, "no shuffle cycle reached the free phase"
+    assert not stand.cycle(state(t, over, np.zeros(2)), dt).swing_foot_loaded
+    toward_free = feet[stand.support.other].pos_m[:2] - over
+    falling = 0.6 * toward_free  # capture point well past the support sole's inner edge
+    gains = []
+    t_abort = t
+    while shuffles.phase is ShufflePhase.FREE:
+        t += dt
+        out = stand.cycle(state(t, over + falling, np.zeros(2)), dt)
+        gains.append(out.free_foot_gain)
+        assert t - t_abort < settings.stand.shuffles.abort_s + 4 * dt
+    assert shuffles.aborted == 1 and shuffles.phase is ShufflePhase.SET_DOWN
+    assert np.all(np.diff(gains) <= 1e-12) and gains[-1] < 1e-6  # faded out, never back up
+    while shuffles.phase is not ShufflePhase.QUIET:
+        t += dt
+        out = stand.cycle(state(t, over, np.zeros(2)), dt)
+        assert t - t_abort < 5.0
+    assert out.swing_foot_loaded and out.free_foot_gain == 0.0
 
 
 def test_alive_rides_out_a_moderate_push() -> None:

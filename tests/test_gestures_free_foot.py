@@ -40,7 +40,9 @@ def test_shuffles_lift_a_little_and_come_back() -> None:
     assert feet[:, 2].max() <= mood.shuffle.lift_m + 1e-12
     assert np.linalg.norm(feet[:, :2], axis=1).max() <= mood.shuffle.step_m + 1e-12
     at_rest = np.all(feet == 0.0, axis=1)
-    assert 0.2 < at_rest.mean() < 0.95  # between shuffles the foot is back on its target
+    # Between shuffles the foot is back on its target; it is busy about rate x duration of the time.
+    busy = mood.shuffle.shuffles_per_min / 60.0 * mood.shuffle.duration_s
+    assert 0.4 * busy < 1.0 - at_rest.mean() < 2.5 * busy
 
 
 def test_first_shuffle_waits_for_the_foot_to_settle() -> None:

@@ -51,4 +51,4 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, 0.002]
   trunk_rpy_rad: [0.0, -0.02, 0.0]
   hands_xyz_m: [0.005, 0.004, 0.006]
-shuffle: {shuffles_per_min: 2.0, regularity: 2.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.004, duration_s: 0.5}
+shuffle: {shuffles_per_min: 0.5, regularity: 2.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.004, duration_s: 0.5}

@@ -51,4 +51,4 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, -0.003]
   trunk_rpy_rad: [0.0, 0.025, 0.0]
   hands_xyz_m: [-0.003, 0.0, 0.0]
-shuffle: {shuffles_per_min: 5.0, regularity: 1.5, settle_s: 0.4, step_m: 0.01, lift_m: 0.005, duration_s: 0.8}
+shuffle: {shuffles_per_min: 2.0, regularity: 1.5, settle_s: 0.4, step_m: 0.01, lift_m: 0.005, duration_s: 0.8}

@@ -50,4 +50,4 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, 0.0]
   trunk_rpy_rad: [0.0, 0.0, 0.0]
   hands_xyz_m: [0.0, 0.0, 0.0]
-shuffle: {shuffles_per_min: 3.0, regularity: 2.0, settle_s: 0.5, step_m: 0.008, lift_m: 0.005, duration_s: 0.7}
+shuffle: {shuffles_per_min: 1.0, regularity: 2.0, settle_s: 0.5, step_m: 0.008, lift_m: 0.005, duration_s: 0.7}

@@ -51,4 +51,4 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, -0.002]
   trunk_rpy_rad: [0.0, 0.02, 0.0]
   hands_xyz_m: [0.008, -0.004, 0.005]
-shuffle: {shuffles_per_min: 10.0, regularity: 1.2, settle_s: 0.2, step_m: 0.01, lift_m: 0.005, duration_s: 0.45}
+shuffle: {shuffles_per_min: 3.0, regularity: 1.2, settle_s: 0.2, step_m: 0.01, lift_m: 0.005, duration_s: 0.45}

@@ -51,4 +51,4 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, -0.004]
   trunk_rpy_rad: [0.0, 0.05, 0.0]
   hands_xyz_m: [-0.004, -0.002, 0.0]
-shuffle: {shuffles_per_min: 1.5, regularity: 1.5, settle_s: 0.8, step_m: 0.006, lift_m: 0.003, duration_s: 1.0}
+shuffle: {shuffles_per_min: 0.7, regularity: 1.5, settle_s: 0.8, step_m: 0.006, lift_m: 0.003, duration_s: 1.0}

@@ -9,6 +9,7 @@ import pydantic
 
 from robot_idle.config.loader import StrictModel, load_yaml_model
 from robot_idle.control.balance_settings import BalanceSettings
+from robot_idle.control.stand import StandSettings
 from robot_idle.feedback import FeedbackSettings
 from robot_idle.ik.settings import IKSettings
 
@@ -37,6 +38,7 @@ class BehaviourSettings(StrictModel):
     sim: SimRealism = SimRealism()
     ik: IKSettings = IKSettings()
     feedback: FeedbackSettings = FeedbackSettings()
+    stand: StandSettings = StandSettings()
     balance: BalanceSettings = BalanceSettings()
 
 

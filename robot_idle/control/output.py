@@ -25,3 +25,6 @@ class ControllerOutput:
     pelvis: Pose
     com_desired_m: np.ndarray
     swing_foot_loaded: bool  # True while the other foot still carries weight (it must not move)
+    # Share (0..1) of the gestures' free-foot offset that applies: above 0 only for a foot freed for a
+    # settling shuffle (never a loaded foot, nor a step's swing, which is on its way somewhere).
+    free_foot_gain: float = 0.0

@@ -103,7 +103,8 @@ class TippingEstimator(Estimator):
         self._level_t = t
         omega = natural_frequency(float(com[2] - pivot[2]))
         capture = com[:2] + self._level_vel[:2] / omega
-        return TippedBodyState(**{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState)}
+        return TippedBodyState(**{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState)
+                                  if f.name != "other_sole_m"}
                                | {"com_m": com, "com_vel_m_s": self._level_vel.copy(), "capture_point_m": capture,
                                   "omega_rad_s": omega},
                                level_rot=level, pivot_m=np.asarray(pivot, dtype=float).copy(), other_sole_m=other)

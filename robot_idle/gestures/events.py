@@ -33,6 +33,10 @@ class EventTimer:
     def make_due(self, level_now: float) -> None:
         self._threshold = level_now
 
+    def reached(self, level_now: float) -> bool:
+        """Whether the next event is due at event-time ``level_now`` (nothing is consumed)."""
+        return level_now >= self._threshold
+
     def due_time(self, level: Callable[[float], float], t_lo_s: float, t_hi_s: float, level_hi: float) -> float | None:
         """Time in (t_lo_s, t_hi_s] at which the event level reaches the threshold, or None.
 
@@ -80,6 +84,10 @@ class EventStream:
     @property
     def running(self) -> bool:
         return self._t_last_s is not None
+
+    def is_due(self, t_s: float, blend: ParamBlend) -> bool:
+        """Whether an event is due at ``t_s`` and waiting to be popped (a look, nothing is consumed)."""
+        return self._t_last_s is not None and self._timer.reached(self._level(blend, t_s))
 
     def pop_due(self, t_s: float, blend: ParamBlend, earliest_s: float = -np.inf) -> float | None:
         if self._t_last_s is None:

@@ -37,7 +37,7 @@ from robot_idle.gestures.mood_vector import BODY_PARTS, LAYOUT
 from robot_idle.gestures.moods import BlendSpeeds, MoodLibrary
 from robot_idle.gestures.offsets import CHANNEL_NAMES, GestureOffsets
 from robot_idle.gestures.profiles import smootherstep
-from robot_idle.gestures.shuffle import Shuffle
+from robot_idle.gestures.shuffle import Shuffle, ShuffleStatus
 from robot_idle.gestures.sway import Sway
 from robot_idle.gestures.weight_shift import Stance, WeightShift
 
@@ -94,6 +94,7 @@ class Gestures:
         self._blend: ParamBlend | None = None
         self._t_first_s = 0.0
         self._t_last_s = 0.0
+        self._last_pelvis_m = np.zeros(3)
         self._pending_blend_s: float | None = None
 
     @property
@@ -164,6 +165,16 @@ class Gestures:
             part.start(t_s, blend)
         return blend
 
+    def pelvis_offset_m(self) -> np.ndarray:
+        """The pelvis offset of the last sample (heading frame): sway and weight shift."""
+        return self._last_pelvis_m.copy()
+
+    def shuffle_status(self) -> ShuffleStatus:
+        """At the last sample: is a settling shuffle waiting for a free foot, and the latest one."""
+        if self._blend is None:
+            return ShuffleStatus(due=False)
+        return self._shuffle.status(self._t_last_s, self._blend)
+
     def sample(self, t_s: float, free_foot: bool) -> GestureOffsets:
         """Offsets at loop time ``t_s`` (non-decreasing); ``free_foot``: a foot carries no weight now."""
         if not math.isfinite(t_s):
@@ -203,4 +214,6 @@ class Gestures:
             values[_FOOT] = 0.0
             self._cap.reset_channels(_FOOT, values)
         values = self._cap.apply(t_s, values)
-        return GestureOffsets.from_vector(values)
+        offsets = GestureOffsets.from_vector(values)
+        self._last_pelvis_m = offsets.pelvis_pos_m.copy()
+        return offsets

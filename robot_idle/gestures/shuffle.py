@@ -9,6 +9,8 @@ at rest on the nominal target. The offset is exactly zero whenever the foot is l
 
 from __future__ import annotations
 
+from dataclasses import dataclass, field
+
 import numpy as np
 
 from robot_idle.gestures.blending import ParamBlend
@@ -22,6 +24,20 @@ _I_SETTLE = LAYOUT.index("shuffle.settle_s")
 _I_STEP = LAYOUT.index("shuffle.step_m")
 _I_LIFT = LAYOUT.index("shuffle.lift_m")
 _I_DURATION = LAYOUT.index("shuffle.duration_s")
+
+
+@dataclass(frozen=True)
+class ShuffleStatus:
+    """What the shuffles want, for a controller that frees the foot for them."""
+
+    due: bool  # a shuffle is waiting for the foot to be free
+    start_s: float = -np.inf  # when the latest shuffle started (-inf: none since the foot was freed)
+    duration_s: float = 0.0
+    excursion_m: np.ndarray = field(default_factory=lambda: np.zeros(3))  # its peak offset (x, y, lift)
+
+    @property
+    def end_s(self) -> float:
+        return self.start_s + self.duration_s
 
 
 class Shuffle:
@@ -45,6 +61,11 @@ class Shuffle:
         self._start_s = t_s
         self._duration_s = float(p[_I_DURATION])
         self._earliest_s = t_s + self._duration_s
+
+    def status(self, t_s: float, blend: ParamBlend) -> ShuffleStatus:
+        """Whether a shuffle is due at ``t_s``, and the latest one (a look: nothing changes)."""
+        return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s,
+                             self._excursion_m.copy())
 
     def sample(self, t_s: float, blend: ParamBlend, free_foot: bool) -> np.ndarray:
         if not self._events.running:
