@@ -31,16 +31,19 @@ from robot_idle.control.output import ControllerOutput, Phase
 from robot_idle.control.pendulum import capture_point_after
 from robot_idle.control.placement import place_step
 from robot_idle.control.stepping import StepMachine, StepPhase
-from robot_idle.control.support import convex_hull, distance_outside, nearest_in, sole_corners
+from robot_idle.control.support import (
+    convex_hull,
+    distance_outside,
+    lateral_axis,
+    nearest_in,
+    side_sign,
+    sole_corners,
+)
 from robot_idle.control.swing import lift_profile_rise, min_jerk, swing_pose
 from robot_idle.control.tipped_state import TippedBodyState
 from robot_idle.estimate import BodyState
 from robot_idle.ik.pose import Pose
 from robot_idle.model import RobotModel, Side
-
-
-def _side_sign(side: Side) -> float:
-    return 1.0 if side is Side.LEFT else -1.0
 
 
 class _Blend:
@@ -91,13 +94,11 @@ class BalanceController:
         return convex_hull(np.vstack(corners))
 
     def _lateral_axis(self) -> np.ndarray:
-        """Unit vector on the ground from the right sole to the left sole."""
-        d = (self.feet[Side.LEFT].pos_m - self.feet[Side.RIGHT].pos_m)[:2]
-        return d / max(float(np.linalg.norm(d)), 1e-9)
+        return lateral_axis(self.feet)
 
     def _lateral_from(self, side: Side, point: np.ndarray) -> float:
         """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
-        inward = -_side_sign(side) * self._lateral_axis()
+        inward = -side_sign(side) * self._lateral_axis()
         return float((point[:2] - self.feet[side].pos_m[:2]) @ inward)
 
     # -- decisions ---------------------------------------------------------------------------
@@ -130,7 +131,7 @@ class BalanceController:
         xi = state.capture_point_m
         cop = nearest_in(xi, sole_corners(self.feet[stance], self.robot.feet[stance]))
         xi_td = capture_point_after(xi, cop, state.omega_rad_s, time_to_touchdown_s)
-        return place_step(self.feet[stance], _side_sign(stance.other), xi_td, self.settings.step).target
+        return place_step(self.feet[stance], side_sign(stance.other), xi_td, self.settings.step).target
 
     # -- the tick ----------------------------------------------------------------------------
     def initial_support(self) -> tuple[Side, Pose]:

@@ -34,7 +34,13 @@ import numpy as np
 import pydantic
 
 from robot_idle.config.loader import StrictModel
-from robot_idle.control.support import convex_hull, distance_outside, sole_corners
+from robot_idle.control.support import (
+    convex_hull,
+    distance_outside,
+    lateral_axis,
+    side_sign,
+    sole_corners,
+)
 from robot_idle.estimate import BodyState
 from robot_idle.gestures.profiles import Quintic
 from robot_idle.gestures.shuffle import ShuffleStatus
@@ -143,10 +149,6 @@ class _Glide:
         return t_s >= self._move.end_s
 
 
-def _side_sign(side: Side) -> float:
-    return 1.0 if side is Side.LEFT else -1.0
-
-
 # The foot's own glide to its new place runs while the gestures' lift is well up.
 _GLIDE_FROM, _GLIDE_TO = 0.2, 0.8
 
@@ -194,21 +196,19 @@ class SettleShuffle:
         norm = float(np.linalg.norm(offset))
         if norm > s.home_radius_m:
             offset *= s.home_radius_m / norm
-        inward = -_side_sign(moving)  # toward the other foot, in y
+        inward = -side_sign(moving)  # toward the other foot, in y
         offset[1] = inward * min(inward * offset[1], s.inward_limit_m)
         return self.home[moving] + offset
 
-    def _over_support(self, support: Side, feet: dict[Side, Pose], com_m: np.ndarray) -> np.ndarray:
-        """The sideways shift that takes the centre of mass ``com_depth_m`` past the support sole's
-        inner edge. Only as far as needed: the hips' roll range is small on many robots, and the
-        IK straightens the knees when the pelvis asks for more than the hips can give."""
-        axis = feet[Side.LEFT].pos_m[:2] - feet[Side.RIGHT].pos_m[:2]
-        axis = axis / max(float(np.linalg.norm(axis)), 1e-9)
-        outward = _side_sign(support) * axis  # from the other foot toward the support sole
+    def _over_support(self, support: Side, feet: dict[Side, Pose], from_m: np.ndarray) -> np.ndarray:
+        """The sideways shift that takes the centre of mass from ``from_m`` to ``com_depth_m`` past the
+        support sole's inner edge. Only as far as needed: the hips' roll range is small on many robots,
+        and the IK straightens the knees when the pelvis asks for more than the hips can give."""
+        outward = side_sign(support) * lateral_axis(feet)  # from the other foot toward the support sole
         centre = float(feet[support].pos_m[:2] @ outward)
         half_width = 0.5 * self.soles[support].width_m
         goal = centre - half_width + min(self.settings.com_depth_m, half_width)
-        shift = min(max(0.0, goal - float(com_m[:2] @ outward)), self.settings.max_shift_m) * outward
+        shift = min(max(0.0, goal - float(from_m[:2] @ outward)), self.settings.max_shift_m) * outward
         return np.array([shift[0], shift[1], 0.0])
 
     def step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:

@@ -1,11 +1,23 @@
-"""Support polygons: the soles' corners, their convex hull, how far a point is outside it."""
+"""Support polygons: the soles' corners, their convex hull, how far a point is outside it; the
+sideways axis between the feet."""
 
 from __future__ import annotations
 
 import numpy as np
 
 from robot_idle.ik.pose import Pose
-from robot_idle.model import FootGeometry
+from robot_idle.model import FootGeometry, Side
+
+
+def side_sign(side: Side) -> float:
+    """+1 for the left foot, -1 for the right (the plan frame's y points left)."""
+    return 1.0 if side is Side.LEFT else -1.0
+
+
+def lateral_axis(feet: dict[Side, Pose]) -> np.ndarray:
+    """Unit vector on the ground from the right sole to the left sole."""
+    d = (feet[Side.LEFT].pos_m - feet[Side.RIGHT].pos_m)[:2]
+    return d / max(float(np.linalg.norm(d)), 1e-9)
 
 
 def sole_corners(pose: Pose, foot: FootGeometry) -> np.ndarray:
