@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.backends.mujoco_sim import MujocoSim
-from robot_idle.gestures.moods import load_mood_library
-from robot_idle.loop import TickRecord
-from robot_idle.render import CameraView, FrameRenderer, VideoWriter, save_png
-from robot_idle.simulate import SimOptions, run_simulation
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.pipeline.gestures.moods import load_mood_library
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.render import CameraView, FrameRenderer, VideoWriter, save_png
+from robot_idle.app.simulate import SimOptions, run_simulation
 
 LAGS_S = (10.0, 150.0)
 HIGH_PASS_WINDOW_S = 20.0  # moving mean removed: drifts slower than 0.05 Hz

@@ -32,11 +32,11 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from robot_idle.backends.bus_factory import make_backend  # noqa: E402
-from robot_idle.backends.imu import NoImu  # noqa: E402
-from robot_idle.backends.servo_bus import ServoBusBackend  # noqa: E402
-from robot_idle.config.hardware import load_hardware  # noqa: E402
-from robot_idle.model import RobotModel  # noqa: E402
+from robot_idle.app.hardware_factory import make_backend  # noqa: E402
+from robot_idle.imu.sources import NoImu  # noqa: E402
+from robot_idle.bus.servo_bus import ServoBusBackend  # noqa: E402
+from robot_idle.bus.hardware_file import load_hardware  # noqa: E402
+from robot_idle.robot.model import RobotModel  # noqa: E402
 
 BITS_PER_BYTE = 10
 

@@ -32,13 +32,14 @@ from typing import Callable
 
 import numpy as np
 
-from robot_idle.ik.kinematics import FOOT_OF_SIDE
-from robot_idle.ik.mink_solver import MinkWholeBodyIK
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.solver import WholeBodyIK
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
+from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 TICK_S = 0.01
 WARMUP_TICKS = 10  # the first ticks (settling onto the first targets) are not timed

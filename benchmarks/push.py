@@ -22,12 +22,13 @@ import math
 
 import numpy as np
 
-from robot_idle.backends.mujoco_sim import Push
-from robot_idle.config.settings import load_settings
-from robot_idle.control.nominal import NominalBody
-from robot_idle.control.pendulum import capturable_distance_m
-from robot_idle.model import RobotModel, Side
-from robot_idle.simulate import SimOptions, run_simulation
+from robot_idle.simulation.mujoco_backend import Push
+from robot_idle.app.settings import load_settings
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.pendulum import capturable_distance_m
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+from robot_idle.app.simulate import SimOptions, run_simulation
 
 DIRECTIONS_DEG = (0, 45, 90, 135, 180, 225, 270, 315)
 PUSH_AT_S = 1.0

@@ -18,7 +18,7 @@ import time
 import mujoco
 import numpy as np
 
-from robot_idle.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, run_simulation
 
 
 def physics_period_us(outcome, repeats: int = 2000) -> dict[str, float]:  # type: ignore[no-untyped-def]

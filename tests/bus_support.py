@@ -11,12 +11,12 @@ from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
-from robot_idle.backends.bus_factory import make_backend
-from robot_idle.backends.emulator import BusEmulator, EmulatedServo
-from robot_idle.backends.imu import ImuSource, NoImu
-from robot_idle.backends.servo_bus import ServoBusBackend, build_channels
-from robot_idle.config.hardware import HardwareConfig, load_hardware
-from robot_idle.model import RobotModel
+from robot_idle.app.hardware_factory import make_backend
+from robot_idle.emulator import BusEmulator, EmulatedServo
+from robot_idle.imu.sources import ImuSource, NoImu
+from robot_idle.bus.servo_bus import ServoBusBackend, build_channels
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
+from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import servo_model
 
 REPO = Path(__file__).resolve().parents[1]

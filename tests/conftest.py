@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from robot_idle.model import RobotModel
+from robot_idle.robot.model import RobotModel
 
 REPO = Path(__file__).resolve().parents[1]
 

@@ -6,12 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.ik.kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.solver import WholeBodyIK
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 ROBOTS = ("default", "tall")
 TICK_S = 0.01  # a 100 Hz loop

@@ -5,16 +5,17 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot_idle.alive import AliveBehaviour, alive_settings
-from robot_idle.backends.mujoco_sim import MujocoSim, Push
-from robot_idle.config.settings import load_settings
-from robot_idle.control.settle_shuffle import ShufflePhase
-from robot_idle.control.stand import StandController
-from robot_idle.estimate import BodyState
-from robot_idle.loop import Loop, TickRecord
-from robot_idle.model import RobotModel, Side
-from robot_idle.simulate import SimOptions, make_safety, run_simulation
-from robot_idle.telemetry import RunMonitor
+from robot_idle.app.alive import AliveBehaviour, alive_settings
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+from robot_idle.app.settings import load_settings
+from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
+from robot_idle.pipeline.control.stand import StandController
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.runtime.loop import Loop, TickRecord
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+from robot_idle.app.simulate import SimOptions, make_safety, run_simulation
+from robot_idle.simulation.telemetry import RunMonitor
 
 
 class _Trace:
@@ -195,7 +196,7 @@ def test_alive_rides_out_a_moderate_push() -> None:
 
 
 def test_another_robot_with_the_same_seed_moves_differently() -> None:
-    from robot_idle.alive import gesture_seed
+    from robot_idle.app.alive import gesture_seed
 
     assert gesture_seed(0, "default") != gesture_seed(0, "tall")
     assert gesture_seed(3, "default") == gesture_seed(3, "default")

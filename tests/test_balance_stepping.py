@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.backends.mujoco_sim import Push
-from robot_idle.control.balance import BalanceController
-from robot_idle.control.output import Phase
-from robot_idle.control.stepping import StepPhase
-from robot_idle.loop import TickRecord
-from robot_idle.simulate import SimOptions, run_simulation
+from robot_idle.simulation.mujoco_backend import Push
+from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.output import Phase
+from robot_idle.pipeline.control.stepping import StepPhase
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.app.simulate import SimOptions, run_simulation
 
 # Measured on the default robot (0.1 s trunk push, backward): hold and alive fall from about
 # 0.8 N s; balance survives 0.85 with one step (and falls from about 0.9).
@@ -41,7 +41,7 @@ class _Phases:
 
 
 def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed: int = 1) -> tuple:
-    import robot_idle.simulate as simulate
+    import robot_idle.app.simulate as simulate
 
     trace = _Phases()
     original = simulate.make_behaviour

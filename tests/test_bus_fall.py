@@ -5,11 +5,11 @@ stop with exit status 7, move to its rest pose and turn torque off."""
 from __future__ import annotations
 
 from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
-from robot_idle.backends.bringup import Outcome
-from robot_idle.backends.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.backends.mujoco_sim import MujocoSim, Push
-from robot_idle.backends.witmotion_emulator import BoardState, WitMotionEmulator, level_and_still
-from robot_idle.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.bus.bringup import Outcome
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 
 
 def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot) -> None:

@@ -7,7 +7,7 @@ import time
 import pytest
 
 from bus_support import load_for_tests, DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, with_changes
-from robot_idle.backends.guarded_port import PortLost
+from robot_idle.bus.guarded_port import PortLost
 from robot_idle.errors import BusError, ServoFault
 
 FILES = [DYNAMIXEL_FILE, FEETECH_FILE]

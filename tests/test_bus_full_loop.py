@@ -11,12 +11,12 @@ import numpy as np
 import pytest
 
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, load_for_tests, write_hardware
-from robot_idle.backends.bringup import Outcome
-from robot_idle.backends.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.backends.mujoco_sim import MujocoSim
-from robot_idle.backends.witmotion_emulator import BoardState, WitMotionEmulator, level_and_still
-from robot_idle.loop import TickRecord
-from robot_idle.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.bus.bringup import Outcome
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 
 SECONDS = 10.0
 
@@ -66,7 +66,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
     assert result.limit_violations == 0
     # Independently of the backend's own accounting: every goal the servos received, from the log.
-    from robot_idle.backends.servo_bus import build_channels
+    from robot_idle.bus.servo_bus import build_channels
 
     units = {ch.joint: ch for ch in build_channels(hw, str(base), default_robot.joint_names,
                                                    default_robot.lower_rad, default_robot.upper_rad)}

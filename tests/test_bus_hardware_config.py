@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE
-from robot_idle.config.hardware import load_hardware
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import ConfigError
 
 

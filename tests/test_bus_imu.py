@@ -7,9 +7,9 @@ import time
 import numpy as np
 import pytest
 
-from robot_idle.backends.imu import NoImu
-from robot_idle.backends.witmotion import WitMotionImu, WitMotionParser, encode_frame, quat_from_rpy, rotation_matrix
-from robot_idle.backends.witmotion_emulator import BoardState, WitMotionEmulator, frames_for
+from robot_idle.imu.sources import NoImu
+from robot_idle.imu.witmotion import WitMotionImu, WitMotionParser, encode_frame, quat_from_rpy, rotation_matrix
+from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, frames_for
 from robot_idle.errors import BackendError
 
 TILTED = BoardState(quat_from_rpy(0.1, -0.2, 0.3), np.array([0.1, 0.2, -0.3]), np.array([0.5, 0.2, 9.7]))

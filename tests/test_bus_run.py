@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, load_for_tests, write_hardware
-from robot_idle.backends.bringup import Outcome, minimum_jerk, move_duration_s
-from robot_idle.loop import TickRecord
-from robot_idle.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.bus.bringup import Outcome, minimum_jerk, move_duration_s
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 
 QUICK = {"startup": {"stance_move_s": 0.3, "max_speed_fraction": 1.0},
          "shutdown": {"rest_move_s": 0.3}}

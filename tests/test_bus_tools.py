@@ -9,9 +9,9 @@ import pytest
 import yaml
 
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, write_hardware
-from robot_idle.backends.emulator import BusEmulator, EmulatedServo
+from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.cli import main
-from robot_idle.config.hardware import load_hardware
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.servos.catalogue import servo_model
 
 
@@ -139,7 +139,7 @@ def test_calibrate_refuses_a_joint_whose_range_crosses_the_seam(tmp_path, defaul
 
 
 def test_calibrated_file_is_valid_yaml_with_offsets_added_where_missing(tmp_path) -> None:
-    from robot_idle.backends.calibration import with_offsets
+    from robot_idle.bus.tools.calibration import with_offsets
 
     text = ("robot: default\njoints:\n  a: {id: 1, model: XL430-W250}\n  b:\n    id: 2\n"
             "    model: XL430-W250   # block style\n  c: {id: 3, model: XL430-W250, offset_rad: 0.1}\n")

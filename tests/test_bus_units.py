@@ -7,9 +7,9 @@ import math
 import numpy as np
 import pytest
 
-from robot_idle.backends.emulator import BusEmulator
-from robot_idle.backends.units import encoder_of
-from robot_idle.backends.units import JointUnits, offset_for_reference
+from robot_idle.emulator import BusEmulator
+from robot_idle.servos.units import encoder_of
+from robot_idle.servos.units import JointUnits, offset_for_reference
 from robot_idle.servos.catalogue import Protocol, Vendor, catalogue
 
 MODELS = list(catalogue().models.values())
@@ -63,10 +63,10 @@ def test_calibration_offset_makes_the_reading_the_reference(model, direction: in
 
 def _link_for(model, port: str):
     if model.vendor is Vendor.DYNAMIXEL:
-        from robot_idle.backends.dynamixel import DynamixelLink
+        from robot_idle.bus.dynamixel import DynamixelLink
 
         return DynamixelLink(port, 1_000_000, 6.0, 2.0 if model.protocol is Protocol.DYNAMIXEL_2 else 1.0)
-    from robot_idle.backends.feetech import FeetechLink
+    from robot_idle.bus.feetech import FeetechLink
 
     return FeetechLink(port, 1_000_000, 6.0, model.big_endian)
 

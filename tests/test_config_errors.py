@@ -7,10 +7,10 @@ from pathlib import Path
 import pytest
 
 from robot_idle.config.loader import load_yaml_model
-from robot_idle.config.robot import load_robot
-from robot_idle.config.settings import BehaviourSettings, load_settings
+from robot_idle.robot.description import load_robot
+from robot_idle.app.settings import BehaviourSettings, load_settings
 from robot_idle.errors import ConfigError, ModelError
-from robot_idle.model import RobotModel
+from robot_idle.robot.model import RobotModel
 
 from conftest import REPO
 

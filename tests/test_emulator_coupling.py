@@ -10,14 +10,14 @@ import numpy as np
 import pytest
 
 from bus_support import patient_sdks, wait_until
-from robot_idle.backends.emulator import BusEmulator
-from robot_idle.backends.emulator.coupling import JointLink, SimCoupling, links_from_hardware
-from robot_idle.backends.emulator.servo import EmulatedServo
-from robot_idle.backends.mujoco_sim import MujocoSim
-from robot_idle.backends.units import EncoderSpec, JointUnits
-from robot_idle.config.hardware import load_hardware
+from robot_idle.emulator import BusEmulator
+from robot_idle.emulator.coupling import JointLink, SimCoupling, links_from_hardware
+from robot_idle.emulator.servo import EmulatedServo
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.servos.units import EncoderSpec, JointUnits
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import BackendError
-from robot_idle.model import RobotModel
+from robot_idle.robot.model import RobotModel
 
 GOAL, PRESENT, TORQUE = 116, 132, 64
 REPO_HARDWARE = Path(__file__).resolve().parents[1] / "hardware" / "default_dynamixel.yaml"

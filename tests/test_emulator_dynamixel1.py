@@ -8,8 +8,8 @@ import dynamixel_sdk as dxl
 import pytest
 
 from bus_support import open_sdk_port, patient_sdks, wait_until
-from robot_idle.backends.emulator import BusEmulator
-from robot_idle.backends.emulator.dynamixel1 import Protocol1Parser, build_frame
+from robot_idle.emulator import BusEmulator
+from robot_idle.emulator.dynamixel1 import Protocol1Parser, build_frame
 
 BAUD = 1_000_000
 TORQUE, LED, GOAL, PRESENT = 24, 25, 30, 36

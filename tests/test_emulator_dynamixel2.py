@@ -11,11 +11,11 @@ import dynamixel_sdk as dxl
 import pytest
 
 from bus_support import open_sdk_port, patient_sdks, wait_until
-from robot_idle.backends.emulator import BusEmulator
-from robot_idle.backends.emulator.dynamixel2 import (
+from robot_idle.emulator import BusEmulator
+from robot_idle.emulator.dynamixel2 import (
     Dynamixel2Parser, build_frame, crc16, stuff, unstuff,
 )
-from robot_idle.backends.emulator.packets import ChecksumFailure, Instruction
+from robot_idle.emulator.packets import ChecksumFailure, Instruction
 
 BAUD = 1_000_000
 MODELS = {1: "XL430-W250", 2: "XM430-W350", 3: "XL330-M288"}

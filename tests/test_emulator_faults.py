@@ -10,7 +10,7 @@ import pytest
 import serial
 
 from bus_support import open_sdk_port, patient_sdks, wait_until
-from robot_idle.backends.emulator import BusEmulator
+from robot_idle.emulator import BusEmulator
 
 BAUD = 1_000_000
 IDS = (1, 2, 3, 4)

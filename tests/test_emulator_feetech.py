@@ -8,7 +8,7 @@ import pytest
 import scservo_sdk as scs
 
 from bus_support import open_sdk_port, patient_sdks, wait_until
-from robot_idle.backends.emulator import BusEmulator
+from robot_idle.emulator import BusEmulator
 
 BAUD = 1_000_000
 TORQUE, GOAL, LOCK_STS, LOCK_SCS, PRESENT = 40, 42, 55, 48, 56

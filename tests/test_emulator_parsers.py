@@ -5,8 +5,8 @@ from __future__ import annotations
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from robot_idle.backends.emulator import dynamixel1, dynamixel2
-from robot_idle.backends.emulator.packets import Instruction, StreamParser
+from robot_idle.emulator import dynamixel1, dynamixel2
+from robot_idle.emulator.packets import Instruction, StreamParser
 
 packet = st.tuples(st.integers(0, 0xFE), st.integers(0, 0xFF), st.binary(max_size=40))
 # Noise without 0xFF cannot fake a header, so every real packet must come through.

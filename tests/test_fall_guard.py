@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from robot_idle.errors import RobotFell
-from robot_idle.fall_guard import FallGuard
-from robot_idle.loop import TickRecord
-from robot_idle.measured import ImuReading, Measured
-from robot_idle.safety import SafetyResult
+from robot_idle.runtime.fall_guard import FallGuard
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.runtime.measured import ImuReading, Measured
+from robot_idle.runtime.safety import SafetyResult
 
 
 def tick(k: int, pitch_deg: float, imu: bool = True) -> TickRecord:

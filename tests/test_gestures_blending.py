@@ -7,10 +7,10 @@ import pytest
 from test_gestures_coherence import ACCELERATION_BOUND, LOOSE, SPEED_BOUND
 
 from robot_idle.errors import ConfigError
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.mood_vector import LAYOUT
-from robot_idle.gestures.moods import load_mood_library
-from robot_idle.gestures.offsets import CHANNEL_NAMES
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.mood_vector import LAYOUT
+from robot_idle.pipeline.gestures.moods import load_mood_library
+from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 
 RATE_HZ = 100.0
 DT_S = 1.0 / RATE_HZ

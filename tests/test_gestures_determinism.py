@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 
 from robot_idle.errors import TargetError
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.moods import load_mood_library
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.moods import load_mood_library
 
 LIMITS = GestureLimits(head_max_speed_rad_s=4.0)
 

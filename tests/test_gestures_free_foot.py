@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.moods import load_mood_library
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.moods import load_mood_library
 
 LIMITS = GestureLimits(head_max_speed_rad_s=4.0)
 

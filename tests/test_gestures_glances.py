@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.gestures.blending import ParamBlend
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.glances import SACCADE_SPEED_SHARE, Glances
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.mood_vector import LAYOUT
-from robot_idle.gestures.moods import load_mood_library
+from robot_idle.pipeline.gestures.blending import ParamBlend
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.glances import SACCADE_SPEED_SHARE, Glances
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.mood_vector import LAYOUT
+from robot_idle.pipeline.gestures.moods import load_mood_library
 
 DT_S = 0.005
 

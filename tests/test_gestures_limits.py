@@ -6,14 +6,14 @@ import numpy as np
 import pytest
 
 from robot_idle.errors import ConfigError
-from robot_idle.gestures.arm_geometry import shoulder_to_hand_at_stance
-from robot_idle.gestures.limits import (
+from robot_idle.pipeline.gestures.arm_geometry import shoulder_to_hand_at_stance
+from robot_idle.pipeline.gestures.limits import (
     GestureLimits,
     SpeedCap,
     soft_saturate,
     within_reach,
 )
-from robot_idle.gestures.offsets import CHANNEL_NAMES, GestureOffsets
+from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES, GestureOffsets
 
 
 def test_soft_saturation_is_identity_below_the_knee_and_never_reaches_the_bound() -> None:

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from robot_idle.errors import ConfigError
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.mood_vector import LAYOUT
-from robot_idle.gestures.moods import (
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.mood_vector import LAYOUT
+from robot_idle.pipeline.gestures.moods import (
     Mood,
     default_moods_dir,
     default_settings_file,

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.gestures.noise import (
+from robot_idle.pipeline.gestures.noise import (
     LACUNARITY,
     OctaveNoise,
     gradient_noise,

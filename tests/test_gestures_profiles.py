@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot_idle.gestures.blending import ParamBlend
-from robot_idle.gestures.profiles import (
+from robot_idle.pipeline.gestures.blending import ParamBlend
+from robot_idle.profiles import (
     Quintic,
     bump,
     min_jerk_duration_s,

@@ -8,16 +8,16 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.mood_vector import LAYOUT
-from robot_idle.gestures.moods import (
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.mood_vector import LAYOUT
+from robot_idle.pipeline.gestures.moods import (
     default_moods_dir,
     default_settings_file,
     load_mood_library,
 )
-from robot_idle.gestures.offsets import CHANNEL_NAMES
-from robot_idle.gestures.watch import POLL_INTERVAL_S, MoodWatcher
+from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
+from robot_idle.pipeline.gestures.watch import POLL_INTERVAL_S, MoodWatcher
 
 LIMITS = GestureLimits(head_max_speed_rad_s=4.0)
 DT_S = 0.01

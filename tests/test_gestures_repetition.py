@@ -5,10 +5,10 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot_idle.gestures.gestures import Gestures
-from robot_idle.gestures.limits import GestureLimits
-from robot_idle.gestures.moods import load_mood_library
-from robot_idle.gestures.offsets import CHANNEL_NAMES
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.moods import load_mood_library
+from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 
 RATE_HZ = 10.0
 DURATION_S = 900.0

@@ -15,11 +15,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.solver import WholeBodyIK
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 RECORDING = Path(__file__).parent / "data" / "ik_elbow_chatter.npz"
 

@@ -7,12 +7,13 @@ import pytest
 from ik_support import DEG, MM, ROBOTS, TICK_S, PoseOracle, perturbed_case, worst_errors
 
 from robot_idle.errors import TargetError
-from robot_idle.ik.kinematics import FOOT_OF_SIDE
-from robot_idle.ik.mink_solver import MinkWholeBodyIK
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
+from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)

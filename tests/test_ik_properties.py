@@ -12,11 +12,12 @@ from hypothesis import strategies as st
 
 from ik_support import ROBOTS
 from robot_idle.errors import TargetError
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.solver import WholeBodyIK
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 _ROBOTS = {name: RobotModel.load(name) for name in ROBOTS}
 _SOLVERS = {name: WholeBodyIK(robot, IKSettings()) for name, robot in _ROBOTS.items()}

@@ -7,7 +7,7 @@ from pathlib import Path
 import pytest
 
 from robot_idle.errors import ConfigError
-from robot_idle.ik.settings import IKSettings
+from robot_idle.pipeline.ik.settings import IKSettings
 
 
 def test_defaults_rank_the_effectors_as_the_design_asks() -> None:

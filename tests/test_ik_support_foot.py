@@ -7,13 +7,14 @@ import numpy as np
 import pytest
 
 from ik_support import ROBOTS, TICK_S, PoseOracle
-from robot_idle.ik.kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
-from robot_idle.ik.pose import Pose
-from robot_idle.ik.rotations import rotation_angle_rad
-from robot_idle.ik.settings import IKSettings
-from robot_idle.ik.solver import WholeBodyIK
-from robot_idle.ik.targets import IKTargets
-from robot_idle.model import RobotModel, Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.rotations import rotation_angle_rad
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)

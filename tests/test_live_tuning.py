@@ -7,14 +7,14 @@ from pathlib import Path
 
 import pytest
 
-from robot_idle.alive import AliveBehaviour, alive_settings
-from robot_idle.backends.mujoco_sim import MujocoSim
-from robot_idle.config.settings import default_settings_path, load_settings
-from robot_idle.gestures.moods import default_moods_dir, default_settings_file
-from robot_idle.loop import Loop
-from robot_idle.model import RobotModel
-from robot_idle.simulate import make_safety
-from robot_idle.telemetry import RealTimePacing
+from robot_idle.app.alive import AliveBehaviour, alive_settings
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.app.settings import default_settings_path, load_settings
+from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file
+from robot_idle.runtime.loop import Loop
+from robot_idle.robot.model import RobotModel
+from robot_idle.app.simulate import make_safety
+from robot_idle.simulation.telemetry import RealTimePacing
 
 
 @pytest.fixture()

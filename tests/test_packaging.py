@@ -21,4 +21,4 @@ def test_every_subpackage_is_listed() -> None:
 
 def test_default_robot_data_is_packaged() -> None:
     config = tomllib.loads((REPO / "pyproject.toml").read_text())["tool"]["setuptools"]
-    assert "robot_idle.sim" in config["package-data"] and "robot_idle.configs" in config["package-data"]
+    assert "robot_idle.data.robots" in config["package-data"] and "robot_idle.data.configs" in config["package-data"]

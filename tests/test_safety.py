@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from robot_idle.errors import BackendError
-from robot_idle.safety import SafetyFilter
+from robot_idle.runtime.safety import SafetyFilter
 
 LOWER = np.array([-1.0, 0.0, -2.0])
 UPPER = np.array([1.0, 2.0, 0.5])

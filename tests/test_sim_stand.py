@@ -9,10 +9,11 @@ import mujoco
 import numpy as np
 import pytest
 
-from robot_idle.backends.mujoco_sim import MujocoSim, Push, SimSettings
-from robot_idle.model import RobotModel, Side
-from robot_idle.scene import SteppedGround
-from robot_idle.simulate import SimOptions, parse_push, run_simulation
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+from robot_idle.simulation.scene import SteppedGround
+from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
 
 
 def test_default_robot_proportions(default_robot: RobotModel) -> None:
@@ -150,9 +151,9 @@ def test_stands_on_uneven_ground(terrain: str) -> None:
 
 def test_an_outside_force_like_the_viewers_drag_is_not_overwritten(default_robot: RobotModel) -> None:
     """The viewer's mouse perturbation writes xfrc_applied; the backend must leave it alone between pushes."""
-    from robot_idle.behaviour import HoldStance
-    from robot_idle.loop import Loop
-    from robot_idle.safety import SafetyFilter
+    from robot_idle.runtime.behaviour import HoldStance
+    from robot_idle.runtime.loop import Loop
+    from robot_idle.runtime.safety import SafetyFilter
 
     sim = MujocoSim(default_robot)
     sim.schedule_push(Push(0.05, 0.0, 0.01))  # a push that starts and ends before the drag

@@ -10,12 +10,12 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from robot_idle.backends.bus_factory import make_backend
-from robot_idle.backends.imu import NoImu
-from robot_idle.backends.latency_timer import check_latency_timer
-from robot_idle.backends.servo_bus import ServoBusBackend
-from robot_idle.config.hardware import HardwareConfig, load_hardware, robot_reference
-from robot_idle.model import RobotModel
+from robot_idle.app.hardware_factory import make_backend
+from robot_idle.imu.sources import NoImu
+from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_reference
+from robot_idle.robot.model import RobotModel
 
 
 @dataclass

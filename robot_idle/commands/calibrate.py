@@ -7,7 +7,7 @@ import time
 
 import numpy as np
 
-from robot_idle.backends.calibration import REFERENCE_POSES, plan_offsets, read_ticks, reference_pose, write_offsets
+from robot_idle.bus.tools.calibration import REFERENCE_POSES, plan_offsets, read_ticks, reference_pose, write_offsets
 from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open_bus, say
 
 POSE_HELP = {

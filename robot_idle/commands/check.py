@@ -9,9 +9,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.config.robot import RobotDescription, load_robot
+from robot_idle.robot.description import RobotDescription, load_robot
 from robot_idle.errors import ConfigError
-from robot_idle.model import RobotModel, Side
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -89,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
     if np.any(robot.stance_rad == robot.lower_rad) or np.any(robot.stance_rad == robot.upper_rad):
         print("  note: the stance puts some joint exactly at a limit; the safety margin will pull it inside")
     if args.hardware is not None:
-        hardware = importlib.import_module("robot_idle.config.hardware")
+        hardware = importlib.import_module("robot_idle.bus.hardware_file")
         config = hardware.load_hardware(args.hardware, robot=robot)
         print(f"{args.hardware}: hardware file OK ({config.summary()})")
     return 0

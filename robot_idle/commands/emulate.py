@@ -22,14 +22,14 @@ from typing import TYPE_CHECKING, Callable
 import numpy as np
 import yaml
 
-from robot_idle.backends.emulator import BusEmulator, EmulatedServo
-from robot_idle.backends.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.config.hardware import HardwareConfig, WitMotionImuConfig, load_hardware, robot_reference
+from robot_idle.emulator import BusEmulator, EmulatedServo
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware, robot_reference
 from robot_idle.errors import ConfigError
-from robot_idle.measured import ImuReading
+from robot_idle.runtime.measured import ImuReading
 
 if TYPE_CHECKING:
-    from robot_idle.backends.witmotion_emulator import WitMotionEmulator
+    from robot_idle.emulator.witmotion import WitMotionEmulator
 
 BUSES = ("dynamixel", "feetech")
 
@@ -60,7 +60,7 @@ def _hardware_path(args: argparse.Namespace) -> Path:
     if args.hardware is not None:
         return args.hardware
     bus = args.bus or "dynamixel"
-    return Path(str(resources.files("robot_idle.hardware").joinpath(f"default_{bus}.yaml")))
+    return Path(str(resources.files("robot_idle.data.hardware").joinpath(f"default_{bus}.yaml")))
 
 
 def _servos(hardware: HardwareConfig, baud_bps: int) -> list[EmulatedServo]:
@@ -86,8 +86,8 @@ def run(args: argparse.Namespace) -> int:
             _rehearsal_note(args, hardware, path, bus.port, None)
             _wait(stop, args.seconds, bus.raise_if_failed)
             return 0
-        from robot_idle.backends.mujoco_sim import MujocoSim   # MuJoCo only when simulating
-        from robot_idle.model import RobotModel
+        from robot_idle.simulation.mujoco_backend import MujocoSim   # MuJoCo only when simulating
+        from robot_idle.robot.model import RobotModel
 
         sim = MujocoSim(RobotModel.load(args.robot or robot_reference(hardware, path)))
         with SimCoupling(bus, sim, links_from_hardware(hardware)) as coupling:
@@ -108,8 +108,8 @@ def _imu_emulator(hardware: HardwareConfig, coupling: SimCoupling) -> WitMotionE
     """A WitMotion board fed from the simulated IMU, when the hardware file declares one."""
     if not isinstance(hardware.imu, WitMotionImuConfig):
         return None
-    from robot_idle.backends.witmotion import quat_from_rpy, quat_multiply, rotation_matrix
-    from robot_idle.backends.witmotion_emulator import BoardState, WitMotionEmulator, level_and_still
+    from robot_idle.imu.witmotion import quat_from_rpy, quat_multiply, rotation_matrix
+    from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
 
     board_in_imu = quat_from_rpy(*hardware.imu.mount_rpy_rad)
     rot_imu_board = rotation_matrix(board_in_imu)

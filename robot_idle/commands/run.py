@@ -6,9 +6,9 @@ import argparse
 import sys
 from pathlib import Path
 
-from robot_idle.backends.bringup import Outcome
-from robot_idle.run_hardware import HardwareOptions, run_on_hardware
-from robot_idle.simulate import BEHAVIOURS
+from robot_idle.bus.bringup import Outcome
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.app.simulate import BEHAVIOURS
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -6,8 +6,8 @@ import argparse
 import sys
 from collections import defaultdict
 
-from robot_idle.backends.latency_timer import check_latency_timer
-from robot_idle.backends.scan import scan_passes, scan_port
+from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.tools.scan import scan_passes, scan_port
 from robot_idle.errors import ConfigError
 
 # Scanning pings every id, most of them absent: each costs this wait (or the adapter's latency).

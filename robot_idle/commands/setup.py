@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
-from robot_idle.backends.assign import assign, find_single_servo
-from robot_idle.backends.eeprom_setup import apply_setup, plan_setup
-from robot_idle.backends.latency_timer import check_latency_timer
+from robot_idle.bus.tools.assign import assign, find_single_servo
+from robot_idle.bus.tools.eeprom_setup import apply_setup, plan_setup
+from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open_bus, say
-from robot_idle.config.hardware import load_hardware
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import ConfigError
 
 # Finding a new servo pings absent ids at several rates: each waits this long (or the adapter's latency).

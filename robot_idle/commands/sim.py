@@ -7,13 +7,13 @@ import os
 import sys
 from pathlib import Path
 
-from robot_idle.alive import AliveBehaviour
-from robot_idle.backends.mujoco_sim import MujocoSim
-from robot_idle.behaviour import Behaviour
-from robot_idle.loop import TickRecord
-from robot_idle.scene import TERRAINS
-from robot_idle.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
-from robot_idle.telemetry import RealTimePacing
+from robot_idle.app.alive import AliveBehaviour
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.scene import TERRAINS
+from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
+from robot_idle.simulation.telemetry import RealTimePacing
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:

@@ -5,13 +5,13 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from robot_idle.backends.bus_factory import make_backend
-from robot_idle.backends.imu import NoImu
-from robot_idle.backends.scan import scan_passes
+from robot_idle.app.hardware_factory import make_backend
+from robot_idle.imu.sources import NoImu
+from robot_idle.bus.tools.scan import scan_passes
 from robot_idle.commands._bus_tools import say
-from robot_idle.config.hardware import load_hardware, robot_reference
+from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.errors import ConfigError
-from robot_idle.model import RobotModel
+from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import catalogue
 
 

@@ -1,0 +1,187 @@
+"""The alive behaviour: the paper's loop for a standing robot.
+
+estimate -> controller -> gestures -> compose -> whole-body IK -> feedback, every tick.
+The stance foot is the IK's base and never moves; gestures only offset end-effector
+targets; the IK's achieved centre of mass is fed back to the pelvis target.
+"""
+
+from __future__ import annotations
+
+import sys
+import zlib
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Protocol
+
+import numpy as np
+
+from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.pipeline.compose import compose_targets
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.output import ControllerOutput
+from robot_idle.pipeline.control.stand import StandController
+from robot_idle.pipeline.estimate import BodyState, Estimator
+from robot_idle.pipeline.feedback import CoMFeedback, FeedbackSettings
+from robot_idle.pipeline.gestures.arm_geometry import shoulder_to_hand_at_stance
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.watch import MoodWatcher
+from robot_idle.app.livetune import SettingsWatcher, changes_needing_restart
+from robot_idle.app.settings import BehaviourSettings
+from robot_idle.errors import ConfigError
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.moods import MoodLibrary, default_moods_dir, default_settings_file, load_mood_library
+from robot_idle.pipeline.gestures.offsets import GestureOffsets
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.result import IKResult
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.solver import WholeBodyIK
+from robot_idle.runtime.measured import Measured
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+from robot_idle.runtime.timing import StageTimer
+
+
+@dataclass(frozen=True)
+class AliveSettings:
+    ik: IKSettings
+    feedback: FeedbackSettings
+    moods_dir: Path
+    gestures_file: Path
+    mood: str | None = None  # overrides the gestures file's start-up mood
+    live_tuning: bool = True  # watch the mood files (and the behaviour file, if given) while running
+    behaviour: BehaviourSettings | None = None
+    behaviour_file: Path | None = None
+
+
+@dataclass(frozen=True)
+class TickTrace:
+    """What one tick decided, for recording and tests."""
+
+    state: BodyState
+    controller: ControllerOutput
+    offsets: GestureOffsets
+    ik: IKResult
+
+
+def gesture_limits_for(robot: RobotModel, nominal: NominalBody) -> GestureLimits:
+    head = [robot.joint_index(n) for n in robot.joint_names if n.startswith("head")]
+    speed = float(np.min(robot.max_speed_rad_s[head])) if head else float(np.min(robot.max_speed_rad_s))
+    # Stay well under the servos' no-load speed: a glance is quick, not a slam.
+    left_arm, right_arm = shoulder_to_hand_at_stance(robot)  # hand gestures never stretch an arm past its stance
+    return GestureLimits.for_robot_height(float(nominal.head_pos_m[2]), 0.6 * speed, left_arm, right_arm)
+
+
+def gesture_seed(seed: int, robot_name: str) -> int:
+    """Same seed, same motion; another robot with the same seed moves differently too."""
+    return (seed * 0x9E3779B1 + zlib.crc32(robot_name.encode("utf-8"))) & 0xFFFFFFFFFFFFFFFF
+
+
+class Controller(Protocol):
+    """The base controller's interface (StandController, BalanceController)."""
+
+    def initial_support(self) -> tuple[Side, Pose]: ...
+
+    def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput: ...
+
+
+class AliveBehaviour(Behaviour):
+    def __init__(self, robot: RobotModel, settings: AliveSettings, seed: int,
+                 controller: Controller | None = None, estimator: Estimator | None = None) -> None:
+        self.robot = robot
+        self.settings = settings
+        self.nominal = NominalBody.of(robot)
+        self.estimator = estimator or Estimator(robot)
+        library = load_mood_library(settings.moods_dir, settings.gestures_file)
+        self.gestures = Gestures(library, settings.mood or library.settings.mood, gesture_seed(seed, robot.name),
+                                 gesture_limits_for(robot, self.nominal))
+        # Quiet stance frees a foot now and then for the gestures' settling shuffles.
+        stand = (settings.behaviour or BehaviourSettings()).stand
+        self.controller: Controller = controller or StandController(
+            self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures)
+        self.ik = WholeBodyIK(robot, settings.ik)
+        self.feedback = CoMFeedback(robot, settings.feedback)
+        self.last: TickTrace | None = None
+        self._support: tuple[Side, Pose] = self.controller.initial_support()
+        self._requested_mood: str | None = None
+        self._watchers: list[MoodWatcher | SettingsWatcher] = []
+        if settings.live_tuning:
+            self._watchers.append(MoodWatcher(self.gestures, settings.moods_dir, settings.gestures_file))
+            if settings.behaviour_file is not None and settings.behaviour is not None:
+                self._watchers.append(SettingsWatcher(settings.behaviour_file, settings.behaviour, self.apply_settings))
+
+    def poll_config(self) -> None:
+        requested, self._requested_mood = self._requested_mood, None
+        if requested is not None:
+            try:
+                self.gestures.set_mood(requested)
+                print(f"mood {requested!r} blends in", file=sys.stderr, flush=True)
+            except ConfigError as error:
+                print(str(error), file=sys.stderr, flush=True)
+        for watcher in self._watchers:
+            watcher.poll()
+
+    @property
+    def mood_names(self) -> tuple[str, ...]:
+        return self.gestures.library.names
+
+    def request_mood(self, name: str) -> None:
+        """Ask for a mood from another thread (the viewer's keys); the loop applies it next tick."""
+        self._requested_mood = name
+
+    def apply_settings(self, old: BehaviourSettings, new: BehaviourSettings) -> list[str]:
+        """Take an edited behaviour file: IK and feedback change now, the rest at the next start."""
+        notes = changes_needing_restart(old, new)
+        if new.ik != old.ik:
+            ik = WholeBodyIK(self.robot, new.ik)
+            ik.reset(self.ik.q_rad, self._support[0], self.ik.support_anchor)
+            self.ik = ik
+            notes.insert(0, "ik: applied")
+        if new.feedback != old.feedback:
+            self.feedback.settings = new.feedback
+            notes.insert(0, "feedback: applied")
+        return notes
+
+    def reset(self, measured: Measured) -> None:
+        support, pose = self.controller.initial_support()
+        self._support = (support, pose)
+        self.estimator.reset()
+        self.feedback.reset()
+        self.ik.reset(measured.q_rad, support, pose)
+
+    @property
+    def mood(self) -> str:
+        return self.gestures.mood
+
+    def set_mood(self, name: str, blend_s: float | None = None) -> None:
+        self.gestures.set_mood(name, blend_s)
+
+    def reload_moods(self, library: MoodLibrary) -> None:
+        self.gestures.reload(library)
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        with timer.stage("estimate"):
+            # The support sole is where the controller last put it (a stepping controller moves it).
+            state = self.estimator.update(measured, *self._support)
+        with timer.stage("control"):
+            out = self.controller.cycle(state, dt_s)
+            self._support = (out.support, out.support_pose)
+        with timer.stage("gestures"):
+            # A foot the controller freed for them (never one that carries weight, nor a step's swing).
+            free_foot = out.free_foot_gain > 0.0 and not out.swing_foot_loaded
+            offsets = self.gestures.sample(measured.t_s, free_foot=free_foot)
+        with timer.stage("ik"):
+            targets = compose_targets(out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot)
+            result = self.ik.solve(targets, dt_s)
+        with timer.stage("feedback"):
+            self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)
+        self.last = TickTrace(state, out, offsets, result)
+        return result.q_rad
+
+
+def alive_settings(behaviour: BehaviourSettings | None = None, behaviour_file: Path | None = None,
+                   mood: str | None = None, live_tuning: bool = True) -> AliveSettings:
+    """Settings with the shipped moods (configs/moods/) and gesture settings (configs/gestures.yaml)."""
+    b = behaviour or BehaviourSettings()
+    return AliveSettings(ik=b.ik, feedback=b.feedback, moods_dir=default_moods_dir(),
+                         gestures_file=default_settings_file(), mood=mood, live_tuning=live_tuning,
+                         behaviour=b, behaviour_file=behaviour_file)

@@ -1,0 +1,186 @@
+"""A run on real servos, end to end: hardware file + robot + behaviour + loop + bring-up + outputs.
+
+The behaviour, settings, safety filter and loop are the ones ``robot-idle sim`` uses
+(``robot_idle.app.simulate``); only the backend differs. Used by ``robot-idle run``, the bus
+benchmark and the tests, so all three run the same code.
+"""
+
+from __future__ import annotations
+
+import time
+import traceback
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
+from robot_idle.app.hardware_factory import make_backend, make_imu
+from robot_idle.imu.sources import NoImu
+from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.servo_bus import BusStats, ServoBusBackend
+from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.app.settings import load_settings
+from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
+from robot_idle.runtime.fall_guard import FallGuard
+from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summary, save_report
+from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
+from robot_idle.robot.model import RobotModel
+from robot_idle.app.simulate import make_behaviour, make_safety
+
+# Which exception means which ending; checked in order (subclasses first).
+OUTCOMES: tuple[tuple[type[BaseException], Outcome], ...] = (
+    (StartRefused, Outcome.START_REFUSED),
+    (RobotFell, Outcome.FELL),
+    (ServoFault, Outcome.SERVO_FAULT),
+    (BusError, Outcome.BUS_FAILURE),
+    (BackendError, Outcome.DEVICE_FAILURE),
+    (KeyboardInterrupt, Outcome.INTERRUPTED),
+)
+
+
+@dataclass(frozen=True)
+class HardwareOptions:
+    hardware: Path
+    port: str | None = None
+    seconds: float | None = None
+    imu_off: bool = False
+    behaviour: str = "alive"
+    mood: str | None = None
+    seed: int = 0
+    settings_path: Path | None = None
+    record: Path | None = None
+    report: Path | None = None
+
+
+@dataclass
+class HardwareOutcome:
+    outcome: Outcome
+    message: str
+    ticks: int
+    seconds: float
+    limit_violations: int
+    loop_stats: LoopStats | None
+    bus_stats: BusStats | None
+    rested: bool
+    outputs: dict[str, Path] = field(default_factory=dict)
+
+
+def _outcome_of(error: BaseException) -> Outcome:
+    for kind, outcome in OUTCOMES:
+        if isinstance(error, kind):
+            return outcome
+    return Outcome.FAILED
+
+
+def run_on_hardware(options: HardwareOptions, say: Callable[[str], None] = print,
+                    extra_observers: tuple[TickObserver, ...] = (),
+                    stop_requested: Callable[[], bool] = lambda: False) -> HardwareOutcome:
+    """Bring the robot up, run the behaviour, bring it down; never leaves torque in a bad state."""
+    # Everything that can be wrong in files is checked before the port is opened.
+    hw = load_hardware(options.hardware)
+    robot = RobotModel.load(robot_reference(hw, Path(options.hardware)))
+    settings = load_settings(options.settings_path)
+    behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
+    safety = make_safety(robot, settings)
+    imu = make_imu(hw, disabled=options.imu_off)
+    backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
+    _announce(backend, say)
+
+    monitor = HardwareMonitor(robot.lower_rad, robot.upper_rad)
+    recorder = HardwareRecorder(robot.joint_names) if options.record is not None else None
+    observers: list[TickObserver] = [monitor, *([recorder] if recorder else []), *extra_observers]
+    if hw.safety.stop_when_fallen and not isinstance(imu, NoImu):
+        observers.append(FallGuard(hw.safety.fall_tilt_deg, hw.safety.fall_confirm_s))
+    elif hw.safety.stop_when_fallen:
+        say("fall detection: off (it needs the IMU)")
+    signals = StopSignals()
+    bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)
+    outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None
+    rested = False
+    wall0 = time.perf_counter()
+    with signals:
+        try:
+            bringup.start()
+            if not signals.requested():
+                loop = Loop(backend, behaviour, safety, settings.loop.rate_hz, observers)
+                say(f"running {options.behaviour}" + (f" for {options.seconds:g} s" if options.seconds else "")
+                    + " (Ctrl-C stops smoothly)")
+                loop.run(options.seconds, stop_requested=lambda: signals.requested() or stop_requested())
+            if signals.first is not None:
+                outcome, message = signals.first, f"stopped by {signals.first.name.lower()} signal"
+        except (RobotIdleError, KeyboardInterrupt, Exception) as exc:  # noqa: BLE001 - every ending is reported
+            outcome = _outcome_of(exc)
+            message = str(exc) or type(exc).__name__
+            if outcome is Outcome.FAILED:
+                unexpected = exc
+        finally:
+            rested = _bring_down(bringup, backend, say)
+    result = HardwareOutcome(
+        outcome=outcome, message=message, ticks=monitor.ticks, seconds=round(monitor.seconds, 3),
+        limit_violations=monitor.limit_violations, loop_stats=loop.stats if loop is not None else None,
+        bus_stats=backend.stats(), rested=rested,
+    )
+    _write_outputs(options, result, backend, recorder, time.perf_counter() - wall0, getattr(behaviour, "mood", options.mood))
+    if unexpected is not None:
+        say("unexpected error (the robot was brought down first):\n" + "".join(traceback.format_exception(unexpected)))
+    return result
+
+
+def _announce(backend: ServoBusBackend, say: Callable[[str], None]) -> None:
+    latency = check_latency_timer(backend.port)
+    say(latency.message())
+    if latency.latency_ms is not None and not latency.ok:
+        # A 16 ms adapter makes a 10 ms wait miss every reply: wait for the adapter instead.
+        needed = 2.0 * latency.latency_ms + 2.0
+        if needed > backend.hardware.bus.status_timeout_ms:
+            backend.link.set_status_timeout_ms(needed)
+            say(f"{backend.port}: waiting {needed:.0f} ms per status packet until the latency timer is fixed")
+    say(backend.imu_source.describe())
+
+
+def _bring_down(bringup: Bringup, backend: ServoBusBackend, say: Callable[[str], None]) -> bool:
+    """Rest pose, then torque policy; a failure here is said, never raised over the first one."""
+    rested = False
+    try:
+        rested = bringup.rest(backend.last_sent_rad)
+    except (RobotIdleError, OSError) as exc:
+        say(f"could not finish the rest move: {exc}")
+    try:
+        backend.close()
+    except (RobotIdleError, OSError) as exc:
+        say(f"could not close the bus cleanly: {exc}")
+    if backend.port_lost:
+        say(f"{backend.port}: the port is gone; servos keep their last goal (or stop on their watchdog)")
+    elif bringup.torque_is_on:
+        say("torque off" if backend.hardware.shutdown.torque_off else "torque left on (shutdown.torque_off is false)")
+    return rested
+
+
+def _write_outputs(options: HardwareOptions, result: HardwareOutcome, backend: ServoBusBackend,
+                   recorder: HardwareRecorder | None, wall_s: float, mood: str | None) -> None:
+    if recorder is not None and options.record is not None:
+        result.outputs["record"] = recorder.save(options.record, str(options.hardware))
+    if options.report is None:
+        return
+    stats = result.loop_stats
+    report = {
+        "robot": backend.hardware.robot,
+        "hardware": str(options.hardware),
+        "port": backend.port,
+        "outcome": result.outcome.name.lower(),
+        "exit_status": int(result.outcome),
+        "message": result.message,
+        "seconds": result.seconds,
+        "wall_s": round(wall_s, 3),
+        "ticks": result.ticks,
+        "limit_violations": result.limit_violations,
+        "nan_events": stats.non_finite_events if stats else None,
+        "overruns": stats.overruns if stats else None,
+        "tick_us": stats.tick_us.as_dict() if stats else None,
+        "rested": result.rested,
+        "imu": backend.imu_source.describe(),
+        "behaviour": options.behaviour,
+        "mood": mood,  # the mood in force at the end (a live edit may have changed it)
+        "bus": bus_summary(result.bus_stats, result.ticks) if result.bus_stats else None,
+    }
+    result.outputs["report"] = save_report(options.report, report)

@@ -1,0 +1,173 @@
+"""A simulated run, end to end: robot + scene + behaviour + loop + monitors + outputs.
+
+Used by ``robot-idle sim``, the benchmarks and the tests, so all three run the same code.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Callable
+
+from robot_idle.app.alive import AliveBehaviour, alive_settings
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
+from robot_idle.runtime.behaviour import Behaviour, HoldStance
+from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.tipped_state import TippingEstimator
+from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
+from robot_idle.errors import ConfigError
+from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
+from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.safety import SafetyFilter
+from robot_idle.simulation.scene import make_terrain
+from robot_idle.simulation.telemetry import Recorder, RunMonitor, RunReport, VideoObserver, build_report
+
+# (robot, settings, the file they came from (watched for live tuning), seed, mood) -> behaviour
+BehaviourFactory = Callable[[RobotModel, BehaviourSettings, Path, int, "str | None"], Behaviour]
+
+
+def _alive(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
+    return AliveBehaviour(robot, alive_settings(settings, path, mood), seed)
+
+
+def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
+    controller = BalanceController(robot, NominalBody.of(robot), settings.balance)
+    return AliveBehaviour(robot, alive_settings(settings, path, mood), seed, controller=controller,
+                          estimator=TippingEstimator(robot))
+
+
+BEHAVIOURS: dict[str, BehaviourFactory] = {
+    "alive": _alive,  # the paper's loop: controller + gestures + whole-body IK + feedback
+    "balance": _balance,  # alive with corrective steps (BalanceController) and the IMU-tipped state
+    "hold": lambda robot, settings, path, seed, mood: HoldStance(robot),  # position-hold baseline
+}
+
+
+@dataclass(frozen=True)
+class SimOptions:
+    robot: str = "default"
+    seconds: float = 5.0
+    seed: int = 0
+    terrain: str = "flat"
+    behaviour: str = "alive"
+    mood: str | None = None
+    settings_path: Path | None = None
+    pushes: tuple[Push, ...] = ()
+    video: Path | None = None
+    record: Path | None = None
+    report: Path | None = None
+
+
+@dataclass
+class SimOutcome:
+    report: RunReport
+    stats: LoopStats
+    sim: MujocoSim
+    monitor: RunMonitor
+    recorder: Recorder | None
+    wall_s: float
+    outputs: dict[str, Path] = field(default_factory=dict)
+
+
+_PUSH_KEYS = {"t": "t_s", "dir": "direction_deg", "impulse": "impulse_ns", "duration": "duration_s"}
+
+
+def parse_push(text: str) -> Push:
+    """``t=T,dir=DEG,impulse=NS[,duration=S]`` -> Push. Errors name the bad part."""
+    values: dict[str, float] = {}
+    for part in filter(None, (p.strip() for p in text.split(","))):
+        m = re.fullmatch(r"(\w+)=([-+0-9.eE]+)", part)
+        if not m or m.group(1) not in _PUSH_KEYS:
+            raise ConfigError("--push", text, f"bad part {part!r}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS[,duration=SECONDS]")
+        try:
+            values[_PUSH_KEYS[m.group(1)]] = float(m.group(2))
+        except ValueError:
+            raise ConfigError("--push", text, f"{part!r} is not a number") from None
+    missing = [k for k, v in _PUSH_KEYS.items() if v not in values and k != "duration"]
+    if missing:
+        raise ConfigError("--push", text, f"missing {', '.join(missing)}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS")
+    if values.get("duration_s", 0.1) <= 0 or values["impulse_ns"] < 0:
+        raise ConfigError("--push", text, "impulse must be >= 0 and duration > 0")
+    return Push(**values)
+
+
+def make_behaviour(name: str, robot: RobotModel, settings: BehaviourSettings, seed: int,
+                   mood: str | None = None, settings_path: Path | None = None) -> Behaviour:
+    try:
+        factory = BEHAVIOURS[name]
+    except KeyError:
+        raise ConfigError("--behaviour", name, f"unknown behaviour; choose one of: {', '.join(BEHAVIOURS)}") from None
+    return factory(robot, settings, settings_path or default_settings_path(), seed, mood)
+
+
+def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
+    s = settings.sim
+    return SimSettings(command_latency_ticks=s.command_latency_ticks, velocity_step_rad_s=s.velocity_step_rad_s,
+                       imu_gyro_noise_rad_s=s.imu_gyro_noise_rad_s, imu_acc_noise_m_s2=s.imu_acc_noise_m_s2,
+                       imu_quat_noise_rad=s.imu_quat_noise_rad, seed=seed)
+
+
+def make_safety(robot: RobotModel, settings: BehaviourSettings) -> SafetyFilter:
+    return SafetyFilter(robot.lower_rad, robot.upper_rad, robot.max_speed_rad_s,
+                        margin_rad=settings.safety.limit_margin_rad, speed_scale=settings.safety.speed_scale,
+                        joint_names=robot.joint_names)
+
+
+def run_simulation(options: SimOptions, extra_observers: tuple[TickObserver, ...] = (),
+                   stop_requested: Callable[[], bool] = lambda: False,
+                   on_sim_ready: Callable[[MujocoSim], None] | None = None,
+                   on_behaviour: Callable[[Behaviour], None] | None = None) -> SimOutcome:
+    settings = load_settings(options.settings_path)
+    robot = RobotModel.load(options.robot)
+    sim = MujocoSim(robot, make_terrain(options.terrain, options.seed), sim_settings(settings, options.seed))
+    for push in options.pushes:
+        sim.schedule_push(push)
+    behaviour = make_behaviour(options.behaviour, sim.robot, settings, options.seed, options.mood,
+                               options.settings_path)
+    monitor = RunMonitor(sim)
+    observers: list[TickObserver] = [monitor]
+    recorder = Recorder(sim) if options.record is not None else None
+    if recorder is not None:
+        observers.append(recorder)
+    video = VideoObserver(sim, options.video, options.seconds) if options.video is not None else None
+    if video is not None:
+        observers.append(video)
+    observers.extend(extra_observers)
+    if on_sim_ready is not None:
+        on_sim_ready(sim)
+    if on_behaviour is not None:
+        on_behaviour(behaviour)
+    loop = Loop(sim, behaviour, make_safety(sim.robot, settings), settings.loop.rate_hz, observers)
+    start = time.perf_counter()
+    try:
+        stats = loop.run(options.seconds, stop_requested)
+    finally:
+        if video is not None:
+            video.close()
+    wall = time.perf_counter() - start
+    outputs: dict[str, Path] = {}
+    model_path = str(robot.mjcf_path)
+    if recorder is not None and options.record is not None:
+        outputs["record"] = recorder.save(options.record)
+        model_path = str(outputs["record"].with_suffix(".xml"))
+    if options.video is not None:
+        outputs["video"] = Path(options.video)
+    simulated = stats.ticks * loop.dt_s
+    extra = {
+        "behaviour": options.behaviour,
+        "mood": getattr(behaviour, "mood", None),
+        "terrain": options.terrain,
+        "seed": options.seed,
+        "real_time_factor": round(simulated / wall, 2) if wall > 0 else None,
+        "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()},
+        "held_ticks": stats.held_ticks,
+        "pushes": [p.__dict__ for p in options.pushes],
+    }
+    report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
+    if options.report is not None:
+        report.save(options.report)
+        outputs["report"] = Path(options.report)
+    return SimOutcome(report, stats, sim, monitor, recorder, wall, outputs)

@@ -1,0 +1,114 @@
+"""Feetech buses through feetech-servo-sdk (scservo_sdk): STS/SMS and SCS servos.
+
+Both families use Protocol-1-style packets; they differ in byte order (STS little-endian,
+SCS big-endian). scservo_sdk keeps that order in one module-wide variable, set by
+``PacketHandler(protocol_end)``, which its word helpers and its GroupSyncRead read. So this
+module never lets the SDK assemble or split a multi-byte value: it hands the SDK raw byte
+lists and does the byte order itself, per link. Two buses of different families in one
+process then stay correct. STS servos answer Sync Read (0x82); SCS servos do not, so an SCS
+bus reads one servo after the other (the fastest correct alternative on that protocol).
+"""
+
+from __future__ import annotations
+
+import functools
+
+from typing import Sequence
+
+try:
+    import scservo_sdk as scs
+    from scservo_sdk import scservo_def as sd
+except ImportError as exc:  # pragma: no cover - depends on the installed extras
+    from robot_idle.errors import BackendError
+
+    raise BackendError("the Feetech backend needs feetech-servo-sdk: pip install 'robot_idle[feetech]'") from exc
+
+from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
+from robot_idle.bus.servo_bus import ErrorByte, ServoBusBackend, ServoLink
+from robot_idle.errors import BusError
+from robot_idle.servos.catalogue import Vendor, catalogue
+
+# Packet layout (scservo_sdk.protocol_packet_handler).
+PKT_ID, PKT_LENGTH, PKT_INSTRUCTION, PKT_ERROR, PKT_PARAM = 2, 3, 4, 4, 5
+# Status error byte and the Status register (65) share these bits.
+FEETECH_FAULT_BITS = {
+    0: "input voltage error",
+    1: "angle sensor error",
+    2: "overheating",
+    3: "overcurrent",
+    5: "overload",
+}
+
+
+class FeetechPort(GuardedPortMixin, scs.PortHandler):
+    """scservo_sdk's PortHandler with bounded waits, named failures and a real input clear."""
+
+
+@functools.lru_cache(maxsize=1)
+def model_number_register() -> tuple[int, int]:
+    """(address, size) of the model-number register, at the same place on every Feetech table in the catalogue."""
+    registers = {
+        (m.register("model_number").address, m.register("model_number").size_bytes)
+        for m in catalogue().models.values()
+        if m.vendor is Vendor.FEETECH
+    }
+    if len(registers) != 1:
+        raise BusError(f"the catalogue's Feetech models disagree on the model-number register: {sorted(registers)}")
+    address, size = registers.pop()
+    return address, size
+
+
+class FeetechLink(SdkLink):
+    vendor = Vendor.FEETECH
+    codes = SdkCodes(sd.COMM_SUCCESS, sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT, sd.BROADCAST_ID)
+    # The length field counts the error byte and the checksum.
+    status_layout = StatusLayout(id_index=PKT_ID, length_index=PKT_LENGTH, length_size_bytes=1,
+                                 error_index=PKT_ERROR, param_index=PKT_PARAM, length_overhead=2)
+    corrupt_detail = "bad checksum or truncated"
+
+    def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, big_endian: bool) -> None:
+        # The SDK's global byte order is set here, but nothing below depends on it.
+        super().__init__(port, baud_bps, status_timeout_ms, big_endian, FeetechPort(port),
+                         scs.PacketHandler(1 if big_endian else 0))
+        self.has_sync_read = not big_endian  # STS answers Sync Read, SCS does not
+
+    def _request_sync_read(self, address: int, length: int, ids: Sequence[int]) -> int:
+        return self._ph.syncReadTx(self._port, address, length, list(ids), len(ids))
+
+    def _receive_status(self) -> tuple[list[int], int]:
+        return self._ph.rxPacket(self._port)
+
+    def ping_raw(self, servo_id: int) -> bytes | None:
+        """Ping, then the model-number bytes as stored (byte order not applied)."""
+        packet = [0] * 6
+        packet[PKT_ID] = servo_id
+        packet[PKT_LENGTH] = 2
+        packet[PKT_INSTRUCTION] = sd.INST_PING
+        _, result, _ = self._ph.txRxPacket(self._port, packet)
+        if result in (sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT):
+            return None
+        self._status(servo_id, result)
+        address, size = model_number_register()
+        return self.read(servo_id, address, size).data
+
+    def ping(self, servo_id: int) -> int | None:
+        raw = self.ping_raw(servo_id)
+        if raw is None:
+            return None
+        return int.from_bytes(raw, "big" if self.big_endian else "little")
+
+    def decode_error_byte(self, error: int) -> ErrorByte:
+        return ErrorByte(alert=False, faults=bit_names(error, FEETECH_FAULT_BITS), refused=None)
+
+    def hardware_error_names(self, value: int) -> tuple[str, ...]:
+        return bit_names(value, FEETECH_FAULT_BITS)
+
+
+class FeetechBackend(ServoBusBackend):
+    """A robot on a Feetech bus (byte order from its servo models)."""
+
+    def make_link(self) -> ServoLink:
+        bus = self.hardware.bus
+        big_endian = self.channels[0].model.big_endian
+        return FeetechLink(self.port, bus.baud_bps, bus.status_timeout_ms, big_endian)

@@ -1,0 +1,179 @@
+"""A ``ServoLink`` over a vendor SDK of the dynamixel_sdk design (dynamixel_sdk, scservo_sdk).
+
+Both SDKs ship the same PortHandler and the same PacketHandler calls (readTxRx, writeTxRx,
+writeTxOnly, syncWriteTxOnly, rxPacket, getTxRxResult); only their result codes, their status
+packet layout and two call signatures differ. Those differences are data (``SdkCodes``,
+``StatusLayout``) and two small hooks here; port handling, the result-to-error mapping, the
+unicast transactions and the Sync Read collection are written once.
+
+Sync Read collects each status packet as it comes and files it by its id: the SDKs'
+GroupSyncRead stops at the first missing reply and its per-id receive discards packets from
+other ids, so one absent servo would lose every reply after it.
+"""
+
+from __future__ import annotations
+
+import abc
+from dataclasses import dataclass
+from typing import Mapping, Sequence
+
+from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.servo_bus import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
+from robot_idle.errors import BusError
+
+
+@dataclass(frozen=True)
+class SdkCodes:
+    """The SDK's communication results and broadcast id (the two SDKs number them differently)."""
+
+    success: int
+    rx_timeout: int
+    rx_corrupt: int
+    broadcast_id: int
+
+
+@dataclass(frozen=True)
+class StatusLayout:
+    """Where a status packet keeps its fields, and how its length field relates to the payload."""
+
+    id_index: int
+    length_index: int
+    length_size_bytes: int  # little-endian
+    error_index: int
+    param_index: int
+    #: The length field counts the payload plus this many bytes (error byte, checksum...).
+    length_overhead: int
+
+    def declared_length(self, packet: Sequence[int]) -> int:
+        field = packet[self.length_index : self.length_index + self.length_size_bytes]
+        return int.from_bytes(bytes(field), "little")
+
+
+def bit_names(value: int, names: Mapping[int, str]) -> tuple[str, ...]:
+    """The names of the bits set in ``value``, in the mapping's order."""
+    return tuple(name for bit, name in names.items() if value & (1 << bit))
+
+
+class SdkLink(ServoLink):
+    """Port handling and transactions shared by the SDK-backed links."""
+
+    codes: SdkCodes
+    status_layout: StatusLayout
+    #: What a corrupt status packet means on this protocol, for the error message.
+    corrupt_detail: str
+
+    def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, big_endian: bool,
+                 sdk_port: GuardedPortMixin, packet_handler) -> None:
+        super().__init__(port, baud_bps, status_timeout_ms, big_endian=big_endian)
+        self._port = sdk_port
+        self._port.configure(status_timeout_ms)
+        self._ph = packet_handler
+
+    # --- hooks for the SDK's differing signatures ------------------------------------------
+    @abc.abstractmethod
+    def _request_sync_read(self, address: int, length: int, ids: Sequence[int]) -> int:
+        """Send the Sync Read instruction; the SDK's result code."""
+
+    @abc.abstractmethod
+    def _receive_status(self) -> tuple[list[int], int]:
+        """One status packet from the port and the SDK's result code."""
+
+    # --- port -------------------------------------------------------------------------------
+    def open(self) -> None:
+        self._port.openPort()
+        if not self._port.setBaudRate(self.baud_bps):
+            self._port.closePort()
+            raise BusError(f"{self.port_name}: the adapter cannot run at {self.baud_bps} bps")
+
+    def close(self) -> None:
+        self._port.closePort()
+
+    def release(self) -> None:
+        self._port.release()
+
+    def set_status_timeout_ms(self, timeout_ms: float) -> None:
+        self.status_timeout_ms = timeout_ms
+        self._port.status_timeout_ms = float(timeout_ms)
+
+    @property
+    def tx_bytes(self) -> int:
+        return self._port.tx_bytes
+
+    @property
+    def rx_bytes(self) -> int:
+        return self._port.rx_bytes
+
+    # --- transactions -----------------------------------------------------------------------
+    def _status(self, servo_id: int, result: int) -> None:
+        """Raise the error a non-success SDK result means."""
+        if result == self.codes.success:
+            return
+        if result == self.codes.rx_timeout:
+            raise StatusError(self.port_name, servo_id, StatusFailure.MISSING, "no reply in time")
+        if result == self.codes.rx_corrupt:
+            raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, self.corrupt_detail)
+        raise BusError(f"{self.port_name}: servo {servo_id}: {self._ph.getTxRxResult(result)}")
+
+    def read(self, servo_id: int, address: int, length: int) -> Reply:
+        data, result, error = self._ph.readTxRx(self._port, servo_id, address, length)
+        self._status(servo_id, result)
+        if len(data) != length:
+            raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, f"{len(data)} bytes, expected {length}")
+        return Reply(bytes(data), int(error))
+
+    def write(self, servo_id: int, address: int, data: bytes) -> Reply:
+        result, error = self._ph.writeTxRx(self._port, servo_id, address, len(data), list(data))
+        self._status(servo_id, result)
+        return Reply(b"", int(error))
+
+    def write_no_reply(self, servo_id: int, address: int, data: bytes) -> None:
+        result = self._ph.writeTxOnly(self._port, servo_id, address, len(data), list(data))
+        self._status(servo_id, result)
+
+    def broadcast_write(self, address: int, data: bytes) -> None:
+        broadcast = self.codes.broadcast_id
+        result = self._ph.writeTxOnly(self._port, broadcast, address, len(data), list(data))
+        self._status(broadcast, result)
+
+    def sync_write(self, address: int, length: int, payload: Mapping[int, bytes]) -> None:
+        param: list[int] = []
+        for servo_id, data in payload.items():
+            param.append(servo_id)
+            param.extend(data)
+        result = self._ph.syncWriteTxOnly(self._port, address, length, param, len(param))
+        self._status(self.codes.broadcast_id, result)
+
+    def sync_read(self, address: int, length: int, ids: Sequence[int]) -> SyncReadResult:
+        if not self.has_sync_read:
+            return self.read_each(address, length, ids)
+        self._status(self.codes.broadcast_id, self._request_sync_read(address, length, ids))
+        layout = self.status_layout
+        pending = set(ids)
+        data: dict[int, bytes] = {}
+        errors: dict[int, int] = {}
+        corrupt: list[int] = []
+        while pending:
+            packet, result = self._receive_status()
+            if result == self.codes.success:
+                servo_id = packet[layout.id_index]
+                if servo_id not in pending:
+                    continue  # a stray or duplicate reply
+                if layout.declared_length(packet) != length + layout.length_overhead:
+                    corrupt.append(servo_id)
+                else:
+                    data[servo_id] = bytes(packet[layout.param_index : layout.param_index + length])
+                    errors[servo_id] = int(packet[layout.error_index])
+                pending.discard(servo_id)
+                continue
+            if result == self.codes.rx_corrupt and len(packet) > layout.id_index and packet[layout.id_index] in pending:
+                corrupt.append(packet[layout.id_index])
+                pending.discard(packet[layout.id_index])
+            if self._expired():
+                break
+            # A corrupt packet with time left: the next servo's reply may still come.
+        missing = tuple(i for i in ids if i in pending)
+        self._port.release()
+        return SyncReadResult(data, errors, missing, tuple(corrupt))
+
+    def _expired(self) -> bool:
+        return self._port.getTimeSinceStart() > self._port.packet_timeout

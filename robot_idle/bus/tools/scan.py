@@ -1,0 +1,178 @@
+"""Finding servos on a port: every protocol and baud rate the vendors use.
+
+Dynamixel 2.0 answers a broadcast ping at each baud rate (one round per rate). Dynamixel
+1.0 and Feetech have none, so each id is pinged in turn, and the model-number register
+tells the model apart (Dynamixel 1.0 keeps it at address 0, Feetech at 3, in little-endian
+on STS and big-endian on SCS). A baud rate a servo uses but the SDK does not list is tried
+at the nearest rate the SDK accepts, within the 3 % a UART tolerates.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, Iterable, Sequence
+
+from robot_idle.bus.servo_bus import ServoLink, StatusError
+from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
+
+BAUD_TOLERANCE = 0.03
+# The rates each SDK's PortHandler accepts (dynamixel_sdk / scservo_sdk getCFlagBaud).
+DYNAMIXEL_SDK_BAUDS = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000,
+                       1152000, 2000000, 2500000, 3000000, 3500000, 4000000)
+FEETECH_SDK_BAUDS = (4800, 9600, 14400, 19200, 38400, 57600, 115200, 128000, 250000, 500000, 1000000)
+
+
+@dataclass(frozen=True)
+class FoundServo:
+    vendor: Vendor
+    protocol: str
+    baud_bps: int
+    servo_id: int
+    model_number: int
+    model: str | None
+    firmware: int | None
+
+    def describe(self) -> str:
+        name = self.model or f"unknown model (number {self.model_number})"
+        firmware = f", firmware {self.firmware}" if self.firmware is not None else ""
+        return f"id {self.servo_id:3d}  {name:12s} (model number {self.model_number}{firmware})"
+
+
+Finder = Callable[[ServoLink, int, Sequence[int], Sequence[FoundServo]], list[FoundServo]]
+
+
+@dataclass(frozen=True)
+class ScanPass:
+    """One protocol family at the baud rates its servos can be set to."""
+
+    name: str
+    vendor: Vendor
+    protocols: tuple[Protocol, ...]
+    bauds_bps: tuple[int, ...]
+    make_link: Callable[..., ServoLink]  # (port, baud_bps, status_timeout_ms, big_endian=False)
+    find: Finder
+
+
+def _sdk_baud(baud_bps: int, accepted: Sequence[int]) -> int | None:
+    best = min(accepted, key=lambda b: abs(b - baud_bps))
+    return best if abs(best - baud_bps) <= BAUD_TOLERANCE * baud_bps else None
+
+
+def scan_passes(vendors: Iterable[str] = ("dynamixel", "feetech"), bauds_bps: Sequence[int] | None = None) -> list[ScanPass]:
+    """What to try: per protocol family, the rates from the catalogue's baud tables (or ``bauds_bps``)."""
+    wanted = {Vendor(v) for v in vendors}
+    passes = []
+    for family in FAMILIES:
+        name, vendor, protocols, accepted, make_link, find = family
+        if vendor not in wanted:
+            continue
+        if bauds_bps:
+            rates = {_sdk_baud(b, accepted) for b in bauds_bps}
+        else:
+            rates = {
+                _sdk_baud(bps, accepted)
+                for model in catalogue().models.values() if model.protocol in protocols
+                for bps in model.baud_rates.values()
+            }
+        rates.discard(None)
+        passes.append(ScanPass(name, vendor, protocols, tuple(sorted(rates, reverse=True)), make_link, find))  # fast first
+    return passes
+
+
+def _model_numbers(protocols: Sequence[Protocol]) -> dict[tuple[Protocol, int], ServoModel]:
+    return {(m.protocol, m.model_number): m for m in catalogue().models.values() if m.protocol in protocols}
+
+
+def _firmware(link: ServoLink, model: ServoModel | None, servo_id: int) -> int | None:
+    if model is None or not model.has("firmware_version"):
+        return None
+    register = model.register("firmware_version")
+    try:
+        return link.decode(register, link.read(servo_id, register.address, register.size_bytes).data)
+    except StatusError:
+        return None
+
+
+def _scan_dynamixel_2(link: ServoLink, baud: int, ids: Sequence[int], _found: Sequence[FoundServo]) -> list[FoundServo]:
+    found = []
+    for servo_id, number in sorted((link.broadcast_ping() or {}).items()):
+        if servo_id not in ids:
+            continue
+        try:
+            model = catalogue().by_number(Vendor.DYNAMIXEL, number)
+        except UnknownServoModel:
+            model = None
+        found.append(FoundServo(Vendor.DYNAMIXEL, "2.0", baud, servo_id, number, model.name if model else None,
+                                _firmware(link, model, servo_id)))
+    return found
+
+
+def _scan_dynamixel_1(link: ServoLink, baud: int, ids: Sequence[int], _found: Sequence[FoundServo]) -> list[FoundServo]:
+    known = _model_numbers((Protocol.DYNAMIXEL_1,))
+    found = []
+    for servo_id in ids:
+        number = link.ping(servo_id)
+        if number is None:
+            continue
+        model = known.get((Protocol.DYNAMIXEL_1, number))
+        if model is None:
+            continue  # a Feetech servo answers 1.0-style pings too; its own pass names it
+        found.append(FoundServo(Vendor.DYNAMIXEL, "1.0", baud, servo_id, number, model.name,
+                                _firmware(link, model, servo_id)))
+    return found
+
+
+def _scan_feetech(link, baud: int, ids: Sequence[int], found_before: Sequence[FoundServo]) -> list[FoundServo]:
+    taken = {f.servo_id for f in found_before if f.baud_bps == baud and f.protocol == "1.0"}
+    known = _model_numbers((Protocol.FEETECH_STS, Protocol.FEETECH_SCS))
+    found = []
+    for servo_id in ids:
+        raw = link.ping_raw(servo_id)
+        if raw is None or servo_id in taken:
+            continue
+        little, big = int.from_bytes(raw, "little"), int.from_bytes(raw, "big")
+        model = known.get((Protocol.FEETECH_STS, little)) or known.get((Protocol.FEETECH_SCS, big))
+        number = model.model_number if model else little
+        found.append(FoundServo(Vendor.FEETECH, model.protocol.value if model else "sts/scs", baud, servo_id, number,
+                                model.name if model else None, _firmware(link, model, servo_id)))
+    return found
+
+
+def scan_port(port: str, passes: Sequence[ScanPass], ids: Sequence[int], status_timeout_ms: float,
+              progress: Callable[[str], None] = lambda _m: None) -> list[FoundServo]:
+    """Every servo that answers, per protocol family and baud rate."""
+    found: list[FoundServo] = []
+    for scan in passes:
+        for baud in scan.bauds_bps:
+            progress(f"{scan.name} at {baud} bps")
+            link = scan.make_link(port, baud, status_timeout_ms)
+            try:
+                link.open()
+                here = scan.find(link, baud, ids, found)
+            finally:
+                link.close()
+            found.extend(here)
+    return found
+
+
+def _dynamixel_link(protocol: float) -> Callable[..., ServoLink]:
+    def make(port: str, baud: int, status_timeout_ms: float, big_endian: bool = False) -> ServoLink:
+        from robot_idle.bus.dynamixel import DynamixelLink
+
+        return DynamixelLink(port, baud, status_timeout_ms, protocol)
+
+    return make
+
+
+def _feetech_link(port: str, baud: int, status_timeout_ms: float, big_endian: bool = False) -> ServoLink:
+    from robot_idle.bus.feetech import FeetechLink
+
+    return FeetechLink(port, baud, status_timeout_ms, big_endian=big_endian)
+
+
+# name, vendor, protocols, SDK baud rates, link, finder
+FAMILIES = (
+    ("dynamixel 2.0", Vendor.DYNAMIXEL, (Protocol.DYNAMIXEL_2,), DYNAMIXEL_SDK_BAUDS, _dynamixel_link(2.0), _scan_dynamixel_2),
+    ("dynamixel 1.0", Vendor.DYNAMIXEL, (Protocol.DYNAMIXEL_1,), DYNAMIXEL_SDK_BAUDS, _dynamixel_link(1.0), _scan_dynamixel_1),
+    ("feetech", Vendor.FEETECH, (Protocol.FEETECH_STS, Protocol.FEETECH_SCS), FEETECH_SDK_BAUDS, _feetech_link, _scan_feetech),
+)

@@ -1,0 +1,1 @@
+"""Data shipped with the package: robots (sim/), behaviour and mood configs (configs/), hardware files (hardware/)."""

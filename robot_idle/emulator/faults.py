@@ -1,0 +1,115 @@
+"""Faults a test (or a user rehearsing) can inject into a running bus emulator."""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import TYPE_CHECKING, Callable
+
+from robot_idle.emulator.packets import Fate
+from robot_idle.errors import BusError
+
+if TYPE_CHECKING:
+    from robot_idle.emulator.servo import EmulatedServo
+
+
+class FaultInjector:
+    """Per-servo faults; every method is safe to call while the bus thread runs.
+
+    drop_status / corrupt_status act on that servo's next ``count`` status packets (its
+    piece of a Fast Sync Read frame included). A silenced servo neither hears nor answers,
+    as if unplugged. Error bits are in the vendor's encoding (X: Hardware Error Status bits;
+    Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
+    """
+
+    def __init__(self, lock: threading.RLock, servo: Callable[[int], "EmulatedServo"],
+                 all_servos: Callable[[], list["EmulatedServo"]], vanish: Callable[[], None]) -> None:
+        self._lock = lock
+        self._servo = servo
+        self._all_servos = all_servos
+        self._vanish = vanish
+        self._drops: dict[int, int] = {}
+        self._corruptions: dict[int, int] = {}
+        self._silenced: set[int] = set()
+
+    # --- status packets -------------------------------------------------------------------
+
+    def drop_status(self, servo_id: int, count: int = 1) -> None:
+        with self._lock:
+            self._servo(servo_id)
+            self._drops[servo_id] = self._drops.get(servo_id, 0) + count
+
+    def corrupt_status(self, servo_id: int, count: int = 1) -> None:
+        with self._lock:
+            self._servo(servo_id)
+            self._corruptions[servo_id] = self._corruptions.get(servo_id, 0) + count
+
+    def silence(self, servo_id: int) -> None:
+        with self._lock:
+            self._servo(servo_id)
+            self._silenced.add(servo_id)
+
+    def unsilence(self, servo_id: int) -> None:
+        with self._lock:
+            self._silenced.discard(servo_id)
+
+    def is_silenced(self, servo_id: int) -> bool:
+        with self._lock:
+            return servo_id in self._silenced
+
+    def next_fate(self, servo_id: int) -> Fate:
+        """The bus asks once per status packet; pending drops win over corruptions."""
+        with self._lock:
+            if self._drops.get(servo_id, 0) > 0:
+                self._drops[servo_id] -= 1
+                return Fate.DROP
+            if self._corruptions.get(servo_id, 0) > 0:
+                self._corruptions[servo_id] -= 1
+                return Fate.CORRUPT
+            return Fate.SEND
+
+    # --- servo conditions -----------------------------------------------------------------
+
+    def set_error_bits(self, servo_id: int, bits: int) -> None:
+        with self._lock:
+            self._servo(servo_id).inject_error_bits(bits)
+
+    def set_temperature(self, servo_id: int, temperature_c: float) -> None:
+        with self._lock:
+            self._servo(servo_id).set_temperature(temperature_c)
+
+    def ramp_temperature(self, servo_id: int, rate_c_s: float, ceiling_c: float = math.inf) -> None:
+        """Temperature rises at ``rate_c_s`` (until ``ceiling_c``): an overheating servo."""
+        with self._lock:
+            self._servo(servo_id).ramp_temperature(rate_c_s, ceiling_c)
+
+    def set_voltage(self, voltage_v: float, servo_id: int | None = None) -> None:
+        """Supply voltage seen by one servo, or by all of them (a sagging battery) when None."""
+        with self._lock:
+            servos = self._all_servos() if servo_id is None else [self._servo(servo_id)]
+            for servo in servos:
+                servo.set_voltage(voltage_v)
+
+    def power_cycle(self, servo_id: int | None = None) -> None:
+        """Power off and on: unsaved EEPROM writes (Feetech with Lock set) are lost."""
+        with self._lock:
+            servos = self._all_servos() if servo_id is None else [self._servo(servo_id)]
+            for servo in servos:
+                servo.reboot()
+
+    # --- the port ---------------------------------------------------------------------------
+
+    def vanish(self) -> None:
+        """The adapter is unplugged: the pty closes, the host's next read/write fails."""
+        self._vanish()
+
+    def clear(self) -> None:
+        """Forget pending drops, corruptions and silences (conditions stay as set)."""
+        with self._lock:
+            self._drops.clear()
+            self._corruptions.clear()
+            self._silenced.clear()
+
+
+def unknown_servo(servo_id: int, known: list[int], port: str) -> BusError:
+    return BusError(f"emulator on {port}: no servo with id {servo_id}; ids on this bus: {known}")

@@ -1,0 +1,1 @@
+"""Shared vocabulary: poses, sides and rotations, with no dependency beyond numpy and MuJoCo."""

@@ -1,0 +1,1 @@
+"""IMU sources for real robots."""

@@ -1,0 +1,1 @@
+"""The paper's pipeline, one tick: estimate, base controller, gestures, whole-body IK, feedback."""

@@ -1,0 +1,30 @@
+"""ControllerOutput: what the base controller asks of the body each tick (plan frame)."""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+
+
+class Phase(enum.Enum):
+    DOUBLE_SUPPORT = "double_support"
+    SINGLE_SUPPORT = "single_support"
+
+
+@dataclass(frozen=True)
+class ControllerOutput:
+    phase: Phase
+    support: Side
+    support_pose: Pose  # where the support sole is (the IK's base)
+    swing_foot: Pose  # target of the other sole; in double support, where it stands
+    pelvis: Pose
+    com_desired_m: np.ndarray
+    swing_foot_loaded: bool  # True while the other foot still carries weight (it must not move)
+    # Share (0..1) of the gestures' free-foot offset that applies: above 0 only for a foot freed for a
+    # settling shuffle (never a loaded foot, nor a step's swing, which is on its way somewhere).
+    free_foot_gain: float = 0.0

@@ -1,0 +1,345 @@
+"""Settling shuffles in quiet stance: take the weight off a foot, let it shuffle, put it back.
+
+The gestures decide when a shuffle is due and what it looks like (the free foot's offset);
+this cycle makes a foot free for it, safely, and sets it down again:
+
+1. QUIET: both feet loaded. When a shuffle is due and the body is still, the foot that is
+   not the IK's base (the one carrying less) will move;
+2. SHIFT: the pelvis glides sideways until the centre of mass is over the support sole.
+   The foot is freed only once the measured capture point is inside that sole by a
+   margin; a shift that does not get there in time is given up (back to 5);
+3. FREE: the gestures lift the foot and move it; while it is up, its own target glides to
+   a new place near its home spot. If the capture point nears the support sole's edge,
+   the gestures' offset fades out within a fraction of a second (the foot comes down);
+4. SET_DOWN: the foot comes down on its new place and rests there, still unloaded;
+5. RETURN: the new place is that foot's stance pose from now on; the pelvis glides back.
+
+Sag: a position servo holds its goal only up to an error that grows with its load, and a
+leg carrying the whole robot sags (the pelvis rolls down toward the free side by a few
+millimetres at the foot). A free foot targeted at floor height would then still press on
+the floor and drag. While the foot is up and no shuffle moves it, the cycle compares where
+the encoders say the free sole is with where it was asked to be and integrates the gap
+into a bounded correction of its target; the correction holds through the shuffle and
+fades as the weight comes back (the sag goes with the load). The stance places themselves
+stay the plan's, never an encoder reading: noise fed into a stance target shakes the legs.
+"""
+
+from __future__ import annotations
+
+import enum
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import pydantic
+
+from robot_idle.config.loader import StrictModel
+from robot_idle.pipeline.control.support import (
+    convex_hull,
+    distance_outside,
+    lateral_axis,
+    side_sign,
+    sole_corners,
+)
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.profiles import Quintic
+from robot_idle.pipeline.gestures.shuffle import ShuffleStatus
+from robot_idle.geometry.pose import Pose
+from robot_idle.robot.model import FootGeometry
+from robot_idle.geometry.side import Side
+
+
+class ShuffleSource(Protocol):
+    """Where shuffles come from (the gestures)."""
+
+    def shuffle_status(self) -> ShuffleStatus: ...
+
+    def pelvis_offset_m(self) -> np.ndarray: ...
+
+
+class ShufflePhase(enum.Enum):
+    QUIET = "quiet"
+    SHIFT = "shift"
+    FREE = "free"
+    SET_DOWN = "set_down"
+    RETURN = "return"
+
+
+class SettleShuffleSettings(StrictModel):
+    """configs/behaviour.yaml ``stand: shuffles:``."""
+
+    enabled: bool = pydantic.Field(True, description="free a foot now and then for the gestures' settling shuffles")
+    shift_s: float = pydantic.Field(1.4, ge=0.3, le=5.0, description="pelvis glide onto the support foot, and back")
+    com_depth_m: float = pydantic.Field(
+        0.026, ge=0.0, le=0.1,
+        description="the centre of mass goes this far past the support sole's inner edge (at most over its centre)")
+    max_shift_m: float = pydantic.Field(
+        0.034, ge=0.0, le=0.1,
+        description="the pelvis moves at most this far sideways: past what the hips' roll range gives, the IK "
+                    "would straighten the support knee")
+    still_speed_m_s: float = pydantic.Field(
+        0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this")
+    unload_margin_m: float = pydantic.Field(
+        0.015, ge=0.0, le=0.05,
+        description="the capture point must be this deep inside the support sole before the other foot is freed")
+    abort_margin_m: float = pydantic.Field(
+        0.0, ge=0.0, le=0.05,
+        description="the free foot comes down at once when the capture point is less than this inside the sole")
+    wait_unloaded_s: float = pydantic.Field(0.8, ge=0.0, le=5.0,
+                                            description="give up a shift that has not unloaded the foot after this long")
+    wait_shuffle_s: float = pydantic.Field(2.0, ge=0.1, le=10.0,
+                                           description="put the foot back if no shuffle started this long after it was freed")
+    unweight_lift_m: float = pydantic.Field(
+        0.006, ge=0.0, le=0.03,
+        description="the freed foot's target rises this much first: a loaded position-servo leg sags, so a foot "
+                    "targeted at floor height still presses on the floor")
+    unweight_s: float = pydantic.Field(0.5, ge=0.05, le=2.0, description="time the freed foot takes to rise")
+    set_down_s: float = pydantic.Field(0.4, ge=0.05, le=2.0,
+                                       description="the foot comes down on its new place and rests, unloaded, this long "
+                                                   "before the weight returns")
+    abort_s: float = pydantic.Field(0.25, ge=0.02, le=1.0, description="an aborted shuffle's foot is down within this long")
+    quiet_between_s: float = pydantic.Field(2.0, ge=0.0, le=60.0, description="quiet double stance between two cycles")
+    sag_gain_per_s: float = pydantic.Field(8.0, ge=0.0, le=50.0,
+                                           description="how fast the free foot's sag correction closes the gap")
+    max_sag_correction_m: float = pydantic.Field(0.012, ge=0.0, le=0.05, description="bound of that correction")
+    home_radius_m: float = pydantic.Field(0.012, ge=0.0, le=0.05,
+                                          description="a new place stays this near the foot's home spot")
+    inward_limit_m: float = pydantic.Field(0.004, ge=0.0, le=0.03,
+                                           description="and at most this much nearer the other foot")
+
+
+@dataclass(frozen=True)
+class ShuffleTargets:
+    """This tick's part of the controller output."""
+
+    pelvis_shift_m: np.ndarray  # added to the stance pelvis (and the desired CoM)
+    swing_foot: Pose  # target of the moving foot (its stance pose while loaded)
+    loaded: bool  # the moving foot carries weight (it must not move)
+    free_foot_gain: float  # share of the gestures' free-foot offset that applies (0..1)
+    locked: bool  # the support foot must not change (a cycle is under way)
+
+
+class _Glide:
+    """A smooth move of a vector to a goal: quintic, starting from the present position,
+    velocity and acceleration (a retarget mid-move has no kink), ending at rest."""
+
+    def __init__(self, start: np.ndarray) -> None:
+        self._move = Quintic.hold(np.asarray(start, dtype=float))
+
+    def to(self, goal: np.ndarray, t0_s: float, duration_s: float) -> None:
+        """Start at ``t0_s`` (now or later) from where the glide is then."""
+        m = self._move
+        self._move = Quintic.between(t0_s, max(duration_s, 1e-3), m.position(t0_s), np.asarray(goal, dtype=float),
+                                     m.velocity(t0_s), m.acceleration(t0_s))
+
+    def stop(self, t_s: float, duration_s: float) -> None:
+        """Come to rest within ``duration_s``, about where the present velocity carries it."""
+        m = self._move
+        v = m.velocity(t_s)
+        self._move = Quintic.between(t_s, duration_s, m.position(t_s), m.position(t_s) + 0.5 * duration_s * v, v,
+                                     m.acceleration(t_s))
+
+    @property
+    def goal(self) -> np.ndarray:
+        return self._move.target.copy()
+
+    def at(self, t_s: float) -> np.ndarray:
+        return self._move.position(t_s).copy()
+
+    def done(self, t_s: float) -> bool:
+        return t_s >= self._move.end_s
+
+
+# The foot's own glide to its new place runs while the gestures' lift is well up.
+_GLIDE_FROM, _GLIDE_TO = 0.2, 0.8
+
+
+class SettleShuffle:
+    """The shuffle cycle's state; ``step`` once per tick with the support foot and the feet's poses."""
+
+    def __init__(self, home: dict[Side, Pose], soles: dict[Side, FootGeometry], source: ShuffleSource,
+                 settings: SettleShuffleSettings | None = None) -> None:
+        self.settings = settings or SettleShuffleSettings()
+        self.source = source
+        self.home = {side: home[side].pos_m.copy() for side in Side}
+        self.soles = soles
+        self.phase = ShufflePhase.QUIET
+        self.shuffles_done = 0
+        self.aborted = 0
+        self._phase_t0_s = -np.inf
+        self._last_t_s = 0.0
+        self._quiet_since_s = 0.0
+        self._shift = _Glide(np.zeros(3))
+        self._shift_goal = np.zeros(3)
+        self._foot = _Glide(np.zeros(3))
+        self._gain = _Glide(np.zeros(1))
+        self._aborting = False
+        self._lift = _Glide(np.zeros(1))
+        # The free foot's sag correction: what the last cycle on that support foot ended with,
+        # glided in as the foot unloads, plus what this cycle integrates; faded as the weight returns.
+        self._sag = _Glide(np.zeros(3))
+        self._sag_integral = np.zeros(3)
+        self._learned_sag = {side: np.zeros(3) for side in Side}
+        self._moving: ShuffleStatus | None = None
+
+    def _depth_inside(self, support: Side, feet: dict[Side, Pose], point_xy: np.ndarray) -> float:
+        """How deep ``point_xy`` lies inside the support sole (negative: outside)."""
+        hull = convex_hull(sole_corners(feet[support], self.soles[support]))
+        return -distance_outside(point_xy, hull)
+
+    def _enter(self, phase: ShufflePhase, t_s: float) -> None:
+        self.phase, self._phase_t0_s = phase, t_s
+
+    def _new_place(self, moving: Side, excursion_m: np.ndarray) -> np.ndarray:
+        """Near home: within ``home_radius_m``, and no more than ``inward_limit_m`` toward the other foot."""
+        s = self.settings
+        offset = np.array([excursion_m[0], excursion_m[1], 0.0])
+        norm = float(np.linalg.norm(offset))
+        if norm > s.home_radius_m:
+            offset *= s.home_radius_m / norm
+        inward = -side_sign(moving)  # toward the other foot, in y
+        offset[1] = inward * min(inward * offset[1], s.inward_limit_m)
+        return self.home[moving] + offset
+
+    def _over_support(self, support: Side, feet: dict[Side, Pose], from_m: np.ndarray) -> np.ndarray:
+        """The sideways shift that takes the centre of mass from ``from_m`` to ``com_depth_m`` past the
+        support sole's inner edge. Only as far as needed: the hips' roll range is small on many robots,
+        and the IK straightens the knees when the pelvis asks for more than the hips can give."""
+        outward = side_sign(support) * lateral_axis(feet)  # from the other foot toward the support sole
+        centre = float(feet[support].pos_m[:2] @ outward)
+        half_width = 0.5 * self.soles[support].width_m
+        goal = centre - half_width + min(self.settings.com_depth_m, half_width)
+        shift = min(max(0.0, goal - float(from_m[:2] @ outward)), self.settings.max_shift_m) * outward
+        return np.array([shift[0], shift[1], 0.0])
+
+    def step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:
+        """This tick's targets, and the moving foot's new stance pose once it is down on it."""
+        targets, landed = self._step(state, support, feet)
+        self._last_t_s = state.t_s
+        return targets, landed
+
+    def _step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:
+        s = self.settings
+        t = state.t_s
+        moving = support.other
+        landed: Pose | None = None
+        if self.phase is ShufflePhase.QUIET:
+            still = float(np.linalg.norm(state.com_vel_m_s[:2])) < s.still_speed_m_s
+            rested = t - self._quiet_since_s >= s.quiet_between_s
+            if s.enabled and rested and still and self.source.shuffle_status().due:
+                mid = 0.5 * (feet[Side.LEFT].pos_m + feet[Side.RIGHT].pos_m)
+                self._shift_goal = self._over_support(support, feet, mid)
+                self._shift.to(self._shift_goal, t, s.shift_s)
+                self._enter(ShufflePhase.SHIFT, t)
+        elif self.phase is ShufflePhase.SHIFT:
+            deep = self._depth_inside(support, feet, state.capture_point_m)
+            if self._shift.done(t) and deep >= s.unload_margin_m:
+                self._foot = _Glide(feet[moving].pos_m)
+                # The gestures get the foot once it is up (their settle time counts from then).
+                self._gain = _Glide(np.zeros(1))
+                self._gain.to(np.ones(1), t + s.unweight_s, 1e-3)
+                self._aborting = False
+                self._lift = _Glide(np.zeros(1))
+                self._lift.to(np.array([s.unweight_lift_m]), t, s.unweight_s)
+                self._sag = _Glide(np.zeros(3))
+                self._sag.to(self._learned_sag[support], t, s.unweight_s)
+                self._sag_integral = np.zeros(3)
+                self._moving = None
+                self._enter(ShufflePhase.FREE, t)
+            elif t - self._phase_t0_s > s.shift_s + s.wait_unloaded_s:
+                self._return(t)
+        elif self.phase is ShufflePhase.FREE:
+            self._free_step(state, support, feet, moving)
+        elif self.phase is ShufflePhase.SET_DOWN:
+            if t - self._phase_t0_s >= s.set_down_s:
+                landed = Pose(self._foot.goal.copy(), feet[moving].rot)
+                self._return(t)
+                total = self._sag_now(t)
+                self._learned_sag[support] = total
+                self._sag, self._sag_integral = _Glide(total), np.zeros(3)
+                self._sag.to(np.zeros(3), t, s.shift_s)  # the sag goes as the weight returns
+        elif self.phase is ShufflePhase.RETURN and self._shift.done(t):
+            self.phase = ShufflePhase.QUIET
+            self._quiet_since_s = t
+        unloaded = self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
+        stance = landed if landed is not None else feet[moving]
+        swing = stance
+        if unloaded:
+            swing = Pose(self._planned(t), stance.rot)
+        if unloaded or self.phase is ShufflePhase.RETURN:
+            swing = Pose(swing.pos_m + self._sag_now(t), swing.rot)
+        gain = min(max(float(self._gain.at(t)[0]), 0.0), 1.0) if self.phase is ShufflePhase.FREE else 0.0
+        targets = ShuffleTargets(self._shift.at(t) + self._hold_sway(t), swing, loaded=not unloaded, free_foot_gain=gain,
+                                 locked=self.phase is not ShufflePhase.QUIET)
+        return targets, landed
+
+    def _hold_sway(self, t_s: float) -> np.ndarray:
+        """Cancels the gestures' sideways pelvis offset (sway, weight shift) in proportion to how far
+        the cycle has shifted the weight: over one foot, a sway toward the free foot would take the
+        centre of mass off the support sole."""
+        if self.phase is ShufflePhase.QUIET:
+            return np.zeros(3)
+        goal = float(np.linalg.norm(self._shift_goal))
+        if goal < 1e-6:
+            return np.zeros(3)
+        direction = self._shift_goal / goal
+        progress = min(max(float(self._shift.at(t_s) @ direction) / goal, 0.0), 1.0)
+        sideways = float(self.source.pelvis_offset_m() @ direction)
+        return -progress * sideways * direction
+
+    def _planned(self, t_s: float) -> np.ndarray:
+        """The free foot's own target (the gestures' shuffle comes on top)."""
+        return self._foot.at(t_s) + np.array([0.0, 0.0, float(self._lift.at(t_s)[0])])
+
+    def _sag_now(self, t_s: float) -> np.ndarray:
+        total = self._sag.at(t_s) + self._sag_integral
+        norm = float(np.linalg.norm(total))
+        bound = self.settings.max_sag_correction_m
+        return total * (bound / norm) if norm > bound else total
+
+    def _correct_sag(self, state: BodyState, dt_s: float) -> None:
+        if state.other_sole_m is None:
+            return
+        gap = self._planned(state.t_s) - state.other_sole_m
+        self._sag_integral = self._sag_integral + self.settings.sag_gain_per_s * dt_s * gap
+        # Anti-windup: the integral never carries the total past its bound.
+        self._sag_integral = self._sag_now(state.t_s) - self._sag.at(state.t_s)
+
+    def _free_step(self, state: BodyState, support: Side, feet: dict[Side, Pose], moving: Side) -> None:
+        s = self.settings
+        t = state.t_s
+        status = self.source.shuffle_status()
+        aborting = self._aborting
+        # Only before the shuffle: while the foot moves, the servos' lag is no sag.
+        if self._moving is None and not aborting:
+            self._correct_sag(state, max(0.0, t - self._last_t_s))
+        if self._moving is None and not aborting and status.start_s >= self._phase_t0_s:
+            self._moving = status
+            d = status.duration_s
+            self._foot.to(self._new_place(moving, status.excursion_m), status.start_s + _GLIDE_FROM * d,
+                          (_GLIDE_TO - _GLIDE_FROM) * d)
+        if not aborting and self._depth_inside(support, feet, state.capture_point_m) < s.abort_margin_m:
+            # Losing balance over the support foot: the foot comes down now, where it is.
+            self._gain.to(np.zeros(1), t, s.abort_s)
+            self._lift.to(np.zeros(1), t, s.abort_s)
+            self._foot.stop(t, s.abort_s)
+            self.aborted += 1
+            self._aborting = aborting = True
+        if aborting:
+            if self._gain.done(t):
+                self._enter(ShufflePhase.SET_DOWN, t)
+            return
+        if self._moving is not None and t >= self._moving.end_s:
+            self.shuffles_done += 1
+            self._set_down(t)
+        elif self._moving is None and t - self._phase_t0_s > s.wait_shuffle_s:
+            self._set_down(t)  # nothing came: the foot comes down where it rose
+
+    def _set_down(self, t_s: float) -> None:
+        # Down in the first half of the phase, then at rest while the servos settle onto the place.
+        self._lift.to(np.zeros(1), t_s, 0.5 * self.settings.set_down_s)
+        self._enter(ShufflePhase.SET_DOWN, t_s)
+
+    def _return(self, t_s: float) -> None:
+        self._shift.to(np.zeros(3), t_s, self.settings.shift_s)
+        self._enter(ShufflePhase.RETURN, t_s)

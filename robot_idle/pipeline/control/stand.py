@@ -1,0 +1,85 @@
+"""Standing: both feet planted, the pelvis held over them, weight carried by the nearer foot.
+
+This controller does not step. It keeps the nominal stance, takes the weight shift the
+gestures ask for, and names the support foot (the IK's base) as the foot nearer the
+centre of mass, with hysteresis so the base does not flip back and forth.
+
+Given a shuffle source (the gestures), it also frees the other foot now and then for a
+settling shuffle (SettleShuffle): weight onto the support foot first, the foot reported
+unloaded only then, set down at its new place, weight back. The support foot stays put.
+"""
+
+from __future__ import annotations
+
+import pydantic
+
+from robot_idle.config.loader import StrictModel
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.output import ControllerOutput, Phase
+from robot_idle.pipeline.control.settle_shuffle import (
+    SettleShuffle,
+    SettleShuffleSettings,
+    ShufflePhase,
+    ShuffleSource,
+)
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.geometry.pose import Pose
+from robot_idle.robot.model import FootGeometry
+from robot_idle.geometry.side import Side
+
+
+class StandSettings(StrictModel):
+    """configs/behaviour.yaml ``stand:``."""
+
+    support_switch_hysteresis_m: float = pydantic.Field(
+        0.004, ge=0.0, le=0.05, description="the IK's base moves to the other foot once the CoM is this far past the middle")
+    shuffles: SettleShuffleSettings = SettleShuffleSettings()
+
+
+class StandController:
+    """``cycle(state, dt) -> ControllerOutput`` for quiet stance."""
+
+    def __init__(self, nominal: NominalBody, settings: StandSettings | None = None,
+                 soles: dict[Side, FootGeometry] | None = None, shuffle_source: ShuffleSource | None = None) -> None:
+        self.nominal = nominal
+        self.settings = settings or StandSettings()
+        self.feet: dict[Side, Pose] = dict(nominal.feet)
+        self.support = Side.LEFT
+        self.shuffles: SettleShuffle | None = None
+        if soles is not None and shuffle_source is not None:
+            self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, self.settings.shuffles)
+
+    def initial_support(self) -> tuple[Side, Pose]:
+        return self.support, self.feet[self.support]
+
+    def _update_support(self, state: BodyState) -> None:
+        feet = self.feet
+        mid_y = 0.5 * (feet[Side.LEFT].pos_m[1] + feet[Side.RIGHT].pos_m[1])
+        offset = float(state.com_m[1] - mid_y)
+        h = self.settings.support_switch_hysteresis_m
+        if self.support is Side.LEFT and offset < -h:
+            self.support = Side.RIGHT
+        elif self.support is Side.RIGHT and offset > h:
+            self.support = Side.LEFT
+
+    def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
+        pelvis, com = self.nominal.pelvis, self.nominal.com_m.copy()
+        swing, loaded, gain = self.feet[self.support.other], True, 0.0
+        locked = False
+        if state is not None and self.shuffles is not None:
+            targets, landed = self.shuffles.step(state, self.support, self.feet)
+            if landed is not None:
+                self.feet[self.support.other] = landed
+            locked = targets.locked
+            swing, loaded, gain = targets.swing_foot, targets.loaded, targets.free_foot_gain
+            pelvis = Pose(pelvis.pos_m + targets.pelvis_shift_m, pelvis.rot)
+            com = com + targets.pelvis_shift_m
+        if state is not None and not locked:
+            self._update_support(state)
+            swing = self.feet[self.support.other]
+        support = self.support
+        return ControllerOutput(
+            phase=Phase.DOUBLE_SUPPORT if loaded else Phase.SINGLE_SUPPORT, support=support,
+            support_pose=self.feet[support], swing_foot=swing, pelvis=pelvis, com_desired_m=com,
+            swing_foot_loaded=loaded, free_foot_gain=gain,
+        )

@@ -1,0 +1,111 @@
+"""The body state with the support foot's tipping put back in.
+
+The estimator anchors the support sole flat at its plan pose. When a push rolls the robot
+onto a sole's edge (the capture point has left the foot), the whole body rotates about that
+edge with the joints barely moving: kinematics alone misses it and the capture point comes
+out small and late, just when a step is needed. The IMU sees the rotation. Comparing the
+IMU's up direction with the kinematic trunk's gives the sole's tilt; rotating the kinematic
+centre of mass about the support sole by that tilt gives where the mass really is over the
+ground, and its rate the velocity the capture point needs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from robot_idle.pipeline.control.pendulum import natural_frequency
+from robot_idle.pipeline.estimate import BodyState, Estimator
+from robot_idle.geometry.pose import Pose
+from robot_idle.runtime.measured import Measured
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+
+WORLD_UP = np.array([0.0, 0.0, 1.0])
+
+
+def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame."""
+    u = up_in_plan / max(float(np.linalg.norm(up_in_plan)), 1e-12)
+    axis = np.cross(u, WORLD_UP)
+    s, c = float(np.linalg.norm(axis)), float(u @ WORLD_UP)
+    if s < 1e-12:
+        return np.eye(3)
+    k = axis / s
+    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    angle = math.atan2(s, c)
+    return np.eye(3) + math.sin(angle) * kx + (1.0 - math.cos(angle)) * (kx @ kx)
+
+
+@dataclass(frozen=True)
+class TippedBodyState(BodyState):
+    """BodyState whose CoM, CoM velocity and capture point are in the level frame.
+
+    ``level_rot`` maps plan-frame vectors about the support sole (``pivot_m``) into the
+    gravity-aligned frame; identity while the support sole is flat.
+    """
+
+    level_rot: np.ndarray = dataclasses.field(default_factory=lambda: np.eye(3))
+    pivot_m: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
+    other_sole_m: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))  # the non-support sole, level frame
+
+    def to_plan(self, point_level_m: np.ndarray) -> np.ndarray:
+        """A point given in the level frame, expressed in the (tipped) plan frame the IK works in."""
+        return self.pivot_m + self.level_rot.T @ (point_level_m - self.pivot_m)
+
+    @property
+    def sole_tilt_rad(self) -> float:
+        return float(math.acos(max(-1.0, min(1.0, self.level_rot[2, 2]))))
+
+
+class TippingEstimator(Estimator):
+    """An Estimator whose states include the support sole's tilt seen by the IMU."""
+
+    def __init__(self, robot: RobotModel, com_velocity_cutoff_hz: float = 12.0) -> None:
+        super().__init__(robot, com_velocity_cutoff_hz)
+        self._level_com: np.ndarray | None = None
+        self._level_vel = np.zeros(3)
+        self._level_t = 0.0
+        self._level_support: Side | None = None
+
+    def reset(self) -> None:
+        super().reset()
+        self._level_com = None
+        self._level_vel = np.zeros(3)
+        self._level_support = None
+
+    def update(self, measured: Measured, support: Side, support_pose: Pose) -> TippedBodyState:
+        state = super().update(measured, support, support_pose)
+        level = np.eye(3)
+        if measured.imu is not None and self._imu_in_trunk is not None:
+            imu_rot = np.zeros(9)
+            mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
+            trunk_world = imu_rot.reshape(3, 3) @ self._imu_in_trunk.T
+            # World up in trunk coordinates (yaw-free), then in the plan frame.
+            up_plan = self.kinematics.trunk_pose().rot @ (trunk_world.T @ WORLD_UP)
+            level = level_rotation(up_plan)
+        pivot = support_pose.pos_m
+        com = pivot + level @ (state.com_m - pivot)
+        other = pivot + level @ (self.kinematics.sole_pose(support.other).pos_m - pivot)
+        t = measured.t_s
+        # A new support sole re-anchors the kinematics: the CoM estimate jumps by the anchor's
+        # error, which is no motion; keep the velocity through that tick.
+        same_anchor = self._level_support is support
+        self._level_support = support
+        if self._level_com is not None and t > self._level_t and same_anchor:
+            dt = t - self._level_t
+            alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt)
+            self._level_vel = self._level_vel + alpha * ((com - self._level_com) / dt - self._level_vel)
+        self._level_com = com
+        self._level_t = t
+        omega = natural_frequency(float(com[2] - pivot[2]))
+        capture = com[:2] + self._level_vel[:2] / omega
+        return TippedBodyState(**{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState)
+                                  if f.name != "other_sole_m"}
+                               | {"com_m": com, "com_vel_m_s": self._level_vel.copy(), "capture_point_m": capture,
+                                  "omega_rad_s": omega},
+                               level_rot=level, pivot_m=np.asarray(pivot, dtype=float).copy(), other_sole_m=other)

@@ -1,0 +1,90 @@
+"""BodyState from what the robot senses: joint encoders and the IMU.
+
+The centre of mass comes from foot-anchored kinematics (the support sole is where the
+plan put it); the trunk's tilt comes from the IMU where there is one. Their difference
+is the support foot tipping, which kinematics alone cannot see.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from robot_idle.geometry.pose import Pose
+from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.runtime.measured import Measured
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+
+GRAVITY_M_S2 = 9.81
+FALLEN_TILT_RAD = math.radians(45.0)
+
+
+@dataclass(frozen=True)
+class BodyState:
+    """The robot's state in the plan frame (ground-fixed, support sole anchored)."""
+
+    t_s: float
+    support: Side
+    com_m: np.ndarray
+    com_vel_m_s: np.ndarray
+    capture_point_m: np.ndarray  # (2,) instantaneous capture point on the ground
+    omega_rad_s: float  # LIPM natural frequency sqrt(g / z_com)
+    trunk_tilt_rad: float  # from the IMU when present, else from kinematics
+    kinematic_tilt_rad: float
+    fallen: bool
+    other_sole_m: np.ndarray | None = None  # where the non-support sole is, from the joint encoders
+
+
+def _tilt_of(rot: np.ndarray) -> float:
+    return float(math.acos(max(-1.0, min(1.0, rot[2, 2]))))
+
+
+class Estimator:
+    """Turns Measured into BodyState, with the support sole anchored at its plan pose."""
+
+    def __init__(self, robot: RobotModel, com_velocity_cutoff_hz: float = 12.0) -> None:
+        self.robot = robot
+        self.kinematics = AnchoredKinematics(robot)
+        self._cutoff_hz = com_velocity_cutoff_hz
+        self._imu_in_trunk: np.ndarray | None = None
+        self._last_com: np.ndarray | None = None
+        self._last_t = 0.0
+        self._com_vel = np.zeros(3)
+
+    def reset(self) -> None:
+        self._last_com = None
+        self._com_vel = np.zeros(3)
+
+    def update(self, measured: Measured, support: Side, support_pose: Pose) -> BodyState:
+        kin = self.kinematics
+        kin.solve(measured.q_rad, support, support_pose)
+        com = kin.com_m()
+        trunk_rot = kin.trunk_pose().rot
+        kin_tilt = _tilt_of(trunk_rot)
+        tilt = kin_tilt
+        if measured.imu is not None:
+            imu_rot = np.zeros(9)
+            mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
+            imu_world = imu_rot.reshape(3, 3)
+            if self._imu_in_trunk is None:
+                _, imu_frame_rot = self.robot.imu_frame.pose(kin.data)
+                self._imu_in_trunk = trunk_rot.T @ imu_frame_rot
+            tilt = _tilt_of(imu_world @ self._imu_in_trunk.T)
+        if self._last_com is not None and measured.t_s > self._last_t:
+            dt = measured.t_s - self._last_t
+            raw = (com - self._last_com) / dt
+            alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt)
+            self._com_vel = self._com_vel + alpha * (raw - self._com_vel)
+        self._last_com = com
+        self._last_t = measured.t_s
+        height = max(1e-3, float(com[2] - support_pose.pos_m[2]))
+        omega = math.sqrt(GRAVITY_M_S2 / height)
+        capture = com[:2] + self._com_vel[:2] / omega
+        return BodyState(t_s=measured.t_s, support=support, com_m=com, com_vel_m_s=self._com_vel.copy(),
+                         capture_point_m=capture, omega_rad_s=omega, trunk_tilt_rad=tilt,
+                         kinematic_tilt_rad=kin_tilt, fallen=tilt > FALLEN_TILT_RAD,
+                         other_sole_m=kin.sole_pose(support.other).pos_m.copy())

@@ -1,0 +1,69 @@
+"""Feedback from the IK to the controller (the paper's ankle-torque-like correction).
+
+Gestures move arms, head and trunk; the IK may fall short of a target or hit a limit.
+Both move the centre of mass away from where the controller wants it. This stage
+computes the whole-body CoM of what the IK actually achieved, compares it with the
+controller's desired CoM (plus the weight shift the gestures asked for on purpose), and
+integrates the horizontal gap into a pelvis correction for the next tick, so the CoM
+returns over the feet: the kinematic equivalent of an ankle torque. The correction is
+bounded, and leaks away when the gap closes.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import pydantic
+
+from robot_idle.config.loader import StrictModel
+
+from robot_idle.pipeline.control.output import ControllerOutput
+from robot_idle.pipeline.ik.result import IKResult
+from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.robot.model import RobotModel
+
+
+class FeedbackSettings(StrictModel):
+    """configs/behaviour.yaml ``feedback:``."""
+
+    gain_per_s: float = pydantic.Field(4.0, ge=0, le=100, description="integral gain on the CoM gap")
+    max_correction_m: float = pydantic.Field(0.015, ge=0, le=0.1)
+    leak_per_s: float = pydantic.Field(0.2, ge=0, le=100, description="how fast an unneeded correction decays")
+
+
+@dataclass(frozen=True)
+class FeedbackState:
+    pelvis_correction_m: np.ndarray  # (3,), plan frame, z always 0
+    com_gap_m: np.ndarray  # (2,) desired - achieved CoM, ground plane
+    ik_pelvis_error_m: float
+
+
+class CoMFeedback:
+    def __init__(self, robot: RobotModel, settings: FeedbackSettings | None = None) -> None:
+        self.settings = settings or FeedbackSettings()
+        self._kin = AnchoredKinematics(robot)
+        self._correction = np.zeros(3)
+        self.state = FeedbackState(np.zeros(3), np.zeros(2), 0.0)
+
+    def reset(self) -> None:
+        self._correction = np.zeros(3)
+
+    @property
+    def pelvis_correction_m(self) -> np.ndarray:
+        return self._correction.copy()
+
+    def update(self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float) -> FeedbackState:
+        s = self.settings
+        self._kin.solve(result.q_rad, out.support, out.support_pose)
+        achieved = self._kin.com_m()
+        desired_xy = out.com_desired_m[:2] + intended_shift_m[:2]
+        gap = desired_xy - achieved[:2]
+        corr = self._correction
+        corr[:2] += s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
+        norm = float(np.linalg.norm(corr[:2]))
+        if norm > s.max_correction_m:
+            corr[:2] *= s.max_correction_m / norm
+        pelvis_err = result.residuals["pelvis"].position_error_m if "pelvis" in result.residuals else 0.0
+        self.state = FeedbackState(corr.copy(), gap, float(pelvis_err))
+        return self.state

@@ -1,0 +1,102 @@
+"""Occasional events (glances, weight shifts, pose changes) at a rate that may change.
+
+Events form a renewal process in "event time": the integral of the rate (events per
+minute / 60). The gap to the next event is drawn from a gamma distribution with mean
+one event and shape ``regularity`` (1 is a Poisson process, larger is steadier). When
+the rate changes mid-gap, the next event simply comes sooner or later; its exact time
+is found by bisection on the rate's integral, so it does not depend on the tick rate.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from robot_idle.pipeline.gestures.blending import ParamBlend
+
+_BISECTIONS = 40
+
+
+class EventTimer:
+    """When the next event of one kind is due."""
+
+    def __init__(self, rng: np.random.Generator) -> None:
+        self._rng = rng
+        self._threshold = np.inf
+
+    def arm(self, level_now: float, regularity: float) -> None:
+        """Draw the gap to the next event, counted from the event-time ``level_now``."""
+        shape = max(regularity, 1e-3)
+        self._threshold = level_now + float(self._rng.gamma(shape, 1.0 / shape))
+
+    def make_due(self, level_now: float) -> None:
+        self._threshold = level_now
+
+    def reached(self, level_now: float) -> bool:
+        """Whether the next event is due at event-time ``level_now`` (nothing is consumed)."""
+        return level_now >= self._threshold
+
+    def due_time(self, level: Callable[[float], float], t_lo_s: float, t_hi_s: float, level_hi: float) -> float | None:
+        """Time in (t_lo_s, t_hi_s] at which the event level reaches the threshold, or None.
+
+        ``level`` is the event time as a (non-decreasing) function of time; ``level_hi`` is its value at ``t_hi_s``.
+        """
+        if level_hi < self._threshold:
+            return None
+        lo, hi = t_lo_s, t_hi_s
+        if level(lo) >= self._threshold:
+            return lo
+        for _ in range(_BISECTIONS):
+            mid = 0.5 * (lo + hi)
+            if level(mid) >= self._threshold:
+                hi = mid
+            else:
+                lo = mid
+        return hi
+
+
+class EventStream:
+    """Due times of one kind of event whose rate and regularity are mood parameters.
+
+    ``pop_due`` returns each event time once, in order; an event may be held back until
+    ``earliest_s`` (e.g. the end of a minimum fixation) and then happens exactly then.
+    """
+
+    def __init__(self, rng: np.random.Generator, rate_per_min_index: int, regularity_index: int) -> None:
+        self._timer = EventTimer(rng)
+        self._rate_index = rate_per_min_index
+        self._regularity_index = regularity_index
+        self._t_last_s: float | None = None
+
+    def _level(self, blend: ParamBlend, t_s: float) -> float:
+        return blend.integral_of(self._rate_index, t_s) / 60.0
+
+    def start(self, t_s: float, blend: ParamBlend) -> None:
+        self._t_last_s = t_s
+        self._timer.arm(self._level(blend, t_s), float(blend.value(t_s)[self._regularity_index]))
+
+    def expedite(self, t_s: float, blend: ParamBlend) -> None:
+        """Make the next event due at ``t_s`` (or as soon after as allowed): a mood change resettles everything."""
+        if self._t_last_s is not None:
+            self._timer.make_due(self._level(blend, t_s))
+
+    @property
+    def running(self) -> bool:
+        return self._t_last_s is not None
+
+    def is_due(self, t_s: float, blend: ParamBlend) -> bool:
+        """Whether an event is due at ``t_s`` and waiting to be popped (a look, nothing is consumed)."""
+        return self._t_last_s is not None and self._timer.reached(self._level(blend, t_s))
+
+    def pop_due(self, t_s: float, blend: ParamBlend, earliest_s: float = -np.inf) -> float | None:
+        if self._t_last_s is None:
+            return None
+        due = self._timer.due_time(lambda t: self._level(blend, t), self._t_last_s, t_s, self._level(blend, t_s))
+        if due is None or max(due, earliest_s) > t_s:
+            self._t_last_s = t_s
+            return None
+        due = max(due, earliest_s)
+        self._t_last_s = due
+        self._timer.arm(self._level(blend, due), float(blend.value(due)[self._regularity_index]))
+        return due

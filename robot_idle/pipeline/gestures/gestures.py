@@ -1,0 +1,219 @@
+"""The gesture mixer: one object the behaviour pipeline samples each tick.
+
+It keeps the mood's parameters as a blended vector (mood changes and live edits glide
+in over ``blend_s``), runs the parts (glances, breathing, weight shifts, arm poses,
+shuffles, sway noise) on it, and sums their offsets per end effector:
+
+  gaze        = glance + fixation drift (+ the posture's head pitch)
+  trunk rpy   = posture + sway + weight-shift posture + breathing pitch + the trunk's share of a glance
+  head        = gaze - trunk (the head turns back as the trunk turns, so the gaze holds)
+  pelvis      = posture + sway + weight shift (y) + breathing (z)
+  hands       = posture + arm pose + sway + breathing (z), mirrored in y for the right hand,
+                and kept within the stance's reach from the shoulder (a swinging arm)
+  free foot   = settling shuffles, only while the foot carries no weight
+
+then fades the whole in at start-up and keeps it inside GestureLimits. Output depends
+only on the seed, the sample times and the history of set_mood/reload calls.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from robot_idle.errors import ConfigError, TargetError
+from robot_idle.pipeline.gestures.arm_poses import ArmPoses, HandPoses
+from robot_idle.pipeline.gestures.blending import ParamBlend
+from robot_idle.pipeline.gestures.breathing import Breathing
+from robot_idle.pipeline.gestures.glances import Glance, Glances
+from robot_idle.pipeline.gestures.limits import (
+    GestureLimits,
+    SpeedCap,
+    soft_saturate,
+    within_reach,
+)
+from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
+from robot_idle.pipeline.gestures.moods import BlendSpeeds, MoodLibrary
+from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES, GestureOffsets
+from robot_idle.profiles import smootherstep
+from robot_idle.pipeline.gestures.shuffle import Shuffle, ShuffleStatus
+from robot_idle.pipeline.gestures.sway import Sway
+from robot_idle.pipeline.gestures.weight_shift import Stance, WeightShift
+
+# Shortest blend set_mood accepts: anything shorter would look like a jump.
+MIN_BLEND_S = 0.25
+
+_MASK64 = (1 << 64) - 1
+_FOOT = np.array([name.startswith("free_foot") for name in CHANNEL_NAMES])
+
+_I_HEAD_PITCH = LAYOUT.index("posture.head_pitch_rad")
+_I_PELVIS = LAYOUT.indices(*(f"posture.pelvis_xyz_m[{i}]" for i in range(3)))
+_I_TRUNK = LAYOUT.indices(*(f"posture.trunk_rpy_rad[{i}]" for i in range(3)))
+_I_HANDS = LAYOUT.indices(*(f"posture.hands_xyz_m[{i}]" for i in range(3)))
+_I_BREATH_LIFT = LAYOUT.index("breathing.pelvis_lift_m")
+_I_BREATH_PITCH = LAYOUT.index("breathing.trunk_pitch_rad")
+_I_BREATH_HANDS = LAYOUT.index("breathing.hand_lift_m")
+_MIRROR_Y = np.array([1.0, -1.0, 1.0])
+_PART_SLOTS = {part: LAYOUT.part_slots(part) for part in BODY_PARTS}
+
+
+def blend_durations_s(present: np.ndarray, target: np.ndarray, blend_s: float, speeds: BlendSpeeds) -> np.ndarray:
+    """Per-slot blend times: ``blend_s``, or longer where a body part would move faster than its blend speed."""
+    speed_of = {"head": speeds.head_rad_s, "trunk": speeds.trunk_rad_s, "pelvis": speeds.pelvis_m_s, "hands": speeds.hands_m_s}
+    durations = np.full(present.shape, blend_s)
+    for part, (slots, gains) in _PART_SLOTS.items():
+        # A smootherstep glide peaks at 1.875 times its mean speed.
+        needed_s = 1.875 * np.abs(target[slots] - present[slots]) * gains / speed_of[part]
+        durations[slots] = np.maximum(blend_s, needed_s)
+    return durations
+
+
+class Gestures:
+    """Coherent, seeded, mood-driven offsets on the five end-effector targets."""
+
+    def __init__(self, moods: MoodLibrary, mood: str, seed: int, limits: GestureLimits) -> None:
+        moods.get(mood)
+        self._library = moods
+        self._mood = mood
+        self._limits = limits
+        self._bounds = limits.bounds()
+        self._cap = SpeedCap(limits.speeds())
+        self._left_arm, self._right_arm = limits.shoulder_to_hand_m()
+        self._fade_in_s = moods.settings.fade_in_s
+
+        def stream(label: int) -> np.random.Generator:
+            return np.random.default_rng(np.random.SeedSequence(seed & _MASK64, spawn_key=(label,)))
+
+        self._glances = Glances(stream(1), limits.head_max_speed_rad_s)
+        self._breathing = Breathing(stream(2), seed & _MASK64)
+        self._weight_shift = WeightShift(stream(3))
+        self._arm_poses = ArmPoses(stream(4))
+        self._shuffle = Shuffle(stream(5))
+        self._sway = Sway(seed & _MASK64)
+        self._blend: ParamBlend | None = None
+        self._t_first_s = 0.0
+        self._t_last_s = 0.0
+        self._last_pelvis_m = np.zeros(3)
+        self._pending_blend_s: float | None = None
+
+    @property
+    def mood(self) -> str:
+        """The mood being shown (or being blended toward)."""
+        return self._mood
+
+    @property
+    def library(self) -> MoodLibrary:
+        return self._library
+
+    @property
+    def limits(self) -> GestureLimits:
+        return self._limits
+
+    def mood_parameters(self) -> np.ndarray:
+        """The blended mood vector at the last sample (slots named by mood_vector.LAYOUT.names), for telemetry."""
+        if self._blend is None:
+            return self._target_vector()
+        return self._blend.value(self._t_last_s)
+
+    def _target_vector(self) -> np.ndarray:
+        return LAYOUT.vector(self._library.get(self._mood))
+
+    def set_mood(self, name: str, blend_s: float | None = None) -> None:
+        """Blend to mood ``name`` over ``blend_s`` (default: the settings' blend_s), starting at the next sample."""
+        self._library.get(name, where="set_mood")
+        blend = self._library.settings.blend_s if blend_s is None else float(blend_s)
+        if not math.isfinite(blend) or blend < MIN_BLEND_S:
+            raise ConfigError("set_mood", "blend_s", f"must be at least {MIN_BLEND_S} s (a blend, not a jump), got {blend_s!r}")
+        self._mood = name
+        self._pending_blend_s = blend
+
+    def reload(self, moods: MoodLibrary) -> None:
+        """Take new mood parameters (a live edit); from the next sample they blend in over the new blend_s.
+
+        If the settings' ``mood`` changed, switch to it; otherwise keep the present mood,
+        which must still exist (else a ConfigError and nothing changes).
+        """
+        mood = moods.settings.mood if moods.settings.mood != self._library.settings.mood else self._mood
+        moods.get(mood, where="reloaded moods")
+        self._library, self._mood = moods, mood
+        self._pending_blend_s = moods.settings.blend_s
+
+    def _blend_to_target(self, t_s: float, blend: ParamBlend, blend_s: float) -> None:
+        target = self._target_vector()
+        durations = blend_durations_s(blend.value(t_s), target, blend_s, self._library.settings.blend_speed)
+        blend.retarget(target, t_s, durations)
+        # Resettle: the next glance, weight shift and arm pose come now, drawn from the new mood.
+        for part in (self._glances, self._weight_shift, self._arm_poses):
+            part.expedite(t_s, blend)
+
+    def _advance_parts(self, t_s: float, blend: ParamBlend, free_foot: bool) -> tuple[Glance, float, Stance, HandPoses, np.ndarray]:
+        """Run the event-driven parts up to ``t_s`` (idempotent for the same ``t_s``)."""
+        return (
+            self._glances.sample(t_s, blend),
+            self._breathing.sample(t_s, blend),
+            self._weight_shift.sample(t_s, blend),
+            self._arm_poses.sample(t_s, blend),
+            self._shuffle.sample(t_s, blend, free_foot),
+        )
+
+    def _start(self, t_s: float) -> ParamBlend:
+        blend = ParamBlend(self._target_vector(), t_s)
+        self._blend, self._t_first_s, self._t_last_s = blend, t_s, t_s
+        self._pending_blend_s = None  # a mood set before the start is simply the starting mood
+        for part in (self._glances, self._weight_shift, self._arm_poses):
+            part.start(t_s, blend)
+        return blend
+
+    def pelvis_offset_m(self) -> np.ndarray:
+        """The pelvis offset of the last sample (heading frame): sway and weight shift."""
+        return self._last_pelvis_m.copy()
+
+    def shuffle_status(self) -> ShuffleStatus:
+        """At the last sample: is a settling shuffle waiting for a free foot, and the latest one."""
+        if self._blend is None:
+            return ShuffleStatus(due=False)
+        return self._shuffle.status(self._t_last_s, self._blend)
+
+    def sample(self, t_s: float, free_foot: bool) -> GestureOffsets:
+        """Offsets at loop time ``t_s`` (non-decreasing); ``free_foot``: a foot carries no weight now."""
+        if not math.isfinite(t_s):
+            raise TargetError(f"gestures: sample time must be finite, got {t_s!r}")
+        blend = self._blend if self._blend is not None else self._start(t_s)
+        if t_s < self._t_last_s:
+            raise TargetError(
+                f"gestures: sample time {t_s} s is before the previous one ({self._t_last_s} s); loop time must not go back"
+            )
+        self._t_last_s = t_s
+        if self._pending_blend_s is not None:
+            # A mood change starts at this sample: first let everything due before now happen
+            # under the old parameters, so the result does not depend on the tick rate.
+            self._advance_parts(t_s, blend, free_foot)
+            self._blend_to_target(t_s, blend, self._pending_blend_s)
+            self._pending_blend_s = None
+        p = blend.value(t_s)
+        glance, breath, stance, hands, foot = self._advance_parts(t_s, blend, free_foot)
+        sway = self._sway.sample(t_s, blend, p)
+
+        trunk = p[_I_TRUNK] + sway.trunk_rpy_rad + stance.trunk_rpy_rad
+        trunk[1] += breath * p[_I_BREATH_PITCH]
+        trunk[2] += glance.trunk_yaw_rad
+        pelvis = p[_I_PELVIS] + sway.pelvis_m
+        pelvis[1] += stance.pelvis_y_m
+        pelvis[2] += breath * p[_I_BREATH_LIFT]
+        gaze_yaw = glance.gaze_yaw_rad + sway.gaze_drift_rad[0]
+        gaze_pitch = p[_I_HEAD_PITCH] + glance.gaze_pitch_rad + sway.gaze_drift_rad[1]
+        lift = np.array([0.0, 0.0, breath * p[_I_BREATH_HANDS]])
+        left = within_reach(p[_I_HANDS] + hands.left_m + sway.left_hand_m + lift, self._left_arm)
+        right = within_reach((p[_I_HANDS] + hands.right_m + sway.right_hand_m + lift) * _MIRROR_Y, self._right_arm)
+
+        raw = np.concatenate(([gaze_yaw - trunk[2], gaze_pitch - trunk[1]], pelvis, trunk, left, right, foot))
+        presence = smootherstep((t_s - self._t_first_s) / self._fade_in_s)
+        values = soft_saturate(raw * presence, self._bounds)
+        if not free_foot:
+            values[_FOOT] = 0.0
+            self._cap.reset_channels(_FOOT, values)
+        values = self._cap.apply(t_s, values)
+        offsets = GestureOffsets.from_vector(values)
+        self._last_pelvis_m = offsets.pelvis_pos_m.copy()
+        return offsets

@@ -1,0 +1,45 @@
+"""IKResult: the joint targets of one tick and what the feedback stage needs to know about them."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+
+
+@dataclass(frozen=True, slots=True)
+class EffectorResidual:
+    """How far one effector ended from its target after this tick's solve.
+
+    ``reachable`` is False when the effector is outside tolerance and either its target lies
+    beyond the limb's reach (farther than the limb is long) or the solver has settled on a best
+    approximation (blocked by joint limits, or outweighed by a stronger task): this tick's
+    iterations no longer brought it closer. ``saturated`` is
+    True when a joint that moves the effector sits at a joint limit or had its step cut by
+    the servo speed cap this tick (it lags; given time it may still get there).
+    """
+
+    position_error_m: float  # 0 for the head (it has a gaze target only)
+    angle_error_rad: float  # 0 for a hand without an orientation target
+    within_tolerance: bool
+    reachable: bool
+    saturated: bool
+
+
+@dataclass(frozen=True)
+class IKResult:
+    """One tick's solution. ``q_rad`` is in RobotModel.joint_names order, always inside limits."""
+
+    q_rad: np.ndarray
+    support: Side
+    residuals: dict[str, EffectorResidual]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
+    joints_at_limit: tuple[str, ...]
+    iterations: int
+    achieved: dict[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
+
+    @property
+    def all_within_tolerance(self) -> bool:
+        return all(r.within_tolerance for r in self.residuals.values())

@@ -1,0 +1,355 @@
+"""WholeBodyIK: joint targets for five end-effectors from the support foot, limits as hard bounds.
+
+Each tick runs a few Levenberg-Marquardt (damped Gauss-Newton) iterations warm-started from
+the last tick. Every iteration is a small box-constrained QP over the joint steps, solved by
+DAQP:
+
+    min  sum_e |W_e (J_e dq - e_e)|^2 + dq' D dq + s^2 |q + dq - q_stance|^2
+    s.t. max(lower, q_tick - cap) <= q + dq <= min(upper, q_tick + cap)
+
+J_e is the Jacobian of effector e relative to the support foot (from MuJoCo's Jacobians,
+in the trunk frame); cap = speed_cap_scale * servo no-load speed * dt; D is diagonal: a
+constant damping, Marquardt's adaptive term, and a curvature bound for the arms and neck
+(see ``_curvature_bound``). A step is kept only if it lowers the cost.
+
+The support foot is the base: the trunk is placed so that the foot sits exactly on its
+anchor, so the foot cannot drift and needs no task of its own. Joint limits and the speed cap
+are bounds of the QP, never penalties, so no solution leaves them whatever the targets.
+"""
+
+from __future__ import annotations
+
+import math
+
+import daqp
+import numpy as np
+
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
+from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
+from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskErrors, TaskLayout, TickTargets
+from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+
+# A joint this close to a bound counts as sitting on it (far below one encoder step).
+AT_BOUND_RAD = 1e-7
+# A tick whose errors are all below this fraction of the tolerance does nothing; above it,
+# it makes at least one step, so slowly moving targets are followed without a dead band.
+REFINE_FRACTION = 0.1
+# Levenberg-Marquardt damping, a multiple of each joint's own curvature (Marquardt's scaling),
+# adapted by Nielsen's rule from the gain ratio (achieved / predicted decrease of the cost).
+# Only steps that lower the cost are kept; the damping carries over from tick to tick.
+MARQUARDT_MIN = 1e-4
+MARQUARDT_MAX = 1e6
+# Within tolerance is not yet settled: near a singular limb (an arm close to full reach) an
+# effector error inside the tolerance leaves joints several encoder steps undetermined, and a
+# tick that stopped there would land one or two iterations short of the solution depending on
+# where the error happened to fall, so the joints zigzag from tick to tick. A tick keeps
+# iterating (within its budget) until the next step is estimated below this fraction of each
+# joint's encoder step: invisible to the servo.
+SETTLED_FRACTION_OF_ENCODER_STEP = 0.25
+
+
+class WholeBodyIK:
+    """Whole-body IK from the support foot as base; one ``solve`` per control tick."""
+
+    def __init__(self, robot: RobotModel, settings: IKSettings) -> None:
+        self.robot = robot
+        self.settings = settings
+        self._kin = TrunkKinematics(robot)
+        self._lower = np.asarray(robot.lower_rad, dtype=float)
+        self._upper = np.asarray(robot.upper_rad, dtype=float)
+        self._speed_rad_s = np.asarray(robot.max_speed_rad_s, dtype=float) * settings.speed_cap_scale
+        self._stance = np.asarray(robot.stance_rad, dtype=float)
+        self._settled_step_rad = SETTLED_FRACTION_OF_ENCODER_STEP * np.asarray(robot.encoder_step_rad, dtype=float)
+        self._moving = {side: self._kin.moving_joints(side) for side in Side}
+        limbs = self._kin.trunk_chains()
+        hands = [ROW["left_hand"], ROW["right_hand"]]
+        # Curvature bound coefficients (see _curvature_bound): weight^2 * limb length per joint.
+        hand_weights_sq = np.array([settings.left_hand.position_weight_per_m,
+                                    settings.right_hand.position_weight_per_m]) ** 2
+        self._hand_curvature = hand_weights_sq[:, None] * self._kin.limb_lengths()[hands]
+        self._neck_curvature = settings.head.direction_weight_per_rad ** 2 * limbs[HEAD_ROW]
+        self._reach = self._kin.reach_spheres()
+        self._regularisation = settings.damping_weight_per_rad ** 2 + settings.stance_weight_per_rad ** 2
+        self._stance_weight_sq = settings.stance_weight_per_rad ** 2
+        self._marquardt = MARQUARDT_MIN
+        self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
+        n = robot.n_joints
+        self._qp = daqp.Model()
+        self._qp_ready = False
+        self._no_constraints = np.zeros((0, n))
+        self._sense = np.zeros(n, dtype=np.int32)
+        self.reset(self._stance, Side.LEFT)
+
+    # -- state -------------------------------------------------------------------------
+    def reset(self, q_rad: np.ndarray, support: Side = Side.LEFT, support_foot_pose: Pose | None = None) -> None:
+        """Warm start at ``q_rad`` (clipped into the limits) with ``support`` as the base.
+
+        The support foot is anchored at ``support_foot_pose``; without one, where the
+        MJCF's initial trunk pose puts it.
+        """
+        q = np.clip(check_joint_vector("reset q_rad", q_rad, self.robot.n_joints), self._lower, self._upper)
+        check_anchor(support_foot_pose)
+        frames = self._kin.update(q)
+        if support_foot_pose is None:
+            rot_wt, pos_wt = self._kin.default_trunk_placement()
+        else:
+            rot_wt, pos_wt = self._kin.trunk_placement(frames, support, support_foot_pose)
+        self._world = self._kin.world_poses(frames, rot_wt, pos_wt)
+        self._frames = frames
+        self._kinematics_at_q = True  # the kinematics' data holds this configuration
+        self._support = support
+        self._anchor = self._world[FOOT_OF_SIDE[support]]
+        q.setflags(write=False)
+        self._q = q
+        self._marquardt = MARQUARDT_MIN
+
+    @property
+    def q_rad(self) -> np.ndarray:
+        """The last solution (read-only)."""
+        return self._q
+
+    @property
+    def support_anchor(self) -> Pose:
+        """Where the support foot is held in the world."""
+        return self._anchor
+
+    @property
+    def achieved(self) -> dict[str, Pose]:
+        """World poses of the effector frames at the last solution."""
+        return dict(self._world)
+
+    # -- one tick ----------------------------------------------------------------------
+    def solve(self, targets: IKTargets, dt_s: float) -> IKResult:
+        """One tick: a few iterations from the last solution toward ``targets``.
+
+        A non-finite or malformed target raises TargetError naming the effector, before any
+        state changes: the last good solution stays in place.
+        """
+        settings = self.settings
+        check_targets(targets, FOOT_OF_SIDE)
+        dt_s = check_dt(dt_s)
+        if targets.support is not self._support:
+            # The new support foot stays where the last solution put it.
+            self._support = targets.support
+            self._anchor = self._world[FOOT_OF_SIDE[targets.support]]
+        support = self._support
+        key = (support, targets.left_hand_rot is not None, targets.right_hand_rot is not None)
+        layout = self._layouts.get(key)
+        if layout is None:
+            layout = self._layouts[key] = TaskLayout.build(*key, settings)
+        support_row = ROW[FOOT_OF_SIDE[support]]
+        tick = TickTargets(targets, self._anchor, layout)
+        q_tick = self._q
+        cap = self._speed_rad_s * dt_s
+        low = np.maximum(self._lower, q_tick - cap)
+        high = np.minimum(self._upper, q_tick + cap)
+        tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
+        q = q_tick
+        frames = self._frames  # the last solution's frames: only the targets are new
+        errors = first = TaskErrors(frames, tick, layout, support_row)
+        cost = math.nan  # computed when the first iteration needs it
+        marquardt = self._marquardt
+        growth = 2.0
+        linear_model = None
+        iterations = 0
+        settled = True  # nothing says otherwise before the first step
+        while iterations < settings.iterations_per_tick and not (settled and errors.within(tol_p, tol_o)) or (
+                iterations == 0 and not errors.within(REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o)):
+            if linear_model is None:
+                if not self._kinematics_at_q:
+                    self._kin.update(q)
+                    self._kinematics_at_q = True
+                linear_model = self._linearise(support, errors, layout, q)
+            if iterations == 0:
+                cost = errors.cost(layout) + self._stance_cost(q)
+            hessian, gradient, diagonal = linear_model
+            step = np.clip(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low, high) - q
+            iterations += 1
+            candidate = q + step
+            candidate_frames = self._kin.update(candidate)
+            self._kinematics_at_q = False
+            candidate_errors = TaskErrors(candidate_frames, tick, layout, support_row)
+            candidate_cost = candidate_errors.cost(layout) + self._stance_cost(candidate)
+            predicted = -(2.0 * float(gradient @ step) + float(step @ hessian @ step))
+            actual = cost - candidate_cost
+            gain_ratio = actual / predicted if predicted > 0.0 else 0.0
+            if gain_ratio > 0.0:
+                # Nielsen: shrink the damping, by up to 3x when the step did as predicted.
+                marquardt = max(marquardt * max(1.0 / 3.0, 1.0 - (2.0 * gain_ratio - 1.0) ** 3), MARQUARDT_MIN)
+                growth = 2.0
+            else:
+                # The step did not lower the cost: the linearisation promised more than the
+                # robot delivers (a badly conditioned leg, a far target). Damp more, retry.
+                marquardt = min(marquardt * growth, MARQUARDT_MAX)
+                growth *= 2.0
+            if actual > 0.0:
+                settled = self._settled(step, errors, candidate_errors, tol_p, tol_o)
+                q, frames, errors, cost = candidate, candidate_frames, candidate_errors, candidate_cost
+                self._kinematics_at_q = True
+                linear_model = None
+        self._marquardt = marquardt
+        return self._finish(q, q_tick, cap, frames, errors, first, tick, layout, support_row, iterations)
+
+    def _settled(self, step: np.ndarray, before: TaskErrors, after: TaskErrors, tol_p: float, tol_o: float) -> bool:
+        """Would the next step be too small for any servo to resolve?
+
+        Near the solution each step removes most of the error the last one left, so the next
+        step is about this one scaled by how much of the error is left: the largest ratio of an
+        effector's error after to before (effectors already far inside the tolerance left out:
+        their ratios are round-off).
+        """
+        ratio = 0.0
+        floor_p, floor_o = REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o
+        for now, was in zip(after.position_norm, before.position_norm):
+            if was > floor_p:
+                ratio = max(ratio, now / was)
+        for now, was in zip(after.rotation_norm, before.rotation_norm):
+            if was > floor_o:
+                ratio = max(ratio, now / was)
+        if before.gaze_norm > floor_o:
+            ratio = max(ratio, after.gaze_norm / before.gaze_norm)
+        return bool(np.all(ratio * np.abs(step) <= self._settled_step_rad))
+
+    def _stance_cost(self, q: np.ndarray) -> float:
+        offset = q - self._stance
+        return self._stance_weight_sq * float(offset @ offset)
+
+    def _linearise(self, support: Side, errors: TaskErrors, layout: TaskLayout,
+                   q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
+        Hessian's own diagonal (the scale of Marquardt's damping)."""
+        relative = self._kin.relative_jacobians(support)
+        n = relative.shape[2]
+        rows = relative.reshape(-1, n)[layout.jacobian_rows]
+        los = errors.line_of_sight
+        gaze_rows = rows[-3:]
+        gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
+        weighted = rows * layout.row_weights[:, None]
+        settings = self.settings
+        target = errors.clamped(settings.max_position_error_per_iteration_m,
+                                settings.max_orientation_error_per_iteration_rad) * layout.row_weights
+        hessian = weighted.T @ weighted
+        diagonal = hessian.diagonal().copy()
+        hessian.flat[:: n + 1] += self._regularisation + self._curvature_bound(errors)
+        gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
+        return hessian, gradient, diagonal
+
+    def _curvature_bound(self, errors: TaskErrors) -> np.ndarray:
+        """Per-joint damping on the arms and the neck standing in for the curvature that
+        Gauss-Newton leaves out.
+
+        Gauss-Newton drops the second derivatives of the effector poses, and those are what make
+        a straight arm pointing at an out-of-reach hand target a minimum: without them the step
+        along the singular direction is held only by the damping, and the elbow swings from one
+        side of straight to the other every tick. An arm joint gets weight^2 * |error| * limb
+        length (which bounds the second derivative of the hand's position), a neck joint
+        weight^2 * |gaze error|. Legs need none: a straight knee is at its joint limit, so it
+        cannot swing through.
+        """
+        clamp_p = self.settings.max_position_error_per_iteration_m
+        clamp_o = self.settings.max_orientation_error_per_iteration_rad
+        left, right = errors.position_norm[2], errors.position_norm[3]
+        return (min(left, clamp_p) * self._hand_curvature[0] + min(right, clamp_p) * self._hand_curvature[1]
+                + min(errors.gaze_norm, clamp_o) * self._neck_curvature)
+
+    def _out_of_reach(self, frames: TrunkFrames, errors: TaskErrors, tick: TickTargets,
+                      layout: TaskLayout) -> list[bool]:
+        """Per effector: is its position target outside every configuration's reach?"""
+        reach = self._reach
+        out = [False] * len(EFFECTOR_NAMES)
+        targets = frames.pos_m[layout.pos_rows] + errors.position  # trunk frame
+        distances = np.sqrt(((targets - reach.limb_center[layout.pos_rows]) ** 2).sum(axis=1))
+        for row, distance in zip(layout.pos_rows.tolist(), distances.tolist()):
+            out[row] = distance > reach.limb_radius[row]
+        support = layout.support
+        if support in reach.pelvis_center:
+            pelvis = tick.points_and_directions[:, 1]  # the pelvis target, in the support foot's frame
+            out[ROW["pelvis"]] = float(np.linalg.norm(pelvis - reach.pelvis_center[support])) > reach.pelvis_radius[support]
+        return out
+
+    def _qp_step(self, hessian: np.ndarray, gradient: np.ndarray, extra_damping: np.ndarray,
+                 q: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+        """The box-constrained QP step."""
+        damped = hessian.copy()
+        damped.flat[:: damped.shape[0] + 1] += extra_damping
+        upper, lower = high - q, low - q
+        if self._qp_ready:
+            self._qp.update(H=damped, f=gradient, bupper=upper, blower=lower)
+        else:
+            self._qp.setup(damped, gradient, self._no_constraints, upper, lower, self._sense)
+            self._qp_ready = True
+        step, _, exitflag, _ = self._qp.solve()
+        if exitflag < 1:
+            # dq = 0 is always feasible and the Hessian is positive definite, so DAQP cannot
+            # fail on this problem; should it ever report failure, hold still this iteration.
+            return np.zeros_like(q)
+        return np.asarray(step)
+
+    def _finish(self, q: np.ndarray, q_tick: np.ndarray, cap: np.ndarray, frames: TrunkFrames,
+                errors: TaskErrors, first: TaskErrors, tick: TickTargets, layout: TaskLayout,
+                support_row: int, iterations: int) -> IKResult:
+        settings = self.settings
+        tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
+        rot_wt, pos_wt = self._kin.trunk_placement(frames, self._support, self._anchor)
+        world = self._kin.world_poses(frames, rot_wt, pos_wt)
+        at_limit = (q <= self._lower + AT_BOUND_RAD) | (q >= self._upper - AT_BOUND_RAD)
+
+        position = [0.0] * len(EFFECTOR_NAMES)
+        angle = [0.0] * len(EFFECTOR_NAMES)
+        progress_p = [0.0] * len(EFFECTOR_NAMES)
+        progress_o = [0.0] * len(EFFECTOR_NAMES)
+        for row, now, before in zip(layout.pos_rows.tolist(), errors.position_norm, first.position_norm):
+            position[row] = now
+            progress_p[row] = before - now
+        for row, now, before in zip(layout.rot_rows.tolist(), errors.rotation_norm, first.rotation_norm):
+            angle[row] = now
+            progress_o[row] = before - now
+        angle[HEAD_ROW] = errors.gaze_norm
+        progress_o[HEAD_ROW] = first.gaze_norm - errors.gaze_norm
+        # The support foot's residual: how far it is from its anchor (zero up to round-off).
+        support_pose = world[EFFECTOR_NAMES[support_row]]
+        dx, dy, dz = (support_pose.pos_m - self._anchor.pos_m).tolist()
+        position[support_row] = math.sqrt(dx * dx + dy * dy + dz * dz)
+        cos = 0.5 * (float(np.einsum("ij,ij->", support_pose.rot, self._anchor.rot)) - 1.0)
+        angle[support_row] = math.acos(max(-1.0, min(1.0, cos)))
+
+        within = [p <= tol_p and a <= tol_o for p, a in zip(position, angle)]
+        if all(within):
+            blocked = out_of_reach = [False] * len(EFFECTOR_NAMES)
+        else:
+            speed_capped = (np.abs(q - q_tick) >= cap - AT_BOUND_RAD) & ~at_limit
+            blocked = (self._moving[self._support] @ (at_limit | speed_capped)).tolist()
+            out_of_reach = self._out_of_reach(frames, errors, tick, layout)
+        stall_p = STALL_FRACTION_OF_TOLERANCE * tol_p
+        stall_o = STALL_FRACTION_OF_TOLERANCE * tol_o
+        residuals = {
+            name: EffectorResidual(
+                position_error_m=position[row],
+                angle_error_rad=angle[row],
+                within_tolerance=within[row],
+                reachable=within[row] or (not out_of_reach[row]
+                                          and (progress_p[row] > stall_p or progress_o[row] > stall_o)),
+                saturated=not within[row] and blocked[row],
+            )
+            for row, name in enumerate(EFFECTOR_NAMES)
+        }
+        q_out = q.copy()
+        q_out.setflags(write=False)
+        self._q = q_out
+        self._world = world
+        self._frames = frames
+        names = self.robot.joint_names
+        return IKResult(
+            q_rad=q_out,
+            support=self._support,
+            residuals=residuals,
+            joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit)),
+            iterations=iterations,
+            achieved=world,
+        )

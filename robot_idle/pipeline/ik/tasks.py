@@ -1,0 +1,152 @@
+"""The whole-body IK's tasks for one tick: their layout, targets and errors.
+
+Everything here is in the trunk frame of TrunkKinematics; targets are given in the world,
+converted once per tick to the support foot's frame (which does not move while the solver
+iterates), and from there to the trunk frame at each iteration.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.rotations import direction_error
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.targets import IKTargets
+from robot_idle.geometry.side import Side
+
+ROW = {name: i for i, name in enumerate(EFFECTOR_NAMES)}
+HEAD_ROW = ROW["head"]
+# Targets farther than this from the support foot are pulled in along their direction:
+# just as unreachable, and the arithmetic stays far from overflow.
+FARTHEST_TARGET_M = 1000.0
+
+
+@dataclass(frozen=True)
+class TaskLayout:
+    """Which task rows a tick has: fixed for a support side and the hand orientations asked for.
+
+    Position tasks: swing foot, pelvis, left hand, right hand. Orientation tasks: swing foot,
+    pelvis, and a hand when its target gives a rotation. The gaze: three rows (rank two).
+    """
+
+    support: Side
+    left_rot: bool
+    right_rot: bool
+    pos_names: tuple[str, ...]
+    pos_rows: np.ndarray
+    rot_names: tuple[str, ...]
+    rot_rows: np.ndarray
+    jacobian_rows: np.ndarray  # rows of the (6 frames * 6, n) relative Jacobian, in task order
+    row_weights: np.ndarray
+    pos_weights_sq: tuple[float, ...]
+    rot_weights_sq: tuple[float, ...]
+    gaze_weight_sq: float
+
+    @classmethod
+    def build(cls, support: Side, left_rot: bool, right_rot: bool, settings: IKSettings) -> "TaskLayout":
+        swing = FOOT_OF_SIDE[support.other]
+        pos_names = (swing, "pelvis", "left_hand", "right_hand")
+        weights_of = {swing: settings.swing_foot, "pelvis": settings.pelvis,
+                      "left_hand": settings.left_hand, "right_hand": settings.right_hand}
+        rot_names = (swing, "pelvis") + (("left_hand",) if left_rot else ()) + (("right_hand",) if right_rot else ())
+        pos_rows = np.array([ROW[n] for n in pos_names])
+        rot_rows = np.array([ROW[n] for n in rot_names])
+        jacobian_rows = np.concatenate([
+            (6 * pos_rows[:, None] + np.arange(3)).ravel(),
+            (6 * rot_rows[:, None] + 3 + np.arange(3)).ravel(),
+            6 * HEAD_ROW + 3 + np.arange(3),
+        ])
+        pos_weights = [weights_of[n].position_weight_per_m for n in pos_names]
+        rot_weights = [weights_of[n].orientation_weight_per_rad for n in rot_names]
+        gaze_weight = settings.head.direction_weight_per_rad
+        row_weights = np.concatenate([np.repeat(pos_weights, 3), np.repeat(rot_weights, 3), np.full(3, gaze_weight)])
+        return cls(support, left_rot, right_rot, pos_names, pos_rows, rot_names, rot_rows, jacobian_rows, row_weights,
+                   tuple(w * w for w in pos_weights), tuple(w * w for w in rot_weights), gaze_weight * gaze_weight)
+
+
+class TickTargets:
+    """One tick's targets in the support foot's frame (constant while the trunk moves)."""
+
+    __slots__ = ("points_and_directions", "rotations")
+
+    def __init__(self, targets: IKTargets, anchor: Pose, layout: TaskLayout) -> None:
+        rot_sw = anchor.rot.T
+        offsets = np.array((targets.swing_foot.pos_m, targets.pelvis.pos_m,
+                            targets.left_hand_m, targets.right_hand_m)) - anchor.pos_m
+        if float(np.abs(offsets).max()) > FARTHEST_TARGET_M:
+            scale = np.abs(offsets).max(axis=1)
+            far = scale > FARTHEST_TARGET_M
+            unit = offsets[far] / scale[far, None]
+            offsets[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
+        gx, gy, gz = targets.gaze_dir.tolist()
+        big = max(abs(gx), abs(gy), abs(gz))  # non-zero: checked; scaled first so squares cannot overflow
+        gx, gy, gz = gx / big, gy / big, gz / big
+        norm = math.sqrt(gx * gx + gy * gy + gz * gz)
+        # Columns 0-3: the position targets; 4: the gaze direction; 5: the world's up; all in
+        # the support frame. One matrix so that each iteration moves them to the trunk frame at once.
+        world = np.empty((3, 6))
+        world[:, :4] = offsets.T
+        world[:, 4] = (gx / norm, gy / norm, gz / norm)
+        world[:, 5] = (0.0, 0.0, 1.0)
+        self.points_and_directions = rot_sw @ world
+        rotations = [targets.swing_foot.rot, targets.pelvis.rot]
+        if layout.left_rot:
+            rotations.append(targets.left_hand_rot)
+        if layout.right_rot:
+            rotations.append(targets.right_hand_rot)
+        self.rotations = rot_sw @ np.array(rotations)
+
+
+def _norms(vectors: list[list[float]]) -> list[float]:
+    return [math.sqrt(x * x + y * y + z * z) for x, y, z in vectors]
+
+
+class TaskErrors:
+    """Task errors at one configuration, in the trunk frame; norms as plain floats (cheap at this size)."""
+
+    __slots__ = ("position", "rotation", "gaze", "line_of_sight", "position_norm", "rotation_norm", "gaze_norm")
+
+    def __init__(self, frames: TrunkFrames, tick: TickTargets, layout: TaskLayout, support_row: int) -> None:
+        rot_ts = frames.rot[support_row]
+        in_trunk = rot_ts @ tick.points_and_directions
+        self.position = in_trunk[:, :4].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
+        error_rots = (rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)
+        rotation = np.empty((len(layout.rot_rows), 3))
+        quat = np.empty(4)
+        for i in range(len(rotation)):
+            mujoco.mju_mat2Quat(quat, error_rots[i].reshape(9))
+            mujoco.mju_quat2Vel(rotation[i], quat, 1.0)
+        self.rotation = rotation
+        self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
+        (gx, ux), (gy, uy), (gz, uz) = in_trunk[:, 4:].tolist()
+        self.gaze, self.gaze_norm = direction_error(self.line_of_sight.tolist(), [gx, gy, gz], [ux, uy, uz])
+        self.position_norm = _norms(self.position.tolist())
+        self.rotation_norm = _norms(rotation.tolist())
+
+    def within(self, tol_p: float, tol_o: float) -> bool:
+        return max(self.position_norm) <= tol_p and max(self.rotation_norm) <= tol_o and self.gaze_norm <= tol_o
+
+    def cost(self, layout: TaskLayout) -> float:
+        """Weighted squared errors: what the iterations decrease (with the stance term)."""
+        total = layout.gaze_weight_sq * self.gaze_norm * self.gaze_norm
+        for w, e in zip(layout.pos_weights_sq, self.position_norm):
+            total += w * e * e
+        for w, e in zip(layout.rot_weights_sq, self.rotation_norm):
+            total += w * e * e
+        return total
+
+    def clamped(self, max_p: float, max_o: float) -> np.ndarray:
+        """The errors a step aims to remove, stacked in task-row order, each effector's clamped
+        to the per-iteration maximum."""
+        if max(self.position_norm) <= max_p and max(self.rotation_norm) <= max_o and self.gaze_norm <= max_o:
+            return np.concatenate((self.position.ravel(), self.rotation.ravel(), self.gaze))
+        pos = self.position * np.minimum(1.0, max_p / np.maximum(self.position_norm, 1e-300))[:, None]
+        rot = self.rotation * np.minimum(1.0, max_o / np.maximum(self.rotation_norm, 1e-300))[:, None]
+        k = min(1.0, max_o / max(self.gaze_norm, 1e-300))
+        return np.concatenate((pos.ravel(), rot.ravel(), (self.gaze[0] * k, self.gaze[1] * k, self.gaze[2] * k)))

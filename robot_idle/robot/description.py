@@ -1,0 +1,157 @@
+"""Robot description: the YAML that, beside an MJCF, tells the stack what a robot is.
+
+``load_robot("default")`` finds a robot shipped in ``sim/<name>/robot.yaml``;
+any other argument is a path to a robot YAML.
+"""
+
+from __future__ import annotations
+
+import importlib.resources
+import math
+from pathlib import Path
+from typing import Optional
+
+import pydantic
+
+from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.errors import ConfigError
+
+
+class ServoSpec(StrictModel):
+    """What one joint's servo can do; bounds the safety filter and the IK's speed cap."""
+
+    stall_torque_nm: float = pydantic.Field(gt=0, le=200)
+    no_load_speed_rad_s: float = pydantic.Field(gt=0, le=100)
+    resolution_steps_per_rev: int = pydantic.Field(ge=256, le=1_048_576)
+
+
+class JointSpec(StrictModel):
+    servo: str
+    actuator: Optional[str] = None
+    limits_rad: Optional[tuple[float, float]] = None
+
+    @pydantic.field_validator("limits_rad")
+    @classmethod
+    def _ordered(cls, v: Optional[tuple[float, float]]) -> Optional[tuple[float, float]]:
+        if v is not None and not (math.isfinite(v[0]) and math.isfinite(v[1]) and v[0] < v[1]):
+            raise ValueError("limits_rad must be two finite numbers [lower, upper] with lower < upper")
+        return v
+
+
+class FrameRef(StrictModel):
+    """A frame in the MJCF: a site (preferred) or a body."""
+
+    site: Optional[str] = None
+    body: Optional[str] = None
+
+    @pydantic.model_validator(mode="after")
+    def _exactly_one(self) -> "FrameRef":
+        if (self.site is None) == (self.body is None):
+            raise ValueError("give exactly one of 'site' or 'body'")
+        return self
+
+
+class Effectors(StrictModel):
+    left_foot: FrameRef
+    right_foot: FrameRef
+    pelvis: FrameRef
+    left_hand: FrameRef
+    right_hand: FrameRef
+    head: FrameRef
+
+
+class FootSpec(StrictModel):
+    """A sole: the site at the centre of the sole, on its bottom face, z up when flat."""
+
+    site: str
+    length_m: float = pydantic.Field(gt=0.01, le=0.5)
+    width_m: float = pydantic.Field(gt=0.005, le=0.3)
+
+
+class Feet(StrictModel):
+    left: FootSpec
+    right: FootSpec
+
+
+class ImuSensors(StrictModel):
+    quat: str
+    gyro: str
+    acc: str
+
+
+class ImuSpec(StrictModel):
+    """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
+    simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
+
+    site: Optional[str] = None
+    body: Optional[str] = None
+    sensors: Optional[ImuSensors] = None
+
+    @pydantic.model_validator(mode="after")
+    def _located(self) -> "ImuSpec":
+        if (self.site is None) == (self.body is None):
+            raise ValueError("give exactly one of 'site' or 'body' for the IMU")
+        return self
+
+
+class RobotDescription(StrictModel):
+    name: str = pydantic.Field(min_length=1)
+    mjcf: str
+    trunk_body: str
+    servos: dict[str, ServoSpec] = pydantic.Field(min_length=1)
+    joints: dict[str, JointSpec] = pydantic.Field(min_length=1)
+    effectors: Effectors
+    feet: Feet
+    imu: ImuSpec
+    stance_rad: dict[str, float] = pydantic.Field(default_factory=dict)
+
+    @pydantic.model_validator(mode="after")
+    def _cross_references(self) -> "RobotDescription":
+        for joint, spec in self.joints.items():
+            if spec.servo not in self.servos:
+                raise ValueError(
+                    f"joint {joint!r} uses servo {spec.servo!r}, which is not under 'servos' "
+                    f"(defined: {', '.join(sorted(self.servos))})"
+                )
+        for joint, value in self.stance_rad.items():
+            if joint not in self.joints:
+                raise ValueError(f"stance_rad names {joint!r}, which is not under 'joints'")
+            if not math.isfinite(value):
+                raise ValueError(f"stance_rad.{joint} must be finite")
+        return self
+
+
+def _packaged_robot(name: str) -> Path | None:
+    root = importlib.resources.files("robot_idle.data.robots")
+    candidate = root / name / "robot.yaml"
+    return Path(str(candidate)) if candidate.is_file() else None
+
+
+def shipped_robot_names() -> list[str]:
+    """Names of the robots shipped in sim/ (each a folder holding robot.yaml)."""
+    root = importlib.resources.files("robot_idle.data.robots")
+    return sorted(p.name for p in root.iterdir() if p.is_dir() and (p / "robot.yaml").is_file())
+
+
+def resolve_robot_path(name_or_path: str | Path) -> Path:
+    """A shipped robot's name, or a path to a robot YAML (or a folder holding robot.yaml)."""
+    text = str(name_or_path)
+    path = Path(text).expanduser()
+    if path.is_dir() and (path / "robot.yaml").is_file():
+        return (path / "robot.yaml").resolve()
+    if path.is_file():
+        return path.resolve()
+    if "/" not in text and not text.endswith((".yaml", ".yml")):
+        packaged = _packaged_robot(text)
+        if packaged is not None:
+            return packaged
+        raise ConfigError(
+            text, "", f"no such robot; shipped robots: {', '.join(shipped_robot_names())}, or give a path to a robot YAML"
+        )
+    raise ConfigError(text, "", "file not found")
+
+
+def load_robot(name_or_path: str | Path) -> tuple[RobotDescription, Path]:
+    """The validated description and the absolute path of the file it came from."""
+    path = resolve_robot_path(name_or_path)
+    return load_yaml_model(path, RobotDescription), path

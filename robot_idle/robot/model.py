@@ -1,0 +1,203 @@
+"""RobotModel: the robot description bound to its compiled MuJoCo model.
+
+It resolves every name of the description to MuJoCo indices once, checks that they
+exist (a ModelError names what is missing and in which file), and offers the robot's
+joint limits, servo limits, stance and frames as arrays in the stack's joint order.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+
+from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
+from robot_idle.errors import ModelError
+from robot_idle.geometry.side import Side
+
+
+@dataclass(frozen=True)
+class Frame:
+    """A resolved frame: a site or a body id."""
+
+    kind: mujoco.mjtObj
+    id: int
+    name: str
+
+    def pose(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
+        """World position (3,) and rotation matrix (3, 3) in ``data``."""
+        if int(self.kind) == int(mujoco.mjtObj.mjOBJ_SITE):
+            return data.site_xpos[self.id].copy(), data.site_xmat[self.id].reshape(3, 3).copy()
+        return data.xpos[self.id].copy(), data.xmat[self.id].reshape(3, 3).copy()
+
+    def body_id(self, model: mujoco.MjModel) -> int:
+        return int(model.site_bodyid[self.id]) if int(self.kind) == int(mujoco.mjtObj.mjOBJ_SITE) else self.id
+
+
+@dataclass(frozen=True)
+class FootGeometry:
+    frame: Frame
+    length_m: float
+    width_m: float
+
+
+class RobotModel:
+    """A robot's MJCF and description, with indices and limits in the stack's joint order."""
+
+    def __init__(self, description: RobotDescription, description_path: Path, model: mujoco.MjModel) -> None:
+        self.description = description
+        self.description_path = description_path
+        self.mjcf_path = (description_path.parent / description.mjcf).resolve()
+        self.model = model
+        where = str(description_path)
+
+        def need(kind: mujoco.mjtObj, name: str, key: str) -> int:
+            idx = mujoco.mj_name2id(model, kind, name)
+            if idx < 0:
+                noun = {mujoco.mjtObj.mjOBJ_JOINT: "joint", mujoco.mjtObj.mjOBJ_ACTUATOR: "actuator",
+                        mujoco.mjtObj.mjOBJ_SITE: "site", mujoco.mjtObj.mjOBJ_BODY: "body",
+                        mujoco.mjtObj.mjOBJ_SENSOR: "sensor"}[kind]
+                raise ModelError(f"{where}: {key}: the MJCF {self.mjcf_path.name} has no {noun} named {name!r}")
+            return idx
+
+        self.joint_names: tuple[str, ...] = tuple(description.joints)
+        n = len(self.joint_names)
+        self.joint_ids = np.zeros(n, dtype=int)
+        self.qpos_adr = np.zeros(n, dtype=int)
+        self.dof_adr = np.zeros(n, dtype=int)
+        self.actuator_ids = np.zeros(n, dtype=int)
+        lower = np.zeros(n)
+        upper = np.zeros(n)
+        speed = np.zeros(n)
+        resolution = np.zeros(n)
+        for i, (name, spec) in enumerate(description.joints.items()):
+            jid = need(mujoco.mjtObj.mjOBJ_JOINT, name, f"joints.{name}")
+            if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
+                raise ModelError(f"{where}: joints.{name}: MJCF joint is not a hinge or slide (a servo drives one axis)")
+            self.joint_ids[i] = jid
+            self.qpos_adr[i] = model.jnt_qposadr[jid]
+            self.dof_adr[i] = model.jnt_dofadr[jid]
+            actuator = spec.actuator or name
+            aid = need(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator, f"joints.{name}.actuator")
+            if model.actuator_trnid[aid, 0] != jid:
+                raise ModelError(f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}")
+            self.actuator_ids[i] = aid
+            mj_limited = bool(model.jnt_limited[jid])
+            mj_range = model.jnt_range[jid]
+            if spec.limits_rad is not None:
+                lo, hi = spec.limits_rad
+                if mj_limited and (lo < mj_range[0] - 1e-9 or hi > mj_range[1] + 1e-9):
+                    raise ModelError(
+                        f"{where}: joints.{name}.limits_rad: [{lo}, {hi}] lies outside the MJCF range "
+                        f"[{mj_range[0]:.4g}, {mj_range[1]:.4g}]"
+                    )
+            elif mj_limited:
+                lo, hi = float(mj_range[0]), float(mj_range[1])
+            else:
+                raise ModelError(
+                    f"{where}: joints.{name}: the MJCF joint is unlimited; give limits_rad: [lower, upper] for it"
+                )
+            lower[i], upper[i] = lo, hi
+            servo = description.servos[spec.servo]
+            speed[i] = servo.no_load_speed_rad_s
+            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev
+        self.lower_rad = lower
+        self.upper_rad = upper
+        self.max_speed_rad_s = speed
+        self.encoder_step_rad = resolution
+
+        self.trunk_body_id = need(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body, "trunk_body")
+        self.free_joint_id = self._free_joint_of(self.trunk_body_id, where)
+
+        def frame(ref: FrameRef, key: str) -> Frame:
+            if ref.site is not None:
+                return Frame(mujoco.mjtObj.mjOBJ_SITE, need(mujoco.mjtObj.mjOBJ_SITE, ref.site, key), ref.site)
+            if ref.body is None:
+                raise ModelError(f"{where}: {key}: give a site or a body")
+            return Frame(mujoco.mjtObj.mjOBJ_BODY, need(mujoco.mjtObj.mjOBJ_BODY, ref.body, key), ref.body)
+
+        eff = description.effectors
+        self.effector_frames: dict[str, Frame] = {
+            key: frame(getattr(eff, key), f"effectors.{key}")
+            for key in ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
+        }
+        self.feet: dict[Side, FootGeometry] = {}
+        for side in Side:
+            spec = getattr(description.feet, side.value)
+            site = Frame(mujoco.mjtObj.mjOBJ_SITE, need(mujoco.mjtObj.mjOBJ_SITE, spec.site, f"feet.{side.value}.site"), spec.site)
+            self.feet[side] = FootGeometry(site, spec.length_m, spec.width_m)
+
+        imu = description.imu
+        self.imu_frame = frame(FrameRef(site=imu.site, body=imu.body), "imu")
+        self.imu_sensor_adr: tuple[int, int, int] | None = None
+        if imu.sensors is not None:
+            adr = []
+            for key in ("quat", "gyro", "acc"):
+                sid = need(mujoco.mjtObj.mjOBJ_SENSOR, getattr(imu.sensors, key), f"imu.sensors.{key}")
+                adr.append(int(model.sensor_adr[sid]))
+            self.imu_sensor_adr = (adr[0], adr[1], adr[2])
+
+        stance = np.clip(np.zeros(n), lower, upper)
+        for name, value in description.stance_rad.items():
+            i = self.joint_names.index(name)
+            if not lower[i] <= value <= upper[i]:
+                raise ModelError(
+                    f"{where}: stance_rad.{name}: {value} is outside the joint limits [{lower[i]:.4g}, {upper[i]:.4g}]"
+                )
+            stance[i] = value
+        self.stance_rad = stance
+
+    def _free_joint_of(self, body_id: int, where: str) -> int:
+        m = self.model
+        for jid in range(m.njnt):
+            if int(m.jnt_type[jid]) == int(mujoco.mjtJoint.mjJNT_FREE) and m.jnt_bodyid[jid] == body_id:
+                return jid
+        raise ModelError(f"{where}: trunk_body: body {m.body(body_id).name!r} has no free joint (the floating base)")
+
+    @classmethod
+    def load(cls, name_or_path: str | Path) -> "RobotModel":
+        """Load a robot by shipped name or path to its YAML."""
+        description, path = load_robot(name_or_path)
+        mjcf = (path.parent / description.mjcf).resolve()
+        if not mjcf.is_file():
+            raise ModelError(f"{path}: mjcf: file not found: {mjcf}")
+        try:
+            model = mujoco.MjModel.from_xml_path(str(mjcf))
+        except ValueError as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
+            raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None
+        return cls(description, path, model)
+
+    @property
+    def name(self) -> str:
+        return self.description.name
+
+    @property
+    def n_joints(self) -> int:
+        return len(self.joint_names)
+
+    @property
+    def total_mass_kg(self) -> float:
+        return float(np.sum(self.model.body_mass))
+
+    def joint_index(self, name: str) -> int:
+        try:
+            return self.joint_names.index(name)
+        except ValueError:
+            raise ModelError(f"unknown joint {name!r}; joints: {', '.join(self.joint_names)}") from None
+
+    def set_joint_positions(self, data: mujoco.MjData, q_rad: np.ndarray) -> None:
+        data.qpos[self.qpos_adr] = q_rad
+
+    def joint_positions(self, data: mujoco.MjData) -> np.ndarray:
+        return data.qpos[self.qpos_adr].copy()
+
+    @property
+    def free_qpos_adr(self) -> int:
+        return int(self.model.jnt_qposadr[self.free_joint_id])
+
+    @property
+    def free_dof_adr(self) -> int:
+        return int(self.model.jnt_dofadr[self.free_joint_id])

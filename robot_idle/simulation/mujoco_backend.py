@@ -1,0 +1,267 @@
+"""MuJoCo backend: the default robot (or any robot description) simulated, sensed like hardware.
+
+``read`` returns only what a real robot senses: encoder positions quantised to the servo's
+resolution, servo-reported velocities (quantised), and the IMU. Ground truth for reports
+and benchmarks comes from ``truth()``, which the control stack never sees.
+"""
+
+from __future__ import annotations
+
+import collections
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from robot_idle.runtime.backend import Backend
+from robot_idle.runtime.clock import Clock
+from robot_idle.errors import BackendError
+from robot_idle.runtime.measured import ImuReading, Measured
+from robot_idle.robot.model import RobotModel
+from robot_idle.geometry.side import Side
+from robot_idle.simulation.scene import ComposedScene, FlatGround, Terrain, compose_scene
+
+GRAVITY_M_S2 = 9.81
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """How the simulator mimics hardware. Units in the names."""
+
+    command_latency_ticks: int = 1
+    velocity_step_rad_s: float = 0.024  # Dynamixel reports velocity in 0.229 rpm units
+    imu_gyro_noise_rad_s: float = 0.0
+    imu_acc_noise_m_s2: float = 0.0
+    imu_quat_noise_rad: float = 0.0
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Push:
+    """A horizontal force on the trunk: ``impulse_ns`` spread over ``duration_s``.
+
+    ``direction_deg`` is relative to the trunk's heading when the push starts (0 = forward,
+    90 = the robot's left).
+    """
+
+    t_s: float
+    direction_deg: float
+    impulse_ns: float
+    duration_s: float = 0.1
+
+    def __post_init__(self) -> None:
+        if not (self.duration_s > 0 and np.isfinite(self.impulse_ns) and np.isfinite(self.t_s)):
+            raise BackendError(f"push at t={self.t_s}: duration must be > 0 and impulse finite")
+
+
+@dataclass(frozen=True)
+class SimTruth:
+    """Ground truth of one instant (for reports, tests and benchmarks only)."""
+
+    t_s: float
+    trunk_pos_m: np.ndarray
+    trunk_tilt_rad: float
+    trunk_yaw_rad: float
+    com_pos_m: np.ndarray
+    com_vel_m_s: np.ndarray
+    foot_pos_m: dict[Side, np.ndarray]
+    foot_normal_force_n: dict[Side, float]
+
+
+@dataclass
+class _ActivePush:
+    push: Push
+    force_world_n: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    started: bool = False
+
+
+class SimClock(Clock):
+    """Simulated time: sleeping steps the physics."""
+
+    def __init__(self, sim: "MujocoSim") -> None:
+        self._sim = sim
+
+    def now(self) -> float:
+        return float(self._sim.data.time)
+
+    def sleep_until(self, t_s: float) -> None:
+        self._sim.step_until(t_s)
+
+
+class MujocoSim(Backend):
+    """A robot in a MuJoCo scene, driven through its position actuators."""
+
+    def __init__(self, robot: RobotModel, terrain: Terrain | None = None, settings: SimSettings | None = None) -> None:
+        self.settings = settings or SimSettings()
+        self.scene: ComposedScene = compose_scene(robot.mjcf_path, terrain or FlatGround())
+        self.model = self.scene.model
+        self.data = mujoco.MjData(self.model)
+        # Indices re-resolved on the composed model (the scene may add geoms and bodies).
+        self.robot = RobotModel(robot.description, robot.description_path, self.model)
+        self._clock = SimClock(self)
+        self._rng = np.random.default_rng(self.settings.seed)
+        self._pending: collections.deque[np.ndarray] = collections.deque()
+        self._pushes: list[_ActivePush] = []
+        self._foot_bodies = {side: self.robot.feet[side].frame.body_id(self.model) for side in Side}
+        self._trunk = self.robot.trunk_body_id
+        self._robot_mass = float(np.sum(self.model.body_mass[self.model.body_rootid == self._trunk]))
+        self.place_in_stance()
+
+    # -- Backend interface -------------------------------------------------------------
+    @property
+    def joint_names(self) -> tuple[str, ...]:
+        return self.robot.joint_names
+
+    @property
+    def clock(self) -> Clock:
+        return self._clock
+
+    def read(self) -> Measured:
+        r = self.robot
+        q = self.data.qpos[r.qpos_adr]
+        q_meas = np.round(q / r.encoder_step_rad) * r.encoder_step_rad
+        qd = self.data.qvel[r.dof_adr]
+        vstep = self.settings.velocity_step_rad_s
+        qd_meas = np.round(qd / vstep) * vstep if vstep > 0 else qd.copy()
+        return Measured(t_s=float(self.data.time), q_rad=q_meas, qd_rad_s=qd_meas, imu=self._read_imu())
+
+    def write(self, q_target_rad: np.ndarray) -> np.ndarray:
+        q = np.asarray(q_target_rad, dtype=float)
+        if q.shape != (self.robot.n_joints,):
+            raise BackendError(f"write: expected {self.robot.n_joints} joint targets, got shape {q.shape}")
+        # A servo's goal register holds whole encoder steps.
+        step = self.robot.encoder_step_rad
+        sent = np.round(q / step) * step
+        self._pending.append(sent)
+        while len(self._pending) > self.settings.command_latency_ticks:
+            self.data.ctrl[self.robot.actuator_ids] = self._pending.popleft()
+        return sent.copy()
+
+    # -- simulation control ------------------------------------------------------------
+    @property
+    def robot_mass_kg(self) -> float:
+        return self._robot_mass
+
+    def place_in_stance(self, q_rad: np.ndarray | None = None) -> None:
+        """Reset to the stance (or ``q_rad``) at rest, feet on the ground at whatever base height that needs."""
+        m, d, r = self.model, self.data, self.robot
+        mujoco.mj_resetData(m, d)
+        q = r.stance_rad if q_rad is None else np.asarray(q_rad, dtype=float)
+        fq = r.free_qpos_adr
+        d.qpos[fq:fq + 3] = [0.0, 0.0, 1.0]
+        d.qpos[fq + 3:fq + 7] = [1.0, 0.0, 0.0, 0.0]
+        r.set_joint_positions(d, q)
+        mujoco.mj_kinematics(m, d)
+        # Level the trunk's heading-free tilt is zero by construction; lift/lower so the lowest
+        # sole corner rests on the ground beneath it.
+        gap = np.inf
+        for side in Side:
+            foot = r.feet[side]
+            pos, rot = foot.frame.pose(d)
+            for sx in (-0.5, 0.5):
+                for sy in (-0.5, 0.5):
+                    corner = pos + rot @ np.array([sx * foot.length_m, sy * foot.width_m, 0.0])
+                    gap = min(gap, corner[2] - self.scene.terrain.height_at(corner[0], corner[1]))
+        d.qpos[fq + 2] -= gap
+        d.qvel[:] = 0.0
+        d.ctrl[r.actuator_ids] = q
+        self._pending.clear()
+        self._pushes.clear()
+        mujoco.mj_forward(m, d)
+        self.nominal_trunk_height_m = float(d.xpos[self._trunk][2])
+
+    def schedule_push(self, push: Push) -> None:
+        self._pushes.append(_ActivePush(push))
+
+    def step_until(self, t_s: float) -> None:
+        m, d = self.model, self.data
+        half = 0.5 * m.opt.timestep
+        while d.time + half < t_s:
+            self._apply_pushes()
+            mujoco.mj_step(m, d)
+            if not np.all(np.isfinite(d.qacc)):
+                raise BackendError(f"simulation diverged at t={d.time:.3f} s (non-finite accelerations)")
+
+    def _apply_pushes(self) -> None:
+        if not self._pushes:
+            return
+        d, t = self.data, self.data.time
+        total = np.zeros(3)
+        for active in self._pushes:
+            p = active.push
+            if p.t_s <= t < p.t_s + p.duration_s:
+                if not active.started:
+                    yaw = self._trunk_yaw()
+                    a = yaw + np.deg2rad(p.direction_deg)
+                    active.force_world_n = (p.impulse_ns / p.duration_s) * np.array([np.cos(a), np.sin(a), 0.0])
+                    active.started = True
+                total += active.force_world_n
+        d.xfrc_applied[self._trunk, :3] = total
+        self._pushes = [a for a in self._pushes if t < a.push.t_s + a.push.duration_s]
+        if not self._pushes:
+            d.xfrc_applied[self._trunk, :3] = 0.0
+
+    def _trunk_yaw(self) -> float:
+        rot = self.data.xmat[self._trunk].reshape(3, 3)
+        return float(np.arctan2(rot[1, 0], rot[0, 0]))
+
+    def _read_imu(self) -> ImuReading:
+        m, d, r, s = self.model, self.data, self.robot, self.settings
+        if r.imu_sensor_adr is not None:
+            qa, ga, aa = r.imu_sensor_adr
+            quat = d.sensordata[qa:qa + 4].copy()
+            gyro = d.sensordata[ga:ga + 3].copy()
+            acc = d.sensordata[aa:aa + 3].copy()
+        else:
+            frame = r.imu_frame
+            _, rot = frame.pose(d)
+            quat = np.zeros(4)
+            mujoco.mju_mat2Quat(quat, rot.flatten())
+            vel = np.zeros(6)
+            mujoco.mj_objectVelocity(m, d, frame.kind, frame.id, vel, 1)
+            gyro = vel[:3].copy()
+            mujoco.mj_rnePostConstraint(m, d)
+            accel = np.zeros(6)
+            mujoco.mj_objectAcceleration(m, d, frame.kind, frame.id, accel, 1)
+            acc = accel[3:].copy()
+        if s.imu_gyro_noise_rad_s > 0:
+            gyro += self._rng.normal(0.0, s.imu_gyro_noise_rad_s, 3)
+        if s.imu_acc_noise_m_s2 > 0:
+            acc += self._rng.normal(0.0, s.imu_acc_noise_m_s2, 3)
+        if s.imu_quat_noise_rad > 0:
+            dq = np.zeros(4)
+            mujoco.mju_axisAngle2Quat(dq, self._rng.normal(size=3) + 1e-12, float(self._rng.normal(0.0, s.imu_quat_noise_rad)))
+            out = np.zeros(4)
+            mujoco.mju_mulQuat(out, quat, dq)
+            quat = out
+        return ImuReading(quat_wxyz=quat, gyro_rad_s=gyro, acc_m_s2=acc)
+
+    # -- ground truth --------------------------------------------------------------------
+    def foot_normal_forces(self) -> dict[Side, float]:
+        m, d = self.model, self.data
+        forces = {side: 0.0 for side in Side}
+        wrench = np.zeros(6)
+        body_of_geom = m.geom_bodyid
+        for i in range(d.ncon):
+            c = d.contact[i]
+            b1, b2 = body_of_geom[c.geom1], body_of_geom[c.geom2]
+            for side, fb in self._foot_bodies.items():
+                if fb in (b1, b2):
+                    mujoco.mj_contactForce(m, d, i, wrench)
+                    forces[side] += abs(float(wrench[0]))
+        return forces
+
+    def truth(self) -> SimTruth:
+        d = self.data
+        rot = d.xmat[self._trunk].reshape(3, 3)
+        tilt = float(np.arccos(np.clip(rot[2, 2], -1.0, 1.0)))
+        com = d.subtree_com[self._trunk].copy()
+        # subtree_linvel is computed lazily by MuJoCo (only for sensors that need it).
+        mujoco.mj_subtreeVel(self.model, d)
+        com_vel = d.subtree_linvel[self._trunk].copy()
+        feet = {side: self.robot.feet[side].frame.pose(d)[0] for side in Side}
+        return SimTruth(
+            t_s=float(d.time), trunk_pos_m=d.xpos[self._trunk].copy(), trunk_tilt_rad=tilt,
+            trunk_yaw_rad=self._trunk_yaw(), com_pos_m=com, com_vel_m_s=com_vel,
+            foot_pos_m=feet, foot_normal_force_n=self.foot_normal_forces(),
+        )

@@ -1,0 +1,200 @@
+"""Watching a simulated run: fall and slip monitoring, recording to .npz, video, the JSON report."""
+
+from __future__ import annotations
+
+import json
+import math
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.runtime.loop import LoopStats, TickRecord
+from robot_idle.geometry.side import Side
+from robot_idle.simulation.render import FrameRenderer, VideoWriter
+
+FALL_HEIGHT_FRACTION = 0.6
+FALL_TILT_RAD = math.radians(45.0)
+# A foot counts as a stance foot while it carries this fraction of the robot's weight.
+STANCE_LOAD_FRACTION = 0.15
+
+
+@dataclass
+class _FootStance:
+    anchor_xy: np.ndarray | None = None
+
+
+class RunMonitor:
+    """Ground-truth watch of a simulated run: falls, trunk height, stance-foot slip, limits."""
+
+    def __init__(self, sim: MujocoSim) -> None:
+        self.sim = sim
+        self.nominal_trunk_height_m = sim.nominal_trunk_height_m
+        self.min_trunk_height_m = math.inf
+        self.fell = False
+        self.fall_time_s: float | None = None
+        self.max_stance_slip_m = 0.0
+        self.limit_violations = 0
+        self._stance = {side: _FootStance() for side in Side}
+        self._load_threshold_n = STANCE_LOAD_FRACTION * sim.robot_mass_kg * 9.81
+        robot = sim.robot
+        self._lower = robot.lower_rad - 1e-9
+        self._upper = robot.upper_rad + 1e-9
+
+    def on_tick(self, tick: TickRecord) -> None:
+        sent = tick.q_sent_rad
+        # Independent of the safety filter: count what actually reached the backend.
+        self.limit_violations += int(np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent)))
+        truth = self.sim.truth()
+        height = float(truth.trunk_pos_m[2])
+        self.min_trunk_height_m = min(self.min_trunk_height_m, height)
+        if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m
+                              or truth.trunk_tilt_rad > FALL_TILT_RAD):
+            self.fell = True
+            self.fall_time_s = truth.t_s
+        for side in Side:
+            state = self._stance[side]
+            xy = truth.foot_pos_m[side][:2]
+            if truth.foot_normal_force_n[side] >= self._load_threshold_n:
+                if state.anchor_xy is None:
+                    state.anchor_xy = xy.copy()
+                else:
+                    self.max_stance_slip_m = max(self.max_stance_slip_m, float(np.linalg.norm(xy - state.anchor_xy)))
+            else:
+                state.anchor_xy = None
+
+
+class RealTimePacing:
+    """Holds simulated time to the wall clock: edits and mouse drags happen in real time."""
+
+    def __init__(self) -> None:
+        self._offset_s: float | None = None
+
+    def on_tick(self, tick: TickRecord) -> None:
+        if self._offset_s is None:
+            self._offset_s = time.perf_counter() - tick.t_s
+        ahead = tick.t_s - (time.perf_counter() - self._offset_s)
+        if ahead > 0:
+            time.sleep(ahead)
+
+
+class Recorder:
+    """Keeps t, qpos, ctrl (as sent) for every tick; saves them with the model to reload them."""
+
+    def __init__(self, sim: MujocoSim) -> None:
+        self.sim = sim
+        self._t: list[float] = []
+        self._qpos: list[np.ndarray] = []
+        self._ctrl: list[np.ndarray] = []
+        self._q_target: list[np.ndarray] = []
+
+    def on_tick(self, tick: TickRecord) -> None:
+        self._t.append(tick.t_s)
+        self._qpos.append(self.sim.data.qpos.copy())
+        ctrl = np.zeros(self.sim.model.nu)
+        ctrl[self.sim.robot.actuator_ids] = tick.q_sent_rad
+        self._ctrl.append(ctrl)
+        self._q_target.append(tick.q_sent_rad.copy())
+
+    def save(self, path: Path) -> Path:
+        """Write the .npz and, beside it, the composed scene MJCF it refers to."""
+        path = Path(path).resolve()
+        path.parent.mkdir(parents=True, exist_ok=True)
+        model_path = path.with_suffix(".xml")
+        model_path.write_text(self.sim.scene.xml, encoding="utf-8")
+        m = self.sim.model
+        import mujoco
+
+        np.savez_compressed(
+            path,
+            t=np.asarray(self._t),
+            qpos=np.asarray(self._qpos).reshape(len(self._t), m.nq),
+            ctrl=np.asarray(self._ctrl).reshape(len(self._t), m.nu),
+            q_target=np.asarray(self._q_target),
+            joint_names=np.asarray(self.sim.robot.joint_names),
+            actuator_names=np.asarray([mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]),
+            model_path=np.asarray(str(model_path)),
+        )
+        return path
+
+
+class VideoObserver:
+    """Renders frames at ``fps`` of simulated time into an MP4, with a progress bar on stderr."""
+
+    def __init__(self, sim: MujocoSim, path: Path, seconds: float, fps: int = 30, width: int = 640,
+                 height: int = 480) -> None:
+        self.sim = sim
+        self._renderer = FrameRenderer(sim.model, width, height, sim.robot.trunk_body_id)
+        self._writer = VideoWriter(path, fps)
+        self._period = 1.0 / fps
+        self._next_t = 0.0
+        self._seconds = max(seconds, 1e-9)
+        self._shown = -1
+        self.frames = 0
+
+    def on_tick(self, tick: TickRecord) -> None:
+        t = self.sim.data.time
+        if t + 1e-9 >= self._next_t:
+            self._writer.add(self._renderer.render(self.sim.data))
+            self.frames += 1
+            self._next_t += self._period
+            self._progress(t)
+
+    def _progress(self, t: float) -> None:
+        pct = min(100, int(100 * t / self._seconds))
+        # Every percent on a terminal; every 10 % into a log file.
+        if pct != self._shown and (sys.stderr.isatty() or pct % 10 == 0):
+            self._shown = pct
+            bar = "#" * (pct // 4)
+            sys.stderr.write(f"\rvideo [{bar:<25}] {pct:3d}%")
+            if pct == 100:
+                sys.stderr.write("\n")
+            sys.stderr.flush()
+
+    def close(self) -> None:
+        if self._shown != 100:
+            self._shown = 99
+            self._progress(self._seconds)
+        self._writer.close()
+        self._renderer.close()
+
+
+@dataclass(frozen=True)
+class RunReport:
+    robot: str
+    model_path: str
+    seconds: float
+    ticks: int
+    fell: bool
+    fall_time: float | None
+    min_trunk_height_m: float
+    max_stance_slip_mm: float
+    limit_violations: int
+    nan_events: int
+    tick_us: dict[str, float]
+    overruns: int
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        out = {k: v for k, v in self.__dict__.items() if k != "extra"}
+        out.update(self.extra)
+        return out
+
+    def save(self, path: Path) -> None:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+        Path(path).write_text(json.dumps(self.as_dict(), indent=2) + "\n", encoding="utf-8")
+
+
+def build_report(robot_name: str, model_path: str, seconds: float, stats: LoopStats, monitor: RunMonitor,
+                 extra: dict[str, Any] | None = None) -> RunReport:
+    return RunReport(
+        robot=robot_name, model_path=model_path, seconds=seconds, ticks=stats.ticks, fell=monitor.fell,
+        fall_time=monitor.fall_time_s, min_trunk_height_m=round(monitor.min_trunk_height_m, 5),
+        max_stance_slip_mm=round(1000.0 * monitor.max_stance_slip_m, 3), limit_violations=monitor.limit_violations,
+        nan_events=stats.non_finite_events, tick_us=stats.tick_us.as_dict(), overruns=stats.overruns,
+        extra=dict(extra or {}),
+    )
