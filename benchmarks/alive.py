@@ -34,11 +34,11 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.gestures.moods import load_mood_library
 from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.render import CameraView, FrameRenderer, VideoWriter, save_png
-from robot_idle.app.simulate import SimOptions, run_simulation
 
 LAGS_S = (10.0, 150.0)
 HIGH_PASS_WINDOW_S = 20.0  # moving mean removed: drifts slower than 0.05 Hz
@@ -73,12 +73,19 @@ class MoodRun:
 
 def run_mood(mood: str, seconds: float, seed: int) -> MoodRun:
     recorder = TargetRecorder()
-    outcome = run_simulation(SimOptions(seconds=seconds + SETTLE_S, behaviour="alive", mood=mood, seed=seed),
-                             extra_observers=(recorder,))
+    outcome = run_simulation(
+        SimOptions(seconds=seconds + SETTLE_S, behaviour="alive", mood=mood, seed=seed), extra_observers=(recorder,)
+    )
     dt_s = outcome.report.seconds / max(outcome.report.ticks, 1)
     skip = round(SETTLE_S / dt_s)
-    return MoodRun(mood, outcome.report.fell, np.asarray(recorder.q_desired)[skip:], np.asarray(recorder.q_sent)[skip:],
-                   dt_s, np.asarray(outcome.sim.robot.max_speed_rad_s))
+    return MoodRun(
+        mood,
+        outcome.report.fell,
+        np.asarray(recorder.q_desired)[skip:],
+        np.asarray(recorder.q_sent)[skip:],
+        dt_s,
+        np.asarray(outcome.sim.robot.max_speed_rad_s),
+    )
 
 
 def high_pass(x: np.ndarray, dt_s: float) -> np.ndarray:
@@ -120,8 +127,12 @@ def smoothness(run: MoodRun) -> dict[str, float]:
     jerk = np.abs(np.diff(run.q_rad, 3, axis=0)) / run.dt_s**3
     step = np.abs(np.diff(run.q_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)
     sent = np.abs(np.diff(run.q_sent_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)
-    return {"jerk_p99_rad_s3": float(np.percentile(jerk, 99)), "jerk_max_rad_s3": float(jerk.max()),
-            "step_over_limit_max": float(step.max()), "sent_step_over_limit_max": float(sent.max())}
+    return {
+        "jerk_p99_rad_s3": float(np.percentile(jerk, 99)),
+        "jerk_max_rad_s3": float(jerk.max()),
+        "step_over_limit_max": float(step.max()),
+        "sent_step_over_limit_max": float(sent.max()),
+    }
 
 
 def window_features(x: np.ndarray, dt_s: float, with_means: bool) -> np.ndarray:
@@ -151,8 +162,10 @@ def distinctness(runs: list[MoodRun], with_means: bool) -> dict[str, dict]:
     for m in names:
         distance = (((test[m][:, None, :] - centroids[None]) / spread) ** 2).sum(-1)
         guessed = np.array(names)[np.argmin(distance, axis=1)]
-        result[m] = {"share": float(np.mean(guessed == m)),
-                     "taken_for": {k: int(np.sum(guessed == k)) for k in names if k != m and np.any(guessed == k)}}
+        result[m] = {
+            "share": float(np.mean(guessed == m)),
+            "taken_for": {k: int(np.sum(guessed == k)) for k in names if k != m and np.any(guessed == k)},
+        }
     return result
 
 
@@ -187,8 +200,10 @@ class ClipRecorder:
             return
         if self._renderers is None:
             track = sim.robot.trunk_body_id
-            self._renderers = (FrameRenderer(sim.model, SHEET_FRAME_PX, SHEET_FRAME_PX, track, CLIP_VIEW),
-                               FrameRenderer(sim.model, VIDEO_PX[0], VIDEO_PX[1], track, CLIP_VIEW))
+            self._renderers = (
+                FrameRenderer(sim.model, SHEET_FRAME_PX, SHEET_FRAME_PX, track, CLIP_VIEW),
+                FrameRenderer(sim.model, VIDEO_PX[0], VIDEO_PX[1], track, CLIP_VIEW),
+            )
             self._writer = VideoWriter(self._video_path, VIDEO_FPS)
         t = sim.data.time
         if self._sheet_times and t + 1e-9 >= self._sheet_times[0]:
@@ -212,8 +227,11 @@ def render_clips(moods: list[str], directory: Path, seed: int) -> list[Path]:
     for mood in moods:
         clip = ClipRecorder(directory / f"{mood}.mp4")
         try:
-            run_simulation(SimOptions(seconds=SETTLE_S + CLIP_S, behaviour="alive", mood=mood, seed=seed),
-                           extra_observers=(clip,), on_sim_ready=clip.attach)
+            run_simulation(
+                SimOptions(seconds=SETTLE_S + CLIP_S, behaviour="alive", mood=mood, seed=seed),
+                extra_observers=(clip,),
+                on_sim_ready=clip.attach,
+            )
         finally:
             clip.close()
         rows, cols = SHEET_FRAMES
@@ -230,7 +248,9 @@ def main() -> None:
     parser.add_argument("--moods", default=None, help="comma-separated (default: every shipped mood)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true")
-    parser.add_argument("--clips", type=Path, default=None, help="render clips of every mood into this directory instead")
+    parser.add_argument(
+        "--clips", type=Path, default=None, help="render clips of every mood into this directory instead"
+    )
     args = parser.parse_args()
     moods = args.moods.split(",") if args.moods else list(load_mood_library().names)
     if args.clips is not None:
@@ -243,29 +263,50 @@ def main() -> None:
     table = []
     for run in runs:
         score, lag = repetition(run.q_rad, run.dt_s)
-        row = {"mood": run.mood, "fell": run.fell, "repetition": score, "repetition_lag_s": lag,
-               "looped_10s_clip": repetition(looped_clip(run.q_rad, run.dt_s), run.dt_s)[0],
-               "sum_of_sines": repetition(sum_of_sines(run.q_rad, run.dt_s, args.seed), run.dt_s)[0],
-               **smoothness(run),
-               "told_apart": told[run.mood]["share"] if told else None,
-               "told_apart_motion_only": told_motion[run.mood]["share"] if told_motion else None,
-               "taken_for": told[run.mood]["taken_for"] if told else {}}
+        row = {
+            "mood": run.mood,
+            "fell": run.fell,
+            "repetition": score,
+            "repetition_lag_s": lag,
+            "looped_10s_clip": repetition(looped_clip(run.q_rad, run.dt_s), run.dt_s)[0],
+            "sum_of_sines": repetition(sum_of_sines(run.q_rad, run.dt_s, args.seed), run.dt_s)[0],
+            **smoothness(run),
+            "told_apart": told[run.mood]["share"] if told else None,
+            "told_apart_motion_only": told_motion[run.mood]["share"] if told_motion else None,
+            "taken_for": told[run.mood]["taken_for"] if told else {},
+        }
         table.append(row)
     if args.json:
-        print(json.dumps({"seconds_per_mood": args.seconds, "seed": args.seed, "lags_s": LAGS_S,
-                          "window_s": WINDOW_S, "table": table}, indent=2))
+        print(
+            json.dumps(
+                {
+                    "seconds_per_mood": args.seconds,
+                    "seed": args.seed,
+                    "lags_s": LAGS_S,
+                    "window_s": WINDOW_S,
+                    "table": table,
+                },
+                indent=2,
+            )
+        )
         return
-    print(f"alive: {args.seconds:.0f} s of simulated stance per mood, seed {args.seed}; joint targets as computed"
-          " (step/lim also as sent: after the safety filter, in encoder steps)")
-    print(f"{'mood':<9}{'fell':>5}{'repeat':>8}{'@lag s':>7}{'loop10s':>8}{'sines':>7}"
-          f"{'jerk p99':>10}{'jerk max':>10}{'step/lim':>9}{'sent':>6}{'apart':>7}{'motion':>7}")
+    print(
+        f"alive: {args.seconds:.0f} s of simulated stance per mood, seed {args.seed}; joint targets as computed"
+        " (step/lim also as sent: after the safety filter, in encoder steps)"
+    )
+    print(
+        f"{'mood':<9}{'fell':>5}{'repeat':>8}{'@lag s':>7}{'loop10s':>8}{'sines':>7}"
+        f"{'jerk p99':>10}{'jerk max':>10}{'step/lim':>9}{'sent':>6}{'apart':>7}{'motion':>7}"
+    )
     for r in table:
         apart = "-" if r["told_apart"] is None else f"{100 * r['told_apart']:.0f}%"
         motion = "-" if r["told_apart_motion_only"] is None else f"{100 * r['told_apart_motion_only']:.0f}%"
-        print(f"{r['mood']:<9}{'yes' if r['fell'] else 'no':>5}{r['repetition']:>8.2f}{r['repetition_lag_s']:>7.0f}"
-              f"{r['looped_10s_clip']:>8.2f}{r['sum_of_sines']:>7.2f}{r['jerk_p99_rad_s3']:>10.1f}"
-              f"{r['jerk_max_rad_s3']:>10.1f}{r['step_over_limit_max']:>9.2f}{r['sent_step_over_limit_max']:>6.2f}"
-              f"{apart:>7}{motion:>7}")
+        print(
+            f"{r['mood']:<9}{'yes' if r['fell'] else 'no':>5}{r['repetition']:>8.2f}{r['repetition_lag_s']:>7.0f}"
+            f"{r['looped_10s_clip']:>8.2f}{r['sum_of_sines']:>7.2f}{r['jerk_p99_rad_s3']:>10.1f}"
+            f"{r['jerk_max_rad_s3']:>10.1f}{r['step_over_limit_max']:>9.2f}{r['sent_step_over_limit_max']:>6.2f}"
+            f"{apart:>7}{motion:>7}"
+        )
     print("goals: repeat < 0.5 (a looped clip scores about 1), step/lim <= 1, apart >= 90 %; jerk in rad/s^3")
 
 

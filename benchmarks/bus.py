@@ -33,9 +33,9 @@ REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
 from robot_idle.app.hardware_factory import make_backend  # noqa: E402
-from robot_idle.imu.sources import NoImu  # noqa: E402
-from robot_idle.bus.servo_bus import ServoBusBackend  # noqa: E402
 from robot_idle.bus.hardware_file import load_hardware  # noqa: E402
+from robot_idle.bus.servo_bus import ServoBusBackend  # noqa: E402
+from robot_idle.imu.sources import NoImu  # noqa: E402
 from robot_idle.robot.model import RobotModel  # noqa: E402
 
 BITS_PER_BYTE = 10
@@ -52,8 +52,11 @@ CONFIGS = (
     Config("dynamixel 2.0 X, Fast Sync Read", "default_dynamixel.yaml", {}),
     Config("dynamixel 2.0 X, Sync Read", "default_dynamixel.yaml", {"bus": {"fast_sync_read": "off"}}),
     Config("dynamixel 2.0 X, Fast, positions only", "default_dynamixel.yaml", {"bus": {"read_velocity": False}}),
-    Config("dynamixel 1.0 MX-28, one read each", "default_dynamixel.yaml",
-           {"bus": {"protocol": 1.0, "watchdog_ms": 0}, "model": "MX-28"}),
+    Config(
+        "dynamixel 1.0 MX-28, one read each",
+        "default_dynamixel.yaml",
+        {"bus": {"protocol": 1.0, "watchdog_ms": 0}, "model": "MX-28"},
+    ),
     Config("feetech STS3215, Sync Read", "default_feetech.yaml", {}),
 )
 
@@ -74,8 +77,9 @@ class Row:
     monitoring_bytes_per_s: float
 
 
-def minimum_bytes(vendor: str, protocol: float | None, read_mode: str, n: int, read_length: int,
-                  goal_length: int) -> int:
+def minimum_bytes(
+    vendor: str, protocol: float | None, read_mode: str, n: int, read_length: int, goal_length: int
+) -> int:
     """Bytes of one goal Sync Write plus one position read of ``n`` servos, by the packet formats."""
     if vendor == "dynamixel" and protocol == 2.0:
         write = 14 + n * (goal_length + 1)
@@ -105,7 +109,10 @@ def _hardware_file(config: Config, directory: Path) -> Path:
 def _start_emulator(path: Path) -> tuple[subprocess.Popen, str]:
     process = subprocess.Popen(
         [sys.executable, "-m", "robot_idle.cli", "emulate", "--no-sim", "--hardware", str(path)],
-        stdout=subprocess.PIPE, stderr=subprocess.DEVNULL, text=True, cwd=str(REPO),
+        stdout=subprocess.PIPE,
+        stderr=subprocess.DEVNULL,
+        text=True,
+        cwd=str(REPO),
     )
     port = process.stdout.readline().strip()
     if not port.startswith("/dev/"):
@@ -131,7 +138,7 @@ def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> R
                 backend.read()
                 backend.write(targets)
             # Per-tick transactions only: the monitoring schedule pushed far away.
-            backend._monitor_due_s = float("inf")  # noqa: SLF001 - a benchmark isolating the tick
+            backend._monitor_due_s = float("inf")
             start_bytes = _tick_bytes(backend)
             wall0, cpu0 = time.perf_counter(), time.process_time()
             for _ in range(ticks):
@@ -151,38 +158,69 @@ def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> R
         process.terminate()
         process.wait(timeout=10)
     n = len(backend.channels)
-    read_length = backend._state_length  # noqa: SLF001
+    read_length = backend._state_length
     goal_length = backend.channels[0].model.register("goal_position").size_bytes
     minimum = minimum_bytes(hw.bus.vendor, hw.bus.protocol, stats.read_mode, n, read_length, goal_length)
     return Row(
-        config=config.name, servos=n, baud_bps=hw.bus.baud_bps, read_mode=stats.read_mode,
-        read_bytes_per_servo=read_length, bytes_per_tick=round(per_tick, 1), minimum_bytes_per_tick=minimum,
+        config=config.name,
+        servos=n,
+        baud_bps=hw.bus.baud_bps,
+        read_mode=stats.read_mode,
+        read_bytes_per_servo=read_length,
+        bytes_per_tick=round(per_tick, 1),
+        minimum_bytes_per_tick=minimum,
         wire_ms_at_baud=round(minimum * BITS_PER_BYTE / hw.bus.baud_bps * 1000.0, 3),
-        ticks_per_s=round(ticks / wall, 1), host_cpu_us_per_tick=round(cpu / ticks * 1e6, 1),
+        ticks_per_s=round(ticks / wall, 1),
+        host_cpu_us_per_tick=round(cpu / ticks * 1e6, 1),
         wall_us_per_tick=round(wall / ticks * 1e6, 1),
         monitoring_bytes_per_s=round(monitor_bytes_per_pass * hw.monitoring.rate_hz, 1),
     )
 
 
 def print_table(rows: list[Row]) -> None:
-    headers = ("configuration", "N", "read", "L", "bytes/tick", "minimum", "wire ms", "ticks/s",
-               "host CPU us", "wall us", "monitor B/s")
-    table = [(r.config, r.servos, r.read_mode, r.read_bytes_per_servo, f"{r.bytes_per_tick:.0f}",
-              r.minimum_bytes_per_tick, f"{r.wire_ms_at_baud:.2f}", f"{r.ticks_per_s:.0f}",
-              f"{r.host_cpu_us_per_tick:.0f}", f"{r.wall_us_per_tick:.0f}", f"{r.monitoring_bytes_per_s:.0f}")
-             for r in rows]
+    headers = (
+        "configuration",
+        "N",
+        "read",
+        "L",
+        "bytes/tick",
+        "minimum",
+        "wire ms",
+        "ticks/s",
+        "host CPU us",
+        "wall us",
+        "monitor B/s",
+    )
+    table = [
+        (
+            r.config,
+            r.servos,
+            r.read_mode,
+            r.read_bytes_per_servo,
+            f"{r.bytes_per_tick:.0f}",
+            r.minimum_bytes_per_tick,
+            f"{r.wire_ms_at_baud:.2f}",
+            f"{r.ticks_per_s:.0f}",
+            f"{r.host_cpu_us_per_tick:.0f}",
+            f"{r.wall_us_per_tick:.0f}",
+            f"{r.monitoring_bytes_per_s:.0f}",
+        )
+        for r in rows
+    ]
     widths = [max(len(str(x)) for x in col) for col in zip(headers, *table)]
     line = "  ".join(f"{{:<{w}}}" if i == 0 else f"{{:>{w}}}" for i, w in enumerate(widths))
     print(line.format(*headers))
     print(line.format(*("-" * w for w in widths)))
     for row in table:
         print(line.format(*row))
-    print(f"\nN servos, L bytes read per servo (position + velocity unless noted); bytes/tick counted at the "
-          f"port for one read + one goal write; minimum from the packet formats; wire ms = minimum at the "
-          f"baud rate, {BITS_PER_BYTE} bits per byte, return delay 0. ticks/s, host CPU and wall per tick: "
-          f"this machine against the emulator in its own process (a pty has no baud rate, so these are "
-          f"host + emulator costs, not wire time). monitor B/s: temperature, voltage and error status of "
-          f"every servo at the file's monitoring rate.")
+    print(
+        f"\nN servos, L bytes read per servo (position + velocity unless noted); bytes/tick counted at the "
+        f"port for one read + one goal write; minimum from the packet formats; wire ms = minimum at the "
+        f"baud rate, {BITS_PER_BYTE} bits per byte, return delay 0. ticks/s, host CPU and wall per tick: "
+        f"this machine against the emulator in its own process (a pty has no baud rate, so these are "
+        f"host + emulator costs, not wire time). monitor B/s: temperature, voltage and error status of "
+        f"every servo at the file's monitoring rate."
+    )
 
 
 def main() -> int:

@@ -27,19 +27,19 @@ import os
 import platform
 import sys
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
-from typing import Callable
 
 import numpy as np
 
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
 from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
-from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 TICK_S = 0.01
 WARMUP_TICKS = 10  # the first ticks (settling onto the first targets) are not timed
@@ -73,12 +73,19 @@ class _Oracle:
     def targets(self, q: np.ndarray, support: Side, anchor: Pose) -> IKTargets:
         self._ik.reset(q, support, anchor)
         w = self._ik.achieved
-        return IKTargets(support, w[FOOT_OF_SIDE[support.other]], w["pelvis"], w["left_hand"].pos_m,
-                         w["right_hand"].pos_m, w["head"].rot[:, 0])
+        return IKTargets(
+            support,
+            w[FOOT_OF_SIDE[support.other]],
+            w["pelvis"],
+            w["left_hand"].pos_m,
+            w["right_hand"].pos_m,
+            w["head"].rot[:, 0],
+        )
 
 
-def _joint_motion(robot: RobotModel, seed: int, amp_rad: tuple[float, float],
-                  freq_hz: tuple[float, float]) -> Callable[[float], np.ndarray]:
+def _joint_motion(
+    robot: RobotModel, seed: int, amp_rad: tuple[float, float], freq_hz: tuple[float, float]
+) -> Callable[[float], np.ndarray]:
     rng = np.random.default_rng(seed)
     n = robot.n_joints
     amp = rng.uniform(*amp_rad, n)
@@ -93,8 +100,9 @@ def scenario_targets(name: str, robot: RobotModel, ticks: int, seed: int) -> tup
     oracle = _Oracle(robot)
     anchor = oracle.anchor
     if name in ("track", "idle"):
-        motion = _joint_motion(robot, seed, (0.05, 0.2) if name == "track" else (0.02, 0.04),
-                               (0.2, 0.8) if name == "track" else (0.1, 0.4))
+        motion = _joint_motion(
+            robot, seed, (0.05, 0.2) if name == "track" else (0.02, 0.04), (0.2, 0.8) if name == "track" else (0.1, 0.4)
+        )
         return [oracle.targets(motion(k * TICK_S), Side.LEFT, anchor) for k in range(ticks)], motion(0.0), anchor
     if name == "sway":
         stand = oracle.targets(robot.stance_rad, Side.LEFT, anchor)
@@ -106,17 +114,32 @@ def scenario_targets(name: str, robot: RobotModel, ticks: int, seed: int) -> tup
             shift = 0.02 * np.sin(2 * np.pi * 0.5 * k * TICK_S)
             support = Side.LEFT if shift >= 0.0 else Side.RIGHT  # the weight is over the left foot
             pelvis = Pose(stand.pelvis.pos_m + shift * lateral, stand.pelvis.rot)
-            out.append(IKTargets(support, feet[support.other], pelvis, stand.left_hand_m + shift * lateral,
-                                 stand.right_hand_m + shift * lateral, stand.gaze_dir))
+            out.append(
+                IKTargets(
+                    support,
+                    feet[support.other],
+                    pelvis,
+                    stand.left_hand_m + shift * lateral,
+                    stand.right_hand_m + shift * lateral,
+                    stand.gaze_dir,
+                )
+            )
         return out, robot.stance_rad.copy(), anchor
     if name == "reach":
         stand = oracle.targets(robot.stance_rad, Side.LEFT, anchor)
         out = []
         for k in range(ticks):
             wobble = 0.05 * np.sin(2 * np.pi * 0.3 * k * TICK_S)
-            out.append(IKTargets(Side.LEFT, stand.swing_foot, stand.pelvis,
-                                 stand.left_hand_m + np.array([0.3, 0.5 + wobble, 0.2]),
-                                 stand.right_hand_m + np.array([0.3, -0.5 - wobble, 0.2]), -stand.gaze_dir))
+            out.append(
+                IKTargets(
+                    Side.LEFT,
+                    stand.swing_foot,
+                    stand.pelvis,
+                    stand.left_hand_m + np.array([0.3, 0.5 + wobble, 0.2]),
+                    stand.right_hand_m + np.array([0.3, -0.5 - wobble, 0.2]),
+                    -stand.gaze_dir,
+                )
+            )
         return out, robot.stance_rad.copy(), anchor
     raise ValueError(f"unknown scenario {name!r}")
 
@@ -128,10 +151,17 @@ def run_scenario(name: str, robot: RobotModel, settings: IKSettings, ticks: int,
     targets, start, anchor = scenario_targets(name, robot, ticks, seed)
     # "own-tight": the same solver with a 5x tighter tolerance, so that its residuals are at or
     # below mink's (which lands closer in one iteration): the speed comparison at equal accuracy.
-    tight = settings.model_copy(update={"position_tolerance_m": settings.position_tolerance_m / 5,
-                                        "orientation_tolerance_rad": settings.orientation_tolerance_rad / 5})
-    solvers = {"own": WholeBodyIK(robot, settings), "own-tight": WholeBodyIK(robot, tight),
-               "mink": MinkWholeBodyIK(robot, settings)}
+    tight = settings.model_copy(
+        update={
+            "position_tolerance_m": settings.position_tolerance_m / 5,
+            "orientation_tolerance_rad": settings.orientation_tolerance_rad / 5,
+        }
+    )
+    solvers = {
+        "own": WholeBodyIK(robot, settings),
+        "own-tight": WholeBodyIK(robot, tight),
+        "mink": MinkWholeBodyIK(robot, settings),
+    }
     for ik in solvers.values():
         ik.reset(start, targets[0].support, anchor)
     record = {key: {"t": [], "it": [], "pos": [], "ang": [], "drift": [], "q": []} for key in solvers}
@@ -139,7 +169,7 @@ def run_scenario(name: str, robot: RobotModel, settings: IKSettings, ticks: int,
     order = list(solvers)
     gc.collect()
     for k, tick in enumerate(targets):
-        for key in order[k % len(order):] + order[:k % len(order)]:  # rotate who goes first
+        for key in order[k % len(order) :] + order[: k % len(order)]:  # rotate who goes first
             ik = solvers[key]
             t0 = time.perf_counter_ns()
             result = ik.solve(tick, TICK_S)
@@ -166,22 +196,28 @@ def run_scenario(name: str, robot: RobotModel, settings: IKSettings, ticks: int,
         ang = np.array(rec["ang"][settle:])
         q = np.array(rec["q"])
         median = float(np.median(rec["t"]))
-        rows.append(Row(
-            scenario=name, solver=key,
-            median_us=median, p99_us=float(np.percentile(rec["t"], 99)), median_solo_us=solo[key],
-            iterations_mean=float(np.mean(rec["it"])), iterations_max=int(np.max(rec["it"])),
-            position_residual_max_mm=float(pos.max() * 1e3), position_residual_p99_mm=float(np.percentile(pos, 99) * 1e3),
-            angle_residual_max_deg=float(np.degrees(ang.max())),
-            within_1mm_1deg=float(np.mean((pos < 1e-3) & (ang < np.radians(1.0)))),
-            support_drift_max_mm=float(max(rec["drift"], default=0.0) * 1e3),
-            joint_step_last_100_max_rad=float(np.abs(np.diff(q[-100:], axis=0)).max()),
-            median_vs_mink=median / mink_median,
-        ))
+        rows.append(
+            Row(
+                scenario=name,
+                solver=key,
+                median_us=median,
+                p99_us=float(np.percentile(rec["t"], 99)),
+                median_solo_us=solo[key],
+                iterations_mean=float(np.mean(rec["it"])),
+                iterations_max=int(np.max(rec["it"])),
+                position_residual_max_mm=float(pos.max() * 1e3),
+                position_residual_p99_mm=float(np.percentile(pos, 99) * 1e3),
+                angle_residual_max_deg=float(np.degrees(ang.max())),
+                within_1mm_1deg=float(np.mean((pos < 1e-3) & (ang < np.radians(1.0)))),
+                support_drift_max_mm=float(max(rec["drift"], default=0.0) * 1e3),
+                joint_step_last_100_max_rad=float(np.abs(np.diff(q[-100:], axis=0)).max()),
+                median_vs_mink=median / mink_median,
+            )
+        )
     return rows
 
 
-def _solo_median(ik: WholeBodyIK | MinkWholeBodyIK, targets: list[IKTargets], start: np.ndarray,
-                 anchor: Pose) -> float:
+def _solo_median(ik: WholeBodyIK | MinkWholeBodyIK, targets: list[IKTargets], start: np.ndarray, anchor: Pose) -> float:
     """Median solve time with this solver alone in the loop (nothing else between its ticks)."""
     ik.reset(start, targets[0].support, anchor)
     times = []
@@ -195,17 +231,44 @@ def _solo_median(ik: WholeBodyIK | MinkWholeBodyIK, targets: list[IKTargets], st
 
 
 def _table(rows: list[Row]) -> str:
-    head = ("scenario", "solver", "median us", "p99 us", "solo median us", "iters", "max it", "pos max mm", "pos p99 mm",
-            "ang max deg", "<=1mm/1deg", "drift mm", "step tail rad", "vs mink")
+    head = (
+        "scenario",
+        "solver",
+        "median us",
+        "p99 us",
+        "solo median us",
+        "iters",
+        "max it",
+        "pos max mm",
+        "pos p99 mm",
+        "ang max deg",
+        "<=1mm/1deg",
+        "drift mm",
+        "step tail rad",
+        "vs mink",
+    )
     lines = [" | ".join(head), " | ".join("---" for _ in head)]
     for r in rows:
-        lines.append(" | ".join([
-            r.scenario, r.solver, f"{r.median_us:.0f}", f"{r.p99_us:.0f}", f"{r.median_solo_us:.0f}",
-            f"{r.iterations_mean:.2f}",
-            str(r.iterations_max), f"{r.position_residual_max_mm:.3f}", f"{r.position_residual_p99_mm:.3f}",
-            f"{r.angle_residual_max_deg:.3f}", f"{100 * r.within_1mm_1deg:.1f}%", f"{r.support_drift_max_mm:.2g}",
-            f"{r.joint_step_last_100_max_rad:.2g}", f"{r.median_vs_mink:.2f}",
-        ]))
+        lines.append(
+            " | ".join(
+                [
+                    r.scenario,
+                    r.solver,
+                    f"{r.median_us:.0f}",
+                    f"{r.p99_us:.0f}",
+                    f"{r.median_solo_us:.0f}",
+                    f"{r.iterations_mean:.2f}",
+                    str(r.iterations_max),
+                    f"{r.position_residual_max_mm:.3f}",
+                    f"{r.position_residual_p99_mm:.3f}",
+                    f"{r.angle_residual_max_deg:.3f}",
+                    f"{100 * r.within_1mm_1deg:.1f}%",
+                    f"{r.support_drift_max_mm:.2g}",
+                    f"{r.joint_step_last_100_max_rad:.2g}",
+                    f"{r.median_vs_mink:.2f}",
+                ]
+            )
+        )
     return "\n".join(lines)
 
 
@@ -223,16 +286,23 @@ def main(argv: list[str] | None = None) -> int:
     for name in args.scenario or SCENARIOS:
         rows.extend(run_scenario(name, robot, settings, args.ticks, args.seed))
     meta = {
-        "robot": robot.name, "joints": robot.n_joints, "ticks": args.ticks, "tick_s": TICK_S,
-        "iterations_per_tick": settings.iterations_per_tick, "python": platform.python_version(),
-        "cpus": os.cpu_count(), "load_average": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
+        "robot": robot.name,
+        "joints": robot.n_joints,
+        "ticks": args.ticks,
+        "tick_s": TICK_S,
+        "iterations_per_tick": settings.iterations_per_tick,
+        "python": platform.python_version(),
+        "cpus": os.cpu_count(),
+        "load_average": os.getloadavg()[0] if hasattr(os, "getloadavg") else None,
     }
     if args.json:
         print(json.dumps({"meta": meta, "rows": [asdict(r) for r in rows]}, indent=2))
     else:
-        print(f"robot {robot.name} ({robot.n_joints} joints), {args.ticks} ticks per scenario at "
-              f"{1 / TICK_S:.0f} Hz, up to {settings.iterations_per_tick} iterations per tick, "
-              f"{meta['cpus']} CPUs, load average {meta['load_average']:.2f}")
+        print(
+            f"robot {robot.name} ({robot.n_joints} joints), {args.ticks} ticks per scenario at "
+            f"{1 / TICK_S:.0f} Hz, up to {settings.iterations_per_tick} iterations per tick, "
+            f"{meta['cpus']} CPUs, load average {meta['load_average']:.2f}"
+        )
         print(_table(rows))
     return 0
 

@@ -22,13 +22,13 @@ import math
 
 import numpy as np
 
-from robot_idle.simulation.mujoco_backend import Push
 from robot_idle.app.settings import load_settings
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.pendulum import capturable_distance_m
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.simulation.mujoco_backend import Push
 
 DIRECTIONS_DEG = (0, 45, 90, 135, 180, 225, 270, 315)
 PUSH_AT_S = 1.0
@@ -36,8 +36,14 @@ SETTLE_S = 3.0
 
 
 def survives(behaviour: str, direction_deg: float, impulse_ns: float) -> bool:
-    outcome = run_simulation(SimOptions(seconds=PUSH_AT_S + SETTLE_S, behaviour=behaviour, seed=1,
-                                        pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),)))
+    outcome = run_simulation(
+        SimOptions(
+            seconds=PUSH_AT_S + SETTLE_S,
+            behaviour=behaviour,
+            seed=1,
+            pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),),
+        )
+    )
     return not outcome.report.fell
 
 
@@ -107,20 +113,31 @@ def main() -> None:
     behaviours = [b for b in args.behaviours.split(",") if b]
     table: dict[str, dict[str, float]] = {}
     for direction in DIRECTIONS_DEG:
-        row = {"lipm_0_step_ns": zero_step_bound_ns(robot, direction),
-               "lipm_1_step_ns": one_step_bound_ns(robot, direction)}
+        row = {
+            "lipm_0_step_ns": zero_step_bound_ns(robot, direction),
+            "lipm_1_step_ns": one_step_bound_ns(robot, direction),
+        }
         for b in behaviours:
             row[b] = largest_impulse(b, direction, args.iterations)
         table[str(direction)] = row
     if args.json:
-        print(json.dumps({"robot": "default", "mass_kg": robot.total_mass_kg, "push_duration_s": 0.1, "table": table}, indent=2))
+        print(
+            json.dumps(
+                {"robot": "default", "mass_kg": robot.total_mass_kg, "push_duration_s": 0.1, "table": table}, indent=2
+            )
+        )
         return
-    print(f"largest survived trunk impulse (N s, 0.1 s push), default robot {robot.total_mass_kg:.2f} kg; "
-          f"0 deg = forward, 90 = left")
+    print(
+        f"largest survived trunk impulse (N s, 0.1 s push), default robot {robot.total_mass_kg:.2f} kg; "
+        f"0 deg = forward, 90 = left"
+    )
     header = f"{'dir':>5}{'LIPM 0-step':>13}{'1-step':>8}" + "".join(f"{b:>10}" for b in behaviours)
     print(header)
     for direction, row in table.items():
-        print(f"{direction:>5}{row['lipm_0_step_ns']:>13.2f}{row['lipm_1_step_ns']:>8.2f}" + "".join(f"{row[b]:>10.2f}" for b in behaviours))
+        print(
+            f"{direction:>5}{row['lipm_0_step_ns']:>13.2f}{row['lipm_1_step_ns']:>8.2f}"
+            + "".join(f"{row[b]:>10.2f}" for b in behaviours)
+        )
 
 
 if __name__ == "__main__":

@@ -51,8 +51,12 @@ def main() -> None:
     stages["whole tick (all stages + write)"] = report.tick_us
     physics = physics_period_us(outcome)
     result = {
-        "robot": report.robot, "seconds": report.seconds, "ticks": report.ticks, "stages_us": stages,
-        "physics_per_tick_us": physics, "real_time_factor": report.extra["real_time_factor"],
+        "robot": report.robot,
+        "seconds": report.seconds,
+        "ticks": report.ticks,
+        "stages_us": stages,
+        "physics_per_tick_us": physics,
+        "real_time_factor": report.extra["real_time_factor"],
         "tick_over_physics_p50": stages["whole tick (all stages + write)"]["p50"] / physics["p50"],
         "fell": report.fell,
     }
@@ -64,8 +68,10 @@ def main() -> None:
     for name, p in stages.items():
         print(f"{name:<34}{p['p50']:>10.1f}{p['p99']:>10.1f}{p['max']:>10.1f}")
     print(f"{'physics, one 10 ms period':<34}{physics['p50']:>10.1f}{physics['p99']:>10.1f}{physics['max']:>10.1f}")
-    print(f"tick / physics (p50): {result['tick_over_physics_p50']:.2f};  real-time factor of the whole run: "
-          f"{result['real_time_factor']}x;  budget at 100 Hz: 10000 us")
+    print(
+        f"tick / physics (p50): {result['tick_over_physics_p50']:.2f};  real-time factor of the whole run: "
+        f"{result['real_time_factor']}x;  budget at 100 Hz: 10000 us"
+    )
 
 
 if __name__ == "__main__":

@@ -9,7 +9,7 @@ import os as _os
 if "MUJOCO_GL" not in _os.environ and not _os.environ.get("DISPLAY") and _ctypes_util.find_library("EGL"):
     _os.environ["MUJOCO_GL"] = "egl"
 
-from robot_idle.errors import RobotIdleError  # noqa: E402
+from robot_idle.errors import RobotIdleError
 
 __all__ = ["RobotIdleError"]
 __version__ = "0.1.0"

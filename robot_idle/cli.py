@@ -7,7 +7,7 @@ import importlib
 import os
 import pkgutil
 import sys
-from typing import Sequence
+from collections.abc import Sequence
 
 import robot_idle.commands
 from robot_idle import __version__

@@ -6,16 +6,16 @@ from __future__ import annotations
 import contextlib
 import time
 import types
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
-from typing import Callable, Iterator, Sequence
 
 import numpy as np
 
 from robot_idle.app.hardware_factory import make_backend
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
+from robot_idle.bus.servo_bus import ServoBusBackend, build_channels
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.imu.sources import ImuSource, NoImu
-from robot_idle.bus.servo_bus import ServoBusBackend, build_channels
-from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import servo_model
 
@@ -34,9 +34,15 @@ def load_for_tests(hardware_file: Path) -> HardwareConfig:
     return with_changes(hardware_file)
 
 
-def emulator_for(hardware: HardwareConfig, hardware_file: Path, robot: RobotModel,
-                 q_rad: np.ndarray | None = None, skip_ids: Sequence[int] = (),
-                 models: dict[int, str] | None = None, **options: object) -> BusEmulator:
+def emulator_for(
+    hardware: HardwareConfig,
+    hardware_file: Path,
+    robot: RobotModel,
+    q_rad: np.ndarray | None = None,
+    skip_ids: Sequence[int] = (),
+    models: dict[int, str] | None = None,
+    **options: object,
+) -> BusEmulator:
     """An emulated bus holding the file's servos, shafts at joint angles ``q_rad`` (default: 0)."""
     channels = build_channels(hardware, str(hardware_file), robot.joint_names, robot.lower_rad, robot.upper_rad)
     q = np.zeros(len(channels)) if q_rad is None else np.asarray(q_rad, dtype=float)
@@ -50,15 +56,27 @@ def emulator_for(hardware: HardwareConfig, hardware_file: Path, robot: RobotMode
     return BusEmulator(servos, **options)
 
 
-def backend_on(emulator: BusEmulator, hardware: HardwareConfig, hardware_file: Path, robot: RobotModel,
-               imu: ImuSource | None = None, messages: list[str] | None = None) -> ServoBusBackend:
+def backend_on(
+    emulator: BusEmulator,
+    hardware: HardwareConfig,
+    hardware_file: Path,
+    robot: RobotModel,
+    imu: ImuSource | None = None,
+    messages: list[str] | None = None,
+) -> ServoBusBackend:
     say = messages.append if messages is not None else (lambda _m: None)
     return make_backend(hardware, hardware_file, robot, port=emulator.port, imu=imu or NoImu(), say=say)
 
 
 @contextlib.contextmanager
-def connected_backend(emulator: BusEmulator, hardware: HardwareConfig, hardware_file: Path, robot: RobotModel,
-                      imu: ImuSource | None = None, messages: list[str] | None = None) -> Iterator[ServoBusBackend]:
+def connected_backend(
+    emulator: BusEmulator,
+    hardware: HardwareConfig,
+    hardware_file: Path,
+    robot: RobotModel,
+    imu: ImuSource | None = None,
+    messages: list[str] | None = None,
+) -> Iterator[ServoBusBackend]:
     """``backend_on`` connected (ping-all, read mode) for the block, and closed after it whatever happens."""
     backend = backend_on(emulator, hardware, hardware_file, robot, imu=imu, messages=messages)
     try:

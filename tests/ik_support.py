@@ -6,13 +6,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 ROBOTS = ("default", "tall")
 TICK_S = 0.01  # a 100 Hz loop
@@ -35,9 +35,14 @@ class PoseOracle:
 
     def targets(self, q_rad: np.ndarray, support: Side, anchor: Pose) -> IKTargets:
         poses = self.poses(q_rad, support, anchor)
-        return IKTargets(support=support, swing_foot=poses[FOOT_OF_SIDE[support.other]], pelvis=poses["pelvis"],
-                         left_hand_m=poses["left_hand"].pos_m, right_hand_m=poses["right_hand"].pos_m,
-                         gaze_dir=poses["head"].rot[:, 0])
+        return IKTargets(
+            support=support,
+            swing_foot=poses[FOOT_OF_SIDE[support.other]],
+            pelvis=poses["pelvis"],
+            left_hand_m=poses["left_hand"].pos_m,
+            right_hand_m=poses["right_hand"].pos_m,
+            gaze_dir=poses["head"].rot[:, 0],
+        )
 
     def smallest_singular_value(self, q_rad: np.ndarray, support: Side) -> float:
         """Of the stacked task Jacobian (swing foot, pelvis, hand positions, gaze): small near a
@@ -47,12 +52,23 @@ class PoseOracle:
         row = {name: i for i, name in enumerate(EFFECTOR_NAMES)}
         los = frames.rot[row["head"]][:, 0]
         across_sight = np.linalg.svd(np.eye(3) - np.outer(los, los))[0][:, :2]
-        rows = [jac[row[FOOT_OF_SIDE[support.other]]], jac[row["pelvis"]], jac[row["left_hand"]][:3],
-                jac[row["right_hand"]][:3], across_sight.T @ jac[row["head"]][3:]]
+        rows = [
+            jac[row[FOOT_OF_SIDE[support.other]]],
+            jac[row["pelvis"]],
+            jac[row["left_hand"]][:3],
+            jac[row["right_hand"]][:3],
+            across_sight.T @ jac[row["head"]][3:],
+        ]
         return float(np.linalg.svd(np.vstack(rows), compute_uv=False)[-1])
 
-    def well_conditioned(self, rng: np.random.Generator, support: Side, around: np.ndarray | None = None,
-                         spread_rad: float = 0.5, min_singular_value: float = 0.003) -> np.ndarray:
+    def well_conditioned(
+        self,
+        rng: np.random.Generator,
+        support: Side,
+        around: np.ndarray | None = None,
+        spread_rad: float = 0.5,
+        min_singular_value: float = 0.003,
+    ) -> np.ndarray:
         """A random configuration inside the limits (5 % margin), away from singularities;
         uniform over the joint ranges, or within ``spread_rad`` of ``around``."""
         robot = self.robot
@@ -90,5 +106,7 @@ def perturbed_case(robot: RobotModel, seed: int) -> PerturbedCase:
 
 def worst_errors(result) -> tuple[float, float]:
     """Largest position (m) and angle (rad) residual over all effectors."""
-    return (max(r.position_error_m for r in result.residuals.values()),
-            max(r.angle_error_rad for r in result.residuals.values()))
+    return (
+        max(r.position_error_m for r in result.residuals.values()),
+        max(r.angle_error_rad for r in result.residuals.values()),
+    )

@@ -6,15 +6,15 @@ import numpy as np
 import pytest
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 from robot_idle.app.settings import load_settings
+from robot_idle.app.simulate import SimOptions, make_safety, run_simulation
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
 from robot_idle.pipeline.control.stand import StandController
 from robot_idle.pipeline.estimate import BodyState
-from robot_idle.runtime.loop import Loop, TickRecord
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
-from robot_idle.app.simulate import SimOptions, make_safety, run_simulation
+from robot_idle.runtime.loop import Loop, TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 from robot_idle.simulation.telemetry import RunMonitor
 
 
@@ -159,10 +159,18 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
 
     def state(t: float, com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
         com = np.array([com_xy[0], com_xy[1], 0.23])
-        return BodyState(t_s=t, support=stand.support, com_m=com, com_vel_m_s=np.array([*vel_xy, 0.0]),
-                         capture_point_m=com_xy + vel_xy / 6.5, omega_rad_s=6.5, trunk_tilt_rad=0.0,
-                         kinematic_tilt_rad=0.0, fallen=False,
-                         other_sole_m=feet[stand.support.other].pos_m.copy())
+        return BodyState(
+            t_s=t,
+            support=stand.support,
+            com_m=com,
+            com_vel_m_s=np.array([*vel_xy, 0.0]),
+            capture_point_m=com_xy + vel_xy / 6.5,
+            omega_rad_s=6.5,
+            trunk_tilt_rad=0.0,
+            kinematic_tilt_rad=0.0,
+            fallen=False,
+            other_sole_m=feet[stand.support.other].pos_m.copy(),
+        )
 
     t, dt = 0.0, 0.01
     over = feet[stand.support].pos_m[:2].copy()  # the centre of mass right over the support sole
@@ -204,5 +212,7 @@ def test_another_robot_with_the_same_seed_moves_differently() -> None:
     offsets = {}
     for name in ("default", "tall"):
         alive = AliveBehaviour(RobotModel.load(name), alive_settings(settings, live_tuning=False), seed=0)
-        offsets[name] = np.array([alive.gestures.sample(t, free_foot=False).to_vector() for t in np.arange(0, 20, 0.01)])
+        offsets[name] = np.array(
+            [alive.gestures.sample(t, free_foot=False).to_vector() for t in np.arange(0, 20, 0.01)]
+        )
     assert np.abs(offsets["default"][-500:, 0] - offsets["tall"][-500:, 0]).max() > 0.01  # head yaw differs

@@ -7,15 +7,15 @@ import math
 import numpy as np
 import pytest
 
+from robot_idle.config.loader import load_yaml_model
+from robot_idle.errors import ConfigError
+from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.control.balance_settings import BalanceSettings, StepSettings
 from robot_idle.pipeline.control.pendulum import capturable_distance_m, capture_point_after, natural_frequency
 from robot_idle.pipeline.control.placement import place_step
 from robot_idle.pipeline.control.support import convex_hull, distance_outside
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import level_rotation
-from robot_idle.errors import ConfigError
-from robot_idle.geometry.pose import Pose
-from robot_idle.config.loader import load_yaml_model
 
 
 def test_capturability_matches_the_notes_example() -> None:

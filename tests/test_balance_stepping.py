@@ -4,12 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.simulation.mujoco_backend import Push
+from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.output import Phase
 from robot_idle.pipeline.control.stepping import StepPhase
 from robot_idle.runtime.loop import TickRecord
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.simulation.mujoco_backend import Push
 
 # Measured on the default robot (0.1 s trunk push, backward): hold and alive fall from about
 # 0.8 N s; balance survives 0.85 with one step (and falls from about 0.9).
@@ -53,8 +53,10 @@ def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed
 
     simulate.make_behaviour = capture
     try:
-        outcome = run_simulation(SimOptions(seconds=seconds, behaviour="balance", seed=seed, mood=mood, pushes=pushes),
-                                 extra_observers=(trace,))
+        outcome = run_simulation(
+            SimOptions(seconds=seconds, behaviour="balance", seed=seed, mood=mood, pushes=pushes),
+            extra_observers=(trace,),
+        )
     finally:
         simulate.make_behaviour = original
     return outcome, trace

@@ -4,10 +4,16 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from bus_support import (
-    load_for_tests, DYNAMIXEL_FILE, FEETECH_FILE, backend_on, connected_backend, emulator_for, with_changes,
+    DYNAMIXEL_FILE,
+    FEETECH_FILE,
+    backend_on,
+    connected_backend,
+    emulator_for,
+    load_for_tests,
+    with_changes,
 )
+
 from robot_idle.errors import BusError
 
 FILES = [DYNAMIXEL_FILE, FEETECH_FILE]
@@ -30,7 +36,9 @@ def test_missing_and_wrong_model_servos_are_named_with_their_joint(default_robot
     hw = load_for_tests(DYNAMIXEL_FILE)
     knee_id = hw.joints["l_knee"].id
     head_id = hw.joints["head_pan"].id
-    with emulator_for(hw, DYNAMIXEL_FILE, default_robot, skip_ids=[knee_id], models={head_id: "XM430-W350"}) as emulator:
+    with emulator_for(
+        hw, DYNAMIXEL_FILE, default_robot, skip_ids=[knee_id], models={head_id: "XM430-W350"}
+    ) as emulator:
         backend = backend_on(emulator, hw, DYNAMIXEL_FILE, default_robot)
         with pytest.raises(BusError) as info:
             backend.connect()
@@ -118,7 +126,9 @@ def test_velocity_read_with_the_position(default_robot) -> None:
             servo.drive_externally()
             velocity_rad_s = 1.5
             tick_per_rad = 1.0 / ch.model.rad_per_tick
-            servo.set_external_state(ch.units.rad_to_ticks_exact(0.5), velocity_rad_s * tick_per_rad * ch.units.direction)
+            servo.set_external_state(
+                ch.units.rad_to_ticks_exact(0.5), velocity_rad_s * tick_per_rad * ch.units.direction
+            )
             measured = backend.read()
             assert measured.qd_rad_s[ch.index] == pytest.approx(velocity_rad_s, abs=0.03)
             assert measured.q_rad[ch.index] == pytest.approx(0.5, abs=0.002)

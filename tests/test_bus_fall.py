@@ -5,11 +5,12 @@ stop with exit status 7, move to its rest pose and turn torque off."""
 from __future__ import annotations
 
 from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
+
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
-from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 
 def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot) -> None:
@@ -17,8 +18,11 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
     sim = MujocoSim(default_robot)
     sim.schedule_push(Push(t_s=1.5, direction_deg=180.0, impulse_ns=6.0))  # after the 0.5 s stance move
     messages: list[str] = []
-    with emulator_for(hw, DYNAMIXEL_FILE, default_robot) as bus, \
-            SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
+    with (
+        emulator_for(hw, DYNAMIXEL_FILE, default_robot) as bus,
+        SimCoupling(bus, sim, links_from_hardware(hw)) as coupling,
+    ):
+
         def board() -> BoardState:
             reading = coupling.latest().imu
             if reading is None:
@@ -26,9 +30,13 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
             return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
 
         with WitMotionEmulator(sample=board) as imu:
-            path = write_hardware(tmp_path, DYNAMIXEL_FILE,
-                                  imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-                                  startup={"stance_move_s": 0.5}, shutdown={"rest_move_s": 0.3})
+            path = write_hardware(
+                tmp_path,
+                DYNAMIXEL_FILE,
+                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+                startup={"stance_move_s": 0.5},
+                shutdown={"rest_move_s": 0.3},
+            )
             options = HardwareOptions(hardware=path, port=bus.port, seconds=8.0, behaviour="alive")
             result = run_on_hardware(options, say=messages.append)
         torque = [servo.torque_enabled() for servo in bus.servos]

@@ -5,8 +5,8 @@ from __future__ import annotations
 import time
 
 import pytest
+from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, with_changes
 
-from bus_support import load_for_tests, DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, with_changes
 from robot_idle.bus.guarded_port import PortLost
 from robot_idle.errors import BusError, ServoFault
 
@@ -25,7 +25,7 @@ class Rig:
         self.messages: list[str] = []
         self.emulator = emulator_for(self.hw, path, robot, q_rad=robot.stance_rad, **emulator_options)
 
-    def __enter__(self) -> "Rig":
+    def __enter__(self) -> Rig:
         self.emulator.start()
         self.backend = backend_on(self.emulator, self.hw, self.path, self.robot, messages=self.messages)
         self.backend.connect()

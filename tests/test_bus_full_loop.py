@@ -9,14 +9,14 @@ import math
 
 import numpy as np
 import pytest
-
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, load_for_tests, write_hardware
+
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
 from robot_idle.runtime.loop import TickRecord
-from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.simulation.mujoco_backend import MujocoSim
 
 SECONDS = 10.0
 
@@ -31,7 +31,7 @@ class TiltWatch:
 
     def on_tick(self, record: TickRecord) -> None:
         imu = self.coupling.latest().imu
-        w, x, y, z = imu.quat_wxyz
+        _w, x, y, _z = imu.quat_wxyz
         up_z = 1.0 - 2.0 * (x * x + y * y)  # world z of the trunk's z axis
         self.max_tilt_rad = max(self.max_tilt_rad, math.acos(max(-1.0, min(1.0, up_z))))
         self.imu_ticks += record.measured.imu is not None
@@ -42,6 +42,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
+
         def board() -> BoardState:
             reading = coupling.latest().imu
             if reading is None:
@@ -49,11 +50,17 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
             return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
 
         with WitMotionEmulator(sample=board) as imu:
-            path = write_hardware(tmp_path, base, imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-                                  startup={"stance_move_s": 0.5}, shutdown={"rest_move_s": 0.5})
+            path = write_hardware(
+                tmp_path,
+                base,
+                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+                startup={"stance_move_s": 0.5},
+                shutdown={"rest_move_s": 0.5},
+            )
             watch = TiltWatch(coupling)
-            options = HardwareOptions(hardware=path, port=bus.port, seconds=SECONDS, behaviour="alive",
-                                      report=tmp_path / "report.json")
+            options = HardwareOptions(
+                hardware=path, port=bus.port, seconds=SECONDS, behaviour="alive", report=tmp_path / "report.json"
+            )
             result = run_on_hardware(options, say=lambda _m: None, extra_observers=(watch,))
         log = bus.write_log()
         channels = {spec.id: joint for joint, spec in hw.joints.items()}
@@ -61,15 +68,19 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
 
     assert result.outcome is Outcome.COMPLETED, result.message
     assert result.seconds >= SECONDS - 0.5 and result.ticks > 0
-    assert watch.imu_ticks == result.ticks           # the IMU was read every tick
-    assert watch.max_tilt_rad < math.radians(45.0)   # stood the whole run
+    assert watch.imu_ticks == result.ticks  # the IMU was read every tick
+    assert watch.max_tilt_rad < math.radians(45.0)  # stood the whole run
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
     assert result.limit_violations == 0
     # Independently of the backend's own accounting: every goal the servos received, from the log.
     from robot_idle.bus.servo_bus import build_channels
 
-    units = {ch.joint: ch for ch in build_channels(hw, str(base), default_robot.joint_names,
-                                                   default_robot.lower_rad, default_robot.upper_rad)}
+    units = {
+        ch.joint: ch
+        for ch in build_channels(
+            hw, str(base), default_robot.joint_names, default_robot.lower_rad, default_robot.upper_rad
+        )
+    }
     checked = 0
     for entry in log:
         ch = units[channels[entry.servo_id]]

@@ -6,8 +6,8 @@ from pathlib import Path
 
 import pytest
 import yaml
-
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE
+
 from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import ConfigError
 
@@ -45,13 +45,25 @@ def test_unknown_key_is_rejected(tmp_path: Path) -> None:
 
 
 def test_unknown_servo_model_lists_the_valid_ones(tmp_path: Path) -> None:
-    _expect(tmp_path, lambda d: d["joints"]["l_knee"].update(model="XM999"), "joints.l_knee.model",
-            "XM999", "XL430-W250", "XM430-W350", "XL330-M288")
+    _expect(
+        tmp_path,
+        lambda d: d["joints"]["l_knee"].update(model="XM999"),
+        "joints.l_knee.model",
+        "XM999",
+        "XL430-W250",
+        "XM430-W350",
+        "XL330-M288",
+    )
 
 
 def test_model_of_another_protocol_is_rejected(tmp_path: Path) -> None:
-    _expect(tmp_path, lambda d: d["joints"]["l_knee"].update(model="AX-12A"), "joints.l_knee.model",
-            "AX-12A", "protocol 2.0")
+    _expect(
+        tmp_path,
+        lambda d: d["joints"]["l_knee"].update(model="AX-12A"),
+        "joints.l_knee.model",
+        "AX-12A",
+        "protocol 2.0",
+    )
 
 
 def test_duplicate_id_names_both_joints(tmp_path: Path) -> None:
@@ -71,7 +83,13 @@ def test_baud_rate_the_servos_cannot_do(tmp_path: Path) -> None:
 
 
 def test_derate_above_max_temperature(tmp_path: Path) -> None:
-    _expect(tmp_path, lambda d: d["safety"].update(derate_temperature_c=80), "safety.derate_temperature_c", "80", "max_temperature_c")
+    _expect(
+        tmp_path,
+        lambda d: d["safety"].update(derate_temperature_c=80),
+        "safety.derate_temperature_c",
+        "80",
+        "max_temperature_c",
+    )
 
 
 def test_direction_must_be_plus_or_minus_one(tmp_path: Path) -> None:
@@ -81,6 +99,7 @@ def test_direction_must_be_plus_or_minus_one(tmp_path: Path) -> None:
 def test_feetech_bus_takes_no_protocol(tmp_path: Path) -> None:
     def edit(d):
         d["bus"].update(vendor="feetech")
+
     _expect(tmp_path, edit, "bus.protocol", "dynamixel only")
 
 

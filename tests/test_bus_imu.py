@@ -7,10 +7,10 @@ import time
 import numpy as np
 import pytest
 
-from robot_idle.imu.sources import NoImu
-from robot_idle.imu.witmotion import WitMotionImu, WitMotionParser, encode_frame, quat_from_rpy, rotation_matrix
 from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, frames_for
 from robot_idle.errors import BackendError
+from robot_idle.imu.sources import NoImu
+from robot_idle.imu.witmotion import WitMotionImu, WitMotionParser, encode_frame, quat_from_rpy, rotation_matrix
 
 TILTED = BoardState(quat_from_rpy(0.1, -0.2, 0.3), np.array([0.1, 0.2, -0.3]), np.array([0.5, 0.2, 9.7]))
 
@@ -39,8 +39,8 @@ def test_reading_matches_what_the_board_senses(send_quaternion: bool) -> None:
         finally:
             imu.close()
     assert _same_rotation(reading.quat_wxyz, TILTED.quat_wxyz, 1e-4)
-    assert np.allclose(reading.gyro_rad_s, TILTED.gyro_rad_s, atol=2e-3)   # 2000 deg/s over 16 bits
-    assert np.allclose(reading.acc_m_s2, TILTED.acc_m_s2, atol=6e-3)       # 16 g over 16 bits
+    assert np.allclose(reading.gyro_rad_s, TILTED.gyro_rad_s, atol=2e-3)  # 2000 deg/s over 16 bits
+    assert np.allclose(reading.acc_m_s2, TILTED.acc_m_s2, atol=6e-3)  # 16 g over 16 bits
 
 
 def test_mounting_rotation_is_applied() -> None:
@@ -72,7 +72,7 @@ def test_corrupt_frames_are_skipped() -> None:
 def test_frames_split_across_reads_are_joined() -> None:
     parser = WitMotionParser()
     data = frames_for(TILTED)
-    samples = [parser.feed(data[i:i + 7]) for i in range(0, len(data), 7)]
+    samples = [parser.feed(data[i : i + 7]) for i in range(0, len(data), 7)]
     assert [s for s in samples if s is not None]
 
 

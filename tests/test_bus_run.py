@@ -7,14 +7,13 @@ import signal
 
 import numpy as np
 import pytest
-
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, load_for_tests, write_hardware
+
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome, minimum_jerk, move_duration_s
 from robot_idle.runtime.loop import TickRecord
-from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 
-QUICK = {"startup": {"stance_move_s": 0.3, "max_speed_fraction": 1.0},
-         "shutdown": {"rest_move_s": 0.3}}
+QUICK = {"startup": {"stance_move_s": 0.3, "max_speed_fraction": 1.0}, "shutdown": {"rest_move_s": 0.3}}
 
 
 class AtTick:
@@ -33,13 +32,20 @@ def _run(tmp_path, base, robot, seconds=0.5, q_start=None, observers=(), emulato
     path = write_hardware(tmp_path, base, **{**QUICK, **sections})
     hw = load_for_tests(base)
     messages: list[str] = []
-    emulator = emulator_for(hw, base, robot, q_rad=robot.stance_rad if q_start is None else q_start,
-                            **(emulator_options or {}))
+    emulator = emulator_for(
+        hw, base, robot, q_rad=robot.stance_rad if q_start is None else q_start, **(emulator_options or {})
+    )
     with emulator:
-        options = HardwareOptions(hardware=path, port=emulator.port, seconds=seconds, imu_off=True, behaviour="hold",
-                                  report=tmp_path / "report.json", record=tmp_path / "record.npz")
-        result = run_on_hardware(options, say=messages.append,
-                                 extra_observers=tuple(o(emulator) for o in observers))
+        options = HardwareOptions(
+            hardware=path,
+            port=emulator.port,
+            seconds=seconds,
+            imu_off=True,
+            behaviour="hold",
+            report=tmp_path / "report.json",
+            record=tmp_path / "record.npz",
+        )
+        result = run_on_hardware(options, say=messages.append, extra_observers=tuple(o(emulator) for o in observers))
         servos = list(emulator.servos)
         torque = [s.torque_enabled() for s in servos]
         log = emulator.write_log()
@@ -86,7 +92,7 @@ def test_joint_outside_its_limits_refuses_to_start(tmp_path, default_robot) -> N
     start = default_robot.stance_rad.copy()
     knee = default_robot.joint_index("r_knee")
     start[knee] = default_robot.lower_rad[knee] - 0.3
-    result, _, torque, log, hw = _run(tmp_path, DYNAMIXEL_FILE, default_robot, q_start=start)
+    result, _, _torque, log, hw = _run(tmp_path, DYNAMIXEL_FILE, default_robot, q_start=start)
     assert result.outcome is Outcome.START_REFUSED and int(result.outcome) == 5
     assert "r_knee reads" in result.message and "torque left off" in result.message
     assert not _torque_ever_enabled(log, hw)
@@ -95,8 +101,9 @@ def test_joint_outside_its_limits_refuses_to_start(tmp_path, default_robot) -> N
 
 def test_missing_servo_refuses_to_start(tmp_path, default_robot) -> None:
     hw = load_for_tests(DYNAMIXEL_FILE)
-    result, _, _, log, _ = _run(tmp_path, DYNAMIXEL_FILE, default_robot,
-                                emulator_options={"skip_ids": [hw.joints["head_tilt"].id]})
+    result, _, _, log, _ = _run(
+        tmp_path, DYNAMIXEL_FILE, default_robot, emulator_options={"skip_ids": [hw.joints["head_tilt"].id]}
+    )
     assert result.outcome is Outcome.START_REFUSED
     assert "(head_tilt)" in result.message
     assert not _torque_ever_enabled(log, hw)

@@ -7,20 +7,35 @@ import shutil
 import numpy as np
 import pytest
 import yaml
-
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, write_hardware
-from robot_idle.emulator import BusEmulator, EmulatedServo
-from robot_idle.cli import main
+
 from robot_idle.bus.hardware_file import load_hardware
+from robot_idle.cli import main
+from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.servos.catalogue import servo_model
 
 
 def test_scan_finds_each_servo_at_its_baud_and_protocol(capsys) -> None:
-    servos = [EmulatedServo(servo_model("XM430-W350"), 3, baud_bps=57600),
-              EmulatedServo(servo_model("XL330-M288"), 7, baud_bps=1_000_000)]
+    servos = [
+        EmulatedServo(servo_model("XM430-W350"), 3, baud_bps=57600),
+        EmulatedServo(servo_model("XL330-M288"), 7, baud_bps=1_000_000),
+    ]
     with BusEmulator(servos) as emulator:
-        code = main(["scan", "--port", emulator.port, "--vendor", "dynamixel", "--baud", "57600",
-                     "--baud", "1000000", "--max-id", "10"])
+        code = main(
+            [
+                "scan",
+                "--port",
+                emulator.port,
+                "--vendor",
+                "dynamixel",
+                "--baud",
+                "57600",
+                "--baud",
+                "1000000",
+                "--max-id",
+                "10",
+            ]
+        )
     out = capsys.readouterr().out
     assert code == 0
     assert "dynamixel 2.0 at 57600 bps: 1 servo\n  id   3  XM430-W350" in out
@@ -29,11 +44,29 @@ def test_scan_finds_each_servo_at_its_baud_and_protocol(capsys) -> None:
 
 
 def test_scan_tells_feetech_families_and_dynamixel_1_apart(capsys) -> None:
-    feetech = [EmulatedServo(servo_model("STS3215"), 4, baud_bps=500_000),
-               EmulatedServo(servo_model("SCS0009"), 6, baud_bps=1_000_000)]
+    feetech = [
+        EmulatedServo(servo_model("STS3215"), 4, baud_bps=500_000),
+        EmulatedServo(servo_model("SCS0009"), 6, baud_bps=1_000_000),
+    ]
     with BusEmulator(feetech) as emulator:
-        assert main(["scan", "--port", emulator.port, "--vendor", "feetech", "--baud", "500000",
-                     "--baud", "1000000", "--max-id", "8"]) == 0
+        assert (
+            main(
+                [
+                    "scan",
+                    "--port",
+                    emulator.port,
+                    "--vendor",
+                    "feetech",
+                    "--baud",
+                    "500000",
+                    "--baud",
+                    "1000000",
+                    "--max-id",
+                    "8",
+                ]
+            )
+            == 0
+        )
     out = capsys.readouterr().out
     assert "feetech sts at 500000 bps: 1 servo\n  id   4  STS3215" in out
     assert "feetech scs at 1000000 bps: 1 servo\n  id   6  SCS0009" in out
@@ -96,8 +129,10 @@ def test_calibrate_writes_offsets_keeps_comments_and_a_backup(tmp_path, default_
     with emulator_for(hw, path, default_robot) as emulator:
         _shafts_at(emulator, {i: 2048 + d for i, d in misalignment.items()})
         _shafts_at(emulator, {knee.id: 4090})
-        text = original.replace("l_knee:           {id:  4, model: XM430-W350, direction: 1",
-                                "l_knee:           {id:  4, model: XM430-W350, direction: -1")
+        text = original.replace(
+            "l_knee:           {id:  4, model: XM430-W350, direction: 1",
+            "l_knee:           {id:  4, model: XM430-W350, direction: -1",
+        )
         path.write_text(text)
         assert main(["calibrate", "--hardware", str(path), "--port", emulator.port, "--yes"]) == 0
         out = capsys.readouterr().out
@@ -141,8 +176,10 @@ def test_calibrate_refuses_a_joint_whose_range_crosses_the_seam(tmp_path, defaul
 def test_calibrated_file_is_valid_yaml_with_offsets_added_where_missing(tmp_path) -> None:
     from robot_idle.bus.tools.calibration import with_offsets
 
-    text = ("robot: default\njoints:\n  a: {id: 1, model: XL430-W250}\n  b:\n    id: 2\n"
-            "    model: XL430-W250   # block style\n  c: {id: 3, model: XL430-W250, offset_rad: 0.1}\n")
+    text = (
+        "robot: default\njoints:\n  a: {id: 1, model: XL430-W250}\n  b:\n    id: 2\n"
+        "    model: XL430-W250   # block style\n  c: {id: 3, model: XL430-W250, offset_rad: 0.1}\n"
+    )
     out = with_offsets(text, {"a": 0.25, "b": -0.5, "c": 1.0}, "t.yaml")
     data = yaml.safe_load(out)
     assert [data["joints"][j]["offset_rad"] for j in "abc"] == [0.25, -0.5, 1.0]
@@ -154,8 +191,10 @@ def test_torque_off_with_the_file_and_by_broadcast(tmp_path, base, default_robot
     path = write_hardware(tmp_path, base)
     hw = load_for_tests(base)
     with emulator_for(hw, base, default_robot) as emulator:
-        for command in (["torque-off", "--hardware", str(path), "--port", emulator.port],
-                        ["torque-off", "--port", emulator.port, "--vendor", hw.bus.vendor]):
+        for command in (
+            ["torque-off", "--hardware", str(path), "--port", emulator.port],
+            ["torque-off", "--port", emulator.port, "--vendor", hw.bus.vendor],
+        ):
             backend = backend_on(emulator, hw, base, default_robot)
             backend.connect()
             backend.torque_on()
@@ -187,8 +226,10 @@ def test_setup_assign_gives_a_new_servo_its_id_and_baud(tmp_path, model, factory
 
 def test_setup_assign_wants_the_servo_alone(tmp_path, capsys) -> None:
     path = write_hardware(tmp_path, FEETECH_FILE)
-    servos = [EmulatedServo(servo_model("STS3215"), 1, baud_bps=1_000_000),
-              EmulatedServo(servo_model("STS3215"), 1, baud_bps=500_000)]
+    servos = [
+        EmulatedServo(servo_model("STS3215"), 1, baud_bps=1_000_000),
+        EmulatedServo(servo_model("STS3215"), 1, baud_bps=500_000),
+    ]
     with BusEmulator(servos) as emulator:
         assert main(["setup", "--hardware", str(path), "--port", emulator.port, "--assign", "l_knee", "--yes"]) == 1
     assert "more than one servo answered" in capsys.readouterr().err

@@ -8,9 +8,8 @@ import numpy as np
 import pytest
 
 from robot_idle.emulator import BusEmulator
-from robot_idle.servos.units import encoder_of
-from robot_idle.servos.units import JointUnits, offset_for_reference
 from robot_idle.servos.catalogue import Protocol, Vendor, catalogue
+from robot_idle.servos.units import JointUnits, encoder_of, offset_for_reference
 
 MODELS = list(catalogue().models.values())
 

@@ -11,8 +11,9 @@ from conftest import REPO
 
 
 def robot_idle(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
-    return subprocess.run([sys.executable, "-m", "robot_idle.cli", *args], capture_output=True, text=True,
-                          cwd=cwd, timeout=300)
+    return subprocess.run(
+        [sys.executable, "-m", "robot_idle.cli", *args], capture_output=True, text=True, cwd=cwd, timeout=300
+    )
 
 
 def test_check_default_robot() -> None:
@@ -25,7 +26,8 @@ def test_check_lists_every_missing_name(tmp_path: Path) -> None:
     (tmp_path / "humanoid.xml").write_text((REPO / "sim" / "default" / "humanoid.xml").read_text())
     text = (REPO / "sim" / "default" / "robot.yaml").read_text()
     text = text.replace("left_hand:  {site: l_hand}", "left_hand:  {site: l_palm}").replace(
-        "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, actuator: l_knee_motor}")
+        "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, actuator: l_knee_motor}"
+    )
     (tmp_path / "robot.yaml").write_text(text)
     r = robot_idle("check", str(tmp_path / "robot.yaml"))
     assert r.returncode == 2
@@ -51,7 +53,9 @@ def test_bad_push_and_unknown_robot(tmp_path: Path) -> None:
 
 def test_sim_headless_writes_report(tmp_path: Path) -> None:
     report = tmp_path / "r.json"
-    r = robot_idle("sim", "--headless", "--seconds", "1", "--report", str(report), "--push", "t=0.5,dir=180,impulse=0.3")
+    r = robot_idle(
+        "sim", "--headless", "--seconds", "1", "--report", str(report), "--push", "t=0.5,dir=180,impulse=0.3"
+    )
     assert r.returncode == 0, r.stderr
     data = json.loads(report.read_text())
     assert data["ticks"] == 100 and data["fell"] is False and data["limit_violations"] == 0
@@ -61,6 +65,11 @@ def test_unusable_gl_backend_is_one_line() -> None:
     import os
 
     env = dict(os.environ, MUJOCO_GL="no-such-backend")
-    r = subprocess.run([sys.executable, "-m", "robot_idle.cli", "check", "default"], capture_output=True, text=True,
-                       env=env, timeout=120)
+    r = subprocess.run(
+        [sys.executable, "-m", "robot_idle.cli", "check", "default"],
+        capture_output=True,
+        text=True,
+        env=env,
+        timeout=120,
+    )
     assert r.returncode == 2 and "MUJOCO_GL=no-such-backend" in r.stderr and "Traceback" not in r.stderr

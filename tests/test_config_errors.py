@@ -5,14 +5,13 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
-
-from robot_idle.config.loader import load_yaml_model
-from robot_idle.robot.description import load_robot
-from robot_idle.app.settings import BehaviourSettings, load_settings
-from robot_idle.errors import ConfigError, ModelError
-from robot_idle.robot.model import RobotModel
-
 from conftest import REPO
+
+from robot_idle.app.settings import BehaviourSettings, load_settings
+from robot_idle.config.loader import load_yaml_model
+from robot_idle.errors import ConfigError, ModelError
+from robot_idle.robot.description import load_robot
+from robot_idle.robot.model import RobotModel
 
 ROBOT_YAML = (REPO / "sim" / "default" / "robot.yaml").read_text()
 
@@ -99,7 +98,9 @@ def test_robot_missing_section(tmp_path: Path) -> None:
 
 
 def test_robot_bad_limits(tmp_path: Path) -> None:
-    text = ROBOT_YAML.replace("l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, limits_rad: [1.0, 0.5]}")
+    text = ROBOT_YAML.replace(
+        "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, limits_rad: [1.0, 0.5]}"
+    )
     with pytest.raises(ConfigError) as exc:
         load_robot(write(tmp_path, "robot.yaml", text))
     assert "joints.l_knee.limits_rad" in one_line(exc)
@@ -118,8 +119,12 @@ def test_missing_mjcf_site_named(tmp_path: Path) -> None:
 
 
 def test_limits_outside_mjcf_range(tmp_path: Path) -> None:
-    path = _copy_robot(tmp_path, ROBOT_YAML.replace("l_knee:           {servo: XM430-W350}",
-                                                    "l_knee: {servo: XM430-W350, limits_rad: [0.0, 3.0]}"))
+    path = _copy_robot(
+        tmp_path,
+        ROBOT_YAML.replace(
+            "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, limits_rad: [0.0, 3.0]}"
+        ),
+    )
     with pytest.raises(ModelError, match="outside the MJCF range"):
         RobotModel.load(path)
 
@@ -131,20 +136,35 @@ def test_stance_outside_limits(tmp_path: Path) -> None:
 
 
 def test_robot_limits_override_mjcf(tmp_path: Path) -> None:
-    path = _copy_robot(tmp_path, ROBOT_YAML.replace("l_knee:           {servo: XM430-W350}",
-                                                    "l_knee: {servo: XM430-W350, limits_rad: [0.1, 1.5]}"))
+    path = _copy_robot(
+        tmp_path,
+        ROBOT_YAML.replace(
+            "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, limits_rad: [0.1, 1.5]}"
+        ),
+    )
     robot = RobotModel.load(path)
     i = robot.joint_index("l_knee")
     assert (robot.lower_rad[i], robot.upper_rad[i]) == (0.1, 1.5)
 
 
 def test_unlimited_joint_needs_limits(tmp_path: Path) -> None:
-    xml = (REPO / "sim" / "default" / "humanoid.xml").read_text().replace(
-        'name="head_pan" class="xl430" axis="0 0 1" range="-1.4 1.4"', 'name="head_pan" class="xl430" axis="0 0 1" limited="false"')
+    xml = (
+        (REPO / "sim" / "default" / "humanoid.xml")
+        .read_text()
+        .replace(
+            'name="head_pan" class="xl430" axis="0 0 1" range="-1.4 1.4"',
+            'name="head_pan" class="xl430" axis="0 0 1" limited="false"',
+        )
+    )
     (tmp_path / "humanoid.xml").write_text(xml)
     path = write(tmp_path, "robot.yaml", ROBOT_YAML)
     with pytest.raises(ModelError, match="head_pan.*unlimited; give limits_rad"):
         RobotModel.load(path)
-    fixed = write(tmp_path, "robot.yaml", ROBOT_YAML.replace("head_pan:         {servo: XL430-W250}",
-                                                              "head_pan: {servo: XL430-W250, limits_rad: [-1.0, 1.0]}"))
+    fixed = write(
+        tmp_path,
+        "robot.yaml",
+        ROBOT_YAML.replace(
+            "head_pan:         {servo: XL430-W250}", "head_pan: {servo: XL430-W250, limits_rad: [-1.0, 1.0]}"
+        ),
+    )
     assert RobotModel.load(fixed).upper_rad[-2] == 1.0

@@ -8,18 +8,42 @@ import pytest
 
 from robot_idle.errors import ConfigError
 from robot_idle.servos.catalogue import (
-    Area, Access, Encoding, Protocol, Register, UnknownServoModel, Vendor, catalogue, load_catalogue,
-    servo_model, servo_model_by_number,
+    Access,
+    Area,
+    Encoding,
+    Protocol,
+    Register,
+    UnknownServoModel,
+    Vendor,
+    catalogue,
+    load_catalogue,
+    servo_model,
+    servo_model_by_number,
 )
 
 ALL_MODELS = ("XL330-M288", "XL430-W250", "XM430-W350", "AX-12A", "MX-28", "STS3215", "SCS0009")
 
 # Registers the stack uses, on every model.
 COMMON_REGISTERS = (
-    "model_number", "firmware_version", "id", "baud_rate", "return_delay_time", "status_return_level",
-    "min_position_limit", "max_position_limit", "temperature_limit", "min_voltage_limit",
-    "max_voltage_limit", "torque_enable", "goal_position", "present_position", "present_velocity",
-    "present_input_voltage", "present_temperature", "moving", "shutdown",
+    "model_number",
+    "firmware_version",
+    "id",
+    "baud_rate",
+    "return_delay_time",
+    "status_return_level",
+    "min_position_limit",
+    "max_position_limit",
+    "temperature_limit",
+    "min_voltage_limit",
+    "max_voltage_limit",
+    "torque_enable",
+    "goal_position",
+    "present_position",
+    "present_velocity",
+    "present_input_voltage",
+    "present_temperature",
+    "moving",
+    "shutdown",
 )
 
 
@@ -35,13 +59,28 @@ def test_every_model_loads_with_the_registers_the_stack_uses() -> None:
 def test_x_series_addresses(name: str) -> None:
     model = servo_model(name)
     expected = {
-        "model_number": (0, 2), "firmware_version": (6, 1), "id": (7, 1), "baud_rate": (8, 1),
-        "return_delay_time": (9, 1), "operating_mode": (11, 1), "temperature_limit": (31, 1),
-        "max_voltage_limit": (32, 2), "min_voltage_limit": (34, 2), "max_position_limit": (48, 4),
-        "min_position_limit": (52, 4), "torque_enable": (64, 1), "led": (65, 1),
-        "status_return_level": (68, 1), "hardware_error_status": (70, 1), "bus_watchdog": (98, 1),
-        "goal_position": (116, 4), "moving": (122, 1), "present_velocity": (128, 4),
-        "present_position": (132, 4), "present_input_voltage": (144, 2), "present_temperature": (146, 1),
+        "model_number": (0, 2),
+        "firmware_version": (6, 1),
+        "id": (7, 1),
+        "baud_rate": (8, 1),
+        "return_delay_time": (9, 1),
+        "operating_mode": (11, 1),
+        "temperature_limit": (31, 1),
+        "max_voltage_limit": (32, 2),
+        "min_voltage_limit": (34, 2),
+        "max_position_limit": (48, 4),
+        "min_position_limit": (52, 4),
+        "torque_enable": (64, 1),
+        "led": (65, 1),
+        "status_return_level": (68, 1),
+        "hardware_error_status": (70, 1),
+        "bus_watchdog": (98, 1),
+        "goal_position": (116, 4),
+        "moving": (122, 1),
+        "present_velocity": (128, 4),
+        "present_position": (132, 4),
+        "present_input_voltage": (144, 2),
+        "present_temperature": (146, 1),
     }
     for register, (address, size) in expected.items():
         assert (model.register(register).address, model.register(register).size_bytes) == (address, size), register
@@ -57,10 +96,22 @@ def test_x_series_addresses(name: str) -> None:
 def test_protocol_1_addresses() -> None:
     for name in ("AX-12A", "MX-28"):
         model = servo_model(name)
-        expected = {"id": 3, "baud_rate": 4, "return_delay_time": 5, "min_position_limit": 6,
-                    "max_position_limit": 8, "temperature_limit": 11, "status_return_level": 16,
-                    "torque_enable": 24, "goal_position": 30, "present_position": 36, "present_load": 40,
-                    "present_input_voltage": 42, "present_temperature": 43, "moving": 46}
+        expected = {
+            "id": 3,
+            "baud_rate": 4,
+            "return_delay_time": 5,
+            "min_position_limit": 6,
+            "max_position_limit": 8,
+            "temperature_limit": 11,
+            "status_return_level": 16,
+            "torque_enable": 24,
+            "goal_position": 30,
+            "present_position": 36,
+            "present_load": 40,
+            "present_input_voltage": 42,
+            "present_temperature": 43,
+            "moving": 46,
+        }
         for register, address in expected.items():
             assert model.register(register).address == address, (name, register)
         assert model.protocol is Protocol.DYNAMIXEL_1
@@ -70,10 +121,21 @@ def test_protocol_1_addresses() -> None:
 def test_feetech_addresses_and_byte_order() -> None:
     sts, scs = servo_model("STS3215"), servo_model("SCS0009")
     for model in (sts, scs):
-        expected = {"model_number": 3, "id": 5, "baud_rate": 6, "return_delay_time": 7,
-                    "status_return_level": 8, "min_position_limit": 9, "max_position_limit": 11,
-                    "torque_enable": 40, "goal_position": 42, "present_position": 56,
-                    "present_input_voltage": 62, "present_temperature": 63, "moving": 66}
+        expected = {
+            "model_number": 3,
+            "id": 5,
+            "baud_rate": 6,
+            "return_delay_time": 7,
+            "status_return_level": 8,
+            "min_position_limit": 9,
+            "max_position_limit": 11,
+            "torque_enable": 40,
+            "goal_position": 42,
+            "present_position": 56,
+            "present_input_voltage": 62,
+            "present_temperature": 63,
+            "moving": 66,
+        }
         for register, address in expected.items():
             assert model.register(register).address == address, (model.name, register)
     assert sts.register("lock").address == 55 and scs.register("lock").address == 48
@@ -104,7 +166,7 @@ def test_angle_tick_round_trip(name: str) -> None:
 
 def test_baud_register_values() -> None:
     assert servo_model("XL430-W250").baud_register_value(1_000_000) == 3
-    assert servo_model("AX-12A").baud_register_value(57_600) == 34     # 2 Mbps / 35 = 57142
+    assert servo_model("AX-12A").baud_register_value(57_600) == 34  # 2 Mbps / 35 = 57142
     assert servo_model("STS3215").baud_register_value(115_200) == 4
     with pytest.raises(UnknownServoModel, match="1000000"):
         servo_model("STS3215").baud_register_value(2_000_000)

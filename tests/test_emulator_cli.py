@@ -5,14 +5,13 @@ from __future__ import annotations
 import signal
 import subprocess
 import sys
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import dynamixel_sdk as dxl
 import pytest
 import scservo_sdk as scs
 import yaml
-
 from bus_support import patient_sdks
 
 REPO = Path(__file__).resolve().parents[1]
@@ -24,8 +23,12 @@ def patient_sdk(monkeypatch: pytest.MonkeyPatch) -> None:
 
 
 def start(*args: str) -> subprocess.Popen[str]:
-    return subprocess.Popen([sys.executable, "-m", "robot_idle.cli", "emulate", *args],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [sys.executable, "-m", "robot_idle.cli", "emulate", *args],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
 
 
 @pytest.fixture
@@ -58,10 +61,10 @@ def test_dynamixel_bus_coupled_to_mujoco(processes, tmp_path: Path) -> None:
     assert port.openPort() and port.setBaudRate(1_000_000)
     try:
         ph = dxl.PacketHandler(2.0)
-        assert ph.ping(port, 1) == (1060, dxl.COMM_SUCCESS, 0)        # l_hip_yaw: XL430-W250
-        assert ph.ping(port, 4) == (1020, dxl.COMM_SUCCESS, 0)        # l_knee: XM430-W350
+        assert ph.ping(port, 1) == (1060, dxl.COMM_SUCCESS, 0)  # l_hip_yaw: XL430-W250
+        assert ph.ping(port, 4) == (1020, dxl.COMM_SUCCESS, 0)  # l_knee: XM430-W350
         knee_tick, result, _ = ph.read4ByteTxRx(port, 4, 132)
-        assert result == dxl.COMM_SUCCESS and knee_tick != 2048       # the crouched stance, not the centre
+        assert result == dxl.COMM_SUCCESS and knee_tick != 2048  # the crouched stance, not the centre
     finally:
         port.closePort()
     assert stop(process) == 0
@@ -86,9 +89,19 @@ def test_feetech_bus_without_simulation(processes) -> None:
 
 def test_mismatched_bus_and_hardware_file_is_a_config_error() -> None:
     result = subprocess.run(
-        [sys.executable, "-m", "robot_idle.cli", "emulate", "--bus", "feetech",
-         "--hardware", str(REPO / "hardware" / "default_dynamixel.yaml")],
-        capture_output=True, text=True, timeout=60,
+        [
+            sys.executable,
+            "-m",
+            "robot_idle.cli",
+            "emulate",
+            "--bus",
+            "feetech",
+            "--hardware",
+            str(REPO / "hardware" / "default_dynamixel.yaml"),
+        ],
+        capture_output=True,
+        text=True,
+        timeout=60,
     )
     assert result.returncode == 2
     assert "bus.vendor" in result.stderr and "--bus feetech" in result.stderr

@@ -2,22 +2,22 @@
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from pathlib import Path
-from typing import Iterator
 
 import dynamixel_sdk as dxl
 import numpy as np
 import pytest
-
 from bus_support import patient_sdks, wait_until
+
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.emulator import BusEmulator
 from robot_idle.emulator.coupling import JointLink, SimCoupling, links_from_hardware
 from robot_idle.emulator.servo import EmulatedServo
-from robot_idle.simulation.mujoco_backend import MujocoSim
-from robot_idle.servos.units import EncoderSpec, JointUnits
-from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import BackendError
 from robot_idle.robot.model import RobotModel
+from robot_idle.servos.units import EncoderSpec, JointUnits
+from robot_idle.simulation.mujoco_backend import MujocoSim
 
 GOAL, PRESENT, TORQUE = 116, 132, 64
 REPO_HARDWARE = Path(__file__).resolve().parents[1] / "hardware" / "default_dynamixel.yaml"
@@ -32,8 +32,9 @@ def patient_sdk(monkeypatch: pytest.MonkeyPatch) -> None:
 def coupled() -> Iterator[tuple[BusEmulator, MujocoSim, SimCoupling, list[JointLink]]]:
     hardware = load_hardware(REPO_HARDWARE)
     links = links_from_hardware(hardware)
-    servos = [EmulatedServo(hardware.servo_model(link.joint), link.servo_id, baud_bps=hardware.bus.baud_bps)
-              for link in links]
+    servos = [
+        EmulatedServo(hardware.servo_model(link.joint), link.servo_id, baud_bps=hardware.bus.baud_bps) for link in links
+    ]
     sim = MujocoSim(RobotModel.load("default"))
     with BusEmulator(servos) as bus:
         coupling = SimCoupling(bus, sim, links)
@@ -60,19 +61,22 @@ def test_servos_report_the_simulated_stance_and_goals_move_the_joints(coupled) -
         stance = sim.robot.stance_rad
         expected = coupling.joint_to_ticks(stance)
         got = np.array([ticks[i] for i in ids], dtype=float)
-        assert np.max(np.abs(got - expected)) <= 30          # the stance, give or take settling
+        assert np.max(np.abs(got - expected)) <= 30  # the stance, give or take settling
 
         for servo_id in ids:
             assert ph.write1ByteTxRx(port, servo_id, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
         head = next(link for link in links if link.joint == "head_pan")
-        target_tick = ticks[head.servo_id] + 400                 # about +0.6 rad of head pan
+        target_tick = ticks[head.servo_id] + 400  # about +0.6 rad of head pan
         assert ph.write4ByteTxRx(port, head.servo_id, GOAL, target_tick) == (dxl.COMM_SUCCESS, 0)
         head_index = sim.joint_names.index("head_pan")
         target_rad = float(coupling.ticks_to_joint(np.array([target_tick], dtype=float))[links.index(head)])
 
         wait_until(lambda: abs(coupling.latest().q_rad[head_index] - target_rad) < 0.05, timeout_s=10.0, poll_s=0.02)
-        wait_until(lambda: abs(sync_read_positions(port, ph, [head.servo_id])[head.servo_id] - target_tick) < 35,
-                   timeout_s=10.0, poll_s=0.02)
+        wait_until(
+            lambda: abs(sync_read_positions(port, ph, [head.servo_id])[head.servo_id] - target_tick) < 35,
+            timeout_s=10.0,
+            poll_s=0.02,
+        )
         assert coupling.stats().steps > 0 and coupling.running
     finally:
         port.closePort()
@@ -80,9 +84,8 @@ def test_servos_report_the_simulated_stance_and_goals_move_the_joints(coupled) -
 
 def test_unknown_joint_is_named() -> None:
     sim = MujocoSim(RobotModel.load("default"))
-    with BusEmulator.with_models({1: "XL430-W250"}) as bus:
-        with pytest.raises(BackendError, match="tail"):
-            SimCoupling(bus, sim, [JointLink("tail", 1)])
+    with BusEmulator.with_models({1: "XL430-W250"}) as bus, pytest.raises(BackendError, match="tail"):
+        SimCoupling(bus, sim, [JointLink("tail", 1)])
 
 
 def test_unit_convention_matches_the_hardware_backends() -> None:

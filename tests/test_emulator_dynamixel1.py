@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 import dynamixel_sdk as dxl
 import pytest
-
 from bus_support import open_sdk_port, patient_sdks, wait_until
+
 from robot_idle.emulator import BusEmulator
 from robot_idle.emulator.dynamixel1 import Protocol1Parser, build_frame
 
@@ -56,7 +56,7 @@ def test_read_write_and_motion(bus, port, ph) -> None:
     assert ph.read2ByteTxRx(port, 1, PRESENT) == (512, dxl.COMM_SUCCESS, 0)
     assert ph.write1ByteTxRx(port, 1, LED, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.read1ByteTxRx(port, 1, LED) == (1, dxl.COMM_SUCCESS, 0)
-    assert ph.read1ByteTxRx(port, 1, 42)[0] == 120                 # 12.0 V
+    assert ph.read1ByteTxRx(port, 1, 42)[0] == 120  # 12.0 V
     assert ph.write1ByteTxRx(port, 1, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.write2ByteTxRx(port, 1, GOAL, 600) == (dxl.COMM_SUCCESS, 0)
     wait_until(lambda: ph.read2ByteTxRx(port, 1, PRESENT)[0] == 600 and ph.read1ByteTxRx(port, 1, 46)[0] == 0)
@@ -66,10 +66,10 @@ def test_read_write_and_motion(bus, port, ph) -> None:
 
 
 def test_goal_beyond_the_angle_limits_is_clamped_with_the_angle_error_bit(bus, port, ph) -> None:
-    assert ph.write2ByteTxRx(port, 1, 8, 800) == (dxl.COMM_SUCCESS, 0)        # CCW Angle Limit
+    assert ph.write2ByteTxRx(port, 1, 8, 800) == (dxl.COMM_SUCCESS, 0)  # CCW Angle Limit
     assert ph.write2ByteTxRx(port, 1, GOAL, 1000) == (dxl.COMM_SUCCESS, dxl.ERRBIT_ANGLE)
     assert ph.read2ByteTxRx(port, 1, GOAL)[0] == 800
-    assert bus.logged_values(1, "goal_position")[-1][1] == 1000                # what the host sent
+    assert bus.logged_values(1, "goal_position")[-1][1] == 1000  # what the host sent
 
 
 def test_sync_write_and_bulk_read(bus, port, ph) -> None:
@@ -88,24 +88,24 @@ def test_sync_write_and_bulk_read(bus, port, ph) -> None:
     data1, result1, _ = ph.readRx(port, 1, 2)
     data5, result5, _ = ph.readRx(port, 5, 2)
     assert (result1, result5) == (dxl.COMM_SUCCESS, dxl.COMM_SUCCESS)
-    assert data1 == [0x90, 0x01] and data5 == [0x00, 0x08]           # 400, and 2048
+    assert data1 == [0x90, 0x01] and data5 == [0x00, 0x08]  # 400, and 2048
 
 
 def test_reg_write_action_and_factory_reset(bus, port, ph) -> None:
     assert ph.regWriteTxRx(port, 2, LED, 1, [1]) == (dxl.COMM_SUCCESS, 0)
-    assert ph.read1ByteTxRx(port, 2, 44)[0] == 1                     # Registered
+    assert ph.read1ByteTxRx(port, 2, 44)[0] == 1  # Registered
     assert ph.action(port, dxl.BROADCAST_ID) == dxl.COMM_SUCCESS
     wait_until(lambda: bus.servo(2).value("led") == 1)
-    ph.write1ByteTxRx(port, 2, 3, 9)                                 # ID 2 -> 9
+    ph.write1ByteTxRx(port, 2, 3, 9)  # ID 2 -> 9
     assert ph.ping(port, 9)[0] == 12
-    assert ph.factoryReset(port, 9) == (dxl.COMM_SUCCESS, 0)         # 1.0 resets the ID too
+    assert ph.factoryReset(port, 9) == (dxl.COMM_SUCCESS, 0)  # 1.0 resets the ID too
     assert ph.ping(port, 9)[1] == dxl.COMM_RX_TIMEOUT
 
 
 def test_lock_freezes_everything_but_the_motion_registers(bus, port, ph) -> None:
     assert ph.write1ByteTxRx(port, 1, 47, 1) == (dxl.COMM_SUCCESS, 0)
     ph.write1ByteTxRx(port, 1, 5, 7)
-    assert ph.read1ByteTxRx(port, 1, 5)[0] == 250                   # refused
+    assert ph.read1ByteTxRx(port, 1, 5)[0] == 250  # refused
     assert ph.write2ByteTxRx(port, 1, GOAL, 300) == (dxl.COMM_SUCCESS, 0)
     bus.faults.power_cycle(1)
     assert ph.write1ByteTxRx(port, 1, 5, 7) == (dxl.COMM_SUCCESS, 0)
@@ -113,7 +113,7 @@ def test_lock_freezes_everything_but_the_motion_registers(bus, port, ph) -> None
 
 
 def test_fault_bits_ride_on_every_status_packet(bus, port, ph) -> None:
-    bus.faults.set_temperature(1, 75.0)                              # limit 70 C
+    bus.faults.set_temperature(1, 75.0)  # limit 70 C
     value, result, error = ph.read1ByteTxRx(port, 1, 43)
     assert (value, result) == (75, dxl.COMM_SUCCESS)
     assert error & dxl.ERRBIT_OVERHEAT
@@ -124,7 +124,7 @@ def test_fault_bits_ride_on_every_status_packet(bus, port, ph) -> None:
     bus.faults.set_temperature(1, 40.0)
     assert ph.write1ByteTxRx(port, 1, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 1
-    bus.faults.set_voltage(5.5, servo_id=2)                           # Min Voltage Limit is 6.0 V
+    bus.faults.set_voltage(5.5, servo_id=2)  # Min Voltage Limit is 6.0 V
     assert ph.ping(port, 2)[2] & dxl.ERRBIT_VOLTAGE
 
 

@@ -5,15 +5,19 @@ from __future__ import annotations
 import os
 import random
 import time
-from typing import Iterator
+from collections.abc import Iterator
 
 import dynamixel_sdk as dxl
 import pytest
-
 from bus_support import open_sdk_port, patient_sdks, wait_until
+
 from robot_idle.emulator import BusEmulator
 from robot_idle.emulator.dynamixel2 import (
-    Dynamixel2Parser, build_frame, crc16, stuff, unstuff,
+    Dynamixel2Parser,
+    build_frame,
+    crc16,
+    stuff,
+    unstuff,
 )
 from robot_idle.emulator.packets import ChecksumFailure, Instruction
 
@@ -77,11 +81,11 @@ def test_parser_resynchronises_on_garbage_and_split_packets() -> None:
     bad[-1] ^= 0x5A
     stream = b"\x00\xff\x13\xff\xff" + ping + b"\xff\xff\xfd" + bytes(bad) + write
     found = []
-    for byte in stream:                      # one byte at a time, as a slow wire delivers them
+    for byte in stream:  # one byte at a time, as a slow wire delivers them
         found += parser.feed(bytes([byte]))
     instructions = [p for p in found if isinstance(p, Instruction)]
     assert [(p.servo_id, p.instruction) for p in instructions] == [(1, 0x01), (2, 0x03)]
-    assert instructions[1].params == bytes([0x41, 0x00, 0xFF, 0xFF, 0xFD])    # unstuffed
+    assert instructions[1].params == bytes([0x41, 0x00, 0xFF, 0xFF, 0xFD])  # unstuffed
     assert [p.servo_id for p in found if isinstance(p, ChecksumFailure)] == [3]
     assert parser.checksum_failures == 1 and parser.garbage_bytes > 0
 
@@ -99,14 +103,14 @@ def test_ping_identifies_each_model_and_a_missing_id_times_out(port, ph) -> None
 def test_read_and_write_one_two_and_four_bytes(bus, port, ph) -> None:
     assert ph.write1ByteTxRx(port, 1, LED, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.read1ByteTxRx(port, 1, LED) == (1, dxl.COMM_SUCCESS, 0)
-    assert ph.read2ByteTxRx(port, 1, 84) == (640, dxl.COMM_SUCCESS, 0)          # Position P Gain
+    assert ph.read2ByteTxRx(port, 1, 84) == (640, dxl.COMM_SUCCESS, 0)  # Position P Gain
     assert ph.write2ByteTxRx(port, 1, 84, 900) == (dxl.COMM_SUCCESS, 0)
     assert ph.read2ByteTxRx(port, 1, 84)[0] == 900
     assert ph.read4ByteTxRx(port, 2, PRESENT) == (2048, dxl.COMM_SUCCESS, 0)
     assert ph.write4ByteTxRx(port, 2, GOAL, 1000) == (dxl.COMM_SUCCESS, 0)
     assert ph.read4ByteTxRx(port, 2, GOAL)[0] == 1000
-    assert ph.read2ByteTxRx(port, 2, 144)[0] == 120                              # 12.0 V
-    assert ph.read1ByteTxRx(port, 2, 146)[0] == 30                               # 30 C
+    assert ph.read2ByteTxRx(port, 2, 144)[0] == 120  # 12.0 V
+    assert ph.read1ByteTxRx(port, 2, 146)[0] == 30  # 30 C
     assert bus.logged_values(2, "goal_position")[-1][1] == 1000
 
 
@@ -127,12 +131,15 @@ def test_servo_rules_eeprom_read_only_and_limits(bus, port, ph) -> None:
     # Present position is read-only.
     assert ph.write4ByteTxRx(port, 1, PRESENT, 5)[1] == 7
     # Goal outside [min, max] position limit: Data Limit Error (6), goal unchanged.
-    assert ph.write4ByteTxRx(port, 1, 52, 1000) == (dxl.COMM_SUCCESS, 0)       # Min Position Limit
+    assert ph.write4ByteTxRx(port, 1, 52, 1000) == (dxl.COMM_SUCCESS, 0)  # Min Position Limit
     assert ph.write4ByteTxRx(port, 1, GOAL, 500) == (dxl.COMM_SUCCESS, 6)
     assert ph.read4ByteTxRx(port, 1, GOAL)[0] == 2048
     refused = [entry for entry in bus.write_log() if not entry.accepted]
-    assert [(e.address, e.status) for e in refused] == [(9, "eeprom_locked"), (PRESENT, "read_only"),
-                                                        (GOAL, "data_limit")]
+    assert [(e.address, e.status) for e in refused] == [
+        (9, "eeprom_locked"),
+        (PRESENT, "read_only"),
+        (GOAL, "data_limit"),
+    ]
     # Reading past the control table: Access Error.
     assert ph.readTxRx(port, 1, 146, 4)[1:] == (dxl.COMM_SUCCESS, 7)
 
@@ -140,12 +147,12 @@ def test_servo_rules_eeprom_read_only_and_limits(bus, port, ph) -> None:
 def test_present_position_follows_the_goal_with_torque_on(bus, port, ph) -> None:
     ph.write4ByteTxRx(port, 1, GOAL, 3000)
     time.sleep(0.05)
-    assert ph.read4ByteTxRx(port, 1, PRESENT)[0] == 2048         # torque off: it does not move
+    assert ph.read4ByteTxRx(port, 1, PRESENT)[0] == 2048  # torque off: it does not move
     ph.write1ByteTxRx(port, 1, TORQUE, 1)
-    assert ph.read4ByteTxRx(port, 1, GOAL)[0] == 2048             # torque on holds where it is
+    assert ph.read4ByteTxRx(port, 1, GOAL)[0] == 2048  # torque on holds where it is
     ph.write4ByteTxRx(port, 1, GOAL, 3000)
     wait_until(lambda: ph.read4ByteTxRx(port, 1, PRESENT)[0] > 2048)
-    wait_until(lambda: ph.read1ByteTxRx(port, 1, 122) == (0, dxl.COMM_SUCCESS, 0))   # Moving = 0
+    wait_until(lambda: ph.read1ByteTxRx(port, 1, 122) == (0, dxl.COMM_SUCCESS, 0))  # Moving = 0
     assert ph.read4ByteTxRx(port, 1, PRESENT) == (3000, dxl.COMM_SUCCESS, 0)
     assert ph.read4ByteTxRx(port, 1, 128) == (0, dxl.COMM_SUCCESS, 0)
 
@@ -191,7 +198,7 @@ def test_bulk_read_and_bulk_write(bus, port, ph) -> None:
     reader = dxl.GroupBulkRead(port, ph)
     assert reader.addParam(1, LED, 1)
     assert reader.addParam(2, GOAL, 4)
-    assert reader.addParam(3, 144, 3)                  # voltage and temperature together
+    assert reader.addParam(3, 144, 3)  # voltage and temperature together
     assert reader.txRxPacket() == dxl.COMM_SUCCESS
     assert reader.getData(1, LED, 1) == 1
     assert reader.getData(2, GOAL, 4) == 777
@@ -202,21 +209,21 @@ def test_bulk_read_and_bulk_write(bus, port, ph) -> None:
 
 def test_reg_write_action_reboot_and_factory_reset(bus, port, ph) -> None:
     assert ph.regWriteTxRx(port, 1, LED, 1, [1]) == (dxl.COMM_SUCCESS, 0)
-    assert ph.read1ByteTxRx(port, 1, 69)[0] == 1                  # Registered Instruction
+    assert ph.read1ByteTxRx(port, 1, 69)[0] == 1  # Registered Instruction
     assert bus.servo(1).value("led") == 0
     assert ph.action(port, dxl.BROADCAST_ID) == dxl.COMM_SUCCESS
     wait_until(lambda: bus.servo(1).value("led") == 1)
 
-    ph.write1ByteTxRx(port, 1, 9, 0)                              # EEPROM survives a reboot
+    ph.write1ByteTxRx(port, 1, 9, 0)  # EEPROM survives a reboot
     assert ph.reboot(port, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.read1ByteTxRx(port, 1, LED)[0] == 0
     assert ph.read1ByteTxRx(port, 1, 9)[0] == 0
 
-    ph.write1ByteTxRx(port, 2, 7, 12)                             # ID 2 -> 12
+    ph.write1ByteTxRx(port, 2, 7, 12)  # ID 2 -> 12
     assert ph.ping(port, 12)[0] == 1020 and ph.ping(port, 2)[1] == dxl.COMM_RX_TIMEOUT
-    assert ph.factoryReset(port, 12, 0x02) == (dxl.COMM_SUCCESS, 0)   # all but ID and baud
+    assert ph.factoryReset(port, 12, 0x02) == (dxl.COMM_SUCCESS, 0)  # all but ID and baud
     assert ph.ping(port, 12)[0] == 1020
-    assert ph.factoryReset(port, 12, 0xFF) == (dxl.COMM_SUCCESS, 0)   # everything: ID back to 1
+    assert ph.factoryReset(port, 12, 0xFF) == (dxl.COMM_SUCCESS, 0)  # everything: ID back to 1
     assert bus.servo(1).model.name in ("XL430-W250", "XM430-W350")
 
 
@@ -231,7 +238,7 @@ def test_status_return_level_one_silences_write_replies(port, ph) -> None:
 def test_servos_only_hear_a_host_at_their_baud_rate(bus, port, ph) -> None:
     assert port.setBaudRate(57600)
     assert ph.ping(port, 1)[1] == dxl.COMM_RX_TIMEOUT
-    bus.servo(1).set_value("baud_rate", 1)                        # 57600
+    bus.servo(1).set_value("baud_rate", 1)  # 57600
     assert ph.ping(port, 1)[1] == dxl.COMM_SUCCESS
     assert port.setBaudRate(BAUD)
     assert ph.ping(port, 1)[1] == dxl.COMM_RX_TIMEOUT
@@ -240,17 +247,17 @@ def test_servos_only_hear_a_host_at_their_baud_rate(bus, port, ph) -> None:
 
 def test_bus_watchdog_stops_a_servo_when_the_host_goes_quiet(bus, port, ph) -> None:
     ph.write1ByteTxRx(port, 1, TORQUE, 1)
-    assert ph.write1ByteTxRx(port, 1, 98, 2) == (dxl.COMM_SUCCESS, 0)   # 40 ms
+    assert ph.write1ByteTxRx(port, 1, 98, 2) == (dxl.COMM_SUCCESS, 0)  # 40 ms
     wait_until(lambda: bus.servo(1).value("bus_watchdog") == 0xFF)
     assert ph.read1ByteTxRx(port, 1, 98)[0] == 0xFF
-    assert ph.write4ByteTxRx(port, 1, GOAL, 2500) == (dxl.COMM_SUCCESS, 4)   # Data Range Error
+    assert ph.write4ByteTxRx(port, 1, GOAL, 2500) == (dxl.COMM_SUCCESS, 4)  # Data Range Error
     assert ph.write1ByteTxRx(port, 1, 98, 0) == (dxl.COMM_SUCCESS, 0)
     assert ph.write4ByteTxRx(port, 1, GOAL, 2500) == (dxl.COMM_SUCCESS, 0)
 
 
 def test_garbage_on_the_line_does_not_stop_the_servos(bus, port, ph) -> None:
-    port.writePort(bytes([0xFF, 0xFF, 0xFD, 0x00, 0x01, 0xF0]))   # a header claiming 240 bytes...
-    time.sleep(0.05)                                             # ...then silence: servos time it out
+    port.writePort(bytes([0xFF, 0xFF, 0xFD, 0x00, 0x01, 0xF0]))  # a header claiming 240 bytes...
+    time.sleep(0.05)  # ...then silence: servos time it out
     port.writePort(bytes(random.Random(3).randrange(256) for _ in range(300)))
     time.sleep(0.05)
     assert ph.ping(port, 1)[1] == dxl.COMM_SUCCESS

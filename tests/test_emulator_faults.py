@@ -3,13 +3,13 @@
 from __future__ import annotations
 
 import termios
-from typing import Iterator
+from collections.abc import Iterator
 
 import dynamixel_sdk as dxl
 import pytest
 import serial
-
 from bus_support import open_sdk_port, patient_sdks, wait_until
+
 from robot_idle.emulator import BusEmulator
 
 BAUD = 1_000_000
@@ -73,9 +73,9 @@ def test_faults_in_sync_read_and_fast_sync_read(bus, port, ph) -> None:
     assert reader.txRxPacket() == dxl.COMM_SUCCESS
     bus.faults.corrupt_status(2)
     assert reader.fastSyncRead() == dxl.COMM_RX_CORRUPT
-    bus.faults.drop_status(4)                     # the last servo's piece never comes
+    bus.faults.drop_status(4)  # the last servo's piece never comes
     assert reader.fastSyncRead() != dxl.COMM_SUCCESS
-    bus.faults.drop_status(1)                     # the first never starts the frame
+    bus.faults.drop_status(1)  # the first never starts the frame
     assert reader.fastSyncRead() == dxl.COMM_RX_TIMEOUT
     assert reader.fastSyncRead() == dxl.COMM_SUCCESS
 
@@ -95,7 +95,7 @@ def test_a_silent_servo_neither_answers_nor_acts(bus, port, ph) -> None:
 
 
 def test_error_bits_raise_the_alert_bit_and_show_in_hardware_error_status(bus, port, ph) -> None:
-    bus.faults.set_error_bits(2, 0x08)                           # motor encoder error
+    bus.faults.set_error_bits(2, 0x08)  # motor encoder error
     value, result, error = ph.read1ByteTxRx(port, 2, HW_ERROR)
     assert (value, result) == (0x08, dxl.COMM_SUCCESS)
     assert error & 0x80 and "Hardware error" in ph.getRxPacketError(error)
@@ -112,19 +112,19 @@ def test_rising_temperature_shuts_the_servo_down_until_reboot(bus, port, ph) -> 
     bus.faults.ramp_temperature(1, rate_c_s=200.0, ceiling_c=90.0)  # XM430 limit: 80 C
     wait_until(lambda: ph.read1ByteTxRx(port, 1, 146)[0] > 80)
     value, _, error = ph.read1ByteTxRx(port, 1, HW_ERROR)
-    assert value & 0x04 and error & 0x80                           # overheating
-    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0               # Shutdown turned torque off
+    assert value & 0x04 and error & 0x80  # overheating
+    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0  # Shutdown turned torque off
     ph.write1ByteTxRx(port, 1, TORQUE, 1)
-    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0               # ...and keeps it off
+    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0  # ...and keeps it off
     bus.faults.set_temperature(1, 40.0)
-    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0               # latched until reboot
+    assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 0  # latched until reboot
     assert ph.reboot(port, 1)[0] == dxl.COMM_SUCCESS
     assert ph.write1ByteTxRx(port, 1, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
     assert ph.read1ByteTxRx(port, 1, TORQUE)[0] == 1
 
 
 def test_low_supply_voltage_sets_the_voltage_bit(bus, port, ph) -> None:
-    bus.faults.set_voltage(9.0)                                    # every servo; XM430 minimum 9.5 V
+    bus.faults.set_voltage(9.0)  # every servo; XM430 minimum 9.5 V
     for servo_id in IDS:
         value, _, error = ph.read1ByteTxRx(port, servo_id, HW_ERROR)
         assert value & 0x01 and error & 0x80

@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-from typing import Iterator
+from collections.abc import Iterator
 
 import pytest
 import scservo_sdk as scs
-
 from bus_support import open_sdk_port, patient_sdks, wait_until
+
 from robot_idle.emulator import BusEmulator
 
 BAUD = 1_000_000
@@ -34,7 +34,7 @@ def scs_bus() -> Iterator[BusEmulator]:
 @pytest.fixture
 def sts(sts_bus: BusEmulator) -> Iterator[tuple[scs.PortHandler, object]]:
     handler = open_sdk_port(scs, sts_bus, BAUD)
-    ph = scs.PacketHandler(0)              # the SDK keeps byte order module-wide: set per test
+    ph = scs.PacketHandler(0)  # the SDK keeps byte order module-wide: set per test
     yield handler, ph
     handler.closePort()
 
@@ -54,15 +54,15 @@ def test_sts_ping_read_write_little_endian(sts_bus, sts) -> None:
     assert ph.ping(port, 4)[1] == scs.COMM_RX_TIMEOUT
     assert ph.read2ByteTxRx(port, 1, PRESENT) == (2048, scs.COMM_SUCCESS, 0)
     assert ph.write2ByteTxRx(port, 1, GOAL, 0x0102) == (scs.COMM_SUCCESS, 0)
-    assert sts_bus.servo(1).host_read(GOAL, 2) == bytes([0x02, 0x01])       # low byte first
+    assert sts_bus.servo(1).host_read(GOAL, 2) == bytes([0x02, 0x01])  # low byte first
     assert ph.read2ByteTxRx(port, 1, GOAL)[0] == 0x0102
-    assert ph.read1ByteTxRx(port, 1, 62)[0] == 74                            # 7.4 V
+    assert ph.read1ByteTxRx(port, 1, 62)[0] == 74  # 7.4 V
 
 
 def test_scs_ping_read_write_big_endian(scs_bus, scs_port) -> None:
     port, ph = scs_port
     assert ph.ping(port, 7) == (1284, scs.COMM_SUCCESS, 0)
-    assert scs_bus.servo(7).host_read(3, 2) == bytes([0x05, 0x04])          # 1284, high byte first
+    assert scs_bus.servo(7).host_read(3, 2) == bytes([0x05, 0x04])  # 1284, high byte first
     assert ph.read2ByteTxRx(port, 7, PRESENT) == (512, scs.COMM_SUCCESS, 0)
     assert ph.write2ByteTxRx(port, 7, GOAL, 0x0102) == (scs.COMM_SUCCESS, 0)
     assert scs_bus.servo(7).host_read(GOAL, 2) == bytes([0x01, 0x02])
@@ -89,7 +89,8 @@ def test_sts_sync_write_sync_read_and_motion(sts_bus, sts) -> None:
 
     def arrived() -> bool:
         return reader.txRxPacket() == scs.COMM_SUCCESS and all(
-            reader.getData(i, PRESENT, 2) == g for i, g in goals.items())
+            reader.getData(i, PRESENT, 2) == g for i, g in goals.items()
+        )
 
     wait_until(arrived)
     sts_bus.reset_counters()
@@ -111,10 +112,10 @@ def test_scs_sync_read_big_endian(scs_bus, scs_port) -> None:
 def test_sts_lock_decides_whether_eeprom_writes_survive_power_off(sts_bus, sts) -> None:
     port, ph = sts
     assert ph.read1ByteTxRx(port, 1, LOCK_STS)[0] == 1
-    assert ph.write1ByteTxRx(port, 1, 7, 0) == (scs.COMM_SUCCESS, 0)         # return delay 0...
-    assert ph.read1ByteTxRx(port, 1, 7)[0] == 0                               # ...in effect now
+    assert ph.write1ByteTxRx(port, 1, 7, 0) == (scs.COMM_SUCCESS, 0)  # return delay 0...
+    assert ph.read1ByteTxRx(port, 1, 7)[0] == 0  # ...in effect now
     sts_bus.faults.power_cycle(1)
-    assert ph.read1ByteTxRx(port, 1, 7)[0] == 250                             # ...lost at power-off
+    assert ph.read1ByteTxRx(port, 1, 7)[0] == 250  # ...lost at power-off
     assert ph.write1ByteTxRx(port, 1, LOCK_STS, 0) == (scs.COMM_SUCCESS, 0)
     assert ph.write1ByteTxRx(port, 1, 7, 0) == (scs.COMM_SUCCESS, 0)
     sts_bus.faults.power_cycle(1)
@@ -123,7 +124,7 @@ def test_sts_lock_decides_whether_eeprom_writes_survive_power_off(sts_bus, sts) 
 
 def test_goal_is_clamped_to_the_angle_limits(sts_bus, sts) -> None:
     port, ph = sts
-    ph.write2ByteTxRx(port, 2, 11, 3000)                                    # Max Position Limit
+    ph.write2ByteTxRx(port, 2, 11, 3000)  # Max Position Limit
     assert ph.write2ByteTxRx(port, 2, GOAL, 4000) == (scs.COMM_SUCCESS, 0)
     assert ph.read2ByteTxRx(port, 2, GOAL)[0] == 3000
 
@@ -138,10 +139,10 @@ def test_status_level_zero_answers_only_ping_and_read(sts_bus, sts) -> None:
 
 def test_error_bits_and_faults(sts_bus, sts) -> None:
     port, ph = sts
-    sts_bus.faults.set_voltage(3.5, servo_id=1)                              # min 4.0 V
+    sts_bus.faults.set_voltage(3.5, servo_id=1)  # min 4.0 V
     value, result, error = ph.read1ByteTxRx(port, 1, 62)
     assert (value, result) == (35, scs.COMM_SUCCESS) and error & scs.ERRBIT_VOLTAGE
-    assert ph.read1ByteTxRx(port, 1, 65)[0] & scs.ERRBIT_VOLTAGE             # Status register
+    assert ph.read1ByteTxRx(port, 1, 65)[0] & scs.ERRBIT_VOLTAGE  # Status register
     sts_bus.faults.corrupt_status(2)
     assert ph.read2ByteTxRx(port, 2, PRESENT)[1] == scs.COMM_RX_CORRUPT
     sts_bus.faults.drop_status(2)

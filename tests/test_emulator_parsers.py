@@ -19,7 +19,7 @@ def run_stream(parser: StreamParser, stream: bytes, cuts: list[int]) -> list[tup
     for cut in sorted(set(c % (len(stream) + 1) for c in cuts)) + [len(stream)]:
         found += parser.feed(stream[start:cut])
         start = cut
-    for _ in range(len(stream)):          # the line goes quiet: flush any half packet
+    for _ in range(len(stream)):  # the line goes quiet: flush any half packet
         if not parser.pending_bytes:
             break
         found += parser.expire()

@@ -16,8 +16,15 @@ RATE_HZ = 100.0
 DT_S = 1.0 / RATE_HZ
 SWITCH_S = 12.0
 # The most different pairs, both ways: slumped/slow against upright/fast, still against fidgety.
-PAIRS = [("tired", "alert"), ("alert", "tired"), ("nervous", "calm"), ("calm", "nervous"),
-         ("bored", "curious"), ("curious", "tired"), ("tired", "nervous")]
+PAIRS = [
+    ("tired", "alert"),
+    ("alert", "tired"),
+    ("nervous", "calm"),
+    ("calm", "nervous"),
+    ("bored", "curious"),
+    ("curious", "tired"),
+    ("tired", "nervous"),
+]
 
 
 def _run_with_switch(first: str, second: str, seed: int, blend_s: float | None = None) -> tuple[np.ndarray, Gestures]:

@@ -13,8 +13,14 @@ from robot_idle.pipeline.gestures.moods import load_mood_library
 LIMITS = GestureLimits(head_max_speed_rad_s=4.0)
 
 
-def _record(seed: int, rate_hz: float, duration_s: float, switch: tuple[float, str] | None = None,
-            mood: str = "curious", limits: GestureLimits = LIMITS) -> np.ndarray:
+def _record(
+    seed: int,
+    rate_hz: float,
+    duration_s: float,
+    switch: tuple[float, str] | None = None,
+    mood: str = "curious",
+    limits: GestureLimits = LIMITS,
+) -> np.ndarray:
     gestures = Gestures(load_mood_library(), mood, seed, limits)
     rows = []
     for k in range(int(duration_s * rate_hz)):
@@ -49,8 +55,13 @@ def test_mood_history_is_part_of_the_motion() -> None:
 
 
 def test_motion_does_not_depend_on_the_tick_rate() -> None:
-    loose = GestureLimits(head_max_speed_rad_s=4.0, pelvis_max_speed_m_s=10, pelvis_max_angular_speed_rad_s=100,
-                          hand_max_speed_m_s=10, free_foot_max_speed_m_s=10)
+    loose = GestureLimits(
+        head_max_speed_rad_s=4.0,
+        pelvis_max_speed_m_s=10,
+        pelvis_max_angular_speed_rad_s=100,
+        hand_max_speed_m_s=10,
+        free_foot_max_speed_m_s=10,
+    )
     # The head cap still applies; with the glances planned below it, it never engages.
     fast = _record(9, 100.0, 40.0, switch=(20.0, "bored"), limits=loose)
     slow = _record(9, 50.0, 40.0, switch=(20.0, "bored"), limits=loose)

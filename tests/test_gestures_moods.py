@@ -132,5 +132,7 @@ def test_layout_has_a_slot_for_every_number() -> None:
     assert vector[LAYOUT.index("gaze.glances_per_min")] == mood.gaze.glances_per_min
     assert vector[LAYOUT.index("hand_sway.amplitude_xyz_m[2]")] == mood.hand_sway.amplitude_xyz_m[2]
     weights = vector[LAYOUT.octave_indices("pelvis_sway")]
-    np.testing.assert_allclose(weights[: mood.pelvis_sway.octaves], mood.pelvis_sway.persistence ** np.arange(mood.pelvis_sway.octaves))
+    np.testing.assert_allclose(
+        weights[: mood.pelvis_sway.octaves], mood.pelvis_sway.persistence ** np.arange(mood.pelvis_sway.octaves)
+    )
     assert np.all(weights[mood.pelvis_sway.octaves :] == 0.0)

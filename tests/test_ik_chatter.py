@@ -16,11 +16,11 @@ import numpy as np
 import pytest
 
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 RECORDING = Path(__file__).parent / "data" / "ik_elbow_chatter.npz"
 
@@ -44,26 +44,32 @@ def _replay(robot: RobotModel, settings: IKSettings) -> np.ndarray:
     ik.reset(data["q_start_rad"], support, Pose(data["anchor_pos_m"], data["anchor_rot"]))
     path = [ik.q_rad]
     for k, dt_s in enumerate(data["dt_s"]):
-        result = ik.solve(IKTargets(
-            support=support,
-            swing_foot=Pose(data["swing_foot_pos_m"][k], data["swing_foot_rot"][k]),
-            pelvis=Pose(data["pelvis_pos_m"][k], data["pelvis_rot"][k]),
-            left_hand_m=data["left_hand_m"][k], right_hand_m=data["right_hand_m"][k],
-            gaze_dir=data["gaze_dir"][k]), float(dt_s))
+        result = ik.solve(
+            IKTargets(
+                support=support,
+                swing_foot=Pose(data["swing_foot_pos_m"][k], data["swing_foot_rot"][k]),
+                pelvis=Pose(data["pelvis_pos_m"][k], data["pelvis_rot"][k]),
+                left_hand_m=data["left_hand_m"][k],
+                right_hand_m=data["right_hand_m"][k],
+                gaze_dir=data["gaze_dir"][k],
+            ),
+            float(dt_s),
+        )
         path.append(result.q_rad)
     return np.asarray(path)
 
 
 def test_zigzag_measure_sees_alternation_not_acceleration() -> None:
     t = np.linspace(0.0, 1.0, 50)[:, None]
-    smooth = np.hstack([np.sin(3 * t), t ** 3, np.tanh(8 * (t - 0.5))])
+    smooth = np.hstack([np.sin(3 * t), t**3, np.tanh(8 * (t - 0.5))])
     assert np.all(zigzag_rad(smooth) == 0.0)
     zigzag = smooth + 0.001 * (np.arange(50) % 2)[:, None]
     assert np.all(zigzag_rad(zigzag) > 0.0015)
 
 
-@pytest.mark.parametrize("settings", [IKSettings(), IKSettings(position_tolerance_m=2e-4)],
-                         ids=["default", "loose-tolerance"])
+@pytest.mark.parametrize(
+    "settings", [IKSettings(), IKSettings(position_tolerance_m=2e-4)], ids=["default", "loose-tolerance"]
+)
 def test_fast_straightening_elbow_does_not_chatter(default_robot: RobotModel, settings: IKSettings) -> None:
     path = _replay(default_robot, settings)
     elbows = [default_robot.joint_index(n) for n in ("l_elbow", "r_elbow")]

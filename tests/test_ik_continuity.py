@@ -5,14 +5,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-
 from ik_support import MM, ROBOTS, TICK_S, PoseOracle, worst_errors
+
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -34,10 +34,17 @@ def _shifted(targets: IKTargets, delta_m: float, delta_rad: float) -> IKTargets:
     )
 
 
-def _converged(robot: RobotModel, seed: int, min_singular_value: float = 0.003) -> tuple[WholeBodyIK, PoseOracle, IKTargets]:
+def _converged(
+    robot: RobotModel, seed: int, min_singular_value: float = 0.003
+) -> tuple[WholeBodyIK, PoseOracle, IKTargets]:
     oracle = PoseOracle(robot)
-    q_true = oracle.well_conditioned(np.random.default_rng(seed), Side.LEFT, around=robot.stance_rad, spread_rad=0.3,
-                                     min_singular_value=min_singular_value)
+    q_true = oracle.well_conditioned(
+        np.random.default_rng(seed),
+        Side.LEFT,
+        around=robot.stance_rad,
+        spread_rad=0.3,
+        min_singular_value=min_singular_value,
+    )
     targets = oracle.targets(q_true, Side.LEFT, oracle.default_anchor)
     ik = WholeBodyIK(robot, IKSettings())
     ik.reset(q_true, Side.LEFT, oracle.default_anchor)
@@ -69,7 +76,7 @@ def test_small_target_change_gives_a_proportionally_small_solution_change(robot:
 
 
 def test_changes_below_tolerance_are_refined_at_most_once(robot: RobotModel) -> None:
-    ik, oracle, targets = _converged(robot, 9)
+    ik, _oracle, targets = _converged(robot, 9)
     q0 = ik.q_rad.copy()
     tolerance = ik.settings.position_tolerance_m
     # Far below the tolerance: nothing to do.
@@ -84,7 +91,7 @@ def test_changes_below_tolerance_are_refined_at_most_once(robot: RobotModel) -> 
 
 def test_slowly_moving_targets_give_a_smooth_joint_trajectory(robot: RobotModel) -> None:
     # Well inside the workspace (no limb close to straight), so the whole path stays reachable.
-    ik, oracle, targets = _converged(robot, 11, min_singular_value=0.008)
+    ik, _oracle, targets = _converged(robot, 11, min_singular_value=0.008)
     previous = ik.q_rad.copy()
     steps = []
     for k in range(300):
@@ -106,7 +113,7 @@ def test_slowly_moving_targets_give_a_smooth_joint_trajectory(robot: RobotModel)
 
 @pytest.mark.parametrize("far_m", [0.3, 5.0, 1e6])
 def test_out_of_reach_targets_settle_and_stay(robot: RobotModel, far_m: float) -> None:
-    ik, oracle, targets = _converged(robot, 5)
+    ik, _oracle, targets = _converged(robot, 5)
     away = np.array([0.3, 0.8, 0.5]) / np.linalg.norm([0.3, 0.8, 0.5])
     unreachable = IKTargets(
         support=targets.support,
@@ -133,18 +140,29 @@ def test_out_of_reach_targets_settle_and_stay(robot: RobotModel, far_m: float) -
     assert not last.residuals["head"].reachable
     assert last.joints_at_limit  # the best approximation leans on some limits
     # A slightly different unreachable target: a slightly different best approximation.
-    nudged = IKTargets(unreachable.support, unreachable.swing_foot, unreachable.pelvis,
-                       unreachable.left_hand_m + 0.001, unreachable.right_hand_m, unreachable.gaze_dir)
+    nudged = IKTargets(
+        unreachable.support,
+        unreachable.swing_foot,
+        unreachable.pelvis,
+        unreachable.left_hand_m + 0.001,
+        unreachable.right_hand_m,
+        unreachable.gaze_dir,
+    )
     for _ in range(50):
         moved = ik.solve(nudged, TICK_S)
     assert np.max(np.abs(moved.q_rad - last.q_rad)) < 0.05
 
 
 def test_pelvis_keeps_priority_over_unreachable_hands(robot: RobotModel) -> None:
-    ik, oracle, targets = _converged(robot, 2)
-    hands_away = IKTargets(targets.support, targets.swing_foot, targets.pelvis,
-                           targets.left_hand_m + np.array([0.5, 0.5, 0.0]),
-                           targets.right_hand_m + np.array([0.5, -0.5, 0.0]), targets.gaze_dir)
+    ik, _oracle, targets = _converged(robot, 2)
+    hands_away = IKTargets(
+        targets.support,
+        targets.swing_foot,
+        targets.pelvis,
+        targets.left_hand_m + np.array([0.5, 0.5, 0.0]),
+        targets.right_hand_m + np.array([0.5, -0.5, 0.0]),
+        targets.gaze_dir,
+    )
     for _ in range(300):
         result = ik.solve(hands_away, TICK_S)
     assert result.residuals["left_hand"].position_error_m > 0.2
@@ -156,17 +174,28 @@ def test_pelvis_keeps_priority_over_unreachable_hands(robot: RobotModel) -> None
 
 
 def test_targets_beyond_the_limbs_length_are_known_unreachable_at_once(robot: RobotModel) -> None:
-    ik, oracle, targets = _converged(robot, 3)
+    ik, _oracle, targets = _converged(robot, 3)
     up = np.array([0.0, 0.0, 1.0])
     right = np.array([0.0, -1.0, 0.0])  # the swing foot is the right one: out to its side
-    far = IKTargets(targets.support, Pose(targets.swing_foot.pos_m + 0.6 * right, targets.swing_foot.rot),
-                    Pose(targets.pelvis.pos_m + 0.6 * up, targets.pelvis.rot),
-                    targets.left_hand_m + 0.6 * up, targets.right_hand_m - 0.6 * up, targets.gaze_dir)
+    far = IKTargets(
+        targets.support,
+        Pose(targets.swing_foot.pos_m + 0.6 * right, targets.swing_foot.rot),
+        Pose(targets.pelvis.pos_m + 0.6 * up, targets.pelvis.rot),
+        targets.left_hand_m + 0.6 * up,
+        targets.right_hand_m - 0.6 * up,
+        targets.gaze_dir,
+    )
     result = ik.solve(far, TICK_S)
     for name in ("right_foot", "pelvis", "left_hand", "right_hand"):
         assert not result.residuals[name].reachable, name
     # A target a few centimetres off, well inside the limbs' reach, is still being worked on.
-    near = IKTargets(targets.support, targets.swing_foot, targets.pelvis,
-                     targets.left_hand_m + np.array([0.0, 0.0, 0.02]), targets.right_hand_m, targets.gaze_dir)
+    near = IKTargets(
+        targets.support,
+        targets.swing_foot,
+        targets.pelvis,
+        targets.left_hand_m + np.array([0.0, 0.0, 0.02]),
+        targets.right_hand_m,
+        targets.gaze_dir,
+    )
     ik2, _, _ = _converged(robot, 3)
     assert ik2.solve(near, TICK_S).residuals["left_hand"].reachable

@@ -7,13 +7,13 @@ import pytest
 from ik_support import DEG, MM, ROBOTS, TICK_S, PoseOracle, perturbed_case, worst_errors
 
 from robot_idle.errors import TargetError
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
 from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
-from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -45,7 +45,13 @@ def test_mink_baseline_rejects_non_finite_targets(robot: RobotModel) -> None:
     ik = MinkWholeBodyIK(robot, IKSettings())
     oracle = PoseOracle(robot)
     good = oracle.targets(robot.stance_rad, Side.LEFT, ik.support_anchor)
-    bad = IKTargets(good.support, Pose(np.array([np.nan, 0.0, 0.0]), np.eye(3)), good.pelvis,
-                    good.left_hand_m, good.right_hand_m, good.gaze_dir)
+    bad = IKTargets(
+        good.support,
+        Pose(np.array([np.nan, 0.0, 0.0]), np.eye(3)),
+        good.pelvis,
+        good.left_hand_m,
+        good.right_hand_m,
+        good.gaze_dir,
+    )
     with pytest.raises(TargetError, match="swing_foot"):
         ik.solve(bad, TICK_S)

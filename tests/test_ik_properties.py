@@ -9,15 +9,15 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
-
 from ik_support import ROBOTS
+
 from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 _ROBOTS = {name: RobotModel.load(name) for name in ROBOTS}
 _SOLVERS = {name: WholeBodyIK(robot, IKSettings()) for name, robot in _ROBOTS.items()}
@@ -37,11 +37,13 @@ def rotation(draw: st.DrawFn) -> np.ndarray:
     if np.linalg.norm(quat) < 1e-3:
         quat = np.array([1.0, 0.0, 0.0, 0.0])
     w, x, y, z = quat / np.linalg.norm(quat)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 direction = position.filter(lambda v: bool(np.any(v != 0.0)))
@@ -72,8 +74,9 @@ def _start(robot: RobotModel, fractions: list[float]) -> np.ndarray:
     ticks=st.lists(targets(), min_size=1, max_size=4),
     dt_s=st.floats(1e-4, 0.1),
 )
-def test_any_targets_keep_joints_inside_limits_and_speed(robot_name: str, start: list[float],
-                                                        ticks: list[IKTargets], dt_s: float) -> None:
+def test_any_targets_keep_joints_inside_limits_and_speed(
+    robot_name: str, start: list[float], ticks: list[IKTargets], dt_s: float
+) -> None:
     robot = _ROBOTS[robot_name]
     ik = _SOLVERS[robot_name]
     ik.reset(_start(robot, start), Side.LEFT)
@@ -94,26 +97,51 @@ def test_any_targets_keep_joints_inside_limits_and_speed(robot_name: str, start:
         previous = q
 
 
-_FIELDS = ("swing_foot.pos_m", "swing_foot.rot", "pelvis.pos_m", "pelvis.rot", "left_hand_m", "right_hand_m",
-           "gaze_dir", "left_hand_rot")
-_NAMED = {"swing_foot.pos_m": "swing_foot", "swing_foot.rot": "swing_foot", "pelvis.pos_m": "pelvis",
-          "pelvis.rot": "pelvis", "left_hand_m": "left_hand", "right_hand_m": "right_hand",
-          "gaze_dir": "gaze_dir (head)", "left_hand_rot": "left_hand_rot"}
+_FIELDS = (
+    "swing_foot.pos_m",
+    "swing_foot.rot",
+    "pelvis.pos_m",
+    "pelvis.rot",
+    "left_hand_m",
+    "right_hand_m",
+    "gaze_dir",
+    "left_hand_rot",
+)
+_NAMED = {
+    "swing_foot.pos_m": "swing_foot",
+    "swing_foot.rot": "swing_foot",
+    "pelvis.pos_m": "pelvis",
+    "pelvis.rot": "pelvis",
+    "left_hand_m": "left_hand",
+    "right_hand_m": "right_hand",
+    "gaze_dir": "gaze_dir (head)",
+    "left_hand_rot": "left_hand_rot",
+}
 
 
 def _good_targets(ik: WholeBodyIK, support: Side) -> dict:
     achieved = ik.achieved
     swing = "right_foot" if support is Side.LEFT else "left_foot"
-    return dict(support=support, swing_foot=achieved[swing], pelvis=achieved["pelvis"],
-                left_hand_m=achieved["left_hand"].pos_m, right_hand_m=achieved["right_hand"].pos_m,
-                gaze_dir=achieved["head"].rot[:, 0])
+    return dict(
+        support=support,
+        swing_foot=achieved[swing],
+        pelvis=achieved["pelvis"],
+        left_hand_m=achieved["left_hand"].pos_m,
+        right_hand_m=achieved["right_hand"].pos_m,
+        gaze_dir=achieved["head"].rot[:, 0],
+    )
 
 
 @settings(max_examples=40, deadline=None, derandomize=True)
-@given(field=st.sampled_from(_FIELDS), bad=st.sampled_from([math.nan, math.inf, -math.inf]),
-       index=st.integers(0, 8), support=st.sampled_from(list(Side)))
-def test_non_finite_target_names_the_effector_and_changes_nothing(field: str, bad: float, index: int,
-                                                                  support: Side) -> None:
+@given(
+    field=st.sampled_from(_FIELDS),
+    bad=st.sampled_from([math.nan, math.inf, -math.inf]),
+    index=st.integers(0, 8),
+    support=st.sampled_from(list(Side)),
+)
+def test_non_finite_target_names_the_effector_and_changes_nothing(
+    field: str, bad: float, index: int, support: Side
+) -> None:
     robot = _ROBOTS["default"]
     ik = _SOLVERS["default"]
     ik.reset(robot.stance_rad, support)

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 from ik_support import DEG, MM, ROBOTS, TICK_S, PoseOracle, perturbed_case, worst_errors
 
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)

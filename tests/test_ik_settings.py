@@ -14,7 +14,9 @@ def test_defaults_rank_the_effectors_as_the_design_asks() -> None:
     s = IKSettings()
     # swing foot > pelvis > head and hands (the support foot is the base, above them all)
     assert s.swing_foot.position_weight_per_m > s.pelvis.position_weight_per_m > s.left_hand.position_weight_per_m
-    assert s.swing_foot.orientation_weight_per_rad > s.pelvis.orientation_weight_per_rad > s.head.direction_weight_per_rad
+    assert (
+        s.swing_foot.orientation_weight_per_rad > s.pelvis.orientation_weight_per_rad > s.head.direction_weight_per_rad
+    )
     assert s.left_hand == s.right_hand
     assert 0.0 < s.speed_cap_scale <= 1.0
 
@@ -28,13 +30,16 @@ def test_loads_from_yaml(tmp_path: Path) -> None:
     assert s.swing_foot == IKSettings().swing_foot
 
 
-@pytest.mark.parametrize("text, key", [
-    ("iterations: 3\n", "iterations"),
-    ("pelvis: {position_weight_per_m: 3, orientation_weight_per_rad: 1, weight: 2}\n", "pelvis.weight"),
-    ("damping_weight_per_rad: 0\n", "damping_weight_per_rad"),
-    ("speed_cap_scale: 1.5\n", "speed_cap_scale"),
-    ("head: {direction_weight_per_rad: -1}\n", "head.direction_weight_per_rad"),
-])
+@pytest.mark.parametrize(
+    "text, key",
+    [
+        ("iterations: 3\n", "iterations"),
+        ("pelvis: {position_weight_per_m: 3, orientation_weight_per_rad: 1, weight: 2}\n", "pelvis.weight"),
+        ("damping_weight_per_rad: 0\n", "damping_weight_per_rad"),
+        ("speed_cap_scale: 1.5\n", "speed_cap_scale"),
+        ("head: {direction_weight_per_rad: -1}\n", "head.direction_weight_per_rad"),
+    ],
+)
 def test_bad_keys_and_values_name_the_key(tmp_path: Path, text: str, key: str) -> None:
     path = tmp_path / "ik.yaml"
     path.write_text(text)

@@ -5,16 +5,16 @@ from __future__ import annotations
 import mujoco
 import numpy as np
 import pytest
-
 from ik_support import ROBOTS, TICK_S, PoseOracle
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
+
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.rotations import rotation_angle_rad
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 @pytest.fixture(scope="module", params=ROBOTS)
@@ -66,16 +66,18 @@ def test_new_support_foot_stays_where_the_last_solution_put_it(robot: RobotModel
     # Step: move the right (swing) foot 3 cm forward, then put the weight on it.
     stepped = Pose(base.swing_foot.pos_m + np.array([0.03, 0.0, 0.0]), base.swing_foot.rot)
     for _ in range(20):
-        result = ik.solve(IKTargets(Side.LEFT, stepped, base.pelvis, base.left_hand_m, base.right_hand_m,
-                                    base.gaze_dir), TICK_S)
+        result = ik.solve(
+            IKTargets(Side.LEFT, stepped, base.pelvis, base.left_hand_m, base.right_hand_m, base.gaze_dir), TICK_S
+        )
     right_where = result.achieved["right_foot"]
     assert np.linalg.norm(right_where.pos_m - stepped.pos_m) < 1e-3
     left_where = result.achieved["left_foot"]
     for k in range(200):
         # Now the right foot carries the weight and the left one swings up 2 cm.
         lifted = Pose(left_where.pos_m + np.array([0.0, 0.0, 0.02 * min(1.0, k / 50)]), left_where.rot)
-        result = ik.solve(IKTargets(Side.RIGHT, lifted, base.pelvis, base.left_hand_m, base.right_hand_m,
-                                    base.gaze_dir), TICK_S)
+        result = ik.solve(
+            IKTargets(Side.RIGHT, lifted, base.pelvis, base.left_hand_m, base.right_hand_m, base.gaze_dir), TICK_S
+        )
         assert result.support is Side.RIGHT
         assert np.linalg.norm(result.achieved["right_foot"].pos_m - right_where.pos_m) < 1e-9
     assert ik.support_anchor.pos_m == pytest.approx(right_where.pos_m, abs=1e-12)
@@ -102,8 +104,8 @@ def test_achieved_poses_match_mujoco_forward_kinematics(robot: RobotModel) -> No
     trunk_rot = result.achieved["pelvis"].rot @ site_rot.reshape(3, 3).T
     trunk_pos = result.achieved["pelvis"].pos_m - trunk_rot @ model.site_pos[pelvis.id]
     free = robot.free_qpos_adr
-    data.qpos[free:free + 3] = trunk_pos
-    mujoco.mju_mat2Quat(data.qpos[free + 3:free + 7], trunk_rot.reshape(9))
+    data.qpos[free : free + 3] = trunk_pos
+    mujoco.mju_mat2Quat(data.qpos[free + 3 : free + 7], trunk_rot.reshape(9))
     data.qpos[robot.qpos_adr] = result.q_rad
     mujoco.mj_kinematics(model, data)
     for name in EFFECTOR_NAMES:

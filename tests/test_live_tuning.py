@@ -8,12 +8,12 @@ from pathlib import Path
 import pytest
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
-from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.app.settings import default_settings_path, load_settings
-from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file
-from robot_idle.runtime.loop import Loop
-from robot_idle.robot.model import RobotModel
 from robot_idle.app.simulate import make_safety
+from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file
+from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.loop import Loop
+from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.telemetry import RealTimePacing
 
 
@@ -30,8 +30,9 @@ def make(configs: Path, default_robot: RobotModel) -> tuple[AliveBehaviour, Loop
     base = alive_settings(settings, configs / "behaviour.yaml")
     from dataclasses import replace
 
-    alive = AliveBehaviour(default_robot, replace(base, moods_dir=configs / "moods",
-                                                  gestures_file=configs / "gestures.yaml"), seed=0)
+    alive = AliveBehaviour(
+        default_robot, replace(base, moods_dir=configs / "moods", gestures_file=configs / "gestures.yaml"), seed=0
+    )
     sim = MujocoSim(default_robot)
     return alive, Loop(sim, alive, make_safety(sim.robot, settings), 100.0, [RealTimePacing()])
 
@@ -46,8 +47,9 @@ def edit(path: Path, old: str, new: str) -> None:
     path.write_text(text.replace(old, new))
 
 
-def test_behaviour_file_edit_applies_and_bad_edit_is_refused(configs: Path, default_robot: RobotModel,
-                                                             capsys: pytest.CaptureFixture[str]) -> None:
+def test_behaviour_file_edit_applies_and_bad_edit_is_refused(
+    configs: Path, default_robot: RobotModel, capsys: pytest.CaptureFixture[str]
+) -> None:
     alive, loop = make(configs, default_robot)
     run_for_wall_time(loop, 0.3)
     path = configs / "behaviour.yaml"
@@ -79,8 +81,9 @@ def test_ik_settings_edit_rebuilds_the_solver_without_a_jump(configs: Path, defa
     assert abs(alive.ik.q_rad - q_before).max() < 0.2  # warm-started from where it was
 
 
-def test_mood_switch_by_editing_the_gestures_file(configs: Path, default_robot: RobotModel,
-                                                  capsys: pytest.CaptureFixture[str]) -> None:
+def test_mood_switch_by_editing_the_gestures_file(
+    configs: Path, default_robot: RobotModel, capsys: pytest.CaptureFixture[str]
+) -> None:
     alive, loop = make(configs, default_robot)
     assert alive.mood == "calm"
     run_for_wall_time(loop, 0.3)
@@ -95,7 +98,8 @@ def test_mood_switch_by_editing_the_gestures_file(configs: Path, default_robot: 
 
 
 def test_mood_requested_from_another_thread_applies_on_the_next_tick(
-        configs: Path, default_robot: RobotModel, capsys: pytest.CaptureFixture[str]) -> None:
+    configs: Path, default_robot: RobotModel, capsys: pytest.CaptureFixture[str]
+) -> None:
     import threading
 
     alive, loop = make(configs, default_robot)

@@ -6,10 +6,10 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.simulation.mujoco_backend import MujocoSim
-from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.render import CameraView, FrameRenderer
 from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.robot.model import RobotModel
+from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.simulation.render import CameraView, FrameRenderer
 
 
 def test_frame_is_not_blank_and_shows_the_robot(default_robot: RobotModel) -> None:

@@ -60,8 +60,13 @@ def test_use_before_reset_is_an_error() -> None:
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.lists(st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=3, max_size=3),
-                min_size=1, max_size=30))
+@given(
+    st.lists(
+        st.lists(st.floats(allow_nan=True, allow_infinity=True, width=64), min_size=3, max_size=3),
+        min_size=1,
+        max_size=30,
+    )
+)
 def test_any_input_stays_inside_limits_and_speed(seq: list[list[float]]) -> None:
     f = make()
     prev = f.last_rad

@@ -9,19 +9,22 @@ import mujoco
 import numpy as np
 import pytest
 
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
-from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
-from robot_idle.simulation.scene import SteppedGround
 from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
+from robot_idle.geometry.side import Side
+from robot_idle.robot.model import RobotModel
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
+from robot_idle.simulation.scene import SteppedGround
 
 
 def test_default_robot_proportions(default_robot: RobotModel) -> None:
     assert 18 <= default_robot.n_joints <= 24
     assert 2.0 <= default_robot.total_mass_kg <= 3.0
     sim = MujocoSim(default_robot)
-    top = max(sim.data.geom_xpos[i][2] + sim.model.geom_size[i][2] for i in range(sim.model.ngeom)
-              if sim.model.geom_bodyid[i] > 0)
+    top = max(
+        sim.data.geom_xpos[i][2] + sim.model.geom_size[i][2]
+        for i in range(sim.model.ngeom)
+        if sim.model.geom_bodyid[i] > 0
+    )
     assert 0.35 <= top <= 0.50
 
 
@@ -116,8 +119,9 @@ def test_parse_push() -> None:
 
 
 def test_record_and_report_formats(tmp_path: Path) -> None:
-    options = SimOptions(seconds=1.0, record=tmp_path / "run.npz", report=tmp_path / "run.json",
-                         pushes=(Push(0.5, 45.0, 0.3),))
+    options = SimOptions(
+        seconds=1.0, record=tmp_path / "run.npz", report=tmp_path / "run.json", pushes=(Push(0.5, 45.0, 0.3),)
+    )
     outcome = run_simulation(options)
     data = np.load(tmp_path / "run.npz")
     for key in ("t", "qpos", "ctrl", "joint_names", "actuator_names", "model_path"):
@@ -131,8 +135,20 @@ def test_record_and_report_formats(tmp_path: Path) -> None:
     mujoco.mj_kinematics(model, d)
     assert np.allclose(d.xpos, outcome.sim.data.xpos, atol=1e-3)
     report = json.loads((tmp_path / "run.json").read_text())
-    for key in ("robot", "model_path", "seconds", "ticks", "fell", "fall_time", "min_trunk_height_m",
-                "max_stance_slip_mm", "limit_violations", "nan_events", "tick_us", "overruns"):
+    for key in (
+        "robot",
+        "model_path",
+        "seconds",
+        "ticks",
+        "fell",
+        "fall_time",
+        "min_trunk_height_m",
+        "max_stance_slip_mm",
+        "limit_violations",
+        "nan_events",
+        "tick_us",
+        "overruns",
+    ):
         assert key in report
     assert set(report["tick_us"]) == {"p50", "p99", "max"}
     assert report["ticks"] == 100 and report["fell"] is False and report["model_path"] == str(data["model_path"])
@@ -157,8 +173,12 @@ def test_an_outside_force_like_the_viewers_drag_is_not_overwritten(default_robot
 
     sim = MujocoSim(default_robot)
     sim.schedule_push(Push(0.05, 0.0, 0.01))  # a push that starts and ends before the drag
-    loop = Loop(sim, HoldStance(sim.robot), SafetyFilter(sim.robot.lower_rad, sim.robot.upper_rad,
-                                                         sim.robot.max_speed_rad_s, 0.02), 100.0)
+    loop = Loop(
+        sim,
+        HoldStance(sim.robot),
+        SafetyFilter(sim.robot.lower_rad, sim.robot.upper_rad, sim.robot.max_speed_rad_s, 0.02),
+        100.0,
+    )
     loop.run(0.3)
     start = sim.truth().trunk_pos_m.copy()
 

@@ -15,7 +15,11 @@ from typing import Protocol
 
 import numpy as np
 
-from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.app.livetune import SettingsWatcher, changes_needing_restart
+from robot_idle.app.settings import BehaviourSettings
+from robot_idle.errors import ConfigError
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.compose import compose_targets
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
@@ -24,20 +28,16 @@ from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.pipeline.feedback import CoMFeedback, FeedbackSettings
 from robot_idle.pipeline.gestures.arm_geometry import shoulder_to_hand_at_stance
 from robot_idle.pipeline.gestures.gestures import Gestures
-from robot_idle.pipeline.gestures.watch import MoodWatcher
-from robot_idle.app.livetune import SettingsWatcher, changes_needing_restart
-from robot_idle.app.settings import BehaviourSettings
-from robot_idle.errors import ConfigError
 from robot_idle.pipeline.gestures.limits import GestureLimits
 from robot_idle.pipeline.gestures.moods import MoodLibrary, default_moods_dir, default_settings_file, load_mood_library
 from robot_idle.pipeline.gestures.offsets import GestureOffsets
-from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.gestures.watch import MoodWatcher
 from robot_idle.pipeline.ik.result import IKResult
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
-from robot_idle.runtime.measured import Measured
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
+from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.timing import StageTimer
 
 
@@ -85,19 +85,30 @@ class Controller(Protocol):
 
 
 class AliveBehaviour(Behaviour):
-    def __init__(self, robot: RobotModel, settings: AliveSettings, seed: int,
-                 controller: Controller | None = None, estimator: Estimator | None = None) -> None:
+    def __init__(
+        self,
+        robot: RobotModel,
+        settings: AliveSettings,
+        seed: int,
+        controller: Controller | None = None,
+        estimator: Estimator | None = None,
+    ) -> None:
         self.robot = robot
         self.settings = settings
         self.nominal = NominalBody.of(robot)
         self.estimator = estimator or Estimator(robot)
         library = load_mood_library(settings.moods_dir, settings.gestures_file)
-        self.gestures = Gestures(library, settings.mood or library.settings.mood, gesture_seed(seed, robot.name),
-                                 gesture_limits_for(robot, self.nominal))
+        self.gestures = Gestures(
+            library,
+            settings.mood or library.settings.mood,
+            gesture_seed(seed, robot.name),
+            gesture_limits_for(robot, self.nominal),
+        )
         # Quiet stance frees a foot now and then for the gestures' settling shuffles.
         stand = (settings.behaviour or BehaviourSettings()).stand
         self.controller: Controller = controller or StandController(
-            self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures)
+            self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures
+        )
         self.ik = WholeBodyIK(robot, settings.ik)
         self.feedback = CoMFeedback(robot, settings.feedback)
         self.last: TickTrace | None = None
@@ -170,7 +181,9 @@ class AliveBehaviour(Behaviour):
             free_foot = out.free_foot_gain > 0.0 and not out.swing_foot_loaded
             offsets = self.gestures.sample(measured.t_s, free_foot=free_foot)
         with timer.stage("ik"):
-            targets = compose_targets(out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot)
+            targets = compose_targets(
+                out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot
+            )
             result = self.ik.solve(targets, dt_s)
         with timer.stage("feedback"):
             self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)
@@ -178,10 +191,21 @@ class AliveBehaviour(Behaviour):
         return result.q_rad
 
 
-def alive_settings(behaviour: BehaviourSettings | None = None, behaviour_file: Path | None = None,
-                   mood: str | None = None, live_tuning: bool = True) -> AliveSettings:
+def alive_settings(
+    behaviour: BehaviourSettings | None = None,
+    behaviour_file: Path | None = None,
+    mood: str | None = None,
+    live_tuning: bool = True,
+) -> AliveSettings:
     """Settings with the shipped moods (configs/moods/) and gesture settings (configs/gestures.yaml)."""
     b = behaviour or BehaviourSettings()
-    return AliveSettings(ik=b.ik, feedback=b.feedback, moods_dir=default_moods_dir(),
-                         gestures_file=default_settings_file(), mood=mood, live_tuning=live_tuning,
-                         behaviour=b, behaviour_file=behaviour_file)
+    return AliveSettings(
+        ik=b.ik,
+        feedback=b.feedback,
+        moods_dir=default_moods_dir(),
+        gestures_file=default_settings_file(),
+        mood=mood,
+        live_tuning=live_tuning,
+        behaviour=b,
+        behaviour_file=behaviour_file,
+    )

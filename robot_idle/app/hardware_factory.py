@@ -7,12 +7,12 @@ modules are imported only when used, so a machine with one SDK installed runs th
 from __future__ import annotations
 
 import importlib
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
-from robot_idle.imu.sources import ImuSource, NoImu
-from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig
+from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 
 # vendor -> (module, class) of its backend.
@@ -46,9 +46,24 @@ def make_imu(hardware: HardwareConfig, disabled: bool = False) -> ImuSource:
     return IMU_SOURCES[type(hardware.imu)](hardware.imu)
 
 
-def make_backend(hardware: HardwareConfig, hardware_path: Path, robot: RobotModel, *, port: str | None = None,
-                 imu: ImuSource | None = None, say: Callable[[str], None] = print) -> ServoBusBackend:
+def make_backend(
+    hardware: HardwareConfig,
+    hardware_path: Path,
+    robot: RobotModel,
+    *,
+    port: str | None = None,
+    imu: ImuSource | None = None,
+    say: Callable[[str], None] = print,
+) -> ServoBusBackend:
     """The vendor backend for this file, in the robot's joint order (not yet connected)."""
     cls = backend_class(hardware.bus.vendor)
-    return cls(hardware, str(hardware_path), robot.joint_names, robot.lower_rad, robot.upper_rad,
-               port=port, imu=imu if imu is not None else make_imu(hardware), say=say)
+    return cls(
+        hardware,
+        str(hardware_path),
+        robot.joint_names,
+        robot.lower_rad,
+        robot.upper_rad,
+        port=port,
+        imu=imu if imu is not None else make_imu(hardware),
+        say=say,
+    )

@@ -10,13 +10,12 @@ invalid edit prints its one-line error and the previous settings stay in force.
 from __future__ import annotations
 
 import sys
+from collections.abc import Callable
 from pathlib import Path
-from typing import Callable
 
-from robot_idle.config.file_poll import POLL_INTERVAL_S, FilePoll
 from robot_idle.app.settings import BehaviourSettings, load_settings
+from robot_idle.config.file_poll import POLL_INTERVAL_S, FilePoll
 from robot_idle.errors import ConfigError
-
 
 
 def _stderr(message: str) -> None:
@@ -24,9 +23,14 @@ def _stderr(message: str) -> None:
 
 
 class SettingsWatcher:
-    def __init__(self, path: Path, current: BehaviourSettings,
-                 apply: Callable[[BehaviourSettings, BehaviourSettings], list[str]],
-                 report: Callable[[str], None] = _stderr, poll_interval_s: float = POLL_INTERVAL_S) -> None:
+    def __init__(
+        self,
+        path: Path,
+        current: BehaviourSettings,
+        apply: Callable[[BehaviourSettings, BehaviourSettings], list[str]],
+        report: Callable[[str], None] = _stderr,
+        poll_interval_s: float = POLL_INTERVAL_S,
+    ) -> None:
         self.path = Path(path)
         self.current = current
         self._apply = apply

@@ -9,23 +9,23 @@ from __future__ import annotations
 
 import time
 import traceback
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
-from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.app.hardware_factory import make_backend, make_imu
-from robot_idle.imu.sources import NoImu
+from robot_idle.app.settings import load_settings
+from robot_idle.app.simulate import make_behaviour, make_safety
+from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
+from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.bus.servo_bus import BusStats, ServoBusBackend
-from robot_idle.bus.hardware_file import load_hardware, robot_reference
-from robot_idle.app.settings import load_settings
-from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
-from robot_idle.runtime.fall_guard import FallGuard
 from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summary, save_report
-from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
+from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
+from robot_idle.imu.sources import NoImu
 from robot_idle.robot.model import RobotModel
-from robot_idle.app.simulate import make_behaviour, make_safety
+from robot_idle.runtime.fall_guard import FallGuard
+from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 
 # Which exception means which ending; checked in order (subclasses first).
 OUTCOMES: tuple[tuple[type[BaseException], Outcome], ...] = (
@@ -72,9 +72,12 @@ def _outcome_of(error: BaseException) -> Outcome:
     return Outcome.FAILED
 
 
-def run_on_hardware(options: HardwareOptions, say: Callable[[str], None] = print,
-                    extra_observers: tuple[TickObserver, ...] = (),
-                    stop_requested: Callable[[], bool] = lambda: False) -> HardwareOutcome:
+def run_on_hardware(
+    options: HardwareOptions,
+    say: Callable[[str], None] = print,
+    extra_observers: tuple[TickObserver, ...] = (),
+    stop_requested: Callable[[], bool] = lambda: False,
+) -> HardwareOutcome:
     """Bring the robot up, run the behaviour, bring it down; never leaves torque in a bad state."""
     # Everything that can be wrong in files is checked before the port is opened.
     hw = load_hardware(options.hardware)
@@ -103,12 +106,15 @@ def run_on_hardware(options: HardwareOptions, say: Callable[[str], None] = print
             bringup.start()
             if not signals.requested():
                 loop = Loop(backend, behaviour, safety, settings.loop.rate_hz, observers)
-                say(f"running {options.behaviour}" + (f" for {options.seconds:g} s" if options.seconds else "")
-                    + " (Ctrl-C stops smoothly)")
+                say(
+                    f"running {options.behaviour}"
+                    + (f" for {options.seconds:g} s" if options.seconds else "")
+                    + " (Ctrl-C stops smoothly)"
+                )
                 loop.run(options.seconds, stop_requested=lambda: signals.requested() or stop_requested())
             if signals.first is not None:
                 outcome, message = signals.first, f"stopped by {signals.first.name.lower()} signal"
-        except (RobotIdleError, KeyboardInterrupt, Exception) as exc:  # noqa: BLE001 - every ending is reported
+        except (RobotIdleError, KeyboardInterrupt, Exception) as exc:
             outcome = _outcome_of(exc)
             message = str(exc) or type(exc).__name__
             if outcome is Outcome.FAILED:
@@ -116,11 +122,18 @@ def run_on_hardware(options: HardwareOptions, say: Callable[[str], None] = print
         finally:
             rested = _bring_down(bringup, backend, say)
     result = HardwareOutcome(
-        outcome=outcome, message=message, ticks=monitor.ticks, seconds=round(monitor.seconds, 3),
-        limit_violations=monitor.limit_violations, loop_stats=loop.stats if loop is not None else None,
-        bus_stats=backend.stats(), rested=rested,
+        outcome=outcome,
+        message=message,
+        ticks=monitor.ticks,
+        seconds=round(monitor.seconds, 3),
+        limit_violations=monitor.limit_violations,
+        loop_stats=loop.stats if loop is not None else None,
+        bus_stats=backend.stats(),
+        rested=rested,
     )
-    _write_outputs(options, result, backend, recorder, time.perf_counter() - wall0, getattr(behaviour, "mood", options.mood))
+    _write_outputs(
+        options, result, backend, recorder, time.perf_counter() - wall0, getattr(behaviour, "mood", options.mood)
+    )
     if unexpected is not None:
         say("unexpected error (the robot was brought down first):\n" + "".join(traceback.format_exception(unexpected)))
     return result
@@ -156,8 +169,14 @@ def _bring_down(bringup: Bringup, backend: ServoBusBackend, say: Callable[[str],
     return rested
 
 
-def _write_outputs(options: HardwareOptions, result: HardwareOutcome, backend: ServoBusBackend,
-                   recorder: HardwareRecorder | None, wall_s: float, mood: str | None) -> None:
+def _write_outputs(
+    options: HardwareOptions,
+    result: HardwareOutcome,
+    backend: ServoBusBackend,
+    recorder: HardwareRecorder | None,
+    wall_s: float,
+    mood: str | None,
+) -> None:
     if recorder is not None and options.record is not None:
         result.outputs["record"] = recorder.save(options.record, str(options.hardware))
     if options.report is None:

@@ -20,8 +20,9 @@ class LoopSettings(StrictModel):
 
 class SafetySettings(StrictModel):
     limit_margin_rad: float = pydantic.Field(0.02, ge=0, le=0.3)
-    speed_scale: float = pydantic.Field(0.9, gt=0, le=1.0,
-                                        description="fraction of each servo's no-load speed a target may move per tick")
+    speed_scale: float = pydantic.Field(
+        0.9, gt=0, le=1.0, description="fraction of each servo's no-load speed a target may move per tick"
+    )
 
 
 class SimRealism(StrictModel):

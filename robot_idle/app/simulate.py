@@ -7,21 +7,21 @@ from __future__ import annotations
 
 import re
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Callable
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
-from robot_idle.runtime.behaviour import Behaviour, HoldStance
+from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
+from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
-from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.errors import ConfigError
-from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.behaviour import Behaviour, HoldStance
+from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.runtime.safety import SafetyFilter
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
 from robot_idle.simulation.scene import make_terrain
 from robot_idle.simulation.telemetry import Recorder, RunMonitor, RunReport, VideoObserver, build_report
 
@@ -35,8 +35,9 @@ def _alive(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int
 
 def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
     controller = BalanceController(robot, NominalBody.of(robot), settings.balance)
-    return AliveBehaviour(robot, alive_settings(settings, path, mood), seed, controller=controller,
-                          estimator=TippingEstimator(robot))
+    return AliveBehaviour(
+        robot, alive_settings(settings, path, mood), seed, controller=controller, estimator=TippingEstimator(robot)
+    )
 
 
 BEHAVIOURS: dict[str, BehaviourFactory] = {
@@ -81,21 +82,33 @@ def parse_push(text: str) -> Push:
     for part in filter(None, (p.strip() for p in text.split(","))):
         m = re.fullmatch(r"(\w+)=([-+0-9.eE]+)", part)
         if not m or m.group(1) not in _PUSH_KEYS:
-            raise ConfigError("--push", text, f"bad part {part!r}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS[,duration=SECONDS]")
+            raise ConfigError(
+                "--push",
+                text,
+                f"bad part {part!r}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS[,duration=SECONDS]",
+            )
         try:
             values[_PUSH_KEYS[m.group(1)]] = float(m.group(2))
         except ValueError:
             raise ConfigError("--push", text, f"{part!r} is not a number") from None
     missing = [k for k, v in _PUSH_KEYS.items() if v not in values and k != "duration"]
     if missing:
-        raise ConfigError("--push", text, f"missing {', '.join(missing)}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS")
+        raise ConfigError(
+            "--push", text, f"missing {', '.join(missing)}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS"
+        )
     if values.get("duration_s", 0.1) <= 0 or values["impulse_ns"] < 0:
         raise ConfigError("--push", text, "impulse must be >= 0 and duration > 0")
     return Push(**values)
 
 
-def make_behaviour(name: str, robot: RobotModel, settings: BehaviourSettings, seed: int,
-                   mood: str | None = None, settings_path: Path | None = None) -> Behaviour:
+def make_behaviour(
+    name: str,
+    robot: RobotModel,
+    settings: BehaviourSettings,
+    seed: int,
+    mood: str | None = None,
+    settings_path: Path | None = None,
+) -> Behaviour:
     try:
         factory = BEHAVIOURS[name]
     except KeyError:
@@ -105,28 +118,42 @@ def make_behaviour(name: str, robot: RobotModel, settings: BehaviourSettings, se
 
 def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
     s = settings.sim
-    return SimSettings(command_latency_ticks=s.command_latency_ticks, velocity_step_rad_s=s.velocity_step_rad_s,
-                       imu_gyro_noise_rad_s=s.imu_gyro_noise_rad_s, imu_acc_noise_m_s2=s.imu_acc_noise_m_s2,
-                       imu_quat_noise_rad=s.imu_quat_noise_rad, seed=seed)
+    return SimSettings(
+        command_latency_ticks=s.command_latency_ticks,
+        velocity_step_rad_s=s.velocity_step_rad_s,
+        imu_gyro_noise_rad_s=s.imu_gyro_noise_rad_s,
+        imu_acc_noise_m_s2=s.imu_acc_noise_m_s2,
+        imu_quat_noise_rad=s.imu_quat_noise_rad,
+        seed=seed,
+    )
 
 
 def make_safety(robot: RobotModel, settings: BehaviourSettings) -> SafetyFilter:
-    return SafetyFilter(robot.lower_rad, robot.upper_rad, robot.max_speed_rad_s,
-                        margin_rad=settings.safety.limit_margin_rad, speed_scale=settings.safety.speed_scale,
-                        joint_names=robot.joint_names)
+    return SafetyFilter(
+        robot.lower_rad,
+        robot.upper_rad,
+        robot.max_speed_rad_s,
+        margin_rad=settings.safety.limit_margin_rad,
+        speed_scale=settings.safety.speed_scale,
+        joint_names=robot.joint_names,
+    )
 
 
-def run_simulation(options: SimOptions, extra_observers: tuple[TickObserver, ...] = (),
-                   stop_requested: Callable[[], bool] = lambda: False,
-                   on_sim_ready: Callable[[MujocoSim], None] | None = None,
-                   on_behaviour: Callable[[Behaviour], None] | None = None) -> SimOutcome:
+def run_simulation(
+    options: SimOptions,
+    extra_observers: tuple[TickObserver, ...] = (),
+    stop_requested: Callable[[], bool] = lambda: False,
+    on_sim_ready: Callable[[MujocoSim], None] | None = None,
+    on_behaviour: Callable[[Behaviour], None] | None = None,
+) -> SimOutcome:
     settings = load_settings(options.settings_path)
     robot = RobotModel.load(options.robot)
     sim = MujocoSim(robot, make_terrain(options.terrain, options.seed), sim_settings(settings, options.seed))
     for push in options.pushes:
         sim.schedule_push(push)
-    behaviour = make_behaviour(options.behaviour, sim.robot, settings, options.seed, options.mood,
-                               options.settings_path)
+    behaviour = make_behaviour(
+        options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path
+    )
     monitor = RunMonitor(sim)
     observers: list[TickObserver] = [monitor]
     recorder = Recorder(sim) if options.record is not None else None

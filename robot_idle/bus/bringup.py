@@ -13,8 +13,8 @@ from __future__ import annotations
 import enum
 import signal
 import threading
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -30,15 +30,15 @@ START_LIMIT_TOLERANCE_RAD = 0.05
 class Outcome(enum.IntEnum):
     """How a run on hardware ended; the value is the process exit status."""
 
-    COMPLETED = 0          # ran its time (or until stopped) and shut down normally
-    FAILED = 1             # an unexpected error; rest pose and torque policy still applied
-    SERVO_FAULT = 3        # a servo's temperature, voltage or error bits stopped the robot
-    BUS_FAILURE = 4        # status packets missing, or the port vanished
-    START_REFUSED = 5      # something was wrong before torque on; nothing moved
-    DEVICE_FAILURE = 6     # another device (the IMU) failed
-    FELL = 7               # the IMU saw the robot fall; rest pose and torque policy applied
-    INTERRUPTED = 130      # Ctrl-C: smooth stop
-    TERMINATED = 143       # SIGTERM: smooth stop
+    COMPLETED = 0  # ran its time (or until stopped) and shut down normally
+    FAILED = 1  # an unexpected error; rest pose and torque policy still applied
+    SERVO_FAULT = 3  # a servo's temperature, voltage or error bits stopped the robot
+    BUS_FAILURE = 4  # status packets missing, or the port vanished
+    START_REFUSED = 5  # something was wrong before torque on; nothing moved
+    DEVICE_FAILURE = 6  # another device (the IMU) failed
+    FELL = 7  # the IMU saw the robot fall; rest pose and torque policy applied
+    INTERRUPTED = 130  # Ctrl-C: smooth stop
+    TERMINATED = 143  # SIGTERM: smooth stop
 
 
 class StartRefused(BackendError):
@@ -52,8 +52,9 @@ def minimum_jerk(q_from: np.ndarray, q_to: np.ndarray, tau: float) -> np.ndarray
     return q_from + s * (q_to - q_from)
 
 
-def move_duration_s(q_from: np.ndarray, q_to: np.ndarray, requested_s: float,
-                    max_speed_rad_s: np.ndarray, speed_fraction: float) -> float:
+def move_duration_s(
+    q_from: np.ndarray, q_to: np.ndarray, requested_s: float, max_speed_rad_s: np.ndarray, speed_fraction: float
+) -> float:
     """The requested time, or longer if some joint would pass ``speed_fraction`` of its servo's speed."""
     distance = np.abs(np.asarray(q_to) - np.asarray(q_from))
     needed = float(np.max(MIN_JERK_PEAK_SPEED_RATIO * distance / (speed_fraction * np.asarray(max_speed_rad_s))))
@@ -83,7 +84,7 @@ class StopSignals:
     def _handle(self, signum: int, _frame: object) -> None:
         self.request(Outcome.INTERRUPTED if signum == signal.SIGINT else Outcome.TERMINATED)
 
-    def __enter__(self) -> "StopSignals":
+    def __enter__(self) -> StopSignals:
         if threading.current_thread() is threading.main_thread():
             for signum in (signal.SIGINT, signal.SIGTERM):
                 self._previous[signum] = signal.signal(signum, self._handle)
@@ -106,8 +107,15 @@ class StartReport:
 class Bringup:
     """Owns the moves into and out of the loop for one backend."""
 
-    def __init__(self, backend: ServoBusBackend, stance_rad: np.ndarray, max_speed_rad_s: np.ndarray,
-                 rate_hz: float, signals: StopSignals, say: Callable[[str], None] = print) -> None:
+    def __init__(
+        self,
+        backend: ServoBusBackend,
+        stance_rad: np.ndarray,
+        max_speed_rad_s: np.ndarray,
+        rate_hz: float,
+        signals: StopSignals,
+        say: Callable[[str], None] = print,
+    ) -> None:
         self.backend = backend
         self.stance_rad = np.asarray(stance_rad, dtype=float)
         self.max_speed_rad_s = np.asarray(max_speed_rad_s, dtype=float)
@@ -127,10 +135,15 @@ class Bringup:
 
     def check_rest_pose(self) -> None:
         lower, upper = self._limits()
-        outside = [f"{j} {q:.3f} rad (limits {lo:.3f}..{hi:.3f})"
-                   for j, q, lo, hi in zip(self.backend.joint_names, self.rest_rad, lower, upper) if not lo <= q <= hi]
+        outside = [
+            f"{j} {q:.3f} rad (limits {lo:.3f}..{hi:.3f})"
+            for j, q, lo, hi in zip(self.backend.joint_names, self.rest_rad, lower, upper)
+            if not lo <= q <= hi
+        ]
         if outside:
-            raise StartRefused(f"{self.backend.hardware_file}: shutdown.rest_pose is outside the joint limits: {'; '.join(outside)}")
+            raise StartRefused(
+                f"{self.backend.hardware_file}: shutdown.rest_pose is outside the joint limits: {'; '.join(outside)}"
+            )
 
     def start(self) -> StartReport:
         """Connect, check, torque on, move to the stance; stops early if a signal comes."""
@@ -143,8 +156,10 @@ class Bringup:
             raise
         except RobotIdleError as exc:
             raise StartRefused(str(exc)) from None  # torque never went on: nothing moved
-        self.say(f"{len(check.found)} servos answering on {backend.port} at {backend.link.baud_bps} bps; "
-                 f"reading with {backend.read_mode.describe()}")
+        self.say(
+            f"{len(check.found)} servos answering on {backend.port} at {backend.link.baud_bps} bps; "
+            f"reading with {backend.read_mode.describe()}"
+        )
         lower, upper = self._limits()
         outside = [
             f"{joint} reads {q:.3f} rad, limits {lo:.3f}..{hi:.3f}"
@@ -157,15 +172,19 @@ class Bringup:
                 "range by hand, or check direction and offset_rad in the hardware file (`robot-idle calibrate`)"
             )
         q_start = np.clip(q0, lower, upper)
-        backend.write(q_start)          # goal = where the joint is: torque on does not jump
+        backend.write(q_start)  # goal = where the joint is: torque on does not jump
         backend.torque_on()
         self.torque_is_on = True
         watchdog = backend.arm_watchdog()
-        self.say("bus watchdog armed: the servos stop if this program stops talking to them" if watchdog
-                 else "no bus watchdog on these servos (or watchdog_ms is 0)")
+        self.say(
+            "bus watchdog armed: the servos stop if this program stops talking to them"
+            if watchdog
+            else "no bus watchdog on these servos (or watchdog_ms is 0)"
+        )
         hw = backend.hardware
-        move_s = move_duration_s(q_start, self.stance_rad, hw.startup.stance_move_s, self.max_speed_rad_s,
-                                 hw.startup.max_speed_fraction)
+        move_s = move_duration_s(
+            q_start, self.stance_rad, hw.startup.stance_move_s, self.max_speed_rad_s, hw.startup.max_speed_fraction
+        )
         self.say(f"moving to the stance over {move_s:.1f} s (Ctrl-C stops smoothly)")
         self._move(q_start, self.stance_rad, move_s, read=True)
         return StartReport(check, q0, move_s, watchdog)
@@ -177,8 +196,9 @@ class Bringup:
             return False
         hw = backend.hardware
         backend.link.release()
-        move_s = move_duration_s(q_from, self.rest_rad, hw.shutdown.rest_move_s, self.max_speed_rad_s,
-                                 hw.startup.max_speed_fraction)
+        move_s = move_duration_s(
+            q_from, self.rest_rad, hw.shutdown.rest_move_s, self.max_speed_rad_s, hw.startup.max_speed_fraction
+        )
         self.say(f"moving to the rest pose over {move_s:.1f} s")
         return self._move(q_from, self.rest_rad, move_s, read=False)
 

@@ -11,7 +11,7 @@ is not byte-stuffed, and its closing CRC covers the whole frame.
 
 from __future__ import annotations
 
-from typing import Sequence
+from collections.abc import Sequence
 
 try:
     import dynamixel_sdk as dxl
@@ -19,9 +19,7 @@ try:
 except ImportError as exc:  # pragma: no cover - depends on the installed extras
     from robot_idle.errors import BackendError
 
-    raise BackendError(
-        "the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'"
-    ) from exc
+    raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
 from robot_idle.bus.guarded_port import GuardedPortMixin
 from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
@@ -64,8 +62,14 @@ class DynamixelLink(SdkLink):
     vendor = Vendor.DYNAMIXEL
     codes = SdkCodes(rd.COMM_SUCCESS, rd.COMM_RX_TIMEOUT, rd.COMM_RX_CORRUPT, rd.BROADCAST_ID)
     # Sync Read exists on Protocol 2.0 only: its status packets (length counts instruction, error, CRC).
-    status_layout = StatusLayout(id_index=P2_ID, length_index=P2_LENGTH_L, length_size_bytes=2,
-                                 error_index=P2_ERROR, param_index=P2_PARAM, length_overhead=4)
+    status_layout = StatusLayout(
+        id_index=P2_ID,
+        length_index=P2_LENGTH_L,
+        length_size_bytes=2,
+        error_index=P2_ERROR,
+        param_index=P2_PARAM,
+        length_overhead=4,
+    )
     corrupt_detail = "bad CRC/checksum or truncated"
 
     def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, protocol: float) -> None:

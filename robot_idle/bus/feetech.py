@@ -12,8 +12,7 @@ bus reads one servo after the other (the fastest correct alternative on that pro
 from __future__ import annotations
 
 import functools
-
-from typing import Sequence
+from collections.abc import Sequence
 
 try:
     import scservo_sdk as scs
@@ -63,14 +62,21 @@ class FeetechLink(SdkLink):
     vendor = Vendor.FEETECH
     codes = SdkCodes(sd.COMM_SUCCESS, sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT, sd.BROADCAST_ID)
     # The length field counts the error byte and the checksum.
-    status_layout = StatusLayout(id_index=PKT_ID, length_index=PKT_LENGTH, length_size_bytes=1,
-                                 error_index=PKT_ERROR, param_index=PKT_PARAM, length_overhead=2)
+    status_layout = StatusLayout(
+        id_index=PKT_ID,
+        length_index=PKT_LENGTH,
+        length_size_bytes=1,
+        error_index=PKT_ERROR,
+        param_index=PKT_PARAM,
+        length_overhead=2,
+    )
     corrupt_detail = "bad checksum or truncated"
 
     def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, big_endian: bool) -> None:
         # The SDK's global byte order is set here, but nothing below depends on it.
-        super().__init__(port, baud_bps, status_timeout_ms, big_endian, FeetechPort(port),
-                         scs.PacketHandler(1 if big_endian else 0))
+        super().__init__(
+            port, baud_bps, status_timeout_ms, big_endian, FeetechPort(port), scs.PacketHandler(1 if big_endian else 0)
+        )
         self.has_sync_read = not big_endian  # STS answers Sync Read, SCS does not
 
     def _request_sync_read(self, address: int, length: int, ids: Sequence[int]) -> int:

@@ -50,7 +50,7 @@ class GuardedPortMixin:
         self.rx_bytes = 0
 
     # --- overrides of the SDK PortHandler -------------------------------------------
-    def setupPort(self, cflag_baud: int) -> bool:  # noqa: N802 (SDK name)
+    def setupPort(self, cflag_baud: int) -> bool:
         if self.is_open:
             self.closePort()
         try:
@@ -72,7 +72,7 @@ class GuardedPortMixin:
         self.tx_time_per_byte = (1000.0 / self.baudrate) * 10.0
         return True
 
-    def closePort(self) -> None:  # noqa: N802
+    def closePort(self) -> None:
         if self.ser is not None:
             try:
                 self.ser.close()
@@ -80,13 +80,13 @@ class GuardedPortMixin:
                 pass  # closing a vanished port: nothing left to release
         self.is_open = False
 
-    def clearPort(self) -> None:  # noqa: N802
+    def clearPort(self) -> None:
         try:
             self.ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
             raise self._vanished(exc) from None
 
-    def readPort(self, length: int) -> bytes:  # noqa: N802
+    def readPort(self, length: int) -> bytes:
         try:
             if self.ser.in_waiting == 0:
                 remaining_s = (self.packet_timeout - self.getTimeSinceStart()) / 1000.0
@@ -99,7 +99,7 @@ class GuardedPortMixin:
         self.rx_bytes += len(data)
         return data
 
-    def writePort(self, packet) -> int:  # noqa: N802
+    def writePort(self, packet) -> int:
         try:
             written = self.ser.write(bytes(packet))
             self.ser.flush()
@@ -108,11 +108,11 @@ class GuardedPortMixin:
         self.tx_bytes += written or 0
         return written
 
-    def setPacketTimeout(self, packet_length: int) -> None:  # noqa: N802
+    def setPacketTimeout(self, packet_length: int) -> None:
         self.packet_start_time = self.getCurrentTime()
         self.packet_timeout = self.tx_time_per_byte * packet_length + self.status_timeout_ms
 
-    def getCurrentTime(self) -> float:  # noqa: N802
+    def getCurrentTime(self) -> float:
         # The SDKs use wall time, which jumps with NTP; a timeout wants a monotonic clock.
         return time.monotonic() * 1000.0
 

@@ -11,17 +11,18 @@ from __future__ import annotations
 
 import math
 from collections import Counter
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Annotated, Literal, Optional, Sequence, Union
+from typing import TYPE_CHECKING, Annotated, Literal
 
 import numpy as np
 import pydantic
 
-from robot_idle.servos.units import JointUnits, encoder_of
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
-from robot_idle.robot.description import RobotDescription, load_robot
 from robot_idle.errors import ConfigError
+from robot_idle.robot.description import RobotDescription, load_robot
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
+from robot_idle.servos.units import JointUnits, encoder_of
 
 if TYPE_CHECKING:
     from robot_idle.robot.model import RobotModel
@@ -37,14 +38,16 @@ class BusConfig(StrictModel):
     """The serial bus: one adapter, one vendor, one protocol, one baud rate."""
 
     vendor: Literal["dynamixel", "feetech"]
-    protocol: Optional[Literal[1.0, 2.0]] = pydantic.Field(
+    protocol: Literal[1.0, 2.0] | None = pydantic.Field(
         default=None, description="Dynamixel only: 2.0 (X series) or 1.0 (AX, MX with 1.0 firmware)"
     )
     port: str = pydantic.Field(min_length=1)
     baud_bps: int = pydantic.Field(ge=9600, le=4_500_000)
     return_delay_us: int = pydantic.Field(default=0, ge=0, le=508)
     status_timeout_ms: float = pydantic.Field(
-        default=10.0, gt=0.0, le=100.0,
+        default=10.0,
+        gt=0.0,
+        le=100.0,
         description="how long to wait for a status packet beyond its own wire time",
     )
     retries: int = pydantic.Field(default=1, ge=0, le=5, description="extra attempts per failed read, per tick")
@@ -53,10 +56,11 @@ class BusConfig(StrictModel):
         default=True, description="read present velocity with the position (else differentiate positions)"
     )
     watchdog_ms: int = pydantic.Field(
-        default=100, ge=0, le=2540,
+        default=100,
+        ge=0,
+        le=2540,
         description="bus watchdog where the servo has one (Dynamixel X: 20 ms steps); 0 disables it",
     )
-
 
 
 class NoImuConfig(StrictModel):
@@ -73,7 +77,7 @@ class WitMotionImuConfig(StrictModel):
     max_age_s: float = pydantic.Field(default=0.1, gt=0.0, le=2.0, description="stop if no sample for this long")
 
 
-ImuConfig = Annotated[Union[NoImuConfig, WitMotionImuConfig], pydantic.Field(discriminator="kind")]
+ImuConfig = Annotated[NoImuConfig | WitMotionImuConfig, pydantic.Field(discriminator="kind")]
 
 
 class JointBusConfig(StrictModel):
@@ -86,7 +90,9 @@ class JointBusConfig(StrictModel):
 class StartupConfig(StrictModel):
     stance_move_s: float = pydantic.Field(default=3.0, gt=0.0, le=60.0, description="minimum-jerk move to the stance")
     max_speed_fraction: float = pydantic.Field(
-        default=0.25, gt=0.0, le=1.0,
+        default=0.25,
+        gt=0.0,
+        le=1.0,
         description="the move lasts longer if needed so no joint exceeds this fraction of its servo's speed",
     )
 
@@ -117,10 +123,11 @@ class SafetyConfig(StrictModel):
     stop_when_fallen: bool = pydantic.Field(default=True, description="a fall stops the run (rest pose, torque policy)")
 
 
-
 class MonitoringConfig(StrictModel):
     rate_hz: float = pydantic.Field(
-        default=2.0, gt=0.0, le=100.0,
+        default=2.0,
+        gt=0.0,
+        le=100.0,
         description="full passes over every servo's temperature, voltage and error status per second",
     )
 
@@ -146,9 +153,13 @@ class HardwareConfig(StrictModel):
     def summary(self) -> str:
         """One line: bus, servo count by model, IMU."""
         protocol = f" {self.bus.protocol}" if self.bus.protocol is not None else ""
-        models = ", ".join(f"{count} x {name}" for name, count in Counter(j.model for j in self.joints.values()).items())
-        return (f"{self.bus.vendor}{protocol} at {self.bus.baud_bps} bps on {self.bus.port}, "
-                f"{len(self.joints)} servos ({models}), IMU {self.imu.kind}")
+        models = ", ".join(
+            f"{count} x {name}" for name, count in Counter(j.model for j in self.joints.values()).items()
+        )
+        return (
+            f"{self.bus.vendor}{protocol} at {self.bus.baud_bps} bps on {self.bus.port}, "
+            f"{len(self.joints)} servos ({models}), IMU {self.imu.kind}"
+        )
 
 
 def robot_reference(hardware: HardwareConfig, hardware_path: Path) -> str | Path:
@@ -162,10 +173,16 @@ def robot_reference(hardware: HardwareConfig, hardware_path: Path) -> str | Path
 def _check_bus(file: str, hw: HardwareConfig) -> None:
     bus = hw.bus
     if bus.vendor == "dynamixel" and bus.protocol is None:
-        raise ConfigError(file, "bus.protocol", "required for dynamixel: 2.0 (X series) or 1.0 (AX, MX with 1.0 firmware)")
+        raise ConfigError(
+            file, "bus.protocol", "required for dynamixel: 2.0 (X series) or 1.0 (AX, MX with 1.0 firmware)"
+        )
     if bus.vendor == "feetech" and bus.protocol is not None:
-        raise ConfigError(file, "bus.protocol", f"bad value {bus.protocol}: for dynamixel only; feetech byte order "
-                          "follows the servo model (STS or SCS); remove the key")
+        raise ConfigError(
+            file,
+            "bus.protocol",
+            f"bad value {bus.protocol}: for dynamixel only; feetech byte order "
+            "follows the servo model (STS or SCS); remove the key",
+        )
     if bus.fast_sync_read == "on" and not (bus.vendor == "dynamixel" and bus.protocol == 2.0):
         raise ConfigError(file, "bus.fast_sync_read", "bad value 'on': needs dynamixel protocol 2.0; use auto or off")
 
@@ -173,18 +190,25 @@ def _check_bus(file: str, hw: HardwareConfig) -> None:
 def _check_safety(file: str, hw: HardwareConfig) -> None:
     s = hw.safety
     if s.derate_temperature_c >= s.max_temperature_c:
-        raise ConfigError(file, "safety.derate_temperature_c", f"bad value {s.derate_temperature_c}: must be below "
-                          f"max_temperature_c ({s.max_temperature_c})")
+        raise ConfigError(
+            file,
+            "safety.derate_temperature_c",
+            f"bad value {s.derate_temperature_c}: must be below max_temperature_c ({s.max_temperature_c})",
+        )
     if s.min_voltage_v >= s.max_voltage_v:
-        raise ConfigError(file, "safety.min_voltage_v", f"bad value {s.min_voltage_v}: must be below "
-                          f"max_voltage_v ({s.max_voltage_v})")
+        raise ConfigError(
+            file,
+            "safety.min_voltage_v",
+            f"bad value {s.min_voltage_v}: must be below max_voltage_v ({s.max_voltage_v})",
+        )
 
 
 def _check_models(file: str, hw: HardwareConfig) -> None:
     known = catalogue()
     vendor = hw.vendor
     wanted_protocols = (
-        {DYNAMIXEL_PROTOCOLS[hw.bus.protocol]} if vendor is Vendor.DYNAMIXEL
+        {DYNAMIXEL_PROTOCOLS[hw.bus.protocol]}
+        if vendor is Vendor.DYNAMIXEL
         else {Protocol.FEETECH_STS, Protocol.FEETECH_SCS}
     )
     byte_orders: dict[bool, str] = {}
@@ -194,14 +218,16 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
         except UnknownServoModel:
             same_vendor = [m.name for m in known.models.values() if m.vendor is vendor]
             raise ConfigError(
-                file, f"joints.{joint}.model",
+                file,
+                f"joints.{joint}.model",
                 f"unknown servo model {spec.model!r}; known {vendor.value} models: {', '.join(same_vendor)}",
             ) from None
         if model.vendor is not vendor or model.protocol not in wanted_protocols:
             fitting = [m.name for m in known.models.values() if m.vendor is vendor and m.protocol in wanted_protocols]
             bus = f"{vendor.value}" + (f" protocol {hw.bus.protocol}" if hw.bus.protocol else "")
             raise ConfigError(
-                file, f"joints.{joint}.model",
+                file,
+                f"joints.{joint}.model",
                 f"{model.name} does not speak the bus's protocol ({bus}); models that do: {', '.join(fitting)}",
             )
         try:
@@ -212,7 +238,8 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
     if len(byte_orders) > 1:
         # scservo_sdk keeps the byte order in one module-wide setting: one bus, one order.
         raise ConfigError(
-            file, "joints",
+            file,
+            "joints",
             f"STS (little-endian, e.g. {byte_orders[False]}) and SCS (big-endian, e.g. {byte_orders[True]}) "
             "servos on one bus are not supported; put them on separate adapters",
         )
@@ -222,7 +249,11 @@ def _check_ids(file: str, hw: HardwareConfig) -> None:
     owner: dict[int, str] = {}
     for joint, spec in hw.joints.items():
         if spec.id in owner:
-            raise ConfigError(file, f"joints.{joint}.id", f"id {spec.id} is already used by joint {owner[spec.id]}; ids must be unique")
+            raise ConfigError(
+                file,
+                f"joints.{joint}.id",
+                f"id {spec.id} is already used by joint {owner[spec.id]}; ids must be unique",
+            )
         owner[spec.id] = joint
 
 
@@ -231,13 +262,16 @@ def _check_against_robot(file: str, hw: HardwareConfig, robot: RobotDescription)
     missing = [j for j in described if j not in hw.joints]
     if missing:
         raise ConfigError(
-            file, "joints",
+            file,
+            "joints",
             f"robot {robot.name!r} has joints with no servo here: {', '.join(missing)}; every joint needs an entry",
         )
     for joint in hw.joints:
         if joint not in robot.joints:
             raise ConfigError(
-                file, f"joints.{joint}", f"robot {robot.name!r} has no joint {joint!r}; its joints: {', '.join(described)}"
+                file,
+                f"joints.{joint}",
+                f"robot {robot.name!r} has no joint {joint!r}; its joints: {', '.join(described)}",
             )
     for joint, value in hw.shutdown.rest_pose.items():
         if joint not in robot.joints:
@@ -246,19 +280,22 @@ def _check_against_robot(file: str, hw: HardwareConfig, robot: RobotDescription)
             raise ConfigError(file, f"shutdown.rest_pose.{joint}", f"bad value {value}: must be a finite angle in rad")
 
 
-def joint_units(hw: HardwareConfig, file: str, joint_names: Sequence[str], lower_rad: np.ndarray,
-                upper_rad: np.ndarray) -> dict[str, JointUnits]:
+def joint_units(
+    hw: HardwareConfig, file: str, joint_names: Sequence[str], lower_rad: np.ndarray, upper_rad: np.ndarray
+) -> dict[str, JointUnits]:
     """Each joint's radians <-> ticks mapping; its whole range must be reachable on its encoder."""
     units: dict[str, JointUnits] = {}
     for index, joint in enumerate(joint_names):
         spec = hw.joints[joint]
         model = hw.servo_model(joint)
-        mapping = JointUnits(encoder_of(model), spec.direction, spec.offset_rad, float(lower_rad[index]),
-                             float(upper_rad[index]))
+        mapping = JointUnits(
+            encoder_of(model), spec.direction, spec.offset_rad, float(lower_rad[index]), float(upper_rad[index])
+        )
         if not mapping.limits_fit_encoder():
             low, high = mapping.tick_range_of_limits()
             raise ConfigError(
-                file, f"joints.{joint}.offset_rad",
+                file,
+                f"joints.{joint}.offset_rad",
                 f"with offset {spec.offset_rad:.4f} rad the joint range [{mapping.lower_rad:.3f}, {mapping.upper_rad:.3f}] "
                 f"rad needs ticks {low:.0f}..{high:.0f}, outside the servo's {model.min_tick}..{model.max_tick}; "
                 "re-run `robot-idle calibrate` or refit the horn so the reference pose sits nearer the servo's centre",
@@ -277,7 +314,7 @@ def validate_hardware(file: str, data: object) -> HardwareConfig:
     return hw
 
 
-def load_hardware(path: Path | str, robot: "RobotModel | None" = None) -> HardwareConfig:
+def load_hardware(path: Path | str, robot: RobotModel | None = None) -> HardwareConfig:
     """Load and fully validate a hardware file against its robot description.
 
     With ``robot`` (a loaded RobotModel) the file is checked against that robot instead of the

@@ -52,7 +52,9 @@ class ServoHealth:
         self.last = reading
         lim = self.limits
         if reading.hardware_faults and lim.stop_on_error_bits:
-            return HealthDecision(Verdict.STOP, f"{self._who()} reports a hardware error: {', '.join(reading.hardware_faults)}")
+            return HealthDecision(
+                Verdict.STOP, f"{self._who()} reports a hardware error: {', '.join(reading.hardware_faults)}"
+            )
         if reading.temperature_c >= lim.max_temperature_c:
             return HealthDecision(
                 Verdict.STOP,

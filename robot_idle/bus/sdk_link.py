@@ -14,8 +14,8 @@ other ids, so one absent servo would lose every reply after it.
 from __future__ import annotations
 
 import abc
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import Mapping, Sequence
 
 from robot_idle.bus.guarded_port import GuardedPortMixin
 from robot_idle.bus.servo_bus import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
@@ -62,8 +62,15 @@ class SdkLink(ServoLink):
     #: What a corrupt status packet means on this protocol, for the error message.
     corrupt_detail: str
 
-    def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, big_endian: bool,
-                 sdk_port: GuardedPortMixin, packet_handler) -> None:
+    def __init__(
+        self,
+        port: str,
+        baud_bps: int,
+        status_timeout_ms: float,
+        big_endian: bool,
+        sdk_port: GuardedPortMixin,
+        packet_handler,
+    ) -> None:
         super().__init__(port, baud_bps, status_timeout_ms, big_endian=big_endian)
         self._port = sdk_port
         self._port.configure(status_timeout_ms)

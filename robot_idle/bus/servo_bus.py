@@ -17,21 +17,21 @@ import abc
 import contextlib
 import enum
 import math
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
-from typing import Callable, Iterator, Mapping, Sequence
 
 import numpy as np
 
-from robot_idle.runtime.backend import Backend
 from robot_idle.bus.guarded_port import PortLost
-from robot_idle.imu.sources import ImuSource, NoImu
-from robot_idle.bus.health import HealthReading, ServoHealth, Verdict
-from robot_idle.servos.units import JointUnits
-from robot_idle.runtime.clock import Clock, MonotonicClock
 from robot_idle.bus.hardware_file import HardwareConfig, joint_units
+from robot_idle.bus.health import HealthReading, ServoHealth, Verdict
 from robot_idle.errors import BusError, ConfigError, ServoFault
+from robot_idle.imu.sources import ImuSource, NoImu
+from robot_idle.runtime.backend import Backend
+from robot_idle.runtime.clock import Clock, MonotonicClock
 from robot_idle.runtime.measured import Measured
 from robot_idle.servos.catalogue import Register, ServoModel, UnknownServoModel, Vendor, catalogue
+from robot_idle.servos.units import JointUnits
 
 # Present-voltage registers count 0.1 V on every supported model; temperatures are in C.
 VOLTAGE_STEP_V = 0.1
@@ -51,9 +51,9 @@ WATCHDOG_REARM_FRACTION = 0.7
 class ReadMode(str, enum.Enum):
     """How present positions are read each tick."""
 
-    FAST = "fast"   # Fast Sync Read: one request, one status frame for all servos
-    SYNC = "sync"   # Sync Read: one request, one status packet per servo
-    EACH = "each"   # one read per servo (protocols without Sync Read)
+    FAST = "fast"  # Fast Sync Read: one request, one status frame for all servos
+    SYNC = "sync"  # Sync Read: one request, one status packet per servo
+    EACH = "each"  # one read per servo (protocols without Sync Read)
 
     def describe(self) -> str:
         return {
@@ -257,8 +257,13 @@ class StartupCheck:
     firmware: Mapping[int, int]
 
 
-def build_channels(hardware: HardwareConfig, hardware_file: str, joint_names: Sequence[str],
-                   lower_rad: np.ndarray, upper_rad: np.ndarray) -> tuple[ServoChannel, ...]:
+def build_channels(
+    hardware: HardwareConfig,
+    hardware_file: str,
+    joint_names: Sequence[str],
+    lower_rad: np.ndarray,
+    upper_rad: np.ndarray,
+) -> tuple[ServoChannel, ...]:
     """One channel per joint in the loop's joint order; the joint range must fit the encoder."""
     units = joint_units(hardware, hardware_file, joint_names, lower_rad, upper_rad)
     return tuple(
@@ -274,7 +279,8 @@ def _shared_register(channels: Sequence[ServoChannel], name: str, hardware_file:
         other = ch.model.register(name)
         if (other.address, other.size_bytes) != (first.address, first.size_bytes):
             raise ConfigError(
-                hardware_file, f"joints.{ch.joint}.model",
+                hardware_file,
+                f"joints.{ch.joint}.model",
                 f"{ch.model.name} keeps {name} at {other.address} ({other.size_bytes} bytes) but "
                 f"{channels[0].model.name} at {first.address} ({first.size_bytes} bytes); one bus needs one control-table layout",
             )
@@ -365,7 +371,7 @@ class ServoBusBackend(Backend):
         ]
         if registers and all(ch.model.has("hardware_error_status") for ch in self.channels):
             error_status = _shared_register(self.channels, "hardware_error_status", hardware_file)
-            start, length = _span(registers)
+            _start, length = _span(registers)
             if _span([*registers, error_status])[1] <= length + MONITOR_GAP_BYTES:
                 registers.append(error_status)
         return registers
@@ -566,7 +572,9 @@ class ServoBusBackend(Backend):
         # Writing 0 first clears a watchdog error left by an earlier run.
         for value in (0, steps):
             data = self.link.encode(reg, value)
-            self._guard(lambda data=data: self.link.sync_write(reg.address, reg.size_bytes, {i: data for i in self._ids}))
+            self._guard(
+                lambda data=data: self.link.sync_write(reg.address, reg.size_bytes, {i: data for i in self._ids})
+            )
         self._watchdog_armed = True
         return True
 
@@ -580,8 +588,10 @@ class ServoBusBackend(Backend):
         if quiet_ms > WATCHDOG_REARM_FRACTION * self.hardware.bus.watchdog_ms:
             self.arm_watchdog()
             self._watchdog_rearms += 1
-            self._warn(f"{self.port}: the host went quiet for longer than {WATCHDOG_REARM_FRACTION:.0%} of the "
-                       f"{self.hardware.bus.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused")
+            self._warn(
+                f"{self.port}: the host went quiet for longer than {WATCHDOG_REARM_FRACTION:.0%} of the "
+                f"{self.hardware.bus.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused"
+            )
 
     def disarm_watchdog(self) -> None:
         if not self.has_watchdog:
@@ -708,9 +718,13 @@ class ServoBusBackend(Backend):
         if math.isnan(reading.temperature_c):
             # An error byte between monitoring samples: only its faults are news.
             if reading.hardware_faults and self.hardware.safety.stop_on_error_bits:
-                raise ServoFault(f"{self.port}: {ch.label()} reports a hardware error: {', '.join(reading.hardware_faults)}")
+                raise ServoFault(
+                    f"{self.port}: {ch.label()} reports a hardware error: {', '.join(reading.hardware_faults)}"
+                )
             if reading.hardware_faults:
-                self._warn(f"{self.port}: {ch.label()} reports: {', '.join(reading.hardware_faults)} (stop_on_error_bits is off)")
+                self._warn(
+                    f"{self.port}: {ch.label()} reports: {', '.join(reading.hardware_faults)} (stop_on_error_bits is off)"
+                )
             return
         decision = health.judge(reading)
         if decision.verdict is Verdict.STOP:
@@ -718,7 +732,9 @@ class ServoBusBackend(Backend):
         if decision.verdict is Verdict.DERATE:
             self._derate(ch, decision.reason)
         elif reading.hardware_faults:
-            self._warn(f"{self.port}: {ch.label()} reports: {', '.join(reading.hardware_faults)} (stop_on_error_bits is off)")
+            self._warn(
+                f"{self.port}: {ch.label()} reports: {', '.join(reading.hardware_faults)} (stop_on_error_bits is off)"
+            )
 
     def _derate(self, ch: ServoChannel, reason: str) -> None:
         for name, ceiling_name in DERATE_REGISTERS:

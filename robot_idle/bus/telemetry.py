@@ -50,7 +50,8 @@ class HardwareRecorder:
     def __init__(self, joint_names: tuple[str, ...]) -> None:
         self.joint_names = joint_names
         self._rows: dict[str, list[np.ndarray | float]] = {
-            key: [] for key in ("t", "q_measured", "qd_measured", "q_desired", "q_sent", "imu_quat", "imu_gyro", "imu_acc")
+            key: []
+            for key in ("t", "q_measured", "qd_measured", "q_desired", "q_sent", "imu_quat", "imu_gyro", "imu_acc")
         }
 
     def on_tick(self, tick: TickRecord) -> None:
@@ -73,10 +74,16 @@ class HardwareRecorder:
         widths = {"imu_quat": 4, "imu_gyro": 3, "imu_acc": 3}
         arrays = {
             key: (np.asarray(values, dtype=float) if values else np.zeros((0, widths.get(key, len(self.joint_names)))))
-            for key, values in self._rows.items() if key != "t"
+            for key, values in self._rows.items()
+            if key != "t"
         }
-        np.savez_compressed(path, t=np.asarray(self._rows["t"], dtype=float).reshape(n), joint_names=np.asarray(self.joint_names),
-                            hardware_file=np.asarray(hardware_file), **arrays)
+        np.savez_compressed(
+            path,
+            t=np.asarray(self._rows["t"], dtype=float).reshape(n),
+            joint_names=np.asarray(self.joint_names),
+            hardware_file=np.asarray(hardware_file),
+            **arrays,
+        )
         return path
 
 

@@ -11,10 +11,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from robot_idle.app.hardware_factory import make_backend
-from robot_idle.imu.sources import NoImu
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_reference
 from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.bus.servo_bus import ServoBusBackend
-from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_reference
+from robot_idle.imu.sources import NoImu
 from robot_idle.robot.model import RobotModel
 
 
@@ -27,7 +27,9 @@ class OpenBus:
 
 
 def add_hardware_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--hardware", type=Path, required=True, help="hardware file, e.g. hardware/default_dynamixel.yaml")
+    parser.add_argument(
+        "--hardware", type=Path, required=True, help="hardware file, e.g. hardware/default_dynamixel.yaml"
+    )
     parser.add_argument("--port", default=None, help="serial port (overrides the file's bus.port)")
     parser.add_argument("--yes", action="store_true", help="do not ask before writing (for scripts)")
 

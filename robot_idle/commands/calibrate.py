@@ -12,22 +12,28 @@ from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open
 
 POSE_HELP = {
     "zero": "every joint at 0 rad: legs straight and parallel, feet flat, arms hanging straight down, "
-            "head looking straight ahead (hang the robot or lay it on its back)",
+    "head looking straight ahead (hang the robot or lay it on its back)",
     "stance": "the robot description's stance angles (a slight crouch); harder to hold by hand",
 }
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "calibrate", help="measure joint offsets in a reference pose and write them into the hardware file",
+        "calibrate",
+        help="measure joint offsets in a reference pose and write them into the hardware file",
         description="Torque goes off; you put the robot in the reference pose by hand; the present positions "
-                    "give each joint's offset_rad, written back into the hardware file (comments kept, a "
-                    "backup made, the replacement atomic). --watch shows live joint angles to check directions.",
+        "give each joint's offset_rad, written back into the hardware file (comments kept, a "
+        "backup made, the replacement atomic). --watch shows live joint angles to check directions.",
     )
     add_hardware_arguments(p)
     p.add_argument("--pose", choices=REFERENCE_POSES, default="zero", help="reference pose (default: zero)")
-    p.add_argument("--watch", type=float, default=None, metavar="SECONDS",
-                   help="instead: print live joint angles for SECONDS (move each joint by hand to check its direction)")
+    p.add_argument(
+        "--watch",
+        type=float,
+        default=None,
+        metavar="SECONDS",
+        help="instead: print live joint angles for SECONDS (move each joint by hand to check its direction)",
+    )
     p.set_defaults(func=run)
 
 
@@ -47,15 +53,19 @@ def run(args: argparse.Namespace) -> int:
             say(f"  {change.describe()}")
         problems = [c for c in changes if c.problem]
         if problems:
-            say(f"{len(problems)} joint(s) cannot be calibrated as mounted ({', '.join(c.joint for c in problems)}); "
-                "nothing written")
+            say(
+                f"{len(problems)} joint(s) cannot be calibrated as mounted ({', '.join(c.joint for c in problems)}); "
+                "nothing written"
+            )
             return 1
         if not confirm(f"Write these {len(changes)} offsets into {bus.path}?", args.yes):
             say("nothing written")
             return 1
         backup = write_offsets(bus.path, {c.joint: c.new_rad for c in changes})
-        say(f"offsets written to {bus.path} (previous file kept as {backup.name}). Next: `robot-idle setup "
-            f"--hardware {bus.path}` so the servos' angle limits follow the new offsets")
+        say(
+            f"offsets written to {bus.path} (previous file kept as {backup.name}). Next: `robot-idle setup "
+            f"--hardware {bus.path}` so the servos' angle limits follow the new offsets"
+        )
         return 0
     finally:
         backend.close()

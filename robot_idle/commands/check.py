@@ -9,10 +9,10 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.robot.description import RobotDescription, load_robot
 from robot_idle.errors import ConfigError
-from robot_idle.robot.model import RobotModel
 from robot_idle.geometry.side import Side
+from robot_idle.robot.description import RobotDescription, load_robot
+from robot_idle.robot.model import RobotModel
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -35,9 +35,13 @@ def missing_names(description: RobotDescription, mjcf: Path) -> list[str]:
             problems.append(f"joint {joint!r} (joints.{joint}) is not in the MJCF")
         actuator = spec.actuator or joint
         if not has(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator):
-            problems.append(f"actuator {actuator!r} for joint {joint!r} is not in the MJCF (set joints.{joint}.actuator)")
-    refs = [(f"effectors.{k}", getattr(description.effectors, k)) for k in
-            ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")]
+            problems.append(
+                f"actuator {actuator!r} for joint {joint!r} is not in the MJCF (set joints.{joint}.actuator)"
+            )
+    refs = [
+        (f"effectors.{k}", getattr(description.effectors, k))
+        for k in ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
+    ]
     for key, ref in refs:
         if ref.site is not None and not has(mujoco.mjtObj.mjOBJ_SITE, ref.site):
             problems.append(f"site {ref.site!r} ({key}) is not in the MJCF")
@@ -78,8 +82,10 @@ def run(args: argparse.Namespace) -> int:
     print(f"  MJCF {robot.mjcf_path} ({robot.model.nq} qpos, {robot.model.nu} actuators, {robot.total_mass_kg:.2f} kg)")
     print(f"  {robot.n_joints} joints, all limited:")
     for i, name in enumerate(robot.joint_names):
-        print(f"    {name:<20} [{robot.lower_rad[i]:+.2f}, {robot.upper_rad[i]:+.2f}] rad  "
-              f"stance {robot.stance_rad[i]:+.2f}  max {robot.max_speed_rad_s[i]:.1f} rad/s")
+        print(
+            f"    {name:<20} [{robot.lower_rad[i]:+.2f}, {robot.upper_rad[i]:+.2f}] rad  "
+            f"stance {robot.stance_rad[i]:+.2f}  max {robot.max_speed_rad_s[i]:.1f} rad/s"
+        )
     for key, frame in robot.effector_frames.items():
         print(f"  effector {key:<10} -> {frame.name}")
     for side in Side:

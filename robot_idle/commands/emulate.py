@@ -14,17 +14,18 @@ import signal
 import sys
 import threading
 import time
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from types import FrameType
-from typing import TYPE_CHECKING, Callable
+from typing import TYPE_CHECKING
 
 import numpy as np
 import yaml
 
+from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware, robot_reference
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware, robot_reference
 from robot_idle.errors import ConfigError
 from robot_idle.runtime.measured import ImuReading
 
@@ -36,23 +37,42 @@ BUSES = ("dynamixel", "feetech")
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "emulate", help="emulated servo bus on a pseudo-terminal (prints its device path first)",
+        "emulate",
+        help="emulated servo bus on a pseudo-terminal (prints its device path first)",
         description="Emulate a robot's servo bus (and its serial IMU) on pseudo-terminals, coupled to MuJoCo, "
-                    "so the real robot's code path (SDK, bus, units, safety) can be rehearsed without hardware. "
-                    "The first line printed is the bus device path; runs until Ctrl-C or SIGTERM.",
+        "so the real robot's code path (SDK, bus, units, safety) can be rehearsed without hardware. "
+        "The first line printed is the bus device path; runs until Ctrl-C or SIGTERM.",
     )
     p.add_argument("--robot", default=None, help="robot to simulate (default: the one the hardware file names)")
-    p.add_argument("--bus", choices=BUSES, default=None,
-                   help="which shipped hardware file to emulate (default: dynamixel; must match --hardware)")
-    p.add_argument("--hardware", type=Path, default=None,
-                   help="hardware file whose servos to emulate (default: the shipped default_<bus>.yaml)")
+    p.add_argument(
+        "--bus",
+        choices=BUSES,
+        default=None,
+        help="which shipped hardware file to emulate (default: dynamixel; must match --hardware)",
+    )
+    p.add_argument(
+        "--hardware",
+        type=Path,
+        default=None,
+        help="hardware file whose servos to emulate (default: the shipped default_<bus>.yaml)",
+    )
     p.add_argument("--baud", type=int, default=None, help="servos' baud rate (default: the hardware file's)")
     p.add_argument("--no-sim", action="store_true", help="no MuJoCo: servos follow their goals at no-load speed")
-    p.add_argument("--return-delay", action="store_true",
-                   help="honour each servo's return delay time (factory 500 us) before it answers")
-    p.add_argument("--seconds", type=float, default=None, help="stop after this many seconds (default: run until stopped)")
-    p.add_argument("--write-hardware", type=Path, default=None, metavar="FILE",
-                   help="write a copy of the hardware file with the emulated ports filled in, for `run --hardware`")
+    p.add_argument(
+        "--return-delay",
+        action="store_true",
+        help="honour each servo's return delay time (factory 500 us) before it answers",
+    )
+    p.add_argument(
+        "--seconds", type=float, default=None, help="stop after this many seconds (default: run until stopped)"
+    )
+    p.add_argument(
+        "--write-hardware",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write a copy of the hardware file with the emulated ports filled in, for `run --hardware`",
+    )
     p.set_defaults(func=run)
 
 
@@ -64,30 +84,32 @@ def _hardware_path(args: argparse.Namespace) -> Path:
 
 
 def _servos(hardware: HardwareConfig, baud_bps: int) -> list[EmulatedServo]:
-    return [EmulatedServo(hardware.servo_model(joint), spec.id, baud_bps=baud_bps)
-            for joint, spec in hardware.joints.items()]
+    return [
+        EmulatedServo(hardware.servo_model(joint), spec.id, baud_bps=baud_bps)
+        for joint, spec in hardware.joints.items()
+    ]
 
 
 def run(args: argparse.Namespace) -> int:
     path = _hardware_path(args)
     hardware = load_hardware(path)
     if args.bus is not None and args.bus != hardware.bus.vendor:
-        raise ConfigError(str(path), "bus.vendor",
-                          f"the file is a {hardware.bus.vendor} bus but --bus {args.bus} was given; drop one")
+        raise ConfigError(
+            str(path), "bus.vendor", f"the file is a {hardware.bus.vendor} bus but --bus {args.bus} was given; drop one"
+        )
     baud_bps = args.baud if args.baud is not None else hardware.bus.baud_bps
     for joint in hardware.joints:
-        hardware.servo_model(joint).baud_register_value(baud_bps)   # a baud the servos cannot do is named
+        hardware.servo_model(joint).baud_register_value(baud_bps)  # a baud the servos cannot do is named
     stop = threading.Event()
     _stop_on_signals(stop)
-    with BusEmulator(_servos(hardware, baud_bps), honour_return_delay=args.return_delay,
-                     write_log_limit=10_000) as bus:
+    with BusEmulator(_servos(hardware, baud_bps), honour_return_delay=args.return_delay, write_log_limit=10_000) as bus:
         print(bus.port, flush=True)
         if args.no_sim:
             _rehearsal_note(args, hardware, path, bus.port, None)
             _wait(stop, args.seconds, bus.raise_if_failed)
             return 0
-        from robot_idle.simulation.mujoco_backend import MujocoSim   # MuJoCo only when simulating
         from robot_idle.robot.model import RobotModel
+        from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
 
         sim = MujocoSim(RobotModel.load(args.robot or robot_reference(hardware, path)))
         with SimCoupling(bus, sim, links_from_hardware(hardware)) as coupling:
@@ -99,8 +121,11 @@ def run(args: argparse.Namespace) -> int:
                 if imu is not None:
                     imu.stop()
             stats = coupling.stats()
-    print(f"emulate: stopped after {stats.sim_time_s:.1f} s simulated, {stats.late_steps} of {stats.steps} "
-          f"steps behind real time (worst {1000 * stats.worst_lag_s:.1f} ms)", file=sys.stderr)
+    print(
+        f"emulate: stopped after {stats.sim_time_s:.1f} s simulated, {stats.late_steps} of {stats.steps} "
+        f"steps behind real time (worst {1000 * stats.worst_lag_s:.1f} ms)",
+        file=sys.stderr,
+    )
     return 0
 
 
@@ -108,8 +133,8 @@ def _imu_emulator(hardware: HardwareConfig, coupling: SimCoupling) -> WitMotionE
     """A WitMotion board fed from the simulated IMU, when the hardware file declares one."""
     if not isinstance(hardware.imu, WitMotionImuConfig):
         return None
-    from robot_idle.imu.witmotion import quat_from_rpy, quat_multiply, rotation_matrix
     from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+    from robot_idle.imu.witmotion import quat_from_rpy, quat_multiply, rotation_matrix
 
     board_in_imu = quat_from_rpy(*hardware.imu.mount_rpy_rad)
     rot_imu_board = rotation_matrix(board_in_imu)
@@ -120,25 +145,34 @@ def _imu_emulator(hardware: HardwareConfig, coupling: SimCoupling) -> WitMotionE
             return level_and_still()
         # The reader maps board -> robot IMU frame; here the inverse: what the board itself senses.
         quat = quat_multiply(reading.quat_wxyz, board_in_imu)
-        return BoardState(quat_wxyz=quat / np.linalg.norm(quat),
-                          gyro_rad_s=rot_imu_board.T @ reading.gyro_rad_s,
-                          acc_m_s2=rot_imu_board.T @ reading.acc_m_s2)
+        return BoardState(
+            quat_wxyz=quat / np.linalg.norm(quat),
+            gyro_rad_s=rot_imu_board.T @ reading.gyro_rad_s,
+            acc_m_s2=rot_imu_board.T @ reading.acc_m_s2,
+        )
 
     return WitMotionEmulator(sample=sample).start()
 
 
-def _rehearsal_note(args: argparse.Namespace, hardware: HardwareConfig, path: Path, port: str,
-                    imu_port: str | None) -> None:
+def _rehearsal_note(
+    args: argparse.Namespace, hardware: HardwareConfig, path: Path, port: str, imu_port: str | None
+) -> None:
     if imu_port is not None:
         print(f"imu: {imu_port}", flush=True)
     ids = ", ".join(str(spec.id) for spec in hardware.joints.values())
     mode = "servos follow their goals (no simulation)" if args.no_sim else "coupled to MuJoCo in real time"
-    print(f"emulate: {len(hardware.joints)} {hardware.bus.vendor} servos (ids {ids}) from {path}, {mode}; "
-          "Ctrl-C to stop", file=sys.stderr, flush=True)
+    print(
+        f"emulate: {len(hardware.joints)} {hardware.bus.vendor} servos (ids {ids}) from {path}, {mode}; Ctrl-C to stop",
+        file=sys.stderr,
+        flush=True,
+    )
     if args.write_hardware is not None:
         _write_rehearsal_hardware(path, args.write_hardware, port, imu_port)
-        print(f"emulate: wrote {args.write_hardware} (ports filled in): robot-idle run --hardware {args.write_hardware}",
-              file=sys.stderr, flush=True)
+        print(
+            f"emulate: wrote {args.write_hardware} (ports filled in): robot-idle run --hardware {args.write_hardware}",
+            file=sys.stderr,
+            flush=True,
+        )
 
 
 def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: str | None) -> None:
@@ -148,7 +182,7 @@ def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: s
         data["imu"]["port"] = imu_port
     robot = data.get("robot")
     if isinstance(robot, str) and (source.parent / robot).exists():
-        data["robot"] = str((source.parent / robot).resolve())   # keep a relative robot path valid
+        data["robot"] = str((source.parent / robot).resolve())  # keep a relative robot path valid
     target.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
 
 

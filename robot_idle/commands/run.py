@@ -6,28 +6,43 @@ import argparse
 import sys
 from pathlib import Path
 
-from robot_idle.bus.bringup import Outcome
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.simulate import BEHAVIOURS
+from robot_idle.bus.bringup import Outcome
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "run", help="run the robot on its servo bus (hardware file)",
+        "run",
+        help="run the robot on its servo bus (hardware file)",
         description="Bring the robot up (ping every servo, torque on, a smooth move to the stance), run the "
-                    "behaviour, and bring it down (a smooth move to the rest pose, torque off). Ctrl-C stops "
-                    "smoothly; a second Ctrl-C cuts the rest move short. Exit status: 0 done, 3 servo fault, "
-                    "4 bus failure, 5 refused to start, 6 IMU failure, 130 Ctrl-C, 143 SIGTERM, 2 bad config.",
+        "behaviour, and bring it down (a smooth move to the rest pose, torque off). Ctrl-C stops "
+        "smoothly; a second Ctrl-C cuts the rest move short. Exit status: 0 done, 3 servo fault, "
+        "4 bus failure, 5 refused to start, 6 IMU failure, 130 Ctrl-C, 143 SIGTERM, 2 bad config.",
     )
     p.add_argument("--hardware", type=Path, required=True, help="hardware file, e.g. hardware/default_dynamixel.yaml")
-    p.add_argument("--port", default=None, help="serial port (overrides the file's bus.port), e.g. the one `robot-idle emulate` prints")
-    p.add_argument("--seconds", type=float, default=None, help="run this long, then shut down normally (default: until Ctrl-C)")
-    p.add_argument("--imu", choices=["file", "none"], default="file", help="none: run without the IMU the file declares")
-    p.add_argument("--behaviour", default="alive" if "alive" in BEHAVIOURS else "hold", choices=sorted(BEHAVIOURS),
-                   help="what the robot does (as in sim)")
+    p.add_argument(
+        "--port",
+        default=None,
+        help="serial port (overrides the file's bus.port), e.g. the one `robot-idle emulate` prints",
+    )
+    p.add_argument(
+        "--seconds", type=float, default=None, help="run this long, then shut down normally (default: until Ctrl-C)"
+    )
+    p.add_argument(
+        "--imu", choices=["file", "none"], default="file", help="none: run without the IMU the file declares"
+    )
+    p.add_argument(
+        "--behaviour",
+        default="alive" if "alive" in BEHAVIOURS else "hold",
+        choices=sorted(BEHAVIOURS),
+        help="what the robot does (as in sim)",
+    )
     p.add_argument("--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml)")
     p.add_argument("--seed", type=int, default=0, help="seed of the gestures")
-    p.add_argument("--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)")
+    p.add_argument(
+        "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
+    )
     p.add_argument("--record", type=Path, default=None, help="write an .npz of what was sensed and sent each tick")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report (bus counters included)")
     p.set_defaults(func=run)
@@ -39,9 +54,16 @@ def _say(message: str) -> None:
 
 def run(args: argparse.Namespace) -> int:
     options = HardwareOptions(
-        hardware=args.hardware, port=args.port, seconds=args.seconds, imu_off=args.imu == "none",
-        behaviour=args.behaviour, mood=args.mood, seed=args.seed, settings_path=args.config,
-        record=args.record, report=args.report,
+        hardware=args.hardware,
+        port=args.port,
+        seconds=args.seconds,
+        imu_off=args.imu == "none",
+        behaviour=args.behaviour,
+        mood=args.mood,
+        seed=args.seed,
+        settings_path=args.config,
+        record=args.record,
+        report=args.report,
     )
     result = run_on_hardware(options, say=_say)
     bus = result.bus_stats

@@ -16,14 +16,20 @@ SCAN_STATUS_TIMEOUT_MS = 4.0
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "scan", help="find the servos on a port (every vendor baud rate and protocol)",
+        "scan",
+        help="find the servos on a port (every vendor baud rate and protocol)",
         description="Ping every id at every baud rate and protocol the vendors use (Dynamixel 2.0 and 1.0, "
-                    "Feetech STS/SCS) and list what answers: id, model, firmware. A full scan takes about "
-                    "half a minute; --vendor, --baud and --max-id narrow it.",
+        "Feetech STS/SCS) and list what answers: id, model, firmware. A full scan takes about "
+        "half a minute; --vendor, --baud and --max-id narrow it.",
     )
     p.add_argument("--port", required=True, help="serial port, e.g. /dev/ttyUSB0 or /dev/serial/by-id/...")
-    p.add_argument("--vendor", choices=["dynamixel", "feetech"], action="append", default=None,
-                   help="only this vendor (repeatable; default: both)")
+    p.add_argument(
+        "--vendor",
+        choices=["dynamixel", "feetech"],
+        action="append",
+        default=None,
+        help="only this vendor (repeatable; default: both)",
+    )
     p.add_argument("--baud", type=int, action="append", default=None, help="only this baud rate (repeatable)")
     p.add_argument("--max-id", type=int, default=252, help="highest id to ping (default 252)")
     p.set_defaults(func=run)
@@ -57,13 +63,18 @@ def run(args: argparse.Namespace) -> int:
         for servo in servos:
             print(f"  {servo.describe()}")
     if not found:
-        print("no servos answered. Check: servo power (the USB cable does not power them), the adapter's "
-              "half-duplex wiring (TTL for Dynamixel X / XL and Feetech STS, RS-485 for XM/XH-R), and the port; "
-              "a servo answering at a rate not tried can be given with --baud", file=sys.stderr)
+        print(
+            "no servos answered. Check: servo power (the USB cable does not power them), the adapter's "
+            "half-duplex wiring (TTL for Dynamixel X / XL and Feetech STS, RS-485 for XM/XH-R), and the port; "
+            "a servo answering at a rate not tried can be given with --baud",
+            file=sys.stderr,
+        )
         return 1
     duplicates = [sid for sid in {s.servo_id for s in found} if sum(1 for s in found if s.servo_id == sid) > 1]
     if duplicates:
-        print(f"note: id(s) {', '.join(map(str, sorted(duplicates)))} answered more than once (several baud rates or "
-              "protocols): give each servo its own id and one baud rate before building the robot")
+        print(
+            f"note: id(s) {', '.join(map(str, sorted(duplicates)))} answered more than once (several baud rates or "
+            "protocols): give each servo its own id and one baud rate before building the robot"
+        )
     print(f"{len(found)} servo{'s' if len(found) != 1 else ''} found")
     return 0

@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 
+from robot_idle.bus.hardware_file import load_hardware
+from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.bus.tools.assign import assign, find_single_servo
 from robot_idle.bus.tools.eeprom_setup import apply_setup, plan_setup
-from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open_bus, say
-from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import ConfigError
 
 # Finding a new servo pings absent ids at several rates: each waits this long (or the adapter's latency).
@@ -17,16 +17,21 @@ ASSIGN_STATUS_TIMEOUT_MS = 4.0
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "setup", help="write return delay 0, status return level, position mode and angle limits into EEPROM",
+        "setup",
+        help="write return delay 0, status return level, position mode and angle limits into EEPROM",
         description="Compare each servo's EEPROM with what the stack needs (return delay time from the file, "
-                    "answers to every instruction, position mode, angle limits = the joint limits through the "
-                    "file's direction and offset), show the differences, and write them after asking. Torque "
-                    "is off while writing. Run it again after `calibrate`: the angle limits follow the offsets. "
-                    "With --assign JOINT: give a new servo (alone on the bus) that joint's id and the bus's baud rate.",
+        "answers to every instruction, position mode, angle limits = the joint limits through the "
+        "file's direction and offset), show the differences, and write them after asking. Torque "
+        "is off while writing. Run it again after `calibrate`: the angle limits follow the offsets. "
+        "With --assign JOINT: give a new servo (alone on the bus) that joint's id and the bus's baud rate.",
     )
     add_hardware_arguments(p)
-    p.add_argument("--assign", metavar="JOINT", default=None,
-                   help="set up one new servo, connected alone: give it JOINT's id and the file's baud rate")
+    p.add_argument(
+        "--assign",
+        metavar="JOINT",
+        default=None,
+        help="set up one new servo, connected alone: give it JOINT's id and the file's baud rate",
+    )
     p.set_defaults(func=run)
 
 
@@ -63,12 +68,19 @@ def run(args: argparse.Namespace) -> int:
 def _assign(args: argparse.Namespace) -> int:
     hardware = load_hardware(args.hardware)
     if args.assign not in hardware.joints:
-        raise ConfigError(str(args.hardware), "--assign", f"no joint {args.assign!r} in the file; joints: "
-                          f"{', '.join(hardware.joints)}")
+        raise ConfigError(
+            str(args.hardware),
+            "--assign",
+            f"no joint {args.assign!r} in the file; joints: {', '.join(hardware.joints)}",
+        )
     port = args.port or hardware.bus.port
     latency = check_latency_timer(port)
     say(latency.message())
-    timeout_ms = ASSIGN_STATUS_TIMEOUT_MS if latency.latency_ms is None else max(ASSIGN_STATUS_TIMEOUT_MS, 2.0 * latency.latency_ms + 2.0)
+    timeout_ms = (
+        ASSIGN_STATUS_TIMEOUT_MS
+        if latency.latency_ms is None
+        else max(ASSIGN_STATUS_TIMEOUT_MS, 2.0 * latency.latency_ms + 2.0)
+    )
     model = hardware.servo_model(args.assign)
     target = hardware.joints[args.assign].id
     say(f"connect only the {model.name} for {args.assign} to {port} (and power it); looking for it...")

@@ -8,30 +8,50 @@ import sys
 from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
-from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.scene import TERRAINS
-from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
 from robot_idle.simulation.telemetry import RealTimePacing
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("sim", help="run the robot in MuJoCo (viewer, or --headless)",
-                              description="Run the robot in MuJoCo. With a display it opens the viewer "
-                                          "(drag the robot with Ctrl+right mouse to push it); --headless runs offscreen.")
+    p = subparsers.add_parser(
+        "sim",
+        help="run the robot in MuJoCo (viewer, or --headless)",
+        description="Run the robot in MuJoCo. With a display it opens the viewer "
+        "(drag the robot with Ctrl+right mouse to push it); --headless runs offscreen.",
+    )
     p.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML (default: default)")
-    p.add_argument("--seconds", type=float, default=None, help="simulated seconds (default: 10 headless, until closed in the viewer)")
+    p.add_argument(
+        "--seconds",
+        type=float,
+        default=None,
+        help="simulated seconds (default: 10 headless, until closed in the viewer)",
+    )
     p.add_argument("--headless", action="store_true", help="no viewer window")
     p.add_argument("--seed", type=int, default=0, help="seed of everything random (terrain, gestures, noise)")
     p.add_argument("--terrain", default="flat", choices=sorted(TERRAINS), help="ground to stand on")
     p.add_argument("--behaviour", default=_default_behaviour(), choices=sorted(BEHAVIOURS), help="what the robot does")
-    p.add_argument("--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml; default: configs/gestures.yaml's)")
-    p.add_argument("--config", type=Path, default=None, help="behaviour settings YAML (default: shipped configs/behaviour.yaml)")
-    p.add_argument("--push", action="append", default=[], metavar="t=T,dir=DEG,impulse=NS",
-                   help="push the trunk: at T s, direction DEG (0 = forward, 90 = left), impulse NS newton-seconds over 0.1 s (repeatable)")
-    p.add_argument("--realtime", action="store_true",
-                   help="pace a headless run to the wall clock (for live tuning without a viewer)")
+    p.add_argument(
+        "--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml; default: configs/gestures.yaml's)"
+    )
+    p.add_argument(
+        "--config", type=Path, default=None, help="behaviour settings YAML (default: shipped configs/behaviour.yaml)"
+    )
+    p.add_argument(
+        "--push",
+        action="append",
+        default=[],
+        metavar="t=T,dir=DEG,impulse=NS",
+        help="push the trunk: at T s, direction DEG (0 = forward, 90 = left), impulse NS newton-seconds over 0.1 s (repeatable)",
+    )
+    p.add_argument(
+        "--realtime",
+        action="store_true",
+        help="pace a headless run to the wall clock (for live tuning without a viewer)",
+    )
     p.add_argument("--video", type=Path, default=None, help="write an MP4 (offscreen rendering)")
     p.add_argument("--record", type=Path, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report")
@@ -62,18 +82,30 @@ def run(args: argparse.Namespace) -> int:
         print("robot-idle: no display found; running headless (pass --headless to say so)", file=sys.stderr)
         headless = True
     seconds = args.seconds if args.seconds is not None else (10.0 if headless else None)
-    options = SimOptions(robot=args.robot, seconds=seconds if seconds is not None else 1e9, seed=args.seed,
-                         terrain=args.terrain, behaviour=args.behaviour, mood=args.mood, settings_path=args.config, pushes=pushes,
-                         video=args.video, record=args.record, report=args.report)
+    options = SimOptions(
+        robot=args.robot,
+        seconds=seconds if seconds is not None else 1e9,
+        seed=args.seed,
+        terrain=args.terrain,
+        behaviour=args.behaviour,
+        mood=args.mood,
+        settings_path=args.config,
+        pushes=pushes,
+        video=args.video,
+        record=args.record,
+        report=args.report,
+    )
     if headless:
         outcome = run_simulation(options, extra_observers=(RealTimePacing(),) if args.realtime else ())
     else:
         outcome = _run_with_viewer(options)
     r = outcome.report
     state = f"FELL at {r.fall_time:.2f} s" if r.fell else "stayed up"
-    print(f"{r.robot}: {r.seconds:.1f} s simulated in {outcome.wall_s:.1f} s ({r.extra.get('real_time_factor')}x real time), "
-          f"{state}; min trunk height {r.min_trunk_height_m:.3f} m, max stance slip {r.max_stance_slip_mm:.2f} mm, "
-          f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us")
+    print(
+        f"{r.robot}: {r.seconds:.1f} s simulated in {outcome.wall_s:.1f} s ({r.extra.get('real_time_factor')}x real time), "
+        f"{state}; min trunk height {r.min_trunk_height_m:.3f} m, max stance slip {r.max_stance_slip_mm:.2f} mm, "
+        f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us"
+    )
     for kind, path in outcome.outputs.items():
         print(f"  {kind}: {path}")
     return 1 if r.fell or r.limit_violations else 0
@@ -116,8 +148,9 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
         return viewer is not None and not viewer.is_running()  # type: ignore[attr-defined]
 
     try:
-        return run_simulation(options, extra_observers=(_Forward(),), stop_requested=closed, on_sim_ready=attach,
-                              on_behaviour=moods)
+        return run_simulation(
+            options, extra_observers=(_Forward(),), stop_requested=closed, on_sim_ready=attach, on_behaviour=moods
+        )
     finally:
         viewer = state.get("viewer")
         if viewer is not None:

@@ -6,21 +6,22 @@ import argparse
 from pathlib import Path
 
 from robot_idle.app.hardware_factory import make_backend
-from robot_idle.imu.sources import NoImu
+from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.bus.tools.scan import scan_passes
 from robot_idle.commands._bus_tools import say
-from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.errors import ConfigError
+from robot_idle.imu.sources import NoImu
 from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import catalogue
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     p = subparsers.add_parser(
-        "torque-off", help="turn the torque off on every servo (hold the robot: it goes limp)",
+        "torque-off",
+        help="turn the torque off on every servo (hold the robot: it goes limp)",
         description="With --hardware: one broadcast, then each servo of the file is asked and told again if it "
-                    "did not listen. Without it: a broadcast on --port at --baud for the --vendor's protocols "
-                    "(no servo is asked back: the ids are unknown).",
+        "did not listen. Without it: a broadcast on --port at --baud for the --vendor's protocols "
+        "(no servo is asked back: the ids are unknown).",
     )
     p.add_argument("--hardware", type=Path, default=None, help="hardware file (its port, baud and servos)")
     p.add_argument("--port", default=None, help="serial port (overrides the file's; needed without --hardware)")
@@ -50,15 +51,20 @@ def _with_file(args: argparse.Namespace) -> int:
     for message in messages:
         say(message)
     unconfirmed = len(messages)
-    say(f"torque off on {backend.port}: {len(backend.channels) - unconfirmed} of {len(backend.channels)} servos confirmed")
+    say(
+        f"torque off on {backend.port}: {len(backend.channels) - unconfirmed} of {len(backend.channels)} servos confirmed"
+    )
     return 0 if unconfirmed == 0 else 1
 
 
 def _broadcast(args: argparse.Namespace) -> int:
     sent = []
     for scan in scan_passes([args.vendor], [args.baud]):
-        addresses = {m.register("torque_enable").address: m.register("torque_enable")
-                     for m in catalogue().models.values() if m.protocol in scan.protocols}
+        addresses = {
+            m.register("torque_enable").address: m.register("torque_enable")
+            for m in catalogue().models.values()
+            if m.protocol in scan.protocols
+        }
         for baud in scan.bauds_bps:
             link = scan.make_link(args.port, baud, 4.0)
             link.open()

@@ -98,8 +98,9 @@ def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None = No
     return f"bad value {shown}: {message}"
 
 
-def config_error_from_validation(file: str, exc: pydantic.ValidationError,
-                                 model: type[pydantic.BaseModel] | None = None) -> ConfigError:
+def config_error_from_validation(
+    file: str, exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None
+) -> ConfigError:
     """The first validation problem as a one-line ConfigError (more are counted)."""
     errors = exc.errors()
     first = errors[0]

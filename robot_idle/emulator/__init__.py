@@ -9,6 +9,11 @@ from robot_idle.emulator.records import RegisterWrite, WireCounters
 from robot_idle.emulator.servo import EmulatedServo, ServoSnapshot, WriteStatus
 
 __all__ = [
-    "BusEmulator", "EmulatedServo", "FaultInjector", "RegisterWrite", "ServoSnapshot",
-    "WireCounters", "WriteStatus",
+    "BusEmulator",
+    "EmulatedServo",
+    "FaultInjector",
+    "RegisterWrite",
+    "ServoSnapshot",
+    "WireCounters",
+    "WriteStatus",
 ]

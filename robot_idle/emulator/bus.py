@@ -15,14 +15,19 @@ import os
 import select
 import threading
 import time
-from typing import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 
 from robot_idle.emulator.dynamixel1 import Dynamixel1
 from robot_idle.emulator.dynamixel2 import Dynamixel2
 from robot_idle.emulator.faults import FaultInjector, unknown_servo
 from robot_idle.emulator.feetech import Feetech
 from robot_idle.emulator.packets import (
-    BROADCAST_ID, ChecksumFailure, Codec, Fate, Instruction, Reply,
+    BROADCAST_ID,
+    ChecksumFailure,
+    Codec,
+    Fate,
+    Instruction,
+    Reply,
 )
 from robot_idle.emulator.pty_port import PseudoTerminal
 from robot_idle.emulator.records import RegisterWrite, WireCounters
@@ -38,8 +43,8 @@ CODECS: Mapping[Protocol, type[Codec]] = {
     Protocol.FEETECH_SCS: Feetech,
 }
 
-_BAUD_TOLERANCE = 0.03           # a UART copes with about 3 % rate mismatch
-_REPLY_WRITE_TIMEOUT_S = 0.05    # host not reading: give up on a reply after this
+_BAUD_TOLERANCE = 0.03  # a UART copes with about 3 % rate mismatch
+_REPLY_WRITE_TIMEOUT_S = 0.05  # host not reading: give up on a reply after this
 
 
 class BusEmulator:
@@ -52,9 +57,16 @@ class BusEmulator:
     ``write_log_limit``: how many of the newest host writes the log keeps.
     """
 
-    def __init__(self, servos: Sequence[EmulatedServo], *, check_baud: bool = True,
-                 honour_return_delay: bool = False, packet_timeout_s: float = 0.01,
-                 poll_s: float = 0.005, write_log_limit: int = 200_000) -> None:
+    def __init__(
+        self,
+        servos: Sequence[EmulatedServo],
+        *,
+        check_baud: bool = True,
+        honour_return_delay: bool = False,
+        packet_timeout_s: float = 0.01,
+        poll_s: float = 0.005,
+        write_log_limit: int = 200_000,
+    ) -> None:
         if not servos:
             raise BusError("emulator: a bus needs at least one servo")
         codecs = {CODECS[servo.protocol] for servo in servos}
@@ -84,8 +96,9 @@ class BusEmulator:
         self.faults = FaultInjector(self.lock, self.servo, lambda: list(self._servos), self._request_vanish)
 
     @classmethod
-    def with_models(cls, models: Mapping[int, str | ServoModel], *, baud_bps: int | None = None,
-                    **options: object) -> "BusEmulator":
+    def with_models(
+        cls, models: Mapping[int, str | ServoModel], *, baud_bps: int | None = None, **options: object
+    ) -> BusEmulator:
         """A bus of fresh servos: ``{servo_id: model name or ServoModel}``, all at ``baud_bps``."""
         servos = [
             EmulatedServo(servo_model(model) if isinstance(model, str) else model, servo_id, baud_bps=baud_bps)
@@ -100,7 +113,7 @@ class BusEmulator:
         """Device path of the host side, e.g. /dev/pts/7."""
         return self._pty.path
 
-    def start(self) -> "BusEmulator":
+    def start(self) -> BusEmulator:
         if self._thread is not None:
             return self
         self._thread = threading.Thread(target=self._run, name=f"bus-emulator {self.port}", daemon=True)
@@ -124,7 +137,7 @@ class BusEmulator:
             error, self._thread_error = self._thread_error, None
             raise BusError(f"emulator on {self.port} stopped on an error: {error}") from error
 
-    def __enter__(self) -> "BusEmulator":
+    def __enter__(self) -> BusEmulator:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:
@@ -212,8 +225,9 @@ class BusEmulator:
     def write(self, servo: EmulatedServo, address: int, data: bytes) -> WriteStatus:
         servo_id = servo.servo_id
         status = servo.host_write(address, bytes(data))
-        self._write_log.append(RegisterWrite(time.monotonic(), servo_id, address, bytes(data),
-                                             status.accepted, status.value))
+        self._write_log.append(
+            RegisterWrite(time.monotonic(), servo_id, address, bytes(data), status.accepted, status.value)
+        )
         return status
 
     def fate(self, servo_id: int) -> Fate:
@@ -234,7 +248,7 @@ class BusEmulator:
     def _run(self) -> None:
         try:
             self._serve()
-        except BaseException as error:  # noqa: BLE001 - kept and re-raised by stop()
+        except BaseException as error:
             self._thread_error = error
         finally:
             if self._vanish_requested.is_set():
@@ -267,7 +281,7 @@ class BusEmulator:
             return os.read(master, 65536)
         except OSError as error:
             if error.errno in (errno.EAGAIN, errno.EIO):
-                return b""   # EIO: no host has the port open right now
+                return b""  # EIO: no host has the port open right now
             raise
 
     def _handle(self, packets: Iterable[Instruction | ChecksumFailure], now: float) -> None:
@@ -308,7 +322,7 @@ class BusEmulator:
         for reply in replies:
             if reply.delay_s > 0.0:
                 time.sleep(reply.delay_s)
-            with self.lock:   # counted first: a test may read the counters as soon as the host has the bytes
+            with self.lock:  # counted first: a test may read the counters as soon as the host has the bytes
                 self._counts["servo_to_host_bytes"] += len(reply.frame)
                 self._counts["status_frames"] += 1
             self._write_master(reply.frame)
@@ -324,5 +338,5 @@ class BusEmulator:
             except BlockingIOError:
                 remaining = deadline - time.monotonic()
                 if remaining <= 0:
-                    return   # nobody reads the port: the reply is lost, as on a wire
+                    return  # nobody reads the port: the reply is lost, as on a wire
                 select.select([], [master], [], remaining)

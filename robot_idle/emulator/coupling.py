@@ -15,16 +15,16 @@ from __future__ import annotations
 
 import threading
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
-from robot_idle.runtime.backend import Backend
+from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.emulator.bus import BusEmulator
 from robot_idle.emulator.servo import EmulatedServo
-from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.errors import BackendError
+from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.measured import Measured
 
 
@@ -48,8 +48,8 @@ class CouplingStats:
 
     steps: int
     sim_time_s: float
-    late_steps: int          # steps that finished after their wall-clock deadline
-    worst_lag_s: float       # largest amount the simulation ran behind real time
+    late_steps: int  # steps that finished after their wall-clock deadline
+    worst_lag_s: float  # largest amount the simulation ran behind real time
 
 
 class SimCoupling:
@@ -60,8 +60,15 @@ class SimCoupling:
     than real time (tests), < 1 slower.
     """
 
-    def __init__(self, bus: BusEmulator, backend: Backend, links: Sequence[JointLink], *,
-                 step_s: float = 0.002, real_time_factor: float = 1.0) -> None:
+    def __init__(
+        self,
+        bus: BusEmulator,
+        backend: Backend,
+        links: Sequence[JointLink],
+        *,
+        step_s: float = 0.002,
+        real_time_factor: float = 1.0,
+    ) -> None:
         if step_s <= 0.0 or real_time_factor <= 0.0:
             raise BackendError("coupling: step_s and real_time_factor must be > 0")
         names = backend.joint_names
@@ -105,7 +112,7 @@ class SimCoupling:
 
     # --- lifecycle -------------------------------------------------------------------------
 
-    def start(self) -> "SimCoupling":
+    def start(self) -> SimCoupling:
         if self._thread is None:
             self._thread = threading.Thread(target=self._run, name="sim-coupling", daemon=True)
             self._thread.start()
@@ -123,7 +130,7 @@ class SimCoupling:
             error, self._error = self._error, None
             raise BackendError(f"coupled simulation stopped: {error}") from error
 
-    def __enter__(self) -> "SimCoupling":
+    def __enter__(self) -> SimCoupling:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:
@@ -153,7 +160,7 @@ class SimCoupling:
     def _run(self) -> None:
         try:
             self._loop()
-        except BaseException as error:  # noqa: BLE001 - kept and re-raised by stop()
+        except BaseException as error:
             self._error = error
 
     def _loop(self) -> None:

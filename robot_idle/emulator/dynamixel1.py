@@ -10,7 +10,15 @@ from __future__ import annotations
 
 from robot_idle.emulator.dynamixel_firmware import DynamixelCodec
 from robot_idle.emulator.packets import (
-    BROADCAST_ID, BusContext, ChecksumFailure, Instruction, Reply, StreamParser, send_status, sync_write, targets,
+    BROADCAST_ID,
+    BusContext,
+    ChecksumFailure,
+    Instruction,
+    Reply,
+    StreamParser,
+    send_status,
+    sync_write,
+    targets,
 )
 from robot_idle.emulator.servo import EmulatedServo, WriteStatus
 
@@ -20,9 +28,13 @@ SYNC_WRITE, BULK_READ = 0x83, 0x92
 ERRBIT_ANGLE, ERRBIT_RANGE, ERRBIT_CHECKSUM, ERRBIT_INSTRUCTION = 0x02, 0x08, 0x10, 0x40
 
 _WRITE_ERRORS = {
-    WriteStatus.OK: 0, WriteStatus.CLAMPED: ERRBIT_ANGLE, WriteStatus.DATA_LIMIT: ERRBIT_ANGLE,
-    WriteStatus.READ_ONLY: ERRBIT_RANGE, WriteStatus.OUT_OF_TABLE: ERRBIT_RANGE,
-    WriteStatus.DATA_RANGE: ERRBIT_RANGE, WriteStatus.EEPROM_LOCKED: 0,   # locked: ignored silently
+    WriteStatus.OK: 0,
+    WriteStatus.CLAMPED: ERRBIT_ANGLE,
+    WriteStatus.DATA_LIMIT: ERRBIT_ANGLE,
+    WriteStatus.READ_ONLY: ERRBIT_RANGE,
+    WriteStatus.OUT_OF_TABLE: ERRBIT_RANGE,
+    WriteStatus.DATA_RANGE: ERRBIT_RANGE,
+    WriteStatus.EEPROM_LOCKED: 0,  # locked: ignored silently
 }
 
 
@@ -82,7 +94,7 @@ class Dynamixel1(DynamixelCodec):
 
     def _ping(self, packet: Instruction, bus: BusContext) -> list[Reply]:
         if packet.servo_id == BROADCAST_ID:
-            return []   # Protocol 1.0 has no broadcast ping
+            return []  # Protocol 1.0 has no broadcast ping
         servo = bus.listening().get(packet.servo_id)
         return [] if servo is None else self._status(bus, servo, 0)
 
@@ -105,7 +117,7 @@ class Dynamixel1(DynamixelCodec):
         for servo in targets(packet, bus):
             pending = servo.take_registered_write()
             if pending is None:
-                error = ERRBIT_INSTRUCTION       # ACTION without a REG WRITE
+                error = ERRBIT_INSTRUCTION  # ACTION without a REG WRITE
             else:
                 error = _WRITE_ERRORS[bus.write(servo, *pending)]
             if packet.servo_id != BROADCAST_ID and self._answers(servo, ACTION):

@@ -11,14 +11,23 @@ from __future__ import annotations
 
 from robot_idle.emulator.dynamixel_firmware import DynamixelCodec
 from robot_idle.emulator.packets import (
-    BROADCAST_ID, BusContext, ChecksumFailure, Fate, Instruction, Reply, StreamParser, corrupt, send_status,
-    sync_write, targets,
+    BROADCAST_ID,
+    BusContext,
+    ChecksumFailure,
+    Fate,
+    Instruction,
+    Reply,
+    StreamParser,
+    corrupt,
+    send_status,
+    sync_write,
+    targets,
 )
 from robot_idle.emulator.servo import EmulatedServo, WriteStatus
 
 HEADER = b"\xff\xff\xfd\x00"
 STATUS = 0x55
-MAX_LENGTH = 1024       # the SDK's packet buffer; longer "lengths" are garbage
+MAX_LENGTH = 1024  # the SDK's packet buffer; longer "lengths" are garbage
 
 PING, READ, WRITE, REG_WRITE, ACTION, FACTORY_RESET, REBOOT, CLEAR = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x08, 0x10
 SYNC_READ, SYNC_WRITE, FAST_SYNC_READ = 0x82, 0x83, 0x8A
@@ -29,9 +38,13 @@ ERR_DATA_LENGTH, ERR_DATA_LIMIT, ERR_ACCESS = 0x05, 0x06, 0x07
 ALERT_BIT = 0x80
 
 _WRITE_ERRORS = {
-    WriteStatus.OK: 0, WriteStatus.CLAMPED: 0, WriteStatus.READ_ONLY: ERR_ACCESS,
-    WriteStatus.EEPROM_LOCKED: ERR_ACCESS, WriteStatus.OUT_OF_TABLE: ERR_ACCESS,
-    WriteStatus.DATA_LIMIT: ERR_DATA_LIMIT, WriteStatus.DATA_RANGE: ERR_DATA_RANGE,
+    WriteStatus.OK: 0,
+    WriteStatus.CLAMPED: 0,
+    WriteStatus.READ_ONLY: ERR_ACCESS,
+    WriteStatus.EEPROM_LOCKED: ERR_ACCESS,
+    WriteStatus.OUT_OF_TABLE: ERR_ACCESS,
+    WriteStatus.DATA_LIMIT: ERR_DATA_LIMIT,
+    WriteStatus.DATA_RANGE: ERR_DATA_RANGE,
 }
 _READ_KINDS = frozenset({READ, SYNC_READ, FAST_SYNC_READ, BULK_READ, FAST_BULK_READ})
 
@@ -237,8 +250,14 @@ class Dynamixel2(DynamixelCodec):
         params = packet.params
         if packet.servo_id != BROADCAST_ID or not params or len(params) % 5:
             return None
-        return [(params[i], int.from_bytes(params[i + 1:i + 3], "little"),
-                 int.from_bytes(params[i + 3:i + 5], "little")) for i in range(0, len(params), 5)]
+        return [
+            (
+                params[i],
+                int.from_bytes(params[i + 1 : i + 3], "little"),
+                int.from_bytes(params[i + 3 : i + 5], "little"),
+            )
+            for i in range(0, len(params), 5)
+        ]
 
     def _sync_write(self, packet: Instruction, bus: BusContext) -> list[Reply]:
         if packet.servo_id != BROADCAST_ID or len(packet.params) < 4:
@@ -254,9 +273,9 @@ class Dynamixel2(DynamixelCodec):
         servos = bus.listening()
         while offset + 5 <= len(params):
             servo_id = params[offset]
-            address = int.from_bytes(params[offset + 1:offset + 3], "little")
-            length = int.from_bytes(params[offset + 3:offset + 5], "little")
-            data = params[offset + 5:offset + 5 + length]
+            address = int.from_bytes(params[offset + 1 : offset + 3], "little")
+            length = int.from_bytes(params[offset + 3 : offset + 5], "little")
+            data = params[offset + 5 : offset + 5 + length]
             if len(data) != length:
                 return []
             servo = servos.get(servo_id)

@@ -8,10 +8,17 @@ instruction error for an instruction the firmware does not know.
 from __future__ import annotations
 
 import abc
-from typing import Callable, ClassVar, Mapping
+from collections.abc import Callable, Mapping
+from typing import ClassVar
 
 from robot_idle.emulator.packets import (
-    BROADCAST_ID, BusContext, ChecksumFailure, Codec, Instruction, Reply, targets,
+    BROADCAST_ID,
+    BusContext,
+    ChecksumFailure,
+    Codec,
+    Instruction,
+    Reply,
+    targets,
 )
 from robot_idle.emulator.servo import EmulatedServo, WriteStatus
 

@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 import threading
-from typing import TYPE_CHECKING, Callable
+from collections.abc import Callable
+from typing import TYPE_CHECKING
 
 from robot_idle.emulator.packets import Fate
 from robot_idle.errors import BusError
@@ -22,8 +23,13 @@ class FaultInjector:
     Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
     """
 
-    def __init__(self, lock: threading.RLock, servo: Callable[[int], "EmulatedServo"],
-                 all_servos: Callable[[], list["EmulatedServo"]], vanish: Callable[[], None]) -> None:
+    def __init__(
+        self,
+        lock: threading.RLock,
+        servo: Callable[[int], EmulatedServo],
+        all_servos: Callable[[], list[EmulatedServo]],
+        vanish: Callable[[], None],
+    ) -> None:
         self._lock = lock
         self._servo = servo
         self._all_servos = all_servos

@@ -12,7 +12,15 @@ from __future__ import annotations
 
 from robot_idle.emulator.dynamixel1 import Protocol1Parser, build_frame
 from robot_idle.emulator.packets import (
-    BROADCAST_ID, BusContext, ChecksumFailure, Codec, Instruction, Reply, StreamParser, send_status, sync_write,
+    BROADCAST_ID,
+    BusContext,
+    ChecksumFailure,
+    Codec,
+    Instruction,
+    Reply,
+    StreamParser,
+    send_status,
+    sync_write,
     targets,
 )
 from robot_idle.emulator.servo import EmulatedServo

@@ -4,8 +4,9 @@ from __future__ import annotations
 
 import abc
 import enum
+from collections.abc import Mapping
 from dataclasses import dataclass
-from typing import Mapping, Protocol
+from typing import Protocol
 
 from robot_idle.emulator.servo import EmulatedServo, WriteStatus
 
@@ -147,5 +148,5 @@ def sync_write(bus: BusContext, address: int, length: int, block: bytes) -> list
     for offset in range(0, len(block), length + 1):
         servo = servos.get(block[offset])
         if servo is not None:
-            bus.write(servo, address, block[offset + 1:offset + 1 + length])
+            bus.write(servo, address, block[offset + 1 : offset + 1 + length])
     return []

@@ -31,7 +31,7 @@ class RegisterWrite:
         if not self.covers(register.address, register.size_bytes):
             return None
         start = register.address - self.address
-        chunk = self.data[start:start + register.size_bytes]
+        chunk = self.data[start : start + register.size_bytes]
         raw = int.from_bytes(chunk, "big" if model.big_endian else "little")
         return register.from_raw(raw)
 

@@ -17,8 +17,8 @@ from __future__ import annotations
 import enum
 import math
 import time
+from collections.abc import Iterable
 from dataclasses import dataclass
-from typing import Iterable
 
 from robot_idle.servos.catalogue import Area, EepromGuard, Protocol, Register, ServoModel, Vendor
 
@@ -28,11 +28,11 @@ class WriteStatus(enum.Enum):
 
     OK = "ok"
     READ_ONLY = "read_only"
-    EEPROM_LOCKED = "eeprom_locked"        # EEPROM write refused (torque on, or Lock set)
-    OUT_OF_TABLE = "out_of_table"          # address range beyond the control table
-    DATA_LIMIT = "data_limit"              # goal outside the position limits, refused
-    CLAMPED = "clamped"                    # goal outside the position limits, clamped
-    DATA_RANGE = "data_range"              # value not allowed (id, baud, watchdog-blocked goal)
+    EEPROM_LOCKED = "eeprom_locked"  # EEPROM write refused (torque on, or Lock set)
+    OUT_OF_TABLE = "out_of_table"  # address range beyond the control table
+    DATA_LIMIT = "data_limit"  # goal outside the position limits, refused
+    CLAMPED = "clamped"  # goal outside the position limits, clamped
+    DATA_RANGE = "data_range"  # value not allowed (id, baud, watchdog-blocked goal)
 
     @property
     def accepted(self) -> bool:
@@ -71,9 +71,16 @@ class ServoSnapshot:
 class EmulatedServo:
     """A servo of ``model`` answering to ``servo_id`` (written into its ID register)."""
 
-    def __init__(self, model: ServoModel, servo_id: int, *, baud_bps: int | None = None,
-                 position_tick: float | None = None, temperature_c: float = 30.0,
-                 voltage_v: float | None = None) -> None:
+    def __init__(
+        self,
+        model: ServoModel,
+        servo_id: int,
+        *,
+        baud_bps: int | None = None,
+        position_tick: float | None = None,
+        temperature_c: float = 30.0,
+        voltage_v: float | None = None,
+    ) -> None:
         self.model = model
         self._order = "big" if model.big_endian else "little"
         self._memory = bytearray(model.table_size_bytes)
@@ -146,11 +153,11 @@ class EmulatedServo:
         self._refresh_conditions()
 
     def _get(self, register: Register) -> int:
-        return register.from_raw(int.from_bytes(self._memory[register.address:register.end], self._order))
+        return register.from_raw(int.from_bytes(self._memory[register.address : register.end], self._order))
 
     def _put(self, register: Register, value: int) -> None:
         raw = register.to_raw(int(value))
-        self._memory[register.address:register.end] = raw.to_bytes(register.size_bytes, self._order)
+        self._memory[register.address : register.end] = raw.to_bytes(register.size_bytes, self._order)
 
     # --- host access ------------------------------------------------------------------------
 
@@ -158,7 +165,7 @@ class EmulatedServo:
         """Bytes at ``address``; None when the range leaves the control table."""
         if length < 1 or address < 0 or address + length > len(self._memory):
             return None
-        return bytes(self._memory[address:address + length])
+        return bytes(self._memory[address : address + length])
 
     def host_write(self, address: int, data: bytes) -> WriteStatus:
         """Apply a host write with the servo's rules; a refused write changes nothing."""
@@ -201,9 +208,9 @@ class EmulatedServo:
         if "torque_enable" in touched:
             wanted = self._get(self._torque)
             if wanted and self._shut_down:
-                self._put(self._torque, 0)               # a shut-down servo stays limp
+                self._put(self._torque, 0)  # a shut-down servo stays limp
             elif wanted and not torque_before:
-                self._hold_position()                    # torque on holds where it is, no jump
+                self._hold_position()  # torque on holds where it is, no jump
         if "bus_watchdog" in touched:
             self._last_rx_s = time.monotonic()
         if "lock" in touched and self.protocol is Protocol.DYNAMIXEL_1 and self._get(self._lock):
@@ -216,7 +223,7 @@ class EmulatedServo:
         if low <= goal <= high:
             return WriteStatus.OK
         if self.protocol is Protocol.DYNAMIXEL_2:
-            return WriteStatus.DATA_LIMIT               # X series refuse it (Data Limit Error)
+            return WriteStatus.DATA_LIMIT  # X series refuse it (Data Limit Error)
         self._put(self._goal, min(max(goal, low), high))
         return WriteStatus.CLAMPED
 
@@ -227,7 +234,7 @@ class EmulatedServo:
         persisted = bytearray(self._persisted)
         for register in touched:
             if register.area is Area.EEPROM:
-                persisted[register.address:register.end] = self._memory[register.address:register.end]
+                persisted[register.address : register.end] = self._memory[register.address : register.end]
         self._persisted = bytes(persisted)
 
     def position_limits(self) -> tuple[int, int]:
@@ -328,8 +335,9 @@ class EmulatedServo:
             return
         if self._temperature_rate_c_s:
             before = round(self._temperature_c)
-            self._temperature_c = min(self._temperature_ceiling_c,
-                                      self._temperature_c + self._temperature_rate_c_s * dt)
+            self._temperature_c = min(
+                self._temperature_ceiling_c, self._temperature_c + self._temperature_rate_c_s * dt
+            )
             if round(self._temperature_c) != before:
                 self._refresh_conditions()
         if self._watchdog is not None:
@@ -367,8 +375,8 @@ class EmulatedServo:
         if setting in (0, _BUS_WATCHDOG_FIRED) or not self._get(self._torque):
             return
         if now_s - self._last_rx_s > setting * _BUS_WATCHDOG_UNIT_S:
-            self._put(self._watchdog, _BUS_WATCHDOG_FIRED)   # reads back as -1 on X
-            self._hold_position()                            # stop where it is
+            self._put(self._watchdog, _BUS_WATCHDOG_FIRED)  # reads back as -1 on X
+            self._hold_position()  # stop where it is
 
     def _watchdog_fired(self) -> bool:
         return self._watchdog is not None and self._get(self._watchdog) == _BUS_WATCHDOG_FIRED
@@ -383,7 +391,7 @@ class EmulatedServo:
         volts_x10 = round(self._voltage_v * 10)
         if not self._get(self._min_voltage) <= volts_x10 <= self._get(self._max_voltage):
             bits |= VOLTAGE_ERROR_BIT
-        if round(self._temperature_c) > self._get(self._temperature_limit):   # the reading, whole degrees
+        if round(self._temperature_c) > self._get(self._temperature_limit):  # the reading, whole degrees
             bits |= OVERHEAT_ERROR_BIT
         return bits
 
@@ -413,8 +421,13 @@ class EmulatedServo:
 
     def snapshot(self) -> ServoSnapshot:
         return ServoSnapshot(
-            servo_id=self.servo_id, position_tick=self._position_tick, goal_tick=self.goal_tick(),
-            torque_enabled=self.torque_enabled(), temperature_c=self._temperature_c,
-            voltage_v=self._voltage_v, error_bits=self.error_bits(), shut_down=self._shut_down,
+            servo_id=self.servo_id,
+            position_tick=self._position_tick,
+            goal_tick=self.goal_tick(),
+            torque_enabled=self.torque_enabled(),
+            temperature_c=self._temperature_c,
+            voltage_v=self._voltage_v,
+            error_bits=self.error_bits(),
+            shut_down=self._shut_down,
             watchdog_fired=self._watchdog_fired(),
         )

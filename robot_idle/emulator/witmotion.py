@@ -13,8 +13,8 @@ import os
 import threading
 import time
 import tty
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 
@@ -97,7 +97,7 @@ class WitMotionEmulator:
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._run, name="witmotion-emulator", daemon=True)
 
-    def start(self) -> "WitMotionEmulator":
+    def start(self) -> WitMotionEmulator:
         self._thread.start()
         return self
 
@@ -136,7 +136,7 @@ class WitMotionEmulator:
             except OSError:
                 pass
 
-    def __enter__(self) -> "WitMotionEmulator":
+    def __enter__(self) -> WitMotionEmulator:
         return self.start()
 
     def __exit__(self, *exc: object) -> None:

@@ -32,11 +32,11 @@ class Pose:
         object.__setattr__(self, "rot", frozen_array(self.rot, (3, 3), "Pose.rot"))
 
     @classmethod
-    def identity(cls) -> "Pose":
+    def identity(cls) -> Pose:
         return cls(np.zeros(3), np.eye(3))
 
     @classmethod
-    def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> "Pose":
+    def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:
         """A Pose of read-only float arrays of the right shapes, taken as they are (no copy)."""
         pose = object.__new__(cls)
         object.__setattr__(pose, "pos_m", pos_m)

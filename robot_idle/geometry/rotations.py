@@ -32,8 +32,14 @@ def is_rotation(rot: np.ndarray) -> bool:
     if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
         return False
     tol = ROTATION_ORTHONORMAL_TOLERANCE
-    gram = (a * a + d * d + g * g - 1.0, b * b + e * e + h * h - 1.0, c * c + f * f + i * i - 1.0,
-            a * b + d * e + g * h, a * c + d * f + g * i, b * c + e * f + h * i)
+    gram = (
+        a * a + d * d + g * g - 1.0,
+        b * b + e * e + h * h - 1.0,
+        c * c + f * f + i * i - 1.0,
+        a * b + d * e + g * h,
+        a * c + d * f + g * i,
+        b * c + e * f + h * i,
+    )
     if max(map(abs, gram)) > tol:
         return False
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)

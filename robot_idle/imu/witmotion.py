@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import numpy as np
 import serial
 
-from robot_idle.imu.sources import ImuSource
 from robot_idle.errors import BackendError
+from robot_idle.imu.sources import ImuSource
 from robot_idle.runtime.measured import ImuReading
 
 FRAME_LENGTH = 11

@@ -6,10 +6,10 @@ import math
 
 import numpy as np
 
+from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.gestures.offsets import GestureOffsets
-from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.ik.targets import IKTargets
 
 
@@ -17,11 +17,13 @@ def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
     """Rotation from roll (x), pitch (y), yaw (z), applied yaw * pitch * roll."""
     r, p, y = (float(v) for v in rpy_rad)
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
+    return np.array(
+        [
+            [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+            [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+            [-sp, cp * sr, cp * cr],
+        ]
+    )
 
 
 def heading_matrix(rot: np.ndarray) -> np.ndarray:
@@ -36,8 +38,13 @@ def gaze_direction(yaw_rad: float, pitch_down_rad: float) -> np.ndarray:
     return np.array([cp * math.cos(yaw_rad), cp * math.sin(yaw_rad), -math.sin(pitch_down_rad)])
 
 
-def compose_targets(out: ControllerOutput, offsets: GestureOffsets, nominal: NominalBody,
-                    pelvis_correction_m: np.ndarray, free_foot: bool) -> IKTargets:
+def compose_targets(
+    out: ControllerOutput,
+    offsets: GestureOffsets,
+    nominal: NominalBody,
+    pelvis_correction_m: np.ndarray,
+    free_foot: bool,
+) -> IKTargets:
     """IK targets: controller pose + gesture offsets + the feedback's pelvis correction (plan frame)."""
     heading = heading_matrix(out.pelvis.rot)
     pelvis_pos = out.pelvis.pos_m + heading @ offsets.pelvis_pos_m + pelvis_correction_m
@@ -52,5 +59,11 @@ def compose_targets(out: ControllerOutput, offsets: GestureOffsets, nominal: Nom
     swing = out.swing_foot
     if free_foot and not out.swing_foot_loaded:
         swing = Pose(swing.pos_m + out.free_foot_gain * (heading @ offsets.free_foot_pos_m), swing.rot)
-    return IKTargets(support=out.support, swing_foot=swing, pelvis=Pose(pelvis_pos, pelvis_rot),
-                     left_hand_m=left, right_hand_m=right, gaze_dir=gaze)
+    return IKTargets(
+        support=out.support,
+        swing_foot=swing,
+        pelvis=Pose(pelvis_pos, pelvis_rot),
+        left_hand_m=left,
+        right_hand_m=right,
+        gaze_dir=gaze,
+    )

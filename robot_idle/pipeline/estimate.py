@@ -14,10 +14,10 @@ import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.robot.body_kinematics import AnchoredKinematics
-from robot_idle.runtime.measured import Measured
-from robot_idle.robot.model import RobotModel
 from robot_idle.geometry.side import Side
+from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.measured import Measured
 
 GRAVITY_M_S2 = 9.81
 FALLEN_TILT_RAD = math.radians(45.0)
@@ -84,7 +84,15 @@ class Estimator:
         height = max(1e-3, float(com[2] - support_pose.pos_m[2]))
         omega = math.sqrt(GRAVITY_M_S2 / height)
         capture = com[:2] + self._com_vel[:2] / omega
-        return BodyState(t_s=measured.t_s, support=support, com_m=com, com_vel_m_s=self._com_vel.copy(),
-                         capture_point_m=capture, omega_rad_s=omega, trunk_tilt_rad=tilt,
-                         kinematic_tilt_rad=kin_tilt, fallen=tilt > FALLEN_TILT_RAD,
-                         other_sole_m=kin.sole_pose(support.other).pos_m.copy())
+        return BodyState(
+            t_s=measured.t_s,
+            support=support,
+            com_m=com,
+            com_vel_m_s=self._com_vel.copy(),
+            capture_point_m=capture,
+            omega_rad_s=omega,
+            trunk_tilt_rad=tilt,
+            kinematic_tilt_rad=kin_tilt,
+            fallen=tilt > FALLEN_TILT_RAD,
+            other_sole_m=kin.sole_pose(support.other).pos_m.copy(),
+        )

@@ -17,7 +17,6 @@ import numpy as np
 import pydantic
 
 from robot_idle.config.loader import StrictModel
-
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.ik.result import IKResult
 from robot_idle.robot.body_kinematics import AnchoredKinematics
@@ -53,7 +52,9 @@ class CoMFeedback:
     def pelvis_correction_m(self) -> np.ndarray:
         return self._correction.copy()
 
-    def update(self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float) -> FeedbackState:
+    def update(
+        self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
+    ) -> FeedbackState:
         s = self.settings
         self._kin.solve(result.q_rad, out.support, out.support_pose)
         achieved = self._kin.com_m()

@@ -11,8 +11,8 @@ import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.robot.model import RobotModel
 from robot_idle.geometry.side import Side
+from robot_idle.robot.model import RobotModel
 
 
 class AnchoredKinematics:
@@ -31,8 +31,8 @@ class AnchoredKinematics:
         r, m, d = self.robot, self.model, self.data
         fq = r.free_qpos_adr
         r.set_joint_positions(d, q_rad)
-        d.qpos[fq:fq + 3] = 0.0
-        d.qpos[fq + 3:fq + 7] = [1.0, 0.0, 0.0, 0.0]
+        d.qpos[fq : fq + 3] = 0.0
+        d.qpos[fq + 3 : fq + 7] = [1.0, 0.0, 0.0, 0.0]
         mujoco.mj_kinematics(m, d)
         sole_pos, sole_rot = r.feet[support].frame.pose(d)
         # Base transform T such that T * sole = support_pose (the base is at the origin now).
@@ -40,8 +40,8 @@ class AnchoredKinematics:
         pos = support_pose.pos_m - rot @ sole_pos
         quat = np.zeros(4)
         mujoco.mju_mat2Quat(quat, rot.flatten())
-        d.qpos[fq:fq + 3] = pos
-        d.qpos[fq + 3:fq + 7] = quat
+        d.qpos[fq : fq + 3] = pos
+        d.qpos[fq + 3 : fq + 7] = quat
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
 

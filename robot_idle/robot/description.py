@@ -9,7 +9,6 @@ from __future__ import annotations
 import importlib.resources
 import math
 from pathlib import Path
-from typing import Optional
 
 import pydantic
 
@@ -27,12 +26,12 @@ class ServoSpec(StrictModel):
 
 class JointSpec(StrictModel):
     servo: str
-    actuator: Optional[str] = None
-    limits_rad: Optional[tuple[float, float]] = None
+    actuator: str | None = None
+    limits_rad: tuple[float, float] | None = None
 
     @pydantic.field_validator("limits_rad")
     @classmethod
-    def _ordered(cls, v: Optional[tuple[float, float]]) -> Optional[tuple[float, float]]:
+    def _ordered(cls, v: tuple[float, float] | None) -> tuple[float, float] | None:
         if v is not None and not (math.isfinite(v[0]) and math.isfinite(v[1]) and v[0] < v[1]):
             raise ValueError("limits_rad must be two finite numbers [lower, upper] with lower < upper")
         return v
@@ -41,11 +40,11 @@ class JointSpec(StrictModel):
 class FrameRef(StrictModel):
     """A frame in the MJCF: a site (preferred) or a body."""
 
-    site: Optional[str] = None
-    body: Optional[str] = None
+    site: str | None = None
+    body: str | None = None
 
     @pydantic.model_validator(mode="after")
-    def _exactly_one(self) -> "FrameRef":
+    def _exactly_one(self) -> FrameRef:
         if (self.site is None) == (self.body is None):
             raise ValueError("give exactly one of 'site' or 'body'")
         return self
@@ -83,12 +82,12 @@ class ImuSpec(StrictModel):
     """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
     simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
 
-    site: Optional[str] = None
-    body: Optional[str] = None
-    sensors: Optional[ImuSensors] = None
+    site: str | None = None
+    body: str | None = None
+    sensors: ImuSensors | None = None
 
     @pydantic.model_validator(mode="after")
-    def _located(self) -> "ImuSpec":
+    def _located(self) -> ImuSpec:
         if (self.site is None) == (self.body is None):
             raise ValueError("give exactly one of 'site' or 'body' for the IMU")
         return self
@@ -106,7 +105,7 @@ class RobotDescription(StrictModel):
     stance_rad: dict[str, float] = pydantic.Field(default_factory=dict)
 
     @pydantic.model_validator(mode="after")
-    def _cross_references(self) -> "RobotDescription":
+    def _cross_references(self) -> RobotDescription:
         for joint, spec in self.joints.items():
             if spec.servo not in self.servos:
                 raise ValueError(
@@ -146,7 +145,9 @@ def resolve_robot_path(name_or_path: str | Path) -> Path:
         if packaged is not None:
             return packaged
         raise ConfigError(
-            text, "", f"no such robot; shipped robots: {', '.join(shipped_robot_names())}, or give a path to a robot YAML"
+            text,
+            "",
+            f"no such robot; shipped robots: {', '.join(shipped_robot_names())}, or give a path to a robot YAML",
         )
     raise ConfigError(text, "", "file not found")
 

@@ -13,9 +13,9 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
 
 
 @dataclass(frozen=True)
@@ -56,9 +56,13 @@ class RobotModel:
         def need(kind: mujoco.mjtObj, name: str, key: str) -> int:
             idx = mujoco.mj_name2id(model, kind, name)
             if idx < 0:
-                noun = {mujoco.mjtObj.mjOBJ_JOINT: "joint", mujoco.mjtObj.mjOBJ_ACTUATOR: "actuator",
-                        mujoco.mjtObj.mjOBJ_SITE: "site", mujoco.mjtObj.mjOBJ_BODY: "body",
-                        mujoco.mjtObj.mjOBJ_SENSOR: "sensor"}[kind]
+                noun = {
+                    mujoco.mjtObj.mjOBJ_JOINT: "joint",
+                    mujoco.mjtObj.mjOBJ_ACTUATOR: "actuator",
+                    mujoco.mjtObj.mjOBJ_SITE: "site",
+                    mujoco.mjtObj.mjOBJ_BODY: "body",
+                    mujoco.mjtObj.mjOBJ_SENSOR: "sensor",
+                }[kind]
                 raise ModelError(f"{where}: {key}: the MJCF {self.mjcf_path.name} has no {noun} named {name!r}")
             return idx
 
@@ -75,14 +79,18 @@ class RobotModel:
         for i, (name, spec) in enumerate(description.joints.items()):
             jid = need(mujoco.mjtObj.mjOBJ_JOINT, name, f"joints.{name}")
             if int(model.jnt_type[jid]) not in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
-                raise ModelError(f"{where}: joints.{name}: MJCF joint is not a hinge or slide (a servo drives one axis)")
+                raise ModelError(
+                    f"{where}: joints.{name}: MJCF joint is not a hinge or slide (a servo drives one axis)"
+                )
             self.joint_ids[i] = jid
             self.qpos_adr[i] = model.jnt_qposadr[jid]
             self.dof_adr[i] = model.jnt_dofadr[jid]
             actuator = spec.actuator or name
             aid = need(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator, f"joints.{name}.actuator")
             if model.actuator_trnid[aid, 0] != jid:
-                raise ModelError(f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}")
+                raise ModelError(
+                    f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}"
+                )
             self.actuator_ids[i] = aid
             mj_limited = bool(model.jnt_limited[jid])
             mj_range = model.jnt_range[jid]
@@ -126,7 +134,11 @@ class RobotModel:
         self.feet: dict[Side, FootGeometry] = {}
         for side in Side:
             spec = getattr(description.feet, side.value)
-            site = Frame(mujoco.mjtObj.mjOBJ_SITE, need(mujoco.mjtObj.mjOBJ_SITE, spec.site, f"feet.{side.value}.site"), spec.site)
+            site = Frame(
+                mujoco.mjtObj.mjOBJ_SITE,
+                need(mujoco.mjtObj.mjOBJ_SITE, spec.site, f"feet.{side.value}.site"),
+                spec.site,
+            )
             self.feet[side] = FootGeometry(site, spec.length_m, spec.width_m)
 
         imu = description.imu
@@ -157,7 +169,7 @@ class RobotModel:
         raise ModelError(f"{where}: trunk_body: body {m.body(body_id).name!r} has no free joint (the floating base)")
 
     @classmethod
-    def load(cls, name_or_path: str | Path) -> "RobotModel":
+    def load(cls, name_or_path: str | Path) -> RobotModel:
         """Load a robot by shipped name or path to its YAML."""
         description, path = load_robot(name_or_path)
         mjcf = (path.parent / description.mjcf).resolve()

@@ -38,7 +38,7 @@ class Backend(abc.ABC):
     def close(self) -> None:
         """Release the robot (torque policy is the backend's, per its config)."""
 
-    def __enter__(self) -> "Backend":
+    def __enter__(self) -> Backend:
         return self
 
     def __exit__(self, *exc: object) -> None:

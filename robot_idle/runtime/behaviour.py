@@ -11,8 +11,8 @@ import abc
 
 import numpy as np
 
-from robot_idle.runtime.measured import Measured
 from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.timing import StageTimer
 
 

@@ -10,14 +10,15 @@ from __future__ import annotations
 
 import math
 import time
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
-from typing import Callable, Protocol, Sequence
+from typing import Protocol
 
 import numpy as np
 
+from robot_idle.errors import ConfigError, TargetError
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.behaviour import Behaviour
-from robot_idle.errors import ConfigError, TargetError
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.safety import SafetyFilter, SafetyResult
 from robot_idle.runtime.timing import Percentiles, StageTimer
@@ -53,10 +54,18 @@ class LoopStats:
 class Loop:
     """Runs a behaviour on a backend at ``rate_hz``."""
 
-    def __init__(self, backend: Backend, behaviour: Behaviour, safety: SafetyFilter, rate_hz: float,
-                 observers: Sequence[TickObserver] = ()) -> None:
+    def __init__(
+        self,
+        backend: Backend,
+        behaviour: Behaviour,
+        safety: SafetyFilter,
+        rate_hz: float,
+        observers: Sequence[TickObserver] = (),
+    ) -> None:
         if not (math.isfinite(rate_hz) and rate_hz > 0):
-            raise ConfigError("behaviour settings", "loop.rate_hz", f"must be a positive number of hertz, got {rate_hz}")
+            raise ConfigError(
+                "behaviour settings", "loop.rate_hz", f"must be a positive number of hertz, got {rate_hz}"
+            )
         self.backend = backend
         self.behaviour = behaviour
         self.safety = safety

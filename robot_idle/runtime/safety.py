@@ -7,8 +7,8 @@ in one tick.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Sequence
 
 import numpy as np
 
@@ -28,15 +28,25 @@ class SafetyResult:
 class SafetyFilter:
     """Clamp to limits, cap per-tick travel, hold the last good targets on NaN/inf."""
 
-    def __init__(self, lower_rad: np.ndarray, upper_rad: np.ndarray, max_speed_rad_s: np.ndarray,
-                 margin_rad: float, speed_scale: float = 1.0, joint_names: Sequence[str] = ()) -> None:
+    def __init__(
+        self,
+        lower_rad: np.ndarray,
+        upper_rad: np.ndarray,
+        max_speed_rad_s: np.ndarray,
+        margin_rad: float,
+        speed_scale: float = 1.0,
+        joint_names: Sequence[str] = (),
+    ) -> None:
         lower = np.asarray(lower_rad, dtype=float)
         upper = np.asarray(upper_rad, dtype=float)
         narrow = np.flatnonzero(upper - lower <= 2 * margin_rad)
         if narrow.size:
             names = ", ".join(joint_names[i] for i in narrow) if joint_names else f"joint index {narrow[0]}"
-            raise ConfigError("behaviour settings", "safety.limit_margin_rad",
-                              f"{margin_rad} rad leaves no range for {names}; lower it")
+            raise ConfigError(
+                "behaviour settings",
+                "safety.limit_margin_rad",
+                f"{margin_rad} rad leaves no range for {names}; lower it",
+            )
         self.lower_rad = lower + margin_rad
         self.upper_rad = upper - margin_rad
         self.max_speed_rad_s = np.asarray(max_speed_rad_s, dtype=float) * speed_scale

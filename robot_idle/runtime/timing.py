@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import time
 from collections import defaultdict
+from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
-from typing import Iterator
 
 import numpy as np
 
@@ -18,7 +18,7 @@ class Percentiles:
     max: float
 
     @staticmethod
-    def of(samples_us: list[float] | np.ndarray) -> "Percentiles":
+    def of(samples_us: list[float] | np.ndarray) -> Percentiles:
         if len(samples_us) == 0:
             return Percentiles(0.0, 0.0, 0.0)
         a = np.asarray(samples_us, dtype=float)

@@ -11,10 +11,10 @@ from __future__ import annotations
 import enum
 import math
 import types
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import lru_cache
 from importlib import resources
-from typing import Mapping
 
 import yaml
 from pydantic import BaseModel, ConfigDict, ValidationError, field_validator
@@ -278,8 +278,9 @@ def _build_model(name: str, entry: _ModelEntry, parsed: _CatalogueFile, source: 
 
 
 def _with_default(register: Register, value: int) -> Register:
-    return Register(register.name, register.address, register.size_bytes, register.area,
-                    register.access, value, register.encoding)
+    return Register(
+        register.name, register.address, register.size_bytes, register.area, register.access, value, register.encoding
+    )
 
 
 def _check_no_overlap(model: str, registers: Mapping[str, Register], source: str) -> None:
@@ -353,7 +354,18 @@ def servo_model_by_number(vendor: Vendor | str, model_number: int) -> ServoModel
 
 
 __all__ = [
-    "Access", "Area", "Catalogue", "EepromGuard", "Encoding", "Protocol", "Register",
-    "ServoModel", "UnknownServoModel", "Vendor", "catalogue", "load_catalogue",
-    "servo_model", "servo_model_by_number",
+    "Access",
+    "Area",
+    "Catalogue",
+    "EepromGuard",
+    "Encoding",
+    "Protocol",
+    "Register",
+    "ServoModel",
+    "UnknownServoModel",
+    "Vendor",
+    "catalogue",
+    "load_catalogue",
+    "servo_model",
+    "servo_model_by_number",
 ]

@@ -13,12 +13,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from robot_idle.errors import BackendError
+from robot_idle.geometry.side import Side
+from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock
-from robot_idle.errors import BackendError
 from robot_idle.runtime.measured import ImuReading, Measured
-from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 from robot_idle.simulation.scene import ComposedScene, FlatGround, Terrain, compose_scene
 
 GRAVITY_M_S2 = 9.81
@@ -78,7 +78,7 @@ class _ActivePush:
 class SimClock(Clock):
     """Simulated time: sleeping steps the physics."""
 
-    def __init__(self, sim: "MujocoSim") -> None:
+    def __init__(self, sim: MujocoSim) -> None:
         self._sim = sim
 
     def now(self) -> float:
@@ -148,8 +148,8 @@ class MujocoSim(Backend):
         mujoco.mj_resetData(m, d)
         q = r.stance_rad if q_rad is None else np.asarray(q_rad, dtype=float)
         fq = r.free_qpos_adr
-        d.qpos[fq:fq + 3] = [0.0, 0.0, 1.0]
-        d.qpos[fq + 3:fq + 7] = [1.0, 0.0, 0.0, 0.0]
+        d.qpos[fq : fq + 3] = [0.0, 0.0, 1.0]
+        d.qpos[fq + 3 : fq + 7] = [1.0, 0.0, 0.0, 0.0]
         r.set_joint_positions(d, q)
         mujoco.mj_kinematics(m, d)
         # Level the trunk's heading-free tilt is zero by construction; lift/lower so the lowest
@@ -209,9 +209,9 @@ class MujocoSim(Backend):
         m, d, r, s = self.model, self.data, self.robot, self.settings
         if r.imu_sensor_adr is not None:
             qa, ga, aa = r.imu_sensor_adr
-            quat = d.sensordata[qa:qa + 4].copy()
-            gyro = d.sensordata[ga:ga + 3].copy()
-            acc = d.sensordata[aa:aa + 3].copy()
+            quat = d.sensordata[qa : qa + 4].copy()
+            gyro = d.sensordata[ga : ga + 3].copy()
+            acc = d.sensordata[aa : aa + 3].copy()
         else:
             frame = r.imu_frame
             _, rot = frame.pose(d)
@@ -230,7 +230,9 @@ class MujocoSim(Backend):
             acc += self._rng.normal(0.0, s.imu_acc_noise_m_s2, 3)
         if s.imu_quat_noise_rad > 0:
             dq = np.zeros(4)
-            mujoco.mju_axisAngle2Quat(dq, self._rng.normal(size=3) + 1e-12, float(self._rng.normal(0.0, s.imu_quat_noise_rad)))
+            mujoco.mju_axisAngle2Quat(
+                dq, self._rng.normal(size=3) + 1e-12, float(self._rng.normal(0.0, s.imu_quat_noise_rad))
+            )
             out = np.zeros(4)
             mujoco.mju_mulQuat(out, quat, dq)
             quat = out
@@ -261,7 +263,12 @@ class MujocoSim(Backend):
         com_vel = d.subtree_linvel[self._trunk].copy()
         feet = {side: self.robot.feet[side].frame.pose(d)[0] for side in Side}
         return SimTruth(
-            t_s=float(d.time), trunk_pos_m=d.xpos[self._trunk].copy(), trunk_tilt_rad=tilt,
-            trunk_yaw_rad=self._trunk_yaw(), com_pos_m=com, com_vel_m_s=com_vel,
-            foot_pos_m=feet, foot_normal_force_n=self.foot_normal_forces(),
+            t_s=float(d.time),
+            trunk_pos_m=d.xpos[self._trunk].copy(),
+            trunk_tilt_rad=tilt,
+            trunk_yaw_rad=self._trunk_yaw(),
+            com_pos_m=com,
+            com_vel_m_s=com_vel,
+            foot_pos_m=feet,
+            foot_normal_force_n=self.foot_normal_forces(),
         )

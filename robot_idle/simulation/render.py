@@ -26,8 +26,14 @@ class CameraView:
 class FrameRenderer:
     """Renders RGB frames of ``model`` with the camera following ``track_body_id``."""
 
-    def __init__(self, model: mujoco.MjModel, width: int = 640, height: int = 480, track_body_id: int = 1,
-                 view: CameraView | None = None) -> None:
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        width: int = 640,
+        height: int = 480,
+        track_body_id: int = 1,
+        view: CameraView | None = None,
+    ) -> None:
         try:
             with warnings.catch_warnings():
                 # GLFW warns (several lines) before failing without a display; the error below says it in one.
@@ -67,8 +73,9 @@ class VideoWriter:
 
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._writer = imageio.get_writer(str(self.path), fps=fps, codec="libx264", quality=7,
-                                          macro_block_size=8, ffmpeg_log_level="error")
+        self._writer = imageio.get_writer(
+            str(self.path), fps=fps, codec="libx264", quality=7, macro_block_size=8, ffmpeg_log_level="error"
+        )
 
     def add(self, frame: np.ndarray) -> None:
         self._writer.append_data(frame)

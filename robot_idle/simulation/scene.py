@@ -29,16 +29,29 @@ class Terrain(abc.ABC):
 
 
 def _add_floor_plane(spec: mujoco.MjSpec) -> None:
-    tex = spec.add_texture(name="robot_idle_grid", type=mujoco.mjtTexture.mjTEXTURE_2D,
-                           builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER, width=512, height=512,
-                           rgb1=[0.32, 0.34, 0.37], rgb2=[0.26, 0.28, 0.31])
+    tex = spec.add_texture(
+        name="robot_idle_grid",
+        type=mujoco.mjtTexture.mjTEXTURE_2D,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+        width=512,
+        height=512,
+        rgb1=[0.32, 0.34, 0.37],
+        rgb2=[0.26, 0.28, 0.31],
+    )
     tex.mark = mujoco.mjtMark.mjMARK_EDGE
     tex.markrgb = [0.4, 0.42, 0.45]
     mat = spec.add_material(name="robot_idle_floor", texrepeat=[10, 10], reflectance=0.0)
     mat.textures[mujoco.mjtTextureRole.mjTEXROLE_RGB] = "robot_idle_grid"
-    spec.worldbody.add_geom(name="floor", type=mujoco.mjtGeom.mjGEOM_PLANE, size=[5, 5, 0.05],
-                            material="robot_idle_floor", contype=1, conaffinity=1, condim=3,
-                            friction=[1.0, 0.02, 0.001])
+    spec.worldbody.add_geom(
+        name="floor",
+        type=mujoco.mjtGeom.mjGEOM_PLANE,
+        size=[5, 5, 0.05],
+        material="robot_idle_floor",
+        contype=1,
+        conaffinity=1,
+        condim=3,
+        friction=[1.0, 0.02, 0.001],
+    )
 
 
 class FlatGround(Terrain):
@@ -87,10 +100,15 @@ class SteppedGround(Terrain):
                     continue
                 shade = 0.45 + 20.0 * h
                 spec.worldbody.add_geom(
-                    name=f"tile_{i}_{j}", type=mujoco.mjtGeom.mjGEOM_BOX,
-                    pos=[float(cx), float(cy), h / 2], size=[half, half, h / 2],
-                    rgba=[shade * 0.8, shade * 0.75, shade * 0.6, 1.0], contype=1, conaffinity=1,
-                    condim=3, friction=[1.0, 0.02, 0.001],
+                    name=f"tile_{i}_{j}",
+                    type=mujoco.mjtGeom.mjGEOM_BOX,
+                    pos=[float(cx), float(cy), h / 2],
+                    size=[half, half, h / 2],
+                    rgba=[shade * 0.8, shade * 0.75, shade * 0.6, 1.0],
+                    contype=1,
+                    conaffinity=1,
+                    condim=3,
+                    friction=[1.0, 0.02, 0.001],
                 )
 
     def height_at(self, x_m: float, y_m: float) -> float:
@@ -123,8 +141,10 @@ class ComposedScene:
 
 
 def _has_ground(spec: mujoco.MjSpec) -> bool:
-    return any(int(g.type) == int(mujoco.mjtGeom.mjGEOM_PLANE) or int(g.type) == int(mujoco.mjtGeom.mjGEOM_HFIELD)
-               for g in spec.worldbody.geoms)
+    return any(
+        int(g.type) == int(mujoco.mjtGeom.mjGEOM_PLANE) or int(g.type) == int(mujoco.mjtGeom.mjGEOM_HFIELD)
+        for g in spec.worldbody.geoms
+    )
 
 
 def compose_scene(mjcf_path: Path, terrain: Terrain) -> ComposedScene:
@@ -139,13 +159,21 @@ def compose_scene(mjcf_path: Path, terrain: Terrain) -> ComposedScene:
     spec.texturedir = str((base / spec.texturedir).resolve()) if spec.texturedir else str(base.resolve())
     if not _has_ground(spec):
         terrain.add_to(spec)
-    spec.add_texture(name="robot_idle_sky", type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
-                     builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT, width=256, height=256,
-                     rgb1=[0.55, 0.65, 0.78], rgb2=[0.1, 0.12, 0.16])
-    spec.worldbody.add_light(name="robot_idle_key", pos=[0.6, -0.6, 1.8], dir=[-0.3, 0.3, -1.0],
-                             diffuse=[0.75, 0.75, 0.72], castshadow=True)
-    spec.worldbody.add_light(name="robot_idle_fill", pos=[-1.0, 1.0, 1.2], dir=[0.5, -0.5, -0.6],
-                             diffuse=[0.3, 0.3, 0.33], castshadow=False)
+    spec.add_texture(
+        name="robot_idle_sky",
+        type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
+        builtin=mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+        width=256,
+        height=256,
+        rgb1=[0.55, 0.65, 0.78],
+        rgb2=[0.1, 0.12, 0.16],
+    )
+    spec.worldbody.add_light(
+        name="robot_idle_key", pos=[0.6, -0.6, 1.8], dir=[-0.3, 0.3, -1.0], diffuse=[0.75, 0.75, 0.72], castshadow=True
+    )
+    spec.worldbody.add_light(
+        name="robot_idle_fill", pos=[-1.0, 1.0, 1.2], dir=[0.5, -0.5, -0.6], diffuse=[0.3, 0.3, 0.33], castshadow=False
+    )
     spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
     spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, 1280)

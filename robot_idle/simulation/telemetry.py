@@ -12,9 +12,9 @@ from typing import Any
 
 import numpy as np
 
-from robot_idle.simulation.mujoco_backend import MujocoSim
-from robot_idle.runtime.loop import LoopStats, TickRecord
 from robot_idle.geometry.side import Side
+from robot_idle.runtime.loop import LoopStats, TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.render import FrameRenderer, VideoWriter
 
 FALL_HEIGHT_FRACTION = 0.6
@@ -52,8 +52,9 @@ class RunMonitor:
         truth = self.sim.truth()
         height = float(truth.trunk_pos_m[2])
         self.min_trunk_height_m = min(self.min_trunk_height_m, height)
-        if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m
-                              or truth.trunk_tilt_rad > FALL_TILT_RAD):
+        if not self.fell and (
+            height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or truth.trunk_tilt_rad > FALL_TILT_RAD
+        ):
             self.fell = True
             self.fall_time_s = truth.t_s
         for side in Side:
@@ -125,8 +126,9 @@ class Recorder:
 class VideoObserver:
     """Renders frames at ``fps`` of simulated time into an MP4, with a progress bar on stderr."""
 
-    def __init__(self, sim: MujocoSim, path: Path, seconds: float, fps: int = 30, width: int = 640,
-                 height: int = 480) -> None:
+    def __init__(
+        self, sim: MujocoSim, path: Path, seconds: float, fps: int = 30, width: int = 640, height: int = 480
+    ) -> None:
         self.sim = sim
         self._renderer = FrameRenderer(sim.model, width, height, sim.robot.trunk_body_id)
         self._writer = VideoWriter(path, fps)
@@ -189,12 +191,26 @@ class RunReport:
         Path(path).write_text(json.dumps(self.as_dict(), indent=2) + "\n", encoding="utf-8")
 
 
-def build_report(robot_name: str, model_path: str, seconds: float, stats: LoopStats, monitor: RunMonitor,
-                 extra: dict[str, Any] | None = None) -> RunReport:
+def build_report(
+    robot_name: str,
+    model_path: str,
+    seconds: float,
+    stats: LoopStats,
+    monitor: RunMonitor,
+    extra: dict[str, Any] | None = None,
+) -> RunReport:
     return RunReport(
-        robot=robot_name, model_path=model_path, seconds=seconds, ticks=stats.ticks, fell=monitor.fell,
-        fall_time=monitor.fall_time_s, min_trunk_height_m=round(monitor.min_trunk_height_m, 5),
-        max_stance_slip_mm=round(1000.0 * monitor.max_stance_slip_m, 3), limit_violations=monitor.limit_violations,
-        nan_events=stats.non_finite_events, tick_us=stats.tick_us.as_dict(), overruns=stats.overruns,
+        robot=robot_name,
+        model_path=model_path,
+        seconds=seconds,
+        ticks=stats.ticks,
+        fell=monitor.fell,
+        fall_time=monitor.fall_time_s,
+        min_trunk_height_m=round(monitor.min_trunk_height_m, 5),
+        max_stance_slip_mm=round(1000.0 * monitor.max_stance_slip_m, 3),
+        limit_violations=monitor.limit_violations,
+        nan_events=stats.non_finite_events,
+        tick_us=stats.tick_us.as_dict(),
+        overruns=stats.overruns,
         extra=dict(extra or {}),
     )

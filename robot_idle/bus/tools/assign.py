@@ -10,12 +10,12 @@ cleared while writing and set again), and is pinged back at the new id and rate.
 from __future__ import annotations
 
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
-from robot_idle.bus.tools.scan import ScanPass, scan_passes
-from robot_idle.bus.servo_bus import ServoLink
 from robot_idle.bus.hardware_file import HardwareConfig
+from robot_idle.bus.servo_bus import ServoLink
+from robot_idle.bus.tools.scan import ScanPass, scan_passes
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import EepromGuard, Protocol, ServoModel, Vendor
 
@@ -45,8 +45,9 @@ def _ping(link: ServoLink, model: ServoModel, servo_id: int) -> int | None:
     return link.ping(servo_id)
 
 
-def find_single_servo(port: str, model: ServoModel, status_timeout_ms: float,
-                      progress: Callable[[str], None] = lambda _m: None) -> FoundAt:
+def find_single_servo(
+    port: str, model: ServoModel, status_timeout_ms: float, progress: Callable[[str], None] = lambda _m: None
+) -> FoundAt:
     """The one servo on the bus, at whichever of its model's rates it answers."""
     scan = _family(model)
     factory_id = model.register("id").default
@@ -68,15 +69,19 @@ def find_single_servo(port: str, model: ServoModel, status_timeout_ms: float,
         if found:
             break
     if not found:
-        raise BusError(f"{port}: no {model.name} answered at {', '.join(map(str, scan.bauds_bps))} bps; check its "
-                       "power and cable, and that the adapter suits it (TTL or RS-485)")
+        raise BusError(
+            f"{port}: no {model.name} answered at {', '.join(map(str, scan.bauds_bps))} bps; check its "
+            "power and cable, and that the adapter suits it (TTL or RS-485)"
+        )
     if len(found) > 1:
         listed = ", ".join(f"id {f.servo_id} at {f.baud_bps} bps" for f in found)
         raise BusError(f"{port}: more than one servo answered ({listed}); connect only the one to set up")
     servo = found[0]
     if servo.model_number != model.model_number:
-        raise BusError(f"{port}: the servo at id {servo.servo_id} has model number {servo.model_number}, "
-                       f"not a {model.name} ({model.model_number}) as the file says")
+        raise BusError(
+            f"{port}: the servo at id {servo.servo_id} has model number {servo.model_number}, "
+            f"not a {model.name} ({model.model_number}) as the file says"
+        )
     return servo
 
 

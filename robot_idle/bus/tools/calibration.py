@@ -15,18 +15,18 @@ import os
 import shutil
 import tempfile
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping
 
 import numpy as np
 import yaml
 
-from robot_idle.bus.servo_bus import ServoBusBackend
-from robot_idle.servos.units import JointUnits, offset_for_reference
 from robot_idle.bus.hardware_file import validate_hardware
+from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.errors import BusError, ConfigError
 from robot_idle.robot.model import RobotModel
+from robot_idle.servos.units import JointUnits, offset_for_reference
 
 REFERENCE_POSES = ("zero", "stance")
 
@@ -78,14 +78,18 @@ def plan_offsets(backend: ServoBusBackend, reference_rad: np.ndarray, ticks: Map
     changes = []
     for ch in backend.channels:
         units = ch.units
-        offset = offset_for_reference(units.encoder, units.direction, float(reference_rad[ch.index]), ticks[ch.servo_id])
+        offset = offset_for_reference(
+            units.encoder, units.direction, float(reference_rad[ch.index]), ticks[ch.servo_id]
+        )
         candidate = JointUnits(units.encoder, units.direction, offset, units.lower_rad, units.upper_rad)
         problem = None
         if not candidate.limits_fit_encoder():
             low, high = candidate.tick_range_of_limits()
-            problem = (f"its range would need ticks {low:.0f}..{high:.0f}, past the encoder's ends "
-                       f"{units.encoder.min_tick}..{units.encoder.max_tick}; refit the horn a few splines round so "
-                       f"this joint reads nearer {units.encoder.centre_tick} in the reference pose, then calibrate again")
+            problem = (
+                f"its range would need ticks {low:.0f}..{high:.0f}, past the encoder's ends "
+                f"{units.encoder.min_tick}..{units.encoder.max_tick}; refit the horn a few splines round so "
+                f"this joint reads nearer {units.encoder.centre_tick} in the reference pose, then calibrate again"
+            )
         changes.append(OffsetChange(ch.joint, ch.servo_id, ticks[ch.servo_id], units.offset_rad, offset, problem))
     return changes
 

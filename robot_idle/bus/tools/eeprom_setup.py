@@ -18,7 +18,10 @@ from robot_idle.servos.catalogue import Area, EepromGuard, Protocol, Register, V
 
 # Status return level meaning "answer every instruction", per protocol.
 ANSWER_EVERY_INSTRUCTION = {
-    Protocol.DYNAMIXEL_2: 2, Protocol.DYNAMIXEL_1: 2, Protocol.FEETECH_STS: 1, Protocol.FEETECH_SCS: 1,
+    Protocol.DYNAMIXEL_2: 2,
+    Protocol.DYNAMIXEL_1: 2,
+    Protocol.FEETECH_STS: 1,
+    Protocol.FEETECH_SCS: 1,
 }
 # Operating-mode value of position control, where the model has the register.
 POSITION_MODE = {Protocol.DYNAMIXEL_2: 3, Protocol.FEETECH_STS: 0}
@@ -49,7 +52,9 @@ def wanted_settings(backend: ServoBusBackend, ch: ServoChannel) -> list[tuple[Re
         if model.has(name) and model.register(name).area is Area.EEPROM:
             out.append((model.register(name), value, why))
 
-    want("return_delay_time", hw.bus.return_delay_us // RETURN_DELAY_STEP_US, f"return delay {hw.bus.return_delay_us} us")
+    want(
+        "return_delay_time", hw.bus.return_delay_us // RETURN_DELAY_STEP_US, f"return delay {hw.bus.return_delay_us} us"
+    )
     want("status_return_level", ANSWER_EVERY_INSTRUCTION[model.protocol], "answer every instruction")
     if model.protocol in POSITION_MODE:
         want("operating_mode", POSITION_MODE[model.protocol], "position control")
@@ -82,10 +87,12 @@ def apply_setup(backend: ServoBusBackend, changes: list[SettingChange]) -> None:
             model = ch.model
             lock = model.register("lock") if model.eeprom_guard is EepromGuard.LOCK_FLAG and model.has("lock") else None
             if lock is not None and model.vendor is Vendor.DYNAMIXEL and backend.read_value(servo_id, lock) == 1:
-                raise BusError(f"{backend.port}: {ch.label()} has its EEPROM locked (Lock = 1) until power-off; "
-                               "power-cycle the servos and run setup again")
+                raise BusError(
+                    f"{backend.port}: {ch.label()} has its EEPROM locked (Lock = 1) until power-off; "
+                    "power-cycle the servos and run setup again"
+                )
             if lock is not None and model.vendor is Vendor.FEETECH:
-                backend.write_value(servo_id, lock, 0)   # unlocked: EEPROM writes survive a power cycle
+                backend.write_value(servo_id, lock, 0)  # unlocked: EEPROM writes survive a power cycle
             for change in servo_changes:
                 backend.write_value(servo_id, change.register, change.wanted)
             if lock is not None and model.vendor is Vendor.FEETECH:
@@ -93,5 +100,7 @@ def apply_setup(backend: ServoBusBackend, changes: list[SettingChange]) -> None:
         for change in changes:
             got = backend.read_value(change.channel.servo_id, change.register)
             if got != change.wanted:
-                raise BusError(f"{backend.port}: {change.channel.label()} kept {change.register.name} = {got} "
-                               f"after writing {change.wanted}")
+                raise BusError(
+                    f"{backend.port}: {change.channel.label()} kept {change.register.name} = {got} "
+                    f"after writing {change.wanted}"
+                )

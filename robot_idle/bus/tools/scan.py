@@ -9,16 +9,33 @@ at the nearest rate the SDK accepts, within the 3 % a UART tolerates.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
-from typing import Callable, Iterable, Sequence
 
 from robot_idle.bus.servo_bus import ServoLink, StatusError
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
 
 BAUD_TOLERANCE = 0.03
 # The rates each SDK's PortHandler accepts (dynamixel_sdk / scservo_sdk getCFlagBaud).
-DYNAMIXEL_SDK_BAUDS = (9600, 19200, 38400, 57600, 115200, 230400, 460800, 500000, 576000, 921600, 1000000,
-                       1152000, 2000000, 2500000, 3000000, 3500000, 4000000)
+DYNAMIXEL_SDK_BAUDS = (
+    9600,
+    19200,
+    38400,
+    57600,
+    115200,
+    230400,
+    460800,
+    500000,
+    576000,
+    921600,
+    1000000,
+    1152000,
+    2000000,
+    2500000,
+    3000000,
+    3500000,
+    4000000,
+)
 FEETECH_SDK_BAUDS = (4800, 9600, 14400, 19200, 38400, 57600, 115200, 128000, 250000, 500000, 1000000)
 
 
@@ -58,7 +75,9 @@ def _sdk_baud(baud_bps: int, accepted: Sequence[int]) -> int | None:
     return best if abs(best - baud_bps) <= BAUD_TOLERANCE * baud_bps else None
 
 
-def scan_passes(vendors: Iterable[str] = ("dynamixel", "feetech"), bauds_bps: Sequence[int] | None = None) -> list[ScanPass]:
+def scan_passes(
+    vendors: Iterable[str] = ("dynamixel", "feetech"), bauds_bps: Sequence[int] | None = None
+) -> list[ScanPass]:
     """What to try: per protocol family, the rates from the catalogue's baud tables (or ``bauds_bps``)."""
     wanted = {Vendor(v) for v in vendors}
     passes = []
@@ -71,11 +90,14 @@ def scan_passes(vendors: Iterable[str] = ("dynamixel", "feetech"), bauds_bps: Se
         else:
             rates = {
                 _sdk_baud(bps, accepted)
-                for model in catalogue().models.values() if model.protocol in protocols
+                for model in catalogue().models.values()
+                if model.protocol in protocols
                 for bps in model.baud_rates.values()
             }
         rates.discard(None)
-        passes.append(ScanPass(name, vendor, protocols, tuple(sorted(rates, reverse=True)), make_link, find))  # fast first
+        passes.append(
+            ScanPass(name, vendor, protocols, tuple(sorted(rates, reverse=True)), make_link, find)
+        )  # fast first
     return passes
 
 
@@ -102,8 +124,17 @@ def _scan_dynamixel_2(link: ServoLink, baud: int, ids: Sequence[int], _found: Se
             model = catalogue().by_number(Vendor.DYNAMIXEL, number)
         except UnknownServoModel:
             model = None
-        found.append(FoundServo(Vendor.DYNAMIXEL, "2.0", baud, servo_id, number, model.name if model else None,
-                                _firmware(link, model, servo_id)))
+        found.append(
+            FoundServo(
+                Vendor.DYNAMIXEL,
+                "2.0",
+                baud,
+                servo_id,
+                number,
+                model.name if model else None,
+                _firmware(link, model, servo_id),
+            )
+        )
     return found
 
 
@@ -117,8 +148,9 @@ def _scan_dynamixel_1(link: ServoLink, baud: int, ids: Sequence[int], _found: Se
         model = known.get((Protocol.DYNAMIXEL_1, number))
         if model is None:
             continue  # a Feetech servo answers 1.0-style pings too; its own pass names it
-        found.append(FoundServo(Vendor.DYNAMIXEL, "1.0", baud, servo_id, number, model.name,
-                                _firmware(link, model, servo_id)))
+        found.append(
+            FoundServo(Vendor.DYNAMIXEL, "1.0", baud, servo_id, number, model.name, _firmware(link, model, servo_id))
+        )
     return found
 
 
@@ -133,13 +165,27 @@ def _scan_feetech(link, baud: int, ids: Sequence[int], found_before: Sequence[Fo
         little, big = int.from_bytes(raw, "little"), int.from_bytes(raw, "big")
         model = known.get((Protocol.FEETECH_STS, little)) or known.get((Protocol.FEETECH_SCS, big))
         number = model.model_number if model else little
-        found.append(FoundServo(Vendor.FEETECH, model.protocol.value if model else "sts/scs", baud, servo_id, number,
-                                model.name if model else None, _firmware(link, model, servo_id)))
+        found.append(
+            FoundServo(
+                Vendor.FEETECH,
+                model.protocol.value if model else "sts/scs",
+                baud,
+                servo_id,
+                number,
+                model.name if model else None,
+                _firmware(link, model, servo_id),
+            )
+        )
     return found
 
 
-def scan_port(port: str, passes: Sequence[ScanPass], ids: Sequence[int], status_timeout_ms: float,
-              progress: Callable[[str], None] = lambda _m: None) -> list[FoundServo]:
+def scan_port(
+    port: str,
+    passes: Sequence[ScanPass],
+    ids: Sequence[int],
+    status_timeout_ms: float,
+    progress: Callable[[str], None] = lambda _m: None,
+) -> list[FoundServo]:
     """Every servo that answers, per protocol family and baud rate."""
     found: list[FoundServo] = []
     for scan in passes:
@@ -172,7 +218,28 @@ def _feetech_link(port: str, baud: int, status_timeout_ms: float, big_endian: bo
 
 # name, vendor, protocols, SDK baud rates, link, finder
 FAMILIES = (
-    ("dynamixel 2.0", Vendor.DYNAMIXEL, (Protocol.DYNAMIXEL_2,), DYNAMIXEL_SDK_BAUDS, _dynamixel_link(2.0), _scan_dynamixel_2),
-    ("dynamixel 1.0", Vendor.DYNAMIXEL, (Protocol.DYNAMIXEL_1,), DYNAMIXEL_SDK_BAUDS, _dynamixel_link(1.0), _scan_dynamixel_1),
-    ("feetech", Vendor.FEETECH, (Protocol.FEETECH_STS, Protocol.FEETECH_SCS), FEETECH_SDK_BAUDS, _feetech_link, _scan_feetech),
+    (
+        "dynamixel 2.0",
+        Vendor.DYNAMIXEL,
+        (Protocol.DYNAMIXEL_2,),
+        DYNAMIXEL_SDK_BAUDS,
+        _dynamixel_link(2.0),
+        _scan_dynamixel_2,
+    ),
+    (
+        "dynamixel 1.0",
+        Vendor.DYNAMIXEL,
+        (Protocol.DYNAMIXEL_1,),
+        DYNAMIXEL_SDK_BAUDS,
+        _dynamixel_link(1.0),
+        _scan_dynamixel_1,
+    ),
+    (
+        "feetech",
+        Vendor.FEETECH,
+        (Protocol.FEETECH_STS, Protocol.FEETECH_SCS),
+        FEETECH_SDK_BAUDS,
+        _feetech_link,
+        _scan_feetech,
+    ),
 )

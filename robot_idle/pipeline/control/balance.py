@@ -22,9 +22,10 @@ state supplies that tilt.
 
 from __future__ import annotations
 
-
 import numpy as np
 
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
@@ -42,9 +43,7 @@ from robot_idle.pipeline.control.support import (
 from robot_idle.pipeline.control.swing import lift_profile_rise, min_jerk, swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.estimate import BodyState
-from robot_idle.geometry.pose import Pose
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 class _Blend:
@@ -164,7 +163,9 @@ class BalanceController:
                     # Sideways only: the sagittal capture point is the step's business.
                     axis = self._lateral_axis()
                     over = float((self.feet[stance].pos_m - self._mid_feet())[:2] @ axis) * axis
-                    goal = self._stance_pelvis() + s.shift.pelvis_over_stance_fraction * np.array([over[0], over[1], 0.0])
+                    goal = self._stance_pelvis() + s.shift.pelvis_over_stance_fraction * np.array(
+                        [over[0], over[1], 0.0]
+                    )
                     self._pelvis.to(goal, t, s.shift.max_s, self._pelvis.at(t))
             elif outside > -0.01:
                 self.machine.note_disturbed(t)
@@ -196,14 +197,15 @@ class BalanceController:
                 self._pelvis.to(self._stance_pelvis(), t, s.step.transfer_s, self._pelvis.at(t))
             else:
                 ahead = min(1.0, fraction + s.step.servo_lead_s / s.step.swing_s)
-                pose = swing_pose(self._swing_start, self._swing_target, ahead, s.step.lift_m,
-                                  s.step.touchdown_depth_m)
+                pose = swing_pose(self._swing_start, self._swing_target, ahead, s.step.lift_m, s.step.touchdown_depth_m)
                 if self._descent_started_s is None:
                     # Held up until the foot is over its landing spot: it comes down, not in sideways.
                     height = self._swing_target.pos_m[2] + s.step.lift_m * lift_profile_rise(ahead)
                 else:
                     k = min_jerk((t - self._descent_started_s + s.step.servo_lead_s) / s.step.descent_s)
-                    height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - s.step.touchdown_depth_m)
+                    height = (1 - k) * self._descent_from[2] + k * (
+                        self._swing_target.pos_m[2] - s.step.touchdown_depth_m
+                    )
                 pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]), pose.rot)
                 self._swing_now = pose.pos_m.copy()
                 return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, t)
@@ -248,9 +250,15 @@ class BalanceController:
     def _output(self, phase: Phase, swing: Pose, loaded: bool, t_s: float) -> ControllerOutput:
         pelvis_pos = self._pelvis.at(t_s)
         pelvis = Pose(pelvis_pos, self.nominal.pelvis.rot)
-        return ControllerOutput(phase=phase, support=self.support, support_pose=self.feet[self.support],
-                                swing_foot=swing, pelvis=pelvis, com_desired_m=pelvis_pos + self._com_from_pelvis,
-                                swing_foot_loaded=loaded)
+        return ControllerOutput(
+            phase=phase,
+            support=self.support,
+            support_pose=self.feet[self.support],
+            swing_foot=swing,
+            pelvis=pelvis,
+            com_desired_m=pelvis_pos + self._com_from_pelvis,
+            swing_foot_loaded=loaded,
+        )
 
     def reset_time(self, t_s: float) -> None:
         self.machine.reset(t_s)

@@ -12,9 +12,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.robot.body_kinematics import AnchoredKinematics
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 
 @dataclass(frozen=True)
@@ -28,7 +28,7 @@ class NominalBody:
     head_pos_m: np.ndarray  # the gaze frame's origin: about the robot's eye height
 
     @staticmethod
-    def of(robot: RobotModel) -> "NominalBody":
+    def of(robot: RobotModel) -> NominalBody:
         kin = AnchoredKinematics(robot)
         kin.solve(robot.stance_rad, Side.LEFT, Pose.identity())
         left, right = kin.sole_pose(Side.LEFT), kin.sole_pose(Side.RIGHT)

@@ -10,6 +10,7 @@ foot touches down; the same law bounds how far a push can be caught with 0, 1, N
 from __future__ import annotations
 
 import math
+
 import numpy as np
 
 GRAVITY_M_S2 = 9.81
@@ -25,8 +26,9 @@ def capture_point_after(xi_m: np.ndarray, cop_m: np.ndarray, omega_rad_s: float,
     return cop_m + (xi_m - cop_m) * math.exp(omega_rad_s * max(t_s, 0.0))
 
 
-def capturable_distance_m(steps: int, cop_reach_m: float, step_length_m: float, step_time_s: float,
-                          omega_rad_s: float) -> float:
+def capturable_distance_m(
+    steps: int, cop_reach_m: float, step_length_m: float, step_time_s: float, omega_rad_s: float
+) -> float:
     """d_N: how far from the stance ankle the capture point may be for the robot to stop in ``steps`` steps.
 
     d_0 = r_max, d_N = (d_{N-1} - r_max + l_max) exp(-omega dt_s) + r_max.

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.pipeline.control.balance_settings import StepSettings
 from robot_idle.geometry.pose import Pose
+from robot_idle.pipeline.control.balance_settings import StepSettings
 
 
 @dataclass(frozen=True)
@@ -28,16 +28,19 @@ def heading_of(rot: np.ndarray) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-def place_step(stance: Pose, swing_side_sign: float, capture_at_touchdown_m: np.ndarray,
-               settings: StepSettings) -> Placement:
+def place_step(
+    stance: Pose, swing_side_sign: float, capture_at_touchdown_m: np.ndarray, settings: StepSettings
+) -> Placement:
     """The landing pose for the swing foot; ``swing_side_sign`` is +1 when it is the left foot."""
     heading = heading_of(stance.rot)
-    rel = heading.T @ np.array([capture_at_touchdown_m[0] - stance.pos_m[0],
-                                capture_at_touchdown_m[1] - stance.pos_m[1], 0.0])
+    rel = heading.T @ np.array(
+        [capture_at_touchdown_m[0] - stance.pos_m[0], capture_at_touchdown_m[1] - stance.pos_m[1], 0.0]
+    )
     x = settings.step_gain * float(rel[0])
     # Sideways: at least the stance width; wider when the capture point heads to the swing side.
-    width = settings.min_width_m + max(0.0, swing_side_sign * float(rel[1]) * settings.step_gain
-                                       - 0.5 * settings.min_width_m)
+    width = settings.min_width_m + max(
+        0.0, swing_side_sign * float(rel[1]) * settings.step_gain - 0.5 * settings.min_width_m
+    )
     x_clip = min(max(x, -settings.max_backward_m), settings.max_forward_m)
     w_clip = min(max(width, settings.min_width_m), settings.max_width_m)
     pos = stance.pos_m + heading @ np.array([x_clip, swing_side_sign * w_clip, 0.0])

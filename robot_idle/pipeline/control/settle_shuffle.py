@@ -34,6 +34,8 @@ import numpy as np
 import pydantic
 
 from robot_idle.config.loader import StrictModel
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.support import (
     convex_hull,
     distance_outside,
@@ -42,11 +44,9 @@ from robot_idle.pipeline.control.support import (
     sole_corners,
 )
 from robot_idle.pipeline.estimate import BodyState
-from robot_idle.profiles import Quintic
 from robot_idle.pipeline.gestures.shuffle import ShuffleStatus
-from robot_idle.geometry.pose import Pose
+from robot_idle.profiles import Quintic
 from robot_idle.robot.model import FootGeometry
-from robot_idle.geometry.side import Side
 
 
 class ShuffleSource(Protocol):
@@ -71,41 +71,67 @@ class SettleShuffleSettings(StrictModel):
     enabled: bool = pydantic.Field(True, description="free a foot now and then for the gestures' settling shuffles")
     shift_s: float = pydantic.Field(1.4, ge=0.3, le=5.0, description="pelvis glide onto the support foot, and back")
     com_depth_m: float = pydantic.Field(
-        0.026, ge=0.0, le=0.1,
-        description="the centre of mass goes this far past the support sole's inner edge (at most over its centre)")
+        0.026,
+        ge=0.0,
+        le=0.1,
+        description="the centre of mass goes this far past the support sole's inner edge (at most over its centre)",
+    )
     max_shift_m: float = pydantic.Field(
-        0.034, ge=0.0, le=0.1,
+        0.034,
+        ge=0.0,
+        le=0.1,
         description="the pelvis moves at most this far sideways: past what the hips' roll range gives, the IK "
-                    "would straighten the support knee")
+        "would straighten the support knee",
+    )
     still_speed_m_s: float = pydantic.Field(
-        0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this")
+        0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this"
+    )
     unload_margin_m: float = pydantic.Field(
-        0.015, ge=0.0, le=0.05,
-        description="the capture point must be this deep inside the support sole before the other foot is freed")
+        0.015,
+        ge=0.0,
+        le=0.05,
+        description="the capture point must be this deep inside the support sole before the other foot is freed",
+    )
     abort_margin_m: float = pydantic.Field(
-        0.0, ge=0.0, le=0.05,
-        description="the free foot comes down at once when the capture point is less than this inside the sole")
-    wait_unloaded_s: float = pydantic.Field(0.8, ge=0.0, le=5.0,
-                                            description="give up a shift that has not unloaded the foot after this long")
-    wait_shuffle_s: float = pydantic.Field(2.0, ge=0.1, le=10.0,
-                                           description="put the foot back if no shuffle started this long after it was freed")
+        0.0,
+        ge=0.0,
+        le=0.05,
+        description="the free foot comes down at once when the capture point is less than this inside the sole",
+    )
+    wait_unloaded_s: float = pydantic.Field(
+        0.8, ge=0.0, le=5.0, description="give up a shift that has not unloaded the foot after this long"
+    )
+    wait_shuffle_s: float = pydantic.Field(
+        2.0, ge=0.1, le=10.0, description="put the foot back if no shuffle started this long after it was freed"
+    )
     unweight_lift_m: float = pydantic.Field(
-        0.006, ge=0.0, le=0.03,
+        0.006,
+        ge=0.0,
+        le=0.03,
         description="the freed foot's target rises this much first: a loaded position-servo leg sags, so a foot "
-                    "targeted at floor height still presses on the floor")
+        "targeted at floor height still presses on the floor",
+    )
     unweight_s: float = pydantic.Field(0.5, ge=0.05, le=2.0, description="time the freed foot takes to rise")
-    set_down_s: float = pydantic.Field(0.4, ge=0.05, le=2.0,
-                                       description="the foot comes down on its new place and rests, unloaded, this long "
-                                                   "before the weight returns")
-    abort_s: float = pydantic.Field(0.25, ge=0.02, le=1.0, description="an aborted shuffle's foot is down within this long")
+    set_down_s: float = pydantic.Field(
+        0.4,
+        ge=0.05,
+        le=2.0,
+        description="the foot comes down on its new place and rests, unloaded, this long before the weight returns",
+    )
+    abort_s: float = pydantic.Field(
+        0.25, ge=0.02, le=1.0, description="an aborted shuffle's foot is down within this long"
+    )
     quiet_between_s: float = pydantic.Field(2.0, ge=0.0, le=60.0, description="quiet double stance between two cycles")
-    sag_gain_per_s: float = pydantic.Field(8.0, ge=0.0, le=50.0,
-                                           description="how fast the free foot's sag correction closes the gap")
+    sag_gain_per_s: float = pydantic.Field(
+        8.0, ge=0.0, le=50.0, description="how fast the free foot's sag correction closes the gap"
+    )
     max_sag_correction_m: float = pydantic.Field(0.012, ge=0.0, le=0.05, description="bound of that correction")
-    home_radius_m: float = pydantic.Field(0.012, ge=0.0, le=0.05,
-                                          description="a new place stays this near the foot's home spot")
-    inward_limit_m: float = pydantic.Field(0.004, ge=0.0, le=0.03,
-                                           description="and at most this much nearer the other foot")
+    home_radius_m: float = pydantic.Field(
+        0.012, ge=0.0, le=0.05, description="a new place stays this near the foot's home spot"
+    )
+    inward_limit_m: float = pydantic.Field(
+        0.004, ge=0.0, le=0.03, description="and at most this much nearer the other foot"
+    )
 
 
 @dataclass(frozen=True)
@@ -129,15 +155,22 @@ class _Glide:
     def to(self, goal: np.ndarray, t0_s: float, duration_s: float) -> None:
         """Start at ``t0_s`` (now or later) from where the glide is then."""
         m = self._move
-        self._move = Quintic.between(t0_s, max(duration_s, 1e-3), m.position(t0_s), np.asarray(goal, dtype=float),
-                                     m.velocity(t0_s), m.acceleration(t0_s))
+        self._move = Quintic.between(
+            t0_s,
+            max(duration_s, 1e-3),
+            m.position(t0_s),
+            np.asarray(goal, dtype=float),
+            m.velocity(t0_s),
+            m.acceleration(t0_s),
+        )
 
     def stop(self, t_s: float, duration_s: float) -> None:
         """Come to rest within ``duration_s``, about where the present velocity carries it."""
         m = self._move
         v = m.velocity(t_s)
-        self._move = Quintic.between(t_s, duration_s, m.position(t_s), m.position(t_s) + 0.5 * duration_s * v, v,
-                                     m.acceleration(t_s))
+        self._move = Quintic.between(
+            t_s, duration_s, m.position(t_s), m.position(t_s) + 0.5 * duration_s * v, v, m.acceleration(t_s)
+        )
 
     @property
     def goal(self) -> np.ndarray:
@@ -157,8 +190,13 @@ _GLIDE_FROM, _GLIDE_TO = 0.2, 0.8
 class SettleShuffle:
     """The shuffle cycle's state; ``step`` once per tick with the support foot and the feet's poses."""
 
-    def __init__(self, home: dict[Side, Pose], soles: dict[Side, FootGeometry], source: ShuffleSource,
-                 settings: SettleShuffleSettings | None = None) -> None:
+    def __init__(
+        self,
+        home: dict[Side, Pose],
+        soles: dict[Side, FootGeometry],
+        source: ShuffleSource,
+        settings: SettleShuffleSettings | None = None,
+    ) -> None:
         self.settings = settings or SettleShuffleSettings()
         self.source = source
         self.home = {side: home[side].pos_m.copy() for side in Side}
@@ -269,8 +307,13 @@ class SettleShuffle:
         if unloaded or self.phase is ShufflePhase.RETURN:
             swing = Pose(swing.pos_m + self._sag_now(t), swing.rot)
         gain = min(max(float(self._gain.at(t)[0]), 0.0), 1.0) if self.phase is ShufflePhase.FREE else 0.0
-        targets = ShuffleTargets(self._shift.at(t) + self._hold_sway(t), swing, loaded=not unloaded, free_foot_gain=gain,
-                                 locked=self.phase is not ShufflePhase.QUIET)
+        targets = ShuffleTargets(
+            self._shift.at(t) + self._hold_sway(t),
+            swing,
+            loaded=not unloaded,
+            free_foot_gain=gain,
+            locked=self.phase is not ShufflePhase.QUIET,
+        )
         return targets, landed
 
     def _hold_sway(self, t_s: float) -> np.ndarray:
@@ -316,8 +359,11 @@ class SettleShuffle:
         if self._moving is None and not aborting and status.start_s >= self._phase_t0_s:
             self._moving = status
             d = status.duration_s
-            self._foot.to(self._new_place(moving, status.excursion_m), status.start_s + _GLIDE_FROM * d,
-                          (_GLIDE_TO - _GLIDE_FROM) * d)
+            self._foot.to(
+                self._new_place(moving, status.excursion_m),
+                status.start_s + _GLIDE_FROM * d,
+                (_GLIDE_TO - _GLIDE_FROM) * d,
+            )
         if not aborting and self._depth_inside(support, feet, state.capture_point_m) < s.abort_margin_m:
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)

@@ -14,33 +14,41 @@ from __future__ import annotations
 import pydantic
 
 from robot_idle.config.loader import StrictModel
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.settle_shuffle import (
     SettleShuffle,
     SettleShuffleSettings,
-    ShufflePhase,
     ShuffleSource,
 )
 from robot_idle.pipeline.estimate import BodyState
-from robot_idle.geometry.pose import Pose
 from robot_idle.robot.model import FootGeometry
-from robot_idle.geometry.side import Side
 
 
 class StandSettings(StrictModel):
     """configs/behaviour.yaml ``stand:``."""
 
     support_switch_hysteresis_m: float = pydantic.Field(
-        0.004, ge=0.0, le=0.05, description="the IK's base moves to the other foot once the CoM is this far past the middle")
+        0.004,
+        ge=0.0,
+        le=0.05,
+        description="the IK's base moves to the other foot once the CoM is this far past the middle",
+    )
     shuffles: SettleShuffleSettings = SettleShuffleSettings()
 
 
 class StandController:
     """``cycle(state, dt) -> ControllerOutput`` for quiet stance."""
 
-    def __init__(self, nominal: NominalBody, settings: StandSettings | None = None,
-                 soles: dict[Side, FootGeometry] | None = None, shuffle_source: ShuffleSource | None = None) -> None:
+    def __init__(
+        self,
+        nominal: NominalBody,
+        settings: StandSettings | None = None,
+        soles: dict[Side, FootGeometry] | None = None,
+        shuffle_source: ShuffleSource | None = None,
+    ) -> None:
         self.nominal = nominal
         self.settings = settings or StandSettings()
         self.feet: dict[Side, Pose] = dict(nominal.feet)
@@ -79,7 +87,12 @@ class StandController:
             swing = self.feet[self.support.other]
         support = self.support
         return ControllerOutput(
-            phase=Phase.DOUBLE_SUPPORT if loaded else Phase.SINGLE_SUPPORT, support=support,
-            support_pose=self.feet[support], swing_foot=swing, pelvis=pelvis, com_desired_m=com,
-            swing_foot_loaded=loaded, free_foot_gain=gain,
+            phase=Phase.DOUBLE_SUPPORT if loaded else Phase.SINGLE_SUPPORT,
+            support=support,
+            support_pose=self.feet[support],
+            swing_foot=swing,
+            pelvis=pelvis,
+            com_desired_m=com,
+            swing_foot_loaded=loaded,
+            free_foot_gain=gain,
         )

@@ -15,8 +15,8 @@ from __future__ import annotations
 import enum
 from dataclasses import dataclass
 
-from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.balance_settings import BalanceSettings
 
 
 class StepPhase(enum.Enum):
@@ -50,8 +50,9 @@ class StepMachine:
 
     def _enter(self, phase: StepPhase, t_s: float, stance: Side | None = None, steps: int | None = None) -> StepStatus:
         s = self.status
-        self.status = StepStatus(phase, stance if stance is not None else s.stance, t_s,
-                                 s.steps_taken if steps is None else steps)
+        self.status = StepStatus(
+            phase, stance if stance is not None else s.stance, t_s, s.steps_taken if steps is None else steps
+        )
         return self.status
 
     def may_step(self, t_s: float) -> bool:

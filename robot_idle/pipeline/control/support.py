@@ -6,8 +6,8 @@ from __future__ import annotations
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.robot.model import FootGeometry
 from robot_idle.geometry.side import Side
+from robot_idle.robot.model import FootGeometry
 
 
 def side_sign(side: Side) -> float:

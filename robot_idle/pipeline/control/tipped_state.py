@@ -18,12 +18,12 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.estimate import BodyState, Estimator
-from robot_idle.geometry.pose import Pose
-from robot_idle.runtime.measured import Measured
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
+from robot_idle.runtime.measured import Measured
 
 WORLD_UP = np.array([0.0, 0.0, 1.0])
 
@@ -51,7 +51,9 @@ class TippedBodyState(BodyState):
 
     level_rot: np.ndarray = dataclasses.field(default_factory=lambda: np.eye(3))
     pivot_m: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))
-    other_sole_m: np.ndarray = dataclasses.field(default_factory=lambda: np.zeros(3))  # the non-support sole, level frame
+    other_sole_m: np.ndarray = dataclasses.field(
+        default_factory=lambda: np.zeros(3)
+    )  # the non-support sole, level frame
 
     def to_plan(self, point_level_m: np.ndarray) -> np.ndarray:
         """A point given in the level frame, expressed in the (tipped) plan frame the IK works in."""
@@ -104,8 +106,10 @@ class TippingEstimator(Estimator):
         self._level_t = t
         omega = natural_frequency(float(com[2] - pivot[2]))
         capture = com[:2] + self._level_vel[:2] / omega
-        return TippedBodyState(**{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState)
-                                  if f.name != "other_sole_m"}
-                               | {"com_m": com, "com_vel_m_s": self._level_vel.copy(), "capture_point_m": capture,
-                                  "omega_rad_s": omega},
-                               level_rot=level, pivot_m=np.asarray(pivot, dtype=float).copy(), other_sole_m=other)
+        return TippedBodyState(
+            **{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState) if f.name != "other_sole_m"}
+            | {"com_m": com, "com_vel_m_s": self._level_vel.copy(), "capture_point_m": capture, "omega_rad_s": omega},
+            level_rot=level,
+            pivot_m=np.asarray(pivot, dtype=float).copy(),
+            other_sole_m=other,
+        )

@@ -11,9 +11,9 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.robot.body_kinematics import AnchoredKinematics
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 _Triple = tuple[float, float, float]
 

@@ -36,10 +36,10 @@ from robot_idle.pipeline.gestures.limits import (
 from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
 from robot_idle.pipeline.gestures.moods import BlendSpeeds, MoodLibrary
 from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES, GestureOffsets
-from robot_idle.profiles import smootherstep
 from robot_idle.pipeline.gestures.shuffle import Shuffle, ShuffleStatus
 from robot_idle.pipeline.gestures.sway import Sway
 from robot_idle.pipeline.gestures.weight_shift import Stance, WeightShift
+from robot_idle.profiles import smootherstep
 
 # Shortest blend set_mood accepts: anything shorter would look like a jump.
 MIN_BLEND_S = 0.25
@@ -60,7 +60,12 @@ _PART_SLOTS = {part: LAYOUT.part_slots(part) for part in BODY_PARTS}
 
 def blend_durations_s(present: np.ndarray, target: np.ndarray, blend_s: float, speeds: BlendSpeeds) -> np.ndarray:
     """Per-slot blend times: ``blend_s``, or longer where a body part would move faster than its blend speed."""
-    speed_of = {"head": speeds.head_rad_s, "trunk": speeds.trunk_rad_s, "pelvis": speeds.pelvis_m_s, "hands": speeds.hands_m_s}
+    speed_of = {
+        "head": speeds.head_rad_s,
+        "trunk": speeds.trunk_rad_s,
+        "pelvis": speeds.pelvis_m_s,
+        "hands": speeds.hands_m_s,
+    }
     durations = np.full(present.shape, blend_s)
     for part, (slots, gains) in _PART_SLOTS.items():
         # A smootherstep glide peaks at 1.875 times its mean speed.
@@ -124,7 +129,9 @@ class Gestures:
         self._library.get(name, where="set_mood")
         blend = self._library.settings.blend_s if blend_s is None else float(blend_s)
         if not math.isfinite(blend) or blend < MIN_BLEND_S:
-            raise ConfigError("set_mood", "blend_s", f"must be at least {MIN_BLEND_S} s (a blend, not a jump), got {blend_s!r}")
+            raise ConfigError(
+                "set_mood", "blend_s", f"must be at least {MIN_BLEND_S} s (a blend, not a jump), got {blend_s!r}"
+            )
         self._mood = name
         self._pending_blend_s = blend
 
@@ -147,7 +154,9 @@ class Gestures:
         for part in (self._glances, self._weight_shift, self._arm_poses):
             part.expedite(t_s, blend)
 
-    def _advance_parts(self, t_s: float, blend: ParamBlend, free_foot: bool) -> tuple[Glance, float, Stance, HandPoses, np.ndarray]:
+    def _advance_parts(
+        self, t_s: float, blend: ParamBlend, free_foot: bool
+    ) -> tuple[Glance, float, Stance, HandPoses, np.ndarray]:
         """Run the event-driven parts up to ``t_s`` (idempotent for the same ``t_s``)."""
         return (
             self._glances.sample(t_s, blend),

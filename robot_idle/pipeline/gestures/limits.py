@@ -56,8 +56,12 @@ class GestureLimits:
         for field in fields(self):
             value = getattr(self, field.name)
             if field.name.endswith("shoulder_to_hand_m"):
-                if value is not None and (np.shape(value) != (3,) or not np.all(np.isfinite(value)) or np.linalg.norm(value) <= 0):
-                    raise ConfigError("gesture limits", field.name, f"must be None or 3 finite numbers, not all 0, got {value!r}")
+                if value is not None and (
+                    np.shape(value) != (3,) or not np.all(np.isfinite(value)) or np.linalg.norm(value) <= 0
+                ):
+                    raise ConfigError(
+                        "gesture limits", field.name, f"must be None or 3 finite numbers, not all 0, got {value!r}"
+                    )
                 continue
             if not np.isfinite(value) or value <= 0.0:
                 raise ConfigError("gesture limits", field.name, f"must be a finite number > 0, got {value!r}")
@@ -65,8 +69,16 @@ class GestureLimits:
     def shoulder_to_hand_m(self) -> tuple[np.ndarray, np.ndarray]:
         """Left and right shoulder-to-hand vectors at the stance (trunk frame)."""
         hanging = np.array([0.0, 0.0, -self.arm_length_m])
-        left = hanging if self.left_shoulder_to_hand_m is None else np.asarray(self.left_shoulder_to_hand_m, dtype=np.float64)
-        right = hanging if self.right_shoulder_to_hand_m is None else np.asarray(self.right_shoulder_to_hand_m, dtype=np.float64)
+        left = (
+            hanging
+            if self.left_shoulder_to_hand_m is None
+            else np.asarray(self.left_shoulder_to_hand_m, dtype=np.float64)
+        )
+        right = (
+            hanging
+            if self.right_shoulder_to_hand_m is None
+            else np.asarray(self.right_shoulder_to_hand_m, dtype=np.float64)
+        )
         return left, right
 
     @staticmethod

@@ -53,7 +53,12 @@ _PART_PREFIXES: dict[str, tuple[str, ...]] = {
         "weight_shift.posture_",
         "posture.trunk_rpy_rad",
     ),
-    "pelvis": ("breathing.pelvis_lift_m", "pelvis_sway.amplitude_xyz_m", "weight_shift.range_m", "posture.pelvis_xyz_m"),
+    "pelvis": (
+        "breathing.pelvis_lift_m",
+        "pelvis_sway.amplitude_xyz_m",
+        "weight_shift.range_m",
+        "posture.pelvis_xyz_m",
+    ),
     "hands": ("breathing.hand_lift_m", "hand_sway.amplitude_xyz_m", "arm_poses.range_xyz_m", "posture.hands_xyz_m"),
 }
 BODY_PARTS: tuple[str, ...] = tuple(_PART_PREFIXES)

@@ -60,10 +60,14 @@ class Gaze(StrictModel):
     """Glances: quick, speed-limited gaze shifts to a new point, then a fixation."""
 
     glances_per_min: float = Field(12.0, ge=0.0, le=120.0)
-    regularity: float = Field(2.0, ge=0.5, le=20.0, description="gamma shape of the gaps: 1 = random (Poisson), higher = steadier")
+    regularity: float = Field(
+        2.0, ge=0.5, le=20.0, description="gamma shape of the gaps: 1 = random (Poisson), higher = steadier"
+    )
     fixation_min_s: float = Field(0.3, ge=0.2, le=10.0, description="shortest hold after a glance")
     range_yaw_rad: float = Field(0.4, ge=0.0, le=1.0, description="largest gaze yaw either side")
-    range_pitch_rad: float = Field(0.15, ge=0.0, le=0.6, description="largest gaze pitch about the posture's head pitch")
+    range_pitch_rad: float = Field(
+        0.15, ge=0.0, le=0.6, description="largest gaze pitch about the posture's head pitch"
+    )
     centre_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of glances that come back to straight ahead")
     saccade_speed_rad_s: float = Field(3.0, gt=0.0, le=20.0, description="peak gaze speed, capped by the head servos")
     saccade_min_s: float = Field(0.12, ge=0.02, le=2.0, description="shortest glance move")
@@ -96,7 +100,9 @@ class WeightShift(StrictModel):
     range_m: float = Field(0.01, ge=0.0, le=0.02, description="largest pelvis offset toward a foot (y)")
     duration_s: float = Field(1.5, ge=0.3, le=8.0, description="time a shift takes (+-30 % per shift)")
     centre_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of shifts back onto both feet")
-    hip_roll_rad: float = Field(0.02, ge=-0.08, le=0.08, description="trunk roll at a full shift (+ = loaded side's hip up)")
+    hip_roll_rad: float = Field(
+        0.02, ge=-0.08, le=0.08, description="trunk roll at a full shift (+ = loaded side's hip up)"
+    )
     posture_pitch_range_rad: float = Field(0.015, ge=0.0, le=0.08, description="new trunk lean per shift, +-")
     posture_yaw_range_rad: float = Field(0.03, ge=0.0, le=0.15, description="new trunk turn per shift, +-")
 

@@ -29,7 +29,12 @@ CHANNEL_NAMES: tuple[str, ...] = (
 
 
 def _frozen(values: np.ndarray) -> np.ndarray:
-    if isinstance(values, np.ndarray) and values.dtype == np.float64 and values.shape == (3,) and not values.flags.writeable:
+    if (
+        isinstance(values, np.ndarray)
+        and values.dtype == np.float64
+        and values.shape == (3,)
+        and not values.flags.writeable
+    ):
         return values  # already a read-only view (from_vector)
     array = np.array(values, dtype=np.float64).reshape(3)
     array.setflags(write=False)

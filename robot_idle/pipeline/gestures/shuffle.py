@@ -64,8 +64,7 @@ class Shuffle:
 
     def status(self, t_s: float, blend: ParamBlend) -> ShuffleStatus:
         """Whether a shuffle is due at ``t_s``, and the latest one (a look: nothing changes)."""
-        return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s,
-                             self._excursion_m.copy())
+        return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
 
     def sample(self, t_s: float, blend: ParamBlend, free_foot: bool) -> np.ndarray:
         if not self._events.running:

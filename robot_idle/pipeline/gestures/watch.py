@@ -23,6 +23,7 @@ from robot_idle.pipeline.gestures.moods import (
     mood_files,
 )
 
+
 def _report_to_stderr(message: str) -> None:
     print(message, file=sys.stderr, flush=True)
 

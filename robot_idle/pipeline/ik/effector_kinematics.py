@@ -14,8 +14,8 @@ import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.robot.model import RobotModel
 from robot_idle.geometry.side import Side
+from robot_idle.robot.model import RobotModel
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
 FOOT_OF_SIDE: dict[Side, str] = {Side.LEFT: "left_foot", Side.RIGHT: "right_foot"}
@@ -54,8 +54,8 @@ class TrunkKinematics:
         self._model = model
         self._data = mujoco.MjData(model)
         free = robot.free_qpos_adr
-        self._data.qpos[free:free + 3] = 0.0
-        self._data.qpos[free + 3:free + 7] = (1.0, 0.0, 0.0, 0.0)
+        self._data.qpos[free : free + 3] = 0.0
+        self._data.qpos[free + 3 : free + 7] = (1.0, 0.0, 0.0, 0.0)
         self._qpos_adr = np.asarray(robot.qpos_adr, dtype=int)
         self._joint_ids = np.asarray(robot.joint_ids, dtype=int)
         self._dof_adr = np.asarray(robot.dof_adr, dtype=int)
@@ -65,9 +65,7 @@ class TrunkKinematics:
         self._site_ids = np.array([f.id for f, s in zip(frames, is_site) if s], dtype=int)
         self._body_rows = np.array([i for i, s in enumerate(is_site) if not s], dtype=int)
         self._body_ids = np.array([f.id for f, s in zip(frames, is_site) if not s], dtype=int)
-        self._jac_calls = [
-            (mujoco.mj_jacSite if s else mujoco.mj_jacBody, f.id) for f, s in zip(frames, is_site)
-        ]
+        self._jac_calls = [(mujoco.mj_jacSite if s else mujoco.mj_jacBody, f.id) for f, s in zip(frames, is_site)]
         self._jac_buffer = np.zeros((len(frames), 6, model.nv))
         self._support_point_buffer = np.zeros((len(frames), 6, model.nv))
         self._foot_body = {side: robot.effector_frames[FOOT_OF_SIDE[side]].body_id(model) for side in Side}
@@ -109,15 +107,17 @@ class TrunkKinematics:
 
         lengths = np.zeros(self._moving_joints.shape)
         for row in range(len(EFFECTOR_NAMES)):
-            chain = sorted(np.flatnonzero(self._moving_joints[row]).tolist(),
-                           key=lambda j: (depth(int(joint_body[j])), int(self._joint_ids[j])))
+            chain = sorted(
+                np.flatnonzero(self._moving_joints[row]).tolist(),
+                key=lambda j: (depth(int(joint_body[j])), int(self._joint_ids[j])),
+            )
             points = [anchors[j] for j in chain] + [self._pos[row]]
             segments = [float(np.linalg.norm(b - a)) for a, b in zip(points[:-1], points[1:])]
             for k, j in enumerate(chain):
                 lengths[row, j] = sum(segments[k:])
         return lengths
 
-    def reach_spheres(self) -> "ReachSpheres":
+    def reach_spheres(self) -> ReachSpheres:
         """Spheres no target can lie outside of and still be reachable (rigid distances along
         each limb, so valid in every configuration)."""
         lengths = self.limb_lengths()
@@ -141,7 +141,11 @@ class TrunkKinematics:
             last = int(chain[np.argmin(lengths[row, chain])])  # the joint next to the foot
             root = int(chain[np.argmax(lengths[row, chain])])  # the joint next to the trunk
             # The pelvis frame is on the trunk: from the foot-side joint up the leg, then across the trunk.
-            radius = lengths[row, root] - lengths[row, last] + float(np.linalg.norm(frames.pos_m[pelvis_row] - anchors[root]))
+            radius = (
+                lengths[row, root]
+                - lengths[row, last]
+                + float(np.linalg.norm(frames.pos_m[pelvis_row] - anchors[root]))
+            )
             foot_rot, foot_pos = frames.rot[row], frames.pos_m[row]
             pelvis_center[side] = foot_rot.T @ (anchors[last] - foot_pos)  # fixed in the foot's frame
             pelvis_radius[side] = radius
@@ -228,5 +232,5 @@ class TrunkKinematics:
         free = self.robot.free_qpos_adr
         qpos0 = self._model.qpos0
         rot = np.empty(9)
-        mujoco.mju_quat2Mat(rot, qpos0[free + 3:free + 7])
-        return rot.reshape(3, 3), qpos0[free:free + 3].copy()
+        mujoco.mju_quat2Mat(rot, qpos0[free + 3 : free + 7])
+        return rot.reshape(3, 3), qpos0[free : free + 3].copy()

@@ -15,16 +15,16 @@ import mink
 import mujoco
 import numpy as np
 
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.rotations import direction_error, rotation_log
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
 from robot_idle.pipeline.ik.residuals import effector_residuals
 from robot_idle.pipeline.ik.result import IKResult
-from robot_idle.geometry.rotations import direction_error, rotation_log
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 AT_BOUND_RAD = 1e-7
 _FRAME_TYPE = {int(mujoco.mjtObj.mjOBJ_SITE): "site", int(mujoco.mjtObj.mjOBJ_BODY): "body"}
@@ -71,17 +71,24 @@ class MinkWholeBodyIK:
 
         self._support_tasks = {side: frame_task(FOOT_OF_SIDE[side], 1.0, 1.0) for side in Side}
         self._swing_tasks = {
-            side: frame_task(FOOT_OF_SIDE[side.other], settings.swing_foot.position_weight_per_m,
-                             settings.swing_foot.orientation_weight_per_rad)
+            side: frame_task(
+                FOOT_OF_SIDE[side.other],
+                settings.swing_foot.position_weight_per_m,
+                settings.swing_foot.orientation_weight_per_rad,
+            )
             for side in Side
         }
-        self._pelvis_task = frame_task("pelvis", settings.pelvis.position_weight_per_m,
-                                       settings.pelvis.orientation_weight_per_rad)
-        self._hand_tasks = {name: frame_task(name, getattr(settings, name).position_weight_per_m, 0.0)
-                            for name in ("left_hand", "right_hand")}
+        self._pelvis_task = frame_task(
+            "pelvis", settings.pelvis.position_weight_per_m, settings.pelvis.orientation_weight_per_rad
+        )
+        self._hand_tasks = {
+            name: frame_task(name, getattr(settings, name).position_weight_per_m, 0.0)
+            for name in ("left_hand", "right_hand")
+        }
         head = self._frames["head"]
-        self._head_task = mink.AxisAlignTask(head.name, _FRAME_TYPE[int(head.kind)], axis=(1.0, 0.0, 0.0),
-                                             cost=settings.head.direction_weight_per_rad)
+        self._head_task = mink.AxisAlignTask(
+            head.name, _FRAME_TYPE[int(head.kind)], axis=(1.0, 0.0, 0.0), cost=settings.head.direction_weight_per_rad
+        )
         self._posture_task = mink.PostureTask(model, cost=settings.stance_weight_per_rad)
         stance_q = model.qpos0.copy()
         stance_q[self._qpos_adr] = robot.stance_rad
@@ -100,10 +107,10 @@ class MinkWholeBodyIK:
             rot_wt, pos_wt = self._kin.trunk_placement(frames, support, support_foot_pose)
         qpos = self._model.qpos0.copy()
         free = self.robot.free_qpos_adr
-        qpos[free:free + 3] = pos_wt
+        qpos[free : free + 3] = pos_wt
         quat = np.empty(4)
         mujoco.mju_mat2Quat(quat, rot_wt.reshape(9))
-        qpos[free + 3:free + 7] = quat
+        qpos[free + 3 : free + 7] = quat
         qpos[self._qpos_adr] = q
         self._conf.update(qpos)
         self._support = support
@@ -126,10 +133,13 @@ class MinkWholeBodyIK:
         swing = FOOT_OF_SIDE[targets.support.other]
         position = dict.fromkeys(EFFECTOR_NAMES, 0.0)
         angle = dict.fromkeys(EFFECTOR_NAMES, 0.0)
-        goals = {swing: (targets.swing_foot.pos_m, targets.swing_foot.rot),
-                 "pelvis": (targets.pelvis.pos_m, targets.pelvis.rot),
-                 "left_hand": (targets.left_hand_m, None), "right_hand": (targets.right_hand_m, None),
-                 FOOT_OF_SIDE[targets.support]: (self._anchor.pos_m, self._anchor.rot)}
+        goals = {
+            swing: (targets.swing_foot.pos_m, targets.swing_foot.rot),
+            "pelvis": (targets.pelvis.pos_m, targets.pelvis.rot),
+            "left_hand": (targets.left_hand_m, None),
+            "right_hand": (targets.right_hand_m, None),
+            FOOT_OF_SIDE[targets.support]: (self._anchor.pos_m, self._anchor.rot),
+        }
         for name, (goal_pos, goal_rot) in goals.items():
             pos, rot = self._frames[name].pose(data)
             position[name] = float(np.linalg.norm(goal_pos - pos))
@@ -148,21 +158,35 @@ class MinkWholeBodyIK:
             self._anchor = self._world_pose(FOOT_OF_SIDE[targets.support])
         support = self._support
         support_task = self._support_tasks[support]
-        support_task.set_target(mink.SE3.from_rotation_and_translation(
-            mink.SO3.from_matrix(np.asarray(self._anchor.rot)), np.asarray(self._anchor.pos_m)))
+        support_task.set_target(
+            mink.SE3.from_rotation_and_translation(
+                mink.SO3.from_matrix(np.asarray(self._anchor.rot)), np.asarray(self._anchor.pos_m)
+            )
+        )
         swing_task = self._swing_tasks[support]
-        swing_task.set_target(mink.SE3.from_rotation_and_translation(
-            mink.SO3.from_matrix(np.asarray(targets.swing_foot.rot)), np.asarray(targets.swing_foot.pos_m)))
-        self._pelvis_task.set_target(mink.SE3.from_rotation_and_translation(
-            mink.SO3.from_matrix(np.asarray(targets.pelvis.rot)), np.asarray(targets.pelvis.pos_m)))
+        swing_task.set_target(
+            mink.SE3.from_rotation_and_translation(
+                mink.SO3.from_matrix(np.asarray(targets.swing_foot.rot)), np.asarray(targets.swing_foot.pos_m)
+            )
+        )
+        self._pelvis_task.set_target(
+            mink.SE3.from_rotation_and_translation(
+                mink.SO3.from_matrix(np.asarray(targets.pelvis.rot)), np.asarray(targets.pelvis.pos_m)
+            )
+        )
         tasks: list[mink.Task] = [swing_task, self._pelvis_task, self._head_task, self._posture_task]
-        for name, pos, rot in (("left_hand", targets.left_hand_m, targets.left_hand_rot),
-                               ("right_hand", targets.right_hand_m, targets.right_hand_rot)):
+        for name, pos, rot in (
+            ("left_hand", targets.left_hand_m, targets.left_hand_rot),
+            ("right_hand", targets.right_hand_m, targets.right_hand_rot),
+        ):
             task = self._hand_tasks[name]
             weights = getattr(settings, name)
             task.set_orientation_cost(weights.orientation_weight_per_rad if rot is not None else 0.0)
-            task.set_target(mink.SE3.from_rotation_and_translation(
-                mink.SO3.from_matrix(np.asarray(rot if rot is not None else np.eye(3))), np.asarray(pos)))
+            task.set_target(
+                mink.SE3.from_rotation_and_translation(
+                    mink.SO3.from_matrix(np.asarray(rot if rot is not None else np.eye(3))), np.asarray(pos)
+                )
+            )
             tasks.append(task)
         self._head_task.set_target(_unit(targets.gaze_dir))
 
@@ -173,11 +197,19 @@ class MinkWholeBodyIK:
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         first_position, first_angle = position, angle = self._errors(targets)
         iterations = 0
-        damping = settings.damping_weight_per_rad ** 2
+        damping = settings.damping_weight_per_rad**2
         while iterations < settings.iterations_per_tick and not (
-                max(position.values()) <= tol_p and max(angle.values()) <= tol_o):
-            velocity = mink.solve_ik(self._conf, tasks, dt_s, self._qp_solver, damping=damping,
-                                     limits=[self._box], constraints=[support_task])
+            max(position.values()) <= tol_p and max(angle.values()) <= tol_o
+        ):
+            velocity = mink.solve_ik(
+                self._conf,
+                tasks,
+                dt_s,
+                self._qp_solver,
+                damping=damping,
+                limits=[self._box],
+                constraints=[support_task],
+            )
             self._conf.integrate_inplace(velocity, dt_s)
             iterations += 1
             position, angle = self._errors(targets)
@@ -189,8 +221,9 @@ class MinkWholeBodyIK:
         at_limit = (q <= self._lower + AT_BOUND_RAD) | (q >= self._upper - AT_BOUND_RAD)
         speed_capped = (np.abs(q - q_tick) >= cap - AT_BOUND_RAD) & ~at_limit
         blocked = self._moving[support] @ (at_limit | speed_capped)
-        residuals = effector_residuals(position, angle, first_position, first_angle,
-                                       dict(zip(EFFECTOR_NAMES, blocked.tolist())), tol_p, tol_o)
+        residuals = effector_residuals(
+            position, angle, first_position, first_angle, dict(zip(EFFECTOR_NAMES, blocked.tolist())), tol_p, tol_o
+        )
         q.setflags(write=False)
         names = self.robot.joint_names
         return IKResult(

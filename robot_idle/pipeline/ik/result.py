@@ -35,7 +35,9 @@ class IKResult:
 
     q_rad: np.ndarray
     support: Side
-    residuals: dict[str, EffectorResidual]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
+    residuals: dict[
+        str, EffectorResidual
+    ]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
     joints_at_limit: tuple[str, ...]
     iterations: int
     achieved: dict[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored

@@ -49,6 +49,6 @@ class IKSettings(StrictModel):
     right_hand: PoseWeights = PoseWeights(position_weight_per_m=30.0, orientation_weight_per_rad=1.0)
 
     @classmethod
-    def load(cls, path: Path) -> "IKSettings":
+    def load(cls, path: Path) -> IKSettings:
         """Settings from a YAML file holding these keys at its top level."""
         return load_yaml_model(Path(path), cls)

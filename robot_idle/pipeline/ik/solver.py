@@ -24,8 +24,9 @@ import math
 import daqp
 import numpy as np
 
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
 from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
 from robot_idle.pipeline.ik.settings import IKSettings
@@ -33,7 +34,6 @@ from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskErrors, TaskLayout, TickTargets
 from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
 from robot_idle.robot.model import RobotModel
-from robot_idle.geometry.side import Side
 
 # A joint this close to a bound counts as sitting on it (far below one encoder step).
 AT_BOUND_RAD = 1e-7
@@ -70,13 +70,14 @@ class WholeBodyIK:
         limbs = self._kin.trunk_chains()
         hands = [ROW["left_hand"], ROW["right_hand"]]
         # Curvature bound coefficients (see _curvature_bound): weight^2 * limb length per joint.
-        hand_weights_sq = np.array([settings.left_hand.position_weight_per_m,
-                                    settings.right_hand.position_weight_per_m]) ** 2
+        hand_weights_sq = (
+            np.array([settings.left_hand.position_weight_per_m, settings.right_hand.position_weight_per_m]) ** 2
+        )
         self._hand_curvature = hand_weights_sq[:, None] * self._kin.limb_lengths()[hands]
-        self._neck_curvature = settings.head.direction_weight_per_rad ** 2 * limbs[HEAD_ROW]
+        self._neck_curvature = settings.head.direction_weight_per_rad**2 * limbs[HEAD_ROW]
         self._reach = self._kin.reach_spheres()
-        self._regularisation = settings.damping_weight_per_rad ** 2 + settings.stance_weight_per_rad ** 2
-        self._stance_weight_sq = settings.stance_weight_per_rad ** 2
+        self._regularisation = settings.damping_weight_per_rad**2 + settings.stance_weight_per_rad**2
+        self._stance_weight_sq = settings.stance_weight_per_rad**2
         self._marquardt = MARQUARDT_MIN
         self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
         n = robot.n_joints
@@ -159,8 +160,9 @@ class WholeBodyIK:
         linear_model = None
         iterations = 0
         settled = True  # nothing says otherwise before the first step
-        while iterations < settings.iterations_per_tick and not (settled and errors.within(tol_p, tol_o)) or (
-                iterations == 0 and not errors.within(REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o)):
+        while (iterations < settings.iterations_per_tick and not (settled and errors.within(tol_p, tol_o))) or (
+            iterations == 0 and not errors.within(REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o)
+        ):
             if linear_model is None:
                 if not self._kinematics_at_q:
                     self._kin.update(q)
@@ -220,8 +222,9 @@ class WholeBodyIK:
         offset = q - self._stance
         return self._stance_weight_sq * float(offset @ offset)
 
-    def _linearise(self, support: Side, errors: TaskErrors, layout: TaskLayout,
-                   q: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def _linearise(
+        self, support: Side, errors: TaskErrors, layout: TaskLayout, q: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
         relative = self._kin.relative_jacobians(support)
@@ -232,8 +235,12 @@ class WholeBodyIK:
         gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
         weighted = rows * layout.row_weights[:, None]
         settings = self.settings
-        target = errors.clamped(settings.max_position_error_per_iteration_m,
-                                settings.max_orientation_error_per_iteration_rad) * layout.row_weights
+        target = (
+            errors.clamped(
+                settings.max_position_error_per_iteration_m, settings.max_orientation_error_per_iteration_rad
+            )
+            * layout.row_weights
+        )
         hessian = weighted.T @ weighted
         diagonal = hessian.diagonal().copy()
         hessian.flat[:: n + 1] += self._regularisation + self._curvature_bound(errors)
@@ -255,11 +262,15 @@ class WholeBodyIK:
         clamp_p = self.settings.max_position_error_per_iteration_m
         clamp_o = self.settings.max_orientation_error_per_iteration_rad
         left, right = errors.position_norm[2], errors.position_norm[3]
-        return (min(left, clamp_p) * self._hand_curvature[0] + min(right, clamp_p) * self._hand_curvature[1]
-                + min(errors.gaze_norm, clamp_o) * self._neck_curvature)
+        return (
+            min(left, clamp_p) * self._hand_curvature[0]
+            + min(right, clamp_p) * self._hand_curvature[1]
+            + min(errors.gaze_norm, clamp_o) * self._neck_curvature
+        )
 
-    def _out_of_reach(self, frames: TrunkFrames, errors: TaskErrors, tick: TickTargets,
-                      layout: TaskLayout) -> list[bool]:
+    def _out_of_reach(
+        self, frames: TrunkFrames, errors: TaskErrors, tick: TickTargets, layout: TaskLayout
+    ) -> list[bool]:
         """Per effector: is its position target outside every configuration's reach?"""
         reach = self._reach
         out = [False] * len(EFFECTOR_NAMES)
@@ -270,11 +281,20 @@ class WholeBodyIK:
         support = layout.support
         if support in reach.pelvis_center:
             pelvis = tick.points_and_directions[:, 1]  # the pelvis target, in the support foot's frame
-            out[ROW["pelvis"]] = float(np.linalg.norm(pelvis - reach.pelvis_center[support])) > reach.pelvis_radius[support]
+            out[ROW["pelvis"]] = (
+                float(np.linalg.norm(pelvis - reach.pelvis_center[support])) > reach.pelvis_radius[support]
+            )
         return out
 
-    def _qp_step(self, hessian: np.ndarray, gradient: np.ndarray, extra_damping: np.ndarray,
-                 q: np.ndarray, low: np.ndarray, high: np.ndarray) -> np.ndarray:
+    def _qp_step(
+        self,
+        hessian: np.ndarray,
+        gradient: np.ndarray,
+        extra_damping: np.ndarray,
+        q: np.ndarray,
+        low: np.ndarray,
+        high: np.ndarray,
+    ) -> np.ndarray:
         """The box-constrained QP step."""
         damped = hessian.copy()
         damped.flat[:: damped.shape[0] + 1] += extra_damping
@@ -291,9 +311,19 @@ class WholeBodyIK:
             return np.zeros_like(q)
         return np.asarray(step)
 
-    def _finish(self, q: np.ndarray, q_tick: np.ndarray, cap: np.ndarray, frames: TrunkFrames,
-                errors: TaskErrors, first: TaskErrors, tick: TickTargets, layout: TaskLayout,
-                support_row: int, iterations: int) -> IKResult:
+    def _finish(
+        self,
+        q: np.ndarray,
+        q_tick: np.ndarray,
+        cap: np.ndarray,
+        frames: TrunkFrames,
+        errors: TaskErrors,
+        first: TaskErrors,
+        tick: TickTargets,
+        layout: TaskLayout,
+        support_row: int,
+        iterations: int,
+    ) -> IKResult:
         settings = self.settings
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         rot_wt, pos_wt = self._kin.trunk_placement(frames, self._support, self._anchor)
@@ -333,8 +363,8 @@ class WholeBodyIK:
                 position_error_m=position[row],
                 angle_error_rad=angle[row],
                 within_tolerance=within[row],
-                reachable=within[row] or (not out_of_reach[row]
-                                          and (progress_p[row] > stall_p or progress_o[row] > stall_o)),
+                reachable=within[row]
+                or (not out_of_reach[row] and (progress_p[row] > stall_p or progress_o[row] > stall_o)),
                 saturated=not within[row] and blocked[row],
             )
             for row, name in enumerate(EFFECTOR_NAMES)

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
@@ -26,8 +25,8 @@ class IKTargets:
     left_hand_m: np.ndarray
     right_hand_m: np.ndarray
     gaze_dir: np.ndarray  # line of sight of the head, any non-zero length
-    left_hand_rot: Optional[np.ndarray] = field(default=None)
-    right_hand_rot: Optional[np.ndarray] = field(default=None)
+    left_hand_rot: np.ndarray | None = field(default=None)
+    right_hand_rot: np.ndarray | None = field(default=None)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "left_hand_m", frozen_array(self.left_hand_m, (3,), "left_hand_m"))

@@ -13,12 +13,12 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.rotations import direction_error
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
-from robot_idle.geometry.side import Side
 
 ROW = {name: i for i, name in enumerate(EFFECTOR_NAMES)}
 HEAD_ROW = ROW["head"]
@@ -49,25 +49,43 @@ class TaskLayout:
     gaze_weight_sq: float
 
     @classmethod
-    def build(cls, support: Side, left_rot: bool, right_rot: bool, settings: IKSettings) -> "TaskLayout":
+    def build(cls, support: Side, left_rot: bool, right_rot: bool, settings: IKSettings) -> TaskLayout:
         swing = FOOT_OF_SIDE[support.other]
         pos_names = (swing, "pelvis", "left_hand", "right_hand")
-        weights_of = {swing: settings.swing_foot, "pelvis": settings.pelvis,
-                      "left_hand": settings.left_hand, "right_hand": settings.right_hand}
+        weights_of = {
+            swing: settings.swing_foot,
+            "pelvis": settings.pelvis,
+            "left_hand": settings.left_hand,
+            "right_hand": settings.right_hand,
+        }
         rot_names = (swing, "pelvis") + (("left_hand",) if left_rot else ()) + (("right_hand",) if right_rot else ())
         pos_rows = np.array([ROW[n] for n in pos_names])
         rot_rows = np.array([ROW[n] for n in rot_names])
-        jacobian_rows = np.concatenate([
-            (6 * pos_rows[:, None] + np.arange(3)).ravel(),
-            (6 * rot_rows[:, None] + 3 + np.arange(3)).ravel(),
-            6 * HEAD_ROW + 3 + np.arange(3),
-        ])
+        jacobian_rows = np.concatenate(
+            [
+                (6 * pos_rows[:, None] + np.arange(3)).ravel(),
+                (6 * rot_rows[:, None] + 3 + np.arange(3)).ravel(),
+                6 * HEAD_ROW + 3 + np.arange(3),
+            ]
+        )
         pos_weights = [weights_of[n].position_weight_per_m for n in pos_names]
         rot_weights = [weights_of[n].orientation_weight_per_rad for n in rot_names]
         gaze_weight = settings.head.direction_weight_per_rad
         row_weights = np.concatenate([np.repeat(pos_weights, 3), np.repeat(rot_weights, 3), np.full(3, gaze_weight)])
-        return cls(support, left_rot, right_rot, pos_names, pos_rows, rot_names, rot_rows, jacobian_rows, row_weights,
-                   tuple(w * w for w in pos_weights), tuple(w * w for w in rot_weights), gaze_weight * gaze_weight)
+        return cls(
+            support,
+            left_rot,
+            right_rot,
+            pos_names,
+            pos_rows,
+            rot_names,
+            rot_rows,
+            jacobian_rows,
+            row_weights,
+            tuple(w * w for w in pos_weights),
+            tuple(w * w for w in rot_weights),
+            gaze_weight * gaze_weight,
+        )
 
 
 class TickTargets:
@@ -77,8 +95,10 @@ class TickTargets:
 
     def __init__(self, targets: IKTargets, anchor: Pose, layout: TaskLayout) -> None:
         rot_sw = anchor.rot.T
-        offsets = np.array((targets.swing_foot.pos_m, targets.pelvis.pos_m,
-                            targets.left_hand_m, targets.right_hand_m)) - anchor.pos_m
+        offsets = (
+            np.array((targets.swing_foot.pos_m, targets.pelvis.pos_m, targets.left_hand_m, targets.right_hand_m))
+            - anchor.pos_m
+        )
         if float(np.abs(offsets).max()) > FARTHEST_TARGET_M:
             scale = np.abs(offsets).max(axis=1)
             far = scale > FARTHEST_TARGET_M
@@ -110,7 +130,7 @@ def _norms(vectors: list[list[float]]) -> list[float]:
 class TaskErrors:
     """Task errors at one configuration, in the trunk frame; norms as plain floats (cheap at this size)."""
 
-    __slots__ = ("position", "rotation", "gaze", "line_of_sight", "position_norm", "rotation_norm", "gaze_norm")
+    __slots__ = ("gaze", "gaze_norm", "line_of_sight", "position", "position_norm", "rotation", "rotation_norm")
 
     def __init__(self, frames: TrunkFrames, tick: TickTargets, layout: TaskLayout, support_row: int) -> None:
         rot_ts = frames.rot[support_row]

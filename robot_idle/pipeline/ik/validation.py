@@ -9,8 +9,8 @@ import numpy as np
 from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.rotations import ROTATION_ORTHONORMAL_TOLERANCE, is_rotation
-from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.targets import IKTargets
 
 
 def _shown(array: np.ndarray) -> str:
