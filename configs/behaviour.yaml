@@ -13,7 +13,7 @@ sim:                           # how the simulator mimics real servos and IMU
   imu_acc_noise_m_s2: 0.0
   imu_quat_noise_rad: 0.0
 
-stand:                         # quiet stance (robot_idle/control/stand.py, settle_shuffle.py)
+stand:                         # quiet stance (robot_idle/pipeline/control/stand.py, settle_shuffle.py)
   support_switch_hysteresis_m: 0.004  # the IK's base moves to the other foot once the CoM is this far past the middle
   shuffles:                    # settling shuffles: the weight goes onto one foot, the other shuffles (docs/moods.md)
     enabled: true
@@ -24,7 +24,7 @@ stand:                         # quiet stance (robot_idle/control/stand.py, sett
     quiet_between_s: 2.0       # quiet double stance between two cycles
     home_radius_m: 0.012       # a foot's new place stays this near its home spot
 
-balance:                       # --behaviour balance: corrective steps (robot_idle/control/balance_settings.py, docs/balance.md)
+balance:                       # --behaviour balance: corrective steps (robot_idle/pipeline/control/balance_settings.py, docs/balance.md)
   trigger:
     outside_support_m: 0.0     # step when the capture point leaves both soles' support polygon by this much
     max_steps: 2               # corrective steps in a row before the robot has stood settled
