@@ -21,7 +21,7 @@ joint targets sent to the servos:
               test windows told apart correctly (goal >= 90 %); and the same without
               the per-joint means (motion only, no posture).
 
-    python benchmarks/alive.py [--seconds 300] [--moods calm,tired] [--seed 0] [--json]
+    python benchmarks/alive.py [--robot default] [--seconds 300] [--moods calm,tired] [--seed 0] [--json] [--quick]
     python benchmarks/alive.py --clips docs/clips     # per mood: a contact sheet (PNG) and a short MP4
 """
 
@@ -71,10 +71,11 @@ class MoodRun:
     max_speed_rad_s: np.ndarray
 
 
-def run_mood(mood: str, seconds: float, seed: int) -> MoodRun:
+def run_mood(mood: str, seconds: float, seed: int, robot: str = "default") -> MoodRun:
     recorder = TargetRecorder()
     outcome = run_simulation(
-        SimOptions(seconds=seconds + SETTLE_S, behaviour="alive", mood=mood, seed=seed), extra_observers=(recorder,)
+        SimOptions(robot=robot, seconds=seconds + SETTLE_S, behaviour="alive", mood=mood, seed=seed),
+        extra_observers=(recorder,),
     )
     dt_s = outcome.report.seconds / max(outcome.report.ticks, 1)
     skip = round(SETTLE_S / dt_s)
@@ -221,14 +222,14 @@ class ClipRecorder:
                 renderer.close()
 
 
-def render_clips(moods: list[str], directory: Path, seed: int) -> list[Path]:
+def render_clips(moods: list[str], directory: Path, seed: int, robot: str = "default") -> list[Path]:
     """Per mood: ``NAME.png`` (frames every 2.5 s, left to right, top to bottom) and ``NAME.mp4``."""
     written = []
     for mood in moods:
         clip = ClipRecorder(directory / f"{mood}.mp4")
         try:
             run_simulation(
-                SimOptions(seconds=SETTLE_S + CLIP_S, behaviour="alive", mood=mood, seed=seed),
+                SimOptions(robot=robot, seconds=SETTLE_S + CLIP_S, behaviour="alive", mood=mood, seed=seed),
                 extra_observers=(clip,),
                 on_sim_ready=clip.attach,
             )
@@ -244,7 +245,11 @@ def render_clips(moods: list[str], directory: Path, seed: int) -> list[Path]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML")
     parser.add_argument("--seconds", type=float, default=300.0, help="simulated stance per mood (after 5 s settling)")
+    parser.add_argument(
+        "--quick", action="store_true", help="a smoke run for CI: two moods, 25 s each (figures not comparable)"
+    )
     parser.add_argument("--moods", default=None, help="comma-separated (default: every shipped mood)")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", action="store_true")
@@ -253,11 +258,14 @@ def main() -> None:
     )
     args = parser.parse_args()
     moods = args.moods.split(",") if args.moods else list(load_mood_library().names)
+    if args.quick:
+        # Long enough for the 10-150 s lags to exist (and 20 s windows to classify), short enough for CI.
+        args.seconds, moods = 25.0, moods[:2]
     if args.clips is not None:
-        for path in render_clips(moods, args.clips, args.seed):
+        for path in render_clips(moods, args.clips, args.seed, args.robot):
             print(f"{path}  {path.stat().st_size // 1024} KB")
         return
-    runs = [run_mood(m, args.seconds, args.seed) for m in moods]
+    runs = [run_mood(m, args.seconds, args.seed, args.robot) for m in moods]
     told = distinctness(runs, with_means=True) if len(runs) > 1 else {}
     told_motion = distinctness(runs, with_means=False) if len(runs) > 1 else {}
     table = []
@@ -280,6 +288,7 @@ def main() -> None:
         print(
             json.dumps(
                 {
+                    "robot": args.robot,
                     "seconds_per_mood": args.seconds,
                     "seed": args.seed,
                     "lags_s": LAGS_S,

@@ -5,7 +5,7 @@ same machine load), and times one ``solve`` per tick: the tick's IK with all fiv
 It then runs each solver alone over the same targets ("solo": nothing else between its ticks,
 warmer caches) and reports that median too.
 
-    python benchmarks/ik.py [--robot default] [--ticks 2000] [--json]
+    python benchmarks/ik.py [--robot default] [--ticks 2000] [--json] [--quick]
 
 Scenarios (100 Hz ticks):
   track   reachable whole-body motion: forward kinematics of every joint swinging around the
@@ -276,10 +276,13 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML")
     parser.add_argument("--ticks", type=int, default=2000, help="ticks per scenario (100 Hz)")
+    parser.add_argument("--quick", action="store_true", help="a smoke run for CI: 300 ticks per scenario")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--scenario", choices=SCENARIOS, action="append", help="run only these (repeatable)")
     parser.add_argument("--json", action="store_true", help="print JSON instead of a table")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.ticks = 300
     robot = RobotModel.load(args.robot)
     settings = IKSettings()
     rows: list[Row] = []
