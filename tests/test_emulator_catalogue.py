@@ -21,7 +21,7 @@ from robot_idle.servos.catalogue import (
     servo_model_by_number,
 )
 
-ALL_MODELS = ("XL330-M288", "XL430-W250", "XM430-W350", "AX-12A", "MX-28", "STS3215", "SCS0009")
+ALL_MODELS = ("XL330-M288", "XL430-W250", "XM430-W350", "XM540-W270", "AX-12A", "MX-28", "STS3215", "SCS0009")
 
 # Registers the stack uses, on every model.
 COMMON_REGISTERS = (
@@ -55,7 +55,7 @@ def test_every_model_loads_with_the_registers_the_stack_uses() -> None:
             assert model.has(register), f"{name} lacks {register}"
 
 
-@pytest.mark.parametrize("name", ["XL330-M288", "XL430-W250", "XM430-W350"])
+@pytest.mark.parametrize("name", ["XL330-M288", "XL430-W250", "XM430-W350", "XM540-W270"])
 def test_x_series_addresses(name: str) -> None:
     model = servo_model(name)
     expected = {

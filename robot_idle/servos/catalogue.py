@@ -147,6 +147,9 @@ class ServoModel:
     eeprom_guard: EepromGuard
     registers: Mapping[str, Register]
     baud_rates: Mapping[int, int]
+    # N m/rad holding a position at the factory P gain (a simulated position actuator's kp);
+    # None where no identification is known.
+    position_stiffness_nm_per_rad: float | None = None
 
     @property
     def rad_per_tick(self) -> float:
@@ -222,6 +225,7 @@ class _ModelEntry(BaseModel):
     nominal_voltage_v: float
     velocity_unit_rad_s: float
     eeprom_guard: EepromGuard
+    position_stiffness_nm_per_rad: float | None = None
     extra_registers: dict[str, _RegisterRow]
     defaults: dict[str, int]
 
@@ -230,6 +234,14 @@ class _ModelEntry(BaseModel):
     def _non_negative(cls, value: int) -> int:
         if value < 0:
             raise ValueError("must be >= 0")
+        return value
+
+    @field_validator("stall_torque_nm", "no_load_speed_rad_s", "position_stiffness_nm_per_rad")
+    @classmethod
+    def _positive(cls, value: float | None) -> float | None:
+        # Speed caps and force checks divide by and scale with these: zero or negative is a typo.
+        if value is not None and not (math.isfinite(value) and value > 0):
+            raise ValueError("must be a finite number > 0")
         return value
 
 
@@ -272,6 +284,7 @@ def _build_model(name: str, entry: _ModelEntry, parsed: _CatalogueFile, source: 
         nominal_voltage_v=entry.nominal_voltage_v,
         velocity_unit_rad_s=entry.velocity_unit_rad_s,
         eeprom_guard=entry.eeprom_guard,
+        position_stiffness_nm_per_rad=entry.position_stiffness_nm_per_rad,
         registers=types.MappingProxyType(dict(sorted(registers.items(), key=lambda item: item[1].address))),
         baud_rates=types.MappingProxyType(dict(parsed.baud_tables[entry.baud_table])),
     )

@@ -11,9 +11,17 @@
 # Protocol 1.0), Feetech SMS/STS and SCSCL memory tables (feetech-servo-sdk, lerobot's
 # tables used as a cross-check). Values differing per model are set in each model's
 # `defaults`.
+#
+# A model's actuator figures are the one place the stack learns a servo's physics: the IK's
+# speed cap, the safety filter's per-tick travel, bring-up moves and the simulator's encoder
+# read no_load_speed_rad_s and the encoder (resolution_ticks over span_deg) of the servo on
+# each joint, and `robot-idle check` compares an MJCF's actuators with stall_torque_nm
+# (forcerange) and position_stiffness_nm_per_rad (a position actuator's kp). The stiffness is
+# the shaft's N m/rad holding a position at the factory P gain, as the shipped MJCFs' MuJoCo
+# identifications give it; it is optional (no stiffness, no kp check).
 
 tables:
-  x_series:        # XL330 / XL430 / XM430, Protocol 2.0
+  x_series:        # XL330 / XL430 / XM430 / XM540, Protocol 2.0
     model_number:          [0,   2, eeprom, r,  0,    unsigned]
     model_information:     [2,   4, eeprom, r,  0,    unsigned]
     firmware_version:      [6,   1, eeprom, r,  48,   unsigned]
@@ -265,6 +273,7 @@ models:
     nominal_voltage_v: 11.1
     velocity_unit_rad_s: 0.023981
     eeprom_guard: torque_off
+    position_stiffness_nm_per_rad: 8.0
     extra_registers:
       present_load:    [126, 2, ram,    r,  0,    twos]
     defaults: {}
@@ -283,11 +292,34 @@ models:
     nominal_voltage_v: 12.0
     velocity_unit_rad_s: 0.023981
     eeprom_guard: torque_off
+    position_stiffness_nm_per_rad: 21.1
     extra_registers:
       current_limit:   [38,  2, eeprom, rw, 1193, unsigned]
       goal_current:    [102, 2, ram,    rw, 1193, twos]
       present_current: [126, 2, ram,    r,  0,    twos]
     defaults: {temperature_limit: 80, max_voltage_limit: 160, min_voltage_limit: 95, velocity_limit: 200,
+               position_p_gain: 800, position_d_gain: 0, velocity_i_gain: 1920}
+
+  XM540-W270:
+    vendor: dynamixel
+    protocol: "2.0"
+    model_number: 1120
+    table: x_series
+    baud_table: x_series
+    resolution_ticks: 4096
+    span_deg: 360.0
+    centre_tick: 2048
+    stall_torque_nm: 10.6
+    no_load_speed_rad_s: 3.1       # 30 rpm at 12 V
+    nominal_voltage_v: 12.0
+    velocity_unit_rad_s: 0.023981
+    eeprom_guard: torque_off
+    position_stiffness_nm_per_rad: 40.0
+    extra_registers:
+      current_limit:   [38,  2, eeprom, rw, 2047, unsigned]
+      goal_current:    [102, 2, ram,    rw, 2047, twos]
+      present_current: [126, 2, ram,    r,  0,    twos]
+    defaults: {temperature_limit: 80, max_voltage_limit: 160, min_voltage_limit: 95, velocity_limit: 128,
                position_p_gain: 800, position_d_gain: 0, velocity_i_gain: 1920}
 
   AX-12A:
