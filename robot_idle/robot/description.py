@@ -12,22 +12,29 @@ from pathlib import Path
 
 import pydantic
 
-from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
-
-
-class ServoSpec(StrictModel):
-    """What one joint's servo can do; bounds the safety filter and the IK's speed cap."""
-
-    stall_torque_nm: float = pydantic.Field(gt=0, le=200)
-    no_load_speed_rad_s: float = pydantic.Field(gt=0, le=100)
-    resolution_steps_per_rev: int = pydantic.Field(ge=256, le=1_048_576)
+from robot_idle.servos.catalogue import UnknownServoModel, catalogue
 
 
 class JointSpec(StrictModel):
-    servo: str
+    """One joint: the catalogue model of its servo, the MJCF actuator that stands for it, its range."""
+
+    servo: str = pydantic.Field(description="a servo model of the catalogue (robot_idle/servos/models.yaml)")
     actuator: str | None = None
     limits_rad: tuple[float, float] | None = None
+
+    @pydantic.field_validator("servo")
+    @classmethod
+    def _in_catalogue(cls, v: str) -> str:
+        # Speed, resolution and torque are the catalogue's: the description only names the model.
+        try:
+            return catalogue().model(v).name
+        except UnknownServoModel:
+            raise ValueError(
+                f"not a servo model of the catalogue; known models: {', '.join(catalogue().names)} "
+                "(a new model goes in robot_idle/servos/models.yaml)"
+            ) from None
 
     @pydantic.field_validator("limits_rad")
     @classmethod
@@ -97,7 +104,6 @@ class RobotDescription(StrictModel):
     name: str = pydantic.Field(min_length=1)
     mjcf: str
     trunk_body: str
-    servos: dict[str, ServoSpec] = pydantic.Field(min_length=1)
     joints: dict[str, JointSpec] = pydantic.Field(min_length=1)
     effectors: Effectors
     feet: Feet
@@ -106,12 +112,6 @@ class RobotDescription(StrictModel):
 
     @pydantic.model_validator(mode="after")
     def _cross_references(self) -> RobotDescription:
-        for joint, spec in self.joints.items():
-            if spec.servo not in self.servos:
-                raise ValueError(
-                    f"joint {joint!r} uses servo {spec.servo!r}, which is not under 'servos' "
-                    f"(defined: {', '.join(sorted(self.servos))})"
-                )
         for joint, value in self.stance_rad.items():
             if joint not in self.joints:
                 raise ValueError(f"stance_rad names {joint!r}, which is not under 'joints'")
@@ -155,4 +155,14 @@ def resolve_robot_path(name_or_path: str | Path) -> Path:
 def load_robot(name_or_path: str | Path) -> tuple[RobotDescription, Path]:
     """The validated description and the absolute path of the file it came from."""
     path = resolve_robot_path(name_or_path)
-    return load_yaml_model(path, RobotDescription), path
+    data = read_yaml(path)
+    if isinstance(data, dict) and "servos" in data:
+        # Descriptions used to carry their own servo figures; a second copy of the catalogue's
+        # numbers that nothing compared is what this key was, so it is refused with the fix.
+        raise ConfigError(
+            str(path),
+            "servos",
+            "servo figures come from the catalogue (robot_idle/servos/models.yaml): delete this section; "
+            "each joints.<name>.servo names a catalogue model",
+        )
+    return validate_model(str(path), data, RobotDescription), path

@@ -3,10 +3,16 @@
 It resolves every name of the description to MuJoCo indices once, checks that they
 exist (a ModelError names what is missing and in which file), and offers the robot's
 joint limits, servo limits, stance and frames as arrays in the stack's joint order.
+
+Servo figures (speed, encoder step) come from the servo catalogue, for the model on each
+joint: the description's, or the one a hardware file fits instead (``fitted_servos``). Every
+speed cap of the stack (IK, safety filter, bring-up, gestures) reads ``max_speed_rad_s``.
 """
 
 from __future__ import annotations
 
+import types
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,7 +21,21 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.actuator_check import actuator_findings
 from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
+from robot_idle.servos.catalogue import ServoModel, UnknownServoModel, catalogue
+
+
+def compile_mjcf(description: RobotDescription, description_path: Path) -> mujoco.MjModel:
+    """The description's MJCF, compiled; a missing file or a compile error is a one-line ModelError."""
+    mjcf = (description_path.parent / description.mjcf).resolve()
+    if not mjcf.is_file():
+        raise ModelError(f"{description_path}: mjcf: file not found: {mjcf}")
+    try:
+        return mujoco.MjModel.from_xml_path(str(mjcf))
+    except ValueError as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
+        raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None
 
 
 @dataclass(frozen=True)
@@ -46,12 +66,23 @@ class FootGeometry:
 class RobotModel:
     """A robot's MJCF and description, with indices and limits in the stack's joint order."""
 
-    def __init__(self, description: RobotDescription, description_path: Path, model: mujoco.MjModel) -> None:
+    def __init__(
+        self,
+        description: RobotDescription,
+        description_path: Path,
+        model: mujoco.MjModel,
+        fitted_servos: Mapping[str, str] | None = None,
+    ) -> None:
+        """``fitted_servos``: joint -> catalogue model actually fitted, where it is not the
+        description's (a hardware file's models); the MJCF is still checked against the
+        description's servos, which its actuators stand for."""
         self.description = description
         self.description_path = description_path
         self.mjcf_path = (description_path.parent / description.mjcf).resolve()
         self.model = model
         where = str(description_path)
+        self.fitted_servos: Mapping[str, str] = types.MappingProxyType(dict(fitted_servos or {}))
+        self.servo_models: tuple[ServoModel, ...] = self._servo_models(where)
 
         def need(kind: mujoco.mjtObj, name: str, key: str) -> int:
             idx = mujoco.mj_name2id(model, kind, name)
@@ -108,13 +139,19 @@ class RobotModel:
                     f"{where}: joints.{name}: the MJCF joint is unlimited; give limits_rad: [lower, upper] for it"
                 )
             lower[i], upper[i] = lo, hi
-            servo = description.servos[spec.servo]
+            servo = self.servo_models[i]
             speed[i] = servo.no_load_speed_rad_s
-            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev
+            resolution[i] = servo.rad_per_tick
         self.lower_rad = lower
         self.upper_rad = upper
         self.max_speed_rad_s = speed
         self.encoder_step_rad = resolution
+
+        # The MJCF's actuators must simulate the servos the description names (the fix is in the MJCF).
+        errors = [f.message for f in actuator_findings(description, model) if f.is_error]
+        if errors:
+            more = f" (and {len(errors) - 1} more; `robot-idle check` lists them all)" if len(errors) > 1 else ""
+            raise ModelError(f"{self.mjcf_path}: {errors[0]}{more}")
 
         self.trunk_body_id = need(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body, "trunk_body")
         self.free_joint_id = self._free_joint_of(self.trunk_body_id, where)
@@ -161,6 +198,31 @@ class RobotModel:
             stance[i] = value
         self.stance_rad = stance
 
+    def _servo_models(self, where: str) -> tuple[ServoModel, ...]:
+        """The catalogue model on each joint, in joint order: fitted where given, else described."""
+        joints = self.description.joints
+        for joint in self.fitted_servos:
+            if joint not in joints:
+                raise ModelError(
+                    f"{where}: fitted servo for {joint!r}, which is not a joint; joints: {', '.join(joints)}"
+                )
+        models = []
+        for joint, spec in joints.items():
+            name = self.fitted_servos.get(joint, spec.servo)
+            try:
+                models.append(catalogue().model(name))
+            except UnknownServoModel as exc:
+                raise ModelError(f"{where}: joints.{joint}: {exc}") from None
+        return tuple(models)
+
+    def with_model(self, model: mujoco.MjModel) -> RobotModel:
+        """The same robot and servos bound to another compiled model (e.g. the MJCF in a scene)."""
+        return RobotModel(self.description, self.description_path, model, self.fitted_servos)
+
+    def servo_model(self, joint: str) -> ServoModel:
+        """The catalogue model of the servo on ``joint`` (fitted, else described)."""
+        return self.servo_models[self.joint_index(joint)]
+
     def _free_joint_of(self, body_id: int, where: str) -> int:
         m = self.model
         for jid in range(m.njnt):
@@ -169,18 +231,10 @@ class RobotModel:
         raise ModelError(f"{where}: trunk_body: body {m.body(body_id).name!r} has no free joint (the floating base)")
 
     @classmethod
-    def load(cls, name_or_path: str | Path) -> RobotModel:
-        """Load a robot by shipped name or path to its YAML."""
+    def load(cls, name_or_path: str | Path, fitted_servos: Mapping[str, str] | None = None) -> RobotModel:
+        """Load a robot by shipped name or path to its YAML (``fitted_servos``: see ``__init__``)."""
         description, path = load_robot(name_or_path)
-        mjcf = (path.parent / description.mjcf).resolve()
-        if not mjcf.is_file():
-            raise ModelError(f"{path}: mjcf: file not found: {mjcf}")
-        try:
-            model = mujoco.MjModel.from_xml_path(str(mjcf))
-        except ValueError as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
-            raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None
-        return cls(description, path, model)
+        return cls(description, path, compile_mjcf(description, path), fitted_servos)
 
     @property
     def name(self) -> str:

@@ -97,7 +97,7 @@ class MujocoSim(Backend):
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         # Indices re-resolved on the composed model (the scene may add geoms and bodies).
-        self.robot = RobotModel(robot.description, robot.description_path, self.model)
+        self.robot = robot.with_model(self.model)
         self._clock = SimClock(self)
         self._rng = np.random.default_rng(self.settings.seed)
         self._pending: collections.deque[np.ndarray] = collections.deque()

@@ -4,13 +4,12 @@ name: default
 mjcf: humanoid.xml            # relative to this file
 trunk_body: pelvis            # the rigid trunk (carries the IMU); its free joint is the floating base
 
-# Servo classes used below: what the actuator in the MJCF stands for.
-servos:
-  XM430-W350: {stall_torque_nm: 4.1, no_load_speed_rad_s: 4.8, resolution_steps_per_rev: 4096}
-  XL430-W250: {stall_torque_nm: 1.4, no_load_speed_rad_s: 6.0, resolution_steps_per_rev: 4096}
-
 # Joint order here is the order of every joint array in the stack (and on the bus).
-# actuator defaults to the joint's name; limits_rad defaults to the MJCF range (and must lie inside it).
+# servo names a model of the servo catalogue (robot_idle/servos/models.yaml), whose speed,
+# encoder and stall torque the stack uses; the MJCF actuator must agree with it (forcerange =
+# stall torque; `robot-idle check` compares them). A hardware file may fit another model
+# (its servo_substitutions key). actuator defaults to the joint's name; limits_rad defaults
+# to the MJCF range (and must lie inside it).
 joints:
   l_hip_yaw:        {servo: XL430-W250}
   l_hip_roll:       {servo: XM430-W350}

@@ -4,11 +4,6 @@ name: tall
 mjcf: humanoid.xml            # relative to this file
 trunk_body: pelvis            # the rigid trunk (carries the IMU); its free joint is the floating base
 
-servos:
-  XM540-W270: {stall_torque_nm: 10.6, no_load_speed_rad_s: 3.1, resolution_steps_per_rev: 4096}
-  XM430-W350: {stall_torque_nm: 4.1, no_load_speed_rad_s: 4.8, resolution_steps_per_rev: 4096}
-  XL430-W250: {stall_torque_nm: 1.4, no_load_speed_rad_s: 6.0, resolution_steps_per_rev: 4096}
-
 joints:
   l_hip_yaw:        {servo: XM430-W350}
   l_hip_roll:       {servo: XM540-W270}
