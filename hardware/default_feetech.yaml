@@ -3,6 +3,13 @@
 # from a 2S LiPo. See docs/bring-up.md.
 robot: default
 
+# The robot description names Dynamixel X servos; this build fits STS3215 on every joint.
+# Declared here, the swap is checked (each joint's model below must be the substitute) and
+# the IK's speed cap, the safety filter and the bring-up moves use the STS3215's 4.72 rad/s.
+servo_substitutions:
+  XL430-W250: STS3215
+  XM430-W350: STS3215
+
 bus:
   vendor: feetech             # STS is little-endian, SCS big-endian: taken from the servo model
   port: /dev/ttyACM0

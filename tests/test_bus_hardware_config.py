@@ -8,6 +8,7 @@ import pytest
 import yaml
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE
 
+from robot_idle.app.hardware_factory import load_robot_for
 from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.errors import ConfigError
 
@@ -109,3 +110,66 @@ def test_rest_pose_names_an_unknown_joint(tmp_path: Path) -> None:
 
 def test_imu_kind_is_checked(tmp_path: Path) -> None:
     _expect(tmp_path, lambda d: d.update(imu={"kind": "bno055"}), "imu", "bno055")
+
+
+# --- the servo on each joint: the description's model, or a declared substitute ---------------------
+
+
+def test_model_other_than_the_descriptions_is_refused_with_the_fix(tmp_path: Path) -> None:
+    # l_knee is an XM430-W350 in the robot description; an XL430-W250 speaks the same protocol.
+    _expect(
+        tmp_path,
+        lambda d: d["joints"]["l_knee"].update(model="XL430-W250"),
+        "joints.l_knee.model",
+        "XL430-W250 is not the XM430-W350",
+        "servo_substitutions: {XM430-W350: XL430-W250}",
+    )
+
+
+def _xm430_joints(data: dict) -> list[str]:
+    return [joint for joint, spec in data["joints"].items() if spec["model"] == "XM430-W350"]
+
+
+def _substitute_xl430_for_xm430(data: dict) -> None:
+    data["servo_substitutions"] = {"XM430-W350": "XL430-W250"}
+    for joint in _xm430_joints(data):
+        data["joints"][joint]["model"] = "XL430-W250"
+
+
+def test_declared_substitution_loads_and_its_speeds_reach_the_robot(tmp_path: Path, default_robot) -> None:
+    path = _broken(tmp_path, _substitute_xl430_for_xm430)
+    hw = load_hardware(path)
+    robot = load_robot_for(hw, path)
+    knee = robot.joint_index("l_knee")
+    assert hw.joint_servos()["l_knee"] == "XL430-W250" and robot.servo_model("l_knee").name == "XL430-W250"
+    assert default_robot.max_speed_rad_s[knee] == 4.8  # the description's XM430-W350...
+    assert robot.max_speed_rad_s[knee] == 6.0  # ...the fitted XL430-W250's speed is the one used
+    assert robot.description.joints["l_knee"].servo == "XM430-W350"  # the MJCF still stands for it
+
+
+def test_substituted_joint_left_on_the_old_model_is_named(tmp_path: Path) -> None:
+    def edit(d: dict) -> None:
+        _substitute_xl430_for_xm430(d)
+        d["joints"]["r_knee"]["model"] = "XM430-W350"
+
+    _expect(tmp_path, edit, "joints.r_knee.model", "replaces XM430-W350 with XL430-W250", "fit XL430-W250 here")
+
+
+def test_substitution_of_a_servo_the_robot_does_not_use_is_named(tmp_path: Path) -> None:
+    _expect(
+        tmp_path,
+        lambda d: d.update(servo_substitutions={"XL330-M288": "XL430-W250"}),
+        "servo_substitutions.XL330-M288",
+        "names no XL330-M288",
+        "remove the entry",
+    )
+
+
+def test_substitution_to_an_unknown_model_lists_the_known_ones(tmp_path: Path) -> None:
+    _expect(
+        tmp_path,
+        lambda d: d.update(servo_substitutions={"XM430-W350": "XM999"}),
+        "servo_substitutions.XM430-W350",
+        "XM999",
+        "STS3215",
+    )

@@ -88,6 +88,21 @@ def test_normal_run_rests_and_turns_torque_off(tmp_path, base, default_robot) ->
     assert goals[-1] == pytest.approx(2048 + rest[index] / model.rad_per_tick, abs=1)
 
 
+@pytest.mark.parametrize(
+    ("base", "head_servo_rad_s"), [(DYNAMIXEL_FILE, 6.0), (FEETECH_FILE, 4.72)], ids=["xl430", "sts3215"]
+)
+def test_start_move_is_timed_by_the_servo_on_the_bus(tmp_path, base, head_servo_rad_s, default_robot) -> None:
+    # The head pan starts 1 rad from its stance, the farthest of all joints; at full speed the
+    # minimum-jerk move needs 1.875 rad / (servo speed): 0.31 s on the XL430, 0.40 s on the STS3215.
+    start = default_robot.stance_rad.copy()
+    start[default_robot.joint_index("head_pan")] += 1.0
+    quick = {"stance_move_s": 0.05, "max_speed_fraction": 1.0}
+    result, messages, *_ = _run(tmp_path, base, default_robot, seconds=0.1, q_start=start, startup=quick)
+    assert result.outcome is Outcome.COMPLETED, result.message
+    expected = move_duration_s(np.zeros(1), np.ones(1), 0.05, np.array([head_servo_rad_s]), 1.0)
+    assert any(m.startswith(f"moving to the stance over {expected:.1f} s") for m in messages), messages
+
+
 def test_joint_outside_its_limits_refuses_to_start(tmp_path, default_robot) -> None:
     start = default_robot.stance_rad.copy()
     knee = default_robot.joint_index("r_knee")

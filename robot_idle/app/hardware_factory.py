@@ -10,7 +10,7 @@ import importlib
 from collections.abc import Callable
 from pathlib import Path
 
-from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig
+from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig, robot_reference
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
@@ -37,6 +37,16 @@ IMU_SOURCES: dict[type, Callable[..., ImuSource]] = {
 def backend_class(vendor: str) -> type[ServoBusBackend]:
     module_name, class_name = BACKENDS[vendor]
     return getattr(importlib.import_module(module_name), class_name)
+
+
+def load_robot_for(hardware: HardwareConfig, hardware_path: Path, robot: str | Path | None = None) -> RobotModel:
+    """The robot the file names (or ``robot``), with the file's servos on its joints.
+
+    On real servos every speed cap (IK, safety filter, bring-up moves) must be the servo
+    actually fitted: this is the one place a hardware run's robot model is made.
+    """
+    reference = robot if robot is not None else robot_reference(hardware, hardware_path)
+    return RobotModel.load(reference, fitted_servos=hardware.joint_servos())
 
 
 def make_imu(hardware: HardwareConfig, disabled: bool = False) -> ImuSource:

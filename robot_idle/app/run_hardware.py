@@ -13,19 +13,21 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from robot_idle.app.hardware_factory import make_backend, make_imu
-from robot_idle.app.settings import load_settings
+from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
+from robot_idle.app.settings import BehaviourSettings, load_settings
 from robot_idle.app.simulate import make_behaviour, make_safety
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
-from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.bus.servo_bus import BusStats, ServoBusBackend
 from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summary, save_report
 from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
-from robot_idle.imu.sources import NoImu
+from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.fall_guard import FallGuard
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
+from robot_idle.runtime.safety import SafetyFilter
 
 # Which exception means which ending; checked in order (subclasses first).
 OUTCOMES: tuple[tuple[type[BaseException], Outcome], ...] = (
@@ -65,6 +67,35 @@ class HardwareOutcome:
     outputs: dict[str, Path] = field(default_factory=dict)
 
 
+@dataclass
+class HardwareRun:
+    """A run's parts, made from its files before the port opens (the bus is not yet connected)."""
+
+    hardware: HardwareConfig
+    robot: RobotModel  # with the file's servos fitted: its speeds are the servos on the bus
+    settings: BehaviourSettings
+    behaviour: Behaviour
+    safety: SafetyFilter
+    imu: ImuSource
+    backend: ServoBusBackend
+    signals: StopSignals
+    bringup: Bringup
+
+
+def assemble(options: HardwareOptions, say: Callable[[str], None] = print) -> HardwareRun:
+    """Everything that can be wrong in files is checked here, before the port is opened."""
+    hw = load_hardware(options.hardware)
+    robot = load_robot_for(hw, Path(options.hardware))
+    settings = load_settings(options.settings_path)
+    behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
+    safety = make_safety(robot, settings)
+    imu = make_imu(hw, disabled=options.imu_off)
+    backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
+    signals = StopSignals()
+    bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)
+    return HardwareRun(hw, robot, settings, behaviour, safety, imu, backend, signals, bringup)
+
+
 def _outcome_of(error: BaseException) -> Outcome:
     for kind, outcome in OUTCOMES:
         if isinstance(error, kind):
@@ -79,14 +110,17 @@ def run_on_hardware(
     stop_requested: Callable[[], bool] = lambda: False,
 ) -> HardwareOutcome:
     """Bring the robot up, run the behaviour, bring it down; never leaves torque in a bad state."""
-    # Everything that can be wrong in files is checked before the port is opened.
-    hw = load_hardware(options.hardware)
-    robot = RobotModel.load(robot_reference(hw, Path(options.hardware)))
-    settings = load_settings(options.settings_path)
-    behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
-    safety = make_safety(robot, settings)
-    imu = make_imu(hw, disabled=options.imu_off)
-    backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
+    parts = assemble(options, say)
+    hw, robot, settings, behaviour, safety, imu, backend = (
+        parts.hardware,
+        parts.robot,
+        parts.settings,
+        parts.behaviour,
+        parts.safety,
+        parts.imu,
+        parts.backend,
+    )
+    signals, bringup = parts.signals, parts.bringup
     _announce(backend, say)
 
     monitor = HardwareMonitor(robot.lower_rad, robot.upper_rad)
@@ -96,8 +130,6 @@ def run_on_hardware(
         observers.append(FallGuard(hw.safety.fall_tilt_deg, hw.safety.fall_confirm_s))
     elif hw.safety.stop_when_fallen:
         say("fall detection: off (it needs the IMU)")
-    signals = StopSignals()
-    bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)
     outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None
     rested = False
     wall0 = time.perf_counter()

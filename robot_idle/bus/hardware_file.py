@@ -5,6 +5,11 @@ baud), the IMU, each joint's servo (id, model, direction, offset), and the start
 shutdown, safety and monitoring settings. ``load_hardware(path)`` validates it all,
 including against the servo catalogue and the robot description it names, and raises a
 one-line ``ConfigError`` naming file, key, bad value and what is allowed.
+
+Each joint's ``model`` is the servo actually on the bus. It must be the model the robot
+description names for that joint, unless the file declares the swap in
+``servo_substitutions`` (described model -> fitted model); then the fitted servo's speed
+and encoder are the ones every speed cap uses on this robot (``joint_servos``).
 """
 
 from __future__ import annotations
@@ -134,6 +139,10 @@ class MonitoringConfig(StrictModel):
 
 class HardwareConfig(StrictModel):
     robot: str = pydantic.Field(min_length=1, description="robot description: shipped name or path")
+    servo_substitutions: dict[str, str] = pydantic.Field(
+        default_factory=dict,
+        description="servo model the robot description names -> the model fitted instead on this robot",
+    )
     bus: BusConfig
     imu: ImuConfig = NoImuConfig(kind="none")
     joints: dict[str, JointBusConfig] = pydantic.Field(min_length=1)
@@ -149,6 +158,10 @@ class HardwareConfig(StrictModel):
     def servo_model(self, joint: str) -> ServoModel:
         """The catalogue model of a joint's servo (names validated at load)."""
         return catalogue().model(self.joints[joint].model)
+
+    def joint_servos(self) -> dict[str, str]:
+        """Joint -> catalogue name of the servo fitted on it (for ``RobotModel``'s fitted_servos)."""
+        return {joint: self.servo_model(joint).name for joint in self.joints}
 
     def summary(self) -> str:
         """One line: bus, servo count by model, IMU."""
@@ -245,6 +258,20 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
         )
 
 
+def _check_substitution_names(file: str, hw: HardwareConfig) -> None:
+    known = catalogue()
+    for described, fitted in hw.servo_substitutions.items():
+        for name in (described, fitted):
+            try:
+                known.model(name)
+            except UnknownServoModel:
+                raise ConfigError(
+                    file,
+                    f"servo_substitutions.{described}",
+                    f"unknown servo model {name!r}; known models: {', '.join(known.names)}",
+                ) from None
+
+
 def _check_ids(file: str, hw: HardwareConfig) -> None:
     owner: dict[int, str] = {}
     for joint, spec in hw.joints.items():
@@ -257,27 +284,96 @@ def _check_ids(file: str, hw: HardwareConfig) -> None:
         owner[spec.id] = joint
 
 
-def _check_against_robot(file: str, hw: HardwareConfig, robot: RobotDescription) -> None:
+def robot_mismatches(file: str, hw: HardwareConfig, robot: RobotDescription) -> list[ConfigError]:
+    """Every way the file disagrees with the robot description, each as a one-line error."""
+    problems: list[ConfigError] = []
     described = list(robot.joints)
     missing = [j for j in described if j not in hw.joints]
     if missing:
-        raise ConfigError(
-            file,
-            "joints",
-            f"robot {robot.name!r} has joints with no servo here: {', '.join(missing)}; every joint needs an entry",
+        problems.append(
+            ConfigError(
+                file,
+                "joints",
+                f"robot {robot.name!r} has joints with no servo here: {', '.join(missing)}; every joint needs an entry",
+            )
         )
     for joint in hw.joints:
         if joint not in robot.joints:
-            raise ConfigError(
-                file,
-                f"joints.{joint}",
-                f"robot {robot.name!r} has no joint {joint!r}; its joints: {', '.join(described)}",
+            problems.append(
+                ConfigError(
+                    file,
+                    f"joints.{joint}",
+                    f"robot {robot.name!r} has no joint {joint!r}; its joints: {', '.join(described)}",
+                )
             )
     for joint, value in hw.shutdown.rest_pose.items():
         if joint not in robot.joints:
-            raise ConfigError(file, f"shutdown.rest_pose.{joint}", f"robot {robot.name!r} has no joint {joint!r}")
-        if not math.isfinite(value):
-            raise ConfigError(file, f"shutdown.rest_pose.{joint}", f"bad value {value}: must be a finite angle in rad")
+            problems.append(
+                ConfigError(file, f"shutdown.rest_pose.{joint}", f"robot {robot.name!r} has no joint {joint!r}")
+            )
+        elif not math.isfinite(value):
+            problems.append(
+                ConfigError(file, f"shutdown.rest_pose.{joint}", f"bad value {value}: must be a finite angle in rad")
+            )
+    problems.extend(servo_mismatches(file, hw, robot))
+    return problems
+
+
+def servo_mismatches(file: str, hw: HardwareConfig, robot: RobotDescription) -> list[ConfigError]:
+    """Joints whose fitted model is neither the description's nor its declared substitute.
+
+    A servo's speed, encoder and torque follow its model, so a silent swap would leave the
+    speed caps computed for a servo that is not there; a declared one makes them follow the
+    fitted servo.
+    """
+    known = catalogue()
+    substitutions = {known.model(k).name: known.model(v).name for k, v in hw.servo_substitutions.items()}
+    used = {spec.servo for spec in robot.joints.values()}
+    problems: list[ConfigError] = []
+    for described in substitutions:
+        if described not in used:
+            problems.append(
+                ConfigError(
+                    file,
+                    f"servo_substitutions.{described}",
+                    f"robot {robot.name!r} names no {described} on any joint (its servos: {', '.join(sorted(used))}); "
+                    "remove the entry",
+                )
+            )
+    for joint, spec in robot.joints.items():
+        if joint not in hw.joints:
+            continue
+        fitted = hw.servo_model(joint).name
+        wanted = substitutions.get(spec.servo, spec.servo)
+        if fitted == wanted:
+            continue
+        if spec.servo in substitutions:
+            fix = (
+                f"servo_substitutions replaces {spec.servo} with {wanted}: fit {wanted} here, "
+                f"or correct the substitution"
+            )
+        else:
+            fix = (
+                f"fit {spec.servo}, or declare the swap so the speed caps follow the fitted servo: "
+                f"servo_substitutions: {{{spec.servo}: {fitted}}}"
+            )
+        problems.append(
+            ConfigError(
+                file,
+                f"joints.{joint}.model",
+                f"{fitted} is not the {spec.servo} robot {robot.name!r} names for this joint "
+                f"(joints.{joint}.servo); {fix}",
+            )
+        )
+    return problems
+
+
+def _check_against_robot(file: str, hw: HardwareConfig, robot: RobotDescription) -> None:
+    problems = robot_mismatches(file, hw, robot)
+    if problems:
+        first = problems[0]
+        more = f" (and {len(problems) - 1} more; `robot-idle check` lists them all)" if len(problems) > 1 else ""
+        raise ConfigError(first.file, first.key, first.message + more)
 
 
 def joint_units(
@@ -311,6 +407,7 @@ def validate_hardware(file: str, data: object) -> HardwareConfig:
     _check_safety(file, hw)
     _check_ids(file, hw)
     _check_models(file, hw)
+    _check_substitution_names(file, hw)
     return hw
 
 

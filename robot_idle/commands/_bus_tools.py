@@ -10,8 +10,8 @@ import sys
 from dataclasses import dataclass
 from pathlib import Path
 
-from robot_idle.app.hardware_factory import make_backend
-from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_reference
+from robot_idle.app.hardware_factory import load_robot_for, make_backend
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.latency_timer import check_latency_timer
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.imu.sources import NoImu
@@ -38,7 +38,7 @@ def open_bus(args: argparse.Namespace) -> OpenBus:
     """Load the file and its robot, open the port, ping every servo (named if missing)."""
     path = Path(args.hardware)
     hardware = load_hardware(path)
-    robot = RobotModel.load(robot_reference(hardware, path))
+    robot = load_robot_for(hardware, path)
     backend = make_backend(hardware, path, robot, port=args.port, imu=NoImu(), say=say)
     say(check_latency_timer(backend.port).message())
     try:

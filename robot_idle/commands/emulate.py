@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import yaml
 
-from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware, robot_reference
+from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.errors import ConfigError
@@ -108,10 +108,18 @@ def run(args: argparse.Namespace) -> int:
             _rehearsal_note(args, hardware, path, bus.port, None)
             _wait(stop, args.seconds, bus.raise_if_failed)
             return 0
-        from robot_idle.robot.model import RobotModel
+        from robot_idle.app.hardware_factory import load_robot_for
         from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
 
-        sim = MujocoSim(RobotModel.load(args.robot or robot_reference(hardware, path)))
+        sim = MujocoSim(load_robot_for(hardware, path, args.robot))
+        if hardware.servo_substitutions:
+            swaps = ", ".join(f"{a} -> {b}" for a, b in hardware.servo_substitutions.items())
+            print(
+                f"emulate: the servos are the file's ({swaps}); the simulated actuators keep the torque and "
+                "stiffness of the robot description's servos",
+                file=sys.stderr,
+                flush=True,
+            )
         with SimCoupling(bus, sim, links_from_hardware(hardware)) as coupling:
             imu = _imu_emulator(hardware, coupling)
             try:

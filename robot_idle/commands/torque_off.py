@@ -5,13 +5,12 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from robot_idle.app.hardware_factory import make_backend
-from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.app.hardware_factory import load_robot_for, make_backend
+from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.bus.tools.scan import scan_passes
 from robot_idle.commands._bus_tools import say
 from robot_idle.errors import ConfigError
 from robot_idle.imu.sources import NoImu
-from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import catalogue
 
 
@@ -40,7 +39,7 @@ def run(args: argparse.Namespace) -> int:
 
 def _with_file(args: argparse.Namespace) -> int:
     hardware = load_hardware(args.hardware)
-    robot = RobotModel.load(robot_reference(hardware, Path(args.hardware)))
+    robot = load_robot_for(hardware, Path(args.hardware))
     messages: list[str] = []
     backend = make_backend(hardware, Path(args.hardware), robot, port=args.port, imu=NoImu(), say=messages.append)
     try:

@@ -116,6 +116,11 @@ class WholeBodyIK:
         return self._q
 
     @property
+    def speed_cap_rad_s(self) -> np.ndarray:
+        """Per joint, the fastest the solution may move: the servo's speed times speed_cap_scale."""
+        return self._speed_rad_s.copy()
+
+    @property
     def support_anchor(self) -> Pose:
         """Where the support foot is held in the world."""
         return self._anchor
