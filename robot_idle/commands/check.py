@@ -1,18 +1,24 @@
-"""``robot-idle check ROBOT.yaml [--hardware FILE]``: validate a robot (and its bus file), in words."""
+"""``robot-idle check ROBOT.yaml [--hardware FILE]``: validate a robot (and its bus file), in words.
+
+Every problem is listed at once: names the MJCF lacks, MJCF actuators that disagree with the
+servo catalogue (force limit, ctrlrange; a far-off kp is a warning), and a hardware file's
+servos that are neither the description's nor a declared substitute.
+"""
 
 from __future__ import annotations
 
 import argparse
-import importlib
 from pathlib import Path
 
 import mujoco
 import numpy as np
 
-from robot_idle.errors import ConfigError
+from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_mismatches, validate_hardware
+from robot_idle.config.loader import read_yaml
 from robot_idle.geometry.side import Side
+from robot_idle.robot.actuator_check import actuator_findings
 from robot_idle.robot.description import RobotDescription, load_robot
-from robot_idle.robot.model import RobotModel
+from robot_idle.robot.model import RobotModel, compile_mjcf
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -22,9 +28,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def missing_names(description: RobotDescription, mjcf: Path) -> list[str]:
+def missing_names(description: RobotDescription, model: mujoco.MjModel) -> list[str]:
     """Every name the description uses that the MJCF lacks, as sentences."""
-    model = mujoco.MjModel.from_xml_path(str(mjcf))
     problems: list[str] = []
 
     def has(kind: mujoco.mjtObj, name: str) -> bool:
@@ -66,25 +71,51 @@ def missing_names(description: RobotDescription, mjcf: Path) -> list[str]:
     return problems
 
 
+def servo_problems(
+    description: RobotDescription, model: mujoco.MjModel, mjcf: Path, hardware: tuple[Path, HardwareConfig] | None
+) -> tuple[list[str], list[str]]:
+    """(problems, warnings): the MJCF's actuators against the catalogue, the hardware file's servos
+    against the description, each a sentence with the fix."""
+    findings = actuator_findings(description, model)
+    problems = [f"{mjcf.name}: {f.message}" for f in findings if f.is_error]
+    warnings = [f"{mjcf.name}: {f.message}" for f in findings if not f.is_error]
+    if hardware is not None:
+        path, config = hardware
+        problems.extend(str(error) for error in robot_mismatches(str(path), config, description))
+    return problems, warnings
+
+
 def run(args: argparse.Namespace) -> int:
     description, path = load_robot(args.robot)
+    model = compile_mjcf(description, path)
     mjcf = (path.parent / description.mjcf).resolve()
-    if not mjcf.is_file():
-        raise ConfigError(str(path), "mjcf", f"file not found: {mjcf}")
-    problems = missing_names(description, mjcf)
+    hardware = None
+    if args.hardware is not None:
+        # The file's own schema and catalogue checks stop at the first error; its agreement
+        # with the robot is listed with everything else below.
+        hardware = (args.hardware, validate_hardware(str(args.hardware), read_yaml(args.hardware)))
+    problems = missing_names(description, model)
+    disagreements, warnings = servo_problems(description, model, mjcf, hardware)
+    problems += disagreements
     if problems:
         print(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}:")
         for problem in problems:
             print(f"  - {problem}")
+        _print_warnings(warnings)
         return 2
-    robot = RobotModel.load(path)
+    fitted = hardware[1].joint_servos() if hardware is not None else None
+    robot = RobotModel.load(path, fitted_servos=fitted)
     print(f"{path}: robot {robot.name!r} OK")
     print(f"  MJCF {robot.mjcf_path} ({robot.model.nq} qpos, {robot.model.nu} actuators, {robot.total_mass_kg:.2f} kg)")
-    print(f"  {robot.n_joints} joints, all limited:")
+    servos_of = f"the servos {args.hardware} fits" if hardware is not None else "the description's servos"
+    print(f"  {robot.n_joints} joints, all limited; speeds are the catalogue's for {servos_of}:")
     for i, name in enumerate(robot.joint_names):
+        servo = robot.servo_models[i]
+        described = description.joints[name].servo
+        swapped = f" (for {described})" if servo.name != described else ""
         print(
             f"    {name:<20} [{robot.lower_rad[i]:+.2f}, {robot.upper_rad[i]:+.2f}] rad  "
-            f"stance {robot.stance_rad[i]:+.2f}  max {robot.max_speed_rad_s[i]:.1f} rad/s"
+            f"stance {robot.stance_rad[i]:+.2f}  {servo.name}{swapped} {robot.max_speed_rad_s[i]:.2f} rad/s"
         )
     for key, frame in robot.effector_frames.items():
         print(f"  effector {key:<10} -> {frame.name}")
@@ -95,8 +126,13 @@ def run(args: argparse.Namespace) -> int:
     print(f"  IMU at {robot.imu_frame.name} ({imu})")
     if np.any(robot.stance_rad == robot.lower_rad) or np.any(robot.stance_rad == robot.upper_rad):
         print("  note: the stance puts some joint exactly at a limit; the safety margin will pull it inside")
-    if args.hardware is not None:
-        hardware = importlib.import_module("robot_idle.bus.hardware_file")
-        config = hardware.load_hardware(args.hardware, robot=robot)
+    if hardware is not None:
+        config = load_hardware(args.hardware, robot=robot)  # the encoder ranges need the bound robot
         print(f"{args.hardware}: hardware file OK ({config.summary()})")
+    _print_warnings(warnings)
     return 0
+
+
+def _print_warnings(warnings: list[str]) -> None:
+    for warning in warnings:
+        print(f"  warning: {warning}")
