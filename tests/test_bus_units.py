@@ -23,10 +23,18 @@ def _units(model, direction: int, offset: float, lower: float = -1.2, upper: flo
 def test_round_trip_within_half_a_tick(model, direction: int) -> None:
     units = _units(model, direction, offset=0.3 * direction)
     rng = np.random.default_rng(model.model_number)
+    low, high = units.allowed_ticks()
     for q in rng.uniform(units.lower_rad, units.upper_rad, 200):
         ticks = units.rad_to_ticks(q)
         assert model.min_tick <= ticks <= model.max_tick
-        assert abs(units.ticks_to_rad(ticks) - q) <= 0.5 * model.rad_per_tick + 1e-12
+        error = abs(units.ticks_to_rad(ticks) - q)
+        if low <= round(units.rad_to_ticks_exact(q)) <= high:
+            assert error <= 0.5 * model.rad_per_tick + 1e-12
+        else:
+            # Within half a tick of a limit the nearest tick lies past it: rad_to_ticks rounds
+            # inwards instead, so the angle sent is inside the limits and under a tick away.
+            assert error < model.rad_per_tick
+            assert units.lower_rad <= units.ticks_to_rad(ticks) <= units.upper_rad
 
 
 @pytest.mark.parametrize("model", MODELS, ids=lambda m: m.name)
