@@ -15,6 +15,7 @@ from typing import Any, TypeVar
 
 import pydantic
 import yaml
+from pydantic_core import ErrorDetails
 
 from robot_idle.errors import ConfigError
 
@@ -81,7 +82,7 @@ def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list
     return None
 
 
-def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None = None) -> str:
+def _describe(error: ErrorDetails, model: type[pydantic.BaseModel] | None = None) -> str:
     kind = error.get("type", "")
     value = error.get("input")
     if kind == "extra_forbidden":

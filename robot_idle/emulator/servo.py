@@ -19,6 +19,7 @@ import math
 import time
 from collections.abc import Iterable
 from dataclasses import dataclass
+from typing import Literal
 
 from robot_idle.servos.catalogue import Area, EepromGuard, Protocol, Register, ServoModel, Vendor
 
@@ -82,26 +83,30 @@ class EmulatedServo:
         voltage_v: float | None = None,
     ) -> None:
         self.model = model
-        self._order = "big" if model.big_endian else "little"
+        self._order: Literal["big", "little"] = "big" if model.big_endian else "little"
         self._memory = bytearray(model.table_size_bytes)
         self._register_at: list[Register | None] = [None] * len(self._memory)
         for register in model.registers.values():
             for address in range(register.address, register.end):
                 self._register_at[address] = register
             self._put(register, register.default)
-        reg = model.registers.get
+        # Registers every catalogued model has (a model without one fails here, naming it) ...
+        reg = model.register
         self._id, self._baud = reg("id"), reg("baud_rate")
         self._torque, self._goal = reg("torque_enable"), reg("goal_position")
         self._present_position, self._present_velocity = reg("present_position"), reg("present_velocity")
-        self._moving, self._realtime_tick = reg("moving"), reg("realtime_tick")
+        self._moving = reg("moving")
         self._present_temperature, self._present_voltage = reg("present_temperature"), reg("present_input_voltage")
         self._temperature_limit = reg("temperature_limit")
         self._min_voltage, self._max_voltage = reg("min_voltage_limit"), reg("max_voltage_limit")
         self._min_position, self._max_position = reg("min_position_limit"), reg("max_position_limit")
-        self._shutdown, self._hardware_error = reg("shutdown"), reg("hardware_error_status")
-        self._watchdog, self._lock = reg("bus_watchdog"), reg("lock")
-        self._registered = reg("registered_instruction")
-        self._speed_limits = [r for r in (reg("profile_velocity"), reg("moving_speed")) if r is not None]
+        self._shutdown = reg("shutdown")
+        # ... and those only some series have (None where absent).
+        optional = model.registers.get
+        self._realtime_tick, self._hardware_error = optional("realtime_tick"), optional("hardware_error_status")
+        self._watchdog, self._lock = optional("bus_watchdog"), optional("lock")
+        self._registered = optional("registered_instruction")
+        self._speed_limits = [r for r in (optional("profile_velocity"), optional("moving_speed")) if r is not None]
         self._put(self._id, servo_id)
         if baud_bps is not None:
             self._put(self._baud, model.baud_register_value(baud_bps))
@@ -213,7 +218,12 @@ class EmulatedServo:
                 self._hold_position()  # torque on holds where it is, no jump
         if "bus_watchdog" in touched:
             self._last_rx_s = time.monotonic()
-        if "lock" in touched and self.protocol is Protocol.DYNAMIXEL_1 and self._get(self._lock):
+        if (
+            self._lock is not None
+            and "lock" in touched
+            and self.protocol is Protocol.DYNAMIXEL_1
+            and self._get(self._lock)
+        ):
             self._p1_locked = True
         return status
 
@@ -229,7 +239,7 @@ class EmulatedServo:
 
     def _persist_eeprom(self, touched: Iterable[Register]) -> None:
         # Feetech keeps EEPROM writes made while Lock = 1 only until power-off.
-        if self.model.vendor is Vendor.FEETECH and self._get(self._lock):
+        if self.model.vendor is Vendor.FEETECH and self._lock is not None and self._get(self._lock):
             return
         persisted = bytearray(self._persisted)
         for register in touched:
@@ -371,6 +381,8 @@ class EmulatedServo:
         return limit
 
     def _check_watchdog(self, now_s: float) -> None:
+        if self._watchdog is None:
+            return
         setting = self._get(self._watchdog)
         if setting in (0, _BUS_WATCHDOG_FIRED) or not self._get(self._torque):
             return

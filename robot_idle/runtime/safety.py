@@ -41,7 +41,7 @@ class SafetyFilter:
         upper = np.asarray(upper_rad, dtype=float)
         narrow = np.flatnonzero(upper - lower <= 2 * margin_rad)
         if narrow.size:
-            names = ", ".join(joint_names[i] for i in narrow) if joint_names else f"joint index {narrow[0]}"
+            names = ", ".join(joint_names[int(i)] for i in narrow) if joint_names else f"joint index {narrow[0]}"
             raise ConfigError(
                 "behaviour settings",
                 "safety.limit_margin_rad",

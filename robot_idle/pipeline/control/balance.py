@@ -185,11 +185,12 @@ class BalanceController:
             fraction = status.elapsed_s(t) / s.step.swing_s
             if fraction <= s.step.retarget_until_fraction:
                 self._swing_target = self._aim(status.stance, state, s.step.swing_s * (1.0 - fraction))
-            descending = self._descent_started_s is not None
+            descent_started_s = self._descent_started_s
+            descending = descent_started_s is not None
             if not descending and (self._over_target(state) or fraction >= s.step.latest_descent_fraction):
                 self._descent_started_s = t
                 self._descent_from = self._swing_now.copy()
-            done = descending and (t - self._descent_started_s) >= s.step.descent_s
+            done = descent_started_s is not None and (t - descent_started_s) >= s.step.descent_s
             if done or (descending and self._sole_on_ground(state)) or fraction >= s.step.max_swing_fraction:
                 swing_side = status.stance.other
                 self.feet[swing_side] = self._landed(state)

@@ -116,9 +116,12 @@ class TickTargets:
         world[:, 5] = (0.0, 0.0, 1.0)
         self.points_and_directions = rot_sw @ world
         rotations = [targets.swing_foot.rot, targets.pelvis.rot]
+        # The layout was chosen for these targets (the solver keys it on which hand rotations are given).
         if layout.left_rot:
+            assert targets.left_hand_rot is not None
             rotations.append(targets.left_hand_rot)
         if layout.right_rot:
+            assert targets.right_hand_rot is not None
             rotations.append(targets.right_hand_rot)
         self.rotations = rot_sw @ np.array(rotations)
 
