@@ -8,22 +8,48 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
+
+# A profile polynomial takes a float or an array (evaluated element-wise) and returns the same kind.
+FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
+
+
+def quintic_fade(u: FloatOrArray) -> FloatOrArray:
+    """6u^5 - 15u^4 + 10u^3, not clamped: the one definition of the smootherstep polynomial.
+
+    Gradient noise calls it on arrays of lattice fractions (already in [0, 1)); the
+    clamped profiles below call it on floats and arrays. Horner form: 6 multiplications.
+    """
+    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+
+
+def _quintic_fade_integral(u: FloatOrArray) -> FloatOrArray:
+    """u^6 - 3u^5 + 2.5u^4: the integral of ``quintic_fade`` from 0, not clamped."""
+    return u**4 * (u * (u - 3.0) + 2.5)
 
 
 def smootherstep(u: float) -> float:
     """6u^5 - 15u^4 + 10u^3 on [0, 1], clamped outside: 0 -> 1 with zero slope and curvature at both ends."""
-    u = min(max(u, 0.0), 1.0)
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+    return quintic_fade(min(max(u, 0.0), 1.0))
+
+
+def smootherstep_array(u: np.ndarray) -> np.ndarray:
+    """``smootherstep`` element-wise."""
+    return quintic_fade(np.clip(u, 0.0, 1.0))
 
 
 def smootherstep_integral(u: float) -> float:
     """Integral of smootherstep from 0 to ``u`` (u >= 0): u^6 - 3u^5 + 2.5u^4, then linear."""
     if u >= 1.0:
         return 0.5 + (u - 1.0)
-    u = max(u, 0.0)
-    return u**4 * (u * (u - 3.0) + 2.5)
+    return _quintic_fade_integral(max(u, 0.0))
+
+
+def smootherstep_integral_array(u: np.ndarray) -> np.ndarray:
+    """``smootherstep_integral`` element-wise."""
+    return _quintic_fade_integral(np.clip(u, 0.0, 1.0)) + np.maximum(u - 1.0, 0.0)
 
 
 def bump(u: float) -> float:

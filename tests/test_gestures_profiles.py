@@ -11,7 +11,11 @@ from robot_idle.profiles import (
     bump,
     min_jerk_duration_s,
     paced_duration_s,
+    quintic_fade,
+    smootherstep,
+    smootherstep_array,
     smootherstep_integral,
+    smootherstep_integral_array,
 )
 
 
@@ -52,6 +56,21 @@ def test_bump_and_smootherstep_integral() -> None:
     s = u**3 * (u * (u * 6 - 15) + 10)
     assert smootherstep_integral(1.0) == pytest.approx(np.trapezoid(s, u), abs=1e-9)
     assert smootherstep_integral(3.0) == pytest.approx(2.5)
+
+
+def test_the_array_and_float_profiles_are_the_same_polynomial() -> None:
+    # Gradient noise and the parameter blend use the array forms, swings and bring-up the float ones:
+    # they must agree bit for bit, and with 6u^5 - 15u^4 + 10u^3 written out, to rounding (the expanded form cancels to ~5e-15).
+    u = np.concatenate([np.linspace(-0.5, 1.5, 4001), np.random.default_rng(3).random(4000)])
+    scalar = np.array([smootherstep(float(x)) for x in u])
+    assert np.array_equal(smootherstep_array(u), scalar)
+    inside = np.clip(u, 0.0, 1.0)
+    np.testing.assert_allclose(scalar, 6 * inside**5 - 15 * inside**4 + 10 * inside**3, rtol=0, atol=1e-14)
+    assert np.array_equal(quintic_fade(inside), scalar)
+    assert smootherstep(-1.0) == 0.0 and smootherstep(2.0) == 1.0
+    integral = np.array([smootherstep_integral(float(x)) for x in np.abs(u)])
+    # (numpy's and Python's u**4 may round differently in the last bit)
+    np.testing.assert_allclose(smootherstep_integral_array(np.abs(u)), integral, rtol=1e-15, atol=1e-16)
 
 
 def test_param_blend_value_and_exact_integral() -> None:

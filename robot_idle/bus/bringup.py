@@ -20,6 +20,7 @@ import numpy as np
 
 from robot_idle.bus.servo_bus import ServoBusBackend, StartupCheck
 from robot_idle.errors import BackendError, RobotIdleError
+from robot_idle.profiles import smootherstep
 
 # Minimum-jerk position profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 peaks at 15/8 of the mean speed.
 MIN_JERK_PEAK_SPEED_RATIO = 1.875
@@ -48,7 +49,7 @@ class StartRefused(BackendError):
 def minimum_jerk(q_from: np.ndarray, q_to: np.ndarray, tau: float) -> np.ndarray:
     """Position at normalised time ``tau`` in [0, 1] of the minimum-jerk path (zero end speeds)."""
     t = min(max(tau, 0.0), 1.0)
-    s = t * t * t * (10.0 + t * (-15.0 + 6.0 * t))
+    s = smootherstep(t)
     return q_from + s * (q_to - q_from)
 
 

@@ -40,9 +40,10 @@ from robot_idle.pipeline.control.support import (
     side_sign,
     sole_corners,
 )
-from robot_idle.pipeline.control.swing import lift_profile_rise, min_jerk, swing_pose
+from robot_idle.pipeline.control.swing import lift_profile_rise, swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.estimate import BodyState
+from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
 
 
@@ -59,7 +60,7 @@ class _Blend:
         self.start, self.goal, self.t0, self.duration_s = now.copy(), goal.copy(), t_s, max(duration_s, 1e-3)
 
     def at(self, t_s: float) -> np.ndarray:
-        return self.start + min_jerk((t_s - self.t0) / self.duration_s) * (self.goal - self.start)
+        return self.start + smootherstep((t_s - self.t0) / self.duration_s) * (self.goal - self.start)
 
 
 class BalanceController:
@@ -203,7 +204,7 @@ class BalanceController:
                     # Held up until the foot is over its landing spot: it comes down, not in sideways.
                     height = self._swing_target.pos_m[2] + s.step.lift_m * lift_profile_rise(ahead)
                 else:
-                    k = min_jerk((t - self._descent_started_s + s.step.servo_lead_s) / s.step.descent_s)
+                    k = smootherstep((t - self._descent_started_s + s.step.servo_lead_s) / s.step.descent_s)
                     height = (1 - k) * self._descent_from[2] + k * (
                         self._swing_target.pos_m[2] - s.step.touchdown_depth_m
                     )

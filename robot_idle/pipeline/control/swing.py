@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
+from robot_idle.profiles import smootherstep
 
 # Horizontal travel happens between these fractions of the swing.
 CARRY_START = 0.1
@@ -19,32 +20,27 @@ RISE_END = 0.3
 FALL_START = 0.7
 
 
-def min_jerk(s: float) -> float:
-    s = min(max(s, 0.0), 1.0)
-    return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
-
-
 def lift_profile(s: float) -> float:
     """0 at both ends with zero slope, 1 while the foot travels."""
     s = min(max(s, 0.0), 1.0)
     if s < RISE_END:
-        return min_jerk(s / RISE_END)
+        return smootherstep(s / RISE_END)
     if s > FALL_START:
-        return min_jerk((1.0 - s) / (1.0 - FALL_START))
+        return smootherstep((1.0 - s) / (1.0 - FALL_START))
     return 1.0
 
 
 def lift_profile_rise(s: float) -> float:
     """0 at lift-off with zero slope, 1 from RISE_END on (the descent is timed separately)."""
-    return min_jerk(min(max(s, 0.0), 1.0) / RISE_END)
+    return smootherstep(min(max(s, 0.0), 1.0) / RISE_END)
 
 
 def swing_pose(start: Pose, target: Pose, fraction: float, lift_m: float, touchdown_depth_m: float) -> Pose:
     """The swing foot's target at ``fraction`` (0..1) of the swing from ``start`` to ``target``."""
-    carry = min_jerk((fraction - CARRY_START) / (CARRY_END - CARRY_START))
+    carry = smootherstep((fraction - CARRY_START) / (CARRY_END - CARRY_START))
     pos = start.pos_m + carry * (target.pos_m - start.pos_m)
     # Below the ground by the end: a foot that meets the floor a little early still lands.
-    pos = pos + np.array([0.0, 0.0, lift_m * lift_profile(fraction) - touchdown_depth_m * min_jerk(fraction)])
+    pos = pos + np.array([0.0, 0.0, lift_m * lift_profile(fraction) - touchdown_depth_m * smootherstep(fraction)])
     rot = target.rot if carry >= 1.0 else (start.rot if carry <= 0.0 else _blend_yaw(start.rot, target.rot, carry))
     return Pose(pos, rot)
 

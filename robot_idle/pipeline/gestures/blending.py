@@ -12,17 +12,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.profiles import smootherstep, smootherstep_integral
-
-
-def _smootherstep(u: np.ndarray) -> np.ndarray:
-    u = np.clip(u, 0.0, 1.0)
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
-
-
-def _smootherstep_integral(u: np.ndarray) -> np.ndarray:
-    inside = np.clip(u, 0.0, 1.0)
-    return inside**4 * (inside * (inside - 3.0) + 2.5) + np.maximum(u - 1.0, 0.0)
+from robot_idle.profiles import smootherstep, smootherstep_array, smootherstep_integral, smootherstep_integral_array
 
 
 class ParamBlend:
@@ -56,14 +46,14 @@ class ParamBlend:
         if t_s >= self._end_s:
             return self._to.copy()
         u = (t_s - self._t0_s) / self._durations_s
-        return self._from + (self._to - self._from) * _smootherstep(u)
+        return self._from + (self._to - self._from) * smootherstep_array(u)
 
     def integral(self, t_s: float) -> np.ndarray:
         """Integral of every parameter from the first start time to ``t_s``."""
         if t_s >= self._end_s:
             return self._integral_end + self._to * (t_s - self._end_s)
         elapsed = max(t_s - self._t0_s, 0.0)
-        gliding = self._durations_s * _smootherstep_integral(elapsed / self._durations_s)
+        gliding = self._durations_s * smootherstep_integral_array(elapsed / self._durations_s)
         return self._integral0 + self._from * elapsed + (self._to - self._from) * gliding
 
     def integral_of(self, index: int, t_s: float) -> float:

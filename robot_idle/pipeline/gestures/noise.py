@@ -3,13 +3,15 @@
 Gradients live on an integer lattice and come from an integer hash of (key, lattice
 index), so the noise never repeats (the hash has a 2**64 period) and any point can be
 evaluated on its own, in any order: the same key and x always give the same value.
-The quintic fade 6u^5 - 15u^4 + 10u^3 makes the noise twice continuously
+The quintic fade 6u^5 - 15u^4 + 10u^3 (robot_idle/profiles.py) makes the noise twice continuously
 differentiable. Everything is vectorised over channels with numpy.
 """
 
 from __future__ import annotations
 
 import numpy as np
+
+from robot_idle.profiles import quintic_fade
 
 _MASK64 = (1 << 64) - 1
 # Octave frequency ratio. Not exactly 2, so the lattices of successive octaves never
@@ -49,7 +51,7 @@ def gradient_noise(x: np.ndarray, keys: np.ndarray) -> np.ndarray:
     x = np.asarray(x, dtype=np.float64)
     cell = np.floor(x)
     u = x - cell
-    fade = u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+    fade = quintic_fade(u)
     g0 = _gradient(keys, cell)
     g1 = _gradient(keys, cell + 1.0)
     # Each lattice point contributes g * (distance); the blend peaks at 0.5, scaled to 1.
@@ -101,7 +103,7 @@ class OctaveNoise:
         g0 = self._table[self._rows, offset]
         g1 = self._table[self._rows, offset + 1]
         u = x - cell
-        fade = u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+        fade = quintic_fade(u)
         values = 2.0 * (g0 * u + fade * (g1 * (u - 1.0) - g0 * u))
         total = weights.sum(axis=1)
         safe_total = np.where(total > 0.0, total, 1.0)
