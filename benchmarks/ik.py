@@ -5,6 +5,7 @@ same machine load), and times one ``solve`` per tick: the tick's IK with all fiv
 It then runs each solver alone over the same targets ("solo": nothing else between its ticks,
 warmer caches) and reports that median too.
 
+    pip install -e ".[bench]"     # mink, for the baseline
     python benchmarks/ik.py [--robot default] [--ticks 2000] [--json]
 
 Scenarios (100 Hz ticks):
@@ -31,11 +32,11 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 
 import numpy as np
+from mink_baseline import MinkWholeBodyIK  # beside this script (needs the bench extra)
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
-from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.solver import WholeBodyIK
 from robot_idle.pipeline.ik.targets import IKTargets

@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from ik_support import DEG, MM, ROBOTS, TICK_S, PoseOracle, perturbed_case, worst_errors
+from mink_baseline import MinkWholeBodyIK  # benchmarks/ (on the test path, pyproject.toml); needs the bench extra
 
 from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
-from robot_idle.pipeline.ik.mink_solver import MinkWholeBodyIK
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.robot.model import RobotModel

@@ -6,8 +6,8 @@
     ik.reset(q_measured, Side.LEFT, left_sole_pose)
     result = ik.solve(targets, dt_s)      # result.q_rad: joint targets, always inside the limits
 
-The mink baseline (same interface) is ``robot_idle.pipeline.ik.mink_solver.MinkWholeBodyIK``; it is not
-imported here so that the stack does not load mink unless asked to. See docs/ik.md.
+The mink baseline (same interface) is ``MinkWholeBodyIK`` in benchmarks/mink_baseline.py, outside the
+package: mink is only the optional ``bench`` extra. See docs/ik.md.
 """
 
 from robot_idle.geometry.pose import Pose

@@ -5,6 +5,10 @@ holds the support foot with an equality constraint; the other effectors are weig
 FrameTasks, the head an AxisAlignTask on its line of sight, the stance a PostureTask.
 Weights, damping, tolerances, the per-tick speed cap and the iteration budget come from
 the same IKSettings as WholeBodyIK, so the two are measured on the same problem.
+
+It lives beside the benchmark, outside the package: only benchmarks/ik.py and the baseline's
+test use it, and mink is the optional ``bench`` extra (``pip install -e ".[bench]"``; ``dev``
+includes it). The stack itself never loads mink.
 """
 
 from __future__ import annotations
