@@ -198,9 +198,40 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
     assert out.swing_foot_loaded and out.free_foot_gain == 0.0
 
 
-def test_alive_rides_out_a_moderate_push() -> None:
-    outcome = run_simulation(SimOptions(seconds=4.0, behaviour="alive", pushes=(Push(1.0, 90.0, 0.6),)))
-    assert not outcome.report.fell
+# The edge of hold's push envelope (0.1 s trunk push at 1 s, benchmarks/push.py's setup, refined on a
+# 0.02 N s grid): hold survives the first impulse and falls at the second. Measured at commit bc33cb4;
+# alive fell at the second too (forward: seeds 1-4 of 0-4; left: all five), so alive does not widen
+# the envelope; what it adds is that it rides out hold's limit while it keeps moving.
+HOLD_EDGE = [(0.0, 1.02, 1.04), (90.0, 1.50, 1.52)]  # direction (deg), largest survived, first fallen (N s)
+
+
+def _pushed(behaviour: str, direction_deg: float, impulse_ns: float, seed: int) -> tuple[bool, np.ndarray]:
+    trace = _Trace()
+    outcome = run_simulation(
+        SimOptions(seconds=5.0, behaviour=behaviour, seed=seed, pushes=(Push(1.0, direction_deg, impulse_ns),)),
+        extra_observers=(trace,),
+    )
+    return outcome.report.fell, np.asarray(trace.q)
+
+
+@pytest.mark.parametrize(("direction_deg", "survived_ns", "fallen_ns"), HOLD_EDGE)
+def test_alive_rides_out_the_largest_push_hold_survives_and_keeps_moving(
+    default_robot: RobotModel, direction_deg: float, survived_ns: float, fallen_ns: float
+) -> None:
+    # The push really is at hold's limit: a little more and hold falls (re-measure if this changes).
+    hold_fell, hold_q = _pushed("hold", direction_deg, survived_ns, seed=0)
+    assert not hold_fell
+    assert _pushed("hold", direction_deg, fallen_ns, seed=0)[0], "hold got stronger: move HOLD_EDGE out"
+    names = default_robot.joint_names
+    upper = [default_robot.joint_index(n) for n in names if "shoulder" in n or "elbow" in n or "head" in n]
+    after = slice(250, None)  # 1.5 s after the push on (100 Hz ticks)
+    for seed in range(3):
+        fell, q = _pushed("alive", direction_deg, survived_ns, seed)
+        assert not fell, f"alive fell at {survived_ns} N s, {direction_deg} deg (seed {seed}), which hold survives"
+        # What alive adds over hold: the same push survived while head and arms go on moving
+        # (5-10 deg measured in the 3.5 s after it; hold's stay exactly still).
+        assert np.ptp(q[after, upper], axis=0).max() > np.deg2rad(3), seed
+    assert np.ptp(hold_q[after, upper], axis=0).max() < np.deg2rad(0.5)
 
 
 def test_another_robot_with_the_same_seed_moves_differently() -> None:

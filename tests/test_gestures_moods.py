@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from test_gestures_coherence import LOOSE
 
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.gestures.gestures import Gestures
@@ -52,13 +53,55 @@ def test_shipped_mood_amplitudes_are_safe_for_a_40_cm_robot(name: str) -> None:
     assert 4.0 <= mood.breathing.rate_per_min <= 45.0
 
 
-def test_moods_differ_from_each_other() -> None:
-    library = load_mood_library()
-    vectors = {name: LAYOUT.vector(library.get(name)) for name in SHIPPED}
+# Motion features of a mood: for each body part, log of its spread (RMS deviation over time)
+# and of its mean speed, from the gestures' own output over MOTION_S seconds at MOTION_HZ.
+MOTION_HZ = 50.0
+MOTION_S = 40.0
+SETTLE_S = 5.0  # the start-up fade-in is left out
+PARTS = {"head": slice(0, 2), "pelvis": slice(2, 5), "trunk": slice(5, 8), "hands": slice(8, 14)}
+
+
+def _motion_features(mood: str, seed: int) -> np.ndarray:
+    # Loose speed caps, so the features are the mood's own motion, not the caps.
+    gestures = Gestures(load_mood_library(), mood, seed, LOOSE)
+    x = np.array(
+        [gestures.sample(k / MOTION_HZ, free_foot=False).to_vector() for k in range(int(MOTION_S * MOTION_HZ))]
+    )
+    x = x[int(SETTLE_S * MOTION_HZ) :]
+    v = np.diff(x, axis=0) * MOTION_HZ
+    features = []
+    for part in PARTS.values():
+        features.append(np.log(np.sqrt(np.sum(x[:, part].var(axis=0)))))
+        features.append(np.log(np.mean(np.linalg.norm(v[:, part], axis=1))))
+    return np.array(features)
+
+
+def _separation(a: np.ndarray, b: np.ndarray) -> float:
+    """Largest over features of |mean difference| / (seed range of a + seed range of b); rows are seeds."""
+    difference = np.abs(a.mean(axis=0) - b.mean(axis=0))
+    seed_variation = np.ptp(a, axis=0) + np.ptp(b, axis=0)
+    return float(np.max(difference / seed_variation))
+
+
+@pytest.fixture(scope="module")
+def motion_by_mood() -> dict[str, np.ndarray]:
+    return {name: np.array([_motion_features(name, seed) for seed in range(3)]) for name in SHIPPED}
+
+
+def test_the_measure_does_not_separate_a_mood_from_itself(motion_by_mood: dict[str, np.ndarray]) -> None:
+    # Other seeds of the same mood: the difference stays within the seeds' own variation (0.5-0.7 measured).
+    for name in ("calm", "nervous"):
+        again = np.array([_motion_features(name, seed) for seed in range(3, 6)])
+        assert _separation(motion_by_mood[name], again) < 1.0, name
+
+
+def test_moods_differ_from_each_other_in_motion(motion_by_mood: dict[str, np.ndarray]) -> None:
+    # Every pair of moods differs in some part's spread or speed by more than the seeds vary
+    # within either mood (2.3-15x measured): each mood looks like itself, whatever the seed.
     for a in SHIPPED:
         for b in SHIPPED:
             if a < b:
-                assert not np.allclose(vectors[a], vectors[b]), (a, b)
+                assert _separation(motion_by_mood[a], motion_by_mood[b]) > 1.0, (a, b)
 
 
 def test_unknown_key_names_the_file_and_key(tmp_path: Path) -> None:
