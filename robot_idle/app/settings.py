@@ -15,25 +15,47 @@ from robot_idle.pipeline.ik.settings import IKSettings
 
 
 class LoopSettings(StrictModel):
-    rate_hz: float = pydantic.Field(100.0, gt=0, le=2000)
+    """The control loop (takes effect at the next start)."""
+
+    rate_hz: float = pydantic.Field(
+        100.0, gt=0, le=2000, description="control ticks per second; physics runs at the MJCF timestep beneath it"
+    )
 
 
 class SafetySettings(StrictModel):
-    limit_margin_rad: float = pydantic.Field(0.02, ge=0, le=0.3)
+    """The safety filter between the behaviour and the servos (takes effect at the next start)."""
+
+    limit_margin_rad: float = pydantic.Field(
+        0.02, ge=0, le=0.3, description="targets stay this far inside every joint limit"
+    )
     speed_scale: float = pydantic.Field(
         0.9, gt=0, le=1.0, description="fraction of each servo's no-load speed a target may move per tick"
     )
 
 
 class SimRealism(StrictModel):
-    command_latency_ticks: int = pydantic.Field(1, ge=0, le=20)
-    velocity_step_rad_s: float = pydantic.Field(0.024, ge=0, le=1.0)
-    imu_gyro_noise_rad_s: float = pydantic.Field(0.0, ge=0, le=1.0)
-    imu_acc_noise_m_s2: float = pydantic.Field(0.0, ge=0, le=5.0)
-    imu_quat_noise_rad: float = pydantic.Field(0.0, ge=0, le=0.2)
+    """How the simulator imitates real servos and IMUs (takes effect at the next start)."""
+
+    command_latency_ticks: int = pydantic.Field(
+        1, ge=0, le=20, description="a goal position takes effect this many ticks after it is written"
+    )
+    velocity_step_rad_s: float = pydantic.Field(
+        0.024, ge=0, le=1.0, description="servo velocity reports are quantised to this step (Dynamixel: 0.229 rpm)"
+    )
+    imu_gyro_noise_rad_s: float = pydantic.Field(
+        0.0, ge=0, le=1.0, description="white noise on the simulated gyro (standard deviation)"
+    )
+    imu_acc_noise_m_s2: float = pydantic.Field(
+        0.0, ge=0, le=5.0, description="white noise on the simulated accelerometer (standard deviation)"
+    )
+    imu_quat_noise_rad: float = pydantic.Field(
+        0.0, ge=0, le=0.2, description="white noise on the simulated attitude (standard deviation of the angle)"
+    )
 
 
 class BehaviourSettings(StrictModel):
+    """configs/behaviour.yaml (or --config FILE): loop, safety, simulator realism, IK, feedback, controllers."""
+
     loop: LoopSettings = LoopSettings()
     safety: SafetySettings = SafetySettings()
     sim: SimRealism = SimRealism()

@@ -27,7 +27,7 @@ class FeedbackSettings(StrictModel):
     """configs/behaviour.yaml ``feedback:``."""
 
     gain_per_s: float = pydantic.Field(4.0, ge=0, le=100, description="integral gain on the CoM gap")
-    max_correction_m: float = pydantic.Field(0.015, ge=0, le=0.1)
+    max_correction_m: float = pydantic.Field(0.015, ge=0, le=0.1, description="bound on the pelvis correction")
     leak_per_s: float = pydantic.Field(0.2, ge=0, le=100, description="how fast an unneeded correction decays")
 
 

@@ -19,15 +19,24 @@ from robot_idle.errors import ConfigError
 class ServoSpec(StrictModel):
     """What one joint's servo can do; bounds the safety filter and the IK's speed cap."""
 
-    stall_torque_nm: float = pydantic.Field(gt=0, le=200)
-    no_load_speed_rad_s: float = pydantic.Field(gt=0, le=100)
-    resolution_steps_per_rev: int = pydantic.Field(ge=256, le=1_048_576)
+    stall_torque_nm: float = pydantic.Field(gt=0, le=200, description="torque at stall")
+    no_load_speed_rad_s: float = pydantic.Field(
+        gt=0, le=100, description="caps how far a target may move per tick (safety filter, IK speed cap)"
+    )
+    resolution_steps_per_rev: int = pydantic.Field(
+        ge=256, le=1_048_576, description="encoder steps per turn; quantises the simulated encoders"
+    )
 
 
 class JointSpec(StrictModel):
-    servo: str
-    actuator: str | None = None
-    limits_rad: tuple[float, float] | None = None
+    """A driven joint; the order of ``joints`` is the order of every joint array (and of the bus)."""
+
+    servo: str = pydantic.Field(description="a key of `servos`")
+    actuator: str | None = pydantic.Field(None, description="the MJCF actuator driving it (default: the joint's name)")
+    limits_rad: tuple[float, float] | None = pydantic.Field(
+        None,
+        description="[lower, upper], overrides the MJCF range and must lie inside it; required for an unlimited MJCF joint",
+    )
 
     @pydantic.field_validator("limits_rad")
     @classmethod
@@ -40,8 +49,8 @@ class JointSpec(StrictModel):
 class FrameRef(StrictModel):
     """A frame in the MJCF: a site (preferred) or a body."""
 
-    site: str | None = None
-    body: str | None = None
+    site: str | None = pydantic.Field(None, description="an MJCF site (give this or `body`)")
+    body: str | None = pydantic.Field(None, description="an MJCF body (give this or `site`)")
 
     @pydantic.model_validator(mode="after")
     def _exactly_one(self) -> FrameRef:
@@ -51,6 +60,8 @@ class FrameRef(StrictModel):
 
 
 class Effectors(StrictModel):
+    """The IK's frames, each a site or a body; the head frame's +x axis is the line of sight."""
+
     left_foot: FrameRef
     right_foot: FrameRef
     pelvis: FrameRef
@@ -62,9 +73,9 @@ class Effectors(StrictModel):
 class FootSpec(StrictModel):
     """A sole: the site at the centre of the sole, on its bottom face, z up when flat."""
 
-    site: str
-    length_m: float = pydantic.Field(gt=0.01, le=0.5)
-    width_m: float = pydantic.Field(gt=0.005, le=0.3)
+    site: str = pydantic.Field(description="site at the centre of the sole's bottom face, z up")
+    length_m: float = pydantic.Field(gt=0.01, le=0.5, description="sole length (along its x)")
+    width_m: float = pydantic.Field(gt=0.005, le=0.3, description="sole width (along its y)")
 
 
 class Feet(StrictModel):
@@ -73,18 +84,22 @@ class Feet(StrictModel):
 
 
 class ImuSensors(StrictModel):
-    quat: str
-    gyro: str
-    acc: str
+    """MJCF sensors the simulated IMU reads."""
+
+    quat: str = pydantic.Field(description="a framequat sensor")
+    gyro: str = pydantic.Field(description="a gyro sensor")
+    acc: str = pydantic.Field(description="an accelerometer sensor")
 
 
 class ImuSpec(StrictModel):
     """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
     simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
 
-    site: str | None = None
-    body: str | None = None
-    sensors: ImuSensors | None = None
+    site: str | None = pydantic.Field(None, description="the site the IMU sits at (give this or `body`)")
+    body: str | None = pydantic.Field(None, description="the body the IMU sits on (give this or `site`)")
+    sensors: ImuSensors | None = pydantic.Field(
+        None, description="without them, readings are derived at the site or body (any MJCF works unmodified)"
+    )
 
     @pydantic.model_validator(mode="after")
     def _located(self) -> ImuSpec:
@@ -94,15 +109,22 @@ class ImuSpec(StrictModel):
 
 
 class RobotDescription(StrictModel):
-    name: str = pydantic.Field(min_length=1)
-    mjcf: str
-    trunk_body: str
-    servos: dict[str, ServoSpec] = pydantic.Field(min_length=1)
-    joints: dict[str, JointSpec] = pydantic.Field(min_length=1)
-    effectors: Effectors
-    feet: Feet
-    imu: ImuSpec
-    stance_rad: dict[str, float] = pydantic.Field(default_factory=dict)
+    """sim/<robot>/robot.yaml: what a robot is, beside its MJCF."""
+
+    name: str = pydantic.Field(min_length=1, description="the robot's name (shown in reports)")
+    mjcf: str = pydantic.Field(
+        description="the MJCF, relative to this file; the robot only: scenes add the ground, unless the MJCF brings its own"
+    )
+    trunk_body: str = pydantic.Field(description="the body with the free joint: the rigid trunk, which carries the IMU")
+    servos: dict[str, ServoSpec] = pydantic.Field(min_length=1, description="servo models by name")
+    joints: dict[str, JointSpec] = pydantic.Field(min_length=1, description="every driven joint, in bus order")
+    effectors: Effectors = pydantic.Field(description="the IK's frames")
+    feet: Feet = pydantic.Field(description="the soles")
+    imu: ImuSpec = pydantic.Field(description="where the IMU sits")
+    stance_rad: dict[str, float] = pydantic.Field(
+        default_factory=dict,
+        description="the nominal stance per joint (others: 0, clamped into the limits); keep knees bent off their limit",
+    )
 
     @pydantic.model_validator(mode="after")
     def _cross_references(self) -> RobotDescription:

@@ -62,9 +62,11 @@ class StepSettings(StrictModel):
         0.6, ge=0.0, le=1.0, description="the landing spot follows the capture point until this fraction of the swing"
     )
     max_forward_m: float = pydantic.Field(0.08, ge=0.0, le=0.3, description="step limits relative to the stance sole")
-    max_backward_m: float = pydantic.Field(0.07, ge=0.0, le=0.3)
+    max_backward_m: float = pydantic.Field(0.07, ge=0.0, le=0.3, description="longest step backward")
     min_width_m: float = pydantic.Field(0.092, ge=0.0, le=0.3, description="sole centre to sole centre, sideways")
-    max_width_m: float = pydantic.Field(0.15, ge=0.0, le=0.4)
+    max_width_m: float = pydantic.Field(
+        0.15, ge=0.0, le=0.4, description="widest a step may land, sole centre to sole centre"
+    )
     early_contact_height_m: float = pydantic.Field(
         0.004,
         ge=0.0,
@@ -105,4 +107,9 @@ class BalanceSettings(StrictModel):
     trigger: StepTriggerSettings = StepTriggerSettings()
     shift: WeightShiftSettings = WeightShiftSettings()
     step: StepSettings = StepSettings()
-    support_switch_hysteresis_m: float = pydantic.Field(0.004, ge=0.0, le=0.05)
+    support_switch_hysteresis_m: float = pydantic.Field(
+        0.004,
+        ge=0.0,
+        le=0.05,
+        description="the support foot switches once the CoM (in a step: the capture point) is this far past the feet's midline",
+    )

@@ -27,42 +27,44 @@ from robot_idle.errors import ConfigError
 MAX_OCTAVES = 5
 
 _Triple = tuple[float, float, float]
+_GAPS = "gamma shape of the gaps: 1 = random (Poisson), higher = steadier"
+_FREQUENCY = "swings per second of the slowest octave"
+_OCTAVES = "noise layers, each LACUNARITY times faster"
+_PERSISTENCE = "weight ratio of each octave to the one below"
 
 
 class NoiseRad(StrictModel):
     """Coherent noise on angle channels."""
 
     amplitude_rad: float = Field(0.02, ge=0.0, le=0.2, description="largest excursion; RMS is about 0.2-0.3 of it")
-    frequency_hz: float = Field(0.5, gt=0.0, le=5.0, description="swings per second of the slowest octave")
-    octaves: int = Field(2, ge=1, le=MAX_OCTAVES, description="noise layers, each LACUNARITY times faster")
-    persistence: float = Field(0.5, ge=0.0, le=1.0, description="weight ratio of each octave to the one below")
+    frequency_hz: float = Field(0.5, gt=0.0, le=5.0, description=_FREQUENCY)
+    octaves: int = Field(2, ge=1, le=MAX_OCTAVES, description=_OCTAVES)
+    persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
 
 
 class NoiseXyzM(StrictModel):
     """Coherent noise on a position: one independent channel per axis."""
 
     amplitude_xyz_m: _Triple = Field((0.002, 0.002, 0.0), description="largest excursion per axis")
-    frequency_hz: float = Field(0.4, gt=0.0, le=5.0)
-    octaves: int = Field(3, ge=1, le=MAX_OCTAVES)
-    persistence: float = Field(0.5, ge=0.0, le=1.0)
+    frequency_hz: float = Field(0.4, gt=0.0, le=5.0, description=_FREQUENCY)
+    octaves: int = Field(3, ge=1, le=MAX_OCTAVES, description=_OCTAVES)
+    persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
 
 
 class NoiseRpyRad(StrictModel):
     """Coherent noise on a roll/pitch/yaw orientation."""
 
     amplitude_rpy_rad: _Triple = Field((0.005, 0.005, 0.01), description="largest excursion per axis")
-    frequency_hz: float = Field(0.3, gt=0.0, le=5.0)
-    octaves: int = Field(2, ge=1, le=MAX_OCTAVES)
-    persistence: float = Field(0.5, ge=0.0, le=1.0)
+    frequency_hz: float = Field(0.3, gt=0.0, le=5.0, description=_FREQUENCY)
+    octaves: int = Field(2, ge=1, le=MAX_OCTAVES, description=_OCTAVES)
+    persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
 
 
 class Gaze(StrictModel):
     """Glances: quick, speed-limited gaze shifts to a new point, then a fixation."""
 
-    glances_per_min: float = Field(12.0, ge=0.0, le=120.0)
-    regularity: float = Field(
-        2.0, ge=0.5, le=20.0, description="gamma shape of the gaps: 1 = random (Poisson), higher = steadier"
-    )
+    glances_per_min: float = Field(12.0, ge=0.0, le=120.0, description="how often the gaze moves to a new point")
+    regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
     fixation_min_s: float = Field(0.3, ge=0.2, le=10.0, description="shortest hold after a glance")
     range_yaw_rad: float = Field(0.4, ge=0.0, le=1.0, description="largest gaze yaw either side")
     range_pitch_rad: float = Field(
@@ -85,7 +87,7 @@ class Breathing(StrictModel):
     cycle_jitter_fraction: float = Field(0.08, ge=0.0, le=0.3, description="breath-to-breath spread of the duration")
     wander_frequency_hz: float = Field(0.03, gt=0.0, le=0.5, description="how fast rate and depth wander")
     inhale_fraction: float = Field(0.4, ge=0.2, le=0.7, description="share of a cycle spent breathing in")
-    sighs_per_min: float = Field(0.3, ge=0.0, le=6.0)
+    sighs_per_min: float = Field(0.3, ge=0.0, le=6.0, description="how often a breath is a sigh")
     sigh_depth_ratio: float = Field(2.2, ge=1.0, le=4.0, description="how much deeper (and 1.6x longer) a sigh is")
     pelvis_lift_m: float = Field(0.001, ge=0.0, le=0.005, description="pelvis rise at a full breath")
     trunk_pitch_rad: float = Field(-0.012, ge=-0.05, le=0.05, description="trunk pitch at a full breath (+ = forward)")
@@ -95,8 +97,8 @@ class Breathing(StrictModel):
 class WeightShift(StrictModel):
     """Occasional slow shifts of the pelvis toward one foot, each with a small posture change."""
 
-    shifts_per_min: float = Field(3.0, ge=0.0, le=30.0)
-    regularity: float = Field(2.0, ge=0.5, le=20.0)
+    shifts_per_min: float = Field(3.0, ge=0.0, le=30.0, description="how often the weight moves")
+    regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
     range_m: float = Field(0.01, ge=0.0, le=0.02, description="largest pelvis offset toward a foot (y)")
     duration_s: float = Field(1.5, ge=0.3, le=8.0, description="time a shift takes (+-30 % per shift)")
     centre_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of shifts back onto both feet")
@@ -110,8 +112,8 @@ class WeightShift(StrictModel):
 class ArmPoses(StrictModel):
     """Slowly changing random arm poses."""
 
-    poses_per_min: float = Field(2.0, ge=0.0, le=30.0)
-    regularity: float = Field(2.0, ge=0.5, le=20.0)
+    poses_per_min: float = Field(2.0, ge=0.0, le=30.0, description="how often the arms take a new pose")
+    regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
     range_xyz_m: _Triple = Field((0.02, 0.012, 0.012), description="largest hand offset forward, outward, up")
     transition_s: float = Field(1.5, ge=0.3, le=8.0, description="time a pose change takes (+-30 %)")
     rest_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of changes back to the rest pose")
@@ -130,18 +132,18 @@ class Posture(StrictModel):
 class Shuffle(StrictModel):
     """Small settling moves of a foot that carries no weight: lift a little, move, set down."""
 
-    shuffles_per_min: float = Field(4.0, ge=0.0, le=30.0)
-    regularity: float = Field(2.0, ge=0.5, le=20.0)
+    shuffles_per_min: float = Field(4.0, ge=0.0, le=30.0, description="how often, while the foot carries no weight")
+    regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
     settle_s: float = Field(0.4, ge=0.0, le=5.0, description="delay after the foot is unloaded before the first")
     step_m: float = Field(0.008, ge=0.0, le=0.03, description="largest horizontal excursion")
-    lift_m: float = Field(0.005, ge=0.0, le=0.02)
-    duration_s: float = Field(0.6, ge=0.2, le=3.0)
+    lift_m: float = Field(0.005, ge=0.0, le=0.02, description="how high the foot rises")
+    duration_s: float = Field(0.6, ge=0.2, le=3.0, description="time one shuffle takes, lift to set-down")
 
 
 class Mood(StrictModel):
     """One mood file."""
 
-    description: str = ""
+    description: str = Field("", description="a line saying what the mood is meant to look like")
     gaze: Gaze = Gaze()
     gaze_drift: NoiseRad = NoiseRad()
     breathing: Breathing = Breathing()
@@ -157,10 +159,14 @@ class Mood(StrictModel):
 class BlendSpeeds(StrictModel):
     """How fast a blend may move each body part's offsets; a bigger change takes longer than blend_s."""
 
-    head_rad_s: float = Field(0.3, gt=0.0, le=10.0)
-    trunk_rad_s: float = Field(0.025, gt=0.0, le=1.0)
-    pelvis_m_s: float = Field(0.002, gt=0.0, le=0.1)
-    hands_m_s: float = Field(0.006, gt=0.0, le=0.5)
+    head_rad_s: float = Field(0.3, gt=0.0, le=10.0, description="head: gaze ranges, gaze drift, head pitch")
+    trunk_rad_s: float = Field(
+        0.025, gt=0.0, le=1.0, description="trunk: sway, lean, turn and roll amplitudes and posture"
+    )
+    pelvis_m_s: float = Field(
+        0.002, gt=0.0, le=0.1, description="pelvis: sway, weight-shift range, breathing lift, posture"
+    )
+    hands_m_s: float = Field(0.006, gt=0.0, le=0.5, description="hands: sway, arm-pose range, breathing lift, posture")
 
 
 class GestureSettings(StrictModel):
