@@ -1,8 +1,17 @@
 """One root exception; every error the stack raises on purpose derives from it.
 
 Each message is one line that names what is wrong (file, key, joint, servo, port...)
-and, where there is one, what is allowed or how to fix it. The CLI prints
-``str(error)`` and exits with status 2; it never shows a traceback for these.
+and, where there is one, what is allowed or how to fix it. The CLI (robot_idle/cli.py)
+prints ``str(error)`` as one line, never a traceback, and exits with
+
+- 2 for what was asked of it: ``ConfigError``, ``ModelError`` and ``RenderError`` (a bad
+  file, a description its MJCF contradicts, no usable renderer), raised before anything
+  moves; a bad command line exits 2 as well;
+- 1 for a fault while working: every other ``RobotIdleError`` (``TargetError``,
+  ``BackendError`` and its ``BusError`` and ``ServoFault``, ``RobotFell``).
+
+``robot-idle run`` catches its own faults to bring the robot down safely and reports why
+it stopped in its exit status (``Outcome`` in robot_idle/bus/bringup.py: 3-7, 130, 143).
 """
 
 from __future__ import annotations

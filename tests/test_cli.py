@@ -73,3 +73,62 @@ def test_unusable_gl_backend_is_one_line() -> None:
         timeout=120,
     )
     assert r.returncode == 2 and "MUJOCO_GL=no-such-backend" in r.stderr and "Traceback" not in r.stderr
+
+
+# --- exit statuses: robot_idle/errors.py, README, docs/architecture.md and docs/bring-up.md say these ---
+
+
+def _hardware_without_adapter(tmp_path: Path) -> Path:
+    """The shipped Dynamixel hardware file with its bus and IMU on ports that do not exist."""
+    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
+    text = text.replace("/dev/ttyUSB0", str(tmp_path / "no-bus-adapter"))
+    text = text.replace("/dev/ttyUSB1", str(tmp_path / "no-imu-adapter"))
+    path = tmp_path / "hardware.yaml"
+    path.write_text(text)
+    return path
+
+
+def test_a_runtime_error_is_one_line_and_exit_1(tmp_path: Path) -> None:
+    # A bus that cannot be opened is a BusError raised while working, not a configuration error.
+    hardware = _hardware_without_adapter(tmp_path)
+    r = robot_idle("torque-off", "--hardware", str(hardware))
+    assert r.returncode == 1, r.stderr
+    errors = [line for line in r.stderr.splitlines() if line.startswith("robot-idle: error:")]
+    assert len(errors) == 1 and "no-bus-adapter" in errors[0] and "cannot open the serial port" in errors[0]
+    assert "Traceback" not in r.stderr
+
+
+def test_a_simulated_fall_exits_1() -> None:
+    # Not an exception: sim itself calls a run that fell (or touched a limit) a failure.
+    r = robot_idle("sim", "--headless", "--seconds", "3", "--behaviour", "hold", "--push", "t=0.5,dir=0,impulse=4")
+    assert r.returncode == 1, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_bad_hardware_file_exits_2_before_opening_anything(tmp_path: Path) -> None:
+    hardware = _hardware_without_adapter(tmp_path)
+    hardware.write_text(hardware.read_text().replace("baud_bps: 1000000", "baud_bps: 12"))
+    r = robot_idle("run", "--hardware", str(hardware), "--seconds", "1")
+    assert r.returncode == 2, r.stderr
+    assert "bus.baud_bps" in r.stderr and "no-bus-adapter" not in r.stderr
+
+
+def test_run_reports_a_refused_start_as_5(tmp_path: Path) -> None:
+    r = robot_idle("run", "--hardware", str(_hardware_without_adapter(tmp_path)), "--seconds", "1")
+    assert r.returncode == 5, r.stderr
+    assert "start refused" in r.stderr and "Traceback" not in r.stderr
+
+
+def test_usage_errors_exit_2() -> None:
+    assert robot_idle().returncode == 2  # no command: help, status 2
+    assert robot_idle("no-such-command").returncode == 2
+    assert robot_idle("sim", "--no-such-flag").returncode == 2
+
+
+def test_the_documented_run_statuses_are_the_code_s() -> None:
+    from robot_idle.bus.bringup import Outcome
+
+    text = (REPO / "docs" / "bring-up.md").read_text()
+    line = " ".join(text.split("The exit status says why it stopped:", 1)[1].split(".")[0].split())
+    documented = {int(part.split()[0]) for part in line.split(",")}
+    assert documented == {int(o) for o in Outcome}
