@@ -18,11 +18,14 @@ from robot_idle.servos.catalogue import UnknownServoModel, catalogue
 
 
 class JointSpec(StrictModel):
-    """One joint: the catalogue model of its servo, the MJCF actuator that stands for it, its range."""
+    """A driven joint; the order of ``joints`` is the order of every joint array (and of the bus)."""
 
     servo: str = pydantic.Field(description="a servo model of the catalogue (robot_idle/servos/models.yaml)")
-    actuator: str | None = None
-    limits_rad: tuple[float, float] | None = None
+    actuator: str | None = pydantic.Field(None, description="the MJCF actuator driving it (default: the joint's name)")
+    limits_rad: tuple[float, float] | None = pydantic.Field(
+        None,
+        description="[lower, upper], overrides the MJCF range and must lie inside it; required for an unlimited MJCF joint",
+    )
 
     @pydantic.field_validator("servo")
     @classmethod
@@ -47,8 +50,8 @@ class JointSpec(StrictModel):
 class FrameRef(StrictModel):
     """A frame in the MJCF: a site (preferred) or a body."""
 
-    site: str | None = None
-    body: str | None = None
+    site: str | None = pydantic.Field(None, description="an MJCF site (give this or `body`)")
+    body: str | None = pydantic.Field(None, description="an MJCF body (give this or `site`)")
 
     @pydantic.model_validator(mode="after")
     def _exactly_one(self) -> FrameRef:
@@ -58,6 +61,8 @@ class FrameRef(StrictModel):
 
 
 class Effectors(StrictModel):
+    """The IK's frames, each a site or a body; the head frame's +x axis is the line of sight."""
+
     left_foot: FrameRef
     right_foot: FrameRef
     pelvis: FrameRef
@@ -69,9 +74,9 @@ class Effectors(StrictModel):
 class FootSpec(StrictModel):
     """A sole: the site at the centre of the sole, on its bottom face, z up when flat."""
 
-    site: str
-    length_m: float = pydantic.Field(gt=0.01, le=0.5)
-    width_m: float = pydantic.Field(gt=0.005, le=0.3)
+    site: str = pydantic.Field(description="site at the centre of the sole's bottom face, z up")
+    length_m: float = pydantic.Field(gt=0.01, le=0.5, description="sole length (along its x)")
+    width_m: float = pydantic.Field(gt=0.005, le=0.3, description="sole width (along its y)")
 
 
 class Feet(StrictModel):
@@ -80,18 +85,22 @@ class Feet(StrictModel):
 
 
 class ImuSensors(StrictModel):
-    quat: str
-    gyro: str
-    acc: str
+    """MJCF sensors the simulated IMU reads."""
+
+    quat: str = pydantic.Field(description="a framequat sensor")
+    gyro: str = pydantic.Field(description="a gyro sensor")
+    acc: str = pydantic.Field(description="an accelerometer sensor")
 
 
 class ImuSpec(StrictModel):
     """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
     simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
 
-    site: str | None = None
-    body: str | None = None
-    sensors: ImuSensors | None = None
+    site: str | None = pydantic.Field(None, description="the site the IMU sits at (give this or `body`)")
+    body: str | None = pydantic.Field(None, description="the body the IMU sits on (give this or `site`)")
+    sensors: ImuSensors | None = pydantic.Field(
+        None, description="without them, readings are derived at the site or body (any MJCF works unmodified)"
+    )
 
     @pydantic.model_validator(mode="after")
     def _located(self) -> ImuSpec:
@@ -101,14 +110,21 @@ class ImuSpec(StrictModel):
 
 
 class RobotDescription(StrictModel):
-    name: str = pydantic.Field(min_length=1)
-    mjcf: str
-    trunk_body: str
-    joints: dict[str, JointSpec] = pydantic.Field(min_length=1)
-    effectors: Effectors
-    feet: Feet
-    imu: ImuSpec
-    stance_rad: dict[str, float] = pydantic.Field(default_factory=dict)
+    """sim/<robot>/robot.yaml: what a robot is, beside its MJCF."""
+
+    name: str = pydantic.Field(min_length=1, description="the robot's name (shown in reports)")
+    mjcf: str = pydantic.Field(
+        description="the MJCF, relative to this file; the robot only: scenes add the ground, unless the MJCF brings its own"
+    )
+    trunk_body: str = pydantic.Field(description="the body with the free joint: the rigid trunk, which carries the IMU")
+    joints: dict[str, JointSpec] = pydantic.Field(min_length=1, description="every driven joint, in bus order")
+    effectors: Effectors = pydantic.Field(description="the IK's frames")
+    feet: Feet = pydantic.Field(description="the soles")
+    imu: ImuSpec = pydantic.Field(description="where the IMU sits")
+    stance_rad: dict[str, float] = pydantic.Field(
+        default_factory=dict,
+        description="the nominal stance per joint (others: 0, clamped into the limits); keep knees bent off their limit",
+    )
 
     @pydantic.model_validator(mode="after")
     def _cross_references(self) -> RobotDescription:
