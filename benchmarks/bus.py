@@ -137,8 +137,8 @@ def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> R
             for _ in range(20):  # warm up; the first tick also schedules monitoring
                 backend.read()
                 backend.write(targets)
-            # Per-tick transactions only: the monitoring schedule pushed far away.
-            backend._monitor_due_s = float("inf")
+            # Per-tick transactions only: no scheduled monitoring from here on.
+            backend.monitor.pause()
             start_bytes = _tick_bytes(backend)
             wall0, cpu0 = time.perf_counter(), time.process_time()
             for _ in range(ticks):
@@ -149,7 +149,7 @@ def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> R
             per_tick = (_tick_bytes(backend) - start_bytes) / ticks
             before = _tick_bytes(backend)
             for ch in backend.channels:
-                backend.sample_health(ch)
+                backend.monitor.sample(ch)
             monitor_bytes_per_pass = _tick_bytes(backend) - before
             stats = backend.stats()
         finally:
@@ -158,7 +158,7 @@ def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> R
         process.terminate()
         process.wait(timeout=10)
     n = len(backend.channels)
-    read_length = backend._state_length
+    read_length = backend.registers.state_length
     goal_length = backend.channels[0].model.register("goal_position").size_bytes
     minimum = minimum_bytes(hw.bus.vendor, hw.bus.protocol, stats.read_mode, n, read_length, goal_length)
     return Row(

@@ -12,8 +12,9 @@ from pathlib import Path
 import numpy as np
 
 from robot_idle.app.hardware_factory import make_backend
+from robot_idle.bus.channels import build_channels
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
-from robot_idle.bus.servo_bus import ServoBusBackend, build_channels
+from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel

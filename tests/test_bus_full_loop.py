@@ -73,7 +73,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
     assert result.limit_violations == 0
     # Independently of the backend's own accounting: every goal the servos received, from the log.
-    from robot_idle.bus.servo_bus import build_channels
+    from robot_idle.bus.channels import build_channels
 
     units = {
         ch.joint: ch

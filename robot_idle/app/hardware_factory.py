@@ -1,6 +1,7 @@
 """From a hardware file to a ready-to-connect servo-bus backend and its IMU source.
 
-The vendor and IMU kind named in the file pick classes from the registries below. Vendor
+The vendor and IMU kind named in the file pick a link factory and an IMU source from the
+registries below; the backend is the same for every vendor and is handed the link. Vendor
 modules are imported only when used, so a machine with one SDK installed runs that vendor.
 """
 
@@ -11,14 +12,15 @@ from collections.abc import Callable
 from pathlib import Path
 
 from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig
+from robot_idle.bus.link import LinkFactory
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 
-# vendor -> (module, class) of its backend.
-BACKENDS: dict[str, tuple[str, str]] = {
-    "dynamixel": ("robot_idle.bus.dynamixel", "DynamixelBackend"),
-    "feetech": ("robot_idle.bus.feetech", "FeetechBackend"),
+# vendor -> (module, function) of its link factory.
+LINK_FACTORIES: dict[str, tuple[str, str]] = {
+    "dynamixel": ("robot_idle.bus.dynamixel", "link_for"),
+    "feetech": ("robot_idle.bus.feetech", "link_for"),
 }
 
 
@@ -34,9 +36,11 @@ IMU_SOURCES: dict[type, Callable[..., ImuSource]] = {
 }
 
 
-def backend_class(vendor: str) -> type[ServoBusBackend]:
-    module_name, class_name = BACKENDS[vendor]
-    return getattr(importlib.import_module(module_name), class_name)
+def link_factory(vendor: str) -> LinkFactory:
+    """The vendor module's link factory (the module, and its SDK, imported now)."""
+    module_name, function_name = LINK_FACTORIES[vendor]
+    factory: LinkFactory = getattr(importlib.import_module(module_name), function_name)
+    return factory
 
 
 def make_imu(hardware: HardwareConfig, disabled: bool = False) -> ImuSource:
@@ -55,15 +59,15 @@ def make_backend(
     imu: ImuSource | None = None,
     say: Callable[[str], None] = print,
 ) -> ServoBusBackend:
-    """The vendor backend for this file, in the robot's joint order (not yet connected)."""
-    cls = backend_class(hardware.bus.vendor)
-    return cls(
+    """The backend for this file on its vendor's link, in the robot's joint order (not yet connected)."""
+    link = link_factory(hardware.bus.vendor)(hardware, port or hardware.bus.port)
+    return ServoBusBackend(
         hardware,
         str(hardware_path),
         robot.joint_names,
         robot.lower_rad,
         robot.upper_rad,
-        port=port,
+        link,
         imu=imu if imu is not None else make_imu(hardware),
         say=say,
     )

@@ -19,7 +19,8 @@ from robot_idle.app.simulate import make_behaviour, make_safety
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.bus.latency_timer import check_latency_timer
-from robot_idle.bus.servo_bus import BusStats, ServoBusBackend
+from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.bus.stats import BusStats
 from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summary, save_report
 from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
 from robot_idle.imu.sources import NoImu

@@ -22,8 +22,9 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
     raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
 from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.hardware_file import HardwareConfig
+from robot_idle.bus.link import ErrorByte, SyncReadResult
 from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
-from robot_idle.bus.servo_bus import ErrorByte, ServoBusBackend, ServoLink, SyncReadResult
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Vendor
 
@@ -139,9 +140,9 @@ class DynamixelLink(SdkLink):
         return bit_names(value, X_HARDWARE_ERROR_BITS if self.protocol == 2.0 else P1_FAULT_BITS)
 
 
-class DynamixelBackend(ServoBusBackend):
-    """A robot on a Dynamixel bus."""
-
-    def make_link(self) -> ServoLink:
-        bus = self.hardware.bus
-        return DynamixelLink(self.port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol))
+def link_for(hardware: HardwareConfig, port: str) -> DynamixelLink:
+    """The link factory for a Dynamixel bus: the file's baud rate, status timeout and protocol."""
+    bus = hardware.bus
+    if bus.protocol is None:  # the file's validation requires it; said again for a hand-built config
+        raise BusError(f"{port}: a dynamixel bus needs bus.protocol (1.0 or 2.0)")
+    return DynamixelLink(port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol))

@@ -23,8 +23,9 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
     raise BackendError("the Feetech backend needs feetech-servo-sdk: pip install 'robot_idle[feetech]'") from exc
 
 from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.hardware_file import HardwareConfig
+from robot_idle.bus.link import ErrorByte
 from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
-from robot_idle.bus.servo_bus import ErrorByte, ServoBusBackend, ServoLink
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Vendor, catalogue
 
@@ -111,10 +112,9 @@ class FeetechLink(SdkLink):
         return bit_names(value, FEETECH_FAULT_BITS)
 
 
-class FeetechBackend(ServoBusBackend):
-    """A robot on a Feetech bus (byte order from its servo models)."""
-
-    def make_link(self) -> ServoLink:
-        bus = self.hardware.bus
-        big_endian = self.channels[0].model.big_endian
-        return FeetechLink(self.port, bus.baud_bps, bus.status_timeout_ms, big_endian)
+def link_for(hardware: HardwareConfig, port: str) -> FeetechLink:
+    """The link factory for a Feetech bus: byte order from its servo models (one order per bus,
+    as the file's validation ensures)."""
+    bus = hardware.bus
+    big_endian = hardware.servo_model(next(iter(hardware.joints))).big_endian
+    return FeetechLink(port, bus.baud_bps, bus.status_timeout_ms, big_endian)

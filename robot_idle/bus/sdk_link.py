@@ -18,7 +18,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from robot_idle.bus.guarded_port import GuardedPortMixin
-from robot_idle.bus.servo_bus import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
+from robot_idle.bus.link import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
 from robot_idle.errors import BusError
 
 

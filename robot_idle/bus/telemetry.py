@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 
-from robot_idle.bus.servo_bus import BusStats
+from robot_idle.bus.stats import BusStats
 from robot_idle.runtime.loop import TickRecord
 
 

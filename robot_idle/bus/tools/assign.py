@@ -14,7 +14,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from robot_idle.bus.hardware_file import HardwareConfig
-from robot_idle.bus.servo_bus import ServoLink
+from robot_idle.bus.link import ServoLink
 from robot_idle.bus.tools.scan import ScanPass, scan_passes
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import EepromGuard, Protocol, ServoModel, Vendor

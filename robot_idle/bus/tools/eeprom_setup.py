@@ -12,7 +12,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from robot_idle.bus.servo_bus import ServoBusBackend, ServoChannel
+from robot_idle.bus.channels import ServoChannel
+from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Area, EepromGuard, Protocol, Register, Vendor
 

@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
-from robot_idle.bus.servo_bus import ServoLink, StatusError
+from robot_idle.bus.link import ServoLink, StatusError
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
 
 BAUD_TOLERANCE = 0.03

@@ -1,0 +1,192 @@
+"""The per-tick transactions: one group read of present positions (and velocities), one goal write.
+
+The read is the fastest the servos answer (Fast Sync Read, Sync Read, or one read each); a
+servo whose status packet is missing or corrupt is re-read up to ``bus.retries`` times, its
+last position standing in meanwhile, and ``max_missed_status_in_a_row`` misses in a row
+stop the robot. Goals are clamped to the joint limits in encoder ticks and sent in one Sync
+Write; what was really sent is returned in radians.
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot_idle.bus.channels import BusRegisters, ServoChannel
+from robot_idle.bus.hardware_file import BusConfig
+from robot_idle.bus.link import SyncReadResult
+from robot_idle.bus.stats import BusCounters
+from robot_idle.bus.transactions import Transactions
+from robot_idle.errors import BusError
+
+
+class ReadMode(str, enum.Enum):
+    """How present positions are read each tick."""
+
+    FAST = "fast"  # Fast Sync Read: one request, one status frame for all servos
+    SYNC = "sync"  # Sync Read: one request, one status packet per servo
+    EACH = "each"  # one read per servo (protocols without Sync Read)
+
+    def describe(self) -> str:
+        return {
+            ReadMode.FAST: "Fast Sync Read (one status frame per tick)",
+            ReadMode.SYNC: "Sync Read (one status packet per servo)",
+            ReadMode.EACH: "one read per servo (this protocol has no Sync Read)",
+        }[self]
+
+
+@dataclass(frozen=True)
+class StateRead:
+    """One tick's joint state and the error byte of every status packet that came."""
+
+    q_rad: np.ndarray
+    qd_rad_s: np.ndarray
+    errors: Mapping[int, int]
+
+
+class TickIO:
+    """Reads the joints' state and writes their goals, once a tick, with retries and counters."""
+
+    def __init__(
+        self,
+        channels: Sequence[ServoChannel],
+        registers: BusRegisters,
+        bus: BusConfig,
+        max_missed_in_a_row: int,
+        transactions: Transactions,
+        counters: BusCounters,
+    ) -> None:
+        self.channels = tuple(channels)
+        self.registers = registers
+        self._fast_sync_read = bus.fast_sync_read
+        self._retries = bus.retries
+        self._max_missed = max_missed_in_a_row
+        self._tx = transactions
+        self._counters = counters
+        self._ids = [ch.servo_id for ch in self.channels]
+        self._by_id = {ch.servo_id: ch for ch in self.channels}
+        self._read_mode = ReadMode.SYNC if transactions.link.has_sync_read else ReadMode.EACH
+        self._q = np.zeros(len(self.channels))
+        self._qd = np.zeros(len(self.channels))
+        self._t_last_read: float | None = None
+        self._misses = dict.fromkeys(self._ids, 0)  # misses in a row, per servo id
+        self._last_sent: np.ndarray | None = None
+
+    @property
+    def read_mode(self) -> ReadMode:
+        """How positions are read each tick: fast (one frame), sync (one reply each) or each (one read each)."""
+        return self._read_mode
+
+    @property
+    def last_sent_rad(self) -> np.ndarray | None:
+        """The joint targets of the last write (None before the first)."""
+        return None if self._last_sent is None else self._last_sent.copy()
+
+    def choose_read_mode(self) -> None:
+        """The fastest read every servo answers, as the file allows (``bus.fast_sync_read``)."""
+        link = self._tx.link
+        mode = self._fast_sync_read
+        if not link.has_sync_read:
+            self._read_mode = ReadMode.EACH
+            return
+        self._read_mode = ReadMode.SYNC
+        if mode == "off" or not link.has_fast_sync_read:
+            return
+        # Firmware without Fast Sync Read ignores the broadcast: probe twice before deciding.
+        regs = self.registers
+        for _ in range(2):
+            result = link.fast_sync_read(regs.state_start, regs.state_length, self._ids)
+            if not result.missing and not result.corrupt:
+                self._read_mode = ReadMode.FAST
+                return
+        if mode == "on":
+            raise BusError(
+                f"{link.port_name}: fast_sync_read is on but the servos do not answer Fast Sync Read "
+                "(firmware too old?); set it to auto or off"
+            )
+
+    # --- the read -----------------------------------------------------------------------
+    def read_state(self, t: float) -> StateRead:
+        """Every servo's position (and velocity), failures retried and counted; a silent servo's
+        last value stands in (``raise_if_silent`` says when that has gone on too long)."""
+        link = self._tx.link
+        regs = self.registers
+        start, length = regs.state_start, regs.state_length
+        result = self._tx.guard(lambda: self._group_read(start, length, self._ids))
+        failed = [i for i in self._ids if i not in result.data]
+        attempts = 0
+        merged_data = dict(result.data)
+        merged_errors = dict(result.errors)
+        while failed and attempts < self._retries:
+            attempts += 1
+            self._counters.retries += 1
+            retry = self._tx.guard(lambda failed=failed: link.read_each(start, length, failed))
+            merged_data.update(retry.data)
+            merged_errors.update(retry.errors)
+            failed = [i for i in failed if i not in retry.data]
+            for servo_id in retry.corrupt:
+                self._counters.count_corrupt(self._by_id[servo_id].joint)
+        for servo_id in result.corrupt:
+            self._counters.count_corrupt(self._by_id[servo_id].joint)
+
+        q_prev = self._q.copy()
+        for ch in self.channels:
+            data = merged_data.get(ch.servo_id)
+            if data is None:
+                self._misses[ch.servo_id] += 1
+                self._counters.count_missing(ch.joint)
+                continue
+            self._misses[ch.servo_id] = 0
+            ticks = link.decode(regs.position, data, start)
+            self._q[ch.index] = ch.units.ticks_to_rad(ticks)
+            if regs.velocity is not None:
+                raw = link.decode(regs.velocity, data, start)
+                self._qd[ch.index] = ch.units.velocity_to_rad_s(raw * ch.model.velocity_unit_rad_s)
+        if regs.velocity is None and self._t_last_read is not None and t > self._t_last_read:
+            self._qd = (self._q - q_prev) / (t - self._t_last_read)
+        self._t_last_read = t
+        self._counters.reads += 1
+        return StateRead(self._q.copy(), self._qd.copy(), merged_errors)
+
+    def raise_if_silent(self) -> None:
+        """BusError naming the first servo that missed ``max_missed_status_in_a_row`` replies in a row."""
+        limit = self._max_missed
+        for servo_id, count in self._misses.items():
+            if count >= limit:
+                ch = self._by_id[servo_id]
+                raise BusError(
+                    f"{self._tx.link.port_name}: {ch.label()} sent no valid status packet {count} times in a row "
+                    f"(max_missed_status_in_a_row {limit}); check its cable and power"
+                )
+
+    def _group_read(self, start: int, length: int, ids: Sequence[int]) -> SyncReadResult:
+        link = self._tx.link
+        if self._read_mode is ReadMode.FAST:
+            result = link.fast_sync_read(start, length, ids)
+            if not result.missing and not result.corrupt:
+                return result
+            # One frame for all: a fault anywhere spoils it. Sync Read names who failed.
+            self._counters.fast_read_fallbacks += 1
+            return link.sync_read(start, length, ids)
+        if self._read_mode is ReadMode.SYNC:
+            return link.sync_read(start, length, ids)
+        return link.read_each(start, length, ids)
+
+    # --- the write ----------------------------------------------------------------------
+    def write_goals(self, q_rad: np.ndarray) -> np.ndarray:
+        """One Sync Write of goals clamped into the joint limits (in ticks); the angles really sent."""
+        link = self._tx.link
+        goal = self.registers.goal
+        sent = np.empty_like(q_rad)
+        payload: dict[int, bytes] = {}
+        for ch in self.channels:
+            ticks = ch.units.rad_to_ticks(float(q_rad[ch.index]))
+            payload[ch.servo_id] = link.encode(goal, ticks)
+            sent[ch.index] = ch.units.ticks_to_rad(ticks)
+        self._tx.guard(lambda: link.sync_write(goal.address, goal.size_bytes, payload))
+        self._counters.writes += 1
+        self._last_sent = sent.copy()
+        return sent
