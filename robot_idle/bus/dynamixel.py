@@ -12,6 +12,7 @@ is not byte-stuffed, and its closing CRC covers the whole frame.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol
 
 try:
     import dynamixel_sdk as dxl
@@ -21,10 +22,10 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
 
     raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
-from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ErrorByte, SyncReadResult
-from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
+from robot_idle.bus.sdk_link import SdkCodes, SdkLink, SdkPacketHandler, StatusLayout, bit_names
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Vendor
 
@@ -59,8 +60,23 @@ class DynamixelPort(GuardedPortMixin, dxl.PortHandler):
     """dynamixel_sdk's PortHandler with bounded waits and named failures."""
 
 
+class DynamixelPacketHandler(SdkPacketHandler, Protocol):
+    """dynamixel_sdk's PacketHandler calls beyond the shared ones (``fast``: Fast Sync Read)."""
+
+    def syncReadTx(
+        self, port: GuardedPort, start_address: int, data_length: int, param: list[int], param_length: int, fast: bool
+    ) -> int: ...
+
+    def rxPacket(self, port: GuardedPort, fast: bool) -> tuple[list[int], int]: ...
+
+    def ping(self, port: GuardedPort, servo_id: int) -> tuple[int, int, int]: ...
+
+    def broadcastPing(self, port: GuardedPort) -> tuple[dict[int, list[int]] | None, int]: ...
+
+
 class DynamixelLink(SdkLink):
     vendor = Vendor.DYNAMIXEL
+    _ph: DynamixelPacketHandler
     codes = SdkCodes(rd.COMM_SUCCESS, rd.COMM_RX_TIMEOUT, rd.COMM_RX_CORRUPT, rd.BROADCAST_ID)
     # Sync Read exists on Protocol 2.0 only: its status packets (length counts instruction, error, CRC).
     status_layout = StatusLayout(

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Sequence
+from typing import Protocol
 
 try:
     import scservo_sdk as scs
@@ -22,10 +23,10 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
 
     raise BackendError("the Feetech backend needs feetech-servo-sdk: pip install 'robot_idle[feetech]'") from exc
 
-from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ErrorByte
-from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
+from robot_idle.bus.sdk_link import SdkCodes, SdkLink, SdkPacketHandler, StatusLayout, bit_names
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Vendor, catalogue
 
@@ -59,8 +60,21 @@ def model_number_register() -> tuple[int, int]:
     return address, size
 
 
+class FeetechPacketHandler(SdkPacketHandler, Protocol):
+    """scservo_sdk's PacketHandler calls beyond the shared ones."""
+
+    def syncReadTx(
+        self, port: GuardedPort, start_address: int, data_length: int, param: list[int], param_length: int
+    ) -> int: ...
+
+    def rxPacket(self, port: GuardedPort) -> tuple[list[int], int]: ...
+
+    def txRxPacket(self, port: GuardedPort, txpacket: list[int]) -> tuple[list[int] | None, int, int]: ...
+
+
 class FeetechLink(SdkLink):
     vendor = Vendor.FEETECH
+    _ph: FeetechPacketHandler
     codes = SdkCodes(sd.COMM_SUCCESS, sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT, sd.BROADCAST_ID)
     # The length field counts the error byte and the checksum.
     status_layout = StatusLayout(

@@ -16,20 +16,59 @@ from __future__ import annotations
 
 import select
 import time
+from collections.abc import Sequence
+from typing import Protocol
 
 import serial
 
 from robot_idle.errors import BusError
 
+_PORT_FAILURES: tuple[type[BaseException], ...] = (serial.SerialException, OSError, TypeError)
 try:
-    from termios import error as _TermiosError  # a vanished tty fails tcflush with this, not OSError
+    import termios
 except ImportError:  # pragma: no cover - Windows
-    _TermiosError = OSError
-
-_PORT_FAILURES = (serial.SerialException, OSError, _TermiosError, TypeError)
+    pass
+else:
+    _PORT_FAILURES += (termios.error,)  # a vanished tty fails tcflush with this, not OSError
 
 # Upper bound on one wait inside a read, so the SDK's own timeout check runs often.
 _MAX_WAIT_S = 0.002
+
+
+class SdkPortHandler(Protocol):
+    """What this module and ``sdk_link`` use of an SDK's PortHandler (dynamixel_sdk and
+    scservo_sdk ship the same one; neither has type information)."""
+
+    port_name: str
+    baudrate: int
+    is_open: bool
+    is_using: bool
+    ser: serial.Serial | None  # None until the port is opened
+    packet_start_time: float
+    packet_timeout: float
+    tx_time_per_byte: float
+
+    def openPort(self) -> bool: ...
+
+    def closePort(self: GuardedPort) -> None: ...
+
+    def setBaudRate(self, baudrate: int) -> bool: ...
+
+    def getCurrentTime(self) -> float: ...
+
+    def getTimeSinceStart(self) -> float: ...
+
+
+class GuardedPort(SdkPortHandler, Protocol):
+    """An SDK PortHandler with ``GuardedPortMixin`` mixed in: what ``SdkLink`` is given."""
+
+    status_timeout_ms: float
+    tx_bytes: int
+    rx_bytes: int
+
+    def configure(self, status_timeout_ms: float) -> None: ...
+
+    def release(self) -> None: ...
 
 
 class PortLost(BusError):
@@ -37,7 +76,11 @@ class PortLost(BusError):
 
 
 class GuardedPortMixin:
-    """Mixin over an SDK PortHandler: bounded waits, no busy spin, named port failures."""
+    """Mixin over an SDK PortHandler: bounded waits, no busy spin, named port failures.
+
+    Its overrides are typed with ``self: GuardedPort``: they use the PortHandler's own
+    attributes, which only the class it is mixed into has.
+    """
 
     status_timeout_ms: float = 10.0
     tx_bytes: int = 0
@@ -50,11 +93,11 @@ class GuardedPortMixin:
         self.rx_bytes = 0
 
     # --- overrides of the SDK PortHandler -------------------------------------------
-    def setupPort(self, cflag_baud: int) -> bool:
+    def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
         if self.is_open:
             self.closePort()
         try:
-            self.ser = serial.Serial(
+            ser = serial.Serial(
                 port=self.port_name,
                 baudrate=self.baudrate,
                 bytesize=serial.EIGHTBITS,
@@ -67,12 +110,13 @@ class GuardedPortMixin:
                 "is plugged in, the path (ls /dev/serial/by-id/), your permission (the dialout group) "
                 "and that no other program holds it"
             ) from None
+        self.ser = ser
         self.is_open = True
-        self.ser.reset_input_buffer()
+        ser.reset_input_buffer()
         self.tx_time_per_byte = (1000.0 / self.baudrate) * 10.0
         return True
 
-    def closePort(self) -> None:
+    def closePort(self: GuardedPort) -> None:
         if self.ser is not None:
             try:
                 self.ser.close()
@@ -80,35 +124,38 @@ class GuardedPortMixin:
                 pass  # closing a vanished port: nothing left to release
         self.is_open = False
 
-    def clearPort(self) -> None:
+    def clearPort(self: GuardedPort) -> None:
+        ser = _open_serial(self)
         try:
-            self.ser.reset_input_buffer()
+            ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
-            raise self._vanished(exc) from None
+            raise _vanished(self, exc) from None
 
-    def readPort(self, length: int) -> bytes:
+    def readPort(self: GuardedPort, length: int) -> bytes:
+        ser = _open_serial(self)
         try:
-            if self.ser.in_waiting == 0:
+            if ser.in_waiting == 0:
                 remaining_s = (self.packet_timeout - self.getTimeSinceStart()) / 1000.0
                 wait_s = min(max(remaining_s, 0.0), _MAX_WAIT_S)
                 if wait_s > 0.0:
-                    select.select([self.ser.fileno()], [], [], wait_s)
-            data = self.ser.read(length)
+                    select.select([ser.fileno()], [], [], wait_s)
+            data: bytes = ser.read(length)
         except _PORT_FAILURES as exc:
-            raise self._vanished(exc) from None
+            raise _vanished(self, exc) from None
         self.rx_bytes += len(data)
         return data
 
-    def writePort(self, packet) -> int:
+    def writePort(self: GuardedPort, packet: Sequence[int]) -> int:
+        ser = _open_serial(self)
         try:
-            written = self.ser.write(bytes(packet))
-            self.ser.flush()
+            written: int | None = ser.write(bytes(packet))
+            ser.flush()
         except _PORT_FAILURES as exc:
-            raise self._vanished(exc) from None
+            raise _vanished(self, exc) from None
         self.tx_bytes += written or 0
-        return written
+        return written or 0
 
-    def setPacketTimeout(self, packet_length: int) -> None:
+    def setPacketTimeout(self: GuardedPort, packet_length: int) -> None:
         self.packet_start_time = self.getCurrentTime()
         self.packet_timeout = self.tx_time_per_byte * packet_length + self.status_timeout_ms
 
@@ -117,15 +164,22 @@ class GuardedPortMixin:
         return time.monotonic() * 1000.0
 
     # ------------------------------------------------------------------------------------
-    def release(self) -> None:
+    def release(self: GuardedPort) -> None:
         """Mark the port free after a transaction was interrupted midway."""
         self.is_using = False
 
-    def _vanished(self, exc: BaseException) -> PortLost:
-        return PortLost(
-            f"{self.port_name}: the serial port vanished ({_reason(exc)}); check the USB cable and "
-            "the adapter's power, then start again"
-        )
+
+def _open_serial(port: SdkPortHandler) -> serial.Serial:
+    if port.ser is None:
+        raise BusError(f"{port.port_name}: the serial port is not open (open the bus first)")
+    return port.ser
+
+
+def _vanished(port: SdkPortHandler, exc: BaseException) -> PortLost:
+    return PortLost(
+        f"{port.port_name}: the serial port vanished ({_reason(exc)}); check the USB cable and "
+        "the adapter's power, then start again"
+    )
 
 
 def _reason(exc: BaseException) -> str:

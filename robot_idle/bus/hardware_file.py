@@ -32,13 +32,17 @@ MAX_SERVO_ID = 252  # 253-255 are reserved (broadcast) on both vendors' protocol
 
 # The wire protocols a bus section may name, per vendor.
 DYNAMIXEL_PROTOCOLS = {1.0: Protocol.DYNAMIXEL_1, 2.0: Protocol.DYNAMIXEL_2}
+if TYPE_CHECKING:
+    ProtocolVersion = float  # the typing spec has no float literals; pydantic checks the values below
+else:
+    ProtocolVersion = Literal[1.0, 2.0]
 
 
 class BusConfig(StrictModel):
     """The serial bus: one adapter, one vendor, one protocol, one baud rate."""
 
     vendor: Literal["dynamixel", "feetech"]
-    protocol: Literal[1.0, 2.0] | None = pydantic.Field(
+    protocol: ProtocolVersion | None = pydantic.Field(
         default=None, description="Dynamixel only: 2.0 (X series) or 1.0 (AX, MX with 1.0 firmware)"
     )
     port: str = pydantic.Field(min_length=1)
@@ -208,7 +212,7 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
     vendor = hw.vendor
     wanted_protocols = (
         {DYNAMIXEL_PROTOCOLS[hw.bus.protocol]}
-        if vendor is Vendor.DYNAMIXEL
+        if vendor is Vendor.DYNAMIXEL and hw.bus.protocol is not None  # _check_bus required it
         else {Protocol.FEETECH_STS, Protocol.FEETECH_SCS}
     )
     byte_orders: dict[bool, str] = {}

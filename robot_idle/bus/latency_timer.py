@@ -8,9 +8,11 @@ loop needs. Linux exposes it at /sys/bus/usb-serial/devices/<tty>/latency_timer.
 
 from __future__ import annotations
 
+import importlib
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 
 SYSFS_USB_SERIAL = Path("/sys/bus/usb-serial/devices")
 WANTED_MS = 1
@@ -52,7 +54,8 @@ class LatencyCheck:
 def rule_path() -> Path:
     """The shipped udev rule (hardware/ in a checkout, robot_idle/hardware when installed)."""
     try:
-        from robot_idle import hardware as shipped  # package data, installed layout
+        # Package data of the installed layout only (no such package in a checkout), hence by name.
+        shipped: ModuleType | None = importlib.import_module("robot_idle.hardware")
     except ImportError:
         shipped = None
     if shipped is not None and shipped.__file__:

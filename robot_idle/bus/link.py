@@ -12,6 +12,7 @@ import abc
 import enum
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.errors import BusError
@@ -168,6 +169,14 @@ class ServoLink(abc.ABC):
         if len(chunk) != register.size_bytes:
             raise BusError(f"{self.port_name}: short reply for {register.name}")
         return register.from_raw(int.from_bytes(chunk, "big" if self.big_endian else "little"))
+
+
+@runtime_checkable
+class RawPingLink(Protocol):
+    """A link whose ping also returns the model-number bytes as stored (Feetech: STS and SCS
+    store them in opposite byte orders, so a scan that does not know the family reads both)."""
+
+    def ping_raw(self, servo_id: int) -> bytes | None: ...
 
 
 #: A vendor's link for a hardware file's bus on a port (not opened yet).

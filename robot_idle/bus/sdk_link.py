@@ -16,8 +16,9 @@ from __future__ import annotations
 import abc
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import Protocol
 
-from robot_idle.bus.guarded_port import GuardedPortMixin
+from robot_idle.bus.guarded_port import GuardedPort
 from robot_idle.bus.link import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
 from robot_idle.errors import BusError
 
@@ -49,6 +50,26 @@ class StatusLayout:
         return int.from_bytes(bytes(field), "little")
 
 
+class SdkPacketHandler(Protocol):
+    """The PacketHandler calls both SDKs share, with the same arguments (the SDKs are untyped:
+    this is what ``SdkLink`` relies on). Results are the SDK's communication codes; data and
+    parameters are lists of byte values."""
+
+    def readTxRx(self, port: GuardedPort, servo_id: int, address: int, length: int) -> tuple[list[int], int, int]: ...
+
+    def writeTxRx(
+        self, port: GuardedPort, servo_id: int, address: int, length: int, data: list[int]
+    ) -> tuple[int, int]: ...
+
+    def writeTxOnly(self, port: GuardedPort, servo_id: int, address: int, length: int, data: list[int]) -> int: ...
+
+    def syncWriteTxOnly(
+        self, port: GuardedPort, start_address: int, data_length: int, param: list[int], param_length: int
+    ) -> int: ...
+
+    def getTxRxResult(self, result: int) -> str: ...
+
+
 def bit_names(value: int, names: Mapping[int, str]) -> tuple[str, ...]:
     """The names of the bits set in ``value``, in the mapping's order."""
     return tuple(name for bit, name in names.items() if value & (1 << bit))
@@ -68,8 +89,8 @@ class SdkLink(ServoLink):
         baud_bps: int,
         status_timeout_ms: float,
         big_endian: bool,
-        sdk_port: GuardedPortMixin,
-        packet_handler,
+        sdk_port: GuardedPort,
+        packet_handler: SdkPacketHandler,
     ) -> None:
         super().__init__(port, baud_bps, status_timeout_ms, big_endian=big_endian)
         self._port = sdk_port

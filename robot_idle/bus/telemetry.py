@@ -82,6 +82,8 @@ class HardwareRecorder:
             t=np.asarray(self._rows["t"], dtype=float).reshape(n),
             joint_names=np.asarray(self.joint_names),
             hardware_file=np.asarray(hardware_file),
+            # Plain float and string arrays only: no pickles, so a record loads with numpy's default.
+            allow_pickle=False,
             **arrays,
         )
         return path

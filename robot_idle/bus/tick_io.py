@@ -10,6 +10,7 @@ Write; what was really sent is returned in radians.
 from __future__ import annotations
 
 import enum
+import functools
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -123,7 +124,7 @@ class TickIO:
         while failed and attempts < self._retries:
             attempts += 1
             self._counters.retries += 1
-            retry = self._tx.guard(lambda failed=failed: link.read_each(start, length, failed))
+            retry = self._tx.guard(functools.partial(link.read_each, start, length, failed))
             merged_data.update(retry.data)
             merged_errors.update(retry.errors)
             failed = [i for i in failed if i not in retry.data]

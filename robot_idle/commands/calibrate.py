@@ -8,7 +8,7 @@ import time
 import numpy as np
 
 from robot_idle.bus.tools.calibration import REFERENCE_POSES, plan_offsets, read_ticks, reference_pose, write_offsets
-from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open_bus, say
+from robot_idle.commands._bus_tools import OpenBus, add_hardware_arguments, confirm, open_bus, say
 
 POSE_HELP = {
     "zero": "every joint at 0 rad: legs straight and parallel, feet flat, arms hanging straight down, "
@@ -71,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
         backend.close()
 
 
-def _watch(bus, seconds: float) -> int:
+def _watch(bus: OpenBus, seconds: float) -> int:
     """Live joint angles (degrees), a line every 0.2 s: turn a joint by hand and watch its sign."""
     backend = bus.backend
     names = bus.robot.joint_names

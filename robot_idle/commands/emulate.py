@@ -113,10 +113,15 @@ def run(args: argparse.Namespace) -> int:
 
         sim = MujocoSim(RobotModel.load(args.robot or robot_reference(hardware, path)))
         with SimCoupling(bus, sim, links_from_hardware(hardware)) as coupling:
+
+            def check_threads() -> None:
+                bus.raise_if_failed()
+                coupling.raise_if_failed()
+
             imu = _imu_emulator(hardware, coupling)
             try:
                 _rehearsal_note(args, hardware, path, bus.port, None if imu is None else imu.device_path)
-                _wait(stop, args.seconds, lambda: (bus.raise_if_failed(), coupling.raise_if_failed()))
+                _wait(stop, args.seconds, check_threads)
             finally:
                 if imu is not None:
                     imu.stop()
@@ -186,7 +191,7 @@ def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: s
     target.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
 
 
-def _wait(stop: threading.Event, seconds: float | None, check: Callable[[], object]) -> None:
+def _wait(stop: threading.Event, seconds: float | None, check: Callable[[], None]) -> None:
     """Until a signal or ``seconds``; ``check`` raises if an emulator thread died meanwhile."""
     deadline = None if seconds is None else time.monotonic() + seconds
     while not stop.is_set():

@@ -48,6 +48,12 @@ def _int16(values: np.ndarray, full_scale: float) -> list[int]:
     return [int(np.clip(round(v / full_scale * 32768.0), -32768, 32767)) for v in values]
 
 
+def _int16_xyz(values: np.ndarray, full_scale: float) -> tuple[int, int, int]:
+    """A 3-vector's raw values (a frame carries three, then a fourth field)."""
+    x, y, z = _int16(values, full_scale)
+    return x, y, z
+
+
 def rpy_from_quat(q: np.ndarray) -> tuple[float, float, float]:
     w, x, y, z = q
     roll = np.arctan2(2 * (w * x + y * z), 1 - 2 * (x * x + y * y))
@@ -59,14 +65,15 @@ def rpy_from_quat(q: np.ndarray) -> tuple[float, float, float]:
 def frames_for(state: BoardState, send_quaternion: bool = True, send_angle: bool = True) -> bytes:
     """The frames one output cycle of the board carries, in the board's order."""
     acc_g = state.acc_m_s2 / GRAVITY_M_S2
-    out = encode_frame(TYPE_ACC, (*_int16(acc_g, ACC_FULL_SCALE_G), 2500))
+    out = encode_frame(TYPE_ACC, (*_int16_xyz(acc_g, ACC_FULL_SCALE_G), 2500))
     gyro_deg = np.degrees(state.gyro_rad_s)
-    out += encode_frame(TYPE_GYRO, (*_int16(gyro_deg, GYRO_FULL_SCALE_DEG_S), 2500))
+    out += encode_frame(TYPE_GYRO, (*_int16_xyz(gyro_deg, GYRO_FULL_SCALE_DEG_S), 2500))
     if send_angle:
         rpy_deg = np.degrees(np.array(rpy_from_quat(state.quat_wxyz)))
-        out += encode_frame(TYPE_ANGLE, (*_int16(rpy_deg, ANGLE_FULL_SCALE_DEG), 0))
+        out += encode_frame(TYPE_ANGLE, (*_int16_xyz(rpy_deg, ANGLE_FULL_SCALE_DEG), 0))
     if send_quaternion:
-        out += encode_frame(TYPE_QUAT, tuple(_int16(state.quat_wxyz, 1.0)))
+        w, x, y, z = _int16(state.quat_wxyz, 1.0)
+        out += encode_frame(TYPE_QUAT, (w, x, y, z))
     return out
 
 

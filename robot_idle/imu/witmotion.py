@@ -126,7 +126,9 @@ class WitMotionParser:
             del buf[:FRAME_LENGTH]
             self.frames += 1
             if self._decode(frame):
-                newest = self._sample()
+                sample = self._sample()
+                if sample is not None:
+                    newest = sample
         return newest
 
     def _decode(self, frame: bytes) -> bool:
@@ -151,8 +153,11 @@ class WitMotionParser:
             return self._quat is None and self._acc is not None and self._gyro is not None
         return False
 
-    def _sample(self) -> WitMotionSample:
+    def _sample(self) -> WitMotionSample | None:
+        """The sample so far; None until acceleration, angular velocity and an orientation all came."""
         quat = self._quat if self._quat is not None else self._angle_quat
+        if self._acc is None or self._gyro is None or quat is None:
+            return None
         return WitMotionSample(acc_m_s2=self._acc.copy(), gyro_rad_s=self._gyro.copy(), quat_wxyz=quat.copy())
 
 

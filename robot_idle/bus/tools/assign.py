@@ -17,7 +17,7 @@ from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ServoLink
 from robot_idle.bus.tools.scan import ScanPass, scan_passes
 from robot_idle.errors import BusError
-from robot_idle.servos.catalogue import EepromGuard, Protocol, ServoModel, Vendor
+from robot_idle.servos.catalogue import EepromGuard, Protocol, Register, ServoModel, Vendor
 
 MAX_ID = 252
 # After a write nobody waits an answer for: long enough for one to pass.
@@ -38,13 +38,6 @@ def _family(model: ServoModel) -> ScanPass:
     raise BusError(f"no scan pass speaks {model.name}'s protocol {model.protocol.value}")
 
 
-def _ping(link: ServoLink, model: ServoModel, servo_id: int) -> int | None:
-    if model.vendor is Vendor.FEETECH:
-        raw = link.ping_raw(servo_id)  # type: ignore[attr-defined]
-        return None if raw is None else int.from_bytes(raw, "big" if model.big_endian else "little")
-    return link.ping(servo_id)
-
-
 def find_single_servo(
     port: str, model: ServoModel, status_timeout_ms: float, progress: Callable[[str], None] = lambda _m: None
 ) -> FoundAt:
@@ -62,7 +55,7 @@ def find_single_servo(
                     answers = link.broadcast_ping() or {}
                 else:
                     ids = range(MAX_ID + 1) if full else [factory_id]
-                    answers = {i: n for i in ids if (n := _ping(link, model, i)) is not None}
+                    answers = {i: n for i in ids if (n := link.ping(i)) is not None}
             finally:
                 link.close()
             found += [FoundAt(i, baud, n) for i, n in answers.items()]
@@ -94,15 +87,16 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     id_register = model.register("id")
     baud_register = model.register("baud_rate")
     lock = model.register("lock") if model.eeprom_guard is EepromGuard.LOCK_FLAG and model.has("lock") else None
-    feetech_lock = lock is not None and model.vendor is Vendor.FEETECH
+    # Feetech keeps EEPROM writes past a power cycle only with Lock cleared meanwhile.
+    feetech_lock = lock if lock is not None and model.vendor is Vendor.FEETECH else None
 
-    def write(link: ServoLink, servo_id: int, register, value: int) -> None:
+    def write(link: ServoLink, servo_id: int, register: Register, value: int) -> None:
         reply = link.write(servo_id, register.address, link.encode(register, value))
         refused = link.decode_error_byte(reply.error).refused
         if refused:
             raise BusError(f"{port}: servo {servo_id} refused {register.name} = {value}: {refused}")
 
-    def write_blind(link: ServoLink, servo_id: int, register, value: int) -> None:
+    def write_blind(link: ServoLink, servo_id: int, register: Register, value: int) -> None:
         link.write_no_reply(servo_id, register.address, link.encode(register, value))
         time.sleep(SETTLE_S)  # let an answer from the new id / at the new rate go by
 
@@ -110,13 +104,13 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     link.open()
     try:
         write(link, found.servo_id, model.register("torque_enable"), 0)
-        if feetech_lock:
-            write(link, found.servo_id, lock, 0)
+        if feetech_lock is not None:
+            write(link, found.servo_id, feetech_lock, 0)
         servo_id = found.servo_id
         if target_id != servo_id:
             write_blind(link, servo_id, id_register, target_id)
             servo_id = target_id
-            if _ping(link, model, servo_id) != model.model_number:
+            if link.ping(servo_id) != model.model_number:
                 raise BusError(f"{port}: the servo did not take id {target_id}")
         if found.baud_bps != target_baud:
             write_blind(link, servo_id, baud_register, model.baud_register_value(target_baud))
@@ -125,9 +119,9 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     link = scan.make_link(port, target_baud, status_timeout_ms, model.big_endian)
     link.open()
     try:
-        if feetech_lock:
-            write(link, target_id, lock, 1)
-        number = _ping(link, model, target_id)
+        if feetech_lock is not None:
+            write(link, target_id, feetech_lock, 1)
+        number = link.ping(target_id)
     finally:
         link.close()
     if number != model.model_number:

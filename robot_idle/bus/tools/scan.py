@@ -12,7 +12,8 @@ from __future__ import annotations
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
-from robot_idle.bus.link import ServoLink, StatusError
+from robot_idle.bus.link import RawPingLink, ServoLink, StatusError
+from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
 
 BAUD_TOLERANCE = 0.03
@@ -86,18 +87,16 @@ def scan_passes(
         if vendor not in wanted:
             continue
         if bauds_bps:
-            rates = {_sdk_baud(b, accepted) for b in bauds_bps}
+            candidates = {_sdk_baud(b, accepted) for b in bauds_bps}
         else:
-            rates = {
+            candidates = {
                 _sdk_baud(bps, accepted)
                 for model in catalogue().models.values()
                 if model.protocol in protocols
                 for bps in model.baud_rates.values()
             }
-        rates.discard(None)
-        passes.append(
-            ScanPass(name, vendor, protocols, tuple(sorted(rates, reverse=True)), make_link, find)
-        )  # fast first
+        rates = sorted((r for r in candidates if r is not None), reverse=True)  # fast first
+        passes.append(ScanPass(name, vendor, protocols, tuple(rates), make_link, find))
     return passes
 
 
@@ -154,7 +153,11 @@ def _scan_dynamixel_1(link: ServoLink, baud: int, ids: Sequence[int], _found: Se
     return found
 
 
-def _scan_feetech(link, baud: int, ids: Sequence[int], found_before: Sequence[FoundServo]) -> list[FoundServo]:
+def _scan_feetech(
+    link: ServoLink, baud: int, ids: Sequence[int], found_before: Sequence[FoundServo]
+) -> list[FoundServo]:
+    if not isinstance(link, RawPingLink):  # the feetech pass makes FeetechLinks, which have it
+        raise BusError(f"{link.port_name}: a Feetech scan needs a link with ping_raw, not {type(link).__name__}")
     taken = {f.servo_id for f in found_before if f.baud_bps == baud and f.protocol == "1.0"}
     known = _model_numbers((Protocol.FEETECH_STS, Protocol.FEETECH_SCS))
     found = []
