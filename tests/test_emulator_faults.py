@@ -59,6 +59,14 @@ def test_dropped_status_times_out_then_recovers(bus, port, ph) -> None:
     assert bus.counters().dropped_status == 2
 
 
+def test_a_fault_can_spare_the_next_status_packets(bus, port, ph) -> None:
+    bus.faults.drop_status(2, after=1)
+    assert ph.ping(port, 2)[1] == dxl.COMM_SUCCESS  # spared
+    assert ph.read4ByteTxRx(port, 2, PRESENT)[1] == dxl.COMM_RX_TIMEOUT
+    assert ph.read4ByteTxRx(port, 2, PRESENT) == (2048, dxl.COMM_SUCCESS, 0)
+    assert bus.counters().dropped_status == 1
+
+
 def test_corrupted_status_fails_the_crc(bus, port, ph) -> None:
     bus.faults.corrupt_status(1)
     assert ph.read4ByteTxRx(port, 1, PRESENT)[1] == dxl.COMM_RX_CORRUPT

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.bus.servo_bus import ServoBusBackend, StartupCheck
+from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.bus.startup import StartupCheck
 from robot_idle.errors import BackendError, RobotIdleError
 
 # Minimum-jerk position profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 peaks at 15/8 of the mean speed.

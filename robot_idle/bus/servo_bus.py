@@ -11,15 +11,14 @@ link factory) and composes the jobs written once for every vendor:
   the ticks, the error byte of every status packet, derating and safe stops;
 - ``stats.BusCounters`` / ``BusStats``: the counters and the report's snapshot of them.
 
-What stays here is the life of the connection: ping-all at start, the choice of read mode,
-torque on and off (``torque_disabled()``), and closing.
+What stays here is the life of the connection: ping-all at start (``startup.ping_all``), the
+choice of read mode, torque on and off (``torque_disabled()``), and closing.
 """
 
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Callable, Iterator, Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 
@@ -27,6 +26,7 @@ from robot_idle.bus.channels import BusRegisters, build_channels
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ServoLink, StatusError
 from robot_idle.bus.monitor import HealthMonitor, monitor_registers
+from robot_idle.bus.startup import StartupCheck, ping_all
 from robot_idle.bus.stats import BusCounters, BusStats, Warnings
 from robot_idle.bus.tick_io import ReadMode, TickIO
 from robot_idle.bus.transactions import Transactions
@@ -36,15 +36,7 @@ from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock, MonotonicClock
 from robot_idle.runtime.measured import Measured
-from robot_idle.servos.catalogue import Register, UnknownServoModel, catalogue
-
-
-@dataclass(frozen=True)
-class StartupCheck:
-    """What ping-all found."""
-
-    found: Mapping[int, str]
-    firmware: Mapping[int, int]
+from robot_idle.servos.catalogue import Register
 
 
 class ServoBusBackend(Backend):
@@ -186,38 +178,7 @@ class ServoBusBackend(Backend):
 
     def ping_all(self) -> StartupCheck:
         """Every configured servo must answer with the configured model; one line names the rest."""
-        found: dict[int, str] = {}
-        firmware: dict[int, int] = {}
-        missing: list[str] = []
-        wrong: list[str] = []
-        for ch in self.channels:
-            number = self.link.ping(ch.servo_id)
-            if number is None:
-                number = self.link.ping(ch.servo_id)  # one retry: a glitch is not a missing servo
-            if number is None:
-                missing.append(f"id {ch.servo_id} ({ch.joint})")
-                continue
-            if number != ch.model.model_number:
-                try:
-                    actual = catalogue().by_number(ch.model.vendor, number).name
-                except UnknownServoModel:
-                    actual = f"model number {number}"
-                wrong.append(f"id {ch.servo_id} ({ch.joint}) is {actual}, the file says {ch.model.name}")
-                continue
-            found[ch.servo_id] = ch.model.name
-            if ch.model.has("firmware_version"):
-                firmware[ch.servo_id] = self.read_value(ch.servo_id, ch.model.register("firmware_version"))
-        if missing or wrong:
-            parts = []
-            if missing:
-                parts.append(f"{len(missing)} servo(s) not answering: {', '.join(missing)}")
-            if wrong:
-                parts.append(f"wrong model: {'; '.join(wrong)}")
-            raise BusError(
-                f"{self.port} at {self.link.baud_bps} bps: {'; '.join(parts)}. Check power and cables, "
-                f"or run `robot-idle scan --port {self.port}` to see what is on the bus"
-            )
-        return StartupCheck(found=found, firmware=firmware)
+        return ping_all(self.channels, self.transactions)
 
     # --- torque ---------------------------------------------------------------------------
     def torque_on(self) -> None:

@@ -18,7 +18,8 @@ class FaultInjector:
     """Per-servo faults; every method is safe to call while the bus thread runs.
 
     drop_status / corrupt_status act on that servo's next ``count`` status packets (its
-    piece of a Fast Sync Read frame included). A silenced servo neither hears nor answers,
+    piece of a Fast Sync Read frame included), or on those after the next ``after`` (e.g.
+    ``after=1`` spares a ping's answer and hits the read that follows it). A silenced servo neither hears nor answers,
     as if unplugged. Error bits are in the vendor's encoding (X: Hardware Error Status bits;
     Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
     """
@@ -36,19 +37,27 @@ class FaultInjector:
         self._vanish = vanish
         self._drops: dict[int, int] = {}
         self._corruptions: dict[int, int] = {}
+        self._spared: dict[int, int] = {}  # status packets sent as usual before pending faults apply
         self._silenced: set[int] = set()
 
     # --- status packets -------------------------------------------------------------------
 
-    def drop_status(self, servo_id: int, count: int = 1) -> None:
+    def drop_status(self, servo_id: int, count: int = 1, after: int = 0) -> None:
         with self._lock:
             self._servo(servo_id)
             self._drops[servo_id] = self._drops.get(servo_id, 0) + count
+            self._spare(servo_id, after)
 
-    def corrupt_status(self, servo_id: int, count: int = 1) -> None:
+    def corrupt_status(self, servo_id: int, count: int = 1, after: int = 0) -> None:
         with self._lock:
             self._servo(servo_id)
             self._corruptions[servo_id] = self._corruptions.get(servo_id, 0) + count
+            self._spare(servo_id, after)
+
+    def _spare(self, servo_id: int, after: int) -> None:
+        if after < 0:
+            raise ValueError(f"after must be 0 or more status packets, got {after}")
+        self._spared[servo_id] = max(self._spared.get(servo_id, 0), after)
 
     def silence(self, servo_id: int) -> None:
         with self._lock:
@@ -66,6 +75,9 @@ class FaultInjector:
     def next_fate(self, servo_id: int) -> Fate:
         """The bus asks once per status packet; pending drops win over corruptions."""
         with self._lock:
+            if self._spared.get(servo_id, 0) > 0:
+                self._spared[servo_id] -= 1
+                return Fate.SEND
             if self._drops.get(servo_id, 0) > 0:
                 self._drops[servo_id] -= 1
                 return Fate.DROP
@@ -114,6 +126,7 @@ class FaultInjector:
         with self._lock:
             self._drops.clear()
             self._corruptions.clear()
+            self._spared.clear()
             self._silenced.clear()
 
 
