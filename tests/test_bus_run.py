@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 
@@ -148,3 +149,31 @@ def test_signals_stop_smoothly(tmp_path, default_robot, signum, outcome) -> None
     assert result.outcome is outcome and int(result.outcome) == 128 + signum
     assert result.rested and not any(torque)
     assert 5 <= result.ticks < 100
+
+
+def test_port_vanishing_during_the_rest_move_fails_naming_the_servos_left_with_torque(tmp_path, default_robot) -> None:
+    """A run that ended normally but could not rest must not exit 0: the servos may still hold torque."""
+    path = write_hardware(tmp_path, DYNAMIXEL_FILE, **QUICK)
+    hw = load_for_tests(DYNAMIXEL_FILE)
+    messages: list[str] = []
+    with emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad) as emulator:
+
+        def say(message: str) -> None:
+            messages.append(message)
+            if message.startswith("moving to the rest pose"):
+                emulator.faults.vanish()  # the cable comes out as the robot sits down
+
+        options = HardwareOptions(
+            hardware=path, port=emulator.port, seconds=0.3, imu_off=True, behaviour="hold", report=tmp_path / "r.json"
+        )
+        result = run_on_hardware(options, say=say)
+        torque = [s.torque_enabled() for s in emulator.servos]
+    assert all(torque)  # the emulated servos really were left holding
+    assert result.outcome is Outcome.BUS_FAILURE and int(result.outcome) == 4
+    assert not result.rested
+    message = result.message
+    assert "rest pose" in message and "vanished" in message and "\n" not in message
+    for joint, spec in hw.joints.items():
+        assert f"{spec.id} ({joint})" in message
+    report = json.loads((tmp_path / "r.json").read_text())
+    assert report["exit_status"] == 4 and report["message"] == message and report["rested"] is False

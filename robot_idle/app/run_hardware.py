@@ -100,7 +100,7 @@ def run_on_hardware(
     signals = StopSignals()
     bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)
     outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None
-    rested = False
+    down = BroughtDown(rested=False, error=None, torque_maybe_on=())
     wall0 = time.perf_counter()
     with signals:
         try:
@@ -121,7 +121,8 @@ def run_on_hardware(
             if outcome is Outcome.FAILED:
                 unexpected = exc
         finally:
-            rested = _bring_down(bringup, backend, say)
+            down = _bring_down(bringup, backend, say)
+    outcome, message = _with_shutdown(outcome, message, down)
     result = HardwareOutcome(
         outcome=outcome,
         message=message,
@@ -130,7 +131,7 @@ def run_on_hardware(
         limit_violations=monitor.limit_violations,
         loop_stats=loop.stats if loop is not None else None,
         bus_stats=backend.stats(),
-        rested=rested,
+        rested=down.rested,
     )
     _write_outputs(
         options, result, backend, recorder, time.perf_counter() - wall0, getattr(behaviour, "mood", options.mood)
@@ -152,22 +153,56 @@ def _announce(backend: ServoBusBackend, say: Callable[[str], None]) -> None:
     say(backend.imu_source.describe())
 
 
-def _bring_down(bringup: Bringup, backend: ServoBusBackend, say: Callable[[str], None]) -> bool:
+@dataclass(frozen=True)
+class BroughtDown:
+    """How the shutdown went: rested or not, what stopped it, who may still hold torque."""
+
+    rested: bool
+    #: What cut the rest move short, if anything did (a signal's early stop is not an error).
+    error: BaseException | None
+    #: "id (joint)" of every servo whose torque may still be on (the port vanished with it on).
+    torque_maybe_on: tuple[str, ...]
+
+
+def _bring_down(bringup: Bringup, backend: ServoBusBackend, say: Callable[[str], None]) -> BroughtDown:
     """Rest pose, then torque policy; a failure here is said, never raised over the first one."""
     rested = False
+    error: BaseException | None = None
     try:
         rested = bringup.rest(backend.last_sent_rad)
     except (RobotIdleError, OSError) as exc:
+        error = exc
         say(f"could not finish the rest move: {exc}")
     try:
         backend.close()
     except (RobotIdleError, OSError) as exc:
         say(f"could not close the bus cleanly: {exc}")
+    holding: tuple[str, ...] = ()
     if backend.port_lost:
         say(f"{backend.port}: the port is gone; servos keep their last goal (or stop on their watchdog)")
+        if bringup.torque_is_on:
+            holding = tuple(f"{ch.servo_id} ({ch.joint})" for ch in backend.channels)
     elif bringup.torque_is_on:
         say("torque off" if backend.hardware.shutdown.torque_off else "torque left on (shutdown.torque_off is false)")
-    return rested
+    return BroughtDown(rested, error, holding)
+
+
+def _with_shutdown(outcome: Outcome, message: str, down: BroughtDown) -> tuple[Outcome, str]:
+    """The run's ending once the shutdown is known: a run that ended well but could not rest,
+    or left torque on, did not end well; an earlier failure keeps its status, and the note."""
+    notes = []
+    if down.error is not None:
+        notes.append(f"the move to the rest pose failed: {down.error}")
+    if down.torque_maybe_on:
+        notes.append(
+            f"torque may still be on in servos {', '.join(down.torque_maybe_on)}: hold the robot, then cut the "
+            "servos' power or run `robot-idle torque-off` once the adapter is back"
+        )
+    if not notes:
+        return outcome, message
+    if outcome is Outcome.COMPLETED:
+        outcome = _outcome_of(down.error) if down.error is not None else Outcome.BUS_FAILURE
+    return outcome, "; ".join([message, *notes] if message else notes)
 
 
 def _write_outputs(
