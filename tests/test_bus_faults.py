@@ -73,6 +73,19 @@ def test_corrupt_status_is_retried_and_counted(path, default_robot) -> None:
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_corrupt_replies_to_monitoring_reads_are_counted(path, default_robot) -> None:
+    with Rig(path, default_robot) as rig:
+        elbow = rig.channel("l_elbow")
+        for _ in range(30):
+            rig.emulator.faults.corrupt_status(elbow.servo_id, 1)
+            assert rig.backend.monitor.sample(elbow) is not None  # the retry read it
+        stats = rig.backend.stats()
+        assert rig.emulator.counters().corrupted_status == 30
+    assert stats.corrupt_status == {"l_elbow": 30}
+    assert (stats.retries, stats.monitor_samples) == (30, 30)
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_silent_servo_stops_the_robot_after_the_configured_misses(path, default_robot) -> None:
     with Rig(path, default_robot) as rig:
         ankle = rig.channel("l_ankle_roll")

@@ -67,8 +67,7 @@ class ServoBusBackend(Backend):
 
         self.counters = BusCounters.for_joints(ch.joint for ch in self.channels)
         self.warnings = Warnings(say)
-        labels = {ch.servo_id: ch.label() for ch in self.channels}
-        self.transactions = Transactions(link, hardware.bus.retries, self.counters, labels)
+        self.transactions = Transactions(link, hardware.bus.retries, self.counters, self.channels)
         self.tick_io = TickIO(
             self.channels,
             self.registers,

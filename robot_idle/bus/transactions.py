@@ -2,16 +2,20 @@
 
 Every bus action goes through ``guard`` so that once the port is gone (``PortLost``) the
 shutdown does not talk to it; unicast reads and writes go through ``transact``, which
-repeats a missing or corrupt reply up to the file's ``bus.retries`` times and counts each.
+repeats a missing or corrupt reply up to the file's ``bus.retries`` times and counts each
+retry, and each corrupt reply against its joint (a noisy cable shows in the report whichever
+read it spoils; missing replies are counted by the per-tick read, whose misses in a row stop
+the robot).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Sequence
 from typing import TypeVar
 
+from robot_idle.bus.channels import ServoChannel
 from robot_idle.bus.guarded_port import PortLost
-from robot_idle.bus.link import Reply, ServoLink, StatusError
+from robot_idle.bus.link import Reply, ServoLink, StatusError, StatusFailure
 from robot_idle.bus.stats import BusCounters
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Register
@@ -22,11 +26,11 @@ T = TypeVar("T")
 class Transactions:
     """One link's transactions with retries and port-loss tracking."""
 
-    def __init__(self, link: ServoLink, retries: int, counters: BusCounters, labels: Mapping[int, str]) -> None:
+    def __init__(self, link: ServoLink, retries: int, counters: BusCounters, channels: Sequence[ServoChannel]) -> None:
         self.link = link
         self.retries = retries
         self._counters = counters
-        self._labels = labels  # servo id -> "servo 3 (l_knee, XM430-W350)" for error messages
+        self._by_id = {ch.servo_id: ch for ch in channels}
         self._port_lost = False
 
     @property
@@ -48,7 +52,10 @@ class Transactions:
         while True:
             try:
                 return self.guard(action)
-            except StatusError:
+            except StatusError as exc:
+                if exc.kind is StatusFailure.CORRUPT:
+                    ch = self._by_id.get(exc.servo_id)
+                    self._counters.count_corrupt(ch.joint if ch is not None else f"id {exc.servo_id}")
                 if attempt >= self.retries:
                     raise
                 attempt += 1
@@ -67,5 +74,6 @@ class Transactions:
         reply = self.transact(lambda: link.write(servo_id, register.address, data))
         refused = link.decode_error_byte(reply.error).refused
         if refused:
-            who = self._labels.get(servo_id, f"servo {servo_id}")
+            ch = self._by_id.get(servo_id)
+            who = ch.label() if ch is not None else f"servo {servo_id}"
             raise BusError(f"{link.port_name}: {who} refused {register.name} = {value}: {refused}")
