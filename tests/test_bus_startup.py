@@ -3,7 +3,15 @@
 from __future__ import annotations
 
 import pytest
-from bus_support import FEETECH_FILE, backend_on, connected_backend, emulator_for, load_for_tests, with_changes
+from bus_support import (
+    DYNAMIXEL_FILE,
+    FEETECH_FILE,
+    backend_on,
+    connected_backend,
+    emulator_for,
+    load_for_tests,
+    with_changes,
+)
 
 from robot_idle.errors import BusError
 
@@ -32,3 +40,34 @@ def test_a_lost_startup_reply_past_the_retries_is_named_as_the_startup_ping(defa
     message = str(info.value)
     assert "start-up ping" in message and f"servo {knee} (l_knee" in message and "missing" in message
     assert message.startswith(emulator.port) and "\n" not in message
+
+
+@pytest.mark.parametrize("path", [DYNAMIXEL_FILE, FEETECH_FILE], ids=lambda p: p.name)
+def test_servos_answering_at_another_baud_rate_are_named_with_it(path, default_robot) -> None:
+    """Servos at 1 Mbps, the file at 57600: not 'not answering' alone, but the rate they do answer at."""
+    at_1m = load_for_tests(path)
+    at_57600 = with_changes(path, bus={"baud_bps": 57600})
+    with emulator_for(at_1m, path, default_robot) as emulator:
+        backend = backend_on(emulator, at_57600, path, default_robot)
+        with pytest.raises(BusError) as info:
+            backend.connect()
+        backend.close()
+    message = str(info.value)
+    assert f"{len(at_1m.joints)} servo(s) not answering" in message
+    assert "answers at 1000000 bps" in message and "bus.baud_bps" in message and str(path) in message
+    assert "\n" not in message
+
+
+def test_a_missing_servo_gets_no_baud_rate_hint(default_robot) -> None:
+    hw = load_for_tests(DYNAMIXEL_FILE)
+    knee = hw.joints["l_knee"].id
+    with emulator_for(hw, DYNAMIXEL_FILE, default_robot, skip_ids=[knee]) as emulator:
+        backend = backend_on(emulator, hw, DYNAMIXEL_FILE, default_robot)
+        with pytest.raises(BusError) as info:
+            backend.connect()
+        # After the probe the port is back at the file's rate: the others still answer.
+        assert backend.link.baud_bps == hw.bus.baud_bps
+        assert backend.link.ping(hw.joints["r_knee"].id) is not None
+        backend.close()
+    message = str(info.value)
+    assert f"1 servo(s) not answering: id {knee} (l_knee)" in message and "answers at" not in message

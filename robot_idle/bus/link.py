@@ -88,6 +88,10 @@ class ServoLink(abc.ABC):
     def close(self) -> None: ...
 
     @abc.abstractmethod
+    def set_baud_rate(self, baud_bps: int) -> None:
+        """Run the open port at another rate from now on; BusError naming the port if it cannot."""
+
+    @abc.abstractmethod
     def ping(self, servo_id: int) -> int | None:
         """The model number of ``servo_id``, or None if it does not answer."""
 

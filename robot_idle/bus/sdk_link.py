@@ -116,6 +116,11 @@ class SdkLink(ServoLink):
     def close(self) -> None:
         self._port.closePort()
 
+    def set_baud_rate(self, baud_bps: int) -> None:
+        if not self._port.setBaudRate(baud_bps):  # reopens the port at the new rate
+            raise BusError(f"{self.port_name}: the adapter cannot run at {baud_bps} bps")
+        self.baud_bps = baud_bps
+
     def release(self) -> None:
         self._port.release()
 

@@ -177,7 +177,7 @@ class ServoBusBackend(Backend):
 
     def ping_all(self) -> StartupCheck:
         """Every configured servo must answer with the configured model; one line names the rest."""
-        return ping_all(self.channels, self.transactions)
+        return ping_all(self.channels, self.transactions, self.hardware_file)
 
     # --- torque ---------------------------------------------------------------------------
     def torque_on(self) -> None:

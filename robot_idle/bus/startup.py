@@ -4,7 +4,9 @@ A ping that gets no answer is tried once more (a glitch is not a missing servo).
 model number, and the firmware where the model has the register, are reads like any other:
 a lost or corrupt reply is retried up to ``bus.retries`` times, and if it stays lost the
 error says it happened here, naming the servo. Missing and wrong servos are named in one
-line, all at once.
+line, all at once. When servos are missing, the first of them is pinged at the other rates
+its model can run at: a bus set to another rate than the file's ``bus.baud_bps`` is then
+named with the rate it answers at, instead of looking like twenty unplugged servos.
 """
 
 from __future__ import annotations
@@ -13,7 +15,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 from robot_idle.bus.channels import ServoChannel
-from robot_idle.bus.link import StatusError
+from robot_idle.bus.guarded_port import PortLost
+from robot_idle.bus.link import ServoLink, StatusError
+from robot_idle.bus.sdk_bauds import SDK_BAUDS, sdk_baud
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import UnknownServoModel, catalogue
@@ -27,18 +31,18 @@ class StartupCheck:
     firmware: Mapping[int, int]
 
 
-def ping_all(channels: Sequence[ServoChannel], transactions: Transactions) -> StartupCheck:
+def ping_all(channels: Sequence[ServoChannel], transactions: Transactions, hardware_file: str) -> StartupCheck:
     """Every configured servo must answer with the configured model; one line names the rest."""
     link = transactions.link
     found: dict[int, str] = {}
     firmware: dict[int, int] = {}
-    missing: list[str] = []
+    missing: list[ServoChannel] = []
     wrong: list[str] = []
     for ch in channels:
         try:
             number = _model_number(ch, transactions)
             if number is None:
-                missing.append(f"id {ch.servo_id} ({ch.joint})")
+                missing.append(ch)
                 continue
             if number != ch.model.model_number:
                 try:
@@ -59,14 +63,53 @@ def ping_all(channels: Sequence[ServoChannel], transactions: Transactions) -> St
     if missing or wrong:
         parts = []
         if missing:
-            parts.append(f"{len(missing)} servo(s) not answering: {', '.join(missing)}")
+            names = ", ".join(f"id {ch.servo_id} ({ch.joint})" for ch in missing)
+            parts.append(f"{len(missing)} servo(s) not answering: {names}")
         if wrong:
             parts.append(f"wrong model: {'; '.join(wrong)}")
-        raise BusError(
-            f"{link.port_name} at {link.baud_bps} bps: {'; '.join(parts)}. Check power and cables, "
-            f"or run `robot-idle scan --port {link.port_name}` to see what is on the bus"
+        file_bps = link.baud_bps
+        other_bps = _answering_rate(missing[0], transactions) if missing else None
+        advice = (
+            f"Check power and cables, or run `robot-idle scan --port {link.port_name}` to see what is on the bus"
+            if other_bps is None
+            else f"But id {missing[0].servo_id} ({missing[0].joint}) answers at {other_bps} bps: the servos run at "
+            f"another rate than {hardware_file}: bus.baud_bps {file_bps}; set it to {other_bps}, or give each "
+            "servo the file's rate with `robot-idle setup --assign JOINT`"
         )
+        raise BusError(f"{link.port_name} at {file_bps} bps: {'; '.join(parts)}. {advice}")
     return StartupCheck(found=found, firmware=firmware)
+
+
+def _answering_rate(ch: ServoChannel, transactions: Transactions) -> int | None:
+    """The first other rate (fastest first) at which the servo answers a ping; the port is left
+    at its own rate again (unless it vanished meanwhile)."""
+    link = transactions.link
+    own_bps = link.baud_bps
+    accepted = SDK_BAUDS[ch.model.vendor]
+    candidates = {sdk_baud(bps, accepted) for bps in ch.model.baud_rates.values()}
+    rates = sorted((r for r in candidates if r is not None and r != own_bps), reverse=True)
+    found: int | None = None
+    try:
+        for rate in rates:
+            link.set_baud_rate(rate)
+            if _answers(link, ch.servo_id):
+                found = rate
+                break
+    except PortLost:
+        raise
+    except BusError:
+        found = None  # the probe only adds a hint: an adapter refusing a rate ends it
+    link.set_baud_rate(own_bps)
+    return found
+
+
+def _answers(link: ServoLink, servo_id: int) -> bool:
+    try:
+        return link.ping(servo_id) is not None
+    except PortLost:
+        raise
+    except BusError:
+        return False  # a garbled answer at a wrong rate is no answer
 
 
 def _model_number(ch: ServoChannel, transactions: Transactions) -> int | None:

@@ -13,31 +13,9 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
 from robot_idle.bus.link import RawPingLink, ServoLink, StatusError
+from robot_idle.bus.sdk_bauds import DYNAMIXEL_SDK_BAUDS, FEETECH_SDK_BAUDS, sdk_baud
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
-
-BAUD_TOLERANCE = 0.03
-# The rates each SDK's PortHandler accepts (dynamixel_sdk / scservo_sdk getCFlagBaud).
-DYNAMIXEL_SDK_BAUDS = (
-    9600,
-    19200,
-    38400,
-    57600,
-    115200,
-    230400,
-    460800,
-    500000,
-    576000,
-    921600,
-    1000000,
-    1152000,
-    2000000,
-    2500000,
-    3000000,
-    3500000,
-    4000000,
-)
-FEETECH_SDK_BAUDS = (4800, 9600, 14400, 19200, 38400, 57600, 115200, 128000, 250000, 500000, 1000000)
 
 
 @dataclass(frozen=True)
@@ -71,11 +49,6 @@ class ScanPass:
     find: Finder
 
 
-def _sdk_baud(baud_bps: int, accepted: Sequence[int]) -> int | None:
-    best = min(accepted, key=lambda b: abs(b - baud_bps))
-    return best if abs(best - baud_bps) <= BAUD_TOLERANCE * baud_bps else None
-
-
 def scan_passes(
     vendors: Iterable[str] = ("dynamixel", "feetech"), bauds_bps: Sequence[int] | None = None
 ) -> list[ScanPass]:
@@ -87,10 +60,10 @@ def scan_passes(
         if vendor not in wanted:
             continue
         if bauds_bps:
-            candidates = {_sdk_baud(b, accepted) for b in bauds_bps}
+            candidates = {sdk_baud(b, accepted) for b in bauds_bps}
         else:
             candidates = {
-                _sdk_baud(bps, accepted)
+                sdk_baud(bps, accepted)
                 for model in catalogue().models.values()
                 if model.protocol in protocols
                 for bps in model.baud_rates.values()
