@@ -109,3 +109,8 @@ def test_rest_pose_names_an_unknown_joint(tmp_path: Path) -> None:
 
 def test_imu_kind_is_checked(tmp_path: Path) -> None:
     _expect(tmp_path, lambda d: d.update(imu={"kind": "bno055"}), "imu", "bno055")
+
+
+def test_a_baud_rate_the_sdk_cannot_open_is_rejected(tmp_path: Path) -> None:
+    """1000001 bps is within a servo's 3 % tolerance of 1 Mbps, but the SDK opens the port at listed rates only."""
+    _expect(tmp_path, lambda d: d["bus"].update(baud_bps=1_000_001), "bus.baud_bps", "1000001", "1000000")

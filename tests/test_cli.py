@@ -34,6 +34,18 @@ def test_check_lists_every_missing_name(tmp_path: Path) -> None:
     assert "'l_palm'" in r.stdout and "'l_knee_motor'" in r.stdout and "2 problems" in r.stdout
 
 
+def test_check_refuses_a_hardware_file_that_run_would_refuse(tmp_path: Path) -> None:
+    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
+    assert "baud_bps: 1000000" in text
+    hardware = tmp_path / "robot.yaml"
+    hardware.write_text(text.replace("baud_bps: 1000000", "baud_bps: 1000001", 1))
+    r = robot_idle("check", "default", "--hardware", str(hardware))
+    assert r.returncode == 2, r.stdout
+    lines = (r.stdout + r.stderr).strip().splitlines()
+    assert any(str(hardware) in line and "bus.baud_bps" in line and "1000001" in line for line in lines), lines
+    assert "hardware file OK" not in r.stdout
+
+
 def test_bad_config_is_one_line_and_exit_2(tmp_path: Path) -> None:
     bad = tmp_path / "behaviour.yaml"
     bad.write_text("loop:\n  rate_hz: 0\n")

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Annotated, Literal
 import numpy as np
 import pydantic
 
+from robot_idle.bus.sdk_bauds import SDK_BAUDS
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
 from robot_idle.robot.description import RobotDescription, load_robot
@@ -249,6 +250,20 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
         )
 
 
+def _check_baud_opens(file: str, hw: HardwareConfig) -> None:
+    """A rate the servos accept (within 3 %) may still be one the vendor's SDK cannot open the port at."""
+    bus = hw.bus
+    accepted = SDK_BAUDS[hw.vendor]
+    if bus.baud_bps not in accepted:
+        nearest = min(accepted, key=lambda b: abs(b - bus.baud_bps))
+        raise ConfigError(
+            file,
+            "bus.baud_bps",
+            f"bad value {bus.baud_bps}: the {bus.vendor} SDK opens a port only at "
+            f"{', '.join(map(str, accepted))} bps (nearest: {nearest})",
+        )
+
+
 def _check_ids(file: str, hw: HardwareConfig) -> None:
     owner: dict[int, str] = {}
     for joint, spec in hw.joints.items():
@@ -315,6 +330,7 @@ def validate_hardware(file: str, data: object) -> HardwareConfig:
     _check_safety(file, hw)
     _check_ids(file, hw)
     _check_models(file, hw)
+    _check_baud_opens(file, hw)
     return hw
 
 
