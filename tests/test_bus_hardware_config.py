@@ -173,3 +173,8 @@ def test_substitution_to_an_unknown_model_lists_the_known_ones(tmp_path: Path) -
         "XM999",
         "STS3215",
     )
+
+
+def test_a_baud_rate_the_sdk_cannot_open_is_rejected(tmp_path: Path) -> None:
+    """1000001 bps is within a servo's 3 % tolerance of 1 Mbps, but the SDK opens the port at listed rates only."""
+    _expect(tmp_path, lambda d: d["bus"].update(baud_bps=1_000_001), "bus.baud_bps", "1000001", "1000000")

@@ -18,7 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.bus.servo_bus import ServoBusBackend, StartupCheck
+from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.bus.startup import StartupCheck
 from robot_idle.errors import BackendError, RobotIdleError
 from robot_idle.profiles import smootherstep
 

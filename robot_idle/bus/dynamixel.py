@@ -12,6 +12,7 @@ is not byte-stuffed, and its closing CRC covers the whole frame.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Protocol
 
 try:
     import dynamixel_sdk as dxl
@@ -21,9 +22,10 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
 
     raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
-from robot_idle.bus.guarded_port import GuardedPortMixin
-from robot_idle.bus.sdk_link import SdkCodes, SdkLink, StatusLayout, bit_names
-from robot_idle.bus.servo_bus import ErrorByte, ServoBusBackend, ServoLink, SyncReadResult
+from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
+from robot_idle.bus.hardware_file import HardwareConfig
+from robot_idle.bus.link import ErrorByte, SyncReadResult
+from robot_idle.bus.sdk_link import SdkCodes, SdkLink, SdkPacketHandler, StatusLayout, bit_names
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import Vendor
 
@@ -58,8 +60,23 @@ class DynamixelPort(GuardedPortMixin, dxl.PortHandler):
     """dynamixel_sdk's PortHandler with bounded waits and named failures."""
 
 
+class DynamixelPacketHandler(SdkPacketHandler, Protocol):
+    """dynamixel_sdk's PacketHandler calls beyond the shared ones (``fast``: Fast Sync Read)."""
+
+    def syncReadTx(
+        self, port: GuardedPort, start_address: int, data_length: int, param: list[int], param_length: int, fast: bool
+    ) -> int: ...
+
+    def rxPacket(self, port: GuardedPort, fast: bool) -> tuple[list[int], int]: ...
+
+    def ping(self, port: GuardedPort, servo_id: int) -> tuple[int, int, int]: ...
+
+    def broadcastPing(self, port: GuardedPort) -> tuple[dict[int, list[int]] | None, int]: ...
+
+
 class DynamixelLink(SdkLink):
     vendor = Vendor.DYNAMIXEL
+    _ph: DynamixelPacketHandler
     codes = SdkCodes(rd.COMM_SUCCESS, rd.COMM_RX_TIMEOUT, rd.COMM_RX_CORRUPT, rd.BROADCAST_ID)
     # Sync Read exists on Protocol 2.0 only: its status packets (length counts instruction, error, CRC).
     status_layout = StatusLayout(
@@ -139,9 +156,9 @@ class DynamixelLink(SdkLink):
         return bit_names(value, X_HARDWARE_ERROR_BITS if self.protocol == 2.0 else P1_FAULT_BITS)
 
 
-class DynamixelBackend(ServoBusBackend):
-    """A robot on a Dynamixel bus."""
-
-    def make_link(self) -> ServoLink:
-        bus = self.hardware.bus
-        return DynamixelLink(self.port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol))
+def link_for(hardware: HardwareConfig, port: str) -> DynamixelLink:
+    """The link factory for a Dynamixel bus: the file's baud rate, status timeout and protocol."""
+    bus = hardware.bus
+    if bus.protocol is None:  # the file's validation requires it; said again for a hand-built config
+        raise BusError(f"{port}: a dynamixel bus needs bus.protocol (1.0 or 2.0)")
+    return DynamixelLink(port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol))

@@ -23,6 +23,7 @@ from typing import TYPE_CHECKING, Annotated, Literal
 import numpy as np
 import pydantic
 
+from robot_idle.bus.sdk_bauds import SDK_BAUDS
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
 from robot_idle.robot.description import RobotDescription, load_robot
@@ -37,13 +38,17 @@ MAX_SERVO_ID = 252  # 253-255 are reserved (broadcast) on both vendors' protocol
 
 # The wire protocols a bus section may name, per vendor.
 DYNAMIXEL_PROTOCOLS = {1.0: Protocol.DYNAMIXEL_1, 2.0: Protocol.DYNAMIXEL_2}
+if TYPE_CHECKING:
+    ProtocolVersion = float  # the typing spec has no float literals; pydantic checks the values below
+else:
+    ProtocolVersion = Literal[1.0, 2.0]
 
 
 class BusConfig(StrictModel):
     """The serial bus: one adapter, one vendor, one protocol, one baud rate."""
 
     vendor: Literal["dynamixel", "feetech"]
-    protocol: Literal[1.0, 2.0] | None = pydantic.Field(
+    protocol: ProtocolVersion | None = pydantic.Field(
         default=None, description="Dynamixel only: 2.0 (X series) or 1.0 (AX, MX with 1.0 firmware)"
     )
     port: str = pydantic.Field(min_length=1)
@@ -221,7 +226,7 @@ def _check_models(file: str, hw: HardwareConfig) -> None:
     vendor = hw.vendor
     wanted_protocols = (
         {DYNAMIXEL_PROTOCOLS[hw.bus.protocol]}
-        if vendor is Vendor.DYNAMIXEL
+        if vendor is Vendor.DYNAMIXEL and hw.bus.protocol is not None  # _check_bus required it
         else {Protocol.FEETECH_STS, Protocol.FEETECH_SCS}
     )
     byte_orders: dict[bool, str] = {}
@@ -270,6 +275,20 @@ def _check_substitution_names(file: str, hw: HardwareConfig) -> None:
                     f"servo_substitutions.{described}",
                     f"unknown servo model {name!r}; known models: {', '.join(known.names)}",
                 ) from None
+
+
+def _check_baud_opens(file: str, hw: HardwareConfig) -> None:
+    """A rate the servos accept (within 3 %) may still be one the vendor's SDK cannot open the port at."""
+    bus = hw.bus
+    accepted = SDK_BAUDS[hw.vendor]
+    if bus.baud_bps not in accepted:
+        nearest = min(accepted, key=lambda b: abs(b - bus.baud_bps))
+        raise ConfigError(
+            file,
+            "bus.baud_bps",
+            f"bad value {bus.baud_bps}: the {bus.vendor} SDK opens a port only at "
+            f"{', '.join(map(str, accepted))} bps (nearest: {nearest})",
+        )
 
 
 def _check_ids(file: str, hw: HardwareConfig) -> None:
@@ -408,6 +427,7 @@ def validate_hardware(file: str, data: object) -> HardwareConfig:
     _check_ids(file, hw)
     _check_models(file, hw)
     _check_substitution_names(file, hw)
+    _check_baud_opens(file, hw)
     return hw
 
 
