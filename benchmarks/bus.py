@@ -12,7 +12,7 @@ protocol's packet formats (10 bits per byte on the wire):
   Dynamixel 1.0  Sync Write 8 + N(L+1); no Sync Read: N reads of 8, replies of 6 + L
   Feetech STS    Sync Write 8 + N(L+1); Sync Read 8 + N, then N replies of 6 + L
 
-Run: python benchmarks/bus.py [--ticks 500] [--json]
+Run: python benchmarks/bus.py [--robot default] [--ticks 500] [--json] [--quick]
 """
 
 from __future__ import annotations
@@ -32,7 +32,7 @@ import yaml
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
 
-from robot_idle.app.hardware_factory import make_backend  # noqa: E402
+from robot_idle.app.hardware_factory import load_robot_for, make_backend  # noqa: E402
 from robot_idle.bus.hardware_file import load_hardware  # noqa: E402
 from robot_idle.bus.servo_bus import ServoBusBackend  # noqa: E402
 from robot_idle.imu.sources import NoImu  # noqa: E402
@@ -92,13 +92,23 @@ def minimum_bytes(
     return write + n * (8 + 6 + read_length)
 
 
-def _hardware_file(config: Config, directory: Path) -> Path:
+def _hardware_file(config: Config, robot: RobotModel, robot_ref: str, directory: Path) -> Path:
+    """The config's shipped hardware file, its joints rebuilt for ``robot`` (ids 1..N in joint
+    order, each joint on the servo its description names, or on the config's model with the
+    swap declared), so any robot's bus can be measured."""
     data = yaml.safe_load((REPO / "hardware" / config.base).read_text())
+    described = {joint: spec.servo for joint, spec in robot.description.joints.items()}
+    fitted = config.changes.get("model")
+    if data["bus"]["vendor"] == "feetech":
+        fitted = fitted or data["joints"][next(iter(data["joints"]))]["model"]
+    data["robot"] = robot_ref
+    data["servo_substitutions"] = {model: fitted for model in set(described.values()) if fitted and model != fitted}
+    data["joints"] = {
+        joint: {"id": i + 1, "model": fitted or servo, "direction": 1, "offset_rad": 0.0}
+        for i, (joint, servo) in enumerate(described.items())
+    }
     for section, changes in config.changes.items():
-        if section == "model":
-            for joint in data["joints"].values():
-                joint["model"] = changes
-        else:
+        if section != "model":
             data[section] = {**data[section], **changes}
     data["imu"] = {"kind": "none"}
     path = directory / f"{config.name.split(',')[0].replace(' ', '_')}.yaml"
@@ -125,9 +135,10 @@ def _tick_bytes(backend: ServoBusBackend) -> int:
     return backend.link.tx_bytes + backend.link.rx_bytes
 
 
-def measure(config: Config, robot: RobotModel, ticks: int, directory: Path) -> Row:
-    path = _hardware_file(config, directory)
+def measure(config: Config, robot_ref: str, ticks: int, directory: Path) -> Row:
+    path = _hardware_file(config, RobotModel.load(robot_ref), robot_ref, directory)
     hw = load_hardware(path)
+    robot = load_robot_for(hw, path)
     process, port = _start_emulator(path)
     try:
         backend = make_backend(hw, path, robot, port=port, imu=NoImu(), say=lambda _m: None)
@@ -225,12 +236,16 @@ def print_table(rows: list[Row]) -> None:
 
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML")
     parser.add_argument("--ticks", type=int, default=500)
+    parser.add_argument("--quick", action="store_true", help="a smoke run for CI: 60 ticks per configuration")
     parser.add_argument("--json", action="store_true", help="machine-readable output")
     args = parser.parse_args()
-    robot = RobotModel.load("default")
+    if args.quick:
+        args.ticks = 60
+    robot_ref = args.robot if not Path(args.robot).exists() else str(Path(args.robot).resolve())
     with tempfile.TemporaryDirectory() as directory:
-        rows = [measure(config, robot, args.ticks, Path(directory)) for config in CONFIGS]
+        rows = [measure(config, robot_ref, args.ticks, Path(directory)) for config in CONFIGS]
     if args.json:
         print(json.dumps([asdict(r) for r in rows], indent=2))
     else:
