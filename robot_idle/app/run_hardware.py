@@ -195,6 +195,7 @@ def _write_outputs(
         "limit_violations": result.limit_violations,
         "nan_events": stats.non_finite_events if stats else None,
         "overruns": stats.overruns if stats else None,
+        "skipped_slots": stats.skipped_slots if stats else None,
         "tick_us": stats.tick_us.as_dict() if stats else None,
         "rested": result.rested,
         "imu": backend.imu_source.describe(),

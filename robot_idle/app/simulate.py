@@ -191,6 +191,7 @@ def run_simulation(
         "real_time_factor": round(simulated / wall, 2) if wall > 0 else None,
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()},
         "held_ticks": stats.held_ticks,
+        "skipped_slots": stats.skipped_slots,
         "pushes": [p.__dict__ for p in options.pushes],
     }
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)

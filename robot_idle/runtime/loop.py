@@ -2,8 +2,9 @@
 
 Every tick: read -> behaviour.cycle -> safety.filter -> write -> wait for the next slot.
 Time is the backend's clock (simulated time in MuJoCo, monotonic time on hardware).
-A tick that ends after its slot is an overrun: counted, and the schedule skips ahead
-instead of bursting to catch up.
+A tick that ends after its slot is an overrun: counted, and the slots it ran into are
+skipped (counted as ``skipped_slots``), never queued: the next tick starts at the next
+slot boundary still ahead, so a slow host runs fewer ticks, not a burst of late ones.
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.safety import SafetyFilter, SafetyResult
-from robot_idle.runtime.timing import Percentiles, StageTimer
+from robot_idle.runtime.timing import Percentiles, StageTimer, StreamingPercentiles
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,8 @@ class TickObserver(Protocol):
 @dataclass
 class LoopStats:
     ticks: int = 0
-    overruns: int = 0
+    overruns: int = 0  # ticks that ended after their slot
+    skipped_slots: int = 0  # slots no tick ran in because of an overrun
     non_finite_events: int = 0
     held_ticks: int = 0
     limit_clamps: int = 0
@@ -73,7 +75,8 @@ class Loop:
         self.observers = list(observers)
         self.timer = StageTimer()
         self.stats = LoopStats()
-        self._tick_us: list[float] = []
+        # Fixed-size: a run of hours must not grow (samples are not kept).
+        self.tick_hist = StreamingPercentiles()
 
     def run(self, seconds: float | None, stop_requested: Callable[[], bool] = lambda: False) -> LoopStats:
         """Run until ``seconds`` of backend time have passed or ``stop_requested()`` is true."""
@@ -100,7 +103,7 @@ class Loop:
                 with self.timer.stage("safety"):
                     result = self.safety.filter(q_desired, self.dt_s)
                 sent = self.backend.write(result.q_rad)
-                self._tick_us.append((time.perf_counter_ns() - start) / 1000.0)
+                self.tick_hist.add((time.perf_counter_ns() - start) / 1000.0)
                 self._account(result)
                 record = TickRecord(k, measured.t_s, measured, q_desired, result, sent)
                 for observer in self.observers:
@@ -111,14 +114,16 @@ class Loop:
                 if clock.now() > t_next:
                     # Late: skip the missed slots rather than run ticks back to back.
                     self.stats.overruns += 1
-                    slot = int(math.floor((clock.now() - t0) / self.dt_s)) + 1
+                    late_slot = int(math.floor((clock.now() - t0) / self.dt_s)) + 1
+                    self.stats.skipped_slots += late_slot - slot
+                    slot = late_slot
                     t_next = t0 + slot * self.dt_s
                 clock.sleep_until(t_next)
         finally:
             # Also when a fault ends the run: the report says how far it got.
             self.stats.ticks = k
             self.stats.non_finite_events = self.safety.non_finite_events
-            self.stats.tick_us = Percentiles.of(self._tick_us)
+            self.stats.tick_us = self.tick_hist.summary()
             self.stats.stage_us = self.timer.summary()
         return self.stats
 

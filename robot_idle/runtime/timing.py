@@ -1,14 +1,31 @@
-"""Per-stage wall-time accounting for the loop (microseconds, median / p99 / max)."""
+"""Per-stage wall-time accounting for the loop (microseconds, median / p99 / max).
+
+A robot left running for hours must not grow: every tick adds one sample per stage, so
+samples are not kept. Each stage feeds a fixed-size logarithmic histogram
+(`StreamingPercentiles`): bins 1 % wide from 0.1 us to 100 s, about 2,100 counters
+whatever the length of the run. The count, minimum and maximum are exact; a percentile is
+the geometric centre of the bin holding its rank, so it lies within 0.5 % (relative) of
+a sample at that rank (below 0.1 us or above 100 s: clamped to those bounds, then to the
+exact min / max).
+"""
 
 from __future__ import annotations
 
+import math
 import time
-from collections import defaultdict
 from collections.abc import Iterator
 from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
+
+# Bin edges LOW_US * RATIO**k. 1 % bins: a reported percentile is off by at most half a bin.
+LOW_US = 0.1
+HIGH_US = 1e8
+RATIO = 1.01
+_INV_LOG_RATIO = 1.0 / math.log(RATIO)
+N_BINS = int(math.ceil(math.log(HIGH_US / LOW_US) * _INV_LOG_RATIO)) + 1
+RELATIVE_PRECISION = math.sqrt(RATIO) - 1.0  # 0.5 %
 
 
 @dataclass(frozen=True)
@@ -19,6 +36,7 @@ class Percentiles:
 
     @staticmethod
     def of(samples_us: list[float] | np.ndarray) -> Percentiles:
+        """Exact percentiles of samples kept by the caller (benchmarks; the loop streams instead)."""
         if len(samples_us) == 0:
             return Percentiles(0.0, 0.0, 0.0)
         a = np.asarray(samples_us, dtype=float)
@@ -28,11 +46,69 @@ class Percentiles:
         return {"p50": round(self.p50, 1), "p99": round(self.p99, 1), "max": round(self.max, 1)}
 
 
-class StageTimer:
-    """Collects the time each named stage takes, once per tick."""
+class StreamingPercentiles:
+    """Percentiles of a stream of durations in fixed memory (see the module's note on precision)."""
+
+    __slots__ = ("_counts", "count", "max_us", "min_us", "total_us")
 
     def __init__(self) -> None:
-        self._samples: dict[str, list[float]] = defaultdict(list)
+        # A plain list: `counts[i] += 1` is several times cheaper than on a numpy array.
+        self._counts = [0] * N_BINS
+        self.count = 0
+        self.min_us = math.inf
+        self.max_us = -math.inf
+        self.total_us = 0.0
+
+    def add(self, us: float) -> None:
+        # NaN/negative durations cannot come from perf_counter_ns; clamp them into bin 0 anyway.
+        if us > LOW_US:
+            i = int(math.log(us / LOW_US) * _INV_LOG_RATIO)
+            if i >= N_BINS:
+                i = N_BINS - 1
+        else:
+            i = 0
+        self._counts[i] += 1
+        self.count += 1
+        self.total_us += us
+        if us > self.max_us:
+            self.max_us = us
+        if us < self.min_us:
+            self.min_us = us
+
+    @property
+    def n_bins(self) -> int:
+        """Size of the state, constant over the run (what the memory test checks)."""
+        return len(self._counts)
+
+    def percentile(self, q: float) -> float:
+        """The q-th percentile (0-100), numpy's rank convention, to the histogram's precision."""
+        if self.count == 0:
+            return 0.0
+        if q >= 100.0:
+            return self.max_us
+        if q <= 0.0:
+            return self.min_us
+        rank = q / 100.0 * (self.count - 1)  # 0-based, as np.percentile's default (linear)
+        target = int(math.floor(rank)) + 1  # the sample at floor(rank), counted from 1
+        seen = 0
+        for i, c in enumerate(self._counts):
+            seen += c
+            if seen >= target:
+                centre = LOW_US * RATIO ** (i + 0.5)
+                return min(max(centre, self.min_us), self.max_us)
+        return self.max_us
+
+    def summary(self) -> Percentiles:
+        if self.count == 0:
+            return Percentiles(0.0, 0.0, 0.0)
+        return Percentiles(self.percentile(50.0), self.percentile(99.0), self.max_us)
+
+
+class StageTimer:
+    """Collects the time each named stage takes, once per tick, in fixed memory."""
+
+    def __init__(self) -> None:
+        self._stages: dict[str, StreamingPercentiles] = {}
 
     @contextmanager
     def stage(self, name: str) -> Iterator[None]:
@@ -40,10 +116,16 @@ class StageTimer:
         try:
             yield
         finally:
-            self._samples[name].append((time.perf_counter_ns() - start) / 1000.0)
+            self.add(name, (time.perf_counter_ns() - start) / 1000.0)
 
     def add(self, name: str, us: float) -> None:
-        self._samples[name].append(us)
+        hist = self._stages.get(name)
+        if hist is None:
+            hist = self._stages[name] = StreamingPercentiles()
+        hist.add(us)
+
+    def histograms(self) -> dict[str, StreamingPercentiles]:
+        return dict(self._stages)
 
     def summary(self) -> dict[str, Percentiles]:
-        return {name: Percentiles.of(s) for name, s in self._samples.items()}
+        return {name: h.summary() for name, h in self._stages.items()}
