@@ -33,6 +33,7 @@ class TickRecord:
     q_desired_rad: np.ndarray
     safety: SafetyResult
     q_sent_rad: np.ndarray
+    compute_us: float = 0.0  # this tick's own wall time, read to write (what the tick percentiles count)
 
 
 class TickObserver(Protocol):
@@ -103,9 +104,10 @@ class Loop:
                 with self.timer.stage("safety"):
                     result = self.safety.filter(q_desired, self.dt_s)
                 sent = self.backend.write(result.q_rad)
-                self.tick_hist.add((time.perf_counter_ns() - start) / 1000.0)
+                compute_us = (time.perf_counter_ns() - start) / 1000.0
+                self.tick_hist.add(compute_us)
                 self._account(result)
-                record = TickRecord(k, measured.t_s, measured, q_desired, result, sent)
+                record = TickRecord(k, measured.t_s, measured, q_desired, result, sent, compute_us)
                 for observer in self.observers:
                     observer.on_tick(record)
                 k += 1
