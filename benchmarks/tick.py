@@ -1,77 +1,167 @@
-"""Per-tick cost of the stack on the default robot, against the physics it drives.
+"""The control tick's CPU cost against the physics it drives.
 
-Runs the alive behaviour (estimator, controller, gestures, IK, feedback, safety) in
-MuJoCo for a stretch of simulated stance and prints, per stage, the median / p99 / max
-wall time of one tick, beside the time MuJoCo takes for one control period of physics
-(the 100 Hz tick is 5 steps of 2 ms) and the resulting real-time factor. Everything is
-measured in the same run.
+Definition (process CPU time, so other jobs on the host do not count, and differences, so
+start-up and the simulator's own cost cancel):
 
-    python benchmarks/tick.py [--seconds 30] [--robot default] [--mood calm] [--json]
+    control CPU per tick = [(alive, long) - (alive, short)] - [(hold, long) - (hold, short)]
+                           ----------------------------------------------------------------
+                                        ticks in (long - short)
+
+each term the CPU time of a fresh process running that simulation (``hold`` is position
+hold of the stance: the loop, the simulator, the safety filter, no stack). Physics per tick
+is mj_step timed alone (CPU time) on the same composed model, standing, for one 10 ms
+control period (5 steps of 2 ms on the default robot). The ratio of the two is the figure
+the goal is set on (<= 1, aim 0.5). Also printed: the marginal real-time factor of the
+alive simulation (simulated seconds per CPU second, start-up excluded) and its wall-clock
+real-time factor, and the per-stage wall-time medians of the long alive run.
+
+With ``--compare DIR`` the same runs are made, interleaved, with the package from DIR (a
+checkout of another commit, e.g. a `git worktree`), so both see the same host load; medians
+over ``--repeats``.
+
+    python benchmarks/tick.py [--robot default] [--long 25 --short 5] [--repeats 5] [--compare DIR] [--json]
+    python benchmarks/tick.py --quick       # 10 s - 2 s, 1 repeat
 """
 
 from __future__ import annotations
 
 import argparse
 import json
-import time
+import os
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
 
+# Runs in a fresh interpreter: one simulation, then (hold only) mj_step alone. Prints JSON.
+# Uses only run_simulation / SimOptions, so it runs against older checkouts too.
+_CHILD = r"""
+import json, sys, time
 import mujoco
-import numpy as np
-
 from robot_idle.app.simulate import SimOptions, run_simulation
-
-
-def physics_period_us(outcome, repeats: int = 2000) -> dict[str, float]:  # type: ignore[no-untyped-def]
-    """Wall time of one control period of physics (mj_step x steps per tick), from the run's end state."""
+robot, behaviour, seconds, physics_periods = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
+outcome = run_simulation(SimOptions(robot=robot, seconds=seconds, behaviour=behaviour, mood="calm"))
+cpu_run = time.process_time()
+out = {"cpu_s": cpu_run, "ticks": outcome.report.ticks, "fell": outcome.report.fell,
+       "rtf_wall": outcome.report.extra.get("real_time_factor"),
+       "stage_p50_us": {k: v["p50"] for k, v in outcome.report.extra.get("stage_us", {}).items()},
+       "tick_p50_us": outcome.report.tick_us["p50"]}
+if physics_periods:
     sim = outcome.sim
-    m, d = sim.model, mujoco.MjData(sim.model)
+    m = sim.model
+    d = mujoco.MjData(m)
     d.qpos[:] = sim.data.qpos
+    d.qvel[:] = sim.data.qvel
     d.ctrl[:] = sim.data.ctrl
     steps = int(round(0.01 / m.opt.timestep))
-    samples = []
-    for _ in range(repeats):
-        t0 = time.perf_counter_ns()
+    t0 = time.process_time()
+    for _ in range(physics_periods):
         for _ in range(steps):
             mujoco.mj_step(m, d)
-        samples.append((time.perf_counter_ns() - t0) / 1000.0)
-    a = np.asarray(samples)
-    return {"p50": float(np.percentile(a, 50)), "p99": float(np.percentile(a, 99)), "max": float(a.max())}
+    out["physics_us_per_tick"] = (time.process_time() - t0) / physics_periods * 1e6
+print(json.dumps(out))
+"""
+
+
+def child(code_dir: Path | None, robot: str, behaviour: str, seconds: float, physics_periods: int) -> dict[str, Any]:
+    env = dict(os.environ)
+    code_dir = code_dir or Path(__file__).resolve().parents[1]  # this checkout
+    env["PYTHONPATH"] = str(code_dir) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
+    proc = subprocess.run(
+        [sys.executable, "-c", _CHILD, robot, behaviour, str(seconds), str(physics_periods)],
+        env=env,
+        capture_output=True,
+        text=True,
+        check=True,
+        cwd="/",  # no checkout on the path by accident: PYTHONPATH decides which code runs
+    )
+    return json.loads(proc.stdout.strip().splitlines()[-1])
+
+
+def one_repeat(code_dir: Path | None, robot: str, long_s: float, short_s: float) -> dict[str, Any]:
+    a_long = child(code_dir, robot, "alive", long_s, 0)
+    a_short = child(code_dir, robot, "alive", short_s, 0)
+    h_long = child(code_dir, robot, "hold", long_s, 2000)
+    h_short = child(code_dir, robot, "hold", short_s, 0)
+    ticks = a_long["ticks"] - a_short["ticks"]
+    alive_cpu = a_long["cpu_s"] - a_short["cpu_s"]
+    hold_cpu = h_long["cpu_s"] - h_short["cpu_s"]
+    control_us = (alive_cpu - hold_cpu) / ticks * 1e6
+    physics_us = h_long["physics_us_per_tick"]
+    return {
+        "control_cpu_us_per_tick": control_us,
+        "physics_cpu_us_per_tick": physics_us,
+        "ratio": control_us / physics_us,
+        "alive_cpu_us_per_tick": alive_cpu / ticks * 1e6,
+        "hold_cpu_us_per_tick": hold_cpu / ticks * 1e6,
+        "rtf_cpu": (long_s - short_s) / alive_cpu,
+        "rtf_wall": a_long["rtf_wall"],
+        "fell": a_long["fell"] or a_short["fell"],
+        "stage_p50_us": a_long["stage_p50_us"],
+        "tick_p50_us": a_long["tick_p50_us"],
+    }
+
+
+def medians(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key in rows[0]:
+        if key == "stage_p50_us":
+            out[key] = {s: statistics.median(r[key][s] for r in rows) for s in rows[0][key]}
+        elif key == "fell":
+            out[key] = any(r[key] for r in rows)
+        else:
+            out[key] = statistics.median(r[key] for r in rows)
+    out["ratio_all"] = [round(r["ratio"], 3) for r in rows]
+    return out
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--seconds", type=float, default=30.0)
     parser.add_argument("--robot", default="default")
-    parser.add_argument("--mood", default="calm")
+    parser.add_argument("--long", type=float, default=25.0, help="simulated seconds of the long runs")
+    parser.add_argument("--short", type=float, default=5.0, help="simulated seconds of the short runs")
+    parser.add_argument("--repeats", type=int, default=5)
+    parser.add_argument("--compare", type=Path, default=None, help="another checkout, measured interleaved")
+    parser.add_argument("--quick", action="store_true", help="10 s - 2 s, one repeat")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    outcome = run_simulation(SimOptions(robot=args.robot, seconds=args.seconds, behaviour="alive", mood=args.mood))
-    report = outcome.report
-    stages = dict(report.extra["stage_us"])
-    stages["whole tick (all stages + write)"] = report.tick_us
-    physics = physics_period_us(outcome)
-    result = {
-        "robot": report.robot,
-        "seconds": report.seconds,
-        "ticks": report.ticks,
-        "stages_us": stages,
-        "physics_per_tick_us": physics,
-        "real_time_factor": report.extra["real_time_factor"],
-        "tick_over_physics_p50": stages["whole tick (all stages + write)"]["p50"] / physics["p50"],
-        "fell": report.fell,
-    }
+    long_s, short_s, repeats = (10.0, 2.0, 1) if args.quick else (args.long, args.short, args.repeats)
+    variants: dict[str, Path | None] = {"this": None}
+    if args.compare is not None:
+        variants = {"compare": args.compare.resolve(), "this": None}
+    rows: dict[str, list[dict[str, Any]]] = {name: [] for name in variants}
+    for _ in range(repeats):
+        for name, code in variants.items():  # interleaved: both see the same stretch of host load
+            rows[name].append(one_repeat(code, args.robot, long_s, short_s))
+    result = {name: medians(r) for name, r in rows.items()}
     if args.json:
-        print(json.dumps(result, indent=2))
+        print(json.dumps({"robot": args.robot, "long_s": long_s, "short_s": short_s, "results": result}, indent=2))
         return
-    print(f"robot {report.robot}, {report.seconds:.0f} s simulated at 100 Hz, mood {args.mood}, fell: {report.fell}")
-    print(f"{'stage':<34}{'p50 us':>10}{'p99 us':>10}{'max us':>10}")
-    for name, p in stages.items():
-        print(f"{name:<34}{p['p50']:>10.1f}{p['p99']:>10.1f}{p['max']:>10.1f}")
-    print(f"{'physics, one 10 ms period':<34}{physics['p50']:>10.1f}{physics['p99']:>10.1f}{physics['max']:>10.1f}")
+    names = list(result)
     print(
-        f"tick / physics (p50): {result['tick_over_physics_p50']:.2f};  real-time factor of the whole run: "
-        f"{result['real_time_factor']}x;  budget at 100 Hz: 10000 us"
+        f"robot {args.robot}; CPU per tick from ({long_s:g} s - {short_s:g} s) runs, alive - hold; "
+        f"median of {repeats}" + (f"; compare = {args.compare}" if args.compare else "")
     )
+    print(f"{'':<36}" + "".join(f"{n:>14}" for n in names))
+    lines = (
+        ("control tick CPU us", "control_cpu_us_per_tick", "{:.1f}"),
+        ("physics (mj_step x 10 ms) CPU us", "physics_cpu_us_per_tick", "{:.1f}"),
+        ("control / physics", "ratio", "{:.2f}"),
+        ("alive process CPU us per tick", "alive_cpu_us_per_tick", "{:.1f}"),
+        ("hold process CPU us per tick", "hold_cpu_us_per_tick", "{:.1f}"),
+        ("real-time factor (CPU, marginal)", "rtf_cpu", "{:.1f}"),
+        ("real-time factor (wall, long run)", "rtf_wall", "{:.1f}"),
+        ("tick p50 us (wall, long run)", "tick_p50_us", "{:.1f}"),
+    )
+    for label, key, fmt in lines:
+        print(f"{label:<36}" + "".join(f"{fmt.format(result[n][key]):>14}" for n in names))
+    for stage in result[names[-1]]["stage_p50_us"]:
+        cells = "".join(f"{result[n]['stage_p50_us'].get(stage, float('nan')):>14.1f}" for n in names)
+        print(f"{'  stage ' + stage + ' p50 us (wall)':<36}" + cells)
+    print("ratios per repeat: " + "; ".join(f"{n}: {result[n]['ratio_all']}" for n in names))
+    if any(result[n]["fell"] for n in names):
+        print("note: a run fell; its figures are not a quiet stance")
 
 
 if __name__ == "__main__":

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Iterator
-from contextlib import contextmanager
 from dataclasses import dataclass
 
 import numpy as np
@@ -104,25 +102,50 @@ class StreamingPercentiles:
         return Percentiles(self.percentile(50.0), self.percentile(99.0), self.max_us)
 
 
+class _Stage:
+    """``with timer.stage(name):`` for one name, reused every tick.
+
+    A plain class rather than ``@contextmanager``: a generator-based context costs about
+    1.5 us per use, and the loop times seven stages every tick.
+    """
+
+    __slots__ = ("_hist", "_start")
+
+    def __init__(self, hist: StreamingPercentiles) -> None:
+        self._hist = hist
+        self._start = 0
+
+    def __enter__(self) -> None:
+        self._start = time.perf_counter_ns()
+
+    def __exit__(self, *exc: object) -> None:
+        self._hist.add((time.perf_counter_ns() - self._start) / 1000.0)
+
+
 class StageTimer:
-    """Collects the time each named stage takes, once per tick, in fixed memory."""
+    """Collects the time each named stage takes, once per tick, in fixed memory.
+
+    Stages do not nest under the same name (each name holds one start time).
+    """
 
     def __init__(self) -> None:
         self._stages: dict[str, StreamingPercentiles] = {}
+        self._contexts: dict[str, _Stage] = {}
 
-    @contextmanager
-    def stage(self, name: str) -> Iterator[None]:
-        start = time.perf_counter_ns()
-        try:
-            yield
-        finally:
-            self.add(name, (time.perf_counter_ns() - start) / 1000.0)
+    def stage(self, name: str) -> _Stage:
+        context = self._contexts.get(name)
+        if context is None:
+            context = self._contexts[name] = _Stage(self._histogram(name))
+        return context
 
     def add(self, name: str, us: float) -> None:
+        self._histogram(name).add(us)
+
+    def _histogram(self, name: str) -> StreamingPercentiles:
         hist = self._stages.get(name)
         if hist is None:
             hist = self._stages[name] = StreamingPercentiles()
-        hist.add(us)
+        return hist
 
     def histograms(self) -> dict[str, StreamingPercentiles]:
         return dict(self._stages)
