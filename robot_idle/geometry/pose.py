@@ -39,6 +39,7 @@ class Pose:
     def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:
         """A Pose of read-only float arrays of the right shapes, taken as they are (no copy)."""
         pose = object.__new__(cls)
-        object.__setattr__(pose, "pos_m", pos_m)
-        object.__setattr__(pose, "rot", rot)
+        # Straight into the instance dict: what a frozen dataclass's own __init__ ends up doing,
+        # without two object.__setattr__ calls (this runs six times per IK solve).
+        pose.__dict__.update(pos_m=pos_m, rot=rot)
         return pose

@@ -15,7 +15,7 @@ from robot_idle.pipeline.ik.targets import IKTargets
 
 def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
     """Rotation from roll (x), pitch (y), yaw (z), applied yaw * pitch * roll."""
-    r, p, y = (float(v) for v in rpy_rad)
+    r, p, y = np.asarray(rpy_rad, dtype=float).tolist()
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array(
         [
@@ -59,11 +59,8 @@ def compose_targets(
     swing = out.swing_foot
     if free_foot and not out.swing_foot_loaded:
         swing = Pose(swing.pos_m + out.free_foot_gain * (heading @ offsets.free_foot_pos_m), swing.rot)
-    return IKTargets(
-        support=out.support,
-        swing_foot=swing,
-        pelvis=Pose(pelvis_pos, pelvis_rot),
-        left_hand_m=left,
-        right_hand_m=right,
-        gaze_dir=gaze,
-    )
+    # Every array here is a fresh float64 result of the right shape: freeze them in place and
+    # skip the copies and checks Pose and IKTargets make for arrays from outside (every tick).
+    for array in (pelvis_pos, pelvis_rot, left, right, gaze):
+        array.setflags(write=False)
+    return IKTargets.trusted(out.support, swing, Pose._trusted(pelvis_pos, pelvis_rot), left, right, gaze)

@@ -48,9 +48,20 @@ _MASK64 = (1 << 64) - 1
 _FOOT = np.array([name.startswith("free_foot") for name in CHANNEL_NAMES])
 
 _I_HEAD_PITCH = LAYOUT.index("posture.head_pitch_rad")
-_I_PELVIS = LAYOUT.indices(*(f"posture.pelvis_xyz_m[{i}]" for i in range(3)))
-_I_TRUNK = LAYOUT.indices(*(f"posture.trunk_rpy_rad[{i}]" for i in range(3)))
-_I_HANDS = LAYOUT.indices(*(f"posture.hands_xyz_m[{i}]" for i in range(3)))
+
+
+def _slice_if_contiguous(indices: np.ndarray) -> np.ndarray | slice:
+    """A run of consecutive slots as a slice: the same values as indexing by the array, a view
+    instead of a gather (every use below makes a new array from it, so the view is never written)."""
+    first = int(indices[0])
+    if np.array_equal(indices, np.arange(first, first + len(indices))):
+        return slice(first, first + len(indices))
+    return indices
+
+
+_I_PELVIS = _slice_if_contiguous(LAYOUT.indices(*(f"posture.pelvis_xyz_m[{i}]" for i in range(3))))
+_I_TRUNK = _slice_if_contiguous(LAYOUT.indices(*(f"posture.trunk_rpy_rad[{i}]" for i in range(3))))
+_I_HANDS = _slice_if_contiguous(LAYOUT.indices(*(f"posture.hands_xyz_m[{i}]" for i in range(3))))
 _I_BREATH_LIFT = LAYOUT.index("breathing.pelvis_lift_m")
 _I_BREATH_PITCH = LAYOUT.index("breathing.trunk_pitch_rad")
 _I_BREATH_HANDS = LAYOUT.index("breathing.hand_lift_m")
@@ -85,6 +96,8 @@ class Gestures:
         self._bounds = limits.bounds()
         self._cap = SpeedCap(limits.speeds())
         self._left_arm, self._right_arm = limits.shoulder_to_hand_m()
+        self._left_reach = float(np.linalg.norm(self._left_arm))
+        self._right_reach = float(np.linalg.norm(self._right_arm))
         self._fade_in_s = moods.settings.fade_in_s
 
         def stream(label: int) -> np.random.Generator:
@@ -213,8 +226,10 @@ class Gestures:
         gaze_yaw = glance.gaze_yaw_rad + sway.gaze_drift_rad[0]
         gaze_pitch = p[_I_HEAD_PITCH] + glance.gaze_pitch_rad + sway.gaze_drift_rad[1]
         lift = np.array([0.0, 0.0, breath * p[_I_BREATH_HANDS]])
-        left = within_reach(p[_I_HANDS] + hands.left_m + sway.left_hand_m + lift, self._left_arm)
-        right = within_reach((p[_I_HANDS] + hands.right_m + sway.right_hand_m + lift) * _MIRROR_Y, self._right_arm)
+        left = within_reach(p[_I_HANDS] + hands.left_m + sway.left_hand_m + lift, self._left_arm, self._left_reach)
+        right = within_reach(
+            (p[_I_HANDS] + hands.right_m + sway.right_hand_m + lift) * _MIRROR_Y, self._right_arm, self._right_reach
+        )
 
         raw = np.concatenate(([gaze_yaw - trunk[2], gaze_pitch - trunk[1]], pelvis, trunk, left, right, foot))
         presence = smootherstep((t_s - self._t_first_s) / self._fade_in_s)

@@ -136,14 +136,15 @@ def _per_channel(values: list[float]) -> np.ndarray:
     return array
 
 
-def within_reach(offset_m: np.ndarray, shoulder_to_hand_m: np.ndarray) -> np.ndarray:
+def within_reach(offset_m: np.ndarray, shoulder_to_hand_m: np.ndarray, reach_m: float | None = None) -> np.ndarray:
     """A hand offset whose hand is at most 1.5 mm farther from the shoulder than at the stance.
 
     Up to the stance's distance nothing changes; beyond it the distance is squashed
     smoothly (a tanh knee), keeping the direction: a hand pushed away from the shoulder
-    slides over the sphere, as a swinging arm does.
+    slides over the sphere, as a swinging arm does. ``reach_m``: the norm of
+    ``shoulder_to_hand_m`` when the caller has it already (it is fixed per arm).
     """
-    reach = float(np.linalg.norm(shoulder_to_hand_m))
+    reach = float(np.linalg.norm(shoulder_to_hand_m)) if reach_m is None else reach_m
     knee, bound = reach, reach + _REACH_SLACK_M
     hand = shoulder_to_hand_m + offset_m
     distance = float(np.linalg.norm(hand))
@@ -160,6 +161,8 @@ def soft_saturate(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     room = bounds - knee
     magnitude = np.abs(values)
     over = magnitude > knee
+    if not over.any():
+        return values.copy()  # the usual tick: every channel is inside its knee
     squashed = knee + room * np.tanh((magnitude - knee) / room)
     return np.where(over, np.sign(values) * squashed, values)
 
@@ -177,7 +180,7 @@ class SpeedCap:
             out = np.array(values, dtype=np.float64)
         else:
             step = self._speeds * max(t_s - self._last_t_s, 0.0)
-            out = self._last + np.clip(values - self._last, -step, step)
+            out = self._last + np.minimum(np.maximum(values - self._last, -step), step)  # np.clip, cheaper
         self._last, self._last_t_s = out, t_s
         return out
 

@@ -80,6 +80,10 @@ class OctaveNoise:
         self._rows = np.arange(self._keys.size).reshape(self._keys.shape)
         self._base = np.full(self._keys.shape, np.iinfo(np.int64).min // 2, dtype=np.int64)
         self._table = np.zeros((self._keys.size, _BLOCK + 1))
+        # Flat lookups (a view of the table, and each stream's row start in it): one take per
+        # lattice end instead of a two-array fancy index; the same values.
+        self._flat_table = self._table.reshape(-1)
+        self._row_start = self._rows * (_BLOCK + 1)
 
     def _refill(self, stale: np.ndarray, cell: np.ndarray) -> None:
         for row in self._rows[stale]:
@@ -94,16 +98,19 @@ class OctaveNoise:
         x = np.asarray(phase, dtype=np.float64)[:, None] * self._scales[None, :] + self._offsets
         cell = np.floor(x)
         offset = cell.astype(np.int64) - self._base
-        stale = (offset < 0) | (offset >= _BLOCK)
-        if stale.any():
-            self._refill(stale, cell)
+        # Negative offsets wrap to huge unsigned ones: one comparison finds both ends of the block.
+        if (offset.view(np.uint64) >= _BLOCK).any():
+            self._refill((offset < 0) | (offset >= _BLOCK), cell)
             offset = cell.astype(np.int64) - self._base
-        g0 = self._table[self._rows, offset]
-        g1 = self._table[self._rows, offset + 1]
+        flat = self._row_start + offset
+        g0 = self._flat_table.take(flat)
+        g1 = self._flat_table[1:].take(flat)  # the next lattice point's gradient
         u = x - cell
         fade = u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
         values = 2.0 * (g0 * u + fade * (g1 * (u - 1.0) - g0 * u))
         total = weights.sum(axis=1)
+        if (total > 0.0).all():  # the usual case; a channel with no weight at all is silent
+            return (values * weights).sum(axis=1) / total
         safe_total = np.where(total > 0.0, total, 1.0)
         return np.where(total > 0.0, (values * weights).sum(axis=1) / safe_total, 0.0)
 

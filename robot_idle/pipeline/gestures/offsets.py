@@ -90,4 +90,17 @@ class GestureOffsets:
     def from_vector(values: np.ndarray) -> GestureOffsets:
         v = np.array(values, dtype=np.float64).reshape(len(CHANNEL_NAMES))
         v.setflags(write=False)
-        return GestureOffsets(v[0], v[1], v[2:5], v[5:8], v[8:11], v[11:14], v[14:17])
+        yaw, pitch = v[:2].tolist()
+        # Every tick: the fields are already what __post_init__ would make of them (read-only
+        # float64 views of shape (3,), plain floats), so they go in without its checks.
+        offsets = object.__new__(GestureOffsets)
+        offsets.__dict__.update(
+            head_yaw_rad=yaw,
+            head_pitch_rad=pitch,
+            pelvis_pos_m=v[2:5],
+            pelvis_rpy_rad=v[5:8],
+            left_hand_pos_m=v[8:11],
+            right_hand_pos_m=v[11:14],
+            free_foot_pos_m=v[14:17],
+        )
+        return offsets

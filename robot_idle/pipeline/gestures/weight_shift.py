@@ -86,5 +86,5 @@ class WeightShift:
     def sample(self, t_s: float, blend: ParamBlend) -> Stance:
         while (due := self._events.pop_due(t_s, blend)) is not None:
             self._shift(due, blend)
-        y, roll, pitch, yaw = self._move.position(t_s)
-        return Stance(float(y), np.array([roll, pitch, yaw]))
+        y, roll, pitch, yaw = self._move.position(t_s).tolist()  # plain floats: cheaper to repack
+        return Stance(y, np.array([roll, pitch, yaw]))

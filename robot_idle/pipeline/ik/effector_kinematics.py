@@ -225,7 +225,8 @@ class TrunkKinematics:
         positions = frames.pos_m @ rot_wt.T + pos_wt
         rots.setflags(write=False)  # the Poses below are views of these
         positions.setflags(write=False)
-        return {name: Pose._trusted(positions[i], rots[i]) for i, name in enumerate(EFFECTOR_NAMES)}
+        # Iterating the arrays makes the row views in C, cheaper than indexing each one.
+        return {name: Pose._trusted(p, r) for name, p, r in zip(EFFECTOR_NAMES, positions, rots)}
 
     def default_trunk_placement(self) -> tuple[np.ndarray, np.ndarray]:
         """The trunk's world pose in the MJCF (its free joint's qpos0)."""

@@ -63,6 +63,9 @@ class WholeBodyIK:
         self._kin = TrunkKinematics(robot)
         self._lower = np.asarray(robot.lower_rad, dtype=float)
         self._upper = np.asarray(robot.upper_rad, dtype=float)
+        # Computed once: the same sums _finish made every tick.
+        self._at_lower = self._lower + AT_BOUND_RAD
+        self._at_upper = self._upper - AT_BOUND_RAD
         self._speed_rad_s = np.asarray(robot.max_speed_rad_s, dtype=float) * settings.speed_cap_scale
         self._stance = np.asarray(robot.stance_rad, dtype=float)
         self._settled_step_rad = SETTLED_FRACTION_OF_ENCODER_STEP * np.asarray(robot.encoder_step_rad, dtype=float)
@@ -328,7 +331,7 @@ class WholeBodyIK:
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         rot_wt, pos_wt = self._kin.trunk_placement(frames, self._support, self._anchor)
         world = self._kin.world_poses(frames, rot_wt, pos_wt)
-        at_limit = (q <= self._lower + AT_BOUND_RAD) | (q >= self._upper - AT_BOUND_RAD)
+        at_limit = (q <= self._at_lower) | (q >= self._at_upper)
 
         position = [0.0] * len(EFFECTOR_NAMES)
         angle = [0.0] * len(EFFECTOR_NAMES)
@@ -379,7 +382,7 @@ class WholeBodyIK:
             q_rad=q_out,
             support=self._support,
             residuals=residuals,
-            joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit)),
+            joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
             iterations=iterations,
             achieved=world,
         )

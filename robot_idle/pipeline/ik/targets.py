@@ -28,6 +28,33 @@ class IKTargets:
     left_hand_rot: np.ndarray | None = field(default=None)
     right_hand_rot: np.ndarray | None = field(default=None)
 
+    @classmethod
+    def trusted(
+        cls,
+        support: Side,
+        swing_foot: Pose,
+        pelvis: Pose,
+        left_hand_m: np.ndarray,
+        right_hand_m: np.ndarray,
+        gaze_dir: np.ndarray,
+    ) -> IKTargets:
+        """Targets from read-only float64 (3,) arrays, taken as they are (no copies, no shape checks).
+
+        For a caller that built them itself every tick (compose_targets); the IK still checks
+        that they are finite. Anything else goes through the constructor."""
+        targets = object.__new__(cls)
+        targets.__dict__.update(
+            support=support,
+            swing_foot=swing_foot,
+            pelvis=pelvis,
+            left_hand_m=left_hand_m,
+            right_hand_m=right_hand_m,
+            gaze_dir=gaze_dir,
+            left_hand_rot=None,
+            right_hand_rot=None,
+        )
+        return targets
+
     def __post_init__(self) -> None:
         object.__setattr__(self, "left_hand_m", frozen_array(self.left_hand_m, (3,), "left_hand_m"))
         object.__setattr__(self, "right_hand_m", frozen_array(self.right_hand_m, (3,), "right_hand_m"))
