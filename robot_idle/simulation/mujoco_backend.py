@@ -105,6 +105,7 @@ class MujocoSim(Backend):
         self._foot_bodies = {side: self.robot.feet[side].frame.body_id(self.model) for side in Side}
         self._trunk = self.robot.trunk_body_id
         self._robot_mass = float(np.sum(self.model.body_mass[self.model.body_rootid == self._trunk]))
+        self._wrench = np.zeros(6)
         self.place_in_stance()
 
     # -- Backend interface -------------------------------------------------------------
@@ -242,15 +243,19 @@ class MujocoSim(Backend):
     def foot_normal_forces(self) -> dict[Side, float]:
         m, d = self.model, self.data
         forces = {side: 0.0 for side in Side}
-        wrench = np.zeros(6)
-        body_of_geom = m.geom_bodyid
-        for i in range(d.ncon):
-            c = d.contact[i]
-            b1, b2 = body_of_geom[c.geom1], body_of_geom[c.geom2]
-            for side, fb in self._foot_bodies.items():
-                if fb in (b1, b2):
-                    mujoco.mj_contactForce(m, d, i, wrench)
-                    forces[side] += abs(float(wrench[0]))
+        n = d.ncon
+        if n == 0:
+            return forces
+        wrench = self._wrench
+        # The contacts' bodies as one array (a wrapper object per contact costs ~1 us each);
+        # per foot, its contacts are summed in contact order, as before.
+        bodies = m.geom_bodyid[d.contact.geom[:n]]
+        for side, fb in self._foot_bodies.items():
+            total = 0.0
+            for i in np.flatnonzero((bodies == fb).any(axis=1)).tolist():
+                mujoco.mj_contactForce(m, d, i, wrench)
+                total += abs(float(wrench[0]))
+            forces[side] = total
         return forces
 
     def truth(self) -> SimTruth:

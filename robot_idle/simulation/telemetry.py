@@ -10,9 +10,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from robot_idle.geometry.side import Side
+from robot_idle.robot.model import Frame
 from robot_idle.runtime.loop import LoopStats, TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.render import FrameRenderer, VideoWriter
@@ -44,29 +46,42 @@ class RunMonitor:
         robot = sim.robot
         self._lower = robot.lower_rad - 1e-9
         self._upper = robot.upper_rad + 1e-9
+        # What it reads of the truth each tick, as views of the simulator's data: the trunk's
+        # height and tilt, the feet's positions, their loads (sim.truth() also computes the
+        # CoM velocity, which this monitor does not use, for ~40 us a tick).
+        data, trunk = sim.data, robot.trunk_body_id
+        self._trunk_pos = data.xpos[trunk]
+        self._trunk_zz = data.xmat[trunk].reshape(3, 3)[2, 2:3]
+        self._foot_pos = {side: _frame_position(data, robot.feet[side].frame) for side in Side}
 
     def on_tick(self, tick: TickRecord) -> None:
         sent = tick.q_sent_rad
         # Independent of the safety filter: count what actually reached the backend.
         self.limit_violations += int(np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent)))
-        truth = self.sim.truth()
-        height = float(truth.trunk_pos_m[2])
+        height = float(self._trunk_pos[2])
+        tilt = float(np.arccos(np.clip(self._trunk_zz[0], -1.0, 1.0)))  # as MujocoSim.truth()
         self.min_trunk_height_m = min(self.min_trunk_height_m, height)
-        if not self.fell and (
-            height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or truth.trunk_tilt_rad > FALL_TILT_RAD
-        ):
+        if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or tilt > FALL_TILT_RAD):
             self.fell = True
-            self.fall_time_s = truth.t_s
+            self.fall_time_s = float(self.sim.data.time)
+        forces = self.sim.foot_normal_forces()
         for side in Side:
             state = self._stance[side]
-            xy = truth.foot_pos_m[side][:2]
-            if truth.foot_normal_force_n[side] >= self._load_threshold_n:
+            xy = self._foot_pos[side][:2]
+            if forces[side] >= self._load_threshold_n:
                 if state.anchor_xy is None:
                     state.anchor_xy = xy.copy()
                 else:
                     self.max_stance_slip_m = max(self.max_stance_slip_m, float(np.linalg.norm(xy - state.anchor_xy)))
             else:
                 state.anchor_xy = None
+
+
+def _frame_position(data: object, frame: Frame) -> np.ndarray:
+    """A view of the frame's world position in ``data`` (valid as the simulation steps)."""
+    if int(frame.kind) == int(mujoco.mjtObj.mjOBJ_SITE):
+        return data.site_xpos[frame.id]  # type: ignore[attr-defined]
+    return data.xpos[frame.id]  # type: ignore[attr-defined]
 
 
 class RealTimePacing:
@@ -108,7 +123,6 @@ class Recorder:
         model_path = path.with_suffix(".xml")
         model_path.write_text(self.sim.scene.xml, encoding="utf-8")
         m = self.sim.model
-        import mujoco
 
         np.savez_compressed(
             path,
