@@ -246,7 +246,8 @@ class WholeBodyIK:
         )
         hessian = weighted.T @ weighted
         diagonal = hessian.diagonal().copy()
-        hessian.flat[:: n + 1] += self._regularisation + self._curvature_bound(errors)
+        # The diagonal as a strided view of the (contiguous) matrix: the same sums as .flat, cheaper.
+        hessian.reshape(-1)[:: n + 1] += self._regularisation + self._curvature_bound(errors)
         gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
         return hessian, gradient, diagonal
 
@@ -300,7 +301,7 @@ class WholeBodyIK:
     ) -> np.ndarray:
         """The box-constrained QP step."""
         damped = hessian.copy()
-        damped.flat[:: damped.shape[0] + 1] += extra_damping
+        damped.reshape(-1)[:: damped.shape[0] + 1] += extra_damping
         upper, lower = high - q, low - q
         if self._qp_ready:
             self._qp.update(H=damped, f=gradient, bupper=upper, blower=lower)
