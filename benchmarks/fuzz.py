@@ -37,7 +37,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.app.hardware_factory import make_backend
+from robot_idle.app.hardware_factory import joint_speed_limits_rad_s, make_backend
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_safety
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
@@ -245,7 +245,7 @@ def main() -> None:
     robot = RobotModel.load(hardware.robot)
     settings = load_settings()
     dt_s = 1.0 / settings.loop.rate_hz
-    safety = make_safety(robot, settings)
+    safety = make_safety(robot, settings, joint_speed_limits_rad_s(hardware, robot))  # as run_hardware builds it
     rng = np.random.default_rng(args.seed)
     source = TargetSource(rng, robot.lower_rad, robot.upper_rad)
     tally = Tally()

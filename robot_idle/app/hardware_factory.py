@@ -10,6 +10,8 @@ import importlib
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
+
 from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.imu.sources import ImuSource, NoImu
@@ -37,6 +39,17 @@ IMU_SOURCES: dict[type, Callable[..., ImuSource]] = {
 def backend_class(vendor: str) -> type[ServoBusBackend]:
     module_name, class_name = BACKENDS[vendor]
     return getattr(importlib.import_module(module_name), class_name)
+
+
+def joint_speed_limits_rad_s(hardware: HardwareConfig, robot: RobotModel) -> np.ndarray:
+    """Per joint (robot order), the slower of the description's servo and the hardware file's.
+
+    The robot description names the servos its MJCF was tuned for; a hardware file may fit
+    others (the default robot on Feetech STS3215, 4.72 rad/s, where the description has
+    XL430-W250, 6.0 rad/s). The safety filter's speed cap must hold for the servos on the bus.
+    """
+    fitted = np.array([hardware.servo_model(joint).no_load_speed_rad_s for joint in robot.joint_names])
+    return np.minimum(np.asarray(robot.max_speed_rad_s, dtype=float), fitted)
 
 
 def make_imu(hardware: HardwareConfig, disabled: bool = False) -> ImuSource:

@@ -13,7 +13,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from robot_idle.app.hardware_factory import make_backend, make_imu
+from robot_idle.app.hardware_factory import joint_speed_limits_rad_s, make_backend, make_imu
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_behaviour, make_safety
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
@@ -84,10 +84,15 @@ def run_on_hardware(
     robot = RobotModel.load(robot_reference(hw, Path(options.hardware)))
     settings = load_settings(options.settings_path)
     behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
-    safety = make_safety(robot, settings)
+    # The speed cap of the servos actually on the bus (they may be slower than the description's).
+    speeds = joint_speed_limits_rad_s(hw, robot)
+    safety = make_safety(robot, settings, speeds)
     imu = make_imu(hw, disabled=options.imu_off)
     backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
     _announce(backend, say)
+    slower = [name for name, s, d in zip(robot.joint_names, speeds, robot.max_speed_rad_s) if s < d]
+    if slower:
+        say(f"speed cap: the hardware file's servos are slower than the description's on {', '.join(slower)}")
 
     monitor = HardwareMonitor(robot.lower_rad, robot.upper_rad)
     recorder = HardwareRecorder(robot.joint_names) if options.record is not None else None
@@ -97,7 +102,7 @@ def run_on_hardware(
     elif hw.safety.stop_when_fallen:
         say("fall detection: off (it needs the IMU)")
     signals = StopSignals()
-    bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)
+    bringup = Bringup(backend, robot.stance_rad, speeds, settings.loop.rate_hz, signals, say)
     outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None
     rested = False
     wall0 = time.perf_counter()

@@ -11,6 +11,8 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
+import numpy as np
+
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.errors import ConfigError
@@ -128,11 +130,14 @@ def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
     )
 
 
-def make_safety(robot: RobotModel, settings: BehaviourSettings) -> SafetyFilter:
+def make_safety(
+    robot: RobotModel, settings: BehaviourSettings, max_speed_rad_s: np.ndarray | None = None
+) -> SafetyFilter:
+    """The safety filter; ``max_speed_rad_s`` per joint when the servos are not the description's."""
     return SafetyFilter(
         robot.lower_rad,
         robot.upper_rad,
-        robot.max_speed_rad_s,
+        robot.max_speed_rad_s if max_speed_rad_s is None else max_speed_rad_s,
         margin_rad=settings.safety.limit_margin_rad,
         speed_scale=settings.safety.speed_scale,
         joint_names=robot.joint_names,
