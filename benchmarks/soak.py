@@ -222,11 +222,23 @@ class SoakLife:
             self._next_edit_s = t + self.rng.uniform(*self.edit_every_s)
             self._edit(t)
 
+    def finish(self, t: float) -> None:
+        """Close the minute in progress when the segment ends (a fall, or the end of the soak)."""
+        if self._minute_hist.count:
+            self._close_minute(t)
+
     def _close_minute(self, t: float) -> None:
         h = self._minute_hist
         p = h.summary()
         self.log.minutes.append(
-            Minute(int(round(t / 60.0)), round(rss_kb(), 1), round(p.p50, 1), round(p.p99, 1), round(p.max, 1), h.count)
+            Minute(
+                int(round(self._next_minute_s / 60.0)),  # the boundary it ends at; the last may be partial
+                round(rss_kb(), 1),
+                round(p.p50, 1),
+                round(p.p99, 1),
+                round(p.max, 1),
+                h.count,
+            )
         )
         self._minute_hist = StreamingPercentiles()
         self._next_minute_s += 60.0
@@ -292,6 +304,8 @@ def soak_behaviour_factory(config: ConfigCopy):  # type: ignore[no-untyped-def]
 
 def slope_kb_per_min(minutes: list[Minute]) -> float | None:
     pts = [(m.minute, m.rss_kb) for m in minutes if m.minute > WARM_UP_MIN]
+    if len(pts) < 2:  # a short run: every minute, warm-up included (an upper bound on the slope)
+        pts = [(m.minute, m.rss_kb) for m in minutes]
     if len(pts) < 2:
         return None
     x, y = np.asarray(pts).T
@@ -353,6 +367,7 @@ def main() -> None:
                 on_behaviour=life.attach_behaviour,
             )
             done_s += outcome.report.seconds
+            life.finish(done_s)
             ticks += outcome.report.ticks
             segments += 1
             if life.fell:
