@@ -129,6 +129,8 @@ def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
 
 
 def make_safety(robot: RobotModel, settings: BehaviourSettings) -> SafetyFilter:
+    """The safety filter, capped by the speed of the servos on ``robot`` (on real servos: the
+    hardware file's, see ``load_robot_for``)."""
     return SafetyFilter(
         robot.lower_rad,
         robot.upper_rad,
@@ -191,6 +193,7 @@ def run_simulation(
         "real_time_factor": round(simulated / wall, 2) if wall > 0 else None,
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()},
         "held_ticks": stats.held_ticks,
+        "skipped_slots": stats.skipped_slots,
         "pushes": [p.__dict__ for p in options.pushes],
     }
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
