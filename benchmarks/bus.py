@@ -27,16 +27,15 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
-import yaml
-
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO))
+
+from hardware_for import hardware_for_robot, robot_reference  # noqa: E402
 
 from robot_idle.app.hardware_factory import load_robot_for, make_backend  # noqa: E402
 from robot_idle.bus.hardware_file import load_hardware  # noqa: E402
 from robot_idle.bus.servo_bus import ServoBusBackend  # noqa: E402
 from robot_idle.imu.sources import NoImu  # noqa: E402
-from robot_idle.robot.model import RobotModel  # noqa: E402
 
 BITS_PER_BYTE = 10
 
@@ -92,28 +91,12 @@ def minimum_bytes(
     return write + n * (8 + 6 + read_length)
 
 
-def _hardware_file(config: Config, robot: RobotModel, robot_ref: str, directory: Path) -> Path:
-    """The config's shipped hardware file, its joints rebuilt for ``robot`` (ids 1..N in joint
-    order, each joint on the servo its description names, or on the config's model with the
-    swap declared), so any robot's bus can be measured."""
-    data = yaml.safe_load((REPO / "hardware" / config.base).read_text())
-    described = {joint: spec.servo for joint, spec in robot.description.joints.items()}
-    fitted = config.changes.get("model")
-    if data["bus"]["vendor"] == "feetech":
-        fitted = fitted or data["joints"][next(iter(data["joints"]))]["model"]
-    data["robot"] = robot_ref
-    data["servo_substitutions"] = {model: fitted for model in set(described.values()) if fitted and model != fitted}
-    data["joints"] = {
-        joint: {"id": i + 1, "model": fitted or servo, "direction": 1, "offset_rad": 0.0}
-        for i, (joint, servo) in enumerate(described.items())
-    }
-    for section, changes in config.changes.items():
-        if section != "model":
-            data[section] = {**data[section], **changes}
-    data["imu"] = {"kind": "none"}
+def _hardware_file(config: Config, robot_ref: str, directory: Path) -> Path:
+    changes = {k: v for k, v in config.changes.items() if k != "model"}
     path = directory / f"{config.name.split(',')[0].replace(' ', '_')}.yaml"
-    path.write_text(yaml.safe_dump(data, sort_keys=False))
-    return path
+    return hardware_for_robot(
+        REPO / "hardware" / config.base, robot_ref, path, config.changes.get("model"), changes, no_imu=True
+    )
 
 
 def _start_emulator(path: Path) -> tuple[subprocess.Popen, str]:
@@ -136,7 +119,7 @@ def _tick_bytes(backend: ServoBusBackend) -> int:
 
 
 def measure(config: Config, robot_ref: str, ticks: int, directory: Path) -> Row:
-    path = _hardware_file(config, RobotModel.load(robot_ref), robot_ref, directory)
+    path = _hardware_file(config, robot_ref, directory)
     hw = load_hardware(path)
     robot = load_robot_for(hw, path)
     process, port = _start_emulator(path)
@@ -243,7 +226,7 @@ def main() -> int:
     args = parser.parse_args()
     if args.quick:
         args.ticks = 60
-    robot_ref = args.robot if not Path(args.robot).exists() else str(Path(args.robot).resolve())
+    robot_ref = robot_reference(args.robot)
     with tempfile.TemporaryDirectory() as directory:
         rows = [measure(config, robot_ref, args.ticks, Path(directory)) for config in CONFIGS]
     if args.json:

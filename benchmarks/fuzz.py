@@ -30,12 +30,14 @@ import argparse
 import json
 import math
 import sys
+import tempfile
 import time
 from collections import Counter
 from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
+from hardware_for import hardware_for_robot, robot_reference
 
 from robot_idle.app.hardware_factory import load_robot_for, make_backend
 from robot_idle.app.settings import load_settings
@@ -230,6 +232,9 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--ticks", type=int, default=1_000_000)
     parser.add_argument("--hardware", type=Path, default=REPO / "hardware" / "default_dynamixel.yaml")
+    parser.add_argument(
+        "--robot", default=None, help="rebuild the hardware file's joints for this robot (name or robot YAML)"
+    )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--wire-fraction", type=float, default=0.3, help="share of chunks sent over the pty")
     parser.add_argument("--quick", action="store_true", help="20,000 ticks, all on the wire")
@@ -239,6 +244,10 @@ def main() -> None:
     wire_fraction = 1.0 if args.quick else args.wire_fraction
     # A generous status timeout, as the bus tests use: the emulator shares this process and a
     # loaded host's two cores, and a late thread switch must not pass for a missing servo.
+    if args.robot is not None:
+        args.hardware = hardware_for_robot(
+            args.hardware, robot_reference(args.robot), Path(tempfile.mkdtemp()) / "hardware.yaml"
+        )
     data = load_hardware(args.hardware).model_dump()
     data["bus"]["status_timeout_ms"] = 50.0
     hardware = HardwareConfig.model_validate(data)
