@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import sys
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Protocol
@@ -92,6 +93,7 @@ class AliveBehaviour(Behaviour):
         seed: int,
         controller: Controller | None = None,
         estimator: Estimator | None = None,
+        controller_for: Callable[[Gestures], Controller] | None = None,
     ) -> None:
         self.robot = robot
         self.settings = settings
@@ -106,6 +108,8 @@ class AliveBehaviour(Behaviour):
         )
         # Quiet stance frees a foot now and then for the gestures' settling shuffles.
         stand = (settings.behaviour or BehaviourSettings()).stand
+        if controller is None and controller_for is not None:
+            controller = controller_for(self.gestures)  # a controller that reads the gestures (shuffles, mood)
         self.controller: Controller = controller or StandController(
             self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures
         )

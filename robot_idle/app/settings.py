@@ -10,6 +10,7 @@ import pydantic
 from robot_idle.config.loader import StrictModel, load_yaml_model
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.pipeline.control.stand import StandSettings
+from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.feedback import FeedbackSettings
 from robot_idle.pipeline.ik.settings import IKSettings
 
@@ -41,6 +42,7 @@ class BehaviourSettings(StrictModel):
     feedback: FeedbackSettings = FeedbackSettings()
     stand: StandSettings = StandSettings()
     balance: BalanceSettings = BalanceSettings()
+    walk: WalkSettings = WalkSettings()
 
 
 def default_settings_path() -> Path:

@@ -13,8 +13,10 @@ from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
+from robot_idle.app.walk_command import walking_behaviour
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
 from robot_idle.robot.model import RobotModel
@@ -43,6 +45,9 @@ def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: i
 BEHAVIOURS: dict[str, BehaviourFactory] = {
     "alive": _alive,  # the paper's loop: controller + gestures + whole-body IK + feedback
     "balance": _balance,  # alive with corrective steps (BalanceController) and the IMU-tipped state
+    "walk": lambda robot, settings, path, seed, mood: walking_behaviour(  # the walking controller, standing still
+        robot, settings, path, seed, mood, lambda t: WalkCommand()
+    ),
     "hold": lambda robot, settings, path, seed, mood: HoldStance(robot),  # position-hold baseline
 }
 
@@ -60,6 +65,8 @@ class SimOptions:
     video: Path | None = None
     record: Path | None = None
     report: Path | None = None
+    # The walking command (a CommandSource: t -> WalkCommand); given, the robot walks on it.
+    walk: Callable[[float], object] | None = None
 
 
 @dataclass
@@ -151,9 +158,19 @@ def run_simulation(
     sim = MujocoSim(robot, make_terrain(options.terrain, options.seed), sim_settings(settings, options.seed))
     for push in options.pushes:
         sim.schedule_push(push)
-    behaviour = make_behaviour(
-        options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path
-    )
+    if options.walk is not None or options.behaviour == "walk":
+        behaviour: Behaviour = walking_behaviour(
+            sim.robot,
+            settings,
+            options.settings_path or default_settings_path(),
+            options.seed,
+            options.mood,
+            options.walk or (lambda t: WalkCommand()),
+        )
+    else:
+        behaviour = make_behaviour(
+            options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path
+        )
     monitor = RunMonitor(sim)
     observers: list[TickObserver] = [monitor]
     recorder = Recorder(sim) if options.record is not None else None
@@ -184,7 +201,7 @@ def run_simulation(
         outputs["video"] = Path(options.video)
     simulated = stats.ticks * loop.dt_s
     extra = {
-        "behaviour": options.behaviour,
+        "behaviour": "walk" if options.walk is not None else options.behaviour,
         "mood": getattr(behaviour, "mood", None),
         "terrain": options.terrain,
         "seed": options.seed,

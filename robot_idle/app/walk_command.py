@@ -1,0 +1,153 @@
+"""The walking command: a constant velocity (``--walk vx,vy,wz``), a timed script (``--walk-script FILE``),
+or keys (viewer arrows/WASD, a terminal teleop), and the alive behaviour that walks on it.
+
+A script is a YAML list of ``{t, vx, vy, wz}`` (seconds, m/s, m/s, rad/s): each entry holds from its t
+until the next one's (missing velocities are 0). The gait itself rate-limits every change.
+"""
+
+from __future__ import annotations
+
+import threading
+from pathlib import Path
+
+import pydantic
+
+from robot_idle.app.alive import AliveBehaviour, alive_settings
+from robot_idle.app.settings import BehaviourSettings
+from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.errors import ConfigError
+from robot_idle.pipeline.control.footsteps import WalkCommand
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.tipped_state import TippingEstimator
+from robot_idle.pipeline.control.walk import WalkController
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.robot.model import RobotModel
+
+
+def parse_walk(text: str) -> WalkCommand:
+    """``vx,vy,wz`` (m/s, m/s, rad/s; trailing ones may be left out) -> WalkCommand."""
+    parts = [p.strip() for p in text.split(",") if p.strip()]
+    if not 1 <= len(parts) <= 3:
+        raise ConfigError("--walk", text, "expected VX[,VY[,WZ]] in m/s, m/s, rad/s, e.g. 0.2,0,0")
+    try:
+        values = [float(p) for p in parts] + [0.0] * (3 - len(parts))
+    except ValueError:
+        raise ConfigError("--walk", text, "expected numbers: VX[,VY[,WZ]] in m/s, m/s, rad/s") from None
+    return WalkCommand(*values)
+
+
+class ConstantCommand:
+    def __init__(self, command: WalkCommand, start_s: float = 0.0, stop_s: float | None = None) -> None:
+        self.command, self.start_s, self.stop_s = command, start_s, stop_s
+
+    def __call__(self, t_s: float) -> WalkCommand:
+        if t_s < self.start_s or (self.stop_s is not None and t_s >= self.stop_s):
+            return WalkCommand()
+        return self.command
+
+
+class _ScriptEntry(StrictModel):
+    t: float = pydantic.Field(ge=0.0, description="from this time on (s)")
+    vx: float = pydantic.Field(0.0, ge=-2.0, le=2.0, description="forward, m/s")
+    vy: float = pydantic.Field(0.0, ge=-2.0, le=2.0, description="left, m/s")
+    wz: float = pydantic.Field(0.0, ge=-3.0, le=3.0, description="turning left, rad/s")
+
+
+class _Script(pydantic.RootModel[list[_ScriptEntry]]):
+    pass
+
+
+class ScriptCommand:
+    """Piecewise-constant command from a list of (t, command), sorted by t."""
+
+    def __init__(self, entries: list[tuple[float, WalkCommand]]) -> None:
+        self.entries = sorted(entries, key=lambda e: e[0])
+
+    @staticmethod
+    def load(path: Path) -> ScriptCommand:
+        script = load_yaml_model(Path(path), _Script)
+        return ScriptCommand([(e.t, WalkCommand(e.vx, e.vy, e.wz)) for e in script.root])
+
+    def __call__(self, t_s: float) -> WalkCommand:
+        current = WalkCommand()
+        for t, cmd in self.entries:
+            if t_s >= t:
+                current = cmd
+        return current
+
+
+class KeyCommand:
+    """Keys set the command (thread-safe): arrows/WASD step speed and turning, space stops."""
+
+    def __init__(self, speed_step_m_s: float = 0.05, turn_step_rad_s: float = 0.2) -> None:
+        self._lock = threading.Lock()
+        self._cmd = WalkCommand()
+        self.speed_step_m_s = speed_step_m_s
+        self.turn_step_rad_s = turn_step_rad_s
+
+    def __call__(self, t_s: float) -> WalkCommand:
+        with self._lock:
+            return self._cmd
+
+    def press(self, key: str) -> WalkCommand | None:
+        """``key``: one of up/down/left/right/w/a/s/d/q/e/space (q/e side steps). Returns the new command."""
+        dv, dw = self.speed_step_m_s, self.turn_step_rad_s
+        deltas = {
+            "up": (dv, 0.0, 0.0),
+            "w": (dv, 0.0, 0.0),
+            "down": (-dv, 0.0, 0.0),
+            "s": (-dv, 0.0, 0.0),
+            "left": (0.0, 0.0, dw),
+            "a": (0.0, 0.0, dw),
+            "right": (0.0, 0.0, -dw),
+            "d": (0.0, 0.0, -dw),
+            "q": (0.0, dv, 0.0),
+            "e": (0.0, -dv, 0.0),
+        }
+        with self._lock:
+            if key == "space":
+                self._cmd = WalkCommand()
+            elif key in deltas:
+                a, b, c = deltas[key]
+                cur = self._cmd
+                self._cmd = WalkCommand(round(cur.vx_m_s + a, 4), round(cur.vy_m_s + b, 4), round(cur.wz_rad_s + c, 4))
+            else:
+                return None
+            return self._cmd
+
+
+def command_from(walk: str | None, walk_script: Path | None) -> ConstantCommand | ScriptCommand | None:
+    if walk is not None and walk_script is not None:
+        raise ConfigError("--walk-script", str(walk_script), "give --walk or --walk-script, not both")
+    if walk is not None:
+        return ConstantCommand(parse_walk(walk), start_s=1.0)
+    if walk_script is not None:
+        return ScriptCommand.load(walk_script)
+    return None
+
+
+def walking_behaviour(
+    robot: RobotModel,
+    settings: BehaviourSettings,
+    path: Path,
+    seed: int,
+    mood: str | None,
+    command,  # type: ignore[no-untyped-def]  # CommandSource
+) -> AliveBehaviour:
+    """The alive behaviour with the walking controller in its base-controller seat."""
+    nominal = NominalBody.of(robot)
+
+    def controller(gestures: Gestures) -> WalkController:
+        return WalkController(
+            robot,
+            nominal,
+            command,
+            settings.walk,
+            settings.stand,
+            shuffle_source=gestures,
+            style=getattr(gestures, "walk_style", None),
+        )
+
+    return AliveBehaviour(
+        robot, alive_settings(settings, path, mood), seed, estimator=TippingEstimator(robot), controller_for=controller
+    )

@@ -1,0 +1,465 @@
+"""Walking as controlled falling: the gait state machine on the capture point (DCM walking).
+
+Same role as StandController (``cycle(state, dt) -> ControllerOutput``). With a zero velocity command it
+*is* a StandController (the alive stance, settling shuffles included). A command starts the gait:
+
+- a pendulum model (LIPM, omega = sqrt(g / z0) of this robot) carries the centre of mass; its centre of
+  pressure follows the DCM plan over the planned footholds (footsteps.py), p = p_ref + K (xi - xi_ref), held
+  inside the sole(s) that are down. The pelvis follows the model's centre of mass (position servos make the
+  body follow it), so the real centre of pressure goes where the model's does;
+- every step: DOUBLE SUPPORT (weight moving onto the stance foot) -> SWING (swing.py's lift-carry-set-down
+  path, led ahead of the clock by the servo lag) -> touchdown (the foot is recorded where the encoders put
+  it) -> DOUBLE SUPPORT -> the landed foot becomes the stance foot. A loaded foot never moves: the IK's base
+  is the stance foot, the other is held where it stands until its swing begins;
+- each foothold comes from the command (step size and steering), moved by the measured capture point's
+  predicted miss at touchdown (measured state vs the model, re-aimed through the first part of the swing),
+  and the model's capture point is pulled toward the measured one at every step;
+- a zero command plans a closing step beside the stance foot, then the capture point comes to rest midway
+  between the feet and the StandController takes over again.
+
+Step period and lengths scale with the robot (1/omega, hip height, sole size); moods scale them again
+(WalkStyle, from the mood files).
+"""
+
+from __future__ import annotations
+
+import collections
+import dataclasses
+import enum
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.footsteps import (
+    StepLimits,
+    WalkCommand,
+    clip_step,
+    dcm_plan,
+    next_footstep,
+    yaw_matrix,
+    yaw_of,
+)
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.output import ControllerOutput, Phase
+from robot_idle.pipeline.control.pendulum import natural_frequency
+from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
+from robot_idle.pipeline.control.stand import StandController, StandSettings
+from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_corners
+from robot_idle.pipeline.control.swing import swing_pose
+from robot_idle.pipeline.control.tipped_state import TippedBodyState
+from robot_idle.pipeline.control.walk_settings import WalkSettings
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.robot.model import RobotModel
+
+CommandSource = Callable[[float], WalkCommand]
+
+
+@dataclass(frozen=True)
+class WalkStyle:
+    """How a mood walks, as factors on the robot's own gait (1 = the robot's default)."""
+
+    period_scale: float = 1.0  # > 1: slower cadence
+    length_scale: float = 1.0  # < 1: shorter steps (a lower speed limit)
+    lift_scale: float = 1.0  # < 1: feet closer to the ground
+    pelvis_drop_leg_fraction: float = 0.0  # > 0: walks lower, knees more bent
+
+
+class GaitMode(enum.Enum):
+    STAND = "stand"
+    START = "start"  # both feet down, the capture point moving onto the first stance foot
+    STEP = "step"
+    STOP = "stop"  # both feet down after the last step, coming to rest
+
+
+@dataclass(frozen=True)
+class GaitStatus:
+    mode: GaitMode
+    stance: Side
+    step_start_s: float
+    steps: int
+
+
+def _lerp_pose_yaw(a: Pose, b: Pose) -> float:
+    ya, yb = yaw_of(a.rot), yaw_of(b.rot)
+    return ya + 0.5 * math.remainder(yb - ya, 2.0 * math.pi)
+
+
+class WalkController:
+    """``cycle(state, dt) -> ControllerOutput``: stand when told to stand, walk when told to walk."""
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        nominal: NominalBody,
+        command: CommandSource,
+        settings: WalkSettings | None = None,
+        stand: StandSettings | None = None,
+        shuffle_source: ShuffleSource | None = None,
+        style: Callable[[], WalkStyle] | None = None,
+    ) -> None:
+        self.robot = robot
+        self.nominal = nominal
+        self.command_source = command
+        self.settings = settings or WalkSettings()
+        self._stand_settings = stand or StandSettings()
+        self._shuffle_source = shuffle_source
+        self._style = style or WalkStyle
+        self.stand = StandController(nominal, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source)
+        self.feet: dict[Side, Pose] = dict(nominal.feet)
+        self.support = Side.LEFT
+        self.status = GaitStatus(GaitMode.STAND, Side.LEFT, 0.0, 0)
+        self.steps_taken = 0
+        # The robot's own scales.
+        self.z0_m = float(nominal.com_m[2] - nominal.feet[Side.LEFT].pos_m[2])
+        self.omega = natural_frequency(self.z0_m)
+        self.hip_height_m = float(nominal.pelvis.pos_m[2])
+        self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
+        self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
+        self._pelvis_height = float(nominal.pelvis.pos_m[2])
+        # The pendulum model (ground plane) and the gait's command (rate limited).
+        self._x = nominal.com_m[:2].copy()
+        self._v = np.zeros(2)
+        self._bias = np.zeros(2)
+        self._cmd = WalkCommand()
+        self._t_last: float | None = None
+        self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
+        self._deviation = np.zeros(2)
+        self._swing_start: Pose = nominal.feet[Side.RIGHT]
+        self._swing_target: Pose = nominal.feet[Side.RIGHT]
+        self._swing_planned: Pose = nominal.feet[Side.RIGHT]
+        self._landed = False
+        self._stop_step = False
+        self.cop_m = nominal.com_m[:2].copy()
+        self.xi_ref_m = nominal.com_m[:2].copy()
+        self.trace: list[tuple[float, str, np.ndarray]] = []  # (t, side, landed pos): every touchdown
+
+    # -- the robot's gait numbers ------------------------------------------------------------------
+    def period_s(self, cmd: WalkCommand | None = None) -> float:
+        s, style = self.settings, self._style()
+        cmd = cmd or self._cmd
+        share = min(1.0, abs(cmd.vx_m_s) / max(self.max_speed_m_s(), 1e-6))
+        periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
+        return style.period_scale * periods / self.omega
+
+    def limits(self) -> StepLimits:
+        s, style = self.settings, self._style()
+        foot_w = max(f.width_m for f in self.robot.feet.values())
+        leg = self.hip_height_m * style.length_scale
+        return StepLimits(
+            max_forward_m=s.max_forward_leg_fraction * leg,
+            max_backward_m=s.max_backward_leg_fraction * leg,
+            min_width_m=foot_w + s.width_margin_m,
+            max_width_m=2.0 * self.half_width_m + s.max_extra_width_leg_fraction * leg,
+            max_yaw_rad=s.max_yaw_rad,
+        )
+
+    def max_speed_m_s(self) -> float:
+        """Forward speed at the longest step and the fastest cadence."""
+        s, style = self.settings, self._style()
+        return (
+            s.max_forward_leg_fraction
+            * self.hip_height_m
+            * style.length_scale
+            / (style.period_scale * s.fast_period_omega / self.omega)
+        )
+
+    def _limited_command(self, t_s: float) -> WalkCommand:
+        raw = self.command_source(t_s)
+        lim = self.limits()
+        t_ref = self.period_s(WalkCommand(self.max_speed_m_s()))
+        raw = raw.clipped(
+            lim.max_forward_m / t_ref,
+            lim.max_backward_m / self.period_s(WalkCommand()),
+            0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand()),
+            0.5 * lim.max_yaw_rad / self.period_s(WalkCommand()),
+        )
+        dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
+        self._t_last = t_s
+        a, w = self.settings.speed_command_rate_m_s2 * dt, self.settings.turn_command_rate_rad_s2 * dt
+
+        def toward(cur: float, goal: float, rate: float) -> float:
+            return cur + min(max(goal - cur, -rate), rate)
+
+        c = self._cmd
+        self._cmd = WalkCommand(
+            toward(c.vx_m_s, raw.vx_m_s, a), toward(c.vy_m_s, raw.vy_m_s, a), toward(c.wz_rad_s, raw.wz_rad_s, w)
+        )
+        if raw.is_zero and self._cmd.is_zero:
+            self._cmd = WalkCommand()
+        return raw
+
+    # -- geometry ------------------------------------------------------------------------------------
+    def _mid(self) -> np.ndarray:
+        return 0.5 * (self.feet[Side.LEFT].pos_m[:2] + self.feet[Side.RIGHT].pos_m[:2])
+
+    def _feet_yaw(self) -> float:
+        return _lerp_pose_yaw(self.feet[Side.LEFT], self.feet[Side.RIGHT])
+
+    def _plan_cops(self, stance: Side, target: Pose, period: float) -> tuple[list[np.ndarray], np.ndarray]:
+        cops = [self.feet[stance].pos_m[:2], target.pos_m[:2]]
+        if self._cmd.is_zero:
+            return cops, 0.5 * (cops[0] + cops[1])
+        lim = self.limits()
+        prev, side, pose = self.feet[stance], stance.other, target
+        for _ in range(self.settings.preview_steps):
+            nxt = next_footstep(pose, side, self._cmd, period, self.half_width_m, lim)
+            prev, pose, side = pose, nxt, side.other
+            cops.append(nxt.pos_m[:2])
+        return cops, 0.5 * (prev.pos_m[:2] + pose.pos_m[:2])
+
+    def _support_polygon(self, both: bool, stance: Side) -> np.ndarray:
+        sides = list(Side) if both else [stance]
+        pts = []
+        for side in sides:
+            foot = self.robot.feet[side]
+            m = self.settings.cop_margin_m
+            shrunk = dataclasses.replace(
+                foot, length_m=max(foot.length_m - 2 * m, 0.004), width_m=max(foot.width_m - 2 * m, 0.004)
+            )
+            pts.append(sole_corners(self.feet[side], shrunk))
+        return convex_hull(np.vstack(pts))
+
+    # -- the tick ------------------------------------------------------------------------------------
+    def initial_support(self) -> tuple[Side, Pose]:
+        return self.stand.initial_support()
+
+    @property
+    def mode(self) -> GaitMode:
+        return self.status.mode
+
+    def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
+        if state is None:
+            return self.stand.cycle(state, dt_s)
+        t = state.t_s
+        raw = self._limited_command(t)
+        st = self.status
+        if st.mode is GaitMode.STAND:
+            out = self.stand.cycle(state, dt_s)
+            self.support = out.support
+            if (raw.is_zero and self._cmd.is_zero) or not out.swing_foot_loaded:
+                return out
+            # Start walking from where the stance controller holds the body.
+            self.feet = dict(self.stand.feet)
+            self._x = out.com_desired_m[:2].copy()
+            self._v = np.zeros(2)
+            self._bias = np.zeros(2)
+            self._history.clear()
+            stance = self._first_stance(raw, state)
+            self.status = GaitStatus(GaitMode.START, stance, t, 0)
+            self._swing_target = self.feet[stance.other]
+        return self._walk(state, dt_s, t)
+
+    def _first_stance(self, raw: WalkCommand, state: BodyState) -> Side:
+        # The foot leading a side step or turn swings first; otherwise the one carrying less weight.
+        if abs(raw.vy_m_s) > 1e-4:
+            return Side.RIGHT if raw.vy_m_s > 0 else Side.LEFT
+        if abs(raw.wz_rad_s) > 1e-4:
+            return Side.RIGHT if raw.wz_rad_s > 0 else Side.LEFT
+        offset = float(state.com_m[1] - self._mid()[1])
+        return Side.LEFT if offset >= 0 else Side.RIGHT
+
+    def _walk(self, state: BodyState, dt_s: float, t: float) -> ControllerOutput:
+        s = self.settings
+        st = self.status
+        period = self.period_s()
+        omega = self.omega
+        xi_meas = np.asarray(state.capture_point_m, dtype=float)[:2]
+        # The body follows the model a servo lag late: compare the measurement with the model as it was then.
+        xi_then = self._model_then(t)
+        k_bias = min(1.0, dt_s / s.bias_time_constant_s)
+        self._bias += k_bias * ((xi_meas - xi_then) - self._bias)
+        deviation = xi_meas - xi_then - self._bias
+        self._deviation = deviation
+        elapsed = t - st.step_start_s
+        ds = s.double_support_fraction * period
+        both_down = True
+        swing_out: Pose | None = None
+
+        if st.mode is GaitMode.START:
+            # Both feet down; the capture point moves onto the first stance foot before its first step.
+            target = next_footstep(self.feet[st.stance], st.stance, self._cmd, period, self.half_width_m, self.limits())
+            cops, terminal = self._plan_cops(st.stance, target, period)
+            plan = dcm_plan([self._mid(), *cops], terminal, period - elapsed, period, omega)
+            if elapsed >= period:
+                self._begin_step(st.stance, st.step_start_s + period, state)
+                return self._walk(state, dt_s, t)
+        elif st.mode is GaitMode.STOP:
+            mid = self._mid()
+            plan = dcm_plan([mid], mid, 0.0, period, omega)
+            settled = elapsed >= s.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
+            if not self._cmd.is_zero:
+                self._begin_step(self._stance_after_stop(), t, state)
+                return self._walk(state, dt_s, t)
+            if settled:
+                return self._to_stand(state, dt_s)
+        else:
+            stance, swing = st.stance, st.stance.other
+            swing_time = period - ds
+            lift_at = 0.5 * ds
+            fraction = (elapsed - lift_at) / swing_time
+            if 0.0 <= fraction <= s.retarget_until_fraction and not self._landed:
+                self._aim(stance, period, elapsed, deviation)
+            cops, terminal = self._plan_cops(stance, self._swing_target, period)
+            plan = dcm_plan(cops, terminal, period - elapsed, period, omega)
+            if fraction >= 1.0 and not self._landed:
+                self._touch_down(swing, state, t)
+            if elapsed >= period:
+                self._boundary(state, t)
+                return self._walk(state, dt_s, t)
+            if 0.0 <= fraction < 1.0 and not self._landed:
+                both_down = False
+                style = self._style()
+                lead = min(1.0, fraction + s.servo_lead_s / swing_time)
+                lift = s.lift_leg_fraction * self.hip_height_m * style.lift_scale
+                pose = swing_pose(self._swing_start, self._swing_target, lead, lift, s.touchdown_depth_m)
+                swing_out = pose
+
+        # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
+        xi_model = self._x + self._v / omega
+        cop = plan.cop_ref_m + s.dcm_gain * (xi_model - plan.xi_ref_m)
+        cop = nearest_in(cop, self._support_polygon(both_down, st.stance))
+        self.cop_m, self.xi_ref_m = cop, plan.xi_ref_m
+        acc = omega * omega * (self._x - cop)
+        self._v = self._v + acc * dt_s
+        self._x = self._x + self._v * dt_s
+        self._history.append((t, self._x + self._v / omega))
+        while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
+            self._history.popleft()
+        return self._output(state, swing_out, both_down)
+
+    def _model_then(self, t: float) -> np.ndarray:
+        lag = self.settings.servo_lag_s
+        then = self._x + self._v / self.omega
+        for t_h, xi_h in self._history:
+            if t_h <= t - lag:
+                then = xi_h
+            else:
+                break
+        return then
+
+    def _stance_after_stop(self) -> Side:
+        cmd = self._cmd
+        if abs(cmd.vy_m_s) > 1e-4:
+            return Side.RIGHT if cmd.vy_m_s > 0 else Side.LEFT
+        if abs(cmd.wz_rad_s) > 1e-4:
+            return Side.RIGHT if cmd.wz_rad_s > 0 else Side.LEFT
+        return self.support
+
+    def _begin_step(self, stance: Side, t0: float, state: BodyState) -> None:
+        self.status = GaitStatus(GaitMode.STEP, stance, t0, self.status.steps)
+        self.support = stance
+        self._swing_start = self.feet[stance.other]
+        self._landed = False
+        self._swing_planned = next_footstep(
+            self.feet[stance], stance, self._cmd, self.period_s(), self.half_width_m, self.limits()
+        )
+        self._swing_target = self._swing_planned
+        self._stop_step = self._cmd.is_zero
+
+    def _aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray) -> None:
+        s = self.settings
+        planned = next_footstep(self.feet[stance], stance, self._cmd, period, self.half_width_m, self.limits())
+        self._stop_step = self._cmd.is_zero
+        # The measured capture point's miss, grown to touchdown by the pendulum.
+        miss = deviation * math.exp(self.omega * max(period - elapsed, 0.0)) * s.step_adjust_gain
+        n = float(np.linalg.norm(miss))
+        if n > s.max_step_adjust_m:
+            miss *= s.max_step_adjust_m / n
+        moved = Pose(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
+        self._swing_planned = planned
+        self._swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
+
+    def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:
+        target = self._swing_target
+        pos = target.pos_m.copy()
+        if isinstance(state, TippedBodyState) and state.other_sole_m is not None:
+            measured = np.asarray(state.other_sole_m, dtype=float)
+            pos[:2] = measured[:2]
+        self.feet[swing] = Pose(pos, target.rot)
+        self._landed = True
+        self.steps_taken += 1
+        self.trace.append((t, swing.value, pos.copy()))
+
+    def _boundary(self, state: BodyState, t: float) -> None:
+        st = self.status
+        period = self.period_s()
+        new_stance = st.stance.other
+        # The model's capture point moves toward the measured one: each step starts from the real state.
+        self._v = self._v + self.settings.state_blend_gain * self._deviation * self.omega
+        if self._cmd.is_zero and self._feet_together():
+            self.status = GaitStatus(GaitMode.STOP, new_stance, st.step_start_s + period, st.steps + 1)
+            self.support = new_stance
+            return
+        self.status = GaitStatus(GaitMode.STEP, new_stance, st.step_start_s + period, st.steps + 1)
+        self._begin_step(new_stance, st.step_start_s + period, state)
+
+    def _feet_together(self) -> bool:
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        rel = yaw_matrix(yaw_of(right.rot)).T @ (left.pos_m - right.pos_m)
+        yaw = abs(math.remainder(yaw_of(left.rot) - yaw_of(right.rot), 2 * math.pi))
+        tol = self.settings.together_tolerance_m
+        return abs(rel[0]) < tol and abs(rel[1] - 2 * self.half_width_m) < tol and yaw < 0.08
+
+    def _to_stand(self, state: BodyState, dt_s: float) -> ControllerOutput:
+        """Hand over to a StandController on the feet where they now stand."""
+        yaw = self._feet_yaw()
+        mid = self._mid()
+        rot = yaw_matrix(yaw)
+        n = self.nominal
+
+        def moved(p: np.ndarray) -> np.ndarray:
+            q = rot @ np.array([p[0], p[1], p[2]])
+            return np.array([q[0] + mid[0], q[1] + mid[1], q[2] + self._ground_z()])
+
+        nominal = NominalBody(
+            feet=dict(self.feet),
+            pelvis=Pose(moved(n.pelvis.pos_m), rot @ n.pelvis.rot),
+            left_hand_in_pelvis_m=n.left_hand_in_pelvis_m,
+            right_hand_in_pelvis_m=n.right_hand_in_pelvis_m,
+            gaze_in_pelvis=n.gaze_in_pelvis,
+            com_m=moved(n.com_m),
+            head_pos_m=moved(n.head_pos_m),
+        )
+        self.stand = StandController(
+            nominal, self._stand_settings, soles=self.robot.feet, shuffle_source=self._shuffle_source
+        )
+        self.stand.support = self.support
+        self.status = GaitStatus(GaitMode.STAND, self.support, state.t_s, self.status.steps)
+        out = self.stand.cycle(state, dt_s)
+        self.support = out.support
+        return out
+
+    def _ground_z(self) -> float:
+        return 0.5 * float(self.feet[Side.LEFT].pos_m[2] + self.feet[Side.RIGHT].pos_m[2])
+
+    def _output(self, state: BodyState, swing: Pose | None, both_down: bool) -> ControllerOutput:
+        support = self.support
+        yaw = self._feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
+        rot = yaw_matrix(yaw)
+        offset = rot @ self._pelvis_from_com
+        style = self._style()
+        z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
+        pelvis = Pose(np.array([self._x[0] + offset[0], self._x[1] + offset[1], z]), rot @ self.nominal.pelvis.rot)
+        com = np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]])
+        other = self.feet[support.other]
+        if swing is not None:
+            other = self._in_plan(state, swing)
+        return ControllerOutput(
+            phase=Phase.DOUBLE_SUPPORT if both_down else Phase.SINGLE_SUPPORT,
+            support=support,
+            support_pose=self.feet[support],
+            swing_foot=other,
+            pelvis=pelvis,
+            com_desired_m=com,
+            swing_foot_loaded=both_down,
+        )
+
+    @staticmethod
+    def _in_plan(state: BodyState, pose: Pose) -> Pose:
+        if not isinstance(state, TippedBodyState):
+            return pose
+        return Pose(state.to_plan(pose.pos_m), state.level_rot.T @ pose.rot)

@@ -1,0 +1,87 @@
+"""WalkSettings: the walking controller's tuning (configs/behaviour.yaml ``walk:``).
+
+Lengths are given as fractions of the robot's own dimensions and times in units of its pendulum
+time constant 1/omega = sqrt(z0 / g), so one set of numbers walks every robot.
+"""
+
+from __future__ import annotations
+
+import pydantic
+
+from robot_idle.config.loader import StrictModel
+
+
+class WalkSettings(StrictModel):
+    """configs/behaviour.yaml ``walk:``."""
+
+    step_period_omega: float = pydantic.Field(
+        2.0, ge=0.8, le=6.0, description="one step (lift-off to lift-off of the other foot) in units of 1/omega"
+    )
+    fast_period_omega: float = pydantic.Field(
+        1.6,
+        ge=0.8,
+        le=6.0,
+        description="the step period at the top of the forward speed range (cadence rises with speed)",
+    )
+    double_support_fraction: float = pydantic.Field(
+        0.25, ge=0.05, le=0.6, description="share of a step period with both feet down"
+    )
+    lift_leg_fraction: float = pydantic.Field(
+        0.11, ge=0.0, le=0.4, description="swing foot clearance as a fraction of the hip height"
+    )
+    max_forward_leg_fraction: float = pydantic.Field(
+        0.42, ge=0.0, le=1.0, description="swing sole ahead of the stance sole, at most, as a fraction of hip height"
+    )
+    max_backward_leg_fraction: float = pydantic.Field(0.25, ge=0.0, le=1.0)
+    width_margin_m: float = pydantic.Field(
+        0.012, ge=0.0, le=0.05, description="the soles' inner edges stay at least this far apart"
+    )
+    max_extra_width_leg_fraction: float = pydantic.Field(
+        0.35, ge=0.0, le=1.0, description="a side step may widen the stance by this fraction of hip height"
+    )
+    max_yaw_rad: float = pydantic.Field(0.4, ge=0.0, le=0.8, description="a turning step opens the feet at most this")
+    dcm_gain: float = pydantic.Field(
+        2.0, ge=1.0, le=6.0, description="K in p = p_ref + K (xi - xi_ref): capture-point tracking through the CoP"
+    )
+    cop_margin_m: float = pydantic.Field(
+        0.012, ge=0.0, le=0.05, description="the commanded centre of pressure stays this far inside the support"
+    )
+    preview_steps: int = pydantic.Field(3, ge=1, le=8, description="planned footsteps beyond the current swing")
+    servo_lead_s: float = pydantic.Field(
+        0.05, ge=0.0, le=0.3, description="the swing path runs this far ahead: position servos lag their goals"
+    )
+    servo_lag_s: float = pydantic.Field(
+        0.06, ge=0.0, le=0.3, description="the measured body follows the model this late (servo and bus lag)"
+    )
+    touchdown_depth_m: float = pydantic.Field(
+        0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
+    )
+    step_adjust_gain: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=3.0,
+        description="the next foothold moves by this times the measured capture point's predicted miss at touchdown",
+    )
+    max_step_adjust_m: float = pydantic.Field(0.04, ge=0.0, le=0.2)
+    retarget_until_fraction: float = pydantic.Field(
+        0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
+    )
+    state_blend_gain: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="at each step the model's capture point moves this share of the way to the measured one",
+    )
+    bias_time_constant_s: float = pydantic.Field(
+        1.0, gt=0.0, le=20.0, description="slow average of measured - model capture point, taken as sensor offset"
+    )
+    speed_command_rate_m_s2: float = pydantic.Field(
+        0.6, gt=0.0, le=10.0, description="how fast the command the gait follows may change (m/s per s)"
+    )
+    turn_command_rate_rad_s2: float = pydantic.Field(2.0, gt=0.0, le=20.0)
+    stop_settle_s: float = pydantic.Field(
+        0.3, ge=0.0, le=5.0, description="after the last step, both feet down this long before standing quietly"
+    )
+    together_tolerance_m: float = pydantic.Field(
+        0.015, ge=0.0, le=0.1, description="feet this close to their standing places count as together"
+    )
