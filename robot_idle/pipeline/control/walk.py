@@ -273,6 +273,10 @@ class WalkController:
         k_bias = min(1.0, dt_s / s.bias_time_constant_s)
         self._bias += k_bias * ((xi_meas - xi_then) - self._bias)
         deviation = xi_meas - xi_then - self._bias
+        # The body follows the model late and with less sway (servo compliance): only a miss beyond
+        # what a normal step shows is taken as a disturbance.
+        n = float(np.linalg.norm(deviation))
+        deviation = deviation * (max(0.0, n - s.deviation_deadband_m) / n) if n > 1e-9 else deviation * 0.0
         self._deviation = deviation
         elapsed = t - st.step_start_s
         ds = s.double_support_fraction * period
@@ -290,6 +294,7 @@ class WalkController:
         elif st.mode is GaitMode.STOP:
             mid = self._mid()
             plan = dcm_plan([mid], mid, 0.0, period, omega)
+            xi_model = self._x + self._v / omega
             settled = elapsed >= s.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
             if not self._cmd.is_zero:
                 self._begin_step(self._stance_after_stop(), t, state)
@@ -443,7 +448,12 @@ class WalkController:
         offset = rot @ self._pelvis_from_com
         style = self._style()
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
-        pelvis = Pose(np.array([self._x[0] + offset[0], self._x[1] + offset[1], z]), rot @ self.nominal.pelvis.rot)
+        # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
+        lead = self._v * self.settings.body_lead_s
+        pelvis = Pose(
+            np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
+            rot @ self.nominal.pelvis.rot,
+        )
         com = np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]])
         other = self.feet[support.other]
         if swing is not None:

@@ -53,6 +53,9 @@ class WalkSettings(StrictModel):
     servo_lag_s: float = pydantic.Field(
         0.06, ge=0.0, le=0.3, description="the measured body follows the model this late (servo and bus lag)"
     )
+    body_lead_s: float = pydantic.Field(
+        0.1, ge=0.0, le=0.4, description="the pelvis goal runs this far ahead of the model (the body trails it)"
+    )
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
     )
@@ -62,12 +65,18 @@ class WalkSettings(StrictModel):
         le=3.0,
         description="the next foothold moves by this times the measured capture point's predicted miss at touchdown",
     )
+    deviation_deadband_m: float = pydantic.Field(
+        0.015,
+        ge=0.0,
+        le=0.1,
+        description="measured - model capture point within this is the body's normal lag, not a disturbance",
+    )
     max_step_adjust_m: float = pydantic.Field(0.04, ge=0.0, le=0.2)
     retarget_until_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
     )
     state_blend_gain: float = pydantic.Field(
-        0.5,
+        0.3,
         ge=0.0,
         le=1.0,
         description="at each step the model's capture point moves this share of the way to the measured one",
