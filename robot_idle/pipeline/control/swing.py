@@ -24,13 +24,13 @@ def min_jerk(s: float) -> float:
     return s * s * s * (10.0 - 15.0 * s + 6.0 * s * s)
 
 
-def lift_profile(s: float) -> float:
+def lift_profile(s: float, rise_end: float = RISE_END, fall_start: float = FALL_START) -> float:
     """0 at both ends with zero slope, 1 while the foot travels."""
     s = min(max(s, 0.0), 1.0)
-    if s < RISE_END:
-        return min_jerk(s / RISE_END)
-    if s > FALL_START:
-        return min_jerk((1.0 - s) / (1.0 - FALL_START))
+    if s < rise_end:
+        return min_jerk(s / rise_end)
+    if s > fall_start:
+        return min_jerk((1.0 - s) / (1.0 - fall_start))
     return 1.0
 
 
@@ -39,13 +39,25 @@ def lift_profile_rise(s: float) -> float:
     return min_jerk(min(max(s, 0.0), 1.0) / RISE_END)
 
 
-def swing_pose(start: Pose, target: Pose, fraction: float, lift_m: float, touchdown_depth_m: float) -> Pose:
-    """The swing foot's target at ``fraction`` (0..1) of the swing from ``start`` to ``target``."""
-    carry = min_jerk((fraction - CARRY_START) / (CARRY_END - CARRY_START))
-    pos = start.pos_m + carry * (target.pos_m - start.pos_m)
+def swing_pose(
+    start: Pose,
+    target: Pose,
+    fraction: float,
+    lift_m: float,
+    touchdown_depth_m: float,
+    carry: tuple[float, float] = (CARRY_START, CARRY_END),
+    lift: tuple[float, float] = (RISE_END, FALL_START),
+) -> Pose:
+    """The swing foot's target at ``fraction`` (0..1) of the swing from ``start`` to ``target``.
+
+    ``carry``: the fractions between which the foot travels; ``lift``: it is fully up between these."""
+    carry_s = min_jerk((fraction - carry[0]) / (carry[1] - carry[0]))
+    pos = start.pos_m + carry_s * (target.pos_m - start.pos_m)
     # Below the ground by the end: a foot that meets the floor a little early still lands.
-    pos = pos + np.array([0.0, 0.0, lift_m * lift_profile(fraction) - touchdown_depth_m * min_jerk(fraction)])
-    rot = target.rot if carry >= 1.0 else (start.rot if carry <= 0.0 else _blend_yaw(start.rot, target.rot, carry))
+    height = lift_m * lift_profile(fraction, *lift) - touchdown_depth_m * min_jerk(fraction)
+    pos = pos + np.array([0.0, 0.0, height])
+    c = float(carry_s)
+    rot = target.rot if c >= 1.0 else (start.rot if c <= 0.0 else _blend_yaw(start.rot, target.rot, c))
     return Pose(pos, rot)
 
 

@@ -128,6 +128,7 @@ class WalkController:
         self._t_last: float | None = None
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
+
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
         self._swing_planned: Pose = nominal.feet[Side.RIGHT]
@@ -248,6 +249,7 @@ class WalkController:
             self._v = np.zeros(2)
             self._bias = np.zeros(2)
             self._history.clear()
+
             stance = self._first_stance(raw, state)
             self.status = GaitStatus(GaitMode.START, stance, t, 0)
             self._swing_target = self.feet[stance.other]
@@ -275,8 +277,11 @@ class WalkController:
         deviation = xi_meas - xi_then - self._bias
         # The body follows the model late and with less sway (servo compliance): only a miss beyond
         # what a normal step shows is taken as a disturbance.
-        n = float(np.linalg.norm(deviation))
-        deviation = deviation * (max(0.0, n - s.deviation_deadband_m) / n) if n > 1e-9 else deviation * 0.0
+        heading = yaw_matrix(self._feet_yaw())[:2, :2]
+        local = heading.T @ deviation
+        band = np.array([s.deviation_deadband_m, s.lateral_deadband_m])
+        local = np.sign(local) * np.maximum(0.0, np.abs(local) - band)
+        deviation = heading @ local
         self._deviation = deviation
         elapsed = t - st.step_start_s
         ds = s.double_support_fraction * period
@@ -320,7 +325,15 @@ class WalkController:
                 style = self._style()
                 lead = min(1.0, fraction + s.servo_lead_s / swing_time)
                 lift = s.lift_leg_fraction * self.hip_height_m * style.lift_scale
-                pose = swing_pose(self._swing_start, self._swing_target, lead, lift, s.touchdown_depth_m)
+                pose = swing_pose(
+                    self._swing_start,
+                    self._swing_target,
+                    lead,
+                    lift,
+                    s.touchdown_depth_m,
+                    carry=(s.carry_start_fraction, s.carry_end_fraction),
+                    lift=(s.rise_end_fraction, s.fall_start_fraction),
+                )
                 swing_out = pose
 
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
@@ -332,6 +345,7 @@ class WalkController:
         self._v = self._v + acc * dt_s
         self._x = self._x + self._v * dt_s
         self._history.append((t, self._x + self._v / omega))
+
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
         return self._output(state, swing_out, both_down)

@@ -40,6 +40,12 @@ class WalkSettings(StrictModel):
         0.35, ge=0.0, le=1.0, description="a side step may widen the stance by this fraction of hip height"
     )
     max_yaw_rad: float = pydantic.Field(0.4, ge=0.0, le=0.8, description="a turning step opens the feet at most this")
+    carry_start_fraction: float = pydantic.Field(
+        0.12, ge=0.0, le=0.5, description="the swing foot starts travelling at this share of the swing (it lifts first)"
+    )
+    carry_end_fraction: float = pydantic.Field(0.85, ge=0.5, le=1.0, description="and arrives over its spot here")
+    rise_end_fraction: float = pydantic.Field(0.3, ge=0.05, le=0.5, description="fully lifted from here")
+    fall_start_fraction: float = pydantic.Field(0.75, ge=0.5, le=0.95, description="coming down from here")
     dcm_gain: float = pydantic.Field(
         2.0, ge=1.0, le=6.0, description="K in p = p_ref + K (xi - xi_ref): capture-point tracking through the CoP"
     )
@@ -54,7 +60,7 @@ class WalkSettings(StrictModel):
         0.06, ge=0.0, le=0.3, description="the measured body follows the model this late (servo and bus lag)"
     )
     body_lead_s: float = pydantic.Field(
-        0.1, ge=0.0, le=0.4, description="the pelvis goal runs this far ahead of the model (the body trails it)"
+        0.05, ge=0.0, le=0.4, description="the pelvis goal runs this far ahead of the model (the body trails it)"
     )
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
@@ -66,17 +72,23 @@ class WalkSettings(StrictModel):
         description="the next foothold moves by this times the measured capture point's predicted miss at touchdown",
     )
     deviation_deadband_m: float = pydantic.Field(
-        0.015,
+        0.01,
         ge=0.0,
         le=0.1,
-        description="measured - model capture point within this is the body's normal lag, not a disturbance",
+        description="measured - model capture point (forward) within this is the body's normal lag, not a disturbance",
+    )
+    lateral_deadband_m: float = pydantic.Field(
+        0.03,
+        ge=0.0,
+        le=0.1,
+        description="the same sideways, where the body sways less and later than the model (servo compliance)",
     )
     max_step_adjust_m: float = pydantic.Field(0.04, ge=0.0, le=0.2)
     retarget_until_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
     )
     state_blend_gain: float = pydantic.Field(
-        0.3,
+        0.0,
         ge=0.0,
         le=1.0,
         description="at each step the model's capture point moves this share of the way to the measured one",
