@@ -52,3 +52,4 @@ posture:
   trunk_rpy_rad: [0.0, -0.02, 0.0]
   hands_xyz_m: [0.005, 0.004, 0.006]
 shuffle: {shuffles_per_min: 0.5, regularity: 2.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.004, duration_s: 0.5}
+walk: {period_scale: 0.9, length_scale: 1.0, lift_scale: 1.1, pelvis_drop_leg_fraction: 0.0}  # brisk, feet well up

@@ -52,3 +52,4 @@ posture:
   trunk_rpy_rad: [0.0, 0.025, 0.0]
   hands_xyz_m: [-0.003, 0.0, 0.0]
 shuffle: {shuffles_per_min: 2.0, regularity: 1.5, settle_s: 0.4, step_m: 0.01, lift_m: 0.005, duration_s: 0.8}
+walk: {period_scale: 1.15, length_scale: 0.85, lift_scale: 0.8, pelvis_drop_leg_fraction: 0.0}  # dawdling, shuffling

@@ -51,3 +51,4 @@ posture:
   trunk_rpy_rad: [0.0, 0.0, 0.0]
   hands_xyz_m: [0.0, 0.0, 0.0]
 shuffle: {shuffles_per_min: 1.0, regularity: 2.0, settle_s: 0.5, step_m: 0.008, lift_m: 0.005, duration_s: 0.7}
+walk: {period_scale: 1.0, length_scale: 1.0, lift_scale: 1.0, pelvis_drop_leg_fraction: 0.0}  # the robot's own gait

@@ -52,3 +52,4 @@ posture:
   trunk_rpy_rad: [0.0, 0.04, 0.0]
   hands_xyz_m: [0.008, 0.0, 0.004]
 shuffle: {shuffles_per_min: 1.0, regularity: 2.0, settle_s: 0.5, step_m: 0.008, lift_m: 0.005, duration_s: 0.6}
+walk: {period_scale: 0.95, length_scale: 0.95, lift_scale: 1.05, pelvis_drop_leg_fraction: 0.0}  # light, slightly quick

@@ -52,3 +52,4 @@ posture:
   trunk_rpy_rad: [0.0, 0.02, 0.0]
   hands_xyz_m: [0.008, -0.004, 0.005]
 shuffle: {shuffles_per_min: 3.0, regularity: 1.2, settle_s: 0.2, step_m: 0.01, lift_m: 0.005, duration_s: 0.45}
+walk: {period_scale: 0.8, length_scale: 0.8, lift_scale: 1.0, pelvis_drop_leg_fraction: 0.0}  # quick short steps

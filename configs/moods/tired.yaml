@@ -52,3 +52,4 @@ posture:
   trunk_rpy_rad: [0.0, 0.05, 0.0]
   hands_xyz_m: [-0.004, -0.002, 0.0]
 shuffle: {shuffles_per_min: 0.7, regularity: 1.5, settle_s: 0.8, step_m: 0.006, lift_m: 0.003, duration_s: 1.0}
+walk: {period_scale: 1.25, length_scale: 0.75, lift_scale: 0.75, pelvis_drop_leg_fraction: 0.02}  # slower, shorter, lower steps; walks low

@@ -19,7 +19,7 @@ from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
-from robot_idle.pipeline.control.walk import WalkController
+from robot_idle.pipeline.control.walk import WalkController, WalkStyle
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.robot.model import RobotModel
 
@@ -145,7 +145,7 @@ def walking_behaviour(
             settings.walk,
             settings.stand,
             shuffle_source=gestures,
-            style=getattr(gestures, "walk_style", None),
+            style=lambda: WalkStyle(**gestures.walk_parameters()),
         )
 
     return AliveBehaviour(

@@ -23,7 +23,8 @@ from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 LOADED_FRACTION = 0.10
-CONTACT_N = 0.5  # a foot with less normal force than this is off the ground
+CONTACT_N = 0.5
+MIN_SWING_S = 0.06  # an unloaded phase shorter than this is a rocking foot, not a step  # a foot with less normal force than this is off the ground
 
 
 @dataclass
@@ -73,11 +74,11 @@ class GaitProbe:
             foot = self._feet[side]
             pos = truth.foot_pos_m[side]
             if truth.foot_normal_force_n[side] >= self._threshold:
-                if foot.unloaded_since is not None:
+                if foot.unloaded_since is not None and truth.t_s - foot.unloaded_since >= MIN_SWING_S:
                     if foot.lift_z is not None and foot.peak_z > -math.inf:
                         self.clearances_m.append(foot.peak_z - foot.lift_z)
                     self.touchdowns.append((truth.t_s, side.value))
-                    foot.unloaded_since = None
+                foot.unloaded_since = None
                 if foot.anchor is None:
                     foot.anchor = pos[:2].copy()
                 else:

@@ -34,7 +34,7 @@ from robot_idle.pipeline.gestures.limits import (
     within_reach,
 )
 from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
-from robot_idle.pipeline.gestures.moods import BlendSpeeds, MoodLibrary
+from robot_idle.pipeline.gestures.moods import BlendSpeeds, MoodLibrary, Walk
 from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES, GestureOffsets
 from robot_idle.pipeline.gestures.shuffle import Shuffle, ShuffleStatus
 from robot_idle.pipeline.gestures.sway import Sway
@@ -120,6 +120,11 @@ class Gestures:
         if self._blend is None:
             return self._target_vector()
         return self._blend.value(self._t_last_s)
+
+    def walk_parameters(self) -> dict[str, float]:
+        """The blended mood's walking factors (moods.Walk's fields), blended like every other parameter."""
+        vector = self.mood_parameters()
+        return {name: float(vector[LAYOUT.index(f"walk.{name}")]) for name in Walk.model_fields}
 
     def _target_vector(self) -> np.ndarray:
         return LAYOUT.vector(self._library.get(self._mood))

@@ -138,6 +138,19 @@ class Shuffle(StrictModel):
     duration_s: float = Field(0.6, ge=0.2, le=3.0)
 
 
+class Walk(StrictModel):
+    """How the mood walks: factors on the robot's own gait (1 = as the robot walks by default)."""
+
+    period_scale: float = Field(1.0, ge=0.6, le=1.6, description="step period; > 1 is a slower cadence")
+    length_scale: float = Field(
+        1.0, ge=0.4, le=1.2, description="longest step; < 1 is shorter steps, a lower top speed"
+    )
+    lift_scale: float = Field(1.0, ge=0.4, le=1.5, description="swing foot clearance")
+    pelvis_drop_leg_fraction: float = Field(
+        0.0, ge=0.0, le=0.06, description="walks this much lower (fraction of hip height): knees more bent"
+    )
+
+
 class Mood(StrictModel):
     """One mood file."""
 
@@ -152,6 +165,7 @@ class Mood(StrictModel):
     arm_poses: ArmPoses = ArmPoses()
     posture: Posture = Posture()
     shuffle: Shuffle = Shuffle()
+    walk: Walk = Walk()
 
 
 class BlendSpeeds(StrictModel):
