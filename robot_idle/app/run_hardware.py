@@ -12,10 +12,12 @@ import traceback
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Any
 
 from robot_idle.app.hardware_factory import make_backend, make_imu
-from robot_idle.app.settings import load_settings
+from robot_idle.app.settings import default_settings_path, load_settings
 from robot_idle.app.simulate import make_behaviour, make_safety
+from robot_idle.app.walk_command import walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.bus.latency_timer import check_latency_timer
@@ -24,6 +26,7 @@ from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summ
 from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError, ServoFault
 from robot_idle.imu.sources import NoImu
 from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.fall_guard import FallGuard
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 
@@ -50,6 +53,7 @@ class HardwareOptions:
     settings_path: Path | None = None
     record: Path | None = None
     report: Path | None = None
+    walk: Callable[[float], Any] | None = None  # a walking command (t -> WalkCommand): the robot walks on it
 
 
 @dataclass
@@ -83,7 +87,14 @@ def run_on_hardware(
     hw = load_hardware(options.hardware)
     robot = RobotModel.load(robot_reference(hw, Path(options.hardware)))
     settings = load_settings(options.settings_path)
-    behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
+    if options.walk is not None:
+        behaviour: Behaviour = walking_behaviour(
+            robot, settings, options.settings_path or default_settings_path(), options.seed, options.mood, options.walk
+        )
+    else:
+        behaviour = make_behaviour(
+            options.behaviour, robot, settings, options.seed, options.mood, options.settings_path
+        )
     safety = make_safety(robot, settings)
     imu = make_imu(hw, disabled=options.imu_off)
     backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
@@ -107,7 +118,7 @@ def run_on_hardware(
             if not signals.requested():
                 loop = Loop(backend, behaviour, safety, settings.loop.rate_hz, observers)
                 say(
-                    f"running {options.behaviour}"
+                    f"running {'walk' if options.walk is not None else options.behaviour}"
                     + (f" for {options.seconds:g} s" if options.seconds else "")
                     + " (Ctrl-C stops smoothly)"
                 )

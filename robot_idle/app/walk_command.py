@@ -11,10 +11,11 @@ import threading
 from pathlib import Path
 
 import pydantic
+import yaml
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings
-from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.config.loader import StrictModel
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
@@ -53,10 +54,6 @@ class _ScriptEntry(StrictModel):
     wz: float = pydantic.Field(0.0, ge=-3.0, le=3.0, description="turning left, rad/s")
 
 
-class _Script(pydantic.RootModel[list[_ScriptEntry]]):
-    pass
-
-
 class ScriptCommand:
     """Piecewise-constant command from a list of (t, command), sorted by t."""
 
@@ -65,8 +62,25 @@ class ScriptCommand:
 
     @staticmethod
     def load(path: Path) -> ScriptCommand:
-        script = load_yaml_model(Path(path), _Script)
-        return ScriptCommand([(e.t, WalkCommand(e.vx, e.vy, e.wz)) for e in script.root])
+        path = Path(path)
+        try:
+            data = yaml.safe_load(path.read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as error:
+            raise ConfigError(str(path), "", f"cannot read the walk script: {error}") from None
+        if not isinstance(data, list):
+            raise ConfigError(str(path), "", "a walk script is a YAML list of {t, vx, vy, wz} entries")
+        entries = []
+        for i, item in enumerate(data):
+            try:
+                e = _ScriptEntry.model_validate(item)
+            except pydantic.ValidationError as error:
+                first = error.errors()[0]
+                where = ".".join(str(x) for x in first["loc"])
+                raise ConfigError(
+                    str(path), f"[{i}].{where}", f"{first['msg']}; entries take t, vx, vy, wz (s, m/s, m/s, rad/s)"
+                ) from None
+            entries.append((e.t, WalkCommand(e.vx, e.vy, e.wz)))
+        return ScriptCommand(entries)
 
     def __call__(self, t_s: float) -> WalkCommand:
         current = WalkCommand()
@@ -88,6 +102,10 @@ class KeyCommand:
     def __call__(self, t_s: float) -> WalkCommand:
         with self._lock:
             return self._cmd
+
+    def set(self, command: WalkCommand) -> None:
+        with self._lock:
+            self._cmd = command
 
     def press(self, key: str) -> WalkCommand | None:
         """``key``: one of up/down/left/right/w/a/s/d/q/e/space (q/e side steps). Returns the new command."""
@@ -114,6 +132,43 @@ class KeyCommand:
             else:
                 return None
             return self._cmd
+
+
+class TerminalKeys:
+    """A terminal keyboard teleop for ``robot-idle run --walk-keys``: a thread reads single keys from stdin
+    (arrows or w/a/s/d: faster/slower, turn; q/e: side steps; space: stop) into a KeyCommand."""
+
+    def __init__(self, keys: KeyCommand, say=print) -> None:  # type: ignore[no-untyped-def]
+        self.keys = keys
+        self._say = say
+        self._thread = threading.Thread(target=self._run, daemon=True)
+
+    def start(self) -> None:
+        self._thread.start()
+
+    def _run(self) -> None:
+        import sys
+        import termios
+        import tty
+
+        if not sys.stdin.isatty():
+            self._say("walk keys: stdin is not a terminal; the command stays at zero")
+            return
+        fd = sys.stdin.fileno()
+        old = termios.tcgetattr(fd)
+        arrows = {"A": "up", "B": "down", "C": "right", "D": "left"}
+        try:
+            tty.setcbreak(fd)
+            while True:
+                ch = sys.stdin.read(1)
+                if ch == "\x1b" and sys.stdin.read(1) == "[":
+                    ch = arrows.get(sys.stdin.read(1), "")
+                key = "space" if ch == " " else ch.lower()
+                cmd = self.keys.press(key)
+                if cmd is not None:
+                    self._say(f"walk: vx {cmd.vx_m_s:+.2f} m/s, vy {cmd.vy_m_s:+.2f} m/s, wz {cmd.wz_rad_s:+.2f} rad/s")
+        finally:
+            termios.tcsetattr(fd, termios.TCSADRAIN, old)
 
 
 def command_from(walk: str | None, walk_script: Path | None) -> ConstantCommand | ScriptCommand | None:

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.simulate import BEHAVIOURS
+from robot_idle.app.walk_command import KeyCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome
 
 
@@ -43,6 +44,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
     )
+    p.add_argument(
+        "--walk", default=None, metavar="VX,VY,WZ", help="walk at this velocity (m/s, m/s, rad/s) from 1 s on"
+    )
+    p.add_argument("--walk-script", type=Path, default=None, help="walk a YAML list of {t, vx, vy, wz}")
+    p.add_argument(
+        "--walk-keys", action="store_true", help="walk on the keyboard: arrows/WASD, q/e side steps, space stops"
+    )
     p.add_argument("--record", type=Path, default=None, help="write an .npz of what was sensed and sent each tick")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report (bus counters included)")
     p.set_defaults(func=run)
@@ -50,6 +58,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 def _say(message: str) -> None:
     print(message, flush=True)
+
+
+def _walk_command(args: argparse.Namespace):  # type: ignore[no-untyped-def]
+    command = command_from(args.walk, args.walk_script)
+    if args.walk_keys:
+        keys = KeyCommand()
+        TerminalKeys(keys, say=_say).start()
+        return keys
+    return command
 
 
 def run(args: argparse.Namespace) -> int:
@@ -64,6 +81,7 @@ def run(args: argparse.Namespace) -> int:
         settings_path=args.config,
         record=args.record,
         report=args.report,
+        walk=_walk_command(args),
     )
     result = run_on_hardware(options, say=_say)
     bus = result.bus_stats

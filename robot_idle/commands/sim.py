@@ -3,12 +3,14 @@
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import os
 import sys
 from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
+from robot_idle.app.walk_command import KeyCommand, command_from
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -52,6 +54,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="pace a headless run to the wall clock (for live tuning without a viewer)",
     )
+    p.add_argument(
+        "--walk",
+        default=None,
+        metavar="VX,VY,WZ",
+        help="walk at this velocity (forward m/s, left m/s, turn rad/s) from 1 s on; in the viewer, keys "
+        "change it: arrows or W/A/S/D faster/slower/turn, Q/E side steps, space or Backspace stops",
+    )
+    p.add_argument("--walk-script", type=Path, default=None, help="walk a YAML list of {t, vx, vy, wz} (s, m/s, rad/s)")
     p.add_argument("--video", type=Path, default=None, help="write an MP4 (offscreen rendering)")
     p.add_argument("--record", type=Path, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report")
@@ -94,6 +104,7 @@ def run(args: argparse.Namespace) -> int:
         video=args.video,
         record=args.record,
         report=args.report,
+        walk=command_from(args.walk, args.walk_script),
     )
     if headless:
         outcome = run_simulation(options, extra_observers=(RealTimePacing(),) if args.realtime else ())
@@ -116,6 +127,25 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
 
     state: dict[str, object] = {}
     keys: dict[int, str] = {}
+    # Walking keys (GLFW codes): they steer a KeyCommand that starts from the --walk/--walk-script command.
+    walk_keys = {
+        265: "up",
+        264: "down",
+        263: "left",
+        262: "right",
+        87: "w",
+        83: "s",
+        65: "a",
+        68: "d",
+        81: "q",
+        69: "e",
+        259: "space",
+    }
+    key_command = KeyCommand()
+    if options.walk is not None or options.behaviour in ("alive", "walk"):
+        if options.walk is not None:
+            key_command.set(options.walk(1.0))  # start from the command line's velocity
+        options = dataclasses.replace(options, walk=key_command)
 
     def moods(behaviour: Behaviour) -> None:
         # Keys 1..9 pick a mood while the viewer runs (the loop applies it on its next tick).
@@ -126,7 +156,11 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
 
     def on_key(keycode: int) -> None:
         behaviour = state.get("behaviour")
-        if keycode in keys and isinstance(behaviour, AliveBehaviour):
+        if keycode in walk_keys:
+            cmd = key_command.press(walk_keys[keycode])
+            if cmd is not None:
+                print(f"walk: vx {cmd.vx_m_s:+.2f} vy {cmd.vy_m_s:+.2f} wz {cmd.wz_rad_s:+.2f}", file=sys.stderr)
+        elif keycode in keys and isinstance(behaviour, AliveBehaviour):
             behaviour.request_mood(keys[keycode])
 
     def attach(sim: MujocoSim) -> None:

@@ -121,7 +121,44 @@ class SteppedGround(Terrain):
         return 0.0
 
 
-TERRAINS: dict[str, type[Terrain]] = {"flat": FlatGround, "uneven": SteppedGround}
+@dataclass(frozen=True)
+class RampGround(Terrain):
+    """A level floor, then a ramp rising at ``slope_deg`` toward +x from ``start_m`` on (the robot starts level)."""
+
+    slope_deg: float = 5.0
+    start_m: float = 0.2
+    length_m: float = 3.0
+    thickness_m: float = 0.1
+
+    def add_to(self, spec: mujoco.MjSpec) -> None:
+        _add_floor_plane(spec)
+        theta = float(np.radians(self.slope_deg))
+        half_l, half_h = self.length_m / 2, self.thickness_m / 2
+        # The box's top face is the ramp: its upper near edge lies on the floor at x = start_m.
+        centre = [
+            self.start_m + half_l * np.cos(theta) + half_h * np.sin(theta),
+            0.0,
+            half_l * np.sin(theta) - half_h * np.cos(theta),
+        ]
+        spec.worldbody.add_geom(
+            name="ramp",
+            type=mujoco.mjtGeom.mjGEOM_BOX,
+            pos=[float(c) for c in centre],
+            quat=[float(np.cos(-theta / 2)), 0.0, float(np.sin(-theta / 2)), 0.0],
+            size=[half_l, 1.0, half_h],
+            rgba=[0.55, 0.5, 0.42, 1.0],
+            contype=1,
+            conaffinity=1,
+            condim=3,
+            friction=[1.0, 0.02, 0.001],
+        )
+
+    def height_at(self, x_m: float, y_m: float) -> float:
+        run = min(max(x_m - self.start_m, 0.0), self.length_m * float(np.cos(np.radians(self.slope_deg))))
+        return run * float(np.tan(np.radians(self.slope_deg)))
+
+
+TERRAINS: dict[str, type[Terrain]] = {"flat": FlatGround, "uneven": SteppedGround, "ramp": RampGround}
 
 
 def make_terrain(name: str, seed: int = 0) -> Terrain:
