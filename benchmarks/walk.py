@@ -1,0 +1,261 @@
+"""Walk: does the robot walk where it is told, without falling or sliding, on any robot?
+
+Runs the walking controller (alive behaviour, WalkController in the base-controller seat) in MuJoCo
+for each case: a velocity command from 1 s on, held for the run. Ground truth only (GaitProbe):
+
+  achieved    mean forward / left velocity of the centre of mass and yaw rate, from 2 s after the
+              command starts to the end of the run (``--seconds``, 20 by default), against the command
+  fell        trunk below 60 % of its height or tilted past 45 degrees
+  slip        largest horizontal travel of a sole while it carries >= 10 % of the weight (mm)
+  clearance   median and least swing-foot rise per step (mm)
+  period      median interval between touchdowns (s); steps counted by the controller
+  flight      share of ticks with neither foot on the ground (a running gait has some)
+
+Cases: forward / backward / sideways / turning at several speeds; the highest forward speed held
+without a fall; uneven (0-12 mm tiles) and a 5 degree ramp; trunk pushes (0.1 s) while walking at
+0.2 m/s in four directions (largest survived impulse, by bisection); and the running question: at the
+highest speed, how close the leg servos run to their no-load speed and stall torque.
+
+    python benchmarks/walk.py [--robot default] [--seconds 20] [--json] [--quick] [--cases forward,turn]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import subprocess
+import sys
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.walk_command import ConstantCommand
+from robot_idle.pipeline.control.footsteps import WalkCommand
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.gait_probe import GaitProbe
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+
+START_S = 1.0
+SETTLE_S = 2.0  # after the command starts, left out of the velocity mean
+
+
+@dataclass
+class Case:
+    name: str
+    command: tuple[float, float, float]
+    terrain: str = "flat"
+    push: tuple[float, float] | None = None  # (direction deg, impulse N s) at 4 s
+
+
+@dataclass
+class Result:
+    name: str
+    command: tuple[float, float, float]
+    terrain: str
+    fell: bool
+    fall_s: float | None
+    achieved: tuple[float, float, float]
+    slip_mm: float
+    clearance_mm: tuple[float, float]
+    period_s: float
+    steps: int
+    flight_share: float
+    extra: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def tracking_error(self) -> float:
+        """Relative error of the commanded component that is largest (forward, sideways or turning)."""
+        c, a = self.command, self.achieved
+        i = int(np.argmax(np.abs(np.asarray(c) / np.array([1.0, 1.0, 3.0]))))
+        return abs(a[i] - c[i]) / max(abs(c[i]), 1e-9)
+
+
+class _Servos:
+    """Leg servos at the highest speed: share of ticks a target moved at the speed cap, peak torque / stall."""
+
+    def __init__(self, sim: MujocoSim) -> None:
+        self.sim = sim
+        robot = sim.robot
+        self.legs = np.array(
+            [i for i, n in enumerate(robot.joint_names) if any(k in n for k in ("hip", "knee", "ankle"))]
+        )
+        self.cap = robot.max_speed_rad_s[self.legs]
+        self.stall = np.array([abs(float(sim.model.actuator_forcerange[robot.actuator_ids[i], 1])) for i in self.legs])
+        self._last: np.ndarray | None = None
+        self.capped = 0
+        self.ticks = 0
+        self.peak_torque_share = np.zeros(len(self.legs))
+        self.peak_speed_share = np.zeros(len(self.legs))
+
+    def on_tick(self, tick: TickRecord) -> None:
+        q = np.asarray(tick.q_sent_rad)[self.legs]
+        if self._last is not None and tick.t_s > START_S + SETTLE_S:
+            speed = np.abs(q - self._last) / 0.01
+            share = speed / self.cap
+            self.peak_speed_share = np.maximum(self.peak_speed_share, share)
+            self.capped += int(np.any(share > 0.85))
+            self.ticks += 1
+            force = np.abs(self.sim.data.actuator_force[self.sim.robot.actuator_ids[self.legs]])
+            self.peak_torque_share = np.maximum(self.peak_torque_share, force / np.maximum(self.stall, 1e-9))
+        self._last = q
+
+
+def run_case(robot: str, case: Case, seconds: float, seed: int = 0, mood: str | None = None) -> Result:
+    holder: dict[str, object] = {}
+
+    class Forward:
+        def on_tick(self, tick: TickRecord) -> None:
+            for key in ("probe", "servos"):
+                holder[key].on_tick(tick)  # type: ignore[attr-defined]
+
+    def ready(sim: MujocoSim) -> None:
+        holder["probe"] = GaitProbe(sim)
+        holder["servos"] = _Servos(sim)
+
+    def got(behaviour: object) -> None:
+        holder["behaviour"] = behaviour
+
+    pushes = ()
+    if case.push is not None:
+        pushes = (Push(t_s=4.0, direction_deg=case.push[0], impulse_ns=case.push[1]),)
+    options = SimOptions(
+        robot=robot,
+        seconds=seconds,
+        seed=seed,
+        terrain=case.terrain,
+        mood=mood,
+        pushes=pushes,
+        walk=ConstantCommand(WalkCommand(*case.command), start_s=START_S),
+    )
+    out = run_simulation(options, extra_observers=(Forward(),), on_sim_ready=ready, on_behaviour=got)
+    probe: GaitProbe = holder["probe"]  # type: ignore[assignment]
+    servos: _Servos = holder["servos"]  # type: ignore[assignment]
+    controller = holder["behaviour"].controller  # type: ignore[attr-defined]
+    r = out.report
+    end = r.fall_time if r.fell and r.fall_time is not None else seconds
+    achieved = probe.velocity(START_S + SETTLE_S, max(end, START_S + SETTLE_S + 0.5))
+    cl = np.asarray(probe.clearances_m) * 1000.0
+    intervals = [i for i in probe.step_intervals() if i > 0.05]
+    return Result(
+        name=case.name,
+        command=case.command,
+        terrain=case.terrain,
+        fell=bool(r.fell),
+        fall_s=r.fall_time,
+        achieved=tuple(round(v, 3) for v in achieved),  # type: ignore[arg-type]
+        slip_mm=round(1000.0 * probe.max_slip_m, 2),
+        clearance_mm=(round(float(np.median(cl)), 1), round(float(np.min(cl)), 1)) if len(cl) else (0.0, 0.0),
+        period_s=round(float(np.median(intervals)), 3) if intervals else 0.0,
+        steps=int(controller.steps_taken),
+        flight_share=round(probe.flight_fraction(), 4),
+        extra={
+            "leg_speed_capped_share": round(servos.capped / max(servos.ticks, 1), 3),
+            "leg_peak_speed_of_no_load": round(float(np.max(servos.peak_speed_share)), 2),
+            "leg_peak_torque_of_stall": round(float(np.max(servos.peak_torque_share)), 2),
+            "omega_rad_s": round(float(controller.omega), 2),
+            "max_speed_m_s": round(float(controller.max_speed_m_s()), 3),
+        },
+    )
+
+
+def highest_forward(robot: str, seconds: float, speeds: list[float]) -> tuple[float, Result | None]:
+    best, best_result = 0.0, None
+    for v in speeds:
+        res = run_case(robot, Case(f"forward {v:.2f}", (v, 0.0, 0.0)), seconds)
+        print(_row(res), file=sys.stderr, flush=True)
+        if res.fell:
+            break
+        best, best_result = v, res
+    return best, best_result
+
+
+def largest_push(robot: str, direction_deg: float, seconds: float, hi: float, iterations: int) -> float:
+    lo = 0.0
+    for _ in range(iterations):
+        mid = 0.5 * (lo + hi)
+        res = run_case(robot, Case(f"push {direction_deg:.0f}", (0.2, 0.0, 0.0), push=(direction_deg, mid)), seconds)
+        lo, hi = (mid, hi) if not res.fell else (lo, mid)
+    return round(lo, 3)
+
+
+def _row(r: Result) -> str:
+    c = ",".join(f"{v:g}" for v in r.command)
+    a = ",".join(f"{v:+.3f}" for v in r.achieved)
+    state = f"FELL {r.fall_s:.1f}s" if r.fell else "up"
+    return (
+        f"{r.name:18s} {r.terrain:6s} cmd {c:14s} got {a:22s} {state:10s} slip {r.slip_mm:5.1f} mm  "
+        f"clear {r.clearance_mm[0]:4.1f}/{r.clearance_mm[1]:4.1f} mm  period {r.period_s:.2f} s  "
+        f"steps {r.steps:3d}  flight {100 * r.flight_share:.1f} %"
+    )
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="default")
+    ap.add_argument("--seconds", type=float, default=20.0)
+    ap.add_argument("--json", action="store_true")
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 5 s, a few cases, no bisections")
+    ap.add_argument("--cases", default="all", help="comma list of: walk, terrain, fastest, push (default all)")
+    args = ap.parse_args()
+    seconds = 5.0 if args.quick else args.seconds
+    kinds = {"walk", "terrain", "fastest", "push"} if args.cases == "all" else set(args.cases.split(","))
+    if args.quick:
+        kinds = {"walk"}
+    walks = [
+        Case("forward", (0.1, 0.0, 0.0)),
+        Case("forward", (0.2, 0.0, 0.0)),
+        Case("forward", (0.3, 0.0, 0.0)),
+        Case("backward", (-0.1, 0.0, 0.0)),
+        Case("backward", (-0.15, 0.0, 0.0)),
+        Case("sideways", (0.0, 0.05, 0.0)),
+        Case("sideways", (0.0, 0.1, 0.0)),
+        Case("turning", (0.0, 0.0, 0.3)),
+        Case("turning", (0.0, 0.0, 0.5)),
+        Case("walk+turn", (0.1, 0.0, 0.3)),
+    ]
+    if args.quick:
+        walks = [Case("forward", (0.15, 0.0, 0.0)), Case("turning", (0.0, 0.0, 0.4))]
+    results: list[Result] = []
+    summary: dict[str, object] = {"robot": args.robot, "seconds": seconds}
+    try:
+        summary["commit"] = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
+        ).stdout.strip()
+    except OSError:
+        summary["commit"] = None
+    if "walk" in kinds:
+        for case in walks:
+            res = run_case(args.robot, case, seconds)
+            results.append(res)
+            print(_row(res), file=sys.stderr, flush=True)
+    if "terrain" in kinds:
+        for terrain in ("uneven", "ramp"):
+            res = run_case(args.robot, Case("forward", (0.15, 0.0, 0.0), terrain=terrain), seconds)
+            results.append(res)
+            print(_row(res), file=sys.stderr, flush=True)
+    if "fastest" in kinds:
+        best, best_res = highest_forward(args.robot, seconds, [0.15, 0.2, 0.25, 0.3, 0.35, 0.4])
+        summary["highest_forward_m_s"] = best
+        if best_res is not None:
+            summary["at_highest"] = asdict(best_res)
+    if "push" in kinds:
+        summary["push_while_walking_ns"] = {
+            f"{d:.0f}": largest_push(args.robot, d, 8.0, 2.0, 5) for d in (0.0, 90.0, 180.0, 270.0)
+        }
+        print(f"pushes while walking at 0.2 m/s: {summary['push_while_walking_ns']}", file=sys.stderr)
+    summary["cases"] = [asdict(r) | {"tracking_error": round(r.tracking_error, 3)} for r in results]
+    if args.json:
+        print(json.dumps(summary, indent=1, default=lambda o: None if isinstance(o, float) and math.isnan(o) else o))
+    else:
+        for r in results:
+            print(_row(r))
+        for k, v in summary.items():
+            if k not in ("cases",):
+                print(f"{k}: {v}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
