@@ -96,7 +96,8 @@ class GaitProbe:
 
     # -- summaries ---------------------------------------------------------------------------------
     def velocity(self, t0: float, t1: float) -> tuple[float, float, float]:
-        """Mean (forward, left, yaw rate) between t0 and t1, in the trunk heading at t0."""
+        """Mean (forward, left, yaw rate) between t0 and t1: each tick's centre-of-mass step taken in the
+        trunk's heading at that tick (a curved path counts its length, not its chord)."""
         t = np.asarray(self.t)
         if len(t) < 2:
             return 0.0, 0.0, 0.0
@@ -105,17 +106,16 @@ class GaitProbe:
         if i1 <= i0:
             return 0.0, 0.0, 0.0
         dt = t[i1] - t[i0]
-        d = self.com[i1] - self.com[i0]
-        yaw0 = self.yaw[i0]
+        com = np.asarray(self.com[i0 : i1 + 1])
         yaws = np.unwrap(np.asarray(self.yaw[i0 : i1 + 1]))
-        c, s = math.cos(yaw0), math.sin(yaw0)
-        # Displacement in the mean heading of the window (a turn's chord, in its own frame).
-        mean_yaw = float(np.mean(yaws))
-        cm, sm = math.cos(mean_yaw), math.sin(mean_yaw)
-        del c, s
-        fwd = (cm * d[0] + sm * d[1]) / dt
-        left = (-sm * d[0] + cm * d[1]) / dt
-        return float(fwd), float(left), float((yaws[-1] - yaws[0]) / dt)
+        # Heading smoothed over about a stride: the trunk yaws back and forth with each step.
+        k = min(len(yaws), 61)
+        smooth = np.convolve(np.pad(yaws, (k // 2, k - 1 - k // 2), mode="edge"), np.ones(k) / k, mode="valid")
+        d = np.diff(com, axis=0)
+        c, s = np.cos(smooth[:-1]), np.sin(smooth[:-1])
+        fwd = float(np.sum(c * d[:, 0] + s * d[:, 1])) / dt
+        left = float(np.sum(-s * d[:, 0] + c * d[:, 1])) / dt
+        return fwd, left, float((yaws[-1] - yaws[0]) / dt)
 
     def step_intervals(self) -> list[float]:
         times = [t for t, _ in self.touchdowns]

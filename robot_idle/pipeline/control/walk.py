@@ -136,7 +136,7 @@ class WalkController:
         self._stop_step = False
         self.cop_m = nominal.com_m[:2].copy()
         self.xi_ref_m = nominal.com_m[:2].copy()
-        self.trace: list[tuple[float, str, np.ndarray]] = []  # (t, side, landed pos): every touchdown
+        self.trace: list[tuple[float, str, np.ndarray, float]] = []  # (t, side, landed pos, yaw): touchdowns
 
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
@@ -401,7 +401,7 @@ class WalkController:
         self.feet[swing] = Pose(pos, target.rot)
         self._landed = True
         self.steps_taken += 1
-        self.trace.append((t, swing.value, pos.copy()))
+        self.trace.append((t, swing.value, pos.copy(), yaw_of(target.rot)))
 
     def _boundary(self, state: BodyState, t: float) -> None:
         st = self.status

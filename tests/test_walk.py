@@ -1,0 +1,172 @@
+"""Walking: the footstep planner and DCM plan on their own, then the gait in MuJoCo (regression floors).
+
+Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
+20 s at 0.2 m/s forward without a fall, loaded-foot slip 5.9 mm (floor 8 mm; the goal, 3 mm, is not met); a turn at 0.4 rad/s;
+start, walk, stop, stand; a short walk onto the uneven tiles.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.walk_command import ConstantCommand, KeyCommand, ScriptCommand, parse_walk
+from robot_idle.errors import ConfigError
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.footsteps import (
+    StepLimits,
+    WalkCommand,
+    dcm_plan,
+    next_footstep,
+    yaw_matrix,
+    yaw_of,
+)
+from robot_idle.pipeline.control.walk import GaitMode
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.gait_probe import GaitProbe
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+LIMITS = StepLimits(max_forward_m=0.1, max_backward_m=0.06, min_width_m=0.076, max_width_m=0.18, max_yaw_rad=0.4)
+HALF_W = 0.046
+
+
+def _stance(side: Side) -> Pose:
+    return Pose(np.array([0.0, HALF_W if side is Side.LEFT else -HALF_W, 0.0]), np.eye(3))
+
+
+def test_zero_command_puts_the_foot_beside_the_stance_foot() -> None:
+    target = next_footstep(_stance(Side.LEFT), Side.LEFT, WalkCommand(), 0.3, HALF_W, LIMITS)
+    assert np.allclose(target.pos_m, [0.0, -HALF_W, 0.0], atol=1e-9)
+    assert abs(yaw_of(target.rot)) < 1e-9
+
+
+def test_forward_step_is_speed_times_period_ahead_of_the_stance_foot() -> None:
+    target = next_footstep(_stance(Side.RIGHT), Side.RIGHT, WalkCommand(0.2), 0.3, HALF_W, LIMITS)
+    assert target.pos_m[0] == pytest.approx(0.06)
+    assert target.pos_m[1] == pytest.approx(HALF_W)
+
+
+def test_side_steps_open_with_the_leading_foot_and_never_close_below_the_minimum_width() -> None:
+    cmd = WalkCommand(0.0, 0.1, 0.0)
+    left = next_footstep(_stance(Side.RIGHT), Side.RIGHT, cmd, 0.3, HALF_W, LIMITS)  # the left foot leads
+    right = next_footstep(left, Side.LEFT, cmd, 0.3, HALF_W, LIMITS)  # then the right closes
+    assert left.pos_m[1] - (-HALF_W) == pytest.approx(2 * HALF_W + 0.06)
+    assert left.pos_m[1] - right.pos_m[1] == pytest.approx(2 * HALF_W)
+    # Against the lead (moving right, left foot swinging): never narrower than the limit.
+    inward = next_footstep(_stance(Side.RIGHT), Side.RIGHT, WalkCommand(0.0, -0.3, 0.0), 0.3, HALF_W, LIMITS)
+    assert inward.pos_m[1] - (-HALF_W) >= LIMITS.min_width_m - 1e-9
+
+
+def test_turning_steps_toe_out_within_the_yaw_limit() -> None:
+    cmd = WalkCommand(0.0, 0.0, 2.0)  # far beyond the limit
+    left = next_footstep(_stance(Side.RIGHT), Side.RIGHT, cmd, 0.3, HALF_W, LIMITS)
+    assert yaw_of(left.rot) == pytest.approx(LIMITS.max_yaw_rad)
+    right = next_footstep(left, Side.LEFT, cmd, 0.3, HALF_W, LIMITS)  # the inner foot only closes
+    assert yaw_of(right.rot) == pytest.approx(yaw_of(left.rot))
+    rel = yaw_matrix(yaw_of(left.rot)).T @ (left.pos_m - right.pos_m)
+    assert rel[1] >= LIMITS.min_width_m - 1e-9
+
+
+def test_dcm_plan_is_continuous_and_ends_at_rest() -> None:
+    omega, period = 6.5, 0.3
+    cops = [np.array([0.0, 0.046]), np.array([0.06, -0.046]), np.array([0.12, 0.046])]
+    terminal = 0.5 * (cops[1] + cops[2])
+    start = dcm_plan(cops, terminal, period, period, omega)
+    end = dcm_plan(cops, terminal, 0.0, period, omega)
+    nxt = dcm_plan(cops[1:], terminal, period, period, omega)
+    assert np.allclose(end.xi_ref_m, nxt.xi_ref_m)  # xi continuous across the step boundary
+    assert np.allclose(end.xi_end_m, end.xi_ref_m)
+    # xi' = omega (xi - p): moving away from the centre of pressure, as a falling pendulum does.
+    assert np.linalg.norm(end.xi_ref_m - cops[0]) > np.linalg.norm(start.xi_ref_m - cops[0])
+    last = dcm_plan([cops[2]], cops[2], 0.0, period, omega)
+    assert np.allclose(last.xi_ref_m, cops[2])
+
+
+def test_walk_commands_parse_and_say_what_is_wrong(tmp_path) -> None:
+    assert parse_walk("0.2") == WalkCommand(0.2, 0.0, 0.0)
+    assert parse_walk("0.1,-0.05,0.3") == WalkCommand(0.1, -0.05, 0.3)
+    with pytest.raises(ConfigError, match="VX"):
+        parse_walk("fast")
+    script = tmp_path / "walk.yaml"
+    script.write_text("- {t: 0, vx: 0.1}\n- {t: 2, wz: 0.5}\n- {t: 4}\n")
+    cmd = ScriptCommand.load(script)
+    assert cmd(1.0) == WalkCommand(0.1) and cmd(3.0) == WalkCommand(0, 0, 0.5) and cmd(5.0).is_zero
+    script.write_text("- {t: 0, speed: 0.1}\n")
+    with pytest.raises(ConfigError, match=r"\[0\]"):
+        ScriptCommand.load(script)
+    keys = KeyCommand()
+    keys.press("up")
+    keys.press("left")
+    assert keys(0.0) == WalkCommand(0.05, 0.0, 0.2)
+    keys.press("space")
+    assert keys(0.0).is_zero
+
+
+class _Watch:
+    def __init__(self) -> None:
+        self.probe: GaitProbe | None = None
+        self.behaviour = None
+
+    def ready(self, sim: MujocoSim) -> None:
+        self.probe = GaitProbe(sim)
+
+    def got(self, behaviour) -> None:  # type: ignore[no-untyped-def]
+        self.behaviour = behaviour
+
+    def on_tick(self, tick: TickRecord) -> None:
+        assert self.probe is not None
+        self.probe.on_tick(tick)
+
+
+def _walk(command, seconds: float, terrain: str = "flat"):  # type: ignore[no-untyped-def]
+    watch = _Watch()
+    out = run_simulation(
+        SimOptions(seconds=seconds, terrain=terrain, walk=command),
+        extra_observers=(watch,),
+        on_sim_ready=watch.ready,
+        on_behaviour=watch.got,
+    )
+    return out, watch.probe, watch.behaviour.controller  # type: ignore[union-attr]
+
+
+def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 21.0)
+    assert not out.report.fell
+    vx, vy, wz = probe.velocity(3.0, 21.0)
+    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.227 (the gait overshoots by about 13 %)
+    assert abs(vy) < 0.03 and abs(wz) < 0.1
+    # Measured 5.9 mm: one late touchdown at 15.6 s (the foot still 9 mm up and moving when it is declared
+    # down and loaded). The goal is 3 mm; this is the regression floor.
+    assert probe.max_slip_m < 0.008
+    assert np.median(probe.clearances_m) > 0.008  # the swing foot clears the ground (measured 12 mm)
+    assert probe.min_foot_gap_m > 0.06  # the feet never come near each other
+    assert controller.steps_taken >= 60
+
+
+def test_starts_walks_stops_and_stands_within_two_steps() -> None:
+    stop_s = 4.0
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.15), start_s=1.0, stop_s=stop_s), 7.0)
+    assert not out.report.fell
+    assert controller.mode is GaitMode.STAND
+    after = [t for t, _side, _pos, _yaw in controller.trace if t > stop_s]
+    assert 1 <= len(after) <= 2, after
+    assert probe.max_slip_m < 0.003
+
+
+def test_turns_on_the_spot() -> None:
+    out, probe, _ = _walk(ConstantCommand(WalkCommand(0.0, 0.0, 0.4), start_s=1.0), 7.0)
+    assert not out.report.fell
+    vx, vy, wz = probe.velocity(3.0, 7.0)
+    assert wz == pytest.approx(0.4, rel=0.25)  # measured 0.43
+    assert math.hypot(vx, vy) < 0.05
+    assert probe.max_slip_m < 0.003
+
+
+def test_a_short_walk_onto_uneven_ground() -> None:
+    out, _probe, controller = _walk(ConstantCommand(WalkCommand(0.1), start_s=1.0), 5.0, terrain="uneven")
+    assert not out.report.fell
+    assert controller.steps_taken >= 8
