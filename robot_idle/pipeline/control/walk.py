@@ -146,6 +146,16 @@ class WalkController:
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
 
+    def lift_m(self) -> float:
+        """Swing clearance: a share of the hip height, less for legs whose servos are slow for their pendulum
+        (the foot must get up and down within a fraction of 1/omega; how far a servo turns in that time
+        goes with its speed over omega, and the foot's acceleration with its square)."""
+        s = self.settings
+        legs = [i for i, n in enumerate(self.robot.joint_names) if "knee" in n or "hip_pitch" in n]
+        speed = float(np.min(self.robot.max_speed_rad_s[legs])) if legs else float(np.min(self.robot.max_speed_rad_s))
+        share = min(1.0, (speed / self.omega / s.lift_reference_speed_omega) ** 2)
+        return s.lift_leg_fraction * self.hip_height_m * share
+
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
         foot_w = max(f.width_m for f in self.robot.feet.values())
@@ -324,7 +334,7 @@ class WalkController:
                 both_down = False
                 style = self._style()
                 lead = min(1.0, fraction + s.servo_lead_s / swing_time)
-                lift = s.lift_leg_fraction * self.hip_height_m * style.lift_scale
+                lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
                     self._swing_start,
                     self._swing_target,

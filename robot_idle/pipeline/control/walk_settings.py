@@ -29,6 +29,13 @@ class WalkSettings(StrictModel):
     lift_leg_fraction: float = pydantic.Field(
         0.11, ge=0.0, le=0.4, description="swing foot clearance as a fraction of the hip height"
     )
+    lift_reference_speed_omega: float = pydantic.Field(
+        0.74,
+        gt=0.0,
+        le=5.0,
+        description="leg servos at least this fast (no-load speed in units of omega) lift the full share; "
+        "slower ones lift (speed / omega / this)^2 of it",
+    )
     max_forward_leg_fraction: float = pydantic.Field(
         0.42, ge=0.0, le=1.0, description="swing sole ahead of the stance sole, at most, as a fraction of hip height"
     )

@@ -1,0 +1,60 @@
+"""Walking on the real-robot code path: 5 s of `robot-idle run --walk` (HardwareOptions.walk) through the
+real SDK, a real pty and the emulated servos coupled to MuJoCo, with the IMU fed from the simulated trunk.
+The robot must walk (steps taken, trunk moved forward) and stay up, and no goal outside the limits may
+reach a servo."""
+
+from __future__ import annotations
+
+import math
+
+from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
+from test_bus_full_loop import TiltWatch
+
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.app.walk_command import ConstantCommand
+from robot_idle.bus.bringup import Outcome
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.pipeline.control.footsteps import WalkCommand
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+SECONDS = 6.0
+
+
+def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
+    base = DYNAMIXEL_FILE
+    hw = load_for_tests(base)
+    sim = MujocoSim(default_robot)
+    start_x = float(sim.truth().com_pos_m[0])
+    with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
+
+        def board() -> BoardState:
+            reading = coupling.latest().imu
+            if reading is None:
+                return level_and_still()
+            return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
+
+        with WitMotionEmulator(sample=board) as imu:
+            path = write_hardware(
+                tmp_path,
+                base,
+                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+                startup={"stance_move_s": 0.5},
+                shutdown={"rest_move_s": 0.5},
+            )
+            watch = TiltWatch(coupling)
+            options = HardwareOptions(
+                hardware=path,
+                port=bus.port,
+                seconds=SECONDS,
+                walk=ConstantCommand(WalkCommand(0.1), start_s=1.0),
+                report=tmp_path / "report.json",
+            )
+            result = run_on_hardware(options, say=lambda _m: None, extra_observers=(watch,))
+    truth = sim.truth()
+    assert result.outcome is Outcome.COMPLETED, result.message
+    assert result.limit_violations == 0
+    assert watch.max_tilt_rad < math.radians(45.0)
+    assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
+    # Walked: 5 s at 0.1 m/s is about 0.5 m; the coupled path lags more than the simulator alone.
+    assert float(truth.com_pos_m[0]) - start_x > 0.2
