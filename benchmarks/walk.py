@@ -236,7 +236,7 @@ def main() -> int:
             results.append(res)
             print(_row(res), file=sys.stderr, flush=True)
     if "fastest" in kinds:
-        best, best_res = highest_forward(args.robot, seconds, [0.15, 0.2, 0.25, 0.3, 0.35, 0.4])
+        best, best_res = highest_forward(args.robot, seconds, [0.05, 0.1, 0.15, 0.2, 0.25, 0.3, 0.35, 0.4])
         summary["highest_forward_m_s"] = best
         if best_res is not None:
             summary["at_highest"] = asdict(best_res)

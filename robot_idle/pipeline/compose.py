@@ -49,8 +49,9 @@ def compose_targets(
     heading = heading_matrix(out.pelvis.rot)
     pelvis_pos = out.pelvis.pos_m + heading @ offsets.pelvis_pos_m + pelvis_correction_m
     pelvis_rot = out.pelvis.rot @ rpy_matrix(offsets.pelvis_rpy_rad)
-    left = pelvis_pos + pelvis_rot @ (nominal.left_hand_in_pelvis_m + offsets.left_hand_pos_m)
-    right = pelvis_pos + pelvis_rot @ (nominal.right_hand_in_pelvis_m + offsets.right_hand_pos_m)
+    swing_l, swing_r = (np.array([out.hand_swing_m[i], 0.0, 0.0]) for i in (0, 1))
+    left = pelvis_pos + pelvis_rot @ (nominal.left_hand_in_pelvis_m + offsets.left_hand_pos_m + swing_l)
+    right = pelvis_pos + pelvis_rot @ (nominal.right_hand_in_pelvis_m + offsets.right_hand_pos_m + swing_r)
     # Gaze: the nominal line of sight turned by the gesture's yaw/pitch, in the pelvis frame.
     base = nominal.gaze_in_pelvis
     base_yaw = math.atan2(base[1], base[0])

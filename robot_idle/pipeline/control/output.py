@@ -28,3 +28,6 @@ class ControllerOutput:
     # Share (0..1) of the gestures' free-foot offset that applies: above 0 only for a foot freed for a
     # settling shuffle (never a loaded foot, nor a step's swing, which is on its way somewhere).
     free_foot_gain: float = 0.0
+    # Forward (x) offsets of the left and right hand in the pelvis frame that the controller asks for (a walking
+    # gait's arm swing); added to the gestures' hand offsets.
+    hand_swing_m: tuple[float, float] = (0.0, 0.0)

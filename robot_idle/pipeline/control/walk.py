@@ -480,6 +480,14 @@ class WalkController:
         )
         com = np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]])
         other = self.feet[support.other]
+        # Arms swing against the legs: each hand forward as the other side's foot is ahead.
+        feet_now = dict(self.feet)
+        if swing is not None:
+            feet_now[support.other] = swing
+        ahead = float(rot[:, 0] @ (feet_now[Side.LEFT].pos_m - feet_now[Side.RIGHT].pos_m))
+        a = self.settings.arm_swing_gain * ahead
+        cap = self.settings.max_arm_swing_leg_fraction * self.hip_height_m
+        a = min(max(a, -cap), cap)
         if swing is not None:
             other = self._in_plan(state, swing)
         return ControllerOutput(
@@ -490,6 +498,7 @@ class WalkController:
             pelvis=pelvis,
             com_desired_m=com,
             swing_foot_loaded=both_down,
+            hand_swing_m=(-a, a),
         )
 
     @staticmethod

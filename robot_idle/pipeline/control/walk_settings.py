@@ -53,6 +53,10 @@ class WalkSettings(StrictModel):
     carry_end_fraction: float = pydantic.Field(0.85, ge=0.5, le=1.0, description="and arrives over its spot here")
     rise_end_fraction: float = pydantic.Field(0.3, ge=0.05, le=0.5, description="fully lifted from here")
     fall_start_fraction: float = pydantic.Field(0.75, ge=0.5, le=0.95, description="coming down from here")
+    arm_swing_gain: float = pydantic.Field(
+        0.4, ge=0.0, le=1.5, description="hand forward per m the other side's foot is ahead (arms swing against legs)"
+    )
+    max_arm_swing_leg_fraction: float = pydantic.Field(0.12, ge=0.0, le=0.4, description="at most, hip heights")
     dcm_gain: float = pydantic.Field(
         2.0, ge=1.0, le=6.0, description="K in p = p_ref + K (xi - xi_ref): capture-point tracking through the CoP"
     )
