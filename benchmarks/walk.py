@@ -191,14 +191,61 @@ def _row(r: Result) -> str:
     )
 
 
+def markdown(summary: dict) -> str:
+    """The benchmark's JSON as the table docs/walking.md carries."""
+    lines = [
+        f"robot {summary['robot']}, {summary['seconds']:g} s runs, commit {summary.get('commit')}",
+        "",
+        "| case | ground | command (vx, vy, wz) | achieved | error | fell | slip mm | clearance mm (median/least) "
+        "| period s | steps |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for c in summary.get("cases", []):
+        cmd = ", ".join(f"{v:g}" for v in c["command"])
+        got = ", ".join(f"{v:+.3f}" for v in c["achieved"])
+        fell = f"at {c['fall_s']:.1f} s" if c["fell"] else "no"
+        err = f"{100 * c['tracking_error']:.0f} %" if not c["fell"] else "-"
+        cl = c["clearance_mm"]
+        lines.append(
+            f"| {c['name']} | {c['terrain']} | {cmd} | {got} | {err} | {fell} | {c['slip_mm']:.1f} | "
+            f"{cl[0]:.1f} / {cl[1]:.1f} | {c['period_s']:.2f} | {c['steps']} |"
+        )
+    if "highest_forward_m_s" in summary:
+        lines += ["", f"highest forward speed held {summary['seconds']:g} s: {summary['highest_forward_m_s']} m/s"]
+        at = summary.get("at_highest")
+        if at:
+            e = at["extra"]
+            lines.append(
+                f"(achieved {at['achieved'][0]:+.3f} m/s, slip {at['slip_mm']} mm; leg servo targets at > 85 % of "
+                f"no-load speed in {100 * e['leg_speed_capped_share']:.0f} % of ticks, peak "
+                f"{100 * e['leg_peak_speed_of_no_load']:.0f} % of no-load speed, peak "
+                f"{100 * e['leg_peak_torque_of_stall']:.0f} % of stall torque; flight share "
+                f"{100 * at['flight_share']:.2f} %)"
+            )
+    if "push_while_walking_ns" in summary:
+        lines += [
+            "",
+            f"largest survived 0.1 s trunk push while walking at 0.2 m/s (N s, 0 = forward, 90 = left): "
+            f"{summary['push_while_walking_ns']}",
+        ]
+    return "\n".join(lines)
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--robot", default="default")
     ap.add_argument("--seconds", type=float, default=20.0)
     ap.add_argument("--json", action="store_true")
     ap.add_argument("--quick", action="store_true", help="a smoke run: 5 s, a few cases, no bisections")
+    ap.add_argument(
+        "--markdown", default=None, metavar="JSON", help="print a saved --json result as a table, run nothing"
+    )
     ap.add_argument("--cases", default="all", help="comma list of: walk, terrain, fastest, push (default all)")
     args = ap.parse_args()
+    if args.markdown is not None:
+        with open(args.markdown, encoding="utf-8") as f:
+            print(markdown(json.load(f)))
+        return 0
     seconds = 5.0 if args.quick else args.seconds
     kinds = {"walk", "terrain", "fastest", "push"} if args.cases == "all" else set(args.cases.split(","))
     if args.quick:
