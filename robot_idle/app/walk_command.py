@@ -21,6 +21,7 @@ from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
 from robot_idle.pipeline.control.walk import WalkController, WalkStyle
+from robot_idle.pipeline.estimate import Estimator
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.robot.model import RobotModel
 
@@ -37,11 +38,26 @@ def parse_walk(text: str) -> WalkCommand:
     return WalkCommand(*values)
 
 
-class ConstantCommand:
+class _Elapsed:
+    """Times count from the first query (the loop's first tick): on a robot the clock starts before the
+    bring-up move, and a walk must not begin the moment the loop does."""
+
+    def __init__(self) -> None:
+        self._t0: float | None = None
+
+    def since_start(self, t_s: float) -> float:
+        if self._t0 is None:
+            self._t0 = t_s
+        return t_s - self._t0
+
+
+class ConstantCommand(_Elapsed):
     def __init__(self, command: WalkCommand, start_s: float = 0.0, stop_s: float | None = None) -> None:
+        super().__init__()
         self.command, self.start_s, self.stop_s = command, start_s, stop_s
 
     def __call__(self, t_s: float) -> WalkCommand:
+        t_s = self.since_start(t_s)
         if t_s < self.start_s or (self.stop_s is not None and t_s >= self.stop_s):
             return WalkCommand()
         return self.command
@@ -54,10 +70,11 @@ class _ScriptEntry(StrictModel):
     wz: float = pydantic.Field(0.0, ge=-3.0, le=3.0, description="turning left, rad/s")
 
 
-class ScriptCommand:
-    """Piecewise-constant command from a list of (t, command), sorted by t."""
+class ScriptCommand(_Elapsed):
+    """Piecewise-constant command from a list of (t, command), sorted by t (t from the loop's first tick)."""
 
     def __init__(self, entries: list[tuple[float, WalkCommand]]) -> None:
+        super().__init__()
         self.entries = sorted(entries, key=lambda e: e[0])
 
     @staticmethod
@@ -83,6 +100,7 @@ class ScriptCommand:
         return ScriptCommand(entries)
 
     def __call__(self, t_s: float) -> WalkCommand:
+        t_s = self.since_start(t_s)
         current = WalkCommand()
         for t, cmd in self.entries:
             if t_s >= t:
@@ -188,8 +206,10 @@ def walking_behaviour(
     seed: int,
     mood: str | None,
     command,  # type: ignore[no-untyped-def]  # CommandSource
+    tipping: bool = True,
 ) -> AliveBehaviour:
-    """The alive behaviour with the walking controller in its base-controller seat."""
+    """The alive behaviour with the walking controller in its base-controller seat (``tipping``: the IMU-tipped
+    state estimate, as the balance behaviour uses; without it the sole's tilt goes unseen and 0.2 m/s falls)."""
     nominal = NominalBody.of(robot)
 
     def controller(gestures: Gestures) -> WalkController:
@@ -204,5 +224,9 @@ def walking_behaviour(
         )
 
     return AliveBehaviour(
-        robot, alive_settings(settings, path, mood), seed, estimator=TippingEstimator(robot), controller_for=controller
+        robot,
+        alive_settings(settings, path, mood),
+        seed,
+        estimator=TippingEstimator(robot) if tipping else Estimator(robot),
+        controller_for=controller,
     )

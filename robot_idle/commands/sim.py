@@ -10,7 +10,7 @@ from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
-from robot_idle.app.walk_command import KeyCommand, command_from
+from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -142,10 +142,10 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
         259: "space",
     }
     key_command = KeyCommand()
-    if options.walk is not None or options.behaviour in ("alive", "walk"):
-        if options.walk is not None:
-            key_command.set(options.walk(1.0))  # start from the command line's velocity
-        options = dataclasses.replace(options, walk=key_command)
+    if isinstance(options.walk, ConstantCommand) or (options.walk is None and options.behaviour in ("alive", "walk")):
+        if isinstance(options.walk, ConstantCommand):
+            key_command.set(options.walk.command)  # start from the command line's velocity
+        options = dataclasses.replace(options, walk=key_command)  # a --walk-script runs as written
 
     def moods(behaviour: Behaviour) -> None:
         # Keys 1..9 pick a mood while the viewer runs (the loop applies it on its next tick).

@@ -405,7 +405,7 @@ class WalkController:
     def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:
         target = self._swing_target
         pos = target.pos_m.copy()
-        if isinstance(state, TippedBodyState) and state.other_sole_m is not None:
+        if state.other_sole_m is not None:
             measured = np.asarray(state.other_sole_m, dtype=float)
             pos[:2] = measured[:2]
         self.feet[swing] = Pose(pos, target.rot)
