@@ -62,7 +62,7 @@ class Result:
     period_s: float
     steps: int
     flight_share: float
-    extra: dict[str, float] = field(default_factory=dict)
+    extra: dict[str, float | str] = field(default_factory=dict)
 
     @property
     def tracking_error(self) -> float:
@@ -88,6 +88,9 @@ class _Servos:
         self.ticks = 0
         self.peak_torque_share = np.zeros(len(self.legs))
         self.peak_speed_share = np.zeros(len(self.legs))
+        self.names = [robot.joint_names[i] for i in self.legs]
+        self.capped_by_joint = np.zeros(len(self.legs), dtype=int)
+        self.stalled_by_joint = np.zeros(len(self.legs), dtype=int)
 
     def on_tick(self, tick: TickRecord) -> None:
         q = np.asarray(tick.q_sent_rad)[self.legs]
@@ -96,9 +99,12 @@ class _Servos:
             share = speed / self.cap
             self.peak_speed_share = np.maximum(self.peak_speed_share, share)
             self.capped += int(np.any(share > 0.85))
+            self.capped_by_joint += share > 0.85
             self.ticks += 1
             force = np.abs(self.sim.data.actuator_force[self.sim.robot.actuator_ids[self.legs]])
-            self.peak_torque_share = np.maximum(self.peak_torque_share, force / np.maximum(self.stall, 1e-9))
+            torque_share = force / np.maximum(self.stall, 1e-9)
+            self.peak_torque_share = np.maximum(self.peak_torque_share, torque_share)
+            self.stalled_by_joint += torque_share > 0.95
         self._last = q
 
 
@@ -156,6 +162,10 @@ def run_case(robot: str, case: Case, seconds: float, seed: int = 0, mood: str | 
             "leg_peak_torque_of_stall": round(float(np.max(servos.peak_torque_share)), 2),
             "omega_rad_s": round(float(controller.omega), 2),
             "max_speed_m_s": round(float(controller.max_speed_m_s()), 3),
+        }
+        | {
+            f"{name}: ticks at >85 % speed / >95 % torque": f"{int(c)} / {int(k)} of {servos.ticks}"
+            for name, c, k in zip(servos.names, servos.capped_by_joint, servos.stalled_by_joint)
         },
     )
 
