@@ -19,6 +19,7 @@ from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
+from robot_idle.pipeline.control.walk import CommandSource
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour, HoldStance
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
@@ -66,7 +67,7 @@ class SimOptions:
     record: Path | None = None
     report: Path | None = None
     # The walking command (a CommandSource: t -> WalkCommand); given, the robot walks on it.
-    walk: Callable[[float], object] | None = None
+    walk: CommandSource | None = None
 
 
 @dataclass

@@ -20,7 +20,7 @@ from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
-from robot_idle.pipeline.control.walk import WalkController, WalkStyle
+from robot_idle.pipeline.control.walk import CommandSource, WalkController, WalkStyle
 from robot_idle.pipeline.estimate import Estimator
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.robot.model import RobotModel
@@ -205,7 +205,7 @@ def walking_behaviour(
     path: Path,
     seed: int,
     mood: str | None,
-    command,  # type: ignore[no-untyped-def]  # CommandSource
+    command: CommandSource,
     tipping: bool = True,
 ) -> AliveBehaviour:
     """The alive behaviour with the walking controller in its base-controller seat (``tipping``: the IMU-tipped
