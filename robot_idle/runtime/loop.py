@@ -32,6 +32,8 @@ class TickRecord:
     q_desired_rad: np.ndarray
     safety: SafetyResult
     q_sent_rad: np.ndarray
+    # Wall time of this tick's read -> cycle -> filter -> write, for records and plots.
+    compute_us: float = 0.0
 
 
 class TickObserver(Protocol):
@@ -100,9 +102,10 @@ class Loop:
                 with self.timer.stage("safety"):
                     result = self.safety.filter(q_desired, self.dt_s)
                 sent = self.backend.write(result.q_rad)
-                self._tick_us.append((time.perf_counter_ns() - start) / 1000.0)
+                compute_us = (time.perf_counter_ns() - start) / 1000.0
+                self._tick_us.append(compute_us)
                 self._account(result)
-                record = TickRecord(k, measured.t_s, measured, q_desired, result, sent)
+                record = TickRecord(k, measured.t_s, measured, q_desired, result, sent, compute_us)
                 for observer in self.observers:
                     observer.on_tick(record)
                 k += 1

@@ -84,18 +84,29 @@ class RealTimePacing:
 
 
 class Recorder:
-    """Keeps t, qpos, ctrl (as sent) for every tick; saves them with the model to reload them."""
+    """Keeps t, qpos, ctrl (as sent) for every tick; saves them with the model to reload them.
+
+    qvel and the applied ctrl (after the command latency) are kept too, so that a replay
+    through mj_forward reproduces the contact forces (centre of pressure) and CoM velocity
+    (capture point) of the run; tick_us is each tick's compute time.
+    """
 
     def __init__(self, sim: MujocoSim) -> None:
         self.sim = sim
         self._t: list[float] = []
         self._qpos: list[np.ndarray] = []
+        self._qvel: list[np.ndarray] = []
         self._ctrl: list[np.ndarray] = []
+        self._ctrl_applied: list[np.ndarray] = []
         self._q_target: list[np.ndarray] = []
+        self._tick_us: list[float] = []
 
     def on_tick(self, tick: TickRecord) -> None:
         self._t.append(tick.t_s)
         self._qpos.append(self.sim.data.qpos.copy())
+        self._qvel.append(self.sim.data.qvel.copy())
+        self._ctrl_applied.append(self.sim.data.ctrl.copy())
+        self._tick_us.append(tick.compute_us)
         ctrl = np.zeros(self.sim.model.nu)
         ctrl[self.sim.robot.actuator_ids] = tick.q_sent_rad
         self._ctrl.append(ctrl)
@@ -114,9 +125,13 @@ class Recorder:
             path,
             t=np.asarray(self._t),
             qpos=np.asarray(self._qpos).reshape(len(self._t), m.nq),
+            qvel=np.asarray(self._qvel).reshape(len(self._t), m.nv),
             ctrl=np.asarray(self._ctrl).reshape(len(self._t), m.nu),
+            ctrl_applied=np.asarray(self._ctrl_applied).reshape(len(self._t), m.nu),
             q_target=np.asarray(self._q_target),
+            tick_us=np.asarray(self._tick_us),
             joint_names=np.asarray(self.sim.robot.joint_names),
+            robot_description=np.asarray(str(self.sim.robot.description_path)),
             actuator_names=np.asarray([mujoco.mj_id2name(m, mujoco.mjtObj.mjOBJ_ACTUATOR, i) for i in range(m.nu)]),
             model_path=np.asarray(str(model_path)),
         )
