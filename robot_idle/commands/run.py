@@ -6,9 +6,12 @@ import argparse
 import sys
 from pathlib import Path
 
+from robot_idle.app.rerun_view import VIEWER, RerunObserver, measured_qpos, open_stream
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.simulate import BEHAVIOURS
 from robot_idle.bus.bringup import Outcome
+from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.robot.model import RobotModel
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -45,6 +48,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--record", type=Path, default=None, help="write an .npz of what was sensed and sent each tick")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report (bus counters included)")
+    p.add_argument(
+        "--rerun",
+        nargs="?",
+        const=VIEWER,
+        default=None,
+        metavar="FILE.rrd",
+        help="stream the measured pose, CoM, capture point, feet, targets and timings to the Rerun viewer, or to FILE.rrd",
+    )
     p.set_defaults(func=run)
 
 
@@ -65,7 +76,16 @@ def run(args: argparse.Namespace) -> int:
         record=args.record,
         report=args.report,
     )
-    result = run_on_hardware(options, say=_say)
+    rerun: RerunObserver | None = None
+    if args.rerun is not None:
+        # The same observer as sim's, posed from what the servos and the IMU measure.
+        robot = RobotModel.load(robot_reference(load_hardware(args.hardware), Path(args.hardware)))
+        rerun = RerunObserver(robot, open_stream(args.rerun), measured_qpos(robot))
+    try:
+        result = run_on_hardware(options, say=_say, extra_observers=(rerun,) if rerun else ())
+    finally:
+        if rerun is not None:
+            rerun.close()
     bus = result.bus_stats
     counters = ""
     if bus is not None:

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
+from robot_idle.app.rerun_view import VIEWER, SimRerun
 from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
@@ -55,6 +56,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--video", type=Path, default=None, help="write an MP4 (offscreen rendering)")
     p.add_argument("--record", type=Path, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report")
+    p.add_argument(
+        "--rerun",
+        nargs="?",
+        const=VIEWER,
+        default=None,
+        metavar="FILE.rrd",
+        help="stream bodies, CoM, capture point, feet, targets and timings to the Rerun viewer, or to FILE.rrd",
+    )
     p.set_defaults(func=run)
 
 
@@ -95,10 +104,16 @@ def run(args: argparse.Namespace) -> int:
         record=args.record,
         report=args.report,
     )
-    if headless:
-        outcome = run_simulation(options, extra_observers=(RealTimePacing(),) if args.realtime else ())
-    else:
-        outcome = _run_with_viewer(options)
+    rerun = SimRerun(args.rerun) if args.rerun is not None else None
+    try:
+        if headless:
+            observers = ((RealTimePacing(),) if args.realtime else ()) + ((rerun,) if rerun else ())
+            outcome = run_simulation(options, extra_observers=observers, on_sim_ready=rerun.attach if rerun else None)
+        else:
+            outcome = _run_with_viewer(options, rerun)
+    finally:
+        if rerun is not None:
+            rerun.close()
     r = outcome.report
     state = f"FELL at {r.fall_time:.2f} s" if r.fell else "stayed up"
     print(
@@ -111,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     return 1 if r.fell or r.limit_violations else 0
 
 
-def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
+def _run_with_viewer(options: SimOptions, rerun: SimRerun | None = None):  # type: ignore[no-untyped-def]
     import mujoco.viewer
 
     state: dict[str, object] = {}
@@ -135,6 +150,8 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
         viewer.cam.distance = 1.2
         state["viewer"] = viewer
         sync.append(_ViewerSync(viewer, sim))
+        if rerun is not None:
+            rerun.attach(sim)
 
     sync: list[_ViewerSync] = []
 
@@ -142,6 +159,8 @@ def _run_with_viewer(options: SimOptions):  # type: ignore[no-untyped-def]
         def on_tick(self, tick: TickRecord) -> None:
             if sync:
                 sync[0].on_tick(tick)
+            if rerun is not None:
+                rerun.on_tick(tick)
 
     def closed() -> bool:
         viewer = state.get("viewer")
