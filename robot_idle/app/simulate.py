@@ -5,13 +5,14 @@ Used by ``robot-idle sim``, the benchmarks and the tests, so all three run the s
 
 from __future__ import annotations
 
+import dataclasses
 import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 
-from robot_idle.app.alive import AliveBehaviour, alive_settings
+from robot_idle.app.alive import AliveBehaviour, AliveSettings, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance import BalanceController
@@ -25,25 +26,38 @@ from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
 from robot_idle.simulation.scene import make_terrain
 from robot_idle.simulation.telemetry import Recorder, RunMonitor, RunReport, VideoObserver, build_report
 
-# (robot, settings, the file they came from (watched for live tuning), seed, mood) -> behaviour
-BehaviourFactory = Callable[[RobotModel, BehaviourSettings, Path, int, "str | None"], Behaviour]
+# (robot, settings, the file they came from (watched for live tuning), seed, mood, moods dir) -> behaviour
+BehaviourFactory = Callable[[RobotModel, BehaviourSettings, Path, int, "str | None", "Path | None"], Behaviour]
 
 
-def _alive(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
-    return AliveBehaviour(robot, alive_settings(settings, path, mood), seed)
+def _with_moods(settings: AliveSettings, moods_dir: Path | None) -> AliveSettings:
+    # Another moods directory (a tuning trial's) in place of the shipped configs/moods.
+    return settings if moods_dir is None else dataclasses.replace(settings, moods_dir=moods_dir)
 
 
-def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
+def _alive(
+    robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None, moods_dir: Path | None
+) -> Behaviour:
+    return AliveBehaviour(robot, _with_moods(alive_settings(settings, path, mood), moods_dir), seed)
+
+
+def _balance(
+    robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None, moods_dir: Path | None
+) -> Behaviour:
     controller = BalanceController(robot, NominalBody.of(robot), settings.balance)
     return AliveBehaviour(
-        robot, alive_settings(settings, path, mood), seed, controller=controller, estimator=TippingEstimator(robot)
+        robot,
+        _with_moods(alive_settings(settings, path, mood), moods_dir),
+        seed,
+        controller=controller,
+        estimator=TippingEstimator(robot),
     )
 
 
 BEHAVIOURS: dict[str, BehaviourFactory] = {
     "alive": _alive,  # the paper's loop: controller + gestures + whole-body IK + feedback
     "balance": _balance,  # alive with corrective steps (BalanceController) and the IMU-tipped state
-    "hold": lambda robot, settings, path, seed, mood: HoldStance(robot),  # position-hold baseline
+    "hold": lambda robot, settings, path, seed, mood, moods_dir: HoldStance(robot),  # position-hold baseline
 }
 
 
@@ -60,6 +74,7 @@ class SimOptions:
     video: Path | None = None
     record: Path | None = None
     report: Path | None = None
+    moods_dir: Path | None = None  # mood files to use instead of the shipped configs/moods (tuning trials)
 
 
 @dataclass
@@ -108,12 +123,13 @@ def make_behaviour(
     seed: int,
     mood: str | None = None,
     settings_path: Path | None = None,
+    moods_dir: Path | None = None,
 ) -> Behaviour:
     try:
         factory = BEHAVIOURS[name]
     except KeyError:
         raise ConfigError("--behaviour", name, f"unknown behaviour; choose one of: {', '.join(BEHAVIOURS)}") from None
-    return factory(robot, settings, settings_path or default_settings_path(), seed, mood)
+    return factory(robot, settings, settings_path or default_settings_path(), seed, mood, moods_dir)
 
 
 def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
@@ -152,7 +168,7 @@ def run_simulation(
     for push in options.pushes:
         sim.schedule_push(push)
     behaviour = make_behaviour(
-        options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path
+        options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path, options.moods_dir
     )
     monitor = RunMonitor(sim)
     observers: list[TickObserver] = [monitor]

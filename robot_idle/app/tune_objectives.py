@@ -1,0 +1,282 @@
+"""Objectives for ``robot-idle tune``: fast proxies of benchmarks/push.py and benchmarks/alive.py.
+
+Each takes a trial's files and returns an ``Evaluation``: a score to maximise, the measured
+numbers behind it (for the before/after table) and hard constraints (<= 0 is satisfied: no
+fall, no joint-limit violation, no slip, repetition under its goal, every step under the
+servo's speed). A violated constraint zeroes the score and tells the sampler so.
+
+The code is the package's own and small on purpose: the benchmarks may change, the
+objective of a study must not change under it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from robot_idle.app.simulate import BEHAVIOURS, SimOptions, run_simulation
+from robot_idle.app.tune_space import AliveOptions, PushOptions, TrialFiles
+from robot_idle.errors import ConfigError
+from robot_idle.pipeline.gestures.moods import load_mood_library
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import Push
+
+# (step, intermediate score) -> True if the trial should stop (Optuna's pruner said so)
+Report = Callable[[int, float], bool]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    score: float
+    metrics: dict[str, float]
+    constraints: dict[str, float] = field(default_factory=dict)  # <= 0: satisfied
+    pruned: bool = False
+
+    @property
+    def feasible(self) -> bool:
+        return all(v <= 0 for v in self.constraints.values())
+
+
+def refuse_walk() -> None:
+    """No walking controller in this stack: a walk objective would measure nothing."""
+    behaviours = ", ".join(sorted(BEHAVIOURS))
+    raise ConfigError(
+        "--objective",
+        "walk",
+        f"there is no walking controller to tune (behaviours: {behaviours}); use push or alive",
+    )
+
+
+# -- push -----------------------------------------------------------------------------------
+
+
+def survives(
+    files: TrialFiles, robot: str, options: PushOptions, direction_deg: float, impulse_ns: float
+) -> tuple[bool, int]:
+    """One push (0.1 s on the trunk) after quiet stance: (no fall within settle_s, limit violations)."""
+    outcome = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=options.push_at_s + options.settle_s,
+            seed=options.seed,
+            behaviour=options.behaviour,
+            mood=options.mood,
+            settings_path=files.behaviour,
+            moods_dir=files.moods_dir,
+            pushes=(Push(options.push_at_s, direction_deg, impulse_ns),),
+        )
+    )
+    return not outcome.report.fell, outcome.report.limit_violations
+
+
+def largest_impulse(files: TrialFiles, robot: str, options: PushOptions, direction_deg: float) -> tuple[float, int]:
+    """Bisection between survived and fell, ``options.iterations`` steps from [0, max_impulse_ns]."""
+    low, high, violations = 0.0, options.max_impulse_ns, 0
+    for _ in range(options.iterations):
+        mid = 0.5 * (low + high)
+        ok, bad = survives(files, robot, options, direction_deg, mid)
+        violations += bad
+        if ok:
+            low = mid
+        else:
+            high = mid
+    return low, violations
+
+
+def push_objective(files: TrialFiles, robot: str, options: PushOptions, report: Report) -> Evaluation:
+    """The weakest direction's largest survived impulse (N s): the envelope's inner edge."""
+    quiet = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=options.push_at_s + options.settle_s,
+            seed=options.seed,
+            behaviour=options.behaviour,
+            mood=options.mood,
+            settings_path=files.behaviour,
+            moods_dir=files.moods_dir,
+        )
+    ).report
+    metrics: dict[str, float] = {
+        "quiet_fell": float(quiet.fell),
+        "quiet_slip_mm": quiet.max_stance_slip_mm,
+        "quiet_limit_violations": float(quiet.limit_violations),
+    }
+    constraints = {
+        "fell": float(quiet.fell),
+        "limits": float(quiet.limit_violations),
+        "slip_mm": quiet.max_stance_slip_mm - options.max_slip_mm,
+    }
+    if quiet.fell or quiet.limit_violations or quiet.max_stance_slip_mm > options.max_slip_mm:
+        return Evaluation(0.0, metrics, constraints)
+    envelope: list[float] = []
+    violations = 0
+    for step, direction in enumerate(options.directions_deg):
+        impulse, bad = largest_impulse(files, robot, options, direction)
+        violations += bad
+        envelope.append(impulse)
+        metrics[f"push_{direction:g}deg_ns"] = impulse
+        # The running minimum only falls: a trial already below the others' is hopeless
+        # (after the last direction there is nothing left to save).
+        last = step == len(options.directions_deg) - 1
+        if not last and report(step, min(envelope)):
+            return Evaluation(min(envelope), metrics, constraints, pruned=True)
+    constraints["limits"] = float(violations)
+    metrics["push_min_ns"] = min(envelope)
+    metrics["push_mean_ns"] = float(np.mean(envelope))
+    score = min(envelope) if violations == 0 else 0.0
+    return Evaluation(score, metrics, constraints)
+
+
+# -- alive ----------------------------------------------------------------------------------
+
+SETTLE_S = 5.0  # start-up and fade-in, left out of every measure (as benchmarks/alive.py)
+WINDOW_S = 10.0
+LAGS_S = (10.0, 150.0)
+HIGH_PASS_S = 20.0
+
+
+class _Targets:
+    def __init__(self) -> None:
+        self.q: list[np.ndarray] = []
+
+    def on_tick(self, tick: TickRecord) -> None:
+        self.q.append(np.array(tick.q_desired_rad, dtype=np.float64))
+
+
+@dataclass(frozen=True)
+class MoodRun:
+    mood: str
+    seed: int
+    fell: bool
+    limit_violations: int
+    q_rad: np.ndarray  # (ticks, joints) as computed, after SETTLE_S
+    dt_s: float
+    max_speed_rad_s: np.ndarray
+
+
+def run_mood(files: TrialFiles, robot: str, mood: str, seconds: float, seed: int) -> MoodRun:
+    targets = _Targets()
+    outcome = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=seconds + SETTLE_S,
+            seed=seed,
+            mood=mood,
+            settings_path=files.behaviour,
+            moods_dir=files.moods_dir,
+        ),
+        extra_observers=(targets,),
+    )
+    dt = outcome.report.seconds / max(outcome.report.ticks, 1)
+    q = np.asarray(targets.q)[round(SETTLE_S / dt) :]
+    return MoodRun(
+        mood, seed, outcome.report.fell, outcome.report.limit_violations, q, dt, outcome.sim.robot.max_speed_rad_s
+    )
+
+
+def repetition(q: np.ndarray, dt_s: float) -> float:
+    """Largest pooled normalised autocorrelation over lags of 10 s up to min(150 s, half the run):
+    a looped clip scores about 1, motion that never repeats near 0 (the measure of benchmarks/alive.py)."""
+    w = max(round(HIGH_PASS_S / dt_s), 1)
+    padded = np.pad(q, ((w // 2, w - 1 - w // 2), (0, 0)), mode="edge")
+    kernel = np.ones(w) / w
+    trend = np.stack([np.convolve(padded[:, j], kernel, mode="valid") for j in range(q.shape[1])], axis=1)
+    y = q - trend
+    y = y - y.mean(0)
+    n = len(y)
+    spectrum = np.fft.rfft(y, 2 * n, axis=0)
+    acf = np.fft.irfft(spectrum * np.conj(spectrum), axis=0)[:n].sum(1)
+    # Lags past half the run rest on too few samples to say anything.
+    lags = np.arange(int(LAGS_S[0] / dt_s), min(int(LAGS_S[1] / dt_s), n // 2))
+    if len(lags) == 0 or acf[0] <= 0:
+        return 0.0
+    return float(np.max(acf[lags] * (n / (n - lags)) / acf[0]))
+
+
+def window_features(q: np.ndarray, dt_s: float, with_means: bool) -> np.ndarray:
+    """Per 10 s window: per joint log spread, log mean speed, and (with_means) the mean."""
+    w = round(WINDOW_S / dt_s)
+    rows = []
+    for start in range(0, len(q) - w + 1, w):
+        seg = q[start : start + w]
+        mean = seg.mean(0)
+        spread = (seg - mean).std(0)
+        speed = np.abs(np.diff(seg, axis=0)).mean(0) / dt_s
+        rows.append(np.concatenate([np.log(spread + 1e-6), np.log(speed + 1e-6)] + ([mean] if with_means else [])))
+    return np.array(rows)
+
+
+def told_apart(train: dict[str, np.ndarray], test: dict[str, np.ndarray]) -> dict[str, float]:
+    """Nearest centroid, each feature scaled by its pooled within-mood spread in training:
+    per mood, the share of its test windows classified as itself."""
+    names = sorted(train)
+    centroids = np.stack([train[m].mean(0) for m in names])
+    spread = np.concatenate([train[m] - c for m, c in zip(names, centroids)]).std(0) + 1e-9
+    shares = {}
+    for i, m in enumerate(names):
+        distance = (((test[m][:, None, :] - centroids[None]) / spread) ** 2).sum(-1)
+        shares[m] = float(np.mean(np.argmin(distance, axis=1) == i))
+    return shares
+
+
+def step_over_limit(run: MoodRun) -> float:
+    """The largest per-tick step of any joint over what its servo moves in one tick at no-load speed."""
+    return float((np.abs(np.diff(run.q_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)).max())
+
+
+def alive_objective(files: TrialFiles, robot: str, options: AliveOptions, report: Report) -> Evaluation:
+    """Moods told apart across seeds (train on one seed, test on another), repetition and speed as constraints."""
+    moods = list(options.moods or load_mood_library(files.moods_dir).names)
+    train_runs = [run_mood(files, robot, m, options.seconds, options.train_seed) for m in moods]
+    # An early estimate from one seed (first half against second half) lets the pruner stop a hopeless trial.
+    halves = {r.mood: window_features(r.q_rad, r.dt_s, True) for r in train_runs}
+    early = told_apart(
+        {m: f[: len(f) // 2] for m, f in halves.items()}, {m: f[len(f) // 2 :] for m, f in halves.items()}
+    )
+    if report(0, float(np.mean(list(early.values())))):
+        return Evaluation(float(np.mean(list(early.values()))), {}, {}, pruned=True)
+    test_runs = [run_mood(files, robot, m, options.seconds, options.test_seed) for m in moods]
+    runs = train_runs + test_runs
+    shares = told_apart(
+        {r.mood: window_features(r.q_rad, r.dt_s, True) for r in train_runs},
+        {r.mood: window_features(r.q_rad, r.dt_s, True) for r in test_runs},
+    )
+    motion = told_apart(
+        {r.mood: window_features(r.q_rad, r.dt_s, False) for r in train_runs},
+        {r.mood: window_features(r.q_rad, r.dt_s, False) for r in test_runs},
+    )
+    rep = {m: max(repetition(r.q_rad, r.dt_s) for r in runs if r.mood == m) for m in moods}
+    steps = {m: max(step_over_limit(r) for r in runs if r.mood == m) for m in moods}
+    metrics: dict[str, float] = {"told_apart_mean": float(np.mean(list(shares.values())))}
+    metrics["told_apart_motion_mean"] = float(np.mean(list(motion.values())))
+    metrics["told_apart_min"] = min(shares.values())
+    metrics["told_apart_motion_min"] = min(motion.values())
+    for m in moods:
+        metrics[f"{m}_told_apart"] = shares[m]
+        metrics[f"{m}_told_apart_motion"] = motion[m]
+        metrics[f"{m}_repetition"] = rep[m]
+        metrics[f"{m}_step_over_limit"] = steps[m]
+    constraints = {
+        "fell": float(sum(r.fell for r in runs)),
+        "limits": float(sum(r.limit_violations for r in runs)),
+        "repetition": max(rep.values()) - options.max_repetition,
+        "step_over_limit": max(steps.values()) - 1.0,
+    }
+    w = options.motion_weight
+    score = (1 - w) * metrics["told_apart_mean"] + w * metrics["told_apart_motion_mean"]
+    feasible = all(v <= 0 for v in constraints.values())
+    return Evaluation(score if feasible else 0.0, metrics, constraints)
+
+
+def evaluate(
+    objective: str, files: TrialFiles, robot: str, push: PushOptions, alive: AliveOptions, report: Report
+) -> Evaluation:
+    if objective == "push":
+        return push_objective(files, robot, push, report)
+    if objective == "alive":
+        return alive_objective(files, robot, alive, report)
+    if objective == "walk":
+        refuse_walk()
+    raise ConfigError("--objective", objective, "unknown objective; choose push, walk or alive")

@@ -1,0 +1,161 @@
+"""``robot-idle tune``: the space as data, in-place edits, a study shared by two workers, resuming."""
+
+from __future__ import annotations
+
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+import yaml
+
+from robot_idle.app.settings import default_settings_path
+from robot_idle.app.tune_space import BaseFiles, check_space, load_space, patch_yaml_text
+from robot_idle.cli import main
+from robot_idle.errors import ConfigError
+from robot_idle.pipeline.gestures.moods import default_moods_dir
+
+optuna = pytest.importorskip("optuna")
+
+SPACE = Path(__file__).parent / "data" / "tune_push_one_direction.yaml"
+KEY = "moods/calm:posture.pelvis_xyz_m[0]"
+DETUNED_X = -0.012  # the pelvis 12 mm behind the soles' middle: the backward envelope shrinks
+CLI = [sys.executable, "-m", "robot_idle.cli"]
+
+
+@pytest.fixture
+def detuned_moods(tmp_path: Path) -> Path:
+    moods = tmp_path / "moods"
+    shutil.copytree(default_moods_dir(), moods)
+    calm = moods / "calm.yaml"
+    text = calm.read_text(encoding="utf-8")
+    assert "pelvis_xyz_m: [0.0, 0.0, 0.0]" in text
+    calm.write_text(text.replace("pelvis_xyz_m: [0.0, 0.0, 0.0]", f"pelvis_xyz_m: [{DETUNED_X}, 0.0, 0.0]"))
+    return moods
+
+
+def test_walk_is_refused_in_one_line(capsys: pytest.CaptureFixture) -> None:
+    assert main(["tune", "--objective", "walk", "--trials", "1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "no walking controller" in err
+
+
+def test_a_range_outside_the_schema_is_refused_at_start(tmp_path: Path) -> None:
+    space_file = tmp_path / "bad.yaml"
+    space_file.write_text(
+        "objective: push\nparameters:\n  - {file: behaviour, key: feedback.gain_per_s, low: 1.0, high: 500.0}\n"
+    )
+    space, path = load_space(space_file)
+    with pytest.raises(ConfigError, match=r"bad.yaml: parameters\[behaviour:feedback.gain_per_s\]: range end 500.0"):
+        check_space(space, path, BaseFiles.shipped(), tmp_path / "scratch")
+
+
+def test_values_are_written_in_place_and_comments_stay() -> None:
+    text = default_settings_path().read_text(encoding="utf-8")
+    block = patch_yaml_text(text, "feedback.gain_per_s", 7.5)
+    flow = patch_yaml_text(text, "ik.pelvis.position_weight_per_m", 250.0)
+    assert block is not None and flow is not None
+    assert yaml.safe_load(block)["feedback"]["gain_per_s"] == 7.5
+    assert yaml.safe_load(flow)["ik"]["pelvis"] == {"position_weight_per_m": 250.0, "orientation_weight_per_rad": 300.0}
+    # Only the one line changed; every comment is still there.
+    assert sum(a != b for a, b in zip(text.splitlines(), block.splitlines())) == 1
+    assert block.count("#") == text.count("#")
+    calm = (default_moods_dir() / "calm.yaml").read_text(encoding="utf-8")
+    listed = patch_yaml_text(calm, "pelvis_sway.amplitude_xyz_m[1]", 0.004)
+    assert listed is not None and yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_m"] == [0.003, 0.004, 0.0005]
+    assert patch_yaml_text(text, "feedback.no_such_key", 1.0) is None
+
+
+def _tune(out: Path, moods: Path, trials: int, *extra: str) -> list[str]:
+    return [
+        *CLI,
+        "tune",
+        "--objective",
+        "push",
+        "--space",
+        str(SPACE),
+        "--moods",
+        str(moods),
+        "--trials",
+        str(trials),
+        "--out",
+        str(out),
+        *extra,
+    ]
+
+
+def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, detuned_moods: Path) -> None:
+    url = f"sqlite:///{tmp_path / 'study.db'}"
+    # Two processes as two machines would run them: the same command, one storage URL.
+    procs = [
+        subprocess.Popen(
+            _tune(tmp_path / f"machine{i}", detuned_moods, 6, "--storage", url, "--seed", str(i)),
+            stdout=subprocess.PIPE,
+            stderr=subprocess.STDOUT,
+            text=True,
+        )
+        for i in range(2)
+    ]
+    outs = [p.communicate(timeout=900)[0] for p in procs]
+    assert [p.returncode for p in procs] == [0, 0], outs
+    study = optuna.load_study(study_name="push-tune_push_one_direction-default", storage=url)
+    finished = study.get_trials(states=(optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED))
+    complete = [t for t in finished if t.state == optuna.trial.TrialState.COMPLETE]
+    assert len(finished) >= 6  # --trials counts finished trials, pruned ones included
+    assert len({t.user_attrs["pid"] for t in finished}) == 2  # both workers ran trials of the one study
+    baseline = [t for t in complete if t.user_attrs.get("baseline")]
+    assert baseline and baseline[0].params[KEY] == pytest.approx(DETUNED_X)
+    best = max(complete, key=lambda t: t.value)
+    # The detuned base scores its measured 0.5 N s backward; the study finds a pelvis further forward that takes more.
+    assert best.value >= baseline[0].value + 0.125
+    assert best.params[KEY] > DETUNED_X + 0.004
+    tuned = (tmp_path / "machine0" / "tuned" / "moods" / "calm.yaml").read_text(encoding="utf-8")
+    assert tuned.startswith("# Tuned by `robot-idle tune` for the push objective")
+    assert f"scored {best.value:.4g}" in tuned
+    assert yaml.safe_load(tuned)["posture"]["pelvis_xyz_m"][0] == pytest.approx(best.params[KEY], rel=1e-4)
+    for name in ("before_after.md", "history.png", "importance.png", "summary.json"):
+        assert (tmp_path / "machine0" / name).stat().st_size > 0
+    table = (tmp_path / "machine0" / "before_after.md").read_text(encoding="utf-8")
+    assert "push_180deg_ns" in table and "0.5 |" in table
+
+
+def test_a_killed_run_resumes_with_its_old_trials(tmp_path: Path, detuned_moods: Path) -> None:
+    out = tmp_path / "study"
+    proc = subprocess.Popen(_tune(out, detuned_moods, 3), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    journal = out / "study.journal"
+    name = "push-tune_push_one_direction-default"
+    deadline = time.monotonic() + 600
+    first = None
+    try:
+        # Wait for one finished trial and the next one under way, then kill the worker mid-trial.
+        while time.monotonic() < deadline and proc.poll() is None:
+            if journal.is_file():
+                storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+                study = optuna.load_study(study_name=name, storage=storage)
+                states = [t.state for t in study.get_trials()]
+                if optuna.trial.TrialState.COMPLETE in states and states[-1] == optuna.trial.TrialState.RUNNING:
+                    first = study.get_trials()[0]
+                    break
+            time.sleep(0.5)
+        assert first is not None, "the first run never got to a second trial"
+    finally:
+        os.kill(proc.pid, signal.SIGKILL)
+        proc.wait()
+    again = subprocess.run(_tune(out, detuned_moods, 3), capture_output=True, text=True, timeout=900)
+    assert again.returncode == 0, again.stdout + again.stderr
+    assert "resuming study" in again.stdout and "1 interrupted ones queued again" in again.stdout
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(journal)))
+    study = optuna.load_study(study_name=name, storage=storage)
+    trials = study.get_trials()
+    # The old trials are still the study's first ones; the killed one failed and was redone.
+    assert trials[0].datetime_start == first.datetime_start and trials[0].value == first.value
+    assert trials[0].user_attrs.get("baseline")
+    assert [t.state for t in trials].count(optuna.trial.TrialState.FAIL) == 1
+    finished = (optuna.trial.TrialState.COMPLETE, optuna.trial.TrialState.PRUNED)
+    assert sum(t.state in finished for t in trials) >= 3
+    retried = [t for t in trials if "retry_of" in t.user_attrs]
+    assert len(retried) == 1 and retried[0].state in finished
