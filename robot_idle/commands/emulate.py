@@ -67,6 +67,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--seconds", type=float, default=None, help="stop after this many seconds (default: run until stopped)"
     )
     p.add_argument(
+        "--real-time-factor",
+        type=float,
+        default=1.0,
+        help="physics seconds per wall second (< 1 on a busy machine; pass the same to `identify --time-scale`)",
+    )
+    p.add_argument(
         "--write-hardware",
         type=Path,
         default=None,
@@ -112,7 +118,7 @@ def run(args: argparse.Namespace) -> int:
         from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
 
         sim = MujocoSim(RobotModel.load(args.robot or robot_reference(hardware, path)))
-        with SimCoupling(bus, sim, links_from_hardware(hardware)) as coupling:
+        with SimCoupling(bus, sim, links_from_hardware(hardware), real_time_factor=args.real_time_factor) as coupling:
             imu = _imu_emulator(hardware, coupling)
             try:
                 _rehearsal_note(args, hardware, path, bus.port, None if imu is None else imu.device_path)
