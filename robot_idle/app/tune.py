@@ -38,6 +38,7 @@ from robot_idle.app.tune_space import (
 from robot_idle.errors import ConfigError
 
 JOURNAL = "study.journal"
+INTERRUPTED = 130  # a worker's exit status after Ctrl-C
 try:
     from optuna.trial import Trial as _Trial
 
@@ -230,7 +231,11 @@ def _worker_main(options: TuneOptions, worker: int) -> None:
         os.nice(5)
     except OSError:
         pass
-    run_worker(options, worker)
+    try:
+        run_worker(options, worker)
+    except KeyboardInterrupt:
+        # Ctrl-C: the trial under way is left RUNNING; the next start fails it and queues it again.
+        raise SystemExit(INTERRUPTED) from None
 
 
 def tune(options: TuneOptions, say: Callable[[str], None] = print) -> TuneSummary:
@@ -265,6 +270,8 @@ def tune(options: TuneOptions, say: Callable[[str], None] = print) -> TuneSummar
                 w.join(timeout=10)
             raise
         failed = [w.exitcode for w in workers if w.exitcode]
+        if failed and all(code in (INTERRUPTED, -2) for code in failed):
+            raise KeyboardInterrupt
         if failed:
             raise ConfigError("robot-idle tune", "--jobs", f"{len(failed)} worker(s) ended with status {failed}")
     return write_outputs(options, open_study(options), say)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from robot_idle.app.tune import TuneOptions, tune
@@ -53,7 +54,11 @@ def run(args: argparse.Namespace) -> int:
         seed=args.seed,
         study_name=args.study,
     )
-    summary = tune(options)
+    try:
+        summary = tune(options)
+    except KeyboardInterrupt:
+        print(f"interrupted; `robot-idle tune` with the same --out {options.out} resumes the study", file=sys.stderr)
+        return 130
     before = "-" if summary.baseline_score is None else f"{summary.baseline_score:.4g}"
     print(
         f"study {summary.study}: {summary.trials} complete trials; base files {before}, best {summary.best_score:.4g}"
