@@ -68,6 +68,8 @@ def test_run_on_the_emulated_bus_streams_the_measured_pose(tmp_path: Path, defau
         argv = ["run", "--hardware", str(path), "--port", emulator.port, "--seconds", "0.5", "--imu", "none"]
         assert main([*argv, "--behaviour", "hold", "--rerun", str(rrd)]) == 0
     rows = rows_per_entity(rrd)
-    assert 30 <= rows["/timing/compute_us"] <= 51
-    assert rows["/world/robot/pelvis"] >= 15 and rows["/world/com"] >= 15
-    assert rows["/joints/measured/l_knee"] == rows["/timing/compute_us"]
+    ticks = rows["/timing/compute_us"]
+    # 0.5 s at 100 Hz; a loaded machine overruns and skips slots, so fewer ticks, never more.
+    assert 10 <= ticks <= 51
+    assert rows["/world/robot/pelvis"] == rows["/world/com"] == (ticks + 1) // 2
+    assert rows["/joints/measured/l_knee"] == ticks

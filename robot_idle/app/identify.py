@@ -234,6 +234,13 @@ def fit_joint(replay: HungReplay, record: JointRecord, joint: int, latency_befor
         if best is None or cost < best[0]:
             best = (cost, sol.x, float(grid[i]))
     assert best is not None
+    # The latency was first placed with the model's values: placed again with the fitted ones
+    # (a wrong inertia guess shifts the best delay), refitted where it moved.
+    again = int(np.argmin([_rms(residual(best[1], L)) for L in grid]))
+    if abs(grid[again] - best[2]) > 1e-9:
+        sol = least_squares(residual, best[1], args=(float(grid[again]),), method="trf", diff_step=1e-3, max_nfev=60)
+        if _rms(sol.fun) < best[0]:
+            best = (_rms(sol.fun), sol.x, float(grid[again]))
     cost, x, latency = best
     return JointFit(record.joint, start, ServoParams(*np.exp(x)), latency_before_s, latency, rms_before, cost)
 
