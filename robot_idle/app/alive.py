@@ -200,13 +200,15 @@ def alive_settings(
     behaviour_file: Path | None = None,
     mood: str | None = None,
     live_tuning: bool = True,
+    moods_dir: Path | None = None,
 ) -> AliveSettings:
-    """Settings with the shipped moods (configs/moods/) and gesture settings (configs/gestures.yaml)."""
+    """Settings with the shipped moods (configs/moods/, or ``moods_dir``: a tuning trial's) and
+    gesture settings (configs/gestures.yaml)."""
     b = behaviour or BehaviourSettings()
     return AliveSettings(
         ik=b.ik,
         feedback=b.feedback,
-        moods_dir=default_moods_dir(),
+        moods_dir=moods_dir or default_moods_dir(),
         gestures_file=default_settings_file(),
         mood=mood,
         live_tuning=live_tuning,

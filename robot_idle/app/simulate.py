@@ -28,28 +28,36 @@ from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
 from robot_idle.simulation.scene import make_terrain
 from robot_idle.simulation.telemetry import Recorder, RunMonitor, RunReport, VideoObserver, build_report
 
-# (robot, settings, the file they came from (watched for live tuning), seed, mood) -> behaviour
-BehaviourFactory = Callable[[RobotModel, BehaviourSettings, Path, int, "str | None"], Behaviour]
+# (robot, settings, the file they came from (watched for live tuning), seed, mood, moods dir) -> behaviour
+BehaviourFactory = Callable[[RobotModel, BehaviourSettings, Path, int, "str | None", "Path | None"], Behaviour]
 
 
-def _alive(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
-    return AliveBehaviour(robot, alive_settings(settings, path, mood), seed)
+def _alive(
+    robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None, moods_dir: Path | None
+) -> Behaviour:
+    return AliveBehaviour(robot, alive_settings(settings, path, mood, moods_dir=moods_dir), seed)
 
 
-def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
+def _balance(
+    robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None, moods_dir: Path | None
+) -> Behaviour:
     controller = BalanceController(robot, NominalBody.of(robot), settings.balance)
     return AliveBehaviour(
-        robot, alive_settings(settings, path, mood), seed, controller=controller, estimator=TippingEstimator(robot)
+        robot,
+        alive_settings(settings, path, mood, moods_dir=moods_dir),
+        seed,
+        controller=controller,
+        estimator=TippingEstimator(robot),
     )
 
 
 BEHAVIOURS: dict[str, BehaviourFactory] = {
     "alive": _alive,  # the paper's loop: controller + gestures + whole-body IK + feedback
     "balance": _balance,  # alive with corrective steps (BalanceController) and the IMU-tipped state
-    "walk": lambda robot, settings, path, seed, mood: walking_behaviour(  # the walking controller, standing still
-        robot, settings, path, seed, mood, lambda t: WalkCommand()
+    "walk": lambda robot, settings, path, seed, mood, moods_dir: walking_behaviour(  # the walking controller, standing
+        robot, settings, path, seed, mood, lambda t: WalkCommand(), moods_dir=moods_dir
     ),
-    "hold": lambda robot, settings, path, seed, mood: HoldStance(robot),  # position-hold baseline
+    "hold": lambda robot, settings, path, seed, mood, moods_dir: HoldStance(robot),  # position-hold baseline
 }
 
 
@@ -68,6 +76,7 @@ class SimOptions:
     report: Path | None = None
     # The walking command (a CommandSource: t -> WalkCommand); given, the robot walks on it.
     walk: CommandSource | None = None
+    moods_dir: Path | None = None  # mood files to use instead of the shipped configs/moods (tuning trials)
 
 
 @dataclass
@@ -116,12 +125,13 @@ def make_behaviour(
     seed: int,
     mood: str | None = None,
     settings_path: Path | None = None,
+    moods_dir: Path | None = None,
 ) -> Behaviour:
     try:
         factory = BEHAVIOURS[name]
     except KeyError:
         raise ConfigError("--behaviour", name, f"unknown behaviour; choose one of: {', '.join(BEHAVIOURS)}") from None
-    return factory(robot, settings, settings_path or default_settings_path(), seed, mood)
+    return factory(robot, settings, settings_path or default_settings_path(), seed, mood, moods_dir)
 
 
 def sim_settings(settings: BehaviourSettings, seed: int) -> SimSettings:
@@ -169,10 +179,11 @@ def run_simulation(
             options.seed,
             options.mood,
             options.walk or (lambda t: WalkCommand()),
+            moods_dir=options.moods_dir,
         )
     else:
         behaviour = make_behaviour(
-            options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path
+            options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path, options.moods_dir
         )
     monitor = RunMonitor(sim)
     observers: list[TickObserver] = [monitor]

@@ -207,6 +207,7 @@ def walking_behaviour(
     mood: str | None,
     command: CommandSource,
     tipping: bool = True,
+    moods_dir: Path | None = None,
 ) -> AliveBehaviour:
     """The alive behaviour with the walking controller in its base-controller seat (``tipping``: the IMU-tipped
     state estimate, as the balance behaviour uses; without it the sole's tilt goes unseen and 0.2 m/s falls)."""
@@ -225,7 +226,7 @@ def walking_behaviour(
 
     return AliveBehaviour(
         robot,
-        alive_settings(settings, path, mood),
+        alive_settings(settings, path, mood, moods_dir=moods_dir),
         seed,
         estimator=TippingEstimator(robot) if tipping else Estimator(robot),
         controller_for=controller,
