@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import math
 
-import pytest
 from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
 from test_bus_full_loop import TiltWatch
 
@@ -22,12 +21,6 @@ from robot_idle.simulation.mujoco_backend import MujocoSim
 SECONDS = 6.0
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="not yet: through the coupled emulator the robot falls, walking or not. With a zero command the "
-    "walking behaviour (TippingEstimator) falls where `alive` (plain Estimator) stands; with the plain Estimator "
-    "it stands still but falls walking at 0.1 m/s (docs/walking.md, known limits)",
-)
 def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     base = DYNAMIXEL_FILE
     hw = load_for_tests(base)

@@ -15,7 +15,7 @@ from robot_idle.simulation.replay import Record, Replay, footsteps, sole_corners
 SIDE_COLOUR = {Side.LEFT: "tab:blue", Side.RIGHT: "tab:red"}
 
 
-def _pyplot():  # type: ignore[no-untyped-def]
+def _pyplot():
     try:
         import matplotlib
     except ImportError:

@@ -39,7 +39,9 @@ class WalkSettings(StrictModel):
     max_forward_leg_fraction: float = pydantic.Field(
         0.42, ge=0.0, le=1.0, description="swing sole ahead of the stance sole, at most, as a fraction of hip height"
     )
-    max_backward_leg_fraction: float = pydantic.Field(0.25, ge=0.0, le=1.0)
+    max_backward_leg_fraction: float = pydantic.Field(
+        0.25, ge=0.0, le=1.0, description="swing sole behind the stance sole, at most, as a fraction of hip height"
+    )
     width_margin_m: float = pydantic.Field(
         0.012, ge=0.0, le=0.05, description="the soles' inner edges stay at least this far apart"
     )
@@ -94,7 +96,9 @@ class WalkSettings(StrictModel):
         le=0.1,
         description="the same sideways, where the body sways less and later than the model (servo compliance)",
     )
-    max_step_adjust_m: float = pydantic.Field(0.04, ge=0.0, le=0.2)
+    max_step_adjust_m: float = pydantic.Field(
+        0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
+    )
     retarget_until_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
     )
@@ -110,7 +114,9 @@ class WalkSettings(StrictModel):
     speed_command_rate_m_s2: float = pydantic.Field(
         0.6, gt=0.0, le=10.0, description="how fast the command the gait follows may change (m/s per s)"
     )
-    turn_command_rate_rad_s2: float = pydantic.Field(2.0, gt=0.0, le=20.0)
+    turn_command_rate_rad_s2: float = pydantic.Field(
+        2.0, gt=0.0, le=20.0, description="how fast the turn rate the gait follows may change (rad/s per s)"
+    )
     stop_settle_s: float = pydantic.Field(
         0.3, ge=0.0, le=5.0, description="after the last step, both feet down this long before standing quietly"
     )
