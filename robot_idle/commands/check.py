@@ -12,6 +12,7 @@ import numpy as np
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.description import RobotDescription, load_robot
+from robot_idle.robot.frames import frame_refs
 from robot_idle.robot.model import RobotModel
 
 
@@ -38,26 +39,14 @@ def missing_names(description: RobotDescription, mjcf: Path) -> list[str]:
             problems.append(
                 f"actuator {actuator!r} for joint {joint!r} is not in the MJCF (set joints.{joint}.actuator)"
             )
-    refs = [
-        (f"effectors.{k}", getattr(description.effectors, k))
-        for k in ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
-    ]
-    for key, ref in refs:
+    for key, ref in frame_refs(description):
         if ref.site is not None and not has(mujoco.mjtObj.mjOBJ_SITE, ref.site):
-            problems.append(f"site {ref.site!r} ({key}) is not in the MJCF")
+            problems.append(f"site {ref.site!r} ({key}.site) is not in the MJCF")
         if ref.body is not None and not has(mujoco.mjtObj.mjOBJ_BODY, ref.body):
-            problems.append(f"body {ref.body!r} ({key}) is not in the MJCF")
-    for side in ("left", "right"):
-        site = getattr(description.feet, side).site
-        if not has(mujoco.mjtObj.mjOBJ_SITE, site):
-            problems.append(f"sole site {site!r} (feet.{side}.site) is not in the MJCF")
+            problems.append(f"body {ref.body!r} ({key}.body) is not in the MJCF")
     if not has(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body):
         problems.append(f"trunk body {description.trunk_body!r} (trunk_body) is not in the MJCF")
     imu = description.imu
-    if imu.site is not None and not has(mujoco.mjtObj.mjOBJ_SITE, imu.site):
-        problems.append(f"IMU site {imu.site!r} (imu.site) is not in the MJCF")
-    if imu.body is not None and not has(mujoco.mjtObj.mjOBJ_BODY, imu.body):
-        problems.append(f"IMU body {imu.body!r} (imu.body) is not in the MJCF")
     if imu.sensors is not None:
         for key in ("quat", "gyro", "acc"):
             name = getattr(imu.sensors, key)

@@ -38,15 +38,25 @@ class JointSpec(StrictModel):
 
 
 class FrameRef(StrictModel):
-    """A frame in the MJCF: a site (preferred) or a body."""
+    """A frame of the robot: a site of the MJCF, or a body with an offset in that body's frame
+    (``pos_m``; ``quat_wxyz`` where the frame's axes matter: a sole's z up, the gaze's x
+    forward), so frames need no edit of the MJCF."""
 
     site: str | None = None
     body: str | None = None
+    pos_m: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    quat_wxyz: tuple[float, float, float, float] = (1.0, 0.0, 0.0, 0.0)
 
     @pydantic.model_validator(mode="after")
     def _exactly_one(self) -> FrameRef:
         if (self.site is None) == (self.body is None):
             raise ValueError("give exactly one of 'site' or 'body'")
+        if self.site is not None and (self.pos_m != (0.0, 0.0, 0.0) or self.quat_wxyz != (1.0, 0.0, 0.0, 0.0)):
+            raise ValueError("an offset (pos_m, quat_wxyz) goes with 'body'; a site is already a frame")
+        if not all(math.isfinite(v) for v in (*self.pos_m, *self.quat_wxyz)):
+            raise ValueError("pos_m and quat_wxyz must be finite")
+        if not 0.5 < math.sqrt(sum(v * v for v in self.quat_wxyz)) < 2.0:
+            raise ValueError("quat_wxyz must be a unit quaternion [w, x, y, z]")
         return self
 
 
@@ -59,10 +69,10 @@ class Effectors(StrictModel):
     head: FrameRef
 
 
-class FootSpec(StrictModel):
-    """A sole: the site at the centre of the sole, on its bottom face, z up when flat."""
+class FootSpec(FrameRef):
+    """A sole: a frame at the centre of the sole's bottom face, z up when the foot is flat,
+    x toward the toes."""
 
-    site: str
     length_m: float = pydantic.Field(gt=0.01, le=0.5)
     width_m: float = pydantic.Field(gt=0.005, le=0.3)
 
@@ -78,19 +88,11 @@ class ImuSensors(StrictModel):
     acc: str
 
 
-class ImuSpec(StrictModel):
+class ImuSpec(FrameRef):
     """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
-    simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
+    simulator derives quaternion, gyro and accelerometer readings at the frame."""
 
-    site: str | None = None
-    body: str | None = None
     sensors: ImuSensors | None = None
-
-    @pydantic.model_validator(mode="after")
-    def _located(self) -> ImuSpec:
-        if (self.site is None) == (self.body is None):
-            raise ValueError("give exactly one of 'site' or 'body' for the IMU")
-        return self
 
 
 class RobotDescription(StrictModel):

@@ -16,6 +16,7 @@ import numpy as np
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
+from robot_idle.robot.frames import compile_with_frames, site_name
 
 
 @dataclass(frozen=True)
@@ -124,7 +125,12 @@ class RobotModel:
                 return Frame(mujoco.mjtObj.mjOBJ_SITE, need(mujoco.mjtObj.mjOBJ_SITE, ref.site, key), ref.site)
             if ref.body is None:
                 raise ModelError(f"{where}: {key}: give a site or a body")
-            return Frame(mujoco.mjtObj.mjOBJ_BODY, need(mujoco.mjtObj.mjOBJ_BODY, ref.body, key), ref.body)
+            need(mujoco.mjtObj.mjOBJ_BODY, ref.body, f"{key}.body")
+            # A body frame is the site robot/frames.py adds to the compiled model.
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name(key))
+            if sid < 0:
+                raise ModelError(f"{where}: {key}: the model was compiled without the description's frames")
+            return Frame(mujoco.mjtObj.mjOBJ_SITE, sid, ref.body)
 
         eff = description.effectors
         self.effector_frames: dict[str, Frame] = {
@@ -134,15 +140,10 @@ class RobotModel:
         self.feet: dict[Side, FootGeometry] = {}
         for side in Side:
             spec = getattr(description.feet, side.value)
-            site = Frame(
-                mujoco.mjtObj.mjOBJ_SITE,
-                need(mujoco.mjtObj.mjOBJ_SITE, spec.site, f"feet.{side.value}.site"),
-                spec.site,
-            )
-            self.feet[side] = FootGeometry(site, spec.length_m, spec.width_m)
+            self.feet[side] = FootGeometry(frame(spec, f"feet.{side.value}"), spec.length_m, spec.width_m)
 
         imu = description.imu
-        self.imu_frame = frame(FrameRef(site=imu.site, body=imu.body), "imu")
+        self.imu_frame = frame(imu, "imu")
         self.imu_sensor_adr: tuple[int, int, int] | None = None
         if imu.sensors is not None:
             adr = []
@@ -176,7 +177,7 @@ class RobotModel:
         if not mjcf.is_file():
             raise ModelError(f"{path}: mjcf: file not found: {mjcf}")
         try:
-            model = mujoco.MjModel.from_xml_path(str(mjcf))
+            model = compile_with_frames(mjcf, description)
         except ValueError as exc:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
             raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None

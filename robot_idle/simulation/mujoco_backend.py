@@ -15,6 +15,7 @@ import numpy as np
 
 from robot_idle.errors import BackendError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.frames import add_frame_sites
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock
@@ -93,7 +94,9 @@ class MujocoSim(Backend):
 
     def __init__(self, robot: RobotModel, terrain: Terrain | None = None, settings: SimSettings | None = None) -> None:
         self.settings = settings or SimSettings()
-        self.scene: ComposedScene = compose_scene(robot.mjcf_path, terrain or FlatGround())
+        self.scene: ComposedScene = compose_scene(
+            robot.mjcf_path, terrain or FlatGround(), lambda spec: add_frame_sites(spec, robot.description)
+        )
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         # Indices re-resolved on the composed model (the scene may add geoms and bodies).

@@ -7,6 +7,7 @@ beside a recording so any program reloads exactly the simulated model.
 from __future__ import annotations
 
 import abc
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -147,8 +148,11 @@ def _has_ground(spec: mujoco.MjSpec) -> bool:
     )
 
 
-def compose_scene(mjcf_path: Path, terrain: Terrain) -> ComposedScene:
-    """The robot's MJCF with ``terrain`` (unless the MJCF brings its own ground), light and sky."""
+def compose_scene(
+    mjcf_path: Path, terrain: Terrain, edit: Callable[[mujoco.MjSpec], None] | None = None
+) -> ComposedScene:
+    """The robot's MJCF, edited by ``edit`` (the description's frame sites), with ``terrain``
+    (unless the MJCF brings its own ground), light and sky."""
     try:
         spec = mujoco.MjSpec.from_file(str(mjcf_path))
     except ValueError as exc:
@@ -157,6 +161,8 @@ def compose_scene(mjcf_path: Path, terrain: Terrain) -> ComposedScene:
     base = mjcf_path.parent
     spec.meshdir = str((base / spec.meshdir).resolve()) if spec.meshdir else str(base.resolve())
     spec.texturedir = str((base / spec.texturedir).resolve()) if spec.texturedir else str(base.resolve())
+    if edit is not None:
+        edit(spec)
     if not _has_ground(spec):
         terrain.add_to(spec)
     spec.add_texture(
