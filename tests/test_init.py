@@ -1,0 +1,92 @@
+"""``robot-idle init``: a robot description drafted from an MJCF alone, every guess marked."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.cli import main
+from robot_idle.geometry.side import Side
+from robot_idle.robot.model import RobotModel
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+ROBOTS = Path(__file__).resolve().parent / "data" / "robots"
+
+
+def drafted(tmp_path: Path, name: str) -> Path:
+    """The fixture's MJCF copied to ``tmp_path`` with a description drafted beside it by the CLI."""
+    folder = tmp_path / name
+    shutil.copytree(ROBOTS / name, folder)
+    assert main(["init", str(folder / "robot.xml")]) == 0
+    return folder / "robot.yaml"
+
+
+def test_draft_of_a_model_without_sites_or_ranges(tmp_path: Path) -> None:
+    path = drafted(tmp_path, "kid_unlimited")
+    text = path.read_text()
+    robot = RobotModel.load(path)
+    assert robot.n_joints == 20
+    # Limits from the actuators' ctrlrange where the joints have none ...
+    i = robot.joint_index("LKnee")
+    assert (robot.lower_rad[i], robot.upper_rad[i]) == pytest.approx((-0.05, 2.3))
+    # ... and a marked guess where neither gives one.
+    head_line = next(line for line in text.splitlines() if line.strip().startswith("HeadYaw:"))
+    assert "GUESS" in head_line
+    # Knees bent the way each knee's own axis says (the right side's axes are mirrored).
+    left, right = robot.joint_index("LKnee"), robot.joint_index("RKnee")
+    assert robot.stance_rad[left] > 0.3 and robot.stance_rad[right] < -0.3
+    assert robot.imu_sensor_adr is None  # no sensors in the MJCF: derived by the simulator
+
+
+def test_soles_sit_under_the_lowest_geoms_level_and_forward(tmp_path: Path) -> None:
+    robot = RobotModel.load(drafted(tmp_path, "kid_unlimited"))
+    sim = MujocoSim(robot)  # placed in the stance on the ground by the sole frames
+    m, d = sim.model, sim.data
+    for side in Side:
+        pos, rot = sim.robot.feet[side].frame.pose(d)
+        assert abs(pos[2]) < 1e-6 and rot[2, 2] > 0.999  # on the ground, level
+        assert rot[0, 0] > 0.99  # x toward the toes although the foot body is turned a quarter turn
+        foot_body = sim.robot.feet[side].frame.body_id(m)
+        geoms = [g for g in range(m.ngeom) if m.geom_bodyid[g] == foot_body]
+        lowest = min(d.geom_xpos[g][2] - m.geom_size[g][2] for g in geoms)
+        assert abs(lowest) < 1e-4  # the sole geom's bottom face is the frame
+    foot = sim.robot.feet[Side.LEFT]
+    assert (foot.length_m, foot.width_m) == pytest.approx((0.13, 0.076))
+
+
+def test_keyframe_gives_the_stance(tmp_path: Path) -> None:
+    path = drafted(tmp_path, "own_floor")
+    robot = RobotModel.load(path)
+    model = mujoco.MjModel.from_xml_path(str(robot.mjcf_path))
+    key = model.key_qpos[0]
+    for name in ("knee_l", "hip_pitch_r", "elbow_l"):
+        j = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
+        assert robot.stance_rad[robot.joint_index(name)] == pytest.approx(key[model.jnt_qposadr[j]])
+    assert "keyframe 'stand'" in path.read_text()
+
+
+def test_arms_left_out_when_there_are_none(tmp_path: Path) -> None:
+    text = drafted(tmp_path, "legs_neck").read_text()
+    assert "# left_hand: no left arm found" in text and "# right_hand: no right arm found" in text
+    assert "sensors: {quat: body_quat, gyro: body_gyro, acc: body_acc}" in text
+
+
+def test_init_refuses_to_overwrite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    path = drafted(tmp_path, "kid_unlimited")
+    before = path.read_text()
+    assert main(["init", str(path.parent / "robot.xml")]) == 2
+    assert "--force" in capsys.readouterr().err
+    assert path.read_text() == before
+
+
+def test_drafted_humanoid_stands_without_edits(tmp_path: Path) -> None:
+    outcome = run_simulation(SimOptions(robot=str(drafted(tmp_path, "kid_unlimited")), seconds=8.0))
+    r = outcome.report
+    assert not r.fell and r.limit_violations == 0 and r.nan_events == 0
+    assert r.max_stance_slip_mm < 3.0
+    assert np.isfinite(r.min_trunk_height_m)
