@@ -26,7 +26,7 @@ from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.control.stand import StandController
 from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.pipeline.feedback import CoMFeedback, FeedbackSettings
-from robot_idle.pipeline.gestures.arm_geometry import shoulder_to_hand_at_stance
+from robot_idle.pipeline.gestures.arm_geometry import neck_joints, shoulder_to_hand_at_stance
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
 from robot_idle.pipeline.gestures.moods import MoodLibrary, default_moods_dir, default_settings_file, load_mood_library
@@ -64,7 +64,7 @@ class TickTrace:
 
 
 def gesture_limits_for(robot: RobotModel, nominal: NominalBody) -> GestureLimits:
-    head = [robot.joint_index(n) for n in robot.joint_names if n.startswith("head")]
+    head = list(neck_joints(robot))
     speed = float(np.min(robot.max_speed_rad_s[head])) if head else float(np.min(robot.max_speed_rad_s))
     # Stay well under the servos' no-load speed: a glance is quick, not a slam.
     left_arm, right_arm = shoulder_to_hand_at_stance(robot)  # hand gestures never stretch an arm past its stance

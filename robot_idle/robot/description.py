@@ -61,12 +61,16 @@ class FrameRef(StrictModel):
 
 
 class Effectors(StrictModel):
+    """The whole-body IK's frames. Feet and pelvis every standing robot has; a hand or the
+    head left out (or ``null``) says the robot has no such limb: the IK, the gestures and the
+    controller then use what exists."""
+
     left_foot: FrameRef
     right_foot: FrameRef
     pelvis: FrameRef
-    left_hand: FrameRef
-    right_hand: FrameRef
-    head: FrameRef
+    left_hand: FrameRef | None = None
+    right_hand: FrameRef | None = None
+    head: FrameRef | None = None
 
 
 class FootSpec(FrameRef):

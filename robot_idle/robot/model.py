@@ -133,10 +133,16 @@ class RobotModel:
             return Frame(mujoco.mjtObj.mjOBJ_SITE, sid, ref.body)
 
         eff = description.effectors
+        # A limb the robot lacks keeps a frame on the trunk, so every effector has a pose to
+        # report; `present_effectors` says which ones any task may ask something of.
+        trunk_frame = Frame(mujoco.mjtObj.mjOBJ_BODY, self.trunk_body_id, description.trunk_body)
         self.effector_frames: dict[str, Frame] = {
-            key: frame(getattr(eff, key), f"effectors.{key}")
+            key: trunk_frame if getattr(eff, key) is None else frame(getattr(eff, key), f"effectors.{key}")
             for key in ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
         }
+        self.present_effectors: frozenset[str] = frozenset(
+            key for key in self.effector_frames if getattr(eff, key) is not None
+        )
         self.feet: dict[Side, FootGeometry] = {}
         for side in Side:
             spec = getattr(description.feet, side.value)

@@ -143,7 +143,7 @@ class WholeBodyIK:
         key = (support, targets.left_hand_rot is not None, targets.right_hand_rot is not None)
         layout = self._layouts.get(key)
         if layout is None:
-            layout = self._layouts[key] = TaskLayout.build(*key, settings)
+            layout = self._layouts[key] = TaskLayout.build(*key, settings, self.robot.present_effectors)
         support_row = ROW[FOOT_OF_SIDE[support]]
         tick = TickTargets(targets, self._anchor, layout)
         q_tick = self._q
@@ -231,8 +231,9 @@ class WholeBodyIK:
         n = relative.shape[2]
         rows = relative.reshape(-1, n)[layout.jacobian_rows]
         los = errors.line_of_sight
-        gaze_rows = rows[-3:]
-        gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
+        if layout.gaze:
+            gaze_rows = rows[-3:]
+            gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
         weighted = rows * layout.row_weights[:, None]
         settings = self.settings
         target = (
@@ -243,11 +244,11 @@ class WholeBodyIK:
         )
         hessian = weighted.T @ weighted
         diagonal = hessian.diagonal().copy()
-        hessian.flat[:: n + 1] += self._regularisation + self._curvature_bound(errors)
+        hessian.flat[:: n + 1] += self._regularisation + self._curvature_bound(errors, layout)
         gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
         return hessian, gradient, diagonal
 
-    def _curvature_bound(self, errors: TaskErrors) -> np.ndarray:
+    def _curvature_bound(self, errors: TaskErrors, layout: TaskLayout) -> np.ndarray:
         """Per-joint damping on the arms and the neck standing in for the curvature that
         Gauss-Newton leaves out.
 
@@ -261,7 +262,10 @@ class WholeBodyIK:
         """
         clamp_p = self.settings.max_position_error_per_iteration_m
         clamp_o = self.settings.max_orientation_error_per_iteration_rad
-        left, right = errors.position_norm[2], errors.position_norm[3]
+        # A hand the robot lacks has no task, so no error.
+        names = layout.pos_names
+        left = errors.position_norm[names.index("left_hand")] if "left_hand" in names else 0.0
+        right = errors.position_norm[names.index("right_hand")] if "right_hand" in names else 0.0
         return (
             min(left, clamp_p) * self._hand_curvature[0]
             + min(right, clamp_p) * self._hand_curvature[1]

@@ -29,10 +29,12 @@ FARTHEST_TARGET_M = 1000.0
 
 @dataclass(frozen=True)
 class TaskLayout:
-    """Which task rows a tick has: fixed for a support side and the hand orientations asked for.
+    """Which task rows a tick has: fixed for a support side, the hand orientations asked for,
+    and the effectors the robot has (its description leaves out the limbs it lacks).
 
-    Position tasks: swing foot, pelvis, left hand, right hand. Orientation tasks: swing foot,
-    pelvis, and a hand when its target gives a rotation. The gaze: three rows (rank two).
+    Position tasks: swing foot, pelvis, and each hand the robot has. Orientation tasks: swing
+    foot, pelvis, and a hand when its target gives a rotation. The gaze, when the robot has a
+    head: three rows (rank two).
     """
 
     support: Side
@@ -47,11 +49,23 @@ class TaskLayout:
     pos_weights_sq: tuple[float, ...]
     rot_weights_sq: tuple[float, ...]
     gaze_weight_sq: float
+    gaze: bool  # a head to aim
 
     @classmethod
-    def build(cls, support: Side, left_rot: bool, right_rot: bool, settings: IKSettings) -> TaskLayout:
+    def build(
+        cls,
+        support: Side,
+        left_rot: bool,
+        right_rot: bool,
+        settings: IKSettings,
+        present: frozenset[str] = frozenset(EFFECTOR_NAMES),
+    ) -> TaskLayout:
         swing = FOOT_OF_SIDE[support.other]
-        pos_names = (swing, "pelvis", "left_hand", "right_hand")
+        hands = tuple(h for h in ("left_hand", "right_hand") if h in present)
+        left_rot = left_rot and "left_hand" in present
+        right_rot = right_rot and "right_hand" in present
+        gaze = "head" in present
+        pos_names = (swing, "pelvis") + hands
         weights_of = {
             swing: settings.swing_foot,
             "pelvis": settings.pelvis,
@@ -65,13 +79,15 @@ class TaskLayout:
             [
                 (6 * pos_rows[:, None] + np.arange(3)).ravel(),
                 (6 * rot_rows[:, None] + 3 + np.arange(3)).ravel(),
-                6 * HEAD_ROW + 3 + np.arange(3),
+                6 * HEAD_ROW + 3 + np.arange(3 if gaze else 0),
             ]
         )
         pos_weights = [weights_of[n].position_weight_per_m for n in pos_names]
         rot_weights = [weights_of[n].orientation_weight_per_rad for n in rot_names]
         gaze_weight = settings.head.direction_weight_per_rad
-        row_weights = np.concatenate([np.repeat(pos_weights, 3), np.repeat(rot_weights, 3), np.full(3, gaze_weight)])
+        row_weights = np.concatenate(
+            [np.repeat(pos_weights, 3), np.repeat(rot_weights, 3), np.full(3 if gaze else 0, gaze_weight)]
+        )
         return cls(
             support,
             left_rot,
@@ -84,7 +100,8 @@ class TaskLayout:
             row_weights,
             tuple(w * w for w in pos_weights),
             tuple(w * w for w in rot_weights),
-            gaze_weight * gaze_weight,
+            gaze_weight * gaze_weight if gaze else 0.0,
+            gaze,
         )
 
 
@@ -95,9 +112,13 @@ class TickTargets:
 
     def __init__(self, targets: IKTargets, anchor: Pose, layout: TaskLayout) -> None:
         rot_sw = anchor.rot.T
+        position_of = {
+            "pelvis": targets.pelvis.pos_m,
+            "left_hand": targets.left_hand_m,
+            "right_hand": targets.right_hand_m,
+        }
         offsets = (
-            np.array((targets.swing_foot.pos_m, targets.pelvis.pos_m, targets.left_hand_m, targets.right_hand_m))
-            - anchor.pos_m
+            np.array([targets.swing_foot.pos_m] + [position_of[name] for name in layout.pos_names[1:]]) - anchor.pos_m
         )
         if float(np.abs(offsets).max()) > FARTHEST_TARGET_M:
             scale = np.abs(offsets).max(axis=1)
@@ -108,12 +129,14 @@ class TickTargets:
         big = max(abs(gx), abs(gy), abs(gz))  # non-zero: checked; scaled first so squares cannot overflow
         gx, gy, gz = gx / big, gy / big, gz / big
         norm = math.sqrt(gx * gx + gy * gy + gz * gz)
-        # Columns 0-3: the position targets; 4: the gaze direction; 5: the world's up; all in
-        # the support frame. One matrix so that each iteration moves them to the trunk frame at once.
-        world = np.empty((3, 6))
-        world[:, :4] = offsets.T
-        world[:, 4] = (gx / norm, gy / norm, gz / norm)
-        world[:, 5] = (0.0, 0.0, 1.0)
+        # Columns: the position targets (one per position task); then the gaze direction and the
+        # world's up; all in the support frame. One matrix so that each iteration moves them to
+        # the trunk frame at once.
+        n = len(layout.pos_names)
+        world = np.empty((3, n + 2))
+        world[:, :n] = offsets.T
+        world[:, n] = (gx / norm, gy / norm, gz / norm)
+        world[:, n + 1] = (0.0, 0.0, 1.0)
         self.points_and_directions = rot_sw @ world
         rotations = [targets.swing_foot.rot, targets.pelvis.rot]
         if layout.left_rot:
@@ -135,7 +158,8 @@ class TaskErrors:
     def __init__(self, frames: TrunkFrames, tick: TickTargets, layout: TaskLayout, support_row: int) -> None:
         rot_ts = frames.rot[support_row]
         in_trunk = rot_ts @ tick.points_and_directions
-        self.position = in_trunk[:, :4].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
+        n = len(layout.pos_rows)
+        self.position = in_trunk[:, :n].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
         error_rots = (rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)
         rotation = np.empty((len(layout.rot_rows), 3))
         quat = np.empty(4)
@@ -144,8 +168,11 @@ class TaskErrors:
             mujoco.mju_quat2Vel(rotation[i], quat, 1.0)
         self.rotation = rotation
         self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
-        (gx, ux), (gy, uy), (gz, uz) = in_trunk[:, 4:].tolist()
-        self.gaze, self.gaze_norm = direction_error(self.line_of_sight.tolist(), [gx, gy, gz], [ux, uy, uz])
+        if layout.gaze:
+            (gx, ux), (gy, uy), (gz, uz) = in_trunk[:, n:].tolist()
+            self.gaze, self.gaze_norm = direction_error(self.line_of_sight.tolist(), [gx, gy, gz], [ux, uy, uz])
+        else:  # no head: nothing to aim
+            self.gaze, self.gaze_norm = [], 0.0
         self.position_norm = _norms(self.position.tolist())
         self.rotation_norm = _norms(rotation.tolist())
 
@@ -169,4 +196,4 @@ class TaskErrors:
         pos = self.position * np.minimum(1.0, max_p / np.maximum(self.position_norm, 1e-300))[:, None]
         rot = self.rotation * np.minimum(1.0, max_o / np.maximum(self.rotation_norm, 1e-300))[:, None]
         k = min(1.0, max_o / max(self.gaze_norm, 1e-300))
-        return np.concatenate((pos.ravel(), rot.ravel(), (self.gaze[0] * k, self.gaze[1] * k, self.gaze[2] * k)))
+        return np.concatenate((pos.ravel(), rot.ravel(), [g * k for g in self.gaze]))
