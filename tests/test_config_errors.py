@@ -125,7 +125,7 @@ def test_limits_outside_mjcf_range(tmp_path: Path) -> None:
             "l_knee:           {servo: XM430-W350}", "l_knee: {servo: XM430-W350, limits_rad: [0.0, 3.0]}"
         ),
     )
-    with pytest.raises(ModelError, match="outside the MJCF range"):
+    with pytest.raises(ModelError, match="outside the MJCF joint range"):
         RobotModel.load(path)
 
 
@@ -155,10 +155,12 @@ def test_unlimited_joint_needs_limits(tmp_path: Path) -> None:
             'name="head_pan" class="xl430" axis="0 0 1" range="-1.4 1.4"',
             'name="head_pan" class="xl430" axis="0 0 1" limited="false"',
         )
+        # Without a ctrlrange either: an actuator's ctrlrange alone would give the limits.
+        .replace('joint="head_pan" class="xl430" ctrlrange="-1.4 1.4"', 'joint="head_pan" class="xl430"')
     )
     (tmp_path / "humanoid.xml").write_text(xml)
     path = write(tmp_path, "robot.yaml", ROBOT_YAML)
-    with pytest.raises(ModelError, match="head_pan.*unlimited; give limits_rad"):
+    with pytest.raises(ModelError, match="head_pan: the MJCF joint is unlimited.*fix: give limits_rad"):
         RobotModel.load(path)
     fixed = write(
         tmp_path,

@@ -6,14 +6,11 @@ import argparse
 import importlib
 from pathlib import Path
 
-import mujoco
 import numpy as np
 
-from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.description import RobotDescription, load_robot
-from robot_idle.robot.frames import frame_refs
 from robot_idle.robot.model import RobotModel
+from robot_idle.robot.validate import check_robot
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -23,48 +20,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.set_defaults(func=run)
 
 
-def missing_names(description: RobotDescription, mjcf: Path) -> list[str]:
-    """Every name the description uses that the MJCF lacks, as sentences."""
-    model = mujoco.MjModel.from_xml_path(str(mjcf))
-    problems: list[str] = []
-
-    def has(kind: mujoco.mjtObj, name: str) -> bool:
-        return mujoco.mj_name2id(model, kind, name) >= 0
-
-    for joint, spec in description.joints.items():
-        if not has(mujoco.mjtObj.mjOBJ_JOINT, joint):
-            problems.append(f"joint {joint!r} (joints.{joint}) is not in the MJCF")
-        actuator = spec.actuator or joint
-        if not has(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator):
-            problems.append(
-                f"actuator {actuator!r} for joint {joint!r} is not in the MJCF (set joints.{joint}.actuator)"
-            )
-    for key, ref in frame_refs(description):
-        if ref.site is not None and not has(mujoco.mjtObj.mjOBJ_SITE, ref.site):
-            problems.append(f"site {ref.site!r} ({key}.site) is not in the MJCF")
-        if ref.body is not None and not has(mujoco.mjtObj.mjOBJ_BODY, ref.body):
-            problems.append(f"body {ref.body!r} ({key}.body) is not in the MJCF")
-    if not has(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body):
-        problems.append(f"trunk body {description.trunk_body!r} (trunk_body) is not in the MJCF")
-    imu = description.imu
-    if imu.sensors is not None:
-        for key in ("quat", "gyro", "acc"):
-            name = getattr(imu.sensors, key)
-            if not has(mujoco.mjtObj.mjOBJ_SENSOR, name):
-                problems.append(f"IMU sensor {name!r} (imu.sensors.{key}) is not in the MJCF")
-    return problems
-
-
 def run(args: argparse.Namespace) -> int:
-    description, path = load_robot(args.robot)
-    mjcf = (path.parent / description.mjcf).resolve()
-    if not mjcf.is_file():
-        raise ConfigError(str(path), "mjcf", f"file not found: {mjcf}")
-    problems = missing_names(description, mjcf)
+    path, problems = check_robot(args.robot)
     if problems:
+        # Everything sim and run would refuse, all at once (robot/validate.py).
         print(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}:")
         for problem in problems:
-            print(f"  - {problem}")
+            print(f"  - {problem.line()}")
         return 2
     robot = RobotModel.load(path)
     print(f"{path}: robot {robot.name!r} OK")
@@ -76,7 +38,8 @@ def run(args: argparse.Namespace) -> int:
             f"stance {robot.stance_rad[i]:+.2f}  max {robot.max_speed_rad_s[i]:.1f} rad/s"
         )
     for key, frame in robot.effector_frames.items():
-        print(f"  effector {key:<10} -> {frame.name}")
+        shown = frame.name if key in robot.present_effectors else "none (the robot has no such limb)"
+        print(f"  effector {key:<10} -> {shown}")
     for side in Side:
         foot = robot.feet[side]
         print(f"  {side.value} sole {foot.frame.name}: {foot.length_m * 1000:.0f} x {foot.width_m * 1000:.0f} mm")

@@ -56,6 +56,16 @@ def _key_path(loc: tuple[Any, ...]) -> str:
     return "".join(parts)
 
 
+def key_path(loc: tuple[Any, ...]) -> str:
+    """A validation location as the dotted key path users write (``joints.l_knee.limits_rad``)."""
+    return _key_path(loc)
+
+
+def allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
+    """The keys valid beside the last element of ``loc`` in ``model``."""
+    return _allowed_keys(model, loc)
+
+
 def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
     """The keys valid beside the last element of ``loc``, walking nested models (None if unknown)."""
     current: Any = model
@@ -81,11 +91,13 @@ def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list
     return None
 
 
-def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None = None) -> str:
+def describe_validation_error(error: Any, model: type[pydantic.BaseModel] | None = None) -> str:
+    """One validation error in the project's words (no validation-library internals)."""
     kind = error.get("type", "")
     value = error.get("input")
+    loc = tuple(error.get("loc", ()))
     if kind == "extra_forbidden":
-        allowed = _allowed_keys(model, tuple(error.get("loc", ()))) if model is not None else None
+        allowed = _allowed_keys(model, loc) if model is not None else None
         if allowed:
             return f"unknown key; valid keys here: {', '.join(allowed)}"
         return "unknown key (check its spelling against docs/config.md)"
@@ -94,17 +106,26 @@ def _describe(error: dict[str, Any], model: type[pydantic.BaseModel] | None = No
     shown = repr(value)
     if len(shown) > 60:
         shown = shown[:57] + "..."
+    if kind in ("model_type", "model_attributes_type", "dict_type"):
+        inner = _allowed_keys(model, loc + ("?",)) if model is not None else None
+        keys = f" with keys from: {', '.join(inner)}" if inner else ""
+        return f"bad value {shown}: expected a mapping{keys}"
     message = str(error.get("msg", "invalid value"))
+    # pydantic's phrasing, turned into the project's: "Value error, x" -> "x", "Input should be" -> "must be".
+    message = message.removeprefix("Value error, ").replace("Input should be", "must be")
+    if isinstance(value, dict):  # a check across a whole section: the message names what is wrong
+        return message
     return f"bad value {shown}: {message}"
 
 
 def config_error_from_validation(
     file: str, exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None
 ) -> ConfigError:
-    """The first validation problem as a one-line ConfigError (more are counted)."""
-    errors = exc.errors()
+    """The first validation problem as a one-line ConfigError (more are counted). Unknown keys
+    come first: a misspelt key is usually why a required one is missing."""
+    errors = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")
     first = errors[0]
-    message = _describe(first, model)
+    message = describe_validation_error(first, model)
     if len(errors) > 1:
         message += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
     return ConfigError(file, _key_path(tuple(first.get("loc", ()))), message)

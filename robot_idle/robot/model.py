@@ -15,8 +15,9 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
-from robot_idle.robot.frames import compile_with_frames, site_name
+from robot_idle.robot.description import FrameRef, RobotDescription, resolve_robot_path
+from robot_idle.robot.frames import site_name
+from robot_idle.robot.validate import Problem, compile_robot, joint_limits, load_description, model_problems, summary
 
 
 @dataclass(frozen=True)
@@ -53,6 +54,10 @@ class RobotModel:
         self.mjcf_path = (description_path.parent / description.mjcf).resolve()
         self.model = model
         where = str(description_path)
+        # Refuse exactly what `robot-idle check` refuses, naming the first problem.
+        problems = model_problems(description, model)
+        if problems:
+            raise ModelError(summary(where, problems))
 
         def need(kind: mujoco.mjtObj, name: str, key: str) -> int:
             idx = mujoco.mj_name2id(model, kind, name)
@@ -93,21 +98,10 @@ class RobotModel:
                     f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}"
                 )
             self.actuator_ids[i] = aid
-            mj_limited = bool(model.jnt_limited[jid])
-            mj_range = model.jnt_range[jid]
-            if spec.limits_rad is not None:
-                lo, hi = spec.limits_rad
-                if mj_limited and (lo < mj_range[0] - 1e-9 or hi > mj_range[1] + 1e-9):
-                    raise ModelError(
-                        f"{where}: joints.{name}.limits_rad: [{lo}, {hi}] lies outside the MJCF range "
-                        f"[{mj_range[0]:.4g}, {mj_range[1]:.4g}]"
-                    )
-            elif mj_limited:
-                lo, hi = float(mj_range[0]), float(mj_range[1])
-            else:
-                raise ModelError(
-                    f"{where}: joints.{name}: the MJCF joint is unlimited; give limits_rad: [lower, upper] for it"
-                )
+            limits = joint_limits(model, jid, aid, spec.limits_rad)
+            if isinstance(limits, Problem):  # model_problems above has refused this already
+                raise ModelError(f"{where}: joints.{name}{limits.key}: {limits.message}")
+            lo, hi = limits
             lower[i], upper[i] = lo, hi
             servo = description.servos[spec.servo]
             speed[i] = servo.no_load_speed_rad_s
@@ -178,15 +172,11 @@ class RobotModel:
     @classmethod
     def load(cls, name_or_path: str | Path) -> RobotModel:
         """Load a robot by shipped name or path to its YAML."""
-        description, path = load_robot(name_or_path)
-        mjcf = (path.parent / description.mjcf).resolve()
-        if not mjcf.is_file():
-            raise ModelError(f"{path}: mjcf: file not found: {mjcf}")
-        try:
-            model = compile_with_frames(mjcf, description)
-        except ValueError as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
-            raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None
+        path = resolve_robot_path(name_or_path)
+        description = load_description(path)
+        model = compile_robot(path, description)
+        if isinstance(model, Problem):
+            raise ModelError(summary(str(path), [model]))
         return cls(description, path, model)
 
     @property

@@ -1,0 +1,416 @@
+"""Everything wrong with a robot description and its MJCF, all at once, each with its fix.
+
+``robot-idle check`` prints every problem found here; ``RobotModel`` (and so ``sim`` and
+``run``) refuses the same problems, naming the first and counting the rest, so check never
+passes a robot that sim would refuse. Messages speak of the description's keys and the
+MJCF's names, never of the validation library's internals.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import mujoco
+import pydantic
+
+from robot_idle.config.loader import allowed_keys, describe_validation_error, key_path, read_yaml
+from robot_idle.errors import ConfigError
+from robot_idle.robot.description import RobotDescription, resolve_robot_path
+from robot_idle.robot.frames import compile_with_frames, frame_refs, site_name
+
+_HINGE_OR_SLIDE = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+_SENSOR_KINDS = {
+    "quat": int(mujoco.mjtSensor.mjSENS_FRAMEQUAT),
+    "gyro": int(mujoco.mjtSensor.mjSENS_GYRO),
+    "acc": int(mujoco.mjtSensor.mjSENS_ACCELEROMETER),
+}
+# A sole frame whose z axis is farther than this from up at the stance cannot be set flat.
+SOLE_TILT_MAX_RAD = math.radians(10.0)
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One thing wrong: where (a description key), what, and how to fix it."""
+
+    key: str
+    message: str
+    fix: str
+
+    def line(self) -> str:
+        where = f"{self.key}: " if self.key else ""
+        return f"{where}{self.message}; fix: {self.fix}"
+
+
+def summary(file: str, problems: list[Problem]) -> str:
+    """One line for sim and run: the first problem, and how many more check lists."""
+    more = len(problems) - 1
+    tail = f" (and {more} more: robot-idle check {file} lists them all)" if more else ""
+    return f"{file}: {problems[0].line()}{tail}"
+
+
+def schema_problems(data: Any, path: Path) -> tuple[RobotDescription | None, list[Problem]]:
+    """The description validated, or every schema problem (unknown keys first: a typo often
+    explains a missing key)."""
+    if not isinstance(data, dict):
+        return None, [Problem("", "the file holds no mapping of keys", "start from sim/default/robot.yaml")]
+    try:
+        return RobotDescription.model_validate(data), []
+    except pydantic.ValidationError as exc:
+        errors = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")
+        problems = []
+        for error in errors:
+            loc = tuple(error.get("loc", ()))
+            message = describe_validation_error(error, RobotDescription)
+            fix = "correct the value (sim/default/robot.yaml is a complete example)"
+            if error.get("type") == "extra_forbidden":
+                fix = _typo_fix(loc, data)
+            elif error.get("type") == "missing":
+                fix = f"add {loc[-1]!r}" if loc else fix
+            problems.append(Problem(key_path(loc), message, fix))
+        return None, problems
+
+
+def _typo_fix(loc: tuple[Any, ...], data: Any) -> str:
+    allowed = allowed_keys(RobotDescription, loc) or []
+    close = difflib.get_close_matches(str(loc[-1]), allowed, n=1, cutoff=0.6)
+    return f"rename it to {close[0]!r}" if close else "remove it"
+
+
+def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list[Problem]:
+    """Every way ``description`` and the compiled ``model`` disagree (model compiled with the
+    description's frames, robot/frames.py)."""
+    problems: list[Problem] = []
+    add = problems.append
+
+    def name_of(kind: mujoco.mjtObj, idx: int) -> str:
+        return mujoco.mj_id2name(model, kind, idx) or f"#{idx}"
+
+    def find(kind: mujoco.mjtObj, name: str) -> int:
+        return mujoco.mj_name2id(model, kind, name)
+
+    def names(kind: mujoco.mjtObj, count: int) -> list[str]:
+        return [n for n in (mujoco.mj_id2name(model, kind, i) for i in range(count)) if n]
+
+    def suggest(name: str, kind: mujoco.mjtObj, count: int, what: str) -> str:
+        close = difflib.get_close_matches(name, names(kind, count), n=1, cutoff=0.6)
+        return f"did you mean {close[0]!r}?" if close else f"name one of the MJCF's {what}"
+
+    joint_ids: dict[str, int] = {}
+    used_actuators: dict[int, str] = {}
+    for joint, spec in description.joints.items():
+        key = f"joints.{joint}"
+        jid = find(mujoco.mjtObj.mjOBJ_JOINT, joint)
+        if jid < 0:
+            add(
+                Problem(
+                    key,
+                    f"the MJCF has no joint {joint!r}",
+                    suggest(joint, mujoco.mjtObj.mjOBJ_JOINT, model.njnt, "joints"),
+                )
+            )
+            continue
+        if int(model.jnt_type[jid]) not in _HINGE_OR_SLIDE:
+            add(Problem(key, "is not a hinge or slide joint (a servo drives one axis)", "list only the servo joints"))
+            continue
+        joint_ids[joint] = jid
+        actuator = spec.actuator or joint
+        aid = find(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator)
+        if aid < 0:
+            add(
+                Problem(
+                    f"{key}.actuator",
+                    f"the MJCF has no actuator {actuator!r}",
+                    f"set joints.{joint}.actuator ({suggest(actuator, mujoco.mjtObj.mjOBJ_ACTUATOR, model.nu, 'actuators')})",
+                )
+            )
+            continue
+        if (
+            int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT)
+            or int(model.actuator_trnid[aid, 0]) != jid
+        ):
+            driven = name_of(mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[aid, 0]))
+            add(
+                Problem(
+                    f"{key}.actuator",
+                    f"actuator {actuator!r} drives {driven!r}, not {joint!r}",
+                    "name the actuator of this joint",
+                )
+            )
+            continue
+        if (
+            int(model.actuator_biastype[aid]) != int(mujoco.mjtBias.mjBIAS_AFFINE)
+            or model.actuator_biasprm[aid, 1] >= 0
+        ):
+            add(
+                Problem(
+                    f"{key}.actuator",
+                    f"actuator {actuator!r} is not a position actuator",
+                    "model the servo as <position kp=...>",
+                )
+            )
+        if aid in used_actuators:
+            add(
+                Problem(
+                    f"{key}.actuator",
+                    f"actuator {actuator!r} is already used by {used_actuators[aid]!r}",
+                    "give each joint its own actuator",
+                )
+            )
+        used_actuators[aid] = joint
+        limits = joint_limits(model, jid, aid, spec.limits_rad)
+        if isinstance(limits, Problem):
+            add(Problem(f"{key}{limits.key}", limits.message, limits.fix))
+            continue
+        value = description.stance_rad.get(joint)
+        if value is not None and not limits[0] <= value <= limits[1]:
+            add(
+                Problem(
+                    f"stance_rad.{joint}",
+                    f"{value:.4g} is outside the joint's limits [{limits[0]:.4g}, {limits[1]:.4g}]",
+                    "bring the stance inside the limits",
+                )
+            )
+
+    trunk = find(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body)
+    if trunk < 0:
+        add(
+            Problem(
+                "trunk_body",
+                f"the MJCF has no body {description.trunk_body!r}",
+                suggest(description.trunk_body, mujoco.mjtObj.mjOBJ_BODY, model.nbody, "bodies"),
+            )
+        )
+    elif not any(
+        int(model.jnt_type[j]) == int(mujoco.mjtJoint.mjJNT_FREE) and int(model.jnt_bodyid[j]) == trunk
+        for j in range(model.njnt)
+    ):
+        add(
+            Problem(
+                "trunk_body",
+                f"body {description.trunk_body!r} has no free joint",
+                "name the body carrying <freejoint/> (the floating base)",
+            )
+        )
+
+    frame_bodies: dict[str, int] = {}
+    for key, ref in frame_refs(description):
+        if ref.site is not None:
+            sid = find(mujoco.mjtObj.mjOBJ_SITE, ref.site)
+            if sid < 0:
+                add(
+                    Problem(
+                        f"{key}.site",
+                        f"the MJCF has no site {ref.site!r}",
+                        f"give a body and an offset instead ({key}: {{body: NAME, pos_m: [x, y, z]}}), or {suggest(ref.site, mujoco.mjtObj.mjOBJ_SITE, model.nsite, 'sites')}",
+                    )
+                )
+                continue
+            frame_bodies[key] = int(model.site_bodyid[sid])
+        elif ref.body is not None:
+            bid = find(mujoco.mjtObj.mjOBJ_BODY, ref.body)
+            if bid < 0:
+                add(
+                    Problem(
+                        f"{key}.body",
+                        f"the MJCF has no body {ref.body!r}",
+                        suggest(ref.body, mujoco.mjtObj.mjOBJ_BODY, model.nbody, "bodies"),
+                    )
+                )
+                continue
+            if find(mujoco.mjtObj.mjOBJ_SITE, site_name(key)) >= 0:
+                frame_bodies[key] = bid
+
+    imu = description.imu
+    if imu.sensors is not None:
+        for kind, expected in _SENSOR_KINDS.items():
+            name = getattr(imu.sensors, kind)
+            sid = find(mujoco.mjtObj.mjOBJ_SENSOR, name)
+            if sid < 0:
+                add(
+                    Problem(
+                        f"imu.sensors.{kind}",
+                        f"the MJCF has no sensor {name!r}",
+                        "name the MJCF's sensor, or leave out imu.sensors and the simulator derives them",
+                    )
+                )
+            elif int(model.sensor_type[sid]) != expected:
+                label = {"quat": "framequat", "gyro": "gyro", "acc": "accelerometer"}[kind]
+                add(
+                    Problem(
+                        f"imu.sensors.{kind}", f"sensor {name!r} is not a {label} sensor", f"name the MJCF's {label}"
+                    )
+                )
+
+    trunk_floats = trunk >= 0 and not any(p.key == "trunk_body" for p in problems)
+    if trunk_floats:  # limbs hang from the trunk: with no trunk, every limb would be reported too
+        problems.extend(_limb_problems(description, model, trunk, frame_bodies, joint_ids))
+    if not problems and trunk_floats:
+        problems.extend(_stance_problems(description, model, trunk, joint_ids))
+    return problems
+
+
+def joint_limits(
+    model: mujoco.MjModel, jid: int, aid: int, given: tuple[float, float] | None
+) -> tuple[float, float] | Problem:
+    """A joint's limits: ``limits_rad`` if given, else the MJCF's range narrowed by the actuator's
+    ctrlrange; a Problem (key suffix, message, fix) when there are none or they disagree."""
+    rng = (float(model.jnt_range[jid, 0]), float(model.jnt_range[jid, 1])) if model.jnt_limited[jid] else None
+    ctrl = None
+    if model.actuator_ctrllimited[aid] and model.actuator_gear[aid, 0] == 1.0:
+        ctrl = (float(model.actuator_ctrlrange[aid, 0]), float(model.actuator_ctrlrange[aid, 1]))
+    if given is not None:
+        lo, hi = given
+        for label, widen, bounds in (
+            ("the MJCF joint range", "the joint's range", rng),
+            ("the actuator's ctrlrange", "the actuator's ctrlrange", ctrl),
+        ):
+            if bounds is not None and (lo < bounds[0] - 1e-9 or hi > bounds[1] + 1e-9):
+                return Problem(
+                    ".limits_rad",
+                    f"[{lo:.4g}, {hi:.4g}] lies outside {label} [{bounds[0]:.4g}, {bounds[1]:.4g}]",
+                    f"give limits within [{bounds[0]:.4g}, {bounds[1]:.4g}], or widen {widen} in the MJCF",
+                )
+        return lo, hi
+    if rng is None and ctrl is None:
+        return Problem(
+            "",
+            "the MJCF joint is unlimited and its actuator has no ctrlrange",
+            "give limits_rad: [lower, upper] (measured on the robot, docs/new-robot.md)",
+        )
+    lo, hi = (
+        max((b[0] for b in (rng, ctrl) if b), default=-math.inf),
+        min((b[1] for b in (rng, ctrl) if b), default=math.inf),
+    )
+    if lo >= hi:
+        return Problem(
+            "", "the joint range and the actuator's ctrlrange do not overlap", "fix the MJCF, or give limits_rad"
+        )
+    return lo, hi
+
+
+def _ancestors(model: mujoco.MjModel, body: int, stop: int) -> list[int]:
+    chain = []
+    while body != stop and body > 0:
+        chain.append(body)
+        body = int(model.body_parentid[body])
+    return chain if body == stop else []
+
+
+def _limb_problems(
+    description: RobotDescription,
+    model: mujoco.MjModel,
+    trunk: int,
+    frame_bodies: dict[str, int],
+    joint_ids: dict[str, int],
+) -> list[Problem]:
+    """Every effector other than the pelvis needs a listed joint between it and the trunk; the
+    pelvis must ride on the trunk."""
+    problems = []
+    listed = set(joint_ids.values())
+    for key, body in frame_bodies.items():
+        if key == "imu" or key == "effectors.pelvis":
+            if body != trunk and key == "effectors.pelvis":
+                problems.append(
+                    Problem(key, "is not on the trunk body", f"put the pelvis frame on {description.trunk_body!r}")
+                )
+            continue
+        chain = _ancestors(model, body, trunk)
+        if body == trunk or not chain:
+            problems.append(
+                Problem(
+                    key,
+                    "has no joint between it and the trunk",
+                    "put it on the limb's end body, or leave it out if the robot has no such limb",
+                )
+            )
+            continue
+        joints = {
+            j
+            for b in chain
+            for j in range(int(model.body_jntadr[b]), int(model.body_jntadr[b]) + int(model.body_jntnum[b]))
+        }
+        if not joints & listed:
+            problems.append(
+                Problem(key, "no joint listed under 'joints' moves it", "list the joints of its limb under 'joints'")
+            )
+    return problems
+
+
+def _stance_problems(
+    description: RobotDescription, model: mujoco.MjModel, trunk: int, joint_ids: dict[str, int]
+) -> list[Problem]:
+    """With the robot in its stance: soles level, the left sole on the left."""
+    data = mujoco.MjData(model)
+    for joint, value in description.stance_rad.items():
+        if joint in joint_ids:
+            data.qpos[model.jnt_qposadr[joint_ids[joint]]] = value
+    mujoco.mj_kinematics(model, data)
+    problems = []
+    trunk_rot = data.xmat[trunk].reshape(3, 3)
+    where = {}
+    for side in ("left", "right"):
+        key = f"feet.{side}"
+        ref = getattr(description.feet, side)
+        sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, ref.site if ref.site is not None else site_name(key))
+        if sid < 0:
+            continue
+        rot = trunk_rot.T @ data.site_xmat[sid].reshape(3, 3)
+        tilt = math.acos(max(-1.0, min(1.0, float(rot[2, 2]))))
+        if tilt > SOLE_TILT_MAX_RAD:
+            problems.append(
+                Problem(
+                    key,
+                    f"the sole frame's z axis is {math.degrees(tilt):.0f} deg from the trunk's up at the stance",
+                    "turn the frame (quat_wxyz) so z points up out of the sole",
+                )
+            )
+        where[side] = trunk_rot.T @ (data.site_xpos[sid] - data.xpos[trunk])
+    if len(where) == 2 and where["left"][1] <= where["right"][1]:
+        problems.append(
+            Problem("feet", "feet.left is not left of feet.right (+y is left)", "swap the left and right frames")
+        )
+    return problems
+
+
+def compile_robot(path: Path, description: RobotDescription) -> mujoco.MjModel | Problem:
+    """The description's MJCF compiled with its frames, or the Problem that prevents it."""
+    mjcf = (path.parent / description.mjcf).resolve()
+    if not mjcf.is_file():
+        return Problem("mjcf", f"file not found: {mjcf}", "give the MJCF's path relative to this file")
+    try:
+        return compile_with_frames(mjcf, description)
+    except ValueError as exc:
+        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
+        return Problem(
+            "mjcf", f"MuJoCo cannot load {mjcf.name}: {first}", "fix the MJCF (MuJoCo's simulate shows where)"
+        )
+
+
+def load_description(path: Path) -> RobotDescription:
+    """The validated description; a ConfigError in check's words (first problem, the rest counted)."""
+    description, problems = schema_problems(read_yaml(path), path)
+    if description is None:
+        first, more = problems[0], len(problems) - 1
+        tail = f" (and {more} more: robot-idle check {path} lists them all)" if more else ""
+        raise ConfigError(str(path), first.key, f"{first.message}; fix: {first.fix}{tail}")
+    return description
+
+
+def check_robot(name_or_path: str | Path) -> tuple[Path, list[Problem]]:
+    """The description's path and every problem with it and its MJCF (none: the robot runs)."""
+    path = resolve_robot_path(name_or_path)
+    try:
+        data = read_yaml(path)
+    except ConfigError as exc:
+        return path, [Problem(exc.key, exc.message, "fix the file's YAML")]
+    description, problems = schema_problems(data, path)
+    if description is None:
+        return path, problems
+    model = compile_robot(path, description)
+    if isinstance(model, Problem):
+        return path, [model]
+    return path, model_problems(description, model)
