@@ -22,6 +22,7 @@ from robot_idle.runtime.behaviour import Behaviour, HoldStance
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.runtime.safety import SafetyFilter
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
+from robot_idle.simulation.render import VideoSettings
 from robot_idle.simulation.scene import make_terrain
 from robot_idle.simulation.telemetry import Recorder, RunMonitor, RunReport, VideoObserver, build_report
 
@@ -52,12 +53,13 @@ class SimOptions:
     robot: str = "default"
     seconds: float = 5.0
     seed: int = 0
-    terrain: str = "flat"
+    terrain: str | None = None  # None: the MJCF's own floor if it has one, else flat
     behaviour: str = "alive"
     mood: str | None = None
     settings_path: Path | None = None
     pushes: tuple[Push, ...] = ()
     video: Path | None = None
+    video_settings: VideoSettings = field(default_factory=VideoSettings)
     record: Path | None = None
     report: Path | None = None
 
@@ -159,7 +161,11 @@ def run_simulation(
     recorder = Recorder(sim) if options.record is not None else None
     if recorder is not None:
         observers.append(recorder)
-    video = VideoObserver(sim, options.video, options.seconds) if options.video is not None else None
+    video = (
+        VideoObserver(sim, options.video, options.seconds, options.video_settings)
+        if options.video is not None
+        else None
+    )
     if video is not None:
         observers.append(video)
     observers.extend(extra_observers)
@@ -186,13 +192,15 @@ def run_simulation(
     extra = {
         "behaviour": options.behaviour,
         "mood": getattr(behaviour, "mood", None),
-        "terrain": options.terrain,
+        "terrain": sim.scene.ground,  # what was simulated, not what was asked
         "seed": options.seed,
         "real_time_factor": round(simulated / wall, 2) if wall > 0 else None,
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()},
         "held_ticks": stats.held_ticks,
         "pushes": [p.__dict__ for p in options.pushes],
     }
+    if video is not None:
+        extra["video"] = video.summary()
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
     if options.report is not None:
         report.save(options.report)

@@ -12,6 +12,7 @@ from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simu
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.simulation.render import TRACKING_CAMERA, VideoSettings
 from robot_idle.simulation.scene import TERRAINS
 from robot_idle.simulation.telemetry import RealTimePacing
 
@@ -32,7 +33,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--headless", action="store_true", help="no viewer window")
     p.add_argument("--seed", type=int, default=0, help="seed of everything random (terrain, gestures, noise)")
-    p.add_argument("--terrain", default="flat", choices=sorted(TERRAINS), help="ground to stand on")
+    p.add_argument(
+        "--terrain",
+        default=None,
+        choices=sorted(TERRAINS),
+        help="ground to stand on, replacing any floor the MJCF has (default: the MJCF's own floor, else flat)",
+    )
     p.add_argument("--behaviour", default=_default_behaviour(), choices=sorted(BEHAVIOURS), help="what the robot does")
     p.add_argument(
         "--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml; default: configs/gestures.yaml's)"
@@ -53,6 +59,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="pace a headless run to the wall clock (for live tuning without a viewer)",
     )
     p.add_argument("--video", type=Path, default=None, help="write an MP4 (offscreen rendering)")
+    p.add_argument("--resolution", default="640x480", metavar="WxH", help="video frame size (default 640x480)")
+    p.add_argument("--fps", type=int, default=30, help="video frames per second of simulated time (default 30)")
+    p.add_argument(
+        "--camera",
+        default=TRACKING_CAMERA,
+        help=f"video camera: {TRACKING_CAMERA!r} follows the trunk (default), or the name of a camera in the MJCF",
+    )
     p.add_argument("--record", type=Path, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)")
     p.add_argument("--report", type=Path, default=None, help="write a JSON report")
     p.set_defaults(func=run)
@@ -92,6 +105,7 @@ def run(args: argparse.Namespace) -> int:
         settings_path=args.config,
         pushes=pushes,
         video=args.video,
+        video_settings=VideoSettings(*VideoSettings.parse_resolution(args.resolution), args.fps, args.camera),
         record=args.record,
         report=args.report,
     )
@@ -106,8 +120,15 @@ def run(args: argparse.Namespace) -> int:
         f"{state}; min trunk height {r.min_trunk_height_m:.3f} m, max stance slip {r.max_stance_slip_mm:.2f} mm, "
         f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us"
     )
+    print(f"  ground: {r.extra.get('terrain')}")
     for kind, path in outcome.outputs.items():
         print(f"  {kind}: {path}")
+    video = r.extra.get("video")
+    if video:
+        print(
+            f"  video: {video['frames']} frames at {video['resolution']}, camera {video['camera']}, "
+            f"rendered in {video['render_s']:.1f} s ({video['frames_per_s']} frames/s)"
+        )
     return 1 if r.fell or r.limit_violations else 0
 
 

@@ -20,7 +20,7 @@ from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock
 from robot_idle.runtime.measured import ImuReading, Measured
-from robot_idle.simulation.scene import ComposedScene, FlatGround, Terrain, compose_scene
+from robot_idle.simulation.scene import ComposedScene, Terrain, compose_scene
 
 GRAVITY_M_S2 = 9.81
 
@@ -95,7 +95,7 @@ class MujocoSim(Backend):
     def __init__(self, robot: RobotModel, terrain: Terrain | None = None, settings: SimSettings | None = None) -> None:
         self.settings = settings or SimSettings()
         self.scene: ComposedScene = compose_scene(
-            robot.mjcf_path, terrain or FlatGround(), lambda spec: add_frame_sites(spec, robot.description)
+            robot.mjcf_path, terrain, lambda spec: add_frame_sites(spec, robot.description)
         )
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)

@@ -23,8 +23,63 @@ class CameraView:
     height_offset_m: float = -0.04
 
 
+TRACKING_CAMERA = "track"
+# The offscreen framebuffer every composed scene asks for (simulation/scene.py): the largest frame.
+MAX_WIDTH, MAX_HEIGHT = 1920, 1080
+
+
+@dataclass(frozen=True)
+class VideoSettings:
+    """How a run is filmed: frame size, frames per second of simulated time, and the camera
+    (``track``: a free camera following the trunk, or the name of a camera in the MJCF)."""
+
+    width: int = 640
+    height: int = 480
+    fps: int = 30
+    camera: str = TRACKING_CAMERA
+
+    def __post_init__(self) -> None:
+        if not (16 <= self.width <= MAX_WIDTH and 16 <= self.height <= MAX_HEIGHT):
+            raise RenderError(
+                f"--resolution {self.width}x{self.height}: give WxH from 16x16 up to {MAX_WIDTH}x{MAX_HEIGHT}"
+            )
+        if not 1 <= self.fps <= 120:
+            raise RenderError(f"--fps {self.fps}: give 1 to 120 frames per second")
+
+    @staticmethod
+    def parse_resolution(text: str) -> tuple[int, int]:
+        """``WxH`` -> (W, H); anything else is a RenderError saying the form."""
+        parts = text.lower().split("x")
+        if len(parts) != 2 or not all(p.isdigit() for p in parts):
+            raise RenderError(f"--resolution {text!r}: expected WIDTHxHEIGHT, e.g. 640x480")
+        return int(parts[0]), int(parts[1])
+
+
+def shadow_map_size(width: int, height: int) -> int:
+    """A shadow map about twice the frame's larger side (512 to 4096 texels).
+
+    Offscreen rendering without a GPU spends most of a frame on the shadow map, whatever the
+    frame size: measured on the test robots at 320x240, a 4096 map took 0.09 s a frame, a
+    1024 map 0.04 s, for shadows no sharper at that size."""
+    side = 2 * max(width, height)
+    return int(min(4096, max(512, 1 << (side - 1).bit_length())))
+
+
+def camera_id(model: mujoco.MjModel, name: str) -> int:
+    """The MJCF camera named ``name`` (-1 for the tracking camera); an unknown name lists the valid ones."""
+    if name == TRACKING_CAMERA:
+        return -1
+    cid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, name)
+    if cid < 0:
+        names = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_CAMERA, i) for i in range(model.ncam)]
+        valid = ", ".join([TRACKING_CAMERA] + [n for n in names if n])
+        raise RenderError(f"--camera {name!r}: the model has no such camera; choose one of: {valid}")
+    return cid
+
+
 class FrameRenderer:
-    """Renders RGB frames of ``model`` with the camera following ``track_body_id``."""
+    """Renders RGB frames of ``model`` with the camera following ``track_body_id`` (or from the
+    MJCF camera ``fixed_camera``)."""
 
     def __init__(
         self,
@@ -33,6 +88,7 @@ class FrameRenderer:
         height: int = 480,
         track_body_id: int = 1,
         view: CameraView | None = None,
+        fixed_camera: int = -1,
     ) -> None:
         try:
             with warnings.catch_warnings():
@@ -46,11 +102,15 @@ class FrameRenderer:
                 "install EGL (apt-get install libegl1 libgl1-mesa-dri) or set MUJOCO_GL=osmesa with libosmesa6"
             ) from None
         self._camera = mujoco.MjvCamera()
+        self._fixed = fixed_camera
         self._track = track_body_id
         self.view = view or CameraView()
         self._option = mujoco.MjvOption()
 
     def render(self, data: mujoco.MjData, view: CameraView | None = None) -> np.ndarray:
+        if self._fixed >= 0:
+            self._renderer.update_scene(data, camera=self._fixed, scene_option=self._option)
+            return self._renderer.render().copy()
         v = view or self.view
         cam = self._camera
         cam.type = mujoco.mjtCamera.mjCAMERA_FREE

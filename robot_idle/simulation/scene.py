@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from robot_idle.errors import ConfigError, ModelError
+from robot_idle.simulation.render import MAX_HEIGHT, MAX_WIDTH
 
 
 class Terrain(abc.ABC):
@@ -125,8 +126,25 @@ class SteppedGround(Terrain):
 TERRAINS: dict[str, type[Terrain]] = {"flat": FlatGround, "uneven": SteppedGround}
 
 
-def make_terrain(name: str, seed: int = 0) -> Terrain:
-    """A terrain by its CLI name; an unknown name lists the valid ones."""
+@dataclass(frozen=True)
+class MjcfGround(Terrain):
+    """The level floor the robot's MJCF brings itself (a horizontal plane at ``height_m``)."""
+
+    height_m: float = 0.0
+    geom: str = ""
+
+    def add_to(self, spec: mujoco.MjSpec) -> None:
+        """Nothing to add: the MJCF has it."""
+
+    def height_at(self, x_m: float, y_m: float) -> float:
+        return self.height_m
+
+
+def make_terrain(name: str | None, seed: int = 0) -> Terrain | None:
+    """A terrain by its CLI name (None: the MJCF's own floor if it has one, else flat); an
+    unknown name lists the valid ones."""
+    if name is None:
+        return None
     try:
         cls = TERRAINS[name]
     except KeyError:
@@ -139,20 +157,45 @@ class ComposedScene:
     model: mujoco.MjModel
     xml: str
     terrain: Terrain
+    ground: str  # what the robot stands on, in words, for the report
 
 
-def _has_ground(spec: mujoco.MjSpec) -> bool:
-    return any(
-        int(g.type) == int(mujoco.mjtGeom.mjGEOM_PLANE) or int(g.type) == int(mujoco.mjtGeom.mjGEOM_HFIELD)
+def _ground_geoms(spec: mujoco.MjSpec) -> list[mujoco.MjsGeom]:
+    return [
+        g
         for g in spec.worldbody.geoms
-    )
+        if int(g.type) == int(mujoco.mjtGeom.mjGEOM_PLANE) or int(g.type) == int(mujoco.mjtGeom.mjGEOM_HFIELD)
+    ]
+
+
+def _terrain_name(terrain: Terrain) -> str:
+    names = {cls: name for name, cls in TERRAINS.items()}
+    name = names.get(type(terrain), type(terrain).__name__)
+    return f"{name} (seed {terrain.seed})" if isinstance(terrain, SteppedGround) else name
+
+
+def _own_ground(mjcf_path: Path, spec: mujoco.MjSpec, grounds: list[mujoco.MjsGeom]) -> MjcfGround:
+    """The MJCF's floor as a terrain: one level plane, or refused in one line."""
+    # Orientations as compiled (the MJCF may give euler, axisangle or xyaxes instead of quat).
+    model = spec.compile()
+    world = [g for g in range(model.ngeom) if model.geom_bodyid[g] == 0]
+    planes = [g for g in world if int(model.geom_type[g]) == int(mujoco.mjtGeom.mjGEOM_PLANE)]
+    level = [g for g in planes if np.allclose(model.geom_quat[g], [1, 0, 0, 0], atol=1e-6)]
+    if len(planes) != len(grounds) or len(level) != len(planes):
+        raise ModelError(
+            f"{mjcf_path}: the MJCF's own ground is not one level plane, so the robot cannot be placed on it; "
+            f"pass --terrain {'|'.join(TERRAINS)} to replace it"
+        )
+    top = max(level, key=lambda g: float(model.geom_pos[g][2]))
+    return MjcfGround(float(model.geom_pos[top][2]), model.geom(top).name or "(unnamed plane)")
 
 
 def compose_scene(
-    mjcf_path: Path, terrain: Terrain, edit: Callable[[mujoco.MjSpec], None] | None = None
+    mjcf_path: Path, terrain: Terrain | None, edit: Callable[[mujoco.MjSpec], None] | None = None
 ) -> ComposedScene:
-    """The robot's MJCF, edited by ``edit`` (the description's frame sites), with ``terrain``
-    (unless the MJCF brings its own ground), light and sky."""
+    """The robot's MJCF, edited by ``edit`` (the description's frame sites), on ``terrain``, with
+    light and sky. A floor the MJCF brings itself is kept when no terrain is asked for and
+    replaced when one is, so the robot stands on what the report says."""
     try:
         spec = mujoco.MjSpec.from_file(str(mjcf_path))
     except ValueError as exc:
@@ -163,8 +206,18 @@ def compose_scene(
     spec.texturedir = str((base / spec.texturedir).resolve()) if spec.texturedir else str(base.resolve())
     if edit is not None:
         edit(spec)
-    if not _has_ground(spec):
+    grounds = _ground_geoms(spec)
+    if terrain is None and grounds:
+        terrain = _own_ground(mjcf_path, spec, grounds)
+        ground = f"the MJCF's own floor {terrain.geom!r}"
+    else:
+        terrain = terrain or FlatGround()
+        for geom in grounds:
+            spec.delete(geom)
         terrain.add_to(spec)
+        ground = _terrain_name(terrain)
+        if grounds:
+            ground += f" (replacing the MJCF's floor {grounds[0].name or '(unnamed)'!r})"
     spec.add_texture(
         name="robot_idle_sky",
         type=mujoco.mjtTexture.mjTEXTURE_SKYBOX,
@@ -182,7 +235,7 @@ def compose_scene(
     )
     spec.visual.headlight.ambient = [0.25, 0.25, 0.25]
     spec.visual.headlight.diffuse = [0.35, 0.35, 0.35]
-    spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, 1280)
-    spec.visual.global_.offheight = max(spec.visual.global_.offheight, 720)
+    spec.visual.global_.offwidth = max(spec.visual.global_.offwidth, MAX_WIDTH)
+    spec.visual.global_.offheight = max(spec.visual.global_.offheight, MAX_HEIGHT)
     model = spec.compile()
-    return ComposedScene(model=model, xml=spec.to_xml(), terrain=terrain)
+    return ComposedScene(model=model, xml=spec.to_xml(), terrain=terrain, ground=ground)

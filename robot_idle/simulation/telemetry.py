@@ -15,7 +15,7 @@ import numpy as np
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import LoopStats, TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
-from robot_idle.simulation.render import FrameRenderer, VideoWriter
+from robot_idle.simulation.render import FrameRenderer, VideoSettings, VideoWriter, camera_id, shadow_map_size
 
 FALL_HEIGHT_FRACTION = 0.6
 FALL_TILT_RAD = math.radians(45.0)
@@ -124,27 +124,47 @@ class Recorder:
 
 
 class VideoObserver:
-    """Renders frames at ``fps`` of simulated time into an MP4, with a progress bar on stderr."""
+    """Renders frames at ``settings.fps`` of simulated time into an MP4 (only the frames kept are
+    rendered), with a progress bar on stderr; measures its own rendering speed."""
 
-    def __init__(
-        self, sim: MujocoSim, path: Path, seconds: float, fps: int = 30, width: int = 640, height: int = 480
-    ) -> None:
+    def __init__(self, sim: MujocoSim, path: Path, seconds: float, settings: VideoSettings | None = None) -> None:
         self.sim = sim
-        self._renderer = FrameRenderer(sim.model, width, height, sim.robot.trunk_body_id)
-        self._writer = VideoWriter(path, fps)
-        self._period = 1.0 / fps
+        self.settings = settings or VideoSettings()
+        s = self.settings
+        sim.model.vis.quality.shadowsize = shadow_map_size(s.width, s.height)  # visual only, physics unchanged
+        self._renderer = FrameRenderer(
+            sim.model, s.width, s.height, sim.robot.trunk_body_id, fixed_camera=camera_id(sim.model, s.camera)
+        )
+        self._writer = VideoWriter(path, s.fps)
+        self._period = 1.0 / s.fps
         self._next_t = 0.0
         self._seconds = max(seconds, 1e-9)
         self._shown = -1
         self.frames = 0
+        self.render_s = 0.0  # wall time spent rendering and encoding
 
     def on_tick(self, tick: TickRecord) -> None:
         t = self.sim.data.time
         if t + 1e-9 >= self._next_t:
+            start = time.perf_counter()
             self._writer.add(self._renderer.render(self.sim.data))
+            self.render_s += time.perf_counter() - start
             self.frames += 1
             self._next_t += self._period
             self._progress(t)
+
+    def summary(self) -> dict[str, Any]:
+        """What was filmed and how fast it rendered, for the report."""
+        s = self.settings
+        rate = self.frames / self.render_s if self.render_s > 0 else None
+        return {
+            "frames": self.frames,
+            "resolution": f"{s.width}x{s.height}",
+            "fps": s.fps,
+            "camera": s.camera,
+            "render_s": round(self.render_s, 3),
+            "frames_per_s": round(rate, 1) if rate else None,
+        }
 
     def _progress(self, t: float) -> None:
         pct = min(100, int(100 * t / self._seconds))
