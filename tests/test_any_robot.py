@@ -27,6 +27,8 @@ CASES = [
     ("legs_neck", "bored"),
     ("own_floor", "nervous"),
     ("own_floor", "calm"),
+    ("geared", "tired"),
+    ("geared", "curious"),
 ]
 
 

@@ -137,6 +137,16 @@ MISTAKES = [
         _set("joints.l_toe", {"servo": "XL430-W250"}),
     ),
     Mistake(
+        "a servo joint left out",
+        "joints: the MJCF joint 'head_tilt' is neither listed under 'joints' nor under 'passive_joints'",
+        _drop("joints.head_tilt"),
+    ),
+    Mistake(
+        "a passive joint the MJCF lacks",
+        "passive_joints: the MJCF has no joint 'tail'",
+        _set("passive_joints", ["tail"]),
+    ),
+    Mistake(
         "an actuator the MJCF lacks",
         "the MJCF has no actuator 'l_knee_motor'",
         _set("joints.l_knee.actuator", "l_knee_motor"),

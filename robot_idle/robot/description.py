@@ -109,6 +109,9 @@ class RobotDescription(StrictModel):
     feet: Feet
     imu: ImuSpec
     stance_rad: dict[str, float] = pydantic.Field(default_factory=dict)
+    # MJCF joints no servo drives (a sprung toe, a free wheel): declared, so check can name
+    # every other joint the description forgot.
+    passive_joints: list[str] = pydantic.Field(default_factory=list)
 
     @pydantic.model_validator(mode="after")
     def _cross_references(self) -> RobotDescription:

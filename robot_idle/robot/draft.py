@@ -244,9 +244,11 @@ def _limits(model: mujoco.MjModel, j: int, a: int) -> tuple[tuple[float, float],
     if model.jnt_limited[j]:
         lo, hi = float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])
         sources.append("joint range")
-    if model.actuator_ctrllimited[a] and int(model.actuator_dyntype[a]) == 0 and model.actuator_gear[a, 0] == 1.0:
-        lo, hi = max(lo, float(model.actuator_ctrlrange[a, 0])), min(hi, float(model.actuator_ctrlrange[a, 1]))
-        sources.append("actuator ctrlrange")
+    gear = float(model.actuator_gear[a, 0])
+    if model.actuator_ctrllimited[a] and gear != 0.0:
+        ends = sorted((float(model.actuator_ctrlrange[a, 0]) / gear, float(model.actuator_ctrlrange[a, 1]) / gear))
+        lo, hi = max(lo, ends[0]), min(hi, ends[1])
+        sources.append("actuator ctrlrange" if gear == 1.0 else f"actuator ctrlrange through its gear {gear:g}")
     if not sources:
         return (-GUESSED_HALF_RANGE_RAD, GUESSED_HALF_RANGE_RAD), "neither joint range nor ctrlrange in the MJCF", True
     return (lo, hi), " and ".join(sources), False
@@ -325,6 +327,15 @@ def draft_description(mjcf_path: Path, output_path: Path) -> Draft:
     )
     draft.add("joints:")
     draft.lines.extend(joint_lines)
+    driven_ids = {j for j, _ in drive}
+    passive = [
+        _joint_name(model, j)
+        for j in range(model.njnt)
+        if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+        and j not in driven_ids
+    ]
+    if passive:
+        draft.add(f"passive_joints: [{', '.join(passive)}]", "no actuator drives these in the MJCF", True)
     draft.add("")
 
     soles = {side: _sole(model, data, leg, leg_first_body(model, leg, trunk)) for side, leg in limbs.legs.items()}

@@ -104,8 +104,12 @@ class RobotModel:
             lo, hi = limits
             lower[i], upper[i] = lo, hi
             servo = description.servos[spec.servo]
-            speed[i] = servo.no_load_speed_rad_s
-            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev
+            # Through a gear of g (servo turns per joint turn) the joint is g times slower and finer.
+            gear = abs(float(model.actuator_gear[aid, 0]))
+            speed[i] = servo.no_load_speed_rad_s / gear
+            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev / gear
+        # Servo radians per joint radian: what the actuators are commanded in (1 without gears).
+        self.servo_ratio = model.actuator_gear[self.actuator_ids, 0].copy()
         self.lower_rad = lower
         self.upper_rad = upper
         self.max_speed_rad_s = speed

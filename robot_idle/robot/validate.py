@@ -152,6 +152,15 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                     "model the servo as <position kp=...>",
                 )
             )
+        if abs(float(model.actuator_gear[aid, 0])) < 1e-6:
+            add(
+                Problem(
+                    f"{key}.actuator",
+                    f"actuator {actuator!r} has a zero gear",
+                    'give it gear="RATIO" (servo turns per joint turn)',
+                )
+            )
+            continue
         if aid in used_actuators:
             add(
                 Problem(
@@ -172,6 +181,36 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                     f"stance_rad.{joint}",
                     f"{value:.4g} is outside the joint's limits [{limits[0]:.4g}, {limits[1]:.4g}]",
                     "bring the stance inside the limits",
+                )
+            )
+
+    # Every joint of the MJCF is either driven (listed) or declared passive: none is forgotten.
+    passive = set(description.passive_joints)
+    for name in description.passive_joints:
+        if find(mujoco.mjtObj.mjOBJ_JOINT, name) < 0:
+            add(
+                Problem(
+                    "passive_joints",
+                    f"the MJCF has no joint {name!r}",
+                    suggest(name, mujoco.mjtObj.mjOBJ_JOINT, model.njnt, "joints"),
+                )
+            )
+        elif name in description.joints:
+            add(
+                Problem(
+                    "passive_joints",
+                    f"{name!r} is also listed under 'joints'",
+                    "list it in one place: driven or passive",
+                )
+            )
+    for j in range(model.njnt):
+        name = name_of(mujoco.mjtObj.mjOBJ_JOINT, j)
+        if int(model.jnt_type[j]) in _HINGE_OR_SLIDE and name not in description.joints and name not in passive:
+            add(
+                Problem(
+                    "joints",
+                    f"the MJCF joint {name!r} is neither listed under 'joints' nor under 'passive_joints'",
+                    "list it with its servo, or under passive_joints if no servo drives it",
                 )
             )
 
@@ -260,8 +299,11 @@ def joint_limits(
     ctrlrange; a Problem (key suffix, message, fix) when there are none or they disagree."""
     rng = (float(model.jnt_range[jid, 0]), float(model.jnt_range[jid, 1])) if model.jnt_limited[jid] else None
     ctrl = None
-    if model.actuator_ctrllimited[aid] and model.actuator_gear[aid, 0] == 1.0:
-        ctrl = (float(model.actuator_ctrlrange[aid, 0]), float(model.actuator_ctrlrange[aid, 1]))
+    gear = float(model.actuator_gear[aid, 0])
+    if model.actuator_ctrllimited[aid] and gear != 0.0:
+        # The ctrlrange is in servo radians; a gear of g turns the servo g times per joint turn.
+        ends = sorted((float(model.actuator_ctrlrange[aid, 0]) / gear, float(model.actuator_ctrlrange[aid, 1]) / gear))
+        ctrl = (ends[0], ends[1])
     if given is not None:
         lo, hi = given
         for label, widen, bounds in (

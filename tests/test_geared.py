@@ -1,0 +1,66 @@
+"""Servos behind gears: the IK and the limits work on the joint, the actuator is commanded in
+servo radians, and every MJCF joint is either driven or declared passive."""
+
+from __future__ import annotations
+
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+from robot_idle.cli import main
+from robot_idle.robot.model import RobotModel
+from robot_idle.robot.validate import check_robot
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+ROBOTS = Path(__file__).resolve().parent / "data" / "robots"
+
+
+@pytest.fixture(scope="module")
+def geared(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("geared")
+    shutil.copy(ROBOTS / "geared" / "robot.xml", folder / "robot.xml")
+    assert main(["init", str(folder / "robot.xml")]) == 0
+    return folder / "robot.yaml"
+
+
+def test_geared_knee_limits_speed_and_resolution_are_the_joints(geared: Path) -> None:
+    robot = RobotModel.load(geared)
+    i = robot.joint_index("knee_l")
+    assert robot.servo_ratio[i] == 2.0
+    assert (robot.lower_rad[i], robot.upper_rad[i]) == pytest.approx((0.0, 2.2))  # ctrlrange 0..4.4 servo rad
+    hip = robot.joint_index("hip_pitch_l")  # the same servo class, no gear
+    assert robot.max_speed_rad_s[i] == pytest.approx(robot.max_speed_rad_s[hip] / 2)
+    assert robot.encoder_step_rad[i] == pytest.approx(robot.encoder_step_rad[hip] / 2)
+
+
+def test_servo_commanded_through_the_gear_holds_the_joint(geared: Path) -> None:
+    sim = MujocoSim(RobotModel.load(geared))
+    robot = sim.robot
+    knee = robot.joint_index("knee_l")
+    q = robot.stance_rad.copy()
+    q[knee] += 0.2
+    for k in range(100):  # 1 s of holding, with the backend's latency
+        sim.write(q)
+        sim.step_until((k + 1) * 0.01)
+    assert sim.data.ctrl[robot.actuator_ids[knee]] == pytest.approx(2.0 * q[knee], abs=1e-3)  # servo radians
+    assert sim.read().q_rad[knee] == pytest.approx(q[knee], abs=0.03)  # the joint went where it was sent
+    assert np.all(np.isfinite(sim.data.qpos))
+
+
+def test_every_mjcf_joint_is_listed_or_passive(geared: Path, tmp_path: Path) -> None:
+    data = yaml.safe_load(geared.read_text())
+    assert data["passive_joints"] == ["flag_hinge"]
+    _, problems = check_robot(geared)
+    assert problems == []
+    del data["passive_joints"]
+    data["mjcf"] = str(geared.parent / "robot.xml")
+    forgot = tmp_path / "robot.yaml"
+    forgot.write_text(yaml.safe_dump(data, sort_keys=False))
+    _, problems = check_robot(forgot)
+    assert [p.line() for p in problems] == [
+        "joints: the MJCF joint 'flag_hinge' is neither listed under 'joints' nor under 'passive_joints'; "
+        "fix: list it with its servo, or under passive_joints if no servo drives it"
+    ]
