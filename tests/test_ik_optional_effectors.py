@@ -61,3 +61,23 @@ def test_targets_for_missing_hands_change_nothing(armless: RobotModel) -> None:
     # The one neck joint turns the line of sight toward the target's yaw.
     yaw = a.achieved["head"].rot[:, 0]
     assert np.arctan2(yaw[1], yaw[0]) == pytest.approx(0.3, abs=0.02)
+
+
+def test_a_robot_without_a_head_stands_alive(armless: RobotModel, tmp_path: Path) -> None:
+    """Leaving out the head too: no gaze task, the neck joint held at its stance, still alive."""
+    import yaml
+
+    from robot_idle.app.simulate import SimOptions, run_simulation
+
+    data = yaml.safe_load(armless.description_path.read_text())
+    del data["effectors"]["head"]
+    data["mjcf"] = str(armless.mjcf_path)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    headless = RobotModel.load(path)
+    assert "head" not in headless.present_effectors
+    assert not TaskLayout.build(Side.LEFT, False, False, IKSettings(), headless.present_effectors).gaze
+    outcome = run_simulation(SimOptions(robot=str(path), seconds=8.0, mood="curious", record=tmp_path / "run.npz"))
+    assert not outcome.report.fell and outcome.report.max_stance_slip_mm < 3.0
+    neck = np.load(tmp_path / "run.npz")["q_target"][:, headless.joint_index("neck_yaw")]
+    assert float(np.ptp(neck)) < 0.01  # nothing asks the neck to turn
