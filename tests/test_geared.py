@@ -11,6 +11,7 @@ import pytest
 import yaml
 
 from robot_idle.cli import main
+from robot_idle.errors import ModelError
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import check_robot
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -29,7 +30,7 @@ def geared(tmp_path_factory: pytest.TempPathFactory) -> Path:
 def test_geared_knee_limits_speed_and_resolution_are_the_joints(geared: Path) -> None:
     robot = RobotModel.load(geared)
     i = robot.joint_index("knee_l")
-    assert robot.servo_ratio[i] == 2.0
+    assert robot.servo_matrix[i, i] == 2.0
     assert (robot.lower_rad[i], robot.upper_rad[i]) == pytest.approx((0.0, 2.2))  # ctrlrange 0..4.4 servo rad
     hip = robot.joint_index("hip_pitch_l")  # the same servo class, no gear
     assert robot.max_speed_rad_s[i] == pytest.approx(robot.max_speed_rad_s[hip] / 2)
@@ -80,5 +81,66 @@ def test_bus_refuses_a_geared_joint_in_one_line(tmp_path: Path) -> None:
     )
     robot = RobotModel.load(tmp_path / "robot.yaml")
     assert load_hardware(repo / "hardware" / "default_dynamixel.yaml", robot=RobotModel.load("default"))
-    with pytest.raises(ConfigError, match=r"joints\.l_knee: its MJCF actuator has gear 2; the bus drives joints 1:1"):
+    with pytest.raises(
+        ConfigError,
+        match=r"joints\.l_knee: its MJCF actuator is geared or coupled to other joints; the bus drives joints 1:1",
+    ):
         load_hardware(repo / "hardware" / "default_dynamixel.yaml", robot=robot)
+
+
+def test_differential_waist_servo_matrix_and_commands(geared: Path) -> None:
+    sim = MujocoSim(RobotModel.load(geared))
+    robot = sim.robot
+    p, y = robot.joint_index("waist_pitch"), robot.joint_index("waist_yaw")
+    assert robot.servo_matrix[np.ix_([p, y], [p, y])] == pytest.approx(np.array([[1.0, 1.0], [1.0, -1.0]]))
+    # Start-up pose consistent: the joints in the stance, the servos commanded to match them.
+    assert sim.data.ctrl[robot.actuator_ids] == pytest.approx(robot.servo_matrix @ robot.stance_rad)
+    assert robot.joint_positions(sim.data) == pytest.approx(robot.stance_rad)
+    # The pair shares its servos' speed: both joints at full speed make one servo twice as fast.
+    assert robot.max_speed_rad_s[p] == pytest.approx(robot.max_speed_rad_s[robot.joint_index("shoulder_l")] / 2)
+    q = robot.stance_rad.copy()
+    q[p], q[y] = 0.1, 0.3
+    for k in range(100):
+        sim.write(q)
+        sim.step_until((k + 1) * 0.01)
+    a, b = robot.actuator_ids[p], robot.actuator_ids[y]
+    assert (sim.data.ctrl[a], sim.data.ctrl[b]) == pytest.approx((0.4, -0.2), abs=1e-3)  # pitch + yaw, pitch - yaw
+    measured = sim.read().q_rad
+    assert (measured[p], measured[y]) == pytest.approx((0.1, 0.3), abs=0.03)
+
+
+def _variant(geared: Path, tmp_path: Path, xml_edit=lambda x: x, yaml_edit=lambda d: None) -> Path:  # type: ignore[no-untyped-def]
+    (tmp_path / "robot.xml").write_text(xml_edit((geared.parent / "robot.xml").read_text()))
+    data = yaml.safe_load(geared.read_text())
+    yaml_edit(data)
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(data, sort_keys=False))
+    return path
+
+
+def test_joint_limits_must_keep_each_differential_servo_in_range(geared: Path, tmp_path: Path) -> None:
+    narrow = _variant(geared, tmp_path, xml_edit=lambda x: x.replace('ctrlrange="-1.2 1.2"', 'ctrlrange="-1.0 1.0"'))
+    _, problems = check_robot(narrow)
+    lines = [p.line() for p in problems]
+    assert lines[0].startswith(
+        "joints.waist_pitch.limits_rad: within the limits of waist_pitch, waist_yaw its servo is commanded over "
+        "[-1.1, 1.1], beyond its ctrlrange [-1, 1]; fix: narrow limits_rad of waist_pitch and waist_yaw"
+    )
+    assert len(lines) == 2  # both servos of the pair
+    with pytest.raises(ModelError, match="waist_pitch.limits_rad: within the limits"):
+        RobotModel.load(narrow)
+    # Narrowing the joints' limits as the fix says makes it pass.
+    fixed = _variant(
+        geared,
+        tmp_path,
+        xml_edit=lambda x: x.replace('ctrlrange="-1.2 1.2"', 'ctrlrange="-1.0 1.0"'),
+        yaml_edit=lambda d: d["joints"]["waist_yaw"].update(limits_rad=[-0.7, 0.7]),
+    )
+    assert check_robot(fixed)[1] == []
+
+
+def test_a_differential_with_one_joint_left_out(geared: Path, tmp_path: Path) -> None:
+    path = _variant(geared, tmp_path, yaml_edit=lambda d: d["joints"].pop("waist_yaw"))
+    lines = [p.line() for p in check_robot(path)[1]]
+    assert any("actuator's tendon also moves 'waist_yaw', which is not under 'joints'" in line for line in lines)
+    assert any("the MJCF joint 'waist_yaw' is neither listed" in line for line in lines)

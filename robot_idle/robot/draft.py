@@ -245,7 +245,8 @@ def _limits(model: mujoco.MjModel, j: int, a: int) -> tuple[tuple[float, float],
         lo, hi = float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])
         sources.append("joint range")
     gear = float(model.actuator_gear[a, 0])
-    if model.actuator_ctrllimited[a] and gear != 0.0:
+    on_joint = int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT)  # not a differential's tendon
+    if model.actuator_ctrllimited[a] and gear != 0.0 and on_joint:
         ends = sorted((float(model.actuator_ctrlrange[a, 0]) / gear, float(model.actuator_ctrlrange[a, 1]) / gear))
         lo, hi = max(lo, ends[0]), min(hi, ends[1])
         sources.append("actuator ctrlrange" if gear == 1.0 else f"actuator ctrlrange through its gear {gear:g}")

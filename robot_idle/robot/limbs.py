@@ -17,6 +17,7 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.transmission import tendon_drive
 
 
 @dataclass(frozen=True)
@@ -54,14 +55,24 @@ def free_trunk(model: mujoco.MjModel) -> int:
 
 
 def driven_joints(model: mujoco.MjModel) -> list[tuple[int, int]]:
-    """(joint id, actuator id) of each hinge or slide joint driven by an actuator, in actuator order."""
-    out = []
+    """(joint id, actuator id) of each hinge or slide joint driven by an actuator, in actuator
+    order. A servo on a fixed tendon over several joints (a differential) takes the first of
+    them not yet taken, so the two servos of a pair name its two joints."""
+    out: list[tuple[int, int]] = []
+    taken: set[int] = set()
     for a in range(model.nu):
-        if int(model.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_JOINT):
+        drive = tendon_drive(model, a)
+        joints = [int(model.actuator_trnid[a, 0])] if drive is None else list(drive.joints)
+        if drive is None and int(model.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_JOINT):
             continue
-        j = int(model.actuator_trnid[a, 0])
-        if int(model.jnt_type[j]) in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE)):
-            out.append((j, a))
+        for j in joints:
+            if j not in taken and int(model.jnt_type[j]) in (
+                int(mujoco.mjtJoint.mjJNT_HINGE),
+                int(mujoco.mjtJoint.mjJNT_SLIDE),
+            ):
+                out.append((j, a))
+                taken.add(j)
+                break
     return out
 
 

@@ -17,6 +17,7 @@ from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.description import FrameRef, RobotDescription, resolve_robot_path
 from robot_idle.robot.frames import site_name
+from robot_idle.robot.transmission import joint_speed_caps, joint_steps, servo_matrix, tendon_drive
 from robot_idle.robot.validate import Problem, compile_robot, joint_limits, load_description, model_problems, summary
 
 
@@ -93,7 +94,7 @@ class RobotModel:
             self.dof_adr[i] = model.jnt_dofadr[jid]
             actuator = spec.actuator or name
             aid = need(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator, f"joints.{name}.actuator")
-            if model.actuator_trnid[aid, 0] != jid:
+            if model.actuator_trnid[aid, 0] != jid and tendon_drive(model, aid) is None:
                 raise ModelError(
                     f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}"
                 )
@@ -104,12 +105,16 @@ class RobotModel:
             lo, hi = limits
             lower[i], upper[i] = lo, hi
             servo = description.servos[spec.servo]
-            # Through a gear of g (servo turns per joint turn) the joint is g times slower and finer.
-            gear = abs(float(model.actuator_gear[aid, 0]))
-            speed[i] = servo.no_load_speed_rad_s / gear
-            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev / gear
-        # Servo radians per joint radian: what the actuators are commanded in (1 without gears).
-        self.servo_ratio = model.actuator_gear[self.actuator_ids, 0].copy()
+            speed[i] = servo.no_load_speed_rad_s  # servo radians: made joint radians below
+            resolution[i] = 2.0 * np.pi / servo.resolution_steps_per_rev
+        # Servo radians per joint radian, servo = M @ q: what the actuators are commanded in
+        # (the identity for direct drives; gears and differentials, robot/transmission.py).
+        self.servo_matrix = servo_matrix(model, self.joint_ids, self.actuator_ids)
+        self.one_to_one = bool(np.allclose(self.servo_matrix, np.eye(n)))
+        # Through a gear of g the joint is g times slower and finer; a differential's joints
+        # share their servos' speed.
+        speed = joint_speed_caps(self.servo_matrix, speed)
+        resolution = joint_steps(self.servo_matrix, resolution)
         self.lower_rad = lower
         self.upper_rad = upper
         self.max_speed_rad_s = speed

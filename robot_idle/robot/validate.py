@@ -15,12 +15,14 @@ from pathlib import Path
 from typing import Any
 
 import mujoco
+import numpy as np
 import pydantic
 
 from robot_idle.config.loader import allowed_keys, describe_validation_error, key_path, read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.robot.description import RobotDescription, resolve_robot_path
 from robot_idle.robot.frames import compile_with_frames, frame_refs, site_name
+from robot_idle.robot.transmission import TendonDrive, servo_matrix, servo_range_of_box, tendon_drive
 
 _HINGE_OR_SLIDE = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 _SENSOR_KINDS = {
@@ -101,6 +103,8 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
 
     joint_ids: dict[str, int] = {}
     used_actuators: dict[int, str] = {}
+    coupled: dict[str, tuple[int, int, TendonDrive]] = {}
+    bounds: dict[str, tuple[float, float]] = {}
     for joint, spec in description.joints.items():
         key = f"joints.{joint}"
         jid = find(mujoco.mjtObj.mjOBJ_JOINT, joint)
@@ -128,7 +132,21 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                 )
             )
             continue
-        if (
+        drive = tendon_drive(model, aid)
+        if drive is not None:
+            # A servo on a fixed tendon (a differential pair): it must move this joint, and
+            # only joints that are listed (checked once all joints are known, below).
+            if jid not in drive.joints:
+                add(
+                    Problem(
+                        f"{key}.actuator",
+                        f"actuator {actuator!r} is on a tendon that does not move {joint!r}",
+                        "name an actuator whose tendon includes this joint",
+                    )
+                )
+                continue
+            coupled[joint] = (jid, aid, drive)
+        elif (
             int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT)
             or int(model.actuator_trnid[aid, 0]) != jid
         ):
@@ -174,6 +192,7 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
         if isinstance(limits, Problem):
             add(Problem(f"{key}{limits.key}", limits.message, limits.fix))
             continue
+        bounds[joint] = limits
         value = description.stance_rad.get(joint)
         if value is not None and not limits[0] <= value <= limits[1]:
             add(
@@ -183,6 +202,8 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                     "bring the stance inside the limits",
                 )
             )
+
+    problems.extend(_coupling_problems(description, model, joint_ids, coupled, bounds))
 
     # Every joint of the MJCF is either driven (listed) or declared passive: none is forgotten.
     passive = set(description.passive_joints)
@@ -292,6 +313,71 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
     return problems
 
 
+def _coupling_problems(
+    description: RobotDescription,
+    model: mujoco.MjModel,
+    joint_ids: dict[str, int],
+    coupled: dict[str, tuple[int, int, TendonDrive]],
+    bounds: dict[str, tuple[float, float]],
+) -> list[Problem]:
+    """Servos on tendons over several joints: only listed joints, an invertible servo matrix,
+    and joint limits that keep every such servo inside its ctrlrange."""
+    problems: list[Problem] = []
+    if not coupled:
+        return problems
+    listed = {jid: name for name, jid in joint_ids.items()}
+    for joint, (_, _, drive) in coupled.items():
+        others = [mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in drive.joints if j not in listed]
+        if others:
+            problems.append(
+                Problem(
+                    f"joints.{joint}.actuator",
+                    f"actuator's tendon also moves {', '.join(map(repr, others))}, which is not under 'joints'",
+                    "list every joint of the differential under 'joints'",
+                )
+            )
+    if problems or len(bounds) != len(description.joints):
+        return problems
+    names = list(description.joints)
+    jids = np.array([joint_ids[n] for n in names])
+    aids = np.array(
+        [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, description.joints[n].actuator or n) for n in names]
+    )
+    matrix = servo_matrix(model, jids, aids)
+    group = [names.index(j) for j in coupled]
+    columns = sorted({names.index(listed[j]) for _, _, d in coupled.values() for j in d.joints})
+    block = matrix[np.ix_(sorted(set(group) | set(columns)), columns)]
+    if block.shape[0] != block.shape[1] or abs(float(np.linalg.det(block))) < 1e-9:
+        problems.append(
+            Problem(
+                "joints",
+                f"the servos of {', '.join(names[c] for c in columns)} cannot set those joints independently "
+                "(their tendons' coefficients are not invertible)",
+                "give each joint of a differential its own servo, with tendons of different coefficients",
+            )
+        )
+        return problems
+    lower = np.array([bounds[n][0] for n in names])
+    upper = np.array([bounds[n][1] for n in names])
+    ranges = servo_range_of_box(matrix, group, lower, upper)
+    for k, row in enumerate(group):
+        aid = int(aids[row])
+        if not model.actuator_ctrllimited[aid]:
+            continue
+        lo, hi = float(model.actuator_ctrlrange[aid, 0]), float(model.actuator_ctrlrange[aid, 1])
+        if ranges[k, 0] < lo - 1e-9 or ranges[k, 1] > hi + 1e-9:
+            moved = [names[c] for c in columns if matrix[row, c] != 0]
+            problems.append(
+                Problem(
+                    f"joints.{names[row]}.limits_rad",
+                    f"within the limits of {', '.join(moved)} its servo is commanded over "
+                    f"[{ranges[k, 0]:.4g}, {ranges[k, 1]:.4g}], beyond its ctrlrange [{lo:.4g}, {hi:.4g}]",
+                    f"narrow limits_rad of {' and '.join(moved)} until their combination stays within it",
+                )
+            )
+    return problems
+
+
 def joint_limits(
     model: mujoco.MjModel, jid: int, aid: int, given: tuple[float, float] | None
 ) -> tuple[float, float] | Problem:
@@ -300,7 +386,10 @@ def joint_limits(
     rng = (float(model.jnt_range[jid, 0]), float(model.jnt_range[jid, 1])) if model.jnt_limited[jid] else None
     ctrl = None
     gear = float(model.actuator_gear[aid, 0])
-    if model.actuator_ctrllimited[aid] and gear != 0.0:
+    # A servo on a tendon over several joints bounds their combination, not this joint alone
+    # (_coupling_problems checks it).
+    on_joint = int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+    if model.actuator_ctrllimited[aid] and gear != 0.0 and on_joint:
         # The ctrlrange is in servo radians; a gear of g turns the servo g times per joint turn.
         ends = sorted((float(model.actuator_ctrlrange[aid, 0]) / gear, float(model.actuator_ctrlrange[aid, 1]) / gear))
         ctrl = (ends[0], ends[1])

@@ -137,7 +137,7 @@ class MujocoSim(Backend):
         sent = np.round(q / step) * step
         self._pending.append(sent)
         while len(self._pending) > self.settings.command_latency_ticks:
-            self.data.ctrl[self.robot.actuator_ids] = self._pending.popleft() * self.robot.servo_ratio
+            self.data.ctrl[self.robot.actuator_ids] = self.robot.servo_matrix @ self._pending.popleft()
         return sent.copy()
 
     # -- simulation control ------------------------------------------------------------
@@ -167,7 +167,7 @@ class MujocoSim(Backend):
                     gap = min(gap, corner[2] - self.scene.terrain.height_at(corner[0], corner[1]))
         d.qpos[fq + 2] -= gap
         d.qvel[:] = 0.0
-        d.ctrl[r.actuator_ids] = q * r.servo_ratio
+        d.ctrl[r.actuator_ids] = r.servo_matrix @ q
         self._pending.clear()
         self._pushes.clear()
         mujoco.mj_forward(m, d)

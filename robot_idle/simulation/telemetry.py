@@ -97,7 +97,7 @@ class Recorder:
         self._t.append(tick.t_s)
         self._qpos.append(self.sim.data.qpos.copy())
         ctrl = np.zeros(self.sim.model.nu)
-        ctrl[self.sim.robot.actuator_ids] = tick.q_sent_rad * self.sim.robot.servo_ratio
+        ctrl[self.sim.robot.actuator_ids] = self.sim.robot.servo_matrix @ tick.q_sent_rad
         self._ctrl.append(ctrl)
         self._q_target.append(tick.q_sent_rad.copy())
 

@@ -1,6 +1,8 @@
 <!-- A humanoid whose knee servos drive the knees through a 2:1 gear (the servo turns twice
-     per knee turn: actuator gear="2", ctrlrange in servo radians), with a passive sprung flag
-     on its back that no servo drives. 0.50 m tall, about 2.4 kg, no floor, no keyframe. -->
+     per knee turn: actuator gear="2", ctrlrange in servo radians), a differential waist (two
+     servos on fixed tendons: waist_a = pitch + yaw, waist_b = pitch - yaw) and a passive
+     sprung flag on its back that no servo drives. 0.50 m tall, about 2.4 kg, no floor, no
+     keyframe. -->
 <mujoco model="geared">
   <compiler angle="radian"/>
   <option timestep="0.002" integrator="implicitfast"/>
@@ -21,7 +23,8 @@
       <geom name="hip_block" type="box" size="0.035 0.055 0.02" mass="0.3"/>
       <site name="imu" pos="0 0 0.01"/>
       <body name="torso" pos="0 0 0.03">
-        <joint name="waist_yaw" class="upper" axis="0 0 1" range="-1.0 1.0"/>
+        <joint name="waist_pitch" class="upper" axis="0 1 0" range="-0.3 0.3"/>
+        <joint name="waist_yaw" class="upper" axis="0 0 1" range="-0.8 0.8"/>
         <geom name="torso" type="box" size="0.035 0.06 0.07" pos="0 0 0.075" mass="0.7" rgba="0.3 0.5 0.7 1"/>
         <body name="neck" pos="0 0 0.15">
           <joint name="neck_pan" class="upper" axis="0 0 1" range="-1.3 1.3"/>
@@ -104,6 +107,10 @@
       </body>
     </body>
   </worldbody>
+  <tendon>
+    <fixed name="waist_a"><joint joint="waist_pitch" coef="1"/><joint joint="waist_yaw" coef="1"/></fixed>
+    <fixed name="waist_b"><joint joint="waist_pitch" coef="1"/><joint joint="waist_yaw" coef="-1"/></fixed>
+  </tendon>
   <actuator>
     <position name="hip_yaw_l" joint="hip_yaw_l" class="upper" ctrlrange="-0.7 0.7"/>
     <position name="hip_roll_l" joint="hip_roll_l" class="leg" ctrlrange="-0.35 0.7"/>
@@ -117,7 +124,8 @@
     <position name="knee_r" joint="knee_r" class="leg" gear="2" kp="5" ctrlrange="0 4.4"/>
     <position name="ankle_pitch_r" joint="ankle_pitch_r" class="leg" ctrlrange="-1.0 1.0"/>
     <position name="ankle_roll_r" joint="ankle_roll_r" class="leg" ctrlrange="-0.5 0.5"/>
-    <position name="waist_yaw" joint="waist_yaw" class="upper" ctrlrange="-1.0 1.0"/>
+    <position name="waist_a" tendon="waist_a" class="upper" ctrlrange="-1.2 1.2"/>
+    <position name="waist_b" tendon="waist_b" class="upper" ctrlrange="-1.2 1.2"/>
     <position name="shoulder_l" joint="shoulder_l" class="upper" ctrlrange="-2.8 1.0"/>
     <position name="elbow_l" joint="elbow_l" class="upper" ctrlrange="-2.0 0.0"/>
     <position name="shoulder_r" joint="shoulder_r" class="upper" ctrlrange="-2.8 1.0"/>
