@@ -189,8 +189,8 @@ class _Stance:
             hip_z, ankle_z = d.xanchor[hip][2], d.xanchor[ankle][2]
             knee = min(pitch[1:-1], key=lambda j: abs(d.xanchor[j][2] - 0.5 * (hip_z + ankle_z)))
             # A positive turn about the trunk's +y swings the shank's lower end backward: a knee bending forward.
-            signs = tuple(float(np.sign(trunk_rot.T @ d.xaxis[j])[1]) for j in (hip, knee, ankle))
-            legs.append((hip, knee, ankle, *signs))
+            s_h, s_k, s_a = (float(np.sign((trunk_rot.T @ d.xaxis[j])[1])) for j in (hip, knee, ankle))
+            legs.append((hip, knee, ankle, s_h, s_k, s_a))
 
         def pose(share: float) -> float:
             """CoM minus sole middle along x, with the hip taking ``share`` of the knee's turn."""
@@ -203,7 +203,6 @@ class _Stance:
             middle = 0.5 * sum(self._sole_world(side)[0] for side in soles)
             return float(d.subtree_com[self.limbs.trunk_body][0] - middle)
 
-        self._soles = soles
         self._sole_local = {
             side: (s.body, d.xmat[s.body].reshape(3, 3).T @ (s.centre_world - d.xpos[s.body]))
             for side, s in soles.items()
@@ -427,9 +426,9 @@ def _stance_lines(
     if model.nkey > 0:
         key = mujoco.mj_id2name(model, mujoco.mjtObj.mjOBJ_KEY, 0) or "0"
         qpos = model.key_qpos[0]
-        stance = {j: float(qpos[model.jnt_qposadr[j]]) for j in limits}
+        keyframe = {j: float(qpos[model.jnt_qposadr[j]]) for j in limits}
         lines.append(Line("stance_rad:", f"from the MJCF's keyframe {key!r}"))
-        for j, value in stance.items():
+        for j, value in keyframe.items():
             lo, hi = limits[j]
             clipped = min(max(value, lo), hi)
             if abs(value) > 1e-9 or clipped != value:

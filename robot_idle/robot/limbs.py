@@ -110,7 +110,7 @@ def find_limbs(model: mujoco.MjModel, data: mujoco.MjData) -> Limbs:
         while body != trunk:
             chain.append(body)
             body = int(model.body_parentid[body])
-        joints = []
+        joints: list[int] = []
         for b in reversed(chain):
             start, count = int(model.body_jntadr[b]), int(model.body_jntnum[b])
             joints.extend(j for j in range(start, start + count) if j in driven)
