@@ -5,8 +5,10 @@ exist (a ModelError names what is missing and in which file), and offers the rob
 joint limits, servo limits, stance and frames as arrays in the stack's joint order.
 
 Servo figures (speed, encoder step) come from the servo catalogue, for the model on each
-joint: the description's, or the one a hardware file fits instead (``fitted_servos``). Every
-speed cap of the stack (IK, safety filter, bring-up, gestures) reads ``max_speed_rad_s``.
+joint: the description's, or the one a hardware file fits instead (``fitted_servos``); the
+transmission (a gear, a differential: robot/transmission.py) then turns them from servo into
+joint radians. Every speed cap of the stack (IK, safety filter, bring-up, gestures) reads
+``max_speed_rad_s``.
 """
 
 from __future__ import annotations
@@ -21,21 +23,11 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.actuator_check import actuator_findings
-from robot_idle.robot.description import FrameRef, RobotDescription, load_robot
+from robot_idle.robot.description import FrameRef, RobotDescription, resolve_robot_path
+from robot_idle.robot.frames import site_name
+from robot_idle.robot.transmission import joint_speed_caps, joint_steps, servo_matrix, tendon_drive
+from robot_idle.robot.validate import Problem, compile_robot, joint_limits, load_description, model_problems, summary
 from robot_idle.servos.catalogue import ServoModel, UnknownServoModel, catalogue
-
-
-def compile_mjcf(description: RobotDescription, description_path: Path) -> mujoco.MjModel:
-    """The description's MJCF, compiled; a missing file or a compile error is a one-line ModelError."""
-    mjcf = (description_path.parent / description.mjcf).resolve()
-    if not mjcf.is_file():
-        raise ModelError(f"{description_path}: mjcf: file not found: {mjcf}")
-    try:
-        return mujoco.MjModel.from_xml_path(str(mjcf))
-    except ValueError as exc:
-        first = str(exc).strip().splitlines()[0] if str(exc).strip() else "compile error"
-        raise ModelError(f"{mjcf}: MuJoCo cannot load it: {first}") from None
 
 
 @dataclass(frozen=True)
@@ -83,6 +75,11 @@ class RobotModel:
         where = str(description_path)
         self.fitted_servos: Mapping[str, str] = types.MappingProxyType(dict(fitted_servos or {}))
         self.servo_models: tuple[ServoModel, ...] = self._servo_models(where)
+        # Refuse exactly what `robot-idle check` refuses, naming the first problem (the MJCF's
+        # actuators against the description's servos, which they stand for, included).
+        problems = model_problems(description, model)
+        if problems:
+            raise ModelError(summary(where, problems))
 
         def need(kind: mujoco.mjtObj, name: str, key: str) -> int:
             idx = mujoco.mj_name2id(model, kind, name)
@@ -118,40 +115,31 @@ class RobotModel:
             self.dof_adr[i] = model.jnt_dofadr[jid]
             actuator = spec.actuator or name
             aid = need(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator, f"joints.{name}.actuator")
-            if model.actuator_trnid[aid, 0] != jid:
+            if model.actuator_trnid[aid, 0] != jid and tendon_drive(model, aid) is None:
                 raise ModelError(
                     f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}"
                 )
             self.actuator_ids[i] = aid
-            mj_limited = bool(model.jnt_limited[jid])
-            mj_range = model.jnt_range[jid]
-            if spec.limits_rad is not None:
-                lo, hi = spec.limits_rad
-                if mj_limited and (lo < mj_range[0] - 1e-9 or hi > mj_range[1] + 1e-9):
-                    raise ModelError(
-                        f"{where}: joints.{name}.limits_rad: [{lo}, {hi}] lies outside the MJCF range "
-                        f"[{mj_range[0]:.4g}, {mj_range[1]:.4g}]"
-                    )
-            elif mj_limited:
-                lo, hi = float(mj_range[0]), float(mj_range[1])
-            else:
-                raise ModelError(
-                    f"{where}: joints.{name}: the MJCF joint is unlimited; give limits_rad: [lower, upper] for it"
-                )
+            limits = joint_limits(model, jid, aid, spec.limits_rad)
+            if isinstance(limits, Problem):  # model_problems above has refused this already
+                raise ModelError(f"{where}: joints.{name}{limits.key}: {limits.message}")
+            lo, hi = limits
             lower[i], upper[i] = lo, hi
             servo = self.servo_models[i]
-            speed[i] = servo.no_load_speed_rad_s
+            speed[i] = servo.no_load_speed_rad_s  # servo radians: made joint radians below
             resolution[i] = servo.rad_per_tick
+        # Servo radians per joint radian, servo = M @ q: what the actuators are commanded in
+        # (the identity for direct drives; gears and differentials, robot/transmission.py).
+        self.servo_matrix = servo_matrix(model, self.joint_ids, self.actuator_ids)
+        self.one_to_one = bool(np.allclose(self.servo_matrix, np.eye(n)))
+        # Through a gear of g the joint is g times slower and finer; a differential's joints
+        # share their servos' speed.
+        speed = joint_speed_caps(self.servo_matrix, speed)
+        resolution = joint_steps(self.servo_matrix, resolution)
         self.lower_rad = lower
         self.upper_rad = upper
         self.max_speed_rad_s = speed
         self.encoder_step_rad = resolution
-
-        # The MJCF's actuators must simulate the servos the description names (the fix is in the MJCF).
-        errors = [f.message for f in actuator_findings(description, model) if f.is_error]
-        if errors:
-            more = f" (and {len(errors) - 1} more; `robot-idle check` lists them all)" if len(errors) > 1 else ""
-            raise ModelError(f"{self.mjcf_path}: {errors[0]}{more}")
 
         self.trunk_body_id = need(mujoco.mjtObj.mjOBJ_BODY, description.trunk_body, "trunk_body")
         self.free_joint_id = self._free_joint_of(self.trunk_body_id, where)
@@ -161,25 +149,31 @@ class RobotModel:
                 return Frame(mujoco.mjtObj.mjOBJ_SITE, need(mujoco.mjtObj.mjOBJ_SITE, ref.site, key), ref.site)
             if ref.body is None:
                 raise ModelError(f"{where}: {key}: give a site or a body")
-            return Frame(mujoco.mjtObj.mjOBJ_BODY, need(mujoco.mjtObj.mjOBJ_BODY, ref.body, key), ref.body)
+            need(mujoco.mjtObj.mjOBJ_BODY, ref.body, f"{key}.body")
+            # A body frame is the site robot/frames.py adds to the compiled model.
+            sid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, site_name(key))
+            if sid < 0:
+                raise ModelError(f"{where}: {key}: the model was compiled without the description's frames")
+            return Frame(mujoco.mjtObj.mjOBJ_SITE, sid, ref.body)
 
         eff = description.effectors
+        # A limb the robot lacks keeps a frame on the trunk, so every effector has a pose to
+        # report; `present_effectors` says which ones any task may ask something of.
+        trunk_frame = Frame(mujoco.mjtObj.mjOBJ_BODY, self.trunk_body_id, description.trunk_body)
         self.effector_frames: dict[str, Frame] = {
-            key: frame(getattr(eff, key), f"effectors.{key}")
+            key: trunk_frame if getattr(eff, key) is None else frame(getattr(eff, key), f"effectors.{key}")
             for key in ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
         }
+        self.present_effectors: frozenset[str] = frozenset(
+            key for key in self.effector_frames if getattr(eff, key) is not None
+        )
         self.feet: dict[Side, FootGeometry] = {}
         for side in Side:
             spec = getattr(description.feet, side.value)
-            site = Frame(
-                mujoco.mjtObj.mjOBJ_SITE,
-                need(mujoco.mjtObj.mjOBJ_SITE, spec.site, f"feet.{side.value}.site"),
-                spec.site,
-            )
-            self.feet[side] = FootGeometry(site, spec.length_m, spec.width_m)
+            self.feet[side] = FootGeometry(frame(spec, f"feet.{side.value}"), spec.length_m, spec.width_m)
 
         imu = description.imu
-        self.imu_frame = frame(FrameRef(site=imu.site, body=imu.body), "imu")
+        self.imu_frame = frame(imu, "imu")
         self.imu_sensor_adr: tuple[int, int, int] | None = None
         if imu.sensors is not None:
             adr = []
@@ -233,8 +227,12 @@ class RobotModel:
     @classmethod
     def load(cls, name_or_path: str | Path, fitted_servos: Mapping[str, str] | None = None) -> RobotModel:
         """Load a robot by shipped name or path to its YAML (``fitted_servos``: see ``__init__``)."""
-        description, path = load_robot(name_or_path)
-        return cls(description, path, compile_mjcf(description, path), fitted_servos)
+        path = resolve_robot_path(name_or_path)
+        description = load_description(path)
+        model = compile_robot(path, description)
+        if isinstance(model, Problem):
+            raise ModelError(summary(str(path), [model]))
+        return cls(description, path, model, fitted_servos)
 
     @property
     def name(self) -> str:

@@ -15,11 +15,12 @@ import numpy as np
 
 from robot_idle.errors import BackendError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.frames import add_frame_sites
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock
 from robot_idle.runtime.measured import ImuReading, Measured
-from robot_idle.simulation.scene import ComposedScene, FlatGround, Terrain, compose_scene
+from robot_idle.simulation.scene import ComposedScene, Terrain, compose_scene
 
 GRAVITY_M_S2 = 9.81
 
@@ -93,7 +94,9 @@ class MujocoSim(Backend):
 
     def __init__(self, robot: RobotModel, terrain: Terrain | None = None, settings: SimSettings | None = None) -> None:
         self.settings = settings or SimSettings()
-        self.scene: ComposedScene = compose_scene(robot.mjcf_path, terrain or FlatGround())
+        self.scene: ComposedScene = compose_scene(
+            robot.mjcf_path, terrain, lambda spec: add_frame_sites(spec, robot.description)
+        )
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         # Indices re-resolved on the composed model (the scene may add geoms and bodies).
@@ -134,7 +137,7 @@ class MujocoSim(Backend):
         sent = np.round(q / step) * step
         self._pending.append(sent)
         while len(self._pending) > self.settings.command_latency_ticks:
-            self.data.ctrl[self.robot.actuator_ids] = self._pending.popleft()
+            self.data.ctrl[self.robot.actuator_ids] = self.robot.servo_matrix @ self._pending.popleft()
         return sent.copy()
 
     # -- simulation control ------------------------------------------------------------
@@ -164,7 +167,7 @@ class MujocoSim(Backend):
                     gap = min(gap, corner[2] - self.scene.terrain.height_at(corner[0], corner[1]))
         d.qpos[fq + 2] -= gap
         d.qvel[:] = 0.0
-        d.ctrl[r.actuator_ids] = q
+        d.ctrl[r.actuator_ids] = r.servo_matrix @ q
         self._pending.clear()
         self._pushes.clear()
         mujoco.mj_forward(m, d)
