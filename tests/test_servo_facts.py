@@ -21,7 +21,8 @@ from robot_idle.cli import main
 from robot_idle.errors import ConfigError, ModelError
 from robot_idle.robot.actuator_check import FORCE_TOLERANCE, actuator_findings
 from robot_idle.robot.description import load_robot, shipped_robot_names
-from robot_idle.robot.model import RobotModel, compile_mjcf
+from robot_idle.robot.model import RobotModel
+from robot_idle.robot.validate import compile_robot
 from robot_idle.servos.catalogue import servo_model
 
 DT_S = 0.01
@@ -47,7 +48,7 @@ def test_default_robot_keeps_its_simulated_speeds(default_robot) -> None:
 @pytest.mark.parametrize("name", shipped_robot_names())
 def test_shipped_mjcf_actuators_agree_with_the_catalogue(name: str) -> None:
     description, path = load_robot(name)
-    assert actuator_findings(description, compile_mjcf(description, path)) == []
+    assert actuator_findings(description, compile_robot(path, description)) == []
 
 
 def test_a_description_with_its_own_servo_figures_is_refused(tmp_path: Path) -> None:
@@ -168,10 +169,20 @@ def test_check_lists_every_actuator_problem_and_warns_on_stiffness(tmp_path: Pat
             '<position name="l_elbow" joint="l_elbow" class="xl430" ctrlrange="-2.0 0.1" kp="16"/>',
         )
 
-    assert main(["check", str(_robot_copy(tmp_path, edit))]) == 2
+    path = _robot_copy(tmp_path, edit)
+    # A ctrlrange narrower than the joint's range narrows the joint's default limits (no problem);
+    # explicit limits beyond it are one.
+    assert main(["check", str(path)]) == 2
+    out = capsys.readouterr().out
+    assert "1 problem:" in out and "'l_knee'" in out and "head_tilt" not in out
+    text = path.read_text().replace(
+        "head_tilt:        {servo: XL430-W250}", "head_tilt: {servo: XL430-W250, limits_rad: [-0.6, 0.8]}"
+    )
+    path.write_text(text)
+    assert main(["check", str(path)]) == 2
     out = capsys.readouterr().out
     assert "2 problems" in out
-    assert "'l_knee'" in out and "'head_tilt'" in out and "ctrlrange [-0.6, 0.5]" in out
+    assert "'l_knee'" in out and "joints.head_tilt.limits_rad" in out and "ctrlrange [-0.6, 0.5]" in out
     warning = next(line for line in out.splitlines() if "warning" in line)
     assert "'l_elbow'" in warning and "kp 16" in warning and "8 N m/rad" in warning
 

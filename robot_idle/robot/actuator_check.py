@@ -1,11 +1,13 @@
 """MJCF actuators against the servo catalogue: the simulated servo is the one the description names.
 
 Each joint's position actuator stands for the servo its description names
-(``joints.<name>.servo``). Its force limit must be that servo's stall torque, its ctrlrange
-must pass every angle of the joint's range, and where the catalogue knows the servo's
-stiffness its position gain should be near it. Disagreements come back as sentences naming
-the actuator, its value, the catalogue's value and the fix: ``RobotModel`` refuses a robot
-with an error among them, ``robot-idle check`` lists them all.
+(``joints.<name>.servo``). Its force limit (servo-side: MuJoCo applies the gear after it) must
+be that servo's stall torque, and where the catalogue knows the servo's stiffness its position
+gain should be near it. The gear is the servo-to-joint ratio (robot/transmission.py) and the
+ctrlrange bounds the joint's limits (robot/validate.py), so neither is checked here.
+Disagreements come back as findings naming the actuator, its value, the catalogue's value and
+the fix; robot/validate.py makes the errors problems (refused by ``check`` and ``RobotModel``
+alike) and hands the warnings to ``check``.
 """
 
 from __future__ import annotations
@@ -26,8 +28,6 @@ FORCE_TOLERANCE = 0.10
 # Identified stiffnesses differ between identifications and with the P gain the servo runs;
 # a kp this far off is a different servo or gain, worth a warning rather than a refusal.
 STIFFNESS_TOLERANCE = 0.30
-# ctrlrange against the joint's range: float noise only (both are usually the same literal).
-RANGE_TOLERANCE_RAD = 1e-6
 
 
 @dataclass(frozen=True)
@@ -36,14 +36,30 @@ class ActuatorFinding:
 
     joint: str
     actuator: str
-    message: str  # one sentence: what the MJCF says, what the catalogue says, the fix
+    message: str  # what the MJCF says and what the catalogue says
+    fix: str
     is_error: bool  # False: a warning (`check` says it; the robot still loads)
+
+    def line(self) -> str:
+        return f"{self.message}; fix: {self.fix}"
+
+
+def is_position_actuator(model: mujoco.MjModel, aid: int) -> bool:
+    """force = kp * (ctrl - q): what a servo holding a commanded angle is modelled as."""
+    kp = float(model.actuator_gainprm[aid, 0])
+    return (
+        int(model.actuator_gaintype[aid]) == int(mujoco.mjtGain.mjGAIN_FIXED)
+        and int(model.actuator_biastype[aid]) == int(mujoco.mjtBias.mjBIAS_AFFINE)
+        and kp > 0
+        and bool(np.isclose(model.actuator_biasprm[aid, 1], -kp))
+        and model.actuator_biasprm[aid, 0] == 0.0
+    )
 
 
 def actuator_findings(description: RobotDescription, model: mujoco.MjModel) -> list[ActuatorFinding]:
     """Every disagreement of the description's actuators with the catalogue, in joint order.
 
-    Joints or actuators the MJCF lacks are skipped: naming those is the name check's job.
+    Joints or actuators the MJCF lacks are skipped: naming those is robot/validate.py's job.
     """
     findings: list[ActuatorFinding] = []
     for joint, spec in description.joints.items():
@@ -62,78 +78,51 @@ def _one_actuator(
     servo = catalogue().model(spec.servo)
     where = f"actuator {name!r} (joint {joint}, servo {servo.name})"
 
-    def say(message: str, is_error: bool = True) -> None:
-        findings.append(ActuatorFinding(joint, name, f"{where}: {message}", is_error))
-
-    kp = float(model.actuator_gainprm[aid, 0])
-    gear = float(model.actuator_gear[aid, 0])
-    is_position = (
-        int(model.actuator_gaintype[aid]) == int(mujoco.mjtGain.mjGAIN_FIXED)
-        and int(model.actuator_biastype[aid]) == int(mujoco.mjtBias.mjBIAS_AFFINE)
-        and kp > 0
-        and np.isclose(model.actuator_biasprm[aid, 1], -kp)
-        and model.actuator_biasprm[aid, 0] == 0.0
-    )
-    if not is_position:
-        say("is not a position actuator (force = kp * (ctrl - q)); the stack writes joint angles to it: use <position>")
-    if gear != 1.0:
-        say(f"gear {gear:g}: the stack writes joint angles as ctrl, so the gear must be 1")
+    def say(message: str, fix: str, is_error: bool = True) -> None:
+        findings.append(ActuatorFinding(joint, name, f"{where}: {message}", fix, is_error))
 
     stall = servo.stall_torque_nm
     key, force_range = _force_limit(model, aid, jid)
     if force_range is None:
         say(
-            f"has no force limit, but {servo.name} stalls at {stall:g} N m in the catalogue; "
-            f'add forcerange="-{stall:g} {stall:g}"'
+            f"has no force limit, but {servo.name} stalls at {stall:g} N m in the catalogue",
+            f'add forcerange="-{stall:g} {stall:g}"',
         )
     else:
         low, high = force_range
         if max(abs(-low - stall), abs(high - stall)) > FORCE_TOLERANCE * stall:
             say(
                 f"{key} [{low:g}, {high:g}] N m, but {servo.name} stalls at {stall:g} N m in the catalogue "
-                f'(more than {FORCE_TOLERANCE:.0%} apart); set it to "-{stall:g} {stall:g}", or name the '
-                f"servo this actuator stands for in joints.{joint}.servo"
+                f"(more than {FORCE_TOLERANCE:.0%} apart)",
+                f'set it to "-{stall:g} {stall:g}", or name the servo this actuator stands for in joints.{joint}.servo',
             )
 
-    lower, upper = _joint_range(model, jid, spec.limits_rad)
-    if bool(model.actuator_ctrllimited[aid]) and lower is not None and upper is not None:
-        c_low, c_high = (float(v) for v in model.actuator_ctrlrange[aid])
-        if c_low > lower + RANGE_TOLERANCE_RAD or c_high < upper - RANGE_TOLERANCE_RAD:
-            say(
-                f"ctrlrange [{c_low:g}, {c_high:g}] rad is narrower than the joint's range "
-                f"[{lower:g}, {upper:g}] rad; MuJoCo would silently clamp the targets the stack sends: "
-                f'set ctrlrange="{lower:g} {upper:g}"'
-            )
-
+    kp = float(model.actuator_gainprm[aid, 0])
     stiffness = servo.position_stiffness_nm_per_rad
-    if is_position and stiffness is not None and abs(kp - stiffness) > STIFFNESS_TOLERANCE * stiffness:
+    if (
+        is_position_actuator(model, aid)
+        and stiffness is not None
+        and abs(kp - stiffness) > STIFFNESS_TOLERANCE * stiffness
+    ):
         say(
             f"kp {kp:g} N m/rad, but {servo.name} holds a position with about {stiffness:g} N m/rad in the "
-            f'catalogue (more than {STIFFNESS_TOLERANCE:.0%} apart); set kp="{stiffness:g}" unless the '
-            "servo really runs another P gain",
+            f"catalogue (more than {STIFFNESS_TOLERANCE:.0%} apart)",
+            f'set kp="{stiffness:g}" unless the servo really runs another P gain',
             is_error=False,
         )
     return findings
 
 
 def _force_limit(model: mujoco.MjModel, aid: int, jid: int) -> tuple[str, tuple[float, float] | None]:
-    """What bounds the actuator's torque: its own forcerange, else the joint's actuatorfrcrange."""
+    """What bounds the servo's torque: the actuator's forcerange, else (an actuator on the joint
+    itself) the joint's actuatorfrcrange taken back through the gear to the servo."""
     if bool(model.actuator_forcelimited[aid]):
         return "forcerange", (float(model.actuator_forcerange[aid, 0]), float(model.actuator_forcerange[aid, 1]))
-    if bool(model.jnt_actfrclimited[jid]):
-        return "actuatorfrcrange (on the joint)", (
-            float(model.jnt_actfrcrange[jid, 0]),
-            float(model.jnt_actfrcrange[jid, 1]),
+    on_joint = int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+    if on_joint and bool(model.jnt_actfrclimited[jid]):
+        gear = abs(float(model.actuator_gear[aid, 0])) or 1.0
+        return "actuatorfrcrange (on the joint, through the gear)", (
+            float(model.jnt_actfrcrange[jid, 0]) / gear,
+            float(model.jnt_actfrcrange[jid, 1]) / gear,
         )
     return "forcerange", None
-
-
-def _joint_range(
-    model: mujoco.MjModel, jid: int, limits_rad: tuple[float, float] | None
-) -> tuple[float | None, float | None]:
-    """The range the stack commands: the description's limits, else the MJCF's (None if unlimited)."""
-    if limits_rad is not None:
-        return limits_rad
-    if bool(model.jnt_limited[jid]):
-        return float(model.jnt_range[jid, 0]), float(model.jnt_range[jid, 1])
-    return None, None

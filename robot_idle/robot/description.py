@@ -21,10 +21,15 @@ class JointSpec(StrictModel):
     """A driven joint; the order of ``joints`` is the order of every joint array (and of the bus)."""
 
     servo: str = pydantic.Field(description="a servo model of the catalogue (robot_idle/servos/models.yaml)")
-    actuator: str | None = pydantic.Field(None, description="the MJCF actuator driving it (default: the joint's name)")
+    actuator: str | None = pydantic.Field(
+        None,
+        description="the MJCF position actuator driving it (default: the joint's name); its gear is the servo-to-joint "
+        "ratio, a fixed tendon over two joints makes a differential",
+    )
     limits_rad: tuple[float, float] | None = pydantic.Field(
         None,
-        description="[lower, upper], overrides the MJCF range and must lie inside it; required for an unlimited MJCF joint",
+        description="[lower, upper]; default: the MJCF range narrowed by the actuator's ctrlrange (through its gear); "
+        "must lie inside both; required for an unlimited joint whose actuator has no ctrlrange",
     )
 
     @pydantic.field_validator("servo")
@@ -48,33 +53,49 @@ class JointSpec(StrictModel):
 
 
 class FrameRef(StrictModel):
-    """A frame in the MJCF: a site (preferred) or a body."""
+    """A frame of the robot: a site of the MJCF, or a body with an offset in that body's frame
+    (``pos_m``; ``quat_wxyz`` where the frame's axes matter: a sole's z up, the gaze's x
+    forward), so frames need no edit of the MJCF."""
 
     site: str | None = pydantic.Field(None, description="an MJCF site (give this or `body`)")
     body: str | None = pydantic.Field(None, description="an MJCF body (give this or `site`)")
+    pos_m: tuple[float, float, float] = pydantic.Field(
+        (0.0, 0.0, 0.0), description="with `body`: the frame's position in the body's frame"
+    )
+    quat_wxyz: tuple[float, float, float, float] = pydantic.Field(
+        (1.0, 0.0, 0.0, 0.0), description="with `body`: the frame's orientation in the body's frame [w, x, y, z]"
+    )
 
     @pydantic.model_validator(mode="after")
     def _exactly_one(self) -> FrameRef:
         if (self.site is None) == (self.body is None):
             raise ValueError("give exactly one of 'site' or 'body'")
+        if self.site is not None and (self.pos_m != (0.0, 0.0, 0.0) or self.quat_wxyz != (1.0, 0.0, 0.0, 0.0)):
+            raise ValueError("an offset (pos_m, quat_wxyz) goes with 'body'; a site is already a frame")
+        if not all(math.isfinite(v) for v in (*self.pos_m, *self.quat_wxyz)):
+            raise ValueError("pos_m and quat_wxyz must be finite")
+        if not 0.5 < math.sqrt(sum(v * v for v in self.quat_wxyz)) < 2.0:
+            raise ValueError("quat_wxyz must be a unit quaternion [w, x, y, z]")
         return self
 
 
 class Effectors(StrictModel):
-    """The IK's frames, each a site or a body; the head frame's +x axis is the line of sight."""
+    """The whole-body IK's frames, each a site or a body; the head frame's +x axis is the line of
+    sight. Feet and pelvis every standing robot has; a hand or the head left out (or ``null``)
+    says the robot has no such limb: the IK, the gestures and the controller then use what exists."""
 
     left_foot: FrameRef
     right_foot: FrameRef
     pelvis: FrameRef
-    left_hand: FrameRef
-    right_hand: FrameRef
-    head: FrameRef
+    left_hand: FrameRef | None = None
+    right_hand: FrameRef | None = None
+    head: FrameRef | None = None
 
 
-class FootSpec(StrictModel):
-    """A sole: the site at the centre of the sole, on its bottom face, z up when flat."""
+class FootSpec(FrameRef):
+    """A sole: a frame at the centre of the sole's bottom face, z up when the foot is flat,
+    x toward the toes."""
 
-    site: str = pydantic.Field(description="site at the centre of the sole's bottom face, z up")
     length_m: float = pydantic.Field(gt=0.01, le=0.5, description="sole length (along its x)")
     width_m: float = pydantic.Field(gt=0.005, le=0.3, description="sole width (along its y)")
 
@@ -92,21 +113,13 @@ class ImuSensors(StrictModel):
     acc: str = pydantic.Field(description="an accelerometer sensor")
 
 
-class ImuSpec(StrictModel):
+class ImuSpec(FrameRef):
     """Where the IMU is. With ``sensors`` the MJCF's own sensors are read; without, the
-    simulator derives quaternion, gyro and accelerometer readings at ``site`` or ``body``."""
+    simulator derives quaternion, gyro and accelerometer readings at the frame."""
 
-    site: str | None = pydantic.Field(None, description="the site the IMU sits at (give this or `body`)")
-    body: str | None = pydantic.Field(None, description="the body the IMU sits on (give this or `site`)")
     sensors: ImuSensors | None = pydantic.Field(
         None, description="without them, readings are derived at the site or body (any MJCF works unmodified)"
     )
-
-    @pydantic.model_validator(mode="after")
-    def _located(self) -> ImuSpec:
-        if (self.site is None) == (self.body is None):
-            raise ValueError("give exactly one of 'site' or 'body' for the IMU")
-        return self
 
 
 class RobotDescription(StrictModel):
@@ -114,16 +127,21 @@ class RobotDescription(StrictModel):
 
     name: str = pydantic.Field(min_length=1, description="the robot's name (shown in reports)")
     mjcf: str = pydantic.Field(
-        description="the MJCF, relative to this file; the robot only: scenes add the ground, unless the MJCF brings its own"
+        description="the MJCF, relative to this file; scenes add the ground: a level floor plane the MJCF brings itself "
+        "is kept unless `--terrain` asks for another (which then replaces it)"
     )
     trunk_body: str = pydantic.Field(description="the body with the free joint: the rigid trunk, which carries the IMU")
     joints: dict[str, JointSpec] = pydantic.Field(min_length=1, description="every driven joint, in bus order")
-    effectors: Effectors = pydantic.Field(description="the IK's frames")
+    effectors: Effectors = pydantic.Field(description="the IK's frames; leave out a hand or the head the robot lacks")
     feet: Feet = pydantic.Field(description="the soles")
     imu: ImuSpec = pydantic.Field(description="where the IMU sits")
     stance_rad: dict[str, float] = pydantic.Field(
         default_factory=dict,
         description="the nominal stance per joint (others: 0, clamped into the limits); keep knees bent off their limit",
+    )
+    # Declared, so check can name every other joint the description forgot.
+    passive_joints: list[str] = pydantic.Field(
+        default_factory=list, description="MJCF joints no servo drives (a sprung toe, a free wheel)"
     )
 
     @pydantic.model_validator(mode="after")
@@ -168,17 +186,25 @@ def resolve_robot_path(name_or_path: str | Path) -> Path:
     raise ConfigError(text, "", "file not found")
 
 
+def retired_servos_section(data: object) -> tuple[str, str] | None:
+    """(message, fix) if ``data`` still carries the retired ``servos:`` section, else None.
+
+    Descriptions used to carry their own servo figures; a second copy of the catalogue's
+    numbers that nothing compared is what this key was, so it is refused with the fix.
+    """
+    if isinstance(data, dict) and "servos" in data:
+        return (
+            "servo figures come from the catalogue (robot_idle/servos/models.yaml)",
+            "delete this section; each joints.<name>.servo names a catalogue model",
+        )
+    return None
+
+
 def load_robot(name_or_path: str | Path) -> tuple[RobotDescription, Path]:
     """The validated description and the absolute path of the file it came from."""
     path = resolve_robot_path(name_or_path)
     data = read_yaml(path)
-    if isinstance(data, dict) and "servos" in data:
-        # Descriptions used to carry their own servo figures; a second copy of the catalogue's
-        # numbers that nothing compared is what this key was, so it is refused with the fix.
-        raise ConfigError(
-            str(path),
-            "servos",
-            "servo figures come from the catalogue (robot_idle/servos/models.yaml): delete this section; "
-            "each joints.<name>.servo names a catalogue model",
-        )
+    retired = retired_servos_section(data)
+    if retired is not None:
+        raise ConfigError(str(path), "servos", f"{retired[0]}: {retired[1]}")
     return validate_model(str(path), data, RobotDescription), path
