@@ -88,7 +88,9 @@ def test_the_wheel_metadata_keeps_mink_optional(wheel: Path) -> None:
     assert any(r.startswith("mujoco") for r in requires)
     mink = [r for r in requires if r.startswith("mink")]
     assert mink and all('extra == "bench"' in r for r in mink), mink
-    assert {"bench", "dev", "dynamixel", "feetech"} == set(message.get_all("Provides-Extra") or [])
+    assert {"bench", "dev", "dynamixel", "feetech", "identify", "plot", "rerun", "tune"} == set(
+        message.get_all("Provides-Extra") or []
+    )
 
 
 def test_the_installed_cli_finds_the_default_robot(wheel: Path, tmp_path: Path) -> None:
