@@ -179,9 +179,11 @@ class WholeBodyIK:
             if iterations == 0:
                 cost = errors.cost(layout) + self._stance_cost(q)
             hessian, gradient, diagonal = linear_model
-            step = np.clip(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low, high) - q
+            # The candidate is the clipped point itself: q + (clip(...) - q) can land an ulp
+            # outside the box, and the limits are hard.
+            candidate = np.clip(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low, high)
+            step = candidate - q
             iterations += 1
-            candidate = q + step
             candidate_frames = self._kin.update(candidate)
             self._kinematics_at_q = False
             candidate_errors = TaskErrors(candidate_frames, tick, layout, support_row)
