@@ -1,17 +1,24 @@
-"""Push recovery: the largest trunk impulse (0.1 s) the robot survives, 8 directions.
+"""Push recovery: the largest 0.1 s trunk impulse a robot survives, in 8 directions, per strategy.
 
-For each behaviour (``hold``: position hold of the stance, the baseline every controller
-is measured against; ``alive``: the full stack) and each direction, bisects the impulse
-between survived and fell (no fall within 3 s of the push, back to quiet stance). Prints
-those beside the linear-inverted-pendulum capturability bound of the same robot for
-standing still (0-step: the capture point must stay inside the support polygon), from
-its CoM height, mass and sole geometry: J0 = m * omega * d0.
+For each direction, from quiet stance with the calm mood, bisects the impulse (to ``--resolution``)
+between survived (no fall within 3 s of the push, and back to quiet stance: CoM slower than
+2 cm/s, trunk within 0.15 rad of upright) and fell, for these columns:
 
-``balance`` is the full stack with corrective steps. The 1-step column is the finite-foot
-LIPM bound for one step of the balance controller's limits (step length toward the push,
-shift + swing time as the step time), from the foot the capture point heads toward.
+    hold       position hold of the stance (the baseline every controller is measured against)
+    no_step    the default behaviour with --no-step (ankle and hip strategies only)
+    default    the default behaviour (ankle, hip, steps)
+    no_ankle   default with balance.strategies.ankle off
+    no_hip     default with balance.strategies.hip off
 
-    python benchmarks/push.py [--behaviours hold,alive,balance] [--iterations 7] [--json]
+Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
+steps taken (aimed against landed, touchdown against plan), the stance slip, and the finite-foot
+LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
+the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
+where it took no step).
+
+    python benchmarks/push.py --robot default [--json] [--quick]
+
+``--quick`` (CI, under a minute): 3 directions, hold and default, a coarse grid.
 """
 
 from __future__ import annotations
@@ -19,125 +26,244 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import subprocess
+from dataclasses import dataclass, field
 
 import numpy as np
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.balance_settings import BalanceScale
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.pendulum import capturable_distance_m
 from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.mujoco_backend import Push
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 DIRECTIONS_DEG = (0, 45, 90, 135, 180, 225, 270, 315)
+QUICK_DIRECTIONS_DEG = (0, 90, 180)
 PUSH_AT_S = 1.0
 SETTLE_S = 3.0
+MOOD = "calm"
+QUIET_SPEED_M_S = 0.02
+QUIET_TILT_RAD = 0.15
+
+COLUMNS: dict[str, tuple[str, tuple[tuple[str, bool], ...]]] = {
+    "hold": ("hold", ()),
+    "no_step": ("alive", (("step", False),)),
+    "default": ("alive", ()),
+    "no_ankle": ("alive", (("ankle", False),)),
+    "no_hip": ("alive", (("hip", False),)),
+}
 
 
-def survives(behaviour: str, direction_deg: float, impulse_ns: float) -> bool:
+class _Peak:
+    def __init__(self) -> None:
+        self.sim: MujocoSim | None = None
+        self.speed = 0.0
+
+    def on_tick(self, tick: TickRecord) -> None:
+        if self.sim is not None:
+            v = self.sim.truth().com_vel_m_s
+            self.speed = max(self.speed, float(np.linalg.norm(v[:2])))
+
+
+@dataclass
+class Trial:
+    survived: bool
+    peak_speed_m_s: float
+    slip_mm: float
+    balance: dict = field(default_factory=dict)
+
+
+def trial(robot: str, column: str, direction_deg: float, impulse_ns: float, seed: int = 1) -> Trial:
+    behaviour, strategies = COLUMNS[column]
+    peak = _Peak()
     outcome = run_simulation(
         SimOptions(
+            robot=robot,
             seconds=PUSH_AT_S + SETTLE_S,
             behaviour=behaviour,
-            seed=1,
+            seed=seed,
+            mood=MOOD if behaviour != "hold" else None,
             pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),),
-        )
+            strategies=strategies,
+        ),
+        extra_observers=(peak,),
+        on_sim_ready=lambda sim: setattr(peak, "sim", sim),
     )
-    return not outcome.report.fell
+    truth = outcome.sim.truth()
+    quiet = float(np.linalg.norm(truth.com_vel_m_s[:2])) < QUIET_SPEED_M_S and truth.trunk_tilt_rad < QUIET_TILT_RAD
+    r = outcome.report
+    return Trial(not r.fell and quiet, peak.speed, r.max_stance_slip_mm, dict(r.extra.get("balance") or {}))
 
 
-def largest_impulse(behaviour: str, direction_deg: float, iterations: int, high_ns: float = 6.0) -> float:
+def largest_impulse(
+    robot: str, column: str, direction_deg: float, resolution_ns: float, high_ns: float
+) -> tuple[float, Trial | None]:
+    """Bisection: the largest survived impulse on the grid, and the trial that survived it."""
     low, high = 0.0, high_ns
-    for _ in range(iterations):
+    best: Trial | None = None
+    while high - low > resolution_ns:
         mid = 0.5 * (low + high)
-        if survives(behaviour, direction_deg, mid):
-            low = mid
+        t = trial(robot, column, direction_deg, mid)
+        if t.survived:
+            low, best = mid, t
         else:
             high = mid
-    return low
+    return low, best
 
 
-def support_polygon(robot: RobotModel, nominal: NominalBody) -> np.ndarray:
-    corners = []
-    for side in Side:
-        foot = robot.feet[side]
-        pose = nominal.feet[side]
-        for sx in (-0.5, 0.5):
-            for sy in (-0.5, 0.5):
-                corners.append((pose.pos_m + pose.rot @ np.array([sx * foot.length_m, sy * foot.width_m, 0.0]))[:2])
-    return np.asarray(corners)
+def _unit(direction_deg: float) -> np.ndarray:
+    a = math.radians(direction_deg)
+    return np.array([math.cos(a), math.sin(a)])
 
 
-def zero_step_bound_ns(robot: RobotModel, direction_deg: float) -> float:
-    """m * omega * (distance from the CoM's ground point to the support polygon's edge along the push)."""
-    nominal = NominalBody.of(robot)
-    com = nominal.com_m
-    omega = math.sqrt(9.81 / float(com[2]))
-    corners = support_polygon(robot, nominal)
-    u = np.array([math.cos(math.radians(direction_deg)), math.sin(math.radians(direction_deg))])
-    # The polygon is convex (two rectangles' hull); its support function along u bounds the reach.
-    reach = float(np.max((corners - com[:2]) @ u))
-    return robot.total_mass_kg * omega * reach
+def lipm_bounds_ns(
+    model: RobotModel, direction_deg: float, step_length_m: float, step_time_s: float
+) -> tuple[float, float, float]:
+    """J_N = m omega (stance offset + d_N) along the push, N = 0, 1, 2, finite-foot LIPM (Koolen et al.).
 
-
-def one_step_bound_ns(robot: RobotModel, direction_deg: float) -> float:
-    """J_1 = m omega d_1 along the push, d_1 = (l_max) exp(-omega dt_s) + r_max (Koolen et al.).
-
-    r_max: the stance sole's reach from its centre along the push (the foot the capture
-    point heads toward); l_max: the balance controller's step limit along the push, zero
-    where the swing foot would have to cross the stance leg; dt_s: weight shift + swing.
-    """
-    nominal = NominalBody.of(robot)
-    step = load_settings().balance
-    omega = math.sqrt(9.81 / float(nominal.com_m[2]))
-    u = np.array([math.cos(math.radians(direction_deg)), math.sin(math.radians(direction_deg))])
+    The stance foot is the one the push heads toward (for a straight push: either); r_max its sole's reach
+    from its centre along the push; the CoM starts over the feet's middle."""
+    nominal = NominalBody.of(model)
+    body = BodyScale.of(model, nominal)
+    u = _unit(direction_deg)
     stance = Side.LEFT if u[1] > 1e-9 else Side.RIGHT
-    foot = robot.feet[stance]
+    foot = model.feet[stance]
     r_max = 0.5 * (abs(u[0]) * foot.length_m + abs(u[1]) * foot.width_m)
-    # The swing foot steps on its own side: along the push only its sagittal reach counts.
-    sagittal = step.step.max_forward_m if u[0] >= 0 else step.step.max_backward_m
-    l_max = abs(float(u[0])) * sagittal
-    d1 = capturable_distance_m(1, r_max, l_max, step.shift.max_s + step.step.swing_s, omega)
-    stance_offset = float((nominal.feet[stance].pos_m[:2] - nominal.com_m[:2]) @ u)
-    return robot.total_mass_kg * omega * (stance_offset + d1)
+    offset = float((nominal.feet[stance].pos_m[:2] - nominal.com_m[:2]) @ u)
+    out = []
+    for n in (0, 1, 2):
+        d = capturable_distance_m(n, r_max, max(step_length_m, 0.0), step_time_s, body.omega_rad_s)
+        out.append(body.mass_kg * body.omega_rad_s * (offset + d))
+    return out[0], out[1], out[2]
+
+
+def achieved_steps(model: RobotModel, direction_deg: float, trial_: Trial | None) -> dict[str, float]:
+    """Step length along the push and step time (push to touchdown, per step) actually achieved; the
+    controller's limits where no step was taken."""
+    settings = load_settings().balance
+    scale = BalanceScale.of(settings, BodyScale.of(model))
+    u = _unit(direction_deg)
+    records = (trial_.balance.get("step_records") if trial_ is not None else None) or []
+    if records:
+        lengths = [float((np.array(r["landed_m"]) - np.array(r["aimed_m"])) @ u) for r in records]
+        along = [float(np.array(r["landed_m"]) @ u) for r in records]
+        length = max(max(along) - min(0.0, min(along)), 0.0) if along else 0.0
+        first = min(r["lift_s"] for r in records)
+        last = max(r["touchdown_s"] for r in records)
+        time_s = (last - PUSH_AT_S) / len(records) if last > first else scale.shift_max_s + scale.swing_s
+        errors = [r["aim_error_mm"] for r in records]
+        late = [r["late_s"] for r in records]
+        travel = [r["travel_mm"] for r in records]
+        del lengths
+        return {
+            "steps": len(records),
+            "step_length_m": round(length, 4),
+            "step_time_s": round(time_s, 3),
+            "aim_error_mm_max": max(errors),
+            "late_s_mean": round(float(np.mean(late)), 3),
+            "travel_mm_max": max(travel),
+            "measured": True,
+        }
+    reach = scale.max_forward_m if u[0] >= 0 else scale.max_backward_m
+    return {
+        "steps": 0,
+        "step_length_m": round(
+            abs(float(u[0])) * reach + abs(float(u[1])) * (scale.max_width_m - scale.min_width_m), 4
+        ),
+        "step_time_s": round(scale.shift_max_s + scale.swing_s, 3),
+        "measured": False,
+    }
+
+
+def git_commit() -> str:
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True)
+        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True)
+        return out.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--behaviours", default="hold,alive,balance")
-    parser.add_argument("--iterations", type=int, default=7, help="bisection steps per direction")
+    parser.add_argument("--robot", default="default")
+    parser.add_argument("--columns", default=",".join(COLUMNS))
+    parser.add_argument("--directions", default=None, help="comma-separated degrees (default: all 8)")
+    parser.add_argument("--resolution", type=float, default=0.05, help="bisection grid, N s")
+    parser.add_argument("--quick", action="store_true", help="CI: 3 directions, hold and default, 0.25 N s grid")
     parser.add_argument("--json", action="store_true")
     args = parser.parse_args()
-    robot = RobotModel.load("default")
-    behaviours = [b for b in args.behaviours.split(",") if b]
-    table: dict[str, dict[str, float]] = {}
-    for direction in DIRECTIONS_DEG:
-        row = {
-            "lipm_0_step_ns": zero_step_bound_ns(robot, direction),
-            "lipm_1_step_ns": one_step_bound_ns(robot, direction),
-        }
-        for b in behaviours:
-            row[b] = largest_impulse(b, direction, args.iterations)
-        table[str(direction)] = row
-    if args.json:
-        print(
-            json.dumps(
-                {"robot": "default", "mass_kg": robot.total_mass_kg, "push_duration_s": 0.1, "table": table}, indent=2
-            )
+    columns = [c for c in args.columns.split(",") if c]
+    directions: tuple[float, ...] = DIRECTIONS_DEG
+    resolution = args.resolution
+    if args.quick:
+        columns, directions, resolution = ["hold", "default"], QUICK_DIRECTIONS_DEG, 0.25
+    if args.directions:
+        directions = tuple(float(d) for d in args.directions.split(","))
+    unknown = [c for c in columns if c not in COLUMNS]
+    if unknown:
+        parser.error(f"unknown columns {unknown}; choose from {', '.join(COLUMNS)}")
+    model = RobotModel.load(args.robot)
+    table: dict[str, dict[str, object]] = {}
+    for direction in directions:
+        zero, _, _ = lipm_bounds_ns(model, direction, 0.0, 1.0)
+        high = max(4.0 * zero, 1.0)
+        row: dict[str, object] = {}
+        trials: dict[str, Trial | None] = {}
+        for c in columns:
+            row[c], trials[c] = largest_impulse(args.robot, c, direction, resolution, high)
+        ref = trials.get("default")
+        steps = achieved_steps(model, direction, ref)
+        j0, j1, j2 = lipm_bounds_ns(model, direction, float(steps["step_length_m"]), float(steps["step_time_s"]))
+        row.update(
+            lipm_0_step_ns=round(j0, 3),
+            lipm_1_step_ns=round(j1, 3),
+            lipm_2_step_ns=round(j2, 3),
+            achieved=steps,
         )
+        if ref is not None:
+            row["peak_com_speed_m_s"] = round(ref.peak_speed_m_s, 3)
+            row["stance_slip_mm"] = ref.slip_mm
+        table[f"{direction:g}"] = row
+        if not args.json:
+            print(f"  {direction:g} deg: " + ", ".join(f"{c} {row[c]:.2f}" for c in columns), flush=True)
+    body = BodyScale.of(model)
+    result = {
+        "robot": args.robot,
+        "commit": git_commit(),
+        "mass_kg": round(body.mass_kg, 3),
+        "push_duration_s": 0.1,
+        "mood": MOOD,
+        "resolution_ns": resolution,
+        "table": table,
+    }
+    if args.json:
+        print(json.dumps(result, indent=2))
         return
     print(
-        f"largest survived trunk impulse (N s, 0.1 s push), default robot {robot.total_mass_kg:.2f} kg; "
-        f"0 deg = forward, 90 = left"
+        f"largest survived trunk impulse (N s, 0.1 s push, grid {resolution} N s), robot {args.robot} "
+        f"{body.mass_kg:.2f} kg, commit {result['commit']}; 0 deg = forward, 90 = left"
     )
-    header = f"{'dir':>5}{'LIPM 0-step':>13}{'1-step':>8}" + "".join(f"{b:>10}" for b in behaviours)
+    header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
+    header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
+    header += f"{'slip mm':>8}"
     print(header)
     for direction, row in table.items():
-        print(
-            f"{direction:>5}{row['lipm_0_step_ns']:>13.2f}{row['lipm_1_step_ns']:>8.2f}"
-            + "".join(f"{row[b]:>10.2f}" for b in behaviours)
+        a = row["achieved"]
+        ratio = (
+            f"{row['default'] / row['hold']:8.2f}" if "default" in row and "hold" in row and row["hold"] else " " * 8
         )
+        line = f"{direction:>5}" + "".join(f"{row[c]:>9.2f}" for c in columns) + ratio
+        line += f"{row['lipm_0_step_ns']:>7.2f}{row['lipm_1_step_ns']:>7.2f}{row['lipm_2_step_ns']:>7.2f}"
+        line += f"{row.get('peak_com_speed_m_s', float('nan')):>8.2f}{a['steps']:>6}"
+        line += f"{a.get('aim_error_mm_max', float('nan')):>7.1f}{a.get('late_s_mean', float('nan')):>7.2f}"
+        line += f"{row.get('stance_slip_mm', float('nan')):>8.1f}"
+        print(line)
 
 
 if __name__ == "__main__":

@@ -24,18 +24,23 @@ stand:                         # quiet stance (robot_idle/control/stand.py, sett
     quiet_between_s: 2.0       # quiet double stance between two cycles
     home_radius_m: 0.012       # a foot's new place stays this near its home spot
 
-balance:                       # --behaviour balance: corrective steps (robot_idle/control/balance_settings.py, docs/balance.md)
+balance:                       # ankle, hip (trunk) and stepping strategies against pushes (docs/balance.md)
+  # Robot-free: lengths in leg lengths or sole sizes, times in 1/omega (the pendulum's time constant);
+  # robot_idle/pipeline/control/balance_settings.py turns them into one robot's metres and seconds.
+  strategies:
+    ankle: true                # capture-point feedback through the ankles (CoP inside the sole)
+    hip: true                  # the VPP trunk law turns the trunk during a recovery
+    step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
-    outside_support_m: 0.0     # step when the capture point leaves both soles' support polygon by this much
-    max_steps: 2               # corrective steps in a row before the robot has stood settled
-  shift:
-    max_s: 0.12                # weight shift onto the stance foot, at most
+    outside_support_soles: 0.0 # step when the capture point leaves the loaded soles by this much
+    max_steps: 4               # corrective steps in a row before the robot has stood settled
+    two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
   step:
-    swing_s: 0.24              # lift-off to touchdown
-    lift_m: 0.02               # swing clearance
+    swing_pendulum_times: 1.3  # lift-off to touchdown
+    lift_legs: 0.09            # swing clearance
     step_gain: 1.15            # r_P: landing = stance + r_P (capture point at touchdown - stance)
-    max_backward_m: 0.07
-    max_forward_m: 0.08
+    max_backward_legs: 0.42
+    max_forward_legs: 0.45
 
 ik:                            # whole-body IK (docs/ik.md); saved edits apply while running
   iterations_per_tick: 4       # at most; a tick usually needs 1

@@ -102,7 +102,8 @@ def test_settling_shuffles_move_only_a_freed_foot(default_robot: RobotModel) -> 
     sim = MujocoSim(default_robot)
     settings = load_settings()
     alive = AliveBehaviour(sim.robot, alive_settings(settings, mood="bored", live_tuning=False), seed=0)
-    assert isinstance(alive.controller, StandController) and alive.controller.shuffles is not None
+    stand = alive.controller.stand  # quiet stance is the balance controller's StandController
+    assert isinstance(stand, StandController) and stand.shuffles is not None
     weight_n = sim.robot_mass_kg * 9.81
     dt = 1.0 / settings.loop.rate_hz
     max_step = settings.safety.speed_scale * sim.robot.max_speed_rad_s * dt
@@ -137,7 +138,7 @@ def test_settling_shuffles_move_only_a_freed_foot(default_robot: RobotModel) -> 
     Loop(sim, alive, make_safety(sim.robot, settings), settings.loop.rate_hz, [monitor, feet]).run(60.0)
     end = sim.truth().foot_pos_m
     moved = {side: float(np.linalg.norm(end[side][:2] - start[side][:2])) for side in Side}
-    shuffles = alive.controller.shuffles
+    shuffles = stand.shuffles
     assert not monitor.fell and monitor.limit_violations == 0
     assert monitor.max_stance_slip_m < 0.003
     assert shuffles.shuffles_done >= 1 and feet.free_ticks > 0
@@ -152,7 +153,7 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
     abort_s and sets the foot down; the weight then returns. (Body states are plain data here.)"""
     settings = load_settings()
     alive = AliveBehaviour(default_robot, alive_settings(settings, mood="nervous", live_tuning=False), seed=0)
-    stand = alive.controller
+    stand = alive.controller.stand
     assert isinstance(stand, StandController) and stand.shuffles is not None
     shuffles = stand.shuffles
     feet = stand.feet

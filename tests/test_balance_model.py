@@ -10,9 +10,9 @@ import pytest
 from robot_idle.config.loader import load_yaml_model
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
-from robot_idle.pipeline.control.balance_settings import BalanceSettings, StepSettings
+from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.pipeline.control.pendulum import capturable_distance_m, capture_point_after, natural_frequency
-from robot_idle.pipeline.control.placement import place_step
+from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.support import convex_hull, distance_outside
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import level_rotation
@@ -31,14 +31,19 @@ def test_capture_point_diverges_from_the_cop() -> None:
 
 
 def test_step_lands_at_the_capture_point_inside_the_limits() -> None:
-    s = StepSettings()
+    s = StepLimits(
+        gain=1.15, max_forward_m=0.1, max_backward_m=0.09, min_width_m=0.092, max_width_m=0.15, in_width_m=0.074
+    )
     stance = Pose(np.array([0.0, 0.046, 0.0]), np.eye(3))
     near = place_step(stance, -1.0, np.array([-0.04, 0.046]), s)
-    assert near.target.pos_m[0] == pytest.approx(-0.04 * s.step_gain)
+    assert near.target.pos_m[0] == pytest.approx(-0.04 * s.gain)
     assert near.target.pos_m[1] == pytest.approx(0.046 - s.min_width_m)
     far = place_step(stance, -1.0, np.array([-0.5, -0.3]), s)
     assert far.clipped and far.target.pos_m[0] == pytest.approx(-s.max_backward_m)
     assert 0.046 - far.target.pos_m[1] == pytest.approx(s.max_width_m)
+    # The first step of a sideways two-step goes in under the body: the soles a gap apart, never crossing.
+    inner = place_step(stance, -1.0, np.array([0.0, 0.2]), s, step_in=True)
+    assert 0.046 - inner.target.pos_m[1] == pytest.approx(s.in_width_m)
 
 
 def test_swing_path_lifts_and_lands() -> None:

@@ -54,7 +54,7 @@ def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed
     simulate.make_behaviour = capture
     try:
         outcome = run_simulation(
-            SimOptions(seconds=seconds, behaviour="balance", seed=seed, mood=mood, pushes=pushes),
+            SimOptions(seconds=seconds, behaviour="alive", seed=seed, mood=mood, pushes=pushes),
             extra_observers=(trace,),
         )
     finally:
@@ -62,11 +62,12 @@ def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed
     return outcome, trace
 
 
-def test_hold_and_alive_fall_where_balance_steps_and_stands() -> None:
+def test_hold_and_no_step_fall_where_the_default_steps_and_stands() -> None:
     push = (Push(1.0, BACKWARD_DEG, BEYOND_HOLD_NS),)
-    for baseline in ("hold", "alive"):
-        out = run_simulation(SimOptions(seconds=4.0, behaviour=baseline, seed=1, pushes=push))
-        assert out.report.fell, f"{baseline} was expected to fall at {BEYOND_HOLD_NS} N s"
+    out = run_simulation(SimOptions(seconds=4.0, behaviour="hold", seed=1, pushes=push))
+    assert out.report.fell, f"hold was expected to fall at {BEYOND_HOLD_NS} N s"
+    no_step = run_simulation(SimOptions(seconds=4.0, seed=1, pushes=push, strategies=(("step", False),)))
+    assert no_step.report.fell and no_step.report.extra["balance"]["steps"] == 0, "--no-step stepped or stood"
     outcome, trace = _run(4.0, push)
     r = outcome.report
     assert not r.fell

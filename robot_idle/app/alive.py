@@ -21,9 +21,10 @@ from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.compose import compose_targets
+from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
-from robot_idle.pipeline.control.stand import StandController
+from robot_idle.pipeline.control.tipped_state import TippingEstimator
 from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.pipeline.feedback import CoMFeedback, FeedbackSettings
 from robot_idle.pipeline.gestures.arm_geometry import shoulder_to_hand_at_stance
@@ -77,7 +78,7 @@ def gesture_seed(seed: int, robot_name: str) -> int:
 
 
 class Controller(Protocol):
-    """The base controller's interface (StandController, BalanceController)."""
+    """The base controller's interface (BalanceController; StandController for quiet stance alone)."""
 
     def initial_support(self) -> tuple[Side, Pose]: ...
 
@@ -96,7 +97,8 @@ class AliveBehaviour(Behaviour):
         self.robot = robot
         self.settings = settings
         self.nominal = NominalBody.of(robot)
-        self.estimator = estimator or Estimator(robot)
+        # The IMU-tipped state: a push that rolls the robot onto a sole's edge shows in the capture point.
+        self.estimator = estimator or TippingEstimator(robot)
         library = load_mood_library(settings.moods_dir, settings.gestures_file)
         self.gestures = Gestures(
             library,
@@ -104,10 +106,15 @@ class AliveBehaviour(Behaviour):
             gesture_seed(seed, robot.name),
             gesture_limits_for(robot, self.nominal),
         )
-        # Quiet stance frees a foot now and then for the gestures' settling shuffles.
-        stand = (settings.behaviour or BehaviourSettings()).stand
-        self.controller: Controller = controller or StandController(
-            self.nominal, stand, soles=robot.feet, shuffle_source=self.gestures
+        # Quiet stance (settling shuffles now and then), and ankle, hip and stepping strategies against pushes.
+        behaviour = settings.behaviour or BehaviourSettings()
+        self.controller: Controller = controller or BalanceController(
+            robot,
+            self.nominal,
+            behaviour.balance,
+            behaviour.stand,
+            shuffle_source=self.gestures,
+            tick_s=1.0 / behaviour.loop.rate_hz,
         )
         self.ik = WholeBodyIK(robot, settings.ik)
         self.feedback = CoMFeedback(robot, settings.feedback)
@@ -159,6 +166,11 @@ class AliveBehaviour(Behaviour):
         self.feedback.reset()
         self.ik.reset(measured.q_rad, support, pose)
 
+    def balance_report(self) -> dict[str, object] | None:
+        """Steps taken (aimed against landed), fall detected and protective pose, when the controller keeps them."""
+        report = getattr(self.controller, "report", None)
+        return report() if callable(report) else None
+
     @property
     def mood(self) -> str:
         return self.gestures.mood
@@ -186,7 +198,7 @@ class AliveBehaviour(Behaviour):
             )
             result = self.ik.solve(targets, dt_s)
         with timer.stage("feedback"):
-            self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)
+            self.feedback.update(out, out.gesture_pelvis_gain * offsets.pelvis_pos_m, result, dt_s)
         self.last = TickTrace(state, out, offsets, result)
         return result.q_rad
 

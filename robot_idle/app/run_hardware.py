@@ -15,7 +15,7 @@ from pathlib import Path
 
 from robot_idle.app.hardware_factory import make_backend, make_imu
 from robot_idle.app.settings import load_settings
-from robot_idle.app.simulate import make_behaviour, make_safety
+from robot_idle.app.simulate import make_behaviour, make_safety, with_strategies
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.bus.latency_timer import check_latency_timer
@@ -50,6 +50,7 @@ class HardwareOptions:
     settings_path: Path | None = None
     record: Path | None = None
     report: Path | None = None
+    strategies: tuple[tuple[str, bool], ...] = ()  # balance.strategies overrides (--no-step)
 
 
 @dataclass
@@ -82,7 +83,7 @@ def run_on_hardware(
     # Everything that can be wrong in files is checked before the port is opened.
     hw = load_hardware(options.hardware)
     robot = RobotModel.load(robot_reference(hw, Path(options.hardware)))
-    settings = load_settings(options.settings_path)
+    settings = with_strategies(load_settings(options.settings_path), options.strategies)
     behaviour = make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
     safety = make_safety(robot, settings)
     imu = make_imu(hw, disabled=options.imu_off)

@@ -14,9 +14,6 @@ from pathlib import Path
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.errors import ConfigError
-from robot_idle.pipeline.control.balance import BalanceController
-from robot_idle.pipeline.control.nominal import NominalBody
-from robot_idle.pipeline.control.tipped_state import TippingEstimator
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour, HoldStance
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
@@ -33,16 +30,9 @@ def _alive(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int
     return AliveBehaviour(robot, alive_settings(settings, path, mood), seed)
 
 
-def _balance(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
-    controller = BalanceController(robot, NominalBody.of(robot), settings.balance)
-    return AliveBehaviour(
-        robot, alive_settings(settings, path, mood), seed, controller=controller, estimator=TippingEstimator(robot)
-    )
-
-
 BEHAVIOURS: dict[str, BehaviourFactory] = {
-    "alive": _alive,  # the paper's loop: controller + gestures + whole-body IK + feedback
-    "balance": _balance,  # alive with corrective steps (BalanceController) and the IMU-tipped state
+    # the paper's loop: balance controller (ankle, hip, steps) + gestures + whole-body IK + feedback
+    "alive": _alive,
     "hold": lambda robot, settings, path, seed, mood: HoldStance(robot),  # position-hold baseline
 }
 
@@ -60,6 +50,8 @@ class SimOptions:
     video: Path | None = None
     record: Path | None = None
     report: Path | None = None
+    # balance.strategies overrides, e.g. (("step", False),) for --no-step
+    strategies: tuple[tuple[str, bool], ...] = ()
 
 
 @dataclass
@@ -99,6 +91,20 @@ def parse_push(text: str) -> Push:
     if values.get("duration_s", 0.1) <= 0 or values["impulse_ns"] < 0:
         raise ConfigError("--push", text, "impulse must be >= 0 and duration > 0")
     return Push(**values)
+
+
+def with_strategies(settings: BehaviourSettings, overrides: tuple[tuple[str, bool], ...]) -> BehaviourSettings:
+    """``settings`` with ``balance.strategies`` switched as given (``step``, ``hip``, ``ankle``)."""
+    if not overrides:
+        return settings
+    strategies = settings.balance.strategies
+    known = set(type(strategies).model_fields)
+    for name, _ in overrides:
+        if name not in known:
+            raise ConfigError("balance.strategies", name, f"unknown strategy; choose from: {', '.join(sorted(known))}")
+    strategies = strategies.model_copy(update=dict(overrides))
+    balance = settings.balance.model_copy(update={"strategies": strategies})
+    return settings.model_copy(update={"balance": balance})
 
 
 def make_behaviour(
@@ -146,7 +152,7 @@ def run_simulation(
     on_sim_ready: Callable[[MujocoSim], None] | None = None,
     on_behaviour: Callable[[Behaviour], None] | None = None,
 ) -> SimOutcome:
-    settings = load_settings(options.settings_path)
+    settings = with_strategies(load_settings(options.settings_path), options.strategies)
     robot = RobotModel.load(options.robot)
     sim = MujocoSim(robot, make_terrain(options.terrain, options.seed), sim_settings(settings, options.seed))
     for push in options.pushes:
@@ -192,7 +198,11 @@ def run_simulation(
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()},
         "held_ticks": stats.held_ticks,
         "pushes": [p.__dict__ for p in options.pushes],
+        "strategies": settings.balance.strategies.model_dump(),
     }
+    balance = getattr(behaviour, "balance_report", None)
+    if callable(balance):
+        extra["balance"] = balance()
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
     if options.report is not None:
         report.save(options.report)

@@ -39,6 +39,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="what the robot does (as in sim)",
     )
     p.add_argument("--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml)")
+    p.add_argument(
+        "--no-step",
+        action="store_true",
+        help="no corrective steps (ankle and hip strategies only; config key balance.strategies.step)",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the gestures")
     p.add_argument(
         "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
@@ -64,6 +69,7 @@ def run(args: argparse.Namespace) -> int:
         settings_path=args.config,
         record=args.record,
         report=args.report,
+        strategies=(("step", False),) if args.no_step else (),
     )
     result = run_on_hardware(options, say=_say)
     bus = result.bus_stats

@@ -41,6 +41,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--config", type=Path, default=None, help="behaviour settings YAML (default: shipped configs/behaviour.yaml)"
     )
     p.add_argument(
+        "--no-step",
+        action="store_true",
+        help="no corrective steps (ankle and hip strategies only; config key balance.strategies.step)",
+    )
+    p.add_argument(
         "--push",
         action="append",
         default=[],
@@ -94,6 +99,7 @@ def run(args: argparse.Namespace) -> int:
         video=args.video,
         record=args.record,
         report=args.report,
+        strategies=(("step", False),) if args.no_step else (),
     )
     if headless:
         outcome = run_simulation(options, extra_observers=(RealTimePacing(),) if args.realtime else ())
@@ -106,6 +112,15 @@ def run(args: argparse.Namespace) -> int:
         f"{state}; min trunk height {r.min_trunk_height_m:.3f} m, max stance slip {r.max_stance_slip_mm:.2f} mm, "
         f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us"
     )
+    balance = r.extra.get("balance")
+    if isinstance(balance, dict):
+        steps = balance.get("step_records", [])
+        line = f"  corrective steps: {len(steps)}"
+        if steps:
+            line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm" for s in steps) + ")"
+        if balance.get("fall_detected_s") is not None:
+            line += f"; fall detected at {balance['fall_detected_s']:.2f} s ({balance['fall_reason']}): protective pose"
+        print(line)
     for kind, path in outcome.outputs.items():
         print(f"  {kind}: {path}")
     return 1 if r.fell or r.limit_violations else 0

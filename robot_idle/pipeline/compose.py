@@ -47,7 +47,7 @@ def compose_targets(
 ) -> IKTargets:
     """IK targets: controller pose + gesture offsets + the feedback's pelvis correction (plan frame)."""
     heading = heading_matrix(out.pelvis.rot)
-    pelvis_pos = out.pelvis.pos_m + heading @ offsets.pelvis_pos_m + pelvis_correction_m
+    pelvis_pos = out.pelvis.pos_m + out.gesture_pelvis_gain * (heading @ offsets.pelvis_pos_m) + pelvis_correction_m
     pelvis_rot = out.pelvis.rot @ rpy_matrix(offsets.pelvis_rpy_rad)
     left = pelvis_pos + pelvis_rot @ (nominal.left_hand_in_pelvis_m + offsets.left_hand_pos_m)
     right = pelvis_pos + pelvis_rot @ (nominal.right_hand_in_pelvis_m + offsets.right_hand_pos_m)

@@ -1,36 +1,52 @@
-"""Standing balance with corrective steps: the paper's base controller for a servo humanoid.
+"""Standing balance against pushes: ankle, hip (trunk), then steps; the default controller.
 
-Same role as StandController (``cycle(state, dt) -> ControllerOutput``). While the capture
-point stays inside both soles it stands exactly like StandController. When a push carries the
-capture point outside them (by more than the ankles and friction absorb) and a step can help,
-it steps:
+Same role as StandController (``cycle(state, dt) -> ControllerOutput``), and while nothing pushes
+the robot it *is* the StandController (quiet stance, settling shuffles), with the strategies a
+person uses against a push layered on, in order, each switchable (``balance.strategies``):
 
-1. the foot the capture point heads toward is loaded and stays; the other is the swing foot
-   (for a straight forward or backward push: the foot that already carries less weight);
-2. SHIFT: the pelvis moves over the stance foot until the lateral capture point is inside
-   that sole, so the swing foot is unloaded before it lifts (a loaded foot cannot step);
-3. SWING: the foot lifts and travels to where the capture point will be at touchdown,
-   stance + r_P (xi(T) - stance), xi(T) from the LIPM with the centre of pressure at the
-   stance sole's edge, re-aimed through the first part of the swing, inside the step limits;
-4. TRANSFER: both feet down, the pelvis moves to the middle of the new stance;
-5. STAND again; if the capture point is still outside the new stance, another step.
+1. **ankle**: capture-point feedback through the ankles; the pelvis leans against the capture
+   point's lead over the CoM (v / omega), so the stiff ankles move the CoP toward it, inside the sole;
+2. **hip**: the paper's VPP trunk law in its physically consistent form (robot_idle/pipeline/control/
+   trunk_vpp.py) turns the trunk in pitch and roll while the capture point nears the soles' edge
+   or a step is under way;
+3. **step**: when the capture point (looked at a little ahead) leaves the loaded soles:
+   - the foot the capture point heads toward is loaded and stays; the other swings (during a
+     settling shuffle the free foot swings at once: it is already unloaded);
+   - SHIFT: the pelvis moves over the stance foot until the swing foot is unloaded (or time is up);
+   - SWING: the foot lifts and travels to where the capture point will be at touchdown,
+     stance + r_P (xi(T) - stance), re-aimed through the first part of the swing, inside the step
+     limits; the path runs a servo lag ahead of the clock and the foot comes down only once the
+     *measured* sole is over its spot (position servos lag their goals);
+   - a capture point heading out past the stance sole's outer edge cannot be reached by the other
+     foot (the soles never cross): two steps. The free foot steps in under the body, the weight
+     moves onto it, and the loaded foot, now free, steps out toward the capture point;
+   - TRANSFER: both feet down, the pelvis moves over the new stance; STAND again, another step if
+     the capture point is still outside.
 
-Swing targets are planned on level ground (the gravity frame) and handed to the IK in the
-plan frame of the support sole, which tips when the robot rolls onto an edge; the IMU-based
-state supplies that tilt.
+A fall is detected early (tilt, CoM height, or a capture point beyond any reachable step): the
+controller stops stepping and crouches (protective pose), and says so (``fall_detected_s``).
+
+Swing targets are planned on level ground (the gravity frame) and handed to the IK in the plan frame
+of the support sole, which tips when the robot rolls onto an edge (TippedBodyState).
 """
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
 
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.control.balance_settings import BalanceSettings
+from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
-from robot_idle.pipeline.control.placement import place_step
+from robot_idle.pipeline.control.placement import StepLimits, place_step
+from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
+from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
 from robot_idle.pipeline.control.support import (
     convex_hull,
@@ -42,6 +58,7 @@ from robot_idle.pipeline.control.support import (
 )
 from robot_idle.pipeline.control.swing import lift_profile_rise, min_jerk, swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
+from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import RobotModel
 
@@ -62,16 +79,76 @@ class _Blend:
         return self.start + min_jerk((t_s - self.t0) / self.duration_s) * (self.goal - self.start)
 
 
-class BalanceController:
-    """``cycle(state, dt) -> ControllerOutput``: quiet stance, and corrective steps when pushed."""
+@dataclass(frozen=True)
+class StepRecord:
+    """One corrective step, aimed against landed (measured from the encoders and IMU)."""
 
-    def __init__(self, robot: RobotModel, nominal: NominalBody, settings: BalanceSettings | None = None) -> None:
+    swing: Side
+    step_in: bool  # the first step of a sideways two-step recovery
+    lift_s: float
+    planned_touchdown_s: float
+    touchdown_s: float
+    start_m: np.ndarray
+    aimed_m: np.ndarray
+    landed_m: np.ndarray
+
+    @property
+    def travel_m(self) -> float:
+        return float(np.linalg.norm((self.landed_m - self.start_m)[:2]))
+
+    @property
+    def error_m(self) -> float:
+        return float(np.linalg.norm((self.landed_m - self.aimed_m)[:2]))
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "swing": self.swing.value,
+            "step_in": self.step_in,
+            "lift_s": round(self.lift_s, 3),
+            "touchdown_s": round(self.touchdown_s, 3),
+            "late_s": round(self.touchdown_s - self.planned_touchdown_s, 3),
+            "travel_mm": round(1000 * self.travel_m, 1),
+            "aim_error_mm": round(1000 * self.error_m, 1),
+            "aimed_m": [round(float(v), 4) for v in self.aimed_m[:2]],
+            "landed_m": [round(float(v), 4) for v in self.landed_m[:2]],
+        }
+
+
+class BalanceController:
+    """``cycle(state, dt) -> ControllerOutput``: quiet stance, and ankle, hip and stepping strategies when pushed."""
+
+    def __init__(
+        self,
+        robot: RobotModel,
+        nominal: NominalBody,
+        settings: BalanceSettings | None = None,
+        stand: StandSettings | None = None,
+        shuffle_source: ShuffleSource | None = None,
+        tick_s: float = 0.01,
+    ) -> None:
         self.robot = robot
         self.nominal = nominal
         self.settings = settings or BalanceSettings()
-        self.feet: dict[Side, Pose] = dict(nominal.feet)
-        self.support = Side.LEFT
-        self.machine = StepMachine(self.settings)
+        self.body = BodyScale.of(robot, nominal)
+        self.scale = BalanceScale.of(self.settings, self.body, tick_s)
+        sc = self.scale
+        self.limits = StepLimits(
+            gain=self.settings.step.step_gain,
+            max_forward_m=sc.max_forward_m,
+            max_backward_m=sc.max_backward_m,
+            min_width_m=sc.min_width_m,
+            max_width_m=sc.max_width_m,
+            in_width_m=self.body.sole_width_m + sc.sole_gap_m,
+        )
+        self.stand = StandController(
+            nominal,
+            stand,
+            soles=robot.feet if shuffle_source is not None else None,
+            shuffle_source=shuffle_source,
+        )
+        self.feet: dict[Side, Pose] = self.stand.feet  # one set of feet: the stand's
+        self.support = self.stand.support
+        self.machine = StepMachine(sc.settle_s, self.settings.trigger.max_steps)
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
         self._pelvis = _Blend(nominal.pelvis.pos_m)
@@ -80,6 +157,19 @@ class BalanceController:
         self._descent_started_s: float | None = None
         self._descent_from = nominal.feet[Side.RIGHT].pos_m.copy()
         self._swing_now = nominal.feet[Side.RIGHT].pos_m.copy()
+        self._step_in = False  # this step is the first of a sideways two-step
+        self._follow_up = False  # waiting for the weight to move before the second step
+        self._shift_max_s = sc.shift_max_s
+        self._lift_s = 0.0
+        self._last: ControllerOutput | None = None
+        self._xi_last: np.ndarray | None = None
+        self._xi_rate = np.zeros(2)
+        self._last_t = 0.0
+        self._trunk = np.zeros(2)  # roll, pitch offsets (rad)
+        self._gesture_gain = 1.0
+        self.fall_detected_s: float | None = None
+        self.fall_reason = ""
+        self.steps: list[StepRecord] = []
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
@@ -89,49 +179,74 @@ class BalanceController:
     def _stance_pelvis(self) -> np.ndarray:
         return self._mid_feet() + self._pelvis_over_feet
 
-    def _hull(self) -> np.ndarray:
-        corners = [sole_corners(self.feet[s], self.robot.feet[s]) for s in Side]
-        return convex_hull(np.vstack(corners))
+    def _corners(self, sides: tuple[Side, ...]) -> np.ndarray:
+        return np.vstack([sole_corners(self.feet[s], self.robot.feet[s]) for s in sides])
 
-    def _lateral_axis(self) -> np.ndarray:
-        return lateral_axis(self.feet)
+    def _loaded_sides(self) -> tuple[Side, ...]:
+        if self.machine.status.phase is StepPhase.SWING:
+            return (self.machine.status.stance,)
+        shuffles = self.stand.shuffles
+        if self.machine.status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
+            return (self.stand.support,)
+        return (Side.LEFT, Side.RIGHT)
+
+    def _hull(self) -> np.ndarray:
+        return convex_hull(self._corners(self._loaded_sides()))
 
     def _lateral_from(self, side: Side, point: np.ndarray) -> float:
         """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
-        inward = -side_sign(side) * self._lateral_axis()
+        inward = -side_sign(side) * lateral_axis(self.feet)
         return float((point[:2] - self.feet[side].pos_m[:2]) @ inward)
 
     # -- decisions ---------------------------------------------------------------------------
     def _update_support_by_com(self, com: np.ndarray) -> None:
         # The IK's base is the foot nearer the centre of mass (hysteresis: no flip-flopping).
-        offset = float((com[:2] - self._mid_feet()[:2]) @ self._lateral_axis())
-        h = self.settings.support_switch_hysteresis_m
+        offset = float((com[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
+        h = self.scale.hysteresis_m
         if self.support is Side.LEFT and offset < -h:
             self.support = Side.RIGHT
         elif self.support is Side.RIGHT and offset > h:
             self.support = Side.LEFT
 
     def _choose_stance(self, xi: np.ndarray) -> Side:
-        offset = float((xi[:2] - self._mid_feet()[:2]) @ self._lateral_axis())
-        if abs(offset) > self.settings.support_switch_hysteresis_m:
+        offset = float((xi[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
+        if abs(offset) > self.scale.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
         return self.support
 
-    def _step_can_help(self, stance: Side, xi: np.ndarray) -> bool:
-        # The swing foot cannot cross the stance leg: a capture point out past the stance sole's
-        # outer edge is beyond any step's reach.
-        half_width = 0.5 * self.robot.feet[stance].width_m
-        return self._lateral_from(stance, xi) >= -half_width
+    def _beyond_outer_edge(self, stance: Side, xi: np.ndarray) -> bool:
+        """The capture point heads out past the stance sole's outer edge: the other foot cannot reach it."""
+        return self._lateral_from(stance, xi) < -0.5 * self.robot.feet[stance].width_m
 
     def _swing_unloaded(self, stance: Side, xi: np.ndarray) -> bool:
         half_width = 0.5 * self.robot.feet[stance].width_m
-        return self._lateral_from(stance, xi) <= half_width - self.settings.shift.unloaded_margin_m
+        return self._lateral_from(stance, xi) <= half_width - self.scale.unloaded_margin_m
+
+    def _predicted(self, state: BodyState) -> np.ndarray:
+        return state.capture_point_m + self.scale.trigger_predict_s * self._xi_rate
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
         xi = state.capture_point_m
         cop = nearest_in(xi, sole_corners(self.feet[stance], self.robot.feet[stance]))
         xi_td = capture_point_after(xi, cop, state.omega_rad_s, time_to_touchdown_s)
-        return place_step(self.feet[stance], side_sign(stance.other), xi_td, self.settings.step).target
+        first = self._step_in
+        inward = first and self.settings.trigger.two_step_first == "in"
+        outward = first and self.settings.trigger.two_step_first == "out"
+        return place_step(self.feet[stance], side_sign(stance.other), xi_td, self.limits, inward, outward).target
+
+    def _falling(self, state: BodyState) -> str:
+        f = self.settings.fall
+        if state.trunk_tilt_rad > self.scale.fall_tilt_rad:
+            return f"trunk tilt {state.trunk_tilt_rad:.2f} rad"
+        height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
+        if height < f.height_fraction * self.body.com_height_m:
+            return f"CoM height {height:.3f} m"
+        sc = self.scale
+        reach = max(sc.max_forward_m, sc.max_backward_m, sc.max_width_m - sc.min_width_m) + self.body.sole_length_m
+        outside = distance_outside(state.capture_point_m, convex_hull(self._corners((Side.LEFT, Side.RIGHT))))
+        if outside > f.beyond_reach_factor * reach:
+            return f"capture point {outside:.3f} m outside the soles"
+        return ""
 
     # -- the tick ----------------------------------------------------------------------------
     def initial_support(self) -> tuple[Side, Pose]:
@@ -145,90 +260,208 @@ class BalanceController:
     def phase(self) -> StepPhase:
         return self.machine.status.phase
 
+    def _track_rate(self, state: BodyState) -> None:
+        xi = np.asarray(state.capture_point_m, dtype=float)[:2]
+        if self._xi_last is not None and state.t_s > self._last_t:
+            dt = state.t_s - self._last_t
+            alpha = 1.0 - math.exp(-dt * self.body.omega_rad_s)
+            self._xi_rate = self._xi_rate + alpha * ((xi - self._xi_last) / dt - self._xi_rate)
+        self._xi_last, self._last_t = xi.copy(), state.t_s
+
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
         if state is None:
-            return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, 0.0)
-        s = self.settings
+            out = self.stand.cycle(None, dt_s)
+            self._last = out
+            return out
         t = state.t_s
-        status = self.machine.status
+        self._track_rate(state)
+        if self.fall_detected_s is None:
+            reason = self._falling(state)
+            if reason:
+                self.fall_detected_s, self.fall_reason = t, reason
+        if self.fall_detected_s is not None:
+            return self._protective(state)
+        if self.machine.status.phase is StepPhase.STAND:
+            if self._should_step(state):
+                self._start_recovery(state)
+            else:
+                out = self.stand.cycle(state, dt_s)
+                self.support = self.stand.support
+                self._pelvis.to(out.pelvis.pos_m, t, 1e-3, out.pelvis.pos_m)
+                return self._finish(out, state)
+        return self._stepping(state)
+
+    def _should_step(self, state: BodyState) -> bool:
+        if not self.settings.strategies.step:
+            return False
+        t = state.t_s
+        outside = distance_outside(self._predicted(state), self._hull())
+        if outside > -0.25 * self.body.sole_width_m:
+            self.machine.note_disturbed(t)
+        if outside <= self.scale.trigger_outside_m or not self.machine.may_step(t):
+            return False
+        shuffles = self.stand.shuffles
+        if shuffles is not None and shuffles.foot_free:
+            return True
+        xi = self._predicted(state)
+        return self.settings.trigger.two_step or not self._beyond_outer_edge(self._choose_stance(xi), xi)
+
+    def _start_recovery(self, state: BodyState) -> None:
+        t = state.t_s
+        xi = self._predicted(state)
+        shuffles = self.stand.shuffles
+        free = shuffles is not None and shuffles.foot_free
+        if free:
+            # The shuffle's free foot is unloaded already: it steps at once, the support foot is the stance.
+            stance = self.stand.support
+            start = self._last.swing_foot if self._last is not None else self.feet[stance.other]
+        else:
+            stance = self._choose_stance(xi)
+            start = self.feet[stance.other]
+        if shuffles is not None:
+            shuffles.cancel(t)
+        now = self._last.pelvis.pos_m if self._last is not None else self._pelvis.at(t)
+        self._pelvis.to(now, t, 1e-3, now)
+        self._step_in = self._beyond_outer_edge(stance, xi)
+        self.machine.start_step(t, stance)
+        self.support = stance
+        self._shift_max_s = self.scale.shift_max_s
+        if free:
+            self._lift(state, Pose(start.pos_m.copy(), self.feet[stance.other].rot))
+        else:
+            self._shift_toward(stance, t, self.scale.shift_max_s)
+
+    def _shift_toward(self, stance: Side, t: float, duration_s: float) -> None:
+        # Sideways only: the sagittal capture point is the step's business.
+        axis = lateral_axis(self.feet)
+        over = float((self.feet[stance].pos_m - self._mid_feet())[:2] @ axis) * axis
+        goal = self._stance_pelvis() + self.settings.shift.pelvis_over_stance_fraction * np.array(
+            [over[0], over[1], 0.0]
+        )
+        self._pelvis.to(goal, t, duration_s, self._pelvis.at(t))
+
+    def _lift(self, state: BodyState, start: Pose) -> None:
+        t = state.t_s
+        status = self.machine.lift(t)
+        self.support = status.stance
+        # The weight shift stops where it got to: the stance ankle holds the rest.
+        now = self._pelvis.at(t)
+        self._pelvis.to(now, t, 1e-3, now)
+        self._swing_start = start
+        self._swing_target = self._aim(status.stance, state, self.scale.swing_s)
+        self._descent_started_s = None
+        self._swing_now = start.pos_m.copy()
+        self._lift_s = t
+
+    def _stepping(self, state: BodyState) -> ControllerOutput:
+        sc = self.scale
+        t = state.t_s
         xi = state.capture_point_m
-        if status.phase is StepPhase.STAND:
-            self._update_support_by_com(state.com_m)
-            outside = distance_outside(xi, self._hull())
-            if outside > s.trigger.outside_support_m and self.machine.may_step(t):
-                stance = self._choose_stance(xi)
-                if self._step_can_help(stance, xi):
-                    self.machine.start_step(t, stance)
-                    self.support = stance
-                    # Sideways only: the sagittal capture point is the step's business.
-                    axis = self._lateral_axis()
-                    over = float((self.feet[stance].pos_m - self._mid_feet())[:2] @ axis) * axis
-                    goal = self._stance_pelvis() + s.shift.pelvis_over_stance_fraction * np.array(
-                        [over[0], over[1], 0.0]
-                    )
-                    self._pelvis.to(goal, t, s.shift.max_s, self._pelvis.at(t))
-            elif outside > -0.01:
-                self.machine.note_disturbed(t)
         status = self.machine.status
         if status.phase is StepPhase.SHIFT:
-            if self._swing_unloaded(status.stance, xi) or status.elapsed_s(t) >= s.shift.max_s:
-                self.machine.lift(t)
-                # The weight shift stops where it got to: the stance ankle holds the rest.
-                now = self._pelvis.at(t)
-                self._pelvis.to(now, t, 1e-3, now)
-                self._swing_start = self.feet[status.stance.other]
-                self._swing_target = self._aim(status.stance, state, s.step.swing_s)
-                self._descent_started_s = None
-                self._swing_now = self._swing_start.pos_m.copy()
+            elapsed = status.elapsed_s(t)
+            if elapsed >= sc.support_hold_s:
+                self.support = status.stance
+            unloaded = self._swing_unloaded(status.stance, xi)
+            if self._follow_up:
+                # Second step of a sideways recovery: the loaded foot lifts only once the weight has moved
+                # onto the foot that stepped in; if it does not, the stance rides it out.
+                if self.support is status.stance and elapsed >= self._shift_max_s and unloaded:
+                    self._follow_up = False
+                    self._lift(state, self.feet[status.stance.other])
+                elif elapsed >= self.scale.follow_up_wait_s:
+                    self._follow_up = False
+                    self.machine.touch_down(t, count=False)
+                    self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
+            elif self.support is status.stance and (unloaded or elapsed >= self._shift_max_s):
+                self._lift(state, self.feet[status.stance.other])
         status = self.machine.status
         if status.phase is StepPhase.SWING:
-            fraction = status.elapsed_s(t) / s.step.swing_s
-            if fraction <= s.step.retarget_until_fraction:
-                self._swing_target = self._aim(status.stance, state, s.step.swing_s * (1.0 - fraction))
-            descending = self._descent_started_s is not None
-            if not descending and (self._over_target(state) or fraction >= s.step.latest_descent_fraction):
-                self._descent_started_s = t
-                self._descent_from = self._swing_now.copy()
-            done = descending and (t - self._descent_started_s) >= s.step.descent_s
-            if done or (descending and self._sole_on_ground(state)) or fraction >= s.step.max_swing_fraction:
-                swing_side = status.stance.other
-                self.feet[swing_side] = self._landed(state)
-                self.machine.touch_down(t)
-                self._pelvis.to(self._stance_pelvis(), t, s.step.transfer_s, self._pelvis.at(t))
-            else:
-                ahead = min(1.0, fraction + s.step.servo_lead_s / s.step.swing_s)
-                pose = swing_pose(self._swing_start, self._swing_target, ahead, s.step.lift_m, s.step.touchdown_depth_m)
-                if self._descent_started_s is None:
-                    # Held up until the foot is over its landing spot: it comes down, not in sideways.
-                    height = self._swing_target.pos_m[2] + s.step.lift_m * lift_profile_rise(ahead)
-                else:
-                    k = min_jerk((t - self._descent_started_s + s.step.servo_lead_s) / s.step.descent_s)
-                    height = (1 - k) * self._descent_from[2] + k * (
-                        self._swing_target.pos_m[2] - s.step.touchdown_depth_m
-                    )
-                pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]), pose.rot)
-                self._swing_now = pose.pos_m.copy()
-                return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, t)
+            out = self._swing(state)
+            if out is not None:
+                return out
         status = self.machine.status
         if status.phase is StepPhase.TRANSFER:
             # The IK re-anchors a new base foot where its last solution put it: let it first bring
             # the landed foot onto its recorded pose, or the legs push the soles apart.
-            if status.elapsed_s(t) >= s.step.support_hold_s:
+            if status.elapsed_s(t) >= sc.support_hold_s:
                 self._update_support_by_com(state.com_m)
-            if status.elapsed_s(t) >= s.step.transfer_s:
+            if status.elapsed_s(t) >= sc.transfer_s:
                 self.machine.stand(t)
-        return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, t)
+                self.stand.support = self.support
+                self.stand.rebase(self._stance_pelvis() - self.nominal.pelvis.pos_m)
+        return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, state)
+
+    def _swing(self, state: BodyState) -> ControllerOutput | None:
+        sc = self.scale
+        s = self.settings.step
+        t = state.t_s
+        status = self.machine.status
+        fraction = status.elapsed_s(t) / sc.swing_s
+        if fraction <= s.retarget_until_fraction:
+            self._swing_target = self._aim(status.stance, state, sc.swing_s * (1.0 - fraction))
+        descending = self._descent_started_s is not None
+        if not descending and (self._over_target(state) or fraction >= s.latest_descent_fraction):
+            self._descent_started_s = t
+            self._descent_from = self._swing_now.copy()
+        done = descending and (t - self._descent_started_s) >= sc.descent_s
+        if done or (descending and self._sole_on_ground(state)) or fraction >= s.max_swing_fraction:
+            self._touch_down(state)
+            return None
+        ahead = min(1.0, fraction + sc.servo_lead_s / sc.swing_s)
+        pose = swing_pose(self._swing_start, self._swing_target, ahead, sc.lift_m, sc.touchdown_depth_m)
+        if self._descent_started_s is None:
+            # Held up until the foot is over its landing spot: it comes down, not in sideways.
+            height = self._swing_target.pos_m[2] + sc.lift_m * lift_profile_rise(ahead)
+        else:
+            k = min_jerk((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
+            height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
+        pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]), pose.rot)
+        self._swing_now = pose.pos_m.copy()
+        return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
+
+    def _touch_down(self, state: BodyState) -> None:
+        sc = self.scale
+        t = state.t_s
+        status = self.machine.status
+        swing_side = status.stance.other
+        landed = self._landed(state)
+        self.steps.append(
+            StepRecord(
+                swing=swing_side,
+                step_in=self._step_in,
+                lift_s=self._lift_s,
+                planned_touchdown_s=self._lift_s + sc.swing_s,
+                touchdown_s=t,
+                start_m=self._swing_start.pos_m.copy(),
+                aimed_m=self._swing_target.pos_m.copy(),
+                landed_m=landed.pos_m.copy(),
+            )
+        )
+        self.feet[swing_side] = landed
+        self.machine.touch_down(t)
+        two_step = self._step_in and self.settings.trigger.two_step_first == "in"
+        if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:
+            # Sideways, second step: the foot that just stepped in carries, the loaded one steps out.
+            self._step_in = False
+            self._follow_up = True
+            self.machine.start_step(t, swing_side)
+            self._shift_max_s = max(sc.follow_up_shift_s, sc.support_hold_s + 1e-3)
+            self._shift_toward(swing_side, t, self._shift_max_s)
+            return
+        self._step_in = False
+        self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
 
     def _over_target(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):
             return False
         d = float(np.linalg.norm(state.other_sole_m[:2] - self._swing_target.pos_m[:2]))
-        return d < self.settings.step.descend_within_m
+        return d < self.scale.descend_within_m
 
     def _sole_on_ground(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):
             return False
-        return float(state.other_sole_m[2]) < self.settings.step.early_contact_height_m
+        return float(state.other_sole_m[2]) < self.scale.early_contact_height_m
 
     def _landed(self, state: BodyState) -> Pose:
         """Where the swing sole is at touchdown, on the ground: servos lag, so not always the target.
@@ -247,20 +480,131 @@ class BalanceController:
             return pose
         return Pose(state.to_plan(pose.pos_m), state.level_rot.T @ pose.rot)
 
-    def _output(self, phase: Phase, swing: Pose, loaded: bool, t_s: float) -> ControllerOutput:
-        pelvis_pos = self._pelvis.at(t_s)
-        pelvis = Pose(pelvis_pos, self.nominal.pelvis.rot)
-        return ControllerOutput(
+    def _protective(self, state: BodyState) -> ControllerOutput:
+        """Fallen (or about to): no more steps; both feet down where they are, crouched low."""
+        status = self.machine.status
+        if status.phase is not StepPhase.STAND:
+            if status.phase is StepPhase.SWING:
+                self.feet[status.stance.other] = self._landed(state)
+            self.machine.stand(state.t_s)
+        base = self._pelvis.at(state.t_s)
+        pelvis = Pose(base - np.array([0.0, 0.0, self.scale.crouch_m]), self.nominal.pelvis.rot)
+        out = ControllerOutput(
+            phase=Phase.DOUBLE_SUPPORT,
+            support=self.support,
+            support_pose=self.feet[self.support],
+            swing_foot=self.feet[self.support.other],
+            pelvis=pelvis,
+            com_desired_m=pelvis.pos_m + self._com_from_pelvis,
+            swing_foot_loaded=True,
+            gesture_pelvis_gain=0.0,
+        )
+        self._last = out
+        return out
+
+    def _output(self, phase: Phase, swing: Pose, loaded: bool, state: BodyState) -> ControllerOutput:
+        pelvis_pos = self._pelvis.at(state.t_s)
+        out = ControllerOutput(
             phase=phase,
             support=self.support,
             support_pose=self.feet[self.support],
             swing_foot=swing,
-            pelvis=pelvis,
+            pelvis=Pose(pelvis_pos, self.nominal.pelvis.rot),
             com_desired_m=pelvis_pos + self._com_from_pelvis,
             swing_foot_loaded=loaded,
         )
+        return self._finish(out, state)
+
+    def _finish(self, out: ControllerOutput, state: BodyState) -> ControllerOutput:
+        """The ankle and hip strategies on top of the stance or step, and the gestures' share of the pelvis."""
+        st = self.settings
+        recovering = self.machine.status.phase is not StepPhase.STAND
+        hull = self._hull()
+        depth = -distance_outside(state.capture_point_m, hull)
+        pelvis_pos, pelvis_rot = out.pelvis.pos_m.copy(), out.pelvis.rot
+        if st.strategies.ankle:
+            # Only while the capture point is inside the soles: with the CoP at an edge, more ankle torque tips
+            # the foot onto that edge.
+            inside = min(max(depth / (0.25 * self.body.sole_width_m), 0.0), 1.0)
+            lead = np.asarray(state.capture_point_m[:2]) - np.asarray(state.com_m[:2])  # v / omega
+            shift = -st.ankle.gain * inside * lead
+            norm = float(np.linalg.norm(shift))
+            if norm > self.scale.ankle_max_m:
+                shift *= self.scale.ankle_max_m / norm
+            pelvis_pos[:2] += shift
+            if isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
+                # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
+                # loaded soles in the level frame, so gravity sets the soles down flat again.
+                corners = self._corners(self._loaded_sides())
+                level = np.array(
+                    [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]
+                )
+                centre = level[:, :2].mean(axis=0)
+                back = st.ankle.untip_gain * (centre - np.asarray(state.com_m[:2]))
+                norm = float(np.linalg.norm(back))
+                bound = 0.5 * self.body.sole_length_m
+                if norm > bound:
+                    back *= bound / norm
+                pelvis_pos[:2] += back
+        target = np.zeros(2)
+        if st.strategies.hip and (recovering or depth < self.scale.hip_active_outside_m):
+            cop = nearest_in(state.capture_point_m, self._corners(self._loaded_sides()))
+            target = vpp_trunk_offset(
+                com_m=np.asarray(state.com_m, dtype=float),
+                cop_xy_m=cop,
+                ground_z_m=float(self.feet[self.support].pos_m[2]),
+                hip_m=np.asarray(state.com_m, dtype=float) - self._com_from_pelvis,
+                vpp_above_com_m=self.scale.vpp_above_com_m,
+                mass_kg=self.body.mass_kg,
+                stiffness_nm_rad=(self.body.hip_roll_kp_nm_rad, self.body.hip_pitch_kp_nm_rad),
+                legs=len(self._loaded_sides()),
+                gain=st.hip.gain,
+                max_rad=st.hip.max_trunk_rad,
+            )
+        # The trunk follows its target at the pendulum's pace, and comes back upright the same way.
+        alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - getattr(self, "_finish_t", state.t_s), 0.0))
+        self._finish_t = state.t_s
+        self._trunk = self._trunk + alpha * (target - self._trunk)
+        if float(np.linalg.norm(self._trunk)) > 1e-6:
+            pelvis_rot = _roll_pitch(self._trunk[0], self._trunk[1]) @ pelvis_rot
+        # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
+        # estimate), and are off during a step.
+        w = self.body.sole_width_m
+        goal = 0.0 if recovering else min(max((depth - 0.1 * w) / (0.25 * w), 0.0), 1.0)
+        self._gesture_gain += (
+            alpha * (goal - self._gesture_gain) if goal > self._gesture_gain else goal - self._gesture_gain
+        )
+        result = ControllerOutput(
+            phase=out.phase,
+            support=out.support,
+            support_pose=out.support_pose,
+            swing_foot=out.swing_foot,
+            pelvis=Pose(pelvis_pos, pelvis_rot),
+            com_desired_m=out.com_desired_m + (pelvis_pos - out.pelvis.pos_m),
+            swing_foot_loaded=out.swing_foot_loaded,
+            free_foot_gain=out.free_foot_gain,
+            gesture_pelvis_gain=out.gesture_pelvis_gain * self._gesture_gain,
+        )
+        self._last = result
+        return result
+
+    def report(self) -> dict[str, object]:
+        return {
+            "steps": len(self.steps),
+            "step_records": [s.as_dict() for s in self.steps],
+            "fall_detected_s": self.fall_detected_s,
+            "fall_reason": self.fall_reason,
+            "protective_pose": self.fall_detected_s is not None,
+        }
 
     def reset_time(self, t_s: float) -> None:
         self.machine.reset(t_s)
         p = self._pelvis.at(t_s)
         self._pelvis.to(p, t_s, 1e-3, p)
+
+
+def _roll_pitch(roll_rad: float, pitch_rad: float) -> np.ndarray:
+    cr, sr, cp, sp = math.cos(roll_rad), math.sin(roll_rad), math.cos(pitch_rad), math.sin(pitch_rad)
+    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
+    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
+    return ry @ rx

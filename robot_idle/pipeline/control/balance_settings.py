@@ -1,37 +1,74 @@
-"""BalanceSettings: the stepping balance controller's tuning (configs/behaviour.yaml ``balance:``)."""
+"""BalanceSettings: the balance controller's tuning (configs/behaviour.yaml ``balance:``), robot-free.
+
+Every length is a fraction of the robot's own leg or sole, every time a multiple of the pendulum's
+time constant 1/omega (or of the servos' lag), so the same numbers serve any robot; ``BalanceScale``
+turns them into metres and seconds for one robot (robot_idle/pipeline/control/body_scale.py).
+"""
 
 from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Literal
 
 import pydantic
 
 from robot_idle.config.loader import StrictModel
+from robot_idle.pipeline.control.body_scale import BodyScale
+
+
+class StrategySettings(StrictModel):
+    """What a person does against a push, in order; each can be switched off."""
+
+    ankle: bool = pydantic.Field(True, description="capture-point feedback through the ankles (CoP inside the sole)")
+    hip: bool = pydantic.Field(True, description="the VPP trunk law turns the trunk during a recovery")
+    step: bool = pydantic.Field(True, description="corrective steps (robot-idle sim --no-step turns them off)")
 
 
 class StepTriggerSettings(StrictModel):
     """When standing still is no longer enough."""
 
-    outside_support_m: float = pydantic.Field(
+    outside_support_soles: float = pydantic.Field(
         0.0,
-        ge=-0.02,
-        le=0.05,
-        description="a step starts when the capture point is this far outside both soles' support polygon",
+        ge=-0.3,
+        le=0.5,
+        description="a step starts when the capture point is this far (in sole widths) outside both soles",
     )
-    settle_s: float = pydantic.Field(
-        0.3, ge=0.0, le=5.0, description="quiet double stance before the stance is called settled"
+    predict_pendulum_times: float = pydantic.Field(
+        0.6,
+        ge=0.0,
+        le=3.0,
+        description="the trigger looks at the capture point this far ahead (in 1/omega), with the CoP at the sole's "
+        "edge: a push still under way is seen before the capture point leaves the soles",
     )
-    max_steps: int = pydantic.Field(2, ge=1, le=6, description="corrective steps in a row before standing it out")
+    settle_pendulum_times: float = pydantic.Field(
+        2.0, ge=0.0, le=30.0, description="quiet double stance (in 1/omega) before the stance is called settled"
+    )
+    max_steps: int = pydantic.Field(4, ge=1, le=8, description="corrective steps in a row before standing it out")
+    two_step: bool = pydantic.Field(
+        False,
+        description="a capture point heading out past the loaded sole's outer edge: step the free foot in, then the "
+        "loaded one out (off: ride it out on that sole)",
+    )
+    two_step_first: Literal["in", "out"] = pydantic.Field(
+        "in",
+        description="the free foot's first step: in under the body, or out wide (a counterweight against the roll "
+        "and a wide base for the rebound)",
+    )
 
 
 class WeightShiftSettings(StrictModel):
     """Taking the weight off the swing foot before it lifts (a loaded foot cannot step)."""
 
-    max_s: float = pydantic.Field(0.12, gt=0.0, le=1.0, description="lift the foot at the latest after this long")
-    unloaded_margin_m: float = pydantic.Field(
+    max_pendulum_times: float = pydantic.Field(
+        0.75, gt=0.0, le=5.0, description="lift the foot at the latest after this long (in 1/omega)"
+    )
+    unloaded_margin_soles: float = pydantic.Field(
         0.0,
-        ge=-0.05,
-        le=0.05,
-        description="the swing foot counts as unloaded once the lateral capture point is this far inside "
-        "the stance sole's inner edge",
+        ge=-0.5,
+        le=0.5,
+        description="the swing foot counts as unloaded once the lateral capture point is this far (in sole widths) "
+        "inside the stance sole's inner edge",
     )
     pelvis_over_stance_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.5, description="how far toward the stance sole the pelvis moves (1 = over its centre)"
@@ -41,68 +78,222 @@ class WeightShiftSettings(StrictModel):
 class StepSettings(StrictModel):
     """Foot placement and the swing (the paper's r_P is ``step_gain``)."""
 
-    swing_s: float = pydantic.Field(0.24, ge=0.1, le=1.0, description="lift-off to touchdown")
-    servo_lead_s: float = pydantic.Field(
-        0.06,
+    swing_pendulum_times: float = pydantic.Field(1.3, ge=0.5, le=6.0, description="lift-off to touchdown, in 1/omega")
+    servo_lead_lags: float = pydantic.Field(
+        1.0,
         ge=0.0,
-        le=0.3,
-        description="the swing target runs this far ahead on its path: position servos lag their goal",
+        le=5.0,
+        description="the swing target runs this many servo lags (plus one tick) ahead on its path: position servos "
+        "lag their goal",
     )
-    lift_m: float = pydantic.Field(0.02, ge=0.0, le=0.1, description="swing foot clearance at mid-swing")
-    touchdown_depth_m: float = pydantic.Field(
-        0.002, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
+    lift_legs: float = pydantic.Field(0.09, ge=0.0, le=0.4, description="swing clearance, in leg lengths")
+    touchdown_depth_legs: float = pydantic.Field(
+        0.01, ge=0.0, le=0.1, description="the swing target ends this far below the ground so the foot lands"
     )
     step_gain: float = pydantic.Field(
         1.15,
         ge=0.5,
         le=2.5,
-        description="r_P: the foot lands at stance + r_P (capture point at touchdown - stance), sagittally",
+        description="r_P: the foot lands at stance + r_P (capture point at touchdown - stance)",
     )
     retarget_until_fraction: float = pydantic.Field(
         0.6, ge=0.0, le=1.0, description="the landing spot follows the capture point until this fraction of the swing"
     )
-    max_forward_m: float = pydantic.Field(0.08, ge=0.0, le=0.3, description="step limits relative to the stance sole")
-    max_backward_m: float = pydantic.Field(0.07, ge=0.0, le=0.3)
-    min_width_m: float = pydantic.Field(0.092, ge=0.0, le=0.3, description="sole centre to sole centre, sideways")
-    max_width_m: float = pydantic.Field(0.15, ge=0.0, le=0.4)
-    early_contact_height_m: float = pydantic.Field(
-        0.004,
-        ge=0.0,
-        le=0.03,
-        description="after mid-swing, a swing sole measured this low counts as landed (it met the ground early)",
+    max_forward_legs: float = pydantic.Field(0.45, ge=0.0, le=1.5, description="step limits from the stance sole")
+    max_backward_legs: float = pydantic.Field(0.42, ge=0.0, le=1.5)
+    max_outward_legs: float = pydantic.Field(
+        0.26, ge=0.0, le=1.5, description="sideways: at most this much wider than the stance width"
     )
-    descend_within_m: float = pydantic.Field(
-        0.015,
+    sole_gap_soles: float = pydantic.Field(
+        0.15,
         ge=0.0,
-        le=0.1,
-        description="the swing foot comes down once its measured sole is this close (horizontally) to its landing spot",
+        le=2.0,
+        description="a step in under the body keeps this gap (in sole widths) between the soles' inner edges",
     )
-    descent_s: float = pydantic.Field(0.06, ge=0.01, le=0.5, description="from the clearance height to the ground")
+    early_contact_legs: float = pydantic.Field(
+        0.018,
+        ge=0.0,
+        le=0.2,
+        description="after mid-swing, a swing sole measured this low (in leg lengths) counts as landed",
+    )
+    descend_within_soles: float = pydantic.Field(
+        0.15,
+        ge=0.0,
+        le=2.0,
+        description="the swing foot comes down once its measured sole is this close (in sole lengths) to its spot",
+    )
+    descent_pendulum_times: float = pydantic.Field(
+        0.39, ge=0.05, le=3.0, description="from the clearance height to the ground, in 1/omega"
+    )
     latest_descent_fraction: float = pydantic.Field(
         1.0,
         ge=0.3,
         le=3.0,
-        description="the foot comes down at this fraction of swing_s even if it is not over its spot",
+        description="the foot comes down at this fraction of the swing even if it is not over its spot",
     )
     max_swing_fraction: float = pydantic.Field(
-        1.6, ge=0.5, le=4.0, description="touchdown at the latest at this fraction of swing_s"
+        1.6, ge=0.5, le=4.0, description="touchdown at the latest at this fraction of the swing"
     )
-    support_hold_s: float = pydantic.Field(
-        0.05,
+    support_hold_pendulum_times: float = pydantic.Field(
+        0.32,
         ge=0.0,
+        le=5.0,
+        description="after touchdown the IK's base stays on the old stance foot this long (in 1/omega)",
+    )
+    transfer_pendulum_times: float = pydantic.Field(
+        2.25, ge=0.3, le=10.0, description="after touchdown the weight moves to the new stance's middle (in 1/omega)"
+    )
+    follow_up_shift_pendulum_times: float = pydantic.Field(
+        0.25,
+        ge=0.0,
+        le=3.0,
+        description="the second step of a sideways recovery lifts this soon (in 1/omega) after the first lands",
+    )
+    follow_up_wait_pendulum_times: float = pydantic.Field(
+        3.0,
+        ge=0.0,
+        le=10.0,
+        description="and only once the weight has moved onto the first; not within this long (1/omega): no second step",
+    )
+
+
+class AnkleSettings(StrictModel):
+    """Capture-point feedback through the ankles: the pelvis leans against the capture point's offset."""
+
+    gain: float = pydantic.Field(
+        0.6, ge=0.0, le=5.0, description="pelvis offset per metre of capture-point offset from the support's middle"
+    )
+    max_soles: float = pydantic.Field(0.25, ge=0.0, le=1.0, description="bound of that offset, in sole lengths")
+    tipped_rad: float = pydantic.Field(
+        0.06, ge=0.0, le=0.5, description="a support sole tilted more than this (IMU) is standing on an edge"
+    )
+    untip_gain: float = pydantic.Field(
+        0.8, ge=0.0, le=3.0, description="then the pelvis moves the CoM back over the soles' middle by this share"
+    )
+
+
+class HipSettings(StrictModel):
+    """The paper's VPP trunk law (eqs 3.1-3.5, physically consistent form): the ground reaction force is
+    directed at a virtual pivot above the CoM; its moment about the hip is the hip torque, which a position
+    servo gives as a goal offset of torque / kp."""
+
+    vpp_above_com_legs: float = pydantic.Field(
+        0.5, ge=0.0, le=3.0, description="the virtual pivot point this far above the CoM, in leg lengths"
+    )
+    gain: float = pydantic.Field(1.0, ge=0.0, le=5.0, description="share of the VPP hip torque that is applied")
+    max_trunk_rad: float = pydantic.Field(0.35, ge=0.0, le=1.0, description="trunk pitch/roll offset bound")
+    active_outside_soles: float = pydantic.Field(
+        0.0,
+        ge=-0.5,
         le=1.0,
-        description="after touchdown the IK's base stays on the old stance foot this long (the landed foot settles on "
-        "its recorded pose first)",
+        description="the law acts while the capture point is less than this (in sole widths) inside the soles, "
+        "or a step is under way",
     )
-    transfer_s: float = pydantic.Field(
-        0.35, ge=0.05, le=2.0, description="after touchdown: weight moves to the middle of the new stance"
+
+
+class FallSettings(StrictModel):
+    """A fall detected early: stop stepping, take a protective pose."""
+
+    tilt_reach_factor: float = pydantic.Field(
+        1.3,
+        ge=0.5,
+        le=3.0,
+        description="trunk tilt (IMU) beyond this many times the tilt that puts the CoM over the farthest "
+        "reachable step (atan(reach / CoM height))",
     )
+    height_fraction: float = pydantic.Field(
+        0.75, ge=0.2, le=0.99, description="CoM below this fraction of its stance height"
+    )
+    beyond_reach_factor: float = pydantic.Field(
+        1.5,
+        ge=1.0,
+        le=5.0,
+        description="the capture point this many times farther from the nearest sole than any step can reach",
+    )
+    crouch_legs: float = pydantic.Field(0.2, ge=0.0, le=0.5, description="protective pose: pelvis lowered this much")
 
 
 class BalanceSettings(StrictModel):
     """configs/behaviour.yaml ``balance:``."""
 
+    strategies: StrategySettings = StrategySettings()
     trigger: StepTriggerSettings = StepTriggerSettings()
     shift: WeightShiftSettings = WeightShiftSettings()
     step: StepSettings = StepSettings()
-    support_switch_hysteresis_m: float = pydantic.Field(0.004, ge=0.0, le=0.05)
+    ankle: AnkleSettings = AnkleSettings()
+    hip: HipSettings = HipSettings()
+    fall: FallSettings = FallSettings()
+    support_switch_hysteresis_soles: float = pydantic.Field(0.0625, ge=0.0, le=1.0)
+
+
+@dataclass(frozen=True)
+class BalanceScale:
+    """BalanceSettings in one robot's metres and seconds."""
+
+    body: BodyScale
+    swing_s: float
+    shift_max_s: float
+    servo_lead_s: float
+    lift_m: float
+    touchdown_depth_m: float
+    max_forward_m: float
+    max_backward_m: float
+    min_width_m: float
+    max_width_m: float
+    sole_gap_m: float
+    early_contact_height_m: float
+    descend_within_m: float
+    descent_s: float
+    support_hold_s: float
+    transfer_s: float
+    follow_up_shift_s: float
+    follow_up_wait_s: float
+    fall_tilt_rad: float
+    settle_s: float
+    trigger_outside_m: float
+    trigger_predict_s: float
+    unloaded_margin_m: float
+    hysteresis_m: float
+    ankle_max_m: float
+    vpp_above_com_m: float
+    hip_active_outside_m: float
+    crouch_m: float
+
+    @staticmethod
+    def of(settings: BalanceSettings, body: BodyScale, tick_s: float = 0.01) -> BalanceScale:
+        t, leg, sole_w, sole_l = body.pendulum_time_s, body.leg_m, body.sole_width_m, body.sole_length_m
+        s = settings.step
+        return BalanceScale(
+            body=body,
+            swing_s=s.swing_pendulum_times * t,
+            shift_max_s=settings.shift.max_pendulum_times * t,
+            servo_lead_s=s.servo_lead_lags * body.servo_lag_s + tick_s,
+            lift_m=s.lift_legs * leg,
+            touchdown_depth_m=s.touchdown_depth_legs * leg,
+            max_forward_m=s.max_forward_legs * leg,
+            max_backward_m=s.max_backward_legs * leg,
+            min_width_m=body.stance_width_m,
+            max_width_m=body.stance_width_m + s.max_outward_legs * leg,
+            sole_gap_m=s.sole_gap_soles * sole_w,
+            early_contact_height_m=s.early_contact_legs * leg,
+            descend_within_m=s.descend_within_soles * sole_l,
+            descent_s=s.descent_pendulum_times * t,
+            support_hold_s=s.support_hold_pendulum_times * t,
+            transfer_s=s.transfer_pendulum_times * t,
+            follow_up_shift_s=s.follow_up_shift_pendulum_times * t,
+            follow_up_wait_s=s.follow_up_wait_pendulum_times * t,
+            fall_tilt_rad=settings.fall.tilt_reach_factor
+            * math.atan(
+                (0.5 * body.stance_width_m + 0.5 * sole_w + max(s.max_outward_legs, s.max_forward_legs) * leg)
+                / body.com_height_m
+            ),
+            settle_s=settings.trigger.settle_pendulum_times * t,
+            trigger_outside_m=settings.trigger.outside_support_soles * sole_w,
+            trigger_predict_s=settings.trigger.predict_pendulum_times * t,
+            unloaded_margin_m=settings.shift.unloaded_margin_soles * sole_w,
+            hysteresis_m=settings.support_switch_hysteresis_soles * sole_w,
+            ankle_max_m=settings.ankle.max_soles * sole_l,
+            vpp_above_com_m=settings.hip.vpp_above_com_legs * leg,
+            hip_active_outside_m=settings.hip.active_outside_soles * sole_w,
+            crouch_m=settings.fall.crouch_legs * leg,
+        )

@@ -28,3 +28,6 @@ class ControllerOutput:
     # Share (0..1) of the gestures' free-foot offset that applies: above 0 only for a foot freed for a
     # settling shuffle (never a loaded foot, nor a step's swing, which is on its way somewhere).
     free_foot_gain: float = 0.0
+    # Share (0..1) of the gestures' pelvis offset (sway, weight shifts) that applies: less as the capture
+    # point nears the soles' edge, none during a corrective step.
+    gesture_pelvis_gain: float = 1.0

@@ -220,6 +220,29 @@ class SettleShuffle:
         self._learned_sag = {side: np.zeros(3) for side in Side}
         self._moving: ShuffleStatus | None = None
 
+    @property
+    def foot_free(self) -> bool:
+        """A foot is off the ground (or resting unloaded) for a shuffle."""
+        return self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
+
+    def rehome(self, feet: dict[Side, Pose]) -> None:
+        """The feet's home spots are where they stand now (after corrective steps)."""
+        self.home = {side: feet[side].pos_m.copy() for side in Side}
+
+    def cancel(self, t_s: float) -> None:
+        """A push: the balance controller takes the feet over; the cycle starts again from quiet."""
+        if self.phase is not ShufflePhase.QUIET:
+            self.aborted += 1
+        self.phase = ShufflePhase.QUIET
+        self._quiet_since_s = t_s
+        self._shift = _Glide(np.zeros(3))
+        self._shift_goal = np.zeros(3)
+        self._gain = _Glide(np.zeros(1))
+        self._lift = _Glide(np.zeros(1))
+        self._sag, self._sag_integral = _Glide(np.zeros(3)), np.zeros(3)
+        self._aborting = False
+        self._moving = None
+
     def _depth_inside(self, support: Side, feet: dict[Side, Pose], point_xy: np.ndarray) -> float:
         """How deep ``point_xy`` lies inside the support sole (negative: outside)."""
         hull = convex_hull(sole_corners(feet[support], self.soles[support]))

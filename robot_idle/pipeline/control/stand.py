@@ -11,6 +11,7 @@ unloaded only then, set down at its new place, weight back. The support foot sta
 
 from __future__ import annotations
 
+import numpy as np
 import pydantic
 
 from robot_idle.config.loader import StrictModel
@@ -54,8 +55,16 @@ class StandController:
         self.feet: dict[Side, Pose] = dict(nominal.feet)
         self.support = Side.LEFT
         self.shuffles: SettleShuffle | None = None
+        # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
+        self.pelvis_shift_m = np.zeros(3)
         if soles is not None and shuffle_source is not None:
             self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, self.settings.shuffles)
+
+    def rebase(self, pelvis_shift_m: np.ndarray) -> None:
+        """The feet stand somewhere new (after steps): the pelvis stands over them, shuffles start from there."""
+        self.pelvis_shift_m = np.asarray(pelvis_shift_m, dtype=float).copy()
+        if self.shuffles is not None:
+            self.shuffles.rehome(self.feet)
 
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
@@ -71,7 +80,8 @@ class StandController:
             self.support = Side.LEFT
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
-        pelvis, com = self.nominal.pelvis, self.nominal.com_m.copy()
+        pelvis = Pose(self.nominal.pelvis.pos_m + self.pelvis_shift_m, self.nominal.pelvis.rot)
+        com = self.nominal.com_m + self.pelvis_shift_m
         swing, loaded, gain = self.feet[self.support.other], True, 0.0
         locked = False
         if state is not None and self.shuffles is not None:

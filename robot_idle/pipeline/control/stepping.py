@@ -3,6 +3,7 @@
     STAND --(capture point outside the soles, step can help)--> SHIFT
     SHIFT --(swing foot unloaded, or shift time up)-----------> SWING
     SWING --(swing time up: touchdown)------------------------> TRANSFER
+    SWING --(touchdown, a second step planned)----------------> SHIFT (the landed foot is the stance)
     TRANSFER --(transfer time up)-----------------------------> STAND
 
 A step can follow a step (capture point still outside the new stance) up to ``max_steps``
@@ -16,7 +17,6 @@ import enum
 from dataclasses import dataclass
 
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.control.balance_settings import BalanceSettings
 
 
 class StepPhase(enum.Enum):
@@ -38,8 +38,9 @@ class StepStatus:
 
 
 class StepMachine:
-    def __init__(self, settings: BalanceSettings) -> None:
-        self.settings = settings
+    def __init__(self, settle_s: float, max_steps: int) -> None:
+        self.settle_s = settle_s
+        self.max_steps = max_steps
         self.status = StepStatus(StepPhase.STAND, Side.LEFT, 0.0, 0)
         self._quiet_since_s = 0.0
         self.total_steps = 0
@@ -59,21 +60,23 @@ class StepMachine:
         s = self.status
         if s.phase is not StepPhase.STAND:
             return False
-        if t_s - self._quiet_since_s >= self.settings.trigger.settle_s:
+        if t_s - self._quiet_since_s >= self.settle_s:
             return True
-        return s.steps_taken < self.settings.trigger.max_steps
+        return s.steps_taken < self.max_steps
 
     def start_step(self, t_s: float, stance: Side) -> StepStatus:
-        settled = t_s - self._quiet_since_s >= self.settings.trigger.settle_s
+        settled = self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s
         steps = 0 if settled else self.status.steps_taken
         return self._enter(StepPhase.SHIFT, t_s, stance, steps)
 
     def lift(self, t_s: float) -> StepStatus:
         return self._enter(StepPhase.SWING, t_s)
 
-    def touch_down(self, t_s: float) -> StepStatus:
-        self.total_steps += 1
-        return self._enter(StepPhase.TRANSFER, t_s, steps=self.status.steps_taken + 1)
+    def touch_down(self, t_s: float, count: bool = True) -> StepStatus:
+        """Both feet down: TRANSFER (``count=False``: a planned step that was not taken)."""
+        if count:
+            self.total_steps += 1
+        return self._enter(StepPhase.TRANSFER, t_s, steps=self.status.steps_taken + int(count))
 
     def stand(self, t_s: float) -> StepStatus:
         self._quiet_since_s = t_s

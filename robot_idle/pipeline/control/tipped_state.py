@@ -90,7 +90,18 @@ class TippingEstimator(Estimator):
             # World up in trunk coordinates (yaw-free), then in the plan frame.
             up_plan = self.kinematics.trunk_pose().rot @ (trunk_world.T @ WORLD_UP)
             level = level_rotation(up_plan)
-        pivot = support_pose.pos_m
+        # The sole tips about its lowest edge, not its centre: the pivot is the corner that the tilt puts lowest
+        # (with the sole flat, its centre).
+        pivot = np.asarray(support_pose.pos_m, dtype=float)
+        if level[2, 2] < 1.0 - 1e-9:
+            foot = self.robot.feet[support]
+            corners = [
+                pivot + support_pose.rot @ np.array([sx * foot.length_m, sy * foot.width_m, 0.0])
+                for sx, sy in ((0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5))
+            ]
+            lowest = min(corners, key=lambda c: float((level @ (c - pivot))[2]))
+            if float((level @ (lowest - pivot))[2]) < 0.0:
+                pivot = lowest
         com = pivot + level @ (state.com_m - pivot)
         other = pivot + level @ (self.kinematics.sole_pose(support.other).pos_m - pivot)
         t = measured.t_s
