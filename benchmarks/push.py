@@ -11,7 +11,8 @@ between survived (no fall within 3 s of the push, and back to quiet stance: CoM 
     no_hip     default with balance.strategies.hip off
 
 Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
-steps taken (aimed against landed, touchdown against plan), the stance slip, and the finite-foot
+steps taken (aimed against landed, touchdown against plan), the stance slip (whole run, and after the
+recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
 where it took no step).
@@ -37,7 +38,6 @@ from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
-from robot_idle.pipeline.control.pendulum import capturable_distance_m
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
@@ -47,6 +47,7 @@ QUICK_DIRECTIONS_DEG = (0, 90, 180)
 PUSH_AT_S = 1.0
 SETTLE_S = 3.0
 MOOD = "calm"
+RECOVERED_AFTER_S = 1.5  # stance slip "after recovery" counts from this long after the push
 QUIET_SPEED_M_S = 0.02
 QUIET_TILT_RAD = 0.15
 
@@ -60,21 +61,38 @@ COLUMNS: dict[str, tuple[str, tuple[tuple[str, bool], ...]]] = {
 
 
 class _Peak:
+    """Peak CoM speed (ground truth), and the loaded soles' slip once the recovery is over."""
+
     def __init__(self) -> None:
         self.sim: MujocoSim | None = None
         self.speed = 0.0
+        self.settled: dict[Side, np.ndarray] = {}
+        self.slip_after_m = 0.0
 
     def on_tick(self, tick: TickRecord) -> None:
-        if self.sim is not None:
-            v = self.sim.truth().com_vel_m_s
-            self.speed = max(self.speed, float(np.linalg.norm(v[:2])))
+        if self.sim is None:
+            return
+        truth = self.sim.truth()
+        self.speed = max(self.speed, float(np.linalg.norm(truth.com_vel_m_s[:2])))
+        if truth.t_s < PUSH_AT_S + RECOVERED_AFTER_S:
+            return
+        weight = self.sim.robot_mass_kg * 9.81
+        for side in Side:
+            xy = truth.foot_pos_m[side][:2]
+            if truth.foot_normal_force_n[side] < 0.15 * weight:
+                self.settled.pop(side, None)
+            elif side not in self.settled:
+                self.settled[side] = xy.copy()
+            else:
+                self.slip_after_m = max(self.slip_after_m, float(np.linalg.norm(xy - self.settled[side])))
 
 
 @dataclass
 class Trial:
     survived: bool
     peak_speed_m_s: float
-    slip_mm: float
+    slip_mm: float  # whole run (steps included)
+    slip_after_mm: float  # loaded soles, from RECOVERED_AFTER_S after the push to the end
     balance: dict = field(default_factory=dict)
 
 
@@ -97,7 +115,13 @@ def trial(robot: str, column: str, direction_deg: float, impulse_ns: float, seed
     truth = outcome.sim.truth()
     quiet = float(np.linalg.norm(truth.com_vel_m_s[:2])) < QUIET_SPEED_M_S and truth.trunk_tilt_rad < QUIET_TILT_RAD
     r = outcome.report
-    return Trial(not r.fell and quiet, peak.speed, r.max_stance_slip_mm, dict(r.extra.get("balance") or {}))
+    return Trial(
+        not r.fell and quiet,
+        peak.speed,
+        r.max_stance_slip_mm,
+        round(1000.0 * peak.slip_after_m, 2),
+        dict(r.extra.get("balance") or {}),
+    )
 
 
 def largest_impulse(
@@ -122,12 +146,14 @@ def _unit(direction_deg: float) -> np.ndarray:
 
 
 def lipm_bounds_ns(
-    model: RobotModel, direction_deg: float, step_length_m: float, step_time_s: float
+    model: RobotModel, direction_deg: float, step_lengths_m: tuple[float, float], step_time_s: float
 ) -> tuple[float, float, float]:
-    """J_N = m omega (stance offset + d_N) along the push, N = 0, 1, 2, finite-foot LIPM (Koolen et al.).
+    """J_N = m omega (stance offset + d_N) along the push, N = 0, 1, 2, finite-foot LIPM (Koolen et al.):
+    d_0 = r_max, d_k = (d_(k-1) - r_max + l_k) exp(-omega dt_s) + r_max, l_k the k-th step's ankle-to-ankle
+    displacement along the push (negative for a step in under the body, the first of a sideways two-step).
 
-    The stance foot is the one the push heads toward (for a straight push: either); r_max its sole's reach
-    from its centre along the push; the CoM starts over the feet's middle."""
+    The stance foot is the one the push heads toward; r_max its sole's reach from its centre along the push;
+    the CoM starts over the feet's middle."""
     nominal = NominalBody.of(model)
     body = BodyScale.of(model, nominal)
     u = _unit(direction_deg)
@@ -135,49 +161,50 @@ def lipm_bounds_ns(
     foot = model.feet[stance]
     r_max = 0.5 * (abs(u[0]) * foot.length_m + abs(u[1]) * foot.width_m)
     offset = float((nominal.feet[stance].pos_m[:2] - nominal.com_m[:2]) @ u)
-    out = []
-    for n in (0, 1, 2):
-        d = capturable_distance_m(n, r_max, max(step_length_m, 0.0), step_time_s, body.omega_rad_s)
-        out.append(body.mass_kg * body.omega_rad_s * (offset + d))
-    return out[0], out[1], out[2]
+    decay = math.exp(-body.omega_rad_s * step_time_s)
+    d = [r_max]
+    for length in step_lengths_m:
+        d.append((d[-1] - r_max + length) * decay + r_max)
+    return tuple(body.mass_kg * body.omega_rad_s * (offset + max(dk, r_max)) for dk in d)  # type: ignore[return-value]
 
 
-def achieved_steps(model: RobotModel, direction_deg: float, trial_: Trial | None) -> dict[str, float]:
-    """Step length along the push and step time (push to touchdown, per step) actually achieved; the
-    controller's limits where no step was taken."""
+def step_model(model: RobotModel, direction_deg: float) -> tuple[tuple[float, float], float]:
+    """The controller's own limits: (l_1, l_2) along the push and the step time (shift + swing).
+
+    Sideways the first step can only go in under the body (the soles never cross), the second out."""
     settings = load_settings().balance
-    scale = BalanceScale.of(settings, BodyScale.of(model))
+    body = BodyScale.of(model)
+    scale = BalanceScale.of(settings, body)
     u = _unit(direction_deg)
+    sagittal = abs(float(u[0])) * (scale.max_forward_m if u[0] >= 0 else scale.max_backward_m)
+    in_width = body.sole_width_m + scale.sole_gap_m
+    l1 = sagittal - abs(float(u[1])) * in_width
+    l2 = sagittal + abs(float(u[1])) * scale.max_width_m
+    if abs(float(u[1])) < 1e-9:
+        l1 = l2 = sagittal
+    return (max(l1, sagittal - abs(float(u[1])) * body.stance_width_m), l2), scale.shift_max_s + scale.swing_s
+
+
+def achieved_steps(model: RobotModel, direction_deg: float, trial_: Trial | None) -> dict[str, object]:
+    """Step lengths along the push and step time (push to last touchdown, per step) actually achieved; the
+    controller's limits (step_model) for what was not stepped."""
+    u = _unit(direction_deg)
+    (l1, l2), time_s = step_model(model, direction_deg)
     records = (trial_.balance.get("step_records") if trial_ is not None else None) or []
+    out: dict[str, object] = {"steps": len(records), "measured": bool(records)}
     if records:
-        lengths = [float((np.array(r["landed_m"]) - np.array(r["aimed_m"])) @ u) for r in records]
-        along = [float(np.array(r["landed_m"]) @ u) for r in records]
-        length = max(max(along) - min(0.0, min(along)), 0.0) if along else 0.0
-        first = min(r["lift_s"] for r in records)
+        along = [float((np.array(r["landed_m"]) - np.array(r["start_m"])) @ u) for r in records]
+        l1 = along[0]
+        l2 = along[1] if len(along) > 1 else l2
         last = max(r["touchdown_s"] for r in records)
-        time_s = (last - PUSH_AT_S) / len(records) if last > first else scale.shift_max_s + scale.swing_s
-        errors = [r["aim_error_mm"] for r in records]
-        late = [r["late_s"] for r in records]
-        travel = [r["travel_mm"] for r in records]
-        del lengths
-        return {
-            "steps": len(records),
-            "step_length_m": round(length, 4),
-            "step_time_s": round(time_s, 3),
-            "aim_error_mm_max": max(errors),
-            "late_s_mean": round(float(np.mean(late)), 3),
-            "travel_mm_max": max(travel),
-            "measured": True,
-        }
-    reach = scale.max_forward_m if u[0] >= 0 else scale.max_backward_m
-    return {
-        "steps": 0,
-        "step_length_m": round(
-            abs(float(u[0])) * reach + abs(float(u[1])) * (scale.max_width_m - scale.min_width_m), 4
-        ),
-        "step_time_s": round(scale.shift_max_s + scale.swing_s, 3),
-        "measured": False,
-    }
+        time_s = (last - PUSH_AT_S) / len(records)
+        out.update(
+            aim_error_mm_max=max(r["aim_error_mm"] for r in records),
+            late_s_mean=round(float(np.mean([r["late_s"] for r in records])), 3),
+            travel_mm_max=max(r["travel_mm"] for r in records),
+        )
+    out.update(step_lengths_m=[round(l1, 4), round(l2, 4)], step_time_s=round(time_s, 3))
+    return out
 
 
 def git_commit() -> str:
@@ -211,7 +238,7 @@ def main() -> None:
     model = RobotModel.load(args.robot)
     table: dict[str, dict[str, object]] = {}
     for direction in directions:
-        zero, _, _ = lipm_bounds_ns(model, direction, 0.0, 1.0)
+        zero, _, _ = lipm_bounds_ns(model, direction, (0.0, 0.0), 1.0)
         high = max(4.0 * zero, 1.0)
         row: dict[str, object] = {}
         trials: dict[str, Trial | None] = {}
@@ -219,7 +246,8 @@ def main() -> None:
             row[c], trials[c] = largest_impulse(args.robot, c, direction, resolution, high)
         ref = trials.get("default")
         steps = achieved_steps(model, direction, ref)
-        j0, j1, j2 = lipm_bounds_ns(model, direction, float(steps["step_length_m"]), float(steps["step_time_s"]))
+        lengths = steps["step_lengths_m"]
+        j0, j1, j2 = lipm_bounds_ns(model, direction, (lengths[0], lengths[1]), float(steps["step_time_s"]))
         row.update(
             lipm_0_step_ns=round(j0, 3),
             lipm_1_step_ns=round(j1, 3),
@@ -229,6 +257,7 @@ def main() -> None:
         if ref is not None:
             row["peak_com_speed_m_s"] = round(ref.peak_speed_m_s, 3)
             row["stance_slip_mm"] = ref.slip_mm
+            row["slip_after_recovery_mm"] = ref.slip_after_mm
         table[f"{direction:g}"] = row
         if not args.json:
             print(f"  {direction:g} deg: " + ", ".join(f"{c} {row[c]:.2f}" for c in columns), flush=True)
@@ -251,7 +280,7 @@ def main() -> None:
     )
     header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
     header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
-    header += f"{'slip mm':>8}"
+    header += f"{'slip mm':>8}{'after':>6}"
     print(header)
     for direction, row in table.items():
         a = row["achieved"]
@@ -262,7 +291,9 @@ def main() -> None:
         line += f"{row['lipm_0_step_ns']:>7.2f}{row['lipm_1_step_ns']:>7.2f}{row['lipm_2_step_ns']:>7.2f}"
         line += f"{row.get('peak_com_speed_m_s', float('nan')):>8.2f}{a['steps']:>6}"
         line += f"{a.get('aim_error_mm_max', float('nan')):>7.1f}{a.get('late_s_mean', float('nan')):>7.2f}"
-        line += f"{row.get('stance_slip_mm', float('nan')):>8.1f}"
+        line += (
+            f"{row.get('stance_slip_mm', float('nan')):>8.1f}{row.get('slip_after_recovery_mm', float('nan')):>6.1f}"
+        )
         print(line)
 
 

@@ -1,8 +1,12 @@
-"""The balance behaviour in MuJoCo: a corrective step where standing still falls, none where it is not needed."""
+"""The default behaviour's balance in MuJoCo: a corrective step where standing still falls, none where it is not
+needed; pushes inside the measured envelope survive in every direction, a push far beyond it is reported as a fall
+(detected early, protective pose), random pushes with a mood do not topple it, and a push during a settling shuffle
+puts the free foot down and is recovered. Regression floors, not the benchmark (benchmarks/push.py)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.balance import BalanceController
@@ -30,20 +34,33 @@ class _Phases:
         self.phases: list[StepPhase] = []
         self.single_support: list[bool] = []
         self.swing_lift_m: list[float] = []
+        self.times: list[float] = []
 
     def on_tick(self, tick: TickRecord) -> None:
         controller = self.behaviour.controller
         assert isinstance(controller, BalanceController)
         out = self.behaviour.last.controller
         self.phases.append(controller.phase)
+        self.times.append(float(self.behaviour.last.state.t_s))
         self.single_support.append(out.phase is Phase.SINGLE_SUPPORT)
         self.swing_lift_m.append(float(out.swing_foot.pos_m[2]))
 
 
-def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed: int = 1) -> tuple:
+def _run(
+    seconds: float,
+    pushes: tuple[Push, ...],
+    mood: str | None = None,
+    seed: int = 1,
+    robot: str = "default",
+    extra: tuple = (),
+) -> tuple:
     import robot_idle.app.simulate as simulate
 
-    trace = _Phases()
+    trace = next((o for o in extra if isinstance(o, _Phases)), None) or _Phases()
+    extra = tuple(o for o in extra if o is not trace)
+    for o in extra:
+        if hasattr(o, "trace"):
+            o.trace = trace
     original = simulate.make_behaviour
 
     def capture(*args, **kwargs):  # keep a handle on the behaviour the run builds
@@ -54,8 +71,9 @@ def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed
     simulate.make_behaviour = capture
     try:
         outcome = run_simulation(
-            SimOptions(seconds=seconds, behaviour="alive", seed=seed, mood=mood, pushes=pushes),
-            extra_observers=(trace,),
+            SimOptions(robot=robot, seconds=seconds, behaviour="alive", seed=seed, mood=mood, pushes=pushes),
+            extra_observers=(trace, *extra),
+            on_sim_ready=lambda sim: setattr(trace, "sim", sim),
         )
     finally:
         simulate.make_behaviour = original
@@ -105,3 +123,84 @@ def test_no_step_under_a_small_push() -> None:
         outcome, trace = _run(3.0, (Push(1.0, direction, 0.5),))
         assert not outcome.report.fell
         assert trace.behaviour.controller.steps_taken == 0, f"stepped under a small push at {direction} deg"
+
+
+# The stepping envelope of the default robot (largest survived 0.1 s push, N s, calm mood) as measured by
+# benchmarks/push.py (docs/balance.md); the floors are 0.9 of it.
+ENVELOPE_NS = {0: 1.05, 45: 1.5, 90: 1.5, 135: 1.15, 180: 0.85, 225: 1.15, 270: 1.5, 315: 1.5}
+FLOOR_FRACTION = 0.9
+
+
+@pytest.mark.parametrize("direction", sorted(ENVELOPE_NS))
+def test_pushes_at_nine_tenths_of_the_envelope_survive(direction: int) -> None:
+    impulse = FLOOR_FRACTION * ENVELOPE_NS[direction]
+    outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm")
+    r = outcome.report
+    assert not r.fell, f"fell at {impulse:.2f} N s, {direction} deg"
+    assert r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0 and r.nan_events == 0
+
+
+def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
+    outcome, trace = _run(3.0, (Push(1.0, BACKWARD_DEG, 3.0),), mood="calm")
+    r = outcome.report
+    balance = r.extra["balance"]
+    assert r.fell
+    # Detected early (before the simulator's ground-truth fall), stepping stopped, protective pose taken.
+    assert balance["fall_detected_s"] is not None and balance["protective_pose"]
+    assert balance["fall_detected_s"] <= r.fall_time
+    assert balance["fall_reason"]
+    after = [p for t, p in zip(trace.times, trace.phases, strict=True) if t > balance["fall_detected_s"] + 0.02]
+    assert after and all(p is StepPhase.STAND for p in after), "stepped after the fall was detected"
+
+
+def test_a_minute_with_a_mood_and_ten_random_pushes_inside_the_envelope() -> None:
+    rng = np.random.default_rng(7)
+    pushes = []
+    for k in range(10):
+        direction = int(rng.choice(sorted(ENVELOPE_NS)))
+        impulse = float(rng.uniform(0.4, 0.8)) * ENVELOPE_NS[direction]
+        pushes.append(Push(3.0 + 5.5 * k + float(rng.uniform(0.0, 1.0)), float(direction), impulse))
+    outcome, _ = _run(60.0, tuple(pushes), mood="nervous", seed=3)
+    r = outcome.report
+    assert not r.fell, f"fell at {r.fall_time} s; pushes {[(p.t_s, p.direction_deg, p.impulse_ns) for p in pushes]}"
+    assert r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0
+
+
+class _PushWhenShuffling:
+    """Pushes the trunk toward the free foot's side once a settling shuffle has freed a foot."""
+
+    def __init__(self, trace: _Phases, impulse_ns: float) -> None:
+        self.trace = trace
+        self.impulse_ns = impulse_ns
+        self.pushed_at: float | None = None
+        self.free_side = None
+
+    def on_tick(self, tick: TickRecord) -> None:
+        b = self.trace.behaviour
+        shuffles = b.controller.stand.shuffles
+        if self.pushed_at is None and shuffles.foot_free and b.last is not None:
+            t = b.last.state.t_s
+            if t - shuffles._phase_t0_s > 0.3:  # the foot is up
+                self.free_side = b.last.controller.support.other
+                direction = 90.0 if self.free_side.value == "left" else 270.0
+                self.trace.sim.schedule_push(Push(t + 0.02, direction, self.impulse_ns))
+                self.pushed_at = t
+
+
+def test_a_push_during_a_settling_shuffle_puts_the_foot_down_and_recovers() -> None:
+    trace = _Phases()
+    pusher = _PushWhenShuffling(trace, 0.6)
+    outcome, trace = _run(30.0, (), mood="bored", seed=0, extra=(pusher,))
+    assert pusher.pushed_at is not None, "no settling shuffle freed a foot within 30 s"
+    r = outcome.report
+    assert not r.fell
+    assert r.extra["balance"]["fall_detected_s"] is None
+    # The free foot was taken over by the balance controller (a step), or set down by the shuffle's guard.
+    shuffles = trace.behaviour.controller.stand.shuffles
+    steps = r.extra["balance"]["step_records"]
+    assert shuffles.aborted >= 1 or any(s["lift_s"] >= pusher.pushed_at for s in steps)
+    # Back to quiet double stance at the end.
+    truth = outcome.sim.truth()
+    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15

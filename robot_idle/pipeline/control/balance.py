@@ -109,6 +109,7 @@ class StepRecord:
             "late_s": round(self.touchdown_s - self.planned_touchdown_s, 3),
             "travel_mm": round(1000 * self.travel_m, 1),
             "aim_error_mm": round(1000 * self.error_m, 1),
+            "start_m": [round(float(v), 4) for v in self.start_m[:2]],
             "aimed_m": [round(float(v), 4) for v in self.aimed_m[:2]],
             "landed_m": [round(float(v), 4) for v in self.landed_m[:2]],
         }

@@ -205,7 +205,7 @@ class FallSettings(StrictModel):
         0.75, ge=0.2, le=0.99, description="CoM below this fraction of its stance height"
     )
     beyond_reach_factor: float = pydantic.Field(
-        1.5,
+        1.0,
         ge=1.0,
         le=5.0,
         description="the capture point this many times farther from the nearest sole than any step can reach",
