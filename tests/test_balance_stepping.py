@@ -1,8 +1,14 @@
-"""The balance behaviour in MuJoCo: a corrective step where standing still falls, none where it is not needed."""
+"""The alive behaviour's balance in MuJoCo. With steps on (``STEP``, ``--step``): a corrective step where standing
+still falls, none where it is not needed; pushes inside the measured stepping envelope survive in every direction, a
+push far beyond it is reported as a fall (detected early, protective pose), random pushes with a mood do not topple
+it, and a push during a settling shuffle puts the free foot down and is recovered. With the default (``NO_STEP``,
+ankle and hip only, as configs/behaviour.yaml ships): pushes inside its own measured envelope survive, without a
+step. Each test names the configuration it runs. Regression floors, not the benchmark (benchmarks/push.py)."""
 
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.balance import BalanceController
@@ -11,14 +17,19 @@ from robot_idle.pipeline.control.stepping import StepPhase
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
+# balance.strategies overrides (SimOptions.strategies, as --step / --no-step): each test says which one it runs.
+STEP = (("step", True),)  # ankle, hip and corrective steps (--step)
+NO_STEP = (("step", False),)  # ankle and hip only: the shipped default (configs/behaviour.yaml)
+
 # Measured on the default robot (0.1 s trunk push, backward): hold and alive fall from about
 # 0.8 N s; balance survives 0.85 with one step (and falls from about 0.9).
 BACKWARD_DEG = 180.0
 BEYOND_HOLD_NS = 0.85
-# Measured after the step (0.85 N s back): 4.3-10.9 mm over gesture seeds 0-5, depending on the
-# gesture phase when the push lands; 15.2 mm before the gated descent. The touchdown still rolls
-# the robot about a heel corner, so this is a regression bound, not the 2 mm quiet stance holds.
-STEP_SLIP_LIMIT_MM = 12.0
+# Whole run (0.85 N s back): 51.7 mm measured at ba6151a: standing on one heel corner during the swing the
+# robot yaws, and the loaded sole's centre sweeps (docs/balance.md, Known limits). A regression bound only;
+# once the robot stands again its soles hold (AFTER_RECOVERY_SLIP_MM, from 1.5 s after the push on).
+STEP_SLIP_LIMIT_MM = 60.0
+AFTER_RECOVERY_SLIP_MM = 3.0
 
 
 class _Phases:
@@ -30,20 +41,38 @@ class _Phases:
         self.phases: list[StepPhase] = []
         self.single_support: list[bool] = []
         self.swing_lift_m: list[float] = []
+        self.times: list[float] = []
+        self.feet_xy: list[dict] = []
 
     def on_tick(self, tick: TickRecord) -> None:
         controller = self.behaviour.controller
         assert isinstance(controller, BalanceController)
         out = self.behaviour.last.controller
         self.phases.append(controller.phase)
+        self.times.append(float(self.behaviour.last.state.t_s))
+        if self.sim is not None:
+            self.feet_xy.append({side: p[:2].copy() for side, p in self.sim.truth().foot_pos_m.items()})
         self.single_support.append(out.phase is Phase.SINGLE_SUPPORT)
         self.swing_lift_m.append(float(out.swing_foot.pos_m[2]))
 
 
-def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed: int = 1) -> tuple:
+def _run(
+    seconds: float,
+    pushes: tuple[Push, ...],
+    mood: str | None = None,
+    seed: int = 1,
+    robot: str = "default",
+    extra: tuple = (),
+    *,
+    strategies: tuple[tuple[str, bool], ...],
+) -> tuple:
     import robot_idle.app.simulate as simulate
 
-    trace = _Phases()
+    trace = next((o for o in extra if isinstance(o, _Phases)), None) or _Phases()
+    extra = tuple(o for o in extra if o is not trace)
+    for o in extra:
+        if hasattr(o, "trace"):
+            o.trace = trace
     original = simulate.make_behaviour
 
     def capture(*args, **kwargs):  # keep a handle on the behaviour the run builds
@@ -54,20 +83,30 @@ def _run(seconds: float, pushes: tuple[Push, ...], mood: str | None = None, seed
     simulate.make_behaviour = capture
     try:
         outcome = run_simulation(
-            SimOptions(seconds=seconds, behaviour="balance", seed=seed, mood=mood, pushes=pushes),
-            extra_observers=(trace,),
+            SimOptions(
+                robot=robot,
+                seconds=seconds,
+                behaviour="alive",
+                seed=seed,
+                mood=mood,
+                pushes=pushes,
+                strategies=strategies,
+            ),
+            extra_observers=(trace, *extra),
+            on_sim_ready=lambda sim: setattr(trace, "sim", sim),
         )
     finally:
         simulate.make_behaviour = original
     return outcome, trace
 
 
-def test_hold_and_alive_fall_where_balance_steps_and_stands() -> None:
+def test_hold_and_no_step_fall_where_stepping_steps_and_stands() -> None:
     push = (Push(1.0, BACKWARD_DEG, BEYOND_HOLD_NS),)
-    for baseline in ("hold", "alive"):
-        out = run_simulation(SimOptions(seconds=4.0, behaviour=baseline, seed=1, pushes=push))
-        assert out.report.fell, f"{baseline} was expected to fall at {BEYOND_HOLD_NS} N s"
-    outcome, trace = _run(4.0, push)
+    out = run_simulation(SimOptions(seconds=4.0, behaviour="hold", seed=1, pushes=push))
+    assert out.report.fell, f"hold was expected to fall at {BEYOND_HOLD_NS} N s"
+    no_step = run_simulation(SimOptions(seconds=4.0, seed=1, pushes=push, strategies=NO_STEP))
+    assert no_step.report.fell and no_step.report.extra["balance"]["steps"] == 0, "--no-step stepped or stood"
+    outcome, trace = _run(4.0, push, strategies=STEP)
     r = outcome.report
     assert not r.fell
     assert r.limit_violations == 0 and r.nan_events == 0
@@ -88,10 +127,13 @@ def test_hold_and_alive_fall_where_balance_steps_and_stands() -> None:
     assert min(f.pos_m[0] for f in feet.values()) < -0.02
     # No loaded sole slides far (it was 15 mm when the foot came down while still travelling).
     assert r.max_stance_slip_mm < STEP_SLIP_LIMIT_MM
+    settled = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 2.5]
+    after = max(float(np.linalg.norm(f[side] - settled[0][side])) for f in settled for side in f)
+    assert 1000.0 * after < AFTER_RECOVERY_SLIP_MM
 
 
 def test_no_step_in_quiet_stance_with_gestures() -> None:
-    outcome, trace = _run(20.0, (), mood="nervous", seed=4)
+    outcome, trace = _run(20.0, (), mood="nervous", seed=4, strategies=STEP)
     assert not outcome.report.fell
     assert trace.behaviour.controller.steps_taken == 0
     assert not any(trace.single_support)
@@ -101,6 +143,107 @@ def test_no_step_in_quiet_stance_with_gestures() -> None:
 
 def test_no_step_under_a_small_push() -> None:
     for direction in (0.0, 90.0, 180.0):
-        outcome, trace = _run(3.0, (Push(1.0, direction, 0.5),))
+        outcome, trace = _run(3.0, (Push(1.0, direction, 0.5),), strategies=STEP)
         assert not outcome.report.fell
         assert trace.behaviour.controller.steps_taken == 0, f"stepped under a small push at {direction} deg"
+
+
+# The envelopes of the default robot (largest survived 0.1 s push, N s, calm mood) as measured by
+# benchmarks/push.py at commit ba6151a (docs/balance.md: its "default" column is STEP, "no_step" NO_STEP);
+# the floors are 0.9 of them.
+ENVELOPE_NS = {0: 1.07, 45: 1.22, 90: 1.51, 135: 1.06, 180: 0.83, 225: 1.06, 270: 1.51, 315: 1.27}  # STEP
+NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
+FLOOR_FRACTION = 0.9
+
+
+@pytest.mark.parametrize("direction", sorted(ENVELOPE_NS))
+def test_pushes_at_nine_tenths_of_the_stepping_envelope_survive_with_steps(direction: int) -> None:
+    impulse = FLOOR_FRACTION * ENVELOPE_NS[direction]
+    outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm", strategies=STEP)
+    r = outcome.report
+    assert not r.fell, f"fell at {impulse:.2f} N s, {direction} deg"
+    assert r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0 and r.nan_events == 0
+
+
+@pytest.mark.parametrize("direction", sorted(NO_STEP_ENVELOPE_NS))
+def test_pushes_at_nine_tenths_of_the_default_envelope_survive_without_a_step(direction: int) -> None:
+    impulse = FLOOR_FRACTION * NO_STEP_ENVELOPE_NS[direction]
+    outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm", strategies=NO_STEP)
+    r = outcome.report
+    assert not r.fell, f"fell at {impulse:.2f} N s, {direction} deg"
+    assert r.extra["balance"]["fall_detected_s"] is None and r.extra["balance"]["steps"] == 0
+    assert r.limit_violations == 0 and r.nan_events == 0
+
+
+def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
+    outcome, trace = _run(3.0, (Push(1.0, BACKWARD_DEG, 3.0),), mood="calm", strategies=STEP)
+    r = outcome.report
+    balance = r.extra["balance"]
+    assert r.fell
+    # Detected early (before the simulator's ground-truth fall), stepping stopped, protective pose taken.
+    assert balance["fall_detected_s"] is not None and balance["protective_pose"]
+    assert balance["fall_detected_s"] <= r.fall_time
+    assert balance["fall_reason"]
+    after = [p for t, p in zip(trace.times, trace.phases, strict=True) if t > balance["fall_detected_s"] + 0.02]
+    assert after and all(p is StepPhase.STAND for p in after), "stepped after the fall was detected"
+
+
+def test_a_minute_with_a_mood_and_ten_random_pushes_inside_the_envelope() -> None:
+    rng = np.random.default_rng(7)
+    pushes = []
+    for k in range(10):
+        direction = int(rng.choice(sorted(ENVELOPE_NS)))
+        impulse = float(rng.uniform(0.4, 0.8)) * ENVELOPE_NS[direction]
+        pushes.append(Push(3.0 + 5.5 * k + float(rng.uniform(0.0, 1.0)), float(direction), impulse))
+    outcome, _ = _run(60.0, tuple(pushes), mood="nervous", seed=3, strategies=STEP)
+    r = outcome.report
+    assert not r.fell, f"fell at {r.fall_time} s; pushes {[(p.t_s, p.direction_deg, p.impulse_ns) for p in pushes]}"
+    assert r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0
+
+
+class _PushWhenShuffling:
+    """Pushes the trunk toward the free foot's side once a settling shuffle has freed a foot."""
+
+    def __init__(self, trace: _Phases, impulse_ns: float) -> None:
+        self.trace = trace
+        self.impulse_ns = impulse_ns
+        self.pushed_at: float | None = None
+        self.free_side = None
+
+    def on_tick(self, tick: TickRecord) -> None:
+        b = self.trace.behaviour
+        shuffles = b.controller.stand.shuffles
+        if self.pushed_at is None and shuffles.foot_free and b.last is not None:
+            t = b.last.state.t_s
+            if t - shuffles._phase_t0_s > 0.3:  # the foot is up
+                self.free_side = b.last.controller.support.other
+                direction = 90.0 if self.free_side.value == "left" else 270.0
+                self.trace.sim.schedule_push(Push(t + 0.02, direction, self.impulse_ns))
+                self.pushed_at = t
+
+
+def test_a_push_during_a_settling_shuffle_puts_the_foot_down_and_recovers() -> None:
+    trace = _Phases()
+    pusher = _PushWhenShuffling(trace, 0.6)
+    outcome, trace = _run(30.0, (), mood="bored", seed=0, extra=(pusher,), strategies=STEP)
+    assert pusher.pushed_at is not None, "no settling shuffle freed a foot within 30 s"
+    r = outcome.report
+    assert not r.fell
+    assert r.extra["balance"]["fall_detected_s"] is None
+    # The free foot was taken over by the balance controller (a step), or set down by the shuffle's guard.
+    shuffles = trace.behaviour.controller.stand.shuffles
+    steps = r.extra["balance"]["step_records"]
+    assert shuffles.aborted >= 1 or any(s["lift_s"] >= pusher.pushed_at for s in steps)
+    # Back to quiet double stance at the end.
+    truth = outcome.sim.truth()
+    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
+
+
+def test_nervous_weight_shifts_do_not_roll_the_robot_over_under_a_side_push() -> None:
+    """The issue's case: nervous gestures' weight shifts plus a 0.73 N s push from the right rolled the robot onto
+    its sole's outer edge. The gestures' pelvis sway now fades as the IMU-tipped capture point nears the edge."""
+    for t in (2.0, 3.3, 4.7):
+        outcome, _ = _run(t + 3.0, (Push(t, 90.0, 0.73),), mood="nervous", seed=0, strategies=STEP)
+        assert not outcome.report.fell, f"fell with the push at {t} s"

@@ -52,7 +52,11 @@ def test_every_key_of_every_schema_is_documented() -> None:
         assert documented - expected == set(), f"{title}: documented keys the schema does not have"
     # The sections the hand-written tables used to leave out.
     behaviour = _keys_in_doc(text, "Behaviour settings")
-    assert {"stand.support_switch_hysteresis_m", "balance.step.swing_s", "stand.shuffles.enabled"} <= behaviour
+    assert {
+        "stand.support_switch_hysteresis_m",
+        "balance.step.swing_pendulum_times",
+        "stand.shuffles.enabled",
+    } <= behaviour
 
 
 def test_every_documented_value_shows_its_default_range_and_unit() -> None:

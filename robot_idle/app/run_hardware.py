@@ -16,7 +16,7 @@ from typing import Any
 
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.app.simulate import make_behaviour, make_safety
+from robot_idle.app.simulate import make_behaviour, make_safety, with_strategies
 from robot_idle.app.walk_command import walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
@@ -56,6 +56,7 @@ class HardwareOptions:
     record: Path | None = None
     report: Path | None = None
     walk: Callable[[float], Any] | None = None  # a walking command (t -> WalkCommand): the robot walks on it
+    strategies: tuple[tuple[str, bool], ...] = ()  # balance.strategies overrides (--step / --no-step)
 
 
 @dataclass
@@ -90,7 +91,7 @@ def assemble(options: HardwareOptions, say: Callable[[str], None] = print) -> Ha
     """Everything that can be wrong in files is checked here, before the port is opened."""
     hw = load_hardware(options.hardware)
     robot = load_robot_for(hw, Path(options.hardware))
-    settings = load_settings(options.settings_path)
+    settings = with_strategies(load_settings(options.settings_path), options.strategies)
     behaviour: Behaviour
     if options.walk is not None:
         behaviour = walking_behaviour(

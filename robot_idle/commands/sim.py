@@ -50,6 +50,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--config", type=Path, default=None, help="behaviour settings YAML (default: shipped configs/behaviour.yaml)"
     )
     p.add_argument(
+        "--step",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="corrective steps on or off (default: the config's balance.strategies.step, off in the shipped "
+        "configs/behaviour.yaml: docs/balance.md); the ankle and hip strategies stay on",
+    )
+    p.add_argument(
         "--push",
         action="append",
         default=[],
@@ -128,6 +135,7 @@ def run(args: argparse.Namespace) -> int:
         record=args.record,
         report=args.report,
         walk=command_from(args.walk, args.walk_script),
+        strategies=(("step", args.step),) if args.step is not None else (),
     )
     rerun = SimRerun(args.rerun) if args.rerun is not None else None
     try:
@@ -147,6 +155,15 @@ def run(args: argparse.Namespace) -> int:
         f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us"
     )
     print(f"  ground: {r.extra.get('terrain')}")
+    balance = r.extra.get("balance")
+    if isinstance(balance, dict):
+        steps = balance.get("step_records", [])
+        line = f"  corrective steps: {len(steps)}"
+        if steps:
+            line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm" for s in steps) + ")"
+        if balance.get("fall_detected_s") is not None:
+            line += f"; fall detected at {balance['fall_detected_s']:.2f} s ({balance['fall_reason']}): protective pose"
+        print(line)
     for kind, path in outcome.outputs.items():
         print(f"  {kind}: {path}")
     video = r.extra.get("video")

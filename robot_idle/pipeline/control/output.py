@@ -31,3 +31,6 @@ class ControllerOutput:
     # Forward (x) offsets of the left and right hand in the pelvis frame that the controller asks for (a walking
     # gait's arm swing); added to the gestures' hand offsets.
     hand_swing_m: tuple[float, float] = (0.0, 0.0)
+    # Share (0..1) of the gestures' pelvis offset (sway, weight shifts) that applies: less as the capture
+    # point nears the soles' edge, none during a corrective step.
+    gesture_pelvis_gain: float = 1.0
