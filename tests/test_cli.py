@@ -71,6 +71,16 @@ def test_sim_headless_writes_report(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     data = json.loads(report.read_text())
     assert data["ticks"] == 100 and data["fell"] is False and data["limit_violations"] == 0
+    # Steps are off by default (configs/behaviour.yaml); --step and --no-step override the config.
+    assert data["strategies"] == {"ankle": True, "hip": True, "step": False}
+
+
+def test_step_and_no_step_switch_the_corrective_steps(tmp_path: Path) -> None:
+    for flag, stepping in (("--step", True), ("--no-step", False)):
+        report = tmp_path / f"{flag}.json"
+        r = robot_idle("sim", "--headless", "--seconds", "0.2", "--report", str(report), flag)
+        assert r.returncode == 0, r.stderr
+        assert json.loads(report.read_text())["strategies"]["step"] is stepping
 
 
 def test_unusable_gl_backend_is_one_line() -> None:

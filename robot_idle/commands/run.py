@@ -43,6 +43,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="what the robot does (as in sim)",
     )
     p.add_argument("--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml)")
+    p.add_argument(
+        "--step",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="corrective steps on or off (default: the config's balance.strategies.step, off in the shipped "
+        "configs/behaviour.yaml: docs/balance.md); the ankle and hip strategies stay on",
+    )
     p.add_argument("--seed", type=int, default=0, help="seed of the gestures")
     p.add_argument(
         "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
@@ -93,6 +100,7 @@ def run(args: argparse.Namespace) -> int:
         record=args.record,
         report=args.report,
         walk=_walk_command(args),
+        strategies=(("step", args.step),) if args.step is not None else (),
     )
     rerun: RerunObserver | None = None
     if args.rerun is not None:
