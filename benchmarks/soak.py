@@ -291,10 +291,17 @@ class SoakLife:
 def soak_behaviour_factory(config: ConfigCopy):  # type: ignore[no-untyped-def]
     """The alive behaviour watching the private copy (moods and gestures too, not only behaviour.yaml)."""
 
-    def make(robot: RobotModel, settings: BehaviourSettings, path: Path, seed: int, mood: str | None) -> Behaviour:
+    def make(
+        robot: RobotModel,
+        settings: BehaviourSettings,
+        path: Path,
+        seed: int,
+        mood: str | None,
+        moods_dir: Path | None,
+    ) -> Behaviour:
         s = replace(
             alive_settings(settings, config.behaviour_file, mood),
-            moods_dir=config.moods_dir,
+            moods_dir=moods_dir or config.moods_dir,
             gestures_file=config.gestures_file,
         )
         return AliveBehaviour(robot, s, seed)
