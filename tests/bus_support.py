@@ -16,6 +16,8 @@ from robot_idle.bus.channels import build_channels
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.emulator import BusEmulator, EmulatedServo
+from robot_idle.emulator.coupling import SimCoupling
+from robot_idle.emulator.witmotion import BoardState, level_and_still
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 from robot_idle.servos.catalogue import servo_model
@@ -136,3 +138,15 @@ def wait_until(condition: Callable[[], bool], timeout_s: float = 5.0, poll_s: fl
     while not condition():
         assert time.monotonic() < deadline, "condition not reached"
         time.sleep(poll_s)
+
+
+def imu_board(coupling: SimCoupling) -> Callable[[], BoardState]:
+    """The emulated AHRS's reading: the coupled simulation's trunk IMU (level and still before its first step)."""
+
+    def board() -> BoardState:
+        reading = coupling.latest().imu
+        if reading is None:
+            return level_and_still()
+        return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
+
+    return board

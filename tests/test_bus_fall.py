@@ -4,12 +4,12 @@ stop with exit status 7, move to its rest pose and turn torque off."""
 
 from __future__ import annotations
 
-from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
+from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 
@@ -22,14 +22,7 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
         emulator_for(hw, DYNAMIXEL_FILE, default_robot) as bus,
         SimCoupling(bus, sim, links_from_hardware(hw)) as coupling,
     ):
-
-        def board() -> BoardState:
-            reading = coupling.latest().imu
-            if reading is None:
-                return level_and_still()
-            return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
-
-        with WitMotionEmulator(sample=board) as imu:
+        with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             path = write_hardware(
                 tmp_path,
                 DYNAMIXEL_FILE,

@@ -9,12 +9,12 @@ import math
 
 import numpy as np
 import pytest
-from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, load_for_tests, write_hardware
+from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, imu_board, load_for_tests, write_hardware
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
@@ -42,14 +42,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
-
-        def board() -> BoardState:
-            reading = coupling.latest().imu
-            if reading is None:
-                return level_and_still()
-            return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
-
-        with WitMotionEmulator(sample=board) as imu:
+        with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             path = write_hardware(
                 tmp_path,
                 base,

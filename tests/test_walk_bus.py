@@ -7,14 +7,14 @@ from __future__ import annotations
 
 import math
 
-from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
+from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
 from test_bus_full_loop import TiltWatch
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
+from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
@@ -27,14 +27,7 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     sim = MujocoSim(default_robot)
     start_x = float(sim.truth().com_pos_m[0])
     with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
-
-        def board() -> BoardState:
-            reading = coupling.latest().imu
-            if reading is None:
-                return level_and_still()
-            return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
-
-        with WitMotionEmulator(sample=board) as imu:
+        with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             path = write_hardware(
                 tmp_path,
                 base,
