@@ -74,6 +74,25 @@ def _unlimit(*joints: str) -> Callable[[str], str]:
     return edit
 
 
+def _head_tilt_linkage(polycoef: str) -> Callable[[str], str]:
+    """The head tilt's servo moved onto a horn joint of its own, tied to the tilt by a joint equality."""
+
+    def edit(xml: str) -> str:
+        joint = '<joint name="head_tilt" class="xl430" axis="0 1 0" range="-0.6 0.8"/>'
+        horn = (
+            '<body name="tilt_horn"><joint name="head_tilt_servo" class="xl430" axis="0 1 0" range="-3 3"/>'
+            '<geom type="sphere" size="0.005" mass="0.002" contype="0" conaffinity="0"/></body>'
+        )
+        xml = xml.replace(joint, joint + horn, 1)
+        xml = xml.replace(
+            'joint="head_tilt" class="xl430" ctrlrange="-0.6 0.8"', 'joint="head_tilt_servo" class="xl430"'
+        )
+        equality = f'<equality><joint joint1="head_tilt" joint2="head_tilt_servo" polycoef="{polycoef}"/></equality>'
+        return xml.replace("<actuator>", equality + "<actuator>", 1)
+
+    return edit
+
+
 def _swap_feet(d: Data) -> None:
     d["feet"]["left"], d["feet"]["right"] = d["feet"]["right"], d["feet"]["left"]
 
@@ -258,6 +277,24 @@ MISTAKES = [
                 "length_m": 0.1,
                 "width_m": 0.064,
             },
+        ),
+    ),
+    Mistake(
+        "a linkage that is not linear",
+        "joints.head_tilt.actuator: its servo drives it through the joint equality of 'head_tilt' and "
+        "'head_tilt_servo', whose polycoef \"0 0.5 0.2 0 0\" is not linear (the stack commands a servo through a "
+        'fixed ratio); fix: give the equality its straight-line fit polycoef="0.612 0.5 0 0 0"',
+        xml_edit=_head_tilt_linkage("0 0.5 0.2 0 0"),
+    ),
+    Mistake(
+        "an equality tying two servo joints",
+        "joints: the joint equality of 'l_elbow' and 'r_elbow' ties 'l_elbow' to 'r_elbow', both listed: their "
+        "servos would fight the constraint; fix: list one of them: a servo drives it and the equality moves the "
+        "other (put 'r_elbow' under passive_joints)",
+        xml_edit=lambda x: x.replace(
+            "<actuator>",
+            '<equality><joint joint1="l_elbow" joint2="r_elbow" polycoef="0 1 0 0 0"/></equality><actuator>',
+            1,
         ),
     ),
     Mistake("left and right feet swapped", "feet: feet.left is not left of feet.right", _swap_feet),

@@ -6,6 +6,7 @@ from __future__ import annotations
 import shutil
 from pathlib import Path
 
+import mujoco
 import numpy as np
 import pytest
 import yaml
@@ -94,7 +95,7 @@ def test_differential_waist_servo_matrix_and_commands(geared: Path) -> None:
     p, y = robot.joint_index("waist_pitch"), robot.joint_index("waist_yaw")
     assert robot.servo_matrix[np.ix_([p, y], [p, y])] == pytest.approx(np.array([[1.0, 1.0], [1.0, -1.0]]))
     # Start-up pose consistent: the joints in the stance, the servos commanded to match them.
-    assert sim.data.ctrl[robot.actuator_ids] == pytest.approx(robot.servo_matrix @ robot.stance_rad)
+    assert sim.data.ctrl[robot.actuator_ids] == pytest.approx(robot.transmission.servo_of(robot.stance_rad))
     assert robot.joint_positions(sim.data) == pytest.approx(robot.stance_rad)
     # The pair shares its servos' speed: both joints at full speed make one servo twice as fast.
     assert robot.max_speed_rad_s[p] == pytest.approx(robot.max_speed_rad_s[robot.joint_index("shoulder_l")] / 2)
@@ -144,3 +145,65 @@ def test_a_differential_with_one_joint_left_out(geared: Path, tmp_path: Path) ->
     lines = [p.line() for p in check_robot(path).problems]
     assert any("actuator's tendon also moves 'waist_yaw', which is not under 'joints'" in line for line in lines)
     assert any("the MJCF joint 'waist_yaw' is neither listed" in line for line in lines)
+
+
+def test_linkages_are_read_from_the_mjcf_equalities(geared: Path) -> None:
+    """Elbows and the neck tilt: each servo turns a horn joint the MJCF ties to the joint by a
+    linear joint equality; init lists the kinematic joint (no line to write), the servo joint is
+    neither listed nor passive, and the ratio and offset are the equality's."""
+    data = yaml.safe_load(geared.read_text())
+    assert {"elbow_l", "elbow_r", "neck_tilt"} <= set(data["joints"])
+    assert not {"elbow_servo_l", "elbow_servo_r", "neck_tilt_servo"} & (
+        set(data["joints"]) | set(data["passive_joints"])
+    )
+    assert "actuator" not in data["joints"]["neck_tilt"]  # the actuator is named like the joint
+    robot = RobotModel.load(geared)
+    elbow, tilt, pan = (robot.joint_index(n) for n in ("elbow_l", "neck_tilt", "neck_pan"))
+    # elbow_servo = 1.5 elbow (joint1 = servo); neck_tilt = 0.05 + 0.5 servo (joint1 = joint), so servo = 2 tilt - 0.1
+    assert robot.servo_matrix[elbow, elbow] == pytest.approx(1.5)
+    assert robot.servo_matrix[tilt, tilt] == pytest.approx(2.0)
+    assert robot.transmission.offset[tilt] == pytest.approx(-0.1)
+    assert robot.transmission.offset[elbow] == 0.0
+    # Limits: the joint range, and the servo's ctrlrange taken back through the linkage.
+    assert (robot.lower_rad[tilt], robot.upper_rad[tilt]) == pytest.approx((-0.5, 0.8))  # ctrlrange -1.1..1.5
+    assert robot.max_speed_rad_s[tilt] == pytest.approx(robot.max_speed_rad_s[pan] / 2)
+    assert robot.max_speed_rad_s[elbow] == pytest.approx(robot.max_speed_rad_s[pan] / 1.5)
+
+
+def test_servo_commanded_through_the_linkage_moves_the_joint(geared: Path) -> None:
+    sim = MujocoSim(RobotModel.load(geared))
+    robot, model, data = sim.robot, sim.model, sim.data
+    tilt = robot.joint_index("neck_tilt")
+    servo_joint = model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "neck_tilt_servo")]
+    # Start-up pose consistent: the servo's joint placed where the equality puts it.
+    assert data.qpos[servo_joint] == pytest.approx(2.0 * robot.stance_rad[tilt] - 0.1)
+    assert data.ctrl[robot.actuator_ids[tilt]] == pytest.approx(2.0 * robot.stance_rad[tilt] - 0.1)
+    q = robot.stance_rad.copy()
+    q[tilt] = 0.4
+    for k in range(100):
+        sim.write(q)
+        sim.step_until((k + 1) * 0.01)
+    assert data.ctrl[robot.actuator_ids[tilt]] == pytest.approx(0.7, abs=1e-3)  # 2 x 0.4 - 0.1 servo radians
+    assert sim.read().q_rad[tilt] == pytest.approx(0.4, abs=0.03)
+
+
+def test_a_nonlinear_linkage_is_named_with_its_linear_fit(geared: Path, tmp_path: Path) -> None:
+    bent = _variant(
+        geared, tmp_path, xml_edit=lambda x: x.replace('polycoef="0.05 0.5 0 0 0"', 'polycoef="0.05 0.5 0.1 0 0"')
+    )
+    lines = [p.line() for p in check_robot(bent).problems]
+    assert lines == [
+        "joints.neck_tilt.actuator: its servo drives it through equality 'neck_link', whose polycoef "
+        '"0.05 0.5 0.1 0 0" is not linear (the stack commands a servo through a fixed ratio); fix: give the '
+        'equality its straight-line fit polycoef="0.1175 0.56 0 0 0"'
+    ]
+    with pytest.raises(ModelError, match="equality 'neck_link', whose polycoef"):
+        RobotModel.load(bent)
+    # The fix as given passes (the tilt's drafted limits were the old linkage's: left to the MJCF).
+    fixed = _variant(
+        geared,
+        tmp_path,
+        xml_edit=lambda x: x.replace('polycoef="0.05 0.5 0 0 0"', 'polycoef="0.1175 0.56 0 0 0"'),
+        yaml_edit=lambda d: d["joints"]["neck_tilt"].pop("limits_rad"),
+    )
+    assert check_robot(fixed).problems == []

@@ -119,6 +119,8 @@ def _force_limit(model: mujoco.MjModel, aid: int, jid: int) -> tuple[str, tuple[
     if bool(model.actuator_forcelimited[aid]):
         return "forcerange", (float(model.actuator_forcerange[aid, 0]), float(model.actuator_forcerange[aid, 1]))
     on_joint = int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+    if on_joint:
+        jid = int(model.actuator_trnid[aid, 0])  # a linkage's servo has a joint of its own
     if on_joint and bool(model.jnt_actfrclimited[jid]):
         gear = abs(float(model.actuator_gear[aid, 0])) or 1.0
         return "actuatorfrcrange (on the joint, through the gear)", (

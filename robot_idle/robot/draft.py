@@ -21,7 +21,8 @@ import numpy as np
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.actuator_check import FORCE_TOLERANCE
-from robot_idle.robot.limbs import Limb, Limbs, driven_joints, find_limbs, geom_corners, subtree
+from robot_idle.robot.limbs import Limb, Limbs, driven_joints, find_limbs, geom_corners, servo_side_joints, subtree
+from robot_idle.robot.transmission import actuator_linkage, joint_bounds
 from robot_idle.servos.catalogue import ServoModel, catalogue
 
 # A knee bent this much (rad) lowers the hip by about 5 % of the leg: room to balance and
@@ -239,19 +240,14 @@ class _Stance:
 
 def _limits(model: mujoco.MjModel, j: int, a: int) -> tuple[tuple[float, float], str, bool]:
     """(limits, where they came from, guessed?) for joint ``j`` driven by actuator ``a``."""
-    lo, hi = -math.inf, math.inf
-    sources = []
-    if model.jnt_limited[j]:
-        lo, hi = float(model.jnt_range[j, 0]), float(model.jnt_range[j, 1])
-        sources.append("joint range")
-    gear = float(model.actuator_gear[a, 0])
-    on_joint = int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT)  # not a differential's tendon
-    if model.actuator_ctrllimited[a] and gear != 0.0 and on_joint:
-        ends = sorted((float(model.actuator_ctrlrange[a, 0]) / gear, float(model.actuator_ctrlrange[a, 1]) / gear))
-        lo, hi = max(lo, ends[0]), min(hi, ends[1])
-        sources.append("actuator ctrlrange" if gear == 1.0 else f"actuator ctrlrange through its gear {gear:g}")
-    if not sources:
+    bounds = joint_bounds(model, j, a)
+    if not bounds:
         return (-GUESSED_HALF_RANGE_RAD, GUESSED_HALF_RANGE_RAD), "neither joint range nor ctrlrange in the MJCF", True
+    lo, hi = max(b.lower for b in bounds), min(b.upper for b in bounds)
+    gear = float(model.actuator_gear[a, 0])
+    sources = [b.label.removeprefix("the ").replace("MJCF joint range", "joint range") for b in bounds]
+    if gear != 1.0:
+        sources = [f"{text} (gear {gear:g})" if "ctrlrange" in text else text for text in sources]
     return (lo, hi), " and ".join(sources), False
 
 
@@ -312,6 +308,12 @@ def draft_description(mjcf_path: Path, output_path: Path) -> Draft:
         lo_5, hi_5 = round(lo, 5), round(hi, 5)
         parts.append(f"limits_rad: {_vec([lo_5 + 1e-5 if lo_5 < lo else lo_5, hi_5 - 1e-5 if hi_5 > hi else hi_5])}")
         comment = f"{where}; limits from the {source}" if not guessed else f"{where}; limits: {source}"
+        linkage = actuator_linkage(model, a, j)
+        if linkage is not None:
+            comment += (
+                f"; its servo turns {_joint_name(model, linkage.servo_joint)} = {linkage.ratio:.4g} * {jname} "
+                f"{linkage.offset:+.4g} rad ({linkage.equality.name(model)})"
+            )
         comment += f"; servo: {why}"
         joint_lines.append(Line(f"  {jname}: {{{', '.join(parts)}}}", comment, True))
 
@@ -324,7 +326,7 @@ def draft_description(mjcf_path: Path, output_path: Path) -> Draft:
     )
     draft.add("joints:")
     draft.lines.extend(joint_lines)
-    driven_ids = {j for j, _ in drive}
+    driven_ids = {j for j, _ in drive} | servo_side_joints(model)  # a linkage's servo joint is the servo's
     passive = [
         _joint_name(model, j)
         for j in range(model.njnt)

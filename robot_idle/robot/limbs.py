@@ -17,7 +17,7 @@ import numpy as np
 
 from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.transmission import tendon_drive
+from robot_idle.robot.transmission import linked_joint, tendon_drive
 
 
 @dataclass(frozen=True)
@@ -54,17 +54,39 @@ def free_trunk(model: mujoco.MjModel) -> int:
     return max(bodies, key=lambda b: int(np.sum(model.body_rootid == model.body_rootid[b])))
 
 
+def _on_joint(model: mujoco.MjModel) -> set[int]:
+    return {
+        int(model.actuator_trnid[a, 0])
+        for a in range(model.nu)
+        if int(model.actuator_trntype[a]) == int(mujoco.mjtTrn.mjTRN_JOINT)
+    }
+
+
+def servo_side_joints(model: mujoco.MjModel) -> set[int]:
+    """Joints a servo turns that a joint equality ties to another, undriven joint: the servo's
+    side of a linkage, not a joint of the robot's kinematics."""
+    actuated = _on_joint(model)
+    return {j for j in actuated if linked_joint(model, j, actuated) is not None}
+
+
 def driven_joints(model: mujoco.MjModel) -> list[tuple[int, int]]:
     """(joint id, actuator id) of each hinge or slide joint driven by an actuator, in actuator
     order. A servo on a fixed tendon over several joints (a differential) takes the first of
-    them not yet taken, so the two servos of a pair name its two joints."""
+    them not yet taken, so the two servos of a pair name its two joints; a servo whose own
+    joint a joint equality ties to an undriven joint (a linkage) drives that joint."""
     out: list[tuple[int, int]] = []
     taken: set[int] = set()
+    actuated = _on_joint(model)
     for a in range(model.nu):
         drive = tendon_drive(model, a)
-        joints = [int(model.actuator_trnid[a, 0])] if drive is None else list(drive.joints)
         if drive is None and int(model.actuator_trntype[a]) != int(mujoco.mjtTrn.mjTRN_JOINT):
             continue
+        if drive is None:
+            own = int(model.actuator_trnid[a, 0])
+            through = linked_joint(model, own, actuated)
+            joints = [own if through is None else through]
+        else:
+            joints = list(drive.joints)
         for j in joints:
             if j not in taken and int(model.jnt_type[j]) in (
                 int(mujoco.mjtJoint.mjJNT_HINGE),
@@ -95,6 +117,14 @@ def subtree(model: mujoco.MjModel, root: int) -> list[int]:
     return out
 
 
+def _path(model: mujoco.MjModel, body: int, trunk: int) -> list[int]:
+    chain = []
+    while body != trunk and body > 0:
+        chain.append(body)
+        body = int(model.body_parentid[body])
+    return chain
+
+
 def find_limbs(model: mujoco.MjModel, data: mujoco.MjData) -> Limbs:
     """Legs, arms, neck and waist of the robot posed in ``data`` (its reference pose)."""
     trunk = free_trunk(model)
@@ -103,7 +133,9 @@ def find_limbs(model: mujoco.MjModel, data: mujoco.MjData) -> Limbs:
     origin = data.xpos[trunk]
     bodies = subtree(model, trunk)
     children = {b: [c for c in bodies if int(model.body_parentid[c]) == b and c != b] for b in bodies}
-    leaves = [b for b in bodies if not children[b] and b != trunk]
+    # A linkage's servo horn is a body of its own, not the end of a limb.
+    horns = {int(model.jnt_bodyid[j]) for j in servo_side_joints(model)}
+    leaves = [b for b in bodies if not children[b] and b != trunk and not set(_path(model, b, trunk)) & horns]
 
     def path_joints(body: int) -> tuple[int, ...]:
         chain = []

@@ -25,7 +25,15 @@ from robot_idle.errors import ModelError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.description import FrameRef, RobotDescription, resolve_robot_path
 from robot_idle.robot.frames import site_name
-from robot_idle.robot.transmission import joint_speed_caps, joint_steps, servo_matrix, tendon_drive
+from robot_idle.robot.transmission import (
+    Transmission,
+    actuator_linkage,
+    joint_speed_caps,
+    joint_steps,
+    servo_matrix,
+    servo_offset,
+    tendon_drive,
+)
 from robot_idle.robot.validate import Problem, compile_robot, joint_limits, load_description, model_problems, summary
 from robot_idle.servos.catalogue import ServoModel, UnknownServoModel, catalogue
 
@@ -115,7 +123,11 @@ class RobotModel:
             self.dof_adr[i] = model.jnt_dofadr[jid]
             actuator = spec.actuator or name
             aid = need(mujoco.mjtObj.mjOBJ_ACTUATOR, actuator, f"joints.{name}.actuator")
-            if model.actuator_trnid[aid, 0] != jid and tendon_drive(model, aid) is None:
+            if (
+                model.actuator_trnid[aid, 0] != jid
+                and tendon_drive(model, aid) is None
+                and actuator_linkage(model, aid, jid) is None
+            ):
                 raise ModelError(
                     f"{where}: joints.{name}.actuator: actuator {actuator!r} does not drive joint {name!r}"
                 )
@@ -128,10 +140,20 @@ class RobotModel:
             servo = self.servo_models[i]
             speed[i] = servo.no_load_speed_rad_s  # servo radians: made joint radians below
             resolution[i] = servo.rad_per_tick
-        # Servo radians per joint radian, servo = M @ q: what the actuators are commanded in
-        # (the identity for direct drives; gears and differentials, robot/transmission.py).
+        # Servo radians per joint radian, servo = M @ q + b: what the actuators are commanded in
+        # (the identity for direct drives; gears, linkages and differentials, robot/transmission.py).
         self.servo_matrix = servo_matrix(model, self.joint_ids, self.actuator_ids)
-        self.one_to_one = bool(np.allclose(self.servo_matrix, np.eye(n)))
+        self.transmission = Transmission(self.servo_matrix, servo_offset(model, self.joint_ids, self.actuator_ids))
+        self.one_to_one = self.transmission.identity
+        # A linkage's servo turns a joint of its own, which the MJCF's equality ties to the
+        # kinematic joint: placed with it so the model starts with the constraint met.
+        self._linkages = tuple(
+            (int(model.jnt_qposadr[link.servo_joint]), i, link.ratio, link.offset)
+            for i, link in (
+                (i, actuator_linkage(model, int(self.actuator_ids[i]), int(self.joint_ids[i]))) for i in range(n)
+            )
+            if link is not None
+        )
         # Through a gear of g the joint is g times slower and finer; a differential's joints
         # share their servos' speed.
         speed = joint_speed_caps(self.servo_matrix, speed)
@@ -253,7 +275,10 @@ class RobotModel:
             raise ModelError(f"unknown joint {name!r}; joints: {', '.join(self.joint_names)}") from None
 
     def set_joint_positions(self, data: mujoco.MjData, q_rad: np.ndarray) -> None:
+        """The joints at ``q_rad``, and each linkage's servo joint where its equality puts it."""
         data.qpos[self.qpos_adr] = q_rad
+        for adr, i, ratio, offset in self._linkages:
+            data.qpos[adr] = ratio * float(q_rad[i]) + offset
 
     def joint_positions(self, data: mujoco.MjData) -> np.ndarray:
         return data.qpos[self.qpos_adr].copy()

@@ -25,7 +25,18 @@ from robot_idle.errors import ConfigError
 from robot_idle.robot.actuator_check import actuator_findings, is_position_actuator
 from robot_idle.robot.description import RobotDescription, resolve_robot_path, retired_servos_section
 from robot_idle.robot.frames import compile_with_frames, frame_refs, site_name
-from robot_idle.robot.transmission import TendonDrive, servo_matrix, servo_range_of_box, tendon_drive
+from robot_idle.robot.transmission import (
+    JointEquality,
+    Linkage,
+    TendonDrive,
+    joint_bounds,
+    joint_equalities,
+    linear_fit,
+    linkage_between,
+    servo_matrix,
+    servo_range_of_box,
+    tendon_drive,
+)
 
 _HINGE_OR_SLIDE = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 _SENSOR_KINDS = {
@@ -110,6 +121,8 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
     joint_ids: dict[str, int] = {}
     used_actuators: dict[int, str] = {}
     coupled: dict[str, tuple[int, int, TendonDrive]] = {}
+    linkages: dict[str, Linkage] = {}
+    servo_side: set[int] = set()  # a linkage's servo joint: the servo's, neither listed nor passive
     bounds: dict[str, tuple[float, float]] = {}
     for joint, spec in description.joints.items():
         key = f"joints.{joint}"
@@ -152,19 +165,35 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                 )
                 continue
             coupled[joint] = (jid, aid, drive)
-        elif (
-            int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT)
-            or int(model.actuator_trnid[aid, 0]) != jid
-        ):
-            driven = name_of(mujoco.mjtObj.mjOBJ_JOINT, int(model.actuator_trnid[aid, 0]))
+        elif int(model.actuator_trntype[aid]) != int(mujoco.mjtTrn.mjTRN_JOINT):
             add(
                 Problem(
                     f"{key}.actuator",
-                    f"actuator {actuator!r} drives {driven!r}, not {joint!r}",
+                    f"actuator {actuator!r} drives no joint or fixed tendon",
                     "name the actuator of this joint",
                 )
             )
             continue
+        elif int(model.actuator_trnid[aid, 0]) != jid:
+            # A servo on a joint of its own drives this one through a joint equality (a linkage).
+            servo_joint = int(model.actuator_trnid[aid, 0])
+            driven = name_of(mujoco.mjtObj.mjOBJ_JOINT, servo_joint)
+            found = linkage_between(model, servo_joint, jid)
+            if isinstance(found, JointEquality):
+                add(_nonlinear_problem(model, key, found))
+                servo_side.add(servo_joint)  # named by that problem already
+                continue
+            if found is None:
+                add(
+                    Problem(
+                        f"{key}.actuator",
+                        f"actuator {actuator!r} drives {driven!r}, not {joint!r}",
+                        "name the actuator of this joint",
+                    )
+                )
+                continue
+            linkages[joint] = found
+            servo_side.add(servo_joint)
         if not is_position_actuator(model, aid):
             add(
                 Problem(
@@ -231,9 +260,15 @@ def model_problems(description: RobotDescription, model: mujoco.MjModel) -> list
                     "list it in one place: driven or passive",
                 )
             )
+    problems.extend(_equality_problems(model, joint_ids, linkages))
     for j in range(model.njnt):
         name = name_of(mujoco.mjtObj.mjOBJ_JOINT, j)
-        if int(model.jnt_type[j]) in _HINGE_OR_SLIDE and name not in description.joints and name not in passive:
+        if (
+            int(model.jnt_type[j]) in _HINGE_OR_SLIDE
+            and name not in description.joints
+            and name not in passive
+            and j not in servo_side
+        ):
             add(
                 Problem(
                     "joints",
@@ -325,6 +360,38 @@ def actuator_warnings(description: RobotDescription, model: mujoco.MjModel) -> l
     return [f"joints.{f.joint}.actuator: {f.line()}" for f in actuator_findings(description, model) if not f.is_error]
 
 
+def _nonlinear_problem(model: mujoco.MjModel, key: str, eq: JointEquality) -> Problem:
+    c0, c1 = linear_fit(model, eq)
+    coefs = " ".join(f"{c:g}" for c in eq.polycoef)
+    return Problem(
+        f"{key}.actuator",
+        f'its servo drives it through {eq.name(model)}, whose polycoef "{coefs}" is not linear '
+        "(the stack commands a servo through a fixed ratio)",
+        f'give the equality its straight-line fit polycoef="{c0:.4g} {c1:.4g} 0 0 0"',
+    )
+
+
+def _equality_problems(model: mujoco.MjModel, joint_ids: dict[str, int], linkages: dict[str, Linkage]) -> list[Problem]:
+    """Joint equalities on listed joints other than the linkages that drive them: two listed
+    joints tied together would have their servos fight the MJCF's constraint."""
+    problems = []
+    listed = {jid: name for name, jid in joint_ids.items()}
+    used = {linkage.equality.index for linkage in linkages.values()}
+    for eq in joint_equalities(model):
+        if eq.index in used or eq.joint1 not in listed or eq.joint2 not in listed:
+            continue
+        a, b = listed[eq.joint1], listed[eq.joint2]
+        problems.append(
+            Problem(
+                "joints",
+                f"{eq.name(model)} ties {a!r} to {b!r}, both listed: their servos would fight the constraint",
+                f"list one of them: a servo drives it and the equality moves the other (put {b!r} under "
+                "passive_joints)",
+            )
+        )
+    return problems
+
+
 def _coupling_problems(
     description: RobotDescription,
     model: mujoco.MjModel,
@@ -394,40 +461,26 @@ def joint_limits(
     model: mujoco.MjModel, jid: int, aid: int, given: tuple[float, float] | None
 ) -> tuple[float, float] | Problem:
     """A joint's limits: ``limits_rad`` if given, else the MJCF's range narrowed by the actuator's
-    ctrlrange; a Problem (key suffix, message, fix) when there are none or they disagree."""
-    rng = (float(model.jnt_range[jid, 0]), float(model.jnt_range[jid, 1])) if model.jnt_limited[jid] else None
-    ctrl = None
-    gear = float(model.actuator_gear[aid, 0])
-    # A servo on a tendon over several joints bounds their combination, not this joint alone
-    # (_coupling_problems checks it).
-    on_joint = int(model.actuator_trntype[aid]) == int(mujoco.mjtTrn.mjTRN_JOINT)
-    if model.actuator_ctrllimited[aid] and gear != 0.0 and on_joint:
-        # The ctrlrange is in servo radians; a gear of g turns the servo g times per joint turn.
-        ends = sorted((float(model.actuator_ctrlrange[aid, 0]) / gear, float(model.actuator_ctrlrange[aid, 1]) / gear))
-        ctrl = (ends[0], ends[1])
+    ctrlrange (and a linkage's servo joint), each through the transmission; a Problem (key
+    suffix, message, fix) when there are none or they disagree."""
+    bounds = joint_bounds(model, jid, aid)
     if given is not None:
         lo, hi = given
-        for label, widen, bounds in (
-            ("the MJCF joint range", "the joint's range", rng),
-            ("the actuator's ctrlrange", "the actuator's ctrlrange", ctrl),
-        ):
-            if bounds is not None and (lo < bounds[0] - 1e-9 or hi > bounds[1] + 1e-9):
+        for b in bounds:
+            if lo < b.lower - 1e-9 or hi > b.upper + 1e-9:
                 return Problem(
                     ".limits_rad",
-                    f"[{lo:.4g}, {hi:.4g}] lies outside {label} [{bounds[0]:.4g}, {bounds[1]:.4g}]",
-                    f"give limits within [{bounds[0]:.4g}, {bounds[1]:.4g}], or widen {widen} in the MJCF",
+                    f"[{lo:.4g}, {hi:.4g}] lies outside {b.label} [{b.lower:.4g}, {b.upper:.4g}]",
+                    f"give limits within [{b.lower:.4g}, {b.upper:.4g}], or widen {b.widen} in the MJCF",
                 )
         return lo, hi
-    if rng is None and ctrl is None:
+    if not bounds:
         return Problem(
             "",
             "the MJCF joint is unlimited and its actuator has no ctrlrange",
             "give limits_rad: [lower, upper] (measured on the robot, docs/new-robot.md)",
         )
-    lo, hi = (
-        max((b[0] for b in (rng, ctrl) if b), default=-math.inf),
-        min((b[1] for b in (rng, ctrl) if b), default=math.inf),
-    )
+    lo, hi = max(b.lower for b in bounds), min(b.upper for b in bounds)
     if lo >= hi:
         return Problem(
             "", "the joint range and the actuator's ctrlrange do not overlap", "fix the MJCF, or give limits_rad"

@@ -138,7 +138,7 @@ class MujocoSim(Backend):
         sent = np.round(q / step) * step
         self._pending.append(sent)
         while len(self._pending) > self.settings.command_latency_ticks:
-            self.data.ctrl[self.robot.actuator_ids] = self.robot.servo_matrix @ self._pending.popleft()
+            self.data.ctrl[self.robot.actuator_ids] = self.robot.transmission.servo_of(self._pending.popleft())
         return sent.copy()
 
     # -- simulation control ------------------------------------------------------------
@@ -168,7 +168,7 @@ class MujocoSim(Backend):
                     gap = min(gap, corner[2] - self.scene.terrain.height_at(corner[0], corner[1]))
         d.qpos[fq + 2] -= gap
         d.qvel[:] = 0.0
-        d.ctrl[r.actuator_ids] = r.servo_matrix @ q
+        d.ctrl[r.actuator_ids] = r.transmission.servo_of(q)
         self._pending.clear()
         self._pushes.clear()
         mujoco.mj_forward(m, d)

@@ -123,7 +123,7 @@ class Recorder:
         self._ctrl_applied.append(self.sim.data.ctrl.copy())
         self._tick_us.append(tick.compute_us)
         ctrl = np.zeros(self.sim.model.nu)
-        ctrl[self.sim.robot.actuator_ids] = self.sim.robot.servo_matrix @ tick.q_sent_rad
+        ctrl[self.sim.robot.actuator_ids] = self.sim.robot.transmission.servo_of(tick.q_sent_rad)
         self._ctrl.append(ctrl)
         self._q_target.append(tick.q_sent_rad.copy())
 
