@@ -12,7 +12,7 @@ from pathlib import Path
 import numpy as np
 
 from robot_idle.app.hardware_factory import make_backend
-from robot_idle.bus.channels import build_channels
+from robot_idle.bus.channels import ServoChannel, build_channels
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.emulator import BusEmulator, EmulatedServo
@@ -46,9 +46,11 @@ def emulator_for(
     models: dict[int, str] | None = None,
     **options: object,
 ) -> BusEmulator:
-    """An emulated bus holding the file's servos, shafts at joint angles ``q_rad`` (default: 0)."""
-    channels = build_channels(hardware, str(hardware_file), robot.joint_names, robot.lower_rad, robot.upper_rad)
+    """An emulated bus holding the file's servos, shafts at joint angles ``q_rad`` (default: 0),
+    each servo where its gear, linkage or differential puts it."""
+    channels = servo_channels(hardware, hardware_file, robot)
     q = np.zeros(len(channels)) if q_rad is None else np.asarray(q_rad, dtype=float)
+    q = robot.transmission.servo_of(q)
     servos = []
     for ch in channels:
         if ch.servo_id in skip_ids:
@@ -57,6 +59,11 @@ def emulator_for(
         tick = ch.units.rad_to_ticks_exact(float(q[ch.index]))
         servos.append(EmulatedServo(model, ch.servo_id, baud_bps=hardware.bus.baud_bps, position_tick=tick))
     return BusEmulator(servos, **options)
+
+
+def servo_channels(hardware: HardwareConfig, hardware_file: Path, robot: RobotModel) -> tuple[ServoChannel, ...]:
+    """The bus's channels as the backend builds them: each joint's servo, over its servo range."""
+    return build_channels(hardware, str(hardware_file), robot.joint_names, robot.servo_lower_rad, robot.servo_upper_rad)
 
 
 def backend_on(

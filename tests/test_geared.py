@@ -68,27 +68,6 @@ def test_every_mjcf_joint_is_listed_or_passive(geared: Path, tmp_path: Path) -> 
     ]
 
 
-def test_bus_refuses_a_geared_joint_in_one_line(tmp_path: Path) -> None:
-    from robot_idle.bus.hardware_file import load_hardware
-    from robot_idle.errors import ConfigError
-
-    repo = ROBOTS.parents[2]
-    shutil.copy(repo / "sim" / "default" / "robot.yaml", tmp_path / "robot.yaml")
-    xml = (repo / "sim" / "default" / "humanoid.xml").read_text()
-    old = '<position name="l_knee" joint="l_knee" class="xm430" ctrlrange="0 2.2"/>'
-    assert old in xml
-    (tmp_path / "humanoid.xml").write_text(
-        xml.replace(old, '<position name="l_knee" joint="l_knee" class="xm430" gear="2" ctrlrange="0 4.4"/>')
-    )
-    robot = RobotModel.load(tmp_path / "robot.yaml")
-    assert load_hardware(repo / "hardware" / "default_dynamixel.yaml", robot=RobotModel.load("default"))
-    with pytest.raises(
-        ConfigError,
-        match=r"joints\.l_knee: its MJCF actuator is geared or coupled to other joints; the bus drives joints 1:1",
-    ):
-        load_hardware(repo / "hardware" / "default_dynamixel.yaml", robot=robot)
-
-
 def test_differential_waist_servo_matrix_and_commands(geared: Path) -> None:
     sim = MujocoSim(RobotModel.load(geared))
     robot = sim.robot

@@ -12,6 +12,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from robot_idle.bus.hardware_file import HardwareConfig, NoImuConfig, WitMotionImuConfig, robot_reference
+from robot_idle.bus.joint_space import JointSpace
 from robot_idle.bus.link import LinkFactory
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.imu.sources import ImuSource, NoImu
@@ -80,4 +81,5 @@ def make_backend(
         link,
         imu=imu if imu is not None else make_imu(hardware),
         say=say,
+        joint_space=JointSpace.of_robot(robot),
     )

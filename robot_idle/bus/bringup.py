@@ -131,9 +131,7 @@ class Bringup:
         self.torque_is_on = False
 
     def _limits(self) -> tuple[np.ndarray, np.ndarray]:
-        lower = np.array([ch.units.lower_rad for ch in self.backend.channels])
-        upper = np.array([ch.units.upper_rad for ch in self.backend.channels])
-        return lower, upper
+        return self.backend.joint_lower_rad, self.backend.joint_upper_rad
 
     def check_rest_pose(self) -> None:
         lower, upper = self._limits()

@@ -444,17 +444,7 @@ def load_hardware(path: Path | str, robot: RobotModel | None = None) -> Hardware
         _check_against_robot(str(path), hw, description)
         return hw
     _check_against_robot(str(path), hw, robot.description)
-    if not robot.one_to_one:
-        # Geared or differential joints need their servos commanded through the servo matrix;
-        # the bus maps each joint to its own servo 1:1.
-        row = next(
-            i for i in range(robot.n_joints) if not np.allclose(robot.servo_matrix[i], np.eye(robot.n_joints)[i])
-        )
-        raise ConfigError(
-            str(path),
-            f"joints.{robot.joint_names[row]}",
-            "its MJCF actuator is geared or coupled to other joints; the bus drives joints 1:1 only "
-            "(geared and differential joints run in sim)",
-        )
-    joint_units(hw, str(path), robot.joint_names, robot.lower_rad, robot.upper_rad)
+    # Each joint's servo must reach its range over the joint limits (servo radians: through a
+    # gear, linkage or differential that is not the joint's own range).
+    joint_units(hw, str(path), robot.joint_names, robot.servo_lower_rad, robot.servo_upper_rad)
     return hw

@@ -24,6 +24,7 @@ import numpy as np
 
 from robot_idle.bus.channels import BusRegisters, build_channels
 from robot_idle.bus.hardware_file import HardwareConfig
+from robot_idle.bus.joint_space import JointSpace
 from robot_idle.bus.link import ServoLink, StatusError
 from robot_idle.bus.monitor import HealthMonitor, monitor_registers
 from robot_idle.bus.startup import StartupCheck, ping_all
@@ -54,7 +55,10 @@ class ServoBusBackend(Backend):
         imu: ImuSource | None = None,
         clock: Clock | None = None,
         say: Callable[[str], None] = print,
+        joint_space: JointSpace | None = None,
     ) -> None:
+        """``lower_rad``/``upper_rad``: the joint limits. ``joint_space``: how the servos reach
+        the joints (gears, linkages, differentials); without it each joint has its servo 1:1."""
         self.hardware = hardware
         self.hardware_file = hardware_file
         self.link = link
@@ -62,7 +66,12 @@ class ServoBusBackend(Backend):
         self._joint_names = tuple(joint_names)
         self._clock = clock or MonotonicClock()
         self._imu = imu or NoImu()
-        self.channels = build_channels(hardware, hardware_file, joint_names, lower_rad, upper_rad)
+        # Channels, ticks and clamps are the servos'; the loop reads and writes joints.
+        self.joint_space = joint_space or JointSpace.direct(lower_rad, upper_rad)
+        space = self.joint_space
+        self.channels = build_channels(
+            hardware, hardware_file, joint_names, space.servo_lower_rad, space.servo_upper_rad
+        )
         self.registers = BusRegisters.for_channels(self.channels, hardware, hardware_file)
 
         self.counters = BusCounters.for_joints(ch.joint for ch in self.channels)
@@ -121,12 +130,26 @@ class ServoBusBackend(Backend):
         if q.shape != (len(self.channels),) or not np.all(np.isfinite(q)):
             raise BusError(f"{self.port}: write() needs {len(self.channels)} finite joint targets, got {q.shape}")
         self.watchdog.keep(self._clock.now())
-        return self.tick_io.write_goals(q)
+        sent = self.tick_io.write_goals(self.joint_space.servo_goals(q))
+        return self.joint_space.joints(sent)
 
     @property
     def last_sent_rad(self) -> np.ndarray | None:
         """The joint targets of the last write (None before the first)."""
-        return self.tick_io.last_sent_rad
+        sent = self.tick_io.last_sent_rad
+        return None if sent is None else self.joint_space.joints(sent)
+
+    @property
+    def joint_lower_rad(self) -> np.ndarray:
+        return self.joint_space.joint_lower_rad
+
+    @property
+    def joint_upper_rad(self) -> np.ndarray:
+        return self.joint_space.joint_upper_rad
+
+    def servo_angles(self, q_rad: np.ndarray) -> np.ndarray:
+        """Each joint's servo angle (servo radians, the channels' units) for joint angles ``q_rad``."""
+        return self.joint_space.servo_goals(np.asarray(q_rad, dtype=float))
 
     @property
     def read_mode(self) -> ReadMode:
@@ -143,7 +166,7 @@ class ServoBusBackend(Backend):
         # Error bits first: a servo in fault says why before its silence is counted against it.
         self.monitor.check_error_bytes(state.errors)
         self.tick_io.raise_if_silent()
-        return state.q_rad, state.qd_rad_s
+        return self.joint_space.joints(state.q_rad), self.joint_space.joint_velocities(state.qd_rad_s)
 
     def close(self) -> None:
         """Torque off if the file says so, disarm the watchdog, release port and IMU."""

@@ -126,7 +126,13 @@ def run(args: argparse.Namespace) -> int:
                 file=sys.stderr,
                 flush=True,
             )
-        with SimCoupling(bus, sim, links_from_hardware(hardware), real_time_factor=args.real_time_factor) as coupling:
+        with SimCoupling(
+            bus,
+            sim,
+            links_from_hardware(hardware),
+            real_time_factor=args.real_time_factor,
+            transmission=sim.robot.transmission,
+        ) as coupling:
 
             def check_threads() -> None:
                 bus.raise_if_failed()

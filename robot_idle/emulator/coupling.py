@@ -8,7 +8,9 @@ present-velocity registers. A servo with torque off (or shut down) does not driv
 joint: its target follows the joint's measured angle, so the joint goes slack.
 
 Units follow the hardware file: servo angle = direction * q + offset_rad, measured from
-the model's centre tick (the same convention as robot_idle.servos.units).
+the model's centre tick (the same convention as robot_idle.servos.units), where q is the
+angle the servo turns: the joint's own, or with a ``transmission`` (gears, linkages,
+differentials: robot/transmission.py) the servo's side of it, ``M @ q + b``.
 """
 
 from __future__ import annotations
@@ -24,6 +26,7 @@ from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.emulator.bus import BusEmulator
 from robot_idle.emulator.servo import EmulatedServo
 from robot_idle.errors import BackendError
+from robot_idle.robot.transmission import Transmission
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.measured import Measured
 
@@ -68,6 +71,7 @@ class SimCoupling:
         *,
         step_s: float = 0.002,
         real_time_factor: float = 1.0,
+        transmission: Transmission | None = None,
     ) -> None:
         if step_s <= 0.0 or real_time_factor <= 0.0:
             raise BackendError("coupling: step_s and real_time_factor must be > 0")
@@ -84,6 +88,8 @@ class SimCoupling:
         self._offset = np.array([link.offset_rad for link in self._links], dtype=float)
         self._centre = np.array([s.model.centre_tick for s in self._servos], dtype=float)
         self._rad_per_tick = np.array([s.model.rad_per_tick for s in self._servos], dtype=float)
+        # Joints -> the angles their servos turn (None: each servo turns its joint 1:1).
+        self._transmission = transmission if transmission is not None and not transmission.identity else None
         self._step_s = step_s
         self._real_time_factor = real_time_factor
         self._stop = threading.Event()
@@ -192,13 +198,24 @@ class SimCoupling:
             goals = np.array([s.goal_tick() for s in self._servos], dtype=float)
             driven = np.array([s.torque_enabled() for s in self._servos], dtype=bool)
         q_goal = self.ticks_to_joint(goals)
-        measured = self._latest.q_rad[self._index]
-        self._targets[self._index] = np.where(driven, q_goal, measured)
+        t = self._transmission
+        if t is None:
+            measured = self._latest.q_rad[self._index]
+            self._targets[self._index] = np.where(driven, q_goal, measured)
+            return self._targets
+        # Goals are servo angles: the joints follow from all servos together (a differential).
+        servo = t.servo_of(self._targets)
+        measured = t.servo_of(self._latest.q_rad)[self._index]
+        servo[self._index] = np.where(driven, q_goal, measured)
+        self._targets = t.joints_of(servo)
         return self._targets
 
     def _publish(self, measured: Measured) -> None:
-        ticks = self.joint_to_ticks(measured.q_rad)
-        velocity_tick_s = self._direction * measured.qd_rad_s[self._index] / self._rad_per_tick
+        t = self._transmission
+        q = measured.q_rad if t is None else t.servo_of(measured.q_rad)
+        qd = measured.qd_rad_s if t is None else t.servo_velocity_of(measured.qd_rad_s)
+        ticks = self.joint_to_ticks(q)
+        velocity_tick_s = self._direction * qd[self._index] / self._rad_per_tick
         for servo, tick, velocity in zip(self._servos, ticks, velocity_tick_s):
             servo.set_external_state(float(tick), float(velocity))
 

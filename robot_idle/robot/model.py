@@ -160,6 +160,9 @@ class RobotModel:
         resolution = joint_steps(self.servo_matrix, resolution)
         self.lower_rad = lower
         self.upper_rad = upper
+        # Each servo's least and most angle over the joint limits (servo radians): the range a
+        # servo on a bus is ever sent to (bus/joint_space.py).
+        self.servo_lower_rad, self.servo_upper_rad = self.transmission.servo_box(lower, upper)
         self.max_speed_rad_s = speed
         self.encoder_step_rad = resolution
 

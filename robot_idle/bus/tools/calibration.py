@@ -74,12 +74,14 @@ def read_ticks(backend: ServoBusBackend, samples: int = 5) -> dict[int, int]:
 
 
 def plan_offsets(backend: ServoBusBackend, reference_rad: np.ndarray, ticks: Mapping[int, int]) -> list[OffsetChange]:
-    """The offset each joint needs so that its present reading means its reference angle."""
+    """The offset each joint needs so that its present reading means its reference angle
+    (its servo's angle there, through a gear, linkage or differential)."""
     changes = []
+    servo_reference = backend.servo_angles(reference_rad)
     for ch in backend.channels:
         units = ch.units
         offset = offset_for_reference(
-            units.encoder, units.direction, float(reference_rad[ch.index]), ticks[ch.servo_id]
+            units.encoder, units.direction, float(servo_reference[ch.index]), ticks[ch.servo_id]
         )
         candidate = JointUnits(units.encoder, units.direction, offset, units.lower_rad, units.upper_rad)
         problem = None

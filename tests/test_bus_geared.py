@@ -1,0 +1,133 @@
+"""A geared, linked and differential robot on a real bus: `run` through the Dynamixel SDK and a
+pty to the emulated servos coupled to MuJoCo. The robot stands, and on the wire every servo goal
+is the transmission's image of the joint targets (2:1 knees, elbows and neck tilt through their
+linkages, the waist's two servos pitch + yaw and pitch - yaw), never outside its servo's range,
+and never a joint outside its limits."""
+
+from __future__ import annotations
+
+import math
+import shutil
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from bus_support import DYNAMIXEL_FILE, TEST_STATUS_TIMEOUT_MS, emulator_for, imu_board, servo_channels
+
+from robot_idle.app.hardware_factory import load_robot_for
+from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
+from robot_idle.bus.bringup import Outcome
+from robot_idle.bus.hardware_file import load_hardware
+from robot_idle.cli import main
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.witmotion import WitMotionEmulator
+from robot_idle.robot.model import RobotModel
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+REPO = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(REPO / "benchmarks"))
+from hardware_for import hardware_for_robot  # noqa: E402
+from test_bus_full_loop import TiltWatch  # noqa: E402
+
+SECONDS = 10.0
+
+
+@pytest.fixture(scope="module")
+def geared(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    folder = tmp_path_factory.mktemp("geared")
+    shutil.copy(REPO / "tests" / "data" / "robots" / "geared" / "robot.xml", folder / "robot.xml")
+    assert main(["init", str(folder / "robot.xml")]) == 0
+    return folder / "robot.yaml"
+
+
+def _hardware(tmp_path: Path, geared: Path, **changes: dict) -> Path:
+    base = {"bus": {"status_timeout_ms": TEST_STATUS_TIMEOUT_MS}, **changes}
+    return hardware_for_robot(DYNAMIXEL_FILE, str(geared), tmp_path / "hardware.yaml", changes=base)
+
+
+def test_a_geared_robot_has_a_hardware_file(tmp_path: Path, geared: Path) -> None:
+    """Accepted, with each servo's range the transmission's image of the joint limits."""
+    path = _hardware(tmp_path, geared)
+    robot = RobotModel.load(geared)
+    assert load_hardware(path, robot=robot)
+    knee, tilt = robot.joint_index("knee_l"), robot.joint_index("neck_tilt")
+    assert (robot.servo_lower_rad[knee], robot.servo_upper_rad[knee]) == pytest.approx((0.0, 4.4))
+    assert (robot.servo_lower_rad[tilt], robot.servo_upper_rad[tilt]) == pytest.approx((-1.1, 1.5))
+    assert main(["check", str(geared), "--hardware", str(path)]) == 0
+
+
+def _goal_frames(log, channels) -> list[np.ndarray]:  # type: ignore[no-untyped-def]
+    """Each Sync Write of goals as one vector of servo angles (servo radians), in joint order."""
+    by_id = {ch.servo_id: ch for ch in channels}
+    frames, current = [], {}
+    for entry in log:
+        ch = by_id[entry.servo_id]
+        ticks = entry.register_value(ch.model, "goal_position")
+        if ticks is None:
+            continue
+        low, high = ch.units.allowed_ticks()
+        assert low <= ticks <= high, (ch.joint, ticks, low, high)  # never outside the servo's range
+        if entry.servo_id in current:
+            frames.append(current)
+            current = {}
+        current[entry.servo_id] = ch.units.ticks_to_rad(ticks)
+    frames.append(current)
+    return [np.array([f[ch.servo_id] for ch in channels]) for f in frames if len(f) == len(channels)]
+
+
+def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared: Path) -> None:
+    staged = _hardware(tmp_path, geared)
+    hw = load_hardware(staged, robot=RobotModel.load(geared))
+    robot = load_robot_for(hw, staged)
+    sim = MujocoSim(robot)
+    links = links_from_hardware(hw)
+    with (
+        emulator_for(hw, staged, robot) as bus,
+        SimCoupling(bus, sim, links, transmission=sim.robot.transmission) as coupling,
+        WitMotionEmulator(sample=imu_board(coupling)) as imu,
+    ):
+        path = _hardware(
+            tmp_path,
+            geared,
+            imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+            startup={"stance_move_s": 1.0},
+            shutdown={"rest_move_s": 0.5},
+        )
+        record = tmp_path / "run.npz"
+        options = HardwareOptions(
+            hardware=path, port=bus.port, seconds=SECONDS, behaviour="alive", record=record, report=tmp_path / "r.json"
+        )
+        watch = TiltWatch(coupling)
+        result = run_on_hardware(options, say=lambda _m: None, extra_observers=(watch,))
+        log = bus.write_log()
+    truth = sim.truth()
+
+    assert result.outcome is Outcome.COMPLETED, result.message
+    assert result.seconds >= SECONDS - 0.5 and result.ticks > 0
+    assert watch.max_tilt_rad < math.radians(20.0)  # stood the whole run
+    assert truth.trunk_pos_m[2] > 0.8 * sim.nominal_trunk_height_m
+    assert result.limit_violations == 0
+
+    channels = servo_channels(hw, path, robot)
+    frames = _goal_frames(log, channels)
+    t = robot.transmission
+    for servo in frames:  # every goal the servos got puts every joint inside its limits
+        q = t.joints_of(servo)
+        assert np.all(q >= robot.lower_rad - 1e-9) and np.all(q <= robot.upper_rad + 1e-9)
+    # The loop's targets as sent, in joint space, against the goals on the wire: the same ticks
+    # as the gear mapping of each target (a servo's tick, 0.0015 rad, is the tolerance).
+    sent = np.load(record)["q_sent"]
+    step = np.array([ch.model.rad_per_tick for ch in channels])
+    expected = np.array([t.servo_of(q) for q in sent])
+    first = next(i for i, f in enumerate(frames) if np.all(np.abs(f - expected[0]) <= step))
+    wire = np.array(frames[first : first + len(sent)])
+    assert wire.shape == expected.shape
+    assert np.all(np.abs(wire - expected) <= step)
+    knee, pitch, yaw = (robot.joint_index(n) for n in ("knee_l", "waist_pitch", "waist_yaw"))
+    assert wire[:, knee] == pytest.approx(2.0 * sent[:, knee], abs=step[knee])  # 2:1 knee
+    assert wire[:, pitch] == pytest.approx(sent[:, pitch] + sent[:, yaw], abs=step[pitch])  # waist_a
+    assert wire[:, yaw] == pytest.approx(sent[:, pitch] - sent[:, yaw], abs=step[yaw])  # waist_b
+    tilt = robot.joint_index("neck_tilt")
+    assert wire[:, tilt] == pytest.approx(2.0 * sent[:, tilt] - 0.1, abs=step[tilt])  # the neck's linkage
+    assert float(np.ptp(sent[:, tilt])) > 0.05  # and the head moved through it
