@@ -10,8 +10,8 @@ from conftest import REPO
 from robot_idle.app.settings import BehaviourSettings, load_settings
 from robot_idle.config.loader import load_yaml_model
 from robot_idle.errors import ConfigError, ModelError
-from robot_idle.robot.description import load_robot
 from robot_idle.robot.model import RobotModel
+from robot_idle.robot.validate import load_robot
 
 ROBOT_YAML = (REPO / "sim" / "default" / "robot.yaml").read_text()
 

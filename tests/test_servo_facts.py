@@ -20,9 +20,9 @@ from robot_idle.bus.bringup import move_duration_s
 from robot_idle.cli import main
 from robot_idle.errors import ConfigError, ModelError
 from robot_idle.robot.actuator_check import FORCE_TOLERANCE, actuator_findings
-from robot_idle.robot.description import load_robot, shipped_robot_names
+from robot_idle.robot.description import shipped_robot_names
 from robot_idle.robot.model import RobotModel
-from robot_idle.robot.validate import compile_robot
+from robot_idle.robot.validate import compile_robot, load_robot
 from robot_idle.servos.catalogue import servo_model
 
 DT_S = 0.01

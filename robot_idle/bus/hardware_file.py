@@ -26,7 +26,8 @@ import pydantic
 from robot_idle.bus.sdk_bauds import SDK_BAUDS
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
-from robot_idle.robot.description import RobotDescription, load_robot
+from robot_idle.robot.description import RobotDescription
+from robot_idle.robot.validate import load_robot
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
 from robot_idle.servos.units import JointUnits, encoder_of
 

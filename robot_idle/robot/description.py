@@ -1,7 +1,8 @@
 """Robot description: the YAML that, beside an MJCF, tells the stack what a robot is.
 
-``load_robot("default")`` finds a robot shipped in ``sim/<name>/robot.yaml``;
-any other argument is a path to a robot YAML.
+The schema lives here; ``robot/validate.py`` loads a description (``load_robot("default")``
+finds a robot shipped in ``sim/<name>/robot.yaml``, any other argument is a path to a robot
+YAML) and says everything wrong with it in check's words.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ from pathlib import Path
 
 import pydantic
 
-from robot_idle.config.loader import StrictModel, read_yaml, validate_model
+from robot_idle.config.loader import StrictModel
 from robot_idle.errors import ConfigError
 from robot_idle.servos.catalogue import UnknownServoModel, catalogue
 
@@ -198,13 +199,3 @@ def retired_servos_section(data: object) -> tuple[str, str] | None:
             "delete this section; each joints.<name>.servo names a catalogue model",
         )
     return None
-
-
-def load_robot(name_or_path: str | Path) -> tuple[RobotDescription, Path]:
-    """The validated description and the absolute path of the file it came from."""
-    path = resolve_robot_path(name_or_path)
-    data = read_yaml(path)
-    retired = retired_servos_section(data)
-    if retired is not None:
-        raise ConfigError(str(path), "servos", f"{retired[0]}: {retired[1]}")
-    return validate_model(str(path), data, RobotDescription), path

@@ -596,6 +596,13 @@ def load_description(path: Path) -> RobotDescription:
     return description
 
 
+def load_robot(name_or_path: str | Path) -> tuple[RobotDescription, Path]:
+    """The one loader of a robot description: validated (a ConfigError in check's words) and the
+    absolute path of its file."""
+    path = resolve_robot_path(name_or_path)
+    return load_description(path), path
+
+
 @dataclass(frozen=True)
 class RobotCheck:
     """What ``check_robot`` found: every problem (none: the robot runs) and the warnings."""

@@ -18,8 +18,8 @@ import numpy as np
 
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.description import load_robot
 from robot_idle.robot.model import RobotModel
+from robot_idle.robot.validate import load_robot
 from robot_idle.simulation.telemetry import STANCE_LOAD_FRACTION
 
 GRAVITY_M_S2 = 9.81
