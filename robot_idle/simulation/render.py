@@ -65,6 +65,51 @@ def shadow_map_size(width: int, height: int) -> int:
     return int(min(4096, max(512, 1 << (side - 1).bit_length())))
 
 
+# Rendering without a GPU (Mesa's llvmpipe) pays for every triangle in every pass: a shadow
+# adds two passes over the whole scene (the light's depth map, then the lit pass), 4x
+# multisampling multiplies the fragment work. Measured at 640x480, CPU per frame (all threads):
+# a 740k-triangle mesh robot (tests/data/robots/make_meshy.py) 537 ms with both, 262 ms without
+# multisampling, 85 ms without either; the same robot with 73k triangles 134 / 91 / 27 ms; the
+# primitive robots 85 ms with both. A video at 30 fps needs under 167 ms a frame, physics
+# included, to run at 0.2x real time on one core: above this many drawn mesh triangles it goes
+# without shadows and multisampling (benchmarks/render.py measures it).
+HEAVY_MESH_TRIANGLES = 50_000
+
+
+@dataclass(frozen=True)
+class RenderQuality:
+    """What each offscreen frame pays for: the key light's shadows and multisampling."""
+
+    shadows: bool
+    multisamples: int
+    drawn_triangles: int
+
+    def describe(self) -> str:
+        parts = ["shadows" if self.shadows else "no shadows"]
+        parts.append(f"{self.multisamples}x antialiasing" if self.multisamples else "no antialiasing")
+        return f"{', '.join(parts)} ({self.drawn_triangles} mesh triangles drawn)"
+
+
+def drawn_triangles(model: mujoco.MjModel, option: mujoco.MjvOption) -> int:
+    """Triangles of the mesh geoms a frame draws (their group shown, not transparent)."""
+    total = 0
+    for g in range(model.ngeom):
+        if int(model.geom_type[g]) != int(mujoco.mjtGeom.mjGEOM_MESH) or model.geom_rgba[g, 3] <= 0.0:
+            continue
+        group = int(model.geom_group[g])
+        if 0 <= group < len(option.geomgroup) and not option.geomgroup[group]:
+            continue
+        total += int(model.mesh_facenum[int(model.geom_dataid[g])])
+    return total
+
+
+def headless_quality(model: mujoco.MjModel, option: mujoco.MjvOption) -> RenderQuality:
+    """Shadows and the model's multisampling, unless its meshes are too heavy for them."""
+    triangles = drawn_triangles(model, option)
+    heavy = triangles > HEAVY_MESH_TRIANGLES
+    return RenderQuality(not heavy, 0 if heavy else int(model.vis.quality.offsamples), triangles)
+
+
 def camera_id(model: mujoco.MjModel, name: str) -> int:
     """The MJCF camera named ``name`` (-1 for the tracking camera); an unknown name lists the valid ones."""
     if name == TRACKING_CAMERA:
@@ -89,7 +134,14 @@ class FrameRenderer:
         track_body_id: int = 1,
         view: CameraView | None = None,
         fixed_camera: int = -1,
+        quality: RenderQuality | None = None,
     ) -> None:
+        """``quality``: shadows and multisampling (default: ``headless_quality`` of the model)."""
+        self._option = mujoco.MjvOption()
+        self.quality = quality or headless_quality(model, self._option)
+        # The context's multisampling is read from the model when it is made; the model keeps its own.
+        samples = int(model.vis.quality.offsamples)
+        model.vis.quality.offsamples = self.quality.multisamples
         try:
             with warnings.catch_warnings():
                 # GLFW warns (several lines) before failing without a display; the error below says it in one.
@@ -101,11 +153,13 @@ class FrameRenderer:
                 f"offscreen rendering is unavailable (MUJOCO_GL={backend}: {str(exc).strip().splitlines()[0]}); "
                 "install EGL (apt-get install libegl1 libgl1-mesa-dri) or set MUJOCO_GL=osmesa with libosmesa6"
             ) from None
+        finally:
+            model.vis.quality.offsamples = samples
+        self._renderer.scene.flags[mujoco.mjtRndFlag.mjRND_SHADOW] = int(self.quality.shadows)
         self._camera = mujoco.MjvCamera()
         self._fixed = fixed_camera
         self._track = track_body_id
         self.view = view or CameraView()
-        self._option = mujoco.MjvOption()
 
     def render(self, data: mujoco.MjData, view: CameraView | None = None) -> np.ndarray:
         if self._fixed >= 0:
