@@ -147,13 +147,11 @@ class RobotModel:
         self.one_to_one = self.transmission.identity
         # A linkage's servo turns a joint of its own, which the MJCF's equality ties to the
         # kinematic joint: placed with it so the model starts with the constraint met.
-        self._linkages = tuple(
-            (int(model.jnt_qposadr[link.servo_joint]), i, link.ratio, link.offset)
-            for i, link in (
-                (i, actuator_linkage(model, int(self.actuator_ids[i]), int(self.joint_ids[i]))) for i in range(n)
-            )
-            if link is not None
-        )
+        self._linkages: list[tuple[int, int, float, float]] = []  # (servo joint's qpos, joint index, ratio, offset)
+        for i in range(n):
+            link = actuator_linkage(model, int(self.actuator_ids[i]), int(self.joint_ids[i]))
+            if link is not None:
+                self._linkages.append((int(model.jnt_qposadr[link.servo_joint]), i, link.ratio, link.offset))
         # Through a gear of g the joint is g times slower and finer; a differential's joints
         # share their servos' speed.
         speed = joint_speed_caps(self.servo_matrix, speed)
