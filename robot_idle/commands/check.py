@@ -50,7 +50,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"{path}: robot {robot.name!r} OK")
     print(f"  MJCF {robot.mjcf_path} ({robot.model.nq} qpos, {robot.model.nu} actuators, {robot.total_mass_kg:.2f} kg)")
     servos_of = f"the servos {args.hardware} fits" if hardware is not None else "the description's servos"
-    through = "" if robot.one_to_one else ", through each joint's gear or differential"
+    through = "" if robot.one_to_one else ", through each joint's gear, linkage or differential"
     print(f"  {robot.n_joints} joints, all limited; speeds are the catalogue's for {servos_of}{through}:")
     for i, name in enumerate(robot.joint_names):
         servo = robot.servo_models[i]
