@@ -80,6 +80,7 @@ def test_video_size_rate_camera_and_speed(tmp_path: Path, own_floor: Path) -> No
     video = outcome.report.extra["video"]
     assert video["frames"] == 10 and video["resolution"] == "160x96" and video["render_s"] > 0
     assert video["frames_per_s"] == pytest.approx(10 / video["render_s"], rel=0.01)
+    assert video["quality"].startswith("shadows,")  # a primitive robot keeps the shadows; the report says so
 
 
 def test_video_options_refused_in_words(tmp_path: Path, own_floor: Path) -> None:

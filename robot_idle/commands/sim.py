@@ -170,7 +170,7 @@ def run(args: argparse.Namespace) -> int:
     if video:
         print(
             f"  video: {video['frames']} frames at {video['resolution']}, camera {video['camera']}, "
-            f"rendered in {video['render_s']:.1f} s ({video['frames_per_s']} frames/s)"
+            f"{video['quality']}, rendered in {video['render_s']:.1f} s ({video['frames_per_s']} frames/s)"
         )
     return 1 if r.fell or r.limit_violations else 0
 

@@ -191,6 +191,7 @@ class VideoObserver:
             "resolution": f"{s.width}x{s.height}",
             "fps": s.fps,
             "camera": s.camera,
+            "quality": self._renderer.quality.describe(),
             "render_s": round(self.render_s, 3),
             "frames_per_s": round(rate, 1) if rate else None,
         }
