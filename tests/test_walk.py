@@ -2,7 +2,8 @@
 
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
 20 s at 0.2 m/s forward without a fall, loaded-foot slip 5.9 mm (floor 8 mm; the goal, 3 mm, is not met); a turn at 0.4 rad/s;
-start, walk, stop, stand; a short walk onto the uneven tiles (expected to fail: it falls on the tiles).
+start, walk, stop, stand; 8 s backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the
+uneven tiles (expected to fail: it falls on the tiles).
 """
 
 from __future__ import annotations
@@ -164,6 +165,43 @@ def test_turns_on_the_spot() -> None:
     assert wz == pytest.approx(0.4, rel=0.25)  # measured 0.43
     assert math.hypot(vx, vy) < 0.05
     assert probe.max_slip_m < 0.003
+
+
+class _Shares:
+    """The IK CoM feedback share the controller asked for, tick by tick."""
+
+    def __init__(self, watch: _Watch) -> None:
+        self.watch = watch
+        self.shares: list[tuple[float, float]] = []
+
+    def on_tick(self, tick: TickRecord) -> None:
+        self.watch.on_tick(tick)
+        last = self.watch.behaviour.last  # type: ignore[union-attr]
+        if last is not None:
+            self.shares.append((tick.t_s, last.controller.com_feedback_share))
+
+
+def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> None:
+    # Measured (sim/default, 20 s at -0.1 m/s): no fall, achieved -0.17 m/s (the feet land 1-3 cm behind their
+    # aims), slip 5 mm. With the IK's CoM feedback in force the same walk fell within 5 s (docs/walking.md).
+    watch = _Watch()
+    shares = _Shares(watch)
+    stop_s = 8.0
+    out = run_simulation(
+        SimOptions(seconds=10.0, walk=ConstantCommand(WalkCommand(-0.1), start_s=1.0, stop_s=stop_s)),
+        extra_observers=(shares,),
+        on_sim_ready=watch.ready,
+        on_behaviour=watch.got,
+    )
+    probe, controller = watch.probe, watch.behaviour.controller  # type: ignore[union-attr]
+    assert probe is not None
+    assert not out.report.fell
+    vx, _vy, _wz = probe.velocity(3.0, stop_s)
+    assert vx < -0.05
+    assert probe.max_slip_m < 0.008  # regression floor (goal 3 mm)
+    walking = [s for t, s in shares.shares if 2.0 < t < stop_s]
+    assert max(walking) == 0.0
+    assert shares.shares[-1][1] == 1.0 and controller.mode is GaitMode.STAND
 
 
 @pytest.mark.xfail(

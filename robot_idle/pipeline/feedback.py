@@ -43,14 +43,16 @@ class CoMFeedback:
         self.settings = settings or FeedbackSettings()
         self._kin = AnchoredKinematics(robot)
         self._correction = np.zeros(3)
+        self._share = 1.0  # the controller's com_feedback_share, as of the last update
         self.state = FeedbackState(np.zeros(3), np.zeros(2), 0.0)
 
     def reset(self) -> None:
         self._correction = np.zeros(3)
+        self._share = 1.0
 
     @property
     def pelvis_correction_m(self) -> np.ndarray:
-        return self._correction.copy()
+        return self._share * self._correction
 
     def update(
         self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
@@ -61,7 +63,10 @@ class CoMFeedback:
         desired_xy = out.com_desired_m[:2] + intended_shift_m[:2]
         gap = desired_xy - achieved[:2]
         corr = self._correction
-        corr[:2] += s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
+        # A controller that owns its CoM (walking) turns the feedback down: no integration, the stored
+        # correction fades out of use with the share and back in when it returns.
+        self._share = min(max(out.com_feedback_share, 0.0), 1.0)
+        corr[:2] += self._share * s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
         norm = float(np.linalg.norm(corr[:2]))
         if norm > s.max_correction_m:
             corr[:2] *= s.max_correction_m / norm

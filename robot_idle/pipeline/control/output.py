@@ -34,3 +34,7 @@ class ControllerOutput:
     # Share (0..1) of the gestures' pelvis offset (sway, weight shifts) that applies: less as the capture
     # point nears the soles' edge, none during a corrective step.
     gesture_pelvis_gain: float = 1.0
+    # Share (0..1) of the IK's CoM feedback (pipeline/feedback.py) in force: a walking gait carries its centre of
+    # mass on its own pendulum model, and an integrator on the IK's CoM gap (which a swinging, speed-capped leg
+    # keeps nonzero every step) would push the body off it.
+    com_feedback_share: float = 1.0

@@ -128,6 +128,7 @@ class WalkController:
         self._t_last: float | None = None
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
+        self._com_feedback_share = 1.0
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
@@ -358,7 +359,7 @@ class WalkController:
 
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
-        return self._output(state, swing_out, both_down)
+        return self._output(state, swing_out, both_down, dt_s)
 
     def _model_then(self, t: float) -> np.ndarray:
         lag = self.settings.servo_lag_s
@@ -465,7 +466,7 @@ class WalkController:
     def _ground_z(self) -> float:
         return 0.5 * float(self.feet[Side.LEFT].pos_m[2] + self.feet[Side.RIGHT].pos_m[2])
 
-    def _output(self, state: BodyState, swing: Pose | None, both_down: bool) -> ControllerOutput:
+    def _output(self, state: BodyState, swing: Pose | None, both_down: bool, dt_s: float) -> ControllerOutput:
         support = self.support
         yaw = self._feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
         rot = yaw_matrix(yaw)
@@ -499,7 +500,25 @@ class WalkController:
             com_desired_m=com,
             swing_foot_loaded=both_down,
             hand_swing_m=(-a, a),
+            com_feedback_share=self._feedback_share(dt_s),
         )
+
+    def _feedback_share(self, dt_s: float) -> float:
+        """How much of the IK's CoM feedback (pipeline/feedback.py) is in force while walking.
+
+        That feedback integrates the gap between the model's centre of mass and the IK's whole-body one, which
+        a walking gait keeps nonzero (the body leads the model, the swing leg carries mass ahead, speed-capped
+        joints fall short): at its bound it holds the body 1-1.5 cm behind the model in the walking direction.
+        Measured on sim/default (docs/walking.md): forward at 0.15-0.2 m/s needs that trailing body (without it
+        the swing feet, landing short of their aims, fall behind the body and it falls forward within 2 s);
+        backward it makes the body lean over the toes of the rear foot and fall within 5 s, and without it
+        backward walking at 0.1 and 0.15 m/s holds 20 s. So the feedback fades out while walking backward (at
+        the double-support rate: over a quarter step) and back in for any other command and when stopping."""
+        st = self.status
+        goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP) and self._cmd.vx_m_s < 0.0 else 1.0
+        rate = dt_s / max(self.settings.double_support_fraction * self.period_s(), 1e-6)
+        self._com_feedback_share += min(max(goal - self._com_feedback_share, -rate), rate)
+        return self._com_feedback_share
 
     @staticmethod
     def _in_plan(state: BodyState, pose: Pose) -> Pose:
