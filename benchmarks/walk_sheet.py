@@ -16,10 +16,12 @@ import numpy as np
 def main() -> int:
     rows = []
     for mood in sys.argv[2:]:
-        frames = list(imageio.get_reader(f"docs/walking/clips/{mood}.mp4"))
-        n = len(frames)
-        pick = [frames[int(k)] for k in np.linspace(n * 0.35, n - 1, 5)]
-        rows.append(np.concatenate([f[::2, ::2] for f in pick], axis=1))
+        path = f"docs/walking/clips/{mood}.mp4"
+        n = imageio.get_reader(path).count_frames()
+        wanted = {int(k) for k in np.linspace(n * 0.35, n - 1, 5)}
+        # Keep only the picked frames (half size): a whole clip decoded at once does not fit a small machine.
+        pick = [f[::2, ::2] for i, f in enumerate(imageio.get_reader(path)) if i in wanted]
+        rows.append(np.concatenate(pick, axis=1))
     imageio.imwrite(sys.argv[1], np.concatenate(rows, axis=0))
     return 0
 

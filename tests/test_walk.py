@@ -1,7 +1,7 @@
 """Walking: the footstep planner and DCM plan on their own, then the gait in MuJoCo (regression floors).
 
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
-20 s at 0.2 m/s forward without a fall, loaded-foot slip 5.9 mm (floor 8 mm; the goal, 3 mm, is not met); a turn at 0.4 rad/s;
+20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
 start, walk, stop, stand; 8 s backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the
 uneven tiles (expected to fail: it falls on the tiles).
 """
@@ -138,11 +138,10 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 21.0)
     assert not out.report.fell
     vx, vy, wz = probe.velocity(3.0, 21.0)
-    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.227 (the gait overshoots by about 13 %)
+    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.228 (the gait overshoots by about 14 %)
     assert abs(vy) < 0.03 and abs(wz) < 0.1
-    # Measured 5.9 mm: one late touchdown at 15.6 s (the foot still 9 mm up and moving when it is declared
-    # down and loaded). The goal is 3 mm; this is the regression floor.
-    assert probe.max_slip_m < 0.008
+    # Measured 1.3 mm (commit 4113bd9; 5.9 mm at 4dcd64a, from a late touchdown that main no longer has): the goal.
+    assert probe.max_slip_m < 0.003
     assert np.median(probe.clearances_m) > 0.008  # the swing foot clears the ground (measured 12 mm)
     assert probe.min_foot_gap_m > 0.06  # the feet never come near each other
     assert controller.steps_taken >= 60
@@ -206,8 +205,8 @@ def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not yet: at 0.1 m/s the robot meets the 0-12 mm tiles at about 3.4 s and falls at about 4.5 s "
-    "(footholds are planned on level ground; docs/walking.md, known limits)",
+    reason="not yet: a foot lands on a tile's edge pitched heel down, is recorded flat at the plan's ground height, "
+    "and the trunk tips back with that sole until the robot falls (docs/walking.md, known limits)",
 )
 def test_a_short_walk_onto_uneven_ground() -> None:
     out, _probe, controller = _walk(ConstantCommand(WalkCommand(0.1), start_s=1.0), 5.0, terrain="uneven")
