@@ -205,8 +205,9 @@ def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> 
 
 @pytest.mark.xfail(
     strict=True,
-    reason="not yet: a foot lands on a tile's edge pitched heel down, is recorded flat at the plan's ground height, "
-    "and the trunk tips back with that sole until the robot falls (docs/walking.md, known limits)",
+    reason="not yet: the swing sole is still 10-15 mm up at the timed touchdown and becomes the IK's base before it "
+    "lands; on the tiles it lands pitched on an edge, assumed flat, and the trunk tips back with it until the robot "
+    "falls (docs/walking.md, known limits)",
 )
 def test_a_short_walk_onto_uneven_ground() -> None:
     out, _probe, controller = _walk(ConstantCommand(WalkCommand(0.1), start_s=1.0), 5.0, terrain="uneven")
