@@ -1,8 +1,9 @@
 """Walking: the footstep planner and DCM plan on their own, then the gait in MuJoCo (regression floors).
 
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
-20 s at 0.2 m/s forward without a fall, loaded-foot slip 5.9 mm (floor 8 mm; the goal, 3 mm, is not met); a turn at 0.4 rad/s;
-start, walk, stop, stand; a short walk onto the uneven tiles (expected to fail: it falls on the tiles).
+20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
+start, walk, stop, stand; 8 s backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the
+uneven tiles (expected to fail: it falls on the tiles).
 """
 
 from __future__ import annotations
@@ -137,11 +138,10 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 21.0)
     assert not out.report.fell
     vx, vy, wz = probe.velocity(3.0, 21.0)
-    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.227 (the gait overshoots by about 13 %)
+    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.228 (the gait overshoots by about 14 %)
     assert abs(vy) < 0.03 and abs(wz) < 0.1
-    # Measured 5.9 mm: one late touchdown at 15.6 s (the foot still 9 mm up and moving when it is declared
-    # down and loaded). The goal is 3 mm; this is the regression floor.
-    assert probe.max_slip_m < 0.008
+    # Measured 1.3 mm (commit 4113bd9; 5.9 mm at 4dcd64a, from a late touchdown that main no longer has): the goal.
+    assert probe.max_slip_m < 0.003
     assert np.median(probe.clearances_m) > 0.008  # the swing foot clears the ground (measured 12 mm)
     assert probe.min_foot_gap_m > 0.06  # the feet never come near each other
     assert controller.steps_taken >= 60
@@ -166,10 +166,48 @@ def test_turns_on_the_spot() -> None:
     assert probe.max_slip_m < 0.003
 
 
+class _Shares:
+    """The IK CoM feedback share the controller asked for, tick by tick."""
+
+    def __init__(self, watch: _Watch) -> None:
+        self.watch = watch
+        self.shares: list[tuple[float, float]] = []
+
+    def on_tick(self, tick: TickRecord) -> None:
+        self.watch.on_tick(tick)
+        last = self.watch.behaviour.last  # type: ignore[union-attr]
+        if last is not None:
+            self.shares.append((tick.t_s, last.controller.com_feedback_share))
+
+
+def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> None:
+    # Measured (sim/default, 20 s at -0.1 m/s): no fall, achieved -0.17 m/s (the feet land 1-3 cm behind their
+    # aims), slip 5 mm. With the IK's CoM feedback in force the same walk fell within 5 s (docs/walking.md).
+    watch = _Watch()
+    shares = _Shares(watch)
+    stop_s = 8.0
+    out = run_simulation(
+        SimOptions(seconds=10.0, walk=ConstantCommand(WalkCommand(-0.1), start_s=1.0, stop_s=stop_s)),
+        extra_observers=(shares,),
+        on_sim_ready=watch.ready,
+        on_behaviour=watch.got,
+    )
+    probe, controller = watch.probe, watch.behaviour.controller  # type: ignore[union-attr]
+    assert probe is not None
+    assert not out.report.fell
+    vx, _vy, _wz = probe.velocity(3.0, stop_s)
+    assert vx < -0.05
+    assert probe.max_slip_m < 0.008  # regression floor (goal 3 mm)
+    walking = [s for t, s in shares.shares if 2.0 < t < stop_s]
+    assert max(walking) == 0.0
+    assert shares.shares[-1][1] == 1.0 and controller.mode is GaitMode.STAND
+
+
 @pytest.mark.xfail(
     strict=True,
-    reason="not yet: at 0.1 m/s the robot meets the 0-12 mm tiles at about 3.4 s and falls at about 4.5 s "
-    "(footholds are planned on level ground; docs/walking.md, known limits)",
+    reason="not yet: the swing sole is still 10-15 mm up at the timed touchdown and becomes the IK's base before it "
+    "lands; on the tiles it lands pitched on an edge, assumed flat, and the trunk tips back with it until the robot "
+    "falls (docs/walking.md, known limits)",
 )
 def test_a_short_walk_onto_uneven_ground() -> None:
     out, _probe, controller = _walk(ConstantCommand(WalkCommand(0.1), start_s=1.0), 5.0, terrain="uneven")
