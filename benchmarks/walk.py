@@ -30,15 +30,10 @@ from dataclasses import asdict, dataclass, field
 
 import numpy as np
 
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.app.walk_command import ConstantCommand
-from robot_idle.pipeline.control.footsteps import WalkCommand
-from robot_idle.runtime.loop import TickRecord
-from robot_idle.simulation.gait_probe import GaitProbe
+from robot_idle.app.simulate import SimOptions
+from robot_idle.app.walk_measure import SETTLE_S, START_S, measure_walk, tracking_error
+from robot_idle.runtime.loop import TickObserver, TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
-
-START_S = 1.0
-SETTLE_S = 2.0  # after the command starts, left out of the velocity mean
 
 
 @dataclass
@@ -67,9 +62,7 @@ class Result:
     @property
     def tracking_error(self) -> float:
         """Relative error of the commanded component that is largest (forward, sideways or turning)."""
-        c, a = self.command, self.achieved
-        i = int(np.argmax(np.abs(np.asarray(c) / np.array([1.0, 1.0, 3.0]))))
-        return abs(a[i] - c[i]) / max(abs(c[i]), 1e-9)
+        return tracking_error(self.command, self.achieved)
 
 
 class _Servos:
@@ -109,63 +102,40 @@ class _Servos:
 
 
 def run_case(robot: str, case: Case, seconds: float, seed: int = 0, mood: str | None = None) -> Result:
-    holder: dict[str, object] = {}
+    servos: list[_Servos] = []
 
-    class Forward:
-        def on_tick(self, tick: TickRecord) -> None:
-            for key in ("probe", "servos"):
-                holder[key].on_tick(tick)  # type: ignore[attr-defined]
-
-    def ready(sim: MujocoSim) -> None:
-        holder["probe"] = GaitProbe(sim)
-        holder["servos"] = _Servos(sim)
-
-    def got(behaviour: object) -> None:
-        holder["behaviour"] = behaviour
+    def ready(sim: MujocoSim) -> list[TickObserver]:
+        servos.append(_Servos(sim))
+        return [servos[0]]
 
     pushes = ()
     if case.push is not None:
         pushes = (Push(t_s=4.0, direction_deg=case.push[0], impulse_ns=case.push[1]),)
-    options = SimOptions(
-        robot=robot,
-        seconds=seconds,
-        seed=seed,
-        terrain=case.terrain,
-        mood=mood,
-        pushes=pushes,
-        walk=ConstantCommand(WalkCommand(*case.command), start_s=START_S),
-    )
-    out = run_simulation(options, extra_observers=(Forward(),), on_sim_ready=ready, on_behaviour=got)
-    probe: GaitProbe = holder["probe"]  # type: ignore[assignment]
-    servos: _Servos = holder["servos"]  # type: ignore[assignment]
-    controller = holder["behaviour"].controller  # type: ignore[attr-defined]
-    r = out.report
-    end = r.fall_time if r.fell and r.fall_time is not None else seconds
-    achieved = probe.velocity(START_S + SETTLE_S, max(end, START_S + SETTLE_S + 0.5))
-    cl = np.asarray(probe.clearances_m) * 1000.0
-    intervals = [i for i in probe.step_intervals() if i > 0.05]
+    options = SimOptions(robot=robot, seconds=seconds, seed=seed, terrain=case.terrain, mood=mood, pushes=pushes)
+    run = measure_walk(options, case.command, on_sim_ready=ready)
+    m, controller, s = run.measurement, run.behaviour.controller, servos[0]
     return Result(
         name=case.name,
         command=case.command,
         terrain=case.terrain,
-        fell=bool(r.fell),
-        fall_s=r.fall_time,
-        achieved=tuple(round(v, 3) for v in achieved),  # type: ignore[arg-type]
-        slip_mm=round(1000.0 * probe.max_slip_m, 2),
-        clearance_mm=(round(float(np.median(cl)), 1), round(float(np.min(cl)), 1)) if len(cl) else (0.0, 0.0),
-        period_s=round(float(np.median(intervals)), 3) if intervals else 0.0,
-        steps=int(controller.steps_taken),
-        flight_share=round(probe.flight_fraction(), 4),
+        fell=m.fell,
+        fall_s=m.fall_s,
+        achieved=m.achieved,
+        slip_mm=m.slip_mm,
+        clearance_mm=m.clearance_mm,
+        period_s=m.period_s,
+        steps=m.steps,
+        flight_share=m.flight_share,
         extra={
-            "leg_speed_capped_share": round(servos.capped / max(servos.ticks, 1), 3),
-            "leg_peak_speed_of_no_load": round(float(np.max(servos.peak_speed_share)), 2),
-            "leg_peak_torque_of_stall": round(float(np.max(servos.peak_torque_share)), 2),
+            "leg_speed_capped_share": round(s.capped / max(s.ticks, 1), 3),
+            "leg_peak_speed_of_no_load": round(float(np.max(s.peak_speed_share)), 2),
+            "leg_peak_torque_of_stall": round(float(np.max(s.peak_torque_share)), 2),
             "omega_rad_s": round(float(controller.omega), 2),
             "max_speed_m_s": round(float(controller.max_speed_m_s()), 3),
         }
         | {
-            f"{name}: ticks at >85 % speed / >95 % torque": f"{int(c)} / {int(k)} of {servos.ticks}"
-            for name, c, k in zip(servos.names, servos.capped_by_joint, servos.stalled_by_joint)
+            f"{name}: ticks at >85 % speed / >95 % torque": f"{int(c)} / {int(k)} of {s.ticks}"
+            for name, c, k in zip(s.names, s.capped_by_joint, s.stalled_by_joint)
         },
     )
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import signal
@@ -22,6 +23,9 @@ from robot_idle.pipeline.gestures.moods import default_moods_dir
 optuna = pytest.importorskip("optuna")
 
 SPACE = Path(__file__).parent / "data" / "tune_push_one_direction.yaml"
+WALK_SPACE = Path(__file__).parent / "data" / "tune_walk_one_parameter.yaml"
+REACH_KEY = "behaviour:walk.max_forward_leg_fraction"
+DETUNED_REACH = 0.05  # hip heights: the swing sole at most this far ahead of the stance sole
 KEY = "moods/calm:posture.pelvis_xyz_m[0]"
 DETUNED_X = -0.012  # the pelvis 12 mm behind the soles' middle: the backward envelope shrinks
 CLI = [sys.executable, "-m", "robot_idle.cli"]
@@ -38,10 +42,47 @@ def detuned_moods(tmp_path: Path) -> Path:
     return moods
 
 
-def test_walk_is_refused_in_one_line(capsys: pytest.CaptureFixture) -> None:
-    assert main(["tune", "--objective", "walk", "--trials", "1"]) == 2
-    err = capsys.readouterr().err.strip()
-    assert len(err.splitlines()) == 1 and "no walking controller" in err
+def test_a_short_walk_study_improves_a_detuned_step_reach(tmp_path: Path) -> None:
+    """The walk objective on benchmarks/walk.py's measurement: a base file whose steps cannot reach far
+    enough for 0.1 m/s walks at about 0.06 (error 0.39, measured); a few trials find a reach that tracks."""
+    base = tmp_path / "behaviour.yaml"
+    # The shipped file leaves walk: to its defaults; the trial copies write the tuned key in.
+    base.write_text(
+        default_settings_path().read_text(encoding="utf-8") + f"\nwalk:\n  max_forward_leg_fraction: {DETUNED_REACH}\n"
+    )
+    out = tmp_path / "walk"
+    argv = ["tune", "--objective", "walk", "--space", str(WALK_SPACE), "--config", str(base)]
+    assert main([*argv, "--trials", "5", "--out", str(out)]) == 0
+    storage = optuna.storages.JournalStorage(optuna.storages.journal.JournalFileBackend(str(out / "study.journal")))
+    study = optuna.load_study(study_name="walk-tune_walk_one_parameter-default", storage=storage)
+    complete = study.get_trials(states=(optuna.trial.TrialState.COMPLETE,))
+    baseline = next(t for t in complete if t.user_attrs.get("baseline"))
+    best = max(complete, key=lambda t: t.value)
+    assert baseline.params[REACH_KEY] == pytest.approx(DETUNED_REACH)
+    before, after = baseline.user_attrs["metrics"], best.user_attrs["metrics"]
+    assert before["walk_0.1_0_0_error"] > 0.25  # the detuned reach walks well short of 0.1 m/s
+    assert after["walk_0.1_0_0_error"] < 0.5 * before["walk_0.1_0_0_error"]
+    assert best.params[REACH_KEY] > 2 * DETUNED_REACH
+    assert all(v <= 0 for v in best.user_attrs["constraints"].values())  # no fall, no limits, no slip
+    tuned = yaml.safe_load((out / "tuned" / "behaviour.yaml").read_text(encoding="utf-8"))
+    assert tuned["walk"]["max_forward_leg_fraction"] == pytest.approx(best.params[REACH_KEY], rel=1e-4)
+    summary = json.loads((out / "summary.json").read_text(encoding="utf-8"))
+    # After the study the ladder (0.1 m/s) was walked on the base file and on the best trial's.
+    assert summary["after_study"]["base_files"]["highest_forward_m_s"] == 0.1
+    assert summary["after_study"]["best"]["highest_forward_achieved_m_s"] > before["walk_0.1_0_0_achieved"]
+    assert "highest_forward_m_s" in (out / "before_after.md").read_text(encoding="utf-8")
+
+
+def test_a_key_left_to_its_default_is_written_in_with_its_section() -> None:
+    text = default_settings_path().read_text(encoding="utf-8")
+    assert "walk:" not in text
+    patched = patch_yaml_text(text, "walk.dcm_gain", 2.5)
+    assert patched is not None and yaml.safe_load(patched)["walk"] == {"dcm_gain": 2.5}
+    again = patch_yaml_text(patched, "walk.step_period_omega", 2.2)
+    assert again is not None and yaml.safe_load(again)["walk"] == {"dcm_gain": 2.5, "step_period_omega": 2.2}
+    assert again.startswith(text.rstrip("\n"))  # everything before is as it was
+    # A list element the file does not write out cannot be added.
+    assert patch_yaml_text(text, "walk.no_such_list[1]", 1.0) is None
 
 
 def test_a_range_outside_the_schema_is_refused_at_start(tmp_path: Path) -> None:

@@ -25,10 +25,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from robot_idle.app.tune_objectives import evaluate, refuse_walk
+from robot_idle.app.tune_objectives import OBJECTIVES, evaluate
 from robot_idle.app.tune_space import (
     BEHAVIOUR_FILE,
     BaseFiles,
+    TrialFiles,
     TuningSpace,
     check_space,
     current_value,
@@ -197,7 +198,7 @@ def _objective(options: TuneOptions) -> Callable[[Any], float]:
             trial.report(value, step)
             return bool(trial.should_prune())
 
-        result = evaluate(space.objective, files, options.robot, space.push, space.alive, report)
+        result = evaluate(space, files, options.robot, report)
         trial.set_user_attr("metrics", result.metrics)
         trial.set_user_attr("constraints", result.constraints)
         if _HAS_SET_CONSTRAINT:
@@ -240,8 +241,6 @@ def _worker_main(options: TuneOptions, worker: int) -> None:
 
 def tune(options: TuneOptions, say: Callable[[str], None] = print) -> TuneSummary:
     """Check the space, open (or resume) the study, run the workers, write the outputs."""
-    if options.space.objective == "walk":
-        refuse_walk()
     options.out.mkdir(parents=True, exist_ok=True)
     check_space(options.space, options.space_path, options.base_files, options.out / "trials" / "check")
     optuna = _optuna()
@@ -298,7 +297,8 @@ def write_outputs(options: TuneOptions, study: Any, say: Callable[[str], None] =
     out = options.out
     outputs: dict[str, Path] = {}
     outputs.update(write_tuned_files(options, best, baseline, len(complete)))
-    outputs["table"] = write_table(options, best, baseline, out / "before_after.md")
+    before_extra, after_extra = after_study(options, best, say)
+    outputs["table"] = write_table(options, best, baseline, out / "before_after.md", before_extra, after_extra)
     outputs.update(write_figures(study, out))
     summary = {
         "study": options.name,
@@ -314,6 +314,7 @@ def write_outputs(options: TuneOptions, study: Any, say: Callable[[str], None] =
             "params": best.params,
             "metrics": best.user_attrs.get("metrics"),
         },
+        "after_study": {"base_files": before_extra, "best": after_extra},
     }
     outputs["summary"] = out / "summary.json"
     outputs["summary"].write_text(json.dumps(summary, indent=2) + "\n", encoding="utf-8")
@@ -353,10 +354,32 @@ def write_tuned_files(options: TuneOptions, best: Any, baseline: Any, n_complete
     return written
 
 
-def write_table(options: TuneOptions, best: Any, baseline: Any, path: Path) -> Path:
+def after_study(
+    options: TuneOptions, best: Any, say: Callable[[str], None]
+) -> tuple[dict[str, float], dict[str, float]]:
+    """What the objective measures once more, on the base files and on the best trial's (e.g. the walk's speed ladder)."""
+    measure = OBJECTIVES[options.space.objective].after_study
+    base = options.base_files
+    before = measure(TrialFiles(base.behaviour, base.moods_dir), options.robot, options.space)
+    if not before:
+        return {}, {}
+    files = write_trial_files(options.space, base, dict(best.params), options.out / "trials" / "best")
+    after = measure(files, options.robot, options.space)
+    say(f"after the study, base files: {before}; best trial {best.number}: {after}")
+    return before, after
+
+
+def write_table(
+    options: TuneOptions,
+    best: Any,
+    baseline: Any,
+    path: Path,
+    before_extra: dict[str, float] | None = None,
+    after_extra: dict[str, float] | None = None,
+) -> Path:
     """Markdown: every metric of the base files' trial beside the best trial's."""
-    b_metrics = baseline.user_attrs.get("metrics", {}) if baseline is not None else {}
-    a_metrics = best.user_attrs.get("metrics", {})
+    b_metrics = (baseline.user_attrs.get("metrics", {}) if baseline is not None else {}) | (before_extra or {})
+    a_metrics = best.user_attrs.get("metrics", {}) | (after_extra or {})
     rows = [f"| {'measure':<32} | {'before':>10} | {'after':>10} |", f"|{'-' * 34}|{'-' * 12}:|{'-' * 12}:|"]
     rows.append(
         f"| {'score (' + options.space.objective + ')':<32} | {_fmt(baseline.value if baseline else None):>10} | {_fmt(best.value):>10} |"

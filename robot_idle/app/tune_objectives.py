@@ -1,12 +1,14 @@
-"""Objectives for ``robot-idle tune``: fast proxies of benchmarks/push.py and benchmarks/alive.py.
+"""Objectives for ``robot-idle tune``: fast proxies of benchmarks/push.py and benchmarks/alive.py, and
+the walk objective on the measurement benchmarks/walk.py makes (robot_idle/app/walk_measure.py).
 
 Each takes a trial's files and returns an ``Evaluation``: a score to maximise, the measured
 numbers behind it (for the before/after table) and hard constraints (<= 0 is satisfied: no
 fall, no joint-limit violation, no slip, repetition under its goal, every step under the
 servo's speed). A violated constraint zeroes the score and tells the sampler so.
 
-The code is the package's own and small on purpose: the benchmarks may change, the
-objective of a study must not change under it.
+The push and alive code is the package's own and small on purpose: the benchmarks may change,
+the objective of a study must not change under it. Walking is measured by the one walk
+measurement both use.
 """
 
 from __future__ import annotations
@@ -16,9 +18,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from robot_idle.app.simulate import BEHAVIOURS, SimOptions, run_simulation
-from robot_idle.app.tune_space import AliveOptions, PushOptions, TrialFiles
-from robot_idle.errors import ConfigError
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.tune_space import PushOptions, TrialFiles, TuningSpace, WalkOptions
+from robot_idle.app.walk_measure import highest_forward, main_component, measure_walk
 from robot_idle.pipeline.gestures.moods import load_mood_library
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
@@ -39,16 +41,6 @@ class Evaluation:
         return all(v <= 0 for v in self.constraints.values())
 
 
-def refuse_walk() -> None:
-    """No walking controller in this stack: a walk objective would measure nothing."""
-    behaviours = ", ".join(sorted(BEHAVIOURS))
-    raise ConfigError(
-        "--objective",
-        "walk",
-        f"there is no walking controller to tune (behaviours: {behaviours}); use push or alive",
-    )
-
-
 # -- push -----------------------------------------------------------------------------------
 
 
@@ -66,6 +58,7 @@ def survives(
             settings_path=files.behaviour,
             moods_dir=files.moods_dir,
             pushes=(Push(options.push_at_s, direction_deg, impulse_ns),),
+            strategies=options.strategy_overrides,
         )
     )
     return not outcome.report.fell, outcome.report.limit_violations
@@ -85,8 +78,9 @@ def largest_impulse(files: TrialFiles, robot: str, options: PushOptions, directi
     return low, violations
 
 
-def push_objective(files: TrialFiles, robot: str, options: PushOptions, report: Report) -> Evaluation:
+def push_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Report) -> Evaluation:
     """The weakest direction's largest survived impulse (N s): the envelope's inner edge."""
+    options = space.push
     quiet = run_simulation(
         SimOptions(
             robot=robot,
@@ -96,6 +90,7 @@ def push_objective(files: TrialFiles, robot: str, options: PushOptions, report: 
             mood=options.mood,
             settings_path=files.behaviour,
             moods_dir=files.moods_dir,
+            strategies=options.strategy_overrides,
         )
     ).report
     metrics: dict[str, float] = {
@@ -226,8 +221,9 @@ def step_over_limit(run: MoodRun) -> float:
     return float((np.abs(np.diff(run.q_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)).max())
 
 
-def alive_objective(files: TrialFiles, robot: str, options: AliveOptions, report: Report) -> Evaluation:
+def alive_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Report) -> Evaluation:
     """Moods told apart across seeds (train on one seed, test on another), repetition and speed as constraints."""
+    options = space.alive
     moods = list(options.moods or load_mood_library(files.moods_dir).names)
     train_runs = [run_mood(files, robot, m, options.seconds, options.train_seed) for m in moods]
     # An early estimate from one seed (first half against second half) lets the pruner stop a hopeless trial.
@@ -270,13 +266,92 @@ def alive_objective(files: TrialFiles, robot: str, options: AliveOptions, report
     return Evaluation(score if feasible else 0.0, metrics, constraints)
 
 
-def evaluate(
-    objective: str, files: TrialFiles, robot: str, push: PushOptions, alive: AliveOptions, report: Report
-) -> Evaluation:
-    if objective == "push":
-        return push_objective(files, robot, push, report)
-    if objective == "alive":
-        return alive_objective(files, robot, alive, report)
-    if objective == "walk":
-        refuse_walk()
-    raise ConfigError("--objective", objective, "unknown objective; choose push, walk or alive")
+# -- walk -----------------------------------------------------------------------------------
+
+
+def _walk_options(files: TrialFiles, robot: str, options: WalkOptions) -> SimOptions:
+    return SimOptions(
+        robot=robot,
+        seconds=options.seconds,
+        seed=options.seed,
+        mood=options.mood,
+        settings_path=files.behaviour,
+        moods_dir=files.moods_dir,
+    )
+
+
+def walk_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Report) -> Evaluation:
+    """1 - mean tracking error over the commands - slip_weight x largest loaded-foot slip / its limit.
+
+    Constraints: no fall, no joint-limit violation, no loaded sole sliding past ``max_slip_mm``.
+    """
+    options = space.walk
+    sim = _walk_options(files, robot, options)
+    metrics: dict[str, float] = {}
+    errors: list[float] = []
+    slips: list[float] = []
+    falls = violations = 0
+    for step, command in enumerate(options.commands):
+        m = measure_walk(sim, command).measurement
+        label = "walk_" + "_".join(f"{v:g}" for v in command)
+        metrics[f"{label}_error"] = m.tracking_error
+        metrics[f"{label}_slip_mm"] = m.slip_mm
+        metrics[f"{label}_achieved"] = m.achieved[main_component(command)]
+        errors.append(m.tracking_error)
+        slips.append(m.slip_mm)
+        falls += int(m.fell)
+        violations += m.limit_violations
+        partial = _walk_score(errors, slips, options) if not falls else 0.0
+        last = step == len(options.commands) - 1
+        if not last and report(step, partial):
+            return Evaluation(partial, metrics, {}, pruned=True)
+    metrics["tracking_error_mean"] = float(np.mean(errors))
+    metrics["slip_max_mm"] = max(slips)
+    metrics["falls"] = float(falls)
+    constraints = {
+        "fell": float(falls),
+        "limits": float(violations),
+        "slip_mm": max(slips) - options.max_slip_mm,
+    }
+    feasible = all(v <= 0 for v in constraints.values())
+    return Evaluation(_walk_score(errors, slips, options) if feasible else 0.0, metrics, constraints)
+
+
+def _walk_score(errors: list[float], slips: list[float], options: WalkOptions) -> float:
+    return 1.0 - float(np.mean(errors)) - options.slip_weight * max(slips) / options.max_slip_mm
+
+
+def walk_ladder(files: TrialFiles, robot: str, space: TuningSpace) -> dict[str, float]:
+    """The highest forward speed of ``walk.ladder_m_s`` walked without a fall (measured after a study)."""
+    options = space.walk
+    if not options.ladder_m_s:
+        return {}
+    best, at = highest_forward(_walk_options(files, robot, options), options.ladder_m_s)
+    extra = {"highest_forward_m_s": best}
+    if at is not None:
+        extra["highest_forward_achieved_m_s"] = at.achieved[0]
+        extra["highest_forward_slip_mm"] = at.slip_mm
+    return extra
+
+
+def no_extra(files: TrialFiles, robot: str, space: TuningSpace) -> dict[str, float]:
+    return {}
+
+
+@dataclass(frozen=True)
+class Objective:
+    """What a trial is scored by, and what is measured once more on the base and best files after the study."""
+
+    evaluate: Callable[[TrialFiles, str, TuningSpace, Report], Evaluation]
+    after_study: Callable[[TrialFiles, str, TuningSpace], dict[str, float]] = no_extra
+
+
+OBJECTIVES: dict[str, Objective] = {
+    "push": Objective(push_objective),
+    "alive": Objective(alive_objective),
+    "walk": Objective(walk_objective, walk_ladder),
+}
+
+
+def evaluate(space: TuningSpace, files: TrialFiles, robot: str, report: Report) -> Evaluation:
+    return OBJECTIVES[space.objective].evaluate(files, robot, space, report)

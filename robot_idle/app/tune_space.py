@@ -80,6 +80,14 @@ class PushOptions(StrictModel):
     settle_s: float = pydantic.Field(1.5, gt=0, description="no fall this long after the push = survived")
     seed: int = 1
     max_slip_mm: float = pydantic.Field(2.0, gt=0, description="quiet stance: stance-foot slip allowed")
+    strategies: dict[str, bool] = pydantic.Field(
+        default_factory=dict,
+        description="balance.strategies switched for the study, e.g. {step: true} to tune stepping",
+    )
+
+    @property
+    def strategy_overrides(self) -> tuple[tuple[str, bool], ...]:
+        return tuple(sorted(self.strategies.items()))
 
 
 class AliveOptions(StrictModel):
@@ -93,11 +101,41 @@ class AliveOptions(StrictModel):
     motion_weight: float = pydantic.Field(0.5, ge=0, le=1, description="share of the score from motion-only")
 
 
+class WalkOptions(StrictModel):
+    """The walk objective: velocity tracking and loaded-foot slip over a few constant commands."""
+
+    mood: str | None = None
+    commands: tuple[tuple[float, float, float], ...] = pydantic.Field(
+        ((0.1, 0.0, 0.0), (0.0, 0.0, 0.3)),
+        min_length=1,
+        description="(forward m/s, left m/s, turn rad/s), each held from 1 s to the end of its run",
+    )
+    seconds: float = pydantic.Field(10.0, ge=4.0, description="each run; the velocity is averaged from 3 s on")
+    seed: int = 0
+    max_slip_mm: float = pydantic.Field(8.0, gt=0, description="a loaded sole travelling further is a violation")
+    slip_weight: float = pydantic.Field(
+        0.2, ge=0, description="score = 1 - mean tracking error - slip_weight x largest slip / max_slip_mm"
+    )
+    ladder_m_s: tuple[float, ...] = pydantic.Field(
+        (),
+        description="forward speeds tried in order after the study, on the base files and the best trial "
+        "(the highest held without a fall goes in the before/after table); empty: not measured",
+    )
+
+    @pydantic.field_validator("commands")
+    @classmethod
+    def _moving(cls, v: tuple[tuple[float, float, float], ...]) -> tuple[tuple[float, float, float], ...]:
+        if any(not any(c) for c in v):
+            raise ValueError("a command of all zeros has no velocity to track")
+        return v
+
+
 class TuningSpace(StrictModel):
     description: str = ""
     objective: Literal["push", "walk", "alive"]
     push: PushOptions = PushOptions()
     alive: AliveOptions = AliveOptions()
+    walk: WalkOptions = WalkOptions()
     parameters: tuple[Parameter, ...] = pydantic.Field(min_length=1)
 
     @pydantic.model_validator(mode="after")
@@ -189,15 +227,25 @@ def _replace_value(text: str, index: int | None, new: str) -> str | None:
     return text[:lead] + "[" + ",".join(items) + "]" + body[m.end() :]
 
 
-def patch_yaml_text(text: str, key: str, value: float, integer: bool = False) -> str | None:
-    """``text`` with ``key`` set to ``value``, everything else (comments included) as it was; None if
-    the key is not written in a form this can edit (block keys, and one flow mapping on a line)."""
+def _parse_key(key: str) -> tuple[list[str], int | None]:
     m = re.fullmatch(r"(.*?)(?:\[(\d+)\])?", key)
-    assert m is not None
-    parts, index = m.group(1).split("."), (int(m.group(2)) if m.group(2) else None)
+    if m is None:  # the _KEY pattern admits nothing this does not match
+        raise ConfigError("tuning file", key, "not a dotted key")
+    return m.group(1).split("."), (int(m.group(2)) if m.group(2) else None)
+
+
+def patch_yaml_text(text: str, key: str, value: float, integer: bool = False) -> str | None:
+    """``text`` with ``key`` set to ``value``, everything else (comments included) as it was.
+
+    A key the file leaves to its schema default is added under its section (the section too, if
+    missing). None if the key is written in a form this cannot edit (a flow mapping holding the
+    key's parent, a list element the file does not write out)."""
+    parts, index = _parse_key(key)
     new = format_number(value, integer)
     lines = text.splitlines(keepends=True)
     stack: list[tuple[int, str]] = []
+    # path -> (line of its key, indent, whether a block mapping follows it)
+    openers: dict[tuple[str, ...], tuple[int, int, bool]] = {}
     for n, line in enumerate(lines):
         lm = _LINE.match(line)
         if not lm or line.lstrip().startswith("#"):
@@ -208,6 +256,7 @@ def patch_yaml_text(text: str, key: str, value: float, integer: bool = False) ->
         stack.append((indent, lm.group(2)))
         path = [k for _, k in stack]
         value_part, comment = _split_comment(lm.group(3))
+        openers.setdefault(tuple(path), (n, indent, not value_part.strip()))
         if path == parts:
             replaced = _replace_value(value_part, index, new)
             if replaced is None:
@@ -228,20 +277,69 @@ def patch_yaml_text(text: str, key: str, value: float, integer: bool = False) ->
             ending = "\n" if line.endswith("\n") else ""
             lines[n] = f"{lm.group(1)}{lm.group(2)}:{value_part[: km.end()]}{replaced}{comment}".rstrip("\n") + ending
             return "".join(lines)
-    return None
+    if index is not None:
+        return None
+    return _insert_key(lines, openers, parts, new)
+
+
+def _insert_key(
+    lines: list[str], openers: dict[tuple[str, ...], tuple[int, int, bool]], parts: list[str], new: str
+) -> str | None:
+    """Add ``parts`` = ``new`` below the deepest section of it the file has (a block mapping)."""
+    depth = max((k for k in range(1, len(parts)) if tuple(parts[:k]) in openers), default=0)
+    if depth:
+        n, indent, block = openers[tuple(parts[:depth])]
+        if not block:
+            return None  # its parent is a scalar or a flow mapping
+        end, child = n, indent + 2
+        for m in range(n + 1, len(lines)):
+            stripped = lines[m].strip()
+            if not stripped or stripped.startswith("#"):
+                continue
+            line_indent = len(lines[m]) - len(lines[m].lstrip())
+            if line_indent <= indent:
+                break
+            if end == n:
+                child = line_indent
+            end = m
+        at, step = end + 1, child - indent
+    else:
+        at, indent, step = len(lines), -2, 2
+    if at > 0 and not lines[at - 1].endswith("\n"):
+        lines[at - 1] += "\n"
+    added = []
+    for k, part in enumerate(parts[depth:]):
+        pad = " " * (indent + step * (k + 1))
+        last = depth + k == len(parts) - 1
+        added.append(
+            f"{pad}{part}: {new}  # added by robot-idle tune (the schema's default before)\n"
+            if last
+            else f"{pad}{part}:\n"
+        )
+    return "".join(lines[:at] + added + lines[at:])
 
 
 def _get(data: Any, key: str) -> Any:
-    m = re.fullmatch(r"(.*?)(?:\[(\d+)\])?", key)
-    assert m is not None
-    for part in m.group(1).split("."):
+    parts, index = _parse_key(key)
+    for part in parts:
         if not isinstance(data, dict) or part not in data:
             return None
         data = data[part]
-    if m.group(2) is not None:
-        i = int(m.group(2))
-        return data[i] if isinstance(data, list) and i < len(data) else None
+    if index is not None:
+        return data[index] if isinstance(data, list) and index < len(data) else None
     return data
+
+
+def _attribute(model: Any, key: str) -> Any:
+    """A value of a validated settings object by dotted key (None where there is no such field)."""
+    parts, index = _parse_key(key)
+    for part in parts:
+        model = getattr(model, part, None)
+        if model is None:
+            return None
+    if index is not None:
+        return model[index] if isinstance(model, (list, tuple)) and index < len(model) else None
+    return model
 
 
 def set_in_text(text: str, where: str, key: str, value: float, integer: bool = False) -> str:
@@ -258,9 +356,16 @@ def set_in_text(text: str, where: str, key: str, value: float, integer: bool = F
 
 
 def current_value(base: BaseFiles, parameter: Parameter) -> float | None:
-    """The base file's value of a parameter (None where the file leaves it to the schema's default)."""
+    """The base file's value of a parameter; where the file leaves it out, the value its loader
+    gives it (the schema's default). None if neither has a number there."""
     value = _get(yaml.safe_load(base.source(parameter.file).read_text(encoding="utf-8")), parameter.key)
-    return float(value) if isinstance(value, (int, float)) else None
+    if value is None:
+        if parameter.file == BEHAVIOUR_FILE:
+            value = _attribute(load_settings(base.behaviour), parameter.key)
+        else:
+            mood = load_mood_library(base.moods_dir, base.gestures_file).get(parameter.file.split("/", 1)[1])
+            value = _attribute(mood, parameter.key)
+    return float(value) if isinstance(value, (int, float)) and not isinstance(value, bool) else None
 
 
 def write_trial_files(

@@ -7,7 +7,6 @@ import sys
 from pathlib import Path
 
 from robot_idle.app.tune import TuneOptions, tune
-from robot_idle.app.tune_objectives import refuse_walk
 from robot_idle.app.tune_space import BaseFiles, load_space
 
 
@@ -35,8 +34,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    if args.objective == "walk":
-        refuse_walk()
     space, space_path = load_space(args.space or args.objective)
     if space.objective != args.objective:
         from robot_idle.errors import ConfigError
