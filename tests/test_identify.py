@@ -10,15 +10,27 @@ import mujoco
 import numpy as np
 import pytest
 import yaml
-from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
+from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, patient_sdks, write_hardware
 
-from robot_idle.app.identify import PARAMS, HungReplay, JointRecord, ServoParams, excitation, fit_joint, hung_spec
+from robot_idle.app.identify import (
+    AMPLITUDE_RAD,
+    MIN_TORQUE_SHARE,
+    PARAMS,
+    SCALE_WARNING,
+    HungReplay,
+    JointRecord,
+    ServoParams,
+    excitation,
+    fit_joint,
+    hung_spec,
+)
 from robot_idle.cli import main
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim, SimSettings
 
 pytest.importorskip("scipy")
+dynamixel_sdk = pytest.importorskip("dynamixel_sdk")
 
 SHIPPED = Path(__file__).resolve().parents[1] / "sim" / "default"
 # The "real" servos: every class value off by a known factor.
@@ -63,35 +75,43 @@ def _real_robot(tmp_path: Path) -> tuple[RobotModel, dict[str, dict[str, float]]
 
 def test_the_fit_recovers_servo_values_from_a_quantised_record(default_robot: RobotModel) -> None:
     """The fit alone, on a record with consistent time: the hung model with known, changed values
-    drives the excitation, its angles quantised to encoder steps as the servos report them."""
+    drives the excitation, its angles quantised to encoder steps as the servos report them, the
+    goals taking effect 12.3 ms after their writes (off the 2 ms physics grid)."""
     replay = HungReplay(default_robot, hung_spec(default_robot))
     dt = 0.01
-    for name in ("l_knee", "head_pan"):
+    for name in ("l_knee", "head_tilt"):
         j = default_robot.joint_index(name)
         hold = default_robot.stance_rad.copy()
-        signal = excitation(hold[j], default_robot.lower_rad[j], default_robot.upper_rad[j], 0.1, dt)
+        signal = excitation(hold[j], default_robot.lower_rad[j], default_robot.upper_rad[j], AMPLITUDE_RAD, dt)
         goals = np.tile(hold, (len(signal), 1))
         goals[:, j] = signal
         t = np.arange(len(signal)) * dt
         true = ServoParams(*(replay.params(j).as_array() * [FACTORS[k] for k in PARAMS]))
         driven = JointRecord(name, t + 0.0005, goals, t, np.tile(hold, (len(t), 1)))
-        q = replay.simulate(driven, j, true, 0.012)
+        q = replay.simulate(driven, j, true, 0.0123)
         measured = np.tile(hold, (len(t), 1))
         measured[:, j] = np.round(q / default_robot.encoder_step_rad[j]) * default_robot.encoder_step_rad[j]
         fit = fit_joint(replay, JointRecord(name, t + 0.0005, goals, t, measured), j, 0.01)
         assert fit.fitted.as_array() == pytest.approx(true.as_array(), rel=0.10), name
-        assert fit.latency_s == pytest.approx(0.012, abs=0.0021)
+        assert fit.latency_s == pytest.approx(0.0123, rel=0.10)
         assert fit.rms_after_rad < 0.5 * fit.rms_before_rad
 
 
-def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: RobotModel) -> None:
+def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: RobotModel, monkeypatch) -> None:
+    # The emulator, the coupled physics and the SDK share this process and two busy cores: the SDK's
+    # own status timeout is made patient, as in the other emulator tests.
+    patient_sdks(monkeypatch, dynamixel_sdk)
     real_robot, real = _real_robot(tmp_path)
     quick = {"startup": {"stance_move_s": 0.5, "max_speed_fraction": 1.0}, "shutdown": {"rest_move_s": 0.3}}
     hardware = write_hardware(tmp_path, DYNAMIXEL_FILE, **quick)
     hw = load_for_tests(DYNAMIXEL_FILE)
     sim = MujocoSim(real_robot, settings=SimSettings(command_latency_ticks=COUPLING_LATENCY_STEPS))
     out = tmp_path / "fit"
-    joints = {"l_knee": "xm430", "head_pan": "xl430"}
+    # One joint of each servo class, each carrying a link's weight: the four values are then seen
+    # absolutely, not only as ratios (a head's yaw, light and unloaded, shows ratios only; identify
+    # reports that as the scale's uncertainty).
+    joints = {"l_knee": "xm430", "head_tilt": "xl430"}
+    ids = {name: hw.joints[name].id for name in joints}
     with (
         emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=sim.robot.joint_positions(sim.data)) as bus,
         SimCoupling(bus, sim, links_from_hardware(hw), real_time_factor=TIME_SCALE) as coupling,
@@ -100,18 +120,27 @@ def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: Ro
         argv += ["--time-scale", str(TIME_SCALE)]
         assert main([*argv, "--out", str(out)]) == 0
         coupling.raise_if_failed()
+        pwm = {name: [v for _t, v in bus.logged_values(i, "goal_pwm")] for name, i in ids.items()}
+        hip = [v for _t, v in bus.logged_values(hw.joints["l_hip_roll"].id, "goal_pwm")]
+        goals = bus.logged_values(ids["l_knee"], "goal_position")
+        first_low = bus.logged_values(ids["l_knee"], "goal_pwm")[0][0]
+    # The robot hung with its servos' output held low: every servo's goal PWM written below its
+    # 885 ceiling before the excitation (the knee's to what its steps need, with margin; a holding
+    # hip's to the floor share) and the factory value written back after.
+    ceiling = 885
+    for name, values in {**pwm, "l_hip_roll": hip}.items():
+        assert len(values) == 2 and values[0] < ceiling and values[1] == ceiling, (name, values)
+    assert hip[0] == round(MIN_TORQUE_SHARE * ceiling)
+    assert pwm["l_knee"][0] < 0.8 * ceiling
+    assert sum(t < first_low for t, _v in goals) < sum(t > first_low for t, _v in goals)
     fitted = yaml.safe_load((out / "identified.yaml").read_text(encoding="utf-8"))
     for joint, servo_class in joints.items():
-        # 10 % holds for a record with consistent time (test_the_fit_recovers_...); through the pty and a
-        # coupling that lags on a loaded machine (bursts of catch-up steps), 20 % for the stiffness and
-        # inertia terms. Friction loss (a deadband of about one encoder step) came out 0.5-66 % off in
-        # runs here: only that it moved from the model's value toward the emulated one is asserted.
-        for key in ("kp", "damping", "armature"):
-            assert fitted[joint][key] == pytest.approx(real[servo_class][key], rel=0.20), (joint, key)
-        assert fitted[joint]["frictionloss"] > 1.3 * 0.03, joint
-        # The goal reaches the physics 10 ms after the coupling takes it; the bus adds its delay, and the
-        # positions read are up to a read's duration older than their stamps, which takes some off.
-        assert 0.004 <= fitted[joint]["latency_s"] <= 0.02
+        for key in PARAMS:
+            assert fitted[joint][key] == pytest.approx(real[servo_class][key], rel=0.10), (joint, key)
+        # The goal reaches the physics 10 ms (5 coupling steps) after the servo's clock (its realtime tick,
+        # on the simulation's time) stamped the read that followed the write.
+        assert fitted[joint]["latency_s"] == pytest.approx(0.010, rel=0.10), joint
+        assert fitted[joint]["scale_uncertainty"] < SCALE_WARNING, joint
         assert fitted[joint]["rms_after_rad"] < 0.5 * fitted[joint]["rms_before_rad"]
     # The fitted values are where the simulator takes them: on the joints and actuators of the MJCF copy.
     model = mujoco.MjModel.from_xml_path(str(out / "humanoid.xml"))
@@ -121,4 +150,4 @@ def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: Ro
     assert model.actuator_gainprm[actuator, 0] == pytest.approx(fitted["l_knee"]["kp"], rel=1e-4)
     assert np.isclose(model.actuator_biasprm[actuator, 1], -fitted["l_knee"]["kp"], rtol=1e-4)
     behaviour = yaml.safe_load((out / "behaviour.yaml").read_text(encoding="utf-8"))
-    assert behaviour["sim"]["command_latency_ticks"] == 1  # ~10-20 ms at 100 Hz
+    assert behaviour["sim"]["command_latency_ticks"] == 1  # ~10 ms at 100 Hz

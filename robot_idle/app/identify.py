@@ -20,6 +20,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
+from robot_idle.app.identify_bus import ServoTickSampler, lowered_output_limits, sampler_for
 from robot_idle.errors import ConfigError
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
@@ -68,6 +69,8 @@ class JointFit:
     latency_s: float
     rms_before_rad: float
     rms_after_rad: float
+    # Standard error of the four values scaled together (relative): large where only their ratios show.
+    scale_uncertainty: float = 0.0
 
 
 def hung_spec(robot: RobotModel) -> mujoco.MjSpec:
@@ -82,15 +85,27 @@ def hung_spec(robot: RobotModel) -> mujoco.MjSpec:
 
 
 def excitation(q0: float, lower: float, upper: float, amplitude_rad: float, dt_s: float) -> np.ndarray:
-    """Steps of two sizes both ways, then a 0.5-5 Hz chirp, around ``q0`` inside the limits less a margin.
+    """Steps of two sizes both ways, a slow triangle, then a 0.5-5 Hz chirp, around ``q0`` inside the limits
+    less a margin.
 
-    Steps show stiffness (gravity sag, overshoot) and latency; the chirp separates inertia
+    Steps (each from rest at ``q0``, so no jump is larger than the amplitude: the servo's output
+    is held low meanwhile) show stiffness (gravity sag, overshoot) and latency; the triangle,
+    slow enough that inertia does not count, shows friction loss against damping (the lag up and
+    down differs by friction) and kp against gravity (the sag changes along it); the chirp separates inertia
     (armature) from damping, which shape the response differently with frequency.
     """
     a = amplitude_rad
     pieces: list[np.ndarray] = []
-    for offset, seconds in ((0.0, 0.4), (a, 0.5), (-a, 0.5), (0.5 * a, 0.4), (-0.5 * a, 0.4), (0.0, 0.4)):
-        pieces.append(np.full(round(seconds / dt_s), offset))
+    steps = (0.0, a, 0.0, -a, 0.0, 0.5 * a, 0.0, -0.5 * a, 0.0)
+    for offset in steps:
+        pieces.append(np.full(round(0.35 / dt_s), offset))
+    # Twice the steps' reach, slowly (2a/s; the output it needs is gravity's, friction's and damping's, not the
+    # steps'): up to +2a in 1 s, down to -2a in 2 s, back to the middle in 1 s. The sag under gravity changes
+    # over the wider range, which shows kp absolutely (scaled with the others it would shift the sag).
+    for start, end, seconds in ((0.0, 2 * a, 1.0), (2 * a, -2 * a, 2.0), (-2 * a, 0.0, 1.0)):
+        n = round(seconds / dt_s)
+        pieces.append(start + (end - start) * np.arange(1, n + 1) / n)
+    pieces.append(np.zeros(round(0.3 / dt_s)))
     t = np.arange(round(1.6 / dt_s)) * dt_s
     f0, f1, duration = 0.5, 5.0, t[-1] if len(t) else 1.0
     phase = 2 * np.pi * (f0 * t + 0.5 * (f1 - f0) / duration * t**2)
@@ -130,21 +145,34 @@ def record_joint(
     dt_s: float,
     clock: Clock | None = None,
 ) -> JointRecord:
-    """Drive ``joint`` through ``signal_rad`` at the loop rate, the others at ``hold_rad``; read each tick."""
+    """Drive ``joint`` through ``signal_rad`` at the loop rate, the others at ``hold_rad``; sample each tick.
+
+    Each tick writes the goals, then samples (``identify_bus.sampler_for``): on the servo's own
+    clock, the goal and the position share the sample's stamp (the goal reached the servo before
+    the read did); on the host's, the write and the read are stamped as they return.
+    """
     clock = clock or backend.clock
+    sampler = sampler_for(backend, joint, clock)
     n = len(signal_rad)
     t_write, t_read = np.zeros(n), np.zeros(n)
     goals, measured = np.zeros((n, len(hold_rad))), np.zeros((n, len(hold_rad)))
     t0 = clock.now()
     for k in range(n):
         clock.sleep_until(t0 + k * dt_s)
-        m = backend.read()
-        t_read[k], measured[k] = clock.now() - t0, m.q_rad
         q = hold_rad.copy()
         q[joint] = signal_rad[k]
-        sent = backend.write(q)
-        t_write[k], goals[k] = clock.now() - t0, sent
-    return JointRecord(name, t_write, goals, t_read, measured)
+        goals[k] = backend.write(q)
+        t_host = clock.now()
+        t_read[k], measured[k] = sampler.sample(hold_rad)
+        t_write[k] = t_read[k] if isinstance(sampler, ServoTickSampler) else t_host
+    # A missed sample (NaN) is left out; a goal stamped by it is placed between its neighbours' stamps.
+    read = np.isfinite(t_read)
+    if read.sum() < 2:
+        raise ConfigError(name, "excitation", "fewer than two samples answered")
+    ticks = np.arange(n)
+    t_write = np.where(np.isfinite(t_write), t_write, np.interp(ticks, ticks[read], t_read[read]))
+    start = min(t_write[0], t_read[read][0])
+    return JointRecord(name, t_write - start, goals, t_read[read] - start, measured[read])
 
 
 class HungReplay:
@@ -167,7 +195,10 @@ class HungReplay:
         return int(self.bound.actuator_ids[joint]), int(self.bound.dof_adr[joint])
 
     def params(self, joint: int) -> ServoParams:
-        return ServoParams.of(self.model, *self.ids(joint))
+        """The model's own values of a joint (as compiled, whatever a replay set since)."""
+        a, dof = self.ids(joint)
+        gain, _bias, damping, armature, friction = self._defaults
+        return ServoParams(float(gain[a, 0]), float(damping[dof]), float(armature[dof]), float(friction[dof]))
 
     def set_params(self, joint: int, p: ServoParams) -> None:
         m = self.model
@@ -180,69 +211,143 @@ class HungReplay:
         m.dof_damping[dof], m.dof_armature[dof], m.dof_frictionloss[dof] = p.damping, p.armature, p.frictionloss
 
     def simulate(self, record: JointRecord, joint: int, p: ServoParams, latency_s: float) -> np.ndarray:
-        """The joint's angle at the record's read times, the goals applied ``latency_s`` after their writes."""
+        """The joint's angle at the record's read times, the goals applied ``latency_s`` after their writes.
+
+        Continuous in the latency: a goal taking effect inside a physics step is blended into that
+        step's control by the share of it that is after the switch, and the angle at a read time is
+        interpolated between the steps around it (a fit can then place the latency finer than the step).
+        """
         m, d, r = self.model, self.data, self.bound
         self.set_params(joint, p)
         mujoco.mj_resetData(m, d)
         d.qpos[r.qpos_adr] = record.measured_rad[0]
         mujoco.mj_forward(m, d)
         apply_t = record.t_write_s + latency_s
+        goals = record.goal_rad @ r.servo_matrix.T
         ctrl = d.ctrl
-        ctrl[r.actuator_ids] = record.measured_rad[0]
+        # At rest on the first goals (the excitation starts with a hold), sagged where measured.
+        current = goals[0].copy()
+        ctrl[r.actuator_ids] = current
         out = np.zeros(len(record.t_read_s))
         h = m.opt.timestep
         k_goal = 0
         t_start = record.t_read_s[0]
+        adr = r.qpos_adr[joint]
+        previous = float(d.qpos[adr])
         for i, t_read in enumerate(record.t_read_s):
-            while d.time + t_start + 0.5 * h < t_read:
+            while d.time + t_start < t_read - 1e-9:
                 now = d.time + t_start
                 while k_goal < len(apply_t) and apply_t[k_goal] <= now + 1e-12:
-                    ctrl[r.actuator_ids] = record.goal_rad[k_goal]
+                    current = goals[k_goal]
                     k_goal += 1
+                if k_goal < len(apply_t) and apply_t[k_goal] < now + h:
+                    share = (now + h - apply_t[k_goal]) / h
+                    ctrl[r.actuator_ids] = current + share * (goals[k_goal] - current)
+                else:
+                    ctrl[r.actuator_ids] = current
+                previous = float(d.qpos[adr])
                 mujoco.mj_step(m, d)
-            out[i] = d.qpos[r.qpos_adr[joint]]
+            # d.time + t_start is now at or just past t_read: interpolate from the step before.
+            past = d.time + t_start - t_read
+            out[i] = d.qpos[adr] + (previous - d.qpos[adr]) * min(max(past / h, 0.0), 1.0)
         return out
+
+    def effort(self, goals_rad: np.ndarray, dt_s: float) -> np.ndarray:
+        """Per actuator, the largest share of its servo the model needs to follow ``goals_rad`` (one row a tick):
+        |torque| / stall + |speed| / no-load speed (a DC motor's voltage share; a torque-limit register
+        bounds less than that, so it is the safe side)."""
+        m, d, r = self.model, self.data, self.bound
+        self.set_params(0, self.params(0))  # the model's own values everywhere
+        mujoco.mj_resetData(m, d)
+        d.qpos[r.qpos_adr] = goals_rad[0]
+        d.ctrl[r.actuator_ids] = r.servo_matrix @ goals_rad[0]
+        mujoco.mj_forward(m, d)
+        stall = np.array([s.stall_torque_nm for s in r.servo_models])
+        speed = np.array([s.no_load_speed_rad_s for s in r.servo_models])
+        need = np.zeros(len(stall))
+        steps = max(1, round(dt_s / m.opt.timestep))
+        for goal in goals_rad:
+            d.ctrl[r.actuator_ids] = r.servo_matrix @ goal
+            for _ in range(steps):
+                mujoco.mj_step(m, d)
+                share = (
+                    np.abs(d.actuator_force[r.actuator_ids]) / stall
+                    + np.abs(d.actuator_velocity[r.actuator_ids]) / speed
+                )
+                need = np.maximum(need, share)
+        return need
 
 
 def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(a**2)))
 
 
+# A joint whose four values scaled together are less sure than this (1 sigma) is named. Measured: the
+# default robot's head yaw 0.30 (its fit 14-18 % off, all four together), head pitch 0.10 (0.3-4.5 % off).
+SCALE_WARNING = 0.2
+LATENCY_UNIT_S = 0.01  # the fit's latency variable counts in these (its steps comparable to the log-values')
+MAX_LATENCY_S = 0.05
+
+
 def fit_joint(replay: HungReplay, record: JointRecord, joint: int, latency_before_s: float) -> JointFit:
-    """Latency on the physics step grid, then kp, damping, armature, friction by least squares in log space."""
+    """kp, damping, armature, friction loss (in log space) and the command latency, by least squares.
+
+    The latency starts where a coarse grid (the physics step) with the model's values puts it;
+    then all five move together. If the fitted values move the grid's best latency by more than
+    a step (a wrong inertia guess shifts the best delay), the fit starts once more from there.
+    """
     from scipy.optimize import least_squares
 
     measured = record.measured_rad[:, joint]
     start = replay.params(joint)
     x0 = np.log(np.maximum(start.as_array(), 1e-6))
     h = float(replay.model.opt.timestep)
+    grid = np.arange(0.0, MAX_LATENCY_S + 1e-9, h)
 
-    def residual(x: np.ndarray, latency: float) -> np.ndarray:
-        p = ServoParams(*np.exp(x))
-        return replay.simulate(record, joint, p, latency) - measured
+    def residual(z: np.ndarray) -> np.ndarray:
+        p = ServoParams(*np.exp(z[:4]))
+        return replay.simulate(record, joint, p, float(z[4]) * LATENCY_UNIT_S) - measured
 
-    rms_before = _rms(residual(x0, latency_before_s))
-    grid = np.arange(0.0, 0.05 + 1e-9, h)
-    coarse = [_rms(residual(x0, L)) for L in grid]
-    best: tuple[float, np.ndarray, float] | None = None
-    centre = int(np.argmin(coarse))
-    for i in range(max(0, centre - 2), min(len(grid), centre + 3)):
+    def best_latency(x: np.ndarray) -> float:
+        return float(grid[int(np.argmin([_rms(residual(np.append(x, L / LATENCY_UNIT_S))) for L in grid]))])
+
+    def solve(x: np.ndarray, latency: float) -> tuple[float, np.ndarray, float]:
         sol = least_squares(
-            residual, x0, args=(float(grid[i]),), method="trf", x_scale=1.0, diff_step=1e-3, max_nfev=60
+            residual,
+            np.append(x, latency / LATENCY_UNIT_S),
+            bounds=([-np.inf] * 4 + [0.0], [np.inf] * 4 + [MAX_LATENCY_S / LATENCY_UNIT_S]),
+            method="trf",
+            x_scale="jac",
+            diff_step=1e-3,
+            max_nfev=200,
         )
-        cost = _rms(sol.fun)
-        if best is None or cost < best[0]:
-            best = (cost, sol.x, float(grid[i]))
-    assert best is not None
-    # The latency was first placed with the model's values: placed again with the fitted ones
-    # (a wrong inertia guess shifts the best delay), refitted where it moved.
-    again = int(np.argmin([_rms(residual(best[1], L)) for L in grid]))
-    if abs(grid[again] - best[2]) > 1e-9:
-        sol = least_squares(residual, best[1], args=(float(grid[again]),), method="trf", diff_step=1e-3, max_nfev=60)
-        if _rms(sol.fun) < best[0]:
-            best = (_rms(sol.fun), sol.x, float(grid[again]))
-    cost, x, latency = best
-    return JointFit(record.joint, start, ServoParams(*np.exp(x)), latency_before_s, latency, rms_before, cost)
+        return _rms(sol.fun), sol.x, _scale_uncertainty(sol.fun, sol.jac)
+
+    rms_before = _rms(residual(np.append(x0, latency_before_s / LATENCY_UNIT_S)))
+    first = best_latency(x0)
+    cost, z, scale = solve(x0, first)
+    again = best_latency(z[:4])
+    if abs(again - float(z[4]) * LATENCY_UNIT_S) > 1.5 * h:
+        cost2, z2, scale2 = solve(z[:4], again)
+        if cost2 < cost:
+            cost, z, scale = cost2, z2, scale2
+    fitted = ServoParams(*np.exp(z[:4]))
+    latency = float(z[4]) * LATENCY_UNIT_S
+    return JointFit(record.joint, start, fitted, latency_before_s, latency, rms_before, cost, scale)
+
+
+def _scale_uncertainty(residual: np.ndarray, jacobian: np.ndarray) -> float:
+    """The fit's standard error (relative) of kp, damping, armature and friction loss scaled together.
+
+    Scaled together they change only how the link's own inertia and gravity weigh against the
+    servo: a link much lighter than the servo's armature, with no gravity load (a head's yaw),
+    shows the four only as ratios. From the Gauss-Newton covariance of the last solution.
+    """
+    n, k = jacobian.shape
+    s2 = float(residual @ residual) / max(n - k, 1)
+    covariance = s2 * np.linalg.pinv(jacobian.T @ jacobian)
+    v = np.array([1.0, 1.0, 1.0, 1.0, 0.0])
+    return float(np.sqrt(max(float(v @ covariance @ v), 0.0)))
 
 
 def write_fitted_mjcf(robot: RobotModel, fits: Sequence[JointFit], path: Path) -> Path:
@@ -280,7 +385,7 @@ def latency_ticks(fits: Sequence[JointFit], rate_hz: float) -> int:
 def summary_lines(fits: Sequence[JointFit], rate_hz: float) -> list[str]:
     lines = [
         f"{'joint':<18}{'kp':>14}{'damping':>16}{'armature':>18}{'frictionloss':>18}{'latency ms':>14}"
-        f"{'rms mrad before':>17}{'after':>8}"
+        f"{'rms mrad before':>17}{'after':>8}{'scale +-':>10}"
     ]
     for f in fits:
         cells = "".join(
@@ -289,10 +394,40 @@ def summary_lines(fits: Sequence[JointFit], rate_hz: float) -> list[str]:
         )
         lines.append(
             f"{f.joint:<18}{cells}{1000 * f.latency_before_s:>6.0f}->{1000 * f.latency_s:<6.0f}"
-            f"{1000 * f.rms_before_rad:>15.2f}{1000 * f.rms_after_rad:>8.2f}"
+            f"{1000 * f.rms_before_rad:>15.2f}{1000 * f.rms_after_rad:>8.2f}{100 * f.scale_uncertainty:>8.1f} %"
         )
     lines.append(f"sim command latency: {latency_ticks(fits, rate_hz)} ticks at {rate_hz:g} Hz")
+    for f in fits:
+        if f.scale_uncertainty > SCALE_WARNING:
+            lines.append(
+                f"{f.joint}: kp, damping, armature and friction loss show mostly as ratios (scaled together they are "
+                f"uncertain by about {100 * f.scale_uncertainty:.0f} %, 1 sigma): its link is light against the servo's "
+                "inertia and little loaded by gravity; the ratios are what its motion depends on"
+            )
     return lines
+
+
+# Steps of 0.05 rad need about a third of a leg servo's output on the shipped robots (its P gain
+# times the step, and the speed of the step response); 0.1 rad about two thirds.
+AMPLITUDE_RAD = 0.05
+TORQUE_MARGIN = 1.5  # the output limit over what the model says the excitation needs
+MIN_TORQUE_SHARE = 0.15  # never below this share of the ceiling (the model may miss friction, a cable)
+
+
+def torque_shares(
+    robot: RobotModel, joints: Sequence[str], hold_rad: np.ndarray, rate_hz: float, amplitude_rad: float, margin: float
+) -> dict[str, float]:
+    """Per joint, the output limit for the whole excitation: margin x the model's largest need, in [MIN, 1]."""
+    replay = HungReplay(robot, hung_spec(robot))
+    dt = 1.0 / rate_hz
+    need = np.zeros(robot.n_joints)
+    for name in joints:
+        j = robot.joint_index(name)
+        signal = excitation(float(hold_rad[j]), float(robot.lower_rad[j]), float(robot.upper_rad[j]), amplitude_rad, dt)
+        goals = np.tile(hold_rad, (len(signal), 1))
+        goals[:, j] = signal
+        need = np.maximum(need, replay.effort(goals, dt))
+    return {n: float(np.clip(margin * need[i], MIN_TORQUE_SHARE, 1.0)) for i, n in enumerate(robot.joint_names)}
 
 
 def record_joints(
@@ -300,12 +435,16 @@ def record_joints(
     robot: RobotModel,
     joints: Sequence[str],
     rate_hz: float,
-    amplitude_rad: float = 0.1,
+    amplitude_rad: float = AMPLITUDE_RAD,
     say: Callable[[str], None] = print,
     time_scale: float = 1.0,
+    torque_limits: dict[str, float] | None = None,
 ) -> list[JointRecord]:
     """Excite each joint in turn, the others holding where they are; the backend holds the robot (torque on).
 
+    ``torque_limits`` (joint -> share of its output ceiling, from ``torque_shares``, computed
+    before torque goes on: the servos' bus watchdog would fire while the host computes) holds
+    every servo's output limit there while the excitation runs; restored after.
     All joints are recorded before any is fitted: the fits take minutes of CPU, and the robot
     should not hang under torque meanwhile (nor an emulator's physics be starved of it).
     """
@@ -313,11 +452,18 @@ def record_joints(
     clock = RobotTime(backend.clock, time_scale)
     hold = backend.read().q_rad.copy()
     records = []
-    for name in joints:
-        j = robot.joint_index(name)
-        signal = excitation(float(hold[j]), float(robot.lower_rad[j]), float(robot.upper_rad[j]), amplitude_rad, dt)
-        say(f"{name}: exciting for {len(signal) * dt:.1f} s")
-        records.append(record_joint(backend, j, name, hold, signal, dt, clock))
+    with lowered_output_limits(backend, torque_limits or {}, say) as limits:
+        if limits:
+            worst = max(limits, key=lambda limit: limit.value / limit.ceiling)
+            say(
+                f"output limits lowered on {len(limits)} servos to what the model needs, with a margin "
+                f"(highest: {worst.joint} {worst.register} = {worst.value} of {worst.ceiling})"
+            )
+        for name in joints:
+            j = robot.joint_index(name)
+            signal = excitation(float(hold[j]), float(robot.lower_rad[j]), float(robot.upper_rad[j]), amplitude_rad, dt)
+            say(f"{name}: exciting for {len(signal) * dt:.1f} s")
+            records.append(record_joint(backend, j, name, hold, signal, dt, clock))
     return records
 
 

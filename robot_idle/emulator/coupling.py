@@ -4,7 +4,8 @@ A thread steps any ``Backend`` (MuJoCo in practice) in real time. Each step it r
 linked servo's goal position, converts it to a joint target, writes the targets to the
 backend, advances the backend's clock by ``step_s`` (which steps the physics), then puts
 the simulated joint angles and velocities into the servos' present-position and
-present-velocity registers. A servo with torque off (or shut down) does not drive its
+present-velocity registers (and the simulation's time into their realtime tick, where the
+model has one, so a host reading it sees the time of the motion, however the wall clock ran). A servo with torque off (or shut down) does not drive its
 joint: its target follows the joint's measured angle, so the joint goes slack.
 
 Units follow the hardware file: servo angle = direction * q + offset_rad, measured from
@@ -200,7 +201,8 @@ class SimCoupling:
         ticks = self.joint_to_ticks(measured.q_rad)
         velocity_tick_s = self._direction * measured.qd_rad_s[self._index] / self._rad_per_tick
         for servo, tick, velocity in zip(self._servos, ticks, velocity_tick_s):
-            servo.set_external_state(float(tick), float(velocity))
+            # The realtime tick (where the model has one) counts the simulation's time, not the wall's.
+            servo.set_external_state(float(tick), float(velocity), measured.t_s)
 
 
 def links_from_hardware(hardware: HardwareConfig) -> list[JointLink]:

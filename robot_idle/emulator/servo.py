@@ -122,6 +122,7 @@ class EmulatedServo:
         self._injected_error_bits = 0
         self._shut_down = False
         self._external = False
+        self._external_clock = False  # the realtime tick follows set_external_state's time
         self._last_advance_s: float | None = None
         self._last_rx_s = time.monotonic()
         self._p1_locked = False
@@ -305,10 +306,18 @@ class EmulatedServo:
     def drive_externally(self, enabled: bool = True) -> None:
         """Present position comes from ``set_external_state`` instead of the motion model."""
         self._external = enabled
+        if not enabled:
+            self._external_clock = False
 
-    def set_external_state(self, position_tick: float, velocity_tick_s: float) -> None:
+    def set_external_state(self, position_tick: float, velocity_tick_s: float, t_s: float | None = None) -> None:
+        """Position and velocity from outside; with ``t_s`` (the outside physics' time, s) the realtime
+        tick runs on that clock: a real servo's tick counts the time of the motion it reports, and a
+        simulation that runs slower than the wall clock is that motion's time."""
         self._position_tick = position_tick
         self._velocity_tick_s = velocity_tick_s
+        if t_s is not None and self._realtime_tick is not None:
+            self._external_clock = True
+            self._put(self._realtime_tick, round(t_s * 1000) % 32768)
         self._refresh_motion()
 
     def goal_tick(self) -> int:
@@ -354,7 +363,7 @@ class EmulatedServo:
             self._check_watchdog(now_s)
         if not self._external:
             self._move(dt)
-        if self._realtime_tick is not None:
+        if self._realtime_tick is not None and not self._external_clock:
             self._put(self._realtime_tick, int((now_s - self._boot_s) * 1000) % 32768)
 
     def _move(self, dt: float) -> None:
