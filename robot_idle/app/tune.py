@@ -129,6 +129,33 @@ def _sampler(options: TuneOptions, worker: int) -> Any:
     )
 
 
+def _feasible(trial: Any) -> bool:
+    return all(v <= 0 for v in trial.user_attrs.get("constraints", {}).values())
+
+
+def bound_pruner() -> Any:
+    """Stops a trial whose reported upper bound is no better than the best complete feasible trial's score."""
+    optuna = _optuna()
+
+    class BoundPruner(optuna.pruners.BasePruner):  # type: ignore[name-defined]
+        def prune(self, study: Any, trial: Any) -> bool:
+            step = trial.last_step
+            if step is None:
+                return False
+            complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
+            scores = [t.value for t in complete if t.value is not None and _feasible(t)]
+            return bool(scores) and trial.intermediate_values[step] <= max(scores)
+
+    return BoundPruner()
+
+
+def _pruner(options: TuneOptions) -> Any:
+    if OBJECTIVES[options.space.objective].reports_bounds:
+        return bound_pruner()
+    # Median of the others at the same step, after a few complete trials: only clearly worse ones stop.
+    return _optuna().pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=0)
+
+
 def open_study(options: TuneOptions, worker: int = 0) -> Any:
     optuna = _optuna()
     return optuna.create_study(
@@ -136,8 +163,7 @@ def open_study(options: TuneOptions, worker: int = 0) -> Any:
         storage=make_storage(options),
         direction="maximize",
         sampler=_sampler(options, worker),
-        # Median of the others at the same step, after a few complete trials: only clearly worse ones stop.
-        pruner=optuna.pruners.MedianPruner(n_startup_trials=3, n_warmup_steps=0),
+        pruner=_pruner(options),
         load_if_exists=True,
     )
 
@@ -291,7 +317,7 @@ def write_outputs(options: TuneOptions, study: Any, say: Callable[[str], None] =
     complete = study.get_trials(deepcopy=False, states=(optuna.trial.TrialState.COMPLETE,))
     if not complete:
         raise ConfigError(str(options.out), "study", "no trial completed; nothing to write")
-    feasible = [t for t in complete if all(v <= 0 for v in t.user_attrs.get("constraints", {}).values())]
+    feasible = [t for t in complete if _feasible(t)]
     best = max(feasible or complete, key=lambda t: t.value)
     baseline = next((t for t in complete if t.user_attrs.get("baseline")), None)
     out = options.out

@@ -25,7 +25,8 @@ from robot_idle.pipeline.gestures.moods import load_mood_library
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
-# (step, intermediate score) -> True if the trial should stop (Optuna's pruner said so)
+# (step, intermediate score) -> True if the trial should stop (Optuna's pruner said so). Push and walk
+# report an upper bound of the final score (it can only fall from there); alive an early estimate.
 Report = Callable[[int, float], bool]
 
 
@@ -301,10 +302,11 @@ def walk_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Re
         slips.append(m.slip_mm)
         falls += int(m.fell)
         violations += m.limit_violations
-        partial = _walk_score(errors, slips, options) if not falls else 0.0
+        # The best the trial can still score: every command left tracked exactly, without slip.
+        bound = _walk_bound(errors, slips, options) if not falls else 0.0
         last = step == len(options.commands) - 1
-        if not last and report(step, partial):
-            return Evaluation(partial, metrics, {}, pruned=True)
+        if not last and report(step, bound):
+            return Evaluation(bound, metrics, {}, pruned=True)
     metrics["tracking_error_mean"] = float(np.mean(errors))
     metrics["slip_max_mm"] = max(slips)
     metrics["falls"] = float(falls)
@@ -319,6 +321,11 @@ def walk_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Re
 
 def _walk_score(errors: list[float], slips: list[float], options: WalkOptions) -> float:
     return 1.0 - float(np.mean(errors)) - options.slip_weight * max(slips) / options.max_slip_mm
+
+
+def _walk_bound(errors: list[float], slips: list[float], options: WalkOptions) -> float:
+    n = len(options.commands)
+    return 1.0 - float(np.sum(errors)) / n - options.slip_weight * max(slips) / options.max_slip_mm
 
 
 def walk_ladder(files: TrialFiles, robot: str, space: TuningSpace) -> dict[str, float]:
@@ -344,12 +351,15 @@ class Objective:
 
     evaluate: Callable[[TrialFiles, str, TuningSpace, Report], Evaluation]
     after_study: Callable[[TrialFiles, str, TuningSpace], dict[str, float]] = no_extra
+    # Its intermediate reports bound the final score from above: a trial is hopeless once its
+    # bound is no better than the best complete trial (else the median of the others is the test).
+    reports_bounds: bool = False
 
 
 OBJECTIVES: dict[str, Objective] = {
-    "push": Objective(push_objective),
+    "push": Objective(push_objective, reports_bounds=True),
     "alive": Objective(alive_objective),
-    "walk": Objective(walk_objective, walk_ladder),
+    "walk": Objective(walk_objective, walk_ladder, reports_bounds=True),
 }
 
 
