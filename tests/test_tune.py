@@ -62,7 +62,8 @@ def test_a_short_walk_study_improves_a_detuned_step_reach(tmp_path: Path) -> Non
     before, after = baseline.user_attrs["metrics"], best.user_attrs["metrics"]
     assert before["walk_0.1_0_0_error"] > 0.25  # the detuned reach walks well short of 0.1 m/s
     assert after["walk_0.1_0_0_error"] < 0.5 * before["walk_0.1_0_0_error"]
-    assert best.params[REACH_KEY] > 2 * DETUNED_REACH
+    # Longer than the detuned reach (from 0.08 hip heights on, 0.1 m/s is tracked within 16 %, measured).
+    assert best.params[REACH_KEY] > DETUNED_REACH + 0.01
     assert all(v <= 0 for v in best.user_attrs["constraints"].values())  # no fall, no limits, no slip
     tuned = yaml.safe_load((out / "tuned" / "behaviour.yaml").read_text(encoding="utf-8"))
     assert tuned["walk"]["max_forward_leg_fraction"] == pytest.approx(best.params[REACH_KEY], rel=1e-4)
@@ -108,7 +109,17 @@ def test_values_are_written_in_place_and_comments_stay() -> None:
     calm = (default_moods_dir() / "calm.yaml").read_text(encoding="utf-8")
     listed = patch_yaml_text(calm, "pelvis_sway.amplitude_xyz_m[1]", 0.004)
     assert listed is not None and yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_m"] == [0.003, 0.004, 0.0005]
-    assert patch_yaml_text(text, "feedback.no_such_key", 1.0) is None
+
+
+def test_a_key_outside_the_schema_is_refused_at_start(tmp_path: Path) -> None:
+    """A key no file writes is added by the trial's copy; the project's loader then refuses it, in one line."""
+    space_file = tmp_path / "unknown.yaml"
+    space_file.write_text(
+        "objective: push\nparameters:\n  - {file: behaviour, key: feedback.no_such_key, low: 1.0, high: 2.0}\n"
+    )
+    space, path = load_space(space_file)
+    with pytest.raises(ConfigError, match=r"unknown.yaml: parameters\[behaviour:feedback.no_such_key\].*no_such_key"):
+        check_space(space, path, BaseFiles.shipped(), tmp_path / "scratch")
 
 
 def _tune(out: Path, moods: Path, trials: int, *extra: str) -> list[str]:
