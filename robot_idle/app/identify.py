@@ -39,15 +39,6 @@ class ServoParams:
     def as_array(self) -> np.ndarray:
         return np.array([self.kp, self.damping, self.armature, self.frictionloss])
 
-    @classmethod
-    def of(cls, model: mujoco.MjModel, actuator: int, dof: int) -> ServoParams:
-        return cls(
-            float(model.actuator_gainprm[actuator, 0]),
-            float(model.dof_damping[dof]),
-            float(model.dof_armature[dof]),
-            float(model.dof_frictionloss[dof]),
-        )
-
 
 @dataclass(frozen=True)
 class JointRecord:
