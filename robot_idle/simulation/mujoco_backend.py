@@ -8,6 +8,7 @@ and benchmarks comes from ``truth()``, which the control stack never sees.
 from __future__ import annotations
 
 import collections
+import math
 from dataclasses import dataclass, field
 
 import mujoco
@@ -108,7 +109,8 @@ class MujocoSim(Backend):
         self._foot_bodies = {side: self.robot.feet[side].frame.body_id(self.model) for side in Side}
         self._trunk = self.robot.trunk_body_id
         self._robot_mass = float(np.sum(self.model.body_mass[self.model.body_rootid == self._trunk]))
-        self._wrench = np.zeros(6)
+        self._geom_body: list[int] = self.model.geom_bodyid.tolist()
+        self._pyramidal = int(self.model.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
         self.place_in_stance()
 
     # -- Backend interface -------------------------------------------------------------
@@ -183,7 +185,9 @@ class MujocoSim(Backend):
         while d.time + half < t_s:
             self._apply_pushes()
             mujoco.mj_step(m, d)
-            if not np.all(np.isfinite(d.qacc)):
+            # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
+            # would accelerations near 1e308 that overflow it, which have diverged just as surely).
+            if not math.isfinite(float(d.qacc.sum())):
                 raise BackendError(f"simulation diverged at t={d.time:.3f} s (non-finite accelerations)")
 
     def _apply_pushes(self) -> None:
@@ -244,22 +248,44 @@ class MujocoSim(Backend):
 
     # -- ground truth --------------------------------------------------------------------
     def foot_normal_forces(self) -> dict[Side, float]:
-        m, d = self.model, self.data
-        forces = {side: 0.0 for side in Side}
+        """Per foot, the sum of its contacts' normal forces (N).
+
+        What mj_contactForce gives as the normal component, read straight from the solver's
+        constraint forces: with a pyramidal cone the normal force is the sum of the pyramid's
+        2 (dim - 1) edge forces, summed in edge order as MuJoCo's mju_decodePyramid does; with an
+        elliptic cone (or a frictionless contact) it is the contact's first constraint force.
+        The same floats, without a call per contact (the monitor runs this every tick).
+        """
+        d = self.data
         n = d.ncon
         if n == 0:
-            return forces
-        wrench = self._wrench
-        # The contacts' bodies as one array (a wrapper object per contact costs ~1 us each);
-        # per foot, its contacts are summed in contact order, as before.
-        bodies = m.geom_bodyid[d.contact.geom[:n]]
-        for side, fb in self._foot_bodies.items():
-            total = 0.0
-            for i in np.flatnonzero((bodies == fb).any(axis=1)).tolist():
-                mujoco.mj_contactForce(m, d, i, wrench)
-                total += abs(float(wrench[0]))
-            forces[side] = total
-        return forces
+            return {side: 0.0 for side in Side}
+        contact = d.contact
+        efc = d.efc_force.tolist()
+        geom_body, pyramidal = self._geom_body, self._pyramidal
+        left_body, right_body = self._foot_bodies[Side.LEFT], self._foot_bodies[Side.RIGHT]
+        left = right = 0.0
+        # Plain Python over the few contacts: numpy's per-call cost exceeds the work at this size.
+        for (g1, g2), adr, dim in zip(
+            contact.geom[:n].tolist(), contact.efc_address[:n].tolist(), contact.dim[:n].tolist()
+        ):
+            b1, b2 = geom_body[g1], geom_body[g2]
+            on_left = left_body in (b1, b2)
+            on_right = right_body in (b1, b2)
+            if not (on_left or on_right) or adr < 0:  # not a foot's, or excluded from the solver (no force)
+                continue
+            if pyramidal and dim > 1:
+                normal = 0.0
+                for edge in efc[adr : adr + 2 * (dim - 1)]:
+                    normal += edge
+            else:
+                normal = efc[adr]
+            # Per foot, summed in contact order.
+            if on_left:
+                left += abs(normal)
+            if on_right:
+                right += abs(normal)
+        return {Side.LEFT: left, Side.RIGHT: right}
 
     def truth(self) -> SimTruth:
         d = self.data

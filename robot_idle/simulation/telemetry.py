@@ -27,7 +27,7 @@ STANCE_LOAD_FRACTION = 0.15
 
 @dataclass
 class _FootStance:
-    anchor_xy: np.ndarray | None = None
+    anchor_xy: tuple[float, float] | None = None
 
 
 class RunMonitor:
@@ -56,10 +56,14 @@ class RunMonitor:
 
     def on_tick(self, tick: TickRecord) -> None:
         sent = tick.q_sent_rad
-        # Independent of the safety filter: count what actually reached the backend.
-        self.limit_violations += int(np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent)))
+        # Independent of the safety filter: count what actually reached the backend (NaN fails
+        # both comparisons, so the quick test lets no violation through uncounted).
+        if not ((sent >= self._lower).all() and (sent <= self._upper).all()):
+            self.limit_violations += int(
+                np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent))
+            )
         height = float(self._trunk_pos[2])
-        tilt = float(np.arccos(np.clip(self._trunk_zz[0], -1.0, 1.0)))  # as MujocoSim.truth()
+        tilt = math.acos(max(-1.0, min(1.0, float(self._trunk_zz[0]))))  # as MujocoSim.truth()
         self.min_trunk_height_m = min(self.min_trunk_height_m, height)
         if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or tilt > FALL_TILT_RAD):
             self.fell = True
@@ -67,12 +71,14 @@ class RunMonitor:
         forces = self.sim.foot_normal_forces()
         for side in Side:
             state = self._stance[side]
-            xy = self._foot_pos[side][:2]
             if forces[side] >= self._load_threshold_n:
+                x, y = self._foot_pos[side][:2].tolist()
                 if state.anchor_xy is None:
-                    state.anchor_xy = xy.copy()
+                    state.anchor_xy = (x, y)
                 else:
-                    self.max_stance_slip_m = max(self.max_stance_slip_m, float(np.linalg.norm(xy - state.anchor_xy)))
+                    dx, dy = x - state.anchor_xy[0], y - state.anchor_xy[1]
+                    slip = math.sqrt(dx * dx + dy * dy)
+                    self.max_stance_slip_m = max(self.max_stance_slip_m, slip)
             else:
                 state.anchor_xy = None
 
