@@ -230,6 +230,8 @@ class MinkWholeBodyIK:
         )
         q.setflags(write=False)
         names = self.robot.joint_names
+        frames = self._kin.update(q)
+        support_row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
         return IKResult(
             q_rad=q,
             support=support,
@@ -237,6 +239,7 @@ class MinkWholeBodyIK:
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit)),
             iterations=iterations,
             achieved={name: self._world_pose(name) for name in EFFECTOR_NAMES},
+            com_in_support_m=(frames.com_m - frames.pos_m[support_row]) @ frames.rot[support_row],
         )
 
 

@@ -122,7 +122,7 @@ class AliveBehaviour(Behaviour):
             tick_s=1.0 / behaviour.loop.rate_hz,
         )
         self.ik = WholeBodyIK(robot, settings.ik)
-        self.feedback = CoMFeedback(robot, settings.feedback)
+        self.feedback = CoMFeedback(settings.feedback)
         self.last: TickTrace | None = None
         self._support: tuple[Side, Pose] = self.controller.initial_support()
         self._requested_mood: str | None = None

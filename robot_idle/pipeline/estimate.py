@@ -1,7 +1,7 @@
 """BodyState from what the robot senses: joint encoders and the IMU.
 
 The centre of mass comes from foot-anchored kinematics (the support sole is where the
-plan put it); the trunk's tilt comes from the IMU where there is one. Their difference
+plan put it; one forward-kinematics pass, estimate_kinematics.py); the trunk's tilt comes from the IMU where there is one. Their difference
 is the support foot tipping, which kinematics alone cannot see.
 """
 
@@ -15,7 +15,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.pipeline.estimate_kinematics import PlacedKinematics
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.measured import Measured
 
@@ -48,7 +48,7 @@ class Estimator:
 
     def __init__(self, robot: RobotModel, com_velocity_cutoff_hz: float = 12.0) -> None:
         self.robot = robot
-        self.kinematics = AnchoredKinematics(robot)
+        self.kinematics = PlacedKinematics(robot)
         self._cutoff_hz = com_velocity_cutoff_hz
         self._imu_in_trunk: np.ndarray | None = None
         self._last_com: np.ndarray | None = None
@@ -71,8 +71,7 @@ class Estimator:
             mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
             imu_world = imu_rot.reshape(3, 3)
             if self._imu_in_trunk is None:
-                _, imu_frame_rot = self.robot.imu_frame.pose(kin.data)
-                self._imu_in_trunk = trunk_rot.T @ imu_frame_rot
+                self._imu_in_trunk = kin.rotation_in_trunk(self.robot.imu_frame)
             tilt = _tilt_of(imu_world @ self._imu_in_trunk.T)
         if self._last_com is not None and measured.t_s > self._last_t:
             dt = measured.t_s - self._last_t

@@ -2,7 +2,8 @@
 
 Gestures move arms, head and trunk; the IK may fall short of a target or hit a limit.
 Both move the centre of mass away from where the controller wants it. This stage
-computes the whole-body CoM of what the IK actually achieved, compares it with the
+takes the whole-body CoM of what the IK actually achieved (the IK's own kinematics at its
+solution: no second forward kinematics), compares it with the
 controller's desired CoM (plus the weight shift the gestures asked for on purpose), and
 integrates the horizontal gap into a pelvis correction for the next tick, so the CoM
 returns over the feet: the kinematic equivalent of an ankle torque. The correction is
@@ -19,8 +20,6 @@ import pydantic
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.ik.result import IKResult
-from robot_idle.robot.body_kinematics import AnchoredKinematics
-from robot_idle.robot.model import RobotModel
 
 
 class FeedbackSettings(StrictModel):
@@ -39,9 +38,8 @@ class FeedbackState:
 
 
 class CoMFeedback:
-    def __init__(self, robot: RobotModel, settings: FeedbackSettings | None = None) -> None:
+    def __init__(self, settings: FeedbackSettings | None = None) -> None:
         self.settings = settings or FeedbackSettings()
-        self._kin = AnchoredKinematics(robot)
         self._correction = np.zeros(3)
         self.state = FeedbackState(np.zeros(3), np.zeros(2), 0.0)
 
@@ -56,8 +54,9 @@ class CoMFeedback:
         self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
     ) -> FeedbackState:
         s = self.settings
-        self._kin.solve(result.q_rad, out.support, out.support_pose)
-        achieved = self._kin.com_m()
+        # The support sole on the controller's pose, as for its desired CoM.
+        support = out.support_pose
+        achieved = support.pos_m + support.rot @ result.com_in_support_m
         desired_xy = out.com_desired_m[:2] + intended_shift_m[:2]
         gap = desired_xy - achieved[:2]
         corr = self._correction

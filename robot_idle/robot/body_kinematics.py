@@ -23,6 +23,20 @@ def _frozen_pose(pos: np.ndarray, rot: np.ndarray) -> Pose:
     return Pose._trusted(pos, rot)
 
 
+def mass_shares(robot: RobotModel) -> np.ndarray:
+    """(nbody,) each body's share of the robot's mass (zero outside the robot): the centre of
+    mass is ``mass_shares(robot) @ data.xipos``, from forward kinematics alone."""
+    model, trunk = robot.model, robot.trunk_body_id
+    share = np.zeros(model.nbody)
+    for body in range(model.nbody):
+        b = body
+        while b > 0 and b != trunk:
+            b = int(model.body_parentid[b])
+        if b == trunk:
+            share[body] = model.body_mass[body]
+    return share / share.sum()
+
+
 class AnchoredKinematics:
     """Forward kinematics of ``robot`` with one sole held at a given world pose."""
 

@@ -15,6 +15,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.robot.body_kinematics import mass_shares
 from robot_idle.robot.model import RobotModel
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
@@ -27,6 +28,7 @@ class TrunkFrames:
 
     pos_m: np.ndarray  # (6, 3)
     rot: np.ndarray  # (6, 3, 3)
+    com_m: np.ndarray  # (3,) the whole robot's centre of mass
 
 
 @dataclass(frozen=True)
@@ -73,6 +75,8 @@ class TrunkKinematics:
         self._pos = np.zeros((len(frames), 3))  # fresh arrays on every update (fancy indexing copies)
         self._rot = np.zeros((len(frames), 3, 3))
         self._moving_joints = self._chains([f.body_id(model) for f in frames])
+        # The centre of mass is one product with the bodies' mass centres (forward kinematics gives them).
+        self._mass_share = mass_shares(robot)
 
     def _chains(self, frame_bodies: list[int]) -> np.ndarray:
         """(6, n) bool: which of the robot's joints move each frame relative to the trunk."""
@@ -180,7 +184,7 @@ class TrunkKinematics:
                 self._rot[self._site_rows] = data.site_xmat[self._site_ids].reshape(-1, 3, 3)
             self._pos[self._body_rows] = data.xpos[self._body_ids]
             self._rot[self._body_rows] = data.xmat[self._body_ids].reshape(-1, 3, 3)
-        return TrunkFrames(self._pos, self._rot)
+        return TrunkFrames(self._pos, self._rot, self._mass_share @ data.xipos)
 
     def positions(self) -> np.ndarray:
         """(6, 3): the frames' positions in the trunk frame at the last ``update`` (read-only use)."""

@@ -41,6 +41,8 @@ class IKResult:
     joints_at_limit: tuple[str, ...]
     iterations: int
     achieved: dict[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
+    # (3,) the robot's centre of mass at q_rad in the support foot's frame (place it on any anchor)
+    com_in_support_m: np.ndarray
 
     @property
     def all_within_tolerance(self) -> bool:

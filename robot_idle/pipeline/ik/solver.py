@@ -397,4 +397,5 @@ class WholeBodyIK:
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
             iterations=iterations,
             achieved=world,
+            com_in_support_m=(frames.com_m - frames.pos_m[support_row]) @ frames.rot[support_row],
         )
