@@ -9,6 +9,12 @@ class Side(enum.Enum):
     LEFT = "left"
     RIGHT = "right"
 
+    # Enum hashes by name in Python code (~0.5 us), and sides key dicts all through the tick
+    # (dozens of lookups a tick). Members are singletons compared by identity, so the identity
+    # hash is consistent; it is computed in C. (Set order was never fixed: names hash randomly
+    # per process too.)
+    __hash__ = object.__hash__
+
     @property
     def other(self) -> Side:
         return Side.RIGHT if self is Side.LEFT else Side.LEFT

@@ -29,8 +29,8 @@ from robot_idle.pipeline.gestures.breathing import Breathing
 from robot_idle.pipeline.gestures.glances import Glance, Glances
 from robot_idle.pipeline.gestures.limits import (
     GestureLimits,
+    SoftSaturation,
     SpeedCap,
-    soft_saturate,
     within_reach,
 )
 from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
@@ -93,7 +93,7 @@ class Gestures:
         self._library = moods
         self._mood = mood
         self._limits = limits
-        self._bounds = limits.bounds()
+        self._saturate = SoftSaturation(limits.bounds())
         self._cap = SpeedCap(limits.speeds())
         self._left_arm, self._right_arm = limits.shoulder_to_hand_m()
         self._left_reach = float(np.linalg.norm(self._left_arm))
@@ -238,7 +238,7 @@ class Gestures:
 
         raw = np.concatenate(([gaze_yaw - trunk[2], gaze_pitch - trunk[1]], pelvis, trunk, left, right, foot))
         presence = smootherstep((t_s - self._t_first_s) / self._fade_in_s)
-        values = soft_saturate(raw * presence, self._bounds)
+        values = self._saturate(raw * presence)
         if not free_foot:
             values[_FOOT] = 0.0
             self._cap.reset_channels(_FOOT, values)

@@ -9,6 +9,7 @@ guarantee for a mood someone writes for a robot we never saw.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 
 import numpy as np
@@ -147,7 +148,7 @@ def within_reach(offset_m: np.ndarray, shoulder_to_hand_m: np.ndarray, reach_m: 
     reach = float(np.linalg.norm(shoulder_to_hand_m)) if reach_m is None else reach_m
     knee, bound = reach, reach + _REACH_SLACK_M
     hand = shoulder_to_hand_m + offset_m
-    distance = float(np.linalg.norm(hand))
+    distance = math.sqrt(float(hand.dot(hand)))  # np.linalg.norm's own arithmetic, without its wrapper
     if distance <= knee:
         return offset_m
     room = bound - knee
@@ -157,14 +158,24 @@ def within_reach(offset_m: np.ndarray, shoulder_to_hand_m: np.ndarray, reach_m: 
 
 def soft_saturate(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
     """Identity up to 75 % of ``bounds``, then a tanh knee approaching the bound."""
-    knee = _KNEE_SHARE * bounds
-    room = bounds - knee
-    magnitude = np.abs(values)
-    over = magnitude > knee
-    if not over.any():
-        return values.copy()  # the usual tick: every channel is inside its knee
-    squashed = knee + room * np.tanh((magnitude - knee) / room)
-    return np.where(over, np.sign(values) * squashed, values)
+    return SoftSaturation(bounds)(values)
+
+
+class SoftSaturation:
+    """``soft_saturate`` for fixed bounds, the knee and the room above it computed once."""
+
+    def __init__(self, bounds: np.ndarray) -> None:
+        self._knee = _KNEE_SHARE * bounds
+        self._room = bounds - self._knee
+
+    def __call__(self, values: np.ndarray) -> np.ndarray:
+        knee, room = self._knee, self._room
+        magnitude = np.abs(values)
+        over = magnitude > knee
+        if not over.any():
+            return values.copy()  # the usual tick: every channel is inside its knee
+        squashed = knee + room * np.tanh((magnitude - knee) / room)
+        return np.where(over, np.sign(values) * squashed, values)
 
 
 class SpeedCap:

@@ -109,7 +109,8 @@ class OctaveNoise:
         g1 = self._flat_table[1:].take(flat)  # the next lattice point's gradient
         u = x - cell
         fade = quintic_fade(u)
-        values = 2.0 * (g0 * u + fade * (g1 * (u - 1.0) - g0 * u))
+        g0u = g0 * u  # the same product the formula uses twice
+        values = 2.0 * (g0u + fade * (g1 * (u - 1.0) - g0u))
         total = weights.sum(axis=1)
         if (total > 0.0).all():  # the usual case; a channel with no weight at all is silent
             return (values * weights).sum(axis=1) / total

@@ -181,7 +181,10 @@ class WholeBodyIK:
             hessian, gradient, diagonal = linear_model
             # The candidate is the clipped point itself: q + (clip(...) - q) can land an ulp
             # outside the box, and the limits are hard.
-            candidate = np.clip(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low, high)
+            # (np.minimum/np.maximum: np.clip's result, without its Python-level wrapper.)
+            candidate = np.minimum(
+                np.maximum(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low), high
+            )
             step = candidate - q
             iterations += 1
             candidate_frames = self._kin.update(candidate)
@@ -243,7 +246,9 @@ class WholeBodyIK:
         los = errors.line_of_sight
         if layout.gaze:
             gaze_rows = rows[-3:]
-            gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
+            gaze_rows -= los[:, None] * (
+                los @ gaze_rows
+            )  # np.outer's product: the roll about the line of sight is free
         weighted = rows * layout.row_weights[:, None]
         settings = self.settings
         target = (

@@ -163,12 +163,12 @@ class TaskErrors:
         in_trunk = rot_ts @ tick.points_and_directions
         n = len(layout.pos_rows)
         self.position = in_trunk[:, :n].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
-        error_rots = (rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)
-        rotation = np.empty((len(layout.rot_rows), 3))
+        error_rots = ((rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)).reshape(-1, 9)
+        rotation = np.empty((len(error_rots), 3))
         quat = np.empty(4)
-        for i in range(len(rotation)):
-            mujoco.mju_mat2Quat(quat, error_rots[i].reshape(9))
-            mujoco.mju_quat2Vel(rotation[i], quat, 1.0)
+        for matrix, vector in zip(error_rots, rotation):  # iterating makes the row views in C
+            mujoco.mju_mat2Quat(quat, matrix)
+            mujoco.mju_quat2Vel(vector, quat, 1.0)
         self.rotation = rotation
         self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
         if layout.gaze:
