@@ -9,6 +9,7 @@ support foot lands exactly on its anchor. The support foot therefore cannot drif
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
@@ -22,9 +23,9 @@ EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_ha
 FOOT_OF_SIDE: dict[Side, str] = {Side.LEFT: "left_foot", Side.RIGHT: "right_foot"}
 
 
-@dataclass(frozen=True)
-class TrunkFrames:
-    """Effector frames relative to the trunk, in EFFECTOR_NAMES order."""
+class TrunkFrames(NamedTuple):
+    """Effector frames relative to the trunk, in EFFECTOR_NAMES order (a tuple: made on every
+    forward kinematics, cheaper than a frozen dataclass)."""
 
     pos_m: np.ndarray  # (6, 3)
     rot: np.ndarray  # (6, 3, 3)

@@ -44,6 +44,31 @@ class IKResult:
     # (3,) the robot's centre of mass at q_rad in the support foot's frame (place it on any anchor)
     com_in_support_m: np.ndarray
 
+    @classmethod
+    def trusted(
+        cls,
+        q_rad: np.ndarray,
+        support: Side,
+        residuals: dict[str, EffectorResidual],
+        joints_at_limit: tuple[str, ...],
+        iterations: int,
+        achieved: dict[str, Pose],
+        com_in_support_m: np.ndarray,
+    ) -> IKResult:
+        """The solver's own result, every field already what it should be: straight into the
+        instance, without the frozen dataclass's seven object.__setattr__ calls (every tick)."""
+        result = object.__new__(cls)
+        result.__dict__.update(
+            q_rad=q_rad,
+            support=support,
+            residuals=residuals,
+            joints_at_limit=joints_at_limit,
+            iterations=iterations,
+            achieved=achieved,
+            com_in_support_m=com_in_support_m,
+        )
+        return result
+
     @property
     def all_within_tolerance(self) -> bool:
         return all(r.within_tolerance for r in self.residuals.values())

@@ -229,7 +229,7 @@ class WholeBodyIK:
                 ratio = max(ratio, now / was)
         if before.gaze_norm > floor_o:
             ratio = max(ratio, after.gaze_norm / before.gaze_norm)
-        return bool(np.all(ratio * np.abs(step) <= self._settled_step_rad))
+        return bool((ratio * np.abs(step) <= self._settled_step_rad).all())  # the method: np.all's wrapper costs more
 
     def _stance_cost(self, q: np.ndarray) -> float:
         offset = q - self._stance
@@ -279,9 +279,9 @@ class WholeBodyIK:
         clamp_p = self.settings.max_position_error_per_iteration_m
         clamp_o = self.settings.max_orientation_error_per_iteration_rad
         # A hand the robot lacks has no task, so no error.
-        names = layout.pos_names
-        left = errors.position_norm[names.index("left_hand")] if "left_hand" in names else 0.0
-        right = errors.position_norm[names.index("right_hand")] if "right_hand" in names else 0.0
+        norms = errors.position_norm
+        left = norms[layout.left_hand_task] if layout.left_hand_task is not None else 0.0
+        right = norms[layout.right_hand_task] if layout.right_hand_task is not None else 0.0
         return (
             min(left, clamp_p) * self._hand_curvature[0]
             + min(right, clamp_p) * self._hand_curvature[1]
@@ -395,7 +395,7 @@ class WholeBodyIK:
         self._world = world
         self._frames = frames
         names = self.robot.joint_names
-        return IKResult(
+        return IKResult.trusted(
             q_rad=q_out,
             support=self._support,
             residuals=residuals,

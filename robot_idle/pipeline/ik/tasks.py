@@ -50,6 +50,8 @@ class TaskLayout:
     rot_weights_sq: tuple[float, ...]
     gaze_weight_sq: float
     gaze: bool  # a head to aim
+    left_hand_task: int | None  # index of each hand's position task in pos_names (None: no such hand)
+    right_hand_task: int | None
 
     @classmethod
     def build(
@@ -102,6 +104,8 @@ class TaskLayout:
             tuple(w * w for w in rot_weights),
             gaze_weight * gaze_weight if gaze else 0.0,
             gaze,
+            pos_names.index("left_hand") if "left_hand" in pos_names else None,
+            pos_names.index("right_hand") if "right_hand" in pos_names else None,
         )
 
 
@@ -117,14 +121,17 @@ class TickTargets:
             "left_hand": targets.left_hand_m,
             "right_hand": targets.right_hand_m,
         }
-        offsets = (
-            np.array([targets.swing_foot.pos_m] + [position_of[name] for name in layout.pos_names[1:]]) - anchor.pos_m
-        )
-        if float(np.abs(offsets).max()) > FARTHEST_TARGET_M:
-            scale = np.abs(offsets).max(axis=1)
+        # Plain floats for the few 3-vectors (the same subtractions numpy would make).
+        ax, ay, az = anchor.pos_m.tolist()
+        points = [targets.swing_foot.pos_m.tolist()] + [position_of[name].tolist() for name in layout.pos_names[1:]]
+        offsets = [[x - ax, y - ay, z - az] for x, y, z in points]
+        if max(max(abs(x), abs(y), abs(z)) for x, y, z in offsets) > FARTHEST_TARGET_M:
+            far_off = np.array(offsets)
+            scale = np.abs(far_off).max(axis=1)
             far = scale > FARTHEST_TARGET_M
-            unit = offsets[far] / scale[far, None]
-            offsets[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
+            unit = far_off[far] / scale[far, None]
+            far_off[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
+            offsets = far_off.tolist()
         gx, gy, gz = targets.gaze_dir.tolist()
         big = max(abs(gx), abs(gy), abs(gz))  # non-zero: checked; scaled first so squares cannot overflow
         gx, gy, gz = gx / big, gy / big, gz / big
@@ -132,12 +139,8 @@ class TickTargets:
         # Columns: the position targets (one per position task); then the gaze direction and the
         # world's up; all in the support frame. One matrix so that each iteration moves them to
         # the trunk frame at once.
-        n = len(layout.pos_names)
-        world = np.empty((3, n + 2))
-        world[:, :n] = offsets.T
-        world[:, n] = (gx / norm, gy / norm, gz / norm)
-        world[:, n + 1] = (0.0, 0.0, 1.0)
-        self.points_and_directions = rot_sw @ world
+        columns = offsets + [[gx / norm, gy / norm, gz / norm], [0.0, 0.0, 1.0]]
+        self.points_and_directions = rot_sw @ np.array(columns).T
         rotations = [targets.swing_foot.rot, targets.pelvis.rot]
         # The layout was chosen for these targets (the solver keys it on which hand rotations are given).
         if layout.left_rot:

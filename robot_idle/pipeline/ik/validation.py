@@ -41,6 +41,25 @@ def check_targets(targets: IKTargets, foot_names: dict[Side, str]) -> None:
     """Raise TargetError naming the first unusable target; return silently when all are usable."""
     if not isinstance(targets.support, Side):
         raise TargetError(f"IK targets support must be Side.LEFT or Side.RIGHT, got {targets.support!r}")
+    # Every tick: all the numbers at once; only a target that fails is checked field by field,
+    # in the order below, for the message.
+    gaze = targets.gaze_dir.tolist()
+    numbers = (
+        targets.swing_foot.pos_m.tolist()
+        + targets.pelvis.pos_m.tolist()
+        + targets.left_hand_m.tolist()
+        + targets.right_hand_m.tolist()
+        + gaze
+    )
+    if (
+        all(map(math.isfinite, numbers))
+        and any(gaze)
+        and is_rotation(targets.swing_foot.rot)
+        and is_rotation(targets.pelvis.rot)
+        and (targets.left_hand_rot is None or is_rotation(targets.left_hand_rot))
+        and (targets.right_hand_rot is None or is_rotation(targets.right_hand_rot))
+    ):
+        return
     swing = f"swing_foot ({foot_names[targets.support.other]})"
     check_finite(f"{swing} pos_m", targets.swing_foot.pos_m)
     check_rotation(f"{swing} rot", targets.swing_foot.rot)
