@@ -47,25 +47,18 @@ MIN_BLEND_S = 0.25
 _MASK64 = (1 << 64) - 1
 _FOOT = np.array([name.startswith("free_foot") for name in CHANNEL_NAMES])
 
-_I_HEAD_PITCH = LAYOUT.index("posture.head_pitch_rad")
-
-
-def _slice_if_contiguous(indices: np.ndarray) -> np.ndarray | slice:
-    """A run of consecutive slots as a slice: the same values as indexing by the array, a view
-    instead of a gather (every use below makes a new array from it, so the view is never written)."""
-    first = int(indices[0])
-    if np.array_equal(indices, np.arange(first, first + len(indices))):
-        return slice(first, first + len(indices))
-    return indices
-
-
-_I_PELVIS = _slice_if_contiguous(LAYOUT.indices(*(f"posture.pelvis_xyz_m[{i}]" for i in range(3))))
-_I_TRUNK = _slice_if_contiguous(LAYOUT.indices(*(f"posture.trunk_rpy_rad[{i}]" for i in range(3))))
-_I_HANDS = _slice_if_contiguous(LAYOUT.indices(*(f"posture.hands_xyz_m[{i}]" for i in range(3))))
-_I_BREATH_LIFT = LAYOUT.index("breathing.pelvis_lift_m")
-_I_BREATH_PITCH = LAYOUT.index("breathing.trunk_pitch_rad")
-_I_BREATH_HANDS = LAYOUT.index("breathing.hand_lift_m")
-_MIRROR_Y = np.array([1.0, -1.0, 1.0])
+# The mood slots a sample reads, taken at once: pelvis xyz, trunk rpy, hands xyz, then the
+# breathing amplitudes and the head pitch (their positions in this list: _P_*).
+_I_POSTURE = LAYOUT.indices(
+    *(f"posture.pelvis_xyz_m[{i}]" for i in range(3)),
+    *(f"posture.trunk_rpy_rad[{i}]" for i in range(3)),
+    *(f"posture.hands_xyz_m[{i}]" for i in range(3)),
+    "breathing.pelvis_lift_m",
+    "breathing.trunk_pitch_rad",
+    "breathing.hand_lift_m",
+    "posture.head_pitch_rad",
+)
+_P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
 _PART_SLOTS = {part: LAYOUT.part_slots(part) for part in BODY_PARTS}
 
 
@@ -220,23 +213,33 @@ class Gestures:
             self._pending_blend_s = None
         p = blend.value(t_s)
         glance, breath, stance, hands, foot = self._advance_parts(t_s, blend, free_foot)
-        sway = self._sway.sample(t_s, blend, p)
-
-        trunk = p[_I_TRUNK] + sway.trunk_rpy_rad + stance.trunk_rpy_rad
-        trunk[1] += breath * p[_I_BREATH_PITCH]
-        trunk[2] += glance.trunk_yaw_rad
-        pelvis = p[_I_PELVIS] + sway.pelvis_m
-        pelvis[1] += stance.pelvis_y_m
-        pelvis[2] += breath * p[_I_BREATH_LIFT]
-        gaze_yaw = glance.gaze_yaw_rad + sway.gaze_drift_rad[0]
-        gaze_pitch = p[_I_HEAD_PITCH] + glance.gaze_pitch_rad + sway.gaze_drift_rad[1]
-        lift = np.array([0.0, 0.0, breath * p[_I_BREATH_HANDS]])
-        left = within_reach(p[_I_HANDS] + hands.left_m + sway.left_hand_m + lift, self._left_arm, self._left_reach)
-        right = within_reach(
-            (p[_I_HANDS] + hands.right_m + sway.right_hand_m + lift) * _MIRROR_Y, self._right_arm, self._right_reach
-        )
-
-        raw = np.concatenate(([gaze_yaw - trunk[2], gaze_pitch - trunk[1]], pelvis, trunk, left, right, foot))
+        # The few channels in plain floats, each summed in the same order as the array version
+        # did (the same results; numpy's per-call cost dominates at three elements).
+        sway = self._sway.sample_values(t_s, blend, p).tolist()  # pelvis 3, trunk 3, hands 3 + 3, gaze drift 2
+        posture = p.take(_I_POSTURE).tolist()
+        trunk_x, trunk_y, trunk_z = posture[3:6]
+        stance_x, stance_y, stance_z = stance.trunk_rpy_rad.tolist()
+        trunk = [
+            trunk_x + sway[3] + stance_x,
+            trunk_y + sway[4] + stance_y + breath * posture[_P_BREATH_PITCH],
+            trunk_z + sway[5] + stance_z + glance.trunk_yaw_rad,
+        ]
+        pelvis = [
+            posture[0] + sway[0],
+            posture[1] + sway[1] + stance.pelvis_y_m,
+            posture[2] + sway[2] + breath * posture[_P_BREATH_LIFT],
+        ]
+        gaze_yaw = glance.gaze_yaw_rad + sway[12]
+        gaze_pitch = posture[_P_HEAD_PITCH] + glance.gaze_pitch_rad + sway[13]
+        hx, hy, hz = posture[6:9]
+        lift = breath * posture[_P_BREATH_HANDS]
+        (lx, ly, lz), (rx, ry, rz) = hands.left_m.tolist(), hands.right_m.tolist()
+        # "+ 0.0": the breathing lift's zero x and y, added as before (it turns -0.0 into 0.0).
+        left_raw = [hx + lx + sway[6] + 0.0, hy + ly + sway[7] + 0.0, hz + lz + sway[8] + lift]
+        right_raw = [hx + rx + sway[9] + 0.0, -(hy + ry + sway[10] + 0.0), hz + rz + sway[11] + lift]
+        left = within_reach(np.array(left_raw), self._left_arm, self._left_reach).tolist()
+        right = within_reach(np.array(right_raw), self._right_arm, self._right_reach).tolist()
+        raw = np.array([gaze_yaw - trunk[2], gaze_pitch - trunk[1], *pelvis, *trunk, *left, *right, *foot.tolist()])
         presence = smootherstep((t_s - self._t_first_s) / self._fade_in_s)
         values = self._saturate(raw * presence)
         if not free_foot:

@@ -97,11 +97,12 @@ class OctaveNoise:
 
     def sample(self, phase: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Noise of every channel; ``phase`` (C,) in cycles, ``weights`` (C, K) >= 0."""
-        x = np.asarray(phase, dtype=np.float64)[:, None] * self._scales[None, :] + self._offsets
+        x = np.asarray(phase, dtype=np.float64)[:, None] * self._scales + self._offsets
         cell = np.floor(x)
         offset = cell.astype(np.int64) - self._base
-        # Negative offsets wrap to huge unsigned ones: one comparison finds both ends of the block.
-        if (offset.view(np.uint64) >= _BLOCK).any():
+        # Negative offsets wrap to huge unsigned ones: one comparison finds both ends of the block
+        # (count_nonzero: a reduction without the .any() wrapper's cost).
+        if np.count_nonzero(offset.view(np.uint64) >= _BLOCK):
             self._refill((offset < 0) | (offset >= _BLOCK), cell)
             offset = cell.astype(np.int64) - self._base
         flat = self._row_start + offset
@@ -112,7 +113,7 @@ class OctaveNoise:
         g0u = g0 * u  # the same product the formula uses twice
         values = 2.0 * (g0u + fade * (g1 * (u - 1.0) - g0u))
         total = weights.sum(axis=1)
-        if (total > 0.0).all():  # the usual case; a channel with no weight at all is silent
+        if np.count_nonzero(total > 0.0) == len(total):  # the usual case; a channel with no weight at all is silent
             return (values * weights).sum(axis=1) / total
         safe_total = np.where(total > 0.0, total, 1.0)
         return np.where(total > 0.0, (values * weights).sum(axis=1) / safe_total, 0.0)

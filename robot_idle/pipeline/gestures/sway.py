@@ -56,6 +56,10 @@ class Sway:
         self._noise = OctaveNoise(seed, len(_CHANNELS), MAX_OCTAVES)
 
     def sample(self, t_s: float, blend: ParamBlend, p: np.ndarray) -> SwaySample:
-        phase = blend.integral(t_s)[_I_FREQUENCY]
-        values = p[_I_AMPLITUDE] * self._noise.sample(phase, p[_I_OCTAVES])
+        values = self.sample_values(t_s, blend, p)
         return SwaySample(values[0:3], values[3:6], values[6:9], values[9:12], values[12:14])
+
+    def sample_values(self, t_s: float, blend: ParamBlend, p: np.ndarray) -> np.ndarray:
+        """The 14 channels in one array, in SwaySample's order (the mixer reads them as floats)."""
+        phase = blend.integral(t_s)[_I_FREQUENCY]
+        return p[_I_AMPLITUDE] * self._noise.sample(phase, p[_I_OCTAVES])
