@@ -19,6 +19,8 @@ from ik_support import ROBOTS
 from robot_idle.geometry.rotations import rotation_log
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
+from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.pipeline.ik.tasks import TaskLayout
 from robot_idle.robot.model import RobotModel
 
 STEP_RAD = 1e-6
@@ -94,3 +96,20 @@ def test_the_comparison_sees_a_wrong_jacobian(robot: RobotModel) -> None:
     wrong = kin.relative_jacobians(Side.RIGHT).copy()
     numeric = _numeric_jacobians(kin, q, Side.LEFT)
     assert np.abs(wrong - numeric).max() > 1e-2
+
+
+@pytest.mark.parametrize("support", list(Side))
+@pytest.mark.parametrize("hand_rotations", [False, True])
+def test_task_jacobian_is_the_full_jacobians_rows(robot: RobotModel, support: Side, hand_rotations: bool) -> None:
+    # The solver asks only for its tasks' rows (computing only the parts they use); they must be
+    # exactly those rows of the full relative Jacobians, whatever was computed for another layout before.
+    kin = TrunkKinematics(robot)
+    other = TaskLayout.build(support.other, True, True, IKSettings(), robot.present_effectors)
+    layout = TaskLayout.build(support, hand_rotations, hand_rotations, IKSettings(), robot.present_effectors)
+    for q in _configurations(robot, 3):
+        kin.update(q)
+        kin.task_jacobian(support.other, other.linear_frames, other.angular_frames, other.jacobian_rows)
+        rows = kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
+        full = kin.relative_jacobians(support).reshape(-1, q.size)[layout.jacobian_rows]
+        np.testing.assert_array_equal(rows, full)
+        assert np.abs(rows).max() > 1e-3  # the comparison is not of zeros

@@ -64,11 +64,13 @@ class SafetyFilter:
         return self._last.copy()
 
     def filter(self, q_rad: np.ndarray, dt_s: float) -> SafetyResult:
-        last = self.last_rad
+        last = self._last
+        if last is None:
+            raise BackendError("safety filter used before reset(q) gave it the robot's present position")
         q = np.asarray(q_rad, dtype=float)
-        if q.shape != last.shape or not np.all(np.isfinite(q)):
+        if q.shape != last.shape or not np.isfinite(q).all():
             self.non_finite_events += 1
-            return SafetyResult(last, 0, 0, True)
+            return SafetyResult(last.copy(), 0, 0, True)
         # np.minimum/np.maximum: same result as np.clip, several times cheaper on 20 joints.
         clamped = np.minimum(np.maximum(q, self.lower_rad), self.upper_rad)
         n_limit = int(np.count_nonzero(clamped != q))

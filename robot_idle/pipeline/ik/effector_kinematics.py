@@ -218,6 +218,35 @@ class TrunkKinematics:
         support_jac[:, 3:] = frame_jac[support_row, 3:]
         return (frame_jac - support_jac)[:, :, self._dof_adr]
 
+    def task_jacobian(
+        self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...], rows: np.ndarray
+    ) -> np.ndarray:
+        """Rows ``rows`` of ``relative_jacobians(support).reshape(-1, n)``, the same numbers,
+        computing only what they use: frame e's linear part where ``linear[e]``, its angular
+        part where ``angular[e]`` (the IK's tasks leave out the support foot, the head's
+        position and the orientation of a hand without a rotation target)."""
+        model, data = self._model, self._data
+        mujoco.mj_comPos(model, data)  # MuJoCo's Jacobians read cdof and subtree_com
+        frame_jac = self._jac_buffer
+        support_jac = self._support_point_buffer
+        support_body = self._foot_body[support]
+        support_row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
+        positions = self._pos
+        calls = self._jac_calls
+        jac, frame_id = calls[support_row]
+        jac(model, data, None, frame_jac[support_row, 3:], frame_id)  # the support foot's rotation only
+        for row, (jac, frame_id) in enumerate(calls):
+            if row == support_row:
+                continue
+            if linear[row]:
+                jac(model, data, frame_jac[row, :3], frame_jac[row, 3:] if angular[row] else None, frame_id)
+                mujoco.mj_jac(model, data, support_jac[row, :3], None, positions[row], support_body)
+            elif angular[row]:
+                jac(model, data, None, frame_jac[row, 3:], frame_id)
+        support_jac[:, 3:] = frame_jac[support_row, 3:]
+        # Parts left uncomputed hold stale numbers: they are in no row asked for.
+        return (frame_jac - support_jac).reshape(-1, frame_jac.shape[2])[rows[:, None], self._dof_adr]
+
     def trunk_placement(self, frames: TrunkFrames, support: Side, anchor: Pose) -> tuple[np.ndarray, np.ndarray]:
         """World rotation and position of the trunk that put the support foot on ``anchor``."""
         row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])

@@ -240,16 +240,14 @@ class WholeBodyIK:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
-        relative = self._kin.relative_jacobians(support)
-        n = relative.shape[2]
-        rows = relative.reshape(-1, n)[layout.jacobian_rows]
+        rows = self._kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
+        n = rows.shape[1]
         los = errors.line_of_sight
         if layout.gaze:
+            # The roll about the line of sight is free (np.outer's product, without its wrapper).
             gaze_rows = rows[-3:]
-            gaze_rows -= los[:, None] * (
-                los @ gaze_rows
-            )  # np.outer's product: the roll about the line of sight is free
-        weighted = rows * layout.row_weights[:, None]
+            gaze_rows -= los[:, None] * (los @ gaze_rows)
+        weighted = rows * layout.row_weight_column
         settings = self.settings
         target = (
             errors.clamped(

@@ -52,6 +52,9 @@ class TaskLayout:
     gaze: bool  # a head to aim
     left_hand_task: int | None  # index of each hand's position task in pos_names (None: no such hand)
     right_hand_task: int | None
+    linear_frames: tuple[bool, ...]  # per frame row: are its linear / angular Jacobian rows used
+    angular_frames: tuple[bool, ...]
+    row_weight_column: np.ndarray  # row_weights as a column, to scale the Jacobian's rows
 
     @classmethod
     def build(
@@ -106,6 +109,9 @@ class TaskLayout:
             gaze,
             pos_names.index("left_hand") if "left_hand" in pos_names else None,
             pos_names.index("right_hand") if "right_hand" in pos_names else None,
+            tuple(row in pos_rows for row in range(len(EFFECTOR_NAMES))),
+            tuple(row in rot_rows or (gaze and row == HEAD_ROW) for row in range(len(EFFECTOR_NAMES))),
+            row_weights[:, None],
         )
 
 
