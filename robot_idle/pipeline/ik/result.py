@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -10,8 +11,7 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 
 
-@dataclass(frozen=True, slots=True)
-class EffectorResidual:
+class EffectorResidual(NamedTuple):
     """How far one effector ended from its target after this tick's solve.
 
     ``reachable`` is False when the effector is outside tolerance and either its target lies
@@ -20,6 +20,8 @@ class EffectorResidual:
     iterations no longer brought it closer. ``saturated`` is
     True when a joint that moves the effector sits at a joint limit or had its step cut by
     the servo speed cap this tick (it lags; given time it may still get there).
+
+    A named tuple: six are made every tick, at about half a frozen dataclass's cost.
     """
 
     position_error_m: float  # 0 for the head (it has a gaze target only)

@@ -294,7 +294,7 @@ class WholeBodyIK:
         out = [False] * len(EFFECTOR_NAMES)
         targets = frames.pos_m[layout.pos_rows] + errors.position  # trunk frame
         distances = np.sqrt(((targets - reach.limb_center[layout.pos_rows]) ** 2).sum(axis=1))
-        for row, distance in zip(layout.pos_rows.tolist(), distances.tolist()):
+        for row, distance in zip(layout.pos_row_list, distances.tolist()):
             out[row] = distance > reach.limb_radius[row]
         support = layout.support
         if support in reach.pelvis_center:
@@ -352,10 +352,10 @@ class WholeBodyIK:
         angle = [0.0] * len(EFFECTOR_NAMES)
         progress_p = [0.0] * len(EFFECTOR_NAMES)
         progress_o = [0.0] * len(EFFECTOR_NAMES)
-        for row, now, before in zip(layout.pos_rows.tolist(), errors.position_norm, first.position_norm):
+        for row, now, before in zip(layout.pos_row_list, errors.position_norm, first.position_norm):
             position[row] = now
             progress_p[row] = before - now
-        for row, now, before in zip(layout.rot_rows.tolist(), errors.rotation_norm, first.rotation_norm):
+        for row, now, before in zip(layout.rot_row_list, errors.rotation_norm, first.rotation_norm):
             angle[row] = now
             progress_o[row] = before - now
         angle[HEAD_ROW] = errors.gaze_norm

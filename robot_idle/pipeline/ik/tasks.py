@@ -55,6 +55,8 @@ class TaskLayout:
     linear_frames: tuple[bool, ...]  # per frame row: are its linear / angular Jacobian rows used
     angular_frames: tuple[bool, ...]
     row_weight_column: np.ndarray  # row_weights as a column, to scale the Jacobian's rows
+    pos_row_list: tuple[int, ...]  # pos_rows and rot_rows as plain ints
+    rot_row_list: tuple[int, ...]
 
     @classmethod
     def build(
@@ -112,6 +114,8 @@ class TaskLayout:
             tuple(row in pos_rows for row in range(len(EFFECTOR_NAMES))),
             tuple(row in rot_rows or (gaze and row == HEAD_ROW) for row in range(len(EFFECTOR_NAMES))),
             row_weights[:, None],
+            tuple(pos_rows.tolist()),
+            tuple(rot_rows.tolist()),
         )
 
 
