@@ -12,8 +12,10 @@ hold of the stance: the loop, the simulator, the safety filter, no stack). Physi
 is mj_step timed alone (CPU time) on the same composed model, standing, for one 10 ms
 control period (5 steps of 2 ms on the default robot). The ratio of the two is the figure
 the goal is set on (<= 1, aim 0.5). Also printed: the marginal real-time factor of the
-alive simulation (simulated seconds per CPU second, start-up excluded) and its wall-clock
-real-time factor, and the per-stage wall-time medians of the long alive run.
+alive simulation (simulated seconds per CPU second, start-up excluded), the same for the
+``hold`` runs (the simulator, its ground-truth monitor and the loop without the stack), the
+alive run's wall-clock real-time factor, and the per-stage wall-time medians of the long
+alive run.
 
 With ``--compare DIR`` the same runs are made, interleaved, with the package from DIR (a
 checkout of another commit, e.g. a `git worktree`), so both see the same host load; medians
@@ -96,6 +98,7 @@ def one_repeat(code_dir: Path | None, robot: str, long_s: float, short_s: float)
         "alive_cpu_us_per_tick": alive_cpu / ticks * 1e6,
         "hold_cpu_us_per_tick": hold_cpu / ticks * 1e6,
         "rtf_cpu": (long_s - short_s) / alive_cpu,
+        "rtf_hold_cpu": (long_s - short_s) / hold_cpu,
         "rtf_wall": a_long["rtf_wall"],
         "fell": a_long["fell"] or a_short["fell"],
         "stage_p50_us": a_long["stage_p50_us"],
@@ -151,6 +154,7 @@ def main() -> None:
         ("alive process CPU us per tick", "alive_cpu_us_per_tick", "{:.1f}"),
         ("hold process CPU us per tick", "hold_cpu_us_per_tick", "{:.1f}"),
         ("real-time factor (CPU, marginal)", "rtf_cpu", "{:.1f}"),
+        ("  simulator + loop alone (hold, CPU)", "rtf_hold_cpu", "{:.1f}"),
         ("real-time factor (wall, long run)", "rtf_wall", "{:.1f}"),
         ("tick p50 us (wall, long run)", "tick_p50_us", "{:.1f}"),
     )

@@ -15,7 +15,7 @@ from robot_idle.pipeline.ik.targets import IKTargets
 
 def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
     """Rotation from roll (x), pitch (y), yaw (z), applied yaw * pitch * roll."""
-    r, p, y = np.asarray(rpy_rad, dtype=float).tolist()
+    r, p, y = (rpy_rad if isinstance(rpy_rad, np.ndarray) else np.asarray(rpy_rad, dtype=float)).tolist()
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     return np.array(
         [

@@ -12,6 +12,7 @@ bounded, and leaks away when the gap closes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -61,7 +62,8 @@ class CoMFeedback:
         gap = desired_xy - achieved[:2]
         corr = self._correction
         corr[:2] += s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
-        norm = float(np.linalg.norm(corr[:2]))
+        horizontal = corr[:2]
+        norm = math.sqrt(float(horizontal.dot(horizontal)))  # np.linalg.norm's arithmetic, without its wrapper
         if norm > s.max_correction_m:
             corr[:2] *= s.max_correction_m / norm
         pelvis_err = result.residuals["pelvis"].position_error_m if "pelvis" in result.residuals else 0.0
