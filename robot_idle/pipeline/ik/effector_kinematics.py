@@ -8,6 +8,7 @@ support foot lands exactly on its anchor. The support foot therefore cannot drif
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -46,6 +47,37 @@ class ReachSpheres:
     limb_radius: np.ndarray
     pelvis_center: dict[Side, np.ndarray]
     pelvis_radius: dict[Side, float]
+
+
+class WorldPoses(Mapping[str, Pose]):
+    """The effector frames' world poses, keyed by EFFECTOR_NAMES: the arrays at once, the Pose
+    objects only when someone reads them (the loop does not; tests and tools do)."""
+
+    __slots__ = ("_poses", "positions", "rotations")
+
+    def __init__(self, rotations: np.ndarray, positions: np.ndarray) -> None:
+        rotations.setflags(write=False)  # the Poses are views of these
+        positions.setflags(write=False)
+        self.rotations = rotations  # (6, 3, 3)
+        self.positions = positions  # (6, 3)
+        self._poses: dict[str, Pose] | None = None
+
+    def _all(self) -> dict[str, Pose]:
+        if self._poses is None:
+            # Iterating the arrays makes the row views in C, cheaper than indexing each one.
+            self._poses = {
+                name: Pose._trusted(p, r) for name, p, r in zip(EFFECTOR_NAMES, self.positions, self.rotations)
+            }
+        return self._poses
+
+    def __getitem__(self, name: str) -> Pose:
+        return self._all()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(EFFECTOR_NAMES)
+
+    def __len__(self) -> int:
+        return len(EFFECTOR_NAMES)
 
 
 class TrunkKinematics:
@@ -254,13 +286,8 @@ class TrunkKinematics:
         pos_wt = anchor.pos_m - rot_wt @ frames.pos_m[row]
         return rot_wt, pos_wt
 
-    def world_poses(self, frames: TrunkFrames, rot_wt: np.ndarray, pos_wt: np.ndarray) -> dict[str, Pose]:
-        rots = rot_wt @ frames.rot
-        positions = frames.pos_m @ rot_wt.T + pos_wt
-        rots.setflags(write=False)  # the Poses below are views of these
-        positions.setflags(write=False)
-        # Iterating the arrays makes the row views in C, cheaper than indexing each one.
-        return {name: Pose._trusted(p, r) for name, p, r in zip(EFFECTOR_NAMES, positions, rots)}
+    def world_poses(self, frames: TrunkFrames, rot_wt: np.ndarray, pos_wt: np.ndarray) -> WorldPoses:
+        return WorldPoses(rot_wt @ frames.rot, frames.pos_m @ rot_wt.T + pos_wt)
 
     def default_trunk_placement(self) -> tuple[np.ndarray, np.ndarray]:
         """The trunk's world pose in the MJCF (its free joint's qpos0)."""

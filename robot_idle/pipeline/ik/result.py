@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -42,7 +43,7 @@ class IKResult:
     ]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
     joints_at_limit: tuple[str, ...]
     iterations: int
-    achieved: dict[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
+    achieved: Mapping[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
     # (3,) the robot's centre of mass at q_rad in the support foot's frame (place it on any anchor)
     com_in_support_m: np.ndarray
 
@@ -54,7 +55,7 @@ class IKResult:
         residuals: dict[str, EffectorResidual],
         joints_at_limit: tuple[str, ...],
         iterations: int,
-        achieved: dict[str, Pose],
+        achieved: Mapping[str, Pose],
         com_in_support_m: np.ndarray,
     ) -> IKResult:
         """The solver's own result, every field already what it should be: straight into the

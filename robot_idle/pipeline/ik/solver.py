@@ -361,10 +361,9 @@ class WholeBodyIK:
         angle[HEAD_ROW] = errors.gaze_norm
         progress_o[HEAD_ROW] = first.gaze_norm - errors.gaze_norm
         # The support foot's residual: how far it is from its anchor (zero up to round-off).
-        support_pose = world[EFFECTOR_NAMES[support_row]]
-        dx, dy, dz = (support_pose.pos_m - self._anchor.pos_m).tolist()
+        dx, dy, dz = (world.positions[support_row] - self._anchor.pos_m).tolist()
         position[support_row] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        cos = 0.5 * (float(np.einsum("ij,ij->", support_pose.rot, self._anchor.rot)) - 1.0)
+        cos = 0.5 * (float(np.einsum("ij,ij->", world.rotations[support_row], self._anchor.rot)) - 1.0)
         angle[support_row] = math.acos(max(-1.0, min(1.0, cos)))
 
         within = [p <= tol_p and a <= tol_o for p, a in zip(position, angle)]
