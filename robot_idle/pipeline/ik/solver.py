@@ -84,6 +84,8 @@ class WholeBodyIK:
         self._marquardt = MARQUARDT_MIN
         self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
         n = robot.n_joints
+        self._hessian = np.zeros((n, n))
+        self._hessian_diagonal = self._hessian.reshape(-1)[:: n + 1]  # a strided view of the diagonal
         self._qp = daqp.Model()
         self._qp_ready = False
         self._no_constraints = np.zeros((0, n))
@@ -241,7 +243,6 @@ class WholeBodyIK:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
         rows = self._kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
-        n = rows.shape[1]
         los = errors.line_of_sight
         if layout.gaze:
             # The roll about the line of sight is free (np.outer's product, without its wrapper).
@@ -255,10 +256,11 @@ class WholeBodyIK:
             )
             * layout.row_weights
         )
-        hessian = weighted.T @ weighted
-        diagonal = hessian.diagonal().copy()
-        # The diagonal as a strided view of the (contiguous) matrix: the same sums as .flat, cheaper.
-        hessian.reshape(-1)[:: n + 1] += self._regularisation + self._curvature_bound(errors, layout)
+        # Into the solver's own buffer, whose diagonal is a view made once: the same products and
+        # sums as a fresh matrix (the model lives until the next linearisation replaces it).
+        hessian = np.matmul(weighted.T, weighted, out=self._hessian)
+        diagonal = self._hessian_diagonal.copy()
+        self._hessian_diagonal += self._regularisation + self._curvature_bound(errors, layout)
         gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
         return hessian, gradient, diagonal
 
