@@ -1,8 +1,9 @@
 """BodyState from what the robot senses: joint encoders and the IMU.
 
 The centre of mass comes from foot-anchored kinematics (the support sole is where the
-plan put it; one forward-kinematics pass, estimate_kinematics.py); the trunk's tilt comes from the IMU where there is one. Their difference
-is the support foot tipping, which kinematics alone cannot see.
+plan put it; one forward-kinematics pass, estimate_kinematics.py); the trunk's tilt comes
+from the IMU where there is one. Their difference is the support foot tipping, which
+kinematics alone cannot see.
 """
 
 from __future__ import annotations
