@@ -2,7 +2,8 @@
 
 Gestures move arms, head and trunk; the IK may fall short of a target or hit a limit.
 Both move the centre of mass away from where the controller wants it. This stage
-computes the whole-body CoM of what the IK actually achieved, compares it with the
+takes the whole-body CoM of what the IK actually achieved (the IK's own kinematics at its
+solution: no second forward kinematics), compares it with the
 controller's desired CoM (plus the weight shift the gestures asked for on purpose), and
 integrates the horizontal gap into a pelvis correction for the next tick, so the CoM
 returns over the feet: the kinematic equivalent of an ankle torque. The correction is
@@ -11,6 +12,7 @@ bounded, and leaks away when the gap closes.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -19,8 +21,6 @@ import pydantic
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.ik.result import IKResult
-from robot_idle.robot.body_kinematics import AnchoredKinematics
-from robot_idle.robot.model import RobotModel
 
 
 class FeedbackSettings(StrictModel):
@@ -39,9 +39,8 @@ class FeedbackState:
 
 
 class CoMFeedback:
-    def __init__(self, robot: RobotModel, settings: FeedbackSettings | None = None) -> None:
+    def __init__(self, settings: FeedbackSettings | None = None) -> None:
         self.settings = settings or FeedbackSettings()
-        self._kin = AnchoredKinematics(robot)
         self._correction = np.zeros(3)
         self._share = 1.0  # the controller's com_feedback_share, as of the last update
         self.state = FeedbackState(np.zeros(3), np.zeros(2), 0.0)
@@ -58,8 +57,9 @@ class CoMFeedback:
         self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
     ) -> FeedbackState:
         s = self.settings
-        self._kin.solve(result.q_rad, out.support, out.support_pose)
-        achieved = self._kin.com_m()
+        # The support sole on the controller's pose, as for its desired CoM.
+        support = out.support_pose
+        achieved = support.pos_m + support.rot @ result.com_in_support_m
         desired_xy = out.com_desired_m[:2] + intended_shift_m[:2]
         gap = desired_xy - achieved[:2]
         corr = self._correction
@@ -67,7 +67,8 @@ class CoMFeedback:
         # correction fades out of use with the share and back in when it returns.
         self._share = min(max(out.com_feedback_share, 0.0), 1.0)
         corr[:2] += self._share * s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
-        norm = float(np.linalg.norm(corr[:2]))
+        horizontal = corr[:2]
+        norm = math.sqrt(float(horizontal.dot(horizontal)))  # np.linalg.norm's arithmetic, without its wrapper
         if norm > s.max_correction_m:
             corr[:2] *= s.max_correction_m / norm
         pelvis_err = result.residuals["pelvis"].position_error_m if "pelvis" in result.residuals else 0.0

@@ -8,25 +8,29 @@ support foot lands exactly on its anchor. The support foot therefore cannot drif
 
 from __future__ import annotations
 
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.robot.body_kinematics import mass_shares
 from robot_idle.robot.model import RobotModel
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
 FOOT_OF_SIDE: dict[Side, str] = {Side.LEFT: "left_foot", Side.RIGHT: "right_foot"}
 
 
-@dataclass(frozen=True)
-class TrunkFrames:
-    """Effector frames relative to the trunk, in EFFECTOR_NAMES order."""
+class TrunkFrames(NamedTuple):
+    """Effector frames relative to the trunk, in EFFECTOR_NAMES order (a tuple: made on every
+    forward kinematics, cheaper than a frozen dataclass)."""
 
     pos_m: np.ndarray  # (6, 3)
     rot: np.ndarray  # (6, 3, 3)
+    com_m: np.ndarray  # (3,) the whole robot's centre of mass
 
 
 @dataclass(frozen=True)
@@ -43,6 +47,37 @@ class ReachSpheres:
     limb_radius: np.ndarray
     pelvis_center: dict[Side, np.ndarray]
     pelvis_radius: dict[Side, float]
+
+
+class WorldPoses(Mapping[str, Pose]):
+    """The effector frames' world poses, keyed by EFFECTOR_NAMES: the arrays at once, the Pose
+    objects only when someone reads them (the loop does not; tests and tools do)."""
+
+    __slots__ = ("_poses", "positions", "rotations")
+
+    def __init__(self, rotations: np.ndarray, positions: np.ndarray) -> None:
+        rotations.setflags(write=False)  # the Poses are views of these
+        positions.setflags(write=False)
+        self.rotations = rotations  # (6, 3, 3)
+        self.positions = positions  # (6, 3)
+        self._poses: dict[str, Pose] | None = None
+
+    def _all(self) -> dict[str, Pose]:
+        if self._poses is None:
+            # Iterating the arrays makes the row views in C, cheaper than indexing each one.
+            self._poses = {
+                name: Pose._trusted(p, r) for name, p, r in zip(EFFECTOR_NAMES, self.positions, self.rotations)
+            }
+        return self._poses
+
+    def __getitem__(self, name: str) -> Pose:
+        return self._all()[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(EFFECTOR_NAMES)
+
+    def __len__(self) -> int:
+        return len(EFFECTOR_NAMES)
 
 
 class TrunkKinematics:
@@ -73,6 +108,8 @@ class TrunkKinematics:
         self._pos = np.zeros((len(frames), 3))  # fresh arrays on every update (fancy indexing copies)
         self._rot = np.zeros((len(frames), 3, 3))
         self._moving_joints = self._chains([f.body_id(model) for f in frames])
+        # The centre of mass is one product with the bodies' mass centres (forward kinematics gives them).
+        self._mass_share = mass_shares(robot)
 
     def _chains(self, frame_bodies: list[int]) -> np.ndarray:
         """(6, n) bool: which of the robot's joints move each frame relative to the trunk."""
@@ -180,7 +217,7 @@ class TrunkKinematics:
                 self._rot[self._site_rows] = data.site_xmat[self._site_ids].reshape(-1, 3, 3)
             self._pos[self._body_rows] = data.xpos[self._body_ids]
             self._rot[self._body_rows] = data.xmat[self._body_ids].reshape(-1, 3, 3)
-        return TrunkFrames(self._pos, self._rot)
+        return TrunkFrames(self._pos, self._rot, self._mass_share @ data.xipos)
 
     def positions(self) -> np.ndarray:
         """(6, 3): the frames' positions in the trunk frame at the last ``update`` (read-only use)."""
@@ -213,6 +250,35 @@ class TrunkKinematics:
         support_jac[:, 3:] = frame_jac[support_row, 3:]
         return (frame_jac - support_jac)[:, :, self._dof_adr]
 
+    def task_jacobian(
+        self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...], rows: np.ndarray
+    ) -> np.ndarray:
+        """Rows ``rows`` of ``relative_jacobians(support).reshape(-1, n)``, the same numbers,
+        computing only what they use: frame e's linear part where ``linear[e]``, its angular
+        part where ``angular[e]`` (the IK's tasks leave out the support foot, the head's
+        position and the orientation of a hand without a rotation target)."""
+        model, data = self._model, self._data
+        mujoco.mj_comPos(model, data)  # MuJoCo's Jacobians read cdof and subtree_com
+        frame_jac = self._jac_buffer
+        support_jac = self._support_point_buffer
+        support_body = self._foot_body[support]
+        support_row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
+        positions = self._pos
+        calls = self._jac_calls
+        jac, frame_id = calls[support_row]
+        jac(model, data, None, frame_jac[support_row, 3:], frame_id)  # the support foot's rotation only
+        for row, (jac, frame_id) in enumerate(calls):
+            if row == support_row:
+                continue
+            if linear[row]:
+                jac(model, data, frame_jac[row, :3], frame_jac[row, 3:] if angular[row] else None, frame_id)
+                mujoco.mj_jac(model, data, support_jac[row, :3], None, positions[row], support_body)
+            elif angular[row]:
+                jac(model, data, None, frame_jac[row, 3:], frame_id)
+        support_jac[:, 3:] = frame_jac[support_row, 3:]
+        # Parts left uncomputed hold stale numbers: they are in no row asked for.
+        return (frame_jac - support_jac).reshape(-1, frame_jac.shape[2])[rows[:, None], self._dof_adr]
+
     def trunk_placement(self, frames: TrunkFrames, support: Side, anchor: Pose) -> tuple[np.ndarray, np.ndarray]:
         """World rotation and position of the trunk that put the support foot on ``anchor``."""
         row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
@@ -220,13 +286,8 @@ class TrunkKinematics:
         pos_wt = anchor.pos_m - rot_wt @ frames.pos_m[row]
         return rot_wt, pos_wt
 
-    def world_poses(self, frames: TrunkFrames, rot_wt: np.ndarray, pos_wt: np.ndarray) -> dict[str, Pose]:
-        rots = rot_wt @ frames.rot
-        positions = frames.pos_m @ rot_wt.T + pos_wt
-        rots.setflags(write=False)  # the Poses below are views of these
-        positions.setflags(write=False)
-        # Iterating the arrays makes the row views in C, cheaper than indexing each one.
-        return {name: Pose._trusted(p, r) for name, p, r in zip(EFFECTOR_NAMES, positions, rots)}
+    def world_poses(self, frames: TrunkFrames, rot_wt: np.ndarray, pos_wt: np.ndarray) -> WorldPoses:
+        return WorldPoses(rot_wt @ frames.rot, frames.pos_m @ rot_wt.T + pos_wt)
 
     def default_trunk_placement(self) -> tuple[np.ndarray, np.ndarray]:
         """The trunk's world pose in the MJCF (its free joint's qpos0)."""

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -10,8 +12,7 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 
 
-@dataclass(frozen=True, slots=True)
-class EffectorResidual:
+class EffectorResidual(NamedTuple):
     """How far one effector ended from its target after this tick's solve.
 
     ``reachable`` is False when the effector is outside tolerance and either its target lies
@@ -20,6 +21,8 @@ class EffectorResidual:
     iterations no longer brought it closer. ``saturated`` is
     True when a joint that moves the effector sits at a joint limit or had its step cut by
     the servo speed cap this tick (it lags; given time it may still get there).
+
+    A named tuple: six are made every tick, at about half a frozen dataclass's cost.
     """
 
     position_error_m: float  # 0 for the head (it has a gaze target only)
@@ -40,7 +43,34 @@ class IKResult:
     ]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
     joints_at_limit: tuple[str, ...]
     iterations: int
-    achieved: dict[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
+    achieved: Mapping[str, Pose]  # world poses of the effector frames at q_rad, support foot anchored
+    # (3,) the robot's centre of mass at q_rad in the support foot's frame (place it on any anchor)
+    com_in_support_m: np.ndarray
+
+    @classmethod
+    def trusted(
+        cls,
+        q_rad: np.ndarray,
+        support: Side,
+        residuals: dict[str, EffectorResidual],
+        joints_at_limit: tuple[str, ...],
+        iterations: int,
+        achieved: Mapping[str, Pose],
+        com_in_support_m: np.ndarray,
+    ) -> IKResult:
+        """The solver's own result, every field already what it should be: straight into the
+        instance, without the frozen dataclass's seven object.__setattr__ calls (every tick)."""
+        result = object.__new__(cls)
+        result.__dict__.update(
+            q_rad=q_rad,
+            support=support,
+            residuals=residuals,
+            joints_at_limit=joints_at_limit,
+            iterations=iterations,
+            achieved=achieved,
+            com_in_support_m=com_in_support_m,
+        )
+        return result
 
     @property
     def all_within_tolerance(self) -> bool:

@@ -84,6 +84,8 @@ class WholeBodyIK:
         self._marquardt = MARQUARDT_MIN
         self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
         n = robot.n_joints
+        self._hessian = np.zeros((n, n))
+        self._hessian_diagonal = self._hessian.reshape(-1)[:: n + 1]  # a strided view of the diagonal
         self._qp = daqp.Model()
         self._qp_ready = False
         self._no_constraints = np.zeros((0, n))
@@ -181,7 +183,10 @@ class WholeBodyIK:
             hessian, gradient, diagonal = linear_model
             # The candidate is the clipped point itself: q + (clip(...) - q) can land an ulp
             # outside the box, and the limits are hard.
-            candidate = np.clip(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low, high)
+            # (np.minimum/np.maximum: np.clip's result, without its Python-level wrapper.)
+            candidate = np.minimum(
+                np.maximum(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low), high
+            )
             step = candidate - q
             iterations += 1
             candidate_frames = self._kin.update(candidate)
@@ -226,7 +231,7 @@ class WholeBodyIK:
                 ratio = max(ratio, now / was)
         if before.gaze_norm > floor_o:
             ratio = max(ratio, after.gaze_norm / before.gaze_norm)
-        return bool(np.all(ratio * np.abs(step) <= self._settled_step_rad))
+        return bool((ratio * np.abs(step) <= self._settled_step_rad).all())  # the method: np.all's wrapper costs more
 
     def _stance_cost(self, q: np.ndarray) -> float:
         offset = q - self._stance
@@ -237,14 +242,13 @@ class WholeBodyIK:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
-        relative = self._kin.relative_jacobians(support)
-        n = relative.shape[2]
-        rows = relative.reshape(-1, n)[layout.jacobian_rows]
+        rows = self._kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
         los = errors.line_of_sight
         if layout.gaze:
+            # The roll about the line of sight is free (np.outer's product, without its wrapper).
             gaze_rows = rows[-3:]
-            gaze_rows -= np.outer(los, los @ gaze_rows)  # the roll about the line of sight is free
-        weighted = rows * layout.row_weights[:, None]
+            gaze_rows -= los[:, None] * (los @ gaze_rows)
+        weighted = rows * layout.row_weight_column
         settings = self.settings
         target = (
             errors.clamped(
@@ -252,10 +256,11 @@ class WholeBodyIK:
             )
             * layout.row_weights
         )
-        hessian = weighted.T @ weighted
-        diagonal = hessian.diagonal().copy()
-        # The diagonal as a strided view of the (contiguous) matrix: the same sums as .flat, cheaper.
-        hessian.reshape(-1)[:: n + 1] += self._regularisation + self._curvature_bound(errors, layout)
+        # Into the solver's own buffer, whose diagonal is a view made once: the same products and
+        # sums as a fresh matrix (the model lives until the next linearisation replaces it).
+        hessian = np.matmul(weighted.T, weighted, out=self._hessian)
+        diagonal = self._hessian_diagonal.copy()
+        self._hessian_diagonal += self._regularisation + self._curvature_bound(errors, layout)
         gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
         return hessian, gradient, diagonal
 
@@ -274,9 +279,9 @@ class WholeBodyIK:
         clamp_p = self.settings.max_position_error_per_iteration_m
         clamp_o = self.settings.max_orientation_error_per_iteration_rad
         # A hand the robot lacks has no task, so no error.
-        names = layout.pos_names
-        left = errors.position_norm[names.index("left_hand")] if "left_hand" in names else 0.0
-        right = errors.position_norm[names.index("right_hand")] if "right_hand" in names else 0.0
+        norms = errors.position_norm
+        left = norms[layout.left_hand_task] if layout.left_hand_task is not None else 0.0
+        right = norms[layout.right_hand_task] if layout.right_hand_task is not None else 0.0
         return (
             min(left, clamp_p) * self._hand_curvature[0]
             + min(right, clamp_p) * self._hand_curvature[1]
@@ -291,7 +296,7 @@ class WholeBodyIK:
         out = [False] * len(EFFECTOR_NAMES)
         targets = frames.pos_m[layout.pos_rows] + errors.position  # trunk frame
         distances = np.sqrt(((targets - reach.limb_center[layout.pos_rows]) ** 2).sum(axis=1))
-        for row, distance in zip(layout.pos_rows.tolist(), distances.tolist()):
+        for row, distance in zip(layout.pos_row_list, distances.tolist()):
             out[row] = distance > reach.limb_radius[row]
         support = layout.support
         if support in reach.pelvis_center:
@@ -349,19 +354,18 @@ class WholeBodyIK:
         angle = [0.0] * len(EFFECTOR_NAMES)
         progress_p = [0.0] * len(EFFECTOR_NAMES)
         progress_o = [0.0] * len(EFFECTOR_NAMES)
-        for row, now, before in zip(layout.pos_rows.tolist(), errors.position_norm, first.position_norm):
+        for row, now, before in zip(layout.pos_row_list, errors.position_norm, first.position_norm):
             position[row] = now
             progress_p[row] = before - now
-        for row, now, before in zip(layout.rot_rows.tolist(), errors.rotation_norm, first.rotation_norm):
+        for row, now, before in zip(layout.rot_row_list, errors.rotation_norm, first.rotation_norm):
             angle[row] = now
             progress_o[row] = before - now
         angle[HEAD_ROW] = errors.gaze_norm
         progress_o[HEAD_ROW] = first.gaze_norm - errors.gaze_norm
         # The support foot's residual: how far it is from its anchor (zero up to round-off).
-        support_pose = world[EFFECTOR_NAMES[support_row]]
-        dx, dy, dz = (support_pose.pos_m - self._anchor.pos_m).tolist()
+        dx, dy, dz = (world.positions[support_row] - self._anchor.pos_m).tolist()
         position[support_row] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        cos = 0.5 * (float(np.einsum("ij,ij->", support_pose.rot, self._anchor.rot)) - 1.0)
+        cos = 0.5 * (float(np.einsum("ij,ij->", world.rotations[support_row], self._anchor.rot)) - 1.0)
         angle[support_row] = math.acos(max(-1.0, min(1.0, cos)))
 
         within = [p <= tol_p and a <= tol_o for p, a in zip(position, angle)]
@@ -390,11 +394,12 @@ class WholeBodyIK:
         self._world = world
         self._frames = frames
         names = self.robot.joint_names
-        return IKResult(
+        return IKResult.trusted(
             q_rad=q_out,
             support=self._support,
             residuals=residuals,
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
             iterations=iterations,
             achieved=world,
+            com_in_support_m=(frames.com_m - frames.pos_m[support_row]) @ frames.rot[support_row],
         )

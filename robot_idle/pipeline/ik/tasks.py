@@ -50,6 +50,13 @@ class TaskLayout:
     rot_weights_sq: tuple[float, ...]
     gaze_weight_sq: float
     gaze: bool  # a head to aim
+    left_hand_task: int | None  # index of each hand's position task in pos_names (None: no such hand)
+    right_hand_task: int | None
+    linear_frames: tuple[bool, ...]  # per frame row: are its linear / angular Jacobian rows used
+    angular_frames: tuple[bool, ...]
+    row_weight_column: np.ndarray  # row_weights as a column, to scale the Jacobian's rows
+    pos_row_list: tuple[int, ...]  # pos_rows and rot_rows as plain ints
+    rot_row_list: tuple[int, ...]
 
     @classmethod
     def build(
@@ -102,6 +109,13 @@ class TaskLayout:
             tuple(w * w for w in rot_weights),
             gaze_weight * gaze_weight if gaze else 0.0,
             gaze,
+            pos_names.index("left_hand") if "left_hand" in pos_names else None,
+            pos_names.index("right_hand") if "right_hand" in pos_names else None,
+            tuple(row in pos_rows for row in range(len(EFFECTOR_NAMES))),
+            tuple(row in rot_rows or (gaze and row == HEAD_ROW) for row in range(len(EFFECTOR_NAMES))),
+            row_weights[:, None],
+            tuple(pos_rows.tolist()),
+            tuple(rot_rows.tolist()),
         )
 
 
@@ -117,14 +131,17 @@ class TickTargets:
             "left_hand": targets.left_hand_m,
             "right_hand": targets.right_hand_m,
         }
-        offsets = (
-            np.array([targets.swing_foot.pos_m] + [position_of[name] for name in layout.pos_names[1:]]) - anchor.pos_m
-        )
-        if float(np.abs(offsets).max()) > FARTHEST_TARGET_M:
-            scale = np.abs(offsets).max(axis=1)
+        # Plain floats for the few 3-vectors (the same subtractions numpy would make).
+        ax, ay, az = anchor.pos_m.tolist()
+        points = [targets.swing_foot.pos_m.tolist()] + [position_of[name].tolist() for name in layout.pos_names[1:]]
+        offsets = [[x - ax, y - ay, z - az] for x, y, z in points]
+        if max(max(abs(x), abs(y), abs(z)) for x, y, z in offsets) > FARTHEST_TARGET_M:
+            far_off = np.array(offsets)
+            scale = np.abs(far_off).max(axis=1)
             far = scale > FARTHEST_TARGET_M
-            unit = offsets[far] / scale[far, None]
-            offsets[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
+            unit = far_off[far] / scale[far, None]
+            far_off[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
+            offsets = far_off.tolist()
         gx, gy, gz = targets.gaze_dir.tolist()
         big = max(abs(gx), abs(gy), abs(gz))  # non-zero: checked; scaled first so squares cannot overflow
         gx, gy, gz = gx / big, gy / big, gz / big
@@ -132,12 +149,8 @@ class TickTargets:
         # Columns: the position targets (one per position task); then the gaze direction and the
         # world's up; all in the support frame. One matrix so that each iteration moves them to
         # the trunk frame at once.
-        n = len(layout.pos_names)
-        world = np.empty((3, n + 2))
-        world[:, :n] = offsets.T
-        world[:, n] = (gx / norm, gy / norm, gz / norm)
-        world[:, n + 1] = (0.0, 0.0, 1.0)
-        self.points_and_directions = rot_sw @ world
+        columns = offsets + [[gx / norm, gy / norm, gz / norm], [0.0, 0.0, 1.0]]
+        self.points_and_directions = rot_sw @ np.array(columns).T
         rotations = [targets.swing_foot.rot, targets.pelvis.rot]
         # The layout was chosen for these targets (the solver keys it on which hand rotations are given).
         if layout.left_rot:
@@ -163,12 +176,12 @@ class TaskErrors:
         in_trunk = rot_ts @ tick.points_and_directions
         n = len(layout.pos_rows)
         self.position = in_trunk[:, :n].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
-        error_rots = (rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)
-        rotation = np.empty((len(layout.rot_rows), 3))
+        error_rots = ((rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)).reshape(-1, 9)
+        rotation = np.empty((len(error_rots), 3))
         quat = np.empty(4)
-        for i in range(len(rotation)):
-            mujoco.mju_mat2Quat(quat, error_rots[i].reshape(9))
-            mujoco.mju_quat2Vel(rotation[i], quat, 1.0)
+        for matrix, vector in zip(error_rots, rotation):  # iterating makes the row views in C
+            mujoco.mju_mat2Quat(quat, matrix)
+            mujoco.mju_quat2Vel(vector, quat, 1.0)
         self.rotation = rotation
         self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
         if layout.gaze:
