@@ -21,6 +21,10 @@ over ``--repeats``.
 
     python benchmarks/tick.py [--robot default] [--long 25 --short 5] [--repeats 5] [--compare DIR] [--json]
     python benchmarks/tick.py --quick       # 10 s - 2 s, 1 repeat
+
+Then the hardware path's CPU per tick, ``robot-idle run`` against ``robot-idle emulate``
+(benchmarks/hardware_tick.py, its options ``--hardware-*``; ``--hardware-bus none`` skips it),
+with ``--compare`` the other checkout's beside this one's.
 """
 
 from __future__ import annotations
@@ -33,6 +37,9 @@ import subprocess
 import sys
 from pathlib import Path
 from typing import Any
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import hardware_tick  # the hardware path's table (benchmarks/hardware_tick.py)
 
 # Runs in a fresh interpreter: one simulation, then (hold only) mj_step alone. Prints JSON.
 # Uses only run_simulation / SimOptions, so it runs against older checkouts too.
@@ -125,6 +132,7 @@ def main() -> None:
     parser.add_argument("--compare", type=Path, default=None, help="another checkout, measured interleaved")
     parser.add_argument("--quick", action="store_true", help="10 s - 2 s, one repeat")
     parser.add_argument("--json", action="store_true")
+    hardware_tick.add_arguments(parser)
     args = parser.parse_args()
     long_s, short_s, repeats = (10.0, 2.0, 1) if args.quick else (args.long, args.short, args.repeats)
     variants: dict[str, Path | None] = {"this": None}
@@ -136,7 +144,13 @@ def main() -> None:
             rows[name].append(one_repeat(code, args.robot, long_s, short_s))
     result = {name: medians(r) for name, r in rows.items()}
     if args.json:
-        print(json.dumps({"robot": args.robot, "long_s": long_s, "short_s": short_s, "results": result}, indent=2))
+        hardware = hardware_tick.report(args, args.compare, args.quick) if args.hardware_bus != "none" else None
+        print(
+            json.dumps(
+                {"robot": args.robot, "long_s": long_s, "short_s": short_s, "results": result, "hardware": hardware},
+                indent=2,
+            )
+        )
         return
     names = list(result)
     print(
@@ -162,6 +176,9 @@ def main() -> None:
     print("ratios per repeat: " + "; ".join(f"{n}: {result[n]['ratio_all']}" for n in names))
     if any(result[n]["fell"] for n in names):
         print("note: a run fell; its figures are not a quiet stance")
+    if args.hardware_bus != "none":
+        print()
+        hardware_tick.report(args, args.compare, args.quick)
 
 
 if __name__ == "__main__":

@@ -2,8 +2,8 @@
 
 Both SDKs (dynamixel_sdk and scservo_sdk) ship the same PortHandler design. Used as they
 are, they: wait ``2 * 16 ms + 2 ms`` for every status packet whatever the adapter's real
-latency; spin the CPU while waiting (``timeout=0`` reads in a tight loop, which also starves
-other threads); let a vanished USB adapter surface as a raw ``SerialException`` traceback; and
+latency; poll the port while waiting (``timeout=0`` reads in the SDK's receive loop, a core
+busy for the wire time); let a vanished USB adapter surface as a raw ``SerialException`` traceback; and
 (scservo_sdk) "clear" the port with ``flush()``, which drains output and leaves stale input
 in place, so one late status packet poisons the next transaction. This mixin fixes those and
 counts the bytes on the wire for the benchmark.
@@ -14,6 +14,7 @@ Use: ``class Port(GuardedPortMixin, dynamixel_sdk.PortHandler)`` and call
 
 from __future__ import annotations
 
+import os
 import select
 import time
 from collections.abc import Sequence
@@ -30,9 +31,6 @@ except ImportError:  # pragma: no cover - Windows
     pass
 else:
     _PORT_FAILURES += (termios.error,)  # a vanished tty fails tcflush with this, not OSError
-
-# Upper bound on one wait inside a read, so the SDK's own timeout check runs often.
-_MAX_WAIT_S = 0.002
 
 
 class SdkPortHandler(Protocol):
@@ -132,18 +130,36 @@ class GuardedPortMixin:
             raise _vanished(self, exc) from None
 
     def readPort(self: GuardedPort, length: int) -> bytes:
+        """Up to ``length`` bytes, blocking in the kernel until they are all in or the SDK's
+        packet timeout (set when the instruction went out) has passed.
+
+        The SDK's receive loop asks for exactly the bytes its parser still expects and treats a
+        short answer as "not yet" (until its own timeout check says missing or corrupt), so
+        one wait here covers a whole status packet: the thread sleeps through the wire time
+        instead of polling, and the SDK's parsing and timeout results are unchanged.
+        """
         ser = _open_serial(self)
+        data = bytearray()
         try:
-            if ser.in_waiting == 0:
-                remaining_s = (self.packet_timeout - self.getTimeSinceStart()) / 1000.0
-                wait_s = min(max(remaining_s, 0.0), _MAX_WAIT_S)
-                if wait_s > 0.0:
-                    select.select([ser.fileno()], [], [], wait_s)
-            data: bytes = ser.read(length)
+            fd = ser.fileno()
+            while len(data) < length:
+                # Past the deadline, bytes already in are still taken (a descheduled host is not a
+                # missing servo); only a wait for more ends there.
+                remaining_s = max(0.0, (self.packet_timeout - self.getTimeSinceStart()) / 1000.0)
+                if not select.select([fd], [], [], remaining_s)[0]:
+                    break  # the packet's time is up: the SDK's timeout check decides what that means
+                try:
+                    chunk = os.read(fd, length - len(data))
+                except BlockingIOError:
+                    continue  # readable but already drained (a spurious wake-up)
+                if not chunk:
+                    # A vanished USB adapter stays "readable" and returns nothing.
+                    raise serial.SerialException("the device reports data but returns none (unplugged?)")
+                data += chunk
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
         self.rx_bytes += len(data)
-        return data
+        return bytes(data)
 
     def writePort(self: GuardedPort, packet: Sequence[int]) -> int:
         ser = _open_serial(self)

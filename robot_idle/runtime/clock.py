@@ -28,10 +28,12 @@ class MonotonicClock(Clock):
         return time.monotonic() - self._t0
 
     def sleep_until(self, t_s: float) -> None:
-        # Sleep most of the way, then spin briefly: time.sleep overshoots by up to ~1 ms.
+        # Sleep in the kernel for all of it: on Linux time.sleep is a high-resolution
+        # clock_nanosleep that overshoots by the timer slack (~50-100 us), well inside a tick.
+        # Spinning the last millisecond (as before) burnt ~1 ms of CPU per 10 ms tick, a core's
+        # tenth on a Raspberry Pi for nothing. The loop repeats only if a signal woke it early.
         while True:
             remaining = t_s - self.now()
             if remaining <= 0.0:
                 return
-            if remaining > 0.002:
-                time.sleep(remaining - 0.001)
+            time.sleep(remaining)
