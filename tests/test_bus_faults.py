@@ -160,7 +160,9 @@ def test_vanished_port_is_one_line_naming_the_port(path, default_robot) -> None:
 
 
 def test_watchdog_stops_servos_when_the_host_goes_quiet_and_is_rearmed(default_robot) -> None:
-    with Rig(DYNAMIXEL_FILE, default_robot) as rig:
+    # No feeder (ride-through 0): the whole process frozen, nothing on the host could feed it.
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"stall_ride_through_ms": 0})
+    with Rig(DYNAMIXEL_FILE, default_robot, hardware=hardware) as rig:
         rig.backend.write(default_robot.stance_rad)
         rig.backend.torque_on()
         assert rig.backend.arm_watchdog()

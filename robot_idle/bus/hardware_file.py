@@ -71,6 +71,13 @@ class BusConfig(StrictModel):
         le=2540,
         description="bus watchdog where the servo has one (Dynamixel X: 20 ms steps); 0 disables it",
     )
+    stall_ride_through_ms: int = pydantic.Field(
+        default=500,
+        ge=0,
+        le=10_000,
+        description="while the loop stalls, its last goals are re-sent to keep the watchdog fed, for up to "
+        "this long after its last tick (then the watchdog stops the servos); 0: only the ticks feed it",
+    )
 
 
 class NoImuConfig(StrictModel):

@@ -6,7 +6,8 @@ link factory) and composes the jobs written once for every vendor:
 - ``tick_io.TickIO``: the per-tick group read of positions (and velocities) and the goal Sync
   Write, radians <-> ticks per joint, clamps that return what was really sent, bounded
   retries and a safe stop after too many missing status packets in a row;
-- ``watchdog.BusWatchdog``: the servos' bus watchdog where the model has one;
+- ``watchdog.BusWatchdog``: the servos' bus watchdog where the model has one, fed through
+  stalls of the loop by its own thread;
 - ``monitor.HealthMonitor``: low-rate temperature, voltage and error-status reads spread over
   the ticks, the error byte of every status packet, derating and safe stops;
 - ``stats.BusCounters`` / ``BusStats``: the counters and the report's snapshot of them.
@@ -85,7 +86,14 @@ class ServoBusBackend(Backend):
             self.warnings,
         )
         self.watchdog = BusWatchdog(
-            self.channels, hardware.bus.watchdog_ms, self.transactions, self.counters, self.warnings
+            self.channels,
+            hardware.bus.watchdog_ms,
+            hardware.bus.stall_ride_through_ms,
+            self.transactions,
+            self.counters,
+            self.warnings,
+            self._clock,
+            self.tick_io.resend_goals,
         )
         self._torque_on = False
         self._connected = False
@@ -148,6 +156,7 @@ class ServoBusBackend(Backend):
     def close(self) -> None:
         """Torque off if the file says so, disarm the watchdog, release port and IMU."""
         try:
+            self.watchdog.stop_feeding()
             if self._connected and not self.port_lost:
                 self.link.release()
                 if self.hardware.shutdown.torque_off:
@@ -250,6 +259,7 @@ class ServoBusBackend(Backend):
             derated=self.monitor.derated,
             warnings=self.warnings.summary(),
             watchdog_rearms=c.watchdog_rearms,
+            watchdog_feeds=c.watchdog_feeds,
             tx_bytes=self.link.tx_bytes,
             rx_bytes=self.link.rx_bytes,
             last_health=self.monitor.last_health(),

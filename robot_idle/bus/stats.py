@@ -21,6 +21,7 @@ class BusCounters:
     fast_read_fallbacks: int = 0
     monitor_samples: int = 0
     watchdog_rearms: int = 0
+    watchdog_feeds: int = 0  # last goals re-sent by the feeder while the loop stalled
     missing_status: dict[str, int] = field(default_factory=dict)
     corrupt_status: dict[str, int] = field(default_factory=dict)
 
@@ -55,6 +56,7 @@ class BusStats:
     rx_bytes: int
     last_health: Mapping[str, Mapping[str, float]]
     watchdog_rearms: int
+    watchdog_feeds: int
 
 
 class Warnings:

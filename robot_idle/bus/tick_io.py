@@ -75,6 +75,7 @@ class TickIO:
         self._t_last_read: float | None = None
         self._misses = dict.fromkeys(self._ids, 0)  # misses in a row, per servo id
         self._last_sent: np.ndarray | None = None
+        self._last_payload: dict[int, bytes] | None = None  # the last goal write, as sent
 
     @property
     def read_mode(self) -> ReadMode:
@@ -190,4 +191,16 @@ class TickIO:
         self._tx.guard(lambda: link.sync_write(goal.address, goal.size_bytes, payload))
         self._counters.writes += 1
         self._last_sent = sent.copy()
+        self._last_payload = payload
         return sent
+
+    def resend_goals(self) -> bool:
+        """The last goal write again, byte for byte (the servos already hold these goals: nothing
+        moves, but every servo hears from the host); False before the first write."""
+        payload = self._last_payload
+        if payload is None:
+            return False
+        link = self._tx.link
+        goal = self.registers.goal
+        self._tx.guard(lambda: link.sync_write(goal.address, goal.size_bytes, payload))
+        return True

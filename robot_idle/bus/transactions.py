@@ -5,11 +5,13 @@ shutdown does not talk to it; unicast reads and writes go through ``transact``, 
 repeats a missing or corrupt reply up to the file's ``bus.retries`` times and counts each
 retry, and each corrupt reply against its joint (a noisy cable shows in the report whichever
 read it spoils; missing replies are counted by the per-tick read, whose misses in a row stop
-the robot).
+the robot). ``guard`` also holds the bus lock: the watchdog feeder's thread sends between the
+loop's transactions, never inside one.
 """
 
 from __future__ import annotations
 
+import threading
 from collections.abc import Callable, Sequence
 from typing import TypeVar
 
@@ -32,6 +34,8 @@ class Transactions:
         self._counters = counters
         self._by_id = {ch.servo_id: ch for ch in channels}
         self._port_lost = False
+        #: Held for each bus action; re-entrant (a guarded action may guard its parts).
+        self.lock = threading.RLock()
 
     @property
     def port_lost(self) -> bool:
@@ -39,12 +43,13 @@ class Transactions:
         return self._port_lost
 
     def guard(self, action: Callable[[], T]) -> T:
-        """Run a bus action; a vanished port is remembered so shutdown does not talk to it."""
-        try:
-            return action()
-        except PortLost:
-            self._port_lost = True
-            raise
+        """Run a bus action, alone on the bus; a vanished port is remembered so shutdown does not talk to it."""
+        with self.lock:
+            try:
+                return action()
+            except PortLost:
+                self._port_lost = True
+                raise
 
     def transact(self, action: Callable[[], T]) -> T:
         """A unicast transaction with the file's bounded retries for a missing or corrupt reply."""

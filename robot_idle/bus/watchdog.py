@@ -1,44 +1,69 @@
 """The servos' bus watchdog (Dynamixel X, address 98): a host that stops talking stops the servos.
 
 Armed after torque on, disarmed when torque stays on at shutdown (so a later run can write
-goals again). After a long quiet spell (a slow first tick, a stalled host) it may have
-fired, and the servos then refuse new goals without a word: ``keep`` re-arms it first.
+goals again). Each tick's traffic feeds it. A tick that stalls (a slow stage, a blocking call,
+a busy host) would starve it and stop the servos mid-stance, so a feeder thread, asleep in the
+kernel between checks, re-sends the last goals byte for byte (nothing moves; every servo hears
+the host) whenever the bus has been quiet for ``WATCHDOG_FEED_FRACTION`` of the watchdog time,
+for at most ``bus.stall_ride_through_ms`` after the loop's last traffic: a loop that does not
+come back by then is treated as dead, and the watchdog stops the servos as it should. A stall
+the feeder could not cover (the whole process frozen) may have fired it, and the servos then
+refuse new goals without a word: ``keep`` re-arms it first.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+import threading
+from collections.abc import Callable, Sequence
 
 from robot_idle.bus.channels import ServoChannel
 from robot_idle.bus.stats import BusCounters, Warnings
 from robot_idle.bus.transactions import Transactions
+from robot_idle.errors import BusError
+from robot_idle.runtime.clock import Clock
 
 # A watchdog step on the Dynamixel X series.
 WATCHDOG_STEP_MS = 20
 # The watchdog is re-armed when the host was quiet for this fraction of it (it may have fired).
 WATCHDOG_REARM_FRACTION = 0.7
+# The feeder sends when the bus was quiet for this fraction of it: a late wake-up of up to
+# 0.7 of the watchdog time still lands before it fires.
+WATCHDOG_FEED_FRACTION = 0.3
 
 
 class BusWatchdog:
-    """Arms, keeps and disarms the watchdog of every servo on the bus, where they have one."""
+    """Arms, keeps, feeds and disarms the watchdog of every servo on the bus, where they have one.
+
+    ``resend`` sends the last goals again (False before there were any). ``keep`` is the loop's
+    side (before each tick's traffic), ``feed`` the feeder thread's; both under the bus lock.
+    """
 
     def __init__(
         self,
         channels: Sequence[ServoChannel],
         watchdog_ms: int,
+        ride_through_ms: int,
         transactions: Transactions,
         counters: BusCounters,
         warnings: Warnings,
+        clock: Clock,
+        resend: Callable[[], bool],
     ) -> None:
         self.channels = tuple(channels)
         self.watchdog_ms = watchdog_ms
+        self.ride_through_ms = ride_through_ms
         self._tx = transactions
         self._counters = counters
         self._warnings = warnings
+        self._clock = clock
+        self._resend = resend
         self._ids = [ch.servo_id for ch in self.channels]
         self._armed = False
-        self._last_io_s: float | None = None
+        self._last_heard_s: float | None = None  # the last packet every servo heard (a tick's or a feed)
+        self._last_tick_s: float | None = None  # the loop's last traffic
+        self._feeds_seen = 0  # feeds already reported by ``keep``
+        self._feeder: WatchdogFeeder | None = None
 
     @property
     def available(self) -> bool:
@@ -55,25 +80,50 @@ class BusWatchdog:
         if ms == 0 or not self.available:
             return False
         steps = max(1, min(127, math.ceil(ms / WATCHDOG_STEP_MS)))
-        # Writing 0 first clears a watchdog error left by an earlier run.
-        for value in (0, steps):
-            self._write_all(value)
-        self._armed = True
+        with self._tx.lock:
+            # Writing 0 first clears a watchdog error left by an earlier run.
+            for value in (0, steps):
+                self._write_all(value)
+            self._armed = True
+            self._last_heard_s = self._clock.now()
+        if self.ride_through_ms > 0 and self._feeder is None:
+            self._feeder = WatchdogFeeder(self, self._clock)
         return True
 
     def disarm(self) -> None:
+        self.stop_feeding()
         if not self.available:
             return
-        self._write_all(0)
-        self._armed = False
+        with self._tx.lock:
+            self._write_all(0)
+            self._armed = False
 
     def torque_went_off(self) -> None:
         """With torque off a fired watchdog holds nothing back: no re-arming until armed again."""
-        self._armed = False
+        with self._tx.lock:
+            self._armed = False
+
+    def stop_feeding(self) -> None:
+        """End the feeder thread (before the port closes); an error it died of is raised here."""
+        feeder, self._feeder = self._feeder, None
+        if feeder is not None:
+            feeder.stop()
+            feeder.raise_if_failed()
 
     def keep(self, now_s: float) -> None:
         """Called before each tick's traffic: re-arm after a quiet spell long enough to have fired it."""
-        last, self._last_io_s = self._last_io_s, now_s
+        if self._feeder is not None:
+            self._feeder.raise_if_failed()
+        with self._tx.lock:
+            last, self._last_heard_s = self._last_heard_s, now_s
+            self._last_tick_s = now_s
+            fed = self._counters.watchdog_feeds - self._feeds_seen
+            self._feeds_seen = self._counters.watchdog_feeds
+        if fed:
+            self._warnings.warn(
+                f"{self._tx.link.port_name}: the loop stalled for longer than {WATCHDOG_FEED_FRACTION:.0%} of the "
+                f"{self.watchdog_ms} ms bus watchdog; the watchdog was kept fed with the last goals (the servos held them)"
+            )
         if not self._armed or last is None:
             return
         quiet_ms = 1000.0 * (now_s - last)
@@ -85,8 +135,62 @@ class BusWatchdog:
                 f"{self.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused"
             )
 
+    def feed(self, now_s: float) -> bool:
+        """The feeder's side: the last goals again if the bus has been quiet long enough and the
+        loop's last traffic is within the ride-through; True when it sent them."""
+        with self._tx.lock:
+            heard, tick = self._last_heard_s, self._last_tick_s
+            if not self._armed or heard is None or tick is None:
+                return False
+            if 1000.0 * (now_s - heard) < WATCHDOG_FEED_FRACTION * self.watchdog_ms:
+                return False
+            if 1000.0 * (now_s - tick) > self.ride_through_ms:
+                return False  # the loop is not coming back: let the watchdog stop the servos
+            if not self._resend():
+                return False
+            self._last_heard_s = now_s
+            self._counters.watchdog_feeds += 1
+            return True
+
+    def seconds_to_next_feed(self, now_s: float) -> float:
+        """How long the feeder may sleep before a feed could be due."""
+        feed_after_s = WATCHDOG_FEED_FRACTION * self.watchdog_ms / 1000.0
+        with self._tx.lock:
+            heard = self._last_heard_s
+        if heard is None:
+            return feed_after_s
+        return max(0.001, feed_after_s - (now_s - heard))
+
     def _write_all(self, value: int) -> None:
         link = self._tx.link
         reg = self.channels[0].model.register("bus_watchdog")
         data = link.encode(reg, value)
         self._tx.guard(lambda: link.sync_write(reg.address, reg.size_bytes, dict.fromkeys(self._ids, data)))
+
+
+class WatchdogFeeder:
+    """The thread that calls ``BusWatchdog.feed``: it sleeps in the kernel until a feed could be due."""
+
+    def __init__(self, watchdog: BusWatchdog, clock: Clock) -> None:
+        self._watchdog = watchdog
+        self._clock = clock
+        self._stop = threading.Event()
+        self._error: BusError | None = None
+        self._thread = threading.Thread(target=self._run, name="bus-watchdog-feeder", daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            while not self._stop.wait(self._watchdog.seconds_to_next_feed(self._clock.now())):
+                self._watchdog.feed(self._clock.now())
+        except BusError as exc:  # the port vanished, or a write failed: the loop's next tick says so
+            self._error = exc
+
+    def stop(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+    def raise_if_failed(self) -> None:
+        if self._error is not None:
+            error, self._error = self._error, None
+            raise error

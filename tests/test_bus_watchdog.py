@@ -1,0 +1,109 @@
+"""The servos' bus watchdog through a stalled loop: fed while the loop stalls a few hundred ms
+(the servos keep their goals and torque, the loop skips the slots it missed), left to stop
+the servos when the loop does not come back, re-armed after a stall nothing could cover.
+
+The emulated Dynamixel X servos run their own watchdog (the shipped 100 ms) on wall time in
+the emulator's thread; the loop, the safety filter and the backend are the real ones.
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from bus_support import DYNAMIXEL_FILE, connected_backend, emulator_for, with_changes
+
+from robot_idle.app.settings import load_settings
+from robot_idle.app.simulate import make_safety
+from robot_idle.runtime.behaviour import HoldStance
+from robot_idle.runtime.loop import Loop
+from robot_idle.runtime.measured import Measured
+from robot_idle.runtime.timing import StageTimer
+
+RATE_HZ = 100.0
+STALL_TICK = 20
+TICKS = 60
+
+
+class StallingHold(HoldStance):
+    """Holds the stance; one tick blocks for ``stall_s`` (a slow stage, a blocking call)."""
+
+    def __init__(self, robot, stall_s: float, on_stall_end=None) -> None:
+        super().__init__(robot)
+        self.stall_s = stall_s
+        self.on_stall_end = on_stall_end or (lambda: None)
+        self.ticks = 0
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        self.ticks += 1
+        if self.ticks == STALL_TICK:
+            time.sleep(self.stall_s)
+            self.on_stall_end()
+        return super().cycle(measured, dt_s, timer)
+
+
+def _goal_writes(emulator, goal_address: int):
+    return [w for w in emulator.write_log() if w.address == goal_address]
+
+
+def _run_with_stall(robot, hardware, stall_s: float, on_stall_end=None):
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, robot, q_rad=robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, robot) as backend:
+        backend.write(robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        behaviour = StallingHold(robot, stall_s, on_stall_end=lambda: (on_stall_end or (lambda _e: None))(emulator))
+        loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
+        # By ticks, not time: on a busy host slots are skipped, and the stall must come.
+        stats = loop.run(None, stop_requested=lambda: behaviour.ticks >= TICKS)
+        snapshots = [emulator.servo(ch.servo_id).snapshot() for ch in backend.channels]
+        goals = _goal_writes(emulator, backend.registers.goal.address)
+        bus = backend.stats()
+    return stats, bus, snapshots, goals
+
+
+def test_a_300_ms_stall_of_the_loop_keeps_the_watchdog_fed_and_skips_slots(default_robot) -> None:
+    hardware = with_changes(DYNAMIXEL_FILE)  # the shipped 100 ms watchdog, 500 ms ride-through
+    fired_at_stall_end: list[bool] = []
+
+    def look(emulator) -> None:
+        fired_at_stall_end.extend(s.snapshot().watchdog_fired for s in emulator.servos)
+
+    stats, bus, snapshots, goals = _run_with_stall(default_robot, hardware, 0.3, look)
+    assert fired_at_stall_end and not any(fired_at_stall_end)  # fed through the stall
+    assert all(s.torque_enabled and not s.watchdog_fired for s in snapshots)
+    assert all(w.accepted for w in goals)  # no goal refused by a fired watchdog
+    assert bus.watchdog_feeds >= 3  # 300 ms of silence, a feed every 30 ms of it
+    assert bus.watchdog_rearms == 0
+    # The stall skipped the slots it ran into (29 or more of 30) rather than queueing them.
+    assert stats.ticks == TICKS and stats.overruns >= 1 and stats.skipped_slots >= 29
+
+
+def test_without_the_feeder_the_same_stall_fires_the_watchdog(default_robot) -> None:
+    """The measure above can fail: the ticks alone leave the servos quiet for 300 ms."""
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"stall_ride_through_ms": 0})
+    fired_at_stall_end: list[bool] = []
+
+    def look(emulator) -> None:
+        fired_at_stall_end.extend(s.snapshot().watchdog_fired for s in emulator.servos)
+
+    _, bus, snapshots, _ = _run_with_stall(default_robot, hardware, 0.3, look)
+    assert fired_at_stall_end and all(fired_at_stall_end)
+    assert (bus.watchdog_feeds, bus.watchdog_rearms) == (0, 1)  # the next tick re-armed it
+    assert all(s.torque_enabled and not s.watchdog_fired for s in snapshots)
+
+
+@pytest.mark.parametrize("ride_through_ms", [200])
+def test_a_loop_that_does_not_come_back_is_left_to_the_watchdog(default_robot, ride_through_ms) -> None:
+    """Past the ride-through the feeder stops: a hung loop stops the servos as the watchdog means to."""
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"stall_ride_through_ms": ride_through_ms})
+    fired_at_stall_end: list[bool] = []
+
+    def look(emulator) -> None:
+        fired_at_stall_end.extend(s.snapshot().watchdog_fired for s in emulator.servos)
+
+    stall_s = (ride_through_ms + 3 * hardware.bus.watchdog_ms) / 1000.0
+    _, bus, _, _ = _run_with_stall(default_robot, hardware, stall_s, look)
+    assert fired_at_stall_end and all(fired_at_stall_end)
+    assert bus.watchdog_feeds >= 1 and bus.watchdog_rearms == 1
