@@ -94,8 +94,24 @@ def _start_emulator(hardware: Path, rehearsal: Path) -> subprocess.Popen[str]:
     return process
 
 
-def run_once(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> RunCost:
-    """A fresh emulator and a fresh ``run --behaviour hold`` of ``seconds`` against it."""
+def run_once(code_dir: Path, hardware: Path, seconds: float, workdir: Path, attempts: int = 3) -> RunCost:
+    """A fresh emulator and a fresh ``run --behaviour hold`` of ``seconds`` against it; a start
+    refused because the emulator (starved by the host) missed replies to the start-up ping is
+    tried again with a fresh pair, up to ``attempts`` times."""
+    for attempt in range(attempts):
+        try:
+            return _run_pair(code_dir, hardware, seconds, workdir)
+        except StartRefusedError:
+            if attempt == attempts - 1:
+                raise
+    raise AssertionError("unreachable")
+
+
+class StartRefusedError(RuntimeError):
+    pass
+
+
+def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> RunCost:
     rehearsal = workdir / "rehearsal.yaml"
     report = workdir / "report.json"
     for stale in (rehearsal, report):
@@ -121,6 +137,8 @@ def run_once(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> R
     if not report.exists():
         raise RuntimeError(f"run exited {run.returncode} without a report: {(workdir / 'run.log').read_text()[-2000:]}")
     data = json.loads(report.read_text())
+    if data["outcome"] == "start_refused":
+        raise StartRefusedError(data["message"])
     if data["outcome"] != "completed":
         raise RuntimeError(f"run ended {data['outcome']}: {data['message']}")
     return RunCost(usage.ru_utime + usage.ru_stime, int(data["ticks"]), emulator_cpu, data["outcome"])
