@@ -115,7 +115,7 @@ def test_error_bits_stop_the_robot_naming_servo_joint_and_fault(path, default_ro
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_rising_temperature_derates_then_stops(path, default_robot) -> None:
-    hw = with_changes(path, monitoring={"rate_hz": 50.0})
+    hw = with_changes(path, monitoring={"rate_hz": 5.0})
     with Rig(path, default_robot, hardware=hw) as rig:
         elbow = rig.channel("l_elbow")
         rig.emulator.faults.set_temperature(elbow.servo_id, hw.safety.derate_temperature_c + 1)
@@ -136,7 +136,7 @@ def test_rising_temperature_derates_then_stops(path, default_robot) -> None:
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_low_voltage_stops_after_the_trip_samples(path, default_robot) -> None:
-    hw = with_changes(path, monitoring={"rate_hz": 50.0})
+    hw = with_changes(path, monitoring={"rate_hz": 5.0})
     low = hw.safety.min_voltage_v - 0.2
     with Rig(path, default_robot, hardware=hw) as rig:
         rig.emulator.faults.set_voltage(low)
@@ -180,3 +180,26 @@ def test_watchdog_stops_servos_when_the_host_goes_quiet_and_is_rearmed(default_r
         assert rig.emulator.servo(knee.servo_id).goal_tick() == knee.units.rad_to_ticks(target[knee.index])
         assert rig.backend.stats().watchdog_rearms == 1
     assert any("bus watchdog" in m and "re-armed" in m for m in rig.messages)
+
+
+@pytest.mark.parametrize(
+    ("path", "fast"), [(DYNAMIXEL_FILE, "auto"), (DYNAMIXEL_FILE, "off"), (FEETECH_FILE, "auto")], ids=str
+)
+def test_every_random_fault_is_counted_by_the_host(path, fast, default_robot) -> None:
+    """Random drops and corruptions (5 % each): every status frame the emulator spoilt is one the
+    host counted failed, before retries (a Fast Sync Read frame counts once however many pieces)."""
+    hardware = with_changes(path, bus={"fast_sync_read": fast}, monitoring={"rate_hz": 5.0})
+    with Rig(path, default_robot, hardware=hardware) as rig:
+        rig.emulator.reset_counters()
+        rig.emulator.faults.set_rates(drop=0.05, corrupt=0.05, seed=3)
+        rig.ticks(150)
+        rig.emulator.faults.set_rates(0.0, 0.0)
+        injected = rig.emulator.counters()
+        stats = rig.backend.stats()
+    assert injected.dropped_status > 10 and injected.corrupted_status > 10  # the rates did act
+    seen = stats.failed_status["missing"] + stats.failed_status["corrupt"]
+    if stats.late_rx_bytes == 0:
+        assert seen == injected.faulted_frames
+    else:  # the emulator thread was starved past the status timeout: a late reply is one more failure
+        assert seen > injected.faulted_frames
+    assert sum(stats.corrupt_status.values()) >= 1

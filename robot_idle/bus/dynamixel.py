@@ -106,6 +106,7 @@ class DynamixelLink(SdkLink):
     def ping(self, servo_id: int) -> int | None:
         model, result, _ = self._ph.ping(self._port, servo_id)
         if result in (rd.COMM_RX_TIMEOUT, rd.COMM_RX_CORRUPT):
+            self.count_failed_frame(result)
             return None
         self._status(servo_id, result)
         return int(model)
@@ -126,10 +127,12 @@ class DynamixelLink(SdkLink):
         packet, result = self._ph.rxPacket(self._port, True)
         self._port.release()
         if result != rd.COMM_SUCCESS:
+            self.count_failed_frame(result)
             kind_missing = result == rd.COMM_RX_TIMEOUT
             return SyncReadResult({}, {}, tuple(ids) if kind_missing else (), () if kind_missing else tuple(ids))
         declared = packet[P2_LENGTH_L] | (packet[P2_LENGTH_H] << 8)
         if declared != 1 + len(ids) * (length + 4) or packet[P2_ID] != rd.BROADCAST_ID:
+            self.count_failed_frame(rd.COMM_RX_CORRUPT)
             return SyncReadResult({}, {}, (), tuple(ids))
         data: dict[int, bytes] = {}
         errors: dict[int, int] = {}
@@ -140,6 +143,7 @@ class DynamixelLink(SdkLink):
             errors[servo_id] = int(packet[index])
             index += length + 4
         if set(data) != set(ids):
+            self.count_failed_frame(rd.COMM_RX_CORRUPT)
             return SyncReadResult({}, {}, (), tuple(ids))
         return SyncReadResult(data, errors, (), ())
 

@@ -108,6 +108,7 @@ class FeetechLink(SdkLink):
         packet[PKT_INSTRUCTION] = sd.INST_PING
         _, result, _ = self._ph.txRxPacket(self._port, packet)
         if result in (sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT):
+            self.count_failed_frame(result)
             return None
         self._status(servo_id, result)
         address, size = model_number_register()

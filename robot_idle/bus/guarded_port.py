@@ -63,6 +63,7 @@ class GuardedPort(SdkPortHandler, Protocol):
     status_timeout_ms: float
     tx_bytes: int
     rx_bytes: int
+    late_rx_bytes: int
 
     def configure(self, status_timeout_ms: float) -> None: ...
 
@@ -83,12 +84,14 @@ class GuardedPortMixin:
     status_timeout_ms: float = 10.0
     tx_bytes: int = 0
     rx_bytes: int = 0
+    late_rx_bytes: int = 0
 
     def configure(self, status_timeout_ms: float) -> None:
         """Wait this long for a status packet beyond its own transmission time."""
         self.status_timeout_ms = float(status_timeout_ms)
         self.tx_bytes = 0
         self.rx_bytes = 0
+        self.late_rx_bytes = 0
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
@@ -125,6 +128,8 @@ class GuardedPortMixin:
     def clearPort(self: GuardedPort) -> None:
         ser = _open_serial(self)
         try:
+            # What is still waiting came after its transaction gave up on it (a late reply).
+            self.late_rx_bytes += ser.in_waiting
             ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None

@@ -79,6 +79,9 @@ class ServoLink(abc.ABC):
         self.baud_bps = baud_bps
         self.status_timeout_ms = status_timeout_ms
         self.big_endian = big_endian
+        #: Every status frame that failed, as it happened (before any retry): a noisy bus shows
+        #: here whether or not a retry saved the tick. A failed Fast Sync Read frame counts once.
+        self.failed_status: dict[StatusFailure, int] = dict.fromkeys(StatusFailure, 0)
 
     @abc.abstractmethod
     def open(self) -> None:
@@ -158,6 +161,11 @@ class ServoLink(abc.ABC):
     @property
     @abc.abstractmethod
     def rx_bytes(self) -> int: ...
+
+    @property
+    def late_rx_bytes(self) -> int:
+        """Bytes that arrived after their transaction gave up on them (discarded before the next)."""
+        return 0
 
     @abc.abstractmethod
     def release(self) -> None:

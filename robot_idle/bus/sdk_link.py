@@ -136,14 +136,20 @@ class SdkLink(ServoLink):
     def rx_bytes(self) -> int:
         return self._port.rx_bytes
 
+    @property
+    def late_rx_bytes(self) -> int:
+        return self._port.late_rx_bytes
+
     # --- transactions -----------------------------------------------------------------------
     def _status(self, servo_id: int, result: int) -> None:
         """Raise the error a non-success SDK result means."""
         if result == self.codes.success:
             return
         if result == self.codes.rx_timeout:
+            self.failed_status[StatusFailure.MISSING] += 1
             raise StatusError(self.port_name, servo_id, StatusFailure.MISSING, "no reply in time")
         if result == self.codes.rx_corrupt:
+            self.failed_status[StatusFailure.CORRUPT] += 1
             raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, self.corrupt_detail)
         raise BusError(f"{self.port_name}: servo {servo_id}: {self._ph.getTxRxResult(result)}")
 
@@ -151,6 +157,7 @@ class SdkLink(ServoLink):
         data, result, error = self._ph.readTxRx(self._port, servo_id, address, length)
         self._status(servo_id, result)
         if len(data) != length:
+            self.failed_status[StatusFailure.CORRUPT] += 1
             raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, f"{len(data)} bytes, expected {length}")
         return Reply(bytes(data), int(error))
 
@@ -206,7 +213,16 @@ class SdkLink(ServoLink):
             # A corrupt packet with time left: the next servo's reply may still come.
         missing = tuple(i for i in ids if i in pending)
         self._port.release()
+        self.failed_status[StatusFailure.MISSING] += len(missing)
+        self.failed_status[StatusFailure.CORRUPT] += len(corrupt)
         return SyncReadResult(data, errors, missing, tuple(corrupt))
+
+    def count_failed_frame(self, result: int) -> None:
+        """Count a status frame the SDK reported missing or corrupt (a ping's, a Fast Sync Read's)."""
+        if result == self.codes.rx_timeout:
+            self.failed_status[StatusFailure.MISSING] += 1
+        elif result == self.codes.rx_corrupt:
+            self.failed_status[StatusFailure.CORRUPT] += 1
 
     def _expired(self) -> bool:
         return self._port.getTimeSinceStart() > self._port.packet_timeout

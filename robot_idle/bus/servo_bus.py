@@ -260,6 +260,8 @@ class ServoBusBackend(Backend):
             warnings=self.warnings.summary(),
             watchdog_rearms=c.watchdog_rearms,
             watchdog_feeds=c.watchdog_feeds,
+            failed_status={kind.value: n for kind, n in self.link.failed_status.items()},
+            late_rx_bytes=self.link.late_rx_bytes,
             tx_bytes=self.link.tx_bytes,
             rx_bytes=self.link.rx_bytes,
             last_health=self.monitor.last_health(),

@@ -57,6 +57,9 @@ class BusStats:
     last_health: Mapping[str, Mapping[str, float]]
     watchdog_rearms: int
     watchdog_feeds: int
+    #: Every failed status frame as it happened, retried or not: "missing" / "corrupt".
+    failed_status: Mapping[str, int]
+    late_rx_bytes: int
 
 
 class Warnings:

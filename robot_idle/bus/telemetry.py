@@ -94,6 +94,7 @@ def bus_summary(stats: BusStats, ticks: int) -> dict[str, Any]:
     out = asdict(stats)
     out["missing_status"] = dict(stats.missing_status)
     out["corrupt_status"] = dict(stats.corrupt_status)
+    out["failed_status"] = dict(stats.failed_status)
     out["last_health"] = {k: dict(v) for k, v in stats.last_health.items()}
     out["derated"] = list(stats.derated)
     out["warnings"] = list(stats.warnings)

@@ -10,6 +10,8 @@ servos report the simulated robot's joints and their goal positions drive it; wi
 from __future__ import annotations
 
 import argparse
+import dataclasses
+import json
 import signal
 import sys
 import threading
@@ -73,6 +75,28 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="physics seconds per wall second (< 1 on a busy machine; pass the same to `identify --time-scale`)",
     )
     p.add_argument(
+        "--drop-rate",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="drop each status packet with this probability (a noisy bus; e.g. 0.01)",
+    )
+    p.add_argument(
+        "--corrupt-rate",
+        type=float,
+        default=0.0,
+        metavar="P",
+        help="corrupt each status packet (bad CRC/checksum) with this probability",
+    )
+    p.add_argument("--fault-seed", type=int, default=0, help="seed of the random faults")
+    p.add_argument(
+        "--counters",
+        type=Path,
+        default=None,
+        metavar="FILE",
+        help="write the wire counters (bytes, packets, faults injected) as JSON here on exit",
+    )
+    p.add_argument(
         "--write-hardware",
         type=Path,
         default=None,
@@ -108,38 +132,56 @@ def run(args: argparse.Namespace) -> int:
         hardware.servo_model(joint).baud_register_value(baud_bps)  # a baud the servos cannot do is named
     stop = threading.Event()
     _stop_on_signals(stop)
+    if min(args.drop_rate, args.corrupt_rate) < 0.0 or args.drop_rate + args.corrupt_rate > 1.0:
+        raise ConfigError(
+            "emulate",
+            "--drop-rate/--corrupt-rate",
+            f"must be probabilities summing to at most 1, got {args.drop_rate} and {args.corrupt_rate}",
+        )
     with BusEmulator(_servos(hardware, baud_bps), honour_return_delay=args.return_delay, write_log_limit=10_000) as bus:
-        print(bus.port, flush=True)
-        if args.no_sim:
-            _rehearsal_note(args, hardware, path, bus.port, None)
-            _wait(stop, args.seconds, bus.raise_if_failed)
-            return 0
-        from robot_idle.app.hardware_factory import load_robot_for
-        from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
+        bus.faults.set_rates(args.drop_rate, args.corrupt_rate, args.fault_seed)
+        try:
+            return _serve(args, hardware, path, bus, stop)
+        finally:
+            if args.counters is not None:
+                args.counters.write_text(json.dumps(dataclasses.asdict(bus.counters()), indent=2) + "\n")
 
-        sim = MujocoSim(load_robot_for(hardware, path, args.robot))
-        if hardware.servo_substitutions:
-            swaps = ", ".join(f"{a} -> {b}" for a, b in hardware.servo_substitutions.items())
-            print(
-                f"emulate: the servos are the file's ({swaps}); the simulated actuators keep the torque and "
-                "stiffness of the robot description's servos",
-                file=sys.stderr,
-                flush=True,
-            )
-        with SimCoupling(bus, sim, links_from_hardware(hardware), real_time_factor=args.real_time_factor) as coupling:
 
-            def check_threads() -> None:
-                bus.raise_if_failed()
-                coupling.raise_if_failed()
+def _serve(
+    args: argparse.Namespace, hardware: HardwareConfig, path: Path, bus: BusEmulator, stop: threading.Event
+) -> int:
+    """Until stopped: the bus alone (--no-sim) or coupled to MuJoCo."""
+    print(bus.port, flush=True)
+    if args.no_sim:
+        _rehearsal_note(args, hardware, path, bus.port, None)
+        _wait(stop, args.seconds, bus.raise_if_failed)
+        return 0
+    from robot_idle.app.hardware_factory import load_robot_for
+    from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
 
-            imu = _imu_emulator(hardware, coupling)
-            try:
-                _rehearsal_note(args, hardware, path, bus.port, None if imu is None else imu.device_path)
-                _wait(stop, args.seconds, check_threads)
-            finally:
-                if imu is not None:
-                    imu.stop()
-            stats = coupling.stats()
+    sim = MujocoSim(load_robot_for(hardware, path, args.robot))
+    if hardware.servo_substitutions:
+        swaps = ", ".join(f"{a} -> {b}" for a, b in hardware.servo_substitutions.items())
+        print(
+            f"emulate: the servos are the file's ({swaps}); the simulated actuators keep the torque and "
+            "stiffness of the robot description's servos",
+            file=sys.stderr,
+            flush=True,
+        )
+    with SimCoupling(bus, sim, links_from_hardware(hardware), real_time_factor=args.real_time_factor) as coupling:
+
+        def check_threads() -> None:
+            bus.raise_if_failed()
+            coupling.raise_if_failed()
+
+        imu = _imu_emulator(hardware, coupling)
+        try:
+            _rehearsal_note(args, hardware, path, bus.port, None if imu is None else imu.device_path)
+            _wait(stop, args.seconds, check_threads)
+        finally:
+            if imu is not None:
+                imu.stop()
+        stats = coupling.stats()
     print(
         f"emulate: stopped after {stats.sim_time_s:.1f} s simulated, {stats.late_steps} of {stats.steps} "
         f"steps behind real time (worst {1000 * stats.worst_lag_s:.1f} ms)",

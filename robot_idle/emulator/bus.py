@@ -292,7 +292,11 @@ class BusEmulator:
                 self._note_heard(packet, now)
                 for servo in self._listening.values():
                     servo.advance(now)
+                faults_before = self._counts["dropped_status"] + self._counts["corrupted_status"]
                 replies = self._codec.respond(packet, self)
+                faults = self._counts["dropped_status"] + self._counts["corrupted_status"] - faults_before
+                one_frame = any(reply.servo_id == BROADCAST_ID for reply in replies)  # a Fast Sync Read frame
+                self._counts["faulted_frames"] += min(faults, 1) if one_frame else faults
             self._send(replies)
 
     def _hearing_servos(self) -> dict[int, EmulatedServo]:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import random
 import threading
 from collections.abc import Callable
 from typing import TYPE_CHECKING
@@ -22,6 +23,8 @@ class FaultInjector:
     ``after=1`` spares a ping's answer and hits the read that follows it). A silenced servo neither hears nor answers,
     as if unplugged. Error bits are in the vendor's encoding (X: Hardware Error Status bits;
     Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
+    ``set_rates`` adds random faults on top: each status packet (or piece of one) of any servo
+    is dropped or corrupted with the given probabilities, from a seeded generator.
     """
 
     def __init__(
@@ -39,6 +42,9 @@ class FaultInjector:
         self._corruptions: dict[int, int] = {}
         self._spared: dict[int, int] = {}  # status packets sent as usual before pending faults apply
         self._silenced: set[int] = set()
+        self._drop_rate = 0.0
+        self._corrupt_rate = 0.0
+        self._random = random.Random(0)
 
     # --- status packets -------------------------------------------------------------------
 
@@ -58,6 +64,16 @@ class FaultInjector:
         if after < 0:
             raise ValueError(f"after must be 0 or more status packets, got {after}")
         self._spared[servo_id] = max(self._spared.get(servo_id, 0), after)
+
+    def set_rates(self, drop: float, corrupt: float, seed: int = 0) -> None:
+        """Drop a status packet with probability ``drop``, corrupt it with ``corrupt`` (line noise)."""
+        if not (0.0 <= drop <= 1.0 and 0.0 <= corrupt <= 1.0 and drop + corrupt <= 1.0):
+            raise ValueError(
+                f"fault rates must be probabilities summing to at most 1, got drop {drop}, corrupt {corrupt}"
+            )
+        with self._lock:
+            self._drop_rate, self._corrupt_rate = drop, corrupt
+            self._random = random.Random(seed)
 
     def silence(self, servo_id: int) -> None:
         with self._lock:
@@ -84,6 +100,12 @@ class FaultInjector:
             if self._corruptions.get(servo_id, 0) > 0:
                 self._corruptions[servo_id] -= 1
                 return Fate.CORRUPT
+            if self._drop_rate or self._corrupt_rate:
+                draw = self._random.random()
+                if draw < self._drop_rate:
+                    return Fate.DROP
+                if draw < self._drop_rate + self._corrupt_rate:
+                    return Fate.CORRUPT
             return Fate.SEND
 
     # --- servo conditions -----------------------------------------------------------------

@@ -48,3 +48,6 @@ class WireCounters:
     garbage_bytes: int = 0
     dropped_status: int = 0
     corrupted_status: int = 0
+    #: Status frames the host got wrong or not at all: each faulted status packet, but one per
+    #: Fast Sync Read frame however many of its pieces were (the host sees one frame fail).
+    faulted_frames: int = 0
