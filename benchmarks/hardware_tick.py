@@ -46,6 +46,7 @@ BUSES = {"dynamixel": "default_dynamixel.yaml", "feetech": "default_feetech.yaml
 # refused; waiting costs no CPU either way, and retries only happen when a reply is late.
 STATUS_TIMEOUT_MS = 100.0
 RETRIES = 3
+IMU_MAX_AGE_S = 1.0  # the emulated IMU's samples come late too when the host is busy
 _TICKS = os.sysconf("SC_CLK_TCK")
 
 
@@ -140,7 +141,7 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
     if data["outcome"] == "start_refused":
         raise StartRefusedError(data["message"])
     if data["outcome"] != "completed":
-        raise RuntimeError(f"run ended {data['outcome']}: {data['message']}")
+        raise RuntimeError(f"run ({code_dir}, {hardware.name}) ended {data['outcome']}: {data['message']}")
     return RunCost(usage.ru_utime + usage.ru_stime, int(data["ticks"]), emulator_cpu, data["outcome"])
 
 
@@ -178,7 +179,10 @@ def measure(
                 REPO / "hardware" / BUSES[bus],
                 robot_reference(robot),
                 workdir / f"{bus}.yaml",
-                changes={"bus": {"status_timeout_ms": STATUS_TIMEOUT_MS, "retries": RETRIES}},
+                changes={
+                    "bus": {"status_timeout_ms": STATUS_TIMEOUT_MS, "retries": RETRIES},
+                    "imu": {"max_age_s": IMU_MAX_AGE_S},
+                },
             )
             for _ in range(repeats):
                 for name, code in variants.items():
@@ -219,7 +223,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--hardware-long", type=float, default=25.0, help="seconds of the long hardware run")
     parser.add_argument("--hardware-short", type=float, default=5.0, help="seconds of the short hardware run")
-    parser.add_argument("--hardware-repeats", type=int, default=3)
+    parser.add_argument("--hardware-repeats", type=int, default=2)
 
 
 def report(args: argparse.Namespace, compare: Path | None, quick: bool) -> dict[str, Any]:
