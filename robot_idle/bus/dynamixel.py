@@ -105,11 +105,7 @@ class DynamixelLink(SdkLink):
 
     def ping(self, servo_id: int) -> int | None:
         model, result, _ = self._ph.ping(self._port, servo_id)
-        if result in (rd.COMM_RX_TIMEOUT, rd.COMM_RX_CORRUPT):
-            self.count_failed_frame(result)
-            return None
-        self._status(servo_id, result)
-        return int(model)
+        return int(model) if self._ping_answered(servo_id, result) else None
 
     def broadcast_ping(self) -> dict[int, int] | None:
         if self.protocol != 2.0:

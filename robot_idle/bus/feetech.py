@@ -107,10 +107,8 @@ class FeetechLink(SdkLink):
         packet[PKT_LENGTH] = 2
         packet[PKT_INSTRUCTION] = sd.INST_PING
         _, result, _ = self._ph.txRxPacket(self._port, packet)
-        if result in (sd.COMM_RX_TIMEOUT, sd.COMM_RX_CORRUPT):
-            self.count_failed_frame(result)
+        if not self._ping_answered(servo_id, result):
             return None
-        self._status(servo_id, result)
         address, size = model_number_register()
         return self.read(servo_id, address, size).data
 

@@ -224,5 +224,14 @@ class SdkLink(ServoLink):
         elif result == self.codes.rx_corrupt:
             self.failed_status[StatusFailure.CORRUPT] += 1
 
+    def _ping_answered(self, servo_id: int, result: int) -> bool:
+        """A ping's SDK result: False (counted) when no valid answer came, so the id is taken as
+        absent; True on success; any other failure (the port, the adapter) is raised."""
+        if result in (self.codes.rx_timeout, self.codes.rx_corrupt):
+            self.count_failed_frame(result)
+            return False
+        self._status(servo_id, result)
+        return True
+
     def _expired(self) -> bool:
         return self._port.getTimeSinceStart() > self._port.packet_timeout
