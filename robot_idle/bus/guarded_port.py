@@ -33,6 +33,10 @@ else:
     _PORT_FAILURES += (termios.error,)  # a vanished tty fails tcflush with this, not OSError
 
 
+# One read takes up to this much of what the port holds (a tick's replies are a few hundred bytes).
+_READ_CHUNK = 4096
+
+
 class SdkPortHandler(Protocol):
     """What this module and ``sdk_link`` use of an SDK's PortHandler (dynamixel_sdk and
     scservo_sdk ship the same one; neither has type information)."""
@@ -64,6 +68,7 @@ class GuardedPort(SdkPortHandler, Protocol):
     tx_bytes: int
     rx_bytes: int
     late_rx_bytes: int
+    _rx_ahead: bytearray
 
     def configure(self, status_timeout_ms: float) -> None: ...
 
@@ -85,6 +90,9 @@ class GuardedPortMixin:
     tx_bytes: int = 0
     rx_bytes: int = 0
     late_rx_bytes: int = 0
+    #: Bytes read from the port ahead of the SDK's asking (the rest of a chunk the adapter
+    #: delivered: the other servos' replies of a Sync Read, usually).
+    _rx_ahead: bytearray
 
     def configure(self, status_timeout_ms: float) -> None:
         """Wait this long for a status packet beyond its own transmission time."""
@@ -92,6 +100,7 @@ class GuardedPortMixin:
         self.tx_bytes = 0
         self.rx_bytes = 0
         self.late_rx_bytes = 0
+        self._rx_ahead = bytearray()
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
@@ -114,6 +123,7 @@ class GuardedPortMixin:
         self.ser = ser
         self.is_open = True
         ser.reset_input_buffer()
+        self._rx_ahead = bytearray()
         self.tx_time_per_byte = (1000.0 / self.baudrate) * 10.0
         return True
 
@@ -129,7 +139,8 @@ class GuardedPortMixin:
         ser = _open_serial(self)
         try:
             # What is still waiting came after its transaction gave up on it (a late reply).
-            self.late_rx_bytes += ser.in_waiting
+            self.late_rx_bytes += len(self._rx_ahead) + ser.in_waiting
+            self._rx_ahead.clear()
             ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
@@ -141,30 +152,40 @@ class GuardedPortMixin:
         The SDK's receive loop asks for exactly the bytes its parser still expects and treats a
         short answer as "not yet" (until its own timeout check says missing or corrupt), so
         one wait here covers a whole status packet: the thread sleeps through the wire time
-        instead of polling, and the SDK's parsing and timeout results are unchanged.
+        instead of polling, and the SDK's parsing and timeout results are unchanged. Each read
+        takes all the port holds (kept for the SDK's next asks), so the 20 replies of a Sync
+        Read cost a few system calls, not two each.
         """
         ser = _open_serial(self)
-        data = bytearray()
+        ahead = self._rx_ahead
         try:
             fd = ser.fileno()
-            while len(data) < length:
+            while len(ahead) < length:
                 # Past the deadline, bytes already in are still taken (a descheduled host is not a
                 # missing servo); only a wait for more ends there.
                 remaining_s = max(0.0, (self.packet_timeout - self.getTimeSinceStart()) / 1000.0)
                 if not select.select([fd], [], [], remaining_s)[0]:
                     break  # the packet's time is up: the SDK's timeout check decides what that means
                 try:
-                    chunk = os.read(fd, length - len(data))
+                    chunk = os.read(fd, max(_READ_CHUNK, length - len(ahead)))
                 except BlockingIOError:
                     continue  # readable but already drained (a spurious wake-up)
                 if not chunk:
                     # A vanished USB adapter stays "readable" and returns nothing.
                     raise serial.SerialException("the device reports data but returns none (unplugged?)")
-                data += chunk
+                ahead += chunk
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
+        data = bytes(ahead[:length])
+        del ahead[:length]
         self.rx_bytes += len(data)
-        return bytes(data)
+        return data
+
+    def getBytesAvailable(self: GuardedPort) -> int:
+        try:
+            return len(self._rx_ahead) + _open_serial(self).in_waiting
+        except _PORT_FAILURES as exc:
+            raise _vanished(self, exc) from None
 
     def writePort(self: GuardedPort, packet: Sequence[int]) -> int:
         ser = _open_serial(self)
