@@ -36,7 +36,9 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hardware_for import hardware_for_robot, robot_reference
-from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO
+from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, env_for, start_emulator
+
+START_ATTEMPTS = 3
 
 
 @dataclass(frozen=True)
@@ -80,13 +82,6 @@ class SoakResult:
         return self.host_seen >= self.frames_spoilt
 
 
-def _env() -> dict[str, str]:
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(REPO) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
-
-
 def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
     hardware = hardware_for_robot(
         REPO / "hardware" / BUSES[args.bus],
@@ -95,24 +90,9 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
         changes={"imu": {"max_age_s": IMU_MAX_AGE_S}},
     )
     rehearsal, counters, report = workdir / "rehearsal.yaml", workdir / "counters.json", workdir / "report.json"
-    emulator = subprocess.Popen(
-        [sys.executable, "-m", "robot_idle.cli", "emulate", "--hardware", str(hardware)]
-        + ["--write-hardware", str(rehearsal), "--counters", str(counters)]
-        + ["--drop-rate", str(args.drop), "--corrupt-rate", str(args.corrupt), "--fault-seed", str(args.seed)],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-        env=_env(),
-        cwd="/",
-    )
+    faults = ("--drop-rate", str(args.drop), "--corrupt-rate", str(args.corrupt), "--fault-seed", str(args.seed))
+    emulator = start_emulator(hardware, rehearsal, ("--counters", str(counters), *faults))
     try:
-        assert emulator.stdout is not None and emulator.stderr is not None
-        port = emulator.stdout.readline().strip()
-        for line in emulator.stderr:
-            if "wrote" in line:
-                break
-        if not port.startswith("/dev/") or not rehearsal.exists():
-            raise RuntimeError(f"emulator did not start (printed {port!r})")
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
             run = subprocess.Popen(
                 [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal)]
@@ -120,7 +100,7 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
                 + ["--seed", str(args.seed)],
                 stdout=log,
                 stderr=subprocess.STDOUT,
-                env=_env(),
+                env=env_for(REPO),
                 cwd="/",
             )
             _, status, usage = os.wait4(run.pid, 0)
@@ -200,8 +180,16 @@ def main() -> int:
     parser.add_argument("--json", type=Path, default=None, help="also write the result here")
     args = parser.parse_args()
     seconds = 20.0 if args.quick else 60.0 * args.minutes
-    with tempfile.TemporaryDirectory() as tmp:
-        result = soak(args, seconds, Path(tmp))
+    # A start refused (the start-up ping is strict: a servo whose replies fail twice stops it) is
+    # the starved emulator answering late, not the soak; tried again, and said.
+    refused = 0
+    while True:
+        with tempfile.TemporaryDirectory() as tmp:
+            result = soak(args, seconds, Path(tmp))
+        if result.outcome != "start_refused" or refused == START_ATTEMPTS - 1:
+            break
+        refused += 1
+        print(f"start refused ({result.message}); trying again with a fresh emulator")
     print_result(result)
     if args.json is not None:
         args.json.write_text(

@@ -60,7 +60,8 @@ class RunCost:
     outcome: str
 
 
-def _env(code_dir: Path) -> dict[str, str]:
+def env_for(code_dir: Path) -> dict[str, str]:
+    """The environment of a child process running ``code_dir``'s package."""
     env = dict(os.environ)
     env["PYTHONPATH"] = str(code_dir) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     env["PYTHONUNBUFFERED"] = "1"
@@ -73,14 +74,16 @@ def _proc_cpu_s(pid: int) -> float:
     return (int(fields[11]) + int(fields[12])) / _TICKS  # utime, stime
 
 
-def _start_emulator(hardware: Path, rehearsal: Path) -> subprocess.Popen[str]:
+def start_emulator(hardware: Path, rehearsal: Path, extra: tuple[str, ...] = ()) -> subprocess.Popen[str]:
+    """``robot-idle emulate`` of this checkout for ``hardware``, once it wrote ``rehearsal``
+    (the file with its ports, for ``run``); ``extra``: more of its options."""
     process = subprocess.Popen(
         [sys.executable, "-m", "robot_idle.cli", "emulate", "--hardware", str(hardware)]
-        + ["--write-hardware", str(rehearsal)],
+        + ["--write-hardware", str(rehearsal), *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        env=_env(REPO),
+        env=env_for(REPO),
         cwd="/",
     )
     assert process.stdout is not None and process.stderr is not None
@@ -117,7 +120,7 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
     report = workdir / "report.json"
     for stale in (rehearsal, report):
         stale.unlink(missing_ok=True)
-    emulator = _start_emulator(hardware, rehearsal)
+    emulator = start_emulator(hardware, rehearsal)
     try:
         emulator_cpu0 = _proc_cpu_s(emulator.pid)
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
@@ -126,7 +129,7 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
                 + ["--behaviour", "hold", "--seconds", str(seconds), "--report", str(report)],
                 stdout=log,
                 stderr=subprocess.STDOUT,
-                env=_env(code_dir),
+                env=env_for(code_dir),
                 cwd="/",  # PYTHONPATH decides which checkout's code runs
             )
             _, status, usage = os.wait4(run.pid, 0)
