@@ -198,8 +198,10 @@ def test_every_random_fault_is_counted_by_the_host(path, fast, default_robot) ->
         stats = rig.backend.stats()
     assert injected.dropped_status > 10 and injected.corrupted_status > 10  # the rates did act
     seen = stats.failed_status["missing"] + stats.failed_status["corrupt"]
+    # Every spoilt frame counted. The host may count more: a reply the starved emulator thread
+    # sent after the status timeout is one failure more (its bytes are discarded as late, or
+    # skipped as a stray reply in the next Sync Read); never fewer.
+    assert seen >= injected.faulted_frames
     if stats.late_rx_bytes == 0:
-        assert seen == injected.faulted_frames
-    else:  # the emulator thread was starved past the status timeout: a late reply is one more failure
-        assert seen > injected.faulted_frames
+        assert seen <= injected.faulted_frames + 2  # none late at the next instruction: at most a stray or two
     assert sum(stats.corrupt_status.values()) >= 1
