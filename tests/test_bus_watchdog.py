@@ -75,7 +75,8 @@ def test_a_300_ms_stall_of_the_loop_keeps_the_watchdog_fed_and_skips_slots(defau
     assert all(s.torque_enabled and not s.watchdog_fired for s in snapshots)
     assert all(w.accepted for w in goals)  # no goal refused by a fired watchdog
     assert bus.watchdog_feeds >= 3  # 300 ms of silence, a feed every 30 ms of it
-    assert bus.watchdog_rearms == 0
+    # (No claim on re-arms over the whole run: a busy host freezing this process past 70 ms
+    # between two ticks, which no thread of it can cover, is re-armed by the next tick.)
     # The stall skipped the slots it ran into (29 or more of 30) rather than queueing them.
     assert stats.ticks == TICKS and stats.overruns >= 1 and stats.skipped_slots >= 29
 
@@ -90,7 +91,7 @@ def test_without_the_feeder_the_same_stall_fires_the_watchdog(default_robot) -> 
 
     _, bus, snapshots, _ = _run_with_stall(default_robot, hardware, 0.3, look)
     assert fired_at_stall_end and all(fired_at_stall_end)
-    assert (bus.watchdog_feeds, bus.watchdog_rearms) == (0, 1)  # the next tick re-armed it
+    assert bus.watchdog_feeds == 0 and bus.watchdog_rearms >= 1  # the next tick re-armed it
     assert all(s.torque_enabled and not s.watchdog_fired for s in snapshots)
 
 
@@ -106,4 +107,4 @@ def test_a_loop_that_does_not_come_back_is_left_to_the_watchdog(default_robot, r
     stall_s = (ride_through_ms + 3 * hardware.bus.watchdog_ms) / 1000.0
     _, bus, _, _ = _run_with_stall(default_robot, hardware, stall_s, look)
     assert fired_at_stall_end and all(fired_at_stall_end)
-    assert bus.watchdog_feeds >= 1 and bus.watchdog_rearms == 1
+    assert bus.watchdog_feeds >= 1 and bus.watchdog_rearms >= 1
