@@ -2,8 +2,8 @@
 
 Both SDKs (dynamixel_sdk and scservo_sdk) ship the same PortHandler design. Used as they
 are, they: wait ``2 * 16 ms + 2 ms`` for every status packet whatever the adapter's real
-latency; spin the CPU while waiting (``timeout=0`` reads in a tight loop, which also starves
-other threads); let a vanished USB adapter surface as a raw ``SerialException`` traceback; and
+latency; poll the port while waiting (``timeout=0`` reads in the SDK's receive loop, a core
+busy for the wire time); let a vanished USB adapter surface as a raw ``SerialException`` traceback; and
 (scservo_sdk) "clear" the port with ``flush()``, which drains output and leaves stale input
 in place, so one late status packet poisons the next transaction. This mixin fixes those and
 counts the bytes on the wire for the benchmark.
@@ -14,6 +14,7 @@ Use: ``class Port(GuardedPortMixin, dynamixel_sdk.PortHandler)`` and call
 
 from __future__ import annotations
 
+import os
 import select
 import time
 from collections.abc import Sequence
@@ -31,8 +32,9 @@ except ImportError:  # pragma: no cover - Windows
 else:
     _PORT_FAILURES += (termios.error,)  # a vanished tty fails tcflush with this, not OSError
 
-# Upper bound on one wait inside a read, so the SDK's own timeout check runs often.
-_MAX_WAIT_S = 0.002
+
+# One read takes up to this much of what the port holds (a tick's replies are a few hundred bytes).
+_READ_CHUNK = 4096
 
 
 class SdkPortHandler(Protocol):
@@ -65,6 +67,8 @@ class GuardedPort(SdkPortHandler, Protocol):
     status_timeout_ms: float
     tx_bytes: int
     rx_bytes: int
+    late_rx_bytes: int
+    _rx_ahead: bytearray
 
     def configure(self, status_timeout_ms: float) -> None: ...
 
@@ -85,12 +89,18 @@ class GuardedPortMixin:
     status_timeout_ms: float = 10.0
     tx_bytes: int = 0
     rx_bytes: int = 0
+    late_rx_bytes: int = 0
+    #: Bytes read from the port ahead of the SDK's asking (the rest of a chunk the adapter
+    #: delivered: the other servos' replies of a Sync Read, usually).
+    _rx_ahead: bytearray
 
     def configure(self, status_timeout_ms: float) -> None:
         """Wait this long for a status packet beyond its own transmission time."""
         self.status_timeout_ms = float(status_timeout_ms)
         self.tx_bytes = 0
         self.rx_bytes = 0
+        self.late_rx_bytes = 0
+        self._rx_ahead = bytearray()
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
@@ -113,6 +123,7 @@ class GuardedPortMixin:
         self.ser = ser
         self.is_open = True
         ser.reset_input_buffer()
+        self._rx_ahead = bytearray()
         self.tx_time_per_byte = (1000.0 / self.baudrate) * 10.0
         return True
 
@@ -127,23 +138,54 @@ class GuardedPortMixin:
     def clearPort(self: GuardedPort) -> None:
         ser = _open_serial(self)
         try:
+            # What is still waiting came after its transaction gave up on it (a late reply).
+            self.late_rx_bytes += len(self._rx_ahead) + ser.in_waiting
+            self._rx_ahead.clear()
             ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
 
     def readPort(self: GuardedPort, length: int) -> bytes:
+        """Up to ``length`` bytes, blocking in the kernel until they are all in or the SDK's
+        packet timeout (set when the instruction went out) has passed.
+
+        The SDK's receive loop asks for exactly the bytes its parser still expects and treats a
+        short answer as "not yet" (until its own timeout check says missing or corrupt), so
+        one wait here covers a whole status packet: the thread sleeps through the wire time
+        instead of polling, and the SDK's parsing and timeout results are unchanged. Each read
+        takes all the port holds (kept for the SDK's next asks), so the 20 replies of a Sync
+        Read cost a few system calls, not two each.
+        """
         ser = _open_serial(self)
+        ahead = self._rx_ahead
         try:
-            if ser.in_waiting == 0:
-                remaining_s = (self.packet_timeout - self.getTimeSinceStart()) / 1000.0
-                wait_s = min(max(remaining_s, 0.0), _MAX_WAIT_S)
-                if wait_s > 0.0:
-                    select.select([ser.fileno()], [], [], wait_s)
-            data: bytes = ser.read(length)
+            fd = ser.fileno()
+            while len(ahead) < length:
+                # Past the deadline, bytes already in are still taken (a descheduled host is not a
+                # missing servo); only a wait for more ends there.
+                remaining_s = max(0.0, (self.packet_timeout - self.getTimeSinceStart()) / 1000.0)
+                if not select.select([fd], [], [], remaining_s)[0]:
+                    break  # the packet's time is up: the SDK's timeout check decides what that means
+                try:
+                    chunk = os.read(fd, max(_READ_CHUNK, length - len(ahead)))
+                except BlockingIOError:
+                    continue  # readable but already drained (a spurious wake-up)
+                if not chunk:
+                    # A vanished USB adapter stays "readable" and returns nothing.
+                    raise serial.SerialException("the device reports data but returns none (unplugged?)")
+                ahead += chunk
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
+        data = bytes(ahead[:length])
+        del ahead[:length]
         self.rx_bytes += len(data)
         return data
+
+    def getBytesAvailable(self: GuardedPort) -> int:
+        try:
+            return len(self._rx_ahead) + _open_serial(self).in_waiting
+        except _PORT_FAILURES as exc:
+            raise _vanished(self, exc) from None
 
     def writePort(self: GuardedPort, packet: Sequence[int]) -> int:
         ser = _open_serial(self)
