@@ -76,6 +76,22 @@ def _goal_frames(log, channels) -> list[np.ndarray]:  # type: ignore[no-untyped-
     return [np.array([f[ch.servo_id] for ch in channels]) for f in frames if len(f) == len(channels)]
 
 
+def _ticks_frames(frames: list[np.ndarray], expected: np.ndarray, step: np.ndarray) -> list[np.ndarray]:
+    """The wire frames that carried each tick's goals, in order. Between them only the watchdog
+    feeder's re-sends may stand, and those repeat the previous frame byte for byte."""
+    matched: list[np.ndarray] = []
+    previous = None
+    for frame in frames:
+        if len(matched) == len(expected):
+            break
+        if np.all(np.abs(frame - expected[len(matched)]) <= step):
+            matched.append(frame)
+        else:
+            assert previous is not None and np.array_equal(frame, previous), (len(matched), frame, previous)
+        previous = frame
+    return matched
+
+
 def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared: Path) -> None:
     staged = _hardware(tmp_path, geared)
     hw = load_hardware(staged, robot=RobotModel.load(geared))
@@ -121,9 +137,8 @@ def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared
     step = np.array([ch.model.rad_per_tick for ch in channels])
     expected = np.array([t.servo_of(q) for q in sent])
     first = next(i for i, f in enumerate(frames) if np.all(np.abs(f - expected[0]) <= step))
-    wire = np.array(frames[first : first + len(sent)])
+    wire = np.array(_ticks_frames(frames[first:], expected, step))
     assert wire.shape == expected.shape
-    assert np.all(np.abs(wire - expected) <= step)
     knee, pitch, yaw = (robot.joint_index(n) for n in ("knee_l", "waist_pitch", "waist_yaw"))
     assert wire[:, knee] == pytest.approx(2.0 * sent[:, knee], abs=step[knee])  # 2:1 knee
     assert wire[:, pitch] == pytest.approx(sent[:, pitch] + sent[:, yaw], abs=step[pitch])  # waist_a
