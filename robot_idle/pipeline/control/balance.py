@@ -171,6 +171,7 @@ class BalanceController:
         self._gesture_gain = 1.0
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
+        self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
         self.steps: list[StepRecord] = []
 
     # -- geometry --------------------------------------------------------------------------
@@ -245,10 +246,27 @@ class BalanceController:
             return f"CoM height {height:.3f} m"
         sc = self.scale
         reach = max(sc.max_forward_m, sc.max_backward_m, sc.max_width_m - sc.min_width_m) + self.body.sole_length_m
-        outside = distance_outside(state.capture_point_m, convex_hull(self._corners((Side.LEFT, Side.RIGHT))))
-        if outside > f.beyond_reach_factor * reach:
+        limit = f.beyond_reach_factor * reach
+        hull, cx, cy = self._both_soles_hull()
+        # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
+        # well within the limit (the margin covers rounding), the exact distance cannot exceed it either.
+        xi = state.capture_point_m
+        if math.hypot(float(xi[0]) - cx, float(xi[1]) - cy) < limit * (1.0 - 1e-9):
+            return ""
+        outside = distance_outside(xi, hull)
+        if outside > limit:
             return f"capture point {outside:.3f} m outside the soles"
         return ""
+
+    def _both_soles_hull(self) -> tuple[np.ndarray, float, float]:
+        """Both soles' hull and its corners' mean, rebuilt only when a foot's plan pose changes (Poses are immutable)."""
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        cached = self._hull_cache
+        if cached is None or cached[0] is not left or cached[1] is not right:
+            hull = convex_hull(self._corners((Side.LEFT, Side.RIGHT)))
+            cached = (left, right, hull, float(hull[:, 0].mean()), float(hull[:, 1].mean()))
+            self._hull_cache = cached
+        return cached[2], cached[3], cached[4]
 
     # -- the tick ----------------------------------------------------------------------------
     def initial_support(self) -> tuple[Side, Pose]:

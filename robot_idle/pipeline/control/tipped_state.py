@@ -29,16 +29,28 @@ WORLD_UP = np.array([0.0, 0.0, 1.0])
 
 
 def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame."""
-    u = up_in_plan / max(float(np.linalg.norm(up_in_plan)), 1e-12)
-    axis = np.cross(u, WORLD_UP)
-    s, c = float(np.linalg.norm(axis)), float(u @ WORLD_UP)
+    """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame.
+
+    Rodrigues' formula in plain floats (numpy's per-call overhead on 3-vectors was most of its cost).
+    """
+    x, y, z = float(up_in_plan[0]), float(up_in_plan[1]), float(up_in_plan[2])
+    n = max(math.sqrt(x * x + y * y + z * z), 1e-12)
+    ux, uy, uz = x / n, y / n, z / n
+    # The axis u x (0, 0, 1) = (uy, -ux, 0): its length is the sine of the angle to turn, u_z the cosine.
+    s = math.sqrt(uy * uy + ux * ux)
     if s < 1e-12:
         return np.eye(3)
-    k = axis / s
-    kx = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
-    angle = math.atan2(s, c)
-    return np.eye(3) + math.sin(angle) * kx + (1.0 - math.cos(angle)) * (kx @ kx)
+    kx, ky = uy / s, -ux / s
+    angle = math.atan2(s, uz)
+    sn, vc = math.sin(angle), 1.0 - math.cos(angle)
+    # I + sin(a) K + (1 - cos(a)) K^2, K the cross-product matrix of the unit axis (kx, ky, 0): K^2 = k k^T - I.
+    return np.array(
+        [
+            [1.0 + vc * (kx * kx - 1.0), vc * (kx * ky), sn * ky],
+            [vc * (kx * ky), 1.0 + vc * (ky * ky - 1.0), -sn * kx],
+            [-sn * ky, sn * kx, 1.0 - vc],
+        ]
+    )
 
 
 @dataclass(frozen=True)
@@ -73,6 +85,16 @@ class TippingEstimator(Estimator):
         self._level_vel = np.zeros(3)
         self._level_t = 0.0
         self._level_support: Side | None = None
+        # Each sole's corners about its centre, in the sole's frame (columns): front/back x left/right.
+        self._sole_corners = {
+            side: np.array(
+                [
+                    [sx * foot.length_m, sy * foot.width_m, 0.0]
+                    for sx, sy in ((0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5))
+                ]
+            ).T
+            for side, foot in robot.feet.items()
+        }
 
     def reset(self) -> None:
         super().reset()
@@ -94,14 +116,11 @@ class TippingEstimator(Estimator):
         # (with the sole flat, its centre).
         pivot = np.asarray(support_pose.pos_m, dtype=float)
         if level[2, 2] < 1.0 - 1e-9:
-            foot = self.robot.feet[support]
-            corners = [
-                pivot + support_pose.rot @ np.array([sx * foot.length_m, sy * foot.width_m, 0.0])
-                for sx, sy in ((0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5))
-            ]
-            lowest = min(corners, key=lambda c: float((level @ (c - pivot))[2]))
-            if float((level @ (lowest - pivot))[2]) < 0.0:
-                pivot = lowest
+            # All four corners in one product; their heights after the tilt in another.
+            offsets = support_pose.rot @ self._sole_corners[support]
+            lowest = int(np.argmin(level[2] @ offsets))
+            if float(level[2] @ offsets[:, lowest]) < 0.0:
+                pivot = pivot + offsets[:, lowest]
         com = pivot + level @ (state.com_m - pivot)
         other = pivot + level @ (self.kinematics.sole_pose(support.other).pos_m - pivot)
         t = measured.t_s
@@ -117,10 +136,18 @@ class TippingEstimator(Estimator):
         self._level_t = t
         omega = natural_frequency(float(com[2] - pivot[2]))
         capture = com[:2] + self._level_vel[:2] / omega
-        return TippedBodyState(
-            **{f.name: getattr(state, f.name) for f in dataclasses.fields(BodyState) if f.name != "other_sole_m"}
-            | {"com_m": com, "com_vel_m_s": self._level_vel.copy(), "capture_point_m": capture, "omega_rad_s": omega},
-            level_rot=level,
-            pivot_m=np.asarray(pivot, dtype=float).copy(),
+        # Built directly from the base state's fields (what a frozen dataclass's own __init__ ends up doing)
+        # rather than through dataclasses.fields and keyword arguments: this runs every tick.
+        tipped = object.__new__(TippedBodyState)
+        fields = tipped.__dict__
+        fields.update(state.__dict__)
+        fields.update(
+            com_m=com,
+            com_vel_m_s=self._level_vel.copy(),
+            capture_point_m=capture,
+            omega_rad_s=omega,
             other_sole_m=other,
+            level_rot=level,
+            pivot_m=np.array(pivot, dtype=float),
         )
+        return tipped
