@@ -10,12 +10,17 @@ import pytest
 from robot_idle.config.loader import load_yaml_model
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
+from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.pendulum import capturable_distance_m, capture_point_after, natural_frequency
 from robot_idle.pipeline.control.placement import StepLimits, place_step
-from robot_idle.pipeline.control.support import convex_hull, distance_outside
+from robot_idle.pipeline.control.support import convex_hull, distance_outside, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import level_rotation
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.robot.model import RobotModel
 
 
 def test_capturability_matches_the_notes_example() -> None:
@@ -64,6 +69,44 @@ def test_support_distance() -> None:
 def test_level_rotation_takes_up_to_z() -> None:
     up = np.array([math.sin(0.2), 0.0, math.cos(0.2)])
     assert level_rotation(up) @ up == pytest.approx(np.array([0.0, 0.0, 1.0]))
+
+
+def test_level_rotation_is_the_smallest_rotation_to_up() -> None:
+    rng = np.random.default_rng(0)
+    for _ in range(200):
+        up = np.array([0.0, 0.0, 1.0]) + rng.normal(size=3) * 10 ** rng.uniform(-5, 0)
+        rot = level_rotation(3.0 * up)  # any length
+        assert rot @ rot.T == pytest.approx(np.eye(3), abs=1e-12)
+        assert np.linalg.det(rot) == pytest.approx(1.0)
+        assert rot @ (up / np.linalg.norm(up)) == pytest.approx(np.array([0.0, 0.0, 1.0]), abs=1e-12)
+        axis = np.cross(up, [0.0, 0.0, 1.0])  # the smallest turn is about this horizontal axis: it stays put
+        assert rot @ axis == pytest.approx(axis, abs=1e-12)
+    assert np.array_equal(level_rotation(np.array([0.0, 0.0, 2.0])), np.eye(3))
+
+
+def test_fall_check_follows_the_feet_when_they_move(default_robot: RobotModel) -> None:
+    nominal = NominalBody.of(default_robot)
+    ctl = BalanceController(default_robot, nominal)
+    sc, f = ctl.scale, ctl.settings.fall
+    limit = f.beyond_reach_factor * (
+        max(sc.max_forward_m, sc.max_backward_m, sc.max_width_m - sc.min_width_m) + ctl.body.sole_length_m
+    )
+    hull = convex_hull(np.vstack([sole_corners(ctl.feet[s], default_robot.feet[s]) for s in (Side.LEFT, Side.RIGHT)]))
+    front, mid_y = float(hull[:, 0].max()), float(hull[:, 1].mean())
+
+    def state(xi_x: float) -> BodyState:
+        com = nominal.com_m.copy()
+        return BodyState(0.0, ctl.support, com, np.zeros(3), np.array([xi_x, mid_y]), 3.0, 0.0, 0.0, False)
+
+    assert ctl._falling(state(front + 0.99 * limit)) == ""
+    assert "outside the soles" in ctl._falling(state(front + 1.01 * limit))
+    start = dict(ctl.feet)
+    for side, pose in start.items():  # both feet one limit forward: the same capture point is now near the soles
+        ctl.feet[side] = Pose(pose.pos_m + np.array([limit, 0.0, 0.0]), pose.rot)
+    assert ctl._falling(state(front + 1.01 * limit)) == ""
+    assert "outside the soles" in ctl._falling(state(front + 2.02 * limit))
+    ctl.feet.update(start)
+    assert "outside the soles" in ctl._falling(state(front + 1.01 * limit))
 
 
 def test_settings_reject_unknown_keys(tmp_path) -> None:
