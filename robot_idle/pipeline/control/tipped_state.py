@@ -25,8 +25,6 @@ from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.measured import Measured
 
-WORLD_UP = np.array([0.0, 0.0, 1.0])
-
 
 def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
     """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame.
@@ -109,8 +107,8 @@ class TippingEstimator(Estimator):
             imu_rot = np.zeros(9)
             mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
             trunk_world = imu_rot.reshape(3, 3) @ self._imu_in_trunk.T
-            # World up in trunk coordinates (yaw-free), then in the plan frame.
-            up_plan = self.kinematics.trunk_pose().rot @ (trunk_world.T @ WORLD_UP)
+            # World up in trunk coordinates (yaw-free: trunk_world.T @ z, the bottom row), then in the plan frame.
+            up_plan = self.kinematics.trunk_pose().rot @ trunk_world[2]
             level = level_rotation(up_plan)
         # The sole tips about its lowest edge, not its centre: the pivot is the corner that the tilt puts lowest
         # (with the sole flat, its centre).
@@ -118,8 +116,9 @@ class TippingEstimator(Estimator):
         if level[2, 2] < 1.0 - 1e-9:
             # All four corners in one product; their heights after the tilt in another.
             offsets = support_pose.rot @ self._sole_corners[support]
-            lowest = int(np.argmin(level[2] @ offsets))
-            if float(level[2] @ offsets[:, lowest]) < 0.0:
+            heights = (level[2] @ offsets).tolist()
+            lowest = min(range(len(heights)), key=heights.__getitem__)  # the first lowest, as min() over corners
+            if heights[lowest] < 0.0:
                 pivot = pivot + offsets[:, lowest]
         com = pivot + level @ (state.com_m - pivot)
         other = pivot + level @ (self.kinematics.sole_pose(support.other).pos_m - pivot)
