@@ -6,12 +6,11 @@ between survived (no fall within 3 s of the push, and back to quiet stance: CoM 
 
     hold       position hold of the stance (the baseline every controller is measured against)
     no_step    the alive behaviour with --no-step (ankle and hip strategies only)
-    step       the alive behaviour with --step (ankle, hip, steps: the "default" of the tables in docs/balance.md)
-    default    the alive behaviour as configs/behaviour.yaml ships it (now ankle and hip, no steps)
-    no_ankle   --step with balance.strategies.ankle off
-    no_hip     --step with balance.strategies.hip off
+    default    the alive behaviour as configs/behaviour.yaml ships it (ankle, hip and steps)
+    no_ankle   the default with balance.strategies.ankle off
+    no_hip     the default with balance.strategies.hip off
 
-Beside them, from the step column's largest survived push (the default column's when step is not run): peak CoM speed (ground truth), the
+Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
 steps taken (aimed against landed, touchdown against plan), the stance slip (whole run, and after the
 recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
@@ -55,10 +54,9 @@ QUIET_TILT_RAD = 0.15
 COLUMNS: dict[str, tuple[str, tuple[tuple[str, bool], ...]]] = {
     "hold": ("hold", ()),
     "no_step": ("alive", (("step", False),)),
-    "step": ("alive", (("step", True),)),
     "default": ("alive", ()),
-    "no_ankle": ("alive", (("step", True), ("ankle", False))),
-    "no_hip": ("alive", (("step", True), ("hip", False))),
+    "no_ankle": ("alive", (("ankle", False),)),
+    "no_hip": ("alive", (("hip", False),)),
 }
 
 
@@ -246,7 +244,7 @@ def main() -> None:
         trials: dict[str, Trial | None] = {}
         for c in columns:
             row[c], trials[c] = largest_impulse(args.robot, c, direction, resolution, high)
-        ref = trials.get("step") or trials.get("default")
+        ref = trials.get("default")
         steps = achieved_steps(model, direction, ref)
         lengths = steps["step_lengths_m"]
         j0, j1, j2 = lipm_bounds_ns(model, direction, (lengths[0], lengths[1]), float(steps["step_time_s"]))

@@ -30,13 +30,13 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
   strategies:
     ankle: true                # capture-point feedback through the ankles (CoP inside the sole)
     hip: true                  # the VPP trunk law turns the trunk during a recovery
-    # Steps off by default (robot-idle sim/run --step turns them on): measured in docs/balance.md (benchmarks/push.py),
-    # with steps the default lost to riding the push out on the diagonals (default/hold 0.89 at 45 deg, 0.96 at
-    # 135 deg on sim/default; 0.88 at 45 deg on sim/tall), while ankle + hip without steps is at or above hold in
-    # every direction on both robots (1.04/1.41/1.51/1.11/0.83 N s against hold's 1.01/1.36/1.47/1.11/0.83).
-    step: false                # corrective steps
+    step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
-    outside_support_soles: 0.0 # step when the capture point leaves the loaded soles by this much
+    # A step starts once the capture point (looked at ahead) is this far outside the loaded soles, in sole widths:
+    # the margin the ankle and hip still ride out. Measured without steps (docs/balance.md), the survived pushes'
+    # predicted capture point reached 0.2-0.3 sole widths out forward, 0.17 backward, 0.0-0.03 diagonally; a
+    # trigger at the soles' edge (0.0) stepped where riding it out would have stood, and lost on the diagonals.
+    outside_support_soles: 0.15
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
   step:

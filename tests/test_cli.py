@@ -71,8 +71,8 @@ def test_sim_headless_writes_report(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr
     data = json.loads(report.read_text())
     assert data["ticks"] == 100 and data["fell"] is False and data["limit_violations"] == 0
-    # Steps are off by default (configs/behaviour.yaml); --step and --no-step override the config.
-    assert data["strategies"] == {"ankle": True, "hip": True, "step": False}
+    # Steps are on by default (configs/behaviour.yaml); --step and --no-step override the config.
+    assert data["strategies"] == {"ankle": True, "hip": True, "step": True}
 
 
 def test_step_and_no_step_switch_the_corrective_steps(tmp_path: Path) -> None:

@@ -47,7 +47,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--step",
         action=argparse.BooleanOptionalAction,
         default=None,
-        help="corrective steps on or off (default: the config's balance.strategies.step, off in the shipped "
+        help="corrective steps on or off (default: the config's balance.strategies.step, on in the shipped "
         "configs/behaviour.yaml: docs/balance.md); the ankle and hip strategies stay on",
     )
     p.add_argument("--seed", type=int, default=0, help="seed of the gestures")

@@ -23,9 +23,9 @@ class StrategySettings(StrictModel):
     ankle: bool = pydantic.Field(True, description="capture-point feedback through the ankles (CoP inside the sole)")
     hip: bool = pydantic.Field(True, description="the VPP trunk law turns the trunk during a recovery")
     step: bool = pydantic.Field(
-        False,
-        description="corrective steps (robot-idle sim/run --step); off: with steps the diagonal envelopes fell "
-        "below hold's, without them every direction holds at least hold's (docs/balance.md)",
+        True,
+        description="corrective steps (robot-idle sim/run --no-step turns them off); they start only past what the "
+        "ankle and hip ride out (trigger.outside_support_soles)",
     )
 
 
@@ -33,10 +33,12 @@ class StepTriggerSettings(StrictModel):
     """When standing still is no longer enough."""
 
     outside_support_soles: float = pydantic.Field(
-        0.0,
+        0.15,
         ge=-0.3,
         le=0.5,
-        description="a step starts when the capture point is this far (in sole widths) outside both soles",
+        description="a step starts when the capture point (looked at ahead) is this far (in sole widths) outside the "
+        "loaded soles: the margin the ankle and hip still ride out (measured without steps, docs/balance.md); a "
+        "step taken inside it loses to riding the push out",
     )
     predict_pendulum_times: float = pydantic.Field(
         0.6,
