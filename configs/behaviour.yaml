@@ -32,11 +32,12 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     hip: true                  # the VPP trunk law turns the trunk during a recovery
     step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
-    # A step starts once the capture point (looked at ahead) is this far outside the loaded soles, in sole widths:
-    # the margin the ankle and hip still ride out. Measured without steps (docs/balance.md), the survived pushes'
-    # predicted capture point reached 0.2-0.3 sole widths out forward, 0.17 backward, 0.0-0.03 diagonally; a
-    # trigger at the soles' edge (0.0) stepped where riding it out would have stood, and lost on the diagonals.
-    outside_support_soles: 0.15
+    # A step starts once the capture point itself (not looked at ahead) leaves the loaded soles: what the ankle and hip
+    # still ride out. Measured without steps on both robots (docs/balance.md), every survived push kept the capture
+    # point within 1 mm of the soles while it was pushed, and every fall took it out; a trigger on the capture point looked at
+    # 0.6 / omega ahead stepped where riding it out would have stood, and lost on the diagonals.
+    outside_support_soles: 0.0
+    predict_pendulum_times: 0.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
   step:

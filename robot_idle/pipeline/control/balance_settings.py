@@ -33,19 +33,18 @@ class StepTriggerSettings(StrictModel):
     """When standing still is no longer enough."""
 
     outside_support_soles: float = pydantic.Field(
-        0.15,
+        0.0,
         ge=-0.3,
         le=0.5,
-        description="a step starts when the capture point (looked at ahead) is this far (in sole widths) outside the "
-        "loaded soles: the margin the ankle and hip still ride out (measured without steps, docs/balance.md); a "
-        "step taken inside it loses to riding the push out",
+        description="a step starts when the capture point is this far (in sole widths) outside the loaded soles: "
+        "what the ankle and hip still ride out (measured without steps, docs/balance.md)",
     )
     predict_pendulum_times: float = pydantic.Field(
-        0.6,
+        0.0,
         ge=0.0,
         le=3.0,
-        description="the trigger looks at the capture point this far ahead (in 1/omega), with the CoP at the sole's "
-        "edge: a push still under way is seen before the capture point leaves the soles",
+        description="the trigger looks at the capture point this far ahead (in 1/omega) on its filtered rate; 0: the "
+        "capture point itself (looking ahead stepped where riding the push out would have stood)",
     )
     settle_pendulum_times: float = pydantic.Field(
         2.0, ge=0.0, le=30.0, description="quiet double stance (in 1/omega) before the stance is called settled"
