@@ -32,11 +32,11 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     hip: true                  # the VPP trunk law turns the trunk during a recovery
     step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
-    # A step starts once the capture point itself (not looked at ahead) leaves the loaded soles: what the ankle and hip
-    # still ride out. Measured without steps on both robots (docs/balance.md), every survived push kept the capture
-    # point within 1 mm of the soles while it was pushed, and every fall took it out; a trigger on the capture point looked at
-    # 0.6 / omega ahead stepped where riding it out would have stood, and lost on the diagonals.
-    outside_support_soles: 0.0
+    # A step starts once the capture point itself (not looked at ahead) is this far (sole widths) outside the loaded
+    # soles: past what the ankle and hip still ride out. Measured without steps (docs/balance.md): survived pushes
+    # took it up to 0.18 sole widths out (45 deg, late, tipped on an edge); a trigger at the soles' edge, or on the
+    # capture point looked at 0.6 / omega ahead, stepped where riding it out would have stood, and lost on the diagonals.
+    outside_support_soles: 0.1
     predict_pendulum_times: 0.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
