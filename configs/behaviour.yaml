@@ -34,9 +34,9 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
   trigger:
     # A step starts once the capture point itself (not looked at ahead) is this far (sole widths) outside the loaded
     # soles: past what the ankle and hip still ride out. Measured without steps (docs/balance.md): survived pushes
-    # took it up to 0.18 sole widths out (45 deg, late, tipped on an edge); a trigger at the soles' edge, or on the
-    # capture point looked at 0.6 / omega ahead, stepped where riding it out would have stood, and lost on the diagonals.
-    outside_support_soles: 0.1
+    # took it up to 0.18 sole widths out (45 deg, late, tipped on an edge); a step started inside that (at 0.0 or 0.1,
+    # or on the capture point looked at 0.6 / omega ahead) fell where riding it out would have stood.
+    outside_support_soles: 0.2
     predict_pendulum_times: 0.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)

@@ -9,7 +9,8 @@ person uses against a push layered on, in order, each switchable (``balance.stra
 2. **hip**: the paper's VPP trunk law in its physically consistent form (robot_idle/pipeline/control/
    trunk_vpp.py) turns the trunk in pitch and roll while the capture point nears the soles' edge
    or a step is under way;
-3. **step**: when the capture point (looked at a little ahead) leaves the loaded soles:
+3. **step**: when the capture point leaves the loaded soles by more than the ankle and hip ride out
+   (``trigger.outside_support_soles``):
    - the foot the capture point heads toward is loaded and stays; the other swings (during a
      settling shuffle the free foot swings at once: it is already unloaded);
    - SHIFT: the pelvis moves over the stance foot until the swing foot is unloaded (or time is up);

@@ -33,7 +33,7 @@ class StepTriggerSettings(StrictModel):
     """When standing still is no longer enough."""
 
     outside_support_soles: float = pydantic.Field(
-        0.1,
+        0.2,
         ge=-0.3,
         le=0.5,
         description="a step starts when the capture point is this far (in sole widths) outside the loaded soles: "
