@@ -1,9 +1,9 @@
-"""The alive behaviour's balance in MuJoCo. With steps on (``STEP``, ``--step``): a corrective step where standing
-still falls, none where it is not needed; pushes inside the measured stepping envelope survive in every direction, a
-push far beyond it is reported as a fall (detected early, protective pose), random pushes with a mood do not topple
-it, and a push during a settling shuffle puts the free foot down and is recovered. With the default (``NO_STEP``,
-ankle and hip only, as configs/behaviour.yaml ships): pushes inside its own measured envelope survive, without a
-step. Each test names the configuration it runs. Regression floors, not the benchmark (benchmarks/push.py)."""
+"""The alive behaviour's balance in MuJoCo. As configs/behaviour.yaml ships it (``DEFAULT``: ankle, hip and corrective
+steps): a corrective step where standing still falls, none where it is not needed; pushes inside the measured envelope
+survive in every direction, a push far beyond it is reported as a fall (detected early, protective pose), random
+pushes with a mood do not topple it, and a push during a settling shuffle puts the free foot down and is recovered.
+With ``--no-step`` (``NO_STEP``, ankle and hip only): pushes inside its own measured envelope survive, without a step.
+Each test names the configuration it runs. Regression floors, not the benchmark (benchmarks/push.py)."""
 
 from __future__ import annotations
 
@@ -18,16 +18,18 @@ from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
 # balance.strategies overrides (SimOptions.strategies, as --step / --no-step): each test says which one it runs.
-STEP = (("step", True),)  # ankle, hip and corrective steps (--step)
-NO_STEP = (("step", False),)  # ankle and hip only: the shipped default (configs/behaviour.yaml)
+DEFAULT = ()  # as configs/behaviour.yaml ships it: ankle, hip and corrective steps
+NO_STEP = (("step", False),)  # ankle and hip only (--no-step)
 
-# Measured on the default robot (0.1 s trunk push, backward): hold and alive fall from about
-# 0.8 N s; balance survives 0.85 with one step (and falls from about 0.9).
+# Measured on the tall robot (0.1 s trunk push, forward-left) at commit 845bd63: hold and --no-step fall from
+# about 3.3 N s (no-step's envelope 3.23); the default survives 3.3-3.4 with one step.
+STEP_ROBOT = "tall"
+STEP_DEG = 45.0
+BEYOND_NO_STEP_NS = 3.4
 BACKWARD_DEG = 180.0
-BEYOND_HOLD_NS = 0.85
-# Whole run (0.85 N s back): 51.7 mm measured at ba6151a: standing on one heel corner during the swing the
-# robot yaws, and the loaded sole's centre sweeps (docs/balance.md, Known limits). A regression bound only;
-# once the robot stands again its soles hold (AFTER_RECOVERY_SLIP_MM, from 1.5 s after the push on).
+# Whole run: 6.9 mm measured at 845bd63 (it was 52 mm in backward steps, where the robot yaws on one heel corner:
+# docs/balance.md, Known limits). A regression bound only; once the robot stands again its soles hold
+# (AFTER_RECOVERY_SLIP_MM, from 1.5 s after the push on).
 STEP_SLIP_LIMIT_MM = 60.0
 AFTER_RECOVERY_SLIP_MM = 3.0
 
@@ -100,13 +102,15 @@ def _run(
     return outcome, trace
 
 
-def test_hold_and_no_step_fall_where_stepping_steps_and_stands() -> None:
-    push = (Push(1.0, BACKWARD_DEG, BEYOND_HOLD_NS),)
-    out = run_simulation(SimOptions(seconds=4.0, behaviour="hold", seed=1, pushes=push))
-    assert out.report.fell, f"hold was expected to fall at {BEYOND_HOLD_NS} N s"
-    no_step = run_simulation(SimOptions(seconds=4.0, seed=1, pushes=push, strategies=NO_STEP))
+def test_hold_and_no_step_fall_where_the_default_steps_and_stands() -> None:
+    push = (Push(1.0, STEP_DEG, BEYOND_NO_STEP_NS),)
+    out = run_simulation(SimOptions(robot=STEP_ROBOT, seconds=4.0, behaviour="hold", seed=1, pushes=push))
+    assert out.report.fell, f"hold was expected to fall at {BEYOND_NO_STEP_NS} N s"
+    no_step = run_simulation(
+        SimOptions(robot=STEP_ROBOT, seconds=4.0, seed=1, mood="calm", pushes=push, strategies=NO_STEP)
+    )
     assert no_step.report.fell and no_step.report.extra["balance"]["steps"] == 0, "--no-step stepped or stood"
-    outcome, trace = _run(4.0, push, strategies=STEP)
+    outcome, trace = _run(4.0, push, mood="calm", robot=STEP_ROBOT, strategies=DEFAULT)
     r = outcome.report
     assert not r.fell
     assert r.limit_violations == 0 and r.nan_events == 0
@@ -122,18 +126,20 @@ def test_hold_and_no_step_fall_where_stepping_steps_and_stands() -> None:
     truth = outcome.sim.truth()
     assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.02
     assert truth.trunk_tilt_rad < 0.1
-    # The swing foot moved backward: the landed stance is staggered.
-    feet = controller.feet
-    assert min(f.pos_m[0] for f in feet.values()) < -0.02
-    # No loaded sole slides far (it was 15 mm when the foot came down while still travelling).
+    # The step went along the push (forward-left), more than a shuffle's few millimetres.
+    u = np.array([np.cos(np.radians(STEP_DEG)), np.sin(np.radians(STEP_DEG))])
+    steps = r.extra["balance"]["step_records"]
+    assert max(float((np.array(s["landed_m"]) - np.array(s["start_m"])) @ u) for s in steps) > 0.015
     assert r.max_stance_slip_mm < STEP_SLIP_LIMIT_MM
-    settled = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 2.5]
+    # Standing again, the soles hold. (Measured at 845bd63: the rear, unloaded foot is dragged 11 mm as the weight
+    # settles 1.5-1.7 s after the push; from 2 s on, under 1 mm.)
+    settled = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 3.0]
     after = max(float(np.linalg.norm(f[side] - settled[0][side])) for f in settled for side in f)
     assert 1000.0 * after < AFTER_RECOVERY_SLIP_MM
 
 
 def test_no_step_in_quiet_stance_with_gestures() -> None:
-    outcome, trace = _run(20.0, (), mood="nervous", seed=4, strategies=STEP)
+    outcome, trace = _run(20.0, (), mood="nervous", seed=4, strategies=DEFAULT)
     assert not outcome.report.fell
     assert trace.behaviour.controller.steps_taken == 0
     assert not any(trace.single_support)
@@ -143,23 +149,23 @@ def test_no_step_in_quiet_stance_with_gestures() -> None:
 
 def test_no_step_under_a_small_push() -> None:
     for direction in (0.0, 90.0, 180.0):
-        outcome, trace = _run(3.0, (Push(1.0, direction, 0.5),), strategies=STEP)
+        outcome, trace = _run(3.0, (Push(1.0, direction, 0.5),), strategies=DEFAULT)
         assert not outcome.report.fell
         assert trace.behaviour.controller.steps_taken == 0, f"stepped under a small push at {direction} deg"
 
 
 # The envelopes of the default robot (largest survived 0.1 s push, N s, calm mood) as measured by
-# benchmarks/push.py at commit ba6151a (docs/balance.md: its "default" column is STEP, "no_step" NO_STEP);
+# benchmarks/push.py at commit 845bd63 (docs/balance.md: "default" is DEFAULT, "no_step" NO_STEP);
 # the floors are 0.9 of them.
-ENVELOPE_NS = {0: 1.07, 45: 1.22, 90: 1.51, 135: 1.06, 180: 0.83, 225: 1.06, 270: 1.51, 315: 1.27}  # STEP
+ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.36}  # DEFAULT
 NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
 FLOOR_FRACTION = 0.9
 
 
 @pytest.mark.parametrize("direction", sorted(ENVELOPE_NS))
-def test_pushes_at_nine_tenths_of_the_stepping_envelope_survive_with_steps(direction: int) -> None:
+def test_pushes_at_nine_tenths_of_the_default_envelope_survive(direction: int) -> None:
     impulse = FLOOR_FRACTION * ENVELOPE_NS[direction]
-    outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm", strategies=STEP)
+    outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm", strategies=DEFAULT)
     r = outcome.report
     assert not r.fell, f"fell at {impulse:.2f} N s, {direction} deg"
     assert r.extra["balance"]["fall_detected_s"] is None
@@ -167,7 +173,7 @@ def test_pushes_at_nine_tenths_of_the_stepping_envelope_survive_with_steps(direc
 
 
 @pytest.mark.parametrize("direction", sorted(NO_STEP_ENVELOPE_NS))
-def test_pushes_at_nine_tenths_of_the_default_envelope_survive_without_a_step(direction: int) -> None:
+def test_pushes_at_nine_tenths_of_the_no_step_envelope_survive_without_a_step(direction: int) -> None:
     impulse = FLOOR_FRACTION * NO_STEP_ENVELOPE_NS[direction]
     outcome, _ = _run(4.0, (Push(1.0, float(direction), impulse),), mood="calm", strategies=NO_STEP)
     r = outcome.report
@@ -177,7 +183,7 @@ def test_pushes_at_nine_tenths_of_the_default_envelope_survive_without_a_step(di
 
 
 def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
-    outcome, trace = _run(3.0, (Push(1.0, BACKWARD_DEG, 3.0),), mood="calm", strategies=STEP)
+    outcome, trace = _run(3.0, (Push(1.0, BACKWARD_DEG, 3.0),), mood="calm", strategies=DEFAULT)
     r = outcome.report
     balance = r.extra["balance"]
     assert r.fell
@@ -196,7 +202,7 @@ def test_a_minute_with_a_mood_and_ten_random_pushes_inside_the_envelope() -> Non
         direction = int(rng.choice(sorted(ENVELOPE_NS)))
         impulse = float(rng.uniform(0.4, 0.8)) * ENVELOPE_NS[direction]
         pushes.append(Push(3.0 + 5.5 * k + float(rng.uniform(0.0, 1.0)), float(direction), impulse))
-    outcome, _ = _run(60.0, tuple(pushes), mood="nervous", seed=3, strategies=STEP)
+    outcome, _ = _run(60.0, tuple(pushes), mood="nervous", seed=3, strategies=DEFAULT)
     r = outcome.report
     assert not r.fell, f"fell at {r.fall_time} s; pushes {[(p.t_s, p.direction_deg, p.impulse_ns) for p in pushes]}"
     assert r.extra["balance"]["fall_detected_s"] is None
@@ -227,7 +233,7 @@ class _PushWhenShuffling:
 def test_a_push_during_a_settling_shuffle_puts_the_foot_down_and_recovers() -> None:
     trace = _Phases()
     pusher = _PushWhenShuffling(trace, 0.6)
-    outcome, trace = _run(30.0, (), mood="bored", seed=0, extra=(pusher,), strategies=STEP)
+    outcome, trace = _run(30.0, (), mood="bored", seed=0, extra=(pusher,), strategies=DEFAULT)
     assert pusher.pushed_at is not None, "no settling shuffle freed a foot within 30 s"
     r = outcome.report
     assert not r.fell
@@ -245,5 +251,5 @@ def test_nervous_weight_shifts_do_not_roll_the_robot_over_under_a_side_push() ->
     """The issue's case: nervous gestures' weight shifts plus a 0.73 N s push from the right rolled the robot onto
     its sole's outer edge. The gestures' pelvis sway now fades as the IMU-tipped capture point nears the edge."""
     for t in (2.0, 3.3, 4.7):
-        outcome, _ = _run(t + 3.0, (Push(t, 90.0, 0.73),), mood="nervous", seed=0, strategies=STEP)
+        outcome, _ = _run(t + 3.0, (Push(t, 90.0, 0.73),), mood="nervous", seed=0, strategies=DEFAULT)
         assert not outcome.report.fell, f"fell with the push at {t} s"
