@@ -40,7 +40,7 @@ def main() -> None:
     parser.add_argument("--moods", default=None, help="comma-separated (default: every mood in the library)")
     parser.add_argument("--quick", action="store_true", help="CI: calm and nervous, seed 0, 20 s")
     args = parser.parse_args()
-    moods = tuple(args.moods.split(",")) if args.moods else tuple(load_mood_library().names())
+    moods = tuple(args.moods.split(",")) if args.moods else load_mood_library().names
     seeds = tuple(int(s) for s in args.seeds.split(","))
     seconds = args.seconds
     if args.quick:
