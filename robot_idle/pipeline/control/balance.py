@@ -301,10 +301,16 @@ class BalanceController:
         outside = distance_outside(self._predicted(state), self._hull())
         if outside > -0.25 * self.body.sole_width_m:
             self.machine.note_disturbed(t)
+        shuffles = self.stand.shuffles
+        free = shuffles is not None and shuffles.foot_free
+        if free:
+            # The shuffle's own guard sets its free foot down as soon as the capture point leaves the support
+            # sole; a step takes the foot over only past what both soles (that foot down) ride out. Taking it
+            # over at the support sole's edge stepped in quiet stance (kid_unlimited, calm: 3.2 mm slip).
+            outside = distance_outside(self._predicted(state), convex_hull(self._corners((Side.LEFT, Side.RIGHT))))
         if outside <= self.scale.trigger_outside_m or not self.machine.may_step(t):
             return False
-        shuffles = self.stand.shuffles
-        if shuffles is not None and shuffles.foot_free:
+        if free:
             return True
         xi = self._predicted(state)
         return self.settings.trigger.two_step or not self._beyond_outer_edge(self._choose_stance(xi), xi)
