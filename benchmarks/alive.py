@@ -14,100 +14,49 @@ joint targets sent to the servos:
   smoothness  p99 and max joint jerk of the targets (third difference), and the largest
               per-tick step of any joint over what its servo can move in one tick at its
               no-load speed (goal <= 1).
-  distinct    a nearest-centroid classifier on 10 s windows (per joint: mean, RMS and
-              mean speed, which with the RMS stands for the dominant frequency; each
-              scaled by its pooled within-mood spread), trained on the first half of
-              every mood's run and tested on the second half: the share of each mood's
-              test windows told apart correctly (goal >= 90 %); and the same without
-              the per-joint means (motion only, no posture).
+  distinct    a plain nearest-centroid classifier on 10 s windows (per joint: spread, mean
+              speed and mean of the target; each feature standardised over the training
+              windows), trained on one seed's runs and tested on another seed's, both ways
+              round: the share of each mood's windows told apart (goal >= 90 %); and the
+              same without the means (motion only, no posture; goal >= 80 %).
+  slip        the stance feet's largest slip (goal < 3 mm).
 
-    python benchmarks/alive.py [--robot default] [--seconds 300] [--moods calm,tired] [--seed 0] [--json] [--quick]
+Every figure but jerk and the two baselines is robot_idle.app.alive_measure's, the code the
+tune objective (robot-idle tune --objective alive) scores with.
+
+    python benchmarks/alive.py [--robot default] [--seconds 300] [--moods calm,tired] [--seed 0] [--test-seed 1]
+                               [--json] [--quick]
     python benchmarks/alive.py --clips docs/clips     # per mood: a contact sheet (PNG) and a short MP4
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
+from robot_idle.app.alive_measure import (
+    LAGS_S,
+    SETTLE_S,
+    WINDOW_S,
+    MoodRun,
+    high_pass,
+    measure,
+    repetition,
+    run_mood,
+    step_over_limit,
+)
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.gestures.moods import load_mood_library
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.render import CameraView, FrameRenderer, VideoWriter, save_png
 
-LAGS_S = (10.0, 150.0)
-HIGH_PASS_WINDOW_S = 20.0  # moving mean removed: drifts slower than 0.05 Hz
-CLIP_S = 10.0
+CLIP_S = 10.0  # the looped baseline's clip
 SINES_HZ = (0.07, 0.1, 0.25)
-WINDOW_S = 10.0
-SETTLE_S = 5.0  # start-up and fade-in, left out of every measure
-
-
-class TargetRecorder:
-    """Keeps the joint targets of each tick: as the stack computed them (before the safety
-    filter) and as sent (after it, quantized to the encoder's steps)."""
-
-    def __init__(self) -> None:
-        self.q_desired: list[np.ndarray] = []
-        self.q_sent: list[np.ndarray] = []
-
-    def on_tick(self, tick: TickRecord) -> None:
-        self.q_desired.append(np.array(tick.q_desired_rad, dtype=np.float64))
-        self.q_sent.append(np.array(tick.q_sent_rad, dtype=np.float64))
-
-
-@dataclass(frozen=True)
-class MoodRun:
-    mood: str
-    fell: bool
-    q_rad: np.ndarray  # (ticks, joints) as computed, after SETTLE_S
-    q_sent_rad: np.ndarray  # (ticks, joints) as sent
-    dt_s: float
-    max_speed_rad_s: np.ndarray
-
-
-def run_mood(mood: str, seconds: float, seed: int, robot: str = "default") -> MoodRun:
-    recorder = TargetRecorder()
-    outcome = run_simulation(
-        SimOptions(robot=robot, seconds=seconds + SETTLE_S, behaviour="alive", mood=mood, seed=seed),
-        extra_observers=(recorder,),
-    )
-    dt_s = outcome.report.seconds / max(outcome.report.ticks, 1)
-    skip = round(SETTLE_S / dt_s)
-    return MoodRun(
-        mood,
-        outcome.report.fell,
-        np.asarray(recorder.q_desired)[skip:],
-        np.asarray(recorder.q_sent)[skip:],
-        dt_s,
-        np.asarray(outcome.sim.robot.max_speed_rad_s),
-    )
-
-
-def high_pass(x: np.ndarray, dt_s: float) -> np.ndarray:
-    window = max(round(HIGH_PASS_WINDOW_S / dt_s), 1)
-    kernel = np.ones(window) / window
-    padded = np.pad(x, ((window // 2, window - 1 - window // 2), (0, 0)), mode="edge")
-    trend = np.stack([np.convolve(padded[:, j], kernel, mode="valid") for j in range(x.shape[1])], axis=1)
-    y = x - trend
-    return y - y.mean(0)
-
-
-def repetition(x: np.ndarray, dt_s: float) -> tuple[float, float]:
-    """Largest pooled normalized autocorrelation over LAGS_S, and the lag (s) where it is."""
-    y = high_pass(x, dt_s)
-    n = len(y)
-    spectrum = np.fft.rfft(y, 2 * n, axis=0)
-    acf = np.fft.irfft(spectrum * np.conj(spectrum), axis=0)[:n].sum(1)
-    lags = np.arange(int(LAGS_S[0] / dt_s), min(int(LAGS_S[1] / dt_s), n - 1))
-    score = acf[lags] * (n / (n - lags)) / acf[0]
-    best = int(np.argmax(score))
-    return float(score[best]), float(lags[best] * dt_s)
 
 
 def looped_clip(x: np.ndarray, dt_s: float) -> np.ndarray:
@@ -124,53 +73,16 @@ def sum_of_sines(x: np.ndarray, dt_s: float, seed: int) -> np.ndarray:
     return x.mean(0) + wave * rms / np.sqrt(len(SINES_HZ) / 2.0)
 
 
-def smoothness(run: MoodRun) -> dict[str, float]:
+def jerk_and_sent(run: MoodRun) -> dict[str, float]:
     jerk = np.abs(np.diff(run.q_rad, 3, axis=0)) / run.dt_s**3
-    step = np.abs(np.diff(run.q_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)
-    sent = np.abs(np.diff(run.q_sent_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)
     return {
         "jerk_p99_rad_s3": float(np.percentile(jerk, 99)),
         "jerk_max_rad_s3": float(jerk.max()),
-        "step_over_limit_max": float(step.max()),
-        "sent_step_over_limit_max": float(sent.max()),
+        "sent_step_over_limit_max": step_over_limit(run.q_sent_rad, run.max_speed_rad_s, run.dt_s),
     }
 
 
-def window_features(x: np.ndarray, dt_s: float, with_means: bool) -> np.ndarray:
-    """Per 10 s window and joint: log RMS about the window's mean, log mean speed (a robust
-    stand-in for the dominant frequency: speed / RMS grows with it), and the mean."""
-    w = round(WINDOW_S / dt_s)
-    rows = []
-    for start in range(0, len(x) - w + 1, w):
-        seg = x[start : start + w]
-        mean = seg.mean(0)
-        rms = (seg - mean).std(0)
-        speed = np.abs(np.diff(seg, axis=0)).mean(0) / dt_s
-        parts = [np.log(rms + 1e-6), np.log(speed + 1e-6)] + ([mean] if with_means else [])
-        rows.append(np.concatenate(parts))
-    return np.array(rows)
-
-
-def distinctness(runs: list[MoodRun], with_means: bool) -> dict[str, dict]:
-    """Nearest centroid, each feature scaled by its pooled within-mood spread."""
-    features = {r.mood: window_features(r.q_rad, r.dt_s, with_means) for r in runs}
-    train = {m: f[: len(f) // 2] for m, f in features.items()}
-    test = {m: f[len(f) // 2 :] for m, f in features.items()}
-    names = list(features)
-    centroids = np.stack([train[m].mean(0) for m in names])
-    spread = np.concatenate([train[m] - c for m, c in zip(names, centroids)]).std(0) + 1e-9
-    result = {}
-    for m in names:
-        distance = (((test[m][:, None, :] - centroids[None]) / spread) ** 2).sum(-1)
-        guessed = np.array(names)[np.argmin(distance, axis=1)]
-        result[m] = {
-            "share": float(np.mean(guessed == m)),
-            "taken_for": {k: int(np.sum(guessed == k)) for k in names if k != m and np.any(guessed == k)},
-        }
-    return result
-
-
-CLIP_S = 20.0
+RENDER_S = 20.0
 SHEET_FRAMES = (2, 4)  # rows, columns
 SHEET_FRAME_PX = 240
 VIDEO_PX = (320, 240)
@@ -190,7 +102,7 @@ class ClipRecorder:
         self._renderers: tuple[FrameRenderer, FrameRenderer] | None = None
         self._next_video_s = SETTLE_S
         rows, cols = SHEET_FRAMES
-        self._sheet_times = list(SETTLE_S + np.arange(rows * cols) * CLIP_S / (rows * cols))
+        self._sheet_times = list(SETTLE_S + np.arange(rows * cols) * RENDER_S / (rows * cols))
 
     def attach(self, sim: MujocoSim) -> None:
         self.sim = sim
@@ -222,14 +134,23 @@ class ClipRecorder:
                 renderer.close()
 
 
-def render_clips(moods: list[str], directory: Path, seed: int, robot: str = "default") -> list[Path]:
+def render_clips(
+    moods: list[str], directory: Path, seed: int, robot: str = "default", moods_dir: Path | None = None
+) -> list[Path]:
     """Per mood: ``NAME.png`` (frames every 2.5 s, left to right, top to bottom) and ``NAME.mp4``."""
     written = []
     for mood in moods:
         clip = ClipRecorder(directory / f"{mood}.mp4")
         try:
             run_simulation(
-                SimOptions(robot=robot, seconds=SETTLE_S + CLIP_S, behaviour="alive", mood=mood, seed=seed),
+                SimOptions(
+                    robot=robot,
+                    seconds=SETTLE_S + RENDER_S,
+                    behaviour="alive",
+                    mood=mood,
+                    seed=seed,
+                    moods_dir=moods_dir,
+                ),
                 extra_observers=(clip,),
                 on_sim_ready=clip.attach,
             )
@@ -246,53 +167,61 @@ def render_clips(moods: list[str], directory: Path, seed: int, robot: str = "def
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML")
-    parser.add_argument("--seconds", type=float, default=300.0, help="simulated stance per mood (after 5 s settling)")
     parser.add_argument(
-        "--quick", action="store_true", help="a smoke run for CI: two moods, 25 s each (figures not comparable)"
+        "--seconds", type=float, default=300.0, help="simulated stance per mood and seed (after 5 s settling)"
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="a smoke run for CI: two moods, 20 s each (figures not comparable)"
     )
     parser.add_argument("--moods", default=None, help="comma-separated (default: every shipped mood)")
-    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--seed", type=int, default=0, help="the first seed (repetition, jerk: its runs)")
+    parser.add_argument("--test-seed", type=int, default=None, help="the second seed (default: --seed + 1)")
+    parser.add_argument(
+        "--moods-dir", type=Path, default=None, help="mood files to measure (default: the shipped configs/moods)"
+    )
     parser.add_argument("--json", action="store_true")
     parser.add_argument(
         "--clips", type=Path, default=None, help="render clips of every mood into this directory instead"
     )
     args = parser.parse_args()
-    moods = args.moods.split(",") if args.moods else list(load_mood_library().names)
+    moods = args.moods.split(",") if args.moods else list(load_mood_library(args.moods_dir).names)
     if args.quick:
-        # Long enough for the 10-150 s lags to exist (and 20 s windows to classify), short enough for CI.
-        args.seconds, moods = 25.0, moods[:2]
+        # Two 10 s windows per mood and seed: enough to run every measure, not to trust it.
+        args.seconds, moods = 20.0, moods[:2]
     if args.clips is not None:
-        for path in render_clips(moods, args.clips, args.seed, args.robot):
+        for path in render_clips(moods, args.clips, args.seed, args.robot, args.moods_dir):
             print(f"{path}  {path.stat().st_size // 1024} KB")
         return
-    runs = [run_mood(m, args.seconds, args.seed, args.robot) for m in moods]
-    told = distinctness(runs, with_means=True) if len(runs) > 1 else {}
-    told_motion = distinctness(runs, with_means=False) if len(runs) > 1 else {}
+    if len(moods) < 2:
+        parser.error("--moods: telling moods apart needs at least two")
+    seeds = (args.seed, args.seed + 1 if args.test_seed is None else args.test_seed)
+    if seeds[0] == seeds[1]:
+        parser.error("--test-seed: must differ from --seed")
+    runs = [run_mood(m, args.seconds, s, args.robot, moods_dir=args.moods_dir) for s in seeds for m in moods]
+    result = measure(runs)
+    first = {r.mood: r for r in runs if r.seed == seeds[0]}
     table = []
-    for run in runs:
-        score, lag = repetition(run.q_rad, run.dt_s)
-        row = {
-            "mood": run.mood,
-            "fell": run.fell,
-            "repetition": score,
-            "repetition_lag_s": lag,
-            "looped_10s_clip": repetition(looped_clip(run.q_rad, run.dt_s), run.dt_s)[0],
-            "sum_of_sines": repetition(sum_of_sines(run.q_rad, run.dt_s, args.seed), run.dt_s)[0],
-            **smoothness(run),
-            "told_apart": told[run.mood]["share"] if told else None,
-            "told_apart_motion_only": told_motion[run.mood]["share"] if told_motion else None,
-            "taken_for": told[run.mood]["taken_for"] if told else {},
-        }
-        table.append(row)
+    for fig in result.moods:
+        run = first[fig.mood]
+        table.append(
+            {
+                **dataclasses.asdict(fig),
+                "looped_10s_clip": repetition(looped_clip(run.q_rad, run.dt_s), run.dt_s)[0],
+                "sum_of_sines": repetition(sum_of_sines(run.q_rad, run.dt_s, args.seed), run.dt_s)[0],
+                **jerk_and_sent(run),
+            }
+        )
     if args.json:
         print(
             json.dumps(
                 {
                     "robot": args.robot,
                     "seconds_per_mood": args.seconds,
-                    "seed": args.seed,
+                    "seeds": seeds,
                     "lags_s": LAGS_S,
                     "window_s": WINDOW_S,
+                    "told_apart_mean": result.told_apart.mean,
+                    "told_apart_motion_mean": result.told_apart_motion.mean,
                     "table": table,
                 },
                 indent=2,
@@ -300,23 +229,28 @@ def main() -> None:
         )
         return
     print(
-        f"alive: {args.seconds:.0f} s of simulated stance per mood, seed {args.seed}; joint targets as computed"
-        " (step/lim also as sent: after the safety filter, in encoder steps)"
+        f"alive: {args.robot}, {args.seconds:.0f} s of simulated stance per mood on seeds {seeds[0]} and {seeds[1]};"
+        " joint targets as computed (sent: after the safety filter, in encoder steps); repetition, jerk and the"
+        " baselines on the first seed, the rest the worse seed's; apart: trained on one seed, tested on the other"
     )
     print(
-        f"{'mood':<9}{'fell':>5}{'repeat':>8}{'@lag s':>7}{'loop10s':>8}{'sines':>7}"
-        f"{'jerk p99':>10}{'jerk max':>10}{'step/lim':>9}{'sent':>6}{'apart':>7}{'motion':>7}"
+        f"{'mood':<9}{'fell':>5}{'slip mm':>8}{'repeat':>7}{'@lag s':>7}{'loop10s':>8}{'sines':>6}"
+        f"{'jerk p99':>9}{'jerk max':>9}{'step/lim':>9}{'sent':>6}{'apart':>6}{'motion':>7}  taken for"
     )
     for r in table:
-        apart = "-" if r["told_apart"] is None else f"{100 * r['told_apart']:.0f}%"
-        motion = "-" if r["told_apart_motion_only"] is None else f"{100 * r['told_apart_motion_only']:.0f}%"
+        taken = ", ".join(f"{k} {n}" for k, n in r["taken_for"].items())
         print(
-            f"{r['mood']:<9}{'yes' if r['fell'] else 'no':>5}{r['repetition']:>8.2f}{r['repetition_lag_s']:>7.0f}"
-            f"{r['looped_10s_clip']:>8.2f}{r['sum_of_sines']:>7.2f}{r['jerk_p99_rad_s3']:>10.1f}"
-            f"{r['jerk_max_rad_s3']:>10.1f}{r['step_over_limit_max']:>9.2f}{r['sent_step_over_limit_max']:>6.2f}"
-            f"{apart:>7}{motion:>7}"
+            f"{r['mood']:<9}{'yes' if r['fell'] else 'no':>5}{r['slip_mm']:>8.2f}{r['repetition']:>7.2f}"
+            f"{r['repetition_lag_s']:>7.0f}{r['looped_10s_clip']:>8.2f}{r['sum_of_sines']:>6.2f}"
+            f"{r['jerk_p99_rad_s3']:>9.1f}{r['jerk_max_rad_s3']:>9.0f}{r['step_over_limit']:>9.2f}"
+            f"{r['sent_step_over_limit_max']:>6.2f}{100 * r['told_apart']:>5.0f}%{100 * r['told_apart_motion']:>6.0f}%"
+            f"  {taken}"
         )
-    print("goals: repeat < 0.5 (a looped clip scores about 1), step/lim <= 1, apart >= 90 %; jerk in rad/s^3")
+    print(f"{'mean':<9}{'':>70}{100 * result.told_apart.mean:>5.0f}%{100 * result.told_apart_motion.mean:>6.0f}%")
+    print(
+        "goals: repeat < 0.5 (a looped clip scores about 1), step/lim <= 1, slip < 3 mm, apart >= 90 %,"
+        " motion >= 80 %; jerk in rad/s^3"
+    )
 
 
 if __name__ == "__main__":

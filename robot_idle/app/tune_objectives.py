@@ -5,8 +5,10 @@ numbers behind it (for the before/after table) and hard constraints (<= 0 is sat
 fall, no joint-limit violation, no slip, repetition under its goal, every step under the
 servo's speed). A violated constraint zeroes the score and tells the sampler so.
 
-The code is the package's own and small on purpose: the benchmarks may change, the
-objective of a study must not change under it.
+The push objective's code is its own and small on purpose: the benchmark may change, the
+objective of a study must not change under it. The alive objective measures what
+benchmarks/alive.py prints, with the same code (robot_idle.app.alive_measure), so a study's
+score and the benchmark's table are the same numbers.
 """
 
 from __future__ import annotations
@@ -16,11 +18,11 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from robot_idle.app.alive_measure import MoodRun, measure, nearest_centroid, run_mood, window_features
 from robot_idle.app.simulate import BEHAVIOURS, SimOptions, run_simulation
 from robot_idle.app.tune_space import AliveOptions, PushOptions, TrialFiles
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.gestures.moods import load_mood_library
-from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
 # (step, intermediate score) -> True if the trial should stop (Optuna's pruner said so)
@@ -131,141 +133,46 @@ def push_objective(files: TrialFiles, robot: str, options: PushOptions, report: 
 
 # -- alive ----------------------------------------------------------------------------------
 
-SETTLE_S = 5.0  # start-up and fade-in, left out of every measure (as benchmarks/alive.py)
-WINDOW_S = 10.0
-LAGS_S = (10.0, 150.0)
-HIGH_PASS_S = 20.0
 
-
-class _Targets:
-    def __init__(self) -> None:
-        self.q: list[np.ndarray] = []
-
-    def on_tick(self, tick: TickRecord) -> None:
-        self.q.append(np.array(tick.q_desired_rad, dtype=np.float64))
-
-
-@dataclass(frozen=True)
-class MoodRun:
-    mood: str
-    seed: int
-    fell: bool
-    limit_violations: int
-    q_rad: np.ndarray  # (ticks, joints) as computed, after SETTLE_S
-    dt_s: float
-    max_speed_rad_s: np.ndarray
-
-
-def run_mood(files: TrialFiles, robot: str, mood: str, seconds: float, seed: int) -> MoodRun:
-    targets = _Targets()
-    outcome = run_simulation(
-        SimOptions(
-            robot=robot,
-            seconds=seconds + SETTLE_S,
-            seed=seed,
-            mood=mood,
-            settings_path=files.behaviour,
-            moods_dir=files.moods_dir,
-        ),
-        extra_observers=(targets,),
-    )
-    dt = outcome.report.seconds / max(outcome.report.ticks, 1)
-    q = np.asarray(targets.q)[round(SETTLE_S / dt) :]
-    return MoodRun(
-        mood, seed, outcome.report.fell, outcome.report.limit_violations, q, dt, outcome.sim.robot.max_speed_rad_s
-    )
-
-
-def repetition(q: np.ndarray, dt_s: float) -> float:
-    """Largest pooled normalised autocorrelation over lags of 10 s up to min(150 s, half the run):
-    a looped clip scores about 1, motion that never repeats near 0 (the measure of benchmarks/alive.py)."""
-    w = max(round(HIGH_PASS_S / dt_s), 1)
-    padded = np.pad(q, ((w // 2, w - 1 - w // 2), (0, 0)), mode="edge")
-    kernel = np.ones(w) / w
-    trend = np.stack([np.convolve(padded[:, j], kernel, mode="valid") for j in range(q.shape[1])], axis=1)
-    y = q - trend
-    y = y - y.mean(0)
-    n = len(y)
-    spectrum = np.fft.rfft(y, 2 * n, axis=0)
-    acf = np.fft.irfft(spectrum * np.conj(spectrum), axis=0)[:n].sum(1)
-    # Lags past half the run rest on too few samples to say anything.
-    lags = np.arange(int(LAGS_S[0] / dt_s), min(int(LAGS_S[1] / dt_s), n // 2))
-    if len(lags) == 0 or acf[0] <= 0:
-        return 0.0
-    return float(np.max(acf[lags] * (n / (n - lags)) / acf[0]))
-
-
-def window_features(q: np.ndarray, dt_s: float, with_means: bool) -> np.ndarray:
-    """Per 10 s window: per joint log spread, log mean speed, and (with_means) the mean."""
-    w = round(WINDOW_S / dt_s)
-    rows = []
-    for start in range(0, len(q) - w + 1, w):
-        seg = q[start : start + w]
-        mean = seg.mean(0)
-        spread = (seg - mean).std(0)
-        speed = np.abs(np.diff(seg, axis=0)).mean(0) / dt_s
-        rows.append(np.concatenate([np.log(spread + 1e-6), np.log(speed + 1e-6)] + ([mean] if with_means else [])))
-    return np.array(rows)
-
-
-def told_apart(train: dict[str, np.ndarray], test: dict[str, np.ndarray]) -> dict[str, float]:
-    """Nearest centroid, each feature scaled by its pooled within-mood spread in training:
-    per mood, the share of its test windows classified as itself."""
-    names = sorted(train)
-    centroids = np.stack([train[m].mean(0) for m in names])
-    spread = np.concatenate([train[m] - c for m, c in zip(names, centroids)]).std(0) + 1e-9
-    shares = {}
-    for i, m in enumerate(names):
-        distance = (((test[m][:, None, :] - centroids[None]) / spread) ** 2).sum(-1)
-        shares[m] = float(np.mean(np.argmin(distance, axis=1) == i))
-    return shares
-
-
-def step_over_limit(run: MoodRun) -> float:
-    """The largest per-tick step of any joint over what its servo moves in one tick at no-load speed."""
-    return float((np.abs(np.diff(run.q_rad, axis=0)) / (run.max_speed_rad_s * run.dt_s)).max())
+def _run(files: TrialFiles, robot: str, mood: str, seconds: float, seed: int) -> MoodRun:
+    return run_mood(mood, seconds, seed, robot, settings_path=files.behaviour, moods_dir=files.moods_dir)
 
 
 def alive_objective(files: TrialFiles, robot: str, options: AliveOptions, report: Report) -> Evaluation:
-    """Moods told apart across seeds (train on one seed, test on another), repetition and speed as constraints."""
+    """Moods told apart across seeds (benchmarks/alive.py's measure: robot_idle.app.alive_measure), with
+    repetition, speed, falls, limits and slip as constraints."""
     moods = list(options.moods or load_mood_library(files.moods_dir).names)
-    train_runs = [run_mood(files, robot, m, options.seconds, options.train_seed) for m in moods]
+    train_runs = [_run(files, robot, m, options.seconds, options.train_seed) for m in moods]
     # An early estimate from one seed (first half against second half) lets the pruner stop a hopeless trial.
     halves = {r.mood: window_features(r.q_rad, r.dt_s, True) for r in train_runs}
-    early = told_apart(
+    early = nearest_centroid(
         {m: f[: len(f) // 2] for m, f in halves.items()}, {m: f[len(f) // 2 :] for m, f in halves.items()}
-    )
-    if report(0, float(np.mean(list(early.values())))):
-        return Evaluation(float(np.mean(list(early.values()))), {}, {}, pruned=True)
-    test_runs = [run_mood(files, robot, m, options.seconds, options.test_seed) for m in moods]
-    runs = train_runs + test_runs
-    shares = told_apart(
-        {r.mood: window_features(r.q_rad, r.dt_s, True) for r in train_runs},
-        {r.mood: window_features(r.q_rad, r.dt_s, True) for r in test_runs},
-    )
-    motion = told_apart(
-        {r.mood: window_features(r.q_rad, r.dt_s, False) for r in train_runs},
-        {r.mood: window_features(r.q_rad, r.dt_s, False) for r in test_runs},
-    )
-    rep = {m: max(repetition(r.q_rad, r.dt_s) for r in runs if r.mood == m) for m in moods}
-    steps = {m: max(step_over_limit(r) for r in runs if r.mood == m) for m in moods}
-    metrics: dict[str, float] = {"told_apart_mean": float(np.mean(list(shares.values())))}
-    metrics["told_apart_motion_mean"] = float(np.mean(list(motion.values())))
-    metrics["told_apart_min"] = min(shares.values())
-    metrics["told_apart_motion_min"] = min(motion.values())
-    for m in moods:
-        metrics[f"{m}_told_apart"] = shares[m]
-        metrics[f"{m}_told_apart_motion"] = motion[m]
-        metrics[f"{m}_repetition"] = rep[m]
-        metrics[f"{m}_step_over_limit"] = steps[m]
+    ).mean
+    if report(0, early):
+        return Evaluation(early, {}, {}, pruned=True)
+    test_runs = [_run(files, robot, m, options.seconds, options.test_seed) for m in moods]
+    result = measure(train_runs + test_runs)
+    metrics: dict[str, float] = {
+        "told_apart_mean": result.told_apart.mean,
+        "told_apart_motion_mean": result.told_apart_motion.mean,
+        "told_apart_min": result.told_apart.worst,
+        "told_apart_motion_min": result.told_apart_motion.worst,
+        "slip_mm_max": result.worst_slip_mm,
+    }
+    for m in result.moods:
+        metrics[f"{m.mood}_told_apart"] = m.told_apart
+        metrics[f"{m.mood}_told_apart_motion"] = m.told_apart_motion
+        metrics[f"{m.mood}_repetition"] = m.repetition
+        metrics[f"{m.mood}_step_over_limit"] = m.step_over_limit
     constraints = {
-        "fell": float(sum(r.fell for r in runs)),
-        "limits": float(sum(r.limit_violations for r in runs)),
-        "repetition": max(rep.values()) - options.max_repetition,
-        "step_over_limit": max(steps.values()) - 1.0,
+        "fell": float(sum(m.fell for m in result.moods)),
+        "limits": float(result.limit_violations),
+        "repetition": result.worst_repetition - options.max_repetition,
+        "step_over_limit": result.worst_step_over_limit - 1.0,
+        "slip_mm": result.worst_slip_mm - options.max_slip_mm,
     }
     w = options.motion_weight
-    score = (1 - w) * metrics["told_apart_mean"] + w * metrics["told_apart_motion_mean"]
+    score = (1 - w) * result.told_apart.mean + w * result.told_apart_motion.mean
     feasible = all(v <= 0 for v in constraints.values())
     return Evaluation(score if feasible else 0.0, metrics, constraints)
 

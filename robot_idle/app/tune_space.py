@@ -90,6 +90,7 @@ class AliveOptions(StrictModel):
     train_seed: int = 0
     test_seed: int = 1
     max_repetition: float = pydantic.Field(0.5, gt=0, le=1)
+    max_slip_mm: float = pydantic.Field(3.0, gt=0, description="stance-foot slip allowed in any run")
     motion_weight: float = pydantic.Field(0.5, ge=0, le=1, description="share of the score from motion-only")
 
 
