@@ -1,10 +1,14 @@
 # Alert: watchful and ready. Upright and still, fast steady scanning across a wide arc,
-# steady breathing, little sway, hands up and ready.
+# steady breathing, little sway, hands up and ready; the feet stay put (no shuffles).
+# Tuned with the alive measure (benchmarks/alive.py, robot-idle tune --objective alive; docs/tuning.md):
+# the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
+# tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 100 % (100 % on motion
+# alone), all six 92 % (88 %); before tuning 92 % (83 %), all six 69 % (56 %).
 # Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: watchful and ready; upright and still, fast steady scanning, hands ready
 gaze:
   glances_per_min: 22.0
-  regularity: 4.0
+  regularity: 3.0
   fixation_min_s: 0.4
   range_yaw_rad: 0.6
   range_pitch_rad: 0.1
@@ -17,9 +21,9 @@ gaze:
 gaze_drift: {amplitude_rad: 0.008, frequency_hz: 0.6, octaves: 2, persistence: 0.5}
 breathing:
   rate_per_min: 32.0
-  rate_wander_fraction: 0.12
+  rate_wander_fraction: 0.2
   depth_wander_fraction: 0.15
-  cycle_jitter_fraction: 0.1
+  cycle_jitter_fraction: 0.2
   wander_frequency_hz: 0.03
   inhale_fraction: 0.4
   sighs_per_min: 0.05
@@ -31,7 +35,7 @@ pelvis_sway: {amplitude_xyz_m: [0.0015, 0.0012, 0.0003], frequency_hz: 0.5, octa
 trunk_sway: {amplitude_rpy_rad: [0.003, 0.003, 0.005], frequency_hz: 0.4, octaves: 2, persistence: 0.5}
 hand_sway: {amplitude_xyz_m: [0.003, 0.002, 0.001], frequency_hz: 0.4, octaves: 2, persistence: 0.5}
 weight_shift:
-  shifts_per_min: 1.0
+  shifts_per_min: 0.5
   regularity: 2.0
   range_m: 0.005
   duration_s: 1.0
@@ -51,5 +55,5 @@ posture:
   pelvis_xyz_m: [0.0, 0.0, 0.002]
   trunk_rpy_rad: [0.0, -0.02, 0.0]
   hands_xyz_m: [0.005, 0.004, 0.006]
-shuffle: {shuffles_per_min: 0.5, regularity: 2.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.004, duration_s: 0.5}
+shuffle: {shuffles_per_min: 0.0, regularity: 2.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.004, duration_s: 0.5}
 walk: {period_scale: 0.9, length_scale: 1.0, lift_scale: 1.1, pelvis_drop_leg_fraction: 0.0}  # brisk, feet well up
