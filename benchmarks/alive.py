@@ -246,7 +246,7 @@ def main() -> None:
             f"{r['sent_step_over_limit_max']:>6.2f}{100 * r['told_apart']:>5.0f}%{100 * r['told_apart_motion']:>6.0f}%"
             f"  {taken}"
         )
-    print(f"{'mean':<9}{'':>70}{100 * result.told_apart.mean:>5.0f}%{100 * result.told_apart_motion.mean:>6.0f}%")
+    print(f"{'mean':<9}{'':>74}{100 * result.told_apart.mean:>5.0f}%{100 * result.told_apart_motion.mean:>6.0f}%")
     print(
         "goals: repeat < 0.5 (a looped clip scores about 1), step/lim <= 1, slip < 3 mm, apart >= 90 %,"
         " motion >= 80 %; jerk in rad/s^3"

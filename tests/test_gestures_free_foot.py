@@ -29,7 +29,10 @@ def test_free_foot_offset_is_exactly_zero_whenever_the_foot_is_loaded() -> None:
             else:
                 loaded_max = max(loaded_max, float(np.abs(foot).max()))
         assert loaded_max == 0.0
-        assert free_max > 0.002, mood  # shuffles happen when the foot is free
+        if load_mood_library().get(mood).shuffle.shuffles_per_min > 0:
+            assert free_max > 0.002, mood  # shuffles happen when the foot is free
+        else:
+            assert free_max == 0.0, mood  # alert's feet stay put even when free
 
 
 def test_shuffles_lift_a_little_and_come_back() -> None:

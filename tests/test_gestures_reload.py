@@ -60,12 +60,13 @@ def test_a_valid_edit_is_applied_within_a_second_and_blends_in(tmp_path: Path) -
     setup = Setup(tmp_path)
     setup.run(10.0)
     calm = setup.moods / "calm.yaml"
-    save(calm, calm.read_text().replace("head_pitch_rad: 0.05", "head_pitch_rad: 0.35"))
+    shipped = setup.gestures.library.get("calm").posture.head_pitch_rad
+    save(calm, calm.read_text().replace(f"head_pitch_rad: {shipped}", "head_pitch_rad: 0.35"))
     slot = LAYOUT.index("posture.head_pitch_rad")
     setup.run(1.0)
     # Within a second of the save the new value is blending in (not there yet: a blend, not a jump).
     assert [m for m in setup.messages if "reloaded" in m] == [setup.messages[-1]]
-    assert 0.05 < setup.gestures.mood_parameters()[slot] < 0.35
+    assert shipped < setup.gestures.mood_parameters()[slot] < 0.35
     x = setup.run(12.0)
     assert setup.gestures.mood_parameters()[slot] == 0.35
     pitch = x[:, HEAD_PITCH]
@@ -114,7 +115,8 @@ def test_changing_the_settings_mood_switches_the_running_mood(tmp_path: Path) ->
     save(setup.settings, setup.settings.read_text().replace("mood: calm", "mood: tired"))
     x = setup.run(15.0)
     assert setup.gestures.mood == "tired"
-    assert np.mean(x[-300:, HEAD_PITCH]) > 0.12  # tired's head hangs
+    # Tired's head hangs (its long fixations hold a glance for seconds: the mean is over the last 10 s).
+    assert np.mean(x[-1000:, HEAD_PITCH]) > 0.12
     assert np.abs(np.diff(x, axis=0)).max(0)[HEAD_PITCH] < 4.0 * DT_S
 
 

@@ -2,8 +2,8 @@
 # sighs, big slow weight shifts from hip to hip, restless arms drifting slowly, a slight slump.
 # Tuned with the alive measure (benchmarks/alive.py, robot-idle tune --objective alive; docs/tuning.md):
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
-# tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 83 % (67 % on motion
-# alone), all six 92 % (88 %); before tuning 75 % (58 %), all six 69 % (56 %).
+# tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 83 % (75 % on motion
+# alone), all six 92 % (89 %); before tuning 75 % (58 %), all six 69 % (56 %).
 # Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: nothing holds the attention; lazy glances, long stares, sighs, slow weight shifts, restless arms
 gaze:

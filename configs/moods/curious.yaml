@@ -3,7 +3,7 @@
 # Tuned with the alive measure (benchmarks/alive.py, robot-idle tune --objective alive; docs/tuning.md):
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 92 % (92 % on motion
-# alone), all six 92 % (88 %); before tuning 75 % (58 %), all six 69 % (56 %).
+# alone), all six 92 % (89 %); before tuning 75 % (58 %), all six 69 % (56 %).
 # Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: interested in everything; wide glances the trunk follows, leaning in
 gaze:
@@ -17,7 +17,7 @@ gaze:
   saccade_min_s: 0.12
   trunk_join_above_rad: 0.2
   trunk_join_fraction: 0.6
-  trunk_follow_s: 1.0
+  trunk_follow_s: 1.3
 gaze_drift: {amplitude_rad: 0.02, frequency_hz: 0.5, octaves: 2, persistence: 0.5}
 breathing:
   rate_per_min: 30.0

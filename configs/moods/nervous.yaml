@@ -3,7 +3,7 @@
 # Tuned with the alive measure (benchmarks/alive.py, robot-idle tune --objective alive; docs/tuning.md):
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 92 % (92 % on motion
-# alone), all six 92 % (88 %); before tuning 33 % (25 %), all six 69 % (56 %).
+# alone), all six 92 % (89 %); before tuning 33 % (25 %), all six 69 % (56 %).
 # Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: on edge; quick darting glances, fast shallow breathing, jittery sway, fidgeting hands and feet
 gaze:
@@ -20,7 +20,7 @@ gaze:
   trunk_follow_s: 0.6
 gaze_drift: {amplitude_rad: 0.015, frequency_hz: 1.5, octaves: 3, persistence: 0.6}
 breathing:
-  rate_per_min: 48.0
+  rate_per_min: 44.0
   rate_wander_fraction: 0.2
   depth_wander_fraction: 0.3
   cycle_jitter_fraction: 0.18

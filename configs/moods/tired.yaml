@@ -3,7 +3,7 @@
 # Tuned with the alive measure (benchmarks/alive.py, robot-idle tune --objective alive; docs/tuning.md):
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 100 % (100 % on motion
-# alone), all six 92 % (88 %); before tuning 100 % (75 %), all six 69 % (56 %).
+# alone), all six 92 % (89 %); before tuning 100 % (75 %), all six 69 % (56 %).
 # Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: low energy; head down, slumped, slow deep breaths and sighs, few slow glances
 gaze:
