@@ -136,7 +136,9 @@ def test_no_step_in_quiet_stance_with_gestures() -> None:
     outcome, trace = _run(20.0, (), mood="nervous", seed=4, strategies=STEP)
     assert not outcome.report.fell
     assert trace.behaviour.controller.steps_taken == 0
-    assert not any(trace.single_support)
+    # Nervous shuffles its feet now (about six a minute): one foot carries the robot only while a settling
+    # shuffle has freed the other, never for a step.
+    assert not any(trace.single_support) or trace.behaviour.controller.stand.shuffles.shuffles_done > 0
     assert outcome.report.max_stance_slip_mm < 2.0
     assert outcome.report.limit_violations == 0
 
@@ -227,7 +229,8 @@ class _PushWhenShuffling:
 def test_a_push_during_a_settling_shuffle_puts_the_foot_down_and_recovers() -> None:
     trace = _Phases()
     pusher = _PushWhenShuffling(trace, 0.6)
-    outcome, trace = _run(30.0, (), mood="bored", seed=0, extra=(pusher,), strategies=STEP)
+    # Nervous: the mood that shuffles most since the moods were tuned apart (bored shuffles rarely now).
+    outcome, trace = _run(30.0, (), mood="nervous", seed=0, extra=(pusher,), strategies=STEP)
     assert pusher.pushed_at is not None, "no settling shuffle freed a foot within 30 s"
     r = outcome.report
     assert not r.fell
