@@ -66,7 +66,9 @@ def test_values_are_written_in_place_and_comments_stay() -> None:
     assert block.count("#") == text.count("#")
     calm = (default_moods_dir() / "calm.yaml").read_text(encoding="utf-8")
     listed = patch_yaml_text(calm, "pelvis_sway.amplitude_xyz_m[1]", 0.004)
-    assert listed is not None and yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_m"] == [0.003, 0.004, 0.0005]
+    shipped = yaml.safe_load(calm)["pelvis_sway"]["amplitude_xyz_m"]
+    assert listed is not None
+    assert yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_m"] == [shipped[0], 0.004, shipped[2]]
     assert patch_yaml_text(text, "feedback.no_such_key", 1.0) is None
 
 
