@@ -12,7 +12,6 @@ from __future__ import annotations
 
 import argparse
 import math
-import subprocess
 from pathlib import Path
 
 import matplotlib
@@ -21,6 +20,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import mujoco
 import numpy as np
+from commit_id import git_commit  # beside this script
 
 import robot_idle.app.simulate as simulate
 from robot_idle.app.simulate import SimOptions, run_simulation
@@ -166,7 +166,7 @@ def main() -> None:
     bottom.set_xlabel("t (s)")
     bottom.set_ylabel(f"along the push, {args.dir:g} deg (m)")
     bottom.legend(fontsize=8, loc="best")
-    commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True).stdout.strip()
+    commit = git_commit()
     state = "FELL" if outcome.report.fell else "stood"
     fig.suptitle(
         f"{args.robot} robot, {args.impulse:g} N s trunk push at {args.dir:g} deg: {state}, {len(steps)} steps\n"

@@ -27,10 +27,10 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 from dataclasses import dataclass, field
 
 import numpy as np
+from commit_id import git_commit  # beside this script
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import SimOptions, run_simulation
@@ -205,15 +205,6 @@ def achieved_steps(model: RobotModel, direction_deg: float, trial_: Trial | None
         )
     out.update(step_lengths_m=[round(l1, 4), round(l2, 4)], step_time_s=round(time_s, 3))
     return out
-
-
-def git_commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True)
-        return out.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def main() -> None:

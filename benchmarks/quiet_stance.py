@@ -14,22 +14,14 @@ soles' largest slip.
 from __future__ import annotations
 
 import argparse
-import subprocess
 import time
+
+from commit_id import git_commit  # beside this script
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.gestures.moods import load_mood_library
 
 QUICK_MOODS = ("calm", "nervous")
-
-
-def git_commit() -> str:
-    try:
-        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True)
-        dirty = subprocess.run(["git", "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True)
-        return out.stdout.strip() + ("+dirty" if dirty.stdout.strip() else "")
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
 
 
 def main() -> None:

@@ -35,6 +35,8 @@ import tempfile
 import time
 from pathlib import Path
 
+from commit_id import git_commit  # beside this script
+
 import robot_idle  # noqa: F401  (sets MUJOCO_GL before MuJoCo is imported)
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -112,15 +114,6 @@ def sim_run(robot_ref: str, seconds: float, out: Path) -> dict[str, float]:
     return {"wall_s": wall, "cpu_s": cpu, "render_s": float(video["render_s"]), "frames": float(video["frames"])}
 
 
-def commit() -> str:
-    try:
-        return subprocess.run(
-            ["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
-        ).stdout.strip()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--robot", default=None, help="robot YAML (default: the generated mesh-heavy robot)")
@@ -138,7 +131,7 @@ def main() -> int:
         rows = frame_costs(robot_ref, args.frames)
         run = sim_run(robot_ref, args.seconds, folder)
     name = Path(robot_ref).parent.name if args.robot is None else args.robot
-    print(f"render speed, robot {name}, commit {commit()}, {os.cpu_count()} CPUs, 640x480 at {fps} fps")
+    print(f"render speed, robot {name}, commit {git_commit()}, {os.cpu_count()} CPUs, 640x480 at {fps} fps")
     print()
     print("| quality | wall ms/frame | CPU ms/frame | x real time (render only, by CPU) |")
     print("|---|---|---|---|")

@@ -24,11 +24,11 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import subprocess
 import sys
 from dataclasses import asdict, dataclass, field
 
 import numpy as np
+from commit_id import git_commit  # beside this script
 
 from robot_idle.app.simulate import SimOptions
 from robot_idle.app.walk_measure import SETTLE_S, START_S, measure_walk, tracking_error
@@ -246,12 +246,7 @@ def main() -> int:
         walks = [Case("forward", (0.15, 0.0, 0.0)), Case("turning", (0.0, 0.0, 0.4))]
     results: list[Result] = []
     summary: dict[str, object] = {"robot": args.robot, "seconds": seconds}
-    try:
-        summary["commit"] = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=False
-        ).stdout.strip()
-    except OSError:
-        summary["commit"] = None
+    summary["commit"] = git_commit()
     if "walk" in kinds:
         for case in walks:
             res = run_case(args.robot, case, seconds)
