@@ -500,6 +500,10 @@ class WalkController:
             com_desired_m=com,
             swing_foot_loaded=both_down,
             hand_swing_m=(-a, a),
+            # The gait's pendulum carries the pelvis; the gestures' sway and weight shifts on top move the
+            # centre of mass off the plan the footsteps were placed for (measured: a calm mood 1 mm wider in
+            # sway made backward walking fall), so they stay out while walking; head, arms and breath go on.
+            gesture_pelvis_gain=0.0,
             com_feedback_share=self._feedback_share(dt_s),
         )
 
