@@ -26,6 +26,7 @@ from robot_idle.app.tune_space import PushOptions, TrialFiles, TuningSpace, Walk
 from robot_idle.app.walk_measure import highest_forward, main_component, measure_walk
 from robot_idle.pipeline.gestures.moods import load_mood_library
 from robot_idle.simulation.mujoco_backend import Push
+from robot_idle.simulation.telemetry import RunReport
 
 # (step, intermediate score) -> True if the trial should stop (Optuna's pruner said so). Push and walk
 # report an upper bound of the final score (it can only fall from there); alive an early estimate.
@@ -51,7 +52,13 @@ def survives(
     files: TrialFiles, robot: str, options: PushOptions, direction_deg: float, impulse_ns: float
 ) -> tuple[bool, int]:
     """One push (0.1 s on the trunk) after quiet stance: (no fall within settle_s, limit violations)."""
-    outcome = run_simulation(
+    report = _push_run(files, robot, options, (Push(options.push_at_s, direction_deg, impulse_ns),))
+    return not report.fell, report.limit_violations
+
+
+def _push_run(files: TrialFiles, robot: str, options: PushOptions, pushes: tuple[Push, ...]) -> RunReport:
+    """The push objective's run: quiet stance until push_at_s, then settle_s, with ``pushes``."""
+    return run_simulation(
         SimOptions(
             robot=robot,
             seconds=options.push_at_s + options.settle_s,
@@ -60,11 +67,10 @@ def survives(
             mood=options.mood,
             settings_path=files.behaviour,
             moods_dir=files.moods_dir,
-            pushes=(Push(options.push_at_s, direction_deg, impulse_ns),),
+            pushes=pushes,
             strategies=options.strategy_overrides,
         )
-    )
-    return not outcome.report.fell, outcome.report.limit_violations
+    ).report
 
 
 def largest_impulse(files: TrialFiles, robot: str, options: PushOptions, direction_deg: float) -> tuple[float, int]:
@@ -84,18 +90,7 @@ def largest_impulse(files: TrialFiles, robot: str, options: PushOptions, directi
 def push_objective(files: TrialFiles, robot: str, space: TuningSpace, report: Report) -> Evaluation:
     """The weakest direction's largest survived impulse (N s): the envelope's inner edge."""
     options = space.push
-    quiet = run_simulation(
-        SimOptions(
-            robot=robot,
-            seconds=options.push_at_s + options.settle_s,
-            seed=options.seed,
-            behaviour=options.behaviour,
-            mood=options.mood,
-            settings_path=files.behaviour,
-            moods_dir=files.moods_dir,
-            strategies=options.strategy_overrides,
-        )
-    ).report
+    quiet = _push_run(files, robot, options, ())
     metrics: dict[str, float] = {
         "quiet_fell": float(quiet.fell),
         "quiet_slip_mm": quiet.max_stance_slip_mm,
