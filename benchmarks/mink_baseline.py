@@ -150,7 +150,9 @@ class MinkWholeBodyIK:
             if goal_rot is not None:
                 angle[name] = float(np.linalg.norm(rotation_log(goal_rot @ rot.T)))
         _, head_rot = self._frames["head"].pose(data)
-        _, angle["head"] = direction_error(head_rot[:, 0].tolist(), _unit(targets.gaze_dir).tolist(), [0.0, 0.0, 1.0])
+        angle["head"] = direction_error(
+            np.ascontiguousarray(head_rot[:, 0]), _unit(targets.gaze_dir), np.array([0.0, 0.0, 1.0]), np.empty(3)
+        )
         return position, angle
 
     def solve(self, targets: IKTargets, dt_s: float) -> IKResult:

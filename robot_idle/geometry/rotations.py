@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import mujoco
+import numba
 import numpy as np
 
 # Largest deviation of R^T R from identity accepted as a rotation (controllers compose
@@ -46,35 +47,46 @@ def is_rotation(rot: np.ndarray) -> bool:
     return det > 0.0
 
 
-def direction_error(current: list[float], target: list[float], fallback_axis: list[float]) -> tuple[list[float], float]:
-    """Rotation vector turning unit ``current`` onto unit ``target`` by the shortest path, and its angle.
+@numba.njit(cache=True)
+def direction_error(current: np.ndarray, target: np.ndarray, fallback_axis: np.ndarray, out: np.ndarray) -> float:
+    """Rotation vector (into ``out``, (3,)) turning unit ``current`` onto unit ``target`` by the
+    shortest path; returns its angle.
 
     When the two are opposite the shortest path is not unique; the rotation then turns about
     ``fallback_axis`` (made perpendicular to ``current``), so the choice is deterministic.
-    Plain floats: for one 3-vector this is several times faster than numpy.
+    Compiled (numba): the IK's task errors call it from their own kernel.
     """
-    cx, cy, cz = current
-    tx, ty, tz = target
+    cx, cy, cz = current[0], current[1], current[2]
+    tx, ty, tz = target[0], target[1], target[2]
     ax, ay, az = cy * tz - cz * ty, cz * tx - cx * tz, cx * ty - cy * tx
     sin = math.sqrt(ax * ax + ay * ay + az * az)
     cos = cx * tx + cy * ty + cz * tz
     angle = math.atan2(sin, cos)
     if sin > 1e-12:
         k = angle / sin
-        return [ax * k, ay * k, az * k], angle
+        out[0], out[1], out[2] = ax * k, ay * k, az * k
+        return angle
     if cos > 0.0:
-        return [0.0, 0.0, 0.0], 0.0
-    fx, fy, fz = fallback_axis
+        out[0], out[1], out[2] = 0.0, 0.0, 0.0
+        return 0.0
+    fx, fy, fz = fallback_axis[0], fallback_axis[1], fallback_axis[2]
     along = fx * cx + fy * cy + fz * cz
     px, py, pz = fx - along * cx, fy - along * cy, fz - along * cz
     norm = math.sqrt(px * px + py * py + pz * pz)
     if norm < 1e-6:
         # The fallback is along the line of sight too: use the coordinate axis most across it
         # (for a unit vector its perpendicular part is at least sqrt(2/3) long).
-        k = min(range(3), key=lambda i: abs(current[i]))
-        axis = [0.0, 0.0, 0.0]
-        axis[k] = 1.0
-        px, py, pz = axis[0] - current[k] * cx, axis[1] - current[k] * cy, axis[2] - current[k] * cz
+        k = 0
+        for i in (1, 2):
+            if abs(current[i]) < abs(current[k]):
+                k = i
+        c = current[k]
+        px, py, pz = (
+            (1.0 if k == 0 else 0.0) - c * cx,
+            (1.0 if k == 1 else 0.0) - c * cy,
+            (1.0 if k == 2 else 0.0) - c * cz,
+        )
         norm = math.sqrt(px * px + py * py + pz * pz)
     scale = math.pi / norm
-    return [px * scale, py * scale, pz * scale], math.pi
+    out[0], out[1], out[2] = px * scale, py * scale, pz * scale
+    return math.pi

@@ -93,7 +93,7 @@ class TrunkKinematics:
         self._data.qpos[free + 3 : free + 7] = (1.0, 0.0, 0.0, 0.0)
         self._qpos_adr = np.asarray(robot.qpos_adr, dtype=int)
         self._joint_ids = np.asarray(robot.joint_ids, dtype=int)
-        self._dof_adr = np.asarray(robot.dof_adr, dtype=int)
+        self._dof_adr = np.asarray(robot.dof_adr, dtype=np.int64)
         frames = [robot.effector_frames[name] for name in EFFECTOR_NAMES]
         is_site = [int(f.kind) == int(mujoco.mjtObj.mjOBJ_SITE) for f in frames]
         self._site_rows = np.array([i for i, s in enumerate(is_site) if s], dtype=int)
@@ -254,9 +254,19 @@ class TrunkKinematics:
         self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...], rows: np.ndarray
     ) -> np.ndarray:
         """Rows ``rows`` of ``relative_jacobians(support).reshape(-1, n)``, the same numbers,
-        computing only what they use: frame e's linear part where ``linear[e]``, its angular
-        part where ``angular[e]`` (the IK's tasks leave out the support foot, the head's
-        position and the orientation of a hand without a rotation target)."""
+        computing only what they use (see ``task_jacobian_parts``)."""
+        frame_jac, support_jac = self.task_jacobian_parts(support, linear, angular)
+        return (frame_jac - support_jac).reshape(-1, frame_jac.shape[2])[rows[:, None], self._dof_adr]
+
+    def task_jacobian_parts(
+        self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...]
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """The two (6, 6, nv) Jacobians whose difference, at joint columns ``dof_adr``, is
+        ``relative_jacobians(support)``: each frame's, and the support body's at the frame's
+        point. Only what the IK's tasks use is computed: frame e's linear part where
+        ``linear[e]``, its angular part where ``angular[e]`` (the tasks leave out the support
+        foot, the head's position and the orientation of a hand without a rotation target);
+        parts left uncomputed hold stale numbers. Buffers owned here, valid until the next call."""
         model, data = self._model, self._data
         mujoco.mj_comPos(model, data)  # MuJoCo's Jacobians read cdof and subtree_com
         frame_jac = self._jac_buffer
@@ -276,8 +286,12 @@ class TrunkKinematics:
             elif angular[row]:
                 jac(model, data, None, frame_jac[row, 3:], frame_id)
         support_jac[:, 3:] = frame_jac[support_row, 3:]
-        # Parts left uncomputed hold stale numbers: they are in no row asked for.
-        return (frame_jac - support_jac).reshape(-1, frame_jac.shape[2])[rows[:, None], self._dof_adr]
+        return frame_jac, support_jac
+
+    @property
+    def dof_adr(self) -> np.ndarray:
+        """The robot's joints' columns in MuJoCo's (nv-wide) Jacobians."""
+        return self._dof_adr
 
     def trunk_placement(self, frames: TrunkFrames, support: Side, anchor: Pose) -> tuple[np.ndarray, np.ndarray]:
         """World rotation and position of the trunk that put the support foot on ``anchor``."""

@@ -27,6 +27,7 @@ import numpy as np
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
+from robot_idle.pipeline.ik.kernels import gauss_newton
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
 from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
 from robot_idle.pipeline.ik.settings import IKSettings
@@ -84,8 +85,7 @@ class WholeBodyIK:
         self._marquardt = MARQUARDT_MIN
         self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
         n = robot.n_joints
-        self._hessian = np.zeros((n, n))
-        self._hessian_diagonal = self._hessian.reshape(-1)[:: n + 1]  # a strided view of the diagonal
+        self._hessian = np.zeros((n, n))  # the model lives until the next linearisation replaces it
         self._qp = daqp.Model()
         self._qp_ready = False
         self._no_constraints = np.zeros((0, n))
@@ -242,26 +242,34 @@ class WholeBodyIK:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
-        rows = self._kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
-        los = errors.line_of_sight
-        if layout.gaze:
-            # The roll about the line of sight is free (np.outer's product, without its wrapper).
-            gaze_rows = rows[-3:]
-            gaze_rows -= los[:, None] * (los @ gaze_rows)
-        weighted = rows * layout.row_weight_column
+        frame_jac, support_jac = self._kin.task_jacobian_parts(support, layout.linear_frames, layout.angular_frames)
         settings = self.settings
-        target = (
-            errors.clamped(
-                settings.max_position_error_per_iteration_m, settings.max_orientation_error_per_iteration_rad
-            )
-            * layout.row_weights
+        hessian = self._hessian
+        gradient = np.empty(self.robot.n_joints)
+        diagonal = np.empty(self.robot.n_joints)
+        gauss_newton(
+            frame_jac,
+            support_jac,
+            layout.jacobian_rows,
+            self._kin.dof_adr,
+            layout.row_weights,
+            errors.line_of_sight,
+            layout.gaze,
+            errors.errors,
+            errors.norms,
+            len(layout.pos_row_list),
+            len(layout.rot_row_list),
+            settings.max_position_error_per_iteration_m,
+            settings.max_orientation_error_per_iteration_rad,
+            self._curvature_bound(errors, layout),
+            self._regularisation,
+            self._stance_weight_sq,
+            q,
+            self._stance,
+            hessian,
+            gradient,
+            diagonal,
         )
-        # Into the solver's own buffer, whose diagonal is a view made once: the same products and
-        # sums as a fresh matrix (the model lives until the next linearisation replaces it).
-        hessian = np.matmul(weighted.T, weighted, out=self._hessian)
-        diagonal = self._hessian_diagonal.copy()
-        self._hessian_diagonal += self._regularisation + self._curvature_bound(errors, layout)
-        gradient = self._stance_weight_sq * (q - self._stance) - target @ weighted
         return hessian, gradient, diagonal
 
     def _curvature_bound(self, errors: TaskErrors, layout: TaskLayout) -> np.ndarray:

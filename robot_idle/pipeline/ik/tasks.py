@@ -10,13 +10,12 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.rotations import direction_error
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames
+from robot_idle.pipeline.ik.kernels import task_errors
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 
@@ -54,7 +53,6 @@ class TaskLayout:
     right_hand_task: int | None
     linear_frames: tuple[bool, ...]  # per frame row: are its linear / angular Jacobian rows used
     angular_frames: tuple[bool, ...]
-    row_weight_column: np.ndarray  # row_weights as a column, to scale the Jacobian's rows
     pos_row_list: tuple[int, ...]  # pos_rows and rot_rows as plain ints
     rot_row_list: tuple[int, ...]
 
@@ -80,8 +78,8 @@ class TaskLayout:
             "right_hand": settings.right_hand,
         }
         rot_names = (swing, "pelvis") + (("left_hand",) if left_rot else ()) + (("right_hand",) if right_rot else ())
-        pos_rows = np.array([ROW[n] for n in pos_names])
-        rot_rows = np.array([ROW[n] for n in rot_names])
+        pos_rows = np.array([ROW[n] for n in pos_names], dtype=np.int64)
+        rot_rows = np.array([ROW[n] for n in rot_names], dtype=np.int64)
         jacobian_rows = np.concatenate(
             [
                 (6 * pos_rows[:, None] + np.arange(3)).ravel(),
@@ -113,7 +111,6 @@ class TaskLayout:
             pos_names.index("right_hand") if "right_hand" in pos_names else None,
             tuple(row in pos_rows for row in range(len(EFFECTOR_NAMES))),
             tuple(row in rot_rows or (gaze and row == HEAD_ROW) for row in range(len(EFFECTOR_NAMES))),
-            row_weights[:, None],
             tuple(pos_rows.tolist()),
             tuple(rot_rows.tolist()),
         )
@@ -162,35 +159,49 @@ class TickTargets:
         self.rotations = rot_sw @ np.array(rotations)
 
 
-def _norms(vectors: list[list[float]]) -> list[float]:
-    return [math.sqrt(x * x + y * y + z * z) for x, y, z in vectors]
-
-
 class TaskErrors:
-    """Task errors at one configuration, in the trunk frame; norms as plain floats (cheap at this size)."""
+    """Task errors at one configuration, in the trunk frame (the kernel ``task_errors``); norms
+    also as plain floats (cheap at this size)."""
 
-    __slots__ = ("gaze", "gaze_norm", "line_of_sight", "position", "position_norm", "rotation", "rotation_norm")
+    __slots__ = (
+        "errors",
+        "gaze",
+        "gaze_norm",
+        "line_of_sight",
+        "norms",
+        "position",
+        "position_norm",
+        "rotation",
+        "rotation_norm",
+    )
 
     def __init__(self, frames: TrunkFrames, tick: TickTargets, layout: TaskLayout, support_row: int) -> None:
-        rot_ts = frames.rot[support_row]
-        in_trunk = rot_ts @ tick.points_and_directions
-        n = len(layout.pos_rows)
-        self.position = in_trunk[:, :n].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
-        error_rots = ((rot_ts @ tick.rotations) @ frames.rot[layout.rot_rows].transpose(0, 2, 1)).reshape(-1, 9)
-        rotation = np.empty((len(error_rots), 3))
-        quat = np.empty(4)
-        for matrix, vector in zip(error_rots, rotation):  # iterating makes the row views in C
-            mujoco.mju_mat2Quat(quat, matrix)
-            mujoco.mju_quat2Vel(vector, quat, 1.0)
-        self.rotation = rotation
+        n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
+        errors = np.empty((n_pos + n_rot + 1, 3))
+        norms = np.empty(n_pos + n_rot + 1)
+        task_errors(
+            frames.rot,
+            frames.pos_m,
+            tick.points_and_directions,
+            tick.rotations,
+            support_row,
+            layout.pos_rows,
+            layout.rot_rows,
+            HEAD_ROW,
+            layout.gaze,
+            errors,
+            norms,
+        )
+        self.errors = errors
+        self.norms = norms
+        self.position = errors[:n_pos]
+        self.rotation = errors[n_pos : n_pos + n_rot]
+        self.gaze = errors[n_pos + n_rot] if layout.gaze else errors[:0, 0]
         self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
-        if layout.gaze:
-            (gx, ux), (gy, uy), (gz, uz) = in_trunk[:, n:].tolist()
-            self.gaze, self.gaze_norm = direction_error(self.line_of_sight.tolist(), [gx, gy, gz], [ux, uy, uz])
-        else:  # no head: nothing to aim
-            self.gaze, self.gaze_norm = [], 0.0
-        self.position_norm = _norms(self.position.tolist())
-        self.rotation_norm = _norms(rotation.tolist())
+        listed = norms.tolist()
+        self.position_norm = listed[:n_pos]
+        self.rotation_norm = listed[n_pos : n_pos + n_rot]
+        self.gaze_norm = listed[-1]
 
     def within(self, tol_p: float, tol_o: float) -> bool:
         return max(self.position_norm) <= tol_p and max(self.rotation_norm) <= tol_o and self.gaze_norm <= tol_o
@@ -203,13 +214,3 @@ class TaskErrors:
         for w, e in zip(layout.rot_weights_sq, self.rotation_norm):
             total += w * e * e
         return total
-
-    def clamped(self, max_p: float, max_o: float) -> np.ndarray:
-        """The errors a step aims to remove, stacked in task-row order, each effector's clamped
-        to the per-iteration maximum."""
-        if max(self.position_norm) <= max_p and max(self.rotation_norm) <= max_o and self.gaze_norm <= max_o:
-            return np.concatenate((self.position.ravel(), self.rotation.ravel(), self.gaze))
-        pos = self.position * np.minimum(1.0, max_p / np.maximum(self.position_norm, 1e-300))[:, None]
-        rot = self.rotation * np.minimum(1.0, max_o / np.maximum(self.rotation_norm, 1e-300))[:, None]
-        k = min(1.0, max_o / max(self.gaze_norm, 1e-300))
-        return np.concatenate((pos.ravel(), rot.ravel(), [g * k for g in self.gaze]))
