@@ -173,6 +173,7 @@ class BalanceController:
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
         self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
+        self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray] | None = None
         self.steps: list[StepRecord] = []
 
     # -- geometry --------------------------------------------------------------------------
@@ -195,7 +196,15 @@ class BalanceController:
         return (Side.LEFT, Side.RIGHT)
 
     def _hull(self) -> np.ndarray:
-        return convex_hull(self._corners(self._loaded_sides()))
+        """The loaded soles' hull, rebuilt only when which soles carry weight or their plan poses change
+        (Poses are immutable)."""
+        sides = self._loaded_sides()
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        cached = self._loaded_hull_cache
+        if cached is None or cached[0] != sides or cached[1] is not left or cached[2] is not right:
+            cached = (sides, left, right, convex_hull(self._corners(sides)))
+            self._loaded_hull_cache = cached
+        return cached[3]
 
     def _lateral_from(self, side: Side, point: np.ndarray) -> float:
         """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
@@ -325,7 +334,7 @@ class BalanceController:
             # The shuffle's own guard sets its free foot down as soon as the capture point leaves the support
             # sole; a step takes the foot over only past what both soles (that foot down) ride out. Taking it
             # over at the support sole's edge stepped in quiet stance (kid_unlimited, calm: 3.2 mm slip).
-            outside = distance_outside(self._predicted(state), convex_hull(self._corners((Side.LEFT, Side.RIGHT))))
+            outside = distance_outside(self._predicted(state), self._both_soles_hull()[0])
         if outside <= self.scale.trigger_outside_m or not self.machine.may_step(t):
             return False
         if free:

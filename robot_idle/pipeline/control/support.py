@@ -3,6 +3,9 @@ sideways axis between the feet."""
 
 from __future__ import annotations
 
+import math
+
+import numba
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
@@ -51,19 +54,26 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
     """Signed distance of ``point`` from a convex CCW polygon: > 0 outside, < 0 inside (depth)."""
-    p = np.asarray(point, dtype=float)[:2]
-    n = len(hull)
+    return _distance_outside(float(point[0]), float(point[1]), np.asarray(hull, dtype=float))
+
+
+@numba.njit(cache=True)
+def _distance_outside(px: float, py: float, hull: np.ndarray) -> float:
+    # Compiled: the control stage asks this twice a tick, and a numpy call per edge cost more than the geometry.
+    n = hull.shape[0]
     inside_depth = np.inf
     outside = 0.0
     for i in range(n):
-        a, b = hull[i], hull[(i + 1) % n]
-        edge = b - a
-        normal = np.array([edge[1], -edge[0]]) / max(float(np.linalg.norm(edge)), 1e-12)  # outward for CCW
-        d = float((p - a) @ normal)
+        ax, ay = hull[i, 0], hull[i, 1]
+        j = (i + 1) % n
+        ex, ey = hull[j, 0] - ax, hull[j, 1] - ay
+        length = max(math.sqrt(ex * ex + ey * ey), 1e-12)
+        d = (px - ax) * (ey / length) + (py - ay) * (-ex / length)  # along the outward normal (CCW)
         inside_depth = min(inside_depth, -d)
         if d > 0:
-            t = float(np.clip((p - a) @ edge / float(edge @ edge), 0.0, 1.0))
-            outside = max(outside, float(np.linalg.norm(p - (a + t * edge))))
+            t = min(max(((px - ax) * ex + (py - ay) * ey) / (ex * ex + ey * ey), 0.0), 1.0)
+            dx, dy = px - (ax + t * ex), py - (ay + t * ey)
+            outside = max(outside, math.sqrt(dx * dx + dy * dy))
     return outside if outside > 0 else -inside_depth
 
 
