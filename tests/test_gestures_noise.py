@@ -65,7 +65,7 @@ def test_octave_weights_fade_the_last_octave() -> None:
     np.testing.assert_allclose(octave_weights(1, 0.3, 3), [1.0, 0.0, 0.0])
 
 
-def test_octave_noise_cache_matches_direct_evaluation_for_any_phase_order() -> None:
+def test_octave_noise_matches_direct_evaluation_for_any_phase_order() -> None:
     noise = OctaveNoise(seed=4, n_channels=3, max_octaves=4)
     weights = np.stack([octave_weights(k, 0.5, 4) for k in (1, 2.5, 4)])
     rng = np.random.default_rng(1)
