@@ -101,15 +101,15 @@ def test_the_comparison_sees_a_wrong_jacobian(robot: RobotModel) -> None:
 @pytest.mark.parametrize("support", list(Side))
 @pytest.mark.parametrize("hand_rotations", [False, True])
 def test_task_jacobian_is_the_full_jacobians_rows(robot: RobotModel, support: Side, hand_rotations: bool) -> None:
-    # The solver asks only for its tasks' rows (computing only the parts they use); they must be
-    # exactly those rows of the full relative Jacobians, whatever was computed for another layout before.
+    # The solver asks only for its tasks' rows (computing only those); they must be exactly those
+    # rows of the full relative Jacobians, whatever was computed for another layout before.
     kin = TrunkKinematics(robot)
     other = TaskLayout.build(support.other, True, True, IKSettings(), robot.present_effectors)
     layout = TaskLayout.build(support, hand_rotations, hand_rotations, IKSettings(), robot.present_effectors)
     for q in _configurations(robot, 3):
         kin.update(q)
-        kin.task_jacobian(support.other, other.linear_frames, other.angular_frames, other.jacobian_rows)
-        rows = kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
+        kin.task_jacobian(support.other, other.jacobian_rows)
+        rows = kin.task_jacobian(support, layout.jacobian_rows)
         full = kin.relative_jacobians(support).reshape(-1, q.size)[layout.jacobian_rows]
         np.testing.assert_array_equal(rows, full)
         assert np.abs(rows).max() > 1e-3  # the comparison is not of zeros

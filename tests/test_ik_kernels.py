@@ -4,6 +4,7 @@
   operations, so the same bits, on random rotations and the special cases (identity, half turns).
 - ``task_errors`` against the errors written out with numpy matrix products and rotation_log.
 - ``gauss_newton`` against the model assembled with numpy from ``task_jacobian``'s rows.
+(The forward kinematics and Jacobians themselves: tests/test_tree_kinematics.py.)
 Both on random configurations and random targets, each robot, each support side, with and
 without hand rotations; to round-off (the sums run in another order than BLAS's).
 """
@@ -140,7 +141,7 @@ def test_kernels_equal_the_numpy_reference(robot_name: str, support: Side, hand_
         assert np.allclose(errors.position_norm, np.linalg.norm(position, axis=1), rtol=0, atol=ROUND_OFF)
 
         # The Gauss-Newton model, assembled with numpy from the task Jacobian's rows.
-        rows = kin.task_jacobian(support, layout.linear_frames, layout.angular_frames, layout.jacobian_rows)
+        rows = kin.task_jacobian(support, layout.jacobian_rows)
         los = errors.line_of_sight
         rows[-3:] -= np.outer(los, los @ rows[-3:])
         weighted = rows * layout.row_weights[:, None]
@@ -158,12 +159,9 @@ def test_kernels_equal_the_numpy_reference(robot_name: str, support: Side, hand_
         stance = np.asarray(robot.stance_rad)
         hessian, gradient, diagonal = np.empty((n, n)), np.empty(n), np.empty(n)
         kin.update(q)  # the Jacobians below are taken at q
-        frame_jac, support_jac = kin.task_jacobian_parts(support, layout.linear_frames, layout.angular_frames)
+        jac = kin.task_jacobian(support, layout.jacobian_rows)
         gauss_newton(
-            frame_jac,
-            support_jac,
-            layout.jacobian_rows,
-            kin.dof_adr,
+            jac,
             layout.row_weights,
             los,
             layout.gaze,

@@ -47,7 +47,7 @@ def is_rotation(rot: np.ndarray) -> bool:
     return det > 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def direction_error(current: np.ndarray, target: np.ndarray, fallback_axis: np.ndarray, out: np.ndarray) -> float:
     """Rotation vector (into ``out``, (3,)) turning unit ``current`` onto unit ``target`` by the
     shortest path; returns its angle.

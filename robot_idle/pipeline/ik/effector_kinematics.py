@@ -17,7 +17,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.robot.body_kinematics import mass_shares
+from robot_idle.pipeline.ik.tree_kinematics import KinematicTree, relative_jacobian_rows
 from robot_idle.robot.model import RobotModel
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
@@ -81,35 +81,26 @@ class WorldPoses(Mapping[str, Pose]):
 
 
 class TrunkKinematics:
-    """FK and effector Jacobians (joint columns only) in the trunk's frame, on a private MjData."""
+    """FK and effector Jacobians (joint columns only) in the trunk's frame (compiled: tree_kinematics)."""
 
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
         model = robot.model
         self._model = model
-        self._data = mujoco.MjData(model)
-        free = robot.free_qpos_adr
-        self._data.qpos[free : free + 3] = 0.0
-        self._data.qpos[free + 3 : free + 7] = (1.0, 0.0, 0.0, 0.0)
-        self._qpos_adr = np.asarray(robot.qpos_adr, dtype=int)
         self._joint_ids = np.asarray(robot.joint_ids, dtype=int)
-        self._dof_adr = np.asarray(robot.dof_adr, dtype=np.int64)
         frames = [robot.effector_frames[name] for name in EFFECTOR_NAMES]
-        is_site = [int(f.kind) == int(mujoco.mjtObj.mjOBJ_SITE) for f in frames]
-        self._site_rows = np.array([i for i, s in enumerate(is_site) if s], dtype=int)
-        self._site_ids = np.array([f.id for f, s in zip(frames, is_site) if s], dtype=int)
-        self._body_rows = np.array([i for i, s in enumerate(is_site) if not s], dtype=int)
-        self._body_ids = np.array([f.id for f, s in zip(frames, is_site) if not s], dtype=int)
-        self._jac_calls = [(mujoco.mj_jacSite if s else mujoco.mj_jacBody, f.id) for f, s in zip(frames, is_site)]
-        self._jac_buffer = np.zeros((len(frames), 6, model.nv))
-        self._support_point_buffer = np.zeros((len(frames), 6, model.nv))
-        self._foot_body = {side: robot.effector_frames[FOOT_OF_SIDE[side]].body_id(model) for side in Side}
-        self._all_sites = all(is_site)
-        self._pos = np.zeros((len(frames), 3))  # fresh arrays on every update (fancy indexing copies)
-        self._rot = np.zeros((len(frames), 3, 3))
+        self._tree = KinematicTree.of(robot, EFFECTOR_NAMES)
+        self._pos = np.zeros((len(frames), 3))  # fresh arrays on every update: the solver keeps old frames
+        self._anchor = np.zeros((robot.n_joints, 3))  # the joints' anchors and axes at the last update
+        self._axis = np.zeros((robot.n_joints, 3))
         self._moving_joints = self._chains([f.body_id(model) for f in frames])
-        # The centre of mass is one product with the bodies' mass centres (forward kinematics gives them).
-        self._mass_share = mass_shares(robot)
+        # Per support side, each joint's sign in the relative Jacobians: + where it moves the frame
+        # relative to the trunk, - where it moves the support foot, 0 for neither or both.
+        self._jacobian_sign = {
+            side: self._moving_joints.astype(float)
+            - self._moving_joints[EFFECTOR_NAMES.index(FOOT_OF_SIDE[side])].astype(float)
+            for side in Side
+        }
 
     def _chains(self, frame_bodies: list[int]) -> np.ndarray:
         """(6, n) bool: which of the robot's joints move each frame relative to the trunk."""
@@ -132,7 +123,7 @@ class TrunkKinematics:
         configuration, and an upper bound on the joint's lever arm to the frame."""
         model = self._model
         self.update(np.asarray(self.robot.stance_rad))
-        anchors = self._data.xanchor[self._joint_ids]
+        anchors = self._anchor
         joint_body = model.jnt_bodyid[self._joint_ids]
 
         def depth(body: int) -> int:
@@ -159,7 +150,7 @@ class TrunkKinematics:
         each limb, so valid in every configuration)."""
         lengths = self.limb_lengths()
         frames = self.update(np.asarray(self.robot.stance_rad))
-        anchors = self._data.xanchor[self._joint_ids].copy()
+        anchors = self._anchor.copy()
         limb_center = np.zeros((len(EFFECTOR_NAMES), 3))
         limb_radius = np.full(len(EFFECTOR_NAMES), np.inf)
         for row in range(len(EFFECTOR_NAMES)):
@@ -203,21 +194,11 @@ class TrunkKinematics:
 
     def update(self, q_rad: np.ndarray) -> TrunkFrames:
         """Frames at ``q_rad``; ``relative_jacobians()`` then refers to this configuration."""
-        data = self._data
-        data.qpos[self._qpos_adr] = q_rad
-        mujoco.mj_kinematics(self._model, data)
-        if self._all_sites:
-            self._pos = data.site_xpos[self._site_ids]
-            self._rot = data.site_xmat[self._site_ids].reshape(-1, 3, 3)
-        else:
-            self._pos = np.empty((len(EFFECTOR_NAMES), 3))
-            self._rot = np.empty((len(EFFECTOR_NAMES), 3, 3))
-            if len(self._site_rows):
-                self._pos[self._site_rows] = data.site_xpos[self._site_ids]
-                self._rot[self._site_rows] = data.site_xmat[self._site_ids].reshape(-1, 3, 3)
-            self._pos[self._body_rows] = data.xpos[self._body_ids]
-            self._rot[self._body_rows] = data.xmat[self._body_ids].reshape(-1, 3, 3)
-        return TrunkFrames(self._pos, self._rot, self._mass_share @ data.xipos)
+        pos = np.empty((len(EFFECTOR_NAMES), 3))
+        rot = np.empty((len(EFFECTOR_NAMES), 3, 3))
+        com = self._tree.forward(np.asarray(q_rad, dtype=float), pos, rot, self._anchor, self._axis)
+        self._pos = pos
+        return TrunkFrames(pos, rot, com)
 
     def positions(self) -> np.ndarray:
         """(6, 3): the frames' positions in the trunk frame at the last ``update`` (read-only use)."""
@@ -225,7 +206,7 @@ class TrunkKinematics:
 
     def joint_anchors(self) -> np.ndarray:
         """(n, 3): each joint's anchor (a point on its axis) in the trunk frame, at the last ``update``."""
-        return self._data.xanchor[self._joint_ids]
+        return self._anchor
 
     def relative_jacobians(self, support: Side) -> np.ndarray:
         """(6, 6, n): Jacobian of each frame's motion relative to the support foot's body,
@@ -234,64 +215,26 @@ class TrunkKinematics:
         The linear part is v_e - v_s(p_e): the frame's velocity minus the velocity of the
         support body's point that coincides with it, so rotating the support foot counts.
         """
-        model, data = self._model, self._data
-        mujoco.mj_comPos(model, data)  # MuJoCo's Jacobians read cdof and subtree_com
-        frame_jac = self._jac_buffer
-        support_jac = self._support_point_buffer
-        support_body = self._foot_body[support]
-        support_row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
-        positions = self._pos
-        for row, (jac, frame_id) in enumerate(self._jac_calls):
-            jac(model, data, frame_jac[row, :3], frame_jac[row, 3:], frame_id)
-            if row != support_row:  # the support foot's own row stays zero: it does not move
-                mujoco.mj_jac(model, data, support_jac[row, :3], None, positions[row], support_body)
-            else:
-                support_jac[row, :3] = frame_jac[row, :3]
-        support_jac[:, 3:] = frame_jac[support_row, 3:]
-        return (frame_jac - support_jac)[:, :, self._dof_adr]
+        rows = np.arange(6 * len(EFFECTOR_NAMES), dtype=np.int64)
+        return self.task_jacobian(support, rows).reshape(len(EFFECTOR_NAMES), 6, -1)
 
-    def task_jacobian(
-        self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...], rows: np.ndarray
-    ) -> np.ndarray:
-        """Rows ``rows`` of ``relative_jacobians(support).reshape(-1, n)``, the same numbers,
-        computing only what they use (see ``task_jacobian_parts``)."""
-        frame_jac, support_jac = self.task_jacobian_parts(support, linear, angular)
-        return (frame_jac - support_jac).reshape(-1, frame_jac.shape[2])[rows[:, None], self._dof_adr]
+    def task_jacobian(self, support: Side, rows: np.ndarray) -> np.ndarray:
+        """Rows ``rows`` of ``relative_jacobians(support).reshape(-1, n)``, computing only those."""
+        out = np.empty((len(rows), self.robot.n_joints))
+        self.fill_task_jacobian(support, rows, out)
+        return out
 
-    def task_jacobian_parts(
-        self, support: Side, linear: tuple[bool, ...], angular: tuple[bool, ...]
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """The two (6, 6, nv) Jacobians whose difference, at joint columns ``dof_adr``, is
-        ``relative_jacobians(support)``: each frame's, and the support body's at the frame's
-        point. Only what the IK's tasks use is computed: frame e's linear part where
-        ``linear[e]``, its angular part where ``angular[e]`` (the tasks leave out the support
-        foot, the head's position and the orientation of a hand without a rotation target);
-        parts left uncomputed hold stale numbers. Buffers owned here, valid until the next call."""
-        model, data = self._model, self._data
-        mujoco.mj_comPos(model, data)  # MuJoCo's Jacobians read cdof and subtree_com
-        frame_jac = self._jac_buffer
-        support_jac = self._support_point_buffer
-        support_body = self._foot_body[support]
-        support_row = EFFECTOR_NAMES.index(FOOT_OF_SIDE[support])
-        positions = self._pos
-        calls = self._jac_calls
-        jac, frame_id = calls[support_row]
-        jac(model, data, None, frame_jac[support_row, 3:], frame_id)  # the support foot's rotation only
-        for row, (jac, frame_id) in enumerate(calls):
-            if row == support_row:
-                continue
-            if linear[row]:
-                jac(model, data, frame_jac[row, :3], frame_jac[row, 3:] if angular[row] else None, frame_id)
-                mujoco.mj_jac(model, data, support_jac[row, :3], None, positions[row], support_body)
-            elif angular[row]:
-                jac(model, data, None, frame_jac[row, 3:], frame_id)
-        support_jac[:, 3:] = frame_jac[support_row, 3:]
-        return frame_jac, support_jac
-
-    @property
-    def dof_adr(self) -> np.ndarray:
-        """The robot's joints' columns in MuJoCo's (nv-wide) Jacobians."""
-        return self._dof_adr
+    def fill_task_jacobian(self, support: Side, rows: np.ndarray, out: np.ndarray) -> None:
+        """``task_jacobian`` into ``out`` ((len(rows), n))."""
+        relative_jacobian_rows(
+            self._jacobian_sign[support],
+            self._tree.robot_joint_slides,
+            self._pos,
+            self._anchor,
+            self._axis,
+            rows,
+            out,
+        )
 
     def trunk_placement(self, frames: TrunkFrames, support: Side, anchor: Pose) -> tuple[np.ndarray, np.ndarray]:
         """World rotation and position of the trunk that put the support foot on ``anchor``."""

@@ -24,7 +24,7 @@ from robot_idle.geometry.rotations import direction_error
 _MINVAL = 1e-15
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, inline="always")
 def rotation_vector(m: np.ndarray, out: np.ndarray) -> float:
     """Rotation vector of the rotation matrix ``m`` ((3, 3)) into ``out``; returns its angle.
 
@@ -139,10 +139,7 @@ def task_errors(
 
 @numba.njit(cache=True)
 def gauss_newton(
-    frame_jac: np.ndarray,
-    support_jac: np.ndarray,
-    jacobian_rows: np.ndarray,
-    dof_adr: np.ndarray,
+    jac: np.ndarray,
     row_weights: np.ndarray,
     line_of_sight: np.ndarray,
     gaze: bool,
@@ -164,23 +161,14 @@ def gauss_newton(
     """The Gauss-Newton model of one iteration at q, into ``hessian``, ``gradient`` and
     ``diagonal`` (the Hessian's own diagonal, the scale of Marquardt's damping).
 
-    The task Jacobian is rows ``jacobian_rows`` of ``frame_jac - support_jac`` ((6 frames * 6, nv)
-    flattened), joint columns ``dof_adr``; the gaze rows lose their part along the line of sight
-    (the roll about it is free); rows are scaled by ``row_weights``. Each effector's error is
-    clamped to the per-iteration maximum (``max_p``, ``max_o``). ``curvature`` (per joint) is
-    added to the Hessian's diagonal with ``regularisation``.
+    ``jac`` is the task Jacobian (rows, joints), overwritten: the gaze rows lose their part
+    along the line of sight (the roll about it is free), then each row is scaled by its weight.
+    Each effector's error is clamped to the per-iteration maximum (``max_p``, ``max_o``).
+    ``curvature`` (per joint) is added to the Hessian's diagonal with ``regularisation``.
+    Each product sums over the rows in order; the loops run along a row so that the sums of
+    different entries proceed side by side.
     """
-    n_rows = jacobian_rows.shape[0]
-    n_joints = dof_adr.shape[0]
-    flat_frame = frame_jac.reshape(-1, frame_jac.shape[2])
-    flat_support = support_jac.reshape(-1, support_jac.shape[2])
-    # The weighted task Jacobian (rows, joints). Each product below sums over the rows in order;
-    # the loops run along a row so that the sums of different entries proceed side by side.
-    jac = np.empty((n_rows, n_joints))
-    for r in range(n_rows):
-        row = jacobian_rows[r]
-        for j in range(n_joints):
-            jac[r, j] = flat_frame[row, dof_adr[j]] - flat_support[row, dof_adr[j]]
+    n_rows, n_joints = jac.shape
     if gaze:
         g0 = n_rows - 3
         for j in range(n_joints):

@@ -242,16 +242,14 @@ class WholeBodyIK:
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
         Hessian's own diagonal (the scale of Marquardt's damping)."""
-        frame_jac, support_jac = self._kin.task_jacobian_parts(support, layout.linear_frames, layout.angular_frames)
+        jac = np.empty((len(layout.jacobian_rows), self.robot.n_joints))
+        self._kin.fill_task_jacobian(support, layout.jacobian_rows, jac)
         settings = self.settings
         hessian = self._hessian
         gradient = np.empty(self.robot.n_joints)
         diagonal = np.empty(self.robot.n_joints)
         gauss_newton(
-            frame_jac,
-            support_jac,
-            layout.jacobian_rows,
-            self._kin.dof_adr,
+            jac,
             layout.row_weights,
             errors.line_of_sight,
             layout.gaze,

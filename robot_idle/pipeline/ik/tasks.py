@@ -51,8 +51,6 @@ class TaskLayout:
     gaze: bool  # a head to aim
     left_hand_task: int | None  # index of each hand's position task in pos_names (None: no such hand)
     right_hand_task: int | None
-    linear_frames: tuple[bool, ...]  # per frame row: are its linear / angular Jacobian rows used
-    angular_frames: tuple[bool, ...]
     pos_row_list: tuple[int, ...]  # pos_rows and rot_rows as plain ints
     rot_row_list: tuple[int, ...]
 
@@ -109,8 +107,6 @@ class TaskLayout:
             gaze,
             pos_names.index("left_hand") if "left_hand" in pos_names else None,
             pos_names.index("right_hand") if "right_hand" in pos_names else None,
-            tuple(row in pos_rows for row in range(len(EFFECTOR_NAMES))),
-            tuple(row in rot_rows or (gaze and row == HEAD_ROW) for row in range(len(EFFECTOR_NAMES))),
             tuple(pos_rows.tolist()),
             tuple(rot_rows.tolist()),
         )
