@@ -21,10 +21,10 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.rotations import direction_error, rotation_log
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics
-from robot_idle.pipeline.ik.kernels import gauss_newton, rotation_vector
+from robot_idle.pipeline.ik.kernels import gauss_newton, rotation_vector, task_errors
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
-from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskErrors, TaskLayout, TickTargets
+from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskLayout, TickTargets
 from robot_idle.robot.model import RobotModel
 
 ROUND_OFF = 1e-12
@@ -121,12 +121,26 @@ def test_kernels_equal_the_numpy_reference(robot_name: str, support: Side, hand_
     n = robot.n_joints
     for _ in range(20):
         q, kin, settings, layout, frames, tick = _case(robot, rng, support, hand_rotations)
-        errors = TaskErrors(frames, tick, layout, support_row)
+        n_pos, n_rot = len(layout.pos_rows), len(layout.rot_rows)
+        errors_rows, norms = np.empty((n_pos + n_rot + 1, 3)), np.empty(n_pos + n_rot + 1)
+        task_errors(
+            frames.rot,
+            frames.pos_m,
+            tick.points_and_directions,
+            tick.rotations,
+            support_row,
+            layout.pos_rows,
+            layout.rot_rows,
+            HEAD_ROW,
+            layout.gaze,
+            errors_rows,
+            norms,
+        )
+        position_norm, rotation_norm, gaze_norm = norms[:n_pos], norms[n_pos:-1], float(norms[-1])
 
         # Task errors, written out with numpy.
         rot_ts = frames.rot[support_row]
         in_trunk = rot_ts @ tick.points_and_directions
-        n_pos = len(layout.pos_rows)
         position = in_trunk[:, :n_pos].T + (frames.pos_m[support_row] - frames.pos_m[layout.pos_rows])
         rotation = np.array(
             [rotation_log(rot_ts @ t @ frames.rot[r].T) for t, r in zip(tick.rotations, layout.rot_rows)]
@@ -135,24 +149,25 @@ def test_kernels_equal_the_numpy_reference(robot_name: str, support: Side, hand_
         gaze_angle = direction_error(
             frames.rot[HEAD_ROW, :, 0].copy(), in_trunk[:, n_pos], in_trunk[:, n_pos + 1], gaze
         )
-        assert np.abs(errors.position - position).max() < ROUND_OFF
-        assert np.abs(errors.rotation - rotation).max() < ROUND_OFF
-        assert np.abs(errors.gaze - gaze).max() < ROUND_OFF and abs(errors.gaze_norm - gaze_angle) < ROUND_OFF
-        assert np.allclose(errors.position_norm, np.linalg.norm(position, axis=1), rtol=0, atol=ROUND_OFF)
+        assert np.abs(errors_rows[:n_pos] - position).max() < ROUND_OFF
+        assert np.abs(errors_rows[n_pos:-1] - rotation).max() < ROUND_OFF
+        assert np.abs(errors_rows[-1] - gaze).max() < ROUND_OFF and abs(gaze_norm - gaze_angle) < ROUND_OFF
+        assert np.allclose(position_norm, np.linalg.norm(position, axis=1), rtol=0, atol=ROUND_OFF)
+        assert np.allclose(rotation_norm, np.linalg.norm(rotation, axis=1), rtol=0, atol=ROUND_OFF)
 
         # The Gauss-Newton model, assembled with numpy from the task Jacobian's rows.
         rows = kin.task_jacobian(support, layout.jacobian_rows)
-        los = errors.line_of_sight
+        los = frames.rot[HEAD_ROW, :, 0].copy()
         rows[-3:] -= np.outer(los, los @ rows[-3:])
         weighted = rows * layout.row_weights[:, None]
         max_p, max_o = settings.max_position_error_per_iteration_m, settings.max_orientation_error_per_iteration_rad
-        scale_p = np.minimum(1.0, max_p / np.maximum(errors.position_norm, 1e-300))
-        scale_o = np.minimum(1.0, max_o / np.maximum(errors.rotation_norm, 1e-300))
+        scale_p = np.minimum(1.0, max_p / np.maximum(position_norm, 1e-300))
+        scale_o = np.minimum(1.0, max_o / np.maximum(rotation_norm, 1e-300))
         clamped = np.concatenate(
             (
-                (errors.position * scale_p[:, None]).ravel(),
-                (errors.rotation * scale_o[:, None]).ravel(),
-                errors.gaze * min(1.0, max_o / max(errors.gaze_norm, 1e-300)),
+                (errors_rows[:n_pos] * scale_p[:, None]).ravel(),
+                (errors_rows[n_pos:-1] * scale_o[:, None]).ravel(),
+                errors_rows[-1] * min(1.0, max_o / max(gaze_norm, 1e-300)),
             )
         )
         curvature = rng.uniform(0, 1, size=n)
@@ -165,10 +180,10 @@ def test_kernels_equal_the_numpy_reference(robot_name: str, support: Side, hand_
             layout.row_weights,
             los,
             layout.gaze,
-            errors.errors,
-            errors.norms,
+            errors_rows,
+            norms,
             n_pos,
-            len(layout.rot_rows),
+            n_rot,
             max_p,
             max_o,
             curvature,

@@ -208,6 +208,22 @@ class TrunkKinematics:
         """(n, 3): each joint's anchor (a point on its axis) in the trunk frame, at the last ``update``."""
         return self._anchor
 
+    def joint_axes(self) -> np.ndarray:
+        """(n, 3): each joint's axis in the trunk frame, at the last ``update``."""
+        return self._axis
+
+    def tree_arrays(self) -> tuple[np.ndarray, ...]:
+        """The compiled tree's arrays in the order its forward kinematics takes them."""
+        return self._tree.arrays()
+
+    def slides(self) -> np.ndarray:
+        """(n,) bool: which of the robot's joints slide (the others turn)."""
+        return self._tree.robot_joint_slides
+
+    def jacobian_sign(self, support: Side) -> np.ndarray:
+        """(6, n): each joint's sign in the relative Jacobians with ``support`` as the base."""
+        return self._jacobian_sign[support]
+
     def relative_jacobians(self, support: Side) -> np.ndarray:
         """(6, 6, n): Jacobian of each frame's motion relative to the support foot's body,
         [linear; angular] in the trunk frame, joint columns, at the last ``update``.

@@ -27,12 +27,30 @@ import numpy as np
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
-from robot_idle.pipeline.ik.kernels import gauss_newton
+from robot_idle.pipeline.ik.iteration import (
+    BUDGET,
+    ITERATIONS,
+    MARQUARDT,
+    MARQUARDT_HI,
+    MARQUARDT_LO,
+    MAX_O,
+    MAX_P,
+    PARAMS_SIZE,
+    REFINE,
+    REGULARISATION,
+    STANCE_W_SQ,
+    TOL_O,
+    TOL_P,
+    Slots,
+    advance,
+    begin,
+    layout_arguments,
+)
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
 from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
-from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskErrors, TaskLayout, TickTargets
+from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout, TickTargets
 from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
 from robot_idle.robot.model import RobotModel
 
@@ -82,10 +100,28 @@ class WholeBodyIK:
         self._reach = self._kin.reach_spheres()
         self._regularisation = settings.damping_weight_per_rad**2 + settings.stance_weight_per_rad**2
         self._stance_weight_sq = settings.stance_weight_per_rad**2
-        self._marquardt = MARQUARDT_MIN
-        self._layouts: dict[tuple[Side, bool, bool], TaskLayout] = {}
+        self._layouts: dict[tuple[Side, bool, bool], tuple[TaskLayout, tuple]] = {}
         n = robot.n_joints
-        self._hessian = np.zeros((n, n))  # the model lives until the next linearisation replaces it
+        self._tree = self._kin.tree_arrays()
+        self._slides = self._kin.slides()
+        self._sign = {side: self._kin.jacobian_sign(side) for side in Side}
+        self._params = np.zeros(PARAMS_SIZE)
+        self._params[[TOL_P, TOL_O, MAX_P, MAX_O]] = (
+            settings.position_tolerance_m,
+            settings.orientation_tolerance_rad,
+            settings.max_position_error_per_iteration_m,
+            settings.max_orientation_error_per_iteration_rad,
+        )
+        self._params[[REGULARISATION, STANCE_W_SQ, BUDGET, REFINE, MARQUARDT_LO, MARQUARDT_HI]] = (
+            self._regularisation,
+            self._stance_weight_sq,
+            settings.iterations_per_tick,
+            REFINE_FRACTION,
+            MARQUARDT_MIN,
+            MARQUARDT_MAX,
+        )
+        # Position tasks: the swing foot, the pelvis, two hands; as many orientations; the gaze.
+        self._slots = Slots(n, len(EFFECTOR_NAMES), 4 + 4 + 1)
         self._qp = daqp.Model()
         self._qp_ready = False
         self._no_constraints = np.zeros((0, n))
@@ -107,13 +143,16 @@ class WholeBodyIK:
         else:
             rot_wt, pos_wt = self._kin.trunk_placement(frames, support, support_foot_pose)
         self._world = self._kin.world_poses(frames, rot_wt, pos_wt)
-        self._frames = frames
-        self._kinematics_at_q = True  # the kinematics' data holds this configuration
         self._support = support
         self._anchor = self._world[FOOT_OF_SIDE[support]]
+        slots = self._slots
+        c = slots.current
+        slots.q[c] = q
+        slots.pos[c], slots.rot[c], slots.com[c] = frames.pos_m, frames.rot, frames.com_m
+        slots.anchor[c], slots.axis[c] = self._kin.joint_anchors(), self._kin.joint_axes()
+        slots.state[MARQUARDT] = MARQUARDT_MIN
         q.setflags(write=False)
         self._q = q
-        self._marquardt = MARQUARDT_MIN
 
     @property
     def q_rad(self) -> np.ndarray:
@@ -151,156 +190,82 @@ class WholeBodyIK:
             self._anchor = self._world[FOOT_OF_SIDE[targets.support]]
         support = self._support
         key = (support, targets.left_hand_rot is not None, targets.right_hand_rot is not None)
-        layout = self._layouts.get(key)
-        if layout is None:
-            layout = self._layouts[key] = TaskLayout.build(*key, settings, self.robot.present_effectors)
+        cached = self._layouts.get(key)
+        if cached is None:
+            built = TaskLayout.build(*key, settings, self.robot.present_effectors)
+            cached = self._layouts[key] = (built, layout_arguments(built))
+        layout, layout_args = cached
         support_row = ROW[FOOT_OF_SIDE[support]]
         tick = TickTargets(targets, self._anchor, layout)
         q_tick = self._q
         cap = self._speed_rad_s * dt_s
-        low = np.maximum(self._lower, q_tick - cap)
-        high = np.minimum(self._upper, q_tick + cap)
-        tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
-        q = q_tick
-        frames = self._frames  # the last solution's frames: only the targets are new
-        errors = first = TaskErrors(frames, tick, layout, support_row)
-        cost = math.nan  # computed when the first iteration needs it
-        marquardt = self._marquardt
-        growth = 2.0
-        linear_model = None
-        iterations = 0
-        settled = True  # nothing says otherwise before the first step
-        while (iterations < settings.iterations_per_tick and not (settled and errors.within(tol_p, tol_o))) or (
-            iterations == 0 and not errors.within(REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o)
-        ):
-            if linear_model is None:
-                if not self._kinematics_at_q:
-                    self._kin.update(q)
-                    self._kinematics_at_q = True
-                linear_model = self._linearise(support, errors, layout, q)
-            if iterations == 0:
-                cost = errors.cost(layout) + self._stance_cost(q)
-            hessian, gradient, diagonal = linear_model
-            # The candidate is the clipped point itself: q + (clip(...) - q) can land an ulp
-            # outside the box, and the limits are hard.
-            # (np.minimum/np.maximum: np.clip's result, without its Python-level wrapper.)
-            candidate = np.minimum(
-                np.maximum(q + self._qp_step(hessian, gradient, marquardt * diagonal, q, low, high), low), high
+        slots = self._slots
+        np.maximum(self._lower, q_tick - cap, out=slots.low)
+        np.minimum(self._upper, q_tick + cap, out=slots.high)
+        common = (self._tree, layout_args, self._params, self._stance, self._hand_curvature, self._neck_curvature)
+        sign = self._sign[support]
+        targets_in_foot = (tick.points_and_directions, tick.rotations)
+        goes_on = begin(
+            *common,
+            sign,
+            self._slides,
+            support_row,
+            *targets_in_foot,
+            slots.q,
+            slots.pos,
+            slots.rot,
+            slots.com,
+            slots.anchor,
+            slots.axis,
+            slots.errors,
+            slots.norms,
+            slots.first_norms,
+            slots.low,
+            slots.high,
+            slots.state,
+            slots.hessian,
+            slots.gradient,
+            slots.diagonal,
+            slots.damped,
+            slots.qp_upper,
+            slots.qp_lower,
+        )
+        while goes_on:
+            goes_on = advance(
+                *common,
+                self._settled_step_rad,
+                sign,
+                self._slides,
+                support_row,
+                *targets_in_foot,
+                self._qp_step(),
+                slots.q,
+                slots.pos,
+                slots.rot,
+                slots.com,
+                slots.anchor,
+                slots.axis,
+                slots.errors,
+                slots.norms,
+                slots.low,
+                slots.high,
+                slots.state,
+                slots.hessian,
+                slots.gradient,
+                slots.diagonal,
+                slots.damped,
+                slots.qp_upper,
+                slots.qp_lower,
             )
-            step = candidate - q
-            iterations += 1
-            candidate_frames = self._kin.update(candidate)
-            self._kinematics_at_q = False
-            candidate_errors = TaskErrors(candidate_frames, tick, layout, support_row)
-            candidate_cost = candidate_errors.cost(layout) + self._stance_cost(candidate)
-            predicted = -(2.0 * float(gradient @ step) + float(step @ hessian @ step))
-            actual = cost - candidate_cost
-            gain_ratio = actual / predicted if predicted > 0.0 else 0.0
-            if gain_ratio > 0.0:
-                # Nielsen: shrink the damping, by up to 3x when the step did as predicted.
-                marquardt = max(marquardt * max(1.0 / 3.0, 1.0 - (2.0 * gain_ratio - 1.0) ** 3), MARQUARDT_MIN)
-                growth = 2.0
-            else:
-                # The step did not lower the cost: the linearisation promised more than the
-                # robot delivers (a badly conditioned leg, a far target). Damp more, retry.
-                marquardt = min(marquardt * growth, MARQUARDT_MAX)
-                growth *= 2.0
-            if actual > 0.0:
-                settled = self._settled(step, errors, candidate_errors, tol_p, tol_o)
-                q, frames, errors, cost = candidate, candidate_frames, candidate_errors, candidate_cost
-                self._kinematics_at_q = True
-                linear_model = None
-        self._marquardt = marquardt
-        return self._finish(q, q_tick, cap, frames, errors, first, tick, layout, support_row, iterations)
-
-    def _settled(self, step: np.ndarray, before: TaskErrors, after: TaskErrors, tol_p: float, tol_o: float) -> bool:
-        """Would the next step be too small for any servo to resolve?
-
-        Near the solution each step removes most of the error the last one left, so the next
-        step is about this one scaled by how much of the error is left: the largest ratio of an
-        effector's error after to before (effectors already far inside the tolerance left out:
-        their ratios are round-off).
-        """
-        ratio = 0.0
-        floor_p, floor_o = REFINE_FRACTION * tol_p, REFINE_FRACTION * tol_o
-        for now, was in zip(after.position_norm, before.position_norm):
-            if was > floor_p:
-                ratio = max(ratio, now / was)
-        for now, was in zip(after.rotation_norm, before.rotation_norm):
-            if was > floor_o:
-                ratio = max(ratio, now / was)
-        if before.gaze_norm > floor_o:
-            ratio = max(ratio, after.gaze_norm / before.gaze_norm)
-        return bool((ratio * np.abs(step) <= self._settled_step_rad).all())  # the method: np.all's wrapper costs more
-
-    def _stance_cost(self, q: np.ndarray) -> float:
-        offset = q - self._stance
-        return self._stance_weight_sq * float(offset @ offset)
-
-    def _linearise(
-        self, support: Side, errors: TaskErrors, layout: TaskLayout, q: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Gauss-Newton model at q: Hessian (with the fixed damping), gradient, and the
-        Hessian's own diagonal (the scale of Marquardt's damping)."""
-        jac = np.empty((len(layout.jacobian_rows), self.robot.n_joints))
-        self._kin.fill_task_jacobian(support, layout.jacobian_rows, jac)
-        settings = self.settings
-        hessian = self._hessian
-        gradient = np.empty(self.robot.n_joints)
-        diagonal = np.empty(self.robot.n_joints)
-        gauss_newton(
-            jac,
-            layout.row_weights,
-            errors.line_of_sight,
-            layout.gaze,
-            errors.errors,
-            errors.norms,
-            len(layout.pos_row_list),
-            len(layout.rot_row_list),
-            settings.max_position_error_per_iteration_m,
-            settings.max_orientation_error_per_iteration_rad,
-            self._curvature_bound(errors, layout),
-            self._regularisation,
-            self._stance_weight_sq,
-            q,
-            self._stance,
-            hessian,
-            gradient,
-            diagonal,
-        )
-        return hessian, gradient, diagonal
-
-    def _curvature_bound(self, errors: TaskErrors, layout: TaskLayout) -> np.ndarray:
-        """Per-joint damping on the arms and the neck standing in for the curvature that
-        Gauss-Newton leaves out.
-
-        Gauss-Newton drops the second derivatives of the effector poses, and those are what make
-        a straight arm pointing at an out-of-reach hand target a minimum: without them the step
-        along the singular direction is held only by the damping, and the elbow swings from one
-        side of straight to the other every tick. An arm joint gets weight^2 * |error| * limb
-        length (which bounds the second derivative of the hand's position), a neck joint
-        weight^2 * |gaze error|. Legs need none: a straight knee is at its joint limit, so it
-        cannot swing through.
-        """
-        clamp_p = self.settings.max_position_error_per_iteration_m
-        clamp_o = self.settings.max_orientation_error_per_iteration_rad
-        # A hand the robot lacks has no task, so no error.
-        norms = errors.position_norm
-        left = norms[layout.left_hand_task] if layout.left_hand_task is not None else 0.0
-        right = norms[layout.right_hand_task] if layout.right_hand_task is not None else 0.0
-        return (
-            min(left, clamp_p) * self._hand_curvature[0]
-            + min(right, clamp_p) * self._hand_curvature[1]
-            + min(errors.gaze_norm, clamp_o) * self._neck_curvature
-        )
+        return self._finish(q_tick, cap, tick, layout, support_row)
 
     def _out_of_reach(
-        self, frames: TrunkFrames, errors: TaskErrors, tick: TickTargets, layout: TaskLayout
+        self, pos: np.ndarray, position_errors: np.ndarray, tick: TickTargets, layout: TaskLayout
     ) -> list[bool]:
         """Per effector: is its position target outside every configuration's reach?"""
         reach = self._reach
         out = [False] * len(EFFECTOR_NAMES)
-        targets = frames.pos_m[layout.pos_rows] + errors.position  # trunk frame
+        targets = pos[layout.pos_rows] + position_errors  # trunk frame
         distances = np.sqrt(((targets - reach.limb_center[layout.pos_rows]) ** 2).sum(axis=1))
         for row, distance in zip(layout.pos_row_list, distances.tolist()):
             out[row] = distance > reach.limb_radius[row]
@@ -312,62 +277,51 @@ class WholeBodyIK:
             )
         return out
 
-    def _qp_step(
-        self,
-        hessian: np.ndarray,
-        gradient: np.ndarray,
-        extra_damping: np.ndarray,
-        q: np.ndarray,
-        low: np.ndarray,
-        high: np.ndarray,
-    ) -> np.ndarray:
-        """The box-constrained QP step."""
-        damped = hessian.copy()
-        damped.reshape(-1)[:: damped.shape[0] + 1] += extra_damping
-        upper, lower = high - q, low - q
+    def _qp_step(self) -> np.ndarray:
+        """The box-constrained QP step of the model the last kernel call filled in."""
+        slots = self._slots
         if self._qp_ready:
-            self._qp.update(H=damped, f=gradient, bupper=upper, blower=lower)
+            self._qp.update(H=slots.damped, f=slots.gradient, bupper=slots.qp_upper, blower=slots.qp_lower)
         else:
-            self._qp.setup(damped, gradient, self._no_constraints, upper, lower, self._sense)
+            self._qp.setup(
+                slots.damped, slots.gradient, self._no_constraints, slots.qp_upper, slots.qp_lower, self._sense
+            )
             self._qp_ready = True
         step, _, exitflag, _ = self._qp.solve()
         if exitflag < 1:
             # dq = 0 is always feasible and the Hessian is positive definite, so DAQP cannot
             # fail on this problem; should it ever report failure, hold still this iteration.
-            return np.zeros_like(q)
+            return np.zeros(self.robot.n_joints)
         return np.asarray(step)
 
     def _finish(
-        self,
-        q: np.ndarray,
-        q_tick: np.ndarray,
-        cap: np.ndarray,
-        frames: TrunkFrames,
-        errors: TaskErrors,
-        first: TaskErrors,
-        tick: TickTargets,
-        layout: TaskLayout,
-        support_row: int,
-        iterations: int,
+        self, q_tick: np.ndarray, cap: np.ndarray, tick: TickTargets, layout: TaskLayout, support_row: int
     ) -> IKResult:
         settings = self.settings
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
+        slots = self._slots
+        c = slots.current
+        q = slots.q[c]
+        frames = TrunkFrames(slots.pos[c], slots.rot[c], slots.com[c])  # views: read here only
         rot_wt, pos_wt = self._kin.trunk_placement(frames, self._support, self._anchor)
         world = self._kin.world_poses(frames, rot_wt, pos_wt)
         at_limit = (q <= self._at_lower) | (q >= self._at_upper)
 
+        n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
+        now_norms = slots.norms[c].tolist()
+        first_norms = slots.first_norms.tolist()
         position = [0.0] * len(EFFECTOR_NAMES)
         angle = [0.0] * len(EFFECTOR_NAMES)
         progress_p = [0.0] * len(EFFECTOR_NAMES)
         progress_o = [0.0] * len(EFFECTOR_NAMES)
-        for row, now, before in zip(layout.pos_row_list, errors.position_norm, first.position_norm):
+        for row, now, before in zip(layout.pos_row_list, now_norms, first_norms):
             position[row] = now
             progress_p[row] = before - now
-        for row, now, before in zip(layout.rot_row_list, errors.rotation_norm, first.rotation_norm):
+        for row, now, before in zip(layout.rot_row_list, now_norms[n_pos:], first_norms[n_pos:]):
             angle[row] = now
             progress_o[row] = before - now
-        angle[HEAD_ROW] = errors.gaze_norm
-        progress_o[HEAD_ROW] = first.gaze_norm - errors.gaze_norm
+        angle[HEAD_ROW] = now_norms[n_pos + n_rot]
+        progress_o[HEAD_ROW] = first_norms[n_pos + n_rot] - now_norms[n_pos + n_rot]
         # The support foot's residual: how far it is from its anchor (zero up to round-off).
         dx, dy, dz = (world.positions[support_row] - self._anchor.pos_m).tolist()
         position[support_row] = math.sqrt(dx * dx + dy * dy + dz * dz)
@@ -380,7 +334,7 @@ class WholeBodyIK:
         else:
             speed_capped = (np.abs(q - q_tick) >= cap - AT_BOUND_RAD) & ~at_limit
             blocked = (self._moving[self._support] @ (at_limit | speed_capped)).tolist()
-            out_of_reach = self._out_of_reach(frames, errors, tick, layout)
+            out_of_reach = self._out_of_reach(frames.pos_m, slots.errors[c, :n_pos], tick, layout)
         stall_p = STALL_FRACTION_OF_TOLERANCE * tol_p
         stall_o = STALL_FRACTION_OF_TOLERANCE * tol_o
         residuals = {
@@ -398,14 +352,13 @@ class WholeBodyIK:
         q_out.setflags(write=False)
         self._q = q_out
         self._world = world
-        self._frames = frames
         names = self.robot.joint_names
         return IKResult.trusted(
             q_rad=q_out,
             support=self._support,
             residuals=residuals,
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
-            iterations=iterations,
+            iterations=int(slots.state[ITERATIONS]),
             achieved=world,
             com_in_support_m=(frames.com_m - frames.pos_m[support_row]) @ frames.rot[support_row],
         )

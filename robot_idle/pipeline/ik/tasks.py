@@ -14,8 +14,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames
-from robot_idle.pipeline.ik.kernels import task_errors
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 
@@ -153,60 +152,3 @@ class TickTargets:
             assert targets.right_hand_rot is not None
             rotations.append(targets.right_hand_rot)
         self.rotations = rot_sw @ np.array(rotations)
-
-
-class TaskErrors:
-    """Task errors at one configuration, in the trunk frame (the kernel ``task_errors``); norms
-    also as plain floats (cheap at this size)."""
-
-    __slots__ = (
-        "errors",
-        "gaze",
-        "gaze_norm",
-        "line_of_sight",
-        "norms",
-        "position",
-        "position_norm",
-        "rotation",
-        "rotation_norm",
-    )
-
-    def __init__(self, frames: TrunkFrames, tick: TickTargets, layout: TaskLayout, support_row: int) -> None:
-        n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
-        errors = np.empty((n_pos + n_rot + 1, 3))
-        norms = np.empty(n_pos + n_rot + 1)
-        task_errors(
-            frames.rot,
-            frames.pos_m,
-            tick.points_and_directions,
-            tick.rotations,
-            support_row,
-            layout.pos_rows,
-            layout.rot_rows,
-            HEAD_ROW,
-            layout.gaze,
-            errors,
-            norms,
-        )
-        self.errors = errors
-        self.norms = norms
-        self.position = errors[:n_pos]
-        self.rotation = errors[n_pos : n_pos + n_rot]
-        self.gaze = errors[n_pos + n_rot] if layout.gaze else errors[:0, 0]
-        self.line_of_sight = frames.rot[HEAD_ROW, :, 0].copy()
-        listed = norms.tolist()
-        self.position_norm = listed[:n_pos]
-        self.rotation_norm = listed[n_pos : n_pos + n_rot]
-        self.gaze_norm = listed[-1]
-
-    def within(self, tol_p: float, tol_o: float) -> bool:
-        return max(self.position_norm) <= tol_p and max(self.rotation_norm) <= tol_o and self.gaze_norm <= tol_o
-
-    def cost(self, layout: TaskLayout) -> float:
-        """Weighted squared errors: what the iterations decrease (with the stance term)."""
-        total = layout.gaze_weight_sq * self.gaze_norm * self.gaze_norm
-        for w, e in zip(layout.pos_weights_sq, self.position_norm):
-            total += w * e * e
-        for w, e in zip(layout.rot_weights_sq, self.rotation_norm):
-            total += w * e * e
-        return total

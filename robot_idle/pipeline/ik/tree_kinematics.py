@@ -122,13 +122,9 @@ class KinematicTree:
             frame_quat=np.array(frame_quat, dtype=float),
         )
 
-    def forward(
-        self, q: np.ndarray, pos: np.ndarray, rot: np.ndarray, anchor: np.ndarray, axis: np.ndarray
-    ) -> np.ndarray:
-        """Frames at ``q`` into ``pos`` (6, 3) / ``rot`` (6, 3, 3), the robot's joints' anchors and
-        axes into ``anchor`` / ``axis`` (n, 3), all in the trunk frame; returns the centre of mass."""
-        com = np.empty(3)
-        _forward(
+    def arrays(self) -> tuple[np.ndarray, ...]:
+        """The tree in the order ``_forward`` takes it."""
+        return (
             self.parent,
             self.body_pos,
             self.body_quat,
@@ -145,13 +141,15 @@ class KinematicTree:
             self.frame_body,
             self.frame_pos,
             self.frame_quat,
-            q,
-            pos,
-            rot,
-            anchor,
-            axis,
-            com,
         )
+
+    def forward(
+        self, q: np.ndarray, pos: np.ndarray, rot: np.ndarray, anchor: np.ndarray, axis: np.ndarray
+    ) -> np.ndarray:
+        """Frames at ``q`` into ``pos`` (6, 3) / ``rot`` (6, 3, 3), the robot's joints' anchors and
+        axes into ``anchor`` / ``axis`` (n, 3), all in the trunk frame; returns the centre of mass."""
+        com = np.empty(3)
+        _forward(*self.arrays(), q, pos, rot, anchor, axis, com)  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
         return com
 
 
