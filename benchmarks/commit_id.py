@@ -8,14 +8,16 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parent.parent
 
 
-def git_commit() -> str:
-    """Short hash of HEAD, "+dirty" when tracked files differ from it; "unknown" outside a git checkout."""
+def git_commit(repo: Path = REPO) -> str:
+    """Short hash of HEAD, "+dirty" when tracked files differ from it; "unknown" outside a git checkout.
+
+    ``repo``: this checkout by default, or another one (benchmarks/tick.py --compare)."""
     try:
         head = subprocess.run(
-            ["git", "-C", str(REPO), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
+            ["git", "-C", str(repo), "rev-parse", "--short", "HEAD"], capture_output=True, text=True, check=True
         )
         dirty = subprocess.run(
-            ["git", "-C", str(REPO), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True
+            ["git", "-C", str(repo), "status", "--porcelain", "--untracked-files=no"], capture_output=True, text=True
         )
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

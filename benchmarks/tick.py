@@ -42,6 +42,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import hardware_tick  # the hardware path's table (benchmarks/hardware_tick.py)
+from commit_id import git_commit
 
 # Runs in a fresh interpreter: one simulation, then (hold only) mj_step alone. Prints JSON.
 # Uses only run_simulation / SimOptions, so it runs against older checkouts too.
@@ -146,11 +147,19 @@ def main() -> None:
         for name, code in variants.items():  # interleaved: both see the same stretch of host load
             rows[name].append(one_repeat(code, args.robot, long_s, short_s))
     result = {name: medians(r) for name, r in rows.items()}
+    commits = {name: git_commit(code) if code is not None else git_commit() for name, code in variants.items()}
     if args.json:
         hardware = hardware_tick.report(args, args.compare, args.quick) if args.hardware_bus != "none" else None
         print(
             json.dumps(
-                {"robot": args.robot, "long_s": long_s, "short_s": short_s, "results": result, "hardware": hardware},
+                {
+                    "robot": args.robot,
+                    "long_s": long_s,
+                    "short_s": short_s,
+                    "commits": commits,
+                    "results": result,
+                    "hardware": hardware,
+                },
                 indent=2,
             )
         )
@@ -161,6 +170,7 @@ def main() -> None:
         f"median of {repeats}" + (f"; compare = {args.compare}" if args.compare else "")
     )
     print(f"{'':<36}" + "".join(f"{n:>14}" for n in names))
+    print(f"{'commit':<36}" + "".join(f"{commits[n]:>14}" for n in names))
     lines = (
         ("control tick CPU us", "control_cpu_us_per_tick", "{:.1f}"),
         ("physics (mj_step x 10 ms) CPU us", "physics_cpu_us_per_tick", "{:.1f}"),
