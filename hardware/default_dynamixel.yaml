@@ -9,7 +9,7 @@ bus:
   port: /dev/ttyUSB0          # better: /dev/serial/by-id/usb-FTDI_... (stable across replugs)
   baud_bps: 1000000
   return_delay_us: 0          # written by `robot-idle setup`; the factory 500 us costs 10 ms a tick
-  status_timeout_ms: 10.0     # wait for a status packet beyond its wire time (latency timer 1 ms)
+  status_timeout_ms: 4.0      # silence allowed before/between replies: the SDKs' 2 x latency timer (1 ms) + 2 ms
   retries: 1
   fast_sync_read: auto        # one status frame for all servos where the firmware has it
   read_velocity: true

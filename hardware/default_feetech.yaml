@@ -15,7 +15,7 @@ bus:
   port: /dev/ttyACM0
   baud_bps: 1000000
   return_delay_us: 0          # written by `robot-idle setup`
-  status_timeout_ms: 10.0     # wait for a status packet beyond its wire time (latency timer 1 ms)
+  status_timeout_ms: 4.0      # silence allowed before/between replies: the SDKs' 2 x latency timer (1 ms) + 2 ms
   retries: 1
   read_velocity: true
   watchdog_ms: 0              # STS servos have no bus watchdog

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, with_changes
 
@@ -45,31 +46,92 @@ class Rig:
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
-def test_dropped_status_is_retried_and_counted(path, default_robot) -> None:
-    with Rig(path, default_robot) as rig:
+def test_dropped_status_is_skipped_for_the_tick_and_counted(path, default_robot) -> None:
+    hw = with_changes(path, bus={"fast_sync_read": "off"})
+    with Rig(path, default_robot, hardware=hw) as rig:
         knee = rig.channel("l_knee")
+        rig.ticks(1)
+        moved = default_robot.stance_rad[knee.index] + 0.1
+        servo = rig.emulator.servo(knee.servo_id)
+        servo.drive_externally(True)  # the knee moves, but this tick's read of it is lost
+        servo.set_external_state(float(knee.units.rad_to_ticks_exact(moved)), 0.0)
         rig.emulator.faults.drop_status(knee.servo_id, 1)
-        measured = rig.backend.read()
+        skipped = rig.backend.read()
         stats = rig.backend.stats()
-    assert measured.q_rad[knee.index] == pytest.approx(default_robot.stance_rad[knee.index], abs=0.002)
-    assert stats.missing_status == {}  # the retry got it
-    if stats.read_mode == "fast":
-        # The spoilt frame falls back to Sync Read, which hears every servo.
-        assert (stats.fast_read_fallbacks, stats.retries) == (1, 0)
-    else:
-        assert stats.retries == 1
+        fresh = rig.backend.read()
+    # No retry in the tick: the last position stands in, the miss counted against the joint.
+    assert skipped.q_rad[knee.index] == pytest.approx(default_robot.stance_rad[knee.index], abs=0.002)
+    assert (stats.missing_status, stats.retries) == ({"l_knee": 1}, 0)
+    assert fresh.q_rad[knee.index] == pytest.approx(moved, abs=0.002)  # read again next tick
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
-def test_corrupt_status_is_retried_and_counted(path, default_robot) -> None:
+def test_corrupt_status_is_skipped_for_the_tick_and_counted(path, default_robot) -> None:
     with Rig(path, default_robot, hardware=with_changes(path, bus={"fast_sync_read": "off"})) as rig:
         knee = rig.channel("r_knee")
+        rig.ticks(1)
         rig.emulator.faults.corrupt_status(knee.servo_id, 1)
         measured = rig.backend.read()
         stats = rig.backend.stats()
     assert measured.q_rad[knee.index] == pytest.approx(default_robot.stance_rad[knee.index], abs=0.002)
     assert stats.corrupt_status == {"r_knee": 1}
-    assert stats.retries == 1
+    assert (stats.missing_status, stats.retries) == ({"r_knee": 1}, 0)
+
+
+@pytest.mark.parametrize("fault", ["drop", "corrupt"])
+def test_a_broken_fast_sync_read_frame_keeps_the_pieces_before_the_break(fault, default_robot) -> None:
+    """The pieces before a lost or corrupt one check by their own running CRCs and are kept;
+    only the servos from the break on are asked again (one Sync Read), in the same tick."""
+    with Rig(DYNAMIXEL_FILE, default_robot) as rig:
+        assert rig.backend.read_mode.value == "fast"
+        knee = rig.channel("l_knee")
+        ids = [ch.servo_id for ch in rig.backend.channels]
+        rig.ticks(1)
+        rig.backend.monitor.pause()  # no health reads: every status frame counted below is the tick's
+        rig.emulator.reset_counters()
+        getattr(rig.emulator.faults, f"{fault}_status")(knee.servo_id, 1)
+        measured = rig.backend.read()
+        frames = rig.emulator.counters().status_frames
+        stats = rig.backend.stats()
+    assert np.allclose(measured.q_rad, default_robot.stance_rad, atol=0.002)
+    assert (stats.missing_status, stats.retries, stats.fast_read_fallbacks) == ({}, 0, 1)
+    assert stats.corrupt_status == ({"l_knee": 1} if fault == "corrupt" else {})
+    # One Fast Sync Read frame, then one status packet per servo from the knee on.
+    assert frames == 1 + len(ids) - ids.index(knee.servo_id)
+
+
+def test_a_reply_later_than_the_margin_is_missing_not_waited_for(default_robot) -> None:
+    """The margin is a silence: a reply that comes later than that after the one before it is
+    missing (its bytes counted late), even though the SDK's packet timeout, the wire time of
+    all 20 replies at 9600 bps (about 400 ms) plus the margin, has not run out."""
+    hw = with_changes(DYNAMIXEL_FILE, bus={"baud_bps": 9600, "fast_sync_read": "off", "status_timeout_ms": 50.0})
+    with Rig(DYNAMIXEL_FILE, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]
+        rig.ticks(1)
+        rig.emulator.faults.delay_status(last.servo_id, 0.25)  # 200 ms past the margin, ~190 ms short of the timeout
+        rig.backend.read()
+        missing = dict(rig.backend.stats().missing_status)
+        time.sleep(0.4)  # the late reply is in by now; the next transaction finds it
+        rig.backend.read()
+        stats = rig.backend.stats()
+    assert missing == {last.joint: 1}
+    assert stats.late_rx_bytes > 0 and stats.missing_status == {last.joint: 1}
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_the_start_up_read_retries_until_every_servo_answered(path, default_robot) -> None:
+    hw = with_changes(path, bus={"fast_sync_read": "off"})
+    with Rig(path, default_robot, hardware=hw) as rig:
+        knee = rig.channel("l_knee")
+        retries = rig.backend.stats().retries  # the start-up ping's, if a reply came late
+        rig.emulator.faults.drop_status(knee.servo_id, 1)
+        q = rig.backend.read_positions()  # no last position to stand in yet: asked again
+        assert q[knee.index] == pytest.approx(default_robot.stance_rad[knee.index], abs=0.002)
+        assert rig.backend.stats().retries == retries + 1
+        rig.emulator.faults.silence(knee.servo_id)
+        with pytest.raises(BusError) as info:
+            rig.backend.read_positions()
+    assert f"servo {knee.servo_id} (l_knee" in str(info.value) and "did not answer" in str(info.value)
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)

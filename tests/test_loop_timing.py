@@ -107,7 +107,7 @@ def test_timing_memory_does_not_grow_with_the_number_of_ticks() -> None:
     assert grown < 10_000, f"timing state grew by {grown} bytes over 5000 ticks"
     assert loop.tick_hist.n_bins == StreamingPercentiles().n_bins
     assert all(h.n_bins == loop.tick_hist.n_bins for h in loop.timer.histograms().values())
-    assert set(loop.stats.stage_us) == {"a", "b", "safety"}
+    assert set(loop.stats.stage_us) == {"read", "a", "b", "safety", "write"}
 
 
 def test_streaming_percentiles_match_exact_ones_to_their_stated_precision() -> None:

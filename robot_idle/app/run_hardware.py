@@ -20,7 +20,7 @@ from robot_idle.app.simulate import make_behaviour, make_safety, with_strategies
 from robot_idle.app.walk_command import walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
-from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.latency_timer import check_latency_timer, status_margin_ms
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.bus.stats import BusStats
 from robot_idle.bus.telemetry import HardwareMonitor, HardwareRecorder, bus_summary, save_report
@@ -190,7 +190,7 @@ def _announce(backend: ServoBusBackend, say: Callable[[str], None]) -> None:
     say(latency.message())
     if latency.latency_ms is not None and not latency.ok:
         # A 16 ms adapter makes a 10 ms wait miss every reply: wait for the adapter instead.
-        needed = 2.0 * latency.latency_ms + 2.0
+        needed = status_margin_ms(latency.latency_ms)
         if needed > backend.hardware.bus.status_timeout_ms:
             backend.link.set_status_timeout_ms(needed)
             say(f"{backend.port}: waiting {needed:.0f} ms per status packet until the latency timer is fixed")
@@ -277,6 +277,9 @@ def _write_outputs(
         "overruns": stats.overruns if stats else None,
         "skipped_slots": stats.skipped_slots if stats else None,
         "tick_us": stats.tick_us.as_dict() if stats else None,
+        "period_us": stats.period_us.as_dict() if stats else None,
+        "waited_fraction": round(stats.waited_fraction, 4) if stats else None,
+        "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()} if stats else None,
         "rested": result.rested,
         "imu": backend.imu_source.describe(),
         "behaviour": options.behaviour,

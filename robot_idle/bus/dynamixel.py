@@ -69,6 +69,8 @@ class DynamixelPacketHandler(SdkPacketHandler, Protocol):
 
     def rxPacket(self, port: GuardedPort, fast: bool) -> tuple[list[int], int]: ...
 
+    def updateCRC(self, crc_accum: int, data_blk_ptr: Sequence[int], data_blk_size: int) -> int: ...
+
     def ping(self, port: GuardedPort, servo_id: int) -> tuple[int, int, int]: ...
 
     def broadcastPing(self, port: GuardedPort) -> tuple[dict[int, list[int]] | None, int]: ...
@@ -116,32 +118,62 @@ class DynamixelLink(SdkLink):
         return {int(i): int(v[0]) for i, v in (found or {}).items()}
 
     def fast_sync_read(self, address: int, length: int, ids: Sequence[int]) -> SyncReadResult:
+        """One frame for all. A frame that broke off still gives the pieces before the break:
+        each piece's CRC runs from the frame's start through that piece (so the last one is the
+        frame's own CRC), and a piece is taken only if its CRC checks. The result names the
+        servo whose piece failed its CRC as corrupt, and every servo after the break (or after a
+        frame that never started) as missing."""
         if self.protocol != 2.0:
             return super().fast_sync_read(address, length, ids)
         result = self._ph.syncReadTx(self._port, address, length, list(ids), len(ids), True)
         self._status(rd.BROADCAST_ID, result)
         packet, result = self._ph.rxPacket(self._port, True)
         self._port.release()
-        if result != rd.COMM_SUCCESS:
-            self.count_failed_frame(result)
-            kind_missing = result == rd.COMM_RX_TIMEOUT
-            return SyncReadResult({}, {}, tuple(ids) if kind_missing else (), () if kind_missing else tuple(ids))
-        declared = packet[P2_LENGTH_L] | (packet[P2_LENGTH_H] << 8)
-        if declared != 1 + len(ids) * (length + 4) or packet[P2_ID] != rd.BROADCAST_ID:
-            self.count_failed_frame(rd.COMM_RX_CORRUPT)
-            return SyncReadResult({}, {}, (), tuple(ids))
+        whole = result == rd.COMM_SUCCESS  # the SDK checked the frame's CRC, which covers every piece
+        data, errors, bad_piece = self._fast_pieces(packet, length, ids, check_crc=not whole)
+        if whole and len(data) == len(ids):
+            return SyncReadResult(data, errors, (), ())
+        # A frame the SDK took as whole but whose pieces do not check (or name the wrong ids)
+        # is corrupt like any frame that fails its CRC; counted once, however many pieces.
+        self.count_failed_frame(result if result != rd.COMM_SUCCESS else rd.COMM_RX_CORRUPT)
+        corrupt = () if bad_piece is None else (bad_piece,)
+        missing = tuple(i for i in ids if i not in data and i not in corrupt)
+        return SyncReadResult(data, errors, missing, corrupt)
+
+    def _fast_pieces(
+        self, packet: Sequence[int], length: int, ids: Sequence[int], check_crc: bool
+    ) -> tuple[dict[int, bytes], dict[int, int], int | None]:
+        """The pieces of a Fast Sync Read frame (``error, id, data, CRC`` each), in order, up to
+        the first whose id is not the one asked for or (``check_crc``) whose CRC does not check;
+        that servo's id, or None when the frame ended first."""
         data: dict[int, bytes] = {}
         errors: dict[int, int] = {}
+        piece = length + 4
+        if (
+            len(packet) < FAST_FRAME_HEADER
+            or list(packet[:4]) != [0xFF, 0xFF, 0xFD, 0x00]
+            or packet[P2_ID] != rd.BROADCAST_ID
+            or (packet[P2_LENGTH_L] | (packet[P2_LENGTH_H] << 8)) != 1 + len(ids) * piece
+        ):
+            return data, errors, None
+        update_crc = self._ph.updateCRC
+        crc = update_crc(0, packet, FAST_FRAME_HEADER) if check_crc else 0
         index = FAST_FRAME_HEADER
-        for _ in ids:
-            servo_id = packet[index + 1]
+        for servo_id in ids:
+            end = index + piece
+            if end > len(packet):
+                return data, errors, None  # cut short here: this servo and the rest did not come
+            if packet[index + 1] != servo_id:
+                return data, errors, servo_id
+            if check_crc:
+                crc = update_crc(crc, packet[index : end - 2], piece - 2)
+                if crc != packet[end - 2] | (packet[end - 1] << 8):
+                    return data, errors, servo_id
+                crc = update_crc(crc, packet[end - 2 : end], 2)
             data[servo_id] = bytes(packet[index + 2 : index + 2 + length])
             errors[servo_id] = int(packet[index])
-            index += length + 4
-        if set(data) != set(ids):
-            self.count_failed_frame(rd.COMM_RX_CORRUPT)
-            return SyncReadResult({}, {}, (), tuple(ids))
-        return SyncReadResult(data, errors, (), ())
+            index = end
+        return data, errors, None
 
     # --- error bits -------------------------------------------------------------------------
     def decode_error_byte(self, error: int) -> ErrorByte:

@@ -5,8 +5,17 @@ are, they: wait ``2 * 16 ms + 2 ms`` for every status packet whatever the adapte
 latency; poll the port while waiting (``timeout=0`` reads in the SDK's receive loop, a core
 busy for the wire time); let a vanished USB adapter surface as a raw ``SerialException`` traceback; and
 (scservo_sdk) "clear" the port with ``flush()``, which drains output and leaves stale input
-in place, so one late status packet poisons the next transaction. This mixin fixes those and
-counts the bytes on the wire for the benchmark.
+in place, so one late status packet poisons the next transaction; and wait out the whole
+packet timeout (every reply's wire time plus the margin) for a reply that will never come, so
+one lost status packet in a Sync Read of 20 servos costs the wire time of all 20 on top of
+the margin. This mixin fixes those and counts the bytes on the wire for the benchmark.
+
+The margin (``status_timeout_ms``) is a silence: a transaction waits for its replies only as
+long as the line stays quiet for less than the margin, counted from the request and then
+from the last byte that came. On a bus the replies of a Sync Read follow one another, and a
+Fast Sync Read frame is one stream, so a lost reply (or a chain cut at a silent servo) costs
+one margin, not the rest of the packet timeout; the SDK's packet timeout (the wire time of
+everything expected plus the margin) stays the outer bound.
 
 Use: ``class Port(GuardedPortMixin, dynamixel_sdk.PortHandler)`` and call
 ``configure(status_timeout_ms)`` before ``openPort()``.
@@ -14,6 +23,7 @@ Use: ``class Port(GuardedPortMixin, dynamixel_sdk.PortHandler)`` and call
 
 from __future__ import annotations
 
+import math
 import os
 import select
 import time
@@ -69,6 +79,7 @@ class GuardedPort(SdkPortHandler, Protocol):
     rx_bytes: int
     late_rx_bytes: int
     _rx_ahead: bytearray
+    _quiet_from_ms: float | None
 
     def configure(self, status_timeout_ms: float) -> None: ...
 
@@ -93,14 +104,19 @@ class GuardedPortMixin:
     #: Bytes read from the port ahead of the SDK's asking (the rest of a chunk the adapter
     #: delivered: the other servos' replies of a Sync Read, usually).
     _rx_ahead: bytearray
+    #: When the line last spoke (the request, then each chunk of replies), on the SDK's clock;
+    #: None while a wait is not bounded by silence (a broadcast ping's fixed window).
+    _quiet_from_ms: float | None = None
 
     def configure(self, status_timeout_ms: float) -> None:
-        """Wait this long for a status packet beyond its own transmission time."""
+        """Wait this long for a status packet beyond its own transmission time, and at most
+        this long in silence for the next byte of a transaction's replies."""
         self.status_timeout_ms = float(status_timeout_ms)
         self.tx_bytes = 0
         self.rx_bytes = 0
         self.late_rx_bytes = 0
         self._rx_ahead = bytearray()
+        self._quiet_from_ms = None
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
@@ -146,8 +162,9 @@ class GuardedPortMixin:
             raise _vanished(self, exc) from None
 
     def readPort(self: GuardedPort, length: int) -> bytes:
-        """Up to ``length`` bytes, blocking in the kernel until they are all in or the SDK's
-        packet timeout (set when the instruction went out) has passed.
+        """Up to ``length`` bytes, blocking in the kernel until they are all in, the line has
+        been quiet for the margin, or the SDK's packet timeout (set when the instruction went
+        out) has passed.
 
         The SDK's receive loop asks for exactly the bytes its parser still expects and treats a
         short answer as "not yet" (until its own timeout check says missing or corrupt), so
@@ -163,8 +180,17 @@ class GuardedPortMixin:
             while len(ahead) < length:
                 # Past the deadline, bytes already in are still taken (a descheduled host is not a
                 # missing servo); only a wait for more ends there.
-                remaining_s = max(0.0, (self.packet_timeout - self.getTimeSinceStart()) / 1000.0)
-                if not select.select([fd], [], [], remaining_s)[0]:
+                now_ms = self.getCurrentTime()
+                packet_left_ms = self.packet_timeout - (now_ms - self.packet_start_time)
+                quiet_from = self._quiet_from_ms
+                silence_left_ms = math.inf if quiet_from is None else quiet_from + self.status_timeout_ms - now_ms
+                wait_ms = min(packet_left_ms, silence_left_ms)
+                if not select.select([fd], [], [], max(0.0, wait_ms / 1000.0))[0]:
+                    if silence_left_ms < packet_left_ms:
+                        # The line went quiet for the whole margin: what is still expected is not
+                        # coming (a lost reply, a Fast Sync Read chain cut short). The SDK's own
+                        # timeout check says so from here on (its packet timeout is 0: past).
+                        self.packet_timeout = 0.0
                     break  # the packet's time is up: the SDK's timeout check decides what that means
                 try:
                     chunk = os.read(fd, max(_READ_CHUNK, length - len(ahead)))
@@ -174,6 +200,8 @@ class GuardedPortMixin:
                     # A vanished USB adapter stays "readable" and returns nothing.
                     raise serial.SerialException("the device reports data but returns none (unplugged?)")
                 ahead += chunk
+                if quiet_from is not None:
+                    self._quiet_from_ms = self.getCurrentTime()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
         data = bytes(ahead[:length])
@@ -200,6 +228,14 @@ class GuardedPortMixin:
     def setPacketTimeout(self: GuardedPort, packet_length: int) -> None:
         self.packet_start_time = self.getCurrentTime()
         self.packet_timeout = self.tx_time_per_byte * packet_length + self.status_timeout_ms
+        self._quiet_from_ms = self.packet_start_time  # the request has just gone out
+
+    def setPacketTimeoutMillis(self: GuardedPort, msec: float) -> None:
+        # A fixed window (the SDK's broadcast ping: servos answer one after another, spaced by
+        # their ids), not a reply stream: silence does not end it.
+        self.packet_start_time = self.getCurrentTime()
+        self.packet_timeout = msec
+        self._quiet_from_ms = None
 
     def getCurrentTime(self) -> float:
         # The SDKs use wall time, which jumps with NTP; a timeout wants a monotonic clock.

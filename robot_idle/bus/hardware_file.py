@@ -56,12 +56,19 @@ class BusConfig(StrictModel):
     baud_bps: int = pydantic.Field(ge=9600, le=4_500_000)
     return_delay_us: int = pydantic.Field(default=0, ge=0, le=508)
     status_timeout_ms: float = pydantic.Field(
-        default=10.0,
+        default=4.0,
         gt=0.0,
         le=100.0,
-        description="how long to wait for a status packet beyond its own wire time",
+        description="silence allowed before a status packet or between the replies of one read (the outer "
+        "bound: their wire time plus this); a lost reply costs this long",
     )
-    retries: int = pydantic.Field(default=1, ge=0, le=5, description="extra attempts per failed read, per tick")
+    retries: int = pydantic.Field(
+        default=1,
+        ge=0,
+        le=5,
+        description="extra attempts for a failed read outside the tick (start-up, monitoring, torque checks); "
+        "the per-tick read never waits for one: a servo it missed keeps its last position for that tick",
+    )
     fast_sync_read: Literal["auto", "on", "off"] = "auto"
     read_velocity: bool = pydantic.Field(
         default=True, description="read present velocity with the position (else differentiate positions)"

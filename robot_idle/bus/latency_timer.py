@@ -51,6 +51,13 @@ class LatencyCheck:
         )
 
 
+def status_margin_ms(latency_ms: float) -> float:
+    """The silence to allow for a status packet behind an adapter with this latency timer: the
+    vendor SDKs' own allowance (dynamixel_sdk and scservo_sdk: 2 x latency timer + 2 ms).
+    At the 1 ms a fast loop needs, 4 ms: the shipped files' ``bus.status_timeout_ms``."""
+    return 2.0 * latency_ms + 2.0
+
+
 def rule_path() -> Path:
     """The shipped udev rule (hardware/ in a checkout, robot_idle/hardware when installed)."""
     try:

@@ -4,8 +4,9 @@
 link factory) and composes the jobs written once for every vendor:
 
 - ``tick_io.TickIO``: the per-tick group read of positions (and velocities) and the goal Sync
-  Write, radians <-> ticks per joint, clamps that return what was really sent, bounded
-  retries and a safe stop after too many missing status packets in a row;
+  Write, radians <-> ticks per joint, clamps that return what was really sent, a missed reply
+  skipped for the tick (the last value stands in, counted) and a safe stop after too many
+  missing status packets in a row;
 - ``watchdog.BusWatchdog``: the servos' bus watchdog where the model has one, fed through
   stalls of the loop by its own thread;
 - ``monitor.HealthMonitor``: low-rate temperature, voltage and error-status reads spread over
@@ -165,12 +166,14 @@ class ServoBusBackend(Backend):
         return self.tick_io.read_mode
 
     def read_positions(self) -> np.ndarray:
-        """Present joint positions, all servos answering (used before the loop starts)."""
-        q, _ = self._read_state(self._clock.now())
+        """Present joint positions, all servos answering (used before the loop starts: a servo
+        that misses its reply is asked again, ``bus.retries`` times, there being no last
+        position to stand in)."""
+        q, _ = self._read_state(self._clock.now(), complete=True)
         return q
 
-    def _read_state(self, t: float) -> tuple[np.ndarray, np.ndarray]:
-        state = self.tick_io.read_state(t)
+    def _read_state(self, t: float, complete: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        state = self.tick_io.read_all(t) if complete else self.tick_io.read_state(t)
         # Error bits first: a servo in fault says why before its silence is counted against it.
         self.monitor.check_error_bytes(state.errors)
         self.tick_io.raise_if_silent()

@@ -1,10 +1,15 @@
 """The per-tick transactions: one group read of present positions (and velocities), one goal write.
 
-The read is the fastest the servos answer (Fast Sync Read, Sync Read, or one read each); a
-servo whose status packet is missing or corrupt is re-read up to ``bus.retries`` times, its
-last position standing in meanwhile, and ``max_missed_status_in_a_row`` misses in a row
-stop the robot. Goals are clamped to the joint limits in encoder ticks and sent in one Sync
-Write; what was really sent is returned in radians.
+The read is the fastest the servos answer (Fast Sync Read, Sync Read, or one read each). A
+tick does not wait for a retry: a servo whose status packet is missing or corrupt keeps its
+last position (and velocity) for that tick, counted against its joint, and is read again
+with the others next tick; ``max_missed_status_in_a_row`` misses in a row stop the robot.
+A Fast Sync Read frame that breaks off (a lost or corrupt piece) keeps the pieces before the
+break, whose running CRCs check them, and only the servos after it are asked again, by Sync
+Read, in the same tick. The start-up read (``read_all``) is the exception: it has no last
+value to fall back on, so it retries (``bus.retries``) until every servo answered. Goals are
+clamped to the joint limits in encoder ticks and sent in one Sync Write; what was really
+sent is returned in radians.
 """
 
 from __future__ import annotations
@@ -112,46 +117,67 @@ class TickIO:
 
     # --- the read -----------------------------------------------------------------------
     def read_state(self, t: float) -> StateRead:
-        """Every servo's position (and velocity), failures retried and counted; a silent servo's
-        last value stands in (``raise_if_silent`` says when that has gone on too long)."""
+        """Every servo's position (and velocity) from one group read; a servo that did not
+        answer keeps its last value this tick (counted; ``raise_if_silent`` says when that has
+        gone on too long)."""
+        regs = self.registers
+        result = self._tx.guard(lambda: self._group_read(regs.state_start, regs.state_length, self._ids))
+        return self._take(result.data, result.errors, result.corrupt, t)
+
+    def read_all(self, t: float) -> StateRead:
+        """Every servo's state, each one that did not answer asked again up to ``bus.retries``
+        times (before the loop starts there is no last value to stand in); BusError naming the
+        first servo that stayed silent."""
         link = self._tx.link
         regs = self.registers
         start, length = regs.state_start, regs.state_length
         result = self._tx.guard(lambda: self._group_read(start, length, self._ids))
-        failed = [i for i in self._ids if i not in result.data]
-        attempts = 0
-        merged_data = dict(result.data)
-        merged_errors = dict(result.errors)
-        while failed and attempts < self._retries:
-            attempts += 1
+        data, errors, corrupt = dict(result.data), dict(result.errors), list(result.corrupt)
+        failed = [i for i in self._ids if i not in data]
+        for _ in range(self._retries):
+            if not failed:
+                break
             self._counters.retries += 1
             retry = self._tx.guard(functools.partial(link.read_each, start, length, failed))
-            merged_data.update(retry.data)
-            merged_errors.update(retry.errors)
+            data.update(retry.data)
+            errors.update(retry.errors)
+            corrupt += retry.corrupt
             failed = [i for i in failed if i not in retry.data]
-            for servo_id in retry.corrupt:
-                self._counters.count_corrupt(self._by_id[servo_id].joint)
-        for servo_id in result.corrupt:
-            self._counters.count_corrupt(self._by_id[servo_id].joint)
+        state = self._take(data, errors, tuple(corrupt), t)
+        if failed:
+            ch = self._by_id[failed[0]]
+            raise BusError(
+                f"{link.port_name}: {ch.label()} did not answer the read of its position "
+                f"{1 + self._retries} time(s) (bus.retries {self._retries}); check its cable and power"
+            )
+        return state
 
+    def _take(
+        self, data: Mapping[int, bytes], errors: Mapping[int, int], corrupt: Sequence[int], t: float
+    ) -> StateRead:
+        link = self._tx.link
+        regs = self.registers
+        start = regs.state_start
+        for servo_id in corrupt:
+            self._counters.count_corrupt(self._by_id[servo_id].joint)
         q_prev = self._q.copy()
         for ch in self.channels:
-            data = merged_data.get(ch.servo_id)
-            if data is None:
+            reply = data.get(ch.servo_id)
+            if reply is None:
                 self._misses[ch.servo_id] += 1
                 self._counters.count_missing(ch.joint)
                 continue
             self._misses[ch.servo_id] = 0
-            ticks = link.decode(regs.position, data, start)
+            ticks = link.decode(regs.position, reply, start)
             self._q[ch.index] = ch.units.ticks_to_rad(ticks)
             if regs.velocity is not None:
-                raw = link.decode(regs.velocity, data, start)
+                raw = link.decode(regs.velocity, reply, start)
                 self._qd[ch.index] = ch.units.velocity_to_rad_s(raw * ch.model.velocity_unit_rad_s)
         if regs.velocity is None and self._t_last_read is not None and t > self._t_last_read:
             self._qd = (self._q - q_prev) / (t - self._t_last_read)
         self._t_last_read = t
         self._counters.reads += 1
-        return StateRead(self._q.copy(), self._qd.copy(), merged_errors)
+        return StateRead(self._q.copy(), self._qd.copy(), dict(errors))
 
     def raise_if_silent(self) -> None:
         """BusError naming the first servo that missed ``max_missed_status_in_a_row`` replies in a row."""
@@ -170,9 +196,17 @@ class TickIO:
             result = link.fast_sync_read(start, length, ids)
             if not result.missing and not result.corrupt:
                 return result
-            # One frame for all: a fault anywhere spoils it. Sync Read names who failed.
+            # The frame broke off: the pieces before the break are good (checked by their own
+            # CRCs); Sync Read, which names who failed, asks the rest.
             self._counters.fast_read_fallbacks += 1
-            return link.sync_read(start, length, ids)
+            rest = [i for i in ids if i not in result.data]
+            tail = link.sync_read(start, length, rest)
+            return SyncReadResult(
+                {**result.data, **tail.data},
+                {**result.errors, **tail.errors},
+                tail.missing,
+                result.corrupt + tail.corrupt,  # a piece that failed its CRC is its servo's corrupt reply
+            )
         if self._read_mode is ReadMode.SYNC:
             return link.sync_read(start, length, ids)
         return link.read_each(start, length, ids)

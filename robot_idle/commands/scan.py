@@ -6,7 +6,7 @@ import argparse
 import sys
 from collections import defaultdict
 
-from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.latency_timer import check_latency_timer, status_margin_ms
 from robot_idle.bus.tools.scan import scan_passes, scan_port
 from robot_idle.errors import ConfigError
 
@@ -42,7 +42,7 @@ def run(args: argparse.Namespace) -> int:
     print(latency.message())
     timeout_ms = SCAN_STATUS_TIMEOUT_MS
     if latency.latency_ms is not None:
-        timeout_ms = max(timeout_ms, 2.0 * latency.latency_ms + 2.0)
+        timeout_ms = max(timeout_ms, status_margin_ms(latency.latency_ms))
     passes = scan_passes(args.vendor or ("dynamixel", "feetech"), args.baud)
     plan = "; ".join(f"{p.name} at {', '.join(str(b) for b in p.bauds_bps)} bps" for p in passes)
     print(f"scanning {args.port}, ids 0-{args.max_id}: {plan}", flush=True)

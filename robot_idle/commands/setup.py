@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 
 from robot_idle.bus.hardware_file import load_hardware
-from robot_idle.bus.latency_timer import check_latency_timer
+from robot_idle.bus.latency_timer import check_latency_timer, status_margin_ms
 from robot_idle.bus.tools.assign import assign, find_single_servo
 from robot_idle.bus.tools.eeprom_setup import apply_setup, plan_setup
 from robot_idle.commands._bus_tools import add_hardware_arguments, confirm, open_bus, say
@@ -79,7 +79,7 @@ def _assign(args: argparse.Namespace) -> int:
     timeout_ms = (
         ASSIGN_STATUS_TIMEOUT_MS
         if latency.latency_ms is None
-        else max(ASSIGN_STATUS_TIMEOUT_MS, 2.0 * latency.latency_ms + 2.0)
+        else max(ASSIGN_STATUS_TIMEOUT_MS, status_margin_ms(latency.latency_ms))
     )
     model = hardware.servo_model(args.assign)
     target = hardware.joints[args.assign].id

@@ -25,6 +25,8 @@ class FaultInjector:
     Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
     ``set_rates`` adds random faults on top: each status packet (or piece of one) of any servo
     is dropped or corrupted with the given probabilities, from a seeded generator.
+    ``delay_status`` holds that servo's next ``count`` status packets back by ``seconds`` on
+    top of its return delay (a servo answering late: the replies after it wait too, as on a bus).
     """
 
     def __init__(
@@ -42,6 +44,7 @@ class FaultInjector:
         self._corruptions: dict[int, int] = {}
         self._spared: dict[int, int] = {}  # status packets sent as usual before pending faults apply
         self._silenced: set[int] = set()
+        self._delays: dict[int, list[float]] = {}  # servo id -> extra delays of its next status packets
         self._drop_rate = 0.0
         self._corrupt_rate = 0.0
         self._random = random.Random(0)
@@ -59,6 +62,19 @@ class FaultInjector:
             self._servo(servo_id)
             self._corruptions[servo_id] = self._corruptions.get(servo_id, 0) + count
             self._spare(servo_id, after)
+
+    def delay_status(self, servo_id: int, seconds: float, count: int = 1) -> None:
+        if not seconds >= 0.0:
+            raise ValueError(f"a status delay must be 0 s or more, got {seconds}")
+        with self._lock:
+            self._servo(servo_id)
+            self._delays.setdefault(servo_id, []).extend([float(seconds)] * count)
+
+    def take_delay_s(self, servo_id: int) -> float:
+        """The extra delay of this servo's status packet being sent now (0 when none is pending)."""
+        with self._lock:
+            pending = self._delays.get(servo_id)
+            return pending.pop(0) if pending else 0.0
 
     def _spare(self, servo_id: int, after: int) -> None:
         if after < 0:
@@ -150,6 +166,7 @@ class FaultInjector:
             self._corruptions.clear()
             self._spared.clear()
             self._silenced.clear()
+            self._delays.clear()
 
 
 def unknown_servo(servo_id: int, known: list[int], port: str) -> BusError:

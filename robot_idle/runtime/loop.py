@@ -51,6 +51,10 @@ class LoopStats:
     speed_caps: int = 0
     last_error: str = ""
     tick_us: Percentiles = field(default_factory=lambda: Percentiles(0.0, 0.0, 0.0))
+    #: Wall time from one tick's start to the next's (10 ms at 100 Hz when the loop keeps up).
+    period_us: Percentiles = field(default_factory=lambda: Percentiles(0.0, 0.0, 0.0))
+    #: Share of the loop's wall time spent asleep until the next slot (the rest: ticks, reads, writes).
+    waited_fraction: float = 0.0
     stage_us: dict[str, Percentiles] = field(default_factory=dict)
 
 
@@ -78,6 +82,7 @@ class Loop:
         self.stats = LoopStats()
         # Fixed-size: a run of hours must not grow (samples are not kept).
         self.tick_hist = StreamingPercentiles()
+        self.period_hist = StreamingPercentiles()
 
     def run(self, seconds: float | None, stop_requested: Callable[[], bool] = lambda: False) -> LoopStats:
         """Run until ``seconds`` of backend time have passed or ``stop_requested()`` is true."""
@@ -89,10 +94,20 @@ class Loop:
         n_slots = None if seconds is None else int(round(seconds / self.dt_s))
         k = 0
         slot = 0
+        read_timer, write_timer = self.timer.stage("read"), self.timer.stage("write")
+        loop_start = previous_start = time.perf_counter_ns()
+        waited_ns = 0
         try:
             while (n_slots is None or slot < n_slots) and not stop_requested():
                 start = time.perf_counter_ns()
-                measured = first if k == 0 else self.backend.read()
+                if k:
+                    self.period_hist.add((start - previous_start) / 1000.0)
+                previous_start = start
+                if k == 0:
+                    measured = first
+                else:
+                    with read_timer:
+                        measured = self.backend.read()
                 self.behaviour.poll_config()
                 try:
                     q_desired = self.behaviour.cycle(measured, self.dt_s, self.timer)
@@ -103,7 +118,8 @@ class Loop:
                     q_desired = self.safety.last_rad
                 with self.timer.stage("safety"):
                     result = self.safety.filter(q_desired, self.dt_s)
-                sent = self.backend.write(result.q_rad)
+                with write_timer:
+                    sent = self.backend.write(result.q_rad)
                 compute_us = (time.perf_counter_ns() - start) / 1000.0
                 self.tick_hist.add(compute_us)
                 self._account(result)
@@ -120,12 +136,16 @@ class Loop:
                     self.stats.skipped_slots += late_slot - slot
                     slot = late_slot
                     t_next = t0 + slot * self.dt_s
+                asleep = time.perf_counter_ns()
                 clock.sleep_until(t_next)
+                waited_ns += time.perf_counter_ns() - asleep
         finally:
             # Also when a fault ends the run: the report says how far it got.
             self.stats.ticks = k
             self.stats.non_finite_events = self.safety.non_finite_events
             self.stats.tick_us = self.tick_hist.summary()
+            self.stats.period_us = self.period_hist.summary()
+            self.stats.waited_fraction = waited_ns / max(time.perf_counter_ns() - loop_start, 1)
             self.stats.stage_us = self.timer.summary()
         return self.stats
 
