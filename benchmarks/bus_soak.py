@@ -14,9 +14,18 @@ host's side than the emulator injected; its bytes are counted (``late_rx_bytes``
 check is: host failures == frames spoilt when no reply came late, >= otherwise.
 
 The hardware file is the shipped one for the robot (``benchmarks/hardware_for.py``): status
-timeout, retries, read mode, watchdog and miss limit as shipped (a dropped reply costs the
-status timeout, as on a real bus), only the IMU's allowed age is that of
-``benchmarks/hardware_tick.py`` (the emulated IMU is Python on the same cores as everything else).
+margin, retries, read mode, watchdog and miss limit as shipped (a dropped reply costs the
+status margin, as on a real bus), only the IMU's allowed age is that of
+``benchmarks/hardware_tick.py`` (the emulated IMU is Python on the same cores as everything
+else); ``--status-timeout-ms`` sets another margin.
+
+The loop's own figures: ticks per second, missed slots (skipped, never queued), the tick
+period's p50 / p99 (wall, start to start), the share of the time the loop slept waiting for
+its next slot, the read's p50 / p99, and the run process's CPU per tick while the loop ran
+(all its threads): what 100 Hz needs of a core, whatever the host gives. The emulator
+process's CPU over the run is measured apart (``/proc``), per tick, and the load average of
+the host beside it. ``--without-faults-too`` first runs as long without faults, for the
+side-by-side comparison.
 
     nice python benchmarks/bus_soak.py [--minutes 10] [--bus dynamixel|feetech] [--drop 0.01 --corrupt 0.01]
     python benchmarks/bus_soak.py --quick      # 20 s
@@ -30,13 +39,14 @@ import os
 import subprocess
 import sys
 import tempfile
+import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from hardware_for import hardware_for_robot, robot_reference
-from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, env_for, start_emulator
+from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, StartRefusedError, env_for, proc_cpu_s, start_emulator
 
 START_ATTEMPTS = 3
 
@@ -70,6 +80,16 @@ class SoakResult:
     watchdog_feeds: int
     watchdog_rearms: int
     max_rss_mib: float
+    status_timeout_ms: float
+    period_p50_ms: float
+    period_p99_ms: float
+    waited_fraction: float
+    read_p50_ms: float
+    read_p99_ms: float
+    run_cpu_us_per_tick: float  # the run process while its loop ran, all threads
+    emulator_cpu_us_per_tick: float  # the emulator process over the run, per loop tick
+    emulator_cpu_share: float  # of one core, over the run
+    load_average: tuple[float, float]  # 1-minute load at the start and at the end
 
     @property
     def host_seen(self) -> int:
@@ -82,17 +102,19 @@ class SoakResult:
         return self.host_seen >= self.frames_spoilt
 
 
-def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
+def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, corrupt: float) -> SoakResult:
+    changes: dict[str, dict[str, float]] = {"imu": {"max_age_s": IMU_MAX_AGE_S}}
+    if args.status_timeout_ms is not None:
+        changes["bus"] = {"status_timeout_ms": args.status_timeout_ms}
     hardware = hardware_for_robot(
-        REPO / "hardware" / BUSES[args.bus],
-        robot_reference(args.robot),
-        workdir / f"{args.bus}.yaml",
-        changes={"imu": {"max_age_s": IMU_MAX_AGE_S}},
+        REPO / "hardware" / BUSES[args.bus], robot_reference(args.robot), workdir / f"{args.bus}.yaml", changes=changes
     )
     rehearsal, counters, report = workdir / "rehearsal.yaml", workdir / "counters.json", workdir / "report.json"
-    faults = ("--drop-rate", str(args.drop), "--corrupt-rate", str(args.corrupt), "--fault-seed", str(args.seed))
+    faults = ("--drop-rate", str(drop), "--corrupt-rate", str(corrupt), "--fault-seed", str(args.seed))
+    load_start = os.getloadavg()[0]
     emulator = start_emulator(hardware, rehearsal, ("--counters", str(counters), *faults))
     try:
+        emulator_cpu0, wall0 = proc_cpu_s(emulator.pid), time.monotonic()
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
             run = subprocess.Popen(
                 [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal)]
@@ -105,20 +127,27 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
             )
             _, status, usage = os.wait4(run.pid, 0)
             run.returncode = os.waitstatus_to_exitcode(status)
+        emulator_cpu, wall = proc_cpu_s(emulator.pid) - emulator_cpu0, time.monotonic() - wall0
     finally:
         emulator.terminate()
         emulator.communicate(timeout=60)
     if not report.exists():
         raise RuntimeError(f"run exited {run.returncode} without a report: {(workdir / 'run.log').read_text()[-2000:]}")
     data = json.loads(report.read_text())
+    if data["outcome"] == "start_refused":
+        raise StartRefusedError(data["message"])
+    if data["period_us"] is None:  # the loop never ran
+        raise RuntimeError(f"run ended {data['outcome']} before its loop: {data['message']}")
     wire = json.loads(counters.read_text())
     bus = data["bus"]
+    ticks = max(int(data["ticks"]), 1)
+    read = data["stage_us"].get("read", {"p50": 0.0, "p99": 0.0}) if data.get("stage_us") else {"p50": 0.0, "p99": 0.0}
     return SoakResult(
         bus=args.bus,
         seconds=seconds,
         behaviour=args.behaviour,
-        drop_rate=args.drop,
-        corrupt_rate=args.corrupt,
+        drop_rate=drop,
+        corrupt_rate=corrupt,
         outcome=data["outcome"],
         exit_status=run.returncode,
         message=data["message"],
@@ -141,18 +170,43 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path) -> SoakResult:
         watchdog_feeds=bus["watchdog_feeds"],
         watchdog_rearms=bus["watchdog_rearms"],
         max_rss_mib=round(usage.ru_maxrss / 1024.0, 1),
+        status_timeout_ms=_bus_margin(rehearsal),
+        period_p50_ms=round(data["period_us"]["p50"] / 1000.0, 2),
+        period_p99_ms=round(data["period_us"]["p99"] / 1000.0, 2),
+        waited_fraction=round(data["waited_fraction"], 3),
+        read_p50_ms=round(read["p50"] / 1000.0, 2),
+        read_p99_ms=round(read["p99"] / 1000.0, 2),
+        run_cpu_us_per_tick=round(data["cpu_us_per_tick"] or 0.0),
+        emulator_cpu_us_per_tick=round(emulator_cpu / ticks * 1e6),
+        emulator_cpu_share=round(emulator_cpu / wall, 3),
+        load_average=(round(load_start, 1), round(os.getloadavg()[0], 1)),
     )
+
+
+def _bus_margin(rehearsal: Path) -> float:
+    import yaml
+
+    return float(yaml.safe_load(rehearsal.read_text())["bus"]["status_timeout_ms"])
 
 
 def print_result(r: SoakResult) -> None:
     print(
         f"{r.bus} bus, {r.behaviour}, {r.seconds:g} s, drop {r.drop_rate:.1%} + corrupt {r.corrupt_rate:.1%} "
-        f"of status packets; read mode {r.read_mode}"
+        f"of status packets; read mode {r.read_mode}, status margin {r.status_timeout_ms:g} ms"
     )
     print(f"  ended: {r.outcome} (exit {r.exit_status}){': ' + r.message if r.message else ''}")
     print(
         f"  ticks {r.ticks} ({r.ticks_per_s} per s), overruns {r.overruns}, skipped slots {r.skipped_slots}, "
         f"max RSS {r.max_rss_mib} MiB"
+    )
+    print(
+        f"  tick period p50 {r.period_p50_ms} ms, p99 {r.period_p99_ms} ms; read p50 {r.read_p50_ms} ms, "
+        f"p99 {r.read_p99_ms} ms; the loop slept {r.waited_fraction:.1%} of the time"
+    )
+    print(
+        f"  CPU per tick: run {r.run_cpu_us_per_tick} us (all its threads, while the loop ran), emulator "
+        f"{r.emulator_cpu_us_per_tick} us apart ({r.emulator_cpu_share:.0%} of a core); load average "
+        f"{r.load_average[0]} at the start, {r.load_average[1]} at the end"
     )
     print(
         f"  emulator: {r.status_frames} status packets asked for, {r.dropped} dropped, {r.corrupted} corrupted, "
@@ -176,26 +230,63 @@ def main() -> int:
     parser.add_argument("--drop", type=float, default=0.01, help="probability a status packet is dropped")
     parser.add_argument("--corrupt", type=float, default=0.01, help="probability a status packet is corrupted")
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--status-timeout-ms", type=float, default=None, help="the bus's status margin (default: as shipped)"
+    )
+    parser.add_argument(
+        "--without-faults-too", action="store_true", help="first as long a run without faults, side by side"
+    )
     parser.add_argument("--quick", action="store_true", help="20 s")
-    parser.add_argument("--json", type=Path, default=None, help="also write the result here")
+    parser.add_argument("--json", type=Path, default=None, help="also write the result(s) here")
     args = parser.parse_args()
     seconds = 20.0 if args.quick else 60.0 * args.minutes
-    # A start refused (the start-up ping is strict: a servo whose replies fail twice stops it) is
-    # the starved emulator answering late, not the soak; tried again, and said.
-    refused = 0
-    while True:
-        with tempfile.TemporaryDirectory() as tmp:
-            result = soak(args, seconds, Path(tmp))
-        if result.outcome != "start_refused" or refused == START_ATTEMPTS - 1:
-            break
-        refused += 1
-        print(f"start refused ({result.message}); trying again with a fresh emulator")
-    print_result(result)
+    rates = [(0.0, 0.0)] if args.without_faults_too else []
+    results = [soak_once(args, seconds, drop, corrupt) for drop, corrupt in [*rates, (args.drop, args.corrupt)]]
+    for result in results:
+        print_result(result)
+    if len(results) > 1:
+        print_side_by_side(results)
     if args.json is not None:
         args.json.write_text(
-            json.dumps({**asdict(result), "every_fault_counted": result.every_fault_counted}, indent=2)
+            json.dumps([{**asdict(r), "every_fault_counted": r.every_fault_counted} for r in results], indent=2)
         )
-    return 0 if result.outcome == "completed" and result.every_fault_counted else 1
+    last = results[-1]
+    return 0 if all(r.outcome == "completed" for r in results) and last.every_fault_counted else 1
+
+
+def soak_once(args: argparse.Namespace, seconds: float, drop: float, corrupt: float) -> SoakResult:
+    # A start refused (the start-up ping is strict: a servo whose replies fail twice stops it) is
+    # the starved emulator answering late, not the soak; tried again, and said.
+    for attempt in range(START_ATTEMPTS):
+        try:
+            with tempfile.TemporaryDirectory() as tmp:
+                return soak(args, seconds, Path(tmp), drop, corrupt)
+        except StartRefusedError as refused:
+            if attempt == START_ATTEMPTS - 1:
+                raise
+            print(f"start refused ({refused}); trying again with a fresh emulator")
+    raise AssertionError("unreachable")
+
+
+def print_side_by_side(results: list[SoakResult]) -> None:
+    rows = (
+        ("faults (drop + corrupt)", lambda r: f"{r.drop_rate:.0%} + {r.corrupt_rate:.0%}"),
+        ("ended", lambda r: r.outcome),
+        ("ticks per s", lambda r: f"{r.ticks_per_s}"),
+        ("missed slots (skipped)", lambda r: f"{r.skipped_slots}"),
+        ("tick period p50 / p99 ms", lambda r: f"{r.period_p50_ms} / {r.period_p99_ms}"),
+        ("read p50 / p99 ms", lambda r: f"{r.read_p50_ms} / {r.read_p99_ms}"),
+        ("loop asleep", lambda r: f"{r.waited_fraction:.1%}"),
+        ("run CPU us per tick", lambda r: f"{r.run_cpu_us_per_tick}"),
+        ("emulator CPU us per tick", lambda r: f"{r.emulator_cpu_us_per_tick}"),
+        ("spoilt / failed at host", lambda r: f"{r.frames_spoilt} / {r.host_seen}"),
+        ("late reply bytes", lambda r: f"{r.late_rx_bytes}"),
+        ("joint-ticks skipped", lambda r: f"{r.left_missing}"),
+        ("load average start / end", lambda r: f"{r.load_average[0]} / {r.load_average[1]}"),
+    )
+    print()
+    for label, cell in rows:
+        print(f"  {label:<28}" + "".join(f"{cell(r):>24}" for r in results))
 
 
 if __name__ == "__main__":

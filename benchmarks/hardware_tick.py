@@ -68,7 +68,7 @@ def env_for(code_dir: Path) -> dict[str, str]:
     return env
 
 
-def _proc_cpu_s(pid: int) -> float:
+def proc_cpu_s(pid: int) -> float:
     with open(f"/proc/{pid}/stat", encoding="ascii") as f:
         fields = f.read().rsplit(")", 1)[1].split()
     return (int(fields[11]) + int(fields[12])) / _TICKS  # utime, stime
@@ -122,7 +122,7 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
         stale.unlink(missing_ok=True)
     emulator = start_emulator(hardware, rehearsal)
     try:
-        emulator_cpu0 = _proc_cpu_s(emulator.pid)
+        emulator_cpu0 = proc_cpu_s(emulator.pid)
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
             run = subprocess.Popen(
                 [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal)]
@@ -134,7 +134,7 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
             )
             _, status, usage = os.wait4(run.pid, 0)
             run.returncode = os.waitstatus_to_exitcode(status)
-        emulator_cpu = _proc_cpu_s(emulator.pid) - emulator_cpu0
+        emulator_cpu = proc_cpu_s(emulator.pid) - emulator_cpu0
     finally:
         emulator.terminate()
         emulator.communicate(timeout=30)

@@ -119,6 +119,29 @@ def test_a_reply_later_than_the_margin_is_missing_not_waited_for(default_robot) 
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_a_late_reply_is_not_taken_for_the_next_reads_answer(path, default_robot) -> None:
+    """A reply that comes after its read gave up on it is another request's: the next read of
+    that servo (a 1-byte temperature) must skip it and take its own answer, not the first byte
+    of a late position reply."""
+    hw = with_changes(path, bus={"fast_sync_read": "off"})
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
+        temperature = last.model.register("present_temperature")
+        rig.ticks(1)
+        rig.backend.monitor.pause()
+        servo = rig.emulator.servo(last.servo_id)
+        late = servo.host_read(rig.backend.registers.state_start, rig.backend.registers.state_length)
+        assert late is not None
+        celsius = 41 if late[0] != 41 else 42  # unlike the late reply's first byte
+        rig.emulator.faults.set_temperature(last.servo_id, celsius)
+        # Longer than the whole read may wait (wire time + margin), shorter than the next read's margin.
+        rig.emulator.faults.delay_status(last.servo_id, 1.5 * hw.bus.status_timeout_ms / 1000.0)
+        rig.backend.read()
+        assert rig.backend.stats().missing_status == {last.joint: 1}
+        assert rig.backend.read_value(last.servo_id, temperature) == celsius
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_the_start_up_read_retries_until_every_servo_answered(path, default_robot) -> None:
     hw = with_changes(path, bus={"fast_sync_read": "off"})
     with Rig(path, default_robot, hardware=hw) as rig:

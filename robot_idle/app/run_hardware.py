@@ -279,6 +279,7 @@ def _write_outputs(
         "tick_us": stats.tick_us.as_dict() if stats else None,
         "period_us": stats.period_us.as_dict() if stats else None,
         "waited_fraction": round(stats.waited_fraction, 4) if stats else None,
+        "cpu_us_per_tick": round(stats.process_cpu_s / stats.ticks * 1e6, 1) if stats and stats.ticks else None,
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()} if stats else None,
         "rested": result.rested,
         "imu": backend.imu_source.describe(),

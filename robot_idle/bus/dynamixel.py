@@ -12,7 +12,7 @@ is not byte-stuffed, and its closing CRC covers the whole frame.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import Protocol
+from typing import Protocol, cast
 
 try:
     import dynamixel_sdk as dxl
@@ -76,6 +76,18 @@ class DynamixelPacketHandler(SdkPacketHandler, Protocol):
     def broadcastPing(self, port: GuardedPort) -> tuple[dict[int, list[int]] | None, int]: ...
 
 
+class Protocol1PacketHandler(Protocol):
+    """dynamixel_sdk's Protocol 1.0 PacketHandler: its status receive takes no Fast option."""
+
+    def rxPacket(self, port: GuardedPort) -> tuple[list[int], int]: ...
+
+
+# Protocol 1.0 status packets: FF FF id length error params checksum (length counts error and checksum).
+P1_STATUS_LAYOUT = StatusLayout(
+    id_index=2, length_index=3, length_size_bytes=1, error_index=4, param_index=5, length_overhead=2
+)
+
+
 class DynamixelLink(SdkLink):
     vendor = Vendor.DYNAMIXEL
     _ph: DynamixelPacketHandler
@@ -96,6 +108,8 @@ class DynamixelLink(SdkLink):
             raise BusError(f"{port}: Dynamixel protocol {protocol} is not 1.0 or 2.0")
         super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), dxl.PacketHandler(protocol))
         self.protocol = protocol
+        if protocol == 1.0:
+            self.status_layout = P1_STATUS_LAYOUT
         self.has_sync_read = protocol == 2.0  # Protocol 1.0 has no Sync Read
         self.has_fast_sync_read = protocol == 2.0
 
@@ -103,6 +117,8 @@ class DynamixelLink(SdkLink):
         return self._ph.syncReadTx(self._port, address, length, list(ids), len(ids), False)
 
     def _receive_status(self) -> tuple[list[int], int]:
+        if self.protocol == 1.0:
+            return cast(Protocol1PacketHandler, self._ph).rxPacket(self._port)
         return self._ph.rxPacket(self._port, False)
 
     def ping(self, servo_id: int) -> int | None:

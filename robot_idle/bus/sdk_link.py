@@ -55,7 +55,7 @@ class SdkPacketHandler(Protocol):
     this is what ``SdkLink`` relies on). Results are the SDK's communication codes; data and
     parameters are lists of byte values."""
 
-    def readTxRx(self, port: GuardedPort, servo_id: int, address: int, length: int) -> tuple[list[int], int, int]: ...
+    def readTx(self, port: GuardedPort, servo_id: int, address: int, length: int) -> int: ...
 
     def writeTxRx(
         self, port: GuardedPort, servo_id: int, address: int, length: int, data: list[int]
@@ -154,12 +154,31 @@ class SdkLink(ServoLink):
         raise BusError(f"{self.port_name}: servo {servo_id}: {self._ph.getTxRxResult(result)}")
 
     def read(self, servo_id: int, address: int, length: int) -> Reply:
-        data, result, error = self._ph.readTxRx(self._port, servo_id, address, length)
+        # Not the SDK's readTxRx: it takes the first valid packet from the servo's id as the
+        # answer, whatever its length. A reply that came after its own transaction gave up (a
+        # late one) would then be read as this one's (a late 8-byte position reply read as a
+        # 1-byte temperature). A packet of another id or length is skipped as a stray.
+        self._status(servo_id, self._ph.readTx(self._port, servo_id, address, length))
+        layout = self.status_layout
+        while True:
+            packet, result = self._receive_status()
+            if result != self.codes.success:
+                break
+            if (
+                packet[layout.id_index] == servo_id
+                and layout.declared_length(packet) == length + layout.length_overhead
+            ):
+                break
+            if self._expired():
+                result = self.codes.rx_timeout
+                break
+        self._port.release()
         self._status(servo_id, result)
+        data = bytes(packet[layout.param_index : layout.param_index + length])
         if len(data) != length:
             self.failed_status[StatusFailure.CORRUPT] += 1
             raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, f"{len(data)} bytes, expected {length}")
-        return Reply(bytes(data), int(error))
+        return Reply(data, int(packet[layout.error_index]))
 
     def write(self, servo_id: int, address: int, data: bytes) -> Reply:
         result, error = self._ph.writeTxRx(self._port, servo_id, address, len(data), list(data))
@@ -196,15 +215,13 @@ class SdkLink(ServoLink):
             packet, result = self._receive_status()
             if result == self.codes.success:
                 servo_id = packet[layout.id_index]
-                if servo_id not in pending:
-                    continue  # a stray or duplicate reply
-                if layout.declared_length(packet) != length + layout.length_overhead:
-                    corrupt.append(servo_id)
-                else:
+                if servo_id in pending and layout.declared_length(packet) == length + layout.length_overhead:
                     data[servo_id] = bytes(packet[layout.param_index : layout.param_index + length])
                     errors[servo_id] = int(packet[layout.error_index])
-                pending.discard(servo_id)
-                continue
+                    pending.discard(servo_id)
+                elif self._expired():
+                    break
+                continue  # a stray, duplicate or late reply (another request's: its length differs)
             if result == self.codes.rx_corrupt and len(packet) > layout.id_index and packet[layout.id_index] in pending:
                 corrupt.append(packet[layout.id_index])
                 pending.discard(packet[layout.id_index])

@@ -55,6 +55,8 @@ class LoopStats:
     period_us: Percentiles = field(default_factory=lambda: Percentiles(0.0, 0.0, 0.0))
     #: Share of the loop's wall time spent asleep until the next slot (the rest: ticks, reads, writes).
     waited_fraction: float = 0.0
+    #: CPU time of the whole process while the loop ran (its threads included: watchdog feeder, IMU).
+    process_cpu_s: float = 0.0
     stage_us: dict[str, Percentiles] = field(default_factory=dict)
 
 
@@ -96,6 +98,7 @@ class Loop:
         slot = 0
         read_timer, write_timer = self.timer.stage("read"), self.timer.stage("write")
         loop_start = previous_start = time.perf_counter_ns()
+        cpu_start = time.process_time()
         waited_ns = 0
         try:
             while (n_slots is None or slot < n_slots) and not stop_requested():
@@ -146,6 +149,7 @@ class Loop:
             self.stats.tick_us = self.tick_hist.summary()
             self.stats.period_us = self.period_hist.summary()
             self.stats.waited_fraction = waited_ns / max(time.perf_counter_ns() - loop_start, 1)
+            self.stats.process_cpu_s = time.process_time() - cpu_start
             self.stats.stage_us = self.timer.summary()
         return self.stats
 
