@@ -30,7 +30,8 @@ FEETECH_FILE = REPO / "hardware" / "default_feetech.yaml"
 # The emulator shares the test process and its two cores with everything else running:
 # a generous status timeout keeps a slow thread switch from passing for a missing servo (the
 # per-tick read does not retry, so a late reply would be a miss in counts the tests check).
-TEST_STATUS_TIMEOUT_MS = 100.0
+# Well under the 100 ms bus watchdog: a missed reply's silence must not starve it.
+TEST_STATUS_TIMEOUT_MS = 50.0
 
 
 def load_for_tests(hardware_file: Path) -> HardwareConfig:

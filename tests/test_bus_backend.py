@@ -132,3 +132,32 @@ def test_velocity_read_with_the_position(default_robot) -> None:
             measured = backend.read()
             assert measured.qd_rad_s[ch.index] == pytest.approx(velocity_rad_s, abs=0.03)
             assert measured.q_rad[ch.index] == pytest.approx(0.5, abs=0.002)
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_the_sdk_waits_for_replies_in_the_kernel_not_in_a_poll_loop(path, default_robot) -> None:
+    """Issue 13's finding: the SDKs open the port non-blocking and spin in their receive loop,
+    reading nothing, until the status packets arrive (a core busy for the wire time). Each ask
+    of the SDK's parser now blocks until its bytes are in: none comes back short in 50 ticks
+    of reads and writes, and a read takes a handful of calls, not thousands."""
+    hw = load_for_tests(path)
+    with emulator_for(hw, path, default_robot, q_rad=default_robot.stance_rad) as emulator:
+        with connected_backend(emulator, hw, path, default_robot) as backend:
+            backend.monitor.pause()
+            port = backend.link._port
+            asks: list[tuple[int, int]] = []
+            read_port = port.readPort
+
+            def counted(length: int) -> bytes:
+                data = read_port(length)
+                asks.append((length, len(data)))
+                return data
+
+            port.readPort = counted
+            for _ in range(50):
+                backend.read()
+                backend.write(default_robot.stance_rad)
+            port.readPort = read_port  # the shutdown's reads are not counted
+    short = [ask for ask in asks if ask[1] < ask[0]]
+    assert not short, f"{len(short)} of {len(asks)} asks came back short (polled)"
+    assert len(asks) <= 50 * 2 * len(backend.channels)  # header and rest of each reply at most

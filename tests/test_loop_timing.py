@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import gc
 import math
+import time
 import tracemalloc
 
 import numpy as np
 
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.behaviour import Behaviour
-from robot_idle.runtime.clock import Clock
+from robot_idle.runtime.clock import Clock, MonotonicClock
 from robot_idle.runtime.loop import Loop
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.safety import SafetyFilter
@@ -163,3 +164,23 @@ def test_repeated_stalls_each_count_and_the_run_still_ends_on_time() -> None:
     assert stats.overruns == stats.ticks
     assert stats.ticks + stats.skipped_slots == 100
     assert robot.clock.t_s <= 1.0 + 2.5 * DT_S  # no backlog run after the horizon
+
+
+def test_the_hardware_clock_sleeps_in_the_kernel_not_in_a_spin(monkeypatch) -> None:
+    """Issue 13's finding: the loop's wait for its slot slept to 1 ms before it and spun the rest
+    on now() (about 1 ms of CPU a 10 ms tick). Every sleep it asks for now reaches the deadline:
+    it never wakes early to spin."""
+    clock = MonotonicClock()
+    real_sleep = time.sleep
+    asked: list[tuple[float, float]] = []  # (clock time when asked, seconds asked)
+
+    def recorded(seconds: float) -> None:
+        asked.append((clock.now(), seconds))
+        real_sleep(seconds)
+
+    monkeypatch.setattr(time, "sleep", recorded)
+    deadline = clock.now() + 0.02
+    clock.sleep_until(deadline)
+    assert asked, "the clock did not sleep at all"
+    early = [(t, s) for t, s in asked if t + s < deadline - 1e-4]
+    assert not early, f"sleeps that wake before the deadline (then spin): {early}"
