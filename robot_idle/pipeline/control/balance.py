@@ -46,6 +46,7 @@ from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
 from robot_idle.pipeline.control.placement import StepLimits, place_step
+from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
@@ -169,6 +170,7 @@ class BalanceController:
         self._xi_rate = np.zeros(2)
         self._last_t = 0.0
         self._trunk = np.zeros(2)  # roll, pitch offsets (rad)
+        self._ankle_shift = np.zeros(2)  # the ankle strategy's pelvis offset, through the encoders' play (m)
         self._gesture_gain = 1.0
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
@@ -559,7 +561,14 @@ class BalanceController:
             norm = float(np.linalg.norm(shift))
             if norm > self.scale.ankle_max_m:
                 shift *= self.scale.ankle_max_m / norm
-            pelvis_pos[:2] += shift
+            # Through a play of the encoders' resolution while the stance is quiet: v is differenced encoder
+            # positions, and a CoM crossing one encoder step in a tick reads as a velocity spike (and the capture
+            # point's depth, the gate, as a jump) that, applied at once, zigzagged the hip and ankle targets tick
+            # to tick. The play narrows to none as the capture point nears the soles' edge (as the gestures'
+            # sway fades) and during a step: a push's offset passes at once, as before.
+            width = st.ankle.gain * self.scale.ankle_play_m * (0.0 if recovering else self._quiet_share(depth))
+            self._ankle_shift = play(self._ankle_shift, shift, width)
+            pelvis_pos[:2] += self._ankle_shift
             if isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
                 # loaded soles in the level frame, so gravity sets the soles down flat again.
@@ -597,8 +606,7 @@ class BalanceController:
             pelvis_rot = _roll_pitch(self._trunk[0], self._trunk[1]) @ pelvis_rot
         # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
         # estimate), and are off during a step.
-        w = self.body.sole_width_m
-        goal = 0.0 if recovering else min(max((depth - 0.1 * w) / (0.25 * w), 0.0), 1.0)
+        goal = 0.0 if recovering else self._quiet_share(depth)
         self._gesture_gain += (
             alpha * (goal - self._gesture_gain) if goal > self._gesture_gain else goal - self._gesture_gain
         )
@@ -616,6 +624,11 @@ class BalanceController:
         )
         self._last = result
         return result
+
+    def _quiet_share(self, depth_m: float) -> float:
+        """1 while the capture point is deep inside the loaded soles (0.35 sole width), 0 within 0.1 of their edge."""
+        w = self.body.sole_width_m
+        return min(max((depth_m - 0.1 * w) / (0.25 * w), 0.0), 1.0)
 
     def report(self) -> dict[str, object]:
         return {

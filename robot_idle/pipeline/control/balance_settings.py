@@ -169,6 +169,13 @@ class AnkleSettings(StrictModel):
         0.6, ge=0.0, le=5.0, description="pelvis offset per metre of capture-point offset from the support's middle"
     )
     max_soles: float = pydantic.Field(0.25, ge=0.0, le=1.0, description="bound of that offset, in sole lengths")
+    play_encoder_steps: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=5.0,
+        description="the capture point's lead moves the offset only once it has moved more than this (in the lead "
+        "one encoder step of CoM motion in one tick gives): the encoders' steps, differenced, are velocity noise",
+    )
     tipped_rad: float = pydantic.Field(
         0.06, ge=0.0, le=0.5, description="a support sole tilted more than this (IMU) is standing on an edge"
     )
@@ -266,6 +273,7 @@ class BalanceScale:
     unloaded_margin_m: float
     hysteresis_m: float
     ankle_max_m: float
+    ankle_play_m: float
     vpp_above_com_m: float
     hip_active_outside_m: float
     crouch_m: float
@@ -304,6 +312,10 @@ class BalanceScale:
             unloaded_margin_m=settings.shift.unloaded_margin_soles * sole_w,
             hysteresis_m=settings.support_switch_hysteresis_soles * sole_w,
             ankle_max_m=settings.ankle.max_soles * sole_l,
+            ankle_play_m=settings.ankle.play_encoder_steps
+            * body.encoder_step_rad
+            * body.com_height_m
+            / (tick_s * body.omega_rad_s),
             vpp_above_com_m=settings.hip.vpp_above_com_legs * leg,
             hip_active_outside_m=settings.hip.active_outside_soles * sole_w,
             crouch_m=settings.fall.crouch_legs * leg,

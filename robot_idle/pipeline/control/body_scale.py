@@ -9,7 +9,8 @@ This module measures those references once, from the robot description and its M
 - the soles' length and width, and the stance width (sole centre to sole centre);
 - the leg servos' lag: a position servo modelled as kp on the error against damping (first order),
   time constant damping / kp, the mean over the leg joints; and their no-load speed (the slowest);
-- the hip pitch servos' stiffness (kp), for turning a hip torque into a goal offset.
+- the hip pitch servos' stiffness (kp), for turning a hip torque into a goal offset;
+- the leg encoders' step (the coarsest), what the kinematic CoM's resolution scales from.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ class BodyScale:
     leg_speed_rad_s: float
     hip_pitch_kp_nm_rad: float
     hip_roll_kp_nm_rad: float
+    encoder_step_rad: float
 
     @property
     def pendulum_time_s(self) -> float:
@@ -57,6 +59,7 @@ class BodyScale:
         legs: list[float] = []
         lags: list[float] = []
         speeds: list[float] = []
+        steps: list[float] = []
         hip_axes: list[tuple[np.ndarray, int]] = []
         for side in Side:
             sole_pos, _ = robot.feet[side].frame.pose(data)
@@ -77,6 +80,7 @@ class BodyScale:
                 if kp > 0:
                     lags.append(float(model.dof_damping[robot.dof_adr[i]]) / kp)
                 speeds.append(float(robot.max_speed_rad_s[i]))
+                steps.append(float(robot.encoder_step_rad[i]))
                 hip_axes.append((data.xaxis[j].copy(), i))
         com_height = float(nominal.com_m[2] - nominal.feet[Side.LEFT].pos_m[2])
         soles = [robot.feet[s] for s in Side]
@@ -102,6 +106,7 @@ class BodyScale:
             leg_speed_rad_s=min(speeds) if speeds else 5.0,
             hip_pitch_kp_nm_rad=kp_about(np.array([0.0, 1.0, 0.0])),
             hip_roll_kp_nm_rad=kp_about(np.array([1.0, 0.0, 0.0])),
+            encoder_step_rad=max(steps) if steps else float(np.max(robot.encoder_step_rad)),
         )
 
 
