@@ -3,8 +3,10 @@
 The gestures decide when a shuffle is due and what it looks like (the free foot's offset);
 this cycle makes a foot free for it, safely, and sets it down again:
 
-1. QUIET: both feet loaded. When a shuffle is due and the body is still, the foot that is
-   not the IK's base (the one carrying less) will move;
+1. QUIET: both feet loaded. When a shuffle is due and the body is still, a foot is chosen to move:
+   the other one than last time (the first time: the one that is not the IK's base, carrying less).
+   Always freeing the same foot let the other, never unloaded, creep (up to 36.5 mm in 300 s of
+   quiet stance on sim/tall, docs/balance.md); taking turns sets each foot down afresh in turn;
 2. SHIFT: the pelvis glides sideways until the centre of mass is over the support sole.
    The foot is freed only once the measured capture point is inside that sole by a
    margin; a shift that does not get there in time is given up (back to 5);
@@ -12,7 +14,14 @@ this cycle makes a foot free for it, safely, and sets it down again:
    a new place near its home spot. If the capture point nears the support sole's edge,
    the gestures' offset fades out within a fraction of a second (the foot comes down);
 4. SET_DOWN: the foot comes down on its new place and rests there, still unloaded;
-5. RETURN: the new place is that foot's stance pose from now on; the pelvis glides back.
+5. RETURN: where the foot came to rest is that foot's stance pose from now on; the pelvis glides back.
+
+Where it came to rest, not where it was aimed: a foot set down lands a few millimetres from its
+target (the servos' lag and sag), and a stance pose that differs from where the foot stands makes
+the stiff legs push the soles toward it with the weight on both, so both creep, slowly, until the
+gap is gone (3.7 mm of creep over 20 s on sim/tall after one shuffle). The place is the encoders'
+reading of the resting sole averaged over the second half of the rest (its noise averages out,
+and it is read once: a stance target that followed the encoders every tick would shake the legs).
 
 Sag: a position servo holds its goal only up to an error that grows with its load, and a
 leg carrying the whole robot sags (the pelvis rolls down toward the free side by a few
@@ -143,6 +152,7 @@ class ShuffleTargets:
     loaded: bool  # the moving foot carries weight (it must not move)
     free_foot_gain: float  # share of the gestures' free-foot offset that applies (0..1)
     locked: bool  # the support foot must not change (a cycle is under way)
+    support: Side  # the IK's base: the cycle's support foot while locked, else the one given
 
 
 class _Glide:
@@ -219,6 +229,10 @@ class SettleShuffle:
         self._sag_integral = np.zeros(3)
         self._learned_sag = {side: np.zeros(3) for side in Side}
         self._moving: ShuffleStatus | None = None
+        self._support: Side | None = None  # the cycle's support foot (the other one moves)
+        self._rest_sum, self._rest_n = np.zeros(2), 0  # the resting sole's encoder readings, summed
+        self.last_moved: Side | None = None
+        self.moved = {side: 0 for side in Side}  # cycles that set each foot down on a new place
 
     @property
     def foot_free(self) -> bool:
@@ -242,6 +256,7 @@ class SettleShuffle:
         self._sag, self._sag_integral = _Glide(np.zeros(3)), np.zeros(3)
         self._aborting = False
         self._moving = None
+        self._support = None
 
     def _depth_inside(self, support: Side, feet: dict[Side, Pose], point_xy: np.ndarray) -> float:
         """How deep ``point_xy`` lies inside the support sole (negative: outside)."""
@@ -250,6 +265,8 @@ class SettleShuffle:
 
     def _enter(self, phase: ShufflePhase, t_s: float) -> None:
         self.phase, self._phase_t0_s = phase, t_s
+        if phase is ShufflePhase.SET_DOWN:
+            self._rest_sum, self._rest_n = np.zeros(2), 0
 
     def _new_place(self, moving: Side, excursion_m: np.ndarray) -> np.ndarray:
         """Near home: within ``home_radius_m``, and no more than ``inward_limit_m`` toward the other foot."""
@@ -274,7 +291,10 @@ class SettleShuffle:
         return np.array([shift[0], shift[1], 0.0])
 
     def step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:
-        """This tick's targets, and the moving foot's new stance pose once it is down on it."""
+        """This tick's targets, and the moving foot's new stance pose once it is down on it.
+
+        ``support`` is the IK's base as the stance chose it; while a cycle is under way the cycle's own
+        support foot (``ShuffleTargets.support``) is the base instead."""
         targets, landed = self._step(state, support, feet)
         self._last_t_s = state.t_s
         return targets, landed
@@ -282,16 +302,23 @@ class SettleShuffle:
     def _step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:
         s = self.settings
         t = state.t_s
-        moving = support.other
         landed: Pose | None = None
         if self.phase is ShufflePhase.QUIET:
             still = float(np.linalg.norm(state.com_vel_m_s[:2])) < s.still_speed_m_s
             rested = t - self._quiet_since_s >= s.quiet_between_s
             if s.enabled and rested and still and self.source.shuffle_status().due:
+                # Take turns: the foot that stood through the last cycle moves in this one.
+                self._support = support if self.last_moved is None else self.last_moved
+                support = self._support
                 mid = 0.5 * (feet[Side.LEFT].pos_m + feet[Side.RIGHT].pos_m)
                 self._shift_goal = self._over_support(support, feet, mid)
                 self._shift.to(self._shift_goal, t, s.shift_s)
                 self._enter(ShufflePhase.SHIFT, t)
+        elif self._support is not None:
+            support = self._support
+        moving = support.other
+        if self.phase is ShufflePhase.QUIET:
+            pass
         elif self.phase is ShufflePhase.SHIFT:
             deep = self._depth_inside(support, feet, state.capture_point_m)
             if self._shift.done(t) and deep >= s.unload_margin_m:
@@ -312,8 +339,16 @@ class SettleShuffle:
         elif self.phase is ShufflePhase.FREE:
             self._free_step(state, support, feet, moving)
         elif self.phase is ShufflePhase.SET_DOWN:
+            if t - self._phase_t0_s >= 0.5 * s.set_down_s and state.other_sole_m is not None:
+                self._rest_sum = self._rest_sum + np.asarray(state.other_sole_m[:2], dtype=float)
+                self._rest_n += 1
             if t - self._phase_t0_s >= s.set_down_s:
-                landed = Pose(self._foot.goal.copy(), feet[moving].rot)
+                place = self._foot.goal.copy()
+                if self._rest_n > 0:
+                    place[:2] = self._rest_sum / self._rest_n
+                landed = Pose(place, feet[moving].rot)
+                self.last_moved = moving
+                self.moved[moving] += 1
                 self._return(t)
                 total = self._sag_now(t)
                 self._learned_sag[support] = total
@@ -322,6 +357,7 @@ class SettleShuffle:
         elif self.phase is ShufflePhase.RETURN and self._shift.done(t):
             self.phase = ShufflePhase.QUIET
             self._quiet_since_s = t
+            self._support = None
         unloaded = self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
         stance = landed if landed is not None else feet[moving]
         swing = stance
@@ -336,6 +372,7 @@ class SettleShuffle:
             loaded=not unloaded,
             free_foot_gain=gain,
             locked=self.phase is not ShufflePhase.QUIET,
+            support=support,
         )
         return targets, landed
 

@@ -6,7 +6,8 @@ centre of mass, with hysteresis so the base does not flip back and forth.
 
 Given a shuffle source (the gestures), it also frees the other foot now and then for a
 settling shuffle (SettleShuffle): weight onto the support foot first, the foot reported
-unloaded only then, set down at its new place, weight back. The support foot stays put.
+unloaded only then, set down at its new place, weight back. The support foot stays put; the
+feet take turns (the cycle names its support foot, the IK's base while it runs).
 """
 
 from __future__ import annotations
@@ -86,6 +87,7 @@ class StandController:
         locked = False
         if state is not None and self.shuffles is not None:
             targets, landed = self.shuffles.step(state, self.support, self.feet)
+            self.support = targets.support  # a cycle under way names its own support foot
             if landed is not None:
                 self.feet[self.support.other] = landed
             locked = targets.locked
