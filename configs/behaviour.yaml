@@ -39,7 +39,8 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     outside_support_soles: 0.2
     predict_pendulum_times: 0.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
-    two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
+    two_step: true             # sideways, the capture point past the loaded sole's outer edge: two steps (docs/balance.md)
+    two_step_first: out        # the free foot out wide and high first (a counterweight against the roll), then the loaded one
   step:
     swing_pendulum_times: 1.3  # lift-off to touchdown
     lift_legs: 0.09            # swing clearance

@@ -326,11 +326,18 @@ class BalanceController:
             # sole; a step takes the foot over only past what both soles (that foot down) ride out. Taking it
             # over at the support sole's edge stepped in quiet stance (kid_unlimited, calm: 3.2 mm slip).
             outside = distance_outside(self._predicted(state), convex_hull(self._corners((Side.LEFT, Side.RIGHT))))
-        if outside <= self.scale.trigger_outside_m or not self.machine.may_step(t):
+        if not self.machine.may_step(t):
+            return False
+        xi = self._predicted(state)
+        if not free and self._out_first() and outside > self.scale.sideways_trigger_outside_m:
+            # Sideways, out first: the roll onto the stance sole's outer edge has lifted the free foot already;
+            # it goes out as a counterweight at once, not only once the roll is past what riding it out holds.
+            if self._beyond_outer_edge(self._choose_stance(xi), xi):
+                return True
+        if outside <= self.scale.trigger_outside_m:
             return False
         if free:
             return True
-        xi = self._predicted(state)
         return self.settings.trigger.two_step or not self._beyond_outer_edge(self._choose_stance(xi), xi)
 
     def _start_recovery(self, state: BodyState) -> None:
@@ -395,6 +402,9 @@ class BalanceController:
                 # onto the foot that stepped in; if it does not, the stance rides it out.
                 if self.support is status.stance and elapsed >= self._shift_max_s and unloaded:
                     self._follow_up = False
+                    # The rebound heads out past the new stance sole's outer edge: the mirror case, the foot
+                    # that lifts is a counterweight again rather than a step in.
+                    self._step_in = self._out_first() and self._beyond_outer_edge(status.stance, xi)
                     self._lift(state, self.feet[status.stance.other])
                 elif elapsed >= self.scale.follow_up_wait_s:
                     self._follow_up = False
@@ -419,11 +429,62 @@ class BalanceController:
                 self.stand.rebase(self._stance_pelvis() - self.nominal.pelvis.pos_m)
         return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, state)
 
+    def _out_first(self) -> bool:
+        return self.settings.trigger.two_step and self.settings.trigger.two_step_first == "out"
+
+    def _counterweight_swing(self, state: BodyState) -> ControllerOutput | None:
+        """Sideways, out first: the free foot is a counterweight while the body rolls out, then the wide base.
+
+        While the capture point is past the stance sole's outer edge the body pivots on that edge as one piece;
+        the free foot is held out wide and high in the stance sole's (tipped) frame, so the leg's mass and the
+        hip's reaction turn the body back. Once the capture point is back inside, the foot goes to its landing
+        spot and down, still in that frame: the rolling back sets it on the ground. It has landed when the
+        IMU-tipped sole height says so, not when a clock runs out."""
+        sc = self.scale
+        t = state.t_s
+        status = self.machine.status
+        stance = status.stance
+        elapsed = status.elapsed_s(t)
+        if self._descent_started_s is None:
+            self._swing_target = self._aim(stance, state, sc.swing_s * max(1.0 - elapsed / sc.swing_s, 0.0))
+        # Held out until the capture point is back a quarter sole inside that edge (no flip-flopping at the edge).
+        inside = self._lateral_from(stance, state.capture_point_m) + 0.5 * self.robot.feet[stance].width_m
+        back = 0.25 * self.robot.feet[stance].width_m
+        # ... and the stance sole is nearly flat again (IMU): on the edge, balanced there, the foot stays out.
+        tilted = isinstance(state, TippedBodyState) and state.sole_tilt_rad > self.settings.step.counterweight_until_rad
+        if inside < 0.0 or (self._descent_started_s is None and (inside < back or tilted)):
+            self._descent_started_s = None
+            heading = self._swing_target.rot
+            offset = self._swing_target.pos_m - self.feet[stance].pos_m
+            along = float(offset @ heading[:, 0])
+            lateral = side_sign(stance.other) * sc.counterweight_width_m
+            pos = self.feet[stance].pos_m + heading @ np.array([along, lateral, sc.counterweight_lift_m])
+        else:
+            if self._descent_started_s is None:
+                # Straight down from where the counterweight is: the rebound needs that wide a base.
+                self._descent_started_s = t
+                self._descent_from = self._swing_now.copy()
+                ground = np.array([self._swing_now[0], self._swing_now[1], self.feet[stance].pos_m[2]])
+                self._swing_target = Pose(ground, self._swing_target.rot)
+            elif self._sole_on_ground(state) or elapsed >= sc.counterweight_max_s:
+                self._touch_down(state)
+                return None
+            k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
+            ground = self._swing_target.pos_m - np.array([0.0, 0.0, sc.touchdown_depth_m])
+            pos = (1.0 - k) * self._descent_from + k * ground
+        if elapsed >= sc.counterweight_max_s:
+            self._touch_down(state)
+            return None
+        self._swing_now = pos.copy()
+        return self._output(Phase.SINGLE_SUPPORT, Pose(pos, self._swing_target.rot), False, state)
+
     def _swing(self, state: BodyState) -> ControllerOutput | None:
         sc = self.scale
         s = self.settings.step
         t = state.t_s
         status = self.machine.status
+        if self._step_in and self.settings.trigger.two_step_first == "out":
+            return self._counterweight_swing(state)
         fraction = status.elapsed_s(t) / sc.swing_s
         if fraction <= s.retarget_until_fraction:
             self._swing_target = self._aim(status.stance, state, sc.swing_s * (1.0 - fraction))
@@ -468,9 +529,10 @@ class BalanceController:
         )
         self.feet[swing_side] = landed
         self.machine.touch_down(t)
-        two_step = self._step_in and self.settings.trigger.two_step_first == "in"
+        two_step = self._step_in
         if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:
-            # Sideways, second step: the foot that just stepped in carries, the loaded one steps out.
+            # Sideways, second step: the foot that just stepped in (or out, the counterweight) carries, the
+            # loaded one steps once the weight is off it.
             self._step_in = False
             self._follow_up = True
             self.machine.start_step(t, swing_side)

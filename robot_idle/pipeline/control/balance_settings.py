@@ -57,8 +57,16 @@ class StepTriggerSettings(StrictModel):
     )
     two_step_first: Literal["in", "out"] = pydantic.Field(
         "in",
-        description="the free foot's first step: in under the body, or out wide (a counterweight against the roll "
-        "and a wide base for the rebound)",
+        description="the free foot's first step: in under the body, or out (held out wide and high in the stance "
+        "sole's frame, a counterweight against the roll, while the capture point is past that sole's outer edge, "
+        "then set down wide as the body rolls back); either way the loaded foot follows once the weight is off it",
+    )
+    sideways_outside_soles: float = pydantic.Field(
+        0.0,
+        ge=-0.3,
+        le=0.5,
+        description="the out-first sideways recovery starts once the capture point is this far (in sole widths) "
+        "outside the loaded soles, past the stance sole's outer edge: the roll has already lifted the free foot",
     )
 
 
@@ -114,6 +122,28 @@ class StepSettings(StrictModel):
         ge=0.0,
         le=2.0,
         description="a step in under the body keeps this gap (in sole widths) between the soles' inner edges",
+    )
+    counterweight_out_legs: float = pydantic.Field(
+        0.6,
+        ge=0.0,
+        le=1.5,
+        description="sideways, out first: while the body rolls out the free foot is held this much (in leg lengths) "
+        "wider than the stance width, in the stance sole's frame (the hip roll's range bounds what the IK reaches)",
+    )
+    counterweight_lift_legs: float = pydantic.Field(0.2, ge=0.0, le=0.5, description="and this high, in leg lengths")
+    counterweight_until_rad: float = pydantic.Field(
+        0.15,
+        ge=0.0,
+        le=1.0,
+        description="and held out until the stance sole (IMU-tipped) is within this of flat again, the capture point "
+        "back inside its outer edge",
+    )
+    counterweight_max_pendulum_times: float = pydantic.Field(
+        8.0,
+        ge=1.0,
+        le=30.0,
+        description="the free foot is down at the latest this long (in 1/omega) after it lifted; it lands when the "
+        "IMU-tipped sole height says it is on the ground",
     )
     early_contact_legs: float = pydantic.Field(
         0.018,
@@ -259,6 +289,10 @@ class BalanceScale:
     transfer_s: float
     follow_up_shift_s: float
     follow_up_wait_s: float
+    counterweight_width_m: float
+    counterweight_lift_m: float
+    counterweight_max_s: float
+    sideways_trigger_outside_m: float
     fall_tilt_rad: float
     settle_s: float
     trigger_outside_m: float
@@ -293,6 +327,10 @@ class BalanceScale:
             transfer_s=s.transfer_pendulum_times * t,
             follow_up_shift_s=s.follow_up_shift_pendulum_times * t,
             follow_up_wait_s=s.follow_up_wait_pendulum_times * t,
+            counterweight_width_m=body.stance_width_m + s.counterweight_out_legs * leg,
+            counterweight_lift_m=s.counterweight_lift_legs * leg,
+            counterweight_max_s=s.counterweight_max_pendulum_times * t,
+            sideways_trigger_outside_m=settings.trigger.sideways_outside_soles * sole_w,
             fall_tilt_rad=settings.fall.tilt_reach_factor
             * math.atan(
                 (0.5 * body.stance_width_m + 0.5 * sole_w + max(s.max_outward_legs, s.max_forward_legs) * leg)
