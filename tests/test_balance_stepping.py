@@ -159,7 +159,8 @@ def test_no_step_under_a_small_push() -> None:
 # The envelopes of the default robot (largest survived 0.1 s push, N s, calm mood) as measured by
 # benchmarks/push.py at commit 845bd63 (docs/balance.md: "default" is DEFAULT, "no_step" NO_STEP);
 # the floors are 0.9 of them.
-ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.36}  # DEFAULT
+# 90 and 270 (1.59) re-measured at commit 61c4d1d, with the sideways two-step recovery (counterweight first) on.
+ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.59, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.59, 315: 1.36}  # DEFAULT
 NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
 FLOOR_FRACTION = 0.9
 
@@ -256,3 +257,40 @@ def test_nervous_weight_shifts_do_not_roll_the_robot_over_under_a_side_push() ->
     for t in (2.0, 3.3, 4.7):
         outcome, _ = _run(t + 3.0, (Push(t, 90.0, 0.73),), mood="nervous", seed=0, strategies=DEFAULT)
         assert not outcome.report.fell, f"fell with the push at {t} s"
+
+
+# Sideways beyond what riding it out holds (no-step 1.51 N s, hold 1.47 at 845bd63): the default catches it with steps.
+SIDEWAYS_BEYOND_NO_STEP_NS = 1.575
+
+
+@pytest.mark.parametrize("direction", [90.0, 270.0])
+def test_a_sideways_push_beyond_riding_it_out_is_caught_with_steps(direction: float) -> None:
+    push = (Push(1.0, direction, SIDEWAYS_BEYOND_NO_STEP_NS),)
+    no_step = run_simulation(
+        SimOptions(robot="default", seconds=4.0, seed=1, mood="calm", pushes=push, strategies=NO_STEP)
+    )
+    assert no_step.report.fell, f"--no-step stood at {SIDEWAYS_BEYOND_NO_STEP_NS} N s, {direction} deg"
+    outcome, trace = _run(4.0, push, mood="calm", strategies=DEFAULT)
+    r = outcome.report
+    assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0 and r.nan_events == 0
+    steps = r.extra["balance"]["step_records"]
+    # The free foot (away from the push) goes first, out against the push: a counterweight, then the wide base.
+    first = steps[0]
+    pushed_toward = "left" if direction == 90.0 else "right"
+    assert first["swing"] != pushed_toward
+    u = np.array([np.cos(np.radians(direction)), np.sin(np.radians(direction))])
+    assert float((np.array(first["landed_m"]) - np.array(first["start_m"])) @ u) < -0.015
+    # Ground truth: the swing foot really moved (not only in the controller's record), and landed on the ground
+    # (touchdown recorded while the sole was down: the record's landed spot is where the truth has the foot later).
+    side = first["swing"]
+    moved = [f[s] for f in trace.feet_xy for s in f if s.value == side]
+    assert float(np.linalg.norm(moved[-1] - moved[0])) > 0.015
+    at_touchdown = next(f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= first["touchdown_s"])
+    landed_truth = next(xy for s, xy in at_touchdown.items() if s.value == side)
+    assert float(np.linalg.norm(landed_truth - np.array(first["landed_m"]))) < 0.015
+    after = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 3.0]
+    assert after, "no ticks after 3 s"
+    # Standing again, the soles hold.
+    slip = max(float(np.linalg.norm(f[s] - after[0][s])) for f in after for s in f)
+    assert 1000.0 * slip < AFTER_RECOVERY_SLIP_MM

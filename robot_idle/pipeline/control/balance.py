@@ -169,6 +169,7 @@ class BalanceController:
         self._xi_rate = np.zeros(2)
         self._last_t = 0.0
         self._trunk = np.zeros(2)  # roll, pitch offsets (rad)
+        self._crouch = 0.0  # the pelvis lowered while a sideways counterweight is held out (m)
         self._gesture_gain = 1.0
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
@@ -429,6 +430,14 @@ class BalanceController:
                 self.stand.rebase(self._stance_pelvis() - self.nominal.pelvis.pos_m)
         return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, state)
 
+    def _counterweight_held(self) -> bool:
+        return (
+            self.machine.status.phase is StepPhase.SWING
+            and self._step_in
+            and self.settings.trigger.two_step_first == "out"
+            and self._descent_started_s is None
+        )
+
     def _out_first(self) -> bool:
         return self.settings.trigger.two_step and self.settings.trigger.two_step_first == "out"
 
@@ -655,6 +664,11 @@ class BalanceController:
         alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - getattr(self, "_finish_t", state.t_s), 0.0))
         self._finish_t = state.t_s
         self._trunk = self._trunk + alpha * (target - self._trunk)
+        # Sideways, while the free foot is held out: the pelvis goes down in the stance sole's tipped frame, which
+        # on that sole's edge moves the CoM back inside the edge (and lowers what falls back in the rebound).
+        crouch = self.scale.counterweight_crouch_m if self._counterweight_held() else 0.0
+        self._crouch += alpha * (crouch - self._crouch)
+        pelvis_pos[2] -= self._crouch
         if float(np.linalg.norm(self._trunk)) > 1e-6:
             pelvis_rot = _roll_pitch(self._trunk[0], self._trunk[1]) @ pelvis_rot
         # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped

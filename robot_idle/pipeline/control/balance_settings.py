@@ -131,6 +131,13 @@ class StepSettings(StrictModel):
         "wider than the stance width, in the stance sole's frame (the hip roll's range bounds what the IK reaches)",
     )
     counterweight_lift_legs: float = pydantic.Field(0.2, ge=0.0, le=0.5, description="and this high, in leg lengths")
+    counterweight_crouch_legs: float = pydantic.Field(
+        0.2,
+        ge=0.0,
+        le=0.4,
+        description="meanwhile the pelvis goes this much (in leg lengths) down in the stance sole's tipped frame: on "
+        "the sole's edge that moves the CoM back inside it",
+    )
     counterweight_until_rad: float = pydantic.Field(
         0.15,
         ge=0.0,
@@ -292,6 +299,7 @@ class BalanceScale:
     counterweight_width_m: float
     counterweight_lift_m: float
     counterweight_max_s: float
+    counterweight_crouch_m: float
     sideways_trigger_outside_m: float
     fall_tilt_rad: float
     settle_s: float
@@ -330,6 +338,7 @@ class BalanceScale:
             counterweight_width_m=body.stance_width_m + s.counterweight_out_legs * leg,
             counterweight_lift_m=s.counterweight_lift_legs * leg,
             counterweight_max_s=s.counterweight_max_pendulum_times * t,
+            counterweight_crouch_m=s.counterweight_crouch_legs * leg,
             sideways_trigger_outside_m=settings.trigger.sideways_outside_soles * sole_w,
             fall_tilt_rad=settings.fall.tilt_reach_factor
             * math.atan(
