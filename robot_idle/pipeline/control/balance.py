@@ -401,7 +401,10 @@ class BalanceController:
             if self._follow_up:
                 # Second step of a sideways recovery: the loaded foot lifts only once the weight has moved
                 # onto the foot that stepped in; if it does not, the stance rides it out.
-                if self.support is status.stance and elapsed >= self._shift_max_s and unloaded:
+                # Unloaded: the capture point is on the new stance sole, or the rebound has rolled the body onto
+                # it so far that the IMU-tipped estimate has the loaded foot off the ground.
+                lifted = self._other_sole_up(state)
+                if self.support is status.stance and elapsed >= self._shift_max_s and (unloaded or lifted):
                     self._follow_up = False
                     # The rebound heads out past the new stance sole's outer edge: the mirror case, the foot
                     # that lifts is a counterweight again rather than a step in.
@@ -556,6 +559,11 @@ class BalanceController:
             return False
         d = float(np.linalg.norm(state.other_sole_m[:2] - self._swing_target.pos_m[:2]))
         return d < self.scale.descend_within_m
+
+    def _other_sole_up(self, state: BodyState) -> bool:
+        if not isinstance(state, TippedBodyState):
+            return False
+        return float(state.other_sole_m[2]) > 2.0 * self.scale.early_contact_height_m
 
     def _sole_on_ground(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):

@@ -51,12 +51,12 @@ class StepTriggerSettings(StrictModel):
     )
     max_steps: int = pydantic.Field(4, ge=1, le=8, description="corrective steps in a row before standing it out")
     two_step: bool = pydantic.Field(
-        False,
-        description="a capture point heading out past the loaded sole's outer edge: step the free foot in, then the "
-        "loaded one out (off: ride it out on that sole)",
+        True,
+        description="a capture point heading out past the loaded sole's outer edge: the free foot first, then the "
+        "loaded one once the weight is off it (off: ride it out on that sole)",
     )
     two_step_first: Literal["in", "out"] = pydantic.Field(
-        "in",
+        "out",
         description="the free foot's first step: in under the body, or out (held out wide and high in the stance "
         "sole's frame, a counterweight against the roll, while the capture point is past that sole's outer edge, "
         "then set down wide as the body rolls back); either way the loaded foot follows once the weight is off it",
