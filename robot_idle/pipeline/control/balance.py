@@ -19,8 +19,11 @@ person uses against a push layered on, in order, each switchable (``balance.stra
      limits; the path runs a servo lag ahead of the clock and the foot comes down only once the
      *measured* sole is over its spot (position servos lag their goals);
    - a capture point heading out past the stance sole's outer edge cannot be reached by the other
-     foot (the soles never cross): two steps. The free foot steps in under the body, the weight
-     moves onto it, and the loaded foot, now free, steps out toward the capture point;
+     foot (the soles never cross): two steps. The free foot, lifted by the roll onto that edge, is
+     held out wide and high in the stance sole's tipped frame (a counterweight) until the body rolls
+     back, then set straight down (touchdown by the IMU-tipped sole height); once the weight is on it
+     the loaded foot, now free, follows (``trigger.two_step_first: in``: the free foot steps in under
+     the body first instead);
    - TRANSFER: both feet down, the pelvis moves over the new stance; STAND again, another step if
      the capture point is still outside.
 
