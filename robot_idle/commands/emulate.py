@@ -35,6 +35,7 @@ if TYPE_CHECKING:
     from robot_idle.emulator.witmotion import WitMotionEmulator
 
 BUSES = ("dynamixel", "feetech")
+SWITCH_INTERVAL_S = 0.0005  # how often Python offers the interpreter lock to the bus thread (see run)
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -138,6 +139,11 @@ def run(args: argparse.Namespace) -> int:
             "--drop-rate/--corrupt-rate",
             f"must be probabilities summing to at most 1, got {args.drop_rate} and {args.corrupt_rate}",
         )
+    # A servo answers within a few hundred microseconds and a host allows a few ms of silence
+    # (bus.status_timeout_ms). Python hands the interpreter lock to a waiting thread only every
+    # switch interval (5 ms by default): while the coupled simulation's thread runs Python, each
+    # reply of the bus thread could wait that long. This process's interval is made 10x shorter.
+    sys.setswitchinterval(SWITCH_INTERVAL_S)
     with BusEmulator(_servos(hardware, baud_bps), honour_return_delay=args.return_delay, write_log_limit=10_000) as bus:
         bus.faults.set_rates(args.drop_rate, args.corrupt_rate, args.fault_seed)
         try:

@@ -13,7 +13,6 @@ import collections
 import errno
 import os
 import select
-import sys
 import threading
 import time
 from collections.abc import Iterable, Mapping, Sequence
@@ -46,7 +45,6 @@ CODECS: Mapping[Protocol, type[Codec]] = {
 
 _BAUD_TOLERANCE = 0.03  # a UART copes with about 3 % rate mismatch
 _REPLY_WRITE_TIMEOUT_S = 0.05  # host not reading: give up on a reply after this
-SWITCH_INTERVAL_S = 0.0005  # how often Python offers the interpreter lock to the bus thread (see start)
 
 
 class BusEmulator:
@@ -118,12 +116,6 @@ class BusEmulator:
     def start(self) -> BusEmulator:
         if self._thread is not None:
             return self
-        # A servo answers within a few hundred microseconds, and a host allows a few ms of
-        # silence (bus.status_timeout_ms). Python hands the interpreter lock to a waiting thread
-        # only every switch interval (5 ms by default), so while another thread of this process
-        # runs Python (the coupled simulation, a host in the same process) each reply of this
-        # thread could wait that long: process-wide, the interval is made 10x shorter.
-        sys.setswitchinterval(min(sys.getswitchinterval(), SWITCH_INTERVAL_S))
         self._thread = threading.Thread(target=self._run, name=f"bus-emulator {self.port}", daemon=True)
         self._thread.start()
         return self
