@@ -569,7 +569,8 @@ class BalanceController:
             width = st.ankle.gain * self.scale.ankle_play_m * (0.0 if recovering else self._quiet_share(depth))
             self._ankle_shift = play(self._ankle_shift, shift, width)
             pelvis_pos[:2] += self._ankle_shift
-            if isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
+            tipped = self._tip_share(state) if isinstance(state, TippedBodyState) else 0.0
+            if isinstance(state, TippedBodyState) and tipped > 0.0:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
                 # loaded soles in the level frame, so gravity sets the soles down flat again.
                 corners = self._corners(self._loaded_sides())
@@ -577,7 +578,7 @@ class BalanceController:
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]
                 )
                 centre = level[:, :2].mean(axis=0)
-                back = st.ankle.untip_gain * (centre - np.asarray(state.com_m[:2]))
+                back = tipped * st.ankle.untip_gain * (centre - np.asarray(state.com_m[:2]))
                 norm = float(np.linalg.norm(back))
                 bound = 0.5 * self.body.sole_length_m
                 if norm > bound:
@@ -624,6 +625,20 @@ class BalanceController:
         )
         self._last = result
         return result
+
+    def _tip_share(self, state: TippedBodyState) -> float:
+        """How far the body stands rolled onto the soles' edges: 0 up to ``ankle.tipped_rad`` of tilt, 1 from
+        twice that; the tilt is the support sole's, and with both feet loaded the smaller of the two soles'.
+
+        A foot set down pitched (on its heel, after a step) next to a flat, loaded one shows its own tilt
+        once it is the IK's base, the body not rolled at all; and a share that switched fully on at a
+        threshold sent the CoM half a sole length toward the soles' middle in one tick: the foot it came
+        onto slid 6-7 mm (sim/tall, 45 deg, 3.3 N s)."""
+        limit = self.settings.ankle.tipped_rad
+        tilt = state.sole_tilt_rad
+        if len(self._loaded_sides()) == 2:
+            tilt = min(tilt, state.other_sole_tilt_rad)
+        return min(max((tilt - limit) / max(limit, 1e-6), 0.0), 1.0)
 
     def _quiet_share(self, depth_m: float) -> float:
         """1 while the capture point is deep inside the loaded soles (0.35 sole width), 0 within 0.1 of their edge."""

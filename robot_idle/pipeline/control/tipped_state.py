@@ -64,6 +64,7 @@ class TippedBodyState(BodyState):
     other_sole_m: np.ndarray = dataclasses.field(
         default_factory=lambda: np.zeros(3)
     )  # the non-support sole, level frame
+    other_sole_tilt_rad: float = 0.0  # the non-support sole's tilt from level
 
     def to_plan(self, point_level_m: np.ndarray) -> np.ndarray:
         """A point given in the level frame, expressed in the (tipped) plan frame the IK works in."""
@@ -121,7 +122,11 @@ class TippingEstimator(Estimator):
             if heights[lowest] < 0.0:
                 pivot = pivot + offsets[:, lowest]
         com = pivot + level @ (state.com_m - pivot)
-        other = pivot + level @ (self.kinematics.sole_pose(support.other).pos_m - pivot)
+        other_pose = self.kinematics.sole_pose(support.other)
+        other = pivot + level @ (other_pose.pos_m - pivot)
+        # The other sole's tilt from level: with the body rolled onto an edge it tilts with the support sole;
+        # with one foot set down pitched (on its heel) and the other flat, only the support sole's plan is off.
+        other_up = float((level @ other_pose.rot)[2, 2])
         t = measured.t_s
         # A new support sole re-anchors the kinematics: the CoM estimate jumps by the anchor's
         # error, which is no motion; keep the velocity through that tick.
@@ -146,6 +151,7 @@ class TippingEstimator(Estimator):
             capture_point_m=capture,
             omega_rad_s=omega,
             other_sole_m=other,
+            other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
             level_rot=level,
             pivot_m=np.array(pivot, dtype=float),
         )
