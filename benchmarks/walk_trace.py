@@ -6,10 +6,15 @@ Runs one walk in MuJoCo (the same simulation as benchmarks/walk.py) and plots ag
    the IMU-tipped estimate sees it (the level rotation between the plan frame and gravity), and the pelvis goal;
 2. forward (m): the true and estimated centre of mass, the measured capture point, the controller's centre of
    mass (the pendulum model) and its capture-point reference, and both soles;
-3. heights (mm): both soles and the centre of mass (true, from the start);
+3. heights (mm): both soles and the centre of mass (true, from the start), and the swinging sole's height as the
+   gait asks for it (its goal), as the IK's solution puts it and as the encoders read it;
 4. loads (N): each sole's normal force, and which sole is the IK's base.
 
-It also prints how closely the estimate follows the stance sole's true pitch while that sole carries weight.
+It also prints how closely the estimate follows the stance sole's true pitch while that sole carries weight, and
+the lag chain of each swing's descent (lag_chain): when the goal, the IK's solution and the true sole come down,
+against the timed touchdown, and how high the sole still is, truly and by the encoders, when it becomes the base;
+and how far the free leg's hip pitch, knee and ankle pitch servos lag their goals while the foot is up, how often
+they are at their stall torque, and the natural frequency and damping of their position loop.
 
     python benchmarks/walk_trace.py [--robot default] [--terrain uneven] [--walk 0.15] [--seconds 6]
         [--seed 0] [--from 1] [--out trace.png]
@@ -32,10 +37,13 @@ from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
+from robot_idle.pipeline.control.walk_settings import WalkSettings
+from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 LOADED_FRACTION = 0.10  # as the gait probe counts a loaded sole
+TOUCHDOWN_DEPTH_M = WalkSettings().touchdown_depth_m  # the swing path ends this far below the aimed ground
 
 
 def pitch_deg(rot: np.ndarray) -> float:
@@ -48,6 +56,8 @@ class Trace:
     sim: MujocoSim | None = None
     behaviour: object | None = None
     rows: list[list[float]] = field(default_factory=list)
+
+    servo_rows: list[list[float]] = field(default_factory=list)  # the free leg's sagittal servos: lag, torque share
 
     def ready(self, sim: MujocoSim) -> None:
         self.sim = sim
@@ -67,6 +77,14 @@ class Trace:
         level = state.level_rot if isinstance(state, TippedBodyState) else np.eye(3)
         controller = getattr(self.behaviour, "controller", None)
         xi_ref = getattr(controller, "xi_ref_m", np.full(2, math.nan))
+        # The non-support sole: its goal, the IK's solution for it and the encoders' reading (heights, plan frame).
+        free = out.support.other
+        joints = sagittal_joints(sim, free)
+        forces = np.abs(d.actuator_force[sim.robot.actuator_ids[joints]])
+        stall = np.abs(sim.model.actuator_forcerange[sim.robot.actuator_ids[joints], 1])
+        lag = np.abs(np.asarray(tick.q_sent_rad)[joints] - np.asarray(tick.measured.q_rad)[joints])
+        self.servo_rows.append([float(out.swing_foot.pos_m[2]), *lag.tolist(), *(forces / stall).tolist()])
+        encoder = math.nan if state.other_sole_m is None else float(state.other_sole_m[2])
         self.rows.append(
             [
                 truth.t_s,
@@ -88,8 +106,98 @@ class Trace:
                 float(feet[Side.RIGHT][0][2]),
                 truth.foot_normal_force_n[Side.LEFT],
                 truth.foot_normal_force_n[Side.RIGHT],
+                float(out.swing_foot.pos_m[2]),
+                float(last.ik.achieved[FOOT_OF_SIDE[free]].pos_m[2]),
+                encoder,
             ]
         )
+
+
+SAGITTAL = ("hip_pitch", "knee", "ankle_pitch")
+
+
+def sagittal_joints(sim: MujocoSim, side: Side) -> np.ndarray:
+    """The joint indices of ``side``'s leg that carry the swing's lift and travel, in SAGITTAL's order."""
+    names = sim.robot.joint_names
+    found = [next(i for i, n in enumerate(names) if n.startswith(side.value[0]) and n.endswith(j)) for j in SAGITTAL]
+    return np.array(found)
+
+
+def servo_report(sim: MujocoSim, rows: np.ndarray, first_tip: int) -> None:
+    """How the free leg's sagittal servos follow their goals while the foot is up, and what their position loop
+    can follow: natural frequency sqrt(kp / armature) and damping ratio of the MJCF's actuator and joint."""
+    up = rows[:first_tip, 0] > 0.002
+    if not up.any():
+        return
+    lag, share = rows[:first_tip][up, 1:4], rows[:first_tip][up, 4:7]
+    joints = sagittal_joints(sim, Side.LEFT)
+    m = sim.model
+    parts = []
+    for k, name in enumerate(SAGITTAL):
+        dof = int(m.jnt_dofadr[sim.robot.joint_ids[joints[k]]])
+        kp = float(m.actuator_gainprm[sim.robot.actuator_ids[joints[k]], 0])
+        inertia, damping = float(m.dof_armature[dof]), float(m.dof_damping[dof])
+        wn = math.sqrt(kp / max(inertia, 1e-9))
+        parts.append(
+            f"{name} {np.median(lag[:, k]):.2f} / {lag[:, k].max():.2f} rad behind, at > 95 % of stall in "
+            f"{100 * (share[:, k] > 0.95).mean():.0f} % (loop on the armature alone: {wn / (2 * math.pi):.1f} Hz, "
+            f"damping ratio {damping / (2 * math.sqrt(kp * max(inertia, 1e-9))):.2f})"
+        )
+    print(f"free leg servos while the foot is up ({int(up.sum())} ticks; median / max lag): " + "; ".join(parts))
+
+
+def lag_chain(t: np.ndarray, a: np.ndarray, touchdowns: list, first_tip: int) -> None:
+    """Print, for the swings before the first tip-over, when each link of the chain goal -> IK -> servo -> sole is down.
+
+    Against each timed touchdown (controller.trace): when the swing goal first comes within 1 mm of its lowest
+    (the path's end, the touchdown depth below the ground); when the IK's solution is within 1 mm of the ground
+    it was aimed at; how high the encoders
+    and the true sole are above where the sole comes to rest at the step boundary (the last tick this sole is the
+    free one: after it, it is the IK's base); and when the true sole is within 1 mm of its rest."""
+    base = a[:, 6]
+    goal, ik, true_down, enc_at_b, true_at_b, boundary = [], [], [], [], [], []
+    for t_td, side, _pos, _yaw in touchdowns:
+        i_td = int(np.searchsorted(t, t_td))
+        if i_td >= first_tip or i_td == 0:
+            continue
+        free = 1.0 if side == Side.LEFT.value else 0.0  # the base column: 0 while the left sole is the base
+        col_true = 15 if side == Side.LEFT.value else 16
+        start = i_td
+        while start > 0 and base[start - 1] == free:
+            start -= 1
+        end = i_td
+        while end + 1 < min(len(t), first_tip) and base[end + 1] == free:
+            end += 1
+        after = (t >= t_td) & (t <= t_td + 0.2) & (np.arange(len(t)) < first_tip)
+        if i_td - start < 10 or after.sum() < 10:
+            continue
+        swing = slice(start, i_td)
+        low = float(a[swing, 19].min())
+        top = start + int(np.argmax(a[swing, 19]))  # from the goal's highest on: the descent
+        g = np.nonzero(a[top:i_td, 19] - low < 0.001)[0]
+        # The IK's solution at the ground it was aimed at (the goal's lowest is the touchdown depth below it).
+        k = np.nonzero(a[top : end + 1, 20] - (low + TOUCHDOWN_DEPTH_M) < 0.001)[0]
+        goal.append(float(t[top + g[0]] - t_td))
+        ik.append(float(t[top + k[0]] - t_td) if len(k) else math.nan)
+        rest = float(a[after, col_true].min())
+        later = np.nonzero(after & (a[:, col_true] - rest < 0.001))[0]
+        true_down.append(float(t[later[0]] - t_td))
+        # The encoders' reading is of the free sole against the base's record (the aimed ground, height 0 here).
+        enc_at_b.append(1000.0 * float(a[end, 21] - a[end, 19]))
+        boundary.append(float(t[end] - t_td))
+        true_at_b.append(1000.0 * float(a[end, col_true] - rest))
+    if not goal:
+        return
+
+    def ms(v: list[float]) -> str:
+        return f"{1000 * np.nanmedian(v):+.0f} ms"
+
+    print(
+        f"lag chain over {len(goal)} swings (median, against the timed touchdown): goal down {ms(goal)}, IK solution "
+        f"at the ground {ms(ik)} ({int(np.isnan(ik).sum())} never), true sole down {ms(true_down)}; at the step "
+        f"boundary ({ms(boundary)}) the sole is still {np.median(true_at_b):.1f} mm up (true) and "
+        f"{np.median(enc_at_b):.1f} mm by the encoders"
+    )
 
 
 def main() -> int:
@@ -150,6 +258,8 @@ def main() -> int:
             f"{max(heights):.1f}) above where it came to rest, within 1 mm of it {1000 * np.median(delays):.0f} ms "
             f"later (median, max {1000 * max(delays):.0f}); {len(heights)} touchdowns"
         )
+    lag_chain(t, a, getattr(getattr(trace.behaviour, "controller", None), "trace", []), first_tip)
+    servo_report(trace.sim, np.array(trace.servo_rows), first_tip)
     shown = (t >= args.t_from) & (np.arange(len(t)) <= min(first_tip + 30, len(t) - 1))
     a, t = a[shown], t[shown]
     fig, ax = plt.subplots(4, 1, figsize=(11, 12), sharex=True)
@@ -170,6 +280,9 @@ def main() -> int:
     ax[2].plot(t, 1000 * a[:, 15], label="left sole")
     ax[2].plot(t, 1000 * a[:, 16], label="right sole")
     ax[2].plot(t, 1000 * (a[:, 8] - trace.rows[0][8]), label="CoM from start")
+    ax[2].plot(t, 1000 * a[:, 19], ":", label="free sole: goal")
+    ax[2].plot(t, 1000 * a[:, 20], "--", label="free sole: IK solution")
+    ax[2].plot(t, 1000 * a[:, 21], "-.", label="free sole: encoders")
     ax[2].set_ylabel("height, mm")
     ax[3].plot(t, a[:, 17], label="left sole")
     ax[3].plot(t, a[:, 18], label="right sole")
