@@ -171,9 +171,10 @@ def lag_chain(t: np.ndarray, a: np.ndarray, touchdowns: list, first_tip: int) ->
         after = (t >= t_td) & (t <= t_td + 0.2) & (np.arange(len(t)) < first_tip)
         if i_td - start < 10 or after.sum() < 10:
             continue
-        swing = slice(start, i_td)
-        low = float(a[swing, 19].min())
-        top = start + int(np.argmax(a[swing, 19]))  # from the goal's highest on: the descent
+        top = start + int(np.argmax(a[start:i_td, 19]))  # from the goal's highest on: the descent
+        if top >= i_td - 1:
+            continue
+        low = float(a[top:i_td, 19].min())
         g = np.nonzero(a[top:i_td, 19] - low < 0.001)[0]
         # The IK's solution at the ground it was aimed at (the goal's lowest is the touchdown depth below it).
         k = np.nonzero(a[top : end + 1, 20] - (low + TOUCHDOWN_DEPTH_M) < 0.001)[0]
