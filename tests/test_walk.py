@@ -2,8 +2,8 @@
 
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
 20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
-start, walk, stop, stand; 8 s backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the
-uneven tiles (expected to fail: it falls on the tiles).
+start, walk, stop, stand; 7 s backward at 0.15 m/s and a stop (the IK CoM feedback faded out and back, slip under
+3 mm); a short walk onto the uneven tiles (expected to fail: it falls on the tiles).
 """
 
 from __future__ import annotations
@@ -181,13 +181,15 @@ class _Shares:
 
 
 def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> None:
-    # Measured (sim/default, 20 s at -0.1 m/s): no fall, achieved -0.17 m/s (the feet land 1-3 cm behind their
-    # aims), slip 5 mm. With the IK's CoM feedback in force the same walk fell within 5 s (docs/walking.md).
+    # Measured (sim/default, this 10 s walk at -0.15 m/s): achieved -0.167 m/s, slip 2.0 mm, with the set-down begun
+    # earlier and the rear foot taken where the encoders see it at its lift-off (walking backward only); without
+    # them -0.213 m/s (the feet carried on past their records) and 3.5 mm. With the IK's CoM feedback in force
+    # backward walking fell within 5 s (docs/walking.md).
     watch = _Watch()
     shares = _Shares(watch)
     stop_s = 8.0
     out = run_simulation(
-        SimOptions(seconds=10.0, walk=ConstantCommand(WalkCommand(-0.1), start_s=1.0, stop_s=stop_s)),
+        SimOptions(seconds=10.0, walk=ConstantCommand(WalkCommand(-0.15), start_s=1.0, stop_s=stop_s)),
         extra_observers=(shares,),
         on_sim_ready=watch.ready,
         on_behaviour=watch.got,
@@ -196,8 +198,8 @@ def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> 
     assert probe is not None
     assert not out.report.fell
     vx, _vy, _wz = probe.velocity(3.0, stop_s)
-    assert vx < -0.05
-    assert probe.max_slip_m < 0.008  # regression floor (goal 3 mm)
+    assert vx == pytest.approx(-0.15, rel=0.2)
+    assert probe.max_slip_m < 0.003  # the goal
     walking = [s for t, s in shares.shares if 2.0 < t < stop_s]
     assert max(walking) == 0.0
     assert shares.shares[-1][1] == 1.0 and controller.mode is GaitMode.STAND

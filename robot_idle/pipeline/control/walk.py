@@ -134,6 +134,7 @@ class WalkController:
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
         self._swing_planned: Pose = nominal.feet[Side.RIGHT]
         self._landed = False
+        self._lifted = False  # the swing foot has left the ground this step
         self._stop_step = False
         self.cop_m = nominal.com_m[:2].copy()
         self.xi_ref_m = nominal.com_m[:2].copy()
@@ -322,6 +323,10 @@ class WalkController:
             swing_time = period - ds
             lift_at = 0.5 * ds
             fraction = (elapsed - lift_at) / swing_time
+            if fraction >= 0.0 and not self._lifted:
+                self._lifted = True
+                if self._backward():
+                    self._rear_as_measured(swing, state)
             if 0.0 <= fraction <= s.retarget_until_fraction and not self._landed:
                 self._aim(stance, period, elapsed, deviation)
             cops, terminal = self._plan_cops(stance, self._swing_target, period)
@@ -343,7 +348,10 @@ class WalkController:
                     lift,
                     s.touchdown_depth_m,
                     carry=(s.carry_start_fraction, s.carry_end_fraction),
-                    lift=(s.rise_end_fraction, s.fall_start_fraction),
+                    lift=(
+                        s.rise_end_fraction,
+                        s.backward_fall_start_fraction if self._backward() else s.fall_start_fraction,
+                    ),
                 )
                 swing_out = pose
 
@@ -360,6 +368,23 @@ class WalkController:
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
         return self._output(state, swing_out, both_down, dt_s)
+
+    def _backward(self) -> bool:
+        return self._cmd.vx_m_s < 0.0
+
+    def _rear_as_measured(self, rear: Side, state: BodyState) -> None:
+        """Walking backward, the rear foot at its lift-off is recorded where the encoders see it from the stance sole.
+
+        A backward step lands late and the lagging leg carries the foot on past the place recorded at its timed
+        touchdown (measured: 41-50 mm behind the stance sole then, 49-82 mm 0.1 s later); by its next lift-off
+        the record is centimetres off, and the swing started from it both drags the unloading foot back to it
+        and plans the step from the wrong start (the gait overshot backward by 40 %). Forward the same record
+        made 0.2 m/s fall within 4 s (docs/walking.md), so it is taken walking backward only."""
+        if state.other_sole_m is None:
+            return
+        foot = self.feet[rear]
+        self.feet[rear] = Pose(np.asarray(state.other_sole_m, dtype=float).copy(), foot.rot)
+        self._swing_start = self.feet[rear]
 
     def _model_then(self, t: float) -> np.ndarray:
         lag = self.settings.servo_lag_s
@@ -384,6 +409,7 @@ class WalkController:
         self.support = stance
         self._swing_start = self.feet[stance.other]
         self._landed = False
+        self._lifted = False
         self._swing_planned = next_footstep(
             self.feet[stance], stance, self._cmd, self.period_s(), self.half_width_m, self.limits()
         )

@@ -55,6 +55,13 @@ class WalkSettings(StrictModel):
     carry_end_fraction: float = pydantic.Field(0.85, ge=0.5, le=1.0, description="and arrives over its spot here")
     rise_end_fraction: float = pydantic.Field(0.3, ge=0.05, le=0.5, description="fully lifted from here")
     fall_start_fraction: float = pydantic.Field(0.75, ge=0.5, le=0.95, description="coming down from here")
+    backward_fall_start_fraction: float = pydantic.Field(
+        0.6,
+        ge=0.5,
+        le=0.95,
+        description="walking backward, coming down from here (the rear-going foot lands later: its ankle works "
+        "at stall torque through more of the swing)",
+    )
     arm_swing_gain: float = pydantic.Field(
         0.4, ge=0.0, le=1.5, description="hand forward per m the other side's foot is ahead (arms swing against legs)"
     )
