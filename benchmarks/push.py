@@ -17,7 +17,9 @@ LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length a
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
 where it took no step).
 
-    python benchmarks/push.py --robot default [--json] [--quick]
+    python benchmarks/push.py --robot default [--json] [--quick] [--config benchmarks/configs/early_steps.yaml]
+
+``--config``: the behaviour settings the alive columns run with (default: the shipped configs/behaviour.yaml).
 
 ``--quick`` (CI, under a minute): 3 directions, hold and default, a coarse grid.
 """
@@ -28,6 +30,7 @@ import argparse
 import json
 import math
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from commit_id import git_commit  # beside this script
@@ -96,7 +99,9 @@ class Trial:
     balance: dict = field(default_factory=dict)
 
 
-def trial(robot: str, column: str, direction_deg: float, impulse_ns: float, seed: int = 1) -> Trial:
+def trial(
+    robot: str, column: str, direction_deg: float, impulse_ns: float, seed: int = 1, config: Path | None = None
+) -> Trial:
     behaviour, strategies = COLUMNS[column]
     peak = _Peak()
     outcome = run_simulation(
@@ -108,6 +113,7 @@ def trial(robot: str, column: str, direction_deg: float, impulse_ns: float, seed
             mood=MOOD if behaviour != "hold" else None,
             pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),),
             strategies=strategies,
+            settings_path=config if behaviour != "hold" else None,
         ),
         extra_observers=(peak,),
         on_sim_ready=lambda sim: setattr(peak, "sim", sim),
@@ -125,14 +131,14 @@ def trial(robot: str, column: str, direction_deg: float, impulse_ns: float, seed
 
 
 def largest_impulse(
-    robot: str, column: str, direction_deg: float, resolution_ns: float, high_ns: float
+    robot: str, column: str, direction_deg: float, resolution_ns: float, high_ns: float, config: Path | None = None
 ) -> tuple[float, Trial | None]:
     """Bisection: the largest survived impulse on the grid, and the trial that survived it."""
     low, high = 0.0, high_ns
     best: Trial | None = None
     while high - low > resolution_ns:
         mid = 0.5 * (low + high)
-        t = trial(robot, column, direction_deg, mid)
+        t = trial(robot, column, direction_deg, mid, config=config)
         if t.survived:
             low, best = mid, t
         else:
@@ -168,11 +174,13 @@ def lipm_bounds_ns(
     return tuple(body.mass_kg * body.omega_rad_s * (offset + max(dk, r_max)) for dk in d)  # type: ignore[return-value]
 
 
-def step_model(model: RobotModel, direction_deg: float) -> tuple[tuple[float, float], float]:
+def step_model(
+    model: RobotModel, direction_deg: float, config: Path | None = None
+) -> tuple[tuple[float, float], float]:
     """The controller's own limits: (l_1, l_2) along the push and the step time (shift + swing).
 
     Sideways the first step can only go in under the body (the soles never cross), the second out."""
-    settings = load_settings().balance
+    settings = load_settings(config).balance
     body = BodyScale.of(model)
     scale = BalanceScale.of(settings, body)
     u = _unit(direction_deg)
@@ -185,11 +193,13 @@ def step_model(model: RobotModel, direction_deg: float) -> tuple[tuple[float, fl
     return (max(l1, sagittal - abs(float(u[1])) * body.stance_width_m), l2), scale.shift_max_s + scale.swing_s
 
 
-def achieved_steps(model: RobotModel, direction_deg: float, trial_: Trial | None) -> dict[str, object]:
+def achieved_steps(
+    model: RobotModel, direction_deg: float, trial_: Trial | None, config: Path | None = None
+) -> dict[str, object]:
     """Step lengths along the push and step time (push to last touchdown, per step) actually achieved; the
     controller's limits (step_model) for what was not stepped."""
     u = _unit(direction_deg)
-    (l1, l2), time_s = step_model(model, direction_deg)
+    (l1, l2), time_s = step_model(model, direction_deg, config)
     records = (trial_.balance.get("step_records") if trial_ is not None else None) or []
     out: dict[str, object] = {"steps": len(records), "measured": bool(records)}
     if records:
@@ -215,6 +225,7 @@ def main() -> None:
     parser.add_argument("--resolution", type=float, default=0.05, help="bisection grid, N s")
     parser.add_argument("--quick", action="store_true", help="CI: 3 directions, hold and default, 0.25 N s grid")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument("--config", type=Path, default=None, help="behaviour settings YAML (default: shipped)")
     args = parser.parse_args()
     columns = [c for c in args.columns.split(",") if c]
     directions: tuple[float, ...] = DIRECTIONS_DEG
@@ -234,9 +245,9 @@ def main() -> None:
         row: dict[str, object] = {}
         trials: dict[str, Trial | None] = {}
         for c in columns:
-            row[c], trials[c] = largest_impulse(args.robot, c, direction, resolution, high)
+            row[c], trials[c] = largest_impulse(args.robot, c, direction, resolution, high, args.config)
         ref = trials.get("default")
-        steps = achieved_steps(model, direction, ref)
+        steps = achieved_steps(model, direction, ref, args.config)
         lengths = steps["step_lengths_m"]
         j0, j1, j2 = lipm_bounds_ns(model, direction, (lengths[0], lengths[1]), float(steps["step_time_s"]))
         row.update(
@@ -256,6 +267,7 @@ def main() -> None:
     result = {
         "robot": args.robot,
         "commit": git_commit(),
+        "config": str(args.config) if args.config else "configs/behaviour.yaml",
         "mass_kg": round(body.mass_kg, 3),
         "push_duration_s": 0.1,
         "mood": MOOD,
@@ -267,7 +279,7 @@ def main() -> None:
         return
     print(
         f"largest survived trunk impulse (N s, 0.1 s push, grid {resolution} N s), robot {args.robot} "
-        f"{body.mass_kg:.2f} kg, commit {result['commit']}; 0 deg = forward, 90 = left"
+        f"{body.mass_kg:.2f} kg, commit {result['commit']}, config {result['config']}; 0 deg = forward, 90 = left"
     )
     header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
     header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"

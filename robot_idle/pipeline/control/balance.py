@@ -560,9 +560,12 @@ class BalanceController:
             if norm > self.scale.ankle_max_m:
                 shift *= self.scale.ankle_max_m / norm
             pelvis_pos[:2] += shift
-            if isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
+            untip = st.ankle.untip_in_steps or not recovering
+            if untip and isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
-                # loaded soles in the level frame, so gravity sets the soles down flat again.
+                # loaded soles in the level frame, so gravity sets the soles down flat again. Optionally not during
+                # a step: with early steps, pulling the CoM back over the old soles threw the robot into the
+                # rebound (docs/balance.md, early steps).
                 corners = self._corners(self._loaded_sides())
                 level = np.array(
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]

@@ -175,6 +175,11 @@ class AnkleSettings(StrictModel):
     untip_gain: float = pydantic.Field(
         0.8, ge=0.0, le=3.0, description="then the pelvis moves the CoM back over the soles' middle by this share"
     )
+    untip_in_steps: bool = pydantic.Field(
+        True,
+        description="that also during a corrective step and its transfer (off in benchmarks/configs/early_steps.yaml: "
+        "with steps from the push's onset, pulling the CoM back over the old soles threw the robot into the rebound)",
+    )
 
 
 class HipSettings(StrictModel):
