@@ -32,18 +32,19 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     hip: true                  # the VPP trunk law turns the trunk during a recovery
     step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
-    # A step starts once the capture point itself (not looked at ahead) is this far (sole widths) outside the loaded
-    # soles: past what the ankle and hip still ride out. Measured without steps (docs/balance.md): survived pushes
-    # took it up to 0.18 sole widths out (45 deg, late, tipped on an edge); a step started inside that (at 0.0 or 0.1,
-    # or on the capture point looked at 0.6 / omega ahead) fell where riding it out would have stood.
-    outside_support_soles: 0.2
-    predict_pendulum_times: 0.0
+    # Early steps (docs/balance.md): a step starts once the capture point looked at 1 / omega ahead on its rate reaches
+    # the loaded soles' edge, from the push's onset, so the foot is down about 0.25-0.3 s after the push (the LIPM's
+    # window) rather than 0.5-0.6 s. (The old trigger, the capture point itself 0.2 sole widths out, paid nowhere.)
+    outside_support_soles: 0.0
+    predict_pendulum_times: 1.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: false            # sideways two-step (free foot in, loaded foot out): measured to lose here (docs/balance.md)
+  ankle:
+    untip_in_steps: false      # the untipping pelvis move stays out of a step (it threw the robot into the rebound)
   step:
-    swing_pendulum_times: 1.3  # lift-off to touchdown
+    swing_pendulum_times: 1.1  # lift-off to touchdown (1.3 left holes at 1.2-1.25 N s at 45 and 315 deg)
     lift_legs: 0.09            # swing clearance
-    step_gain: 1.15            # r_P: landing = stance + r_P (capture point at touchdown - stance)
+    step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     max_backward_legs: 0.42
     max_forward_legs: 0.45
 

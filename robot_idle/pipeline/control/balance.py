@@ -9,8 +9,8 @@ person uses against a push layered on, in order, each switchable (``balance.stra
 2. **hip**: the paper's VPP trunk law in its physically consistent form (robot_idle/pipeline/control/
    trunk_vpp.py) turns the trunk in pitch and roll while the capture point nears the soles' edge
    or a step is under way;
-3. **step**: when the capture point leaves the loaded soles by more than the ankle and hip ride out
-   (``trigger.outside_support_soles``):
+3. **step**: from the push's onset, when the capture point looked at 1 / omega ahead on its rate reaches the
+   loaded soles' edge (``trigger``), landing short of the capture point (r_P 0.7):
    - the foot the capture point heads toward is loaded and stays; the other swings (during a
      settling shuffle the free foot swings at once: it is already unloaded);
    - SHIFT: the pelvis moves over the stance foot until the swing foot is unloaded (or time is up);
@@ -563,9 +563,9 @@ class BalanceController:
             untip = st.ankle.untip_in_steps or not recovering
             if untip and isinstance(state, TippedBodyState) and state.sole_tilt_rad > st.ankle.tipped_rad:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
-                # loaded soles in the level frame, so gravity sets the soles down flat again. Optionally not during
-                # a step: with early steps, pulling the CoM back over the old soles threw the robot into the
-                # rebound (docs/balance.md, early steps).
+                # loaded soles in the level frame, so gravity sets the soles down flat again. Not during a step
+                # (unless untip_in_steps): with early steps, pulling the CoM back over the old soles threw the
+                # robot into the rebound (docs/balance.md).
                 corners = self._corners(self._loaded_sides())
                 level = np.array(
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]

@@ -33,18 +33,18 @@ class StepTriggerSettings(StrictModel):
     """When standing still is no longer enough."""
 
     outside_support_soles: float = pydantic.Field(
-        0.2,
+        0.0,
         ge=-0.3,
         le=0.5,
-        description="a step starts when the capture point is this far (in sole widths) outside the loaded soles: "
-        "what the ankle and hip still ride out (measured without steps, docs/balance.md)",
+        description="a step starts when the capture point (looked at ahead: predict_pendulum_times) is this far (in "
+        "sole widths) outside the loaded soles",
     )
     predict_pendulum_times: float = pydantic.Field(
-        0.0,
+        1.0,
         ge=0.0,
         le=3.0,
-        description="the trigger looks at the capture point this far ahead (in 1/omega) on its filtered rate; 0: the "
-        "capture point itself (looking ahead stepped where riding the push out would have stood)",
+        description="the trigger looks at the capture point this far ahead (in 1/omega) on its filtered rate: the step "
+        "starts from the push's onset (waiting for the capture point itself put the foot down too late)",
     )
     settle_pendulum_times: float = pydantic.Field(
         2.0, ge=0.0, le=30.0, description="quiet double stance (in 1/omega) before the stance is called settled"
@@ -83,7 +83,7 @@ class WeightShiftSettings(StrictModel):
 class StepSettings(StrictModel):
     """Foot placement and the swing (the paper's r_P is ``step_gain``)."""
 
-    swing_pendulum_times: float = pydantic.Field(1.3, ge=0.5, le=6.0, description="lift-off to touchdown, in 1/omega")
+    swing_pendulum_times: float = pydantic.Field(1.1, ge=0.5, le=6.0, description="lift-off to touchdown, in 1/omega")
     servo_lead_lags: float = pydantic.Field(
         1.0,
         ge=0.0,
@@ -96,10 +96,11 @@ class StepSettings(StrictModel):
         0.01, ge=0.0, le=0.1, description="the swing target ends this far below the ground so the foot lands"
     )
     step_gain: float = pydantic.Field(
-        1.15,
+        0.7,
         ge=0.5,
         le=2.5,
-        description="r_P: the foot lands at stance + r_P (capture point at touchdown - stance)",
+        description="r_P: the foot lands at stance + r_P (capture point at touchdown - stance); short of it, the sole "
+        "and ankle take the rest (at 0.8 and above the early steps over-caught and fell in the rebound)",
     )
     retarget_until_fraction: float = pydantic.Field(
         0.6, ge=0.0, le=1.0, description="the landing spot follows the capture point until this fraction of the swing"
@@ -176,9 +177,9 @@ class AnkleSettings(StrictModel):
         0.8, ge=0.0, le=3.0, description="then the pelvis moves the CoM back over the soles' middle by this share"
     )
     untip_in_steps: bool = pydantic.Field(
-        True,
-        description="that also during a corrective step and its transfer (off in benchmarks/configs/early_steps.yaml: "
-        "with steps from the push's onset, pulling the CoM back over the old soles threw the robot into the rebound)",
+        False,
+        description="that also during a corrective step and its transfer (off: with steps from the push's onset, "
+        "pulling the CoM back over the old soles threw the robot into the rebound)",
     )
 
 
