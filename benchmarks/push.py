@@ -17,7 +17,7 @@ LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length a
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
 where it took no step).
 
-    python benchmarks/push.py --robot default [--json] [--quick] [--config benchmarks/configs/early_steps.yaml]
+    python benchmarks/push.py --robot default [--json] [--quick] [--config benchmarks/configs/sideways_step_out.yaml]
 
 ``--config``: the behaviour settings the alive columns run with (default: the shipped configs/behaviour.yaml).
 
