@@ -11,13 +11,11 @@ from dataclasses import dataclass
 from typing import TypeVar
 
 import numpy as np
-from numba.extending import register_jitable
 
 # A profile polynomial takes a float or an array (evaluated element-wise) and returns the same kind.
 FloatOrArray = TypeVar("FloatOrArray", float, np.ndarray)
 
 
-@register_jitable  # also callable from compiled code (the gradient noise)
 def quintic_fade(u: FloatOrArray) -> FloatOrArray:
     """6u^5 - 15u^4 + 10u^3, not clamped: the one definition of the smootherstep polynomial.
 

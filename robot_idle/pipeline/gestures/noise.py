@@ -10,6 +10,7 @@ differentiable. Compiled (numba): a sample of all channels and octaves is one ca
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import numba
 import numpy as np
@@ -20,6 +21,9 @@ _MASK64 = (1 << 64) - 1
 # Octave frequency ratio. Not exactly 2, so the lattices of successive octaves never
 # line up (gradient noise is zero at its lattice points; aligned zeros would beat).
 LACUNARITY = 1.93
+# The one smootherstep polynomial, compiled for the kernels below (profiles.py stays plain Python:
+# the bus tools import it, and importing numba mid-run would stall a real-time loop).
+_fade: Callable[[float], float] = numba.njit(cache=True, inline="always")(quintic_fade)  # type: ignore[assignment]
 
 
 def stream_key(seed: int, *labels: int) -> int:
@@ -35,7 +39,7 @@ def _noise_at(x: float, key: np.uint64) -> float:
     """Gradient noise of stream ``key`` at ``x``: the one definition, compiled (numba)."""
     cell = math.floor(x)
     u = x - cell
-    fade = quintic_fade(u)
+    fade = _fade(u)
     lattice = np.int64(cell)
     g0 = _lattice_gradient(key, np.uint64(lattice))
     g1 = _lattice_gradient(key, np.uint64(lattice + 1))
