@@ -13,7 +13,9 @@ for each case: a velocity command from 1 s on, held for the run. Ground truth on
 
 Cases: forward / backward / sideways / turning at several speeds; the highest forward speed held
 without a fall; uneven (0-12 mm tiles) and a 5 degree ramp; trunk pushes (0.1 s) while walking at
-0.2 m/s in four directions (largest survived impulse, by bisection); and the running question: at the
+0.2 m/s in four directions (largest survived impulse, by bisection, at ``--push-phases`` push times spread
+over one stride: how large a push the gait survives depends on where in the step it lands, so the worst
+of them is what is reported); and the running question: at the
 highest speed, how close the leg servos run to their no-load speed and stall torque.
 
     python benchmarks/walk.py [--robot default] [--seconds 20] [--json] [--quick] [--cases forward,turn]
@@ -41,7 +43,8 @@ class Case:
     name: str
     command: tuple[float, float, float]
     terrain: str = "flat"
-    push: tuple[float, float] | None = None  # (direction deg, impulse N s) at 4 s
+    push: tuple[float, float] | None = None  # (direction deg, impulse N s) at ``push_t_s``
+    push_t_s: float = 4.0
 
 
 @dataclass
@@ -110,7 +113,7 @@ def run_case(robot: str, case: Case, seconds: float, seed: int = 0, mood: str | 
 
     pushes = ()
     if case.push is not None:
-        pushes = (Push(t_s=4.0, direction_deg=case.push[0], impulse_ns=case.push[1]),)
+        pushes = (Push(t_s=case.push_t_s, direction_deg=case.push[0], impulse_ns=case.push[1]),)
     options = SimOptions(robot=robot, seconds=seconds, seed=seed, terrain=case.terrain, mood=mood, pushes=pushes)
     run = measure_walk(options, case.command, on_sim_ready=ready)
     m, controller, s = run.measurement, run.behaviour.controller, servos[0]
@@ -151,13 +154,54 @@ def highest_forward(robot: str, seconds: float, speeds: list[float]) -> tuple[fl
     return best, best_result
 
 
-def largest_push(robot: str, direction_deg: float, seconds: float, hi: float, iterations: int) -> float:
+PUSH_SPEED_M_S = 0.2  # the issue's walking speed for the push cases (--push-speed)
+PUSH_T_S = 4.0  # the first push time; the others follow it through one stride
+PUSH_AFTER_S = 4.0  # watched this long after the push
+
+
+def largest_push(robot: str, direction_deg: float, t_s: float, hi: float, iterations: int, speed: float) -> float:
+    """Largest impulse survived at ``t_s`` by bisection on [0, hi] (the edge need not be monotone)."""
     lo = 0.0
     for _ in range(iterations):
         mid = 0.5 * (lo + hi)
-        res = run_case(robot, Case(f"push {direction_deg:.0f}", (0.2, 0.0, 0.0), push=(direction_deg, mid)), seconds)
+        case = Case(f"push {direction_deg:.0f}", (speed, 0.0, 0.0), push=(direction_deg, mid), push_t_s=t_s)
+        res = run_case(robot, case, t_s + PUSH_AFTER_S)
         lo, hi = (mid, hi) if not res.fell else (lo, mid)
     return round(lo, 3)
+
+
+def push_times(robot: str, phases: int, speed: float) -> tuple[Result, list[float]]:
+    """The step period of the unpushed walk and ``phases`` push times spread evenly over one stride (two steps)
+    from ``PUSH_T_S``: the same push meets the gait at a different point of the step at each."""
+    base = run_case(robot, Case("push: unpushed", (speed, 0.0, 0.0)), PUSH_T_S + PUSH_AFTER_S)
+    stride = 2.0 * base.period_s
+    return base, [round(PUSH_T_S + k * stride / phases, 3) for k in range(phases)]
+
+
+def push_envelope(
+    robot: str,
+    directions: tuple[float, ...],
+    phases: int,
+    speed: float = PUSH_SPEED_M_S,
+    hi: float = 2.0,
+    iterations: int = 5,
+) -> dict[str, object]:
+    """Per direction, the largest push survived at each gait phase and the worst of them (what a user meets)."""
+    base, times = push_times(robot, phases, speed)
+    if base.fell:
+        raise SystemExit(f"walk.py: {robot} falls at {speed:g} m/s without a push (at {base.fall_s} s): --push-speed")
+    by_phase: dict[str, list[float]] = {}
+    for d in directions:
+        by_phase[f"{d:.0f}"] = [largest_push(robot, d, t, hi, iterations, speed) for t in times]
+        print(f"push {d:.0f} deg at t = {times}: {by_phase[f'{d:.0f}']}", file=sys.stderr, flush=True)
+    return {
+        "push_while_walking_ns": {k: min(v) for k, v in by_phase.items()},
+        "push_by_phase_ns": by_phase,
+        "push_times_s": times,
+        "push_speed_m_s": speed,
+        "push_step_period_s": base.period_s,
+        "push_grid_ns": hi / 2**iterations,
+    }
 
 
 def _row(r: Result) -> str:
@@ -203,11 +247,20 @@ def markdown(summary: dict) -> str:
                 f"{100 * at['flight_share']:.2f} %)"
             )
     if "push_while_walking_ns" in summary:
+        times = summary.get("push_times_s", [])
         lines += [
             "",
-            f"largest survived 0.1 s trunk push while walking at 0.2 m/s (N s, 0 = forward, 90 = left): "
-            f"{summary['push_while_walking_ns']}",
+            f"largest survived 0.1 s trunk push while walking at {summary.get('push_speed_m_s')} m/s "
+            "(N s; 0 = forward, 90 = left), "
+            f"at {len(times)} push times through one stride (step period {summary.get('push_step_period_s')} s, "
+            f"bisection grid {summary.get('push_grid_ns')} N s); worst = the least of them",
+            "",
+            "| dir | worst | " + " | ".join(f"t = {t:g} s" for t in times) + " |",
+            "|---|---|" + "---|" * len(times),
         ]
+        for d, worst in summary["push_while_walking_ns"].items():
+            per = summary.get("push_by_phase_ns", {}).get(d, [])
+            lines.append(f"| {d} | {worst:.2f} | " + " | ".join(f"{v:.2f}" for v in per) + " |")
     return "\n".join(lines)
 
 
@@ -221,6 +274,15 @@ def main() -> int:
         "--markdown", default=None, metavar="JSON", help="print a saved --json result as a table, run nothing"
     )
     ap.add_argument("--cases", default="all", help="comma list of: walk, terrain, fastest, push (default all)")
+    ap.add_argument(
+        "--push-phases",
+        type=int,
+        default=6,
+        help="push cases: push times spread over one stride, the worst reported (default 6; 1: at 4 s only)",
+    )
+    ap.add_argument(
+        "--push-speed", type=float, default=PUSH_SPEED_M_S, help="push cases: walking at this speed (m/s; default 0.2)"
+    )
     args = ap.parse_args()
     if args.markdown is not None:
         with open(args.markdown, encoding="utf-8") as f:
@@ -263,10 +325,13 @@ def main() -> int:
         if best_res is not None:
             summary["at_highest"] = asdict(best_res)
     if "push" in kinds:
-        summary["push_while_walking_ns"] = {
-            f"{d:.0f}": largest_push(args.robot, d, 8.0, 2.0, 5) for d in (0.0, 90.0, 180.0, 270.0)
-        }
-        print(f"pushes while walking at 0.2 m/s: {summary['push_while_walking_ns']}", file=sys.stderr)
+        if args.push_phases < 1:
+            ap.error(f"--push-phases {args.push_phases}: needs at least 1")
+        summary |= push_envelope(args.robot, (0.0, 90.0, 180.0, 270.0), args.push_phases)
+        print(
+            f"pushes while walking at 0.2 m/s (worst of the phases): {summary['push_while_walking_ns']}",
+            file=sys.stderr,
+        )
     summary["cases"] = [asdict(r) | {"tracking_error": round(r.tracking_error, 3)} for r in results]
     if args.json:
         print(json.dumps(summary, indent=1, default=lambda o: None if isinstance(o, float) and math.isnan(o) else o))

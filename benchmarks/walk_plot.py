@@ -6,6 +6,7 @@ its capture point reference (DCM plan) and commanded centre of pressure, and the
 point. Two panels: the path seen from above, and the forward coordinate against time.
 
     python benchmarks/walk_plot.py [--robot default] [--walk 0.15,0,0.3] [--seconds 8] [--out footsteps.png]
+        [--push t=4,dir=90,impulse=0.6]  (repeatable; an arrow marks where and which way it pushed)
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import TickRecord
@@ -33,6 +34,9 @@ def main() -> int:
     ap.add_argument("--seconds", type=float, default=8.0)
     ap.add_argument("--stop", type=float, default=None, help="command back to zero at this time (s)")
     ap.add_argument("--out", type=Path, default=Path("footsteps.png"))
+    ap.add_argument(
+        "--push", action="append", default=[], metavar="t=T,dir=DEG,impulse=NS", help="a trunk push (repeatable)"
+    )
     args = ap.parse_args()
     rows: list[tuple[float, np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
     holder: dict[str, object] = {}
@@ -48,7 +52,9 @@ def main() -> int:
 
     command = ConstantCommand(parse_walk(args.walk), start_s=1.0, stop_s=args.stop)
     out = run_simulation(
-        SimOptions(robot=args.robot, seconds=args.seconds, walk=command),
+        SimOptions(
+            robot=args.robot, seconds=args.seconds, walk=command, pushes=tuple(parse_push(p) for p in args.push)
+        ),
         extra_observers=(Watch(),),
         on_behaviour=lambda b: holder.__setitem__("behaviour", b),
     )
@@ -77,7 +83,25 @@ def main() -> int:
     top.set_xlabel("x (m, plan frame)")
     top.set_ylabel("y (m)")
     top.legend(fontsize=8, loc="best")
-    top.set_title(f"{args.robot}: walk {args.walk} (footholds where they landed, numbered)")
+    for text in args.push:
+        # Where the measured capture point was when each push began, and the push's direction.
+        push = parse_push(text)
+        i = int(np.searchsorted(t, push.t_s))
+        if i < len(t):
+            # The walking heading: the model's centre of mass over a stride around the push (it sways each step).
+            a, b = int(np.searchsorted(t, push.t_s - 0.3)), min(int(np.searchsorted(t, push.t_s + 0.3)), len(t) - 1)
+            heading = math.atan2(com[b, 1] - com[a, 1], com[b, 0] - com[a, 0])
+            d = heading + math.radians(push.direction_deg)
+            top.annotate(
+                f"push {push.impulse_ns:g} N s",
+                xy=(xi[i, 0] + 0.03 * math.cos(d), xi[i, 1] + 0.03 * math.sin(d)),
+                xytext=(xi[i, 0], xi[i, 1]),
+                arrowprops={"arrowstyle": "->", "color": "k"},
+                fontsize=7,
+            )
+        side.axvline(push.t_s, color="k", lw=0.8, ls="--")
+    pushed = "".join(f", push {p}" for p in args.push)
+    top.set_title(f"{args.robot}: walk {args.walk}{pushed} (footholds where they landed, numbered)", fontsize=9)
     side.plot(t, com[:, 0], "k", label="model CoM x")
     side.plot(t, xi_ref[:, 0], color="tab:green", label="capture point plan x")
     side.plot(t, xi[:, 0], color="tab:orange", alpha=0.8, label="measured capture point x")

@@ -4,15 +4,16 @@ Runs one walk in MuJoCo (the same simulation as benchmarks/walk.py) and plots ag
 
 1. pitch (degrees, + nose / toe down): the trunk and both soles as they really are, the stance sole's pitch as
    the IMU-tipped estimate sees it (the level rotation between the plan frame and gravity), and the pelvis goal;
-2. forward (m): the true and estimated centre of mass, the measured capture point, the controller's centre of
-   mass (the pendulum model) and its capture-point reference, and both soles;
+2. forward (m; left with --axis y, the soles shaded to their width): the true and estimated centre of mass,
+   the measured capture point, the controller's centre of mass (the pendulum model) and its capture-point
+   reference, and both soles (a dashed line at each push, ``--push`` as for ``robot-idle sim``);
 3. heights (mm): both soles and the centre of mass (true, from the start);
 4. loads (N): each sole's normal force, and which sole is the IK's base.
 
 It also prints how closely the estimate follows the stance sole's true pitch while that sole carries weight.
 
     python benchmarks/walk_trace.py [--robot default] [--terrain uneven] [--walk 0.15] [--seconds 6]
-        [--seed 0] [--from 1] [--out trace.png]
+        [--seed 0] [--from 1] [--out trace.png] [--push t=4,dir=90,impulse=0.6] [--axis y]
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
 
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
@@ -88,6 +89,14 @@ class Trace:
                 float(feet[Side.RIGHT][0][2]),
                 truth.foot_normal_force_n[Side.LEFT],
                 truth.foot_normal_force_n[Side.RIGHT],
+                # the same ground points sideways (--axis y)
+                float(truth.com_pos_m[1]),
+                float(state.com_m[1]),
+                float(state.capture_point_m[1]),
+                float(out.com_desired_m[1]),
+                float(xi_ref[1]),
+                float(feet[Side.LEFT][0][1]),
+                float(feet[Side.RIGHT][0][1]),
             ]
         )
 
@@ -101,6 +110,10 @@ def main() -> int:
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--from", dest="t_from", type=float, default=1.0, help="plot from this time (s)")
     ap.add_argument("--out", type=Path, default=Path("walk_trace.png"))
+    ap.add_argument(
+        "--push", action="append", default=[], metavar="t=T,dir=DEG,impulse=NS", help="a trunk push (repeatable)"
+    )
+    ap.add_argument("--axis", choices=("x", "y"), default="x", help="the ground panel: forward (x) or left (y)")
     args = ap.parse_args()
     trace = Trace()
     outcome = run_simulation(
@@ -110,6 +123,7 @@ def main() -> int:
             terrain=args.terrain,
             seed=args.seed,
             walk=ConstantCommand(parse_walk(args.walk), start_s=1.0),
+            pushes=tuple(parse_push(p) for p in args.push),
         ),
         extra_observers=(trace,),
         on_sim_ready=trace.ready,
@@ -159,14 +173,21 @@ def main() -> int:
     ax[0].plot(t, a[:, 4], "--", label="stance sole, IMU-tipped estimate")
     ax[0].plot(t, a[:, 5], ":", label="pelvis goal (plan frame)")
     ax[0].set_ylabel("pitch, deg (+ toe down)")
-    ax[1].plot(t, a[:, 7], label="CoM (true)")
-    ax[1].plot(t, a[:, 9], label="CoM (estimate)")
-    ax[1].plot(t, a[:, 10], label="capture point (measured)")
-    ax[1].plot(t, a[:, 11], label="model CoM")
-    ax[1].plot(t, a[:, 12], ":", label="capture point reference")
-    ax[1].plot(t, a[:, 13], label="left sole")
-    ax[1].plot(t, a[:, 14], label="right sole")
-    ax[1].set_ylabel("forward, m")
+    g = [7, 9, 10, 11, 12, 13, 14] if args.axis == "x" else [19, 20, 21, 22, 23, 24, 25]
+    ax[1].plot(t, a[:, g[0]], label="CoM (true)")
+    ax[1].plot(t, a[:, g[1]], label="CoM (estimate)")
+    ax[1].plot(t, a[:, g[2]], label="capture point (measured)")
+    ax[1].plot(t, a[:, g[3]], label="model CoM")
+    ax[1].plot(t, a[:, g[4]], ":", label="capture point reference")
+    ax[1].plot(t, a[:, g[5]], label="left sole")
+    ax[1].plot(t, a[:, g[6]], label="right sole")
+    if args.axis == "y":
+        half = 0.5 * trace.sim.robot.feet[Side.LEFT].width_m
+        for col, colour in ((24, "C5"), (25, "C6")):
+            ax[1].fill_between(t, a[:, col] - half, a[:, col] + half, color=colour, alpha=0.15)
+    for text in args.push:
+        ax[1].axvline(parse_push(text).t_s, color="k", lw=0.8, ls="--")
+    ax[1].set_ylabel("forward, m" if args.axis == "x" else "left, m (soles shaded to their width)")
     ax[2].plot(t, 1000 * a[:, 15], label="left sole")
     ax[2].plot(t, 1000 * a[:, 16], label="right sole")
     ax[2].plot(t, 1000 * (a[:, 8] - trace.rows[0][8]), label="CoM from start")
@@ -179,7 +200,8 @@ def main() -> int:
     for axis in ax:
         axis.grid(True)
         axis.legend(fontsize=7, loc="upper left")
-    fig.suptitle(f"{args.robot}, {args.terrain}, walk {args.walk} (seed {args.seed})")
+    pushed = "".join(f", push {p}" for p in args.push)
+    fig.suptitle(f"{args.robot}, {args.terrain}, walk {args.walk} (seed {args.seed}){pushed}")
     fig.tight_layout()
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(args.out, dpi=70)
