@@ -217,13 +217,14 @@ def _row(r: Result) -> str:
 
 def markdown(summary: dict) -> str:
     """The benchmark's JSON as the table docs/walking.md carries."""
-    lines = [
-        f"robot {summary['robot']}, {summary['seconds']:g} s runs, commit {summary.get('commit')}",
-        "",
-        "| case | ground | command (vx, vy, wz) | achieved | error | fell | slip mm | clearance mm (median/least) "
-        "| period s | steps |",
-        "|---|---|---|---|---|---|---|---|---|---|",
-    ]
+    lines = [f"robot {summary['robot']}, {summary['seconds']:g} s runs, commit {summary.get('commit')}"]
+    if summary.get("cases"):
+        lines += [
+            "",
+            "| case | ground | command (vx, vy, wz) | achieved | error | fell | slip mm | clearance mm (median/least) "
+            "| period s | steps |",
+            "|---|---|---|---|---|---|---|---|---|---|",
+        ]
     for c in summary.get("cases", []):
         cmd = ", ".join(f"{v:g}" for v in c["command"])
         got = ", ".join(f"{v:+.3f}" for v in c["achieved"])
@@ -260,7 +261,7 @@ def markdown(summary: dict) -> str:
         ]
         for d, worst in summary["push_while_walking_ns"].items():
             per = summary.get("push_by_phase_ns", {}).get(d, [])
-            lines.append(f"| {d} | {worst:.2f} | " + " | ".join(f"{v:.2f}" for v in per) + " |")
+            lines.append(f"| {d} | {worst:.3f} | " + " | ".join(f"{v:.3f}" for v in per) + " |")
     return "\n".join(lines)
 
 
@@ -327,9 +328,9 @@ def main() -> int:
     if "push" in kinds:
         if args.push_phases < 1:
             ap.error(f"--push-phases {args.push_phases}: needs at least 1")
-        summary |= push_envelope(args.robot, (0.0, 90.0, 180.0, 270.0), args.push_phases)
+        summary |= push_envelope(args.robot, (0.0, 90.0, 180.0, 270.0), args.push_phases, args.push_speed)
         print(
-            f"pushes while walking at 0.2 m/s (worst of the phases): {summary['push_while_walking_ns']}",
+            f"pushes while walking at {args.push_speed:g} m/s (worst of the phases): {summary['push_while_walking_ns']}",
             file=sys.stderr,
         )
     summary["cases"] = [asdict(r) | {"tracking_error": round(r.tracking_error, 3)} for r in results]

@@ -394,8 +394,11 @@ class WalkController:
         s = self.settings
         planned = next_footstep(self.feet[stance], stance, self._cmd, period, self.half_width_m, self.limits())
         self._stop_step = self._cmd.is_zero
-        # The measured capture point's miss, grown to touchdown by the pendulum.
-        miss = deviation * math.exp(self.omega * max(period - elapsed, 0.0)) * s.step_adjust_gain
+        # The measured capture point's miss, grown to touchdown by the pendulum, forward and sideways in the
+        # stance sole's heading.
+        heading = yaw_matrix(yaw_of(self.feet[stance].rot))[:2, :2]
+        local = heading.T @ deviation * math.exp(self.omega * max(period - elapsed, 0.0))
+        miss = heading @ (local * np.array([s.forward_step_adjust_gain, s.step_adjust_gain]))
         n = float(np.linalg.norm(miss))
         if n > s.max_step_adjust_m:
             miss *= s.max_step_adjust_m / n

@@ -82,7 +82,14 @@ class WalkSettings(StrictModel):
         1.0,
         ge=0.0,
         le=3.0,
-        description="the next foothold moves by this times the measured capture point's predicted miss at touchdown",
+        description="the next foothold moves sideways by this times the measured capture point's predicted miss at "
+        "touchdown",
+    )
+    forward_step_adjust_gain: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=3.0,
+        description="the same along the walking direction",
     )
     deviation_deadband_m: float = pydantic.Field(
         0.01,
