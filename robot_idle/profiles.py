@@ -7,6 +7,7 @@ so gestures built from them have bounded acceleration and jerk.
 from __future__ import annotations
 
 import functools
+import math
 from dataclasses import dataclass
 from typing import TypeVar
 
@@ -50,6 +51,21 @@ def smootherstep_integral(u: float) -> float:
 def smootherstep_integral_array(u: np.ndarray) -> np.ndarray:
     """``smootherstep_integral`` element-wise."""
     return _quintic_fade_integral(np.clip(u, 0.0, 1.0)) + np.maximum(u - 1.0, 0.0)
+
+
+def cruise_step(u: float, ramp: float) -> float:
+    """0 -> 1 on [0, 1], clamped outside, at a constant speed between two raised-cosine speed ramps of
+    ``ramp`` (0 < ramp <= 0.5) each: zero speed and acceleration at both ends, and a peak speed of
+    1 / (1 - ramp) times the mean (smootherstep's is 1.875). For a move limited by a top speed
+    (a servo's), it is the profile that gets there soonest for a given peak acceleration share."""
+    a = min(max(ramp, 1e-6), 0.5)
+    u = min(max(u, 0.0), 1.0)
+    top = 1.0 / (1.0 - a)
+    if u > 0.5:
+        return 1.0 - cruise_step(1.0 - u, a)
+    if u < a:
+        return top * (0.5 * u - a / (2.0 * math.pi) * math.sin(math.pi * u / a))
+    return top * (0.5 * a + (u - a))
 
 
 def bump(u: float) -> float:

@@ -9,6 +9,7 @@ from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.profiles import (
     Quintic,
     bump,
+    cruise_step,
     min_jerk_duration_s,
     paced_duration_s,
     quintic_fade,
@@ -87,3 +88,19 @@ def test_param_blend_value_and_exact_integral() -> None:
     mid = blend.value(1.7)
     blend.retarget(np.array([0.0, 0.0]), t_s=1.7, durations_s=1.0)
     np.testing.assert_allclose(blend.value(1.7), mid)
+
+
+@pytest.mark.parametrize("ramp", [0.1, 0.2, 0.5])
+def test_cruise_step_cruises_at_its_peak_speed_and_starts_and_stops_at_rest(ramp: float) -> None:
+    u = np.linspace(0.0, 1.0, 20001)
+    y = np.array([cruise_step(float(x), ramp) for x in u])
+    speed = np.gradient(y, u)
+    assert y[0] == 0.0 and y[-1] == pytest.approx(1.0, abs=1e-12)
+    assert cruise_step(-0.5, ramp) == 0.0 and cruise_step(1.5, ramp) == 1.0
+    assert np.all(np.diff(y) >= 0.0)
+    assert np.max(speed) == pytest.approx(1.0 / (1.0 - ramp), rel=1e-3)  # smootherstep's is 1.875
+    assert speed[0] == pytest.approx(0.0, abs=1e-3) and speed[-1] == pytest.approx(0.0, abs=1e-3)
+    assert np.max(np.abs(np.diff(speed))) < 0.01  # the speed has no jumps (finite acceleration)
+    middle = (u > ramp + 0.01) & (u < 1.0 - ramp - 0.01)
+    assert np.allclose(speed[middle], 1.0 / (1.0 - ramp), rtol=1e-6)
+    assert np.allclose(y + y[::-1], 1.0, atol=1e-12)  # symmetric: speeds up as it slows down

@@ -138,7 +138,9 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 21.0)
     assert not out.report.fell
     vx, vy, wz = probe.velocity(3.0, 21.0)
-    assert vx == pytest.approx(0.2, rel=0.25)  # measured 0.228 (the gait overshoots by about 14 %)
+    # Measured 0.204 (the next step is paced from where the stance foot was aimed; 0.228 when it was paced
+    # from where the lagging servos set it down).
+    assert vx == pytest.approx(0.2, rel=0.1)
     assert abs(vy) < 0.03 and abs(wz) < 0.1
     # Measured 1.3 mm (commit 4113bd9; 5.9 mm at 4dcd64a, from a late touchdown that main no longer has): the goal.
     assert probe.max_slip_m < 0.003

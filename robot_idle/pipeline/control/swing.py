@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.profiles import smootherstep
+from robot_idle.profiles import cruise_step, smootherstep
 
 # Horizontal travel happens between these fractions of the swing.
 CARRY_START = 0.1
@@ -43,11 +43,19 @@ def swing_pose(
     touchdown_depth_m: float,
     carry: tuple[float, float] = (CARRY_START, CARRY_END),
     lift: tuple[float, float] = (RISE_END, FALL_START),
+    carry_ramp: float = 0.2,
+    cruise_share: float = 0.0,
 ) -> Pose:
     """The swing foot's target at ``fraction`` (0..1) of the swing from ``start`` to ``target``.
 
-    ``carry``: the fractions between which the foot travels; ``lift``: it is fully up between these."""
-    carry_s = smootherstep((fraction - carry[0]) / (carry[1] - carry[0]))
+    ``carry``: the fractions between which the foot travels; ``lift``: it is fully up between these;
+    ``cruise_share`` (0..1) of the travel follows ``cruise_step`` (a cruising speed between speed ramps of
+    ``carry_ramp`` of the carry each: a peak speed 1 / (1 - ramp) times the mean, for legs whose servos' top
+    speed is the limit), the rest smootherstep (1.875 times the mean)."""
+    u = (fraction - carry[0]) / (carry[1] - carry[0])
+    carry_s = smootherstep(u)
+    if cruise_share > 0.0:
+        carry_s += cruise_share * (cruise_step(u, carry_ramp) - carry_s)
     pos = start.pos_m + carry_s * (target.pos_m - start.pos_m)
     # Below the ground by the end: a foot that meets the floor a little early still lands.
     height = lift_m * lift_profile(fraction, *lift) - touchdown_depth_m * smootherstep(fraction)

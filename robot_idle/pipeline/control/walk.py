@@ -110,6 +110,9 @@ class WalkController:
         self._style = style or WalkStyle
         self.stand = StandController(nominal, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source)
         self.feet: dict[Side, Pose] = dict(nominal.feet)
+        # Where each foot was aimed when it landed (``feet`` is where it landed): the next step is planned from
+        # the aim, so a foot the lagging servos set down long or short does not carry its error into the pace.
+        self._aimed: dict[Side, Pose] = dict(nominal.feet)
         self.support = Side.LEFT
         self.status = GaitStatus(GaitMode.STAND, Side.LEFT, 0.0, 0)
         self.steps_taken = 0
@@ -134,7 +137,7 @@ class WalkController:
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
         self._swing_planned: Pose = nominal.feet[Side.RIGHT]
         self._landed = False
-        self._stop_step = False
+        self._raw = WalkCommand()  # the command as given, before the rate limit
         self.cop_m = nominal.com_m[:2].copy()
         self.xi_ref_m = nominal.com_m[:2].copy()
         self.trace: list[tuple[float, str, np.ndarray, float]] = []  # (t, side, landed pos, yaw): touchdowns
@@ -146,6 +149,20 @@ class WalkController:
         share = min(1.0, abs(cmd.vx_m_s) / max(self.max_speed_m_s(), 1e-6))
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
+
+    def pace_share(self) -> float:
+        """How far into the forward speed range the gait is (0 at rest and walking backward, 1 at the top). The
+        swing's shape goes with it: at rest a smootherstep over part of the swing after a quarter step in double
+        support; at the top, where the leg servos' speed is the limit, a cruise over nearly all of a longer swing,
+        led further ahead of the lagging servos."""
+        full = self.settings.pace_full_share * self.max_speed_m_s()
+        return min(1.0, max(self._cmd.vx_m_s, 0.0) / max(full, 1e-6))
+
+    def double_support_s(self) -> float:
+        s, pace = self.settings, self.pace_share()
+        return (s.double_support_fraction + pace * (s.fast_double_support_fraction - s.double_support_fraction)) * (
+            self.period_s()
+        )
 
     def lift_m(self) -> float:
         """Swing clearance: a share of the hip height, less for legs whose servos are slow for their pendulum
@@ -202,6 +219,7 @@ class WalkController:
         )
         if raw.is_zero and self._cmd.is_zero:
             self._cmd = WalkCommand()
+        self._raw = raw
         return raw
 
     # -- geometry ------------------------------------------------------------------------------------
@@ -256,6 +274,7 @@ class WalkController:
                 return out
             # Start walking from where the stance controller holds the body.
             self.feet = dict(self.stand.feet)
+            self._aimed = dict(self.feet)
             self._x = out.com_desired_m[:2].copy()
             self._v = np.zeros(2)
             self._bias = np.zeros(2)
@@ -295,7 +314,8 @@ class WalkController:
         deviation = heading @ local
         self._deviation = deviation
         elapsed = t - st.step_start_s
-        ds = s.double_support_fraction * period
+        pace = self.pace_share()
+        ds = self.double_support_s()
         both_down = True
         swing_out: Pose | None = None
 
@@ -334,7 +354,8 @@ class WalkController:
             if 0.0 <= fraction < 1.0 and not self._landed:
                 both_down = False
                 style = self._style()
-                lead = min(1.0, fraction + s.servo_lead_s / swing_time)
+                servo_lead = s.servo_lead_s + pace * (s.fast_servo_lead_s - s.servo_lead_s)
+                lead = min(1.0, fraction + servo_lead / swing_time)
                 lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
                     self._swing_start,
@@ -342,8 +363,13 @@ class WalkController:
                     lead,
                     lift,
                     s.touchdown_depth_m,
-                    carry=(s.carry_start_fraction, s.carry_end_fraction),
+                    carry=(
+                        s.carry_start_fraction + pace * (s.fast_carry_start_fraction - s.carry_start_fraction),
+                        s.carry_end_fraction + pace * (s.fast_carry_end_fraction - s.carry_end_fraction),
+                    ),
                     lift=(s.rise_end_fraction, s.fall_start_fraction),
+                    carry_ramp=s.carry_ramp_fraction,
+                    cruise_share=pace,
                 )
                 swing_out = pose
 
@@ -384,16 +410,12 @@ class WalkController:
         self.support = stance
         self._swing_start = self.feet[stance.other]
         self._landed = False
-        self._swing_planned = next_footstep(
-            self.feet[stance], stance, self._cmd, self.period_s(), self.half_width_m, self.limits()
-        )
+        self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
         self._swing_target = self._swing_planned
-        self._stop_step = self._cmd.is_zero
 
     def _aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray) -> None:
         s = self.settings
-        planned = next_footstep(self.feet[stance], stance, self._cmd, period, self.half_width_m, self.limits())
-        self._stop_step = self._cmd.is_zero
+        planned = self._planned_step(stance, period, self._command_at(period - elapsed))
         # The measured capture point's miss, grown to touchdown by the pendulum.
         miss = deviation * math.exp(self.omega * max(period - elapsed, 0.0)) * s.step_adjust_gain
         n = float(np.linalg.norm(miss))
@@ -403,6 +425,26 @@ class WalkController:
         self._swing_planned = planned
         self._swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
 
+    def _command_at(self, time_left_s: float) -> WalkCommand:
+        """The command the step is for: after a stop, zero if the rate-limited command will have come to rest
+        by the touchdown (the step is the closing one), else the command now."""
+        c, s = self._cmd, self.settings
+        if c.is_zero or not self._raw.is_zero:
+            return c
+        a, w = s.speed_command_rate_m_s2 * time_left_s, s.turn_command_rate_rad_s2 * time_left_s
+        resting = abs(c.vx_m_s) <= a and abs(c.vy_m_s) <= a and abs(c.wz_rad_s) <= w
+        return WalkCommand() if resting else c
+
+    def _planned_step(self, stance: Side, period: float, cmd: WalkCommand) -> Pose:
+        """The foothold for ``cmd``, paced from where the stance foot was aimed (less ``landing_error_gain`` of its
+        landing error) and kept inside the step limits from where it landed."""
+        landed, aimed = self.feet[stance], self._aimed[stance]
+        # A closing step (zero command) goes beside the foot where it stands.
+        g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
+        base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
+        planned = next_footstep(base, stance, cmd, period, self.half_width_m, self.limits())
+        return clip_step(landed, stance, planned, self.limits())
+
     def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:
         target = self._swing_target
         pos = target.pos_m.copy()
@@ -410,6 +452,7 @@ class WalkController:
             measured = np.asarray(state.other_sole_m, dtype=float)
             pos[:2] = measured[:2]
         self.feet[swing] = Pose(pos, target.rot)
+        self._aimed[swing] = target
         self._landed = True
         self.steps_taken += 1
         self.trace.append((t, swing.value, pos.copy(), yaw_of(target.rot)))
@@ -520,7 +563,7 @@ class WalkController:
         the double-support rate: over a quarter step) and back in for any other command and when stopping."""
         st = self.status
         goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP) and self._cmd.vx_m_s < 0.0 else 1.0
-        rate = dt_s / max(self.settings.double_support_fraction * self.period_s(), 1e-6)
+        rate = dt_s / max(self.double_support_s(), 1e-6)
         self._com_feedback_share += min(max(goal - self._com_feedback_share, -rate), rate)
         return self._com_feedback_share
 

@@ -18,13 +18,20 @@ class WalkSettings(StrictModel):
         2.0, ge=0.8, le=6.0, description="one step (lift-off to lift-off of the other foot) in units of 1/omega"
     )
     fast_period_omega: float = pydantic.Field(
-        1.6,
+        2.0,
         ge=0.8,
         le=6.0,
-        description="the step period at the top of the forward speed range (cadence rises with speed)",
+        description="the step period at the top of the forward speed range (the steps grow to the legs' reach "
+        "rather than the cadence rising: a quicker swing is beyond the leg servos' speed)",
     )
     double_support_fraction: float = pydantic.Field(
         0.25, ge=0.05, le=0.6, description="share of a step period with both feet down"
+    )
+    fast_double_support_fraction: float = pydantic.Field(
+        0.12,
+        ge=0.05,
+        le=0.6,
+        description="the same at the top of the forward speed range (the swing gets more of the step)",
     )
     lift_leg_fraction: float = pydantic.Field(
         0.11, ge=0.0, le=0.4, description="swing foot clearance as a fraction of the hip height"
@@ -53,6 +60,27 @@ class WalkSettings(StrictModel):
         0.12, ge=0.0, le=0.5, description="the swing foot starts travelling at this share of the swing (it lifts first)"
     )
     carry_end_fraction: float = pydantic.Field(0.85, ge=0.5, le=1.0, description="and arrives over its spot here")
+    pace_full_share: float = pydantic.Field(
+        0.1,
+        gt=0.0,
+        le=1.0,
+        description="the swing takes its forward shape (the fast_* values) from this share of the forward speed "
+        "range on, blended in from rest",
+    )
+    fast_carry_start_fraction: float = pydantic.Field(
+        0.02, ge=0.0, le=0.5, description="carry_start_fraction at the top of the forward speed range"
+    )
+    fast_carry_end_fraction: float = pydantic.Field(
+        0.95, ge=0.5, le=1.0, description="carry_end_fraction at the top of the forward speed range"
+    )
+    carry_ramp_fraction: float = pydantic.Field(
+        0.12,
+        ge=0.05,
+        le=0.5,
+        description="at the top of the forward speed range the swing foot speeds up and slows down over this share "
+        "of its travel each and cruises between (peak speed 1 / (1 - this) times the mean; smootherstep's, used at "
+        "rest, is 1.875): the leg servos' top speed is the limit there",
+    )
     rise_end_fraction: float = pydantic.Field(0.3, ge=0.05, le=0.5, description="fully lifted from here")
     fall_start_fraction: float = pydantic.Field(0.75, ge=0.5, le=0.95, description="coming down from here")
     arm_swing_gain: float = pydantic.Field(
@@ -68,6 +96,9 @@ class WalkSettings(StrictModel):
     preview_steps: int = pydantic.Field(3, ge=1, le=8, description="planned footsteps beyond the current swing")
     servo_lead_s: float = pydantic.Field(
         0.05, ge=0.0, le=0.3, description="the swing path runs this far ahead: position servos lag their goals"
+    )
+    fast_servo_lead_s: float = pydantic.Field(
+        0.07, ge=0.0, le=0.3, description="servo_lead_s at the top of the forward speed range"
     )
     servo_lag_s: float = pydantic.Field(
         0.06, ge=0.0, le=0.3, description="the measured body follows the model this late (servo and bus lag)"
@@ -96,6 +127,13 @@ class WalkSettings(StrictModel):
         le=0.1,
         description="the same sideways, where the body sways less and later than the model (servo compliance)",
     )
+    landing_error_gain: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=1.0,
+        description="the next step takes out this share of the stance foot's landing error (landed - aimed), so "
+        "the pace follows the command",
+    )
     max_step_adjust_m: float = pydantic.Field(
         0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
     )
@@ -109,7 +147,7 @@ class WalkSettings(StrictModel):
         description="at each step the model's capture point moves this share of the way to the measured one",
     )
     bias_time_constant_s: float = pydantic.Field(
-        1.0, gt=0.0, le=20.0, description="slow average of measured - model capture point, taken as sensor offset"
+        5.0, gt=0.0, le=20.0, description="slow average of measured - model capture point, taken as sensor offset"
     )
     speed_command_rate_m_s2: float = pydantic.Field(
         0.6, gt=0.0, le=10.0, description="how fast the command the gait follows may change (m/s per s)"
