@@ -12,7 +12,7 @@ Runs one walk in MuJoCo (the same simulation as benchmarks/walk.py) and plots ag
 It also prints how closely the estimate follows the stance sole's true pitch while that sole carries weight.
 
     python benchmarks/walk_trace.py [--robot default] [--terrain uneven] [--walk 0.15] [--seconds 6]
-        [--seed 0] [--from 1] [--out trace.png]
+        [--seed 0] [--mood tired] [--from 1] [--out trace.png]
 """
 
 from __future__ import annotations
@@ -99,6 +99,7 @@ def main() -> int:
     ap.add_argument("--walk", default="0.15")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--mood", default=None, help="walk in this mood (its walk: style), e.g. tired")
     ap.add_argument("--from", dest="t_from", type=float, default=1.0, help="plot from this time (s)")
     ap.add_argument("--out", type=Path, default=Path("walk_trace.png"))
     args = ap.parse_args()
@@ -109,6 +110,7 @@ def main() -> int:
             robot=args.robot,
             terrain=args.terrain,
             seed=args.seed,
+            mood=args.mood,
             walk=ConstantCommand(parse_walk(args.walk), start_s=1.0),
         ),
         extra_observers=(trace,),

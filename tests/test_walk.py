@@ -123,10 +123,10 @@ class _Watch:
         self.probe.on_tick(tick)
 
 
-def _walk(command, seconds: float, terrain: str = "flat"):  # type: ignore[no-untyped-def]
+def _walk(command, seconds: float, terrain: str = "flat", mood: str | None = None):  # type: ignore[no-untyped-def]
     watch = _Watch()
     out = run_simulation(
-        SimOptions(seconds=seconds, terrain=terrain, walk=command),
+        SimOptions(seconds=seconds, terrain=terrain, mood=mood, walk=command),
         extra_observers=(watch,),
         on_sim_ready=watch.ready,
         on_behaviour=watch.got,
@@ -147,6 +147,19 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
     assert np.median(probe.clearances_m) > 0.008  # the swing foot clears the ground (measured 12 mm)
     assert probe.min_foot_gap_m > 0.06  # the feet never come near each other
     assert controller.steps_taken >= 60
+
+
+def test_the_tired_mood_walks_at_0_15_m_s_in_its_lower_shorter_slower_steps() -> None:
+    # The tired mood's steps are 0.75 as long and as high and 1.25 as slow as the robot's own: 0.15 m/s is 0.75 of
+    # its speed range but 0.45 of the robot's. With the forward swing shape (cruising to the end of the swing) and
+    # the pace taken from the aims there, its low swing landed 40 mm short, the stance foot slid back and it fell
+    # at 3.0 s; it takes the rest shape at this speed (measured 0.154 m/s, slip 2.2 mm over 20 s).
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.15), start_s=1.0), 6.0, mood="tired")
+    assert not out.report.fell
+    vx, _vy, _wz = probe.velocity(3.0, 6.0)
+    assert vx == pytest.approx(0.15, rel=0.25)
+    assert probe.max_slip_m < 0.005
+    assert controller.steps_taken >= 12
 
 
 def test_starts_walks_stops_and_stands_within_two_steps() -> None:

@@ -154,9 +154,16 @@ class WalkController:
         """How far into the forward speed range the gait is (0 at rest and walking backward, 1 at the top). The
         swing's shape goes with it: at rest a smootherstep over part of the swing after a quarter step in double
         support; at the top, where the leg servos' speed is the limit, a cruise over nearly all of a longer swing,
-        led further ahead of the lagging servos."""
-        full = self.settings.pace_full_share * self.max_speed_m_s()
-        return min(1.0, max(self._cmd.vx_m_s, 0.0) / max(full, 1e-6))
+        led further ahead of the lagging servos.
+
+        Measured against the robot's own top speed, not the mood's: over a swing the foot travels two steps in
+        the swing's share of the period, so its speed goes with the walking speed whatever the mood's cadence
+        and step length; a slow mood's lower, shorter steps walked at its own top speed do not need the shape
+        (and fall with it: their low swing catches the floor)."""
+        s = self.settings
+        top = s.max_forward_leg_fraction * self.hip_height_m / (s.fast_period_omega / self.omega)
+        share = max(self._cmd.vx_m_s, 0.0) / max(top, 1e-6)
+        return min(1.0, max(0.0, (share - s.pace_start_share) / (s.pace_full_share - s.pace_start_share)))
 
     def double_support_s(self) -> float:
         s, pace = self.settings, self.pace_share()
@@ -439,8 +446,14 @@ class WalkController:
         """The foothold for ``cmd``, paced from where the stance foot was aimed (less ``landing_error_gain`` of its
         landing error) and kept inside the step limits from where it landed."""
         landed, aimed = self.feet[stance], self._aimed[stance]
-        # A closing step (zero command) goes beside the foot where it stands.
+        # A closing step (zero command) goes beside the foot where it stands. Walking forward in the rest shape
+        # (the foot arrives early in the swing and dwells) a landing short of its aim is not the servos' lag but
+        # a low swing caught on the floor: taking it out asks the next, equally low swing for a longer step
+        # (the tired mood at 0.15 m/s slid 18-23 mm and fell at 13.6 s with it). So forward the share goes with
+        # the forward shape's; backward and sideways it is whole (backward at 0.1 m/s falls without it).
         g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
+        if cmd.vx_m_s > 0.0:
+            g *= self.pace_share()
         base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
         planned = next_footstep(base, stance, cmd, period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())

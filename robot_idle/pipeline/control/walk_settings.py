@@ -60,12 +60,18 @@ class WalkSettings(StrictModel):
         0.12, ge=0.0, le=0.5, description="the swing foot starts travelling at this share of the swing (it lifts first)"
     )
     carry_end_fraction: float = pydantic.Field(0.85, ge=0.5, le=1.0, description="and arrives over its spot here")
+    pace_start_share: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        lt=1.0,
+        description="the swing starts to take its forward shape (the fast_* values) at this share of the robot's "
+        "own forward speed range (whatever the mood: the swing foot's speed goes with the walking speed)",
+    )
     pace_full_share: float = pydantic.Field(
-        0.1,
+        0.6,
         gt=0.0,
         le=1.0,
-        description="the swing takes its forward shape (the fast_* values) from this share of the forward speed "
-        "range on, blended in from rest",
+        description="and has it fully from this share on (blended in from pace_start_share)",
     )
     fast_carry_start_fraction: float = pydantic.Field(
         0.02, ge=0.0, le=0.5, description="carry_start_fraction at the top of the forward speed range"
@@ -132,7 +138,7 @@ class WalkSettings(StrictModel):
         ge=0.0,
         le=1.0,
         description="the next step takes out this share of the stance foot's landing error (landed - aimed), so "
-        "the pace follows the command",
+        "the pace follows the command (walking forward, as much of it as the forward swing shape is in: pace_start_share)",
     )
     max_step_adjust_m: float = pydantic.Field(
         0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
@@ -161,3 +167,12 @@ class WalkSettings(StrictModel):
     together_tolerance_m: float = pydantic.Field(
         0.015, ge=0.0, le=0.1, description="feet this close to their standing places count as together"
     )
+
+    @pydantic.model_validator(mode="after")
+    def _pace_blend_is_ordered(self) -> WalkSettings:
+        if self.pace_full_share <= self.pace_start_share:
+            raise ValueError(
+                f"walk.pace_full_share ({self.pace_full_share}) must be above walk.pace_start_share "
+                f"({self.pace_start_share})"
+            )
+        return self
