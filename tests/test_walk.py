@@ -2,8 +2,8 @@
 
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
 20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
-start, walk, stop, stand; 8 s backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the
-uneven tiles (expected to fail: it falls on the tiles).
+5 s of the tired mood at 0.15 m/s (its lower, slower steps; commit 3e66b84); start, walk, stop, stand; 8 s
+backward at 0.1 m/s and a stop (the IK CoM feedback faded out and back); a short walk onto the uneven tiles (expected to fail: it falls on the tiles).
 """
 
 from __future__ import annotations
