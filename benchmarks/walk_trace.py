@@ -18,7 +18,7 @@ and how far the free leg's hip pitch, knee and ankle pitch servos lag their goal
 they are at their stall torque, and the natural frequency and damping of their position loop.
 
     python benchmarks/walk_trace.py [--robot default] [--terrain uneven] [--walk 0.15] [--seconds 6]
-        [--seed 0] [--from 1] [--out trace.png] [--push t=4,dir=90,impulse=0.6] [--axis y]
+        [--seed 0] [--mood tired] [--from 1] [--out trace.png] [--push t=4,dir=90,impulse=0.6] [--axis y]
 """
 
 from __future__ import annotations
@@ -217,6 +217,7 @@ def main() -> int:
     ap.add_argument("--walk", default="0.15")
     ap.add_argument("--seconds", type=float, default=6.0)
     ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--mood", default=None, help="walk in this mood (its walk: style), e.g. tired")
     ap.add_argument("--from", dest="t_from", type=float, default=1.0, help="plot from this time (s)")
     ap.add_argument("--out", type=Path, default=Path("walk_trace.png"))
     ap.add_argument(
@@ -231,6 +232,7 @@ def main() -> int:
             robot=args.robot,
             terrain=args.terrain,
             seed=args.seed,
+            mood=args.mood,
             walk=ConstantCommand(parse_walk(args.walk), start_s=1.0),
             pushes=tuple(parse_push(p) for p in args.push),
         ),
