@@ -165,6 +165,7 @@ class BalanceController:
         self._descent_from = nominal.feet[Side.RIGHT].pos_m.copy()
         self._swing_now = nominal.feet[Side.RIGHT].pos_m.copy()
         self._step_in = False  # this step is the first of a sideways two-step
+        self._sideways = False  # this recovery began as a sideways two-step (until the robot stands again)
         self._follow_up = False  # waiting for the weight to move before the second step
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
@@ -344,11 +345,15 @@ class BalanceController:
         if not self.machine.may_step(t):
             return False
         xi = self._predicted(state)
-        if not free and self._out_first() and outside > self.scale.sideways_trigger_outside_m:
-            # Sideways, out first: the roll onto the stance sole's outer edge has lifted the free foot already;
-            # it goes out as a counterweight at once, not only once the roll is past what riding it out holds.
-            if self._beyond_outer_edge(self._choose_stance(xi), xi):
-                return True
+        if not free and self._out_first() and self._beyond_outer_edge(self._choose_stance(xi), xi):
+            # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
+            # counterweight once the capture point itself (not looked at ahead) is past that edge: the look-ahead
+            # lifted a foot the roll had not yet unloaded (270 deg at 1.575 N s fell with it).
+            now = state.capture_point_m
+            outside_now = distance_outside(now, self._hull())
+            return outside_now > self.scale.sideways_trigger_outside_m and self._beyond_outer_edge(
+                self._choose_stance(now), now
+            )
         if outside <= self.scale.trigger_outside_m:
             return False
         if free:
@@ -372,6 +377,7 @@ class BalanceController:
         now = self._last.pelvis.pos_m if self._last is not None else self._pelvis.at(t)
         self._pelvis.to(now, t, 1e-3, now)
         self._step_in = self._beyond_outer_edge(stance, xi)
+        self._sideways = self._step_in
         self.machine.start_step(t, stance)
         self.support = stance
         self._shift_max_s = self.scale.shift_max_s
@@ -640,6 +646,8 @@ class BalanceController:
         """The ankle and hip strategies on top of the stance or step, and the gestures' share of the pelvis."""
         st = self.settings
         recovering = self.machine.status.phase is not StepPhase.STAND
+        if not recovering:
+            self._sideways = False
         hull = self._hull()
         depth = -distance_outside(state.capture_point_m, hull)
         pelvis_pos, pelvis_rot = out.pelvis.pos_m.copy(), out.pelvis.rot
@@ -661,7 +669,9 @@ class BalanceController:
             self._ankle_shift = play(self._ankle_shift, shift, width)
             pelvis_pos[:2] += self._ankle_shift
             tipped = self._tip_share(state) if isinstance(state, TippedBodyState) else 0.0
-            untip = st.ankle.untip_in_steps or not recovering
+            # A sideways two-step keeps it: the rocking edge to edge on the new stance after the second step
+            # slid the soles 15 mm without it (270 deg, 1.575 N s); sagittal and diagonal early steps lose it.
+            untip = st.ankle.untip_in_steps or not recovering or self._sideways
             if untip and isinstance(state, TippedBodyState) and tipped > 0.0:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
                 # loaded soles in the level frame, so gravity sets the soles down flat again. Not during a step

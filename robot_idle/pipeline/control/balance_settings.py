@@ -223,7 +223,8 @@ class AnkleSettings(StrictModel):
     untip_in_steps: bool = pydantic.Field(
         False,
         description="that also during a corrective step and its transfer (off: with steps from the push's onset, "
-        "pulling the CoM back over the old soles threw the robot into the rebound)",
+        "pulling the CoM back over the old soles threw the robot into the rebound; a sideways two-step keeps it "
+        "either way: without it the soles slid while the robot rocked on its new stance)",
     )
 
 
