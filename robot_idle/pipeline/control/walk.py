@@ -479,10 +479,15 @@ class WalkController:
         # (the foot arrives early in the swing and dwells) a landing short of its aim is not the servos' lag but
         # a low swing caught on the floor: taking it out asks the next, equally low swing for a longer step
         # (the tired mood at 0.15 m/s slid 18-23 mm and fell at 13.6 s with it). So forward the share goes with
-        # the forward shape's; backward and sideways it is whole (backward at 0.1 m/s falls without it).
+        # the forward shape's; sideways it is whole, backward none (below).
         g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
         if cmd.vx_m_s > 0.0:
             g *= self.pace_share()
+        elif cmd.vx_m_s < 0.0:
+            # Backward the rear foot's record is re-taken from the encoders at its lift-off (_rear_as_measured):
+            # pacing from its aim on top of that ignored the measurement (-0.15 m/s fell at 6.7 s; from the
+            # landing: -0.185 m/s, slip 1.3 mm over 10 s).
+            g = 0.0
         base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
         planned = next_footstep(base, stance, cmd, period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())
