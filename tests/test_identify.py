@@ -97,7 +97,7 @@ def test_the_fit_recovers_servo_values_from_a_quantised_record(default_robot: Ro
         assert fit.rms_after_rad < 0.5 * fit.rms_before_rad
 
 
-def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: RobotModel, monkeypatch) -> None:
+def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: RobotModel, monkeypatch, capsys) -> None:
     # The emulator, the coupled physics and the SDK share this process and two busy cores: the SDK's
     # own status timeout is made patient, as in the other emulator tests.
     patient_sdks(monkeypatch, dynamixel_sdk)
@@ -112,18 +112,29 @@ def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: Ro
     # reports that as the scale's uncertainty).
     joints = {"l_knee": "xm430", "head_tilt": "xl430"}
     ids = {name: hw.joints[name].id for name in joints}
-    with (
-        emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=sim.robot.joint_positions(sim.data)) as bus,
-        SimCoupling(bus, sim, links_from_hardware(hw), real_time_factor=TIME_SCALE) as coupling,
-    ):
-        argv = ["identify", "--hardware", str(hardware), "--port", bus.port, "--joints", ",".join(joints)]
-        argv += ["--time-scale", str(TIME_SCALE)]
-        assert main([*argv, "--out", str(out)]) == 0
-        coupling.raise_if_failed()
-        pwm = {name: [v for _t, v in bus.logged_values(i, "goal_pwm")] for name, i in ids.items()}
-        hip = [v for _t, v in bus.logged_values(hw.joints["l_hip_roll"].id, "goal_pwm")]
-        goals = bus.logged_values(ids["l_knee"], "goal_position")
-        first_low = bus.logged_values(ids["l_knee"], "goal_pwm")[0][0]
+    # A run whose host stalled past the servos' watchdog (the emulator, the physics and the SDK share this
+    # process and two busy cores; the servos then refuse goals, as real ones do) measured nothing: it says so,
+    # and it is run once more. Any other failure, or a second stall, fails the test.
+    for attempt in range(2):
+        capsys.readouterr()
+        with (
+            emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=sim.robot.joint_positions(sim.data)) as bus,
+            SimCoupling(bus, sim, links_from_hardware(hw), real_time_factor=TIME_SCALE) as coupling,
+        ):
+            argv = ["identify", "--hardware", str(hardware), "--port", bus.port, "--joints", ",".join(joints)]
+            argv += ["--time-scale", str(TIME_SCALE)]
+            code = main([*argv, "--out", str(out)])
+            if code == 0:
+                coupling.raise_if_failed()
+            pwm = {name: [v for _t, v in bus.logged_values(i, "goal_pwm")] for name, i in ids.items()}
+            hip = [v for _t, v in bus.logged_values(hw.joints["l_hip_roll"].id, "goal_pwm")]
+            goals = bus.logged_values(ids["l_knee"], "goal_position")
+            first_low = bus.logged_values(ids["l_knee"], "goal_pwm")[0][0]
+            stalled = code != 0 and "loop stalled" in capsys.readouterr().out
+        if stalled and attempt == 0:
+            continue
+        assert code == 0
+        break
     # The robot hung with its servos' output held low: every servo's goal PWM written below its
     # 885 ceiling before the excitation (the knee's to what its steps need, with margin; a holding
     # hip's to the floor share) and the factory value written back after.
