@@ -450,6 +450,19 @@ class Slots:
         self.damped = np.zeros((n_joints, n_joints))
         self.qp_upper = np.zeros(n_joints)
         self.qp_lower = np.zeros(n_joints)
+        # The runs of buffers begin and advance both take, in their order (the arrays are never rebound).
+        self.configurations = (self.q, self.pos, self.rot, self.com, self.anchor, self.axis, self.errors, self.norms)
+        self.model = (
+            self.low,
+            self.high,
+            self.state,
+            self.hessian,
+            self.gradient,
+            self.diagonal,
+            self.damped,
+            self.qp_upper,
+            self.qp_lower,
+        )
 
     @property
     def current(self) -> int:
