@@ -8,6 +8,8 @@ the emulator's thread; the loop, the safety filter and the backend are the real 
 
 from __future__ import annotations
 
+import os
+import subprocess
 import time
 
 import numpy as np
@@ -108,3 +110,54 @@ def test_a_loop_that_does_not_come_back_is_left_to_the_watchdog(default_robot, r
     _, bus, _, _ = _run_with_stall(default_robot, hardware, stall_s, look)
     assert fired_at_stall_end and all(fired_at_stall_end)
     assert bus.watchdog_feeds >= 1 and bus.watchdog_rearms >= 1
+
+
+def test_a_frozen_process_is_re_armed_by_the_feeder_that_wakes_first(default_robot) -> None:
+    """The whole process stops past the watchdog (a host or VM pause: SIGSTOP here, from outside),
+    the servos' watchdog may fire, and the feeder is the first to talk after it: it re-arms before it
+    re-sends, so the loop's next goals are taken. (A feed alone would reset the quiet the loop's
+    ``keep`` looks at, and servos whose watchdog fired would refuse every goal after it without a word;
+    the emulator's fires only where its own thread wakes first, so the re-arm is what is checked.)"""
+    hardware = with_changes(DYNAMIXEL_FILE)  # the shipped 100 ms watchdog, 500 ms ride-through
+    freeze_s = 3 * hardware.bus.watchdog_ms / 1000.0
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, default_robot) as backend:
+        backend.write(default_robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        backend.write(default_robot.stance_rad)  # the loop's last traffic before it sleeps
+        pauser = subprocess.Popen(
+            ["sh", "-c", f"sleep 0.05; kill -STOP {os.getpid()}; sleep {freeze_s}; kill -CONT {os.getpid()}"]
+        )
+        # Silent past the freeze, within the ride-through: after it, only the feeder talks.
+        time.sleep(0.05 + freeze_s + 0.1)
+        assert pauser.wait(timeout=10) == 0
+        fired_before_the_loop = [s.snapshot().watchdog_fired for s in emulator.servos]
+        moved = default_robot.stance_rad.copy()
+        moved[default_robot.joint_index("head_pan")] += 0.05
+        backend.write(moved)
+        backend.read()
+        goals = _goal_writes(emulator, backend.registers.goal.address)
+        bus = backend.stats()
+    assert not any(fired_before_the_loop)  # the feeder re-armed it
+    assert bus.watchdog_rearms >= 1 and bus.watchdog_feeds >= 1
+    assert bus.watchdog_lapses >= 1  # the servos did stop: 300 ms quiet against 100 ms
+    assert goals[-1].accepted  # the loop's goal after the freeze was taken
+    assert any("process froze" in w for w in bus.warnings)
+
+
+def test_a_register_write_after_a_stall_past_the_watchdog_is_taken(default_robot) -> None:
+    """Writes outside the ticks (identify's output limits, start-up and shutdown settings) keep the
+    watchdog too: a servo whose watchdog fired in the quiet before refuses goal PWM writes."""
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"stall_ride_through_ms": 0})  # no feeder: the quiet fires it
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, default_robot) as backend:
+        backend.write(default_robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        time.sleep(3 * hardware.bus.watchdog_ms / 1000.0)
+        knee = backend.channels[default_robot.joint_index("l_knee")]
+        pwm = knee.model.register("goal_pwm")
+        backend.write_value(knee.servo_id, pwm, 400)  # refused (a BusError) if the watchdog was left fired
+        assert backend.read_value(knee.servo_id, pwm) == 400
+        assert backend.stats().watchdog_lapses >= 1

@@ -3,7 +3,12 @@ from the shipped model's stands in for the real one; the fit recovers its values
 
 from __future__ import annotations
 
+import contextlib
+import os
 import shutil
+import subprocess
+import threading
+from collections.abc import Callable, Iterator
 from pathlib import Path
 
 import mujoco
@@ -97,6 +102,28 @@ def test_the_fit_recovers_servo_values_from_a_quantised_record(default_robot: Ro
         assert fit.rms_after_rad < 0.5 * fit.rms_before_rad
 
 
+@contextlib.contextmanager
+def _freeze_once(started: Callable[[], bool], after_s: float, freeze_s: float) -> Iterator[None]:
+    """Once ``started()`` holds, ``after_s`` later, this process stopped for ``freeze_s`` (SIGSTOP from outside)."""
+    done = threading.Event()
+
+    def watch() -> None:
+        while not done.wait(0.05):
+            if started():
+                done.wait(after_s)
+                pid = os.getpid()
+                subprocess.run(["sh", "-c", f"kill -STOP {pid}; sleep {freeze_s}; kill -CONT {pid}"], check=True)
+                return
+
+    watcher = threading.Thread(target=watch, daemon=True)
+    watcher.start()
+    try:
+        yield
+    finally:
+        done.set()
+        watcher.join(timeout=5 + freeze_s)
+
+
 def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: RobotModel, monkeypatch, capsys) -> None:
     # The emulator, the coupled physics and the SDK share this process and two busy cores: the SDK's
     # own status timeout is made patient, as in the other emulator tests.
@@ -112,29 +139,24 @@ def test_identify_recovers_the_emulated_servos(tmp_path: Path, default_robot: Ro
     # reports that as the scale's uncertainty).
     joints = {"l_knee": "xm430", "head_tilt": "xl430"}
     ids = {name: hw.joints[name].id for name in joints}
-    # A run whose host stalled past the servos' watchdog (the emulator, the physics and the SDK share this
-    # process and two busy cores; the servos then refuse goals, as real ones do) measured nothing: it says so,
-    # and it is run once more. Any other failure, or a second stall, fails the test.
-    for attempt in range(2):
-        capsys.readouterr()
-        with (
-            emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=sim.robot.joint_positions(sim.data)) as bus,
-            SimCoupling(bus, sim, links_from_hardware(hw), real_time_factor=TIME_SCALE) as coupling,
-        ):
-            argv = ["identify", "--hardware", str(hardware), "--port", bus.port, "--joints", ",".join(joints)]
-            argv += ["--time-scale", str(TIME_SCALE)]
-            code = main([*argv, "--out", str(out)])
-            if code == 0:
-                coupling.raise_if_failed()
-            pwm = {name: [v for _t, v in bus.logged_values(i, "goal_pwm")] for name, i in ids.items()}
-            hip = [v for _t, v in bus.logged_values(hw.joints["l_hip_roll"].id, "goal_pwm")]
-            goals = bus.logged_values(ids["l_knee"], "goal_position")
-            first_low = bus.logged_values(ids["l_knee"], "goal_pwm")[0][0]
-            stalled = code != 0 and "loop stalled" in capsys.readouterr().out
-        if stalled and attempt == 0:
-            continue
-        assert code == 0
-        break
+    # The host freezes this whole process (emulator, physics and SDK alike) for three watchdog times
+    # two seconds into the knee's excitation, as a paused VM or a swapping host does: the servos' watchdog
+    # fires, the feeder or the loop re-arms it, and identify drops that record and excites the knee again.
+    with (
+        emulator_for(hw, DYNAMIXEL_FILE, default_robot, q_rad=sim.robot.joint_positions(sim.data)) as bus,
+        SimCoupling(bus, sim, links_from_hardware(hw), real_time_factor=TIME_SCALE) as coupling,
+        _freeze_once(lambda: bool(bus.logged_values(ids["l_knee"], "goal_pwm")), 2.0, 0.3),
+    ):
+        argv = ["identify", "--hardware", str(hardware), "--port", bus.port, "--joints", ",".join(joints)]
+        argv += ["--time-scale", str(TIME_SCALE)]
+        assert main([*argv, "--out", str(out)]) == 0
+        coupling.raise_if_failed()
+        pwm = {name: [v for _t, v in bus.logged_values(i, "goal_pwm")] for name, i in ids.items()}
+        hip = [v for _t, v in bus.logged_values(hw.joints["l_hip_roll"].id, "goal_pwm")]
+        goals = bus.logged_values(ids["l_knee"], "goal_position")
+        first_low = bus.logged_values(ids["l_knee"], "goal_pwm")[0][0]
+    said = capsys.readouterr().out
+    assert "l_knee: the host stalled past the servos' bus watchdog (they paused); this record is dropped" in said
     # The robot hung with its servos' output held low: every servo's goal PWM written below its
     # 885 ceiling before the excitation (the knee's to what its steps need, with margin; a holding
     # hip's to the floor share) and the factory value written back after.

@@ -20,8 +20,8 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.app.identify_bus import ServoTickSampler, lowered_output_limits, sampler_for
-from robot_idle.errors import ConfigError
+from robot_idle.app.identify_bus import ServoTickSampler, lowered_output_limits, sampler_for, watchdog_lapses
+from robot_idle.errors import BusError, ConfigError
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.clock import Clock
@@ -403,6 +403,7 @@ def summary_lines(fits: Sequence[JointFit], rate_hz: float) -> list[str]:
 AMPLITUDE_RAD = 0.05
 TORQUE_MARGIN = 1.5  # the output limit over what the model says the excitation needs
 MIN_TORQUE_SHARE = 0.15  # never below this share of the ceiling (the model may miss friction, a cable)
+MAX_EXCITATIONS = 3  # of one joint, while the host keeps stalling past the servos' watchdog
 
 
 def torque_shares(
@@ -453,9 +454,38 @@ def record_joints(
         for name in joints:
             j = robot.joint_index(name)
             signal = excitation(float(hold[j]), float(robot.lower_rad[j]), float(robot.upper_rad[j]), amplitude_rad, dt)
-            say(f"{name}: exciting for {len(signal) * dt:.1f} s")
-            records.append(record_joint(backend, j, name, hold, signal, dt, clock))
+            records.append(_record_undisturbed(backend, j, name, hold, signal, dt, clock, say))
     return records
+
+
+def _record_undisturbed(
+    backend: Backend,
+    joint: int,
+    name: str,
+    hold_rad: np.ndarray,
+    signal_rad: np.ndarray,
+    dt_s: float,
+    clock: Clock,
+    say: Callable[[str], None],
+) -> JointRecord:
+    """``record_joint``, again while the servos' bus watchdog fired during it.
+
+    A host stall past the watchdog stops the servos until it is re-armed: for that stretch the
+    record holds goals the servo refused, which no servo parameters explain (a fit on it lands
+    tens of percent off). Such a record is dropped and the joint excited once more.
+    """
+    for attempt in range(1, MAX_EXCITATIONS + 1):
+        say(f"{name}: exciting for {len(signal_rad) * dt_s:.1f} s")
+        lapses_before = watchdog_lapses(backend)
+        record = record_joint(backend, joint, name, hold_rad, signal_rad, dt_s, clock)
+        if watchdog_lapses(backend) == lapses_before:
+            return record
+        if attempt < MAX_EXCITATIONS:
+            say(f"{name}: the host stalled past the servos' bus watchdog (they paused); this record is dropped")
+    raise BusError(
+        f"{name}: the host stalled past the servos' bus watchdog in each of {MAX_EXCITATIONS} excitations, "
+        "so nothing was measured; run identify on a quieter host (or with a longer bus.watchdog_ms)"
+    )
 
 
 def fit_records(

@@ -101,6 +101,11 @@ def sampler_for(backend: Backend, joint: int, clock: Clock) -> Sampler:
     return HostClockSampler(backend, clock)
 
 
+def watchdog_lapses(backend: Backend) -> int:
+    """How often the bus was quiet past the servos' watchdog, which stopped them (0 off a servo bus)."""
+    return backend.stats().watchdog_lapses if isinstance(backend, ServoBusBackend) else 0
+
+
 def output_limit_registers(channel: ServoChannel) -> tuple[Register, Register] | None:
     """(output limit, the register it may not exceed) of a servo model, None if it has none."""
     for name, ceiling in DERATE_REGISTERS:

@@ -22,6 +22,7 @@ from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.bus.startup import StartupCheck
 from robot_idle.errors import BackendError, RobotIdleError
 from robot_idle.profiles import smootherstep
+from robot_idle.runtime.collector import freeze_long_lived
 
 # Minimum-jerk position profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 peaks at 15/8 of the mean speed.
 MIN_JERK_PEAK_SPEED_RATIO = 1.875
@@ -148,6 +149,7 @@ class Bringup:
     def start(self) -> StartReport:
         """Connect, check, torque on, move to the stance; stops early if a signal comes."""
         backend = self.backend
+        freeze_long_lived()  # a full collection over all of it would stall past the servos' watchdog
         self.check_rest_pose()
         try:
             check = backend.connect()

@@ -265,10 +265,15 @@ class ServoBusBackend(Backend):
     # --- single registers and the report ----------------------------------------------------
     def read_value(self, servo_id: int, register: Register) -> int:
         """One register of one servo (retried like any read), decoded."""
+        self.watchdog.keep(self._clock.now())  # after a stall the servos would refuse the writes around it
         return self.transactions.read_value(servo_id, register)
 
     def write_value(self, servo_id: int, register: Register, value: int) -> None:
-        """Write one register and wait for the servo's answer; a refusal is a BusError naming it."""
+        """Write one register and wait for the servo's answer; a refusal is a BusError naming it.
+
+        The watchdog is kept first, as before a tick's traffic: a host stall since the last packet
+        may have fired it, and a fired watchdog refuses goal and output-limit writes."""
+        self.watchdog.keep(self._clock.now())
         self.transactions.write_value(servo_id, register, value)
 
     def stats(self) -> BusStats:
@@ -286,6 +291,7 @@ class ServoBusBackend(Backend):
             warnings=self.warnings.summary(),
             watchdog_rearms=c.watchdog_rearms,
             watchdog_feeds=c.watchdog_feeds,
+            watchdog_lapses=c.watchdog_lapses,
             failed_status={kind.value: n for kind, n in self.link.failed_status.items()},
             late_rx_bytes=self.link.late_rx_bytes,
             tx_bytes=self.link.tx_bytes,

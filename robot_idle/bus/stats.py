@@ -22,6 +22,7 @@ class BusCounters:
     monitor_samples: int = 0
     watchdog_rearms: int = 0
     watchdog_feeds: int = 0  # last goals re-sent by the feeder while the loop stalled
+    watchdog_lapses: int = 0  # the bus quiet for longer than the watchdog: the servos stopped until re-armed
     missing_status: dict[str, int] = field(default_factory=dict)
     corrupt_status: dict[str, int] = field(default_factory=dict)
 
@@ -57,6 +58,7 @@ class BusStats:
     last_health: Mapping[str, Mapping[str, float]]
     watchdog_rearms: int
     watchdog_feeds: int
+    watchdog_lapses: int
     #: Every failed status frame as it happened, retried or not: "missing" / "corrupt".
     failed_status: Mapping[str, int]
     late_rx_bytes: int

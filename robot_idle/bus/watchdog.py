@@ -63,6 +63,7 @@ class BusWatchdog:
         self._last_heard_s: float | None = None  # the last packet every servo heard (a tick's or a feed)
         self._last_tick_s: float | None = None  # the loop's last traffic
         self._feeds_seen = 0  # feeds already reported by ``keep``
+        self._feeder_rearms = 0  # re-arms by the feeder not yet reported by ``keep``
         self._feeder: WatchdogFeeder | None = None
 
     @property
@@ -119,6 +120,12 @@ class BusWatchdog:
             self._last_tick_s = now_s
             fed = self._counters.watchdog_feeds - self._feeds_seen
             self._feeds_seen = self._counters.watchdog_feeds
+            rearmed_by_feeder, self._feeder_rearms = self._feeder_rearms, 0
+        if rearmed_by_feeder:
+            self._warnings.warn(
+                f"{self._tx.link.port_name}: the process froze for longer than {WATCHDOG_REARM_FRACTION:.0%} of the "
+                f"{self.watchdog_ms} ms bus watchdog (the feeder too); re-armed it, the servos may have paused"
+            )
         if fed:
             self._warnings.warn(
                 f"{self._tx.link.port_name}: the loop stalled for longer than {WATCHDOG_FEED_FRACTION:.0%} of the "
@@ -128,6 +135,8 @@ class BusWatchdog:
             return
         quiet_ms = 1000.0 * (now_s - last)
         if quiet_ms > WATCHDOG_REARM_FRACTION * self.watchdog_ms:
+            with self._tx.lock:
+                self._count_lapse(quiet_ms)
             self.arm()
             self._counters.watchdog_rearms += 1
             self._warnings.warn(
@@ -135,22 +144,40 @@ class BusWatchdog:
                 f"{self.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused"
             )
 
-    def feed(self, now_s: float) -> bool:
+    def feed(self) -> bool:
         """The feeder's side: the last goals again if the bus has been quiet long enough and the
-        loop's last traffic is within the ride-through; True when it sent them."""
+        loop's last traffic is within the ride-through; True when it sent them.
+
+        The time is taken under the bus lock: a feeder that waited for the lock (or for the CPU)
+        judges the quiet as it is when it can send. A quiet long enough that the watchdog may have
+        fired (the whole process froze, the feeder with it) re-arms it before the goals, or the
+        servos would refuse them without a word while the feed hid the gap from ``keep``.
+        """
         with self._tx.lock:
+            now_s = self._clock.now()
             heard, tick = self._last_heard_s, self._last_tick_s
             if not self._armed or heard is None or tick is None:
                 return False
-            if 1000.0 * (now_s - heard) < WATCHDOG_FEED_FRACTION * self.watchdog_ms:
+            quiet_ms = 1000.0 * (now_s - heard)
+            if quiet_ms < WATCHDOG_FEED_FRACTION * self.watchdog_ms:
                 return False
             if 1000.0 * (now_s - tick) > self.ride_through_ms:
                 return False  # the loop is not coming back: let the watchdog stop the servos
+            if quiet_ms > WATCHDOG_REARM_FRACTION * self.watchdog_ms:
+                self._count_lapse(quiet_ms)
+                self.arm()
+                self._counters.watchdog_rearms += 1
+                self._feeder_rearms += 1
             if not self._resend():
                 return False
             self._last_heard_s = now_s
             self._counters.watchdog_feeds += 1
             return True
+
+    def _count_lapse(self, quiet_ms: float) -> None:
+        """A quiet spell the re-arm follows: past the whole watchdog time the servos did stop."""
+        if quiet_ms > self.watchdog_ms:
+            self._counters.watchdog_lapses += 1
 
     def seconds_to_next_feed(self, now_s: float) -> float:
         """How long the feeder may sleep before a feed could be due."""
@@ -182,7 +209,7 @@ class WatchdogFeeder:
     def _run(self) -> None:
         try:
             while not self._stop.wait(self._watchdog.seconds_to_next_feed(self._clock.now())):
-                self._watchdog.feed(self._clock.now())
+                self._watchdog.feed()
         except BusError as exc:  # the port vanished, or a write failed: the loop's next tick says so
             self._error = exc
 

@@ -20,6 +20,7 @@ import numpy as np
 from robot_idle.errors import ConfigError, TargetError
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.runtime.collector import freeze_long_lived
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.safety import SafetyFilter, SafetyResult
 from robot_idle.runtime.timing import Percentiles, StageTimer, StreamingPercentiles
@@ -89,6 +90,7 @@ class Loop:
     def run(self, seconds: float | None, stop_requested: Callable[[], bool] = lambda: False) -> LoopStats:
         """Run until ``seconds`` of backend time have passed or ``stop_requested()`` is true."""
         clock = self.backend.clock
+        freeze_long_lived()  # full collections would walk the whole model and stall the ticks
         first = self.backend.read()
         self.safety.reset(first.q_rad)
         self.behaviour.reset(first)
