@@ -18,6 +18,7 @@ from bus_support import DYNAMIXEL_FILE, connected_backend, emulator_for, with_ch
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_safety
+from robot_idle.errors import BusError
 from robot_idle.runtime.behaviour import HoldStance
 from robot_idle.runtime.loop import Loop
 from robot_idle.runtime.measured import Measured
@@ -161,3 +162,25 @@ def test_a_register_write_after_a_stall_past_the_watchdog_is_taken(default_robot
         backend.write_value(knee.servo_id, pwm, 400)  # refused (a BusError) if the watchdog was left fired
         assert backend.read_value(knee.servo_id, pwm) == 400
         assert backend.stats().watchdog_lapses >= 1
+
+
+def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(default_robot) -> None:
+    """A stall between the last keep and a register write (the host's check saw no quiet yet) fires the
+    watchdog and the servo refuses the write: its watchdog register reads fired, so it is re-armed and
+    the write sent again; a refusal for another reason stays a one-line error."""
+    hardware = with_changes(DYNAMIXEL_FILE)
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, default_robot) as backend:
+        backend.write(default_robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        knee = backend.channels[default_robot.joint_index("l_knee")]
+        pwm = knee.model.register("goal_pwm")
+        with emulator.lock:
+            emulator.servo(knee.servo_id).set_value("bus_watchdog", 0xFF)  # fired, as the servo's own clock says
+        backend.write_value(knee.servo_id, pwm, 400)
+        assert backend.read_value(knee.servo_id, pwm) == 400
+        assert any("between two writes" in w for w in backend.stats().warnings)
+        delay = knee.model.register("return_delay_time")
+        with pytest.raises(BusError, match=r"l_knee.*refused return_delay_time = 0"):
+            backend.write_value(knee.servo_id, delay, 0)  # EEPROM, locked while the torque is on

@@ -274,7 +274,12 @@ class ServoBusBackend(Backend):
         The watchdog is kept first, as before a tick's traffic: a host stall since the last packet
         may have fired it, and a fired watchdog refuses goal and output-limit writes."""
         self.watchdog.keep(self._clock.now())
-        self.transactions.write_value(servo_id, register, value)
+        try:
+            self.transactions.write_value(servo_id, register, value)
+        except BusError:
+            if not self.watchdog.rearm_if_fired(servo_id):
+                raise
+            self.transactions.write_value(servo_id, register, value)
 
     def stats(self) -> BusStats:
         c = self.counters

@@ -25,6 +25,8 @@ from robot_idle.runtime.clock import Clock
 
 # A watchdog step on the Dynamixel X series.
 WATCHDOG_STEP_MS = 20
+# What the watchdog register reads once it fired (-1 in its one unsigned byte); goal writes are then refused.
+WATCHDOG_FIRED = 0xFF
 # The watchdog is re-armed when the host was quiet for this fraction of it (it may have fired).
 WATCHDOG_REARM_FRACTION = 0.7
 # The feeder sends when the bus was quiet for this fraction of it: a late wake-up of up to
@@ -173,6 +175,24 @@ class BusWatchdog:
             self._last_heard_s = now_s
             self._counters.watchdog_feeds += 1
             return True
+
+    def rearm_if_fired(self, servo_id: int) -> bool:
+        """After a write the servo refused: if its watchdog had fired (a stall between the last keep and
+        the write), re-arm it and say True, so the write can be sent again; False leaves the refusal."""
+        if not self._armed:
+            return False
+        with self._tx.lock:
+            register = self.channels[0].model.register("bus_watchdog")
+            if self._tx.read_value(servo_id, register) != WATCHDOG_FIRED:
+                return False
+            self._counters.watchdog_lapses += 1
+            self._counters.watchdog_rearms += 1
+            self.arm()
+        self._warnings.warn(
+            f"{self._tx.link.port_name}: the host stalled past the {self.watchdog_ms} ms bus watchdog between two "
+            "writes (servo refused the second); re-armed it and wrote again"
+        )
+        return True
 
     def _count_lapse(self, quiet_ms: float) -> None:
         """A quiet spell the re-arm follows: past the whole watchdog time the servos did stop."""
