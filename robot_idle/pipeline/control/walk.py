@@ -355,7 +355,7 @@ class WalkController:
                 if self._backward():
                     self._rear_as_measured(swing, state)
             if 0.0 <= fraction <= s.retarget_until_fraction and not self._landed:
-                self._aim(stance, period, elapsed, deviation)
+                self._aim(stance, period, elapsed, deviation, xi_meas)
             cops, terminal = self._plan_cops(stance, self._swing_target, period)
             plan = dcm_plan(cops, terminal, period - elapsed, period, omega)
             if fraction >= 1.0 and not self._landed:
@@ -446,7 +446,7 @@ class WalkController:
         self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
         self._swing_target = self._swing_planned
 
-    def _aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray) -> None:
+    def _aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray, xi_meas: np.ndarray) -> None:
         s = self.settings
         planned = self._planned_step(stance, period, self._command_at(period - elapsed))
         # The measured capture point's miss, grown to touchdown by the pendulum, forward and sideways in the
@@ -458,8 +458,32 @@ class WalkController:
         if n > s.max_step_adjust_m:
             miss *= s.max_step_adjust_m / n
         moved = Pose(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
+        moved = self._stepping_back_over_the_heel(stance, moved, xi_meas, max(period - elapsed, 0.0))
         self._swing_planned = planned
         self._swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
+
+    def _stepping_back_over_the_heel(self, stance: Side, target: Pose, xi_meas: np.ndarray, time_left_s: float) -> Pose:
+        """Walking forward, a step back when the body falls back over the stance heel.
+
+        On a sole that landed on a tile's edge the body stops dead (measured: the centre of mass stalled within 40
+        ms of the landing and the capture point went 4 cm behind the stance heel), while the model and its
+        footholds run on; the step adjustment, capped at 4 cm, put the next foot 11 cm ahead of the capture point
+        and the robot fell backward. With the capture point behind the heel the centre of pressure is at the
+        heel, and the capture point diverges from there: at touchdown it is the heel plus its offset grown by
+        exp(omega t). The foothold goes no further ahead than that (the step limits still hold)."""
+        if self._cmd.vx_m_s <= 0.0:
+            return target
+        sole = self.feet[stance]
+        heading = yaw_matrix(yaw_of(sole.rot))[:2, :2]
+        heel = sole.pos_m[:2] - heading[:, 0] * (0.5 * self.robot.feet[stance].length_m)
+        behind = float(heading[:, 0] @ (np.asarray(xi_meas, dtype=float)[:2] - heel))
+        if behind >= 0.0:
+            return target
+        reach = behind * math.exp(self.omega * time_left_s)
+        rel = heading.T @ (target.pos_m[:2] - heel)
+        rel[0] = min(float(rel[0]), reach)
+        xy = heel + heading @ rel
+        return Pose(np.array([xy[0], xy[1], target.pos_m[2]]), target.rot)
 
     def _command_at(self, time_left_s: float) -> WalkCommand:
         """The command the step is for: after a stop, zero if the rate-limited command will have come to rest
