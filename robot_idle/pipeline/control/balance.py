@@ -48,7 +48,7 @@ from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
-from robot_idle.pipeline.control.placement import StepLimits, place_step
+from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
@@ -61,7 +61,7 @@ from robot_idle.pipeline.control.support import (
     side_sign,
     sole_corners,
 )
-from robot_idle.pipeline.control.swing import lift_profile_rise, swing_pose
+from robot_idle.pipeline.control.swing import CARRY_END, lift_profile_rise, swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
 from robot_idle.pipeline.estimate import BodyState
@@ -167,6 +167,7 @@ class BalanceController:
         self._step_in = False  # this step is the first of a sideways two-step
         self._sideways = False  # this recovery began as a sideways two-step (until the robot stands again)
         self._follow_up = False  # waiting for the weight to move before the second step
+        self._other_was_up = False  # meanwhile the roll lifted the waiting foot off the ground
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
         self._last: ControllerOutput | None = None
@@ -421,10 +422,13 @@ class BalanceController:
             if self._follow_up:
                 # Second step of a sideways recovery: the loaded foot lifts only once the weight has moved
                 # onto the foot that stepped in; if it does not, the stance rides it out.
-                # Unloaded: the capture point is on the new stance sole, or the rebound has rolled the body onto
-                # it so far that the IMU-tipped estimate has the loaded foot off the ground.
-                lifted = self._other_sole_up(state)
-                if self.support is status.stance and elapsed >= self._shift_max_s and (unloaded or lifted):
+                # Unloaded: the capture point is on the new stance sole. Not merely the foot off the ground: the
+                # rebound's roll onto the new sole's outer edge lifts it while the capture point turns back short
+                # of that sole, and the body comes back down on it where it is; stepping it in put it under the
+                # returning body (sim/tall, 90 deg, 3.2-3.3 N s fell after the second step).
+                on_stance = self.support is status.stance
+                up = on_stance and self._other_sole_up(state)
+                if on_stance and elapsed >= self._shift_max_s and unloaded:
                     self._follow_up = False
                     # The rebound heads out past the new stance sole's outer edge: the mirror case, the foot
                     # that lifts is a counterweight again rather than a step in.
@@ -432,8 +436,16 @@ class BalanceController:
                     self._lift(state, self.feet[status.stance.other])
                 elif elapsed >= self.scale.follow_up_wait_s:
                     self._follow_up = False
+                    self._retake_other(state)
                     self.machine.touch_down(t, count=False)
                     self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
+                elif up:
+                    self._other_was_up = True
+                elif self._other_was_up and on_stance and self._sole_on_ground(state):
+                    # The roll set it down again where it was not planned: hold it where it is, or the legs push
+                    # the soles apart while the robot stands wide (3.6 mm of creep after the recovery).
+                    self._other_was_up = False
+                    self._retake_other(state)
             elif self.support is status.stance and (unloaded or elapsed >= self._shift_max_s):
                 self._lift(state, self.feet[status.stance.other])
         status = self.machine.status
@@ -525,8 +537,18 @@ class BalanceController:
         if not descending and (self._over_target(state) or fraction >= s.latest_descent_fraction):
             self._descent_started_s = t
             self._descent_from = self._swing_now.copy()
-        done = descent_started_s is not None and (t - descent_started_s) >= sc.descent_s
-        if done or (descending and self._sole_on_ground(state)) or fraction >= s.max_swing_fraction:
+        # In a sideways recovery neither the descent's clock nor the swing's lands a foot the IMU-tipped sole height
+        # has still up: a body rolling out over the wide stance sole's outer edge held the foot 30 mm up when they ran
+        # out, and it came down 27 mm from where the touchdown was recorded, the legs then dragging the soles to the
+        # record (sim/tall, the step in after the wide step, 270 deg, 3.25-3.3 N s). The foot waits on its spot for
+        # the body to roll back, as the counterweight's does, at the latest counterweight_max_pendulum_times after
+        # lift-off. (Sagittal steps keep the clocks: waiting for the estimate there landed the default robot's
+        # forward steps a tick or two later and 1.08 N s forward fell.)
+        measured = isinstance(state, TippedBodyState) and self._sideways
+        timed_out = descent_started_s is not None and (t - descent_started_s) >= sc.descent_s
+        overdue = fraction >= s.max_swing_fraction and (not measured or status.elapsed_s(t) >= sc.counterweight_max_s)
+        done = (timed_out or fraction >= s.max_swing_fraction) and not measured
+        if done or (descending and self._sole_on_ground(state)) or overdue:
             self._touch_down(state)
             return None
         ahead = min(1.0, fraction + sc.servo_lead_s / sc.swing_s)
@@ -537,9 +559,26 @@ class BalanceController:
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
-        pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]), pose.rot)
+        pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead), pose.rot)
         self._swing_now = pose.pos_m.copy()
         return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
+
+    def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
+        """Once the path has carried the foot to its spot: how far the measured sole has run past its aim toward the
+        stance sole, sideways, put back on the target (so the soles never close in on each other).
+
+        The IK places the swing foot for the pelvis it was asked for; a body that rebounds toward the stance foot
+        faster than the stance leg holds it carries the swing foot along: the step in after a wide sideways step
+        ran 40-60 mm past its aim toward the stance sole, the soles' centres 70 mm apart on an 80 mm sole
+        (sim/tall, 90 and 270 deg, 3.2-3.4 N s), and the base left too narrow for the next rebound."""
+        if not isinstance(state, TippedBodyState) or ahead < CARRY_END:
+            return np.zeros(3)
+        stance = self.machine.status.stance
+        toward_swing = side_sign(stance.other) * heading_of(self.feet[stance].rot)[:, 1]
+        base = self.feet[stance].pos_m
+        aimed = float((self._swing_target.pos_m - base)[:2] @ toward_swing[:2])
+        measured = float((state.other_sole_m - base)[:2] @ toward_swing[:2])
+        return max(aimed - measured, 0.0) * np.array([toward_swing[0], toward_swing[1], 0.0])
 
     def _touch_down(self, state: BodyState) -> None:
         sc = self.scale
@@ -567,6 +606,7 @@ class BalanceController:
             # loaded one steps once the weight is off it.
             self._step_in = False
             self._follow_up = True
+            self._other_was_up = False
             self.machine.start_step(t, swing_side)
             self._shift_max_s = max(sc.follow_up_shift_s, sc.support_hold_s + 1e-3)
             self._shift_toward(swing_side, t, self._shift_max_s)
@@ -589,6 +629,15 @@ class BalanceController:
         if not isinstance(state, TippedBodyState):
             return False
         return float(state.other_sole_m[2]) < self.scale.early_contact_height_m
+
+    def _retake_other(self, state: BodyState) -> None:
+        """The loaded foot that waited for the second step: held where its sole really is (IMU-tipped estimate)."""
+        if not isinstance(state, TippedBodyState) or self.support is not self.machine.status.stance:
+            return
+        other = self.support.other
+        pos = state.other_sole_m.copy()
+        pos[2] = self.feet[other].pos_m[2]
+        self.feet[other] = Pose(pos, self.feet[other].rot)
 
     def _landed(self, state: BodyState) -> Pose:
         """Where the swing sole is at touchdown, on the ground: servos lag, so not always the target.
