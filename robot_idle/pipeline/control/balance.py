@@ -564,14 +564,15 @@ class BalanceController:
         return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
 
     def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
-        """Once the path has carried the foot to its spot: how far the measured sole has run past its aim toward the
-        stance sole, sideways, put back on the target (so the soles never close in on each other).
+        """In a sideways recovery, once the path has carried the foot to its spot: how far the measured sole has run
+        past its aim toward the stance sole, sideways, put back on the target (so the soles never close in).
 
         The IK places the swing foot for the pelvis it was asked for; a body that rebounds toward the stance foot
         faster than the stance leg holds it carries the swing foot along: the step in after a wide sideways step
         ran 40-60 mm past its aim toward the stance sole, the soles' centres 70 mm apart on an 80 mm sole
-        (sim/tall, 90 and 270 deg, 3.2-3.4 N s), and the base left too narrow for the next rebound."""
-        if not isinstance(state, TippedBodyState) or ahead < CARRY_END:
+        (sim/tall, 90 and 270 deg, 3.2-3.4 N s), and the base left too narrow for the next rebound. (In every step it
+        changed the default robot's forward and diagonal edges: 1.09 and 1.61 N s fell.)"""
+        if not self._sideways or not isinstance(state, TippedBodyState) or ahead < CARRY_END:
             return np.zeros(3)
         stance = self.machine.status.stance
         toward_swing = side_sign(stance.other) * heading_of(self.feet[stance].rot)[:, 1]
