@@ -1,4 +1,4 @@
-"""The IK's compiled forward kinematics and Jacobians (pipeline/ik/tree_kinematics.py) against
+"""The IK's compiled forward kinematics and Jacobians (robot/tree_kinematics.py) against
 MuJoCo on random configurations, on the shipped robots and on the test robots (drafted by
 ``init``: URDF-like mirrored axes and turned feet, no arms, a waist joint, gears, linkages and
 a passive sprung joint that the IK holds at its rest position).

@@ -11,7 +11,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import mujoco
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
@@ -52,6 +51,7 @@ class Estimator:
         self.kinematics = PlacedKinematics(robot)
         self._cutoff_hz = com_velocity_cutoff_hz
         self._imu_in_trunk: np.ndarray | None = None
+        self._imu_up_row: list[float] = [0.0, 0.0, 1.0]
         self._last_com: np.ndarray | None = None
         self._last_t = 0.0
         self._com_vel = np.zeros(3)
@@ -64,16 +64,18 @@ class Estimator:
         kin = self.kinematics
         kin.solve(measured.q_rad, support, support_pose)
         com = kin.com_m()
-        trunk_rot = kin.trunk_pose().rot
-        kin_tilt = _tilt_of(trunk_rot)
+        kin_tilt = _tilt_of(kin.trunk_pose().rot)
         tilt = kin_tilt
         if measured.imu is not None:
-            imu_rot = np.zeros(9)
-            mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
-            imu_world = imu_rot.reshape(3, 3)
             if self._imu_in_trunk is None:
-                self._imu_in_trunk = kin.rotation_in_trunk(self.robot.imu_frame)
-            tilt = _tilt_of(imu_world @ self._imu_in_trunk.T)
+                self._imu_in_trunk = kin.imu_rotation_in_trunk()
+                self._imu_up_row = self._imu_in_trunk[2].tolist()
+            # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
+            # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
+            w, x, y, z = measured.imu.quat_wxyz.tolist()
+            zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
+            mx, my, mz = self._imu_up_row
+            tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
         if self._last_com is not None and measured.t_s > self._last_t:
             dt = measured.t_s - self._last_t
             raw = (com - self._last_com) / dt
@@ -84,7 +86,10 @@ class Estimator:
         height = max(1e-3, float(com[2] - support_pose.pos_m[2]))
         omega = math.sqrt(GRAVITY_M_S2 / height)
         capture = com[:2] + self._com_vel[:2] / omega
-        return BodyState(
+        # Straight into the instance (what the frozen dataclass's __init__ ends up doing, without
+        # ten object.__setattr__ calls): this runs every tick.
+        state = object.__new__(BodyState)
+        state.__dict__.update(
             t_s=measured.t_s,
             support=support,
             com_m=com,
@@ -94,5 +99,6 @@ class Estimator:
             trunk_tilt_rad=tilt,
             kinematic_tilt_rad=kin_tilt,
             fallen=tilt > FALLEN_TILT_RAD,
-            other_sole_m=kin.sole_pose(support.other).pos_m.copy(),
+            other_sole_m=kin.sole_position(support.other),
         )
+        return state

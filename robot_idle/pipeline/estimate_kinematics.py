@@ -1,21 +1,95 @@
 """Foot-anchored kinematics for the estimator, with one forward-kinematics pass per tick.
 
-The model is posed with its trunk at the origin; the one rigid transform that puts the support
+The tree is posed with its trunk at the origin; the one rigid transform that puts the support
 sole on its plan pose then moves whatever the estimator reads (the centre of mass, the trunk,
 the other sole) into the plan frame. The same quantities as posing the model in the world
 first (robot_idle/robot/body_kinematics.py, which does forward kinematics twice), equal up to
-rounding.
+rounding. Forward kinematics and the placement are one compiled call (robot/tree_kinematics.py,
+MuJoCo's chain of transforms): through MuJoCo's bindings (a whole-model mj_kinematics, then the
+gathers and small products) they cost several times more.
 """
 
 from __future__ import annotations
 
-import mujoco
+import numba
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.robot.body_kinematics import mass_shares
 from robot_idle.robot.model import Frame, RobotModel
+from robot_idle.robot.tree_kinematics import KinematicTree, _forward
+
+# Rows of the placed poses: the trunk, then each sole (Side order), then the IMU's frame.
+TRUNK, LEFT_SOLE, RIGHT_SOLE, IMU = range(4)
+_SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
+
+
+@numba.njit(cache=True)
+def _place(
+    tree: tuple,
+    q: np.ndarray,
+    support_frame: int,
+    anchor_pos: np.ndarray,
+    anchor_rot: np.ndarray,
+    frame_pos: np.ndarray,
+    frame_rot: np.ndarray,
+    joint_anchor: np.ndarray,
+    joint_axis: np.ndarray,
+    com_trunk: np.ndarray,
+    placed_pos: np.ndarray,
+    placed_rot: np.ndarray,
+    placed_com: np.ndarray,
+) -> None:
+    """Forward kinematics at ``q`` (trunk frame), then the trunk placed so that frame
+    ``support_frame`` sits on the anchor: rows of ``placed_pos`` / ``placed_rot`` are the trunk
+    and each frame in the plan frame, ``placed_com`` the centre of mass."""
+    (parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind) = tree[:8]
+    (joint_pos, joint_axis_local, joint_q, joint_q0, robot_joint, frame_body, frame_pos_local, frame_quat) = tree[8:]
+    _forward(
+        parent,
+        body_pos,
+        body_quat,
+        body_ipos,
+        body_iquat,
+        mass_share,
+        joint_first,
+        joint_kind,
+        joint_pos,
+        joint_axis_local,
+        joint_q,
+        joint_q0,
+        robot_joint,
+        frame_body,
+        frame_pos_local,
+        frame_quat,
+        q,
+        frame_pos,
+        frame_rot,
+        joint_anchor,
+        joint_axis,
+        com_trunk,
+    )
+    # rot = anchor_rot @ sole_rot.T, pos = anchor_pos - rot @ sole_pos: trunk frame -> plan frame.
+    rot = placed_rot[0]
+    sole_rot, sole_pos = frame_rot[support_frame], frame_pos[support_frame]
+    for i in range(3):
+        for k in range(3):
+            rot[i, k] = (
+                anchor_rot[i, 0] * sole_rot[k, 0]
+                + anchor_rot[i, 1] * sole_rot[k, 1]
+                + anchor_rot[i, 2] * sole_rot[k, 2]
+            )
+    pos = placed_pos[0]
+    for i in range(3):
+        pos[i] = anchor_pos[i] - (rot[i, 0] * sole_pos[0] + rot[i, 1] * sole_pos[1] + rot[i, 2] * sole_pos[2])
+    for i in range(3):
+        placed_com[i] = pos[i] + rot[i, 0] * com_trunk[0] + rot[i, 1] * com_trunk[1] + rot[i, 2] * com_trunk[2]
+    for f in range(frame_pos.shape[0]):
+        out_pos, out_rot, fp, fr = placed_pos[f + 1], placed_rot[f + 1], frame_pos[f], frame_rot[f]
+        for i in range(3):
+            out_pos[i] = pos[i] + rot[i, 0] * fp[0] + rot[i, 1] * fp[1] + rot[i, 2] * fp[2]
+            for k in range(3):
+                out_rot[i, k] = rot[i, 0] * fr[0, k] + rot[i, 1] * fr[1, k] + rot[i, 2] * fr[2, k]
 
 
 def _frozen_pose(pos: np.ndarray, rot: np.ndarray) -> Pose:
@@ -30,51 +104,57 @@ class PlacedKinematics:
 
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
-        self.model = robot.model
-        self.data = mujoco.MjData(self.model)
-        fq = robot.free_qpos_adr
-        self.data.qpos[fq : fq + 3] = 0.0
-        self.data.qpos[fq + 3 : fq + 7] = (1.0, 0.0, 0.0, 0.0)  # the trunk at the origin, for good
-        self._qpos_adr = np.asarray(robot.qpos_adr)
-        trunk = robot.trunk_body_id
-        # Views into the data (trunk frame), resolved once.
-        self._trunk_pos = self.data.xpos[trunk]
-        self._trunk_rot = self.data.xmat[trunk].reshape(3, 3)
-        self._soles = {side: self._frame_views(robot.feet[side].frame) for side in Side}
-        self._mass_share = mass_shares(robot)
-        self._rot = np.eye(3)  # trunk frame -> plan frame, from the last solve
-        self._pos = np.zeros(3)
+        frames: list[Frame] = [robot.feet[Side.LEFT].frame, robot.feet[Side.RIGHT].frame, robot.imu_frame]
+        self._tree = KinematicTree.of(robot, frames).arrays()
+        n, nf = robot.n_joints, len(frames)
+        self._frame_pos = np.zeros((nf, 3))
+        self._frame_rot = np.zeros((nf, 3, 3))
+        self._joint_anchor = np.zeros((n, 3))
+        self._joint_axis = np.zeros((n, 3))
+        self._com_trunk = np.zeros(3)
+        self._pos = np.zeros((nf + 1, 3))  # the trunk and each frame, plan frame (rows: TRUNK, ...)
+        self._rot = np.zeros((nf + 1, 3, 3))
+        self._rot[TRUNK] = np.eye(3)
+        self._com = np.zeros(3)
         self._trunk_pose: Pose | None = None
-
-    def _frame_views(self, frame: Frame) -> tuple[np.ndarray, np.ndarray]:
-        d = self.data
-        if int(frame.kind) == int(mujoco.mjtObj.mjOBJ_SITE):
-            return d.site_xpos[frame.id], d.site_xmat[frame.id].reshape(3, 3)
-        return d.xpos[frame.id], d.xmat[frame.id].reshape(3, 3)
 
     def solve(self, q_rad: np.ndarray, support: Side, support_pose: Pose) -> None:
         """Pose the model: joints ``q_rad``, ``support`` sole at ``support_pose``."""
-        self.data.qpos[self._qpos_adr] = q_rad
-        mujoco.mj_kinematics(self.model, self.data)
-        sole_pos, sole_rot = self._soles[support]
-        self._rot = support_pose.rot @ sole_rot.T
-        self._pos = support_pose.pos_m - self._rot @ sole_pos
+        _place(
+            self._tree,
+            np.asarray(q_rad, dtype=float),
+            _SOLE_ROW[support] - 1,
+            support_pose.pos_m,
+            support_pose.rot,
+            self._frame_pos,
+            self._frame_rot,
+            self._joint_anchor,
+            self._joint_axis,
+            self._com_trunk,
+            self._pos,
+            self._rot,
+            self._com,
+        )
         self._trunk_pose = None
 
     def com_m(self) -> np.ndarray:
         """The robot's centre of mass (plan frame)."""
-        return self._rot @ (self._mass_share @ self.data.xipos) + self._pos
+        return self._com.copy()
 
     def trunk_pose(self) -> Pose:
         if self._trunk_pose is None:
-            self._trunk_pose = _frozen_pose(self._rot @ self._trunk_pos + self._pos, self._rot @ self._trunk_rot)
+            self._trunk_pose = _frozen_pose(self._pos[TRUNK].copy(), self._rot[TRUNK].copy())
         return self._trunk_pose
 
     def sole_pose(self, side: Side) -> Pose:
-        pos, rot = self._soles[side]
-        return _frozen_pose(self._rot @ pos + self._pos, self._rot @ rot)
+        row = _SOLE_ROW[side]
+        return _frozen_pose(self._pos[row].copy(), self._rot[row].copy())
 
-    def rotation_in_trunk(self, frame: Frame) -> np.ndarray:
-        """A frame's rotation relative to the trunk (fixed for a frame on the trunk's body)."""
-        _, rot = frame.pose(self.data)
-        return self._trunk_rot.T @ rot
+    def sole_position(self, side: Side) -> np.ndarray:
+        """The sole's position (plan frame), a fresh array."""
+        return self._pos[_SOLE_ROW[side]].copy()
+
+    def imu_rotation_in_trunk(self) -> np.ndarray:
+        """The IMU frame's rotation relative to the trunk at the last ``solve`` (fixed for a frame
+        on the trunk's body)."""
+        return self._frame_rot[IMU - 1].copy()

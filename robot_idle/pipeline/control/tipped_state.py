@@ -15,7 +15,7 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-import mujoco
+import numba
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
@@ -23,32 +23,116 @@ from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.robot.model import RobotModel
+from robot_idle.robot.tree_kinematics import _quat_to_mat
 from robot_idle.runtime.measured import Measured
 
+_NO_IMU = np.zeros(0)  # the kernel's "no IMU reading"
+_NO_ROTATION = np.eye(3)
 
-def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
-    """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame.
 
-    Rodrigues' formula in plain floats (numpy's per-call overhead on 3-vectors was most of its cost).
-    """
-    x, y, z = float(up_in_plan[0]), float(up_in_plan[1]), float(up_in_plan[2])
+@numba.njit(cache=True)
+def _level_into(x: float, y: float, z: float, out: np.ndarray) -> None:
+    """level_rotation of (x, y, z) into ``out`` (3, 3)."""
     n = max(math.sqrt(x * x + y * y + z * z), 1e-12)
     ux, uy, uz = x / n, y / n, z / n
     # The axis u x (0, 0, 1) = (uy, -ux, 0): its length is the sine of the angle to turn, u_z the cosine.
     s = math.sqrt(uy * uy + ux * ux)
     if s < 1e-12:
-        return np.eye(3)
+        out[:, :] = 0.0
+        out[0, 0] = out[1, 1] = out[2, 2] = 1.0
+        return
     kx, ky = uy / s, -ux / s
     angle = math.atan2(s, uz)
     sn, vc = math.sin(angle), 1.0 - math.cos(angle)
     # I + sin(a) K + (1 - cos(a)) K^2, K the cross-product matrix of the unit axis (kx, ky, 0): K^2 = k k^T - I.
-    return np.array(
-        [
-            [1.0 + vc * (kx * kx - 1.0), vc * (kx * ky), sn * ky],
-            [vc * (kx * ky), 1.0 + vc * (ky * ky - 1.0), -sn * kx],
-            [-sn * ky, sn * kx, 1.0 - vc],
-        ]
-    )
+    out[0, 0], out[0, 1], out[0, 2] = 1.0 + vc * (kx * kx - 1.0), vc * (kx * ky), sn * ky
+    out[1, 0], out[1, 1], out[1, 2] = vc * (kx * ky), 1.0 + vc * (ky * ky - 1.0), -sn * kx
+    out[2, 0], out[2, 1], out[2, 2] = -sn * ky, sn * kx, 1.0 - vc
+
+
+def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
+    """The smallest rotation taking ``up_in_plan`` to +z: plan frame -> level (gravity-aligned) frame.
+
+    Rodrigues' formula (compiled: the estimator calls it inside its tipping kernel).
+    """
+    out = np.empty((3, 3))
+    _level_into(float(up_in_plan[0]), float(up_in_plan[1]), float(up_in_plan[2]), out)
+    return out
+
+
+@numba.njit(cache=True)
+def _tip(
+    imu_quat: np.ndarray,
+    imu_in_trunk: np.ndarray,
+    trunk_rot: np.ndarray,
+    support_pos: np.ndarray,
+    support_rot: np.ndarray,
+    corners: np.ndarray,
+    com: np.ndarray,
+    other_pos: np.ndarray,
+    other_rot: np.ndarray,
+    level: np.ndarray,
+    pivot: np.ndarray,
+    level_com: np.ndarray,
+    level_other: np.ndarray,
+) -> float:
+    """The support sole's tilt seen by the IMU (``imu_quat`` empty: none, the sole is level) as
+    the rotation ``level``, the pivot it tips about, the centre of mass and the other sole in the
+    level frame; returns the other sole's up component (the cosine of its tilt from level)."""
+    if imu_quat.shape[0] == 4:
+        imu_rot = np.empty((3, 3))
+        _quat_to_mat(imu_rot, imu_quat)
+        # World up in trunk coordinates (yaw-free: the bottom row of imu_rot @ imu_in_trunk.T), then in the plan frame.
+        up_trunk = np.empty(3)
+        for k in range(3):
+            up_trunk[k] = (
+                imu_rot[2, 0] * imu_in_trunk[k, 0]
+                + imu_rot[2, 1] * imu_in_trunk[k, 1]
+                + imu_rot[2, 2] * imu_in_trunk[k, 2]
+            )
+        up = np.empty(3)
+        for i in range(3):
+            up[i] = trunk_rot[i, 0] * up_trunk[0] + trunk_rot[i, 1] * up_trunk[1] + trunk_rot[i, 2] * up_trunk[2]
+        _level_into(up[0], up[1], up[2], level)
+    else:
+        level[:, :] = 0.0
+        level[0, 0] = level[1, 1] = level[2, 2] = 1.0
+    # The sole tips about its lowest edge, not its centre: the pivot is the corner that the tilt puts lowest
+    # (with the sole flat, its centre).
+    for i in range(3):
+        pivot[i] = support_pos[i]
+    if level[2, 2] < 1.0 - 1e-9:
+        lowest, lowest_height = -1, 0.0
+        for c in range(corners.shape[1]):
+            height = 0.0
+            for k in range(3):
+                offset = (
+                    support_rot[k, 0] * corners[0, c]
+                    + support_rot[k, 1] * corners[1, c]
+                    + support_rot[k, 2] * corners[2, c]
+                )
+                height += level[2, k] * offset
+            if lowest < 0 or height < lowest_height:  # the first lowest
+                lowest, lowest_height = c, height
+        if lowest_height < 0.0:
+            for k in range(3):
+                pivot[k] += (
+                    support_rot[k, 0] * corners[0, lowest]
+                    + support_rot[k, 1] * corners[1, lowest]
+                    + support_rot[k, 2] * corners[2, lowest]
+                )
+    for i in range(3):
+        level_com[i] = pivot[i] + (
+            level[i, 0] * (com[0] - pivot[0]) + level[i, 1] * (com[1] - pivot[1]) + level[i, 2] * (com[2] - pivot[2])
+        )
+        level_other[i] = pivot[i] + (
+            level[i, 0] * (other_pos[0] - pivot[0])
+            + level[i, 1] * (other_pos[1] - pivot[1])
+            + level[i, 2] * (other_pos[2] - pivot[2])
+        )
+    # The other sole's tilt from level: with the body rolled onto an edge it tilts with the support sole;
+    # with one foot set down pitched (on its heel) and the other flat, only the support sole's plan is off.
+    return level[2, 0] * other_rot[0, 2] + level[2, 1] * other_rot[1, 2] + level[2, 2] * other_rot[2, 2]
 
 
 @dataclass(frozen=True)
@@ -103,30 +187,25 @@ class TippingEstimator(Estimator):
 
     def update(self, measured: Measured, support: Side, support_pose: Pose) -> TippedBodyState:
         state = super().update(measured, support, support_pose)
-        level = np.eye(3)
-        if measured.imu is not None and self._imu_in_trunk is not None:
-            imu_rot = np.zeros(9)
-            mujoco.mju_quat2Mat(imu_rot, measured.imu.quat_wxyz)
-            trunk_world = imu_rot.reshape(3, 3) @ self._imu_in_trunk.T
-            # World up in trunk coordinates (yaw-free: trunk_world.T @ z, the bottom row), then in the plan frame.
-            up_plan = self.kinematics.trunk_pose().rot @ trunk_world[2]
-            level = level_rotation(up_plan)
-        # The sole tips about its lowest edge, not its centre: the pivot is the corner that the tilt puts lowest
-        # (with the sole flat, its centre).
-        pivot = np.asarray(support_pose.pos_m, dtype=float)
-        if level[2, 2] < 1.0 - 1e-9:
-            # All four corners in one product; their heights after the tilt in another.
-            offsets = support_pose.rot @ self._sole_corners[support]
-            heights = (level[2] @ offsets).tolist()
-            lowest = min(range(len(heights)), key=heights.__getitem__)  # the first lowest, as min() over corners
-            if heights[lowest] < 0.0:
-                pivot = pivot + offsets[:, lowest]
-        com = pivot + level @ (state.com_m - pivot)
-        other_pose = self.kinematics.sole_pose(support.other)
-        other = pivot + level @ (other_pose.pos_m - pivot)
-        # The other sole's tilt from level: with the body rolled onto an edge it tilts with the support sole;
-        # with one foot set down pitched (on its heel) and the other flat, only the support sole's plan is off.
-        other_up = float((level @ other_pose.rot)[2, 2])
+        kin = self.kinematics
+        imu = measured.imu
+        other_pose = kin.sole_pose(support.other)
+        level, pivot, com, other = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
+        other_up = _tip(
+            imu.quat_wxyz if imu is not None and self._imu_in_trunk is not None else _NO_IMU,
+            self._imu_in_trunk if self._imu_in_trunk is not None else _NO_ROTATION,
+            kin.trunk_pose().rot,
+            support_pose.pos_m,
+            support_pose.rot,
+            self._sole_corners[support],
+            state.com_m,
+            other_pose.pos_m,
+            other_pose.rot,
+            level,
+            pivot,
+            com,
+            other,
+        )
         t = measured.t_s
         # A new support sole re-anchors the kinematics: the CoM estimate jumps by the anchor's
         # error, which is no motion; keep the velocity through that tick.
@@ -153,6 +232,6 @@ class TippingEstimator(Estimator):
             other_sole_m=other,
             other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
             level_rot=level,
-            pivot_m=np.array(pivot, dtype=float),
+            pivot_m=pivot,
         )
         return tipped

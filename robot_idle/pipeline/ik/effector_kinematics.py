@@ -17,8 +17,8 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.ik.tree_kinematics import KinematicTree, relative_jacobian_rows
 from robot_idle.robot.model import RobotModel
+from robot_idle.robot.tree_kinematics import KinematicTree, relative_jacobian_rows
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
 FOOT_OF_SIDE: dict[Side, str] = {Side.LEFT: "left_foot", Side.RIGHT: "right_foot"}
@@ -89,7 +89,7 @@ class TrunkKinematics:
         self._model = model
         self._joint_ids = np.asarray(robot.joint_ids, dtype=int)
         frames = [robot.effector_frames[name] for name in EFFECTOR_NAMES]
-        self._tree = KinematicTree.of(robot, EFFECTOR_NAMES)
+        self._tree = KinematicTree.of(robot, frames)
         self._pos = np.zeros((len(frames), 3))  # fresh arrays on every update: the solver keeps old frames
         self._anchor = np.zeros((robot.n_joints, 3))  # the joints' anchors and axes at the last update
         self._axis = np.zeros((robot.n_joints, 3))

@@ -19,7 +19,7 @@ import numpy as np
 
 from robot_idle.pipeline.ik.kernels import gauss_newton, task_errors
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskLayout
-from robot_idle.pipeline.ik.tree_kinematics import _forward, relative_jacobian_rows
+from robot_idle.robot.tree_kinematics import _forward, relative_jacobian_rows
 
 # params[...]: position and orientation tolerances, the per-iteration error clamps (position,
 # orientation), the fixed regularisation, the stance weight squared, the iteration budget, the

@@ -1,6 +1,7 @@
 """Compiled forward kinematics and relative Jacobians of the robot's tree below the trunk.
 
-The IK evaluates forward kinematics two or three times a tick and Jacobians once or twice.
+Used by the whole-body IK (pipeline/ik) and the estimator's foot-anchored kinematics
+(pipeline/estimate_kinematics.py), each with its own frames. The IK evaluates forward kinematics two or three times a tick and Jacobians once or twice.
 Through MuJoCo's Python bindings (mj_kinematics, mj_comPos and a dozen mj_jac calls, each with
 its argument conversion, then gathers of the frames' rows) that cost more than the arithmetic;
 here the same chain of transforms runs as one compiled call (numba, cached on disk).
@@ -16,13 +17,14 @@ foot's (-), which is v_e - v_s(p_e) and w_e - w_s of TrunkKinematics.relative_ja
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numba
 import numpy as np
 
-from robot_idle.robot.model import RobotModel
+from robot_idle.robot.model import Frame, RobotModel
 
 HINGE, SLIDE, BALL = 0, 1, 2
 _KIND = {
@@ -56,12 +58,12 @@ class KinematicTree:
     joint_q0: np.ndarray  # (nj, 4)
     robot_joint: np.ndarray  # (n,) local joint index of each of the robot's joints
     robot_joint_slides: np.ndarray  # (n,) bool
-    frame_body: np.ndarray  # (6,) local body of each effector frame
-    frame_pos: np.ndarray  # (6, 3) in its body's frame
-    frame_quat: np.ndarray  # (6, 4)
+    frame_body: np.ndarray  # (nf,) local body of each frame asked for
+    frame_pos: np.ndarray  # (nf, 3) in its body's frame
+    frame_quat: np.ndarray  # (nf, 4)
 
     @classmethod
-    def of(cls, robot: RobotModel, frame_names: tuple[str, ...]) -> KinematicTree:
+    def of(cls, robot: RobotModel, frames: Sequence[Frame]) -> KinematicTree:
         model = robot.model
         trunk = robot.trunk_body_id
         bodies = [trunk]
@@ -88,7 +90,6 @@ class KinematicTree:
             adr = int(model.jnt_qposadr[j])
             width = 4 if kinds[row] == BALL else 1
             q0[row, :width] = model.qpos0[adr : adr + width]
-        frames = [robot.effector_frames[name] for name in frame_names]
         frame_body, frame_pos, frame_quat = [], [], []
         for frame in frames:
             if int(frame.kind) == int(mujoco.mjtObj.mjOBJ_SITE):
@@ -146,7 +147,7 @@ class KinematicTree:
     def forward(
         self, q: np.ndarray, pos: np.ndarray, rot: np.ndarray, anchor: np.ndarray, axis: np.ndarray
     ) -> np.ndarray:
-        """Frames at ``q`` into ``pos`` (6, 3) / ``rot`` (6, 3, 3), the robot's joints' anchors and
+        """Frames at ``q`` into ``pos`` (nf, 3) / ``rot`` (nf, 3, 3), the robot's joints' anchors and
         axes into ``anchor`` / ``axis`` (n, 3), all in the trunk frame; returns the centre of mass."""
         com = np.empty(3)
         _forward(*self.arrays(), q, pos, rot, anchor, axis, com)  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
