@@ -19,14 +19,13 @@ are bounds of the QP, never penalties, so no solution leaves them whatever the t
 
 from __future__ import annotations
 
-import math
-
 import daqp
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkFrames, TrunkKinematics
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics, WorldPoses
+from robot_idle.pipeline.ik.finish import finish
 from robot_idle.pipeline.ik.iteration import (
     BUDGET,
     ITERATIONS,
@@ -54,6 +53,7 @@ from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout, TickTargets
 from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
 from robot_idle.robot.model import RobotModel
 
+_NO_CENTRE = np.zeros(3)  # a support leg without a pelvis reach sphere (its radius passed as -1)
 # A joint this close to a bound counts as sitting on it (far below one encoder step).
 AT_BOUND_RAD = 1e-7
 # A tick whose errors are all below this fraction of the tolerance does nothing; above it,
@@ -122,6 +122,13 @@ class WholeBodyIK:
         )
         # Position tasks: the swing foot, the pelvis, two hands; as many orientations; the gaze.
         self._slots = Slots(n, len(EFFECTOR_NAMES), 4 + 4 + 1)
+        n_frames = len(EFFECTOR_NAMES)
+        self._errors = np.zeros((n_frames, 2))  # _finish's per-effector buffers (read into Python each tick)
+        self._flags = np.zeros((n_frames, 3), dtype=np.bool_)
+        self._at_limit = np.zeros(n, dtype=np.bool_)
+        stall = STALL_FRACTION_OF_TOLERANCE
+        tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
+        self._tolerances = np.array([tol_p, tol_o, stall * tol_p, stall * tol_o])
         self._qp = daqp.Model()
         self._qp_ready = False
         self._no_constraints = np.zeros((0, n))
@@ -229,24 +236,6 @@ class WholeBodyIK:
             )
         return self._finish(q_tick, cap, tick, layout, support_row)
 
-    def _out_of_reach(
-        self, pos: np.ndarray, position_errors: np.ndarray, tick: TickTargets, layout: TaskLayout
-    ) -> list[bool]:
-        """Per effector: is its position target outside every configuration's reach?"""
-        reach = self._reach
-        out = [False] * len(EFFECTOR_NAMES)
-        targets = pos[layout.pos_rows] + position_errors  # trunk frame
-        distances = np.sqrt(((targets - reach.limb_center[layout.pos_rows]) ** 2).sum(axis=1))
-        for row, distance in zip(layout.pos_row_list, distances.tolist()):
-            out[row] = distance > reach.limb_radius[row]
-        support = layout.support
-        if support in reach.pelvis_center:
-            pelvis = tick.points_and_directions[:, 1]  # the pelvis target, in the support foot's frame
-            out[ROW["pelvis"]] = (
-                float(np.linalg.norm(pelvis - reach.pelvis_center[support])) > reach.pelvis_radius[support]
-            )
-        return out
-
     def _qp_step(self) -> np.ndarray:
         """The box-constrained QP step of the model the last kernel call filled in."""
         slots = self._slots
@@ -267,68 +256,66 @@ class WholeBodyIK:
     def _finish(
         self, q_tick: np.ndarray, cap: np.ndarray, tick: TickTargets, layout: TaskLayout, support_row: int
     ) -> IKResult:
-        settings = self.settings
-        tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         slots = self._slots
         c = slots.current
         q = slots.q[c]
-        frames = TrunkFrames(slots.pos[c], slots.rot[c], slots.com[c])  # views: read here only
-        rot_wt, pos_wt = self._kin.trunk_placement(frames, self._support, self._anchor)
-        world = self._kin.world_poses(frames, rot_wt, pos_wt)
-        at_limit = (q <= self._at_lower) | (q >= self._at_upper)
-
-        n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
-        now_norms = slots.norms[c].tolist()
-        first_norms = slots.first_norms.tolist()
-        position = [0.0] * len(EFFECTOR_NAMES)
-        angle = [0.0] * len(EFFECTOR_NAMES)
-        progress_p = [0.0] * len(EFFECTOR_NAMES)
-        progress_o = [0.0] * len(EFFECTOR_NAMES)
-        for row, now, before in zip(layout.pos_row_list, now_norms, first_norms):
-            position[row] = now
-            progress_p[row] = before - now
-        for row, now, before in zip(layout.rot_row_list, now_norms[n_pos:], first_norms[n_pos:]):
-            angle[row] = now
-            progress_o[row] = before - now
-        angle[HEAD_ROW] = now_norms[n_pos + n_rot]
-        progress_o[HEAD_ROW] = first_norms[n_pos + n_rot] - now_norms[n_pos + n_rot]
-        # The support foot's residual: how far it is from its anchor (zero up to round-off).
-        dx, dy, dz = (world.positions[support_row] - self._anchor.pos_m).tolist()
-        position[support_row] = math.sqrt(dx * dx + dy * dy + dz * dz)
-        cos = 0.5 * (float(np.einsum("ij,ij->", world.rotations[support_row], self._anchor.rot)) - 1.0)
-        angle[support_row] = math.acos(max(-1.0, min(1.0, cos)))
-
-        within = [p <= tol_p and a <= tol_o for p, a in zip(position, angle)]
-        if all(within):
-            blocked = out_of_reach = [False] * len(EFFECTOR_NAMES)
-        else:
-            speed_capped = (np.abs(q - q_tick) >= cap - AT_BOUND_RAD) & ~at_limit
-            blocked = (self._moving[self._support] @ (at_limit | speed_capped)).tolist()
-            out_of_reach = self._out_of_reach(frames.pos_m, slots.errors[c, :n_pos], tick, layout)
-        stall_p = STALL_FRACTION_OF_TOLERANCE * tol_p
-        stall_o = STALL_FRACTION_OF_TOLERANCE * tol_o
+        n_frames = len(EFFECTOR_NAMES)
+        world_pos, world_rot = np.empty((n_frames, 3)), np.empty((n_frames, 3, 3))
+        com_in_support = np.empty(3)
+        errors, flags, at_limit = self._errors, self._flags, self._at_limit
+        support = self._support
+        reach = self._reach
+        anchor = self._anchor
+        finish(
+            q,
+            q_tick,
+            cap,
+            self._at_lower,
+            self._at_upper,
+            AT_BOUND_RAD,
+            slots.pos[c],
+            slots.rot[c],
+            slots.com[c],
+            support_row,
+            anchor.pos_m,
+            anchor.rot,
+            slots.norms[c],
+            slots.first_norms,
+            slots.errors[c],
+            layout.pos_rows,
+            layout.rot_rows,
+            HEAD_ROW,
+            self._moving[support],
+            reach.limb_center,
+            reach.limb_radius,
+            ROW["pelvis"],
+            reach.pelvis_center.get(support, _NO_CENTRE),
+            reach.pelvis_radius.get(support, -1.0),
+            tick.points_and_directions[:, 1],  # the pelvis target, in the support foot's frame
+            self._tolerances,
+            world_pos,
+            world_rot,
+            errors,
+            flags,
+            at_limit,
+            com_in_support,
+        )
         residuals = {
-            name: EffectorResidual(
-                position_error_m=position[row],
-                angle_error_rad=angle[row],
-                within_tolerance=within[row],
-                reachable=within[row]
-                or (not out_of_reach[row] and (progress_p[row] > stall_p or progress_o[row] > stall_o)),
-                saturated=not within[row] and blocked[row],
-            )
-            for row, name in enumerate(EFFECTOR_NAMES)
+            name: EffectorResidual(p, a, within, reachable, saturated)
+            for name, (p, a), (within, reachable, saturated) in zip(EFFECTOR_NAMES, errors.tolist(), flags.tolist())
         }
         q_out = q.copy()
         q_out.setflags(write=False)
+        world = WorldPoses(world_rot, world_pos)
         self._q = q_out
         self._world = world
         names = self.robot.joint_names
         return IKResult.trusted(
             q_rad=q_out,
-            support=self._support,
+            support=support,
             residuals=residuals,
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
             iterations=int(slots.state[ITERATIONS]),
             achieved=world,
-            com_in_support_m=(frames.com_m - frames.pos_m[support_row]) @ frames.rot[support_row],
+            com_in_support_m=com_in_support,
         )

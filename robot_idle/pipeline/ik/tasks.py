@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numba
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
@@ -52,6 +53,8 @@ class TaskLayout:
     right_hand_task: int | None
     pos_row_list: tuple[int, ...]  # pos_rows and rot_rows as plain ints
     rot_row_list: tuple[int, ...]
+    pos_sources: np.ndarray  # per position task, which target it takes (SWING, PELVIS, LEFT_HAND, RIGHT_HAND)
+    rot_sources: np.ndarray  # per orientation task, the same
 
     @classmethod
     def build(
@@ -108,47 +111,122 @@ class TaskLayout:
             pos_names.index("right_hand") if "right_hand" in pos_names else None,
             tuple(pos_rows.tolist()),
             tuple(rot_rows.tolist()),
+            np.array([SWING] + [_SOURCE[n] for n in pos_names[1:]], dtype=np.int64),
+            np.array([SWING] + [_SOURCE[n] for n in rot_names[1:]], dtype=np.int64),
         )
 
 
+# Where each task's target comes from (TaskLayout.pos_sources / rot_sources).
+SWING, PELVIS, LEFT_HAND, RIGHT_HAND = range(4)
+_SOURCE = {"pelvis": PELVIS, "left_hand": LEFT_HAND, "right_hand": RIGHT_HAND}
+_NO_ROTATION = np.eye(3)  # stands in for a hand rotation the layout does not use
+
+
+@numba.njit(cache=True)
+def _in_foot_frame(
+    anchor_pos: np.ndarray,
+    anchor_rot: np.ndarray,
+    swing_pos: np.ndarray,
+    pelvis_pos: np.ndarray,
+    left_pos: np.ndarray,
+    right_pos: np.ndarray,
+    gaze: np.ndarray,
+    swing_rot: np.ndarray,
+    pelvis_rot: np.ndarray,
+    left_rot: np.ndarray,
+    right_rot: np.ndarray,
+    pos_sources: np.ndarray,
+    rot_sources: np.ndarray,
+    farthest: float,
+    points_and_directions: np.ndarray,
+    rotations: np.ndarray,
+) -> None:
+    n_pos = pos_sources.shape[0]
+    columns = np.empty((n_pos + 2, 3))
+    for t in range(n_pos):
+        source = pos_sources[t]
+        p = (
+            swing_pos
+            if source == SWING
+            else pelvis_pos
+            if source == PELVIS
+            else left_pos
+            if source == LEFT_HAND
+            else right_pos
+        )
+        scale = 0.0
+        for i in range(3):
+            columns[t, i] = p[i] - anchor_pos[i]
+            scale = max(scale, abs(columns[t, i]))
+        if scale > farthest:
+            unit2 = 0.0
+            for i in range(3):
+                columns[t, i] = columns[t, i] / scale
+                unit2 += columns[t, i] * columns[t, i]
+            pull = farthest / math.sqrt(unit2)
+            for i in range(3):
+                columns[t, i] = columns[t, i] * pull
+    big = max(abs(gaze[0]), abs(gaze[1]), abs(gaze[2]))  # non-zero: checked; scaled first so squares cannot overflow
+    gx, gy, gz = gaze[0] / big, gaze[1] / big, gaze[2] / big
+    norm = math.sqrt(gx * gx + gy * gy + gz * gz)
+    columns[n_pos, 0], columns[n_pos, 1], columns[n_pos, 2] = gx / norm, gy / norm, gz / norm
+    columns[n_pos + 1, 0], columns[n_pos + 1, 1], columns[n_pos + 1, 2] = 0.0, 0.0, 1.0
+    # Into the support foot's frame: anchor_rot.T @ each column, anchor_rot.T @ each rotation.
+    for col in range(n_pos + 2):
+        for i in range(3):
+            points_and_directions[i, col] = (
+                anchor_rot[0, i] * columns[col, 0]
+                + anchor_rot[1, i] * columns[col, 1]
+                + anchor_rot[2, i] * columns[col, 2]
+            )
+    for t in range(rot_sources.shape[0]):
+        source = rot_sources[t]
+        r = (
+            swing_rot
+            if source == SWING
+            else pelvis_rot
+            if source == PELVIS
+            else left_rot
+            if source == LEFT_HAND
+            else right_rot
+        )
+        for i in range(3):
+            for j in range(3):
+                rotations[t, i, j] = (
+                    anchor_rot[0, i] * r[0, j] + anchor_rot[1, i] * r[1, j] + anchor_rot[2, i] * r[2, j]
+                )
+
+
 class TickTargets:
-    """One tick's targets in the support foot's frame (constant while the trunk moves)."""
+    """One tick's targets in the support foot's frame (constant while the trunk moves).
+
+    ``points_and_directions`` (3, n_pos + 2), columns: the position targets (one per position
+    task, any farther than FARTHEST_TARGET_M from the support foot pulled in along its
+    direction), the unit gaze direction and the world's up; ``rotations`` (n_rot, 3, 3): the
+    orientation targets. One matrix so that each iteration moves them to the trunk frame at once.
+    """
 
     __slots__ = ("points_and_directions", "rotations")
 
     def __init__(self, targets: IKTargets, anchor: Pose, layout: TaskLayout) -> None:
-        rot_sw = anchor.rot.T
-        position_of = {
-            "pelvis": targets.pelvis.pos_m,
-            "left_hand": targets.left_hand_m,
-            "right_hand": targets.right_hand_m,
-        }
-        # Plain floats for the few 3-vectors (the same subtractions numpy would make).
-        ax, ay, az = anchor.pos_m.tolist()
-        points = [targets.swing_foot.pos_m.tolist()] + [position_of[name].tolist() for name in layout.pos_names[1:]]
-        offsets = [[x - ax, y - ay, z - az] for x, y, z in points]
-        if max(max(abs(x), abs(y), abs(z)) for x, y, z in offsets) > FARTHEST_TARGET_M:
-            far_off = np.array(offsets)
-            scale = np.abs(far_off).max(axis=1)
-            far = scale > FARTHEST_TARGET_M
-            unit = far_off[far] / scale[far, None]
-            far_off[far] = unit * (FARTHEST_TARGET_M / np.sqrt(np.sum(unit * unit, axis=1)))[:, None]
-            offsets = far_off.tolist()
-        gx, gy, gz = targets.gaze_dir.tolist()
-        big = max(abs(gx), abs(gy), abs(gz))  # non-zero: checked; scaled first so squares cannot overflow
-        gx, gy, gz = gx / big, gy / big, gz / big
-        norm = math.sqrt(gx * gx + gy * gy + gz * gz)
-        # Columns: the position targets (one per position task); then the gaze direction and the
-        # world's up; all in the support frame. One matrix so that each iteration moves them to
-        # the trunk frame at once.
-        columns = offsets + [[gx / norm, gy / norm, gz / norm], [0.0, 0.0, 1.0]]
-        self.points_and_directions = rot_sw @ np.array(columns).T
-        rotations = [targets.swing_foot.rot, targets.pelvis.rot]
+        self.points_and_directions = np.empty((3, len(layout.pos_row_list) + 2))
+        self.rotations = np.empty((len(layout.rot_row_list), 3, 3))
         # The layout was chosen for these targets (the solver keys it on which hand rotations are given).
-        if layout.left_rot:
-            assert targets.left_hand_rot is not None
-            rotations.append(targets.left_hand_rot)
-        if layout.right_rot:
-            assert targets.right_hand_rot is not None
-            rotations.append(targets.right_hand_rot)
-        self.rotations = rot_sw @ np.array(rotations)
+        _in_foot_frame(
+            anchor.pos_m,
+            anchor.rot,
+            targets.swing_foot.pos_m,
+            targets.pelvis.pos_m,
+            targets.left_hand_m,
+            targets.right_hand_m,
+            targets.gaze_dir,
+            targets.swing_foot.rot,
+            targets.pelvis.rot,
+            targets.left_hand_rot if layout.left_rot and targets.left_hand_rot is not None else _NO_ROTATION,
+            targets.right_hand_rot if layout.right_rot and targets.right_hand_rot is not None else _NO_ROTATION,
+            layout.pos_sources,
+            layout.rot_sources,
+            FARTHEST_TARGET_M,
+            self.points_and_directions,
+            self.rotations,
+        )
