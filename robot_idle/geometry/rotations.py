@@ -29,9 +29,19 @@ def rotation_angle_rad(rot_a: np.ndarray, rot_b: np.ndarray) -> float:
 
 def is_rotation(rot: np.ndarray) -> bool:
     """True for a finite, proper orthonormal 3x3 matrix (within floating-point composition error)."""
-    (a, b, c), (d, e, f), (g, h, i) = rot.tolist()  # plain floats: much faster than numpy at 3x3
-    if not all(map(math.isfinite, (a, b, c, d, e, f, g, h, i))):
-        return False
+    array = np.asarray(rot, dtype=float)
+    return array.shape == (3, 3) and bool(is_rotation_compiled(array))
+
+
+@numba.njit(cache=True)
+def is_rotation_compiled(rot: np.ndarray) -> bool:
+    """is_rotation for a (3, 3) float array, callable from other kernels."""
+    a, b, c = rot[0, 0], rot[0, 1], rot[0, 2]
+    d, e, f = rot[1, 0], rot[1, 1], rot[1, 2]
+    g, h, i = rot[2, 0], rot[2, 1], rot[2, 2]
+    for v in (a, b, c, d, e, f, g, h, i):
+        if not math.isfinite(v):
+            return False
     tol = ROTATION_ORTHONORMAL_TOLERANCE
     gram = (
         a * a + d * d + g * g - 1.0,
@@ -41,8 +51,9 @@ def is_rotation(rot: np.ndarray) -> bool:
         a * c + d * f + g * i,
         b * c + e * f + h * i,
     )
-    if max(map(abs, gram)) > tol:
-        return False
+    for v in gram:
+        if abs(v) > tol:
+            return False
     det = a * (e * i - f * h) - b * (d * i - f * g) + c * (d * h - e * g)
     return det > 0.0
 

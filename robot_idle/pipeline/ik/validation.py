@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import math
 
+import numba
 import numpy as np
 
 from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.rotations import ROTATION_ORTHONORMAL_TOLERANCE, is_rotation
+from robot_idle.geometry.rotations import ROTATION_ORTHONORMAL_TOLERANCE, is_rotation, is_rotation_compiled
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.targets import IKTargets
 
@@ -37,27 +38,52 @@ def check_direction(what: str, direction: np.ndarray) -> None:
         raise TargetError(f"IK target {what} is the zero vector; give a direction of any non-zero length")
 
 
+_IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for
+
+
+@numba.njit(cache=True)
+def _usable(
+    swing_pos: np.ndarray,
+    pelvis_pos: np.ndarray,
+    left_pos: np.ndarray,
+    right_pos: np.ndarray,
+    gaze: np.ndarray,
+    swing_rot: np.ndarray,
+    pelvis_rot: np.ndarray,
+    left_rot: np.ndarray,
+    right_rot: np.ndarray,
+) -> bool:
+    """Every position finite, the gaze finite and non-zero, every rotation a rotation."""
+    for vector in (swing_pos, pelvis_pos, left_pos, right_pos, gaze):
+        for i in range(3):
+            if not math.isfinite(vector[i]):
+                return False
+    if gaze[0] == 0.0 and gaze[1] == 0.0 and gaze[2] == 0.0:
+        return False
+    return (
+        is_rotation_compiled(swing_rot)
+        and is_rotation_compiled(pelvis_rot)
+        and is_rotation_compiled(left_rot)
+        and is_rotation_compiled(right_rot)
+    )
+
+
 def check_targets(targets: IKTargets, foot_names: dict[Side, str]) -> None:
     """Raise TargetError naming the first unusable target; return silently when all are usable."""
     if not isinstance(targets.support, Side):
         raise TargetError(f"IK targets support must be Side.LEFT or Side.RIGHT, got {targets.support!r}")
-    # Every tick: all the numbers at once; only a target that fails is checked field by field,
-    # in the order below, for the message.
-    gaze = targets.gaze_dir.tolist()
-    numbers = (
-        targets.swing_foot.pos_m.tolist()
-        + targets.pelvis.pos_m.tolist()
-        + targets.left_hand_m.tolist()
-        + targets.right_hand_m.tolist()
-        + gaze
-    )
-    if (
-        all(map(math.isfinite, numbers))
-        and any(gaze)
-        and is_rotation(targets.swing_foot.rot)
-        and is_rotation(targets.pelvis.rot)
-        and (targets.left_hand_rot is None or is_rotation(targets.left_hand_rot))
-        and (targets.right_hand_rot is None or is_rotation(targets.right_hand_rot))
+    # Every tick: all of it in one compiled call; only a target that fails is checked field by
+    # field, in the order below, for the message.
+    if _usable(
+        targets.swing_foot.pos_m,
+        targets.pelvis.pos_m,
+        targets.left_hand_m,
+        targets.right_hand_m,
+        targets.gaze_dir,
+        targets.swing_foot.rot,
+        targets.pelvis.rot,
+        _IDENTITY if targets.left_hand_rot is None else targets.left_hand_rot,
+        _IDENTITY if targets.right_hand_rot is None else targets.right_hand_rot,
     ):
         return
     swing = f"swing_foot ({foot_names[targets.support.other]})"
