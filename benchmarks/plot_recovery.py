@@ -2,8 +2,9 @@
 
 Ground truth from the simulator (CoM, its velocity, the contact forces' centre of pressure, the soles'
 corners while they carry weight) beside what the controller estimated (its capture point) and
-decided (aimed and landed footsteps). Top: the ground plane seen from above; below: the push
-direction's coordinate over time.
+decided (aimed and landed footsteps). Top: the ground plane seen from above; middle: the push
+direction's coordinate over time; bottom: each sole's load and yaw and the trunk's tilt over time (a
+swing foot that still carries weight, a stance sole turning on a corner).
 
     python benchmarks/plot_recovery.py --robot default --dir 90 --impulse 1.4 --out docs/img/recovery_side.png
 """
@@ -55,9 +56,11 @@ class _Trace:
         truth = sim.truth()
         omega = math.sqrt(9.81 / max(float(truth.com_pos_m[2]), 1e-3))
         soles = {}
+        yaw = {}
         for side in Side:
             foot = sim.robot.feet[side]
             pos, rot = foot.frame.pose(sim.data)
+            yaw[side] = math.atan2(float(rot[1, 0]), float(rot[0, 0]))
             corners = [
                 (pos + rot @ np.array([sx * foot.length_m, sy * foot.width_m, 0.0]))[:2]
                 for sx, sy in ((0.5, 0.5), (-0.5, 0.5), (-0.5, -0.5), (0.5, -0.5))
@@ -73,6 +76,8 @@ class _Trace:
                 "xi_est": xi_est,
                 "cop": self._cop(sim),
                 "soles": soles,
+                "yaw": yaw,
+                "tilt": truth.trunk_tilt_rad,
             }
         )
 
@@ -114,7 +119,7 @@ def main() -> None:
     steps = balance.get("step_records", [])
     u = np.array([math.cos(math.radians(args.dir)), math.sin(math.radians(args.dir))])
     t = np.array([r["t"] for r in rows])
-    fig, (top, bottom) = plt.subplots(2, 1, figsize=(8, 10), gridspec_kw={"height_ratios": [1.2, 1]})
+    fig, (top, bottom, feet) = plt.subplots(3, 1, figsize=(8, 13), gridspec_kw={"height_ratios": [1.2, 1, 0.7]})
     # Top: the ground from above; soles drawn every 0.1 s while they carry weight, darker later.
     for k, r in enumerate(rows):
         if k % 10:
@@ -166,6 +171,23 @@ def main() -> None:
     bottom.set_xlabel("t (s)")
     bottom.set_ylabel(f"along the push, {args.dir:g} deg (m)")
     bottom.legend(fontsize=8, loc="best")
+    # The feet: load (truth) on the left axis, yaw and the trunk's tilt on the right.
+    assert trace.sim is not None
+    weight = trace.sim.robot_mass_kg * 9.81
+    turn = feet.twinx()
+    for side, colour in ((Side.LEFT, "tab:purple"), (Side.RIGHT, "tab:brown")):
+        feet.plot(t, [r["soles"][side][1] / weight for r in rows], color=colour, label=f"{side.value} sole load")
+        turn.plot(t, [r["yaw"][side] for r in rows], color=colour, ls="--", label=f"{side.value} sole yaw")
+    turn.plot(t, [r["tilt"] for r in rows], color="k", ls=":", label="trunk tilt")
+    for s in steps:
+        feet.axvspan(s["lift_s"], s["touchdown_s"], color="tab:orange", alpha=0.2)
+    feet.axvline(PUSH_AT_S, color="k", lw=0.5)
+    feet.set_xlabel("t (s)")
+    feet.set_ylabel("sole load / weight")
+    turn.set_ylabel("rad")
+    lines = feet.get_legend_handles_labels()
+    more = turn.get_legend_handles_labels()
+    feet.legend(lines[0] + more[0], lines[1] + more[1], fontsize=8, loc="best")
     commit = git_commit()
     state = "FELL" if outcome.report.fell else "stood"
     fig.suptitle(

@@ -40,6 +40,12 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: true             # sideways, the capture point past the loaded sole's outer edge: two steps (docs/balance.md)
     two_step_first: out        # the free foot out wide and high first (a counterweight against the roll), then the loaded one
+  shift:
+    # The weight shift before a step: the foot lifts once the capture point is past the stance sole's inner edge, at
+    # the latest after 0.5 / omega (was 0.75), and the pelvis target then comes back sideways to where the body is:
+    # a target still ahead had the legs push on through the swing foot, which lifted loaded (docs/balance.md).
+    max_pendulum_times: 0.5
+    stop_at_body: true
   ankle:
     untip_in_steps: false      # the untipping pelvis move stays out of a step (it threw the robot into the rebound)
   step:

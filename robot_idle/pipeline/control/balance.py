@@ -384,7 +384,7 @@ class BalanceController:
         if free:
             self._lift(state, Pose(start.pos_m.copy(), self.feet[stance.other].rot))
         else:
-            self._shift_toward(stance, t, self.scale.shift_max_s)
+            self._shift_toward(stance, t, self.scale.shift_move_s)
 
     def _shift_toward(self, stance: Side, t: float, duration_s: float) -> None:
         # Sideways only: the sagittal capture point is the step's business.
@@ -401,12 +401,30 @@ class BalanceController:
         self.support = status.stance
         # The weight shift stops where it got to: the stance ankle holds the rest.
         now = self._pelvis.at(t)
+        if self.settings.shift.stop_at_body and not self._step_in and not self._sideways:
+            now = self._pelvis_back_to_body(state, status.stance, now)
         self._pelvis.to(now, t, 1e-3, now)
         self._swing_start = start
         self._swing_target = self._aim(status.stance, state, self.scale.swing_s)
         self._descent_started_s = None
         self._swing_now = start.pos_m.copy()
         self._lift_s = t
+
+    def _pelvis_back_to_body(self, state: BodyState, stance: Side, pelvis_m: np.ndarray) -> np.ndarray:
+        """The pelvis target brought back, sideways, to where the body is (the measured CoM), if it is ahead of it
+        toward the stance foot.
+
+        Moving the CoM toward the stance foot needs the CoP under the swing foot: a pelvis target still ahead of the
+        body at lift-off has the legs push on, through the swing foot, so it lifts loaded (17 of 25 N, traced
+        backward on sim/default), drags its heel and turns the body on the stance heel (docs/balance.md). Where the
+        body is, the legs stop pushing and the swing foot comes off unloaded; the capture point already past the
+        stance sole's inner edge carries the CoM the rest of the way."""
+        toward = lateral_axis(self.feet) * side_sign(stance)
+        body = np.asarray(state.com_m, dtype=float) - self._com_from_pelvis
+        ahead = float((pelvis_m[:2] - body[:2]) @ toward)
+        if ahead <= 0.0:
+            return pelvis_m
+        return pelvis_m - ahead * np.array([toward[0], toward[1], 0.0])
 
     def _stepping(self, state: BodyState) -> ControllerOutput:
         sc = self.scale

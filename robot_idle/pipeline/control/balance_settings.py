@@ -74,7 +74,10 @@ class WeightShiftSettings(StrictModel):
     """Taking the weight off the swing foot before it lifts (a loaded foot cannot step)."""
 
     max_pendulum_times: float = pydantic.Field(
-        0.75, gt=0.0, le=5.0, description="lift the foot at the latest after this long (in 1/omega)"
+        0.5,
+        gt=0.0,
+        le=5.0,
+        description="lift the foot at the latest after this long (in 1/omega), even with the pelvis still on its way",
     )
     unloaded_margin_soles: float = pydantic.Field(
         0.0,
@@ -82,6 +85,15 @@ class WeightShiftSettings(StrictModel):
         le=0.5,
         description="the swing foot counts as unloaded once the lateral capture point is this far (in sole widths) "
         "inside the stance sole's inner edge",
+    )
+    move_pendulum_times: float = pydantic.Field(
+        0.75, gt=0.0, le=5.0, description="the pelvis moves toward the stance sole over this long (in 1/omega)"
+    )
+    stop_at_body: bool = pydantic.Field(
+        True,
+        description="at lift-off the pelvis target comes back sideways to where the body is, if it is ahead of it "
+        "(a target ahead has the legs push on through the swing foot, which then lifts loaded); not in a sideways "
+        "two-step",
     )
     pelvis_over_stance_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.5, description="how far toward the stance sole the pelvis moves (1 = over its centre)"
@@ -295,6 +307,7 @@ class BalanceScale:
     body: BodyScale
     swing_s: float
     shift_max_s: float
+    shift_move_s: float
     servo_lead_s: float
     lift_m: float
     touchdown_depth_m: float
@@ -335,6 +348,7 @@ class BalanceScale:
             body=body,
             swing_s=s.swing_pendulum_times * t,
             shift_max_s=settings.shift.max_pendulum_times * t,
+            shift_move_s=settings.shift.move_pendulum_times * t,
             servo_lead_s=s.servo_lead_lags * body.servo_lag_s + tick_s,
             lift_m=s.lift_legs * leg,
             touchdown_depth_m=s.touchdown_depth_legs * leg,
