@@ -168,10 +168,15 @@ def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, de
     # further forward that takes more.
     assert best.value >= baseline[0].value + 0.125
     assert best.params[KEY] > DETUNED_X + 0.004
+    # Each worker writes its files from the trials complete when it finished (the best feasible one): the other
+    # worker may still have finished a better trial after that, so machine0's files name machine0's best.
+    summary = json.loads((tmp_path / "machine0" / "summary.json").read_text(encoding="utf-8"))
+    own = summary["best"]
+    assert own["score"] >= baseline[0].value + 0.125
     tuned = (tmp_path / "machine0" / "tuned" / "moods" / "calm.yaml").read_text(encoding="utf-8")
     assert tuned.startswith("# Tuned by `robot-idle tune` for the push objective")
-    assert f"scored {best.value:.4g}" in tuned
-    assert yaml.safe_load(tuned)["posture"]["pelvis_xyz_m"][0] == pytest.approx(best.params[KEY], rel=1e-4)
+    assert f"scored {own['score']:.4g}" in tuned
+    assert yaml.safe_load(tuned)["posture"]["pelvis_xyz_m"][0] == pytest.approx(own["params"][KEY], rel=1e-4)
     for name in ("before_after.md", "history.png", "importance.png", "summary.json"):
         assert (tmp_path / "machine0" / name).stat().st_size > 0
     table = (tmp_path / "machine0" / "before_after.md").read_text(encoding="utf-8")
