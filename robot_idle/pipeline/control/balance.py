@@ -243,6 +243,10 @@ class BalanceController:
         return self._lateral_from(stance, xi) <= half_width - self.scale.unloaded_margin_m
 
     def _predicted(self, state: BodyState) -> np.ndarray:
+        if self.machine.status.steps_taken > 0:
+            # In a recovery's rebound (a step taken, not yet stood settled) the rate is the robot's own rocking,
+            # which the ankles stop inside the soles; the look-ahead is for a push's onset (docs/balance.md).
+            return np.asarray(state.capture_point_m)
         return state.capture_point_m + self.scale.trigger_predict_s * self._xi_rate
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
