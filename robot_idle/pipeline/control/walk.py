@@ -162,9 +162,22 @@ class WalkController:
         and step length; a slow mood's lower, shorter steps walked at its own top speed do not need the shape
         (and fall with it: their low swing catches the floor)."""
         s = self.settings
+        return min(1.0, max(0.0, (self._range_share() - s.pace_start_share) / (s.pace_full_share - s.pace_start_share)))
+
+    def _range_share(self) -> float:
+        """The forward command as a share of the robot's own top speed (the longest step at the fast period)."""
+        s = self.settings
         top = s.max_forward_leg_fraction * self.hip_height_m / (s.fast_period_omega / self.omega)
-        share = max(self._cmd.vx_m_s, 0.0) / max(top, 1e-6)
-        return min(1.0, max(0.0, (share - s.pace_start_share) / (s.pace_full_share - s.pace_start_share)))
+        return max(self._cmd.vx_m_s, 0.0) / max(top, 1e-6)
+
+    def top_share(self) -> float:
+        """How far the gait is from the forward shape's full blend (pace_full_share) to the robot's top speed
+        (0 .. 1). The swing foot's speed at its landing grows with the step: near the top the carry ends earlier
+        (top_carry_end_fraction) and the path leads further (top_servo_lead_s), the leg servos at their speed
+        cap through more of the swing (measured on sim/default at 0.3 m/s: a foot carried on to 95 % of the
+        swing landed moving forward at 0.3-0.5 m/s, braked by the ground, and slid 2-3 mm at its impact)."""
+        s = self.settings
+        return min(1.0, max(0.0, (self._range_share() - s.pace_full_share) / (1.0 - s.pace_full_share)))
 
     def double_support_s(self) -> float:
         s, pace = self.settings, self.pace_share()
@@ -204,6 +217,16 @@ class WalkController:
             / (style.period_scale * s.fast_period_omega / self.omega)
         )
 
+    def speed_up_rate_m_s2(self) -> float:
+        """How fast the forward or backward walking speed may grow: a share of omega^2 times half the sole's
+        length, the acceleration the pendulum gets with its centre of pressure at the sole's edge (2.1 m/s^2 on
+        sim/default, 1.9 on sim/tall). The body gains speed through a centre of pressure behind it, followed a
+        servo lag late; gained faster than that, it falls behind the plan while the steps grow, the stance foot
+        rolls onto its heel and slides (sim/default at 0.3 m/s with the 0.6 m/s^2 ramp: the trunk 14 degrees
+        back at the end of the ramp, the next stance foot sliding 16 mm; docs/walking.md)."""
+        half_sole = 0.5 * min(f.length_m for f in self.robot.feet.values())
+        return self.settings.speed_up_sole_share * self.omega * self.omega * half_sole
+
     def _limited_command(self, t_s: float) -> WalkCommand:
         raw = self.command_source(t_s)
         lim = self.limits()
@@ -217,13 +240,19 @@ class WalkController:
         dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
         self._t_last = t_s
         a, w = self.settings.speed_command_rate_m_s2 * dt, self.settings.turn_command_rate_rad_s2 * dt
+        up = min(a, self.speed_up_rate_m_s2() * dt)
 
         def toward(cur: float, goal: float, rate: float) -> float:
             return cur + min(max(goal - cur, -rate), rate)
 
+        def along(cur: float, goal: float) -> float:
+            # Gaining speed along the soles is slower than losing it (speed_up_rate_m_s2): a stop is a closing
+            # step, not a push through the centre of pressure.
+            return toward(cur, goal, up if goal * cur >= 0.0 and abs(goal) > abs(cur) else a)
+
         c = self._cmd
         self._cmd = WalkCommand(
-            toward(c.vx_m_s, raw.vx_m_s, a), toward(c.vy_m_s, raw.vy_m_s, a), toward(c.wz_rad_s, raw.wz_rad_s, w)
+            along(c.vx_m_s, raw.vx_m_s), toward(c.vy_m_s, raw.vy_m_s, a), toward(c.wz_rad_s, raw.wz_rad_s, w)
         )
         if raw.is_zero and self._cmd.is_zero:
             self._cmd = WalkCommand()
@@ -366,7 +395,11 @@ class WalkController:
             if 0.0 <= fraction < 1.0 and not self._landed:
                 both_down = False
                 style = self._style()
+                top = self.top_share()
                 servo_lead = s.servo_lead_s + pace * (s.fast_servo_lead_s - s.servo_lead_s)
+                servo_lead += top * (s.top_servo_lead_s - s.fast_servo_lead_s)
+                carry_end = s.carry_end_fraction + pace * (s.fast_carry_end_fraction - s.carry_end_fraction)
+                carry_end += top * (s.top_carry_end_fraction - s.fast_carry_end_fraction)
                 lead = min(1.0, fraction + servo_lead / swing_time)
                 lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
@@ -377,7 +410,7 @@ class WalkController:
                     s.touchdown_depth_m,
                     carry=(
                         s.carry_start_fraction + pace * (s.fast_carry_start_fraction - s.carry_start_fraction),
-                        s.carry_end_fraction + pace * (s.fast_carry_end_fraction - s.carry_end_fraction),
+                        carry_end,
                     ),
                     lift=(
                         s.rise_end_fraction,

@@ -77,7 +77,15 @@ class WalkSettings(StrictModel):
         0.02, ge=0.0, le=0.5, description="carry_start_fraction at the top of the forward speed range"
     )
     fast_carry_end_fraction: float = pydantic.Field(
-        0.95, ge=0.5, le=1.0, description="carry_end_fraction at the top of the forward speed range"
+        0.95, ge=0.5, le=1.0, description="carry_end_fraction once the forward shape is in (pace_full_share)"
+    )
+    top_carry_end_fraction: float = pydantic.Field(
+        0.82,
+        ge=0.5,
+        le=1.0,
+        description="and at the robot's top forward speed, blended in from pace_full_share (the foot is over its "
+        "spot before the last of its descent: carried on to the end at speed it lands still moving forward, "
+        "braked by the ground)",
     )
     carry_ramp_fraction: float = pydantic.Field(
         0.12,
@@ -111,7 +119,14 @@ class WalkSettings(StrictModel):
         0.05, ge=0.0, le=0.3, description="the swing path runs this far ahead: position servos lag their goals"
     )
     fast_servo_lead_s: float = pydantic.Field(
-        0.07, ge=0.0, le=0.3, description="servo_lead_s at the top of the forward speed range"
+        0.07, ge=0.0, le=0.3, description="servo_lead_s once the forward shape is in (pace_full_share)"
+    )
+    top_servo_lead_s: float = pydantic.Field(
+        0.083,
+        ge=0.0,
+        le=0.3,
+        description="and at the robot's top forward speed, blended in from pace_full_share (the leg servos' "
+        "goal-to-encoder lag measures 80 ms)",
     )
     servo_lag_s: float = pydantic.Field(
         0.06, ge=0.0, le=0.3, description="the measured body follows the model this late (servo and bus lag)"
@@ -171,6 +186,14 @@ class WalkSettings(StrictModel):
     )
     speed_command_rate_m_s2: float = pydantic.Field(
         0.6, gt=0.0, le=10.0, description="how fast the command the gait follows may change (m/s per s)"
+    )
+    speed_up_sole_share: float = pydantic.Field(
+        0.15,
+        gt=0.0,
+        le=2.0,
+        description="the forward or backward speed grows at most by this share of omega^2 x half the sole's length "
+        "per second (the acceleration with the centre of pressure at the sole's edge); slowing down, sideways and "
+        "turning follow speed_command_rate_m_s2 / turn_command_rate_rad_s2",
     )
     turn_command_rate_rad_s2: float = pydantic.Field(
         2.0, gt=0.0, le=20.0, description="how fast the turn rate the gait follows may change (rad/s per s)"
