@@ -14,12 +14,13 @@ from robot_idle.app.walk_measure import measure_walk
 from robot_idle.simulation.mujoco_backend import Push
 
 SPEED_M_S = 0.2
-# The benchmark's push times: 4 s plus k / 6 of a stride (two steps of the measured 0.28 s period).
-PUSH_TIMES_S = tuple(round(4.0 + k * 2 * 0.28 / 6, 3) for k in range(6))
-# direction (deg, 0 = forward, 90 = left) -> 0.9 x the worst survived impulse over those times (N s)
-# Measured at 5a5460e+dirty (docs/walking.md, committed as 03930fc): worst 0.375 N s forward (at 4.093 s),
-# 0.438 left (at 4.373 and 4.467 s).
-FLOORS_NS = {0.0: 0.34, 90.0: 0.39}
+# The benchmark's push times: 4 s plus k / 6 of a stride (two steps of the measured 0.31 s period).
+PUSH_TIMES_S = tuple(round(4.0 + k * 2 * 0.31 / 6, 3) for k in range(6))
+# direction (deg, 0 = forward, 90 = left, 180 = backward) -> 0.9 x the worst survived impulse over those times (N s).
+# Measured with the held lift-off (docs/walking.md, Pushes while walking): worst 0.562 N s forward (at 4.413 s),
+# 0.625 left by that bisection, but at 4 s 0.53-0.6 N s fall (the edge is not monotone) and 0.5 is survived at
+# every time: the left floor is 0.9 x 0.5; 0.438 backward (at 4.413 s). Right mirrors left.
+FLOORS_NS = {0.0: 0.50, 90.0: 0.45, 180.0: 0.39}
 
 
 @pytest.mark.parametrize("direction_deg", sorted(FLOORS_NS))

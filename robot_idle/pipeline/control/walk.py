@@ -40,6 +40,7 @@ from robot_idle.pipeline.control.footsteps import (
     clip_step,
     dcm_plan,
     next_footstep,
+    side_sign,
     yaw_matrix,
     yaw_of,
 )
@@ -138,6 +139,8 @@ class WalkController:
         self._swing_planned: Pose = nominal.feet[Side.RIGHT]
         self._landed = False
         self._lifted = False  # the swing foot has left the ground this step
+        self._held_s = 0.0  # how long this step's lift-off has been held back (_hold_lift)
+        self.lift_held_s = 0.0  # and all steps' (benchmarks: an unpushed walk never holds)
         self._raw = WalkCommand()  # the command as given, before the rate limit
         self.cop_m = nominal.com_m[:2].copy()
         self.xi_ref_m = nominal.com_m[:2].copy()
@@ -325,6 +328,7 @@ class WalkController:
         pace = self.pace_share()
         ds = self.double_support_s()
         both_down = True
+        held = False
         swing_out: Pose | None = None
 
         if st.mode is GaitMode.START:
@@ -349,6 +353,9 @@ class WalkController:
             stance, swing = st.stance, st.stance.other
             swing_time = period - ds
             lift_at = 0.5 * ds
+            held = not self._lifted and self._hold_lift(swing, elapsed, lift_at, xi_meas, dt_s)
+            if held:
+                elapsed = t - self.status.step_start_s
             fraction = (elapsed - lift_at) / swing_time
             if fraction >= 0.0 and not self._lifted:
                 self._lifted = True
@@ -393,14 +400,44 @@ class WalkController:
         cop = plan.cop_ref_m + s.dcm_gain * (xi_model - plan.xi_ref_m)
         cop = nearest_in(cop, self._support_polygon(both_down, st.stance))
         self.cop_m, self.xi_ref_m = cop, plan.xi_ref_m
-        acc = omega * omega * (self._x - cop)
-        self._v = self._v + acc * dt_s
-        self._x = self._x + self._v * dt_s
+        if not held:
+            # A held lift-off stops the model with the gait's clock: on its own it would run on toward the
+            # swing foot's landing the plan expects, and carry the pelvis away from the foot the body is on.
+            acc = omega * omega * (self._x - cop)
+            self._v = self._v + acc * dt_s
+            self._x = self._x + self._v * dt_s
         self._history.append((t, self._x + self._v / omega))
 
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
         return self._output(state, swing_out, both_down, dt_s)
+
+    def _hold_lift(self, swing: Side, elapsed: float, lift_at: float, xi_meas: np.ndarray, dt_s: float) -> bool:
+        """The foot about to lift still carries the body: both feet stay down (the gait's clock and its model stop)
+        while the measured capture point is over that sole, nearer its centre than ``lift_hold_sole_fraction`` of
+        the sole's width.
+
+        A push sets the body swaying out of step with the gait: at its lift-off time the capture point can be
+        over the foot that is to swing (walking unpushed it is 7 cm from it on sim/default), and a loaded foot
+        lifted on the clock is dragged and tips the body over it (docs/walking.md, Pushes while walking). Both
+        feet down, the stiff legs bring the body back toward the model's centre of mass as standing does."""
+        s = self.settings
+        if elapsed < lift_at - dt_s or self._held_s >= s.max_lift_hold_omega / self.omega:
+            return False
+        foot = self.feet[swing]
+        heading = yaw_matrix(yaw_of(foot.rot))[:2, :2]
+        outward = side_sign(swing) * float((heading.T @ (xi_meas - foot.pos_m[:2]))[1])
+        if outward <= -s.lift_hold_sole_fraction * self.robot.feet[swing].width_m:
+            return False
+        # ... and only while the body is off its plan toward that foot (the capture point's miss past its band): a
+        # walk's own sway (backward, turning) brings the capture point near the lifting sole for a tick or two.
+        if side_sign(swing) * float((heading.T @ self._deviation)[1]) <= 0.0:
+            return False
+        st = self.status
+        self._held_s += dt_s
+        self.lift_held_s += dt_s
+        self.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
+        return True
 
     def _backward(self) -> bool:
         return self._cmd.vx_m_s < 0.0
@@ -443,6 +480,7 @@ class WalkController:
         self._swing_start = self.feet[stance.other]
         self._landed = False
         self._lifted = False
+        self._held_s = 0.0
         self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
         self._swing_target = self._swing_planned
 

@@ -157,6 +157,20 @@ class WalkSettings(StrictModel):
     max_step_adjust_m: float = pydantic.Field(
         0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
     )
+    max_lift_hold_omega: float = pydantic.Field(
+        2.0,
+        ge=0.0,
+        le=10.0,
+        description="a lift-off is held back at most this long (units of 1/omega) while the measured capture point "
+        "is over the sole that would lift",
+    )
+    lift_hold_sole_fraction: float = pydantic.Field(
+        0.75,
+        ge=-1.0,
+        le=2.0,
+        description="the lift-off waits while the measured capture point is nearer that sole's centre than this "
+        "share of its width (inside; negative: only past its centre)",
+    )
     retarget_until_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
     )
