@@ -17,9 +17,10 @@ SPEED_M_S = 0.2
 # The benchmark's push times: 4 s plus k / 6 of a stride (two steps of the measured 0.31 s period).
 PUSH_TIMES_S = tuple(round(4.0 + k * 2 * 0.31 / 6, 3) for k in range(6))
 # direction (deg, 0 = forward, 90 = left, 180 = backward) -> 0.9 x the worst survived impulse over those times (N s).
-# Measured with the held lift-off (docs/walking.md, Pushes while walking): worst 0.562 N s forward (at 4.413 s),
-# 0.625 left by that bisection, but at 4 s 0.53-0.6 N s fall (the edge is not monotone) and 0.5 is survived at
-# every time: the left floor is 0.9 x 0.5; 0.438 backward (at 4.413 s). Right mirrors left.
+# Measured with the held lift-off (docs/walking.md, Pushes while walking): the bisection's worst is 0.688 N s forward,
+# 0.625 left, 0.438 backward (at 4.413 s), but the survival edge is not monotone: by fixed impulses 0.6 forward falls
+# at 4.413 s and 0.56 left at 4 s, while 0.56 forward and 0.5 left are survived at every time. So the floors are 0.9
+# of those: 0.50 forward, 0.45 left, 0.39 backward. Right mirrors left.
 FLOORS_NS = {0.0: 0.50, 90.0: 0.45, 180.0: 0.39}
 
 

@@ -165,7 +165,7 @@ class WalkSettings(StrictModel):
         "is over the sole that would lift",
     )
     lift_hold_sole_fraction: float = pydantic.Field(
-        0.75,
+        0.5,
         ge=-1.0,
         le=2.0,
         description="the lift-off waits while the measured capture point is nearer that sole's centre than this "
