@@ -168,7 +168,9 @@ def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(d
     """A stall between the last keep and a register write (the host's check saw no quiet yet) fires the
     watchdog and the servo refuses the write: its watchdog register reads fired, so it is re-armed and
     the write sent again; a refusal for another reason stays a one-line error."""
-    hardware = with_changes(DYNAMIXEL_FILE)
+    # A long watchdog: the keep before the write must not re-arm it on its own (a busy host's gap of 70 ms
+    # would, with the shipped 100 ms), so the refusal is what brings the re-arm.
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"watchdog_ms": 2000})
     emulator = emulator_for(hardware, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad)
     with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, default_robot) as backend:
         backend.write(default_robot.stance_rad)
@@ -176,6 +178,8 @@ def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(d
         assert backend.arm_watchdog()
         knee = backend.channels[default_robot.joint_index("l_knee")]
         pwm = knee.model.register("goal_pwm")
+        # A read answered: the arming Sync Writes before it (no reply of their own) have been handled.
+        assert backend.read_value(knee.servo_id, knee.model.register("bus_watchdog")) == 100
         with emulator.lock:
             emulator.servo(knee.servo_id).set_value("bus_watchdog", 0xFF)  # fired, as the servo's own clock says
         backend.write_value(knee.servo_id, pwm, 400)
