@@ -22,6 +22,7 @@ from robot_idle.bus.stats import BusCounters, Warnings
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
 from robot_idle.runtime.clock import Clock
+from robot_idle.servos.catalogue import Register
 
 # A watchdog step on the Dynamixel X series.
 WATCHDOG_STEP_MS = 20
@@ -137,10 +138,7 @@ class BusWatchdog:
             return
         quiet_ms = 1000.0 * (now_s - last)
         if quiet_ms > WATCHDOG_REARM_FRACTION * self.watchdog_ms:
-            with self._tx.lock:
-                self._count_lapse(quiet_ms)
-            self.arm()
-            self._counters.watchdog_rearms += 1
+            self._rearm(stopped=quiet_ms > self.watchdog_ms)
             self._warnings.warn(
                 f"{self._tx.link.port_name}: the host went quiet for longer than {WATCHDOG_REARM_FRACTION:.0%} of the "
                 f"{self.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused"
@@ -166,9 +164,7 @@ class BusWatchdog:
             if 1000.0 * (now_s - tick) > self.ride_through_ms:
                 return False  # the loop is not coming back: let the watchdog stop the servos
             if quiet_ms > WATCHDOG_REARM_FRACTION * self.watchdog_ms:
-                self._count_lapse(quiet_ms)
-                self.arm()
-                self._counters.watchdog_rearms += 1
+                self._rearm(stopped=quiet_ms > self.watchdog_ms)
                 self._feeder_rearms += 1
             if not self._resend():
                 return False
@@ -182,22 +178,27 @@ class BusWatchdog:
         if not self._armed:
             return False
         with self._tx.lock:
-            register = self.channels[0].model.register("bus_watchdog")
-            if self._tx.read_value(servo_id, register) != WATCHDOG_FIRED:
+            if self._tx.read_value(servo_id, self._register) != WATCHDOG_FIRED:
                 return False
-            self._counters.watchdog_lapses += 1
-            self._counters.watchdog_rearms += 1
-            self.arm()
+            self._rearm(stopped=True)
         self._warnings.warn(
             f"{self._tx.link.port_name}: the host stalled past the {self.watchdog_ms} ms bus watchdog between two "
             "writes (servo refused the second); re-armed it and wrote again"
         )
         return True
 
-    def _count_lapse(self, quiet_ms: float) -> None:
-        """A quiet spell the re-arm follows: past the whole watchdog time the servos did stop."""
-        if quiet_ms > self.watchdog_ms:
-            self._counters.watchdog_lapses += 1
+    def _rearm(self, stopped: bool) -> None:
+        """Arm again after a quiet spell that may have fired it; ``stopped``: it did (past the whole
+        watchdog time, or the register read fired), which counts a lapse."""
+        with self._tx.lock:
+            if stopped:
+                self._counters.watchdog_lapses += 1
+            self.arm()
+            self._counters.watchdog_rearms += 1
+
+    @property
+    def _register(self) -> Register:
+        return self.channels[0].model.register("bus_watchdog")
 
     def seconds_to_next_feed(self, now_s: float) -> float:
         """How long the feeder may sleep before a feed could be due."""
@@ -210,7 +211,7 @@ class BusWatchdog:
 
     def _write_all(self, value: int) -> None:
         link = self._tx.link
-        reg = self.channels[0].model.register("bus_watchdog")
+        reg = self._register
         data = link.encode(reg, value)
         self._tx.guard(lambda: link.sync_write(reg.address, reg.size_bytes, dict.fromkeys(self._ids, data)))
 
