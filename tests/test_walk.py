@@ -182,6 +182,20 @@ def test_turns_on_the_spot() -> None:
     assert probe.max_slip_m < 0.003
 
 
+def test_walks_sideways_at_0_1_m_s_with_the_lift_off_waiting_for_the_body() -> None:
+    # Without the wait (walk.py _side_stepping) the body trailed the model's sway further at each step and fell at
+    # 4.4 s; with it, measured over these 8 s: no fall, +0.10 m/s, the lift-offs held 0.35 s in all, slip 6.5 mm
+    # (above the 3 mm goal: docs/walking.md, Sideways 0.1 m/s).
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.0, 0.1), start_s=1.0), 8.0)
+    assert not out.report.fell
+    vx, vy, _wz = probe.velocity(3.0, 8.0)
+    assert vy == pytest.approx(0.1, rel=0.25)
+    assert abs(vx) < 0.05
+    assert controller.lift_held_s > 0.0
+    assert probe.max_slip_m < 0.008
+    assert probe.min_foot_gap_m > 0.06
+
+
 class _Shares:
     """The IK CoM feedback share the controller asked for, tick by tick."""
 

@@ -460,7 +460,7 @@ class WalkController:
         foot = self.feet[swing]
         heading = yaw_matrix(yaw_of(foot.rot))[:2, :2]
         outward = side_sign(swing) * float((heading.T @ (xi_meas - foot.pos_m[:2]))[1])
-        if outward <= -s.lift_hold_sole_fraction * self.robot.feet[swing].width_m:
+        if outward <= -s.lift_hold_sole_fraction * self.robot.feet[swing].width_m and not self._side_stepping():
             return False
         # ... and only while the body is off its plan toward that foot (the capture point's miss past its band): a
         # walk's own sway (backward, turning) brings the capture point near the lifting sole for a tick or two.
@@ -471,6 +471,16 @@ class WalkController:
         self.lift_held_s += dt_s
         self.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
         return True
+
+    def _side_stepping(self) -> bool:
+        """Walking sideways a lift-off waits whenever the body is off its plan toward the lifting foot, wherever the
+        capture point is: the body sways less and later than the model (servo compliance), and at 0.1 m/s on
+        sim/default its capture point trailed the model's by 3 cm more at each landing of the leading foot (10 cm
+        by 3.5 s), so at the closing foot's lift-off it was still 9 cm from the leading sole it had to get onto,
+        inside the pair; the body never got onto that sole, swung back and fell over the closing foot's outer edge
+        (docs/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
+        bring the body onto the stance foot first."""
+        return abs(self._cmd.vy_m_s) > 1e-4
 
     def _backward(self) -> bool:
         return self._cmd.vx_m_s < 0.0
