@@ -183,16 +183,16 @@ def test_turns_on_the_spot() -> None:
 
 
 def test_walks_sideways_at_0_1_m_s_with_the_lift_off_waiting_for_the_body() -> None:
-    # Without the wait (walk.py _side_stepping) the body trailed the model's sway further at each step and fell at
-    # 4.4 s; with it, measured over these 8 s: no fall, +0.10 m/s, the lift-offs held 0.35 s in all, slip 6.5 mm
-    # (above the 3 mm goal: docs/walking.md, Sideways 0.1 m/s).
+    # Without the wait (walk.py _side_stepping) and with the full pelvis lead across (_side_lead) the body trailed
+    # the model's sway further at each step and fell at 4.2-4.4 s (seeds 0-3); with both, 20 s on each of those
+    # seeds at +0.098 m/s, slip 1.8-2.4 mm, the lift-offs held about 2 s in all (docs/walking.md, Sideways 0.1 m/s).
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.0, 0.1), start_s=1.0), 8.0)
     assert not out.report.fell
     vx, vy, _wz = probe.velocity(3.0, 8.0)
-    assert vy == pytest.approx(0.1, rel=0.25)
+    assert vy == pytest.approx(0.1, rel=0.2)
     assert abs(vx) < 0.05
     assert controller.lift_held_s > 0.0
-    assert probe.max_slip_m < 0.008
+    assert probe.max_slip_m < 0.003
     assert probe.min_foot_gap_m > 0.06
 
 

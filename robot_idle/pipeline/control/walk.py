@@ -482,6 +482,27 @@ class WalkController:
         bring the body onto the stance foot first."""
         return abs(self._cmd.vy_m_s) > 1e-4
 
+    def side_share(self) -> float:
+        """How far into the robot's own sideways speed range the command is (0 .. 1): the widest side step over two
+        step periods at rest."""
+        lim = self.limits()
+        top = 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand())
+        return min(1.0, abs(self._cmd.vy_m_s) / max(top, 1e-6))
+
+    def _side_lead(self, rot: np.ndarray) -> np.ndarray:
+        """The pelvis goal's lead on the model walking sideways: along the walking frame's x as always
+        (``body_lead_s``), across it less, down to ``side_body_lead_s`` at the top of the sideways range.
+
+        The model sways across several centimetres a step walking sideways, and a pelvis goal led by the full 0.05 s
+        of that swaying velocity overshoots at each end of the sway: the hip roll servos push the body past the
+        stance sole's trailing edge, the sole rolls onto it (10-18 degrees, the trunk with it) and pivots, and the
+        other foot, set down in the frame of a sole taken as flat, stays in the air (sim/default at 0.1 m/s, docs/
+        walking.md: 0.05 s slid 6.5 mm and fell on 2 seeds of 4, 0.035 s fell, 0.02 s held all 4 under 3 mm)."""
+        s = self.settings
+        across = s.body_lead_s + self.side_share() * (s.side_body_lead_s - s.body_lead_s)
+        h = rot[:2, :2]
+        return h @ ((h.T @ self._v) * np.array([s.body_lead_s, across]))
+
     def _backward(self) -> bool:
         return self._cmd.vx_m_s < 0.0
 
@@ -670,6 +691,8 @@ class WalkController:
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
+        if self._side_stepping():
+            lead = self._side_lead(rot)
         pelvis = Pose(
             np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
             rot @ self.nominal.pelvis.rot,

@@ -134,6 +134,14 @@ class WalkSettings(StrictModel):
     body_lead_s: float = pydantic.Field(
         0.05, ge=0.0, le=0.4, description="the pelvis goal runs this far ahead of the model (the body trails it)"
     )
+    side_body_lead_s: float = pydantic.Field(
+        0.009,
+        ge=0.0,
+        le=0.4,
+        description="walking sideways, the pelvis goal's lead across the walking direction at the top of the robot's "
+        "sideways speed range (blended from body_lead_s by the command's share of it): the full lead overshoots "
+        "the model's sway",
+    )
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
     )
