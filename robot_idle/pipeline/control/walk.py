@@ -237,7 +237,7 @@ class WalkController:
         raw = raw.clipped(
             lim.max_forward_m / t_ref,
             lim.max_backward_m / self.period_s(WalkCommand()),
-            0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand()),
+            self.max_side_speed_m_s(),
             0.5 * lim.max_yaw_rad / self.period_s(WalkCommand()),
         )
         dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
@@ -473,8 +473,10 @@ class WalkController:
         return True
 
     def _side_stepping(self) -> bool:
-        """Walking sideways a lift-off waits whenever the body is off its plan toward the lifting foot, wherever the
-        capture point is: the body sways less and later than the model (servo compliance), and at 0.1 m/s on
+        """A sideways command: then a lift-off waits whenever the body is off its plan toward the lifting foot,
+        wherever the capture point is (_hold_lift), and the pelvis goal leads the sway less (_side_lead).
+
+        The body sways less and later than the model (servo compliance), and at 0.1 m/s on
         sim/default its capture point trailed the model's by 3 cm more at each landing of the leading foot (10 cm
         by 3.5 s), so at the closing foot's lift-off it was still 9 cm from the leading sole it had to get onto,
         inside the pair; the body never got onto that sole, swung back and fell over the closing foot's outer edge
@@ -482,12 +484,15 @@ class WalkController:
         bring the body onto the stance foot first."""
         return abs(self._cmd.vy_m_s) > 1e-4
 
-    def side_share(self) -> float:
-        """How far into the robot's own sideways speed range the command is (0 .. 1): the widest side step over two
-        step periods at rest."""
+    def max_side_speed_m_s(self) -> float:
+        """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other
+        closes over the next."""
         lim = self.limits()
-        top = 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand())
-        return min(1.0, abs(self._cmd.vy_m_s) / max(top, 1e-6))
+        return 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand())
+
+    def side_share(self) -> float:
+        """How far into the robot's own sideways speed range the command is (0 .. 1)."""
+        return min(1.0, abs(self._cmd.vy_m_s) / max(self.max_side_speed_m_s(), 1e-6))
 
     def _side_lead(self, rot: np.ndarray) -> np.ndarray:
         """The pelvis goal's lead on the model walking sideways: along the walking frame's x as always
