@@ -237,7 +237,7 @@ class WalkController:
         raw = raw.clipped(
             lim.max_forward_m / t_ref,
             lim.max_backward_m / self.period_s(WalkCommand()),
-            0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand()),
+            self.max_side_speed_m_s(),
             0.5 * lim.max_yaw_rad / self.period_s(WalkCommand()),
         )
         dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
@@ -460,7 +460,7 @@ class WalkController:
         foot = self.feet[swing]
         heading = yaw_matrix(yaw_of(foot.rot))[:2, :2]
         outward = side_sign(swing) * float((heading.T @ (xi_meas - foot.pos_m[:2]))[1])
-        if outward <= -s.lift_hold_sole_fraction * self.robot.feet[swing].width_m:
+        if outward <= -s.lift_hold_sole_fraction * self.robot.feet[swing].width_m and not self._side_stepping():
             return False
         # ... and only while the body is off its plan toward that foot (the capture point's miss past its band): a
         # walk's own sway (backward, turning) brings the capture point near the lifting sole for a tick or two.
@@ -471,6 +471,42 @@ class WalkController:
         self.lift_held_s += dt_s
         self.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
         return True
+
+    def _side_stepping(self) -> bool:
+        """A sideways command: then a lift-off waits whenever the body is off its plan toward the lifting foot,
+        wherever the capture point is (_hold_lift), and the pelvis goal leads the sway less (_side_lead).
+
+        The body sways less and later than the model (servo compliance), and at 0.1 m/s on
+        sim/default its capture point trailed the model's by 3 cm more at each landing of the leading foot (10 cm
+        by 3.5 s), so at the closing foot's lift-off it was still 9 cm from the leading sole it had to get onto,
+        inside the pair; the body never got onto that sole, swung back and fell over the closing foot's outer edge
+        (docs/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
+        bring the body onto the stance foot first."""
+        return abs(self._cmd.vy_m_s) > 1e-4
+
+    def max_side_speed_m_s(self) -> float:
+        """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other
+        closes over the next."""
+        lim = self.limits()
+        return 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand())
+
+    def side_share(self) -> float:
+        """How far into the robot's own sideways speed range the command is (0 .. 1)."""
+        return min(1.0, abs(self._cmd.vy_m_s) / max(self.max_side_speed_m_s(), 1e-6))
+
+    def _side_lead(self, rot: np.ndarray) -> np.ndarray:
+        """The pelvis goal's lead on the model walking sideways: along the walking frame's x as always
+        (``body_lead_s``), across it less, down to ``side_body_lead_s`` at the top of the sideways range.
+
+        The model sways across several centimetres a step walking sideways, and a pelvis goal led by the full 0.05 s
+        of that swaying velocity overshoots at each end of the sway: the hip roll servos push the body past the
+        stance sole's trailing edge, the sole rolls onto it (10-18 degrees, the trunk with it) and pivots, and the
+        other foot, set down in the frame of a sole taken as flat, stays in the air (sim/default at 0.1 m/s, docs/
+        walking.md: 0.05 s slid 6.5 mm and fell on 2 seeds of 4, 0.035 s fell, 0.02 s held all 4 under 3 mm)."""
+        s = self.settings
+        across = s.body_lead_s + self.side_share() * (s.side_body_lead_s - s.body_lead_s)
+        h = rot[:2, :2]
+        return h @ ((h.T @ self._v) * np.array([s.body_lead_s, across]))
 
     def _backward(self) -> bool:
         return self._cmd.vx_m_s < 0.0
@@ -660,6 +696,8 @@ class WalkController:
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
+        if self._side_stepping():
+            lead = self._side_lead(rot)
         pelvis = Pose(
             np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
             rot @ self.nominal.pelvis.rot,
