@@ -149,6 +149,7 @@ class TippedBodyState(BodyState):
         default_factory=lambda: np.zeros(3)
     )  # the non-support sole, level frame
     other_sole_tilt_rad: float = 0.0  # the non-support sole's tilt from level
+    soles_apart_rad: float = 0.0  # the angle between the two soles' planes, from the encoders (0: coplanar)
 
     def to_plan(self, point_level_m: np.ndarray) -> np.ndarray:
         """A point given in the level frame, expressed in the (tipped) plan frame the IK works in."""
@@ -231,6 +232,7 @@ class TippingEstimator(Estimator):
             omega_rad_s=omega,
             other_sole_m=other,
             other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
+            soles_apart_rad=math.acos(max(-1.0, min(1.0, float(support_pose.rot[:, 2] @ other_pose.rot[:, 2])))),
             level_rot=level,
             pivot_m=pivot,
         )

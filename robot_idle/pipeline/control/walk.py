@@ -51,7 +51,7 @@ from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
-from robot_idle.pipeline.control.tipped_state import TippedBodyState
+from robot_idle.pipeline.control.tipped_state import TippedBodyState, level_rotation
 from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import RobotModel
@@ -133,6 +133,9 @@ class WalkController:
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
         self._com_feedback_share = 1.0
+        # World up in the plan frame where the ground lies (the soles are recorded flat on it): level ground until
+        # the IMU sees both soles lying tilted together (_follow_ground).
+        self._ground_up = np.array([0.0, 0.0, 1.0])
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
@@ -443,7 +446,71 @@ class WalkController:
 
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
+        self._follow_ground(state, both_down, dt_s)
         return self._output(state, swing_out, both_down, dt_s)
+
+    def _follow_ground(self, state: BodyState, both_down: bool, dt_s: float) -> None:
+        """Follow the ground's slope: world up as the IMU sees it from the stance sole, while both soles are down
+        and the encoders put them on one plane.
+
+        The soles are recorded flat and the IK holds the trunk square to the stance sole, so on a ramp the whole
+        body tips back with the ground (measured on the 5 degree ramp: soles 5 degrees toe up, the trunk 10 back,
+        the capture point behind the model and the steps shortened to 2 cm until the robot fell back). A sole
+        rolling on its heel or lying on a tile's edge is not the ground: the other sole then lies at another
+        attitude, and a tilt taken from it turns the goals with the body's own fall (the tilt followed fast, per
+        stance, fed back so: docs/walking.md). Two soles down on one tilted plane are the ground, and it changes
+        slowly, so it is followed over several steps."""
+        s = self.settings
+        if s.ground_time_constant_omega <= 0.0 or not both_down or not isinstance(state, TippedBodyState):
+            return
+        if state.soles_apart_rad > s.ground_coplanar_rad or state.sole_tilt_rad > s.max_ground_slope_rad:
+            return
+        up = np.asarray(state.level_rot[2], dtype=float)  # world up in the plan frame
+        k = min(1.0, dt_s * self.omega / s.ground_time_constant_omega)
+        blended = self._ground_up + k * (up - self._ground_up)
+        self._ground_up = blended / float(np.linalg.norm(blended))
+
+    @property
+    def ground_slope_rad(self) -> float:
+        """The ground's slope as followed (_follow_ground), before the level-ground threshold."""
+        return math.acos(max(-1.0, min(1.0, float(self._ground_up[2]))))
+
+    def _ground_rotation(self) -> np.ndarray | None:
+        """Plan frame -> gravity's frame for the ground as followed, or None where it is taken as level.
+
+        A slope under ``min_ground_slope_rad`` is level ground: the soles' agreement there is the walk's own rock
+        (on flat ground the followed tilt peaks at 0.3-1.1 degrees, 1.7 walking backward at 0.1 m/s, and goals
+        turned by that much made 0.3 m/s fall and backward 0.1 m/s slip 0.9 mm more); from there to twice that
+        the slope is blended in."""
+        up, lo = self._ground_up, self.settings.min_ground_slope_rad
+        tilt = math.acos(max(-1.0, min(1.0, float(up[2]))))
+        if tilt <= lo or tilt <= 1e-9:
+            return None
+        applied = tilt * min(1.0, (tilt - lo) / max(lo, 1e-9))
+        horizontal = up[:2] / max(float(np.linalg.norm(up[:2])), 1e-12)
+        return level_rotation(
+            np.array([horizontal[0] * math.sin(applied), horizontal[1] * math.sin(applied), math.cos(applied)])
+        )
+
+    def _upright_on_ground(self, pose: Pose) -> Pose:
+        """A pose given upright in the world (gravity's frame) about the stance sole, in the plan frame where the
+        ground, as followed, lies flat."""
+        ground = self._ground_rotation()
+        if ground is None:
+            return pose
+        back = ground.T
+        pivot = self.feet[self.support].pos_m
+        return Pose(pivot + back @ (pose.pos_m - pivot), back @ pose.rot)
+
+    def _on_ground(self, pose: Pose) -> Pose:
+        """A pose given in the plan frame (on the ground as followed) in gravity's frame about the stance sole: the
+        swing foot's goal is then taken into the stance sole's frame as the IMU sees it (_in_plan), so it lands
+        parallel to the ground whatever the stance sole's own tilt."""
+        ahead = self._ground_rotation()
+        if ahead is None:
+            return pose
+        pivot = self.feet[self.support].pos_m
+        return Pose(pivot + ahead @ (pose.pos_m - pivot), ahead @ pose.rot)
 
     def _hold_lift(self, swing: Side, elapsed: float, lift_at: float, xi_meas: np.ndarray, dt_s: float) -> bool:
         """The foot about to lift still carries the body: both feet stay down (the gait's clock and its model stop)
@@ -660,11 +727,15 @@ class WalkController:
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
-        pelvis = Pose(
-            np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
-            rot @ self.nominal.pelvis.rot,
+        pelvis = self._upright_on_ground(
+            Pose(
+                np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
+                rot @ self.nominal.pelvis.rot,
+            )
         )
-        com = np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]])
+        com = self._upright_on_ground(
+            Pose(np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]]), np.eye(3))
+        ).pos_m
         other = self.feet[support.other]
         # Arms swing against the legs: each hand forward as the other side's foot is ahead.
         feet_now = dict(self.feet)
@@ -675,7 +746,7 @@ class WalkController:
         cap = self.settings.max_arm_swing_leg_fraction * self.hip_height_m
         a = min(max(a, -cap), cap)
         if swing is not None:
-            other = self._in_plan(state, swing)
+            other = self._in_plan(state, self._on_ground(swing))
         return ControllerOutput(
             phase=Phase.DOUBLE_SUPPORT if both_down else Phase.SINGLE_SUPPORT,
             support=support,

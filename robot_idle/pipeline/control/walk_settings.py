@@ -137,6 +137,32 @@ class WalkSettings(StrictModel):
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
     )
+    ground_time_constant_omega: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=50.0,
+        description="the ground's slope (world up as the IMU sees it from the stance sole, taken only while both "
+        "soles are down and coplanar) is followed with this time constant, in units of 1/omega; the trunk and the "
+        "centre of mass are held upright over it in the world, the swing sole lands parallel to it (0: the ground "
+        "is taken as level)",
+    )
+    ground_coplanar_rad: float = pydantic.Field(
+        0.045,
+        ge=0.0,
+        le=0.2,
+        description="the soles count as lying on one plane (the ground's) when the encoders put them this close in "
+        "attitude",
+    )
+    min_ground_slope_rad: float = pydantic.Field(
+        0.035,
+        ge=0.0,
+        le=0.2,
+        description="a followed slope under this is taken as level ground (the walk's own rock), and blended in up "
+        "to twice this",
+    )
+    max_ground_slope_rad: float = pydantic.Field(
+        0.15, ge=0.0, le=0.5, description="a stance sole tilted more than this is not taken as the ground's slope"
+    )
     step_adjust_gain: float = pydantic.Field(
         1.0,
         ge=0.0,
