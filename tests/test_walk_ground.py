@@ -36,9 +36,9 @@ def _walk(terrain: str, speed: float, seconds: float) -> tuple[_Slope, bool, flo
     return watch, out.report.fell, watch.behaviour.controller.settings.min_ground_slope_rad  # type: ignore[union-attr]
 
 
-def test_walking_up_the_5_degree_ramp_the_slope_is_taken_from_the_imu() -> None:
+def test_walks_up_the_5_degree_ramp_for_20_s_with_the_slope_taken_from_the_imu() -> None:
     # main (698041e), holding the trunk square to the soles, fell back at 4.9-5.4 s here (seeds 0-2).
-    watch, fell, _ = _walk("ramp", 0.15, 6.0)
+    watch, fell, _ = _walk("ramp", 0.15, 20.0)
     assert not fell
     on_ramp = [slope for t, slope in watch.rows if t >= 3.5]
     assert on_ramp

@@ -492,24 +492,32 @@ class WalkController:
             np.array([horizontal[0] * math.sin(applied), horizontal[1] * math.sin(applied), math.cos(applied)])
         )
 
-    def _upright_on_ground(self, pose: Pose) -> Pose:
+    def _ground_pivot(self, state: BodyState) -> np.ndarray:
+        """The point the goals are turned about: the one the estimator's level frame turns about (the stance sole's
+        lowest corner). About the sole's centre instead, the swing goal came out 4 mm off the ramp and the pelvis
+        goal as much off the body's level frame: the ramp at 0.15 m/s fell at 8.1 / 6.9 / 4.6 s (seeds 0-2), and
+        with the swing goal's turn alone moved, at 13.8 / 12.9 / 9.8 s."""
+        return state.pivot_m if isinstance(state, TippedBodyState) else self.feet[self.support].pos_m
+
+    def _upright_on_ground(self, state: BodyState, pose: Pose) -> Pose:
         """A pose given upright in the world (gravity's frame) about the stance sole, in the plan frame where the
         ground, as followed, lies flat."""
         ground = self._ground_rotation()
         if ground is None:
             return pose
         back = ground.T
-        pivot = self.feet[self.support].pos_m
+        pivot = self._ground_pivot(state)
         return Pose(pivot + back @ (pose.pos_m - pivot), back @ pose.rot)
 
-    def _on_ground(self, pose: Pose) -> Pose:
+    def _on_ground(self, state: BodyState, pose: Pose) -> Pose:
         """A pose given in the plan frame (on the ground as followed) in gravity's frame about the stance sole: the
         swing foot's goal is then taken into the stance sole's frame as the IMU sees it (_in_plan), so it lands
         parallel to the ground whatever the stance sole's own tilt."""
         ahead = self._ground_rotation()
         if ahead is None:
             return pose
-        pivot = self.feet[self.support].pos_m
+        # About the point _in_plan turns about, so that on the ground as followed the two turns cancel.
+        pivot = self._ground_pivot(state)
         return Pose(pivot + ahead @ (pose.pos_m - pivot), ahead @ pose.rot)
 
     def _hold_lift(self, swing: Side, elapsed: float, lift_at: float, xi_meas: np.ndarray, dt_s: float) -> bool:
@@ -728,13 +736,14 @@ class WalkController:
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
         pelvis = self._upright_on_ground(
+            state,
             Pose(
                 np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
                 rot @ self.nominal.pelvis.rot,
-            )
+            ),
         )
         com = self._upright_on_ground(
-            Pose(np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]]), np.eye(3))
+            state, Pose(np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]]), np.eye(3))
         ).pos_m
         other = self.feet[support.other]
         # Arms swing against the legs: each hand forward as the other side's foot is ahead.
@@ -746,7 +755,7 @@ class WalkController:
         cap = self.settings.max_arm_swing_leg_fraction * self.hip_height_m
         a = min(max(a, -cap), cap)
         if swing is not None:
-            other = self._in_plan(state, self._on_ground(swing))
+            other = self._in_plan(state, self._on_ground(state, swing))
         return ControllerOutput(
             phase=Phase.DOUBLE_SUPPORT if both_down else Phase.SINGLE_SUPPORT,
             support=support,
