@@ -28,6 +28,7 @@ from robot_idle.errors import BackendError, BusError, RobotFell, RobotIdleError,
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.runtime.dry_tick import compile_note, dry_tick
 from robot_idle.runtime.fall_guard import FallGuard
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.runtime.safety import SafetyFilter
@@ -88,21 +89,32 @@ class HardwareRun:
 
 
 def assemble(options: HardwareOptions, say: Callable[[str], None] = print) -> HardwareRun:
-    """Everything that can be wrong in files is checked here, before the port is opened."""
+    """Everything that can be wrong in files is checked here, before the port is opened, and one
+    dry tick of the behaviour compiles its kernels."""
     hw = load_hardware(options.hardware)
     robot = load_robot_for(hw, Path(options.hardware))
     settings = with_strategies(load_settings(options.settings_path), options.strategies)
-    behaviour: Behaviour
-    if options.walk is not None:
-        behaviour = walking_behaviour(
-            robot, settings, options.settings_path or default_settings_path(), options.seed, options.mood, options.walk
-        )
-    else:
-        behaviour = make_behaviour(
-            options.behaviour, robot, settings, options.seed, options.mood, options.settings_path
-        )
+
+    def build() -> Behaviour:
+        if options.walk is not None:
+            return walking_behaviour(
+                robot,
+                settings,
+                options.settings_path or default_settings_path(),
+                options.seed,
+                options.mood,
+                options.walk,
+            )
+        return make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
+
+    behaviour = build()
     safety = make_safety(robot, settings)
     imu = make_imu(hw, disabled=options.imu_off)
+    # The kernels compile (or load from numba's cache) now, on a copy of the behaviour: in the loop's
+    # first tick they would come after torque on, past what the servos' watchdog allows.
+    note = compile_note(dry_tick(build(), robot, 1.0 / settings.loop.rate_hz, not isinstance(imu, NoImu)))
+    if note is not None:
+        say(note)
     backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)
     signals = StopSignals()
     bringup = Bringup(backend, robot.stance_rad, robot.max_speed_rad_s, settings.loop.rate_hz, signals, say)

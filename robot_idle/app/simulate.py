@@ -6,6 +6,7 @@ Used by ``robot-idle sim``, the benchmarks and the tests, so all three run the s
 from __future__ import annotations
 
 import re
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -19,6 +20,7 @@ from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.walk import CommandSource
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour, HoldStance
+from robot_idle.runtime.dry_tick import compile_note, dry_tick
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.runtime.safety import SafetyFilter
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
@@ -173,20 +175,28 @@ def run_simulation(
     sim = MujocoSim(robot, make_terrain(options.terrain, options.seed), sim_settings(settings, options.seed))
     for push in options.pushes:
         sim.schedule_push(push)
-    if options.walk is not None or options.behaviour == "walk":
-        behaviour: Behaviour = walking_behaviour(
-            sim.robot,
-            settings,
-            options.settings_path or default_settings_path(),
-            options.seed,
-            options.mood,
-            options.walk or (lambda t: WalkCommand()),
-            moods_dir=options.moods_dir,
-        )
-    else:
-        behaviour = make_behaviour(
+
+    def build() -> Behaviour:
+        if options.walk is not None or options.behaviour == "walk":
+            return walking_behaviour(
+                sim.robot,
+                settings,
+                options.settings_path or default_settings_path(),
+                options.seed,
+                options.mood,
+                options.walk or (lambda t: WalkCommand()),
+                moods_dir=options.moods_dir,
+            )
+        return make_behaviour(
             options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path, options.moods_dir
         )
+
+    behaviour = build()
+    # The kernels compile (or load from numba's cache) on a copy of the behaviour, not in the first
+    # tick of the run (the same start as on real servos; the tick timings then count ticks only).
+    note = compile_note(dry_tick(build(), sim.robot, 1.0 / settings.loop.rate_hz, with_imu=True))
+    if note is not None:
+        print(note, file=sys.stderr, flush=True)
     monitor = RunMonitor(sim)
     observers: list[TickObserver] = [monitor]
     recorder = Recorder(sim) if options.record is not None else None

@@ -5,8 +5,9 @@ from __future__ import annotations
 import math
 
 import mujoco
-import numba
 import numpy as np
+
+from robot_idle.compiled import kernel
 
 # Largest deviation of R^T R from identity accepted as a rotation (controllers compose
 # rotations in floating point; anything further off is not a rotation at all).
@@ -33,7 +34,7 @@ def is_rotation(rot: np.ndarray) -> bool:
     return array.shape == (3, 3) and bool(is_rotation_compiled(array))
 
 
-@numba.njit(cache=True)
+@kernel()
 def is_rotation_compiled(rot: np.ndarray) -> bool:
     """is_rotation for a (3, 3) float array, callable from other kernels."""
     a, b, c = rot[0, 0], rot[0, 1], rot[0, 2]
@@ -58,7 +59,7 @@ def is_rotation_compiled(rot: np.ndarray) -> bool:
     return det > 0.0
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def direction_error(current: np.ndarray, target: np.ndarray, fallback_axis: np.ndarray, out: np.ndarray) -> float:
     """Rotation vector (into ``out``, (3,)) turning unit ``current`` onto unit ``target`` by the
     shortest path; returns its angle.

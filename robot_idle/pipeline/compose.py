@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
@@ -22,7 +22,7 @@ def rpy_matrix(rpy_rad: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@kernel()
 def _compose(
     pelvis_pos: np.ndarray,
     pelvis_rot: np.ndarray,
@@ -78,7 +78,7 @@ def _compose(
         points[4, i] = swing_pos[i] + foot_gain * moved if foot_gain != 0.0 else swing_pos[i]
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rpy_into(r: float, p: float, y: float, out: np.ndarray) -> None:
     cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
     out[0, 0], out[0, 1], out[0, 2] = cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr

@@ -11,9 +11,9 @@ gathers and small products) they cost several times more.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import Frame, RobotModel
@@ -24,7 +24,7 @@ TRUNK, LEFT_SOLE, RIGHT_SOLE, IMU = range(4)
 _SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
 
 
-@numba.njit(cache=True)
+@kernel()
 def _place(
     tree: tuple,
     q: np.ndarray,

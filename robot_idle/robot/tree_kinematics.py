@@ -21,9 +21,9 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.robot.model import Frame, RobotModel
 
 HINGE, SLIDE, BALL = 0, 1, 2
@@ -157,7 +157,7 @@ class KinematicTree:
 # -- MuJoCo's quaternion conventions (engine_util_spatial.c), operation for operation ----------
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _rot_vec_quat(res: np.ndarray, vec: np.ndarray, quat: np.ndarray) -> None:
     if vec[0] == 0 and vec[1] == 0 and vec[2] == 0:
         res[0] = res[1] = res[2] = 0.0
@@ -173,7 +173,7 @@ def _rot_vec_quat(res: np.ndarray, vec: np.ndarray, quat: np.ndarray) -> None:
         res[0], res[1], res[2] = r0, r1, r2
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _mul_quat(res: np.ndarray, qa: np.ndarray, qb: np.ndarray) -> None:
     r0 = qa[0] * qb[0] - qa[1] * qb[1] - qa[2] * qb[2] - qa[3] * qb[3]
     r1 = qa[0] * qb[1] + qa[1] * qb[0] + qa[2] * qb[3] - qa[3] * qb[2]
@@ -182,7 +182,7 @@ def _mul_quat(res: np.ndarray, qa: np.ndarray, qb: np.ndarray) -> None:
     res[0], res[1], res[2], res[3] = r0, r1, r2, r3
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _normalize4(quat: np.ndarray) -> None:
     norm = math.sqrt(quat[0] * quat[0] + quat[1] * quat[1] + quat[2] * quat[2] + quat[3] * quat[3])
     if norm < _MINVAL:
@@ -192,7 +192,7 @@ def _normalize4(quat: np.ndarray) -> None:
         quat[0], quat[1], quat[2], quat[3] = quat[0] * inv, quat[1] * inv, quat[2] * inv, quat[3] * inv
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def _quat_to_mat(res: np.ndarray, quat: np.ndarray) -> None:
     if quat[0] == 1 and quat[1] == 0 and quat[2] == 0 and quat[3] == 0:
         res[:, :] = 0.0
@@ -212,7 +212,7 @@ def _quat_to_mat(res: np.ndarray, quat: np.ndarray) -> None:
     res[2, 1] = 2 * (q23 + q01)
 
 
-@numba.njit(cache=True)
+@kernel()
 def _forward(
     parent: np.ndarray,
     body_pos: np.ndarray,
@@ -305,7 +305,7 @@ def _forward(
             axis[k, i] = xaxis[j, i]
 
 
-@numba.njit(cache=True)
+@kernel()
 def relative_jacobian_rows(
     sign: np.ndarray,
     slides: np.ndarray,

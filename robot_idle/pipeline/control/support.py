@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import FootGeometry
@@ -57,7 +57,7 @@ def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
     return _distance_outside(float(point[0]), float(point[1]), np.asarray(hull, dtype=float))
 
 
-@numba.njit(cache=True)
+@kernel()
 def _distance_outside(px: float, py: float, hull: np.ndarray) -> float:
     # Compiled: the control stage asks this twice a tick, and a numpy call per edge cost more than the geometry.
     n = hull.shape[0]

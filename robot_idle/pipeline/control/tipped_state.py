@@ -15,9 +15,9 @@ import dataclasses
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.pendulum import natural_frequency
@@ -30,7 +30,7 @@ _NO_IMU = np.zeros(0)  # the kernel's "no IMU reading"
 _NO_ROTATION = np.eye(3)
 
 
-@numba.njit(cache=True)
+@kernel()
 def _level_into(x: float, y: float, z: float, out: np.ndarray) -> None:
     """level_rotation of (x, y, z) into ``out`` (3, 3)."""
     n = max(math.sqrt(x * x + y * y + z * z), 1e-12)
@@ -60,7 +60,7 @@ def level_rotation(up_in_plan: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@kernel()
 def _tip(
     imu_quat: np.ndarray,
     imu_in_trunk: np.ndarray,

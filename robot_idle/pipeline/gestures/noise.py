@@ -12,9 +12,9 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.profiles import quintic_fade
 
 _MASK64 = (1 << 64) - 1
@@ -23,7 +23,7 @@ _MASK64 = (1 << 64) - 1
 LACUNARITY = 1.93
 # The one smootherstep polynomial, compiled for the kernels below (profiles.py stays plain Python:
 # the bus tools import it, and importing numba mid-run would stall a real-time loop).
-_fade: Callable[[float], float] = numba.njit(cache=True, inline="always")(quintic_fade)  # type: ignore[assignment]
+_fade: Callable[[float], float] = kernel(inline="always")(quintic_fade)
 
 
 def stream_key(seed: int, *labels: int) -> int:
@@ -34,7 +34,7 @@ def stream_key(seed: int, *labels: int) -> int:
     return int(_splitmix64(np.uint64(z)))
 
 
-@numba.njit(cache=True)
+@kernel()
 def _noise_at(x: float, key: np.uint64) -> float:
     """Gradient noise of stream ``key`` at ``x``: the one definition, compiled (numba)."""
     cell = math.floor(x)
@@ -48,14 +48,14 @@ def _noise_at(x: float, key: np.uint64) -> float:
     return 2.0 * (g0u + fade * (g1 * (u - 1.0) - g0u))
 
 
-@numba.njit(cache=True)
+@kernel()
 def _lattice_gradient(key: np.uint64, lattice: np.uint64) -> float:
     """Gradient in [-1, 1) at an integer lattice point (its int64 bits) of a keyed stream."""
     h = _splitmix64(key ^ _splitmix64(lattice))
     return np.float64(h >> np.uint64(11)) * (2.0 / 2.0**53) - 1.0
 
 
-@numba.njit(cache=True)
+@kernel()
 def _splitmix64(z: np.uint64) -> np.uint64:
     """Stateless 64-bit mixer (Steele et al. 2014); uint64 arithmetic wraps by design."""
     z = z + np.uint64(0x9E3779B97F4A7C15)
@@ -64,7 +64,7 @@ def _splitmix64(z: np.uint64) -> np.uint64:
     return z ^ (z >> np.uint64(31))
 
 
-@numba.njit(cache=True)
+@kernel()
 def _noise_many(x: np.ndarray, keys: np.ndarray, out: np.ndarray) -> None:
     for i in range(x.size):
         out[i] = _noise_at(x[i], keys[i])
@@ -85,7 +85,7 @@ def gradient_noise(x: np.ndarray, keys: np.ndarray) -> np.ndarray:
     return out
 
 
-@numba.njit(cache=True)
+@kernel()
 def _octaves(
     phase: np.ndarray, scales: np.ndarray, offsets: np.ndarray, keys: np.ndarray, weights: np.ndarray
 ) -> np.ndarray:

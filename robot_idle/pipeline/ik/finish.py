@@ -11,14 +11,15 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
+
+from robot_idle.compiled import kernel
 
 # Columns of ``flags``: within tolerance, reachable, saturated.
 WITHIN, REACHABLE, SATURATED = range(3)
 
 
-@numba.njit(cache=True)
+@kernel()
 def finish(
     q: np.ndarray,
     q_tick: np.ndarray,

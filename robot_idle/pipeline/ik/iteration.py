@@ -14,9 +14,9 @@ no copies of them.
 
 from __future__ import annotations
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.pipeline.ik.kernels import gauss_newton, task_errors
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskLayout
 from robot_idle.robot.tree_kinematics import _forward, relative_jacobian_rows
@@ -32,7 +32,7 @@ COST, MARQUARDT, GROWTH, SETTLED, ITERATIONS, CURRENT, HAVE_MODEL = range(7)
 STATE_SIZE = 7
 
 
-@numba.njit(cache=True)
+@kernel()
 def _within(norms: np.ndarray, n_pos: int, n_rot: int, tol_p: float, tol_o: float) -> bool:
     for t in range(n_pos):
         if norms[t] > tol_p:
@@ -43,7 +43,7 @@ def _within(norms: np.ndarray, n_pos: int, n_rot: int, tol_p: float, tol_o: floa
     return True
 
 
-@numba.njit(cache=True)
+@kernel()
 def _cost(
     norms: np.ndarray,
     weights_sq: np.ndarray,
@@ -66,7 +66,7 @@ def _cost(
     return total + stance_weight_sq * offset
 
 
-@numba.njit(cache=True)
+@kernel()
 def _model_and_qp(
     tree: tuple,
     layout: tuple,
@@ -155,7 +155,7 @@ def _model_and_qp(
         qp_lower[a] = low[a] - q[a]
 
 
-@numba.njit(cache=True)
+@kernel()
 def _goes_on(state: np.ndarray, norms: np.ndarray, n_pos: int, n_rot: int, params: np.ndarray) -> bool:
     """The loop's condition: iterations left and not (settled and within tolerance), or none
     made yet and not within a tenth of the tolerance (a tick refines slowly moving targets)."""
@@ -166,7 +166,7 @@ def _goes_on(state: np.ndarray, norms: np.ndarray, n_pos: int, n_rot: int, param
     return iterations == 0 and not _within(norms, n_pos, n_rot, refine * tol_p, refine * tol_o)
 
 
-@numba.njit(cache=True)
+@kernel()
 def begin(
     tree: tuple,
     layout: tuple,
@@ -252,7 +252,7 @@ def begin(
     return True
 
 
-@numba.njit(cache=True)
+@kernel()
 def advance(
     tree: tuple,
     layout: tuple,

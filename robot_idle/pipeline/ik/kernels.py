@@ -15,16 +15,16 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.rotations import direction_error
 
 # MuJoCo's mjMINVAL: below it a norm counts as zero in mju_normalize3/4.
 _MINVAL = 1e-15
 
 
-@numba.njit(cache=True, inline="always")
+@kernel(inline="always")
 def rotation_vector(m: np.ndarray, out: np.ndarray) -> float:
     """Rotation vector of the rotation matrix ``m`` ((3, 3)) into ``out``; returns its angle.
 
@@ -73,7 +73,7 @@ def rotation_vector(m: np.ndarray, out: np.ndarray) -> float:
     return math.sqrt(out[0] * out[0] + out[1] * out[1] + out[2] * out[2])
 
 
-@numba.njit(cache=True)
+@kernel()
 def task_errors(
     rot: np.ndarray,
     pos: np.ndarray,
@@ -137,7 +137,7 @@ def task_errors(
         norms[t] = math.sqrt(x * x + y * y + z * z)
 
 
-@numba.njit(cache=True)
+@kernel()
 def gauss_newton(
     jac: np.ndarray,
     row_weights: np.ndarray,

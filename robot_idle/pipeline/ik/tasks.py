@@ -10,9 +10,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE
@@ -122,7 +122,7 @@ _SOURCE = {"pelvis": PELVIS, "left_hand": LEFT_HAND, "right_hand": RIGHT_HAND}
 _NO_ROTATION = np.eye(3)  # stands in for a hand rotation the layout does not use
 
 
-@numba.njit(cache=True)
+@kernel()
 def _in_foot_frame(
     anchor_pos: np.ndarray,
     anchor_rot: np.ndarray,

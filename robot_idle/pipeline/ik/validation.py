@@ -4,9 +4,9 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.rotations import ROTATION_ORTHONORMAL_TOLERANCE, is_rotation, is_rotation_compiled
@@ -41,7 +41,7 @@ def check_direction(what: str, direction: np.ndarray) -> None:
 _IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for
 
 
-@numba.njit(cache=True)
+@kernel()
 def _usable(
     swing_pos: np.ndarray,
     pelvis_pos: np.ndarray,
