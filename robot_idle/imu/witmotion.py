@@ -97,21 +97,27 @@ class WitMotionSample:
 
 
 class WitMotionParser:
-    """Turns a byte stream into samples; resynchronises on garbage and bad checksums."""
+    """Turns a byte stream into samples; resynchronises on garbage and bad checksums.
+
+    A read brings several frames of each kind (the board streams faster than the loop reads);
+    only the newest complete sample is returned, so acceleration, angular rate and angle
+    frames are kept as their raw bytes and converted once, for that sample. The orientation
+    frame is converted as it comes: whether it closes a sample depends on its value.
+    """
 
     def __init__(self) -> None:
         self._buffer = bytearray()
-        self._acc: np.ndarray | None = None
-        self._gyro: np.ndarray | None = None
+        self._acc_raw: bytes | None = None
+        self._gyro_raw: bytes | None = None
         self._quat: np.ndarray | None = None
-        self._angle_quat: np.ndarray | None = None
+        self._angle_raw: bytes | None = None
         self.bad_frames = 0
         self.frames = 0
 
     def feed(self, data: bytes) -> WitMotionSample | None:
         """Consume bytes; return the newest complete sample they finished, if any."""
         self._buffer.extend(data)
-        newest: WitMotionSample | None = None
+        newest: tuple[bytes, bytes, np.ndarray | bytes] | None = None
         buf = self._buffer
         while len(buf) >= FRAME_LENGTH:
             if buf[0] != HEADER:
@@ -126,39 +132,56 @@ class WitMotionParser:
             del buf[:FRAME_LENGTH]
             self.frames += 1
             if self._decode(frame):
-                sample = self._sample()
-                if sample is not None:
-                    newest = sample
-        return newest
+                closed = self._closed()
+                if closed is not None:
+                    newest = closed
+        return None if newest is None else _sample_of(*newest)
 
     def _decode(self, frame: bytes) -> bool:
         """Store one frame; True when it closes a sample (its orientation frame)."""
         kind = frame[1]
-        raw = np.array(struct.unpack("<4h", frame[2:10]), dtype=float)
         if kind == TYPE_ACC:
-            self._acc = raw[:3] / 32768.0 * ACC_FULL_SCALE_G * GRAVITY_M_S2
+            self._acc_raw = frame[2:10]
         elif kind == TYPE_GYRO:
-            self._gyro = np.radians(raw[:3] / 32768.0 * GYRO_FULL_SCALE_DEG_S)
+            self._gyro_raw = frame[2:10]
         elif kind == TYPE_QUAT:
-            q = raw / 32768.0
+            q = _values(frame[2:10]) / 32768.0
             norm = float(np.linalg.norm(q))
             if norm < 0.5:  # an all-zero frame before the filter has converged
                 return False
             self._quat = q / norm
-            return self._acc is not None and self._gyro is not None
+            return self._acc_raw is not None and self._gyro_raw is not None
         elif kind == TYPE_ANGLE:
-            roll, pitch, yaw = np.radians(raw[:3] / 32768.0 * ANGLE_FULL_SCALE_DEG)
-            self._angle_quat = quat_from_rpy(roll, pitch, yaw)
+            self._angle_raw = frame[2:10]
             # Boards that send quaternions close a sample on those; others on the angle frame.
-            return self._quat is None and self._acc is not None and self._gyro is not None
+            return self._quat is None and self._acc_raw is not None and self._gyro_raw is not None
         return False
 
-    def _sample(self) -> WitMotionSample | None:
-        """The sample so far; None until acceleration, angular velocity and an orientation all came."""
-        quat = self._quat if self._quat is not None else self._angle_quat
-        if self._acc is None or self._gyro is None or quat is None:
+    def _closed(self) -> tuple[bytes, bytes, np.ndarray | bytes] | None:
+        """The frames of the sample that just closed; None until acceleration, angular velocity and
+        an orientation all came."""
+        orientation = self._quat if self._quat is not None else self._angle_raw
+        if self._acc_raw is None or self._gyro_raw is None or orientation is None:
             return None
-        return WitMotionSample(acc_m_s2=self._acc.copy(), gyro_rad_s=self._gyro.copy(), quat_wxyz=quat.copy())
+        return self._acc_raw, self._gyro_raw, orientation
+
+
+def _values(data: bytes) -> np.ndarray:
+    return np.array(struct.unpack("<4h", data), dtype=float)
+
+
+def _sample_of(acc_raw: bytes, gyro_raw: bytes, orientation: np.ndarray | bytes) -> WitMotionSample:
+    """A sample from its frames' data (the orientation a quaternion already, or an angle frame's bytes)."""
+    if isinstance(orientation, bytes):
+        roll, pitch, yaw = np.radians(_values(orientation)[:3] / 32768.0 * ANGLE_FULL_SCALE_DEG)
+        quat = quat_from_rpy(roll, pitch, yaw)
+    else:
+        quat = orientation.copy()
+    return WitMotionSample(
+        acc_m_s2=_values(acc_raw)[:3] / 32768.0 * ACC_FULL_SCALE_G * GRAVITY_M_S2,
+        gyro_rad_s=np.radians(_values(gyro_raw)[:3] / 32768.0 * GYRO_FULL_SCALE_DEG_S),
+        quat_wxyz=quat,
+    )
 
 
 class WitMotionImu(ImuSource):

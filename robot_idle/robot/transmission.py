@@ -13,6 +13,7 @@ so M is square; it must be invertible for the joints to be commanded at all.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -229,8 +230,9 @@ class Transmission:
     matrix: np.ndarray
     offset: np.ndarray
 
-    @property
+    @functools.cached_property
     def identity(self) -> bool:
+        # Once (the matrix and offset are fixed): the bus asks it several times a tick.
         n = self.matrix.shape[0]
         return bool(np.allclose(self.matrix, np.eye(n)) and np.allclose(self.offset, 0.0))
 

@@ -11,6 +11,7 @@ encoder's seam reads continuously instead of jumping by 2 pi.
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -64,6 +65,11 @@ class JointUnits:
 
     def allowed_ticks(self) -> tuple[int, int]:
         """The whole ticks whose angles lie inside the joint limits and the encoder's range."""
+        return self._allowed_ticks
+
+    @functools.cached_property
+    def _allowed_ticks(self) -> tuple[int, int]:
+        # Once per joint (the fields are fixed): every goal of every tick is clamped to it.
         low, high = self.tick_range_of_limits()
         inward_low = math.ceil(low - 1e-7)
         inward_high = math.floor(high + 1e-7)
