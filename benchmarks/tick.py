@@ -143,6 +143,10 @@ def main() -> None:
     if args.compare is not None:
         variants = {"compare": args.compare.resolve(), "this": None}
     rows: dict[str, list[dict[str, Any]]] = {name: [] for name in variants}
+    for code in variants.values():
+        # A checkout with no numba cache yet compiles its kernels in its first run (about 20 s of CPU),
+        # which would land in one term of the difference only: one short run first fills the cache.
+        child(code, args.robot, "alive", 0.05, 0)
     for _ in range(repeats):
         for name, code in variants.items():  # interleaved: both see the same stretch of host load
             rows[name].append(one_repeat(code, args.robot, long_s, short_s))

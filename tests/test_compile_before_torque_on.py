@@ -106,3 +106,4 @@ def test_an_install_where_no_numba_cache_can_be_written_still_runs() -> None:
     assert run.stdout.split() == ["20", "False"]
     assert "no writable cache directory for the compiled kernels" in run.stderr
     assert "set NUMBA_CACHE_DIR" in run.stderr
+    assert "compiled the control stack's kernels in" in run.stderr  # before the loop, and said
