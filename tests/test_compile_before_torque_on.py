@@ -19,6 +19,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+from bus_support import DYNAMIXEL_FILE
+
+from robot_idle.app.run_hardware import HardwareOptions, assemble
+from robot_idle.app.walk_command import ConstantCommand
+from robot_idle.pipeline.control.footsteps import WalkCommand
+
 TESTS = Path(__file__).resolve().parent
 
 _FIRST_RUN = r"""
@@ -107,3 +113,12 @@ def test_an_install_where_no_numba_cache_can_be_written_still_runs() -> None:
     assert "no writable cache directory for the compiled kernels" in run.stderr
     assert "set NUMBA_CACHE_DIR" in run.stderr
     assert "compiled the control stack's kernels in" in run.stderr  # before the loop, and said
+
+
+def test_the_dry_tick_leaves_a_walk_commands_clock_to_the_loop() -> None:
+    """A walk command counts its time from its first query, which must be the loop's first tick (on a
+    robot the clock has run since boot): the dry tick's copy of the behaviour walks on a command of its own."""
+    command = ConstantCommand(WalkCommand(0.1), start_s=1.0)
+    assemble(HardwareOptions(hardware=DYNAMIXEL_FILE, imu_off=True, walk=command), say=lambda _m: None)
+    assert command(5000.0) == WalkCommand()  # the first query: 0 s in, before the start
+    assert command(5001.5) == WalkCommand(0.1)

@@ -17,7 +17,7 @@ from typing import Any
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.app.simulate import make_behaviour, make_safety, with_strategies
-from robot_idle.app.walk_command import walking_behaviour
+from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.latency_timer import check_latency_timer, status_margin_ms
@@ -95,24 +95,21 @@ def assemble(options: HardwareOptions, say: Callable[[str], None] = print) -> Ha
     robot = load_robot_for(hw, Path(options.hardware))
     settings = with_strategies(load_settings(options.settings_path), options.strategies)
 
-    def build() -> Behaviour:
-        if options.walk is not None:
+    def build(walk: Callable[[float], Any] | None) -> Behaviour:
+        if walk is not None:
             return walking_behaviour(
-                robot,
-                settings,
-                options.settings_path or default_settings_path(),
-                options.seed,
-                options.mood,
-                options.walk,
+                robot, settings, options.settings_path or default_settings_path(), options.seed, options.mood, walk
             )
         return make_behaviour(options.behaviour, robot, settings, options.seed, options.mood, options.settings_path)
 
-    behaviour = build()
+    behaviour = build(options.walk)
     safety = make_safety(robot, settings)
     imu = make_imu(hw, disabled=options.imu_off)
     # The kernels compile (or load from numba's cache) now, on a copy of the behaviour: in the loop's
-    # first tick they would come after torque on, past what the servos' watchdog allows.
-    note = compile_note(dry_tick(build(), robot, 1.0 / settings.loop.rate_hz, not isinstance(imu, NoImu)))
+    # first tick they would come after torque on, past what the servos' watchdog allows. The copy
+    # walks on a command of its own: a walk script counts its time from its first query, the loop's.
+    copy = build(None if options.walk is None else stand_still)
+    note = compile_note(dry_tick(copy, robot, 1.0 / settings.loop.rate_hz, not isinstance(imu, NoImu)))
     if note is not None:
         say(note)
     backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)

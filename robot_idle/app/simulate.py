@@ -14,7 +14,7 @@ from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.app.walk_command import walking_behaviour
+from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.walk import CommandSource
@@ -176,25 +176,28 @@ def run_simulation(
     for push in options.pushes:
         sim.schedule_push(push)
 
-    def build() -> Behaviour:
-        if options.walk is not None or options.behaviour == "walk":
+    walking = options.walk is not None or options.behaviour == "walk"
+
+    def build(walk: CommandSource) -> Behaviour:
+        if walking:
             return walking_behaviour(
                 sim.robot,
                 settings,
                 options.settings_path or default_settings_path(),
                 options.seed,
                 options.mood,
-                options.walk or (lambda t: WalkCommand()),
+                walk,
                 moods_dir=options.moods_dir,
             )
         return make_behaviour(
             options.behaviour, sim.robot, settings, options.seed, options.mood, options.settings_path, options.moods_dir
         )
 
-    behaviour = build()
+    behaviour = build(options.walk or stand_still)
     # The kernels compile (or load from numba's cache) on a copy of the behaviour, not in the first
     # tick of the run (the same start as on real servos; the tick timings then count ticks only).
-    note = compile_note(dry_tick(build(), sim.robot, 1.0 / settings.loop.rate_hz, with_imu=True))
+    # The copy stands on a command of its own: a walk script counts its time from its first query.
+    note = compile_note(dry_tick(build(stand_still), sim.robot, 1.0 / settings.loop.rate_hz, with_imu=True))
     if note is not None:
         print(note, file=sys.stderr, flush=True)
     monitor = RunMonitor(sim)

@@ -38,6 +38,11 @@ def parse_walk(text: str) -> WalkCommand:
     return WalkCommand(*values)
 
 
+def stand_still(t_s: float) -> WalkCommand:
+    """The command to stand (no state: what a throwaway copy of a walking behaviour walks on)."""
+    return WalkCommand()
+
+
 class _Elapsed:
     """Times count from the first query (the loop's first tick): on a robot the clock starts before the
     bring-up move, and a walk must not begin the moment the loop does."""
