@@ -12,3 +12,17 @@ REPO = Path(__file__).resolve().parents[1]
 @pytest.fixture(scope="session")
 def default_robot() -> RobotModel:
     return RobotModel.load("default")
+
+
+@pytest.fixture(scope="session")
+def kernels_loaded(default_robot: RobotModel) -> None:
+    """The tick's kernels compiled or loaded in this process (one dry tick), for the tests whose
+    emulated robot is coupled to physics: it is limp until torque on and starts to fall the moment
+    the coupling starts, where a real robot is held while the program starts. A run's own dry tick
+    is then a few ms, as in a long-lived process, and the bring-up comes before the robot falls."""
+    from robot_idle.app.settings import load_settings
+    from robot_idle.app.simulate import make_behaviour
+    from robot_idle.runtime.dry_tick import dry_tick
+
+    behaviour = make_behaviour("alive", default_robot, load_settings(None), 0)
+    dry_tick(behaviour, default_robot, 0.01, with_imu=True)

@@ -4,6 +4,7 @@ stop with exit status 7, move to its rest pose and turn torque off."""
 
 from __future__ import annotations
 
+import pytest
 from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
@@ -13,6 +14,7 @@ from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 
+@pytest.mark.usefixtures("kernels_loaded")
 def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot) -> None:
     hw = load_for_tests(DYNAMIXEL_FILE)
     sim = MujocoSim(default_robot)

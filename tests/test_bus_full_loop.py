@@ -37,6 +37,7 @@ class TiltWatch:
         self.imu_ticks += record.measured.imu is not None
 
 
+@pytest.mark.usefixtures("kernels_loaded")
 @pytest.mark.parametrize("base", [DYNAMIXEL_FILE, FEETECH_FILE], ids=lambda p: p.name)
 def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None:
     hw = load_for_tests(base)

@@ -92,6 +92,7 @@ def _ticks_frames(frames: list[np.ndarray], expected: np.ndarray, step: np.ndarr
     return matched
 
 
+@pytest.mark.usefixtures("kernels_loaded")
 def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared: Path) -> None:
     staged = _hardware(tmp_path, geared)
     hw = load_hardware(staged, robot=RobotModel.load(geared))

@@ -4,8 +4,9 @@ A fresh install has no numba cache: each kernel compiles at its first call, seco
 loop's first tick that came after torque on, where the watchdog feeder rides through 500 ms and the
 servos' bus watchdog then stops them. Here a fresh process, with an empty numba cache of its own,
 runs ``alive`` on the real-robot path (the vendor SDK over a pty to the emulated Dynamixel X
-servos coupled to MuJoCo, the WitMotion IMU emulated too), and numba's own compile events are
-timed against the run's "bus watchdog armed" line (said right after torque on).
+servos, at the stance, and the emulated WitMotion IMU, level and still: no physics, which would
+let the limp robot fall through the seconds of compiling before torque on), and numba's own
+compile events are timed against the run's "bus watchdog armed" line (said right after torque on).
 
 And an install where no numba cache can be written (numba's locators all refuse; here by numba's
 own NUMBA_CACHE_LOCATOR_CLASSES) still imports and runs, compiling without a cache.
@@ -32,12 +33,10 @@ import json, sys, time
 sys.path.insert(0, sys.argv[1])
 from pathlib import Path
 from numba.core import event
-from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
+from bus_support import DYNAMIXEL_FILE, emulator_for, load_for_tests, write_hardware
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
-from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
-from robot_idle.emulator.witmotion import WitMotionEmulator
+from robot_idle.emulator.witmotion import WitMotionEmulator, level_and_still
 from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.mujoco_backend import MujocoSim
 
 class Compiles(event.Listener):
     def __init__(self):
@@ -53,9 +52,8 @@ hw = load_for_tests(DYNAMIXEL_FILE)  # the shipped 100 ms bus watchdog, 500 ms r
 said = []
 compiles = Compiles()
 event.register("numba:compile", compiles)
-sim = MujocoSim(robot)
-with emulator_for(hw, DYNAMIXEL_FILE, robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
-    with WitMotionEmulator(sample=imu_board(coupling)) as imu:
+with emulator_for(hw, DYNAMIXEL_FILE, robot, q_rad=robot.stance_rad) as bus:
+    with WitMotionEmulator(sample=level_and_still) as imu:
         path = write_hardware(
             tmp, DYNAMIXEL_FILE, imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
             startup={"stance_move_s": 0.3}, shutdown={"rest_move_s": 0.3},

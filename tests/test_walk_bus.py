@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import math
 
+import pytest
 from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
 from test_bus_full_loop import TiltWatch
 
@@ -21,6 +22,7 @@ from robot_idle.simulation.mujoco_backend import MujocoSim
 SECONDS = 6.0
 
 
+@pytest.mark.usefixtures("kernels_loaded")
 def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     base = DYNAMIXEL_FILE
     hw = load_for_tests(base)
