@@ -51,6 +51,7 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
   step:
     swing_pendulum_times: 1.1  # lift-off to touchdown (1.3 left holes at 1.2-1.25 N s at 45 and 315 deg)
     lift_legs: 0.09            # swing clearance
+    toe_lead: 0.5              # swing sole toe up by half the stance's toe-down tilt beyond level (a stubbed toe turned the body)
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     max_backward_legs: 0.42
     max_forward_legs: 0.45

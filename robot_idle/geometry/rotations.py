@@ -22,6 +22,19 @@ def rotation_log(rot: np.ndarray, out: np.ndarray | None = None) -> np.ndarray:
     return vec
 
 
+def rotation_exp(vec: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a rotation vector (axis * angle): the inverse of rotation_log."""
+    v = np.asarray(vec, dtype=float)
+    angle = float(np.linalg.norm(v))
+    if angle < 1e-12:
+        return np.eye(3)
+    quat = np.empty(4)
+    mujoco.mju_axisAngle2Quat(quat, v / angle, angle)
+    rot = np.empty(9)
+    mujoco.mju_quat2Mat(rot, quat)
+    return rot.reshape(3, 3)
+
+
 def rotation_angle_rad(rot_a: np.ndarray, rot_b: np.ndarray) -> float:
     """Angle of the rotation between two orientations."""
     return float(np.linalg.norm(rotation_log(rot_a @ rot_b.T)))

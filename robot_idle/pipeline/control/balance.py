@@ -42,6 +42,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.rotations import rotation_exp, rotation_log
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
@@ -583,7 +584,26 @@ class BalanceController:
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
         pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead), pose.rot)
         self._swing_now = pose.pos_m.copy()
-        return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
+        return self._output(Phase.SINGLE_SUPPORT, self._toe_up(state, self._in_plan(state, pose)), False, state)
+
+    def _toe_up(self, state: BodyState, pose: Pose) -> Pose:
+        """A sagittal or diagonal step's swing sole (plan frame), with the stance sole tipped toe down: pitched
+        ``step.toe_lead`` of that tilt further toe up than level.
+
+        The body tips over the stance toe during the swing, which raises the hip; the swing knee then stretches at its
+        servos' speed cap and lags, so the sole ordered level follows the body's pitch instead. Its toe struck the
+        ground mid-swing, the foot stopped 20 mm into an 80 mm step, and the drag turned the body 0.5 rad on the
+        stance's corner (sim/default, 0 deg, 1.2 N s; docs/balance.md). The ankle alone turns the toe up, and it is
+        fast. Toe down only: the same lead against a heel-down tilt let sim/tall fall at 135 deg, 3.0 N s."""
+        lead = self.settings.step.toe_lead
+        if lead <= 0.0 or self._sideways or self._step_in or not isinstance(state, TippedBodyState):
+            return pose
+        lateral = heading_of(self.feet[self.machine.status.stance].rot)[:, 1]
+        # The tilt's pitch about the stance sole's lateral axis, as the turn that undoes it (negative: toe down).
+        pitch = float(rotation_log(state.level_rot.T) @ lateral)
+        if pitch >= 0.0:
+            return pose
+        return Pose(pose.pos_m, rotation_exp(lead * pitch * lateral) @ pose.rot)
 
     def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
         """In a sideways recovery, once the path has carried the foot to its spot: how far the measured sole has run

@@ -151,6 +151,14 @@ class StepSettings(StrictModel):
         description="meanwhile the pelvis goes this much (in leg lengths) down in the stance sole's tipped frame: on "
         "the sole's edge that moves the CoM back inside it",
     )
+    toe_lead: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=2.0,
+        description="a sagittal or diagonal step's swing, the stance sole tipped toe down (IMU): the swing sole is "
+        "pitched this share of that tilt further toe up than level (the lagging swing leg followed the tipping body "
+        "and stubbed its toe)",
+    )
     counterweight_until_rad: float = pydantic.Field(
         0.15,
         ge=0.0,
