@@ -56,3 +56,44 @@ def test_a_sideways_push_in_the_two_step_band_is_caught(impulse_ns: float) -> No
     assert abs(float(end[Side.LEFT][1] - end[Side.RIGHT][1])) > sole_width
     slip = max(float(np.linalg.norm(f[s] - feet.after[0][s])) for f in feet.after for s in f)
     assert 1000.0 * slip < SLIP_LIMIT_MM
+
+
+class _SlipAfter:
+    """As benchmarks/push.py's "slip after": how far a loaded sole moves, from 1.5 s after the push on."""
+
+    def __init__(self) -> None:
+        self.sim: MujocoSim | None = None
+        self.anchors: dict[Side, np.ndarray] = {}
+        self.slip_m = 0.0
+
+    def on_tick(self, tick: TickRecord) -> None:
+        assert self.sim is not None
+        truth = self.sim.truth()
+        if truth.t_s < 2.5:
+            return
+        for side in Side:
+            xy = truth.foot_pos_m[side][:2]
+            if truth.foot_normal_force_n[side] < 0.15 * self.sim.robot_mass_kg * 9.81:
+                self.anchors.pop(side, None)
+            elif side not in self.anchors:
+                self.anchors[side] = xy.copy()
+            else:
+                self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
+
+
+@pytest.mark.parametrize("direction_deg", [90.0, 270.0])
+def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg: float) -> None:
+    """3.4 N s, the sideways envelope: two steps, then the soles hold. At 698041e they slid 3.3 (90 deg) and 4.0 mm
+    (270 deg): the second step's swing foot, placed for the pelvis command and not the body, ran past its aim and was
+    pulled back, and the wide sole slid under the turned-round swing leg. 2.4 and 2.5 mm with the swing target
+    taken from the measured body (docs/balance.md)."""
+    watch = _SlipAfter()
+    outcome = run_simulation(
+        SimOptions(robot=ROBOT, seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, direction_deg, 3.4),)),
+        extra_observers=(watch,),
+        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
+    )
+    r = outcome.report
+    assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
+    assert len(r.extra["balance"]["step_records"]) == 2
+    assert 1000.0 * watch.slip_m < SLIP_LIMIT_MM

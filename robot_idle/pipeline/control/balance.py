@@ -581,7 +581,8 @@ class BalanceController:
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
-        pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead), pose.rot)
+        pos = np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead) + self._body_lead(state)
+        pose = Pose(pos, pose.rot)
         self._swing_now = pose.pos_m.copy()
         return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
 
@@ -602,6 +603,24 @@ class BalanceController:
         aimed = float((self._swing_target.pos_m - base)[:2] @ toward_swing[:2])
         measured = float((state.other_sole_m - base)[:2] @ toward_swing[:2])
         return max(aimed - measured, 0.0) * np.array([toward_swing[0], toward_swing[1], 0.0])
+
+    def _body_lead(self, state: BodyState) -> np.ndarray:
+        """In a sideways recovery: how far, sideways, the measured body is from the pelvis the controller last asked
+        for, taken off the swing target, so the foot lands where it is aimed from the body that is really there.
+
+        The IK places the swing foot for the pelvis it was asked for. In the second step of a sideways two-step the
+        body is still moving onto the stance foot, and the ankle strategy's lean against the capture point's lead
+        holds the pelvis command back. The command ran 60-80 mm behind the CoM, and the servos, already at their
+        speed, brought the foot in 40-55 mm past its aim toward the stance sole. `_past_aim` then pulled it back out,
+        and the swing leg's momentum, turned round, pushed on the one loaded sole. That sole was rolled onto its
+        inner edge with 0.6 of the weight on it, and slid 5-10 mm (sim/tall, 90 and 270 deg, 3.3-3.4 N s, seeds
+        1-3). `_past_aim` acts once the foot is already past; this acts through the whole swing."""
+        if not self._sideways or self._last is None:
+            return np.zeros(3)
+        axis = lateral_axis(self.feet)
+        body = np.asarray(state.com_m, dtype=float) - self._com_from_pelvis
+        behind = float((self._last.pelvis.pos_m - body)[:2] @ axis)
+        return behind * np.array([axis[0], axis[1], 0.0])
 
     def _touch_down(self, state: BodyState) -> None:
         sc = self.scale
