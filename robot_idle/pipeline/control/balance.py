@@ -609,9 +609,10 @@ class BalanceController:
         for, taken off the swing target, so the foot lands where it is aimed from the body that is really there.
 
         The IK places the swing foot for the pelvis it was asked for. In the second step of a sideways two-step the
-        body is still moving onto the stance foot, and the ankle strategy's lean against the capture point's lead
-        holds the pelvis command back. The command ran 60-80 mm behind the CoM, and the servos, already at their
-        speed, brought the foot in 40-55 mm past its aim toward the stance sole. `_past_aim` then pulled it back out,
+        body is still moving onto the stance foot. The pelvis command stays where the weight shift had got to at
+        lift-off, and the ankle strategy leans it a further 25-30 mm back against the capture point's lead. So the
+        command ran 50-80 mm behind the CoM, and the servos, already at their speed, brought the foot in 40-55 mm
+        past its aim toward the stance sole. `_past_aim` then pulled it back out,
         and the swing leg's momentum, turned round, pushed on the one loaded sole. That sole was rolled onto its
         inner edge with 0.6 of the weight on it, and slid 5-10 mm (sim/tall, 90 and 270 deg, 3.3-3.4 N s, seeds
         1-3). `_past_aim` acts once the foot is already past; this acts through the whole swing."""
