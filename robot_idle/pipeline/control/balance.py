@@ -406,7 +406,10 @@ class BalanceController:
         self.support = status.stance
         # The weight shift stops where it got to: the stance ankle holds the rest.
         now = self._pelvis.at(t)
-        if self.settings.shift.stop_at_body and not self._step_in and not self._sideways:
+        # Also the second step of a sideways two-step (not the counterweight): a target left ahead there sent the body
+        # onto the stance foot faster, and the soles slid more after the recovery (sim/tall, 90 and 270 deg, 3.30-3.40
+        # N s: mean 3.5 -> 3.2 mm, docs/balance.md).
+        if self.settings.shift.stop_at_body and not self._step_in:
             now = self._pelvis_back_to_body(state, status.stance, now)
         self._pelvis.to(now, t, 1e-3, now)
         self._swing_start = start

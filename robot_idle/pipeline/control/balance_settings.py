@@ -92,8 +92,8 @@ class WeightShiftSettings(StrictModel):
     stop_at_body: bool = pydantic.Field(
         True,
         description="at lift-off the pelvis target comes back sideways to where the body is, if it is ahead of it "
-        "(a target ahead has the legs push on through the swing foot, which then lifts loaded); not in a sideways "
-        "two-step",
+        "(a target ahead has the legs push on through the swing foot, which then lifts loaded); not for the "
+        "counterweight step of a sideways two-step",
     )
     pelvis_over_stance_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.5, description="how far toward the stance sole the pelvis moves (1 = over its centre)"
