@@ -18,7 +18,8 @@ from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 ROBOT = "tall"
 DIRECTION_DEG = 90.0
 STOOD_AFTER_S = 3.0  # the soles hold from here on (the push at 1 s)
-SLIP_LIMIT_MM = 3.0
+SLIP_LIMIT_MM = 2.0  # measured 1.5 (3.2 N s) and 1.3 mm (3.3 N s) at 514d1c2
+SLIP_AFTER_LIMIT_MM = 3.0  # the issue's figure
 
 
 class _Feet:
@@ -85,8 +86,9 @@ class _SlipAfter:
 def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg: float) -> None:
     """3.4 N s, the sideways envelope: two steps, then the soles hold. At 698041e they slid 3.3 (90 deg) and 4.0 mm
     (270 deg): the second step's swing foot, placed for the pelvis command and not the body, ran past its aim and was
-    pulled back, and the wide sole slid under the turned-round swing leg. 2.4 and 2.5 mm with the swing target
-    taken from the measured body (docs/balance.md)."""
+    pulled back, and the wide sole slid under the turned-round swing leg. 2.35 and 1.9 mm at 514d1c2, with the swing
+    target taken from the measured body and the second step's weight shift stopped at the body (docs/balance.md).
+    Kept at the issue's 3 mm: this figure moves by a millimetre with a push 0.001 N s stronger."""
     watch = _SlipAfter()
     outcome = run_simulation(
         SimOptions(robot=ROBOT, seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, direction_deg, 3.4),)),
@@ -96,4 +98,4 @@ def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg:
     r = outcome.report
     assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
     assert len(r.extra["balance"]["step_records"]) == 2
-    assert 1000.0 * watch.slip_m < SLIP_LIMIT_MM
+    assert 1000.0 * watch.slip_m < SLIP_AFTER_LIMIT_MM
