@@ -23,7 +23,6 @@ import mujoco
 import numpy as np
 from commit_id import git_commit  # beside this script
 
-import robot_idle.app.simulate as simulate
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import TickRecord
@@ -92,28 +91,19 @@ def main() -> None:
     parser.add_argument("--out", type=Path, default=Path("docs/img/recovery_side.png"))
     args = parser.parse_args()
     trace = _Trace()
-    original = simulate.make_behaviour
-
-    def capture(*a, **k):  # keep a handle on the behaviour the run builds
-        trace.behaviour = original(*a, **k)
-        return trace.behaviour
-
-    simulate.make_behaviour = capture
-    try:
-        outcome = run_simulation(
-            SimOptions(
-                robot=args.robot,
-                seconds=args.seconds,
-                seed=1,
-                mood="calm",
-                settings_path=args.config,
-                pushes=(Push(PUSH_AT_S, args.dir, args.impulse),),
-            ),
-            extra_observers=(trace,),
-            on_sim_ready=lambda sim: setattr(trace, "sim", sim),
-        )
-    finally:
-        simulate.make_behaviour = original
+    outcome = run_simulation(
+        SimOptions(
+            robot=args.robot,
+            seconds=args.seconds,
+            seed=1,
+            mood="calm",
+            settings_path=args.config,
+            pushes=(Push(PUSH_AT_S, args.dir, args.impulse),),
+        ),
+        extra_observers=(trace,),
+        on_sim_ready=lambda sim: setattr(trace, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
     rows = trace.rows
     balance = outcome.report.extra.get("balance") or {}
     steps = balance.get("step_records", [])

@@ -68,37 +68,25 @@ def _run(
     *,
     strategies: tuple[tuple[str, bool], ...],
 ) -> tuple:
-    import robot_idle.app.simulate as simulate
-
     trace = next((o for o in extra if isinstance(o, _Phases)), None) or _Phases()
     extra = tuple(o for o in extra if o is not trace)
     for o in extra:
         if hasattr(o, "trace"):
             o.trace = trace
-    original = simulate.make_behaviour
-
-    def capture(*args, **kwargs):  # keep a handle on the behaviour the run builds
-        behaviour = original(*args, **kwargs)
-        trace.behaviour = behaviour
-        return behaviour
-
-    simulate.make_behaviour = capture
-    try:
-        outcome = run_simulation(
-            SimOptions(
-                robot=robot,
-                seconds=seconds,
-                behaviour="alive",
-                seed=seed,
-                mood=mood,
-                pushes=pushes,
-                strategies=strategies,
-            ),
-            extra_observers=(trace, *extra),
-            on_sim_ready=lambda sim: setattr(trace, "sim", sim),
-        )
-    finally:
-        simulate.make_behaviour = original
+    outcome = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=seconds,
+            behaviour="alive",
+            seed=seed,
+            mood=mood,
+            pushes=pushes,
+            strategies=strategies,
+        ),
+        extra_observers=(trace, *extra),
+        on_sim_ready=lambda sim: setattr(trace, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
     return outcome, trace
 
 

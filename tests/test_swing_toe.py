@@ -12,7 +12,6 @@ import math
 
 import numpy as np
 
-import robot_idle.app.simulate as simulate
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.stepping import StepPhase
@@ -46,21 +45,12 @@ class _Swing:
 
 def test_the_swing_toe_does_not_strike_the_ground_in_a_forward_step() -> None:
     trace = _Swing()
-    original = simulate.make_behaviour
-
-    def capture(*args, **kwargs):  # keep a handle on the behaviour the run builds
-        trace.behaviour = original(*args, **kwargs)
-        return trace.behaviour
-
-    simulate.make_behaviour = capture
-    try:
-        outcome = run_simulation(
-            SimOptions(robot="default", seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, 0.0, FORWARD_NS),)),
-            extra_observers=(trace,),
-            on_sim_ready=lambda sim: setattr(trace, "sim", sim),
-        )
-    finally:
-        simulate.make_behaviour = original
+    outcome = run_simulation(
+        SimOptions(robot="default", seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, 0.0, FORWARD_NS),)),
+        extra_observers=(trace,),
+        on_sim_ready=lambda sim: setattr(trace, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
     report = outcome.report
     steps = report.extra["balance"]["step_records"]
     assert len(steps) >= 1
