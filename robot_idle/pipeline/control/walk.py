@@ -192,11 +192,28 @@ class WalkController:
         """Swing clearance: a share of the hip height, less for legs whose servos are slow for their pendulum
         (the foot must get up and down within a fraction of 1/omega; how far a servo turns in that time
         goes with its speed over omega, and the foot's acceleration with its square)."""
-        s = self.settings
+        return self.settings.lift_leg_fraction * self.hip_height_m * self._leg_speed_share()
+
+    def _leg_speed_share(self) -> float:
+        """(leg servo speed / omega / lift_reference_speed_omega)^2, at most 1: how fast the leg servos are for
+        this robot's pendulum (1: fast enough for the full swing)."""
         legs = [i for i, n in enumerate(self.robot.joint_names) if "knee" in n or "hip_pitch" in n]
         speed = float(np.min(self.robot.max_speed_rad_s[legs])) if legs else float(np.min(self.robot.max_speed_rad_s))
-        share = min(1.0, (speed / self.omega / s.lift_reference_speed_omega) ** 2)
-        return s.lift_leg_fraction * self.hip_height_m * share
+        return min(1.0, (speed / self.omega / self.settings.lift_reference_speed_omega) ** 2)
+
+    def trunk_lean_rad(self) -> float:
+        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x the forward command's share
+        of the robot's top speed x how far its leg servos fall short of the speed their pendulum asks for
+        (1 - _leg_speed_share; 0 for legs fast enough, so such a robot walks upright at every speed).
+
+        Legs slow for their pendulum swing late and low: on sim/tall (leg servos 0.58 omega, the reference 0.74)
+        at 0.25 m/s the trunk pitched back a little more each step (2 to 12 degrees over 2 s), the body fell
+        behind the model and stalled behind the front foot's heel (4 s). Leaning the trunk forward puts the
+        centre of mass ahead over the stance foot; the stance hips hold the upper body's weight moment (they
+        stay below 80 % of stall there). On sim/default (servos at the reference: no lean) any lean at 0.3 m/s,
+        +-0.03 rad, made it fall: its hip pitch servos are at stall in a third of the ticks already."""
+        s = self.settings
+        return s.slow_leg_trunk_lean_rad * min(1.0, self._range_share()) * (1.0 - self._leg_speed_share())
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
@@ -660,9 +677,12 @@ class WalkController:
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
+        lean = self.trunk_lean_rad()
+        c, sn = math.cos(lean), math.sin(lean)
+        pitch = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])  # about the heading's left axis, nose down
         pelvis = Pose(
             np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
-            rot @ self.nominal.pelvis.rot,
+            rot @ pitch @ self.nominal.pelvis.rot,
         )
         com = np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]])
         other = self.feet[support.other]

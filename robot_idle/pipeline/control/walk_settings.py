@@ -43,6 +43,14 @@ class WalkSettings(StrictModel):
         description="leg servos at least this fast (no-load speed in units of omega) lift the full share; "
         "slower ones lift (speed / omega / this)^2 of it",
     )
+    slow_leg_trunk_lean_rad: float = pydantic.Field(
+        0.385,
+        ge=0.0,
+        le=1.0,
+        description="walking forward the trunk leans forward by this x the command's share of the top speed x the "
+        "leg servos' speed shortfall (1 - (speed / omega / lift_reference_speed_omega)^2; 0 for fast legs): "
+        "slow legs swing late and the body falls back behind the front foot",
+    )
     max_forward_leg_fraction: float = pydantic.Field(
         0.42, ge=0.0, le=1.0, description="swing sole ahead of the stance sole, at most, as a fraction of hip height"
     )
