@@ -4,7 +4,8 @@ Floors, measured on sim/default at the commit that added them (docs/walking.md h
 20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
 6 s of the tired mood at 0.15 m/s (its lower, slower steps; commit 3e66b84); start, walk, stop, stand; 7 s
 backward at 0.15 m/s and a stop (the IK CoM feedback faded out and back, slip under 3 mm); a short walk onto the
-uneven tiles (expected to fail: it falls on the tiles).
+uneven tiles (expected to fail: it falls on the tiles); sim/tall 8 s at 0.25 m/s (its legs slow for their
+pendulum, leaning forward; commit 3267346).
 """
 
 from __future__ import annotations
@@ -124,10 +125,10 @@ class _Watch:
         self.probe.on_tick(tick)
 
 
-def _walk(command, seconds: float, terrain: str = "flat", mood: str | None = None):  # type: ignore[no-untyped-def]
+def _walk(command, seconds: float, terrain: str = "flat", mood: str | None = None, robot: str = "default"):  # type: ignore[no-untyped-def]
     watch = _Watch()
     out = run_simulation(
-        SimOptions(seconds=seconds, terrain=terrain, mood=mood, walk=command),
+        SimOptions(robot=robot, seconds=seconds, terrain=terrain, mood=mood, walk=command),
         extra_observers=(watch,),
         on_sim_ready=watch.ready,
         on_behaviour=watch.got,
@@ -148,6 +149,19 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
     assert np.median(probe.clearances_m) > 0.008  # the swing foot clears the ground (measured 12 mm)
     assert probe.min_foot_gap_m > 0.06  # the feet never come near each other
     assert controller.steps_taken >= 60
+
+
+def test_legs_slow_for_their_pendulum_walk_fast_leaning_forward() -> None:
+    # sim/tall's leg servos turn 0.58 omega (the full swing wants 0.74): without the trunk lean its body fell back
+    # behind the front foot and it fell at 3.4-4.5 s at 0.25 m/s (12 seeds); with it 12 of 12 seeds walk 20 s at
+    # 0.253-0.258 m/s (commit 3267346). sim/default's servos are fast enough: it walks upright.
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.25), start_s=1.0), 8.0, robot="tall")
+    assert not out.report.fell
+    vx, _vy, _wz = probe.velocity(3.0, 8.0)
+    assert vx == pytest.approx(0.25, rel=0.15)
+    assert 0.05 < controller.trunk_lean_rad() < 0.15  # at 0.25 m/s: 0.62 of its range, 0.09 rad
+    _out, _probe, upright = _walk(ConstantCommand(WalkCommand(0.3), start_s=1.0), 1.5)
+    assert upright.trunk_lean_rad() == 0.0
 
 
 def test_the_tired_mood_walks_at_0_15_m_s_in_its_lower_shorter_slower_steps() -> None:
