@@ -153,7 +153,7 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
 
 def test_legs_slow_for_their_pendulum_walk_fast_leaning_forward() -> None:
     # sim/tall's leg servos turn 0.58 omega (the full swing wants 0.74): without the trunk lean its body fell back
-    # behind the front foot and it fell at 3.4-4.5 s at 0.25 m/s (12 seeds); with it 12 of 12 seeds walk 20 s at
+    # behind the front foot and it fell at 4.2-7.0 s at 0.25 m/s (12 of 12 seeds); with it 12 of 12 seeds walk 20 s at
     # 0.253-0.258 m/s (commit 3267346). sim/default's servos are fast enough: it walks upright.
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.25), start_s=1.0), 8.0, robot="tall")
     assert not out.report.fell
