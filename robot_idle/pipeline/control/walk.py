@@ -202,18 +202,20 @@ class WalkController:
         return min(1.0, (speed / self.omega / self.settings.lift_reference_speed_omega) ** 2)
 
     def trunk_lean_rad(self) -> float:
-        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x the forward command's share
-        of the robot's top speed x how far its leg servos fall short of the speed their pendulum asks for
-        (1 - _leg_speed_share; 0 for legs fast enough, so such a robot walks upright at every speed).
+        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x the forward swing shape's
+        share (pace_share: 0 below half the robot's top speed, 1 from 60 % on) x how far its leg servos fall short
+        of the speed their pendulum asks for (1 - _leg_speed_share; 0 for legs fast enough, so such a robot walks
+        upright at every speed).
 
         Legs slow for their pendulum swing late and low: on sim/tall (leg servos 0.58 omega, the reference 0.74)
         at 0.25 m/s the trunk pitched back a little more each step (2 to 12 degrees over 2 s), the body fell
-        behind the model and stalled behind the front foot's heel (4 s). Leaning the trunk forward puts the
+        behind the model and stalled behind the front foot's heel (4.2-7.0 s, 12 seeds). Leaning the trunk forward puts the
         centre of mass ahead over the stance foot; the stance hips hold the upper body's weight moment (they
-        stay below 80 % of stall there). On sim/default (servos at the reference: no lean) any lean at 0.3 m/s,
-        +-0.03 rad, made it fall: its hip pitch servos are at stall in a third of the ticks already."""
+        stay below 80 % of stall there). On sim/default (servos at the reference: no lean) a lean of 0.03 rad either
+        way at 0.3 m/s made 3 of 8 seeds fall (1 of 12 upright): its hip pitch servos are at stall in a third of
+        the ticks already."""
         s = self.settings
-        return s.slow_leg_trunk_lean_rad * min(1.0, self._range_share()) * (1.0 - self._leg_speed_share())
+        return s.slow_leg_trunk_lean_rad * self.pace_share() * (1.0 - self._leg_speed_share())
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()

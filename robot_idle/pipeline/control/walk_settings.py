@@ -44,11 +44,11 @@ class WalkSettings(StrictModel):
         "slower ones lift (speed / omega / this)^2 of it",
     )
     slow_leg_trunk_lean_rad: float = pydantic.Field(
-        0.385,
+        0.24,
         ge=0.0,
         le=1.0,
-        description="walking forward the trunk leans forward by this x the command's share of the top speed x the "
-        "leg servos' speed shortfall (1 - (speed / omega / lift_reference_speed_omega)^2; 0 for fast legs): "
+        description="walking forward the trunk leans forward by this x the forward swing shape's share (from "
+        "pace_start_share to pace_full_share of the top speed) x the leg servos' speed shortfall (1 - (speed / omega / lift_reference_speed_omega)^2; 0 for fast legs): "
         "slow legs swing late and the body falls back behind the front foot",
     )
     max_forward_leg_fraction: float = pydantic.Field(
