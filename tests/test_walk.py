@@ -5,7 +5,7 @@ Floors, measured on sim/default at the commit that added them (docs/walking.md h
 6 s of the tired mood at 0.15 m/s (its lower, slower steps; commit 3e66b84); start, walk, stop, stand; 7 s
 backward at 0.15 m/s and a stop (the IK CoM feedback faded out and back, slip under 3 mm); a short walk onto the
 uneven tiles (expected to fail: it falls on the tiles); sim/tall 8 s at 0.25 m/s (its legs slow for their
-pendulum, leaning forward; commit 3267346).
+pendulum, leaning forward; commit d0e9fa3).
 """
 
 from __future__ import annotations
@@ -154,7 +154,7 @@ def test_walks_forward_20_s_at_0_2_m_s_without_falling_or_sliding() -> None:
 def test_legs_slow_for_their_pendulum_walk_fast_leaning_forward() -> None:
     # sim/tall's leg servos turn 0.58 omega (the full swing wants 0.74): without the trunk lean its body fell back
     # behind the front foot and it fell at 4.2-7.0 s at 0.25 m/s (12 of 12 seeds); with it 12 of 12 seeds walk 20 s at
-    # 0.253-0.258 m/s (commit 3267346). sim/default's servos are fast enough: it walks upright.
+    # 0.251-0.260 m/s (commit d0e9fa3). sim/default's servos are fast enough: it walks upright.
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.25), start_s=1.0), 8.0, robot="tall")
     assert not out.report.fell
     vx, _vy, _wz = probe.velocity(3.0, 8.0)
