@@ -195,11 +195,30 @@ class WalkController:
         """Swing clearance: a share of the hip height, less for legs whose servos are slow for their pendulum
         (the foot must get up and down within a fraction of 1/omega; how far a servo turns in that time
         goes with its speed over omega, and the foot's acceleration with its square)."""
-        s = self.settings
+        return self.settings.lift_leg_fraction * self.hip_height_m * self._leg_speed_share()
+
+    def _leg_speed_share(self) -> float:
+        """(leg servo speed / omega / lift_reference_speed_omega)^2, at most 1: how fast the leg servos are for
+        this robot's pendulum (1: fast enough for the full swing)."""
         legs = [i for i, n in enumerate(self.robot.joint_names) if "knee" in n or "hip_pitch" in n]
         speed = float(np.min(self.robot.max_speed_rad_s[legs])) if legs else float(np.min(self.robot.max_speed_rad_s))
-        share = min(1.0, (speed / self.omega / s.lift_reference_speed_omega) ** 2)
-        return s.lift_leg_fraction * self.hip_height_m * share
+        return min(1.0, (speed / self.omega / self.settings.lift_reference_speed_omega) ** 2)
+
+    def trunk_lean_rad(self) -> float:
+        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x the forward swing shape's
+        share (pace_share: 0 below half the robot's top speed, 1 from 60 % on) x how far its leg servos fall short
+        of the speed their pendulum asks for (1 - _leg_speed_share; 0 for legs fast enough, so such a robot walks
+        upright at every speed).
+
+        Legs slow for their pendulum swing late and low: on sim/tall (leg servos 0.58 omega, the reference 0.74)
+        at 0.25 m/s the trunk pitched back a little more each step (2 to 12 degrees over 2 s), the body fell
+        behind the model and stalled behind the front foot's heel (4.2-7.0 s, 12 seeds). Leaning the trunk forward puts the
+        centre of mass ahead over the stance foot; the stance hips hold the upper body's weight moment (they
+        stay below 80 % of stall there). On sim/default (servos at the reference: no lean) a lean of 0.03 rad either
+        way at 0.3 m/s made 3 of 8 seeds fall (1 of 12 upright): its hip pitch servos are at stall in a third of
+        the ticks already."""
+        s = self.settings
+        return s.slow_leg_trunk_lean_rad * self.pace_share() * (1.0 - self._leg_speed_share())
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
@@ -773,11 +792,14 @@ class WalkController:
         lead = self._v * self.settings.body_lead_s
         if self._side_stepping():
             lead = self._side_lead(rot)
+        lean = self.trunk_lean_rad()
+        c, sn = math.cos(lean), math.sin(lean)
+        pitch = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])  # about the heading's left axis, nose down
         pelvis = self._upright_on_ground(
             state,
             Pose(
                 np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
-                rot @ self.nominal.pelvis.rot,
+                rot @ pitch @ self.nominal.pelvis.rot,
             ),
         )
         com = self._upright_on_ground(
