@@ -52,7 +52,13 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     swing_pendulum_times: 1.1  # lift-off to touchdown (1.3 left holes at 1.2-1.25 N s at 45 and 315 deg)
     lift_legs: 0.09            # swing clearance
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
-    max_backward_legs: 0.42
+    # A step back (the capture point behind the stance sole at lift-off; docs/balance.md "The step back"): the body rolls
+    # onto its heels during the swing, so the swing sole goes toe down by 1.5 times the stance sole's tilt (level again by
+    # touchdown) and higher, and lands nearer the capture point, up to 0.55 leg back (was 0.42).
+    backward_step_gain: 0.9
+    backward_lift_legs: 0.13
+    backward_toe_down_tilts: 1.5
+    max_backward_legs: 0.55
     max_forward_legs: 0.45
 
 ik:                            # whole-body IK (docs/ik.md); saved edits apply while running

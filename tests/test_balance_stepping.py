@@ -160,7 +160,7 @@ def test_no_step_under_a_small_push() -> None:
 # benchmarks/push.py (docs/balance.md: "default" is DEFAULT with the early steps, the sideways two-step recovery
 # and the swing foot lifting unloaded, "Why the backward step fell, and the fix"; "no_step" NO_STEP at 845bd63);
 # the floors are 0.9 of them.
-ENVELOPE_NS = {0: 1.15, 45: 1.61, 90: 1.59, 135: 1.34, 180: 0.93, 225: 1.34, 270: 1.59, 315: 1.61}  # DEFAULT
+ENVELOPE_NS = {0: 1.15, 45: 1.61, 90: 1.59, 135: 1.34, 180: 1.02, 225: 1.34, 270: 1.59, 315: 1.61}  # DEFAULT
 NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
 FLOOR_FRACTION = 0.9
 

@@ -18,6 +18,9 @@ person uses against a push layered on, in order, each switchable (``balance.stra
      stance + r_P (xi(T) - stance), re-aimed through the first part of the swing, inside the step
      limits; the path runs a servo lag ahead of the clock and the foot comes down only once the
      *measured* sole is over its spot (position servos lag their goals);
+   - a step back (the capture point behind the stance sole at lift-off): the body rolls onto its heels during
+     the swing, so the swing sole goes higher and toe down against the stance sole's tilt (level again by
+     touchdown), and lands nearer the capture point (``step.backward_*``);
    - a capture point heading out past the stance sole's outer edge cannot be reached by the other
      foot (the soles never cross): two steps. The free foot, lifted by the roll onto that edge, is
      held out wide and high in the stance sole's tipped frame (a counterweight) until the body rolls
@@ -37,7 +40,7 @@ of the support sole, which tips when the robot rolls onto an edge (TippedBodySta
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -48,7 +51,7 @@ from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
-from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step
+from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step, relative_to
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
@@ -147,6 +150,8 @@ class BalanceController:
             max_width_m=sc.max_width_m,
             in_width_m=self.body.sole_width_m + sc.sole_gap_m,
         )
+        # A step back lands nearer the capture point (docs/balance.md, "The step back").
+        self._back_limits = replace(self.limits, gain=self.settings.step.backward_step_gain)
         self.stand = StandController(
             nominal,
             stand,
@@ -170,6 +175,7 @@ class BalanceController:
         self._other_was_up = False  # meanwhile the roll lifted the waiting foot off the ground
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
+        self._backward = False  # this swing steps back: the capture point was behind the stance sole at lift-off
         self._last: ControllerOutput | None = None
         self._xi_last: np.ndarray | None = None
         self._xi_rate = np.zeros(2)
@@ -257,7 +263,8 @@ class BalanceController:
         first = self._step_in
         inward = first and self.settings.trigger.two_step_first == "in"
         outward = first and self.settings.trigger.two_step_first == "out"
-        return place_step(self.feet[stance], side_sign(stance.other), xi_td, self.limits, inward, outward).target
+        limits = self._back_limits if self._backward else self.limits
+        return place_step(self.feet[stance], side_sign(stance.other), xi_td, limits, inward, outward).target
 
     def _falling(self, state: BodyState) -> str:
         f = self.settings.fall
@@ -410,6 +417,8 @@ class BalanceController:
             now = self._pelvis_back_to_body(state, status.stance, now)
         self._pelvis.to(now, t, 1e-3, now)
         self._swing_start = start
+        behind = float(relative_to(self.feet[status.stance], state.capture_point_m)[0])
+        self._backward = not self._sideways and behind < -0.5 * self.robot.feet[status.stance].length_m
         self._swing_target = self._aim(status.stance, state, self.scale.swing_s)
         self._descent_started_s = None
         self._swing_now = start.pos_m.copy()
@@ -574,16 +583,33 @@ class BalanceController:
             self._touch_down(state)
             return None
         ahead = min(1.0, fraction + sc.servo_lead_s / sc.swing_s)
-        pose = swing_pose(self._swing_start, self._swing_target, ahead, sc.lift_m, sc.touchdown_depth_m)
+        lift_m = sc.backward_lift_m if self._backward else sc.lift_m
+        pose = swing_pose(self._swing_start, self._swing_target, ahead, lift_m, sc.touchdown_depth_m)
+        k = 0.0
         if self._descent_started_s is None:
             # Held up until the foot is over its landing spot: it comes down, not in sideways.
-            height = self._swing_target.pos_m[2] + sc.lift_m * lift_profile_rise(ahead)
+            height = self._swing_target.pos_m[2] + lift_m * lift_profile_rise(ahead)
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
+        if self._backward:
+            # Level again by touchdown: a sole set down toe first has the CoP at its toe, far ahead of the capture
+            # point behind it, which ran off past the new heel before the sole rolled flat.
+            toe_down = (1.0 - k) * self._toe_down_rad(state)
+            pose = Pose(pose.pos_m, pose.rot @ _roll_pitch(0.0, toe_down))
         pose = Pose(np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead), pose.rot)
         self._swing_now = pose.pos_m.copy()
         return self._output(Phase.SINGLE_SUPPORT, self._in_plan(state, pose), False, state)
+
+    def _toe_down_rad(self, state: BodyState) -> float:
+        """A backward swing sole's pitch, toe down, against the stance sole's tilt (IMU-tipped estimate).
+
+        Pushed back, the body rolls onto its heels as one piece, and the swing sole, carried by a leg that follows
+        the body a servo lag late, asked level, swung 0.1-0.27 rad toe up: its heel caught the ground behind the
+        stance foot, the foot took the weight back and the body turned on it (sim/default, 180 deg, 1.0 N s)."""
+        if not isinstance(state, TippedBodyState):
+            return 0.0
+        return self.settings.step.backward_toe_down_tilts * state.sole_tilt_rad
 
     def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
         """In a sideways recovery, once the path has carried the foot to its spot: how far the measured sole has run

@@ -112,6 +112,28 @@ class StepSettings(StrictModel):
         "lag their goal",
     )
     lift_legs: float = pydantic.Field(0.09, ge=0.0, le=0.4, description="swing clearance, in leg lengths")
+    backward_lift_legs: float = pydantic.Field(
+        0.13,
+        ge=0.0,
+        le=0.4,
+        description="swing clearance of a step back (the capture point behind the stance sole at lift-off), in leg "
+        "lengths: the body rolls back onto its heels during that swing",
+    )
+    backward_step_gain: float = pydantic.Field(
+        0.9,
+        ge=0.5,
+        le=2.5,
+        description="r_P of a step back: the foot lands nearer the capture point than step_gain puts it (0.7 landed "
+        "the capture point at the new sole's heel and the body tipped on over it)",
+    )
+    backward_toe_down_tilts: float = pydantic.Field(
+        1.5,
+        ge=0.0,
+        le=3.0,
+        description="a step back's swing sole is asked toe down by this many times the stance sole's tilt (IMU), "
+        "level again by touchdown: the body rolls back onto its heels and the swing sole, following it a servo lag "
+        "late, caught its heel on the ground",
+    )
     touchdown_depth_legs: float = pydantic.Field(
         0.01, ge=0.0, le=0.1, description="the swing target ends this far below the ground so the foot lands"
     )
@@ -126,7 +148,7 @@ class StepSettings(StrictModel):
         0.6, ge=0.0, le=1.0, description="the landing spot follows the capture point until this fraction of the swing"
     )
     max_forward_legs: float = pydantic.Field(0.45, ge=0.0, le=1.5, description="step limits from the stance sole")
-    max_backward_legs: float = pydantic.Field(0.42, ge=0.0, le=1.5, description="longest step backward")
+    max_backward_legs: float = pydantic.Field(0.55, ge=0.0, le=1.5, description="longest step backward")
     max_outward_legs: float = pydantic.Field(
         0.26, ge=0.0, le=1.5, description="sideways: at most this much wider than the stance width"
     )
@@ -310,6 +332,7 @@ class BalanceScale:
     shift_move_s: float
     servo_lead_s: float
     lift_m: float
+    backward_lift_m: float
     touchdown_depth_m: float
     max_forward_m: float
     max_backward_m: float
@@ -351,6 +374,7 @@ class BalanceScale:
             shift_move_s=settings.shift.move_pendulum_times * t,
             servo_lead_s=s.servo_lead_lags * body.servo_lag_s + tick_s,
             lift_m=s.lift_legs * leg,
+            backward_lift_m=s.backward_lift_legs * leg,
             touchdown_depth_m=s.touchdown_depth_legs * leg,
             max_forward_m=s.max_forward_legs * leg,
             max_backward_m=s.max_backward_legs * leg,
