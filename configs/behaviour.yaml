@@ -54,9 +54,8 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     # A step back (the capture point behind the stance sole at lift-off; docs/balance.md "The step back"): the body rolls
     # onto its heels during the swing, so the swing sole goes toe down by 1.5 times the stance sole's tilt (level again by
-    # touchdown) and higher, and lands nearer the capture point, up to 0.55 leg back (was 0.42).
+    # touchdown), and it lands nearer the capture point, up to 0.55 leg back (was 0.42).
     backward_step_gain: 0.9
-    backward_lift_legs: 0.13
     backward_toe_down_tilts: 1.5
     max_backward_legs: 0.55
     max_forward_legs: 0.45

@@ -19,8 +19,8 @@ person uses against a push layered on, in order, each switchable (``balance.stra
      limits; the path runs a servo lag ahead of the clock and the foot comes down only once the
      *measured* sole is over its spot (position servos lag their goals);
    - a step back (the capture point behind the stance sole at lift-off): the body rolls onto its heels during
-     the swing, so the swing sole goes higher and toe down against the stance sole's tilt (level again by
-     touchdown), and lands nearer the capture point (``step.backward_*``);
+     the swing, so the swing sole goes toe down against the stance sole's tilt (level again by touchdown), and
+     it lands nearer the capture point (``step.backward_*``);
    - a capture point heading out past the stance sole's outer edge cannot be reached by the other
      foot (the soles never cross): two steps. The free foot, lifted by the roll onto that edge, is
      held out wide and high in the stance sole's tipped frame (a counterweight) until the body rolls
@@ -583,12 +583,11 @@ class BalanceController:
             self._touch_down(state)
             return None
         ahead = min(1.0, fraction + sc.servo_lead_s / sc.swing_s)
-        lift_m = sc.backward_lift_m if self._backward else sc.lift_m
-        pose = swing_pose(self._swing_start, self._swing_target, ahead, lift_m, sc.touchdown_depth_m)
+        pose = swing_pose(self._swing_start, self._swing_target, ahead, sc.lift_m, sc.touchdown_depth_m)
         k = 0.0
         if self._descent_started_s is None:
             # Held up until the foot is over its landing spot: it comes down, not in sideways.
-            height = self._swing_target.pos_m[2] + lift_m * lift_profile_rise(ahead)
+            height = self._swing_target.pos_m[2] + sc.lift_m * lift_profile_rise(ahead)
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)

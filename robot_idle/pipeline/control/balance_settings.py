@@ -112,13 +112,6 @@ class StepSettings(StrictModel):
         "lag their goal",
     )
     lift_legs: float = pydantic.Field(0.09, ge=0.0, le=0.4, description="swing clearance, in leg lengths")
-    backward_lift_legs: float = pydantic.Field(
-        0.13,
-        ge=0.0,
-        le=0.4,
-        description="swing clearance of a step back (the capture point behind the stance sole at lift-off), in leg "
-        "lengths: the body rolls back onto its heels during that swing",
-    )
     backward_step_gain: float = pydantic.Field(
         0.9,
         ge=0.5,
@@ -332,7 +325,6 @@ class BalanceScale:
     shift_move_s: float
     servo_lead_s: float
     lift_m: float
-    backward_lift_m: float
     touchdown_depth_m: float
     max_forward_m: float
     max_backward_m: float
@@ -374,7 +366,6 @@ class BalanceScale:
             shift_move_s=settings.shift.move_pendulum_times * t,
             servo_lead_s=s.servo_lead_lags * body.servo_lag_s + tick_s,
             lift_m=s.lift_legs * leg,
-            backward_lift_m=s.backward_lift_legs * leg,
             touchdown_depth_m=s.touchdown_depth_legs * leg,
             max_forward_m=s.max_forward_legs * leg,
             max_backward_m=s.max_backward_legs * leg,
