@@ -164,8 +164,8 @@ def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, de
     baseline = [t for t in complete if t.user_attrs.get("baseline")]
     assert baseline and baseline[0].params[KEY] == pytest.approx(DETUNED_X)
     best = max(complete, key=lambda t: t.value)
-    # The detuned base scores its measured 0.625 N s backward (0.5 before the early steps); the study finds a pelvis
-    # further forward that takes more.
+    # The detuned base scores its measured 0.75 N s backward (0.625 before the step back's toe-down sole, 0.5 before
+    # the early steps); the study finds a pelvis further forward that takes more.
     assert best.value >= baseline[0].value + 0.125
     assert best.params[KEY] > DETUNED_X + 0.004
     # Each worker writes its files from the trials complete when it finished (the best feasible one): the other
@@ -180,7 +180,7 @@ def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, de
     for name in ("before_after.md", "history.png", "importance.png", "summary.json"):
         assert (tmp_path / "machine0" / name).stat().st_size > 0
     table = (tmp_path / "machine0" / "before_after.md").read_text(encoding="utf-8")
-    assert "push_180deg_ns" in table and "0.625 |" in table
+    assert "push_180deg_ns" in table and "0.75 |" in table
 
 
 def test_a_killed_run_resumes_with_its_old_trials(tmp_path: Path, detuned_moods: Path) -> None:
