@@ -196,6 +196,18 @@ def test_walks_sideways_at_0_1_m_s_with_the_lift_off_waiting_for_the_body() -> N
     assert probe.min_foot_gap_m > 0.06
 
 
+def test_walking_sideways_keeps_its_heading() -> None:
+    # Walking sideways the stance soles pivot on their edges: without the heading hold (walk.py _hold_heading, on
+    # the estimator's IMU-against-encoders heading slip) the robot turned at +0.054 rad/s over this window with no
+    # turn commanded, with it +0.024 (+0.011 over 20 s; docs/walking.md, Heading while walking sideways).
+    out, probe, _controller = _walk(ConstantCommand(WalkCommand(0.0, 0.1), start_s=1.0), 8.0)
+    assert not out.report.fell
+    _vx, vy, wz = probe.velocity(3.0, 8.0)
+    assert abs(wz) < 0.035
+    assert vy == pytest.approx(0.1, rel=0.2)
+    assert probe.max_slip_m < 0.003
+
+
 class _Shares:
     """The IK CoM feedback share the controller asked for, tick by tick."""
 

@@ -37,6 +37,10 @@ class BodyState:
     kinematic_tilt_rad: float
     fallen: bool
     other_sole_m: np.ndarray | None = None  # where the non-support sole is, from the joint encoders
+    # The trunk's heading from the IMU less the one kinematics gives with the support sole at its plan pose (rad,
+    # zero at the first reading): how far the soles have turned on the ground away from the plan, which the
+    # encoders cannot see (a sole pivoting on its edge, a foot set down turned off its aim). 0 without an IMU.
+    heading_slip_rad: float = 0.0
 
 
 def _tilt_of(rot: np.ndarray) -> float:
@@ -52,6 +56,8 @@ class Estimator:
         self._cutoff_hz = com_velocity_cutoff_hz
         self._imu_in_trunk: np.ndarray | None = None
         self._imu_up_row: list[float] = [0.0, 0.0, 1.0]
+        self._imu_forward_row: list[float] = [1.0, 0.0, 0.0]
+        self._heading_offset: float | None = None  # the IMU's heading reference against the plan frame's
         self._last_com: np.ndarray | None = None
         self._last_t = 0.0
         self._com_vel = np.zeros(3)
@@ -66,16 +72,19 @@ class Estimator:
         com = kin.com_m()
         kin_tilt = _tilt_of(kin.trunk_pose().rot)
         tilt = kin_tilt
+        heading_slip = 0.0
         if measured.imu is not None:
             if self._imu_in_trunk is None:
                 self._imu_in_trunk = kin.imu_rotation_in_trunk()
                 self._imu_up_row = self._imu_in_trunk[2].tolist()
+                self._imu_forward_row = self._imu_in_trunk[0].tolist()
             # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
             # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
             w, x, y, z = measured.imu.quat_wxyz.tolist()
             zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
             mx, my, mz = self._imu_up_row
             tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
+            heading_slip = self._heading_slip(w, x, y, z, kin.trunk_pose().rot)
         if self._last_com is not None and measured.t_s > self._last_t:
             dt = measured.t_s - self._last_t
             raw = (com - self._last_com) / dt
@@ -100,5 +109,23 @@ class Estimator:
             kinematic_tilt_rad=kin_tilt,
             fallen=tilt > FALLEN_TILT_RAD,
             other_sole_m=kin.sole_position(support.other),
+            heading_slip_rad=heading_slip,
         )
         return state
+
+    def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_rot_plan: np.ndarray) -> float:
+        """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame.
+
+        The trunk's forward axis in the world is the IMU's rotation applied to the mount's forward row (the first
+        column of imu_world @ imu_in_trunk.T); its heading is that axis's direction over the ground. The IMU's own
+        heading reference is arbitrary (a gyro's integral on hardware): it is tied to the plan frame at the first
+        reading, so the result is the turn the soles have made on the ground since then."""
+        fx, fy, fz = self._imu_forward_row
+        # Rows 0 and 1 of the quaternion's rotation matrix (mju_quat2Mat) times the forward row.
+        ax = (1 - 2 * (y * y + z * z)) * fx + 2 * (x * y - w * z) * fy + 2 * (x * z + w * y) * fz
+        ay = 2 * (x * y + w * z) * fx + (1 - 2 * (x * x + z * z)) * fy + 2 * (y * z - w * x) * fz
+        imu_heading = math.atan2(ay, ax)
+        plan_heading = math.atan2(float(trunk_rot_plan[1, 0]), float(trunk_rot_plan[0, 0]))
+        if self._heading_offset is None:
+            self._heading_offset = plan_heading - imu_heading
+        return math.remainder(imu_heading + self._heading_offset - plan_heading, 2.0 * math.pi)

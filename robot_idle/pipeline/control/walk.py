@@ -133,6 +133,12 @@ class WalkController:
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
         self._com_feedback_share = 1.0
+        # The heading hold (_steered): the commanded heading (the integral of the command's turn), the planned one
+        # (the integral of the turn the footsteps are planned for) and the soles' heading slip at the walk's start.
+        self._heading_cmd = 0.0
+        self._heading_plan = 0.0
+        self._slip_at_start = 0.0
+        self._turn_planned = 0.0
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
         self._swing_target: Pose = nominal.feet[Side.RIGHT]
@@ -238,7 +244,7 @@ class WalkController:
             lim.max_forward_m / t_ref,
             lim.max_backward_m / self.period_s(WalkCommand()),
             self.max_side_speed_m_s(),
-            0.5 * lim.max_yaw_rad / self.period_s(WalkCommand()),
+            self.max_turn_rad_s(),
         )
         dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
         self._t_last = t_s
@@ -275,8 +281,9 @@ class WalkController:
             return cops, 0.5 * (cops[0] + cops[1])
         lim = self.limits()
         prev, side, pose = self.feet[stance], stance.other, target
+        cmd = self._steered(self._cmd)
         for _ in range(self.settings.preview_steps):
-            nxt = next_footstep(pose, side, self._cmd, period, self.half_width_m, lim)
+            nxt = next_footstep(pose, side, cmd, period, self.half_width_m, lim)
             prev, pose, side = pose, nxt, side.other
             cops.append(nxt.pos_m[:2])
         return cops, 0.5 * (prev.pos_m[:2] + pose.pos_m[:2])
@@ -319,10 +326,13 @@ class WalkController:
             self._v = np.zeros(2)
             self._bias = np.zeros(2)
             self._history.clear()
+            self._heading_cmd = self._heading_plan = 0.0
+            self._slip_at_start = state.heading_slip_rad
 
             stance = self._first_stance(raw, state)
             self.status = GaitStatus(GaitMode.START, stance, t, 0)
             self._swing_target = self.feet[stance.other]
+        self._hold_heading(state, dt_s)
         return self._walk(state, dt_s, t)
 
     def _first_stance(self, raw: WalkCommand, state: BodyState) -> Side:
@@ -362,7 +372,9 @@ class WalkController:
 
         if st.mode is GaitMode.START:
             # Both feet down; the capture point moves onto the first stance foot before its first step.
-            target = next_footstep(self.feet[st.stance], st.stance, self._cmd, period, self.half_width_m, self.limits())
+            target = next_footstep(
+                self.feet[st.stance], st.stance, self._steered(self._cmd), period, self.half_width_m, self.limits()
+            )
             cops, terminal = self._plan_cops(st.stance, target, period)
             plan = dcm_plan([self._mid(), *cops], terminal, period - elapsed, period, omega)
             if elapsed >= period:
@@ -483,6 +495,44 @@ class WalkController:
         (docs/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
         bring the body onto the stance foot first."""
         return abs(self._cmd.vy_m_s) > 1e-4
+
+    def max_turn_rad_s(self) -> float:
+        """The fastest turn: the widest turning step opens the feet over two steps at the rest period."""
+        return 0.5 * self.limits().max_yaw_rad / self.period_s(WalkCommand())
+
+    def _hold_heading(self, state: BodyState, dt_s: float) -> None:
+        """The turn the footsteps are planned for: the command's, plus the heading error over heading_hold_steps.
+
+        The footsteps are planned in a frame anchored at the stance sole's plan pose, so a sole that pivots on the
+        ground (on its edge walking sideways) or a foot set down turned off its aim turns the robot and the plan
+        never sees it: sim/default walking sideways at 0.1 m/s turned at +0.05 rad/s with no turn commanded
+        (docs/walking.md). The estimator's heading slip (IMU against encoders) is that turn. The error is the
+        commanded heading less the planned heading and the slip since the walk began; the plan turns back the part
+        of it past heading_deadband_rad over heading_hold_steps step periods, within the turn limit. Planned and
+        commanded headings are integrals of commands, not measured footstep headings, so a turn's own lag behind
+        the command is not taken as error (a slip turning at a steady rate is left as a steady error: the band
+        plus that rate over the gain). The band leaves the soles' twist from step to step alone: without it the
+        first steps' small corrections doubled a slide at the start on one seed (sim/default sideways 0.1 m/s:
+        3.1 mm against 1.8; docs/walking.md)."""
+        slip = state.heading_slip_rad - self._slip_at_start
+        error = math.remainder(self._heading_cmd - self._heading_plan - slip, 2.0 * math.pi)
+        cmd = self._cmd
+        turn = cmd.wz_rad_s
+        if not cmd.is_zero:
+            s = self.settings
+            gain = 1.0 / (s.heading_hold_steps * self.period_s())
+            past = math.copysign(max(0.0, abs(error) - s.heading_deadband_rad), error)
+            top = self.max_turn_rad_s()
+            turn = min(max(turn + gain * past, -top), top)
+        self._turn_planned = turn
+        self._heading_cmd += cmd.wz_rad_s * dt_s
+        self._heading_plan += turn * dt_s
+
+    def _steered(self, cmd: WalkCommand) -> WalkCommand:
+        """``cmd`` with the heading hold's turn (_hold_heading); a zero command (a closing step) stays zero."""
+        if cmd.is_zero:
+            return cmd
+        return dataclasses.replace(cmd, wz_rad_s=self._turn_planned)
 
     def max_side_speed_m_s(self) -> float:
         """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other
@@ -620,7 +670,7 @@ class WalkController:
             # landing: -0.185 m/s, slip 1.3 mm over 10 s).
             g = 0.0
         base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
-        planned = next_footstep(base, stance, cmd, period, self.half_width_m, self.limits())
+        planned = next_footstep(base, stance, self._steered(cmd), period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())
 
     def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:

@@ -217,6 +217,19 @@ class WalkSettings(StrictModel):
         "per second (the acceleration with the centre of pressure at the sole's edge); slowing down, sideways and "
         "turning follow speed_command_rate_m_s2 / turn_command_rate_rad_s2",
     )
+    heading_hold_steps: float = pydantic.Field(
+        8.0,
+        ge=0.5,
+        le=50.0,
+        description="the gait turns back a heading the soles have slipped away from the commanded one (the IMU's "
+        "heading against the encoders') over about this many steps",
+    )
+    heading_deadband_rad: float = pydantic.Field(
+        0.03,
+        ge=0.0,
+        le=0.5,
+        description="a heading error within this is left alone (the soles' own twist from step to step)",
+    )
     turn_command_rate_rad_s2: float = pydantic.Field(
         2.0, gt=0.0, le=20.0, description="how fast the turn rate the gait follows may change (rad/s per s)"
     )
