@@ -13,7 +13,10 @@ from robot_idle.errors import BusError, ServoFault
 
 FILES = [DYNAMIXEL_FILE, FEETECH_FILE]
 # Enough ticks for every servo to be monitored several times at the rate used below.
-MONITOR_TICKS = 400
+# The monitor samples on the clock (``monitoring.rate_hz`` full passes a second), not per tick: the health
+# tests tick for this many full passes of it, more than the trip's samples in a row. A tick count would make
+# them depend on how fast the host runs a tick.
+MONITOR_PASSES = 6
 
 
 class Rig:
@@ -43,6 +46,12 @@ class Rig:
         for _ in range(n):
             self.backend.read()
             self.backend.write(self.robot.stance_rad)
+
+    def monitor_passes(self, passes: int) -> None:
+        """Tick until the health monitor has had time for ``passes`` full passes over the servos."""
+        end = time.monotonic() + passes / self.hw.monitoring.rate_hz
+        while time.monotonic() < end:
+            self.ticks(1)
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
@@ -204,7 +213,7 @@ def test_rising_temperature_derates_then_stops(path, default_robot) -> None:
     with Rig(path, default_robot, hardware=hw) as rig:
         elbow = rig.channel("l_elbow")
         rig.emulator.faults.set_temperature(elbow.servo_id, hw.safety.derate_temperature_c + 1)
-        rig.ticks(MONITOR_TICKS)
+        rig.monitor_passes(MONITOR_PASSES)
         assert rig.backend.stats().derated == ("l_elbow",)
         assert any("l_elbow" in m and "limited to 60%" in m for m in rig.messages), rig.messages
         register = "goal_pwm" if rig.hw.bus.vendor == "dynamixel" else "torque_limit"
@@ -213,7 +222,7 @@ def test_rising_temperature_derates_then_stops(path, default_robot) -> None:
         assert written == [round(0.6 * default)]
         rig.emulator.faults.set_temperature(elbow.servo_id, hw.safety.max_temperature_c + 0.5)
         with pytest.raises(ServoFault) as info:
-            rig.ticks(MONITOR_TICKS)
+            rig.monitor_passes(MONITOR_PASSES)
     message = str(info.value)
     assert f"servo {elbow.servo_id} (l_elbow)" in message and "max_temperature_c" in message
     assert f"{hw.safety.max_temperature_c + 0.5:.0f} C" in message
@@ -226,7 +235,7 @@ def test_low_voltage_stops_after_the_trip_samples(path, default_robot) -> None:
     with Rig(path, default_robot, hardware=hw) as rig:
         rig.emulator.faults.set_voltage(low)
         with pytest.raises(ServoFault) as info:
-            rig.ticks(MONITOR_TICKS)
+            rig.monitor_passes(MONITOR_PASSES)
     message = str(info.value)
     assert f"{low:.1f} V" in message and f"{hw.safety.voltage_trip_samples} samples in a row" in message
     assert "servo " in message and "(" in message
