@@ -202,10 +202,15 @@ class WalkController:
         return min(1.0, (speed / self.omega / self.settings.lift_reference_speed_omega) ** 2)
 
     def trunk_lean_rad(self) -> float:
-        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x the forward swing shape's
-        share (pace_share: 0 below half the robot's top speed, 1 from 60 % on) x how far its leg servos fall short
-        of the speed their pendulum asks for (1 - _leg_speed_share; 0 for legs fast enough, so such a robot walks
-        upright at every speed).
+        """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x its share of the speed range
+        (0 below slow_leg_lean_start_share of the robot's top speed, 1 from pace_full_share on) x how far its leg
+        servos fall short of the speed their pendulum asks for (1 - _leg_speed_share; 0 for legs fast enough, so
+        such a robot walks upright at every speed).
+
+        It starts below the forward swing shape (pace_share, from half the top speed): on sim/tall at 0.2 m/s (0.49
+        of its range) with the long landings taken out (_forward_landing_share) but no lean, 1 of 3 seeds walked 20
+        s (the others fell back at 12.5 and 14.7 s); leaning from 0.3 of the range, 3 of 3 (0.226-0.228 m/s, slip
+        1.9-3.3 mm).
 
         Legs slow for their pendulum swing late and low: on sim/tall (leg servos 0.58 omega, the reference 0.74)
         at 0.25 m/s the trunk pitched back a little more each step (2 to 12 degrees over 2 s), the body fell
@@ -215,7 +220,10 @@ class WalkController:
         way at 0.3 m/s made 3 of 8 seeds fall (1 of 12 upright): its hip pitch servos are at stall in a third of
         the ticks already."""
         s = self.settings
-        return s.slow_leg_trunk_lean_rad * self.pace_share() * (1.0 - self._leg_speed_share())
+        lean_share = (self._range_share() - s.slow_leg_lean_start_share) / (
+            s.pace_full_share - s.slow_leg_lean_start_share
+        )
+        return s.slow_leg_trunk_lean_rad * min(1.0, max(0.0, lean_share)) * (1.0 - self._leg_speed_share())
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
@@ -596,7 +604,7 @@ class WalkController:
         # the forward shape's; sideways it is whole, backward none (below).
         g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
         if cmd.vx_m_s > 0.0:
-            g *= self.pace_share()
+            g *= self._forward_landing_share(landed, aimed)
         elif cmd.vx_m_s < 0.0:
             # Backward the rear foot's record is re-taken from the encoders at its lift-off (_rear_as_measured):
             # pacing from its aim on top of that ignored the measurement (-0.15 m/s fell at 6.7 s; from the
@@ -605,6 +613,23 @@ class WalkController:
         base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
         planned = next_footstep(base, stance, cmd, period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())
+
+    def _forward_landing_share(self, landed: Pose, aimed: Pose) -> float:
+        """Walking forward, the share of the stance foot's landing error the next step takes out: the forward
+        shape's (pace_share), and all of a landing long of its aim on legs slow for their pendulum.
+
+        A short landing in the rest shape is a low swing caught on the floor (see _planned_step). A long one on
+        slow legs is the swing path's lead for the lagging servos carrying the foot past its aim: on sim/tall (leg
+        servos 0.58 omega) at 0.1 m/s every foot landed 58 mm ahead of the stance foot for a 37 mm aim, the gait
+        kept the extra 21 mm each step and walked 0.17 m/s; at 0.15 / 0.2 m/s the same overrun (0.25-0.34 m/s)
+        braked on the next footholds, pitched the trunk back and fell (3.4-7 s). Fast legs (sim/default) land on
+        their aim: their share stays the forward shape's."""
+        pace = self.pace_share()
+        if self._leg_speed_share() >= 1.0:
+            return pace
+        heading = yaw_matrix(yaw_of(aimed.rot))[:2, :2]
+        long_by = -float((heading.T @ (aimed.pos_m[:2] - landed.pos_m[:2]))[0])
+        return 1.0 if long_by > 0.0 else pace
 
     def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:
         target = self._swing_target

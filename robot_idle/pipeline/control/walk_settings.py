@@ -47,9 +47,16 @@ class WalkSettings(StrictModel):
         0.24,
         ge=0.0,
         le=1.0,
-        description="walking forward the trunk leans forward by this x the forward swing shape's share (from "
-        "pace_start_share to pace_full_share of the top speed) x the leg servos' speed shortfall (1 - (speed / omega / lift_reference_speed_omega)^2; 0 for fast legs): "
+        description="walking forward the trunk leans forward by this x its share of the speed range (from "
+        "slow_leg_lean_start_share to pace_full_share of the top speed) x the leg servos' speed shortfall (1 - (speed / omega / lift_reference_speed_omega)^2; 0 for fast legs): "
         "slow legs swing late and the body falls back behind the front foot",
+    )
+    slow_leg_lean_start_share: float = pydantic.Field(
+        0.3,
+        ge=0.0,
+        lt=1.0,
+        description="the trunk lean (slow_leg_trunk_lean_rad) starts at this share of the top forward speed and is "
+        "whole from pace_full_share: the body lags on slow legs below the forward swing shape's range too",
     )
     max_forward_leg_fraction: float = pydantic.Field(
         0.42, ge=0.0, le=1.0, description="swing sole ahead of the stance sole, at most, as a fraction of hip height"
@@ -233,5 +240,10 @@ class WalkSettings(StrictModel):
             raise ValueError(
                 f"walk.pace_full_share ({self.pace_full_share}) must be above walk.pace_start_share "
                 f"({self.pace_start_share})"
+            )
+        if self.pace_full_share <= self.slow_leg_lean_start_share:
+            raise ValueError(
+                f"walk.pace_full_share ({self.pace_full_share}) must be above walk.slow_leg_lean_start_share "
+                f"({self.slow_leg_lean_start_share})"
             )
         return self
