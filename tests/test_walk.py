@@ -167,13 +167,13 @@ def test_legs_slow_for_their_pendulum_walk_fast_leaning_forward() -> None:
 def test_legs_slow_for_their_pendulum_walk_0_2_m_s_their_long_landings_taken_out() -> None:
     # At 0.2 m/s (0.49 of sim/tall's range, below the forward swing shape) each foot landed about 21 mm past its
     # aim, the gait kept it, ran 0.3 m/s, pitched back and fell at 3.4 s. With the long landings taken out and the
-    # lean from 0.3 of the range, 3 of 3 seeds walk 20 s at 0.226-0.228 m/s, slip 1.9-3.3 mm.
+    # lean from 0.2 of the range, 12 of 12 seeds walk 20 s at 0.225-0.229 m/s, slip 1.7-3.4 mm.
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 8.0, robot="tall")
     assert not out.report.fell
     vx, _vy, _wz = probe.velocity(3.0, 8.0)
     assert vx == pytest.approx(0.2, rel=0.2)
     assert probe.max_slip_m < 0.006
-    assert 0.0 < controller.trunk_lean_rad() < 0.09  # 0.49 of its range: 0.062 rad
+    assert 0.0 < controller.trunk_lean_rad() < 0.09  # 0.49 of its range: 0.07 rad
 
 
 def test_the_tired_mood_walks_at_0_15_m_s_in_its_lower_shorter_slower_steps() -> None:

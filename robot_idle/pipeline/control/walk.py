@@ -208,9 +208,10 @@ class WalkController:
         such a robot walks upright at every speed).
 
         It starts below the forward swing shape (pace_share, from half the top speed): on sim/tall at 0.2 m/s (0.49
-        of its range) with the long landings taken out (_forward_landing_share) but no lean, 1 of 3 seeds walked 20
-        s (the others fell back at 12.5 and 14.7 s); leaning from 0.3 of the range, 3 of 3 (0.226-0.228 m/s, slip
-        1.9-3.3 mm).
+        of its range) with the long landings taken out (_forward_landing_share) but no lean, 1 of 12 seeds walked
+        20 s (the others fell back at 4.5-18 s); leaning from 0.2 of the range, 12 of 12 (0.225-0.229 m/s, slip
+        1.7-3.4 mm). Starting at 0.3 or 0.4 of the range it also walked there but 0.25 m/s fell on 2 / 3 of 12
+        seeds in its speed-up (from 0.2: 1 of 12, as with the lean from half the range).
 
         Legs slow for their pendulum swing late and low: on sim/tall (leg servos 0.58 omega, the reference 0.74)
         at 0.25 m/s the trunk pitched back a little more each step (2 to 12 degrees over 2 s), the body fell

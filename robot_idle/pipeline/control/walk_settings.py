@@ -52,7 +52,7 @@ class WalkSettings(StrictModel):
         "slow legs swing late and the body falls back behind the front foot",
     )
     slow_leg_lean_start_share: float = pydantic.Field(
-        0.3,
+        0.2,
         ge=0.0,
         lt=1.0,
         description="the trunk lean (slow_leg_trunk_lean_rad) starts at this share of the top forward speed and is "
