@@ -147,9 +147,10 @@ def test_no_step_under_a_small_push() -> None:
 # The envelopes of the default robot (largest survived 0.1 s push, N s, calm mood) as measured by
 # benchmarks/push.py (docs/balance.md: "default" is DEFAULT with the early steps, the sideways two-step recovery
 # and the swing foot lifting unloaded, "Why the backward step fell, and the fix"; 0 deg with the swing toe lifted,
-# "Forward and forward-diagonal edges"; "no_step" NO_STEP at 845bd63);
+# "Forward and forward-diagonal edges", and the step straight ahead, "The step straight ahead";
+# "no_step" NO_STEP at 845bd63);
 # the floors are 0.9 of them.
-ENVELOPE_NS = {0: 1.18, 45: 1.61, 90: 1.59, 135: 1.34, 180: 1.02, 225: 1.34, 270: 1.59, 315: 1.61}  # DEFAULT
+ENVELOPE_NS = {0: 1.21, 45: 1.61, 90: 1.59, 135: 1.34, 180: 1.02, 225: 1.34, 270: 1.59, 315: 1.61}  # DEFAULT
 NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
 FLOOR_FRACTION = 0.9
 

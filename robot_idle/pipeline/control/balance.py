@@ -153,6 +153,8 @@ class BalanceController:
         )
         # A step back lands nearer the capture point (docs/balance.md, "The step back").
         self._back_limits = replace(self.limits, gain=self.settings.step.backward_step_gain)
+        # And a step straight ahead nearer it too (docs/balance.md, "The step straight ahead").
+        self._ahead_limits = replace(self.limits, gain=self.settings.step.ahead_step_gain)
         self.stand = StandController(
             nominal,
             stand,
@@ -177,6 +179,7 @@ class BalanceController:
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
         self._backward = False  # this swing steps back: the capture point was behind the stance sole at lift-off
+        self._ahead = False  # this swing steps straight ahead: the capture point was ahead of the stance toe
         self._last: ControllerOutput | None = None
         self._xi_last: np.ndarray | None = None
         self._xi_rate = np.zeros(2)
@@ -264,7 +267,7 @@ class BalanceController:
         first = self._step_in
         inward = first and self.settings.trigger.two_step_first == "in"
         outward = first and self.settings.trigger.two_step_first == "out"
-        limits = self._back_limits if self._backward else self.limits
+        limits = self._back_limits if self._backward else self._ahead_limits if self._ahead else self.limits
         return place_step(self.feet[stance], side_sign(stance.other), xi_td, limits, inward, outward).target
 
     def _falling(self, state: BodyState) -> str:
@@ -305,6 +308,11 @@ class BalanceController:
     @property
     def steps_taken(self) -> int:
         return self.machine.total_steps
+
+    @property
+    def stepping_ahead(self) -> bool:
+        """The current (or last) swing is a step straight ahead, with ``step.ahead_step_gain`` and ``ahead_toe_lead``."""
+        return self._ahead
 
     @property
     def phase(self) -> StepPhase:
@@ -423,10 +431,25 @@ class BalanceController:
         self._swing_start = start
         behind = float(relative_to(self.feet[status.stance], state.capture_point_m)[0])
         self._backward = not self._sideways and behind < -0.5 * self.robot.feet[status.stance].length_m
+        self._ahead = not self._sideways and self._straight_ahead(status.stance, state.capture_point_m)
         self._swing_target = self._aim(status.stance, state, self.scale.swing_s)
         self._descent_started_s = None
         self._swing_now = start.pos_m.copy()
         self._lift_s = t
+
+    def _straight_ahead(self, stance: Side, xi: np.ndarray) -> bool:
+        """The capture point is ahead of the stance sole's toe, and seen from between the feet it lies within the
+        sole's own diagonal of straight ahead (the stance sole's heading).
+
+        Pushed straight forward, the default robot's step at r_P 0.7 with the 0.5 toe lead left the capture point past
+        the new toe before the weight reached it (1.2 N s fell); the forward-diagonal steps, at their one-step bound,
+        lost 0.05 N s with the larger gain and lead (docs/balance.md, "The step straight ahead"), so only these get them."""
+        sole = self.robot.feet[stance]
+        if float(relative_to(self.feet[stance], xi)[0]) <= 0.5 * sole.length_m:
+            return False
+        mid = self._mid_feet()
+        rel = relative_to(self.feet[stance], xi) - relative_to(self.feet[stance], mid)
+        return bool(rel[0] > 0.0 and abs(float(rel[1])) <= rel[0] * sole.width_m / sole.length_m)
 
     def _pelvis_back_to_body(self, state: BodyState, stance: Side, pelvis_m: np.ndarray) -> np.ndarray:
         """The pelvis target brought back, sideways, to where the body is (the measured CoM), if it is ahead of it
@@ -614,7 +637,7 @@ class BalanceController:
         ground mid-swing, the foot stopped 20 mm into an 80 mm step, and the drag turned the body 0.5 rad on the
         stance's corner (sim/default, 0 deg, 1.2 N s; docs/balance.md). The ankle alone turns the toe up, and it is
         fast. Toe down only: the same lead against a heel-down tilt let sim/tall fall at 135 deg, 3.0 N s."""
-        lead = self.settings.step.toe_lead
+        lead = self.settings.step.ahead_toe_lead if self._ahead else self.settings.step.toe_lead
         if lead <= 0.0 or self._sideways or self._step_in or not isinstance(state, TippedBodyState):
             return pose
         lateral = heading_of(self.feet[self.machine.status.stance].rot)[:, 1]
@@ -622,7 +645,15 @@ class BalanceController:
         pitch = float(rotation_log(state.level_rot.T) @ lateral)
         if pitch >= 0.0:
             return pose
-        return Pose(pose.pos_m, rotation_exp(lead * pitch * lateral) @ pose.rot)
+        turn = lead * pitch
+        raise_m = 0.0
+        if self._ahead:
+            # The toe-up turn about the ankle drops the heel by about half the sole's length times the turn; with the
+            # larger lead the heel of sim/tall's longer sole then struck the ground before the foot was over its spot.
+            # Raised by all of the drop, the default robot's forward step lost what the lead gave (docs/balance.md).
+            sole = self.robot.feet[self.machine.status.stance.other]
+            raise_m = self.settings.step.ahead_heel_raise * 0.5 * sole.length_m * math.sin(abs(turn))
+        return Pose(pose.pos_m + np.array([0.0, 0.0, raise_m]), rotation_exp(turn * lateral) @ pose.rot)
 
     def _toe_down_rad(self, state: BodyState) -> float:
         """A backward swing sole's pitch, toe down, against the stance sole's tilt (IMU-tipped estimate).

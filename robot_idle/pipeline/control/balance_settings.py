@@ -174,6 +174,26 @@ class StepSettings(StrictModel):
         "pitched this share of that tilt further toe up than level (the lagging swing leg followed the tipping body "
         "and stubbed its toe)",
     )
+    ahead_step_gain: float = pydantic.Field(
+        0.8,
+        ge=0.5,
+        le=2.5,
+        description="r_P of a step straight ahead (the capture point at lift-off ahead of the stance toe, within the "
+        "sole's diagonal of the stance heading, seen from between the feet)",
+    )
+    ahead_toe_lead: float = pydantic.Field(
+        0.7,
+        ge=0.0,
+        le=2.0,
+        description="toe_lead of a step straight ahead (the same gate as ahead_step_gain)",
+    )
+    ahead_heel_raise: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="a step straight ahead's swing sole is raised by this share of the heel's drop that the toe-up "
+        "turn causes (half the sole's length times the turn): the heel of a long sole struck the ground mid-swing",
+    )
     counterweight_until_rad: float = pydantic.Field(
         0.15,
         ge=0.0,
