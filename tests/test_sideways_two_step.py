@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from push_support import SlipAfter
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
@@ -59,29 +60,6 @@ def test_a_sideways_push_in_the_two_step_band_is_caught(impulse_ns: float) -> No
     assert 1000.0 * slip < SLIP_LIMIT_MM
 
 
-class _SlipAfter:
-    """As benchmarks/push.py's "slip after": how far a loaded sole moves, from 1.5 s after the push on."""
-
-    def __init__(self) -> None:
-        self.sim: MujocoSim | None = None
-        self.anchors: dict[Side, np.ndarray] = {}
-        self.slip_m = 0.0
-
-    def on_tick(self, tick: TickRecord) -> None:
-        assert self.sim is not None
-        truth = self.sim.truth()
-        if truth.t_s < 2.5:
-            return
-        for side in Side:
-            xy = truth.foot_pos_m[side][:2]
-            if truth.foot_normal_force_n[side] < 0.15 * self.sim.robot_mass_kg * 9.81:
-                self.anchors.pop(side, None)
-            elif side not in self.anchors:
-                self.anchors[side] = xy.copy()
-            else:
-                self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
-
-
 @pytest.mark.parametrize("direction_deg", [90.0, 270.0])
 def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg: float) -> None:
     """3.4 N s, the sideways envelope: two steps, then the soles hold. At 698041e they slid 3.3 (90 deg) and 4.0 mm
@@ -89,7 +67,7 @@ def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg:
     pulled back, and the wide sole slid under the turned-round swing leg. 2.35 and 1.9 mm at 514d1c2, with the swing
     target taken from the measured body and the second step's weight shift stopped at the body (docs/balance.md).
     Kept at the issue's 3 mm: this figure moves by a millimetre with a push 0.001 N s stronger."""
-    watch = _SlipAfter()
+    watch = SlipAfter(1.0)
     outcome = run_simulation(
         SimOptions(robot=ROBOT, seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, direction_deg, 3.4),)),
         extra_observers=(watch,),

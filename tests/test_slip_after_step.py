@@ -9,44 +9,18 @@ The untip now counts the smaller of the two loaded soles' tilts and comes in wit
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
+from push_support import SlipAfter
 
 from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.geometry.side import Side
-from robot_idle.runtime.loop import TickRecord
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+from robot_idle.simulation.mujoco_backend import Push
 
 PUSH_AT_S = 1.0
-SETTLED_AFTER_S = 1.5  # as benchmarks/push.py's "slip after"
-LOAD_FRACTION = 0.15
-
-
-class _SlipAfter:
-    """Ground truth: how far a loaded sole moves, from SETTLED_AFTER_S after the push on."""
-
-    def __init__(self) -> None:
-        self.sim: MujocoSim | None = None
-        self.anchors: dict[Side, np.ndarray] = {}
-        self.slip_m = 0.0
-
-    def on_tick(self, tick: TickRecord) -> None:
-        if self.sim is None or tick.t_s < PUSH_AT_S + SETTLED_AFTER_S:
-            return
-        truth = self.sim.truth()
-        for side in Side:
-            xy = truth.foot_pos_m[side][:2]
-            if truth.foot_normal_force_n[side] < LOAD_FRACTION * self.sim.robot_mass_kg * 9.81:
-                self.anchors.pop(side, None)
-            elif side not in self.anchors:
-                self.anchors[side] = xy.copy()
-            else:
-                self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
 
 
 @pytest.mark.parametrize("direction_deg", [45.0, 315.0])
 def test_soles_hold_after_a_diagonal_step(direction_deg: float) -> None:
-    watch = _SlipAfter()
+    watch = SlipAfter(PUSH_AT_S)
     outcome = run_simulation(
         SimOptions(robot="tall", seconds=4.0, seed=1, mood="calm", pushes=(Push(PUSH_AT_S, direction_deg, 3.3),)),
         extra_observers=(watch,),

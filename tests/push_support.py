@@ -1,0 +1,36 @@
+"""Ground truth shared by the push-recovery tests: the stance slip after a recovery, as benchmarks/push.py
+measures its "slip after" column."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from robot_idle.geometry.side import Side
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+SETTLED_AFTER_S = 1.5  # after the push: as benchmarks/push.py's "slip after"
+LOAD_FRACTION = 0.15  # of the weight: a sole carrying less may move
+
+
+class SlipAfter:
+    """How far a loaded sole moves (ground truth), from ``SETTLED_AFTER_S`` after the push at ``push_at_s`` on."""
+
+    def __init__(self, push_at_s: float) -> None:
+        self.sim: MujocoSim | None = None
+        self.from_s = push_at_s + SETTLED_AFTER_S
+        self.anchors: dict[Side, np.ndarray] = {}
+        self.slip_m = 0.0
+
+    def on_tick(self, tick: TickRecord) -> None:
+        if self.sim is None or tick.t_s < self.from_s:
+            return
+        truth = self.sim.truth()
+        for side in Side:
+            xy = truth.foot_pos_m[side][:2]
+            if truth.foot_normal_force_n[side] < LOAD_FRACTION * self.sim.robot_mass_kg * 9.81:
+                self.anchors.pop(side, None)
+            elif side not in self.anchors:
+                self.anchors[side] = xy.copy()
+            else:
+                self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
