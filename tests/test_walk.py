@@ -3,7 +3,8 @@
 Floors, measured on sim/default at the commit that added them (docs/walking.md has the full table):
 20 s at 0.2 m/s forward without a fall, loaded-foot slip 1.3 mm (under the goal, 3 mm); a turn at 0.4 rad/s;
 6 s of the tired mood at 0.15 m/s (its lower, slower steps; commit 3e66b84); start, walk, stop, stand; 7 s
-backward at 0.15 m/s and a stop (the IK CoM feedback faded out and back, slip under 3 mm); a short walk onto the
+backward at 0.15 m/s and a stop (the IK CoM feedback faded out and back, slip under 3 mm); 20 s backward at
+0.15 m/s within 15 % and under 3 mm (the swing goal led against the servo lag); a short walk onto the
 uneven tiles (expected to fail: it falls on the tiles); sim/tall 8 s at 0.25 m/s (its legs slow for their
 pendulum, leaning forward; commit d0e9fa3).
 """
@@ -272,6 +273,18 @@ def test_walks_backward_and_stops_with_the_com_feedback_faded_out_and_back() -> 
     walking = [s for t, s in shares.shares if 2.0 < t < stop_s]
     assert max(walking) == 0.0
     assert shares.shares[-1][1] == 1.0 and controller.mode is GaitMode.STAND
+
+
+def test_walks_backward_0_15_m_s_for_20_s_within_15_percent_without_sliding() -> None:
+    # The issue's backward row. Without the swing goal led against the body's travel over the servo lag
+    # (backward_lead.py) the feet came down behind their aims and it walked -0.176 to -0.178 m/s (17-19 % over,
+    # seeds 0-2, 20 s); with half the lag -0.163 / -0.164 / -0.163 m/s at 2.7 / 2.4 / 2.8 mm (docs/walking.md).
+    out, probe, _controller = _walk(ConstantCommand(WalkCommand(-0.15), start_s=1.0), 20.0)
+    assert not out.report.fell
+    vx, vy, wz = probe.velocity(3.0, 20.0)
+    assert vx == pytest.approx(-0.15, rel=0.15)
+    assert abs(vy) < 0.03 and abs(wz) < 0.1
+    assert probe.max_slip_m < 0.003
 
 
 @pytest.mark.xfail(

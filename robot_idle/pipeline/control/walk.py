@@ -34,6 +34,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.backward_lead import lead_share, led_backward_goal
 from robot_idle.pipeline.control.footsteps import (
     StepLimits,
     WalkCommand,
@@ -454,7 +455,7 @@ class WalkController:
                 lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
                     self._swing_start,
-                    self._swing_target,
+                    self._backward_led(self._swing_target),
                     lead,
                     lift,
                     s.touchdown_depth_m,
@@ -663,6 +664,16 @@ class WalkController:
 
     def _backward(self) -> bool:
         return self._cmd.vx_m_s < 0.0
+
+    def _backward_led(self, target: Pose) -> Pose:
+        """Walking backward, the swing goal led against the body's travel over the servo lag (backward_lead.py)."""
+        if not self._backward():
+            return target
+        s = self.settings
+        share = lead_share(
+            s.backward_swing_lead_lag_share, self._leg_speed_share(), s.backward_lead_min_leg_speed_share
+        )
+        return led_backward_goal(target, self._v, s.servo_lag_s, share)
 
     def _rear_as_measured(self, rear: Side, state: BodyState) -> None:
         """Walking backward, the rear foot at its lift-off is recorded where the encoders see it from the stance sole.

@@ -119,6 +119,21 @@ class WalkSettings(StrictModel):
         description="walking backward, coming down from here (the rear-going foot lands later: its ankle works "
         "at stall torque through more of the swing)",
     )
+    backward_swing_lead_lag_share: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="walking backward, the swing goal is led forward by this share of the model's travel over "
+        "servo_lag_s (the foot comes down behind its aim by the body's travel over the lag; a longer lead shortens "
+        "the steps under a body that does not slow with them: backward_lead.py)",
+    )
+    backward_lead_min_leg_speed_share: float = pydantic.Field(
+        0.8,
+        ge=0.0,
+        lt=1.0,
+        description="the backward swing lead fades out for legs slow for their pendulum: whole at a leg speed share "
+        "((leg servo speed / omega / lift_reference_speed_omega)^2) of 1, none from this share down",
+    )
     arm_swing_gain: float = pydantic.Field(
         0.4, ge=0.0, le=1.5, description="hand forward per m the other side's foot is ahead (arms swing against legs)"
     )
