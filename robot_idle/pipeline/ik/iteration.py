@@ -1,10 +1,10 @@
 """One tick's Levenberg-Marquardt iterations between the QP solves, as compiled kernels.
 
 A tick is ``begin`` (the errors at the last solution, the first Gauss-Newton model and its QP)
-and then, for each QP step DAQP returns, ``advance`` (the candidate's forward kinematics,
+and then, for each QP step (box_qp.py), ``advance`` (the candidate's forward kinematics,
 errors and cost, Nielsen's damping update, keep or reject, and the next QP when the tick goes
-on): one kernel call per QP solve instead of a few dozen numpy calls. The arithmetic is the
-solver's (see solver.py for the method and the reasons behind each rule).
+on); ``iterate`` runs them all in one kernel call. The arithmetic is the solver's (see
+solver.py for the method and the reasons behind each rule).
 
 Two slots hold a configuration each with everything computed at it (the frames, the joints'
 anchors and axes, the task errors): the current solution and the candidate; keeping a
@@ -17,6 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 from robot_idle.compiled import kernel
+from robot_idle.pipeline.ik.box_qp import box_qp
 from robot_idle.pipeline.ik.kernels import gauss_newton, task_errors
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskLayout
 from robot_idle.robot.tree_kinematics import _forward, relative_jacobian_rows
@@ -93,7 +94,7 @@ def _model_and_qp(
     qp_upper: np.ndarray,
     qp_lower: np.ndarray,
 ) -> None:
-    """The Gauss-Newton model at the current slot when it has none, then the QP for DAQP:
+    """The Gauss-Newton model at the current slot when it has none, then the QP (box_qp.py):
     the Hessian damped by Marquardt's term, the bounds as steps from q."""
     _, _, jacobian_rows, row_weights, _, n_pos, n_rot, gaze, left_task, right_task, head_row = layout
     c = int(state[CURRENT])
@@ -409,6 +410,111 @@ def advance(
     return True
 
 
+@kernel()
+def iterate(
+    tree: tuple,
+    layout: tuple,
+    params: np.ndarray,
+    stance: np.ndarray,
+    hand_curvature: np.ndarray,
+    neck_curvature: np.ndarray,
+    settled_step: np.ndarray,
+    sign: np.ndarray,
+    slides: np.ndarray,
+    support_row: int,
+    points_and_directions: np.ndarray,
+    target_rots: np.ndarray,
+    qp_step: np.ndarray,
+    slot_q: np.ndarray,
+    slot_pos: np.ndarray,
+    slot_rot: np.ndarray,
+    slot_com: np.ndarray,
+    slot_anchor: np.ndarray,
+    slot_axis: np.ndarray,
+    slot_errors: np.ndarray,
+    slot_norms: np.ndarray,
+    first_norms: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    state: np.ndarray,
+    hessian: np.ndarray,
+    gradient: np.ndarray,
+    diagonal: np.ndarray,
+    damped: np.ndarray,
+    qp_upper: np.ndarray,
+    qp_lower: np.ndarray,
+) -> None:
+    """A whole tick's iterations: ``begin``, then a QP solve and ``advance`` while the tick goes on."""
+    goes_on = begin(
+        tree,
+        layout,
+        params,
+        stance,
+        hand_curvature,
+        neck_curvature,
+        sign,
+        slides,
+        support_row,
+        points_and_directions,
+        target_rots,
+        slot_q,
+        slot_pos,
+        slot_rot,
+        slot_com,
+        slot_anchor,
+        slot_axis,
+        slot_errors,
+        slot_norms,
+        first_norms,
+        low,
+        high,
+        state,
+        hessian,
+        gradient,
+        diagonal,
+        damped,
+        qp_upper,
+        qp_lower,
+    )
+    while goes_on:
+        # Past its pass bound (never seen; only a degenerate problem's round-off could) the QP
+        # still leaves a step inside the box that lowers the model's cost, and advance keeps it
+        # only if it lowers the true cost.
+        box_qp(damped, gradient, qp_lower, qp_upper, qp_step)
+        goes_on = advance(
+            tree,
+            layout,
+            params,
+            stance,
+            hand_curvature,
+            neck_curvature,
+            settled_step,
+            sign,
+            slides,
+            support_row,
+            points_and_directions,
+            target_rots,
+            qp_step,
+            slot_q,
+            slot_pos,
+            slot_rot,
+            slot_com,
+            slot_anchor,
+            slot_axis,
+            slot_errors,
+            slot_norms,
+            low,
+            high,
+            state,
+            hessian,
+            gradient,
+            diagonal,
+            damped,
+            qp_upper,
+            qp_lower,
+        )
+
+
 def layout_arguments(layout: TaskLayout) -> tuple:
     """A layout's arrays and counts in the order the kernels unpack them."""
     n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
@@ -450,6 +556,7 @@ class Slots:
         self.damped = np.zeros((n_joints, n_joints))
         self.qp_upper = np.zeros(n_joints)
         self.qp_lower = np.zeros(n_joints)
+        self.qp_step = np.zeros(n_joints)
         # The runs of buffers begin and advance both take, in their order (the arrays are never rebound).
         self.configurations = (self.q, self.pos, self.rot, self.com, self.anchor, self.axis, self.errors, self.norms)
         self.model = (

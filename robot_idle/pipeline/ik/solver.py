@@ -1,8 +1,8 @@
 """WholeBodyIK: joint targets for five end-effectors from the support foot, limits as hard bounds.
 
 Each tick runs a few Levenberg-Marquardt (damped Gauss-Newton) iterations warm-started from
-the last tick. Every iteration is a small box-constrained QP over the joint steps, solved by
-DAQP:
+the last tick. Every iteration is a small box-constrained QP over the joint steps, solved exactly
+inside the compiled tick (box_qp.py):
 
     min  sum_e |W_e (J_e dq - e_e)|^2 + dq' D dq + s^2 |q + dq - q_stance|^2
     s.t. max(lower, q_tick - cap) <= q + dq <= min(upper, q_tick + cap)
@@ -19,7 +19,6 @@ are bounds of the QP, never penalties, so no solution leaves them whatever the t
 
 from __future__ import annotations
 
-import daqp
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
@@ -41,8 +40,7 @@ from robot_idle.pipeline.ik.iteration import (
     TOL_O,
     TOL_P,
     Slots,
-    advance,
-    begin,
+    iterate,
     layout_arguments,
 )
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
@@ -129,10 +127,6 @@ class WholeBodyIK:
         stall = STALL_FRACTION_OF_TOLERANCE
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         self._tolerances = np.array([tol_p, tol_o, stall * tol_p, stall * tol_o])
-        self._qp = daqp.Model()
-        self._qp_ready = False
-        self._no_constraints = np.zeros((0, n))
-        self._sense = np.zeros(n, dtype=np.int32)
         self.reset(self._stance, Side.LEFT)
 
     # -- state -------------------------------------------------------------------------
@@ -212,46 +206,19 @@ class WholeBodyIK:
         common = (self._tree, layout_args, self._params, self._stance, self._hand_curvature, self._neck_curvature)
         sign = self._sign[support]
         targets_in_foot = (tick.points_and_directions, tick.rotations)
-        goes_on = begin(
+        iterate(
             *common,
+            self._settled_step_rad,
             sign,
             self._slides,
             support_row,
             *targets_in_foot,
+            slots.qp_step,
             *slots.configurations,
             slots.first_norms,
             *slots.model,
         )
-        while goes_on:
-            goes_on = advance(
-                *common,
-                self._settled_step_rad,
-                sign,
-                self._slides,
-                support_row,
-                *targets_in_foot,
-                self._qp_step(),
-                *slots.configurations,
-                *slots.model,
-            )
         return self._finish(q_tick, cap, tick, layout, support_row)
-
-    def _qp_step(self) -> np.ndarray:
-        """The box-constrained QP step of the model the last kernel call filled in."""
-        slots = self._slots
-        if self._qp_ready:
-            self._qp.update(H=slots.damped, f=slots.gradient, bupper=slots.qp_upper, blower=slots.qp_lower)
-        else:
-            self._qp.setup(
-                slots.damped, slots.gradient, self._no_constraints, slots.qp_upper, slots.qp_lower, self._sense
-            )
-            self._qp_ready = True
-        step, _, exitflag, _ = self._qp.solve()
-        if exitflag < 1:
-            # dq = 0 is always feasible and the Hessian is positive definite, so DAQP cannot
-            # fail on this problem; should it ever report failure, hold still this iteration.
-            return np.zeros(self.robot.n_joints)
-        return np.asarray(step)
 
     def _finish(
         self, q_tick: np.ndarray, cap: np.ndarray, tick: TickTargets, layout: TaskLayout, support_row: int
