@@ -21,39 +21,37 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot_idle.errors import TargetError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik import buffers as b
+from robot_idle.pipeline.ik.buffers import ik_buffers, pack_layout
 from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES, FOOT_OF_SIDE, TrunkKinematics, WorldPoses
-from robot_idle.pipeline.ik.finish import finish
 from robot_idle.pipeline.ik.iteration import (
     BUDGET,
-    ITERATIONS,
+    CURRENT,
     MARQUARDT,
     MARQUARDT_HI,
     MARQUARDT_LO,
     MAX_O,
     MAX_P,
-    PARAMS_SIZE,
     REFINE,
     REGULARISATION,
     STANCE_W_SQ,
     TOL_O,
     TOL_P,
-    Slots,
-    iterate,
-    layout_arguments,
 )
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
 from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
-from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout, TickTargets
+from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout
+from robot_idle.pipeline.ik.tick_kernel import AT_BOUND_RAD, UNUSABLE, solve_tick
 from robot_idle.pipeline.ik.validation import check_anchor, check_dt, check_joint_vector, check_targets
 from robot_idle.robot.model import RobotModel
 
-_NO_CENTRE = np.zeros(3)  # a support leg without a pelvis reach sphere (its radius passed as -1)
-# A joint this close to a bound counts as sitting on it (far below one encoder step).
-AT_BOUND_RAD = 1e-7
+_IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for (the layout then has no such task)
+SIDES = (Side.LEFT, Side.RIGHT)  # the order of the buffers' per-support fields
 # A tick whose errors are all below this fraction of the tolerance does nothing; above it,
 # it makes at least one step, so slowly moving targets are followed without a dead band.
 REFINE_FRACTION = 0.1
@@ -77,56 +75,58 @@ class WholeBodyIK:
     def __init__(self, robot: RobotModel, settings: IKSettings) -> None:
         self.robot = robot
         self.settings = settings
-        self._kin = TrunkKinematics(robot)
-        self._lower = np.asarray(robot.lower_rad, dtype=float)
-        self._upper = np.asarray(robot.upper_rad, dtype=float)
-        # Computed once: the same sums _finish made every tick.
-        self._at_lower = self._lower + AT_BOUND_RAD
-        self._at_upper = self._upper - AT_BOUND_RAD
-        self._speed_rad_s = np.asarray(robot.max_speed_rad_s, dtype=float) * settings.speed_cap_scale
-        self._stance = np.asarray(robot.stance_rad, dtype=float)
-        self._settled_step_rad = SETTLED_FRACTION_OF_ENCODER_STEP * np.asarray(robot.encoder_step_rad, dtype=float)
-        self._moving = {side: self._kin.moving_joints(side) for side in Side}
-        limbs = self._kin.trunk_chains()
+        self._kin = kin = TrunkKinematics(robot)
+        n, n_frames = robot.n_joints, len(EFFECTOR_NAMES)
+        # Position tasks: the swing foot, the pelvis, two hands; as many orientations; the gaze.
+        self._buffers = buffers = ik_buffers(kin.tree_arrays(), n, n_frames, 4 + 4 + 1, 4 + 2, 4)
+        v = buffers.views
+        self._lower, self._upper = v[b.LOWER], v[b.UPPER]
+        self._lower[:] = robot.lower_rad
+        self._upper[:] = robot.upper_rad
+        v[b.AT_LOWER][:] = self._lower + AT_BOUND_RAD
+        v[b.AT_UPPER][:] = self._upper - AT_BOUND_RAD
+        v[b.SPEED][:] = np.asarray(robot.max_speed_rad_s, dtype=float) * settings.speed_cap_scale
+        self._speed_rad_s = v[b.SPEED]
+        v[b.STANCE][:] = robot.stance_rad
+        self._stance = v[b.STANCE].copy()
+        v[b.SETTLED_STEP][:] = SETTLED_FRACTION_OF_ENCODER_STEP * np.asarray(robot.encoder_step_rad, dtype=float)
+        limbs = kin.trunk_chains()
         hands = [ROW["left_hand"], ROW["right_hand"]]
-        # Curvature bound coefficients (see _curvature_bound): weight^2 * limb length per joint.
+        # Curvature bound coefficients (iteration._model_and_qp): weight^2 * limb length per joint.
         hand_weights_sq = (
             np.array([settings.left_hand.position_weight_per_m, settings.right_hand.position_weight_per_m]) ** 2
         )
-        self._hand_curvature = hand_weights_sq[:, None] * self._kin.limb_lengths()[hands]
-        self._neck_curvature = settings.head.direction_weight_per_rad**2 * limbs[HEAD_ROW]
-        self._reach = self._kin.reach_spheres()
-        self._regularisation = settings.damping_weight_per_rad**2 + settings.stance_weight_per_rad**2
-        self._stance_weight_sq = settings.stance_weight_per_rad**2
-        self._layouts: dict[tuple[Side, bool, bool], tuple[TaskLayout, tuple]] = {}
-        n = robot.n_joints
-        self._tree = self._kin.tree_arrays()
-        self._slides = self._kin.slides()
-        self._sign = {side: self._kin.jacobian_sign(side) for side in Side}
-        self._params = np.zeros(PARAMS_SIZE)
-        self._params[[TOL_P, TOL_O, MAX_P, MAX_O]] = (
+        v[b.HAND_CURVATURE][:] = hand_weights_sq[:, None] * kin.limb_lengths()[hands]
+        v[b.NECK_CURVATURE][:] = settings.head.direction_weight_per_rad**2 * limbs[HEAD_ROW]
+        reach = kin.reach_spheres()
+        v[b.LIMB_CENTER][:] = reach.limb_center
+        v[b.LIMB_RADIUS][:] = reach.limb_radius
+        v[b.SLIDES][:] = kin.slides()
+        for i, side in enumerate(SIDES):
+            v[b.SIGN][i] = kin.jacobian_sign(side)
+            v[b.MOVING][i] = kin.moving_joints(side)
+            # A support leg without a pelvis reach sphere: radius -1.
+            v[b.PELVIS_CENTER][i] = reach.pelvis_center.get(side, np.zeros(3))
+            v[b.PELVIS_RADIUS][i] = reach.pelvis_radius.get(side, -1.0)
+        params = v[b.PARAMS]
+        params[[TOL_P, TOL_O, MAX_P, MAX_O]] = (
             settings.position_tolerance_m,
             settings.orientation_tolerance_rad,
             settings.max_position_error_per_iteration_m,
             settings.max_orientation_error_per_iteration_rad,
         )
-        self._params[[REGULARISATION, STANCE_W_SQ, BUDGET, REFINE, MARQUARDT_LO, MARQUARDT_HI]] = (
-            self._regularisation,
-            self._stance_weight_sq,
+        params[[REGULARISATION, STANCE_W_SQ, BUDGET, REFINE, MARQUARDT_LO, MARQUARDT_HI]] = (
+            settings.damping_weight_per_rad**2 + settings.stance_weight_per_rad**2,
+            settings.stance_weight_per_rad**2,
             settings.iterations_per_tick,
             REFINE_FRACTION,
             MARQUARDT_MIN,
             MARQUARDT_MAX,
         )
-        # Position tasks: the swing foot, the pelvis, two hands; as many orientations; the gaze.
-        self._slots = Slots(n, len(EFFECTOR_NAMES), 4 + 4 + 1)
-        n_frames = len(EFFECTOR_NAMES)
-        self._errors = np.zeros((n_frames, 2))  # _finish's per-effector buffers (read into Python each tick)
-        self._flags = np.zeros((n_frames, 3), dtype=np.bool_)
-        self._at_limit = np.zeros(n, dtype=np.bool_)
         stall = STALL_FRACTION_OF_TOLERANCE
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
-        self._tolerances = np.array([tol_p, tol_o, stall * tol_p, stall * tol_o])
+        v[b.TOLERANCES][:] = (tol_p, tol_o, stall * tol_p, stall * tol_o)
+        self._layouts: dict[tuple[Side, bool, bool], tuple[np.ndarray, np.ndarray]] = {}
         self.reset(self._stance, Side.LEFT)
 
     # -- state -------------------------------------------------------------------------
@@ -144,16 +144,23 @@ class WholeBodyIK:
         else:
             rot_wt, pos_wt = self._kin.trunk_placement(frames, support, support_foot_pose)
         self._world = self._kin.world_poses(frames, rot_wt, pos_wt)
-        self._support = support
-        self._anchor = self._world[FOOT_OF_SIDE[support]]
-        slots = self._slots
-        c = slots.current
-        slots.q[c] = q
-        slots.pos[c], slots.rot[c], slots.com[c] = frames.pos_m, frames.rot, frames.com_m
-        slots.anchor[c], slots.axis[c] = self._kin.joint_anchors(), self._kin.joint_axes()
-        slots.state[MARQUARDT] = MARQUARDT_MIN
+        v = self._buffers.views
+        c = int(v[b.STATE][CURRENT])
+        v[b.SLOT_Q][c] = q
+        v[b.SLOT_POS][c], v[b.SLOT_ROT][c], v[b.SLOT_COM][c] = frames.pos_m, frames.rot, frames.com_m
+        v[b.SLOT_ANCHOR][c], v[b.SLOT_AXIS][c] = self._kin.joint_anchors(), self._kin.joint_axes()
+        v[b.STATE][MARQUARDT] = MARQUARDT_MIN
+        self._hold(support)
         q.setflags(write=False)
         self._q = q
+
+    def _hold(self, support: Side) -> None:
+        """``support`` becomes the base, its foot held where the last solution put it."""
+        self._support = support
+        self._anchor = self._world[FOOT_OF_SIDE[support]]
+        v = self._buffers.views
+        v[b.ANCHOR_POS][:] = self._anchor.pos_m
+        v[b.ANCHOR_ROT][:] = self._anchor.rot
 
     @property
     def q_rad(self) -> np.ndarray:
@@ -182,107 +189,74 @@ class WholeBodyIK:
         A non-finite or malformed target raises TargetError naming the effector, before any
         state changes: the last good solution stays in place.
         """
-        settings = self.settings
-        check_targets(targets, FOOT_OF_SIDE)
-        dt_s = check_dt(dt_s)
-        if targets.support is not self._support:
-            # The new support foot stays where the last solution put it.
-            self._support = targets.support
-            self._anchor = self._world[FOOT_OF_SIDE[targets.support]]
-        support = self._support
-        key = (support, targets.left_hand_rot is not None, targets.right_hand_rot is not None)
-        cached = self._layouts.get(key)
-        if cached is None:
-            built = TaskLayout.build(*key, settings, self.robot.present_effectors)
-            cached = self._layouts[key] = (built, layout_arguments(built))
-        layout, layout_args = cached
-        support_row = ROW[FOOT_OF_SIDE[support]]
-        tick = TickTargets(targets, self._anchor, layout)
-        q_tick = self._q
-        cap = self._speed_rad_s * dt_s
-        slots = self._slots
-        np.maximum(self._lower, q_tick - cap, out=slots.low)
-        np.minimum(self._upper, q_tick + cap, out=slots.high)
-        common = (self._tree, layout_args, self._params, self._stance, self._hand_curvature, self._neck_curvature)
-        sign = self._sign[support]
-        targets_in_foot = (tick.points_and_directions, tick.rotations)
-        iterate(
-            *common,
-            self._settled_step_rad,
-            sign,
-            self._slides,
-            support_row,
-            *targets_in_foot,
-            slots.qp_step,
-            *slots.configurations,
-            slots.first_norms,
-            *slots.model,
-        )
-        return self._finish(q_tick, cap, tick, layout, support_row)
-
-    def _finish(
-        self, q_tick: np.ndarray, cap: np.ndarray, tick: TickTargets, layout: TaskLayout, support_row: int
-    ) -> IKResult:
-        slots = self._slots
-        c = slots.current
-        q = slots.q[c]
+        support = targets.support
+        try:
+            dt_s = check_dt(dt_s)
+        except TargetError:
+            check_targets(targets, FOOT_OF_SIDE)  # a bad target is named first
+            raise
+        if support is not self._support:
+            # Checked before the new support foot is held (where the last solution put it).
+            check_targets(targets, FOOT_OF_SIDE)
+            self._hold(support)
+        left_rot, right_rot = targets.left_hand_rot, targets.right_hand_rot
+        key = (support, left_rot is not None, right_rot is not None)
+        layout = self._layouts.get(key)
+        if layout is None:
+            layout = self._layouts[key] = pack_layout(
+                TaskLayout.build(*key, self.settings, self.robot.present_effectors)
+            )
         n_frames = len(EFFECTOR_NAMES)
-        world_pos, world_rot = np.empty((n_frames, 3)), np.empty((n_frames, 3, 3))
-        com_in_support = np.empty(3)
-        errors, flags, at_limit = self._errors, self._flags, self._at_limit
-        support = self._support
-        reach = self._reach
-        anchor = self._anchor
-        finish(
-            q,
-            q_tick,
-            cap,
-            self._at_lower,
-            self._at_upper,
-            AT_BOUND_RAD,
-            slots.pos[c],
-            slots.rot[c],
-            slots.com[c],
-            support_row,
-            anchor.pos_m,
-            anchor.rot,
-            slots.norms[c],
-            slots.first_norms,
-            slots.errors[c],
-            layout.pos_rows,
-            layout.rot_rows,
-            HEAD_ROW,
-            self._moving[support],
-            reach.limb_center,
-            reach.limb_radius,
-            ROW["pelvis"],
-            reach.pelvis_center.get(support, _NO_CENTRE),
-            reach.pelvis_radius.get(support, -1.0),
-            tick.points_and_directions[:, 1],  # the pelvis target, in the support foot's frame
-            self._tolerances,
+        world_pos, world_rot, com_in_support = np.empty((n_frames, 3)), np.empty((n_frames, 3, 3)), np.empty(3)
+        buffers = self._buffers
+        arguments = (
+            buffers.real,
+            buffers.whole,
+            buffers.flag,
+            buffers.index,
+            *layout,
+            SIDES.index(support),
+            ROW[FOOT_OF_SIDE[support]],
+            dt_s,
+            targets.swing_foot.pos_m,
+            targets.pelvis.pos_m,
+            targets.left_hand_m,
+            targets.right_hand_m,
+            targets.gaze_dir,
+            targets.swing_foot.rot,
+            targets.pelvis.rot,
+            _IDENTITY if left_rot is None else left_rot,
+            _IDENTITY if right_rot is None else right_rot,
             world_pos,
             world_rot,
-            errors,
-            flags,
-            at_limit,
             com_in_support,
         )
+        iterations = solve_tick(*arguments, True)
+        if iterations == UNUSABLE:
+            # Field by field, for the message; should the checks in Python pass what the
+            # compiled one refused (a rotation at the edge of the tolerance), the tick goes on.
+            check_targets(targets, FOOT_OF_SIDE)
+            iterations = solve_tick(*arguments, False)
+        v = buffers.views
         residuals = {
             name: EffectorResidual(p, a, within, reachable, saturated)
-            for name, (p, a), (within, reachable, saturated) in zip(EFFECTOR_NAMES, errors.tolist(), flags.tolist())
+            for name, (p, a), (within, reachable, saturated) in zip(
+                EFFECTOR_NAMES, v[b.RESIDUALS].tolist(), v[b.FLAGS].tolist()
+            )
         }
-        q_out = q.copy()
+        q_out = v[b.SLOT_Q][int(v[b.STATE][CURRENT])].copy()
         q_out.setflags(write=False)
         world = WorldPoses(world_rot, world_pos)
         self._q = q_out
         self._world = world
+        at_limit = v[b.AT_LIMIT]
         names = self.robot.joint_names
         return IKResult.trusted(
             q_rad=q_out,
             support=support,
             residuals=residuals,
             joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
-            iterations=int(slots.state[ITERATIONS]),
+            iterations=iterations,
             achieved=world,
             com_in_support_m=com_in_support,
         )

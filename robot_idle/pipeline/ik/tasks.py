@@ -123,7 +123,7 @@ _NO_ROTATION = np.eye(3)  # stands in for a hand rotation the layout does not us
 
 
 @kernel()
-def _in_foot_frame(
+def in_foot_frame(
     anchor_pos: np.ndarray,
     anchor_rot: np.ndarray,
     swing_pos: np.ndarray,
@@ -212,7 +212,7 @@ class TickTargets:
         self.points_and_directions = np.empty((3, len(layout.pos_row_list) + 2))
         self.rotations = np.empty((len(layout.rot_row_list), 3, 3))
         # The layout was chosen for these targets (the solver keys it on which hand rotations are given).
-        _in_foot_frame(
+        in_foot_frame(
             anchor.pos_m,
             anchor.rot,
             targets.swing_foot.pos_m,

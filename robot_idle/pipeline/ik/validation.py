@@ -42,7 +42,7 @@ _IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for
 
 
 @kernel()
-def _usable(
+def usable(
     swing_pos: np.ndarray,
     pelvis_pos: np.ndarray,
     left_pos: np.ndarray,
@@ -74,7 +74,7 @@ def check_targets(targets: IKTargets, foot_names: dict[Side, str]) -> None:
         raise TargetError(f"IK targets support must be Side.LEFT or Side.RIGHT, got {targets.support!r}")
     # Every tick: all of it in one compiled call; only a target that fails is checked field by
     # field, in the order below, for the message.
-    if _usable(
+    if usable(
         targets.swing_foot.pos_m,
         targets.pelvis.pos_m,
         targets.left_hand_m,
