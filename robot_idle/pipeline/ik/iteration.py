@@ -19,7 +19,6 @@ import numpy as np
 from robot_idle.compiled import kernel
 from robot_idle.pipeline.ik.box_qp import box_qp
 from robot_idle.pipeline.ik.kernels import gauss_newton, task_errors
-from robot_idle.pipeline.ik.tasks import HEAD_ROW, TaskLayout
 from robot_idle.robot.tree_kinematics import _forward, relative_jacobian_rows
 
 # params[...]: position and orientation tolerances, the per-iteration error clamps (position,
@@ -513,64 +512,3 @@ def iterate(
             qp_upper,
             qp_lower,
         )
-
-
-def layout_arguments(layout: TaskLayout) -> tuple:
-    """A layout's arrays and counts in the order the kernels unpack them."""
-    n_pos, n_rot = len(layout.pos_row_list), len(layout.rot_row_list)
-    weights_sq = np.array([*layout.pos_weights_sq, *layout.rot_weights_sq, layout.gaze_weight_sq])
-    return (
-        layout.pos_rows,
-        layout.rot_rows,
-        layout.jacobian_rows,
-        layout.row_weights,
-        weights_sq,
-        n_pos,
-        n_rot,
-        layout.gaze,
-        -1 if layout.left_hand_task is None else layout.left_hand_task,
-        -1 if layout.right_hand_task is None else layout.right_hand_task,
-        HEAD_ROW,
-    )
-
-
-class Slots:
-    """The two configurations' buffers and the QP's, owned by one WholeBodyIK."""
-
-    def __init__(self, n_joints: int, n_frames: int, n_tasks_max: int) -> None:
-        self.q = np.zeros((2, n_joints))
-        self.pos = np.zeros((2, n_frames, 3))
-        self.rot = np.zeros((2, n_frames, 3, 3))
-        self.com = np.zeros((2, 3))
-        self.anchor = np.zeros((2, n_joints, 3))
-        self.axis = np.zeros((2, n_joints, 3))
-        self.errors = np.zeros((2, n_tasks_max, 3))
-        self.norms = np.zeros((2, n_tasks_max))
-        self.first_norms = np.zeros(n_tasks_max)
-        self.low = np.zeros(n_joints)
-        self.high = np.zeros(n_joints)
-        self.state = np.zeros(STATE_SIZE)
-        self.hessian = np.zeros((n_joints, n_joints))
-        self.gradient = np.zeros(n_joints)
-        self.diagonal = np.zeros(n_joints)
-        self.damped = np.zeros((n_joints, n_joints))
-        self.qp_upper = np.zeros(n_joints)
-        self.qp_lower = np.zeros(n_joints)
-        self.qp_step = np.zeros(n_joints)
-        # The runs of buffers begin and advance both take, in their order (the arrays are never rebound).
-        self.configurations = (self.q, self.pos, self.rot, self.com, self.anchor, self.axis, self.errors, self.norms)
-        self.model = (
-            self.low,
-            self.high,
-            self.state,
-            self.hessian,
-            self.gradient,
-            self.diagonal,
-            self.damped,
-            self.qp_upper,
-            self.qp_lower,
-        )
-
-    @property
-    def current(self) -> int:
-        return int(self.state[CURRENT])

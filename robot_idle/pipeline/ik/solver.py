@@ -127,6 +127,9 @@ class WholeBodyIK:
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         v[b.TOLERANCES][:] = (tol_p, tol_o, stall * tol_p, stall * tol_o)
         self._layouts: dict[tuple[Side, bool, bool], tuple[np.ndarray, np.ndarray]] = {}
+        # What each tick reads back (views of the buffers).
+        self._residuals, self._flags, self._at_limit = v[b.RESIDUALS], v[b.FLAGS], v[b.AT_LIMIT]
+        self._slot_q, self._state = v[b.SLOT_Q], v[b.STATE]
         self.reset(self._stance, Side.LEFT)
 
     # -- state -------------------------------------------------------------------------
@@ -237,19 +240,18 @@ class WholeBodyIK:
             # compiled one refused (a rotation at the edge of the tolerance), the tick goes on.
             check_targets(targets, FOOT_OF_SIDE)
             iterations = solve_tick(*arguments, False)
-        v = buffers.views
         residuals = {
             name: EffectorResidual(p, a, within, reachable, saturated)
             for name, (p, a), (within, reachable, saturated) in zip(
-                EFFECTOR_NAMES, v[b.RESIDUALS].tolist(), v[b.FLAGS].tolist()
+                EFFECTOR_NAMES, self._residuals.tolist(), self._flags.tolist()
             )
         }
-        q_out = v[b.SLOT_Q][int(v[b.STATE][CURRENT])].copy()
+        q_out = self._slot_q[int(self._state[CURRENT])].copy()
         q_out.setflags(write=False)
         world = WorldPoses(world_rot, world_pos)
         self._q = q_out
         self._world = world
-        at_limit = v[b.AT_LIMIT]
+        at_limit = self._at_limit
         names = self.robot.joint_names
         return IKResult.trusted(
             q_rad=q_out,
