@@ -234,30 +234,27 @@ class WholeBodyIK:
             world_rot,
             com_in_support,
         )
-        iterations = solve_tick(*arguments, True)
+        iterations, n_at_limit = solve_tick(*arguments, True)
         if iterations == UNUSABLE:
             # Field by field, for the message; should the checks in Python pass what the
             # compiled one refused (a rotation at the edge of the tolerance), the tick goes on.
             check_targets(targets, FOOT_OF_SIDE)
-            iterations = solve_tick(*arguments, False)
-        residuals = {
-            name: EffectorResidual(p, a, within, reachable, saturated)
-            for name, (p, a), (within, reachable, saturated) in zip(
-                EFFECTOR_NAMES, self._residuals.tolist(), self._flags.tolist()
-            )
-        }
+            iterations, n_at_limit = solve_tick(*arguments, False)
+        # Per effector (the buffers' rows), its two errors and three flags.
+        residuals = dict(
+            zip(EFFECTOR_NAMES, map(EffectorResidual, *self._residuals.T.tolist(), *self._flags.T.tolist()))
+        )
         q_out = self._slot_q[int(self._state[CURRENT])].copy()
         q_out.setflags(write=False)
         world = WorldPoses(world_rot, world_pos)
         self._q = q_out
         self._world = world
-        at_limit = self._at_limit
         names = self.robot.joint_names
         return IKResult.trusted(
             q_rad=q_out,
             support=support,
             residuals=residuals,
-            joints_at_limit=tuple(names[i] for i in np.flatnonzero(at_limit).tolist()) if at_limit.any() else (),
+            joints_at_limit=tuple(names[i] for i in np.flatnonzero(self._at_limit).tolist()) if n_at_limit else (),
             iterations=iterations,
             achieved=world,
             com_in_support_m=com_in_support,

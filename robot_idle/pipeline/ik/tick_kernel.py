@@ -49,15 +49,15 @@ def solve_tick(
     world_rot: np.ndarray,
     com_in_support: np.ndarray,
     check: bool,
-) -> int:
+) -> tuple[int, int]:
     """One tick from the last solution (the current slot) toward the targets; returns the
-    iterations made, or UNUSABLE, before anything changes, when a target is not finite, the
-    gaze is zero or a rotation is not one (with ``check``). ``side`` indexes the per-support
+    iterations made and how many joints sit on a limit, or (UNUSABLE, 0), before anything
+    changes, when a target is not finite, the gaze is zero or a rotation is not one (with ``check``). ``side`` indexes the per-support
     fields (solver.SIDES)."""
     if check and not usable(
         swing_pos, pelvis_pos, left_pos, right_pos, gaze_dir, swing_rot, pelvis_rot, left_rot, right_rot
     ):
-        return UNUSABLE
+        return UNUSABLE, 0
     # The layout (buffers.pack_layout) as the iteration kernels take it.
     n_pos, n_rot = layout_whole[b.N_POS], layout_whole[b.N_ROT]
     gaze = layout_whole[b.GAZE] != 0
@@ -177,6 +177,7 @@ def solve_tick(
         view1(real, index, b.QP_LOWER),
     )
     c = int(state[CURRENT])
+    at_limit = view1(flag, index, b.AT_LIMIT)
     finish(
         slot_q[c],
         q_tick,
@@ -208,7 +209,7 @@ def solve_tick(
         world_rot,
         view2(real, index, b.RESIDUALS),
         view2(flag, index, b.FLAGS),
-        view1(flag, index, b.AT_LIMIT),
+        at_limit,
         com_in_support,
     )
-    return int(state[ITERATIONS])
+    return int(state[ITERATIONS]), int(np.count_nonzero(at_limit))
