@@ -52,6 +52,7 @@ from robot_idle.robot.model import RobotModel
 
 _IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for (the layout then has no such task)
 SIDES = (Side.LEFT, Side.RIGHT)  # the order of the buffers' per-support fields
+_N_FRAMES = len(EFFECTOR_NAMES)
 # A tick whose errors are all below this fraction of the tolerance does nothing; above it,
 # it makes at least one step, so slowly moving targets are followed without a dead band.
 REFINE_FRACTION = 0.1
@@ -130,6 +131,9 @@ class WholeBodyIK:
         # What each tick reads back (views of the buffers).
         self._residuals, self._flags, self._at_limit = v[b.RESIDUALS], v[b.FLAGS], v[b.AT_LIMIT]
         self._slot_q, self._state = v[b.SLOT_Q], v[b.STATE]
+        # Per support side: its index in the buffers' per-support fields and its foot's frame row.
+        self._side = {side: (i, ROW[FOOT_OF_SIDE[side]]) for i, side in enumerate(SIDES)}
+        self._buffer_arguments = (buffers.real, buffers.whole, buffers.flag, buffers.index)
         self.reset(self._stance, Side.LEFT)
 
     # -- state -------------------------------------------------------------------------
@@ -209,17 +213,11 @@ class WholeBodyIK:
             layout = self._layouts[key] = pack_layout(
                 TaskLayout.build(*key, self.settings, self.robot.present_effectors)
             )
-        n_frames = len(EFFECTOR_NAMES)
-        world_pos, world_rot, com_in_support = np.empty((n_frames, 3)), np.empty((n_frames, 3, 3)), np.empty(3)
-        buffers = self._buffers
+        world_pos, world_rot, com_in_support = np.empty((_N_FRAMES, 3)), np.empty((_N_FRAMES, 3, 3)), np.empty(3)
         arguments = (
-            buffers.real,
-            buffers.whole,
-            buffers.flag,
-            buffers.index,
+            *self._buffer_arguments,
             *layout,
-            SIDES.index(support),
-            ROW[FOOT_OF_SIDE[support]],
+            *self._side[support],
             dt_s,
             targets.swing_foot.pos_m,
             targets.pelvis.pos_m,
