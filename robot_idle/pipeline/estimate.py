@@ -67,24 +67,7 @@ class Estimator:
         self._com_vel = np.zeros(3)
 
     def update(self, measured: Measured, support: Side, support_pose: Pose) -> BodyState:
-        kin = self.kinematics
-        kin.solve(measured.q_rad, support, support_pose)
-        com = kin.com_m()
-        kin_tilt = _tilt_of(kin.trunk_pose().rot)
-        tilt = kin_tilt
-        heading_slip = 0.0
-        if measured.imu is not None:
-            if self._imu_in_trunk is None:
-                self._imu_in_trunk = kin.imu_rotation_in_trunk()
-                self._imu_up_row = self._imu_in_trunk[2].tolist()
-                self._imu_forward_row = self._imu_in_trunk[0].tolist()
-            # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
-            # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
-            w, x, y, z = measured.imu.quat_wxyz.tolist()
-            zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
-            mx, my, mz = self._imu_up_row
-            tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
-            heading_slip = self._heading_slip(w, x, y, z, kin.trunk_pose().rot)
+        com, kin_tilt, tilt, heading_slip = self.observe(measured, support, support_pose)
         if self._last_com is not None and measured.t_s > self._last_t:
             dt = measured.t_s - self._last_t
             raw = (com - self._last_com) / dt
@@ -108,10 +91,34 @@ class Estimator:
             trunk_tilt_rad=tilt,
             kinematic_tilt_rad=kin_tilt,
             fallen=tilt > FALLEN_TILT_RAD,
-            other_sole_m=kin.sole_position(support.other),
+            other_sole_m=self.kinematics.sole_position(support.other),
             heading_slip_rad=heading_slip,
         )
         return state
+
+    def observe(self, measured: Measured, support: Side, support_pose: Pose) -> tuple[np.ndarray, float, float, float]:
+        """Pose the kinematics on ``measured`` and read what this tick alone says: the centre of mass
+        (plan frame, a fresh array), the kinematic and the sensed trunk tilt, the heading slip.
+        ``update`` adds the filtered velocity (a subclass that filters another point skips it)."""
+        kin = self.kinematics
+        kin.solve(measured.q_rad, support, support_pose)
+        com = kin.com_m()
+        kin_tilt = _tilt_of(kin.trunk_pose().rot)
+        tilt = kin_tilt
+        heading_slip = 0.0
+        if measured.imu is not None:
+            if self._imu_in_trunk is None:
+                self._imu_in_trunk = kin.imu_rotation_in_trunk()
+                self._imu_up_row = self._imu_in_trunk[2].tolist()
+                self._imu_forward_row = self._imu_in_trunk[0].tolist()
+            # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
+            # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
+            w, x, y, z = measured.imu.quat_wxyz.tolist()
+            zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
+            mx, my, mz = self._imu_up_row
+            tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
+            heading_slip = self._heading_slip(w, x, y, z, kin.trunk_pose().rot)
+        return com, kin_tilt, tilt, heading_slip
 
     def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_rot_plan: np.ndarray) -> float:
         """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame.

@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pydantic
 
+from robot_idle.compiled import kernel
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.ik.result import IKResult
@@ -36,6 +37,30 @@ class FeedbackState:
     pelvis_correction_m: np.ndarray  # (3,), plan frame, z always 0
     com_gap_m: np.ndarray  # (2,) desired - achieved CoM, ground plane
     ik_pelvis_error_m: float
+
+
+@kernel()
+def _integrate(
+    achieved: np.ndarray,
+    desired: np.ndarray,
+    shift: np.ndarray,
+    corr: np.ndarray,
+    gain_dt: float,
+    leak_dt: float,
+    max_correction: float,
+    gap: np.ndarray,
+) -> None:
+    """``gap`` = desired + shift - achieved over the ground; ``corr`` integrates it, leaks, and is
+    scaled back onto the bound when its horizontal length passes it (in place)."""
+    for i in range(2):
+        gap[i] = (desired[i] + shift[i]) - achieved[i]
+    for i in range(2):
+        corr[i] += gain_dt * gap[i] - leak_dt * corr[i]
+    norm = math.sqrt(corr[0] * corr[0] + corr[1] * corr[1])
+    if norm > max_correction:
+        scale = max_correction / norm
+        corr[0] *= scale
+        corr[1] *= scale
 
 
 class CoMFeedback:
@@ -60,17 +85,22 @@ class CoMFeedback:
         # The support sole on the controller's pose, as for its desired CoM.
         support = out.support_pose
         achieved = support.pos_m + support.rot @ result.com_in_support_m
-        desired_xy = out.com_desired_m[:2] + intended_shift_m[:2]
-        gap = desired_xy - achieved[:2]
-        corr = self._correction
         # A controller that owns its CoM (walking) turns the feedback down: no integration, the stored
         # correction fades out of use with the share and back in when it returns.
         self._share = min(max(out.com_feedback_share, 0.0), 1.0)
-        corr[:2] += self._share * s.gain_per_s * dt_s * gap - s.leak_per_s * dt_s * corr[:2]
-        horizontal = corr[:2]
-        norm = math.sqrt(float(horizontal.dot(horizontal)))  # np.linalg.norm's arithmetic, without its wrapper
-        if norm > s.max_correction_m:
-            corr[:2] *= s.max_correction_m / norm
+        gap = np.empty(2)
+        # The scalar factors multiplied in the order the array expression did, so the same floats.
+        _integrate(
+            achieved,
+            out.com_desired_m,
+            intended_shift_m,
+            self._correction,
+            self._share * s.gain_per_s * dt_s,
+            s.leak_per_s * dt_s,
+            s.max_correction_m,
+            gap,
+        )
+        corr = self._correction
         pelvis_err = result.residuals["pelvis"].position_error_m if "pelvis" in result.residuals else 0.0
         self.state = FeedbackState(corr.copy(), gap, float(pelvis_err))
         return self.state

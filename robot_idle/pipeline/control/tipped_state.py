@@ -21,7 +21,7 @@ from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.pendulum import natural_frequency
-from robot_idle.pipeline.estimate import BodyState, Estimator
+from robot_idle.pipeline.estimate import FALLEN_TILT_RAD, BodyState, Estimator
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.tree_kinematics import _quat_to_mat
 from robot_idle.runtime.measured import Measured
@@ -135,6 +135,26 @@ def _tip(
     return level[2, 0] * other_rot[0, 2] + level[2, 1] * other_rot[1, 2] + level[2, 2] * other_rot[2, 2]
 
 
+@kernel()
+def _follow(
+    com: np.ndarray,
+    last_com: np.ndarray,
+    vel: np.ndarray,
+    follow: bool,
+    alpha: float,
+    dt: float,
+    omega: float,
+    capture: np.ndarray,
+) -> None:
+    """The centre of mass's velocity, low-passed (``vel`` in place, when ``follow``: a step of ``dt`` from
+    ``last_com`` on the same anchor), and the capture point ``com + vel / omega`` over the ground."""
+    if follow:
+        for i in range(3):
+            vel[i] = vel[i] + alpha * ((com[i] - last_com[i]) / dt - vel[i])
+    for i in range(2):
+        capture[i] = com[i] + vel[i] / omega
+
+
 @dataclass(frozen=True)
 class TippedBodyState(BodyState):
     """BodyState whose CoM, CoM velocity and capture point are in the level frame.
@@ -187,7 +207,8 @@ class TippingEstimator(Estimator):
         self._level_support = None
 
     def update(self, measured: Measured, support: Side, support_pose: Pose) -> TippedBodyState:
-        state = super().update(measured, support, support_pose)
+        # The base's own velocity filter is not run: every field it feeds is replaced by the level frame's.
+        plan_com, kin_tilt, tilt, heading_slip = self.observe(measured, support, support_pose)
         kin = self.kinematics
         imu = measured.imu
         other_pose = kin.sole_pose(support.other)
@@ -199,7 +220,7 @@ class TippingEstimator(Estimator):
             support_pose.pos_m,
             support_pose.rot,
             self._sole_corners[support],
-            state.com_m,
+            plan_com,
             other_pose.pos_m,
             other_pose.rot,
             level,
@@ -212,25 +233,30 @@ class TippingEstimator(Estimator):
         # error, which is no motion; keep the velocity through that tick.
         same_anchor = self._level_support is support
         self._level_support = support
-        if self._level_com is not None and t > self._level_t and same_anchor:
-            dt = t - self._level_t
-            alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt)
-            self._level_vel = self._level_vel + alpha * ((com - self._level_com) / dt - self._level_vel)
+        last_com = self._level_com
+        follow = last_com is not None and t > self._level_t and same_anchor
+        dt = t - self._level_t if follow else 1.0
+        alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt) if follow else 0.0
         self._level_com = com
         self._level_t = t
         omega = natural_frequency(float(com[2] - pivot[2]))
-        capture = com[:2] + self._level_vel[:2] / omega
-        # Built directly from the base state's fields (what a frozen dataclass's own __init__ ends up doing)
-        # rather than through dataclasses.fields and keyword arguments: this runs every tick.
+        capture = np.empty(2)
+        _follow(com, last_com if last_com is not None else com, self._level_vel, follow, alpha, dt, omega, capture)
+        # Built directly (what a frozen dataclass's own __init__ ends up doing) rather than through
+        # dataclasses.fields and keyword arguments: this runs every tick.
         tipped = object.__new__(TippedBodyState)
-        fields = tipped.__dict__
-        fields.update(state.__dict__)
-        fields.update(
+        tipped.__dict__.update(
+            t_s=t,
+            support=support,
             com_m=com,
             com_vel_m_s=self._level_vel.copy(),
             capture_point_m=capture,
             omega_rad_s=omega,
+            trunk_tilt_rad=tilt,
+            kinematic_tilt_rad=kin_tilt,
+            fallen=tilt > FALLEN_TILT_RAD,
             other_sole_m=other,
+            heading_slip_rad=heading_slip,
             other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
             soles_apart_rad=math.acos(max(-1.0, min(1.0, float(support_pose.rot[:, 2] @ other_pose.rot[:, 2])))),
             level_rot=level,

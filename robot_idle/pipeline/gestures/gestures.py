@@ -27,12 +27,7 @@ from robot_idle.pipeline.gestures.arm_poses import ArmPoses, HandPoses
 from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.breathing import Breathing
 from robot_idle.pipeline.gestures.glances import Glance, Glances
-from robot_idle.pipeline.gestures.limits import (
-    GestureLimits,
-    SoftSaturation,
-    SpeedCap,
-    within_reach,
-)
+from robot_idle.pipeline.gestures.limits import GestureLimits, GestureShaping
 from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
 from robot_idle.pipeline.gestures.moods import BlendSpeeds, MoodLibrary, Walk
 from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES, GestureOffsets
@@ -45,7 +40,13 @@ from robot_idle.profiles import smootherstep
 MIN_BLEND_S = 0.25
 
 _MASK64 = (1 << 64) - 1
-_FOOT = np.array([name.startswith("free_foot") for name in CHANNEL_NAMES])
+
+
+def _channels(prefix: str) -> slice:
+    """The CHANNEL_NAMES span of one end effector's channels (they are consecutive)."""
+    indices = [i for i, name in enumerate(CHANNEL_NAMES) if name.startswith(prefix)]
+    return slice(indices[0], indices[-1] + 1)
+
 
 # The mood slots a sample reads, taken at once: pelvis xyz, trunk rpy, hands xyz, then the
 # breathing amplitudes and the head pitch (their positions in this list: _P_*).
@@ -86,11 +87,7 @@ class Gestures:
         self._library = moods
         self._mood = mood
         self._limits = limits
-        self._saturate = SoftSaturation(limits.bounds())
-        self._cap = SpeedCap(limits.speeds())
-        self._left_arm, self._right_arm = limits.shoulder_to_hand_m()
-        self._left_reach = float(np.linalg.norm(self._left_arm))
-        self._right_reach = float(np.linalg.norm(self._right_arm))
+        self._shaping = GestureShaping(limits, _channels("left_hand"), _channels("right_hand"), _channels("free_foot"))
         self._fade_in_s = moods.settings.fade_in_s
 
         def stream(label: int) -> np.random.Generator:
@@ -237,15 +234,12 @@ class Gestures:
         # "+ 0.0": the breathing lift's zero x and y, added as before (it turns -0.0 into 0.0).
         left_raw = [hx + lx + sway[6] + 0.0, hy + ly + sway[7] + 0.0, hz + lz + sway[8] + lift]
         right_raw = [hx + rx + sway[9] + 0.0, -(hy + ry + sway[10] + 0.0), hz + rz + sway[11] + lift]
-        left = within_reach(np.array(left_raw), self._left_arm, self._left_reach).tolist()
-        right = within_reach(np.array(right_raw), self._right_arm, self._right_reach).tolist()
-        raw = np.array([gaze_yaw - trunk[2], gaze_pitch - trunk[1], *pelvis, *trunk, *left, *right, *foot.tolist()])
+        raw = np.array(
+            [gaze_yaw - trunk[2], gaze_pitch - trunk[1], *pelvis, *trunk, *left_raw, *right_raw, *foot.tolist()]
+        )
         presence = smootherstep((t_s - self._t_first_s) / self._fade_in_s)
-        values = self._saturate(raw * presence)
-        if not free_foot:
-            values[_FOOT] = 0.0
-            self._cap.reset_channels(_FOOT, values)
-        values = self._cap.apply(t_s, values)
+        # Hands within reach, fade-in, saturation, the foot held at zero without a free sole, speed cap.
+        values = self._shaping.apply(t_s, raw, presence, free_foot)
         offsets = GestureOffsets.from_vector(values)
         self._last_pelvis_m = offsets.pelvis_pos_m.copy()
         return offsets

@@ -14,6 +14,7 @@ from dataclasses import dataclass, fields
 
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 
@@ -146,14 +147,9 @@ def within_reach(offset_m: np.ndarray, shoulder_to_hand_m: np.ndarray, reach_m: 
     ``shoulder_to_hand_m`` when the caller has it already (it is fixed per arm).
     """
     reach = float(np.linalg.norm(shoulder_to_hand_m)) if reach_m is None else reach_m
-    knee, bound = reach, reach + _REACH_SLACK_M
-    hand = shoulder_to_hand_m + offset_m
-    distance = math.sqrt(float(hand.dot(hand)))  # np.linalg.norm's own arithmetic, without its wrapper
-    if distance <= knee:
-        return offset_m
-    room = bound - knee
-    squashed = knee + room * np.tanh((distance - knee) / room)
-    return hand * (squashed / distance) - shoulder_to_hand_m
+    out = np.array(offset_m, dtype=np.float64)
+    _reach_into(out, 0, np.asarray(shoulder_to_hand_m, dtype=np.float64), reach)
+    return out
 
 
 def soft_saturate(values: np.ndarray, bounds: np.ndarray) -> np.ndarray:
@@ -165,37 +161,143 @@ class SoftSaturation:
     """``soft_saturate`` for fixed bounds, the knee and the room above it computed once."""
 
     def __init__(self, bounds: np.ndarray) -> None:
-        self._knee = _KNEE_SHARE * bounds
-        self._room = bounds - self._knee
+        self.knee = _KNEE_SHARE * np.asarray(bounds, dtype=np.float64)
+        self.room = bounds - self.knee
 
     def __call__(self, values: np.ndarray) -> np.ndarray:
-        knee, room = self._knee, self._room
-        magnitude = np.abs(values)
-        over = magnitude > knee
-        if not over.any():
-            return values.copy()  # the usual tick: every channel is inside its knee
-        squashed = knee + room * np.tanh((magnitude - knee) / room)
-        return np.where(over, np.sign(values) * squashed, values)
+        out = np.array(values, dtype=np.float64)
+        _saturate_into(out, self.knee, self.room)
+        return out
 
 
 class SpeedCap:
     """Caps each channel's change per tick at its speed times the tick's duration."""
 
     def __init__(self, speeds: np.ndarray) -> None:
-        self._speeds = np.asarray(speeds, dtype=np.float64)
-        self._last: np.ndarray | None = None
-        self._last_t_s = 0.0
+        self.speeds = np.asarray(speeds, dtype=np.float64)
+        self.last: np.ndarray | None = None
+        self.last_t_s = 0.0
 
     def apply(self, t_s: float, values: np.ndarray) -> np.ndarray:
-        if self._last is None:
-            out = np.array(values, dtype=np.float64)
-        else:
-            step = self._speeds * max(t_s - self._last_t_s, 0.0)
-            out = self._last + np.minimum(np.maximum(values - self._last, -step), step)  # np.clip, cheaper
-        self._last, self._last_t_s = out, t_s
+        out = np.array(values, dtype=np.float64)
+        if self.last is not None:
+            _cap_into(out, self.last, self.speeds, max(t_s - self.last_t_s, 0.0))
+        self.last, self.last_t_s = out, t_s
         return out
 
     def reset_channels(self, mask: np.ndarray, values: np.ndarray) -> None:
         """Let the masked channels take ``values`` as their last output (e.g. a foot reloaded to zero)."""
-        if self._last is not None:
-            self._last = np.where(mask, values, self._last)
+        if self.last is not None:
+            self.last = np.where(mask, values, self.last)
+
+
+class GestureShaping:
+    """The end of a gesture sample in one pass: the hands kept within reach, the fade-in, the soft
+    saturation, a foot without a free sole held at zero, the speed cap (what ``within_reach``,
+    ``SoftSaturation`` and ``SpeedCap`` do one after the other, the same arithmetic)."""
+
+    def __init__(self, limits: GestureLimits, left_hand: slice, right_hand: slice, foot: slice) -> None:
+        self._saturation = SoftSaturation(limits.bounds())
+        self._cap = SpeedCap(limits.speeds())
+        left, right = limits.shoulder_to_hand_m()
+        self._left_arm, self._right_arm = np.array(left, dtype=np.float64), np.array(right, dtype=np.float64)
+        self._left_reach = float(np.linalg.norm(self._left_arm))
+        self._right_reach = float(np.linalg.norm(self._right_arm))
+        self._left, self._right = int(left_hand.start), int(right_hand.start)
+        self._foot = (int(foot.start), int(foot.stop))
+
+    def apply(self, t_s: float, raw: np.ndarray, presence: float, free_foot: bool) -> np.ndarray:
+        """``raw`` (float64, CHANNEL_NAMES order, hands as asked) shaped in place and returned; it is
+        the cap's last output from now on (callers copy it before handing it out)."""
+        cap, saturation = self._cap, self._saturation
+        last = cap.last
+        _shape_into(
+            raw,
+            self._left,
+            self._left_arm,
+            self._left_reach,
+            self._right,
+            self._right_arm,
+            self._right_reach,
+            presence,
+            saturation.knee,
+            saturation.room,
+            self._foot[0] if not free_foot else 0,
+            self._foot[1] if not free_foot else 0,
+            cap.speeds,
+            last if last is not None else raw,
+            last is not None,
+            max(t_s - cap.last_t_s, 0.0),
+        )
+        cap.last, cap.last_t_s = raw, t_s
+        return raw
+
+
+# -- the arithmetic, compiled: one source for the functions above ------------------------------------------
+# tanh is libm's (numba's math.tanh); numpy's own SIMD tanh rounds differently in the last bit for
+# about a third of arguments, so a squashed channel may differ from numpy's arithmetic by 1 ulp of tanh.
+
+
+@kernel(inline="always")
+def _reach_into(v: np.ndarray, i: int, arm: np.ndarray, reach: float) -> None:
+    knee, bound = reach, reach + _REACH_SLACK_M
+    h0, h1, h2 = arm[0] + v[i], arm[1] + v[i + 1], arm[2] + v[i + 2]
+    distance = math.sqrt(h0 * h0 + h1 * h1 + h2 * h2)
+    if distance <= knee:
+        return
+    room = bound - knee
+    scale = (knee + room * math.tanh((distance - knee) / room)) / distance
+    v[i], v[i + 1], v[i + 2] = h0 * scale - arm[0], h1 * scale - arm[1], h2 * scale - arm[2]
+
+
+@kernel(inline="always")
+def _saturate_into(v: np.ndarray, knee: np.ndarray, room: np.ndarray) -> None:
+    for k in range(v.size):
+        magnitude = abs(v[k])
+        if magnitude > knee[k]:
+            squashed = knee[k] + room[k] * math.tanh((magnitude - knee[k]) / room[k])
+            v[k] = squashed if v[k] > 0.0 else -squashed
+
+
+@kernel(inline="always")
+def _cap_into(v: np.ndarray, last: np.ndarray, speeds: np.ndarray, dt_s: float) -> None:
+    for k in range(v.size):
+        step = speeds[k] * dt_s
+        change = v[k] - last[k]
+        # np.minimum(np.maximum(change, -step), step), NaN passing through as there
+        if change < -step:
+            change = -step
+        if change > step:
+            change = step
+        v[k] = last[k] + change
+
+
+@kernel()
+def _shape_into(
+    v: np.ndarray,
+    left: int,
+    left_arm: np.ndarray,
+    left_reach: float,
+    right: int,
+    right_arm: np.ndarray,
+    right_reach: float,
+    presence: float,
+    knee: np.ndarray,
+    room: np.ndarray,
+    zero_from: int,
+    zero_to: int,
+    speeds: np.ndarray,
+    last: np.ndarray,
+    has_last: bool,
+    dt_s: float,
+) -> None:
+    _reach_into(v, left, left_arm, left_reach)
+    _reach_into(v, right, right_arm, right_reach)
+    for k in range(v.size):
+        v[k] *= presence
+    _saturate_into(v, knee, room)
+    for k in range(zero_from, zero_to):
+        v[k] = 0.0
+        last[k] = 0.0
+    if has_last:
+        _cap_into(v, last, speeds, dt_s)
