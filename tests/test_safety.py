@@ -76,3 +76,29 @@ def test_any_input_stays_inside_limits_and_speed(seq: list[list[float]]) -> None
         assert np.all(q >= LOWER + 0.02 - 1e-12) and np.all(q <= UPPER - 0.02 + 1e-12)
         assert np.all(np.abs(q - prev) <= SPEED * DT + 1e-12)
         prev = q
+
+
+def test_the_compiled_filter_gives_the_numpy_formulas_floats_and_counts() -> None:
+    """The filter's kernel against np.minimum(np.maximum(...)) for the limits and then the step, with
+    its counts, on random targets around and far outside the limits (ties at the bounds included)."""
+    rng = np.random.default_rng(7)
+    f = make()
+    last = f.last_rad
+    lower, upper = LOWER + 0.02, UPPER - 0.02
+    for k in range(3000):
+        q = rng.uniform(-3.0, 3.0, 3) * rng.choice([0.01, 1.0, 100.0])
+        if k % 7 == 0:
+            q[rng.integers(3)] = (lower if k % 2 else upper)[0]  # exactly on a bound
+        dt = float(rng.choice([DT, 0.0, 0.5]))
+        clamped = np.minimum(np.maximum(q, lower), upper)
+        step = SPEED * dt
+        expected = np.minimum(np.maximum(clamped, last - step), last + step)
+        r = f.filter(q, dt)
+        assert r.q_rad.tobytes() == expected.tobytes()
+        assert r.n_limit_clamped == np.count_nonzero(clamped != q)
+        assert r.n_speed_capped == np.count_nonzero(expected != clamped)
+        assert not r.rejected_non_finite
+        last = expected
+    for bad in (np.inf, -np.inf, np.nan):
+        r = f.filter(np.array([0.0, bad, 0.0]), DT)
+        assert r.rejected_non_finite and r.q_rad.tobytes() == last.tobytes()

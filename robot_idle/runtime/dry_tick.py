@@ -17,6 +17,7 @@ import numpy as np
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.measured import ImuReading, Measured
+from robot_idle.runtime.safety import SafetyFilter
 from robot_idle.runtime.timing import StageTimer
 
 GRAVITY_M_S2 = 9.81
@@ -46,15 +47,18 @@ def standing_still(robot: RobotModel, with_imu: bool) -> Measured:
 
 def dry_tick(throwaway: Behaviour, robot: RobotModel, dt_s: float, with_imu: bool) -> float:
     """``reset`` and two ``cycle``s of ``throwaway`` (a behaviour built only for this, then dropped)
-    on ``robot`` at rest; returns the wall seconds it took. Two ticks: the second passes the state
-    the first left, as every later tick does."""
+    on ``robot`` at rest, their targets through a throwaway safety filter (it is compiled too);
+    returns the wall seconds it took. Two ticks: the second passes the state the first left, as
+    every later tick does."""
     start = time.perf_counter()
     measured = standing_still(robot, with_imu)
     throwaway.reset(measured)
+    safety = SafetyFilter(robot.lower_rad, robot.upper_rad, robot.max_speed_rad_s, margin_rad=0.0)
+    safety.reset(measured.q_rad)
     timer = StageTimer()
-    throwaway.cycle(measured, dt_s, timer)
+    safety.filter(throwaway.cycle(measured, dt_s, timer), dt_s)
     later = Measured(dt_s, measured.q_rad, measured.qd_rad_s, measured.imu)
-    throwaway.cycle(later, dt_s, timer)
+    safety.filter(throwaway.cycle(later, dt_s, timer), dt_s)
     return time.perf_counter() - start
 
 

@@ -7,11 +7,13 @@ in one tick.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.errors import BackendError, ConfigError
 
 
@@ -68,14 +70,36 @@ class SafetyFilter:
         if last is None:
             raise BackendError("safety filter used before reset(q) gave it the robot's present position")
         q = np.asarray(q_rad, dtype=float)
-        if q.shape != last.shape or not np.isfinite(q).all():
+        if q.shape != last.shape:
             self.non_finite_events += 1
             return SafetyResult(last.copy(), 0, 0, True)
-        # np.minimum/np.maximum: same result as np.clip, several times cheaper on 20 joints.
-        clamped = np.minimum(np.maximum(q, self.lower_rad), self.upper_rad)
-        n_limit = int(np.count_nonzero(clamped != q))
-        step = self.max_speed_rad_s * dt_s
-        capped = np.minimum(np.maximum(clamped, last - step), last + step)
-        n_speed = int(np.count_nonzero(capped != clamped))
+        capped = np.empty_like(last)
+        n_limit, n_speed = _clamp_and_cap(q, self.lower_rad, self.upper_rad, self.max_speed_rad_s * dt_s, last, capped)
+        if n_limit < 0:  # a NaN or an infinity: hold the last good targets
+            self.non_finite_events += 1
+            return SafetyResult(last.copy(), 0, 0, True)
         self._last = capped
         return SafetyResult(capped.copy(), n_limit, n_speed, False)
+
+
+@kernel()
+def _clamp_and_cap(
+    q: np.ndarray, lower: np.ndarray, upper: np.ndarray, step: np.ndarray, last: np.ndarray, out: np.ndarray
+) -> tuple[int, int]:
+    """``out`` = q clamped into [lower, upper], then to within ``step`` of ``last`` (np.minimum(np.maximum(...))
+    both times, the same floats); returns how many joints each changed, or (-1, -1) with ``out`` untouched
+    when ``q`` holds a NaN or an infinity."""
+    for i in range(q.size):
+        if not math.isfinite(q[i]):
+            return -1, -1
+    n_limit = 0
+    n_speed = 0
+    for i in range(q.size):
+        clamped = min(max(q[i], lower[i]), upper[i])
+        if clamped != q[i]:
+            n_limit += 1
+        capped = min(max(clamped, last[i] - step[i]), last[i] + step[i])
+        if capped != clamped:
+            n_speed += 1
+        out[i] = capped
+    return n_limit, n_speed

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.errors import BackendError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.frames import add_frame_sites
@@ -24,6 +25,46 @@ from robot_idle.runtime.measured import ImuReading, Measured
 from robot_idle.simulation.scene import ComposedScene, Terrain, compose_scene
 
 GRAVITY_M_S2 = 9.81
+
+
+@kernel()
+def _quantised_into(values: np.ndarray, index: np.ndarray, steps: np.ndarray, out: np.ndarray) -> None:
+    """out[i] = values[index[i]] in whole ``steps[i]`` (np.round(x / step) * step: round half to even)."""
+    for i in range(out.size):
+        out[i] = np.rint(values[index[i]] / steps[i]) * steps[i]
+
+
+@kernel()
+def _foot_forces(
+    geom: np.ndarray,
+    efc_address: np.ndarray,
+    dim: np.ndarray,
+    efc_force: np.ndarray,
+    geom_body: np.ndarray,
+    left_body: int,
+    right_body: int,
+    pyramidal: bool,
+) -> tuple[float, float]:
+    """Each foot's contacts' normal forces, summed in contact order (see MujocoSim.foot_normal_forces)."""
+    left = right = 0.0
+    for c in range(geom.shape[0]):
+        b1, b2 = geom_body[geom[c, 0]], geom_body[geom[c, 1]]
+        on_left = b1 == left_body or b2 == left_body
+        on_right = b1 == right_body or b2 == right_body
+        adr = efc_address[c]
+        if not (on_left or on_right) or adr < 0:  # not a foot's, or excluded from the solver (no force)
+            continue
+        if pyramidal and dim[c] > 1:
+            normal = 0.0
+            for k in range(adr, adr + 2 * (dim[c] - 1)):
+                normal += efc_force[k]
+        else:
+            normal = efc_force[adr]
+        if on_left:
+            left += abs(normal)
+        if on_right:
+            right += abs(normal)
+    return left, right
 
 
 @dataclass(frozen=True)
@@ -109,8 +150,13 @@ class MujocoSim(Backend):
         self._foot_bodies = {side: self.robot.feet[side].frame.body_id(self.model) for side in Side}
         self._trunk = self.robot.trunk_body_id
         self._robot_mass = float(np.sum(self.model.body_mass[self.model.body_rootid == self._trunk]))
-        self._geom_body: list[int] = self.model.geom_bodyid.tolist()
+        self._geom_body = np.ascontiguousarray(self.model.geom_bodyid, dtype=np.int64)
         self._pyramidal = int(self.model.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
+        # The quantisation's steps per joint, and the identity index for a target vector.
+        n = self.robot.n_joints
+        self._encoder_steps = np.ascontiguousarray(np.broadcast_to(self.robot.encoder_step_rad, n), dtype=np.float64)
+        self._velocity_steps = np.full(n, float(self.settings.velocity_step_rad_s))
+        self._joint_index = np.arange(n)
         self.place_in_stance()
 
     # -- Backend interface -------------------------------------------------------------
@@ -123,21 +169,24 @@ class MujocoSim(Backend):
         return self._clock
 
     def read(self) -> Measured:
-        r = self.robot
-        q = self.data.qpos[r.qpos_adr]
-        q_meas = np.round(q / r.encoder_step_rad) * r.encoder_step_rad
-        qd = self.data.qvel[r.dof_adr]
-        vstep = self.settings.velocity_step_rad_s
-        qd_meas = np.round(qd / vstep) * vstep if vstep > 0 else qd.copy()
-        return Measured(t_s=float(self.data.time), q_rad=q_meas, qd_rad_s=qd_meas, imu=self._read_imu())
+        r, d = self.robot, self.data
+        # Whole encoder steps (np.round(q / step) * step, in one pass each).
+        q_meas = np.empty(r.n_joints)
+        _quantised_into(d.qpos, r.qpos_adr, self._encoder_steps, q_meas)
+        if self.settings.velocity_step_rad_s > 0:
+            qd_meas = np.empty(r.n_joints)
+            _quantised_into(d.qvel, r.dof_adr, self._velocity_steps, qd_meas)
+        else:
+            qd_meas = d.qvel[r.dof_adr]
+        return Measured(t_s=float(d.time), q_rad=q_meas, qd_rad_s=qd_meas, imu=self._read_imu())
 
     def write(self, q_target_rad: np.ndarray) -> np.ndarray:
         q = np.asarray(q_target_rad, dtype=float)
         if q.shape != (self.robot.n_joints,):
             raise BackendError(f"write: expected {self.robot.n_joints} joint targets, got shape {q.shape}")
         # A servo's goal register holds whole encoder steps.
-        step = self.robot.encoder_step_rad
-        sent = np.round(q / step) * step
+        sent = np.empty(self.robot.n_joints)
+        _quantised_into(q, self._joint_index, self._encoder_steps, sent)
         self._pending.append(sent)
         while len(self._pending) > self.settings.command_latency_ticks:
             self.data.ctrl[self.robot.actuator_ids] = self.robot.transmission.servo_of(self._pending.popleft())
@@ -261,30 +310,16 @@ class MujocoSim(Backend):
         if n == 0:
             return {side: 0.0 for side in Side}
         contact = d.contact
-        efc = d.efc_force.tolist()
-        geom_body, pyramidal = self._geom_body, self._pyramidal
-        left_body, right_body = self._foot_bodies[Side.LEFT], self._foot_bodies[Side.RIGHT]
-        left = right = 0.0
-        # Plain Python over the few contacts: numpy's per-call cost exceeds the work at this size.
-        for (g1, g2), adr, dim in zip(
-            contact.geom[:n].tolist(), contact.efc_address[:n].tolist(), contact.dim[:n].tolist()
-        ):
-            b1, b2 = geom_body[g1], geom_body[g2]
-            on_left = left_body in (b1, b2)
-            on_right = right_body in (b1, b2)
-            if not (on_left or on_right) or adr < 0:  # not a foot's, or excluded from the solver (no force)
-                continue
-            if pyramidal and dim > 1:
-                normal = 0.0
-                for edge in efc[adr : adr + 2 * (dim - 1)]:
-                    normal += edge
-            else:
-                normal = efc[adr]
-            # Per foot, summed in contact order.
-            if on_left:
-                left += abs(normal)
-            if on_right:
-                right += abs(normal)
+        left, right = _foot_forces(
+            contact.geom[:n],
+            contact.efc_address[:n],
+            contact.dim[:n],
+            d.efc_force,
+            self._geom_body,
+            self._foot_bodies[Side.LEFT],
+            self._foot_bodies[Side.RIGHT],
+            self._pyramidal,
+        )
         return {Side.LEFT: left, Side.RIGHT: right}
 
     def truth(self) -> SimTruth:
