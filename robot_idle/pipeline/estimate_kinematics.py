@@ -24,27 +24,136 @@ TRUNK, LEFT_SOLE, RIGHT_SOLE, IMU = range(4)
 _SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
 
 
+# The kernel takes the tree as two flat buffers and its outputs as a third, views made inside:
+# numba unboxes each array argument (0.25-0.7 us each), and the tree alone is 16 arrays.
+_TREE_INTS = ("parent", "joint_first", "joint_kind", "joint_q", "robot_joint", "frame_body")
+_TREE_FLOATS = (
+    "body_pos",
+    "body_quat",
+    "body_ipos",
+    "body_iquat",
+    "mass_share",
+    "joint_pos",
+    "joint_axis",
+    "joint_q0",
+    "frame_pos",
+    "frame_quat",
+)
+
+
+def _packed_tree(tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
+    """(floats, ints): the tree's arrays flattened in _TREE_FLOATS / _TREE_INTS order, the ints
+    after a head of the body, joint, robot-joint and frame counts (what ``_unpacked_tree`` reads)."""
+    counts = [tree.parent.shape[0], tree.joint_kind.shape[0], tree.robot_joint.shape[0], tree.frame_body.shape[0]]
+    ints = np.concatenate(
+        [np.array(counts, dtype=np.int64)] + [getattr(tree, k).astype(np.int64).ravel() for k in _TREE_INTS]
+    )
+    floats = np.concatenate([getattr(tree, k).astype(np.float64).ravel() for k in _TREE_FLOATS])
+    return floats, ints
+
+
+@kernel(inline="always")
+def _unpacked_tree(floats: np.ndarray, ints: np.ndarray) -> tuple:  # type: ignore[type-arg]
+    nb, nj, n, nf = ints[0], ints[1], ints[2], ints[3]
+    i = 4
+    parent = ints[i : i + nb]
+    i += nb
+    joint_first = ints[i : i + nb + 1]
+    i += nb + 1
+    joint_kind = ints[i : i + nj]
+    i += nj
+    joint_q = ints[i : i + nj]
+    i += nj
+    robot_joint = ints[i : i + n]
+    i += n
+    frame_body = ints[i : i + nf]
+    f = 0
+    body_pos = floats[f : f + 3 * nb].reshape((nb, 3))
+    f += 3 * nb
+    body_quat = floats[f : f + 4 * nb].reshape((nb, 4))
+    f += 4 * nb
+    body_ipos = floats[f : f + 3 * nb].reshape((nb, 3))
+    f += 3 * nb
+    body_iquat = floats[f : f + 4 * nb].reshape((nb, 4))
+    f += 4 * nb
+    mass_share = floats[f : f + nb]
+    f += nb
+    joint_pos = floats[f : f + 3 * nj].reshape((nj, 3))
+    f += 3 * nj
+    joint_axis = floats[f : f + 3 * nj].reshape((nj, 3))
+    f += 3 * nj
+    joint_q0 = floats[f : f + 4 * nj].reshape((nj, 4))
+    f += 4 * nj
+    frame_pos = floats[f : f + 3 * nf].reshape((nf, 3))
+    f += 3 * nf
+    frame_quat = floats[f : f + 4 * nf].reshape((nf, 4))
+    return (
+        parent,
+        body_pos,
+        body_quat,
+        body_ipos,
+        body_iquat,
+        mass_share,
+        joint_first,
+        joint_kind,
+        joint_pos,
+        joint_axis,
+        joint_q,
+        joint_q0,
+        robot_joint,
+        frame_body,
+        frame_pos,
+        frame_quat,
+    )
+
+
+def _work_size(n_joints: int, n_frames: int) -> int:
+    """Floats of the kernel's work buffer, in ``_work_views`` order."""
+    return 12 * n_frames + 6 * n_joints + 3 + 12 * (n_frames + 1) + 3
+
+
+@kernel(inline="always")
+def _work_views(work: np.ndarray, n: int, nf: int) -> tuple:  # type: ignore[type-arg]
+    """frame_pos (nf, 3), frame_rot (nf, 3, 3), joint_anchor (n, 3), joint_axis (n, 3), com_trunk (3,),
+    placed_pos (nf + 1, 3), placed_rot (nf + 1, 3, 3), placed_com (3,): views of ``work``."""
+    w = 0
+    frame_pos = work[w : w + 3 * nf].reshape((nf, 3))
+    w += 3 * nf
+    frame_rot = work[w : w + 9 * nf].reshape((nf, 3, 3))
+    w += 9 * nf
+    joint_anchor = work[w : w + 3 * n].reshape((n, 3))
+    w += 3 * n
+    joint_axis = work[w : w + 3 * n].reshape((n, 3))
+    w += 3 * n
+    com_trunk = work[w : w + 3]
+    w += 3
+    placed_pos = work[w : w + 3 * (nf + 1)].reshape((nf + 1, 3))
+    w += 3 * (nf + 1)
+    placed_rot = work[w : w + 9 * (nf + 1)].reshape((nf + 1, 3, 3))
+    w += 9 * (nf + 1)
+    placed_com = work[w : w + 3]
+    return frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com
+
+
 @kernel()
 def _place(
-    tree: tuple,
+    floats: np.ndarray,
+    ints: np.ndarray,
     q: np.ndarray,
     support_frame: int,
     anchor_pos: np.ndarray,
     anchor_rot: np.ndarray,
-    frame_pos: np.ndarray,
-    frame_rot: np.ndarray,
-    joint_anchor: np.ndarray,
-    joint_axis: np.ndarray,
-    com_trunk: np.ndarray,
-    placed_pos: np.ndarray,
-    placed_rot: np.ndarray,
-    placed_com: np.ndarray,
+    work: np.ndarray,
 ) -> None:
     """Forward kinematics at ``q`` (trunk frame), then the trunk placed so that frame
-    ``support_frame`` sits on the anchor: rows of ``placed_pos`` / ``placed_rot`` are the trunk
-    and each frame in the plan frame, ``placed_com`` the centre of mass."""
+    ``support_frame`` sits on the anchor: rows of ``placed_pos`` / ``placed_rot`` (in ``work``) are
+    the trunk and each frame in the plan frame, ``placed_com`` the centre of mass."""
+    tree = _unpacked_tree(floats, ints)
     (parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind) = tree[:8]
     (joint_pos, joint_axis_local, joint_q, joint_q0, robot_joint, frame_body, frame_pos_local, frame_quat) = tree[8:]
+    frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com = _work_views(
+        work, ints[2], ints[3]
+    )
     _forward(
         parent,
         body_pos,
@@ -105,35 +214,29 @@ class PlacedKinematics:
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
         frames: list[Frame] = [robot.feet[Side.LEFT].frame, robot.feet[Side.RIGHT].frame, robot.imu_frame]
-        self._tree = KinematicTree.of(robot, frames).arrays()
+        self._floats, self._ints = _packed_tree(KinematicTree.of(robot, frames))
         n, nf = robot.n_joints, len(frames)
-        self._frame_pos = np.zeros((nf, 3))
-        self._frame_rot = np.zeros((nf, 3, 3))
-        self._joint_anchor = np.zeros((n, 3))
-        self._joint_axis = np.zeros((n, 3))
-        self._com_trunk = np.zeros(3)
-        self._pos = np.zeros((nf + 1, 3))  # the trunk and each frame, plan frame (rows: TRUNK, ...)
-        self._rot = np.zeros((nf + 1, 3, 3))
+        self._work = np.zeros(_work_size(n, nf))
+        # Views of the kernel's work buffer (the same layout as _work_views).
+        views = np.split(self._work, np.cumsum([3 * nf, 9 * nf, 3 * n, 3 * n, 3, 3 * (nf + 1), 9 * (nf + 1)]))
+        self._frame_pos = views[0].reshape(nf, 3)
+        self._frame_rot = views[1].reshape(nf, 3, 3)
+        self._pos = views[5].reshape(nf + 1, 3)  # the trunk and each frame, plan frame (rows: TRUNK, ...)
+        self._rot = views[6].reshape(nf + 1, 3, 3)
         self._rot[TRUNK] = np.eye(3)
-        self._com = np.zeros(3)
+        self._com = views[7]
         self._trunk_pose: Pose | None = None
 
     def solve(self, q_rad: np.ndarray, support: Side, support_pose: Pose) -> None:
         """Pose the model: joints ``q_rad``, ``support`` sole at ``support_pose``."""
         _place(
-            self._tree,
+            self._floats,
+            self._ints,
             np.asarray(q_rad, dtype=float),
             _SOLE_ROW[support] - 1,
             support_pose.pos_m,
             support_pose.rot,
-            self._frame_pos,
-            self._frame_rot,
-            self._joint_anchor,
-            self._joint_axis,
-            self._com_trunk,
-            self._pos,
-            self._rot,
-            self._com,
+            self._work,
         )
         self._trunk_pose = None
 

@@ -33,6 +33,11 @@ class ParamBlend:
         ends = self._integral0 + self._from * elapsed + (self._to - self._from) * 0.5 * elapsed
         # Integral at _end_s: each slot then runs at its target value from its own arrival on.
         self._integral_end = ends + self._to * (self._end_s - self._t0_s - elapsed)
+        # The same slots as floats, for the one-slot reads the event clocks make several times a tick.
+        self._from_f: list[float] = self._from.tolist()
+        self._to_f: list[float] = self._to.tolist()
+        self._durations_f: list[float] = self._durations_s.tolist()
+        self._integral0_f: list[float] = self._integral0.tolist()
 
     @property
     def target(self) -> np.ndarray:
@@ -58,15 +63,15 @@ class ParamBlend:
 
     def integral_of(self, index: int, t_s: float) -> float:
         elapsed = max(t_s - self._t0_s, 0.0)
-        duration = float(self._durations_s[index])
+        duration = self._durations_f[index]
         gliding = duration * smootherstep_integral(elapsed / duration)
-        a = float(self._from[index])
-        return float(self._integral0[index]) + a * elapsed + (float(self._to[index]) - a) * gliding
+        a = self._from_f[index]
+        return self._integral0_f[index] + a * elapsed + (self._to_f[index] - a) * gliding
 
     def value_of(self, index: int, t_s: float) -> float:
-        a = float(self._from[index])
-        u = (t_s - self._t0_s) / float(self._durations_s[index])
-        return a + (float(self._to[index]) - a) * smootherstep(u)
+        a = self._from_f[index]
+        u = (t_s - self._t0_s) / self._durations_f[index]
+        return a + (self._to_f[index] - a) * smootherstep(u)
 
     def retarget(self, target: np.ndarray, t_s: float, durations_s: np.ndarray | float) -> None:
         """From ``t_s`` on, glide from the present value to ``target``, each slot over its duration."""

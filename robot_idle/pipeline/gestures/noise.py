@@ -103,6 +103,31 @@ def _octaves(
     return out
 
 
+@kernel()
+def _octaves_gathered(
+    source: np.ndarray,
+    phase_index: np.ndarray,
+    params: np.ndarray,
+    weight_index: np.ndarray,
+    amplitude_index: np.ndarray,
+    scales: np.ndarray,
+    offsets: np.ndarray,
+    keys: np.ndarray,
+) -> np.ndarray:
+    """``params[amplitude_index] * _octaves(source[phase_index], ..., params[weight_index])`` in one call."""
+    n_channels, n_octaves = weight_index.shape
+    phase = np.empty(n_channels)
+    weights = np.empty((n_channels, n_octaves))
+    for c in range(n_channels):
+        phase[c] = source[phase_index[c]]
+        for k in range(n_octaves):
+            weights[c, k] = params[weight_index[c, k]]
+    out = _octaves(phase, scales, offsets, keys, weights)
+    for c in range(n_channels):
+        out[c] = params[amplitude_index[c]] * out[c]
+    return out
+
+
 class OctaveNoise:
     """Several channels of fractal (multi-octave) gradient noise, each in [-1, 1].
 
@@ -130,6 +155,20 @@ class OctaveNoise:
             self._offsets,
             self._keys,
             np.asarray(weights, dtype=np.float64),
+        )
+
+    def sample_gathered(
+        self,
+        source: np.ndarray,
+        phase_index: np.ndarray,
+        params: np.ndarray,
+        weight_index: np.ndarray,
+        amplitude_index: np.ndarray,
+    ) -> np.ndarray:
+        """``params[amplitude_index] * sample(source[phase_index], params[weight_index])``, the slots
+        gathered inside the kernel (float64 vectors; integer index arrays)."""
+        return _octaves_gathered(
+            source, phase_index, params, weight_index, amplitude_index, self._scales, self._offsets, self._keys
         )
 
 

@@ -61,5 +61,4 @@ class Sway:
 
     def sample_values(self, t_s: float, blend: ParamBlend, p: np.ndarray) -> np.ndarray:
         """The 14 channels in one array, in SwaySample's order (the mixer reads them as floats)."""
-        phase = blend.integral(t_s)[_I_FREQUENCY]
-        return p[_I_AMPLITUDE] * self._noise.sample(phase, p[_I_OCTAVES])
+        return self._noise.sample_gathered(blend.integral(t_s), _I_FREQUENCY, p, _I_OCTAVES, _I_AMPLITUDE)
