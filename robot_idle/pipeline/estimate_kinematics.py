@@ -53,7 +53,7 @@ def _packed_tree(tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
 
 
 @kernel(inline="always")
-def _unpacked_tree(floats: np.ndarray, ints: np.ndarray) -> tuple:  # type: ignore[type-arg]
+def _unpacked_tree(floats: np.ndarray, ints: np.ndarray) -> tuple:
     nb, nj, n, nf = ints[0], ints[1], ints[2], ints[3]
     i = 4
     parent = ints[i : i + nb]
@@ -113,7 +113,7 @@ def _work_size(n_joints: int, n_frames: int) -> int:
 
 
 @kernel(inline="always")
-def _work_views(work: np.ndarray, n: int, nf: int) -> tuple:  # type: ignore[type-arg]
+def _work_views(work: np.ndarray, n: int, nf: int) -> tuple:
     """frame_pos (nf, 3), frame_rot (nf, 3, 3), joint_anchor (n, 3), joint_axis (n, 3), com_trunk (3,),
     placed_pos (nf + 1, 3), placed_rot (nf + 1, 3, 3), placed_com (3,): views of ``work``."""
     w = 0
