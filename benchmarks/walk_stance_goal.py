@@ -1,0 +1,187 @@
+"""Walk stance goal: how far the stance leg's pitch goals run ahead of the body over a step, and why.
+
+Runs one walk in MuJoCo and bins every single step (after ``--from-s``) into ten parts of its period. Per bin it
+prints medians of:
+
+  goal-meas deg   the stance leg's pitch servos' goal minus the encoder (ankle, knee, hip: the pitch hinges on the
+                  chain from the stance sole to the trunk, nearest the sole first); a position servo's torque is
+                  its gain times this, so a large ankle figure is the ankle pushing the sole onto its heel
+  xi mm           the true capture point from the true stance sole's centre (forward in its heading)
+  com mm          the true centre of mass from the same centre
+  model cop mm    the gait model's centre of pressure from the plan's stance sole (``WalkController.cop_m``)
+  model xi_ref mm the model's planned capture point from the same sole (``WalkController.xi_ref_m``)
+  pitch deg       the true stance sole's pitch (+ toe down)
+
+and, per touchdown, the true step (new sole minus the stance sole, forward) against the plan's (``trace``).
+A periodic gait with its centre of pressure at the sole's centre starts each step with the capture point
+L / (exp(omega T) - 1) ahead of that centre; the printed figure is beside the measured one.
+
+    python benchmarks/walk_stance_goal.py [--robot default] [--walk 0.3] [--seconds 10] [--seed 0] [--quick]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.walk_command import ConstantCommand, parse_walk
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.walk import GaitMode, WalkController
+from robot_idle.runtime.behaviour import Behaviour
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim
+
+START_S = 1.0
+BINS = 10
+COLUMNS = ("ankle", "knee", "hip", "xi", "com", "model cop", "model xi_ref", "pitch")
+
+
+def pitch_chain(sim: MujocoSim, side: Side) -> list[int]:
+    """Joint indices (the stack's order) of the pitch hinges from ``side``'s sole up to the trunk, sole first."""
+    m, robot = sim.model, sim.robot
+    body = robot.feet[side].frame.body_id(m)
+    index = {
+        m.jnt_qposadr[mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_JOINT, n)]: i for i, n in enumerate(robot.joint_names)
+    }
+    out: list[int] = []
+    while body > 0:
+        for j in range(int(m.body_jntadr[body]), int(m.body_jntadr[body] + m.body_jntnum[body])):
+            axis = np.asarray(m.jnt_axis[j], dtype=float)
+            if m.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE and abs(axis[1]) > 0.9 and m.jnt_qposadr[j] in index:
+                out.append(index[int(m.jnt_qposadr[j])])
+        body = int(m.body_parentid[body])
+    return out
+
+
+@dataclass
+class Recorder:
+    sim: MujocoSim | None = None
+    controller: WalkController | None = None
+    chains: dict[Side, list[int]] = field(default_factory=dict)
+    rows: list[tuple[float, float, np.ndarray]] = field(default_factory=list)  # (t, step fraction, COLUMNS)
+    steps: list[tuple[float, float, float]] = field(default_factory=list)  # (t, true step m, plan step m)
+    _sole_at_start: dict[Side, np.ndarray] = field(default_factory=dict)
+    _seen_touchdowns: int = 0
+    period_s: float = math.nan
+
+    def ready(self, sim: MujocoSim) -> None:
+        self.sim = sim
+        self.chains = {s: pitch_chain(sim, s) for s in Side}
+
+    def behaviour(self, behaviour: Behaviour) -> None:
+        c = getattr(behaviour, "controller", None)
+        if not isinstance(c, WalkController):
+            raise SystemExit("walk_stance_goal: the walking behaviour has no WalkController")
+        self.controller = c
+
+    def on_tick(self, tick: TickRecord) -> None:
+        sim, c = self.sim, self.controller
+        if sim is None or c is None or c.status.mode is not GaitMode.STEP:
+            return
+        d = sim.data
+        stance = c.status.stance
+        pos, rot = sim.robot.feet[stance].frame.pose(d)
+        yaw = math.atan2(rot[1, 0], rot[0, 0])
+        ahead = np.array([math.cos(yaw), math.sin(yaw)])
+        self._record_touchdown(c, ahead)
+        chain = self.chains[stance]
+        if len(chain) < 3:
+            return
+        err = np.degrees(np.asarray(tick.q_desired_rad)[chain] - np.asarray(tick.measured.q_rad)[chain])
+        truth = sim.truth()
+        omega = math.sqrt(9.81 / max(float(truth.com_pos_m[2] - pos[2]), 1e-3))
+        xi = truth.com_pos_m[:2] + truth.com_vel_m_s[:2] / omega
+        plan_sole = c.feet[stance].pos_m[:2]
+        self.period_s = c.period_s()
+        fraction = (tick.t_s - c.status.step_start_s) / max(self.period_s, 1e-6)
+        values = np.array(
+            [
+                err[0],
+                err[1],
+                err[-1],
+                1000.0 * float(ahead @ (xi - pos[:2])),
+                1000.0 * float(ahead @ (truth.com_pos_m[:2] - pos[:2])),
+                1000.0 * float(ahead @ (c.cop_m - plan_sole)),
+                1000.0 * float(ahead @ (c.xi_ref_m - plan_sole)),
+                math.degrees(math.asin(max(-1.0, min(1.0, -float(rot[2, 0]))))),
+            ]
+        )
+        self.rows.append((tick.t_s, fraction, values))
+
+    def _record_touchdown(self, c: WalkController, ahead: np.ndarray) -> None:
+        sim = self.sim
+        if sim is None or len(c.trace) == self._seen_touchdowns:
+            return
+        self._seen_touchdowns = len(c.trace)
+        t, side_name, landed, _ = c.trace[-1]
+        side = Side(side_name)
+        true_new = np.asarray(sim.robot.feet[side].frame.pose(sim.data)[0], dtype=float)[:2]
+        true_old = np.asarray(sim.robot.feet[side.other].frame.pose(sim.data)[0], dtype=float)[:2]
+        plan_step = float(ahead @ (np.asarray(landed)[:2] - c.feet[side.other].pos_m[:2]))
+        self.steps.append((t, float(ahead @ (true_new - true_old)), plan_step))
+
+
+def main() -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--robot", default="default")
+    ap.add_argument("--walk", default="0.3")
+    ap.add_argument("--seconds", type=float, default=10.0)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--from-s", type=float, default=3.0, help="steps before this are left out (the start)")
+    ap.add_argument("--quick", action="store_true", help="a smoke run: 4 s")
+    args = ap.parse_args()
+    seconds = 4.0 if args.quick else args.seconds
+    if seconds <= args.from_s:
+        ap.error(f"--seconds {seconds:g}: must be beyond --from-s {args.from_s:g}")
+    rec = Recorder()
+    outcome = run_simulation(
+        SimOptions(
+            robot=args.robot,
+            seconds=seconds,
+            seed=args.seed,
+            walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
+        ),
+        extra_observers=(rec,),
+        on_sim_ready=rec.ready,
+        on_behaviour=rec.behaviour,
+    )
+    r = outcome.report
+    end = r.fall_time if r.fell and r.fall_time is not None else seconds
+    fell = f"fell at {end:.2f} s" if r.fell else "no fall"
+    print(f"{args.robot} walk {args.walk} seed {args.seed}, {seconds:g} s, {fell}; steps from {args.from_s:g} s")
+    # From --from-s to the fall (ticks after a fall are not walking).
+    kept = [(f, v) for t, f, v in rec.rows if args.from_s <= t <= end]
+    print(
+        "  bin | goal-meas deg: ankle  knee   hip |    xi     com | model cop  xi_ref | sole pitch deg  (mm unless deg)"
+    )
+    for b in range(BINS):
+        group = [v for f, v in kept if min(BINS - 1, int(BINS * f)) == b]
+        if not group:
+            continue
+        med = np.median(np.vstack(group), axis=0)
+        print(
+            f"  {b:3d} | {med[0]:+20.1f} {med[1]:+5.1f} {med[2]:+5.1f} | {med[3]:+5.1f} {med[4]:+7.1f} | "
+            f"{med[5]:+9.1f} {med[6]:+7.1f} | {med[7]:+14.1f}"
+        )
+    steps = [s for s in rec.steps if args.from_s <= s[0] <= end]
+    if steps:
+        true_l = float(np.median([s[1] for s in steps]))
+        plan_l = float(np.median([s[2] for s in steps]))
+        c = rec.controller
+        omega = c.omega if c is not None else math.nan
+        ideal = true_l / (math.exp(omega * rec.period_s) - 1.0)
+        print(
+            f"  touchdowns {len(steps)}: true step {1000 * true_l:.1f} mm, the plan's record of it "
+            f"{1000 * plan_l:.1f} mm; a periodic gait centred on the sole starts each step with the capture point "
+            f"{1000 * ideal:+.1f} mm from the sole's centre (omega {omega:.2f} rad/s, period {rec.period_s:.3f} s)"
+        )
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
