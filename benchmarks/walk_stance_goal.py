@@ -38,6 +38,7 @@ from robot_idle.simulation.mujoco_backend import MujocoSim
 
 START_S = 1.0
 BINS = 10
+WINDOW = (0.1, 0.9)  # the share of a step the implied centre of pressure is fitted over
 COLUMNS = ("ankle", "knee", "hip", "xi", "com", "model cop", "model xi_ref", "pitch")
 
 
@@ -65,7 +66,9 @@ class Recorder:
     chains: dict[Side, list[int]] = field(default_factory=dict)
     rows: list[tuple[float, float, np.ndarray]] = field(default_factory=list)  # (t, step fraction, COLUMNS)
     steps: list[tuple[float, float, float]] = field(default_factory=list)  # (t, true step m, plan step m)
-    _sole_at_start: dict[Side, np.ndarray] = field(default_factory=dict)
+    # Per step (keyed by its start time): (t, true capture point forward of the true stance sole's centre, omega)
+    # over the middle of the step (WINDOW), clear of the landing and the boundary.
+    mid_step: dict[float, list[tuple[float, float, float]]] = field(default_factory=dict)
     _seen_touchdowns: int = 0
     period_s: float = math.nan
 
@@ -112,6 +115,8 @@ class Recorder:
             ]
         )
         self.rows.append((tick.t_s, fraction, values))
+        if WINDOW[0] <= fraction <= WINDOW[1]:
+            self.mid_step.setdefault(c.status.step_start_s, []).append((tick.t_s, values[3] / 1000.0, omega))
 
     def _record_touchdown(self, c: WalkController, ahead: np.ndarray) -> None:
         sim = self.sim
@@ -124,6 +129,17 @@ class Recorder:
         true_old = np.asarray(sim.robot.feet[side.other].frame.pose(sim.data)[0], dtype=float)[:2]
         plan_step = float(ahead @ (np.asarray(landed)[:2] - c.feet[side.other].pos_m[:2]))
         self.steps.append((t, float(ahead @ (true_new - true_old)), plan_step))
+
+
+def implied_cop_m(samples: list[tuple[float, float, float]]) -> float | None:
+    """The constant centre of pressure that carries a pendulum's capture point from the first sample to the last
+    (xi' = omega (xi - p)): where on the sole the body was actually pushed from, whatever the soles did."""
+    if len(samples) < 2:
+        return None
+    (t0, x0, _), (t1, x1, _) = samples[0], samples[-1]
+    omega = float(np.median([w for _, _, w in samples]))
+    grow = math.exp(omega * (t1 - t0))
+    return (x1 - x0 * grow) / (1.0 - grow) if grow > 1.0 + 1e-6 else None
 
 
 def main() -> int:
@@ -167,6 +183,19 @@ def main() -> int:
         print(
             f"  {b:3d} | {med[0]:+20.1f} {med[1]:+5.1f} {med[2]:+5.1f} | {med[3]:+5.1f} {med[4]:+7.1f} | "
             f"{med[5]:+9.1f} {med[6]:+7.1f} | {med[7]:+14.1f}"
+        )
+    implied = [
+        p
+        for start, samples in rec.mid_step.items()
+        if args.from_s <= start and samples[-1][0] <= end and (p := implied_cop_m(samples)) is not None
+    ]
+    if implied and rec.sim is not None:
+        half = 0.5 * min(f.length_m for f in rec.sim.robot.feet.values())
+        print(
+            f"  centre of pressure the true capture point's motion implies over {WINDOW[0]:g}-{WINDOW[1]:g} of each "
+            f"step ({len(implied)} steps), forward of the sole's centre: median {1000 * float(np.median(implied)):+.1f} "
+            f"mm, p10 {1000 * float(np.percentile(implied, 10)):+.1f}, p90 {1000 * float(np.percentile(implied, 90)):+.1f}"
+            f"; the heel edge is at {-1000 * half:+.1f} mm"
         )
     steps = [s for s in rec.steps if args.from_s <= s[0] <= end]
     if steps:
