@@ -59,6 +59,7 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     ahead_toe_lead: 0.7
     ahead_heel_raise: 0.5
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
+    in_past_one_step: true     # a step one step cannot finish (LIPM) goes in under the body (docs/balance.md "The step in under the body")
     # A step back (the capture point behind the stance sole at lift-off; docs/balance.md "The step back"): the body rolls
     # onto its heels during the swing, so the swing sole goes toe down by 1.5 times the stance sole's tilt (level again by
     # touchdown), and it lands nearer the capture point, up to 0.55 leg back (was 0.42).

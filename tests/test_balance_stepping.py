@@ -150,7 +150,7 @@ def test_no_step_under_a_small_push() -> None:
 # "Forward and forward-diagonal edges", and the step straight ahead, "The step straight ahead";
 # "no_step" NO_STEP at 845bd63);
 # the floors are 0.9 of them.
-ENVELOPE_NS = {0: 1.21, 45: 1.61, 90: 1.59, 135: 1.34, 180: 1.02, 225: 1.34, 270: 1.59, 315: 1.61}  # DEFAULT
+ENVELOPE_NS = {0: 1.21, 45: 1.65, 90: 1.59, 135: 1.38, 180: 1.02, 225: 1.43, 270: 1.59, 315: 1.65}  # DEFAULT
 NO_STEP_ENVELOPE_NS = {0: 1.04, 45: 1.41, 90: 1.51, 135: 1.11, 180: 0.83, 225: 1.11, 270: 1.51, 315: 1.41}
 FLOOR_FRACTION = 0.9
 

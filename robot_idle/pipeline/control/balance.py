@@ -49,6 +49,7 @@ from robot_idle.geometry.rotations import rotation_exp, rotation_log
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.diagonal_step import goes_in
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
@@ -268,7 +269,13 @@ class BalanceController:
         inward = first and self.settings.trigger.two_step_first == "in"
         outward = first and self.settings.trigger.two_step_first == "out"
         limits = self._back_limits if self._backward else self._ahead_limits if self._ahead else self.limits
-        return place_step(self.feet[stance], side_sign(stance.other), xi_td, limits, inward, outward).target
+        sign = side_sign(stance.other)
+        if self.settings.step.in_past_one_step and not (first or self._sideways or self._backward or self._ahead):
+            # One step will not do: in under the body, so the weight comes onto it (diagonal_step.py).
+            landing = place_step(self.feet[stance], sign, xi_td, limits).target
+            feet = self.robot.feet
+            inward = goes_in(self.feet[stance], feet[stance], landing, feet[stance.other], xi_td)
+        return place_step(self.feet[stance], sign, xi_td, limits, inward, outward).target
 
     def _falling(self, state: BodyState) -> str:
         f = self.settings.fall

@@ -130,6 +130,12 @@ class StepSettings(StrictModel):
     touchdown_depth_legs: float = pydantic.Field(
         0.01, ge=0.0, le=0.1, description="the swing target ends this far below the ground so the foot lands"
     )
+    in_past_one_step: bool = pydantic.Field(
+        True,
+        description="a sagittal or diagonal step that one step cannot finish (the LIPM capture point at touchdown "
+        "outside the stance sole and the sole where the step rule lands it) goes in under the body, to the step in's "
+        "width, so the weight comes onto it (robot_idle/pipeline/control/diagonal_step.py)",
+    )
     step_gain: float = pydantic.Field(
         0.7,
         ge=0.5,
