@@ -20,7 +20,8 @@ person uses against a push layered on, in order, each switchable (``balance.stra
      *measured* sole is over its spot (position servos lag their goals);
    - a step back (the capture point behind the stance sole at lift-off): the body rolls onto its heels during
      the swing, so the swing sole goes toe down against the stance sole's tilt (level again by touchdown), and
-     it lands nearer the capture point (``step.backward_*``);
+     it lands nearer the capture point (``step.backward_*``); the swing sole's pitch against the stance sole's tilt,
+     by the step's kind, is one rule (robot_idle/pipeline/control/swing_pitch.py);
    - a capture point heading out past the stance sole's outer edge cannot be reached by the other
      foot (the soles never cross): two steps. The free foot, lifted by the roll onto that edge, is
      held out wide and high in the stance sole's tipped frame (a counterweight) until the body rolls
@@ -45,14 +46,13 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.rotations import rotation_exp, rotation_log
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
-from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step, relative_to
+from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
@@ -66,6 +66,7 @@ from robot_idle.pipeline.control.support import (
     sole_corners,
 )
 from robot_idle.pipeline.control.swing import CARRY_END, lift_profile_rise, swing_pose
+from robot_idle.pipeline.control.swing_pitch import LEVEL, StepKind, SwingPitch, step_kind, swing_pitch
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
 from robot_idle.pipeline.estimate import BodyState
@@ -178,8 +179,7 @@ class BalanceController:
         self._other_was_up = False  # meanwhile the roll lifted the waiting foot off the ground
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
-        self._backward = False  # this swing steps back: the capture point was behind the stance sole at lift-off
-        self._ahead = False  # this swing steps straight ahead: the capture point was ahead of the stance toe
+        self._kind = StepKind.FORWARD  # this swing's kind, decided at lift-off
         self._last: ControllerOutput | None = None
         self._xi_last: np.ndarray | None = None
         self._xi_rate = np.zeros(2)
@@ -267,7 +267,7 @@ class BalanceController:
         first = self._step_in
         inward = first and self.settings.trigger.two_step_first == "in"
         outward = first and self.settings.trigger.two_step_first == "out"
-        limits = self._back_limits if self._backward else self._ahead_limits if self._ahead else self.limits
+        limits = {StepKind.BACKWARD: self._back_limits, StepKind.AHEAD: self._ahead_limits}.get(self._kind, self.limits)
         return place_step(self.feet[stance], side_sign(stance.other), xi_td, limits, inward, outward).target
 
     def _falling(self, state: BodyState) -> str:
@@ -311,8 +311,8 @@ class BalanceController:
 
     @property
     def stepping_ahead(self) -> bool:
-        """The current (or last) swing is a step straight ahead, with ``step.ahead_step_gain`` and ``ahead_toe_lead``."""
-        return self._ahead
+        """The current (or last) swing is a step straight ahead (swing_pitch.step_kind), with ``step.ahead_step_gain``."""
+        return self._kind is StepKind.AHEAD
 
     @property
     def phase(self) -> StepPhase:
@@ -429,27 +429,14 @@ class BalanceController:
             now = self._pelvis_back_to_body(state, status.stance, now)
         self._pelvis.to(now, t, 1e-3, now)
         self._swing_start = start
-        behind = float(relative_to(self.feet[status.stance], state.capture_point_m)[0])
-        self._backward = not self._sideways and behind < -0.5 * self.robot.feet[status.stance].length_m
-        self._ahead = not self._sideways and self._straight_ahead(status.stance, state.capture_point_m)
+        stance = status.stance
+        self._kind = step_kind(
+            self._sideways, self.feet[stance], self.robot.feet[stance], self._mid_feet(), state.capture_point_m
+        )
         self._swing_target = self._aim(status.stance, state, self.scale.swing_s)
         self._descent_started_s = None
         self._swing_now = start.pos_m.copy()
         self._lift_s = t
-
-    def _straight_ahead(self, stance: Side, xi: np.ndarray) -> bool:
-        """The capture point is ahead of the stance sole's toe, and seen from between the feet it lies within the
-        sole's own diagonal of straight ahead (the stance sole's heading).
-
-        Pushed straight forward, the default robot's step at r_P 0.7 with the 0.5 toe lead left the capture point past
-        the new toe before the weight reached it (1.2 N s fell); the forward-diagonal steps, at their one-step bound,
-        lost 0.05 N s with the larger gain and lead (docs/balance.md, "The step straight ahead"), so only these get them."""
-        sole = self.robot.feet[stance]
-        if float(relative_to(self.feet[stance], xi)[0]) <= 0.5 * sole.length_m:
-            return False
-        mid = self._mid_feet()
-        rel = relative_to(self.feet[stance], xi) - relative_to(self.feet[stance], mid)
-        return bool(rel[0] > 0.0 and abs(float(rel[1])) <= rel[0] * sole.width_m / sole.length_m)
 
     def _pelvis_back_to_body(self, state: BodyState, stance: Side, pelvis_m: np.ndarray) -> np.ndarray:
         """The pelvis target brought back, sideways, to where the body is (the measured CoM), if it is ahead of it
@@ -618,52 +605,20 @@ class BalanceController:
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
-        if self._backward:
-            # Level again by touchdown: a sole set down toe first has the CoP at its toe, far ahead of the capture
-            # point behind it, which ran off past the new heel before the sole rolled flat.
-            toe_down = (1.0 - k) * self._toe_down_rad(state)
-            pose = Pose(pose.pos_m, pose.rot @ _roll_pitch(0.0, toe_down))
+        pitch = self._swing_pitch(state, k)
+        pose = pitch.on_level(pose)
         pos = np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead) + self._body_lead(state)
         pose = Pose(pos, pose.rot)
         self._swing_now = pose.pos_m.copy()
-        return self._output(Phase.SINGLE_SUPPORT, self._toe_up(state, self._in_plan(state, pose)), False, state)
+        return self._output(Phase.SINGLE_SUPPORT, pitch.on_plan(self._in_plan(state, pose)), False, state)
 
-    def _toe_up(self, state: BodyState, pose: Pose) -> Pose:
-        """A sagittal or diagonal step's swing sole (plan frame), with the stance sole tipped toe down: pitched
-        ``step.toe_lead`` of that tilt further toe up than level.
-
-        The body tips over the stance toe during the swing, which raises the hip; the swing knee then stretches at its
-        servos' speed cap and lags, so the sole ordered level follows the body's pitch instead. Its toe struck the
-        ground mid-swing, the foot stopped 20 mm into an 80 mm step, and the drag turned the body 0.5 rad on the
-        stance's corner (sim/default, 0 deg, 1.2 N s; docs/balance.md). The ankle alone turns the toe up, and it is
-        fast. Toe down only: the same lead against a heel-down tilt let sim/tall fall at 135 deg, 3.0 N s."""
-        lead = self.settings.step.ahead_toe_lead if self._ahead else self.settings.step.toe_lead
-        if lead <= 0.0 or self._sideways or self._step_in or not isinstance(state, TippedBodyState):
-            return pose
-        lateral = heading_of(self.feet[self.machine.status.stance].rot)[:, 1]
-        # The tilt's pitch about the stance sole's lateral axis, as the turn that undoes it (negative: toe down).
-        pitch = float(rotation_log(state.level_rot.T) @ lateral)
-        if pitch >= 0.0:
-            return pose
-        turn = lead * pitch
-        raise_m = 0.0
-        if self._ahead:
-            # The toe-up turn about the ankle drops the heel by about half the sole's length times the turn; with the
-            # larger lead the heel of sim/tall's longer sole then struck the ground before the foot was over its spot.
-            # Raised by all of the drop, the default robot's forward step lost what the lead gave (docs/balance.md).
-            sole = self.robot.feet[self.machine.status.stance.other]
-            raise_m = self.settings.step.ahead_heel_raise * 0.5 * sole.length_m * math.sin(abs(turn))
-        return Pose(pose.pos_m + np.array([0.0, 0.0, raise_m]), rotation_exp(turn * lateral) @ pose.rot)
-
-    def _toe_down_rad(self, state: BodyState) -> float:
-        """A backward swing sole's pitch, toe down, against the stance sole's tilt (IMU-tipped estimate).
-
-        Pushed back, the body rolls onto its heels as one piece, and the swing sole, carried by a leg that follows
-        the body a servo lag late, asked level, swung 0.1-0.27 rad toe up: its heel caught the ground behind the
-        stance foot, the foot took the weight back and the body turned on it (sim/default, 180 deg, 1.0 N s)."""
+    def _swing_pitch(self, state: BodyState, descent: float) -> SwingPitch:
+        """The swing sole's pitch against the stance sole's IMU tilt (robot_idle/pipeline/control/swing_pitch.py)."""
         if not isinstance(state, TippedBodyState):
-            return 0.0
-        return self.settings.step.backward_toe_down_tilts * state.sole_tilt_rad
+            return LEVEL
+        stance = self.machine.status.stance
+        length = self.robot.feet[stance.other].length_m
+        return swing_pitch(self._kind, state.level_rot, self.feet[stance].rot, descent, length, self.settings.step)
 
     def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
         """In a sideways recovery, once the path has carried the foot to its spot: how far the measured sole has run
