@@ -52,7 +52,7 @@ from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
-from robot_idle.pipeline.control.placement import StepLimits, heading_of, place_step
+from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
@@ -65,7 +65,7 @@ from robot_idle.pipeline.control.support import (
     side_sign,
     sole_corners,
 )
-from robot_idle.pipeline.control.swing import CARRY_END, lift_profile_rise, swing_pose
+from robot_idle.pipeline.control.swing import lift_profile_rise, swing_pose
 from robot_idle.pipeline.control.swing_pitch import LEVEL, StepKind, SwingPitch, step_kind, swing_pitch
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
@@ -607,7 +607,7 @@ class BalanceController:
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
         pitch = self._swing_pitch(state, k)
         pose = pitch.on_level(pose)
-        pos = np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._past_aim(state, ahead) + self._body_lead(state)
+        pos = np.array([pose.pos_m[0], pose.pos_m[1], height]) + self._body_lead(state)
         pose = Pose(pos, pose.rot)
         self._swing_now = pose.pos_m.copy()
         return self._output(Phase.SINGLE_SUPPORT, pitch.on_plan(self._in_plan(state, pose)), False, state)
@@ -620,24 +620,6 @@ class BalanceController:
         length = self.robot.feet[stance.other].length_m
         return swing_pitch(self._kind, state.level_rot, self.feet[stance].rot, descent, length, self.settings.step)
 
-    def _past_aim(self, state: BodyState, ahead: float) -> np.ndarray:
-        """In a sideways recovery, once the path has carried the foot to its spot: how far the measured sole has run
-        past its aim toward the stance sole, sideways, put back on the target (so the soles never close in).
-
-        The IK places the swing foot for the pelvis it was asked for; a body that rebounds toward the stance foot
-        faster than the stance leg holds it carries the swing foot along: the step in after a wide sideways step
-        ran 40-60 mm past its aim toward the stance sole, the soles' centres 70 mm apart on an 80 mm sole
-        (sim/tall, 90 and 270 deg, 3.2-3.4 N s), and the base left too narrow for the next rebound. (In every step it
-        changed the default robot's forward and diagonal edges: 1.09 and 1.61 N s fell.)"""
-        if not self._sideways or not isinstance(state, TippedBodyState) or ahead < CARRY_END:
-            return np.zeros(3)
-        stance = self.machine.status.stance
-        toward_swing = side_sign(stance.other) * heading_of(self.feet[stance].rot)[:, 1]
-        base = self.feet[stance].pos_m
-        aimed = float((self._swing_target.pos_m - base)[:2] @ toward_swing[:2])
-        measured = float((state.other_sole_m - base)[:2] @ toward_swing[:2])
-        return max(aimed - measured, 0.0) * np.array([toward_swing[0], toward_swing[1], 0.0])
-
     def _body_lead(self, state: BodyState) -> np.ndarray:
         """In a sideways recovery: how far, sideways, the measured body is from the pelvis the controller last asked
         for, taken off the swing target, so the foot lands where it is aimed from the body that is really there.
@@ -646,10 +628,10 @@ class BalanceController:
         body is still moving onto the stance foot. The pelvis command stays where the weight shift had got to at
         lift-off, and the ankle strategy leans it a further 25-30 mm back against the capture point's lead. So the
         command ran 50-80 mm behind the CoM, and the servos, already at their speed, brought the foot in 40-55 mm
-        past its aim toward the stance sole. `_past_aim` then pulled it back out,
-        and the swing leg's momentum, turned round, pushed on the one loaded sole. That sole was rolled onto its
-        inner edge with 0.6 of the weight on it, and slid 5-10 mm (sim/tall, 90 and 270 deg, 3.3-3.4 N s, seeds
-        1-3). `_past_aim` acts once the foot is already past; this acts through the whole swing."""
+        past its aim toward the stance sole. A correction that then pulled it back out once past (since removed: with
+        this lead it never acted) turned the swing leg's momentum round onto the one loaded sole. That sole was
+        rolled onto its inner edge with 0.6 of the weight on it, and slid 5-10 mm (sim/tall, 90 and 270 deg, 3.3-3.4
+        N s, seeds 1-3). This acts through the whole swing, before the foot is past."""
         if not self._sideways or self._last is None:
             return np.zeros(3)
         axis = lateral_axis(self.feet)
