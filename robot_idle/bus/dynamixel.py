@@ -22,6 +22,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
 
     raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
+from robot_idle.bus.dynamixel_packets import Protocol2Packets
 from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ErrorByte, SyncReadResult
@@ -106,7 +107,9 @@ class DynamixelLink(SdkLink):
     def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, protocol: float) -> None:
         if protocol not in (1.0, 2.0):
             raise BusError(f"{port}: Dynamixel protocol {protocol} is not 1.0 or 2.0")
-        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), dxl.PacketHandler(protocol))
+        # Protocol 2.0: the SDK's handler with its CRC and stuffing loops made cheaper (same packets).
+        handler = Protocol2Packets() if protocol == 2.0 else dxl.PacketHandler(protocol)
+        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), handler)
         self.protocol = protocol
         if protocol == 1.0:
             self.status_layout = P1_STATUS_LAYOUT

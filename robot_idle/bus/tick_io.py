@@ -25,6 +25,7 @@ from robot_idle.bus.channels import BusRegisters, ServoChannel
 from robot_idle.bus.hardware_file import BusConfig
 from robot_idle.bus.link import SyncReadResult
 from robot_idle.bus.stats import BusCounters
+from robot_idle.bus.tick_codec import JointTicks, RegisterCodec
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
 
@@ -74,6 +75,14 @@ class TickIO:
         self._counters = counters
         self._ids = [ch.servo_id for ch in self.channels]
         self._by_id = {ch.servo_id: ch for ch in self.channels}
+        # A tick's conversions, all servos at once (the registers are shared by every servo on the bus).
+        big_endian = transactions.link.big_endian
+        self._ticks = JointTicks(
+            [ch.units for ch in self.channels], [ch.model.velocity_unit_rad_s for ch in self.channels]
+        )
+        self._position = RegisterCodec(registers.position, big_endian)
+        self._velocity = None if registers.velocity is None else RegisterCodec(registers.velocity, big_endian)
+        self._goal = RegisterCodec(registers.goal, big_endian)
         self._read_mode = ReadMode.SYNC if transactions.link.has_sync_read else ReadMode.EACH
         self._q = np.zeros(len(self.channels))
         self._qd = np.zeros(len(self.channels))
@@ -155,24 +164,29 @@ class TickIO:
     def _take(
         self, data: Mapping[int, bytes], errors: Mapping[int, int], corrupt: Sequence[int], t: float
     ) -> StateRead:
-        link = self._tx.link
         regs = self.registers
-        start = regs.state_start
+        start, length = regs.state_start, regs.state_length
         for servo_id in corrupt:
             self._counters.count_corrupt(self._by_id[servo_id].joint)
         q_prev = self._q.copy()
-        for ch in self.channels:
-            reply = data.get(ch.servo_id)
-            if reply is None:
+        answered = [servo_id in data for servo_id in self._ids]
+        for ch, came in zip(self.channels, answered):
+            if came:
+                self._misses[ch.servo_id] = 0
+            else:
                 self._misses[ch.servo_id] += 1
                 self._counters.count_missing(ch.joint)
-                continue
-            self._misses[ch.servo_id] = 0
-            ticks = link.decode(regs.position, reply, start)
-            self._q[ch.index] = ch.units.ticks_to_rad(ticks)
-            if regs.velocity is not None:
-                raw = link.decode(regs.velocity, reply, start)
-                self._qd[ch.index] = ch.units.velocity_to_rad_s(raw * ch.model.velocity_unit_rad_s)
+        if any(answered):
+            # One row per servo; a servo that did not answer gets a row of zeros, decoded and not used.
+            blank = bytes(length)
+            rows = b"".join(data.get(servo_id, blank) for servo_id in self._ids)
+            block = np.frombuffer(rows, dtype=np.uint8).reshape(len(self._ids), length)
+            came_mask = np.array(answered)
+            q = self._ticks.to_rad(self._position.decode(block, regs.position.address - start))
+            self._q[came_mask] = q[came_mask]
+            if self._velocity is not None and regs.velocity is not None:
+                qd = self._ticks.velocity_to_rad_s(self._velocity.decode(block, regs.velocity.address - start))
+                self._qd[came_mask] = qd[came_mask]
         if regs.velocity is None and self._t_last_read is not None and t > self._t_last_read:
             self._qd = (self._q - q_prev) / (t - self._t_last_read)
         self._t_last_read = t
@@ -189,6 +203,11 @@ class TickIO:
                     f"{self._tx.link.port_name}: {ch.label()} sent no valid status packet {count} times in a row "
                     f"(max_missed_status_in_a_row {limit}); check its cable and power"
                 )
+
+    def group_read(self, start: int, length: int) -> SyncReadResult:
+        """That block of every servo in one group read, as the tick reads (Fast Sync Read and its
+        fallback, Sync Read, or one read each); missing and corrupt replies named, not retried."""
+        return self._tx.guard(lambda: self._group_read(start, length, self._ids))
 
     def _group_read(self, start: int, length: int, ids: Sequence[int]) -> SyncReadResult:
         link = self._tx.link
@@ -216,12 +235,11 @@ class TickIO:
         """One Sync Write of goals clamped into the joint limits (in ticks); the angles really sent."""
         link = self._tx.link
         goal = self.registers.goal
-        sent = np.empty_like(q_rad)
-        payload: dict[int, bytes] = {}
-        for ch in self.channels:
-            ticks = ch.units.rad_to_ticks(float(q_rad[ch.index]))
-            payload[ch.servo_id] = link.encode(goal, ticks)
-            sent[ch.index] = ch.units.ticks_to_rad(ticks)
+        ticks = self._ticks.to_ticks(np.asarray(q_rad, dtype=float))
+        sent = self._ticks.to_rad(ticks)
+        size = goal.size_bytes
+        encoded = self._goal.encode(ticks)
+        payload = {servo_id: encoded[k * size : (k + 1) * size] for k, servo_id in enumerate(self._ids)}
         self._tx.guard(lambda: link.sync_write(goal.address, goal.size_bytes, payload))
         self._counters.writes += 1
         self._last_sent = sent.copy()
