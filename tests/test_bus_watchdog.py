@@ -10,11 +10,12 @@ from __future__ import annotations
 
 import os
 import subprocess
+import threading
 import time
 
 import numpy as np
 import pytest
-from bus_support import DYNAMIXEL_FILE, connected_backend, emulator_for, with_changes
+from bus_support import DYNAMIXEL_FILE, connected_backend, emulator_for, servo_channels, with_changes
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_safety
@@ -188,3 +189,122 @@ def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(d
         delay = knee.model.register("return_delay_time")
         with pytest.raises(BusError, match=r"l_knee.*refused return_delay_time = 0"):
             backend.write_value(knee.servo_id, delay, 0)  # EEPROM, locked while the torque is on
+
+
+# A long watchdog for the two tests below: the host's own looks at its clock must see less quiet
+# than their 70 % (a busy host's gap of 70 ms would re-arm the shipped 100 ms by itself, hiding what
+# is tested), and the servos more than the whole of it.
+LONG_WATCHDOG_MS = 2000
+
+
+class HoldingTheBus(HoldStance):
+    """Holds the stance; at ``STALL_TICK`` the tick is slow (``stage_s``) and, as it ends, another
+    transaction takes the bus for ``bus_held_s``: the loop's goal write waits behind it."""
+
+    def __init__(self, robot, backend, stage_s: float, bus_held_s: float) -> None:
+        super().__init__(robot)
+        self.backend, self.stage_s, self.bus_held_s = backend, stage_s, bus_held_s
+        self.ticks = 0
+        self.resumed_s: float | None = None
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        self.ticks += 1
+        if self.ticks == STALL_TICK:
+            time.sleep(self.stage_s)
+            taken = threading.Event()
+
+            def hold() -> None:
+                with self.backend.transactions.lock:
+                    taken.set()
+                    time.sleep(self.bus_held_s)
+                self.resumed_s = time.monotonic()
+
+            threading.Thread(target=hold, daemon=True).start()
+            taken.wait()
+        return super().cycle(measured, dt_s, timer)
+
+
+def _for_a_watchdog_time_after(behaviour, since) -> bool:
+    """Stop once a whole check period (one watchdog time) and a half have passed since ``since()``."""
+    t = since()
+    return t is not None and time.monotonic() - t > 1.5 * LONG_WATCHDOG_MS / 1000.0
+
+
+def test_a_stall_between_the_keep_and_the_goal_write_that_fires_the_watchdog_is_found_and_re_armed(
+    default_robot,
+) -> None:
+    """The goals go by Sync Write, which has no reply. A tick half a watchdog time slow, then its goal
+    write held 0.6 of one behind another transaction, leaves the servos 1.1 watchdog times without a
+    packet, while each of the host's own looks at its clock saw at most about 0.6 of quiet (under the
+    0.7 that re-arms): the servos' watchdog fires and they refuse every goal after it, which the host
+    cannot hear. Reading their watchdog registers (once a watchdog time) finds it: re-armed, the
+    goals sent again, one warning naming the servos. (The feeder is off here: it would have fed the
+    servos through the slow tick.)"""
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"stall_ride_through_ms": 0, "watchdog_ms": LONG_WATCHDOG_MS})
+    robot = default_robot
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, robot, q_rad=robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, robot) as backend:
+        backend.write(robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        watchdog_s = LONG_WATCHDOG_MS / 1000.0
+        behaviour = HoldingTheBus(robot, backend, stage_s=0.5 * watchdog_s, bus_held_s=0.6 * watchdog_s)
+        loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
+        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: behaviour.resumed_s))
+        snapshots = [emulator.servo(ch.servo_id).snapshot() for ch in backend.channels]
+        goals = _goal_writes(emulator, backend.registers.goal.address)
+        bus = backend.stats()
+    assert any(not w.accepted for w in goals)  # the stall fired it: goals were refused
+    assert all(w.accepted for w in goals[-len(snapshots) :])  # the last Sync Write was taken by every servo
+    assert all(s.torque_enabled and not s.watchdog_fired for s in snapshots)
+    assert bus.watchdog_lapses >= 1 and bus.watchdog_rearms >= 1
+    assert any("bus watchdog had fired" in w for w in bus.warnings)
+
+
+class DroppingOut(HoldStance):
+    """Holds the stance; from ``STALL_TICK`` for ``out_s`` one servo hears nothing (its cable drops
+    out): it does not answer either, and its watchdog runs down on its own clock."""
+
+    def __init__(self, robot, emulator, servo_id: int, out_s: float) -> None:
+        super().__init__(robot)
+        self.emulator, self.servo_id, self.out_s = emulator, servo_id, out_s
+        self.ticks = 0
+        self.out_since_s: float | None = None
+        self.back_s: float | None = None
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        self.ticks += 1
+        if self.ticks == STALL_TICK:
+            self.emulator.faults.silence(self.servo_id)
+            self.out_since_s = time.monotonic()
+        elif self.back_s is None and self.out_since_s is not None and time.monotonic() - self.out_since_s > self.out_s:
+            self.emulator.faults.unsilence(self.servo_id)
+            self.back_s = time.monotonic()
+        return super().cycle(measured, dt_s, timer)
+
+
+def test_a_servo_whose_watchdog_fired_while_it_heard_nothing_is_found_and_re_armed(default_robot) -> None:
+    """The knee's cable drops out for 1.25 watchdog times while the host keeps talking: the knee's
+    watchdog fires on its own clock, the host saw no quiet of its own, and once the cable is back the
+    knee answers reads and refuses every goal. The watchdog check names it and re-arms it. (The miss
+    limit is raised so the dropout does not stop the robot: that stop is tested elsewhere.)"""
+    hardware = with_changes(
+        DYNAMIXEL_FILE, bus={"watchdog_ms": LONG_WATCHDOG_MS}, safety={"max_missed_status_in_a_row": 1000}
+    )
+    robot = default_robot
+    knee = servo_channels(hardware, DYNAMIXEL_FILE, robot)[robot.joint_index("l_knee")]
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, robot, q_rad=robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, robot) as backend:
+        backend.write(robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        behaviour = DroppingOut(robot, emulator, knee.servo_id, out_s=1.25 * LONG_WATCHDOG_MS / 1000.0)
+        loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
+        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: behaviour.back_s))
+        knee_state = emulator.servo(knee.servo_id).snapshot()
+        knee_goals = [w for w in _goal_writes(emulator, backend.registers.goal.address) if w.servo_id == knee.servo_id]
+        bus = backend.stats()
+    assert any(not w.accepted for w in knee_goals)  # it fired: goals were refused after the dropout
+    assert knee_goals[-1].accepted and knee_state.torque_enabled and not knee_state.watchdog_fired
+    assert bus.watchdog_lapses >= 1
+    assert any("bus watchdog had fired" in w and "l_knee" in w for w in bus.warnings)

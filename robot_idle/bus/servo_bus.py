@@ -104,6 +104,7 @@ class ServoBusBackend(Backend):
             self.warnings,
             self._clock,
             self.tick_io.resend_goals,
+            self.tick_io.group_read,
         )
         self._torque_on = False
         self._connected = False
@@ -140,6 +141,8 @@ class ServoBusBackend(Backend):
             raise BusError(f"{self.port}: write() needs {len(self.channels)} finite joint targets, got {q.shape}")
         self.watchdog.keep(self._clock.now())
         sent = self.tick_io.write_goals(self.joint_space.servo_goals(q))
+        # A Sync Write has no reply: a watchdog that fired unseen would refuse these goals without a word.
+        self.watchdog.check(self._clock.now())
         return self.joint_space.joints(sent)
 
     @property

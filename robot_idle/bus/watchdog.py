@@ -9,6 +9,14 @@ for at most ``bus.stall_ride_through_ms`` after the loop's last traffic: a loop 
 come back by then is treated as dead, and the watchdog stops the servos as it should. A stall
 the feeder could not cover (the whole process frozen) may have fired it, and the servos then
 refuse new goals without a word: ``keep`` re-arms it first.
+
+The host's clock cannot see every fire: the goals go by Sync Write, which has no reply, so a
+fire between a tick's ``keep`` and its write (a stall there, the bus held by another
+transaction), or a servo that missed the host's packets for a while (a cable dropping out),
+leaves servos that refuse every goal while the host believes they hold them. So ``check`` reads
+the servos' own watchdog registers, one group read once a watchdog time, and re-arms a fired
+one and sends the goals again; a servo found fired at ``MAX_FIRES_IN_A_ROW`` checks running is
+not hearing the host, and the robot stops with a one-line error naming it.
 """
 
 from __future__ import annotations
@@ -18,6 +26,7 @@ import threading
 from collections.abc import Callable, Sequence
 
 from robot_idle.bus.channels import ServoChannel
+from robot_idle.bus.link import SyncReadResult
 from robot_idle.bus.stats import BusCounters, Warnings
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
@@ -33,13 +42,20 @@ WATCHDOG_REARM_FRACTION = 0.7
 # The feeder sends when the bus was quiet for this fraction of it: a late wake-up of up to
 # 0.7 of the watchdog time still lands before it fires.
 WATCHDOG_FEED_FRACTION = 0.3
+# The servos' watchdog registers are read once in this fraction of the watchdog time (one group read of a
+# byte each): a fire the host's clock did not see is found and re-armed within one watchdog time.
+WATCHDOG_CHECK_FRACTION = 1.0
+# A servo found fired at this many checks in a row (re-armed after each) is not hearing the host.
+MAX_FIRES_IN_A_ROW = 3
 
 
 class BusWatchdog:
     """Arms, keeps, feeds and disarms the watchdog of every servo on the bus, where they have one.
 
-    ``resend`` sends the last goals again (False before there were any). ``keep`` is the loop's
-    side (before each tick's traffic), ``feed`` the feeder thread's; both under the bus lock.
+    ``resend`` sends the last goals again (False before there were any); ``read_group(address,
+    length)`` reads that block of every servo in one group read (the tick's read mode). ``keep``
+    is the loop's side (before each tick's traffic), ``check`` too (after a tick's goals),
+    ``feed`` the feeder thread's; all under the bus lock.
     """
 
     def __init__(
@@ -52,6 +68,7 @@ class BusWatchdog:
         warnings: Warnings,
         clock: Clock,
         resend: Callable[[], bool],
+        read_group: Callable[[int, int], SyncReadResult],
     ) -> None:
         self.channels = tuple(channels)
         self.watchdog_ms = watchdog_ms
@@ -61,6 +78,7 @@ class BusWatchdog:
         self._warnings = warnings
         self._clock = clock
         self._resend = resend
+        self._read_group = read_group
         self._ids = [ch.servo_id for ch in self.channels]
         self._armed = False
         self._last_heard_s: float | None = None  # the last packet every servo heard (a tick's or a feed)
@@ -68,6 +86,8 @@ class BusWatchdog:
         self._feeds_seen = 0  # feeds already reported by ``keep``
         self._feeder_rearms = 0  # re-arms by the feeder not yet reported by ``keep``
         self._feeder: WatchdogFeeder | None = None
+        self._checked_s: float | None = None  # the last read of the servos' watchdog registers
+        self._fires_in_a_row = 0  # checks in a row that found a servo fired
 
     @property
     def available(self) -> bool:
@@ -171,6 +191,47 @@ class BusWatchdog:
             self._last_heard_s = now_s
             self._counters.watchdog_feeds += 1
             return True
+
+    def check(self, now_s: float) -> None:
+        """After a tick's goals, once a watchdog time: read every servo's watchdog register; a fired
+        one (it refused the goals since, without a word) is re-armed and the goals sent again, with a
+        warning naming it. BusError naming the servo when it is found fired ``MAX_FIRES_IN_A_ROW``
+        checks running: re-arming does not hold, the servo does not hear the host."""
+        if not self._armed:
+            return
+        if (
+            self._checked_s is not None
+            and 1000.0 * (now_s - self._checked_s) < WATCHDOG_CHECK_FRACTION * self.watchdog_ms
+        ):
+            return
+        self._checked_s = now_s
+        link = self._tx.link
+        reg = self._register
+        with self._tx.lock:
+            # A servo whose reply is missing or corrupt is looked at next time (the failure is counted).
+            result = self._tx.guard(lambda: self._read_group(reg.address, reg.size_bytes))
+            fired = [
+                ch
+                for ch in self.channels
+                if ch.servo_id in result.data and link.decode(reg, result.data[ch.servo_id]) == WATCHDOG_FIRED
+            ]
+            if not fired:
+                self._fires_in_a_row = 0
+                return
+            self._fires_in_a_row += 1
+            who = ", ".join(ch.label() for ch in fired)
+            if self._fires_in_a_row >= MAX_FIRES_IN_A_ROW:
+                raise BusError(
+                    f"{link.port_name}: {who}: bus watchdog found fired at {self._fires_in_a_row} checks in a row, "
+                    "re-armed after each; the servo does not hear the host: check its cable"
+                )
+            self._rearm(stopped=True)
+            self._resend()
+            self._last_heard_s = self._clock.now()
+        self._warnings.warn(
+            f"{link.port_name}: {who}: bus watchdog had fired (the goals sent since were refused: a Sync Write "
+            "has no reply); re-armed it and sent the goals again"
+        )
 
     def rearm_if_fired(self, servo_id: int) -> bool:
         """After a write the servo refused: if its watchdog had fired (a stall between the last keep and
