@@ -308,3 +308,37 @@ def test_a_servo_whose_watchdog_fired_while_it_heard_nothing_is_found_and_re_arm
     assert knee_goals[-1].accepted and knee_state.torque_enabled and not knee_state.watchdog_fired
     assert bus.watchdog_lapses >= 1
     assert any("bus watchdog had fired" in w and "l_knee" in w for w in bus.warnings)
+
+
+class KeepsFiring(HoldStance):
+    """Holds the stance; from ``STALL_TICK`` on, one servo's watchdog reads fired at every tick (as a
+    servo that never hears the goals would have it), however often it is re-armed."""
+
+    def __init__(self, robot, emulator, servo_id: int) -> None:
+        super().__init__(robot)
+        self.emulator, self.servo_id = emulator, servo_id
+        self.ticks = 0
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        self.ticks += 1
+        if self.ticks >= STALL_TICK:
+            with self.emulator.lock:
+                self.emulator.servo(self.servo_id).set_value("bus_watchdog", 0xFF)
+        return super().cycle(measured, dt_s, timer)
+
+
+def test_a_servo_whose_watchdog_keeps_firing_after_re_arming_stops_the_robot_naming_it(default_robot) -> None:
+    """Re-arming that does not hold (found fired at three checks running) is a servo that does not hear
+    the host: a one-line error naming it, not a run on goals it refuses."""
+    hardware = with_changes(DYNAMIXEL_FILE)
+    robot = default_robot
+    knee = servo_channels(hardware, DYNAMIXEL_FILE, robot)[robot.joint_index("l_knee")]
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, robot, q_rad=robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, robot) as backend:
+        backend.write(robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        loop = Loop(backend, KeepsFiring(robot, emulator, knee.servo_id), make_safety(robot, load_settings()), RATE_HZ)
+        with pytest.raises(BusError, match=r"servo 4 \(l_knee.*fired at 3 checks in a row") as stopped:
+            loop.run(None, stop_requested=lambda: False)
+    assert "\n" not in str(stopped.value)
