@@ -10,8 +10,9 @@ emulator spoilt (dropped, corrupted, and the status frames that made: one per Fa
 frame however many pieces) against what the host counted failed as it happened (before
 retries: ``bus.failed_status`` in the run's report), what retries saved, and what was left
 missing. A reply the starved emulator sent after the host's timeout is one failure more on the
-host's side than the emulator injected; its bytes are counted (``late_rx_bytes``), so the
-check is: host failures == frames spoilt when no reply came late, >= otherwise.
+host's side than the emulator injected; its bytes are counted (``late_rx_bytes``: found at the
+clear before the next transaction, or in that transaction's stream), so the check is: host
+failures == frames spoilt when no reply came late, >= otherwise.
 
 The hardware file is the shipped one for the robot (``benchmarks/hardware_for.py``): status
 margin, retries, read mode, watchdog and miss limit as shipped (a dropped reply costs the
@@ -97,16 +98,20 @@ class SoakResult:
 
     @property
     def every_fault_counted(self) -> bool:
-        """Every frame the emulator spoilt was seen failing at the host (none passed as good)."""
-        return self.host_seen >= self.frames_spoilt
+        """Every frame the emulator spoilt was seen failing at the host (none passed as good), and
+        every failure beyond those is a reply that came late (its bytes counted): exactly as many
+        failures as spoilt frames when no byte came late."""
+        return self.host_seen >= self.frames_spoilt and self.unexplained_failures == 0
 
     @property
     def unexplained_failures(self) -> int:
         """Failed frames at the host beyond those the emulator spoilt, with no late reply bytes to explain them.
 
-        Open: 1-4 in 12 000 status frames in some 20 s runs with late_rx_bytes 0 (also before the watchdog and
-        collector changes, at 50658af); a reply the host gave up on whose bytes were then flushed unseen, or a
-        good frame refused. Printed so that it is not lost; the soak's pass is every injected fault counted."""
+        The cause (found at eaabc1b): a reply that came after its transaction gave up and landed past the
+        clear before the next one, in that one's stream, was skipped there by the SDK's parser (or, before
+        a Fast Sync Read frame, taken for the frame and failed it) without a byte counted late: 1-4 in
+        12,000 status frames of some 20 s runs. Such bytes are now counted late wherever they land
+        (sdk_link.next_status, tests/test_bus_faults.py), so this is 0 unless something else fails."""
         return max(0, self.host_seen - self.frames_spoilt) if self.late_rx_bytes == 0 else 0
 
 

@@ -9,6 +9,7 @@ import pytest
 from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, with_changes
 
 from robot_idle.bus.guarded_port import PortLost
+from robot_idle.bus.link import StatusError
 from robot_idle.errors import BusError, ServoFault
 
 FILES = [DYNAMIXEL_FILE, FEETECH_FILE]
@@ -148,6 +149,59 @@ def test_a_late_reply_is_not_taken_for_the_next_reads_answer(path, default_robot
         rig.backend.read()
         assert rig.backend.stats().missing_status == {last.joint: 1}
         assert rig.backend.read_value(last.servo_id, temperature) == celsius
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_a_reply_that_lands_in_the_next_transaction_is_counted_late_to_the_byte(path, default_robot) -> None:
+    """A failure at the host that no fault caused is a reply that came after its read gave up. Its
+    bytes are counted late wherever they land: here past the clear before the next read, in that
+    read's own stream, where its parser skips them (they used to go uncounted there, and benchmarks/
+    bus_soak.py saw host failures that neither an injected fault nor a late byte explained)."""
+    hw = with_changes(path, bus={"fast_sync_read": "off"})
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
+        temperature = last.model.register("present_temperature")
+        rig.ticks(1)
+        rig.backend.monitor.pause()
+        before = rig.backend.stats()
+        rig.emulator.reset_counters()
+        # Longer than the whole read may wait (wire time + margin), shorter than the next read's margin.
+        rig.emulator.faults.delay_status(last.servo_id, 1.5 * hw.bus.status_timeout_ms / 1000.0)
+        rig.backend.read()
+        rig.backend.read_value(last.servo_id, temperature)
+        after = rig.backend.stats()
+        wire = rig.emulator.counters()
+    layout = rig.backend.link.status_layout
+    # The whole status packet: header and length field, then what the length counts.
+    reply_bytes = (
+        layout.length_index + layout.length_size_bytes + rig.backend.registers.state_length + layout.length_overhead
+    )
+    assert wire.faulted_frames == 0
+    assert sum(after.failed_status.values()) - sum(before.failed_status.values()) == 1
+    assert after.late_rx_bytes - before.late_rx_bytes == reply_bytes
+
+
+def test_a_late_reply_that_lands_before_a_fast_sync_read_frame_is_passed_over_not_taken_for_it(default_robot) -> None:
+    """The SDK's Fast receive takes any valid status packet for the frame: a late reply of one servo
+    arriving first used to fail the frame (a corrupt frame no fault caused, and a Sync Read of all
+    servos after it). It is a stray: counted late, passed over, and the frame behind it is taken."""
+    with Rig(DYNAMIXEL_FILE, default_robot) as rig:
+        assert rig.backend.read_mode.value == "fast"
+        elbow = rig.channel("l_elbow")
+        temperature = elbow.model.register("present_temperature")
+        rig.ticks(1)
+        rig.backend.monitor.pause()
+        before = rig.backend.stats()
+        rig.emulator.faults.delay_status(elbow.servo_id, 1.5 * rig.hw.bus.status_timeout_ms / 1000.0)
+        with pytest.raises(StatusError):
+            rig.backend.link.read(elbow.servo_id, temperature.address, temperature.size_bytes)
+        rig.backend.read()
+        after = rig.backend.stats()
+    layout = rig.backend.link.status_layout
+    reply_bytes = layout.length_index + layout.length_size_bytes + temperature.size_bytes + layout.length_overhead
+    assert sum(after.failed_status.values()) - sum(before.failed_status.values()) == 1  # the read that gave up
+    assert after.fast_read_fallbacks == before.fast_read_fallbacks and after.missing_status == before.missing_status
+    assert after.late_rx_bytes - before.late_rx_bytes == reply_bytes
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)

@@ -146,7 +146,16 @@ class DynamixelLink(SdkLink):
             return super().fast_sync_read(address, length, ids)
         result = self._ph.syncReadTx(self._port, address, length, list(ids), len(ids), True)
         self._status(rd.BROADCAST_ID, result)
-        packet, result = self._ph.rxPacket(self._port, True)
+        while True:
+            # The SDK's Fast receive takes any valid packet as the frame: one of another id is a
+            # stray (a reply that came after its own transaction gave up), counted late and passed.
+            packet, result = self.next_status(lambda: self._ph.rxPacket(self._port, True))
+            if result != rd.COMM_SUCCESS or packet[P2_ID] == rd.BROADCAST_ID:
+                break
+            self._port.late_rx_bytes += len(packet)
+            if self._expired():
+                packet, result = [], rd.COMM_RX_TIMEOUT
+                break
         self._port.release()
         whole = result == rd.COMM_SUCCESS  # the SDK checked the frame's CRC, which covers every piece
         data, errors, bad_piece = self._fast_pieces(packet, length, ids, check_crc=not whole)

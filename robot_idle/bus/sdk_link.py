@@ -14,7 +14,7 @@ other ids, so one absent servo would lose every reply after it.
 from __future__ import annotations
 
 import abc
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -161,7 +161,7 @@ class SdkLink(ServoLink):
         self._status(servo_id, self._ph.readTx(self._port, servo_id, address, length))
         layout = self.status_layout
         while True:
-            packet, result = self._receive_status()
+            packet, result = self.next_status(self._receive_status)
             if result != self.codes.success:
                 break
             if (
@@ -169,6 +169,7 @@ class SdkLink(ServoLink):
                 and layout.declared_length(packet) == length + layout.length_overhead
             ):
                 break
+            self._port.late_rx_bytes += len(packet)  # another transaction's reply, come late
             if self._expired():
                 result = self.codes.rx_timeout
                 break
@@ -212,16 +213,19 @@ class SdkLink(ServoLink):
         errors: dict[int, int] = {}
         corrupt: list[int] = []
         while pending:
-            packet, result = self._receive_status()
+            packet, result = self.next_status(self._receive_status)
             if result == self.codes.success:
                 servo_id = packet[layout.id_index]
                 if servo_id in pending and layout.declared_length(packet) == length + layout.length_overhead:
                     data[servo_id] = bytes(packet[layout.param_index : layout.param_index + length])
                     errors[servo_id] = int(packet[layout.error_index])
                     pending.discard(servo_id)
-                elif self._expired():
+                    continue
+                # A stray, duplicate or late reply (another request's: its length differs).
+                self._port.late_rx_bytes += len(packet)
+                if self._expired():
                     break
-                continue  # a stray, duplicate or late reply (another request's: its length differs)
+                continue
             if result == self.codes.rx_corrupt and len(packet) > layout.id_index and packet[layout.id_index] in pending:
                 corrupt.append(packet[layout.id_index])
                 pending.discard(packet[layout.id_index])
@@ -233,6 +237,18 @@ class SdkLink(ServoLink):
         self.failed_status[StatusFailure.MISSING] += len(missing)
         self.failed_status[StatusFailure.CORRUPT] += len(corrupt)
         return SyncReadResult(data, errors, missing, tuple(corrupt))
+
+    def next_status(self, receive: Callable[[], tuple[list[int], int]]) -> tuple[list[int], int]:
+        """One status packet from the SDK's parser (``receive``); the bytes it passed over to find a
+        packet's start are counted late: they are the rest of a reply that came after its own
+        transaction gave up, landed in this one's stream after the clear before it (the SDK keeps
+        the packet's wire length in the list it returns, stuffed bytes included)."""
+        rx_before = self._port.rx_bytes
+        packet, result = receive()
+        passed_over = self._port.rx_bytes - rx_before - len(packet)
+        if passed_over > 0:
+            self._port.late_rx_bytes += passed_over
+        return packet, result
 
     def count_failed_frame(self, result: int) -> None:
         """Count a status frame the SDK reported missing or corrupt (a ping's, a Fast Sync Read's)."""
