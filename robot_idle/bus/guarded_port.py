@@ -38,8 +38,9 @@ _PORT_FAILURES: tuple[type[BaseException], ...] = (serial.SerialException, OSErr
 try:
     import termios
 except ImportError:  # pragma: no cover - Windows
-    pass
+    _HAS_TERMIOS = False
 else:
+    _HAS_TERMIOS = True
     _PORT_FAILURES += (termios.error,)  # a vanished tty fails tcflush with this, not OSError
 
 
@@ -154,10 +155,13 @@ class GuardedPortMixin:
     def clearPort(self: GuardedPort) -> None:
         ser = _open_serial(self)
         try:
-            # What is still waiting came after its transaction gave up on it (a late reply).
-            self.late_rx_bytes += len(self._rx_ahead) + ser.in_waiting
-            self._rx_ahead.clear()
-            ser.reset_input_buffer()
+            # What is still waiting came after its transaction gave up on it (a late reply). An empty
+            # port is left as it is: nothing to drop, one system call fewer per packet sent.
+            late = len(self._rx_ahead) + ser.in_waiting
+            if late:
+                self.late_rx_bytes += late
+                self._rx_ahead.clear()
+                ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
 
@@ -217,13 +221,28 @@ class GuardedPortMixin:
 
     def writePort(self: GuardedPort, packet: Sequence[int]) -> int:
         ser = _open_serial(self)
+        data = bytes(packet)
         try:
-            written: int | None = ser.write(bytes(packet))
-            ser.flush()
+            if _HAS_TERMIOS:
+                # pyserial's write waits in select() after every write even when the adapter took it
+                # all; here the kernel is only asked to wait when its buffer is full. Then, as
+                # pyserial's flush: tcdrain, so the SDK's packet timeout starts once the bytes are out.
+                fd = ser.fileno()
+                view = memoryview(data)
+                while view:
+                    try:
+                        view = view[os.write(fd, view) :]
+                    except BlockingIOError:
+                        select.select([], [fd], [])
+                termios.tcdrain(fd)
+                written = len(data)
+            else:  # pragma: no cover - Windows
+                written = ser.write(data) or 0
+                ser.flush()
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
-        self.tx_bytes += written or 0
-        return written or 0
+        self.tx_bytes += written
+        return written
 
     def setPacketTimeout(self: GuardedPort, packet_length: int) -> None:
         self.packet_start_time = self.getCurrentTime()

@@ -1,8 +1,12 @@
 """Health monitoring on the bus: temperature, voltage and error bits, and derating a hot servo.
 
 Each servo's temperature and voltage (and its error-status register where it sits beside
-them) are read at ``monitoring.rate_hz`` full passes per second, spread over the ticks (at
-most ``MAX_MONITORED_PER_TICK`` servos a tick, so a late loop does not stall). The error byte
+them) are read at ``monitoring.rate_hz`` full passes per second. A bus with a group read
+(Fast Sync Read, Sync Read) reads a whole pass in one, as the tick reads positions: two
+transactions a second instead of forty unicast reads (each a request, a reply and the SDK's
+Python around them: a fifth of the host's CPU on the bus path before). A bus without one
+spreads the pass over the ticks (at most ``MAX_MONITORED_PER_TICK`` servos a tick, so a late
+loop does not stall on twenty round trips). The error byte
 of every per-tick status packet is checked too. ``health.ServoHealth`` judges each reading;
 this module acts on the verdict: a stop raises ``ServoFault``, a derate writes the servo's
 output limit, anything else worth saying becomes a warning.
@@ -18,6 +22,7 @@ from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.health import HealthReading, ServoHealth, Verdict
 from robot_idle.bus.link import StatusError
 from robot_idle.bus.stats import BusCounters, Warnings
+from robot_idle.bus.tick_io import ReadMode, TickIO
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import ServoFault
 from robot_idle.servos.catalogue import Register
@@ -64,9 +69,12 @@ class HealthMonitor:
         transactions: Transactions,
         counters: BusCounters,
         warnings: Warnings,
+        tick_io: TickIO | None = None,
     ) -> None:
+        """``tick_io``: the bus's group read, for a whole pass in one (None: every pass spread)."""
         self.channels = tuple(channels)
         self.registers = tuple(registers)
+        self._tick_io = tick_io
         self._safety = hardware.safety
         self._rate_hz = hardware.monitoring.rate_hz
         self._tx = transactions
@@ -107,9 +115,15 @@ class HealthMonitor:
         """Sample the servos due at time ``t``."""
         if not self.registers or self._paused:
             return
-        period = 1.0 / (self._rate_hz * len(self.channels))
+        group = self._tick_io if self._tick_io is not None and self._tick_io.read_mode is not ReadMode.EACH else None
+        period = 1.0 / (self._rate_hz * (1 if group is not None else len(self.channels)))
         if self._due_s is None or t - self._due_s > 1.0:
             self._due_s = t  # first tick, or the loop stalled: do not try to catch up
+        if group is not None:
+            if t >= self._due_s:
+                self._due_s += period
+                self._sample_all(group)
+            return
         polled = 0
         while t >= self._due_s and polled < MAX_MONITORED_PER_TICK:
             ch = self.channels[self._next]
@@ -117,6 +131,18 @@ class HealthMonitor:
             self._due_s += period
             polled += 1
             self.sample(ch)
+
+    def _sample_all(self, tick_io: TickIO) -> None:
+        """One pass in one group read; a servo whose reply is missing or corrupt skips this pass (the
+        failure is counted, a corrupt one against its joint)."""
+        start, length = span(self.registers)
+        result = tick_io.group_read(start, length)
+        for servo_id in result.corrupt:
+            self._counters.count_corrupt(self._by_id[servo_id].joint)
+        for ch in self.channels:
+            data = result.data.get(ch.servo_id)
+            if data is not None:
+                self._act_on(ch, data, start)
 
     def sample(self, ch: ServoChannel) -> HealthReading | None:
         """Read one servo's temperature, voltage and error status and act on them."""
@@ -126,7 +152,11 @@ class HealthMonitor:
             reply = self._tx.transact(lambda: link.read(ch.servo_id, start, length))
         except StatusError:
             return None  # the per-tick position read counts misses; monitoring just skips a beat
-        values = {reg.name: link.decode(reg, reply.data, start) for reg in self.registers}
+        return self._act_on(ch, reply.data, start)
+
+    def _act_on(self, ch: ServoChannel, data: bytes, start: int) -> HealthReading:
+        link = self._tx.link
+        values = {reg.name: link.decode(reg, data, start) for reg in self.registers}
         faults = link.hardware_error_names(values.get("hardware_error_status", 0))
         reading = HealthReading(
             temperature_c=float(values.get("present_temperature", math.nan)),

@@ -94,6 +94,7 @@ class ServoBusBackend(Backend):
             self.transactions,
             self.counters,
             self.warnings,
+            self.tick_io,
         )
         self.watchdog = BusWatchdog(
             self.channels,
