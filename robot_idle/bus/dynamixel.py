@@ -22,6 +22,7 @@ except ImportError as exc:  # pragma: no cover - depends on the installed extras
 
     raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
 
+from robot_idle.bus.dynamixel_packets import Protocol2Packets
 from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ErrorByte, SyncReadResult
@@ -106,7 +107,9 @@ class DynamixelLink(SdkLink):
     def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, protocol: float) -> None:
         if protocol not in (1.0, 2.0):
             raise BusError(f"{port}: Dynamixel protocol {protocol} is not 1.0 or 2.0")
-        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), dxl.PacketHandler(protocol))
+        # Protocol 2.0: the SDK's handler with its CRC and stuffing loops made cheaper (same packets).
+        handler = Protocol2Packets() if protocol == 2.0 else dxl.PacketHandler(protocol)
+        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), handler)
         self.protocol = protocol
         if protocol == 1.0:
             self.status_layout = P1_STATUS_LAYOUT
@@ -143,7 +146,16 @@ class DynamixelLink(SdkLink):
             return super().fast_sync_read(address, length, ids)
         result = self._ph.syncReadTx(self._port, address, length, list(ids), len(ids), True)
         self._status(rd.BROADCAST_ID, result)
-        packet, result = self._ph.rxPacket(self._port, True)
+        while True:
+            # The SDK's Fast receive takes any valid packet as the frame: one of another id is a
+            # stray (a reply that came after its own transaction gave up), counted late and passed.
+            packet, result = self.next_status(lambda: self._ph.rxPacket(self._port, True))
+            if result != rd.COMM_SUCCESS or packet[P2_ID] == rd.BROADCAST_ID:
+                break
+            self._port.late_rx_bytes += len(packet)
+            if self._expired():
+                packet, result = [], rd.COMM_RX_TIMEOUT
+                break
         self._port.release()
         whole = result == rd.COMM_SUCCESS  # the SDK checked the frame's CRC, which covers every piece
         data, errors, bad_piece = self._fast_pieces(packet, length, ids, check_crc=not whole)
