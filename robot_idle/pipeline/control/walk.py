@@ -52,6 +52,7 @@ from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState, level_rotation
+from robot_idle.pipeline.control.walk_catch import CatchScale, SideCatch
 from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import RobotModel
@@ -154,6 +155,11 @@ class WalkController:
         self.cop_m = nominal.com_m[:2].copy()
         self.xi_ref_m = nominal.com_m[:2].copy()
         self.trace: list[tuple[float, str, np.ndarray, float]] = []  # (t, side, landed pos, yaw): touchdowns
+        sole_w = max(f.width_m for f in robot.feet.values())
+        self._swing_goal: Pose = nominal.feet[Side.RIGHT]  # the free foot's last goal, plan frame
+        self.catch = SideCatch(
+            self.settings.catch, CatchScale.of(self.settings.catch, self.hip_height_m, sole_w, self.omega)
+        )
 
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
@@ -416,8 +422,17 @@ class WalkController:
             plan = dcm_plan([mid], mid, 0.0, period, omega)
             xi_model = self._x + self._v / omega
             settled = elapsed >= s.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
-            if not self._cmd.is_zero:
-                self._begin_step(self._stance_after_stop(), t, state)
+            after_catch = self.catch.next_stance
+            if after_catch is not None:
+                self._down_after_catch(after_catch, state, dt_s)
+            if not self._cmd.is_zero and not self.catch.settling(t, xi_meas, mid, self._feet_yaw()):
+                if after_catch is None:
+                    self._begin_step(self._stance_after_stop(), t, state)
+                else:
+                    # After a catch the walk starts again on the wide base: the capture point onto the landed
+                    # foot first, both feet down, as from standing.
+                    self.status = GaitStatus(GaitMode.START, after_catch, t, st.steps)
+                    self._swing_target = self.feet[after_catch.other]
                 return self._walk(state, dt_s, t)
             if settled:
                 return self._to_stand(state, dt_s)
@@ -426,6 +441,10 @@ class WalkController:
             swing_time = period - ds
             lift_at = 0.5 * ds
             held = not self._lifted and self._hold_lift(swing, elapsed, lift_at, xi_meas, dt_s)
+            caught = self._caught(stance, state, dt_s) if self._lifted else None
+            if self.status.mode is GaitMode.STOP:  # a catch's foot is down (_caught)
+                return self._walk(state, dt_s, t)
+            held = held or caught is not None
             if held:
                 elapsed = t - self.status.step_start_s
             fraction = (elapsed - lift_at) / swing_time
@@ -470,6 +489,8 @@ class WalkController:
                     cruise_share=pace,
                 )
                 swing_out = pose
+            if caught is not None:
+                both_down, swing_out = False, caught
 
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
         xi_model = self._x + self._v / omega
@@ -487,7 +508,60 @@ class WalkController:
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
         self._follow_ground(state, both_down, dt_s)
-        return self._output(state, swing_out, both_down, dt_s)
+        return self._output(state, swing_out, both_down, dt_s, swing_in_plan=self.catch.active)
+
+    def _caught(self, stance: Side, state: BodyState, dt_s: float) -> Pose | None:
+        """A push past the stance sole's outer edge while the other foot is up: the free foot's goal (plan frame)
+        while the catch (walk_catch.py) holds it out and sets it down, the gait's clock and model stopped and the
+        model held to the measured centre of mass across the walking direction; None when there is no catch. Once
+        the foot is down the walk waits in STOP (CatchScale.settle_s) and starts again on the wide base."""
+        if self._landed:
+            return None
+        width = self.robot.feet[stance].width_m
+        sole = self.feet[stance]
+        xi = np.asarray(state.capture_point_m, dtype=float)[:2]
+        if self.catch.starts(stance, sole, width, xi):
+            self.catch.begin(state.t_s, self._swing_goal)
+        if not self.catch.active:
+            return None
+        heading = yaw_matrix(yaw_of(sole.rot))[:2, :2]
+        across = heading[:, 1]
+        along = float((heading.T @ (self._swing_target.pos_m[:2] - sole.pos_m[:2]))[0])
+        # Down where the foot really is (the encoders, through the tipped estimate: held out past the leg's reach
+        # it stays where the hip's range stopped it), inside the step limits, onto the ground as gravity has it.
+        held = self.catch.held_m
+        if isinstance(state, TippedBodyState):
+            held = np.asarray(state.other_sole_m, dtype=float)
+        spot = clip_step(sole, stance, Pose(np.array([held[0], held[1], sole.pos_m[2]]), sole.rot), self.limits())
+        ground = self._in_plan(state, spot)
+        step = self.catch.step(state, stance, sole, width, along, ground.pos_m, self._swing_target.rot, dt_s)
+        st = self.status
+        com = np.asarray(state.com_m, dtype=float)[:2]
+        if step.landed:
+            # Down on the wide base, the body still over the stance foot: the landed foot is the next stance, and
+            # the capture point moves onto it with both feet down (as a walk starts) before the other lifts --
+            # the standing two-step's second step (balance.py). The model goes on as held (its capture point on the
+            # measured centre of mass across: started from the measured capture point, still near the stance sole's
+            # edge, it ran off the support and took the pelvis with it).
+            self._touch_down(stance.other, state, state.t_s)
+            if isinstance(state, TippedBodyState):
+                # Recorded where it lies from the stance sole as that sole really lies (rolled on its edge): in
+                # the frame of a sole taken as flat the foot stayed 1-2 cm up, carrying nothing.
+                landed = self.feet[stance.other]
+                self.feet[stance.other] = Pose(state.to_plan(np.asarray(state.other_sole_m, dtype=float)), landed.rot)
+            self.status = GaitStatus(GaitMode.STOP, stance, state.t_s, st.steps)
+            self.catch.settle_from(state.t_s, stance.other)
+            return None
+        self.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
+        self._x = self._x + across * float(across @ (com - self._x))
+        self._v = self._v - across * float(across @ self._v)
+        return step.swing
+
+    def _down_after_catch(self, landed: Side, state: BodyState, dt_s: float) -> None:
+        """While the walk waits after a catch, the landed foot's record goes down (SideCatch.lowered)."""
+        if isinstance(state, TippedBodyState) and landed is not self.support:
+            up = float(state.other_sole_m[2] - self.feet[self.support].pos_m[2])
+            self.feet[landed] = self.catch.lowered(self.feet[landed], up, dt_s)
 
     def _follow_ground(self, state: BodyState, both_down: bool, dt_s: float) -> None:
         """Follow the ground's slope: world up as the IMU sees it from the stance sole, while both soles are down
@@ -703,6 +777,7 @@ class WalkController:
         self._landed = False
         self._lifted = False
         self._held_s = 0.0
+        self.catch.reset()
         self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
         self._swing_target = self._swing_planned
 
@@ -857,13 +932,16 @@ class WalkController:
     def _ground_z(self) -> float:
         return 0.5 * float(self.feet[Side.LEFT].pos_m[2] + self.feet[Side.RIGHT].pos_m[2])
 
-    def _output(self, state: BodyState, swing: Pose | None, both_down: bool, dt_s: float) -> ControllerOutput:
+    def _output(
+        self, state: BodyState, swing: Pose | None, both_down: bool, dt_s: float, swing_in_plan: bool = False
+    ) -> ControllerOutput:
         support = self.support
         yaw = self._feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
         rot = yaw_matrix(yaw)
         offset = rot @ self._pelvis_from_com
         style = self._style()
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
+        z -= self.catch.crouch_m(state.t_s)
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
         if self._side_stepping():
@@ -891,7 +969,8 @@ class WalkController:
         cap = self.settings.max_arm_swing_leg_fraction * self.hip_height_m
         a = min(max(a, -cap), cap)
         if swing is not None:
-            other = self._in_plan(state, self._on_ground(state, swing))
+            other = swing if swing_in_plan else self._in_plan(state, self._on_ground(state, swing))
+            self._swing_goal = other
         return ControllerOutput(
             phase=Phase.DOUBLE_SUPPORT if both_down else Phase.SINGLE_SUPPORT,
             support=support,

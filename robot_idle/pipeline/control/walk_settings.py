@@ -9,6 +9,7 @@ from __future__ import annotations
 import pydantic
 
 from robot_idle.config.loader import StrictModel
+from robot_idle.pipeline.control.walk_catch import CatchSettings
 
 
 class WalkSettings(StrictModel):
@@ -234,6 +235,10 @@ class WalkSettings(StrictModel):
         le=2.0,
         description="the lift-off waits while the measured capture point is nearer that sole's centre than this "
         "share of its width (inside; negative: only past its centre)",
+    )
+    catch: CatchSettings = pydantic.Field(
+        default_factory=CatchSettings,
+        description="a sideways push past the stance sole's outer edge while the other foot is up (walk_catch.py)",
     )
     retarget_until_fraction: float = pydantic.Field(
         0.5, ge=0.0, le=1.0, description="the landing spot follows the measured state until this share of the swing"
