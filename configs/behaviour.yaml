@@ -53,14 +53,14 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     lift_legs: 0.09            # swing clearance
     toe_lead: 0.5              # swing sole toe up by half the stance's toe-down tilt beyond level (a stubbed toe turned the body)
     # A step straight ahead (the capture point ahead of the stance toe, within the sole's diagonal of straight ahead
-    # seen from between the feet; docs/balance.md "The step straight ahead"): it lands nearer the capture point, its sole
+    # seen from between the feet; docs/history/balance.md "The step straight ahead"): it lands nearer the capture point, its sole
     # goes further toe up and is raised by half the heel's drop that turn causes. 45/315 deg keep step_gain and toe_lead.
     ahead_step_gain: 0.8
     ahead_toe_lead: 0.7
     ahead_heel_raise: 0.5
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     in_past_one_step: true     # a step one step cannot finish (LIPM) goes in under the body (docs/balance.md "The step in under the body")
-    # A step back (the capture point behind the stance sole at lift-off; docs/balance.md "The step back"): the body rolls
+    # A step back (the capture point behind the stance sole at lift-off; docs/history/balance.md "The step back"): the body rolls
     # onto its heels during the swing, so the swing sole goes toe down by 1.5 times the stance sole's tilt (level again by
     # touchdown), and it lands nearer the capture point, up to 0.55 leg back (was 0.42).
     backward_step_gain: 0.9

@@ -144,7 +144,7 @@ def test_settling_shuffles_move_only_a_freed_foot(default_robot: RobotModel) -> 
     assert not monitor.fell and monitor.limit_violations == 0
     assert monitor.max_stance_slip_m < 0.003
     assert shuffles.shuffles_done >= 1 and feet.free_ticks > 0
-    # The feet take turns: always freeing the same one let the other, never unloaded, creep (docs/balance.md).
+    # The feet take turns: always freeing the same one let the other, never unloaded, creep (docs/history/balance.md, Shuffle creep).
     assert min(shuffles.moved.values()) >= 1 and abs(shuffles.moved[Side.LEFT] - shuffles.moved[Side.RIGHT]) <= 1
     assert feet.unloaded_while_free > 0.8 * feet.free_ticks  # a shuffling foot carries (almost) nothing
     assert max(feet.lift_m.values()) > 0.003  # a foot really left the ground

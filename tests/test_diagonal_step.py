@@ -2,7 +2,7 @@
 
 At 1.65 N s, 45 and 315 deg (past 1.2 x hold, 1.632 N s, and past the one-step bound of the step the rule takes at
 the stance width), the stance-width step fell on seeds 1-3; the step in under the body stands
-(docs/balance.md, "The forward-diagonal step in under the body"). Inside the one-step bound (1.5 N s) the step keeps
+(docs/balance.md, "The step in under the body, past the one-step bound"). Inside the one-step bound (1.5 N s) the step keeps
 the stance width: the gate, not a narrower step everywhere (which left a hole at 1.2 N s)."""
 
 from __future__ import annotations

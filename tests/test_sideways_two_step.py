@@ -1,7 +1,7 @@
 """The sideways two-step recovery on the tall robot, inside the band where it fell (MuJoCo, as configs/behaviour.yaml
 ships it). At 90 deg, 3.2 and 3.3 N s fell after two steps at 50658af: the rebound off the wide first step rolled the
 body onto that sole's outer edge, the roll lifted the loaded foot, and the second step put that foot in under the
-returning body (docs/balance.md, Sideways on the tall robot). Regression floors, not the benchmark (benchmarks/push.py).
+returning body (docs/history/balance.md, Sideways on the tall robot). Regression floors, not the benchmark (benchmarks/push.py).
 """
 
 from __future__ import annotations

@@ -2,7 +2,7 @@
 
 ``step.ahead_step_gain`` / ``ahead_toe_lead`` apply where the capture point at lift-off is ahead of the stance toe and,
 seen from between the feet, within the stance sole's diagonal of straight ahead; a forward-diagonal push keeps
-``step_gain`` and ``toe_lead``, which its one-step edge needs (docs/balance.md, "The step straight ahead"). Recorded
+``step_gain`` and ``toe_lead``, which its one-step edge needs (docs/history/balance.md, "The step straight ahead"). Recorded
 from the controller at each lift-off of a real recovery, and checked against the landed step in the world."""
 
 from __future__ import annotations

@@ -3,7 +3,7 @@
 Pushed forward just past where it stood before (1.175 N s, 0.1 s trunk push, calm), the body tips about 0.25 rad
 over the stance sole's front corner during the swing and the lagging swing leg followed it, toe down: the toe struck
 the ground mid-swing (up to 30 N), the foot stopped short, and the drag turned the stance 0.3 rad on its corner
-(docs/balance.md, "Forward and forward-diagonal edges"). ``step.toe_lead`` pitches the swing sole toe up beyond level
+(docs/history/balance.md, "Forward and forward-diagonal edges"). ``step.toe_lead`` pitches the swing sole toe up beyond level
 against that tilt. Ground truth: the swing sole's contact force and the stance sole's yaw."""
 
 from __future__ import annotations

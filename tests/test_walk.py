@@ -212,7 +212,7 @@ def test_turns_on_the_spot() -> None:
 def test_walks_sideways_at_0_1_m_s_with_the_lift_off_waiting_for_the_body() -> None:
     # Without the wait (walk.py _side_stepping) and with the full pelvis lead across (_side_lead) the body trailed
     # the model's sway further at each step and fell at 4.2-4.4 s (seeds 0-3); with both, 20 s on each of those
-    # seeds at +0.098 m/s, slip 1.8-2.4 mm, the lift-offs held about 2 s in all (docs/walking.md, Sideways 0.1 m/s).
+    # seeds at +0.098 m/s, slip 1.8-2.4 mm, the lift-offs held about 2 s in all (docs/history/walking.md, Sideways 0.1 m/s).
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.0, 0.1), start_s=1.0), 8.0)
     assert not out.report.fell
     vx, vy, _wz = probe.velocity(3.0, 8.0)
@@ -226,7 +226,7 @@ def test_walks_sideways_at_0_1_m_s_with_the_lift_off_waiting_for_the_body() -> N
 def test_walking_sideways_keeps_its_heading() -> None:
     # Walking sideways the stance soles pivot on their edges: without the heading hold (walk.py _hold_heading, on
     # the estimator's IMU-against-encoders heading slip) the robot turned at +0.054 rad/s over this window with no
-    # turn commanded, with it +0.024 (+0.011 over 20 s; docs/walking.md, Heading while walking sideways).
+    # turn commanded, with it +0.024 (+0.011 over 20 s; docs/history/walking.md, Heading while walking sideways).
     out, probe, _controller = _walk(ConstantCommand(WalkCommand(0.0, 0.1), start_s=1.0), 8.0)
     assert not out.report.fell
     _vx, vy, wz = probe.velocity(3.0, 8.0)

@@ -2,7 +2,7 @@
 
 The leg servos reach a goal one servo lag after it is sent, and by then the pelvis the goal was solved from has
 moved on with the body: walking backward the foot comes down behind its aim by about the body's travel over that
-lag (docs/walking.md, "Backward: where the steps land": at -0.15 m/s on sim/default the encoders read 51 mm for a
+lag (docs/history/walking.md, "Backward: where the steps land": at -0.15 m/s on sim/default the encoders read 51 mm for a
 46 mm aim, and the gait walks -0.176 m/s whatever the command). So the whole swing goal is shifted forward by
 ``lag_share`` of the model's travel over ``servo_lag_s``.
 

@@ -153,9 +153,9 @@ class BalanceController:
             max_width_m=sc.max_width_m,
             in_width_m=self.body.sole_width_m + sc.sole_gap_m,
         )
-        # A step back lands nearer the capture point (docs/balance.md, "The step back").
+        # A step back lands nearer the capture point (docs/history/balance.md, "The step back").
         self._back_limits = replace(self.limits, gain=self.settings.step.backward_step_gain)
-        # And a step straight ahead nearer it too (docs/balance.md, "The step straight ahead").
+        # And a step straight ahead nearer it too (docs/history/balance.md, "The step straight ahead").
         self._ahead_limits = replace(self.limits, gain=self.settings.step.ahead_step_gain)
         self.stand = StandController(
             nominal,

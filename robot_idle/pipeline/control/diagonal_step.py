@@ -6,7 +6,7 @@ forward beside it (the soles never cross). The step rule puts it at the stance w
 capture point just past the new sole's inner edge, between the feet (11 mm at 1.65 N s, 45 deg, on the default
 robot). The body, tipped forward over the new sole, had lifted the old stance foot onto its toe; no sole then held
 the capture point, the body rolled back toward the old foot while the capture point ran on ahead of it, and it fell
-over that toe (docs/balance.md, "Forward and forward-diagonal edges on the default robot, traced").
+over that toe (docs/history/balance.md, "Forward and forward-diagonal edges on the default robot, traced").
 
 So one-step capturability is checked on the step the rule would take: where the capture point will be at touchdown
 (the CoP held at the stance sole's nearest point), against the hull of the stance sole and the sole set down where

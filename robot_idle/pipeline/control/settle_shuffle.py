@@ -6,7 +6,7 @@ this cycle makes a foot free for it, safely, and sets it down again:
 1. QUIET: both feet loaded. When a shuffle is due and the body is still, a foot is chosen to move:
    the other one than last time (the first time: the one that is not the IK's base, carrying less).
    Always freeing the same foot let the other, never unloaded, creep (up to 36.5 mm in 300 s of
-   quiet stance on sim/tall, docs/balance.md); taking turns sets each foot down afresh in turn;
+   quiet stance on sim/tall, docs/history/balance.md); taking turns sets each foot down afresh in turn;
 2. SHIFT: the pelvis glides sideways until the centre of mass is over the support sole.
    The foot is freed only once the measured capture point is inside that sole by a
    margin; a shift that does not get there in time is given up (back to 5);

@@ -14,7 +14,7 @@ the stance sole's tilt (``swing_pitch``):
   the heel's drop that the turn causes (the heel of sim/tall's longer sole struck the ground);
 - a sideways step: level (the sideways two-step holds its own frame: the counterweight, the body lead).
 
-docs/balance.md has the traces and tables behind each.
+docs/history/balance.md has the traces and tables behind each.
 """
 
 from __future__ import annotations
@@ -49,7 +49,7 @@ def step_kind(sideways: bool, stance: Pose, sole: FootGeometry, mid_feet_m: np.n
     within the sole's own diagonal (width / length) of the stance heading. Pushed straight forward, the default
     robot's step at r_P 0.7 with the 0.5 toe lead left the capture point past the new toe before the weight reached
     it (1.2 N s fell); the forward-diagonal steps, at their one-step bound, lost 0.05 N s with the larger gain and
-    lead (docs/balance.md, "The step straight ahead"), so only these get them."""
+    lead (docs/history/balance.md, "The step straight ahead"), so only these get them."""
     if sideways:
         return StepKind.SIDEWAYS
     ahead = relative_to(stance, xi_m)
@@ -124,6 +124,6 @@ def swing_pitch(
     if kind is StepKind.AHEAD:
         # The toe-up turn about the ankle drops the heel by about half the sole's length times the turn; with the
         # larger lead the heel of sim/tall's longer sole then struck the ground before the foot was over its spot.
-        # Raised by all of the drop, the default robot's forward step lost what the lead gave (docs/balance.md).
+        # Raised by all of the drop, the default robot's forward step lost what the lead gave (docs/history/balance.md).
         raise_m = settings.ahead_heel_raise * 0.5 * swing_sole_length_m * math.sin(abs(turn))
     return SwingPitch(toe_down_rad=toe_down, toe_up_rad=turn, lateral=lateral, raise_m=raise_m)

@@ -670,7 +670,7 @@ class WalkController:
         sim/default its capture point trailed the model's by 3 cm more at each landing of the leading foot (10 cm
         by 3.5 s), so at the closing foot's lift-off it was still 9 cm from the leading sole it had to get onto,
         inside the pair; the body never got onto that sole, swung back and fell over the closing foot's outer edge
-        (docs/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
+        (docs/history/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
         bring the body onto the stance foot first."""
         return abs(self._cmd.vy_m_s) > 1e-4
 
@@ -684,7 +684,7 @@ class WalkController:
         The footsteps are planned in a frame anchored at the stance sole's plan pose, so a sole that pivots on the
         ground (on its edge walking sideways) or a foot set down turned off its aim turns the robot and the plan
         never sees it: sim/default walking sideways at 0.1 m/s turned at +0.05 rad/s with no turn commanded
-        (docs/walking.md). The estimator's heading slip (IMU against encoders) is that turn. The error is the
+        (docs/history/walking.md, Heading while walking sideways). The estimator's heading slip (IMU against encoders) is that turn. The error is the
         commanded heading less the planned heading and the slip since the walk began; the plan turns back the part
         of it past heading_deadband_rad over heading_hold_steps step periods, within the turn limit. Planned and
         commanded headings are integrals of commands, not measured footstep headings, so a turn's own lag behind
