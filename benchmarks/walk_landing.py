@@ -20,20 +20,17 @@ moves carries the frame along with it.
 
 from __future__ import annotations
 
-import argparse
 from dataclasses import dataclass, field
 
 import numpy as np
+from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
 
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.output import Phase
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.gait_probe import LOADED_FRACTION, GaitProbe
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
-START_S = 1.0
 JUDGED_FROM_S = 3.0  # the start's first steps left out
 AFTER_LOAD_S = 0.05
 
@@ -132,28 +129,13 @@ def slide_m_s(ticks: list[Tick]) -> float:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--robot", default="default")
-    ap.add_argument("--walk", default="-0.1")
-    ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--seed", type=int, default=0)
-    ap.add_argument("--quick", action="store_true", help="a smoke run: 4 s")
+    ap = walk_parser(__doc__.splitlines()[0], walk="-0.1", seconds=10.0)
     args = ap.parse_args()
-    seconds = 4.0 if args.quick else args.seconds
+    seconds = QUICK_S if args.quick else args.seconds
     if seconds <= JUDGED_FROM_S + 0.5:
         ap.error(f"--seconds {seconds:g}: needs more than {JUDGED_FROM_S + 0.5:g} (the first steps are left out)")
     rec = Landing()
-    outcome = run_simulation(
-        SimOptions(
-            robot=args.robot,
-            seconds=seconds,
-            seed=args.seed,
-            walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
-        ),
-        extra_observers=(rec,),
-        on_sim_ready=rec.ready,
-        on_behaviour=rec.got,
-    )
+    outcome = run_walk(args, seconds, rec, rec.ready, rec.got)
     if rec.sim is None or rec.probe is None or not rec.ticks:
         raise SystemExit("walk_landing: the run produced no ticks")
     report = outcome.report

@@ -23,6 +23,7 @@ import numpy as np
 
 from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
+from robot_idle.app.walk_measure import START_S
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import TickRecord
 
@@ -50,7 +51,7 @@ def main() -> int:
                 return
             rows.append((tick.t_s, c._x.copy(), c.xi_ref_m.copy(), c.cop_m.copy(), last.state.capture_point_m.copy()))
 
-    command = ConstantCommand(parse_walk(args.walk), start_s=1.0, stop_s=args.stop)
+    command = ConstantCommand(parse_walk(args.walk), start_s=START_S, stop_s=args.stop)
     out = run_simulation(
         SimOptions(
             robot=args.robot, seconds=args.seconds, walk=command, pushes=tuple(parse_push(p) for p in args.push)

@@ -19,21 +19,18 @@ sole's pitch and roll and its contact count. The summary sums the sliding path o
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
+from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
 
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.gait_probe import LOADED_FRACTION
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
-START_S = 1.0
 LANDING_S = 0.04
 PARTS = ("landing", "taking", "single", "leaving")
 
@@ -203,29 +200,15 @@ def phases(rec: Recorder, weight_n: float, from_s: float) -> list[Phase]:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--robot", default="default")
-    ap.add_argument("--walk", default="0.3")
-    ap.add_argument("--seconds", type=float, default=20.0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap = walk_parser(__doc__.splitlines()[0], walk="0.3", seconds=20.0)
     ap.add_argument("--from-s", type=float, default=3.0, help="phases loaded before this are left out (the start)")
     ap.add_argument("--show-mm", type=float, default=2.0, help="print the phases that slide at least this far")
-    ap.add_argument("--quick", action="store_true", help="a smoke run: 4 s")
     args = ap.parse_args()
-    seconds = 4.0 if args.quick else args.seconds
+    seconds = QUICK_S if args.quick else args.seconds
     if seconds <= args.from_s:
         ap.error(f"--seconds {seconds:g}: must be beyond --from-s {args.from_s:g}")
     rec = Recorder()
-    outcome = run_simulation(
-        SimOptions(
-            robot=args.robot,
-            seconds=seconds,
-            seed=args.seed,
-            walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
-        ),
-        extra_observers=(rec,),
-        on_sim_ready=rec.ready,
-    )
+    outcome = run_walk(args, seconds, rec, rec.ready)
     if rec.sim is None or not rec.t:
         raise SystemExit("walk_slip: the run produced no ticks")
     report = outcome.report

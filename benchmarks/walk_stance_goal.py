@@ -21,22 +21,19 @@ L / (exp(omega T) - 1) ahead of that centre; the printed figure is beside the me
 
 from __future__ import annotations
 
-import argparse
 import math
 from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
+from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
 
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.walk import GaitMode, WalkController
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
-START_S = 1.0
 BINS = 10
 WINDOW = (0.1, 0.9)  # the share of a step the implied centre of pressure is fitted over
 COLUMNS = ("ankle", "knee", "hip", "xi", "com", "model cop", "model xi_ref", "pitch")
@@ -143,29 +140,14 @@ def implied_cop_m(samples: list[tuple[float, float, float]]) -> float | None:
 
 
 def main() -> int:
-    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--robot", default="default")
-    ap.add_argument("--walk", default="0.3")
-    ap.add_argument("--seconds", type=float, default=10.0)
-    ap.add_argument("--seed", type=int, default=0)
+    ap = walk_parser(__doc__.splitlines()[0], walk="0.3", seconds=10.0)
     ap.add_argument("--from-s", type=float, default=3.0, help="steps before this are left out (the start)")
-    ap.add_argument("--quick", action="store_true", help="a smoke run: 4 s")
     args = ap.parse_args()
-    seconds = 4.0 if args.quick else args.seconds
+    seconds = QUICK_S if args.quick else args.seconds
     if seconds <= args.from_s:
         ap.error(f"--seconds {seconds:g}: must be beyond --from-s {args.from_s:g}")
     rec = Recorder()
-    outcome = run_simulation(
-        SimOptions(
-            robot=args.robot,
-            seconds=seconds,
-            seed=args.seed,
-            walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
-        ),
-        extra_observers=(rec,),
-        on_sim_ready=rec.ready,
-        on_behaviour=rec.behaviour,
-    )
+    outcome = run_walk(args, seconds, rec, rec.ready, rec.behaviour)
     r = outcome.report
     end = r.fall_time if r.fell and r.fall_time is not None else seconds
     fell = f"fell at {end:.2f} s" if r.fell else "no fall"

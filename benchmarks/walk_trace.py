@@ -36,6 +36,7 @@ import numpy as np
 
 from robot_idle.app.simulate import SimOptions, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
+from robot_idle.app.walk_measure import START_S
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.walk_settings import WalkSettings
@@ -233,7 +234,7 @@ def main() -> int:
             terrain=args.terrain,
             seed=args.seed,
             mood=args.mood,
-            walk=ConstantCommand(parse_walk(args.walk), start_s=1.0),
+            walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
             pushes=tuple(parse_push(p) for p in args.push),
         ),
         extra_observers=(trace,),
