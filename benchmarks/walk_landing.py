@@ -15,7 +15,8 @@ and, over the run: the mean speed of the centre of mass (truth) and how fast the
 support sole's true position minus where the controller records it (cm/s): a support taken while its foot still
 moves carries the frame along with it.
 
-    python benchmarks/walk_landing.py [--robot default] [--walk -0.1] [--seconds 10] [--seed 0] [--quick]
+    python benchmarks/walk_landing.py [--robot default] [--walk -0.1] [--seconds 10] [--seed 0]
+        [--terrain uneven|ramp] [--quick]
 """
 
 from __future__ import annotations
@@ -23,7 +24,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
+from walk_diagnostic import QUICK_S, run_label, run_walk, walk_parser  # beside this script
 
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.output import Phase
@@ -143,7 +144,7 @@ def main() -> int:
     speed = rec.probe.velocity(JUDGED_FROM_S, max(end, JUDGED_FROM_S + 0.5))[0]
     rows = steps(rec.ticks, rec.sim.robot_mass_kg * 9.81)
     print(
-        f"{args.robot} walk {args.walk} seed {args.seed}, {seconds:g} s: fell {report.fell}"
+        f"{run_label(args)}, {seconds:g} s: fell {report.fell}"
         f"{f' at {report.fall_time:.2f} s' if report.fell and report.fall_time is not None else ''}; "
         f"centre of mass {speed:+.3f} m/s; plan frame slides {100 * slide_m_s(rec.ticks):+.2f} cm/s; "
         f"largest loaded-sole slip {1000 * rec.probe.max_slip_m:.1f} mm"

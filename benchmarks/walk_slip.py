@@ -14,7 +14,8 @@ how much of the sole's path each part holds, the sole's yaw turn over the phase,
 tick: the tangential / normal force ratio (against the contact's friction coefficient), the load share, the
 sole's pitch and roll and its contact count. The summary sums the sliding path over all phases by part.
 
-    python benchmarks/walk_slip.py [--robot default] [--walk 0.3] [--seconds 20] [--seed 0] [--quick]
+    python benchmarks/walk_slip.py [--robot default] [--walk 0.3] [--seconds 20] [--seed 0]
+        [--terrain uneven|ramp] [--quick]
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
+from walk_diagnostic import QUICK_S, run_label, run_walk, walk_parser  # beside this script
 
 from robot_idle.geometry.side import Side
 from robot_idle.runtime.loop import TickRecord
@@ -217,7 +218,7 @@ def main() -> int:
     fell = f"fell at {report.fall_time:.2f} s" if report.fell and report.fall_time is not None else "no fall"
     worst = max((p.slip_m for p in found), default=0.0)
     print(
-        f"{args.robot} walk {args.walk} seed {args.seed}, {seconds:g} s, {fell}; friction coefficient of the soles "
+        f"{run_label(args)}, {seconds:g} s, {fell}; friction coefficient of the soles "
         f"{rec.friction:.2f}; {len(found)} loaded phases from {args.from_s:g} s, largest slip {1000 * worst:.1f} mm"
     )
     print(

@@ -16,7 +16,8 @@ and, per touchdown, the true step (new sole minus the stance sole, forward) agai
 A periodic gait with its centre of pressure at the sole's centre starts each step with the capture point
 L / (exp(omega T) - 1) ahead of that centre; the printed figure is beside the measured one.
 
-    python benchmarks/walk_stance_goal.py [--robot default] [--walk 0.3] [--seconds 10] [--seed 0] [--quick]
+    python benchmarks/walk_stance_goal.py [--robot default] [--walk 0.3] [--seconds 10] [--seed 0]
+        [--terrain uneven|ramp] [--quick]
 """
 
 from __future__ import annotations
@@ -26,7 +27,7 @@ from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
-from walk_diagnostic import QUICK_S, run_walk, walk_parser  # beside this script
+from walk_diagnostic import QUICK_S, run_label, run_walk, walk_parser  # beside this script
 
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.walk import GaitMode, WalkController
@@ -151,7 +152,7 @@ def main() -> int:
     r = outcome.report
     end = r.fall_time if r.fell and r.fall_time is not None else seconds
     fell = f"fell at {end:.2f} s" if r.fell else "no fall"
-    print(f"{args.robot} walk {args.walk} seed {args.seed}, {seconds:g} s, {fell}; steps from {args.from_s:g} s")
+    print(f"{run_label(args)}, {seconds:g} s, {fell}; steps from {args.from_s:g} s")
     # From --from-s to the fall (ticks after a fall are not walking).
     kept = [(f, v) for t, f, v in rec.rows if args.from_s <= t <= end]
     print(
