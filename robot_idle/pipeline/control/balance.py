@@ -55,6 +55,7 @@ from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
 from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.play import play
+from robot_idle.pipeline.control.recovered_stance import RecoveredStance
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
@@ -73,6 +74,8 @@ from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
+
+_SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
 
 
 class _Blend:
@@ -194,6 +197,7 @@ class BalanceController:
         self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
         self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray] | None = None
         self.steps: list[StepRecord] = []
+        self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
@@ -346,6 +350,9 @@ class BalanceController:
                 self.fall_detected_s, self.fall_reason = t, reason
         if self.fall_detected_s is not None:
             return self._protective(state)
+        shuffle = self.stand.shuffles
+        if self.machine.status.phase in _SET_DOWN and not (shuffle is not None and shuffle.foot_free):
+            self._recovered.follow(state, self.feet, dt_s)  # the rocking after a step set a sole down elsewhere
         if self.machine.status.phase is StepPhase.STAND:
             if self._should_step(state):
                 self._start_recovery(state)
@@ -665,6 +672,7 @@ class BalanceController:
             )
         )
         self.feet[swing_side] = landed
+        self._recovered.landed(t)
         self.machine.touch_down(t)
         two_step = self._step_in
         if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:

@@ -15,6 +15,7 @@ import pydantic
 
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.recovered_stance import RecoveredStanceSettings
 
 
 class StrategySettings(StrictModel):
@@ -340,6 +341,7 @@ class BalanceSettings(StrictModel):
     ankle: AnkleSettings = AnkleSettings()
     hip: HipSettings = HipSettings()
     fall: FallSettings = FallSettings()
+    recovered_stance: RecoveredStanceSettings = RecoveredStanceSettings()
     support_switch_hysteresis_soles: float = pydantic.Field(
         0.0625,
         ge=0.0,
