@@ -64,6 +64,15 @@ class TickTrace:
     offsets: GestureOffsets
     ik: IKResult
 
+    @classmethod
+    def trusted(
+        cls, state: BodyState, controller: ControllerOutput, offsets: GestureOffsets, ik: IKResult
+    ) -> TickTrace:
+        """The constructor's trace (it converts nothing) without a frozen dataclass's per-field setattr."""
+        trace = object.__new__(cls)
+        trace.__dict__.update(state=state, controller=controller, offsets=offsets, ik=ik)
+        return trace
+
 
 def gesture_limits_for(robot: RobotModel, nominal: NominalBody) -> GestureLimits:
     head = list(neck_joints(robot))
@@ -204,7 +213,7 @@ class AliveBehaviour(Behaviour):
             result = self.ik.solve(targets, dt_s)
         with timer.stage("feedback"):
             self.feedback.update(out, out.gesture_pelvis_gain * offsets.pelvis_pos_m, result, dt_s)
-        self.last = TickTrace(state, out, offsets, result)
+        self.last = TickTrace.trusted(state, out, offsets, result)
         return result.q_rad
 
 

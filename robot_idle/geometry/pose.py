@@ -36,6 +36,15 @@ class Pose:
         return cls(np.zeros(3), np.eye(3))
 
     @classmethod
+    def taking(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:
+        """A Pose that takes over float64 arrays of shapes (3,) and (3, 3) which the caller has just made and
+        does not change afterwards (made read-only here), without the constructor's copies and checks: the
+        poses a controller computes every tick. Anything else goes through the constructor."""
+        pos_m.setflags(write=False)
+        rot.setflags(write=False)
+        return cls._trusted(pos_m, rot)
+
+    @classmethod
     def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:
         """A Pose of read-only float arrays of the right shapes, taken as they are (no copy)."""
         pose = object.__new__(cls)

@@ -36,6 +36,31 @@ class TickRecord:
     q_sent_rad: np.ndarray
     compute_us: float = 0.0  # this tick's own wall time, read to write (what the tick percentiles count)
 
+    @classmethod
+    def trusted(
+        cls,
+        index: int,
+        t_s: float,
+        measured: Measured,
+        q_desired_rad: np.ndarray,
+        safety: SafetyResult,
+        q_sent_rad: np.ndarray,
+        compute_us: float,
+    ) -> TickRecord:
+        """The constructor's record (it converts nothing) without a frozen dataclass's per-field setattr: the
+        loop makes one every tick."""
+        record = object.__new__(cls)
+        record.__dict__.update(
+            index=index,
+            t_s=t_s,
+            measured=measured,
+            q_desired_rad=q_desired_rad,
+            safety=safety,
+            q_sent_rad=q_sent_rad,
+            compute_us=compute_us,
+        )
+        return record
+
 
 class TickObserver(Protocol):
     def on_tick(self, tick: TickRecord) -> None: ...
@@ -99,6 +124,7 @@ class Loop:
         k = 0
         slot = 0
         read_timer, write_timer = self.timer.stage("read"), self.timer.stage("write")
+        safety_timer = self.timer.stage("safety")
         loop_start = previous_start = time.perf_counter_ns()
         cpu_start = time.process_time()
         waited_ns = 0
@@ -121,14 +147,14 @@ class Loop:
                     self.stats.held_ticks += 1
                     self.stats.last_error = str(exc)
                     q_desired = self.safety.last_rad
-                with self.timer.stage("safety"):
+                with safety_timer:
                     result = self.safety.filter(q_desired, self.dt_s)
                 with write_timer:
                     sent = self.backend.write(result.q_rad)
                 compute_us = (time.perf_counter_ns() - start) / 1000.0
                 self.tick_hist.add(compute_us)
                 self._account(result)
-                record = TickRecord(k, measured.t_s, measured, q_desired, result, sent, compute_us)
+                record = TickRecord.trusted(k, measured.t_s, measured, q_desired, result, sent, compute_us)
                 for observer in self.observers:
                     observer.on_tick(record)
                 k += 1

@@ -45,6 +45,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
+from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
@@ -166,6 +167,7 @@ class BalanceController:
         self.feet: dict[Side, Pose] = self.stand.feet  # one set of feet: the stand's
         self.support = self.stand.support
         self.machine = StepMachine(sc.settle_s, self.settings.trigger.max_steps)
+        self._mid_cache: tuple[Pose, Pose, np.ndarray] | None = None
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
         self._pelvis = _Blend(nominal.pelvis.pos_m)
@@ -182,7 +184,7 @@ class BalanceController:
         self._lift_s = 0.0
         self._kind = StepKind.FORWARD  # this swing's kind, decided at lift-off
         self._last: ControllerOutput | None = None
-        self._xi_last: np.ndarray | None = None
+        self._xi_last: tuple[float, float] | None = None
         self._xi_rate = np.zeros(2)
         self._last_t = 0.0
         self._trunk = np.zeros(2)  # roll, pitch offsets (rad)
@@ -197,8 +199,15 @@ class BalanceController:
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
-        mid = 0.5 * (self.feet[Side.LEFT].pos_m + self.feet[Side.RIGHT].pos_m)
-        return np.array([mid[0], mid[1], 0.0])
+        """The point on the ground between the soles (read-only), rebuilt only when a foot's plan pose changes."""
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        cached = self._mid_cache
+        if cached is None or cached[0] is not left or cached[1] is not right:
+            mid = 0.5 * (left.pos_m + right.pos_m)
+            point = np.array([mid[0], mid[1], 0.0])
+            point.setflags(write=False)
+            cached = self._mid_cache = (left, right, point)
+        return cached[2]
 
     def _stance_pelvis(self) -> np.ndarray:
         return self._mid_feet() + self._pelvis_over_feet
@@ -326,12 +335,18 @@ class BalanceController:
         return self.machine.status.phase
 
     def _track_rate(self, state: BodyState) -> None:
-        xi = np.asarray(state.capture_point_m, dtype=float)[:2]
+        # In floats, the same operations in the same order as on the (2,) arrays (a numpy call per operation cost
+        # more than the arithmetic).
+        x, y = float(state.capture_point_m[0]), float(state.capture_point_m[1])
         if self._xi_last is not None and state.t_s > self._last_t:
             dt = state.t_s - self._last_t
             alpha = 1.0 - math.exp(-dt * self.body.omega_rad_s)
-            self._xi_rate = self._xi_rate + alpha * ((xi - self._xi_last) / dt - self._xi_rate)
-        self._xi_last, self._last_t = xi.copy(), state.t_s
+            last_x, last_y = self._xi_last
+            rate_x, rate_y = float(self._xi_rate[0]), float(self._xi_rate[1])
+            self._xi_rate = np.array(
+                [rate_x + alpha * ((x - last_x) / dt - rate_x), rate_y + alpha * ((y - last_y) / dt - rate_y)]
+            )
+        self._xi_last, self._last_t = (x, y), state.t_s
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
         if state is None:
@@ -360,7 +375,8 @@ class BalanceController:
         if not self.settings.strategies.step:
             return False
         t = state.t_s
-        outside = distance_outside(self._predicted(state), self._hull())
+        xi = self._predicted(state)  # the same all through (nothing here changes the rate or the steps taken)
+        outside = distance_outside(xi, self._hull())
         if outside > -0.25 * self.body.sole_width_m:
             self.machine.note_disturbed(t)
         shuffles = self.stand.shuffles
@@ -369,10 +385,9 @@ class BalanceController:
             # The shuffle's own guard sets its free foot down as soon as the capture point leaves the support
             # sole; a step takes the foot over only past what both soles (that foot down) ride out. Taking it
             # over at the support sole's edge stepped in quiet stance (kid_unlimited, calm: 3.2 mm slip).
-            outside = distance_outside(self._predicted(state), self._both_soles_hull()[0])
+            outside = distance_outside(xi, self._both_soles_hull()[0])
         if not self.machine.may_step(t):
             return False
-        xi = self._predicted(state)
         if not free and self._out_first() and self._beyond_outer_edge(self._choose_stance(xi), xi):
             # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
             # counterweight once the capture point itself (not looked at ahead) is past that edge: the look-ahead
@@ -746,12 +761,12 @@ class BalanceController:
 
     def _output(self, phase: Phase, swing: Pose, loaded: bool, state: BodyState) -> ControllerOutput:
         pelvis_pos = self._pelvis.at(state.t_s)
-        out = ControllerOutput(
+        out = ControllerOutput.trusted(
             phase=phase,
             support=self.support,
             support_pose=self.feet[self.support],
             swing_foot=swing,
-            pelvis=Pose(pelvis_pos, self.nominal.pelvis.rot),
+            pelvis=Pose.taking(pelvis_pos, self.nominal.pelvis.rot),
             com_desired_m=pelvis_pos + self._com_from_pelvis,
             swing_foot_loaded=loaded,
         )
@@ -772,7 +787,7 @@ class BalanceController:
             inside = min(max(depth / (0.25 * self.body.sole_width_m), 0.0), 1.0)
             lead = np.asarray(state.capture_point_m[:2]) - np.asarray(state.com_m[:2])  # v / omega
             shift = -st.ankle.gain * inside * lead
-            norm = float(np.linalg.norm(shift))
+            norm = vectors.norm(shift)
             if norm > self.scale.ankle_max_m:
                 shift *= self.scale.ankle_max_m / norm
             # Through a play of the encoders' resolution while the stance is quiet: v is differenced encoder
@@ -827,7 +842,7 @@ class BalanceController:
         crouch = self.scale.counterweight_crouch_m if self._counterweight_held() else 0.0
         self._crouch += alpha * (crouch - self._crouch)
         pelvis_pos[2] -= self._crouch
-        if float(np.linalg.norm(self._trunk)) > 1e-6:
+        if vectors.norm(self._trunk) > 1e-6:
             pelvis_rot = _roll_pitch(self._trunk[0], self._trunk[1]) @ pelvis_rot
         # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
         # estimate), and are off during a step.
@@ -835,12 +850,12 @@ class BalanceController:
         self._gesture_gain += (
             alpha * (goal - self._gesture_gain) if goal > self._gesture_gain else goal - self._gesture_gain
         )
-        result = ControllerOutput(
+        result = ControllerOutput.trusted(
             phase=out.phase,
             support=out.support,
             support_pose=out.support_pose,
             swing_foot=out.swing_foot,
-            pelvis=Pose(pelvis_pos, pelvis_rot),
+            pelvis=Pose.taking(pelvis_pos, pelvis_rot),
             com_desired_m=out.com_desired_m + (pelvis_pos - out.pelvis.pos_m),
             swing_foot_loaded=out.swing_foot_loaded,
             free_foot_gain=out.free_foot_gain,

@@ -38,3 +38,36 @@ class ControllerOutput:
     # mass on its own pendulum model, and an integrator on the IK's CoM gap (which a swinging, speed-capped leg
     # keeps nonzero every step) would push the body off it.
     com_feedback_share: float = 1.0
+
+    @classmethod
+    def trusted(
+        cls,
+        phase: Phase,
+        support: Side,
+        support_pose: Pose,
+        swing_foot: Pose,
+        pelvis: Pose,
+        com_desired_m: np.ndarray,
+        swing_foot_loaded: bool,
+        free_foot_gain: float = 0.0,
+        hand_swing_m: tuple[float, float] = (0.0, 0.0),
+        gesture_pelvis_gain: float = 1.0,
+        com_feedback_share: float = 1.0,
+    ) -> ControllerOutput:
+        """The same output as the constructor's (it converts nothing), without a frozen dataclass's per-field
+        ``object.__setattr__``: a controller makes two of these every tick. Same fields, same defaults."""
+        out = object.__new__(cls)
+        out.__dict__.update(
+            phase=phase,
+            support=support,
+            support_pose=support_pose,
+            swing_foot=swing_foot,
+            pelvis=pelvis,
+            com_desired_m=com_desired_m,
+            swing_foot_loaded=swing_foot_loaded,
+            free_foot_gain=free_foot_gain,
+            hand_swing_m=hand_swing_m,
+            gesture_pelvis_gain=gesture_pelvis_gain,
+            com_feedback_share=com_feedback_share,
+        )
+        return out

@@ -9,12 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot_idle.geometry import vectors
+
 
 def play(held: np.ndarray, value: np.ndarray, half_width: float) -> np.ndarray:
     """The output stays at ``held`` while ``value`` moves within ``half_width`` of it, and is dragged along
     at that distance once it moves farther: no lag beyond ``half_width`` for a signal much larger."""
     gap = np.asarray(value, dtype=float) - held
-    norm = float(np.linalg.norm(gap))
+    norm = vectors.norm(gap)
     if norm <= half_width:
         return np.array(held, dtype=float)
     return held + gap * (1.0 - half_width / norm)

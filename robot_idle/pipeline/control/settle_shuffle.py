@@ -43,6 +43,7 @@ import numpy as np
 import pydantic
 
 from robot_idle.config.loader import StrictModel
+from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.support import (
@@ -304,7 +305,7 @@ class SettleShuffle:
         t = state.t_s
         landed: Pose | None = None
         if self.phase is ShufflePhase.QUIET:
-            still = float(np.linalg.norm(state.com_vel_m_s[:2])) < s.still_speed_m_s
+            still = vectors.norm(state.com_vel_m_s[:2]) < s.still_speed_m_s
             rested = t - self._quiet_since_s >= s.quiet_between_s
             if s.enabled and rested and still and self.source.shuffle_status().due:
                 # Take turns: the foot that stood through the last cycle moves in this one.

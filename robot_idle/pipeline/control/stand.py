@@ -81,7 +81,7 @@ class StandController:
             self.support = Side.LEFT
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
-        pelvis = Pose(self.nominal.pelvis.pos_m + self.pelvis_shift_m, self.nominal.pelvis.rot)
+        pelvis = Pose.taking(self.nominal.pelvis.pos_m + self.pelvis_shift_m, self.nominal.pelvis.rot)
         com = self.nominal.com_m + self.pelvis_shift_m
         swing, loaded, gain = self.feet[self.support.other], True, 0.0
         locked = False
@@ -92,13 +92,13 @@ class StandController:
                 self.feet[self.support.other] = landed
             locked = targets.locked
             swing, loaded, gain = targets.swing_foot, targets.loaded, targets.free_foot_gain
-            pelvis = Pose(pelvis.pos_m + targets.pelvis_shift_m, pelvis.rot)
+            pelvis = Pose.taking(pelvis.pos_m + targets.pelvis_shift_m, pelvis.rot)
             com = com + targets.pelvis_shift_m
         if state is not None and not locked:
             self._update_support(state)
             swing = self.feet[self.support.other]
         support = self.support
-        return ControllerOutput(
+        return ControllerOutput.trusted(
             phase=Phase.DOUBLE_SUPPORT if loaded else Phase.SINGLE_SUPPORT,
             support=support,
             support_pose=self.feet[support],

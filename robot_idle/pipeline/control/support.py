@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 from robot_idle.compiled import kernel
+from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import FootGeometry
@@ -18,10 +19,23 @@ def side_sign(side: Side) -> float:
     return 1.0 if side is Side.LEFT else -1.0
 
 
+# The last feet asked about and their axis (a controller asks several times a tick for the same two Poses, which
+# are immutable; held here, the Poses' ids cannot be reused while they are compared).
+_last_axis: tuple[Pose, Pose, np.ndarray] | None = None
+
+
 def lateral_axis(feet: dict[Side, Pose]) -> np.ndarray:
-    """Unit vector on the ground from the right sole to the left sole."""
-    d = (feet[Side.LEFT].pos_m - feet[Side.RIGHT].pos_m)[:2]
-    return d / max(float(np.linalg.norm(d)), 1e-9)
+    """Unit vector on the ground from the right sole to the left sole (read-only)."""
+    global _last_axis
+    left, right = feet[Side.LEFT], feet[Side.RIGHT]
+    last = _last_axis
+    if last is not None and last[0] is left and last[1] is right:
+        return last[2]
+    d = left.pos_m[:2] - right.pos_m[:2]
+    axis = d / max(vectors.norm(d), 1e-9)
+    axis.setflags(write=False)
+    _last_axis = (left, right, axis)
+    return axis
 
 
 def sole_corners(pose: Pose, foot: FootGeometry) -> np.ndarray:

@@ -1,0 +1,103 @@
+"""The per-tick fast paths of the controller and the loop give what the slow ones gave, bit for bit.
+
+Each fast path stands in for a numpy call or a frozen dataclass's constructor on the tick's path; a
+trajectory stays the same only if every float and every field does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from robot_idle.app.alive import TickTrace
+from robot_idle.geometry import vectors
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.output import ControllerOutput, Phase
+from robot_idle.pipeline.control.play import play
+from robot_idle.pipeline.control.support import lateral_axis
+from robot_idle.runtime.loop import TickRecord
+
+
+def _vectors(n: int, size: int) -> list[np.ndarray]:
+    rng = np.random.default_rng(13)
+    return [rng.normal(size=size) * 10.0 ** rng.uniform(-4, 1) for _ in range(n)]
+
+
+@pytest.mark.parametrize("size", [2, 3])
+def test_norm_is_numpys_norm_bit_for_bit(size: int) -> None:
+    for v in _vectors(5000, size):
+        assert vectors.norm(v) == float(np.linalg.norm(v))
+        assert vectors.norm(v[:2]) == float(np.linalg.norm(v[:2]))  # a view, as the controller passes
+
+
+def _feet(left_xy: tuple[float, float], right_xy: tuple[float, float]) -> dict[Side, Pose]:
+    return {
+        Side.LEFT: Pose(np.array([left_xy[0], left_xy[1], 0.01]), np.eye(3)),
+        Side.RIGHT: Pose(np.array([right_xy[0], right_xy[1], 0.01]), np.eye(3)),
+    }
+
+
+def test_lateral_axis_follows_new_feet_and_matches_the_formula() -> None:
+    for left, right in [((0.01, 0.05), (-0.02, -0.05)), ((0.3, 0.1), (0.1, -0.2)), ((0.0, 0.05), (0.0, -0.05))]:
+        feet = _feet(left, right)
+        axis = lateral_axis(feet)
+        d = (feet[Side.LEFT].pos_m - feet[Side.RIGHT].pos_m)[:2]
+        assert np.array_equal(axis, d / max(float(np.linalg.norm(d)), 1e-9))
+        assert lateral_axis(feet) is axis  # the same feet: not computed again
+        assert not axis.flags.writeable  # shared between callers, so nobody may change it
+    feet = _feet((0.0, 0.05), (0.0, -0.05))
+    first = lateral_axis(feet)
+    feet[Side.LEFT] = Pose(np.array([0.05, 0.05, 0.01]), np.eye(3))  # a step: a new Pose
+    assert not np.array_equal(lateral_axis(feet), first)
+
+
+def test_play_matches_its_formula() -> None:
+    for held, value in zip(_vectors(2000, 2), _vectors(2000, 2)[::-1], strict=True):
+        gap = value - held
+        norm = float(np.linalg.norm(gap))
+        expected = held.copy() if norm <= 0.5 else held + gap * (1.0 - 0.5 / norm)
+        assert np.array_equal(play(held, value, 0.5), expected)
+
+
+def _same_fields(fast: object, slow: object) -> None:
+    assert type(fast) is type(slow)
+    names = [f.name for f in dataclasses.fields(slow)]  # type: ignore[arg-type]
+    assert vars(fast).keys() == vars(slow).keys() == set(names)
+    for name in names:
+        assert getattr(fast, name) is getattr(slow, name), name
+
+
+def test_controller_output_trusted_is_the_constructor() -> None:
+    pose = Pose(np.array([0.0, 0.1, 0.0]), np.eye(3))
+    com = np.array([0.0, 0.0, 0.3])
+    given = dict(
+        phase=Phase.SINGLE_SUPPORT,
+        support=Side.RIGHT,
+        support_pose=pose,
+        swing_foot=pose,
+        pelvis=pose,
+        com_desired_m=com,
+        swing_foot_loaded=False,
+    )
+    _same_fields(ControllerOutput.trusted(**given), ControllerOutput(**given))  # the defaults too
+    more = dict(given, free_foot_gain=0.5, hand_swing_m=(0.01, -0.01), gesture_pelvis_gain=0.3, com_feedback_share=0.2)
+    _same_fields(ControllerOutput.trusted(**more), ControllerOutput(**more))
+
+
+def test_tick_record_and_trace_trusted_are_the_constructors() -> None:
+    args = (3, 0.03, object(), np.zeros(2), object(), np.ones(2), 12.5)
+    _same_fields(TickRecord.trusted(*args), TickRecord(*args))  # type: ignore[arg-type]
+    parts = (object(), object(), object(), object())
+    _same_fields(TickTrace.trusted(*parts), TickTrace(*parts))  # type: ignore[arg-type]
+
+
+def test_pose_taking_freezes_without_copying() -> None:
+    pos, rot = np.array([0.1, 0.2, 0.3]), np.eye(3)
+    pose = Pose.taking(pos, rot)
+    assert pose.pos_m is pos and pose.rot is rot
+    assert not pos.flags.writeable and not rot.flags.writeable
+    with pytest.raises(ValueError):
+        pos[0] = 1.0  # the caller cannot change the pose afterwards by accident
