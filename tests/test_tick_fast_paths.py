@@ -17,6 +17,7 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.play import play
+from robot_idle.pipeline.control.settle_shuffle import ShuffleTargets
 from robot_idle.pipeline.control.support import lateral_axis
 from robot_idle.runtime.loop import TickRecord
 
@@ -31,6 +32,11 @@ def test_norm_is_numpys_norm_bit_for_bit(size: int) -> None:
     for v in _vectors(5000, size):
         assert vectors.norm(v) == float(np.linalg.norm(v))
         assert vectors.norm(v[:2]) == float(np.linalg.norm(v[:2]))  # a view, as the controller passes
+
+
+def test_dot2_is_numpys_dot_bit_for_bit() -> None:
+    for a, b in zip(_vectors(20000, 2), _vectors(20000, 2)[::-1], strict=True):
+        assert vectors.dot2(*a.tolist(), *b.tolist()) == float(a @ b)
 
 
 def _feet(left_xy: tuple[float, float], right_xy: tuple[float, float]) -> dict[Side, Pose]:
@@ -85,6 +91,11 @@ def test_controller_output_trusted_is_the_constructor() -> None:
     _same_fields(ControllerOutput.trusted(**given), ControllerOutput(**given))  # the defaults too
     more = dict(given, free_foot_gain=0.5, hand_swing_m=(0.01, -0.01), gesture_pelvis_gain=0.3, com_feedback_share=0.2)
     _same_fields(ControllerOutput.trusted(**more), ControllerOutput(**more))
+
+
+def test_shuffle_targets_trusted_is_the_constructor() -> None:
+    args = (np.zeros(3), Pose(np.zeros(3), np.eye(3)), True, 0.25, False, Side.LEFT)
+    _same_fields(ShuffleTargets.trusted(*args), ShuffleTargets(*args))
 
 
 def test_tick_record_and_trace_trusted_are_the_constructors() -> None:

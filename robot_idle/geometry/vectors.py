@@ -3,19 +3,47 @@
 The control stage works on 2- and 3-vectors many times a tick, where numpy's per-call checks cost
 more than the sums. These give the same floats as the numpy calls they stand for (so trajectories
 do not change), only without the wrapper: ``np.linalg.norm`` of a 1-D float array is
-``sqrt(x.dot(x))`` (its own fast path), ``x.dot(x)`` the same BLAS sum.
+``sqrt(x.dot(x))`` (its own fast path), and ``x.dot(y)`` of two 2-vectors is BLAS's fused
+multiply-add ``fma(x1, y1, x0 * y0)`` (as OpenBLAS sums on processors with an FMA instruction: x86-64 since
+2013, ARMv8; a test checks it against numpy on the machine it runs on).
 
-Not the plain ``sqrt(x[0] * x[0] + x[1] * x[1])``: BLAS fuses the multiply-adds, which rounds differently
-on about one vector in twelve here, and one ulp is another trajectory.
+Not the plain ``x0 * y0 + x1 * y1``: the fused multiply-add rounds once where the plain sum rounds
+twice, which differs on about one pair in four here, and one ulp is another trajectory.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
+from typing import Any, cast
 
 import numpy as np
+from numba import types
+from numba.extending import intrinsic
+
+from robot_idle.compiled import kernel
 
 
 def norm(v: np.ndarray) -> float:
     """``float(np.linalg.norm(v))`` for a 1-D float array, bit for bit (numpy's fast path: sqrt(v . v))."""
     return math.sqrt(v.dot(v))
+
+
+def _fma_typed(typingctx: Any, a: Any, b: Any, c: Any) -> Any:
+    signature = types.float64(types.float64, types.float64, types.float64)
+
+    def codegen(context: Any, builder: Any, sig: Any, args: Any) -> Any:
+        return builder.fma(*args)
+
+    return signature, codegen
+
+
+# a * b + c rounded once (LLVM's fma: the processor's instruction, or libm's exact fma without one); callable
+# inside kernels only.
+_fma = cast(Callable[[float, float, float], float], intrinsic(_fma_typed))
+
+
+@kernel()
+def dot2(ax: float, ay: float, bx: float, by: float) -> float:
+    """``float(np.array([ax, ay]) @ np.array([bx, by]))`` bit for bit, from floats (no arrays made)."""
+    return _fma(ay, by, ax * bx)

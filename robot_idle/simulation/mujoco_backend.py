@@ -231,12 +231,14 @@ class MujocoSim(Backend):
     def step_until(self, t_s: float) -> None:
         m, d = self.model, self.data
         half = 0.5 * m.opt.timestep
+        qacc = d.qacc  # one view for the whole tick (each ``d.qacc`` makes a new array object)
         while d.time + half < t_s:
-            self._apply_pushes()
+            if self._pushes:
+                self._apply_pushes()
             mujoco.mj_step(m, d)
             # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
             # would accelerations near 1e308 that overflow it, which have diverged just as surely).
-            if not math.isfinite(float(d.qacc.sum())):
+            if not math.isfinite(float(qacc.sum())):
                 raise BackendError(f"simulation diverged at t={d.time:.3f} s (non-finite accelerations)")
 
     def _apply_pushes(self) -> None:

@@ -236,8 +236,11 @@ class BalanceController:
 
     def _lateral_from(self, side: Side, point: np.ndarray) -> float:
         """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
-        inward = -side_sign(side) * lateral_axis(self.feet)
-        return float((point[:2] - self.feet[side].pos_m[:2]) @ inward)
+        sign = -side_sign(side)
+        ax, ay = lateral_axis(self.feet).tolist()
+        cx, cy = self.feet[side].pos_m[:2].tolist()
+        # (point - centre) . (sign * axis) in floats, rounded as numpy rounds it on arrays (vectors.dot2)
+        return vectors.dot2(float(point[0]) - cx, float(point[1]) - cy, sign * ax, sign * ay)
 
     # -- decisions ---------------------------------------------------------------------------
     def _update_support_by_com(self, com: np.ndarray) -> None:
@@ -250,7 +253,8 @@ class BalanceController:
             self.support = Side.LEFT
 
     def _choose_stance(self, xi: np.ndarray) -> Side:
-        offset = float((xi[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
+        (mx, my), (ax, ay) = self._mid_feet()[:2].tolist(), lateral_axis(self.feet).tolist()
+        offset = vectors.dot2(float(xi[0]) - mx, float(xi[1]) - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
         if abs(offset) > self.scale.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
         return self.support

@@ -155,6 +155,29 @@ class ShuffleTargets:
     locked: bool  # the support foot must not change (a cycle is under way)
     support: Side  # the IK's base: the cycle's support foot while locked, else the one given
 
+    @classmethod
+    def trusted(
+        cls,
+        pelvis_shift_m: np.ndarray,
+        swing_foot: Pose,
+        loaded: bool,
+        free_foot_gain: float,
+        locked: bool,
+        support: Side,
+    ) -> ShuffleTargets:
+        """The constructor's targets (it converts nothing) without a frozen dataclass's per-field setattr: made
+        every tick."""
+        targets = object.__new__(cls)
+        targets.__dict__.update(
+            pelvis_shift_m=pelvis_shift_m,
+            swing_foot=swing_foot,
+            loaded=loaded,
+            free_foot_gain=free_foot_gain,
+            locked=locked,
+            support=support,
+        )
+        return targets
+
 
 class _Glide:
     """A smooth move of a vector to a goal: quintic, starting from the present position,
@@ -193,6 +216,10 @@ class _Glide:
     def done(self, t_s: float) -> bool:
         return t_s >= self._move.end_s
 
+
+# What _hold_sway cancels while no cycle runs (read-only: only ever added to).
+_NO_SWAY = np.zeros(3)
+_NO_SWAY.setflags(write=False)
 
 # The foot's own glide to its new place runs while the gestures' lift is well up.
 _GLIDE_FROM, _GLIDE_TO = 0.2, 0.8
@@ -367,7 +394,7 @@ class SettleShuffle:
         if unloaded or self.phase is ShufflePhase.RETURN:
             swing = Pose(swing.pos_m + self._sag_now(t), swing.rot)
         gain = min(max(float(self._gain.at(t)[0]), 0.0), 1.0) if self.phase is ShufflePhase.FREE else 0.0
-        targets = ShuffleTargets(
+        targets = ShuffleTargets.trusted(
             self._shift.at(t) + self._hold_sway(t),
             swing,
             loaded=not unloaded,
@@ -382,7 +409,7 @@ class SettleShuffle:
         the cycle has shifted the weight: over one foot, a sway toward the free foot would take the
         centre of mass off the support sole."""
         if self.phase is ShufflePhase.QUIET:
-            return np.zeros(3)
+            return _NO_SWAY
         goal = float(np.linalg.norm(self._shift_goal))
         if goal < 1e-6:
             return np.zeros(3)
