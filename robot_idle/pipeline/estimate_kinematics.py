@@ -17,94 +17,11 @@ from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import Frame, RobotModel
-from robot_idle.robot.tree_kinematics import KinematicTree, _forward
+from robot_idle.robot.tree_kinematics import N_FRAMES, N_ROBOT_JOINTS, KinematicTree, _forward, unpacked
 
 # Rows of the placed poses: the trunk, then each sole (Side order), then the IMU's frame.
 TRUNK, LEFT_SOLE, RIGHT_SOLE, IMU = range(4)
 _SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
-
-
-# The kernel takes the tree as two flat buffers and its outputs as a third, views made inside:
-# numba unboxes each array argument (0.25-0.7 us each), and the tree alone is 16 arrays.
-_TREE_INTS = ("parent", "joint_first", "joint_kind", "joint_q", "robot_joint", "frame_body")
-_TREE_FLOATS = (
-    "body_pos",
-    "body_quat",
-    "body_ipos",
-    "body_iquat",
-    "mass_share",
-    "joint_pos",
-    "joint_axis",
-    "joint_q0",
-    "frame_pos",
-    "frame_quat",
-)
-
-
-def _packed_tree(tree: KinematicTree) -> tuple[np.ndarray, np.ndarray]:
-    """(floats, ints): the tree's arrays flattened in _TREE_FLOATS / _TREE_INTS order, the ints
-    after a head of the body, joint, robot-joint and frame counts (what ``_unpacked_tree`` reads)."""
-    counts = [tree.parent.shape[0], tree.joint_kind.shape[0], tree.robot_joint.shape[0], tree.frame_body.shape[0]]
-    ints = np.concatenate(
-        [np.array(counts, dtype=np.int64)] + [getattr(tree, k).astype(np.int64).ravel() for k in _TREE_INTS]
-    )
-    floats = np.concatenate([getattr(tree, k).astype(np.float64).ravel() for k in _TREE_FLOATS])
-    return floats, ints
-
-
-@kernel(inline="always")
-def _unpacked_tree(floats: np.ndarray, ints: np.ndarray) -> tuple:
-    nb, nj, n, nf = ints[0], ints[1], ints[2], ints[3]
-    i = 4
-    parent = ints[i : i + nb]
-    i += nb
-    joint_first = ints[i : i + nb + 1]
-    i += nb + 1
-    joint_kind = ints[i : i + nj]
-    i += nj
-    joint_q = ints[i : i + nj]
-    i += nj
-    robot_joint = ints[i : i + n]
-    i += n
-    frame_body = ints[i : i + nf]
-    f = 0
-    body_pos = floats[f : f + 3 * nb].reshape((nb, 3))
-    f += 3 * nb
-    body_quat = floats[f : f + 4 * nb].reshape((nb, 4))
-    f += 4 * nb
-    body_ipos = floats[f : f + 3 * nb].reshape((nb, 3))
-    f += 3 * nb
-    body_iquat = floats[f : f + 4 * nb].reshape((nb, 4))
-    f += 4 * nb
-    mass_share = floats[f : f + nb]
-    f += nb
-    joint_pos = floats[f : f + 3 * nj].reshape((nj, 3))
-    f += 3 * nj
-    joint_axis = floats[f : f + 3 * nj].reshape((nj, 3))
-    f += 3 * nj
-    joint_q0 = floats[f : f + 4 * nj].reshape((nj, 4))
-    f += 4 * nj
-    frame_pos = floats[f : f + 3 * nf].reshape((nf, 3))
-    f += 3 * nf
-    frame_quat = floats[f : f + 4 * nf].reshape((nf, 4))
-    return (
-        parent,
-        body_pos,
-        body_quat,
-        body_ipos,
-        body_iquat,
-        mass_share,
-        joint_first,
-        joint_kind,
-        joint_pos,
-        joint_axis,
-        joint_q,
-        joint_q0,
-        robot_joint,
-        frame_body,
-        frame_pos,
-        frame_quat,
-    )
 
 
 def _work_size(n_joints: int, n_frames: int) -> int:
@@ -148,11 +65,11 @@ def _place(
     """Forward kinematics at ``q`` (trunk frame), then the trunk placed so that frame
     ``support_frame`` sits on the anchor: rows of ``placed_pos`` / ``placed_rot`` (in ``work``) are
     the trunk and each frame in the plan frame, ``placed_com`` the centre of mass."""
-    tree = _unpacked_tree(floats, ints)
+    tree = unpacked(floats, ints)
     (parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind) = tree[:8]
     (joint_pos, joint_axis_local, joint_q, joint_q0, robot_joint, frame_body, frame_pos_local, frame_quat) = tree[8:]
     frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com = _work_views(
-        work, ints[2], ints[3]
+        work, ints[N_ROBOT_JOINTS], ints[N_FRAMES]
     )
     _forward(
         parent,
@@ -214,7 +131,9 @@ class PlacedKinematics:
     def __init__(self, robot: RobotModel) -> None:
         self.robot = robot
         frames: list[Frame] = [robot.feet[Side.LEFT].frame, robot.feet[Side.RIGHT].frame, robot.imu_frame]
-        self._floats, self._ints = _packed_tree(KinematicTree.of(robot, frames))
+        tree = KinematicTree.of(robot, frames)
+        # The kernel takes the tree packed (two arrays, not 16) and its outputs as one buffer.
+        self._floats, self._ints = tree.floats, tree.ints
         n, nf = robot.n_joints, len(frames)
         self._work = np.zeros(_work_size(n, nf))
         # Views of the kernel's work buffer (the same layout as _work_views).

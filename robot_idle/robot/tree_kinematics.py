@@ -35,15 +35,40 @@ _KIND = {
 _MINVAL = 1e-15  # MuJoCo's mjMINVAL
 
 
+# The tree as compiled calls take it: two flat buffers, floats and integers, unpacked inside by
+# ``unpacked`` (views, no copies). numba checks and unboxes each array argument of a call from
+# Python (0.25-0.7 us each) and the tree is 16 arrays; the estimator passes the two buffers, the
+# IK lays them into its own (pipeline/ik/buffers.py). The integers start with the counts of
+# bodies, joints, robot joints and frames (ints[N_BODIES] ...); then the fields in these orders.
+N_BODIES, N_JOINTS, N_ROBOT_JOINTS, N_FRAMES = range(4)
+_INT_FIELDS = ("parent", "joint_first", "joint_kind", "joint_q", "robot_joint", "frame_body")
+_FLOAT_FIELDS = (
+    "body_pos",
+    "body_quat",
+    "body_ipos",
+    "body_iquat",
+    "mass_share",
+    "joint_pos",
+    "joint_axis",
+    "joint_q0",
+    "frame_pos",
+    "frame_quat",
+)
+
+
 @dataclass(frozen=True)
 class KinematicTree:
     """The trunk's subtree as flat arrays, bodies in MuJoCo's (topological) order, the trunk first.
 
-    ``joint_q`` is each MJCF joint's index in the robot's joint vector, -1 for a joint no servo
-    drives (held at its qpos0, as TrunkKinematics's private MjData held it); ``joint_q0`` is
-    qpos0 (a ball joint's quaternion, the first entry of the others).
+    ``floats`` and ``ints`` are the packed tree (``unpacked`` reads them); every array field
+    but ``robot_joint_slides`` is a view of one of them, made by ``unpacked`` itself, so there is
+    one layout. ``joint_q`` is each MJCF joint's index in the robot's joint vector, -1 for a
+    joint no servo drives (held at its qpos0, as TrunkKinematics's private MjData held it);
+    ``joint_q0`` is qpos0 (a ball joint's quaternion, the first entry of the others).
     """
 
+    floats: np.ndarray
+    ints: np.ndarray
     parent: np.ndarray  # (nb,) local index of each body's parent (-1 for the trunk)
     body_pos: np.ndarray  # (nb, 3)
     body_quat: np.ndarray  # (nb, 4)
@@ -57,10 +82,10 @@ class KinematicTree:
     joint_q: np.ndarray  # (nj,)
     joint_q0: np.ndarray  # (nj, 4)
     robot_joint: np.ndarray  # (n,) local joint index of each of the robot's joints
-    robot_joint_slides: np.ndarray  # (n,) bool
     frame_body: np.ndarray  # (nf,) local body of each frame asked for
     frame_pos: np.ndarray  # (nf, 3) in its body's frame
     frame_quat: np.ndarray  # (nf, 4)
+    robot_joint_slides: np.ndarray  # (n,) bool
 
     @classmethod
     def of(cls, robot: RobotModel, frames: Sequence[Frame]) -> KinematicTree:
@@ -103,45 +128,35 @@ class KinematicTree:
         local_joint = {j: row for row, j in enumerate(joints)}
         robot_joint = np.array([local_joint[int(j)] for j in robot.joint_ids], dtype=np.int64)
         share = np.array([model.body_mass[b] for b in bodies], dtype=float)
-        return cls(
-            parent=np.array([-1] + [local[int(model.body_parentid[b])] for b in bodies[1:]], dtype=np.int64),
-            body_pos=np.array(model.body_pos[bodies], dtype=float),
-            body_quat=np.array(model.body_quat[bodies], dtype=float),
-            body_ipos=np.array(model.body_ipos[bodies], dtype=float),
-            body_iquat=np.array(model.body_iquat[bodies], dtype=float),
-            mass_share=share / share.sum(),
-            joint_first=np.array(first, dtype=np.int64),
-            joint_kind=np.array(kinds, dtype=np.int64),
-            joint_pos=np.array(model.jnt_pos[joints], dtype=float).reshape(-1, 3),
-            joint_axis=np.array(model.jnt_axis[joints], dtype=float).reshape(-1, 3),
-            joint_q=np.array([robot_index.get(j, -1) for j in joints], dtype=np.int64),
-            joint_q0=q0,
-            robot_joint=robot_joint,
-            robot_joint_slides=np.array([kinds[j] == SLIDE for j in robot_joint], dtype=np.bool_),
-            frame_body=np.array(frame_body, dtype=np.int64),
-            frame_pos=np.array(frame_pos, dtype=float),
-            frame_quat=np.array(frame_quat, dtype=float),
+        fields = {
+            "parent": [-1] + [local[int(model.body_parentid[b])] for b in bodies[1:]],
+            "body_pos": model.body_pos[bodies],
+            "body_quat": model.body_quat[bodies],
+            "body_ipos": model.body_ipos[bodies],
+            "body_iquat": model.body_iquat[bodies],
+            "mass_share": share / share.sum(),
+            "joint_first": first,
+            "joint_kind": kinds,
+            "joint_pos": model.jnt_pos[joints],
+            "joint_axis": model.jnt_axis[joints],
+            "joint_q": [robot_index.get(j, -1) for j in joints],
+            "joint_q0": q0,
+            "robot_joint": robot_joint,
+            "frame_body": frame_body,
+            "frame_pos": np.array(frame_pos, dtype=float).reshape(-1, 3),
+            "frame_quat": np.array(frame_quat, dtype=float).reshape(-1, 4),
+        }
+        counts = [len(bodies), len(joints), len(robot_joint), len(frames)]
+        ints = np.concatenate(
+            [np.array(counts, dtype=np.int64)] + [np.asarray(fields[k], dtype=np.int64).ravel() for k in _INT_FIELDS]
         )
-
-    def arrays(self) -> tuple[np.ndarray, ...]:
-        """The tree in the order ``_forward`` takes it."""
-        return (
-            self.parent,
-            self.body_pos,
-            self.body_quat,
-            self.body_ipos,
-            self.body_iquat,
-            self.mass_share,
-            self.joint_first,
-            self.joint_kind,
-            self.joint_pos,
-            self.joint_axis,
-            self.joint_q,
-            self.joint_q0,
-            self.robot_joint,
-            self.frame_body,
-            self.frame_pos,
-            self.frame_quat,
+        floats = np.concatenate([np.asarray(fields[k], dtype=np.float64).ravel() for k in _FLOAT_FIELDS])
+        views = dict(zip(TREE_ORDER, unpacked(floats, ints)))
+        return cls(
+            floats=floats,
+            ints=ints,
+            robot_joint_slides=np.array([kinds[j] == SLIDE for j in robot_joint], dtype=np.bool_),
+            **views,
         )
 
     def forward(
@@ -150,8 +165,85 @@ class KinematicTree:
         """Frames at ``q`` into ``pos`` (nf, 3) / ``rot`` (nf, 3, 3), the robot's joints' anchors and
         axes into ``anchor`` / ``axis`` (n, 3), all in the trunk frame; returns the centre of mass."""
         com = np.empty(3)
-        _forward(*self.arrays(), q, pos, rot, anchor, axis, com)  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
+        forward_packed(self.floats, self.ints, q, pos, rot, anchor, axis, com)
         return com
+
+
+# The order of ``unpacked``'s tuple, the order ``_forward`` takes the tree in.
+TREE_ORDER = (
+    "parent",
+    "body_pos",
+    "body_quat",
+    "body_ipos",
+    "body_iquat",
+    "mass_share",
+    "joint_first",
+    "joint_kind",
+    "joint_pos",
+    "joint_axis",
+    "joint_q",
+    "joint_q0",
+    "robot_joint",
+    "frame_body",
+    "frame_pos",
+    "frame_quat",
+)
+
+
+@kernel(inline="always")
+def unpacked(floats: np.ndarray, ints: np.ndarray) -> tuple:
+    """The tree's 16 arrays (TREE_ORDER), views of its two packed buffers."""
+    nb, nj, n, nf = ints[N_BODIES], ints[N_JOINTS], ints[N_ROBOT_JOINTS], ints[N_FRAMES]
+    i = N_FRAMES + 1
+    parent = ints[i : i + nb]
+    i += nb
+    joint_first = ints[i : i + nb + 1]
+    i += nb + 1
+    joint_kind = ints[i : i + nj]
+    i += nj
+    joint_q = ints[i : i + nj]
+    i += nj
+    robot_joint = ints[i : i + n]
+    i += n
+    frame_body = ints[i : i + nf]
+    f = 0
+    body_pos = floats[f : f + 3 * nb].reshape((nb, 3))
+    f += 3 * nb
+    body_quat = floats[f : f + 4 * nb].reshape((nb, 4))
+    f += 4 * nb
+    body_ipos = floats[f : f + 3 * nb].reshape((nb, 3))
+    f += 3 * nb
+    body_iquat = floats[f : f + 4 * nb].reshape((nb, 4))
+    f += 4 * nb
+    mass_share = floats[f : f + nb]
+    f += nb
+    joint_pos = floats[f : f + 3 * nj].reshape((nj, 3))
+    f += 3 * nj
+    joint_axis = floats[f : f + 3 * nj].reshape((nj, 3))
+    f += 3 * nj
+    joint_q0 = floats[f : f + 4 * nj].reshape((nj, 4))
+    f += 4 * nj
+    frame_pos = floats[f : f + 3 * nf].reshape((nf, 3))
+    f += 3 * nf
+    frame_quat = floats[f : f + 4 * nf].reshape((nf, 4))
+    return (
+        parent,
+        body_pos,
+        body_quat,
+        body_ipos,
+        body_iquat,
+        mass_share,
+        joint_first,
+        joint_kind,
+        joint_pos,
+        joint_axis,
+        joint_q,
+        joint_q0,
+        robot_joint,
+        frame_body,
+        frame_pos,
+        frame_quat,
+    )
 
 
 # -- MuJoCo's quaternion conventions (engine_util_spatial.c), operation for operation ----------
@@ -341,3 +433,44 @@ def relative_jacobian_rows(
                     out[r, j] = s * (a2 * d0 - a0 * d2)
                 else:
                     out[r, j] = s * (a0 * d1 - a1 * d0)
+
+
+@kernel()
+def forward_packed(
+    floats: np.ndarray,
+    ints: np.ndarray,
+    q: np.ndarray,
+    pos: np.ndarray,
+    rot: np.ndarray,
+    anchor: np.ndarray,
+    axis: np.ndarray,
+    com: np.ndarray,
+) -> None:
+    """``_forward`` on the packed tree (KinematicTree.floats / ints)."""
+    tree = unpacked(floats, ints)
+    (parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind) = tree[:8]
+    (joint_pos, joint_axis, joint_q, joint_q0, robot_joint, frame_body, frame_pos, frame_quat) = tree[8:]
+    _forward(
+        parent,
+        body_pos,
+        body_quat,
+        body_ipos,
+        body_iquat,
+        mass_share,
+        joint_first,
+        joint_kind,
+        joint_pos,
+        joint_axis,
+        joint_q,
+        joint_q0,
+        robot_joint,
+        frame_body,
+        frame_pos,
+        frame_quat,
+        q,
+        pos,
+        rot,
+        anchor,
+        axis,
+        com,
+    )

@@ -17,22 +17,14 @@ import numpy as np
 from robot_idle.compiled import kernel
 from robot_idle.pipeline.ik.iteration import PARAMS_SIZE, STATE_SIZE
 from robot_idle.pipeline.ik.tasks import TaskLayout
+from robot_idle.robot.tree_kinematics import KinematicTree
 
-# Fields of the float buffer: the tree (tree_kinematics.KinematicTree), the solver's constants,
-# the support anchor, the tick's box, the two configurations' slots and the QP (iteration.py),
-# the targets in the support foot's frame (tasks.in_foot_frame, room for the largest layout),
-# each effector's residual (finish.py).
+# Fields of the float buffer: the tree's floats (tree_kinematics.KinematicTree.floats, unpacked
+# by tree_kinematics.unpacked), the solver's constants, the support anchor, the tick's box, the
+# two configurations' slots and the QP (iteration.py), the targets in the support foot's frame
+# (tasks.in_foot_frame, room for the largest layout), each effector's residual (finish.py).
 (
-    BODY_POS,
-    BODY_QUAT,
-    BODY_IPOS,
-    BODY_IQUAT,
-    MASS_SHARE,
-    JOINT_POS,
-    JOINT_AXIS,
-    JOINT_Q0,
-    FRAME_POS,
-    FRAME_QUAT,
+    TREE_FLOATS,
     PARAMS,
     STANCE,
     HAND_CURVATURE,
@@ -75,13 +67,13 @@ from robot_idle.pipeline.ik.tasks import TaskLayout
     POINTS,
     ROTATIONS,
     RESIDUALS,
-) = range(52)
-# Fields of the integer buffer: the tree's.
-PARENT, JOINT_FIRST, JOINT_KIND, JOINT_Q, ROBOT_JOINT, FRAME_BODY = range(52, 58)
+) = range(43)
+# Fields of the integer buffer: the tree's integers (KinematicTree.ints).
+TREE_INTS = 43
 # Fields of the boolean buffer: which joints slide, the joints moving each frame relative to each
 # support foot, each effector's flags (finish.py), the joints at a limit.
-SLIDES, MOVING, FLAGS, AT_LIMIT = range(58, 62)
-N_FIELDS = 62
+SLIDES, MOVING, FLAGS, AT_LIMIT = range(44, 48)
+N_FIELDS = 48
 MAX_DIMS = 4
 
 # The layout's integer array: these counts, then pos_rows, rot_rows, jacobian_rows, pos_sources,
@@ -117,38 +109,18 @@ class IKBuffers:
         return buffer
 
 
-def ik_buffers(
-    tree: Sequence[np.ndarray], n: int, n_frames: int, n_tasks: int, n_points: int, n_rots: int
-) -> IKBuffers:
-    """The buffers of a WholeBodyIK: ``tree`` as KinematicTree.arrays() gives it (its values are
-    copied in), ``n`` joints, ``n_frames`` effector frames, up to ``n_tasks`` task rows,
-    ``n_points`` target columns and ``n_rots`` orientation targets; everything else zero."""
-    parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind = tree[:8]
-    joint_pos, joint_axis, joint_q, joint_q0, robot_joint, frame_body, frame_pos, frame_quat = tree[8:]
-    tree_real = {
-        BODY_POS: body_pos,
-        BODY_QUAT: body_quat,
-        BODY_IPOS: body_ipos,
-        BODY_IQUAT: body_iquat,
-        MASS_SHARE: mass_share,
-        JOINT_POS: joint_pos,
-        JOINT_AXIS: joint_axis,
-        JOINT_Q0: joint_q0,
-        FRAME_POS: frame_pos,
-        FRAME_QUAT: frame_quat,
-    }
-    tree_whole = {
-        PARENT: parent,
-        JOINT_FIRST: joint_first,
-        JOINT_KIND: joint_kind,
-        JOINT_Q: joint_q,
-        ROBOT_JOINT: robot_joint,
-        FRAME_BODY: frame_body,
-    }
+def ik_buffers(tree: KinematicTree, n: int, n_frames: int, n_tasks: int, n_points: int, n_rots: int) -> IKBuffers:
+    """The buffers of a WholeBodyIK: the packed ``tree`` (its values are copied in), ``n`` joints,
+    ``n_frames`` effector frames, up to ``n_tasks`` task rows, ``n_points`` target columns and
+    ``n_rots`` orientation targets; everything else zero."""
     per_joint = (STANCE, NECK_CURVATURE, SETTLED_STEP, LOWER, UPPER, AT_LOWER, AT_UPPER, SPEED, Q_TICK, CAP)
     qp = (FIRST_NORMS, LOW, HIGH, GRADIENT, DIAGONAL, QP_UPPER, QP_LOWER, QP_STEP)
-    real = [(field, array.shape) for field, array in tree_real.items()]
-    real += [(PARAMS, (PARAMS_SIZE,)), (HAND_CURVATURE, (2, n)), (SIGN, (2, n_frames, n))]
+    real = [
+        (TREE_FLOATS, tree.floats.shape),
+        (PARAMS, (PARAMS_SIZE,)),
+        (HAND_CURVATURE, (2, n)),
+        (SIGN, (2, n_frames, n)),
+    ]
     real += [(field, (n,)) for field in per_joint]
     real += [(LIMB_CENTER, (n_frames, 3)), (LIMB_RADIUS, (n_frames,)), (PELVIS_CENTER, (2, 3)), (PELVIS_RADIUS, (2,))]
     real += [(TOLERANCES, (4,)), (ANCHOR_POS, (3,)), (ANCHOR_ROT, (3, 3))]
@@ -157,11 +129,11 @@ def ik_buffers(
     real += [(SLOT_NORMS, (2, n_tasks)), (STATE, (STATE_SIZE,)), (HESSIAN, (n, n)), (DAMPED, (n, n))]
     real += [(field, (n_tasks if field == FIRST_NORMS else n,)) for field in qp]
     real += [(POINTS, (3 * n_points,)), (ROTATIONS, (9 * n_rots,)), (RESIDUALS, (n_frames, 2))]
-    whole = [(field, array.shape) for field, array in tree_whole.items()]
+    whole = [(TREE_INTS, tree.ints.shape)]
     flag = [(SLIDES, (n,)), (MOVING, (2, n_frames, n)), (FLAGS, (n_frames, 3)), (AT_LIMIT, (n,))]
     buffers = IKBuffers(real, whole, flag)
-    for field, array in (tree_real | tree_whole).items():
-        buffers.views[field][...] = array
+    buffers.views[TREE_FLOATS][...] = tree.floats
+    buffers.views[TREE_INTS][...] = tree.ints
     return buffers
 
 

@@ -212,9 +212,10 @@ class TrunkKinematics:
         """(n, 3): each joint's axis in the trunk frame, at the last ``update``."""
         return self._axis
 
-    def tree_arrays(self) -> tuple[np.ndarray, ...]:
-        """The compiled tree's arrays in the order its forward kinematics takes them."""
-        return self._tree.arrays()
+    @property
+    def tree(self) -> KinematicTree:
+        """The compiled tree (its packed buffers are what the IK's kernel takes)."""
+        return self._tree
 
     def slides(self) -> np.ndarray:
         """(n,) bool: which of the robot's joints slide (the others turn)."""

@@ -79,7 +79,7 @@ class WholeBodyIK:
         self._kin = kin = TrunkKinematics(robot)
         n, n_frames = robot.n_joints, len(EFFECTOR_NAMES)
         # Position tasks: the swing foot, the pelvis, two hands; as many orientations; the gaze.
-        self._buffers = buffers = ik_buffers(kin.tree_arrays(), n, n_frames, 4 + 4 + 1, 4 + 2, 4)
+        self._buffers = buffers = ik_buffers(kin.tree, n, n_frames, 4 + 4 + 1, 4 + 2, 4)
         v = buffers.views
         self._lower, self._upper = v[b.LOWER], v[b.UPPER]
         self._lower[:] = robot.lower_rad

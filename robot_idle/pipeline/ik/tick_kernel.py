@@ -18,6 +18,7 @@ from robot_idle.pipeline.ik.finish import finish
 from robot_idle.pipeline.ik.iteration import CURRENT, ITERATIONS, iterate
 from robot_idle.pipeline.ik.tasks import FARTHEST_TARGET_M, HEAD_ROW, ROW, in_foot_frame
 from robot_idle.pipeline.ik.validation import usable
+from robot_idle.robot.tree_kinematics import unpacked
 
 # A joint this close to a bound counts as sitting on it (far below one encoder step).
 AT_BOUND_RAD = 1e-7
@@ -84,24 +85,7 @@ def solve_tick(
         layout_whole[b.RIGHT_TASK],
         HEAD_ROW,
     )
-    tree = (
-        view1(whole, index, b.PARENT),
-        view2(real, index, b.BODY_POS),
-        view2(real, index, b.BODY_QUAT),
-        view2(real, index, b.BODY_IPOS),
-        view2(real, index, b.BODY_IQUAT),
-        view1(real, index, b.MASS_SHARE),
-        view1(whole, index, b.JOINT_FIRST),
-        view1(whole, index, b.JOINT_KIND),
-        view2(real, index, b.JOINT_POS),
-        view2(real, index, b.JOINT_AXIS),
-        view1(whole, index, b.JOINT_Q),
-        view2(real, index, b.JOINT_Q0),
-        view1(whole, index, b.ROBOT_JOINT),
-        view1(whole, index, b.FRAME_BODY),
-        view2(real, index, b.FRAME_POS),
-        view2(real, index, b.FRAME_QUAT),
-    )
+    tree = unpacked(view1(real, index, b.TREE_FLOATS), view1(whole, index, b.TREE_INTS))
     anchor_pos, anchor_rot = view1(real, index, b.ANCHOR_POS), view2(real, index, b.ANCHOR_ROT)
     o = index[b.POINTS, 0]
     points = real[o : o + 3 * (n_pos + 2)].reshape((3, n_pos + 2))
