@@ -140,6 +140,31 @@ class Quintic:
         tau = self._tau(t_s)
         return 2.0 * c[2] + tau * (6.0 * c[3] + tau * (12.0 * c[4] + tau * 20.0 * c[5]))
 
+    def position_values(self, t_s: float) -> list[float]:
+        """``position(t_s)`` as plain floats, each component by the same operations in the same order
+        (so the same to the bit): on a handful of components numpy's per-operation cost dominates."""
+        if t_s <= self.t0_s:
+            return self._coeff_values[0]
+        if t_s >= self.t0_s + self.duration_s:
+            return self._target_values
+        tau = t_s - self.t0_s
+        return [
+            c0 + tau * (c1 + tau * (c2 + tau * (c3 + tau * (c4 + tau * c5))))
+            for c0, c1, c2, c3, c4, c5 in self._columns
+        ]
+
+    @functools.cached_property
+    def _coeff_values(self) -> list[list[float]]:
+        return [c.tolist() for c in self.coeffs]
+
+    @functools.cached_property
+    def _columns(self) -> list[tuple[float, ...]]:
+        return list(zip(*self._coeff_values))
+
+    @functools.cached_property
+    def _target_values(self) -> list[float]:
+        return self.target.tolist()
+
     @functools.cached_property
     def target(self) -> np.ndarray:
         tau = self.duration_s

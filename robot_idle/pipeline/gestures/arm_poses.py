@@ -8,7 +8,7 @@ change from farther than the mood's own range is slowed to the mood's own pace.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -30,12 +30,12 @@ _HIGH = np.array([1.0, 1.0, 1.0])
 _DURATION_SPREAD = (0.7, 1.3)
 
 
-@dataclass(frozen=True)
-class HandPoses:
-    """Hand offsets in anatomical coordinates (forward, outward, up), metres."""
+class HandPoses(NamedTuple):
+    """Hand offsets in anatomical coordinates (forward, outward, up), metres (plain floats: the
+    mixer adds them as floats)."""
 
-    left_m: np.ndarray
-    right_m: np.ndarray
+    left_m: tuple[float, float, float]
+    right_m: tuple[float, float, float]
 
 
 class ArmPoses:
@@ -73,5 +73,5 @@ class ArmPoses:
     def sample(self, t_s: float, blend: ParamBlend) -> HandPoses:
         while (due := self._events.pop_due(t_s, blend)) is not None:
             self._change(due, blend)
-        pose = self._move.position(t_s)
-        return HandPoses(pose[:3], pose[3:])
+        lx, ly, lz, rx, ry, rz = self._move.position_values(t_s)
+        return HandPoses((lx, ly, lz), (rx, ry, rz))

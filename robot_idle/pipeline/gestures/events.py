@@ -37,6 +37,10 @@ class EventTimer:
         """Whether the next event is due at event-time ``level_now`` (nothing is consumed)."""
         return level_now >= self._threshold
 
+    def below(self, level_now: float) -> bool:
+        """Whether event-time ``level_now`` is short of the threshold (``due_time`` then finds nothing)."""
+        return level_now < self._threshold
+
     def due_time(self, level: Callable[[float], float], t_lo_s: float, t_hi_s: float, level_hi: float) -> float | None:
         """Time in (t_lo_s, t_hi_s] at which the event level reaches the threshold, or None.
 
@@ -92,7 +96,11 @@ class EventStream:
     def pop_due(self, t_s: float, blend: ParamBlend, earliest_s: float = -np.inf) -> float | None:
         if self._t_last_s is None:
             return None
-        due = self._timer.due_time(lambda t: self._level(blend, t), self._t_last_s, t_s, self._level(blend, t_s))
+        level_now = self._level(blend, t_s)
+        if self._timer.below(level_now):  # the common tick: nothing due, no bisection to set up
+            self._t_last_s = t_s
+            return None
+        due = self._timer.due_time(lambda t: self._level(blend, t), self._t_last_s, t_s, level_now)
         if due is None or max(due, earliest_s) > t_s:
             self._t_last_s = t_s
             return None

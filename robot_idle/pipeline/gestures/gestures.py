@@ -215,7 +215,7 @@ class Gestures:
         sway = self._sway.sample_values(t_s, blend, p).tolist()  # pelvis 3, trunk 3, hands 3 + 3, gaze drift 2
         posture = p.take(_I_POSTURE).tolist()
         trunk_x, trunk_y, trunk_z = posture[3:6]
-        stance_x, stance_y, stance_z = stance.trunk_rpy_rad.tolist()
+        stance_x, stance_y, stance_z = stance.trunk_rpy_rad
         trunk = [
             trunk_x + sway[3] + stance_x,
             trunk_y + sway[4] + stance_y + breath * posture[_P_BREATH_PITCH],
@@ -230,7 +230,7 @@ class Gestures:
         gaze_pitch = posture[_P_HEAD_PITCH] + glance.gaze_pitch_rad + sway[13]
         hx, hy, hz = posture[6:9]
         lift = breath * posture[_P_BREATH_HANDS]
-        (lx, ly, lz), (rx, ry, rz) = hands.left_m.tolist(), hands.right_m.tolist()
+        (lx, ly, lz), (rx, ry, rz) = hands.left_m, hands.right_m
         # "+ 0.0": the breathing lift's zero x and y, added as before (it turns -0.0 into 0.0).
         left_raw = [hx + lx + sway[6] + 0.0, hy + ly + sway[7] + 0.0, hz + lz + sway[8] + lift]
         right_raw = [hx + rx + sway[9] + 0.0, -(hy + ry + sway[10] + 0.0), hz + rz + sway[11] + lift]

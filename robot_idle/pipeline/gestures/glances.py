@@ -17,7 +17,7 @@ range at the new mood's speed.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -44,8 +44,7 @@ _I_JOIN_FRACTION = LAYOUT.index("gaze.trunk_join_fraction")
 _I_FOLLOW = LAYOUT.index("gaze.trunk_follow_s")
 
 
-@dataclass(frozen=True)
-class Glance:
+class Glance(NamedTuple):
     """Gaze (yaw + left, pitch + down, about the posture's head pitch) and the trunk's share of the yaw."""
 
     gaze_yaw_rad: float
@@ -105,5 +104,5 @@ class Glances:
         """Advance to ``t_s`` (firing due glances) and return the gaze."""
         while (due := self._events.pop_due(t_s, blend, self._earliest_next_s)) is not None:
             self._glance(due, blend)
-        gaze = self._gaze.position(t_s)
-        return Glance(float(gaze[0]), float(gaze[1]), float(self._trunk.position(t_s)[0]))
+        yaw, pitch = self._gaze.position_values(t_s)
+        return Glance(yaw, pitch, self._trunk.position_values(t_s)[0])

@@ -10,7 +10,7 @@ to the mood's own pace.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 
@@ -36,12 +36,11 @@ _SWITCH_SIDE_PROBABILITY = 0.75
 _DURATION_SPREAD = (0.7, 1.3)
 
 
-@dataclass(frozen=True)
-class Stance:
+class Stance(NamedTuple):
     """Pelvis offset toward a foot (y, + = left) and the trunk posture that goes with it."""
 
     pelvis_y_m: float
-    trunk_rpy_rad: np.ndarray
+    trunk_rpy_rad: tuple[float, float, float]
 
 
 class WeightShift:
@@ -86,5 +85,5 @@ class WeightShift:
     def sample(self, t_s: float, blend: ParamBlend) -> Stance:
         while (due := self._events.pop_due(t_s, blend)) is not None:
             self._shift(due, blend)
-        y, roll, pitch, yaw = self._move.position(t_s).tolist()  # plain floats: cheaper to repack
-        return Stance(y, np.array([roll, pitch, yaw]))
+        y, roll, pitch, yaw = self._move.position_values(t_s)
+        return Stance(y, (roll, pitch, yaw))
