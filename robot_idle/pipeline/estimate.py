@@ -102,23 +102,30 @@ class Estimator:
         ``update`` adds the filtered velocity (a subclass that filters another point skips it)."""
         kin = self.kinematics
         kin.solve(measured.q_rad, support, support_pose)
-        com = kin.com_m()
-        kin_tilt = _tilt_of(kin.trunk_pose().rot)
-        tilt = kin_tilt
-        heading_slip = 0.0
-        if measured.imu is not None:
-            if self._imu_in_trunk is None:
-                self._imu_in_trunk = kin.imu_rotation_in_trunk()
-                self._imu_up_row = self._imu_in_trunk[2].tolist()
-                self._imu_forward_row = self._imu_in_trunk[0].tolist()
-            # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
-            # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
-            w, x, y, z = measured.imu.quat_wxyz.tolist()
-            zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
-            mx, my, mz = self._imu_up_row
-            tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
-            heading_slip = self._heading_slip(w, x, y, z, kin.trunk_pose().rot)
-        return com, kin_tilt, tilt, heading_slip
+        if measured.imu is not None and self._imu_in_trunk is None:
+            self._mount_imu()
+        return (kin.com_m(), *self.tilts(measured))
+
+    def _mount_imu(self) -> None:
+        """Read the IMU's mount (its rotation in the trunk) from the posed kinematics, once."""
+        self._imu_in_trunk = self.kinematics.imu_rotation_in_trunk()
+        self._imu_up_row = self._imu_in_trunk[2].tolist()
+        self._imu_forward_row = self._imu_in_trunk[0].tolist()
+
+    def tilts(self, measured: Measured) -> tuple[float, float, float]:
+        """From the posed kinematics and ``measured``'s IMU (its mount read): the kinematic and the
+        sensed trunk tilt, the heading slip."""
+        trunk_rot = self.kinematics.trunk_rotation()
+        kin_tilt = _tilt_of(trunk_rot)
+        if measured.imu is None:
+            return kin_tilt, kin_tilt, 0.0
+        # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
+        # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
+        w, x, y, z = measured.imu.quat_wxyz.tolist()
+        zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
+        mx, my, mz = self._imu_up_row
+        tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
+        return kin_tilt, tilt, self._heading_slip(w, x, y, z, trunk_rot)
 
     def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_rot_plan: np.ndarray) -> float:
         """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame.

@@ -21,7 +21,7 @@ from robot_idle.robot.tree_kinematics import N_FRAMES, N_ROBOT_JOINTS, Kinematic
 
 # Rows of the placed poses: the trunk, then each sole (Side order), then the IMU's frame.
 TRUNK, LEFT_SOLE, RIGHT_SOLE, IMU = range(4)
-_SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
+SOLE_ROW = {Side.LEFT: LEFT_SOLE, Side.RIGHT: RIGHT_SOLE}
 
 
 def _work_size(n_joints: int, n_frames: int) -> int:
@@ -30,7 +30,7 @@ def _work_size(n_joints: int, n_frames: int) -> int:
 
 
 @kernel(inline="always")
-def _work_views(work: np.ndarray, n: int, nf: int) -> tuple:
+def work_views(work: np.ndarray, n: int, nf: int) -> tuple:
     """frame_pos (nf, 3), frame_rot (nf, 3, 3), joint_anchor (n, 3), joint_axis (n, 3), com_trunk (3,),
     placed_pos (nf + 1, 3), placed_rot (nf + 1, 3, 3), placed_com (3,): views of ``work``."""
     w = 0
@@ -53,7 +53,7 @@ def _work_views(work: np.ndarray, n: int, nf: int) -> tuple:
 
 
 @kernel()
-def _place(
+def place(
     floats: np.ndarray,
     ints: np.ndarray,
     q: np.ndarray,
@@ -68,7 +68,7 @@ def _place(
     tree = unpacked(floats, ints)
     (parent, body_pos, body_quat, body_ipos, body_iquat, mass_share, joint_first, joint_kind) = tree[:8]
     (joint_pos, joint_axis_local, joint_q, joint_q0, robot_joint, frame_body, frame_pos_local, frame_quat) = tree[8:]
-    frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com = _work_views(
+    frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com = work_views(
         work, ints[N_ROBOT_JOINTS], ints[N_FRAMES]
     )
     _forward(
@@ -136,7 +136,7 @@ class PlacedKinematics:
         self._floats, self._ints = tree.floats, tree.ints
         n, nf = robot.n_joints, len(frames)
         self._work = np.zeros(_work_size(n, nf))
-        # Views of the kernel's work buffer (the same layout as _work_views).
+        # Views of the kernel's work buffer (the same layout as work_views).
         views = np.split(self._work, np.cumsum([3 * nf, 9 * nf, 3 * n, 3 * n, 3, 3 * (nf + 1), 9 * (nf + 1)]))
         self._frame_pos = views[0].reshape(nf, 3)
         self._frame_rot = views[1].reshape(nf, 3, 3)
@@ -148,16 +148,21 @@ class PlacedKinematics:
 
     def solve(self, q_rad: np.ndarray, support: Side, support_pose: Pose) -> None:
         """Pose the model: joints ``q_rad``, ``support`` sole at ``support_pose``."""
-        _place(
+        place(*self.place_arguments(q_rad, support, support_pose))
+
+    def place_arguments(self, q_rad: np.ndarray, support: Side, support_pose: Pose) -> tuple:
+        """``place``'s arguments for this pose, for a kernel that places the model and goes on in the
+        same call (the tipping estimator's); the readers below then read that call's results."""
+        self._trunk_pose = None
+        return (
             self._floats,
             self._ints,
             np.asarray(q_rad, dtype=float),
-            _SOLE_ROW[support] - 1,
+            SOLE_ROW[support] - 1,
             support_pose.pos_m,
             support_pose.rot,
             self._work,
         )
-        self._trunk_pose = None
 
     def com_m(self) -> np.ndarray:
         """The robot's centre of mass (plan frame)."""
@@ -168,13 +173,22 @@ class PlacedKinematics:
             self._trunk_pose = _frozen_pose(self._pos[TRUNK].copy(), self._rot[TRUNK].copy())
         return self._trunk_pose
 
+    def trunk_rotation(self) -> np.ndarray:
+        """The trunk's rotation (plan frame) at the last pose, a view of the work buffer (read it
+        before the next ``solve``; do not write it)."""
+        return self._rot[TRUNK]
+
+    def sole_rotation(self, side: Side) -> np.ndarray:
+        """The sole's rotation (plan frame) at the last pose, a view as ``trunk_rotation``'s."""
+        return self._rot[SOLE_ROW[side]]
+
     def sole_pose(self, side: Side) -> Pose:
-        row = _SOLE_ROW[side]
+        row = SOLE_ROW[side]
         return _frozen_pose(self._pos[row].copy(), self._rot[row].copy())
 
     def sole_position(self, side: Side) -> np.ndarray:
         """The sole's position (plan frame), a fresh array."""
-        return self._pos[_SOLE_ROW[side]].copy()
+        return self._pos[SOLE_ROW[side]].copy()
 
     def imu_rotation_in_trunk(self) -> np.ndarray:
         """The IMU frame's rotation relative to the trunk at the last ``solve`` (fixed for a frame

@@ -22,12 +22,18 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.estimate import FALLEN_TILT_RAD, BodyState, Estimator
+from robot_idle.pipeline.estimate_kinematics import SOLE_ROW, place, work_views
 from robot_idle.robot.model import RobotModel
-from robot_idle.robot.tree_kinematics import _quat_to_mat
+from robot_idle.robot.tree_kinematics import N_FRAMES, N_ROBOT_JOINTS, _quat_to_mat
 from robot_idle.runtime.measured import Measured
 
 _NO_IMU = np.zeros(0)  # the kernel's "no IMU reading"
 _NO_ROTATION = np.eye(3)
+_natural_frequency = kernel(inline="always")(natural_frequency)  # the same function, compiled for _tipped
+_NO_COM = np.zeros(3)  # the filter's "no last centre of mass" (not read: it does not follow then)
+# The fused kernel's fresh output per tick: the centre of mass, the other sole, the pivot (level
+# frame), the capture point, the level rotation; each state field is a view of its own part.
+_COM, _OTHER, _PIVOT, _CAPTURE, _LEVEL, _OUT_SIZE = 0, 3, 6, 9, 11, 20
 
 
 @kernel()
@@ -155,6 +161,55 @@ def _follow(
         capture[i] = com[i] + vel[i] / omega
 
 
+@kernel()
+def _tipped(
+    floats: np.ndarray,
+    ints: np.ndarray,
+    q: np.ndarray,
+    support_frame: int,
+    anchor_pos: np.ndarray,
+    anchor_rot: np.ndarray,
+    work: np.ndarray,
+    other_row: int,
+    imu_quat: np.ndarray,
+    imu_in_trunk: np.ndarray,
+    corners: np.ndarray,
+    last_com: np.ndarray,
+    vel: np.ndarray,
+    follow: bool,
+    alpha: float,
+    dt: float,
+    out: np.ndarray,
+) -> tuple[float, float]:
+    """The tipping estimator's tick in one call: ``place`` (estimate_kinematics), ``_tip`` on its
+    results, the CoM height's natural frequency, ``_follow``; fills ``out`` (the _COM... layout) and
+    returns the other sole's up component and omega. Each step is the kernel the estimator called
+    from Python before, with the same arguments, so the arithmetic is the same to the bit."""
+    place(floats, ints, q, support_frame, anchor_pos, anchor_rot, work)
+    views = work_views(work, ints[N_ROBOT_JOINTS], ints[N_FRAMES])
+    placed_pos, placed_rot, placed_com = views[5], views[6], views[7]
+    com, other, pivot = out[_COM : _COM + 3], out[_OTHER : _OTHER + 3], out[_PIVOT : _PIVOT + 3]
+    level = out[_LEVEL : _LEVEL + 9].reshape((3, 3))
+    other_up = _tip(
+        imu_quat,
+        imu_in_trunk,
+        placed_rot[0],
+        anchor_pos,
+        anchor_rot,
+        corners,
+        placed_com,
+        placed_pos[other_row],
+        placed_rot[other_row],
+        level,
+        pivot,
+        com,
+        other,
+    )
+    omega = _natural_frequency(com[2] - pivot[2])
+    _follow(com, last_com, vel, follow, alpha, dt, omega, out[_CAPTURE : _CAPTURE + 2])
+    return other_up, omega
+
+
 @dataclass(frozen=True)
 class TippedBodyState(BodyState):
     """BodyState whose CoM, CoM velocity and capture point are in the level frame.
@@ -208,26 +263,12 @@ class TippingEstimator(Estimator):
 
     def update(self, measured: Measured, support: Side, support_pose: Pose) -> TippedBodyState:
         # The base's own velocity filter is not run: every field it feeds is replaced by the level frame's.
-        plan_com, kin_tilt, tilt, heading_slip = self.observe(measured, support, support_pose)
+        # One kernel call poses the kinematics, tips them and filters (see _tipped).
         kin = self.kinematics
         imu = measured.imu
-        other_pose = kin.sole_pose(support.other)
-        level, pivot, com, other = np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3)
-        other_up = _tip(
-            imu.quat_wxyz if imu is not None and self._imu_in_trunk is not None else _NO_IMU,
-            self._imu_in_trunk if self._imu_in_trunk is not None else _NO_ROTATION,
-            kin.trunk_pose().rot,
-            support_pose.pos_m,
-            support_pose.rot,
-            self._sole_corners[support],
-            plan_com,
-            other_pose.pos_m,
-            other_pose.rot,
-            level,
-            pivot,
-            com,
-            other,
-        )
+        if imu is not None and self._imu_in_trunk is None:
+            kin.solve(measured.q_rad, support, support_pose)
+            self._mount_imu()
         t = measured.t_s
         # A new support sole re-anchors the kinematics: the CoM estimate jumps by the anchor's
         # error, which is no motion; keep the velocity through that tick.
@@ -237,11 +278,24 @@ class TippingEstimator(Estimator):
         follow = last_com is not None and t > self._level_t and same_anchor
         dt = t - self._level_t if follow else 1.0
         alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt) if follow else 0.0
+        out = np.empty(_OUT_SIZE)
+        other_up, omega = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
+            *kin.place_arguments(measured.q_rad, support, support_pose),
+            SOLE_ROW[support.other],
+            imu.quat_wxyz if imu is not None else _NO_IMU,
+            self._imu_in_trunk if self._imu_in_trunk is not None else _NO_ROTATION,
+            self._sole_corners[support],
+            last_com if last_com is not None else _NO_COM,
+            self._level_vel,
+            follow,
+            alpha,
+            dt,
+            out,
+        )
+        kin_tilt, tilt, heading_slip = self.tilts(measured)
+        com, other, pivot = out[_COM : _COM + 3], out[_OTHER : _OTHER + 3], out[_PIVOT : _PIVOT + 3]
         self._level_com = com
         self._level_t = t
-        omega = natural_frequency(float(com[2] - pivot[2]))
-        capture = np.empty(2)
-        _follow(com, last_com if last_com is not None else com, self._level_vel, follow, alpha, dt, omega, capture)
         # Built directly (what a frozen dataclass's own __init__ ends up doing) rather than through
         # dataclasses.fields and keyword arguments: this runs every tick.
         tipped = object.__new__(TippedBodyState)
@@ -250,7 +304,7 @@ class TippingEstimator(Estimator):
             support=support,
             com_m=com,
             com_vel_m_s=self._level_vel.copy(),
-            capture_point_m=capture,
+            capture_point_m=out[_CAPTURE : _CAPTURE + 2],
             omega_rad_s=omega,
             trunk_tilt_rad=tilt,
             kinematic_tilt_rad=kin_tilt,
@@ -258,8 +312,10 @@ class TippingEstimator(Estimator):
             other_sole_m=other,
             heading_slip_rad=heading_slip,
             other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
-            soles_apart_rad=math.acos(max(-1.0, min(1.0, float(support_pose.rot[:, 2] @ other_pose.rot[:, 2])))),
-            level_rot=level,
+            soles_apart_rad=math.acos(
+                max(-1.0, min(1.0, float(support_pose.rot[:, 2] @ kin.sole_rotation(support.other)[:, 2])))
+            ),
+            level_rot=out[_LEVEL : _LEVEL + 9].reshape(3, 3),
             pivot_m=pivot,
         )
         return tipped
