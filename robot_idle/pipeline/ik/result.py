@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Iterator, Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -32,13 +32,44 @@ class EffectorResidual(NamedTuple):
     saturated: bool
 
 
+class Residuals(Mapping[str, EffectorResidual]):
+    """Each effector's EffectorResidual, keyed by name (``names``' order), made when read: the tick
+    keeps the solver's rows as plain floats and bools, and the loop reads one effector (the
+    pelvis, for the feedback)."""
+
+    __slots__ = ("_errors", "_flags", "_rows")
+
+    def __init__(self, rows: Mapping[str, int], errors: list[list[float]], flags: list[list[bool]]) -> None:
+        self._rows = rows  # name -> row of errors (position, angle) and flags (within, reachable, saturated)
+        self._errors = errors
+        self._flags = flags
+
+    def __getitem__(self, name: str) -> EffectorResidual:
+        row = self._rows[name]
+        position, angle = self._errors[row]
+        within, reachable, saturated = self._flags[row]
+        return EffectorResidual(position, angle, within, reachable, saturated)
+
+    def __contains__(self, name: object) -> bool:
+        return name in self._rows
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._rows)
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def __repr__(self) -> str:
+        return repr(dict(self.items()))
+
+
 @dataclass(frozen=True)
 class IKResult:
     """One tick's solution. ``q_rad`` is in RobotModel.joint_names order, always inside limits."""
 
     q_rad: np.ndarray
     support: Side
-    residuals: dict[
+    residuals: Mapping[
         str, EffectorResidual
     ]  # keyed by effector: left_foot, right_foot, pelvis, left_hand, right_hand, head
     joints_at_limit: tuple[str, ...]
@@ -52,7 +83,7 @@ class IKResult:
         cls,
         q_rad: np.ndarray,
         support: Side,
-        residuals: dict[str, EffectorResidual],
+        residuals: Mapping[str, EffectorResidual],
         joints_at_limit: tuple[str, ...],
         iterations: int,
         achieved: Mapping[str, Pose],

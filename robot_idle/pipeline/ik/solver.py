@@ -42,7 +42,7 @@ from robot_idle.pipeline.ik.iteration import (
     TOL_P,
 )
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
-from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
+from robot_idle.pipeline.ik.result import IKResult, Residuals
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout
@@ -53,6 +53,7 @@ from robot_idle.robot.model import RobotModel
 _IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for (the layout then has no such task)
 SIDES = (Side.LEFT, Side.RIGHT)  # the order of the buffers' per-support fields
 _N_FRAMES = len(EFFECTOR_NAMES)
+_EFFECTOR_ROW = {name: row for row, name in enumerate(EFFECTOR_NAMES)}  # the buffers' rows
 # A tick whose errors are all below this fraction of the tolerance does nothing; above it,
 # it makes at least one step, so slowly moving targets are followed without a dead band.
 REFINE_FRACTION = 0.1
@@ -239,9 +240,7 @@ class WholeBodyIK:
             check_targets(targets, FOOT_OF_SIDE)
             iterations, n_at_limit = solve_tick(*arguments, False)
         # Per effector (the buffers' rows), its two errors and three flags.
-        residuals = dict(
-            zip(EFFECTOR_NAMES, map(EffectorResidual, *self._residuals.T.tolist(), *self._flags.T.tolist()))
-        )
+        residuals = Residuals(_EFFECTOR_ROW, self._residuals.tolist(), self._flags.tolist())
         q_out = self._slot_q[int(self._state[CURRENT])].copy()
         q_out.setflags(write=False)
         world = WorldPoses(world_rot, world_pos)
