@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import os
 import shutil
+from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -10,7 +12,10 @@ import pytest
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import default_settings_path, load_settings
 from robot_idle.app.simulate import make_safety
-from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file
+from robot_idle.pipeline.gestures.gestures import Gestures
+from robot_idle.pipeline.gestures.limits import GestureLimits
+from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file, load_mood_library
+from robot_idle.pipeline.gestures.watch import MoodWatcher
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import Loop
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -28,8 +33,6 @@ def configs(tmp_path: Path) -> Path:
 def make(configs: Path, default_robot: RobotModel) -> tuple[AliveBehaviour, Loop]:
     settings = load_settings(configs / "behaviour.yaml")
     base = alive_settings(settings, configs / "behaviour.yaml")
-    from dataclasses import replace
-
     alive = AliveBehaviour(
         default_robot, replace(base, moods_dir=configs / "moods", gestures_file=configs / "gestures.yaml"), seed=0
     )
@@ -113,3 +116,62 @@ def test_mood_requested_from_another_thread_applies_on_the_next_tick(
     err = capsys.readouterr().err
     assert "unknown mood 'grumpy'" in err and "calm" in err
     assert alive.mood == "tired"
+
+
+def save_in_place_keeping_the_time_stamp(path: Path, old: str, new: str) -> None:
+    """An in-place save of the same size whose modification time is put back, as ``cp -p``, ``rsync -t`` or
+    ``touch -r`` leave it: size, inode and modification time as before; only the change time moves."""
+    before = path.stat()
+    text = path.read_text()
+    assert old in text and len(old) == len(new), old
+    with open(path, "r+", encoding="utf-8") as f:  # no truncation, no new inode
+        f.write(text.replace(old, new))
+    os.utime(path, ns=(before.st_atime_ns, before.st_mtime_ns))
+    after = path.stat()
+    assert (after.st_mtime_ns, after.st_size, after.st_ino) == (before.st_mtime_ns, before.st_size, before.st_ino)
+
+
+def test_a_same_size_save_with_its_modification_time_put_back_is_seen(configs: Path, default_robot: RobotModel) -> None:
+    alive, loop = make(configs, default_robot)
+    run_for_wall_time(loop, 0.3)
+    save_in_place_keeping_the_time_stamp(configs / "behaviour.yaml", "gain_per_s: 4.0", "gain_per_s: 2.5")
+    save_in_place_keeping_the_time_stamp(
+        configs / "moods" / "calm.yaml", "glances_per_min: 10.0", "glances_per_min: 12.5"
+    )
+    run_for_wall_time(loop, 0.8)
+    assert alive.feedback.settings.gain_per_s == 2.5
+    assert alive.gestures.library.get("calm").gaze.glances_per_min == 12.5
+
+
+def test_an_edit_saved_while_the_robot_starts_is_applied(
+    configs: Path, default_robot: RobotModel, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The settings are read at the start, the behaviour and its watcher are built later (the robot, the
+    simulator or the bus, the solvers: seconds on a small computer); a save in between is taken."""
+    path = configs / "behaviour.yaml"
+    settings = load_settings(path)  # the start reads the file ...
+    edit(path, "gain_per_s: 4.0", "gain_per_s: 2.5")  # ... the user saves while the robot starts ...
+    alive = AliveBehaviour(  # ... and then the behaviour and its watcher are built
+        default_robot,
+        replace(alive_settings(settings, path), moods_dir=configs / "moods", gestures_file=configs / "gestures.yaml"),
+        seed=0,
+    )
+    sim = MujocoSim(default_robot)
+    Loop(sim, alive, make_safety(sim.robot, settings), 100.0, [RealTimePacing()]).run(0.8)
+    assert alive.feedback.settings.gain_per_s == 2.5
+    assert "behaviour.yaml changed while the robot was starting; feedback: applied" in capsys.readouterr().err
+
+
+def test_a_mood_edit_saved_between_the_librarys_load_and_its_watcher_is_applied(tmp_path: Path) -> None:
+    moods, settings_file = tmp_path / "moods", tmp_path / "gestures.yaml"
+    shutil.copytree(default_moods_dir(), moods)
+    shutil.copy(default_settings_file(), settings_file)
+    gestures = Gestures(load_mood_library(moods, settings_file), "calm", 0, GestureLimits(head_max_speed_rad_s=4.0))
+    edit(moods / "calm.yaml", "glances_per_min: 10.0", "glances_per_min: 14.0")
+    messages: list[str] = []
+    watcher = MoodWatcher(gestures, moods, settings_file, report=messages.append)
+    for k in range(100):  # a second of ticks
+        watcher.poll(k * 0.01)
+        gestures.sample(k * 0.01, False)
+    assert gestures.library.get("calm").gaze.glances_per_min == 14.0
+    assert messages == ["mood settings changed while the robot was starting; mood 'calm' blends in"]

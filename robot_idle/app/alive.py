@@ -16,7 +16,7 @@ from typing import Protocol
 
 import numpy as np
 
-from robot_idle.app.livetune import SettingsWatcher, changes_needing_restart
+from robot_idle.app.livetune import SettingsWatcher
 from robot_idle.app.settings import BehaviourSettings
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
@@ -41,6 +41,9 @@ from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.timing import StageTimer
+
+# The behaviour file's sections an edit changes while the robot runs (``AliveBehaviour.apply_settings``).
+LIVE_SECTIONS = ("feedback", "ik")
 
 
 @dataclass(frozen=True)
@@ -130,7 +133,9 @@ class AliveBehaviour(Behaviour):
         if settings.live_tuning:
             self._watchers.append(MoodWatcher(self.gestures, settings.moods_dir, settings.gestures_file))
             if settings.behaviour_file is not None and settings.behaviour is not None:
-                self._watchers.append(SettingsWatcher(settings.behaviour_file, settings.behaviour, self.apply_settings))
+                self._watchers.append(
+                    SettingsWatcher(settings.behaviour_file, settings.behaviour, self.apply_settings, LIVE_SECTIONS)
+                )
 
     def poll_config(self) -> None:
         requested, self._requested_mood = self._requested_mood, None
@@ -152,16 +157,17 @@ class AliveBehaviour(Behaviour):
         self._requested_mood = name
 
     def apply_settings(self, old: BehaviourSettings, new: BehaviourSettings) -> list[str]:
-        """Take an edited behaviour file: IK and feedback change now, the rest at the next start."""
-        notes = changes_needing_restart(old, new)
+        """Take an edited behaviour file's ``LIVE_SECTIONS`` (IK and feedback) now; the watcher names the rest
+        as waiting for the next start."""
+        notes = []
+        if new.feedback != old.feedback:
+            self.feedback.settings = new.feedback
+            notes.append("feedback: applied")
         if new.ik != old.ik:
             ik = WholeBodyIK(self.robot, new.ik)
             ik.reset(self.ik.q_rad, self._support[0], self.ik.support_anchor)
             self.ik = ik
-            notes.insert(0, "ik: applied")
-        if new.feedback != old.feedback:
-            self.feedback.settings = new.feedback
-            notes.insert(0, "feedback: applied")
+            notes.append("ik: applied")
         return notes
 
     def reset(self, measured: Measured) -> None:

@@ -1,8 +1,12 @@
 """Cheap change detection for live tuning: stat a set of files at most every so often.
 
 Called from the loop thread every tick; at most every ``interval_s`` of wall time it
-stats the files (modification time, size, inode: a save that replaces the file counts)
-and says whether anything changed since the last look. No file is read here.
+stats the files and says whether anything changed since the last look. No file is read here.
+
+A file's state is its modification time, size, inode and change time: a save that replaces the
+file changes the inode; an in-place save of the same size whose modification time is put back
+(``cp -p``, ``rsync -t``, ``touch -r``, an unpacked archive) changes only the change time, which
+the kernel sets on every write and no call can set back.
 """
 
 from __future__ import annotations
@@ -14,7 +18,7 @@ from pathlib import Path
 
 POLL_INTERVAL_S = 0.25
 
-_FileState = tuple[str, int, int, int]
+_FileState = tuple[str, int, int, int, int]
 
 
 class FilePoll:
@@ -31,7 +35,7 @@ class FilePoll:
                 st = os.stat(path)
             except FileNotFoundError:
                 continue  # removed since the listing: simply gone from the set
-            states.append((str(path), st.st_mtime_ns, st.st_size, st.st_ino))
+            states.append((str(path), st.st_mtime_ns, st.st_size, st.st_ino, st.st_ctime_ns))
         return tuple(states)
 
     def changed(self, now_s: float | None = None) -> bool:

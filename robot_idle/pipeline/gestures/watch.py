@@ -4,7 +4,9 @@ The loop calls ``poll`` every tick; at most every ``poll_interval_s`` it compare
 files' modification times and sizes with what it saw last (a stat per file, no reads),
 so a saved edit is picked up within a fraction of a second. A valid edit is handed to
 ``Gestures.reload`` and blends in; an invalid one is reported as its one-line
-ConfigError and the previous settings stay in force until the file is fixed.
+ConfigError and the previous settings stay in force until the file is fixed. The watcher
+looks at the files first and then reads them once: a save between the library's load and
+the first look (the robot still starting) is taken too.
 """
 
 from __future__ import annotations
@@ -44,6 +46,20 @@ class MoodWatcher:
         self._settings_file = default_settings_file() if settings_file is None else Path(settings_file)
         self._report = report
         self._poll = FilePoll(lambda: [self._settings_file, *mood_files(self._moods_dir)], poll_interval_s)
+        self._catch_up()
+
+    def _catch_up(self) -> None:
+        """A save made after ``gestures``' library was read and before the first look above would be in that
+        look, so never seen as a change: read the files once more, and take what differs."""
+        try:
+            library = load_mood_library(self._moods_dir, self._settings_file)
+            if library == self._gestures.library:
+                return
+            self._gestures.reload(library)
+        except ConfigError as error:
+            self._report(f"{error} (not applied; the mood settings read at the start stay in force)")
+            return
+        self._report(f"mood settings changed while the robot was starting; mood {self._gestures.mood!r} blends in")
 
     def poll(self, now_s: float | None = None) -> bool:
         """Reload if a file changed; True when new settings were applied.
