@@ -46,8 +46,9 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from checkout_child import child_env, python_command
 from hardware_for import hardware_for_robot, robot_reference
-from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, StartRefusedError, env_for, proc_cpu_s, start_emulator
+from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, StartRefusedError, proc_cpu_s, start_emulator
 
 START_ATTEMPTS = 3
 
@@ -130,12 +131,12 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
         emulator_cpu0, wall0 = proc_cpu_s(emulator.pid), time.monotonic()
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
             run = subprocess.Popen(
-                [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal)]
+                python_command(REPO, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal))
                 + ["--behaviour", args.behaviour, "--seconds", str(seconds), "--report", str(report)]
                 + ["--seed", str(args.seed)],
                 stdout=log,
                 stderr=subprocess.STDOUT,
-                env=env_for(REPO),
+                env=child_env(REPO),
                 cwd="/",
             )
             _, status, usage = os.wait4(run.pid, 0)

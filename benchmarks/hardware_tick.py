@@ -14,8 +14,9 @@ the same runs is printed beside it, measured apart (``/proc/<pid>/stat``), to sh
 in the figure.
 
 With ``--compare DIR`` the same runs are made, interleaved, with the host side (``run``)
-from DIR (a checkout of another commit); the emulator is always this checkout's, so both
-talk to the same servos. Medians over ``--repeats``.
+from DIR (a checkout of another commit): its code and its data, robots and behaviour settings
+(benchmarks/checkout_child.py); the emulator and the hardware file are always this checkout's,
+so both talk to the same servos. Medians over ``--repeats``.
 
     python benchmarks/hardware_tick.py [--robot default] [--bus dynamixel|feetech|both] [--compare DIR]
     python benchmarks/hardware_tick.py --quick     # 6 s - 2 s, one repeat, both buses
@@ -37,6 +38,7 @@ from typing import Any
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
+from checkout_child import child_env, python_command  # noqa: E402
 from hardware_for import hardware_for_robot, robot_reference  # noqa: E402
 
 BUSES = {"dynamixel": "default_dynamixel.yaml", "feetech": "default_feetech.yaml"}
@@ -60,14 +62,6 @@ class RunCost:
     outcome: str
 
 
-def env_for(code_dir: Path) -> dict[str, str]:
-    """The environment of a child process running ``code_dir``'s package."""
-    env = dict(os.environ)
-    env["PYTHONPATH"] = str(code_dir) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
-    env["PYTHONUNBUFFERED"] = "1"
-    return env
-
-
 def proc_cpu_s(pid: int) -> float:
     with open(f"/proc/{pid}/stat", encoding="ascii") as f:
         fields = f.read().rsplit(")", 1)[1].split()
@@ -78,12 +72,12 @@ def start_emulator(hardware: Path, rehearsal: Path, extra: tuple[str, ...] = ())
     """``robot-idle emulate`` of this checkout for ``hardware``, once it wrote ``rehearsal``
     (the file with its ports, for ``run``); ``extra``: more of its options."""
     process = subprocess.Popen(
-        [sys.executable, "-m", "robot_idle.cli", "emulate", "--hardware", str(hardware)]
+        python_command(REPO, "-m", "robot_idle.cli", "emulate", "--hardware", str(hardware))
         + ["--write-hardware", str(rehearsal), *extra],
         stdout=subprocess.PIPE,
         stderr=subprocess.PIPE,
         text=True,
-        env=env_for(REPO),
+        env=child_env(REPO),
         cwd="/",
     )
     assert process.stdout is not None and process.stderr is not None
@@ -125,12 +119,12 @@ def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> 
         emulator_cpu0 = proc_cpu_s(emulator.pid)
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
             run = subprocess.Popen(
-                [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal)]
+                python_command(code_dir, "-m", "robot_idle.cli", "run", "--hardware", str(rehearsal))
                 + ["--behaviour", "hold", "--seconds", str(seconds), "--report", str(report)],
                 stdout=log,
                 stderr=subprocess.STDOUT,
-                env=env_for(code_dir),
-                cwd="/",  # PYTHONPATH decides which checkout's code runs
+                env=child_env(code_dir),
+                cwd="/",  # the checkout's code and data, nothing else by accident
             )
             _, status, usage = os.wait4(run.pid, 0)
             run.returncode = os.waitstatus_to_exitcode(status)

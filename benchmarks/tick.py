@@ -33,7 +33,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import statistics
 import subprocess
 import sys
@@ -42,6 +41,7 @@ from typing import Any
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 import hardware_tick  # the hardware path's table (benchmarks/hardware_tick.py)
+from checkout_child import child_env, python_command
 from commit_id import git_commit
 
 # Runs in a fresh interpreter: one simulation, then (hold only) mj_step alone. Prints JSON.
@@ -75,16 +75,15 @@ print(json.dumps(out))
 
 
 def child(code_dir: Path | None, robot: str, behaviour: str, seconds: float, physics_periods: int) -> dict[str, Any]:
-    env = dict(os.environ)
     code_dir = code_dir or Path(__file__).resolve().parents[1]  # this checkout
-    env["PYTHONPATH"] = str(code_dir) + (os.pathsep + env["PYTHONPATH"] if env.get("PYTHONPATH") else "")
     proc = subprocess.run(
-        [sys.executable, "-c", _CHILD, robot, behaviour, str(seconds), str(physics_periods)],
-        env=env,
+        # The checkout's code and its data (robots, configs), not the venv's checkout's: checkout_child.py.
+        python_command(code_dir, "-c", _CHILD, robot, behaviour, str(seconds), str(physics_periods)),
+        env=child_env(code_dir),
         capture_output=True,
         text=True,
         check=True,
-        cwd="/",  # no checkout on the path by accident: PYTHONPATH decides which code runs
+        cwd="/",  # no checkout on the path by accident
     )
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
