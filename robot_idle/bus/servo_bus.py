@@ -11,6 +11,8 @@ link factory) and composes the jobs written once for every vendor:
   stalls of the loop by its own thread;
 - ``monitor.HealthMonitor``: low-rate temperature, voltage and error-status reads spread over
   the ticks, the error byte of every status packet, derating and safe stops;
+- ``reboot.RebootCheck``: every servo's torque-enable register at the monitoring rate while
+  torque is on: a servo that rebooted (a power blip) stops the robot, named;
 - ``stats.BusCounters`` / ``BusStats``: the counters and the report's snapshot of them.
 
 What stays here is the life of the connection: ping-all at start (``startup.ping_all``), the
@@ -29,6 +31,7 @@ from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.joint_space import JointSpace
 from robot_idle.bus.link import ServoLink, StatusError
 from robot_idle.bus.monitor import HealthMonitor, monitor_registers
+from robot_idle.bus.reboot import RebootCheck
 from robot_idle.bus.startup import StartupCheck, ping_all
 from robot_idle.bus.stats import BusCounters, BusStats, Warnings
 from robot_idle.bus.tick_io import ReadMode, TickIO
@@ -107,6 +110,14 @@ class ServoBusBackend(Backend):
             self.tick_io.resend_goals,
             self.tick_io.group_read,
         )
+        self.reboots = RebootCheck(
+            self.channels,
+            self.registers.torque,
+            hardware.monitoring.rate_hz,
+            self.transactions,
+            self.counters,
+            self.tick_io,
+        )
         self._torque_on = False
         self._connected = False
 
@@ -133,6 +144,7 @@ class ServoBusBackend(Backend):
         self.watchdog.keep(t)
         q, qd = self._read_state(t)
         self.monitor.step(t)
+        self.reboots.step(t)
         imu = self._imu.latest(t)
         return Measured(t_s=t, q_rad=q, qd_rad_s=qd, imu=imu)
 
@@ -226,10 +238,12 @@ class ServoBusBackend(Backend):
             if self.read_value(ch.servo_id, self.registers.torque) != 1:
                 raise ServoFault(f"{self.port}: {ch.label()} did not enable torque; check its error status with scan")
         self._torque_on = True
+        self.reboots.start()
 
     def torque_off(self) -> None:
         """Torque off for every servo: one broadcast (reaches them all even if one is silent),
         then each servo is asked, and told again one by one if it did not listen."""
+        self.reboots.stop()
         self._set_torque(False)
         self._torque_on = False
         self.watchdog.torque_went_off()
