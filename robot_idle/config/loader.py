@@ -28,6 +28,11 @@ class StrictModel(pydantic.BaseModel):
     model_config = pydantic.ConfigDict(extra="forbid", frozen=True, strict=False)
 
 
+# libyaml's safe loader where PyYAML was built with it (the wheels are): the same documents as the pure-Python
+# one, about 100x faster (the mood files: 3 ms against 0.1-0.5 s here), which live tuning re-reads at each save.
+_SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
+
+
 def read_yaml(path: Path) -> Any:
     """Parse a YAML file safely; a missing file or bad syntax is a ConfigError."""
     path = Path(path)
@@ -38,7 +43,7 @@ def read_yaml(path: Path) -> Any:
     except OSError as exc:
         raise ConfigError(str(path), "", f"cannot read: {exc.strerror}") from None
     try:
-        return yaml.safe_load(text)
+        return yaml.load(text, Loader=_SAFE_LOADER)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"
