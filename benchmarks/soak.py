@@ -7,6 +7,13 @@ of them invalid on purpose (they must be rejected and the previous settings kept
 Measured: falls, the process's resident memory once per simulated minute (its slope in kB
 per simulated minute, fitted after a warm-up), and the tick's p50 / p99 / max per minute.
 
+Each valid edit (behaviour.yaml and the mood files alike) is watched every tick until the running
+behaviour has the saved value: its lag from the save in wall and in simulated seconds, or missing
+if it is not in force ``EDIT_DEADLINE_WALL_S`` after the save (or when the next edit comes). The
+deadline is wall time, as the runner polls the files (a user edits in real time; the simulation
+runs as fast as the host lets it, 15-20x real time on a free core here, so a few simulated seconds
+can be less than one 0.25 s poll).
+
 The envelope: the largest 0.1 s trunk impulse the robot survives in position hold, bisected
 per direction as benchmarks/push.py does (or given with --envelope-ns). A push's impulse is
 ``--push-fraction`` (0.35) of the envelope at its direction (the smaller of the two
@@ -132,6 +139,32 @@ EDITS = (
     ("mood", "rate_per_min", (16.0, 30.0)),
 )
 
+# How long a saved edit may take to be in force, in wall time (edits are polled in wall time,
+# config/file_poll.POLL_INTERVAL_S, whatever the simulation's speed): a few polls.
+EDIT_DEADLINE_WALL_S = 2.0
+
+
+def live_value(behaviour: AliveBehaviour, key: str, mood: str | None) -> float:
+    """The value in force in the running behaviour for an edited key (``mood``: the mood file edited)."""
+    if key == "gain_per_s":
+        return behaviour.feedback.settings.gain_per_s
+    if key == "damping_weight_per_rad":
+        return behaviour.ik.settings.damping_weight_per_rad
+    assert mood is not None
+    params = behaviour.gestures.library.get(mood)
+    return params.gaze.glances_per_min if key == "glances_per_min" else params.breathing.rate_per_min
+
+
+@dataclass
+class PendingEdit:
+    """A valid saved edit, watched every tick until the behaviour has it (or its deadline passes)."""
+
+    key: str
+    value: float
+    mood: str | None
+    saved_wall_s: float
+    saved_sim_s: float
+
 
 # --- the observer that runs the soak's life -------------------------------------------------------
 @dataclass
@@ -154,6 +187,8 @@ class SoakLog:
     edits_invalid: int = 0
     edits_checked_applied: int = 0
     edits_checked_missing: int = 0
+    # per valid edit checked: wall and simulated seconds from the save to the value in force (None: never)
+    edit_lags: list[dict[str, Any]] = field(default_factory=list)
 
 
 class SoakLife:
@@ -183,7 +218,7 @@ class SoakLife:
         self._next_push_s = t_offset_s + 5.0 + rng.uniform(*push_every_s)
         self._next_mood_s = t_offset_s + rng.uniform(*mood_every_s)
         self._next_edit_s = t_offset_s + rng.uniform(*edit_every_s)
-        self._pending_check: tuple[float, str, float] | None = None  # (check at, key, value)
+        self._pending: PendingEdit | None = None
         self._invalid_pending = False
 
     def attach_sim(self, sim: MujocoSim) -> None:
@@ -216,10 +251,12 @@ class SoakLife:
             names = [n for n in self.behaviour.mood_names if n != self.behaviour.mood]
             self.behaviour.request_mood(str(self.rng.choice(names)))
             self.log.mood_switches += 1
-        if self._pending_check is not None and t >= self._pending_check[0]:
-            self._check_edit()
+        if self._pending is not None:
+            self._check_edit(t, time.monotonic())
         if t >= self._next_edit_s:
             self._next_edit_s = t + self.rng.uniform(*self.edit_every_s)
+            if self._pending is not None:  # the next save comes before the last one's deadline
+                self._close_edit(None, t, time.monotonic())
             self._edit(t)
 
     def finish(self, t: float) -> None:
@@ -266,23 +303,38 @@ class SoakLife:
             return
         where, key, (lo, hi) = EDITS[int(self.rng.integers(len(EDITS)))]
         value = round(float(self.rng.uniform(lo, hi)), 3)
+        mood = None
         if where == "behaviour":
             self.config.set_value(self.config.behaviour_file, key, repr(value))
-            self._pending_check = (t + 3.0, key, value)
         else:
             mood = str(self.rng.choice(self.behaviour.mood_names))
             self.config.set_value(self.config.moods_dir / f"{mood}.yaml", key, repr(value))
+        if not math.isclose(live_value(self.behaviour, key, mood), value):  # an edit to the same value shows nothing
+            self._pending = PendingEdit(key, value, mood, time.monotonic(), t)
         self.log.edits_valid += 1
 
-    def _check_edit(self) -> None:
-        """Did the behaviour take the saved value (within a few simulated seconds)?"""
-        assert self.behaviour is not None and self._pending_check is not None
-        _, key, value = self._pending_check
-        self._pending_check = None
-        live = self.behaviour.feedback.settings.gain_per_s if key == "gain_per_s" else None
-        if key == "damping_weight_per_rad":
-            live = self.behaviour.ik.settings.damping_weight_per_rad
-        if live is not None and math.isclose(live, value):
+    def _check_edit(self, t: float, wall_s: float) -> None:
+        """Is the saved value in force yet? Given up past its wall-time deadline."""
+        assert self.behaviour is not None and self._pending is not None
+        edit = self._pending
+        if math.isclose(live_value(self.behaviour, edit.key, edit.mood), edit.value):
+            self._close_edit(True, t, wall_s)
+        elif wall_s - edit.saved_wall_s > EDIT_DEADLINE_WALL_S:
+            self._close_edit(None, t, wall_s)
+
+    def _close_edit(self, applied: bool | None, t: float, wall_s: float) -> None:
+        assert self._pending is not None
+        edit, self._pending = self._pending, None
+        self.log.edit_lags.append(
+            {
+                "key": edit.key,
+                "mood": edit.mood,
+                "applied": bool(applied),
+                "wall_s": round(wall_s - edit.saved_wall_s, 3),
+                "sim_s": round(t - edit.saved_sim_s, 3),
+            }
+        )
+        if applied:
             self.log.edits_checked_applied += 1
         else:
             self.log.edits_checked_missing += 1
@@ -397,6 +449,8 @@ def main() -> None:
         "edits_invalid": log.edits_invalid,
         "edits_checked_applied": log.edits_checked_applied,
         "edits_checked_missing": log.edits_checked_missing,
+        "edit_lag_wall_s_max": max((e["wall_s"] for e in log.edit_lags if e["applied"]), default=None),
+        "edit_lag_sim_s_max": max((e["sim_s"] for e in log.edit_lags if e["applied"]), default=None),
         "rss_start_mib": round(rss_start / 1024.0, 1),
         "rss_end_mib": round(rss_kb() / 1024.0, 1),
         "rss_slope_kb_per_sim_min": None if slope is None else round(slope, 1),
@@ -423,6 +477,7 @@ def main() -> None:
                     "minutes": [m.__dict__ for m in log.minutes],
                     "pushes": log.pushes,
                     "falls": log.falls,
+                    "edits": log.edit_lags,
                 },
                 indent=2,
             )
