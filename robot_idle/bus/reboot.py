@@ -97,11 +97,20 @@ class RebootCheck:
             for servo_id, data in result.data.items()
             if link.decode(self._torque, data) == 0 and servo_id in self._by_id
         ]
-        if off:
-            self._active = False  # the shutdown that follows turns torque off itself
-            who = ", ".join(ch.label() for ch in off)
-            raise ServoFault(
-                f"{link.port_name}: {who}: torque found off while the host holds it on, no hardware error reported: "
-                "the servo rebooted (a power blip: its registers are back to their power-on defaults, the joint "
-                "went limp); stopped rather than turning it on again where it sagged: check its power and cable"
-            )
+        if not off:
+            return
+        self._active = False  # the shutdown that follows turns torque off itself
+        for ch in off:
+            # A servo that cut its torque for a hardware error (overload, overheating) says so in its error byte.
+            decoded = link.decode_error_byte(result.errors.get(ch.servo_id, 0))
+            if decoded.faults or decoded.alert:
+                raise ServoFault(
+                    f"{link.port_name}: {ch.label()}: torque found off while the host holds it on, with a hardware "
+                    f"error: {', '.join(decoded.faults or ('alert (see its hardware error status)',))}"
+                )
+        who = ", ".join(ch.label() for ch in off)
+        raise ServoFault(
+            f"{link.port_name}: {who}: torque found off while the host holds it on, no hardware error reported: "
+            "the servo rebooted (a power blip: its registers are back to their power-on defaults, the joint "
+            "went limp); stopped rather than turning it on again where it sagged: check its power and cable"
+        )
