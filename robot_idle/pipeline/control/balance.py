@@ -47,6 +47,7 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.ahead_step import stance_lean
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
@@ -156,7 +157,9 @@ class BalanceController:
         # A step back lands nearer the capture point (docs/history/balance.md, "The step back").
         self._back_limits = replace(self.limits, gain=self.settings.step.backward_step_gain)
         # And a step straight ahead nearer it too (docs/history/balance.md, "The step straight ahead").
-        self._ahead_limits = replace(self.limits, gain=self.settings.step.ahead_step_gain)
+        self._ahead_limits = replace(
+            self.limits, gain=self.settings.step.ahead_step_gain, max_forward_m=sc.ahead_max_forward_m
+        )
         self.stand = StandController(
             nominal,
             stand,
@@ -181,6 +184,7 @@ class BalanceController:
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
         self._kind = StepKind.FORWARD  # this swing's kind, decided at lift-off
+        self._transfer_s = sc.transfer_s  # this transfer's length (longer after a step straight ahead: ahead_step.py)
         self._last: ControllerOutput | None = None
         self._xi_last: np.ndarray | None = None
         self._xi_rate = np.zeros(2)
@@ -490,6 +494,7 @@ class BalanceController:
                     self._follow_up = False
                     self._retake_other(state)
                     self.machine.touch_down(t, count=False)
+                    self._transfer_s = sc.transfer_s
                     self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
                 elif up:
                     self._other_was_up = True
@@ -511,7 +516,7 @@ class BalanceController:
             # the landed foot onto its recorded pose, or the legs push the soles apart.
             if status.elapsed_s(t) >= sc.support_hold_s:
                 self._update_support_by_com(state.com_m)
-            if status.elapsed_s(t) >= sc.transfer_s:
+            if status.elapsed_s(t) >= self._transfer_s:
                 self.machine.stand(t)
                 self.stand.support = self.support
                 self.stand.rebase(self._stance_pelvis() - self.nominal.pelvis.pos_m)
@@ -678,6 +683,7 @@ class BalanceController:
             self._shift_toward(swing_side, t, self._shift_max_s)
             return
         self._step_in = False
+        self._transfer_s = sc.ahead_transfer_s if self._kind is StepKind.AHEAD else sc.transfer_s
         self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
 
     def _over_target(self, state: BodyState) -> bool:
@@ -847,6 +853,9 @@ class BalanceController:
             hand_swing_m=out.hand_swing_m,
             gesture_pelvis_gain=out.gesture_pelvis_gain * self._gesture_gain,
         )
+        if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
+            stance = self.feet[self.machine.status.stance]
+            result = stance_lean(result, self._kind, state.level_rot, stance, st.step.ahead_stance_lean)
         self._last = result
         return result
 

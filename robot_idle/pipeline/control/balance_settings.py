@@ -200,6 +200,28 @@ class StepSettings(StrictModel):
         description="a step straight ahead's swing sole is raised by this share of the heel's drop that the toe-up "
         "turn causes (half the sole's length times the turn): the heel of a long sole struck the ground mid-swing",
     )
+    ahead_max_forward_legs: float = pydantic.Field(
+        0.55,
+        ge=0.0,
+        le=1.5,
+        description="a step straight ahead may land this far (in leg lengths) ahead of the stance sole instead of "
+        "max_forward_legs (robot_idle/pipeline/control/ahead_step.py)",
+    )
+    ahead_stance_lean: float = pydantic.Field(
+        0.0,
+        ge=0.0,
+        le=1.0,
+        description="during a step straight ahead the pelvis goal turns forward about the stance sole by this share "
+        "of that sole's toe-down tilt (IMU), so the stance ankle gives with the body instead of rolling the sole over "
+        "its toe (off: 0.2 gave sim/default's forward edge a plateau but cost sim/tall's, docs/balance.md)",
+    )
+    ahead_transfer_pendulum_times: float = pydantic.Field(
+        6.0,
+        ge=0.3,
+        le=20.0,
+        description="after a step straight ahead the robot stands on the new stance this long (in 1/omega) before "
+        "another step may start (transfer_pendulum_times otherwise)",
+    )
     counterweight_until_rad: float = pydantic.Field(
         0.15,
         ge=0.0,
@@ -361,6 +383,7 @@ class BalanceScale:
     lift_m: float
     touchdown_depth_m: float
     max_forward_m: float
+    ahead_max_forward_m: float
     max_backward_m: float
     min_width_m: float
     max_width_m: float
@@ -370,6 +393,7 @@ class BalanceScale:
     descent_s: float
     support_hold_s: float
     transfer_s: float
+    ahead_transfer_s: float
     follow_up_shift_s: float
     follow_up_wait_s: float
     counterweight_width_m: float
@@ -402,6 +426,7 @@ class BalanceScale:
             lift_m=s.lift_legs * leg,
             touchdown_depth_m=s.touchdown_depth_legs * leg,
             max_forward_m=s.max_forward_legs * leg,
+            ahead_max_forward_m=s.ahead_max_forward_legs * leg,
             max_backward_m=s.max_backward_legs * leg,
             min_width_m=body.stance_width_m,
             max_width_m=body.stance_width_m + s.max_outward_legs * leg,
@@ -411,6 +436,7 @@ class BalanceScale:
             descent_s=s.descent_pendulum_times * t,
             support_hold_s=s.support_hold_pendulum_times * t,
             transfer_s=s.transfer_pendulum_times * t,
+            ahead_transfer_s=s.ahead_transfer_pendulum_times * t,
             follow_up_shift_s=s.follow_up_shift_pendulum_times * t,
             follow_up_wait_s=s.follow_up_wait_pendulum_times * t,
             counterweight_width_m=body.stance_width_m + s.counterweight_out_legs * leg,
