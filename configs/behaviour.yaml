@@ -58,12 +58,9 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     ahead_step_gain: 0.8
     ahead_toe_lead: 0.7
     ahead_heel_raise: 0.5
-    # And (robot_idle/pipeline/control/ahead_step.py; docs/balance.md "The forward edge"): the step may reach 0.55 leg
-    # (the step back's limit), then the robot stands 6 / omega on the new stance before another step may start. The
-    # stance lean (the pelvis goal turned forward by a share of the stance sole's toe-down tilt) stays off: 0.2 gave
-    # sim/default's forward edge a plateau to 1.24 N s but let sim/tall fall at 2.70-2.72 N s forward.
+    # And (docs/balance.md "The forward edge"): the step may reach 0.55 leg (the step back's limit), then the robot
+    # stands 6 / omega on the new stance before another step may start.
     ahead_max_forward_legs: 0.55
-    ahead_stance_lean: 0.0
     ahead_transfer_pendulum_times: 6.0
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     in_past_one_step: true     # a step one step cannot finish (LIPM) goes in under the body (docs/balance.md "The step in under the body")

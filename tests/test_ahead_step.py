@@ -1,4 +1,5 @@
-"""The step straight ahead's longer reach and its stand on the new stance (robot_idle/pipeline/control/ahead_step.py).
+"""The step straight ahead's longer reach and its stand on the new stance (``step.ahead_max_forward_legs`` and
+``step.ahead_transfer_pendulum_times`` in balance.py).
 
 Pushed straight forward at 1.22 N s (1.21 x hold's 1.0092), the default robot fell on seeds 1-4 at 0bc94ae: its step
 landed on the 0.45-leg limit with the capture point past the new toe, or the next step lifted while the body still

@@ -48,7 +48,6 @@ import numpy as np
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.control.ahead_step import stance_lean
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
@@ -189,7 +188,7 @@ class BalanceController:
         self._shift_max_s = sc.shift_max_s
         self._lift_s = 0.0
         self._kind = StepKind.FORWARD  # this swing's kind, decided at lift-off
-        self._transfer_s = sc.transfer_s  # this transfer's length (longer after a step straight ahead: ahead_step.py)
+        self._transfer_s = sc.transfer_s  # longer after a step straight ahead (docs/balance.md, "The forward edge")
         self._last: ControllerOutput | None = None
         self._xi_last: tuple[float, float] | None = None
         self._xi_rate = np.zeros(2)
@@ -880,9 +879,6 @@ class BalanceController:
             hand_swing_m=out.hand_swing_m,
             gesture_pelvis_gain=out.gesture_pelvis_gain * self._gesture_gain,
         )
-        if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
-            stance = self.feet[self.machine.status.stance]
-            result = stance_lean(result, self._kind, state.level_rot, stance, st.step.ahead_stance_lean)
         self._last = result
         return result
 

@@ -206,15 +206,7 @@ class StepSettings(StrictModel):
         ge=0.0,
         le=1.5,
         description="a step straight ahead may land this far (in leg lengths) ahead of the stance sole instead of "
-        "max_forward_legs (robot_idle/pipeline/control/ahead_step.py)",
-    )
-    ahead_stance_lean: float = pydantic.Field(
-        0.0,
-        ge=0.0,
-        le=1.0,
-        description="during a step straight ahead the pelvis goal turns forward about the stance sole by this share "
-        "of that sole's toe-down tilt (IMU), so the stance ankle gives with the body instead of rolling the sole over "
-        "its toe (off: 0.2 gave sim/default's forward edge a plateau but cost sim/tall's, docs/balance.md)",
+        "max_forward_legs (docs/balance.md, 'The forward edge')",
     )
     ahead_transfer_pendulum_times: float = pydantic.Field(
         6.0,
