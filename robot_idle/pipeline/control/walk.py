@@ -17,6 +17,9 @@ Same role as StandController (``cycle(state, dt) -> ControllerOutput``). With a 
 - a zero command plans a closing step beside the stance foot, then the capture point comes to rest midway
   between the feet and the StandController takes over again.
 
+The gait's modes and their transitions are gait_mode.py; a sideways push past the stance sole's outer edge is its
+CATCH and CAUGHT modes (walk_catch_mode.py).
+
 Step period and lengths scale with the robot (1/omega, hip height, sole size); moods scale them again
 (WalkStyle, from the mood files).
 """
@@ -25,7 +28,6 @@ from __future__ import annotations
 
 import collections
 import dataclasses
-import enum
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -45,6 +47,7 @@ from robot_idle.pipeline.control.footsteps import (
     yaw_matrix,
     yaw_of,
 )
+from robot_idle.pipeline.control.gait_mode import CATCH_MODES, GaitMode, GaitStatus
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import natural_frequency
@@ -54,6 +57,7 @@ from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_co
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState, level_rotation
 from robot_idle.pipeline.control.walk_catch import CatchScale, SideCatch
+from robot_idle.pipeline.control.walk_catch_mode import after_catch, catch_begins, catch_tick
 from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import RobotModel
@@ -69,21 +73,6 @@ class WalkStyle:
     length_scale: float = 1.0  # < 1: shorter steps (a lower speed limit)
     lift_scale: float = 1.0  # < 1: feet closer to the ground
     pelvis_drop_leg_fraction: float = 0.0  # > 0: walks lower, knees more bent
-
-
-class GaitMode(enum.Enum):
-    STAND = "stand"
-    START = "start"  # both feet down, the capture point moving onto the first stance foot
-    STEP = "step"
-    STOP = "stop"  # both feet down after the last step, coming to rest
-
-
-@dataclass(frozen=True)
-class GaitStatus:
-    mode: GaitMode
-    stance: Side
-    step_start_s: float
-    steps: int
 
 
 def _lerp_pose_yaw(a: Pose, b: Pose) -> float:
@@ -408,6 +397,8 @@ class WalkController:
         held = False
         swing_out: Pose | None = None
 
+        if st.mode is GaitMode.STEP and self._lifted and catch_begins(self, state):
+            st = self.status
         if st.mode is GaitMode.START:
             # Both feet down; the capture point moves onto the first stance foot before its first step.
             target = next_footstep(
@@ -423,29 +414,30 @@ class WalkController:
             plan = dcm_plan([mid], mid, 0.0, period, omega)
             xi_model = self._x + self._v / omega
             settled = elapsed >= s.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
-            after_catch = self.catch.next_stance
-            if after_catch is not None:
-                self._down_after_catch(after_catch, state, dt_s)
-            if not self._cmd.is_zero and not self.catch.settling(t, xi_meas, mid, self._feet_yaw()):
-                if after_catch is None:
-                    self._begin_step(self._stance_after_stop(), t, state)
-                else:
-                    # After a catch the walk starts again on the wide base: the capture point onto the landed
-                    # foot first, both feet down, as from standing.
-                    self.status = GaitStatus(GaitMode.START, after_catch, t, st.steps)
-                    self._swing_target = self.feet[after_catch.other]
+            if not self._cmd.is_zero:
+                self._begin_step(self._stance_after_stop(), t, state)
                 return self._walk(state, dt_s, t)
             if settled:
                 return self._to_stand(state, dt_s)
+        elif st.mode is GaitMode.CAUGHT:
+            mid = self._mid()
+            plan = dcm_plan([mid], mid, 0.0, period, omega)
+            then = after_catch(self, state, dt_s, xi_meas)
+            if then is GaitMode.START:
+                return self._walk(state, dt_s, t)
+            if then is GaitMode.STAND:
+                return self._to_stand(state, dt_s)
+        elif st.mode is GaitMode.CATCH:
+            caught = catch_tick(self, state, dt_s, deviation, xi_meas)
+            if caught is None:  # the foot is down: CAUGHT
+                return self._walk(state, dt_s, t)
+            swing_out, plan = caught
+            held, both_down = True, False
         else:
             stance, swing = st.stance, st.stance.other
             swing_time = period - ds
             lift_at = 0.5 * ds
             held = not self._lifted and self._hold_lift(swing, elapsed, lift_at, xi_meas, dt_s)
-            caught = self._caught(stance, state, dt_s) if self._lifted else None
-            if self.status.mode is GaitMode.STOP:  # a catch's foot is down (_caught)
-                return self._walk(state, dt_s, t)
-            held = held or caught is not None
             if held:
                 elapsed = t - self.status.step_start_s
             fraction = (elapsed - lift_at) / swing_time
@@ -490,8 +482,6 @@ class WalkController:
                     cruise_share=pace,
                 )
                 swing_out = pose
-            if caught is not None:
-                both_down, swing_out = False, caught
 
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
         xi_model = self._x + self._v / omega
@@ -509,60 +499,7 @@ class WalkController:
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
         self._follow_ground(state, both_down, dt_s)
-        return self._output(state, swing_out, both_down, dt_s, swing_in_plan=self.catch.active)
-
-    def _caught(self, stance: Side, state: BodyState, dt_s: float) -> Pose | None:
-        """A push past the stance sole's outer edge while the other foot is up: the free foot's goal (plan frame)
-        while the catch (walk_catch.py) holds it out and sets it down, the gait's clock and model stopped and the
-        model held to the measured centre of mass across the walking direction; None when there is no catch. Once
-        the foot is down the walk waits in STOP (CatchScale.settle_s) and starts again on the wide base."""
-        if self._landed:
-            return None
-        width = self.robot.feet[stance].width_m
-        sole = self.feet[stance]
-        xi = np.asarray(state.capture_point_m, dtype=float)[:2]
-        if self.catch.starts(stance, sole, width, xi):
-            self.catch.begin(state.t_s, self._swing_goal)
-        if not self.catch.active:
-            return None
-        heading = yaw_matrix(yaw_of(sole.rot))[:2, :2]
-        across = heading[:, 1]
-        along = float((heading.T @ (self._swing_target.pos_m[:2] - sole.pos_m[:2]))[0])
-        # Down where the foot really is (the encoders, through the tipped estimate: held out past the leg's reach
-        # it stays where the hip's range stopped it), inside the step limits, onto the ground as gravity has it.
-        held = self.catch.held_m
-        if isinstance(state, TippedBodyState):
-            held = np.asarray(state.other_sole_m, dtype=float)
-        spot = clip_step(sole, stance, Pose(np.array([held[0], held[1], sole.pos_m[2]]), sole.rot), self.limits())
-        ground = self._in_plan(state, spot)
-        step = self.catch.step(state, stance, sole, width, along, ground.pos_m, self._swing_target.rot, dt_s)
-        st = self.status
-        com = np.asarray(state.com_m, dtype=float)[:2]
-        if step.landed:
-            # Down on the wide base, the body still over the stance foot: the landed foot is the next stance, and
-            # the capture point moves onto it with both feet down (as a walk starts) before the other lifts --
-            # the standing two-step's second step (balance.py). The model goes on as held (its capture point on the
-            # measured centre of mass across: started from the measured capture point, still near the stance sole's
-            # edge, it ran off the support and took the pelvis with it).
-            self._touch_down(stance.other, state, state.t_s)
-            if isinstance(state, TippedBodyState):
-                # Recorded where it lies from the stance sole as that sole really lies (rolled on its edge): in
-                # the frame of a sole taken as flat the foot stayed 1-2 cm up, carrying nothing.
-                landed = self.feet[stance.other]
-                self.feet[stance.other] = Pose(state.to_plan(np.asarray(state.other_sole_m, dtype=float)), landed.rot)
-            self.status = GaitStatus(GaitMode.STOP, stance, state.t_s, st.steps)
-            self.catch.settle_from(state.t_s, stance.other)
-            return None
-        self.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
-        self._x = self._x + across * float(across @ (com - self._x))
-        self._v = self._v - across * float(across @ self._v)
-        return step.swing
-
-    def _down_after_catch(self, landed: Side, state: BodyState, dt_s: float) -> None:
-        """While the walk waits after a catch, the landed foot's record goes down (SideCatch.lowered)."""
-        if isinstance(state, TippedBodyState) and landed is not self.support:
-            up = float(state.other_sole_m[2] - self.feet[self.support].pos_m[2])
-            self.feet[landed] = self.catch.lowered(self.feet[landed], up, dt_s)
+        return self._output(state, swing_out, both_down, dt_s, swing_in_plan=self.status.mode is GaitMode.CATCH)
 
     def _follow_ground(self, state: BodyState, both_down: bool, dt_s: float) -> None:
         """Follow the ground's slope: world up as the IMU sees it from the stance sole, while both soles are down
@@ -788,7 +725,6 @@ class WalkController:
         self._landed = False
         self._lifted = False
         self._held_s = 0.0
-        self.catch.reset()
         self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
         self._swing_target = self._swing_planned
 
@@ -952,7 +888,7 @@ class WalkController:
         offset = rot @ self._pelvis_from_com
         style = self._style()
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
-        z -= self.catch.crouch_m(state.t_s)
+        z -= self.catch.crouch_m(state.t_s, self.status.mode in CATCH_MODES)
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
         lead = self._v * self.settings.body_lead_s
         if self._side_stepping():
@@ -1010,7 +946,7 @@ class WalkController:
         backward walking at 0.1 and 0.15 m/s holds 20 s. So the feedback fades out while walking backward (at
         the double-support rate: over a quarter step) and back in for any other command and when stopping."""
         st = self.status
-        goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP) and self._cmd.vx_m_s < 0.0 else 1.0
+        goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP, GaitMode.CATCH) and self._cmd.vx_m_s < 0.0 else 1.0
         rate = dt_s / max(self.double_support_s(), 1e-6)
         self._com_feedback_share += min(max(goal - self._com_feedback_share, -rate), rate)
         return self._com_feedback_share

@@ -123,15 +123,6 @@ class CatchScale:
         )
 
 
-@dataclass(frozen=True)
-class CatchStep:
-    """One tick of a catch: the free foot's goal (in the stance sole's plan frame, as the IK takes it), or
-    ``landed`` once it is down."""
-
-    swing: Pose | None
-    landed: bool = False
-
-
 def outside_edge_m(stance: Pose, stance_width_m: float, side: Side, xi_m: np.ndarray) -> float:
     """How far the capture point is past ``side``'s sole's outer edge (m; negative: inside), across the sole."""
     heading = yaw_matrix(yaw_of(stance.rot))[:2, :2]
@@ -140,33 +131,23 @@ def outside_edge_m(stance: Pose, stance_width_m: float, side: Side, xi_m: np.nda
 
 
 class SideCatch:
-    """The catch's state through one step: started by a push, held out, set down (``step``)."""
+    """The catch's state through one catch (the gait's CATCH and CAUGHT modes, walk_catch_mode.py): started by a
+    push, held out, set down (``step``), then the wait on the wide base (``settling``)."""
 
     def __init__(self, settings: CatchSettings, scale: CatchScale) -> None:
         self.settings = settings
         self.scale = scale
-        self._started_s: float | None = None
+        self._started_s = 0.0
         self._descent_s: float | None = None
-        self._settle_s: float | None = None
-        self.next_stance: Side | None = None  # after a catch, the stance of the walk's next step
         self.held_m = np.zeros(3)
         self._crouch = 0.0
         self._t_last: float | None = None
         self.caught_s = 0.0  # all catches' time (benchmarks: an unpushed walk never catches)
         self.catches = 0
 
-    @property
-    def active(self) -> bool:
-        return self._started_s is not None
-
-    def reset(self) -> None:
-        """A new step: no catch."""
-        self._started_s = None
-        self._descent_s = None
-
     def starts(self, stance: Side, stance_pose: Pose, stance_width_m: float, xi_m: np.ndarray) -> bool:
         """Whether a catch begins now: the measured capture point past the stance sole's outer edge."""
-        if not self.settings.enabled or self.active:
+        if not self.settings.enabled:
             return False
         return outside_edge_m(stance_pose, stance_width_m, stance, xi_m) > self.scale.outside_m
 
@@ -186,13 +167,12 @@ class SideCatch:
         ground_m: np.ndarray,
         swing_rot: np.ndarray,
         dt_s: float,
-    ) -> CatchStep:
-        """The free foot's goal this tick: held out while the body is on the edge, then straight down to
-        ``ground_m`` (the ground below where it is held, plan frame)."""
+    ) -> Pose | None:
+        """The free foot's goal this tick (in the stance sole's plan frame, as the IK takes it): held out while the
+        body is on the edge, then straight down to ``ground_m`` (the ground below where it is held, plan frame);
+        None once it is down."""
         sc, t = self.scale, state.t_s
         started = self._started_s
-        if started is None:
-            return CatchStep(None)
         self.caught_s += dt_s
         outside = outside_edge_m(stance_pose, stance_width_m, stance, state.capture_point_m)
         descent = self._descent_s
@@ -201,37 +181,23 @@ class SideCatch:
             lateral = side_sign(stance.other) * sc.out_m
             pos = stance_pose.pos_m + heading @ np.array([along_m, lateral, sc.lift_m])
             self.held_m = pos.copy()
-            return CatchStep(Pose(pos, swing_rot))
+            return Pose(pos, swing_rot)
         if descent is None:
             self._descent_s = descent = t
         down = isinstance(state, TippedBodyState) and float(state.other_sole_m[2] - stance_pose.pos_m[2]) < sc.contact_m
         if down or t - descent >= 2.0 * sc.descent_s:
-            self._started_s = None
             self._descent_s = None
-            return CatchStep(None, landed=True)
+            return None
         k = smootherstep((t - descent) / sc.descent_s)
-        return CatchStep(Pose((1.0 - k) * self.held_m + k * np.asarray(ground_m, dtype=float), swing_rot))
+        return Pose((1.0 - k) * self.held_m + k * np.asarray(ground_m, dtype=float), swing_rot)
 
-    def settle_from(self, t_s: float, landed: Side) -> None:
-        """The caught foot is down: the walk waits (``settling``) before its next step, which ``landed`` takes
-        as its stance (``next_stance``)."""
-        self._settle_s = t_s
-        self.next_stance = landed
-
-    def settling(self, t_s: float, xi_m: np.ndarray, mid_m: np.ndarray, yaw: float) -> bool:
-        """After a catch, both feet down: whether the walk still waits for the body to come off the stance sole's
-        edge onto the wide base (its capture point not yet within ``back_soles`` of the feet's middle, from the
-        side it comes from)."""
-        since, landed = self._settle_s, self.next_stance
-        if since is None or landed is None:
-            return False
+    def settling(self, waited_s: float, xi_m: np.ndarray, mid_m: np.ndarray, yaw: float, landed: Side) -> bool:
+        """After a catch, both feet down (``landed`` set down ``waited_s`` ago): whether the walk still waits for
+        the body to come off the stance sole's edge onto the wide base (its capture point not yet within
+        ``back_soles`` of the feet's middle, from the side it comes from)."""
         heading = yaw_matrix(yaw)[:2, :2]
         across = side_sign(landed) * float((heading.T @ (np.asarray(xi_m, dtype=float)[:2] - np.asarray(mid_m)[:2]))[1])
-        if across >= -self.scale.back_m or t_s - since >= self.scale.settle_s:
-            self._settle_s = None
-            self.next_stance = None
-            return False
-        return True
+        return across < -self.scale.back_m and waited_s < self.scale.settle_s
 
     def lowered(self, record: Pose, above_m: float, dt_s: float) -> Pose:
         """The landed foot's record (plan frame) while the walk waits after a catch, lowered at the pendulum's pace
@@ -244,13 +210,13 @@ class SideCatch:
         drop = up * min(1.0, dt_s * self.scale.omega)
         return Pose(record.pos_m - np.array([0.0, 0.0, drop]), record.rot)
 
-    def crouch_m(self, t_s: float) -> float:
-        """How far the pelvis is lowered now: toward the crouch while the foot is held out and until the walk
-        steps again, back up after, at the pendulum's pace (rising as the foot came down extended the legs and
-        lifted the stance foot off the ground)."""
+    def crouch_m(self, t_s: float, crouched: bool) -> float:
+        """How far the pelvis is lowered now: toward the crouch while ``crouched`` (the foot held out and until the
+        walk steps again), back up after, at the pendulum's pace (rising as the foot came down extended the legs
+        and lifted the stance foot off the ground)."""
         dt = 0.0 if self._t_last is None else max(t_s - self._t_last, 0.0)
         self._t_last = t_s
-        goal = self.scale.crouch_m if self.active or self._settle_s is not None else 0.0
+        goal = self.scale.crouch_m if crouched else 0.0
         alpha = min(1.0, self.scale.omega * dt)
         self._crouch += alpha * (goal - self._crouch)
         return self._crouch
