@@ -7,10 +7,17 @@ worst of them as measured (docs/walking.md, the push table and its commit).
 
 from __future__ import annotations
 
+import dataclasses
+from typing import Any
+
 import pytest
 
-from robot_idle.app.simulate import SimOptions
-from robot_idle.app.walk_measure import measure_walk
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.walk_command import ConstantCommand
+from robot_idle.app.walk_measure import START_S, measure_walk
+from robot_idle.pipeline.control.footsteps import WalkCommand
+from robot_idle.pipeline.control.gait_mode import GaitMode
+from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
 SPEED_M_S = 0.2
@@ -53,3 +60,42 @@ def test_a_sideways_push_past_the_stance_sole_is_caught(direction_deg: float, t:
     assert not m.fell, f"{CAUGHT_NS} N s at {direction_deg} deg, t = {t} s: fell at {m.fall_s} s"
     assert run.behaviour.controller.catch.catches >= 1, "walked on without a catch: the push did not reach the edge"
     assert m.limit_violations == 0
+
+
+class _Modes:
+    """The gait's modes as they change, tick by tick (the behaviour is known once the run has built it)."""
+
+    def __init__(self) -> None:
+        self.behaviour: Any = None
+        self.seen: list[GaitMode] = []
+
+    def on_tick(self, tick: TickRecord) -> None:
+        if self.behaviour is None:
+            return
+        mode = self.behaviour.controller.status.mode
+        if not self.seen or self.seen[-1] is not mode:
+            self.seen.append(mode)
+
+
+def test_a_caught_push_is_the_gaits_own_catch_mode() -> None:
+    """The catch is a mode of the gait's state machine (gait_mode.py): a step is interrupted by CATCH (the free foot
+    held out, the clock stopped), the foot set down is CAUGHT (both feet down on the wide base), and the walk goes on
+    from START on the landed foot -- never a STOP or STAND in between, and no other way into or out of the catch."""
+    modes = _Modes()
+    push = Push(t_s=PUSH_TIMES_S[0], direction_deg=90.0, impulse_ns=CAUGHT_NS)
+    walk = ConstantCommand(WalkCommand(SPEED_M_S), start_s=START_S)
+    options = dataclasses.replace(SimOptions(seconds=push.t_s + 3.0, pushes=(push,)), walk=walk)
+
+    def got(behaviour: object) -> None:
+        modes.behaviour = behaviour
+
+    out = run_simulation(options, extra_observers=(modes,), on_behaviour=got)
+    assert not out.report.fell, f"fell at {out.report.fall_time} s; modes {modes.seen}"
+    seen = modes.seen
+    assert GaitMode.CATCH in seen, f"no catch: {seen}"
+    for i, mode in enumerate(seen):
+        if mode is GaitMode.CATCH:
+            assert seen[i - 1] is GaitMode.STEP and seen[i + 1] is GaitMode.CAUGHT, seen
+        if mode is GaitMode.CAUGHT:
+            assert seen[i + 1] is GaitMode.START, seen
+    assert GaitMode.STOP not in seen and seen[-1] is GaitMode.STEP, seen
