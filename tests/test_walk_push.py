@@ -48,16 +48,24 @@ def test_walking_survives_a_push_at_every_phase_of_the_stride(direction_deg: flo
 # falls (docs/walking.md, The sideways catch: left at 4.0 and 4.103 s, right at 4.31 s fell at 5.0 / 4.9 / 5.2 s).
 # The catch must be what acted (the free foot held out while the capture point was past the stance sole's edge),
 # and the joints stay within their limits throughout.
+# Begun a tenth of a sole inside the edge (walk.catch.outside_soles), the catch also holds 0.74 N s to the left at
+# 4.413 s and 0.70 to the right at 4.413 s, which fell at 7.65 / 7.39 s when it began at the edge (docs/walking.md).
 CAUGHT_NS = 0.74
-CAUGHT = ((90.0, PUSH_TIMES_S[0]), (90.0, PUSH_TIMES_S[1]), (270.0, PUSH_TIMES_S[3]))
+CAUGHT = (
+    (90.0, PUSH_TIMES_S[0], CAUGHT_NS),
+    (90.0, PUSH_TIMES_S[1], CAUGHT_NS),
+    (270.0, PUSH_TIMES_S[3], CAUGHT_NS),
+    (90.0, PUSH_TIMES_S[4], CAUGHT_NS),
+    (270.0, PUSH_TIMES_S[4], 0.70),
+)
 
 
-@pytest.mark.parametrize(("direction_deg", "t"), CAUGHT)
-def test_a_sideways_push_past_the_stance_sole_is_caught(direction_deg: float, t: float) -> None:
-    push = Push(t_s=t, direction_deg=direction_deg, impulse_ns=CAUGHT_NS)
+@pytest.mark.parametrize(("direction_deg", "t", "impulse_ns"), CAUGHT)
+def test_a_sideways_push_past_the_stance_sole_is_caught(direction_deg: float, t: float, impulse_ns: float) -> None:
+    push = Push(t_s=t, direction_deg=direction_deg, impulse_ns=impulse_ns)
     run = measure_walk(SimOptions(seconds=t + 4.0, pushes=(push,)), (SPEED_M_S, 0.0, 0.0))
     m = run.measurement
-    assert not m.fell, f"{CAUGHT_NS} N s at {direction_deg} deg, t = {t} s: fell at {m.fall_s} s"
+    assert not m.fell, f"{impulse_ns} N s at {direction_deg} deg, t = {t} s: fell at {m.fall_s} s"
     assert run.behaviour.controller.catch.catches >= 1, "walked on without a catch: the push did not reach the edge"
     assert m.limit_violations == 0
 

@@ -17,6 +17,11 @@ frame (the body rolling back sets it on the ground), and lands when the IMU-tipp
 walk's clock and its model stop meanwhile, the model held to the measured centre of mass across the walking
 direction so the pelvis goal does not drive the body further onto the edge.
 
+It begins a tenth of a sole inside that edge: a push can leave the capture point just short of it while the
+sole rolls onto it (measured: 0.70 N s to the left at 4.0 s, 4 mm inside by the estimate while the sole rolled 10
+degrees, and no catch); begun there, 0.70 / 0.74 / 0.80 N s sideways at the benchmark's six push times hold 26 of
+36 runs against 23 at the edge, and 22-26 from 0.2 to 0.05 sole inside (docs/walking.md).
+
 Everything is taken from the estimate (the measured capture point, the IMU-tipped sole heights), never from
 the simulation's truth, and lengths scale with the robot's leg and sole.
 """
@@ -43,11 +48,11 @@ class CatchSettings(StrictModel):
 
     enabled: bool = pydantic.Field(True, description="catch a sideways push past the stance sole's outer edge")
     outside_soles: float = pydantic.Field(
-        0.0,
+        -0.1,
         ge=-0.5,
         le=0.5,
         description="the catch begins once the measured capture point is this many sole widths past the stance "
-        "sole's outer edge (while the other foot is up)",
+        "sole's outer edge (negative: inside it; while the other foot is up)",
     )
     back_soles: float = pydantic.Field(
         0.25,
