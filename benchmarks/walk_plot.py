@@ -49,7 +49,9 @@ def main() -> int:
             last = b.last  # type: ignore[attr-defined]
             if last is None:
                 return
-            rows.append((tick.t_s, c._x.copy(), c.xi_ref_m.copy(), c.cop_m.copy(), last.state.capture_point_m.copy()))
+            rows.append(
+                (tick.t_s, c.model_x_m.copy(), c.xi_ref_m.copy(), c.cop_m.copy(), last.state.capture_point_m.copy())
+            )
 
     command = ConstantCommand(parse_walk(args.walk), start_s=START_S, stop_s=args.stop)
     out = run_simulation(

@@ -115,11 +115,13 @@ class WalkController:
         self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
         self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
         self._pelvis_height = float(nominal.pelvis.pos_m[2])
-        # The pendulum model (ground plane) and the gait's command (rate limited).
-        self._x = nominal.com_m[:2].copy()
-        self._v = np.zeros(2)
+        # The pendulum model (ground plane: centre of mass position and velocity) and the gait's command (rate
+        # limited). Public, with the swing's target / goal / landed flag below: the gait's CATCH and CAUGHT modes
+        # (walk_catch_mode.py) read and write them.
+        self.model_x_m = nominal.com_m[:2].copy()
+        self.model_v_m_s = np.zeros(2)
         self._bias = np.zeros(2)
-        self._cmd = WalkCommand()
+        self.command = WalkCommand()
         self._t_last: float | None = None
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
@@ -135,9 +137,9 @@ class WalkController:
         self._turn_planned = 0.0
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
-        self._swing_target: Pose = nominal.feet[Side.RIGHT]
+        self.swing_target: Pose = nominal.feet[Side.RIGHT]  # where this step's swing foot is aimed, plan frame
         self._swing_planned: Pose = nominal.feet[Side.RIGHT]
-        self._landed = False
+        self.swing_landed = False  # this step's swing foot is down (touch_down)
         self._lifted = False  # the swing foot has left the ground this step
         self._held_s = 0.0  # how long this step's lift-off has been held back (_hold_lift)
         self.lift_held_s = 0.0  # and all steps' (benchmarks: an unpushed walk never holds)
@@ -146,7 +148,7 @@ class WalkController:
         self.xi_ref_m = nominal.com_m[:2].copy()
         self.trace: list[tuple[float, str, np.ndarray, float]] = []  # (t, side, landed pos, yaw): touchdowns
         sole_w = max(f.width_m for f in robot.feet.values())
-        self._swing_goal: Pose = nominal.feet[Side.RIGHT]  # the free foot's last goal, plan frame
+        self.swing_goal: Pose = nominal.feet[Side.RIGHT]  # the free foot's last goal, plan frame
         self.catch = SideCatch(
             self.settings.catch, CatchScale.of(self.settings.catch, self.hip_height_m, sole_w, self.omega)
         )
@@ -154,7 +156,7 @@ class WalkController:
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
         s, style = self.settings, self._style()
-        cmd = cmd or self._cmd
+        cmd = cmd or self.command
         share = min(1.0, abs(cmd.vx_m_s) / max(self.max_speed_m_s(), 1e-6))
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
@@ -176,7 +178,7 @@ class WalkController:
         """The forward command as a share of the robot's own top speed (the longest step at the fast period)."""
         s = self.settings
         top = s.max_forward_leg_fraction * self.hip_height_m / (s.fast_period_omega / self.omega)
-        return max(self._cmd.vx_m_s, 0.0) / max(top, 1e-6)
+        return max(self.command.vx_m_s, 0.0) / max(top, 1e-6)
 
     def top_share(self) -> float:
         """How far the gait is from the forward shape's full blend (pace_full_share) to the robot's top speed
@@ -286,29 +288,33 @@ class WalkController:
             # step, not a push through the centre of pressure.
             return toward(cur, goal, up if goal * cur >= 0.0 and abs(goal) > abs(cur) else a)
 
-        c = self._cmd
-        self._cmd = WalkCommand(
+        c = self.command
+        self.command = WalkCommand(
             along(c.vx_m_s, raw.vx_m_s), toward(c.vy_m_s, raw.vy_m_s, a), toward(c.wz_rad_s, raw.wz_rad_s, w)
         )
-        if raw.is_zero and self._cmd.is_zero:
-            self._cmd = WalkCommand()
+        if raw.is_zero and self.command.is_zero:
+            self.command = WalkCommand()
         self._raw = raw
         return raw
 
     # -- geometry ------------------------------------------------------------------------------------
-    def _mid(self) -> np.ndarray:
+    def mid(self) -> np.ndarray:
+        """The midpoint of the two feet on the ground plane."""
         return 0.5 * (self.feet[Side.LEFT].pos_m[:2] + self.feet[Side.RIGHT].pos_m[:2])
 
-    def _feet_yaw(self) -> float:
+    def feet_yaw(self) -> float:
+        """The heading halfway between the two feet's (rad)."""
         return _lerp_pose_yaw(self.feet[Side.LEFT], self.feet[Side.RIGHT])
 
-    def _plan_cops(self, stance: Side, target: Pose, period: float) -> tuple[list[np.ndarray], np.ndarray]:
+    def plan_cops(self, stance: Side, target: Pose, period: float) -> tuple[list[np.ndarray], np.ndarray]:
+        """The DCM plan's centres of pressure (the stance foot, ``target``, then the previewed footsteps of the
+        command) and its terminal capture point; with no command, just the stance foot and ``target`` (terminal: their midpoint)."""
         cops = [self.feet[stance].pos_m[:2], target.pos_m[:2]]
-        if self._cmd.is_zero:
+        if self.command.is_zero:
             return cops, 0.5 * (cops[0] + cops[1])
         lim = self.limits()
         prev, side, pose = self.feet[stance], stance.other, target
-        cmd = self._steered(self._cmd)
+        cmd = self._steered(self.command)
         for _ in range(self.settings.preview_steps):
             nxt = next_footstep(pose, side, cmd, period, self.half_width_m, lim)
             prev, pose, side = pose, nxt, side.other
@@ -344,13 +350,13 @@ class WalkController:
         if st.mode is GaitMode.STAND:
             out = self.stand.cycle(state, dt_s)
             self.support = out.support
-            if (raw.is_zero and self._cmd.is_zero) or not out.swing_foot_loaded:
+            if (raw.is_zero and self.command.is_zero) or not out.swing_foot_loaded:
                 return out
             # Start walking from where the stance controller holds the body.
             self.feet = dict(self.stand.feet)
             self._aimed = dict(self.feet)
-            self._x = out.com_desired_m[:2].copy()
-            self._v = np.zeros(2)
+            self.model_x_m = out.com_desired_m[:2].copy()
+            self.model_v_m_s = np.zeros(2)
             self._bias = np.zeros(2)
             self._history.clear()
             self._heading_cmd = self._heading_plan = 0.0
@@ -358,7 +364,7 @@ class WalkController:
 
             stance = self._first_stance(raw, state)
             self.status = GaitStatus(GaitMode.START, stance, t, 0)
-            self._swing_target = self.feet[stance.other]
+            self.swing_target = self.feet[stance.other]
         self._hold_heading(state, dt_s)
         return self._walk(state, dt_s, t)
 
@@ -368,7 +374,7 @@ class WalkController:
             return Side.RIGHT if raw.vy_m_s > 0 else Side.LEFT
         if abs(raw.wz_rad_s) > 1e-4:
             return Side.RIGHT if raw.wz_rad_s > 0 else Side.LEFT
-        offset = float(state.com_m[1] - self._mid()[1])
+        offset = float(state.com_m[1] - self.mid()[1])
         return Side.LEFT if offset >= 0 else Side.RIGHT
 
     def _walk(self, state: BodyState, dt_s: float, t: float) -> ControllerOutput:
@@ -384,7 +390,7 @@ class WalkController:
         deviation = xi_meas - xi_then - self._bias
         # The body follows the model late and with less sway (servo compliance): only a miss beyond
         # what a normal step shows is taken as a disturbance.
-        heading = yaw_matrix(self._feet_yaw())[:2, :2]
+        heading = yaw_matrix(self.feet_yaw())[:2, :2]
         local = heading.T @ deviation
         band = np.array([s.deviation_deadband_m, s.lateral_deadband_m])
         local = np.sign(local) * np.maximum(0.0, np.abs(local) - band)
@@ -402,25 +408,25 @@ class WalkController:
         if st.mode is GaitMode.START:
             # Both feet down; the capture point moves onto the first stance foot before its first step.
             target = next_footstep(
-                self.feet[st.stance], st.stance, self._steered(self._cmd), period, self.half_width_m, self.limits()
+                self.feet[st.stance], st.stance, self._steered(self.command), period, self.half_width_m, self.limits()
             )
-            cops, terminal = self._plan_cops(st.stance, target, period)
-            plan = dcm_plan([self._mid(), *cops], terminal, period - elapsed, period, omega)
+            cops, terminal = self.plan_cops(st.stance, target, period)
+            plan = dcm_plan([self.mid(), *cops], terminal, period - elapsed, period, omega)
             if elapsed >= period:
                 self._begin_step(st.stance, st.step_start_s + period, state)
                 return self._walk(state, dt_s, t)
         elif st.mode is GaitMode.STOP:
-            mid = self._mid()
+            mid = self.mid()
             plan = dcm_plan([mid], mid, 0.0, period, omega)
-            xi_model = self._x + self._v / omega
+            xi_model = self.model_x_m + self.model_v_m_s / omega
             settled = elapsed >= s.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
-            if not self._cmd.is_zero:
+            if not self.command.is_zero:
                 self._begin_step(self._stance_after_stop(), t, state)
                 return self._walk(state, dt_s, t)
             if settled:
                 return self._to_stand(state, dt_s)
         elif st.mode is GaitMode.CAUGHT:
-            mid = self._mid()
+            mid = self.mid()
             plan = dcm_plan([mid], mid, 0.0, period, omega)
             then = after_catch(self, state, dt_s, xi_meas)
             if then is GaitMode.START:
@@ -445,16 +451,16 @@ class WalkController:
                 self._lifted = True
                 if self._backward():
                     self._rear_as_measured(swing, state)
-            if 0.0 <= fraction <= s.retarget_until_fraction and not self._landed:
-                self._aim(stance, period, elapsed, deviation, xi_meas)
-            cops, terminal = self._plan_cops(stance, self._swing_target, period)
+            if 0.0 <= fraction <= s.retarget_until_fraction and not self.swing_landed:
+                self.aim(stance, period, elapsed, deviation, xi_meas)
+            cops, terminal = self.plan_cops(stance, self.swing_target, period)
             plan = dcm_plan(cops, terminal, period - elapsed, period, omega)
-            if fraction >= 1.0 and not self._landed:
-                self._touch_down(swing, state, t)
+            if fraction >= 1.0 and not self.swing_landed:
+                self.touch_down(swing, state, t)
             if elapsed >= period:
                 self._boundary(state, t)
                 return self._walk(state, dt_s, t)
-            if 0.0 <= fraction < 1.0 and not self._landed:
+            if 0.0 <= fraction < 1.0 and not self.swing_landed:
                 both_down = False
                 style = self._style()
                 top = self.top_share()
@@ -466,7 +472,7 @@ class WalkController:
                 lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
                     self._swing_start,
-                    self._backward_led(self._swing_target),
+                    self._backward_led(self.swing_target),
                     lead,
                     lift,
                     s.touchdown_depth_m,
@@ -484,17 +490,17 @@ class WalkController:
                 swing_out = pose
 
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
-        xi_model = self._x + self._v / omega
+        xi_model = self.model_x_m + self.model_v_m_s / omega
         cop = plan.cop_ref_m + s.dcm_gain * (xi_model - plan.xi_ref_m)
         cop = nearest_in(cop, self._support_polygon(both_down, st.stance))
         self.cop_m, self.xi_ref_m = cop, plan.xi_ref_m
         if not held:
             # A held lift-off stops the model with the gait's clock: on its own it would run on toward the
             # swing foot's landing the plan expects, and carry the pelvis away from the foot the body is on.
-            acc = omega * omega * (self._x - cop)
-            self._v = self._v + acc * dt_s
-            self._x = self._x + self._v * dt_s
-        self._history.append((t, self._x + self._v / omega))
+            acc = omega * omega * (self.model_x_m - cop)
+            self.model_v_m_s = self.model_v_m_s + acc * dt_s
+            self.model_x_m = self.model_x_m + self.model_v_m_s * dt_s
+        self._history.append((t, self.model_x_m + self.model_v_m_s / omega))
 
         while len(self._history) > 2 and self._history[1][0] <= t - 2.0 * s.servo_lag_s:
             self._history.popleft()
@@ -609,7 +615,7 @@ class WalkController:
         inside the pair; the body never got onto that sole, swung back and fell over the closing foot's outer edge
         (docs/history/walking.md, Sideways 0.1 m/s). Both feet down, with the clock and the model stopped, the stiff legs
         bring the body onto the stance foot first."""
-        return abs(self._cmd.vy_m_s) > 1e-4
+        return abs(self.command.vy_m_s) > 1e-4
 
     def max_turn_rad_s(self) -> float:
         """The fastest turn: the widest turning step opens the feet over two steps at the rest period."""
@@ -631,7 +637,7 @@ class WalkController:
         3.1 mm against 1.8; docs/walking.md)."""
         slip = state.heading_slip_rad - self._slip_at_start
         error = math.remainder(self._heading_cmd - self._heading_plan - slip, 2.0 * math.pi)
-        cmd = self._cmd
+        cmd = self.command
         turn = cmd.wz_rad_s
         if not cmd.is_zero:
             s = self.settings
@@ -657,7 +663,7 @@ class WalkController:
 
     def side_share(self) -> float:
         """How far into the robot's own sideways speed range the command is (0 .. 1)."""
-        return min(1.0, abs(self._cmd.vy_m_s) / max(self.max_side_speed_m_s(), 1e-6))
+        return min(1.0, abs(self.command.vy_m_s) / max(self.max_side_speed_m_s(), 1e-6))
 
     def _side_lead(self, rot: np.ndarray) -> np.ndarray:
         """The pelvis goal's lead on the model walking sideways: along the walking frame's x as always
@@ -671,10 +677,10 @@ class WalkController:
         s = self.settings
         across = s.body_lead_s + self.side_share() * (s.side_body_lead_s - s.body_lead_s)
         h = rot[:2, :2]
-        return h @ ((h.T @ self._v) * np.array([s.body_lead_s, across]))
+        return h @ ((h.T @ self.model_v_m_s) * np.array([s.body_lead_s, across]))
 
     def _backward(self) -> bool:
-        return self._cmd.vx_m_s < 0.0
+        return self.command.vx_m_s < 0.0
 
     def _backward_led(self, target: Pose) -> Pose:
         """Walking backward, the swing goal led against the body's travel over the servo lag (backward_lead.py)."""
@@ -684,7 +690,7 @@ class WalkController:
         share = lead_share(
             s.backward_swing_lead_lag_share, self._leg_speed_share(), s.backward_lead_min_leg_speed_share
         )
-        return led_backward_goal(target, self._v, s.servo_lag_s, share)
+        return led_backward_goal(target, self.model_v_m_s, s.servo_lag_s, share)
 
     def _rear_as_measured(self, rear: Side, state: BodyState) -> None:
         """Walking backward, the rear foot at its lift-off is recorded where the encoders see it from the stance sole.
@@ -702,7 +708,7 @@ class WalkController:
 
     def _model_then(self, t: float) -> np.ndarray:
         lag = self.settings.servo_lag_s
-        then = self._x + self._v / self.omega
+        then = self.model_x_m + self.model_v_m_s / self.omega
         for t_h, xi_h in self._history:
             if t_h <= t - lag:
                 then = xi_h
@@ -711,7 +717,7 @@ class WalkController:
         return then
 
     def _stance_after_stop(self) -> Side:
-        cmd = self._cmd
+        cmd = self.command
         if abs(cmd.vy_m_s) > 1e-4:
             return Side.RIGHT if cmd.vy_m_s > 0 else Side.LEFT
         if abs(cmd.wz_rad_s) > 1e-4:
@@ -722,13 +728,15 @@ class WalkController:
         self.status = GaitStatus(GaitMode.STEP, stance, t0, self.status.steps)
         self.support = stance
         self._swing_start = self.feet[stance.other]
-        self._landed = False
+        self.swing_landed = False
         self._lifted = False
         self._held_s = 0.0
-        self._swing_planned = self._planned_step(stance, self.period_s(), self._cmd)
-        self._swing_target = self._swing_planned
+        self._swing_planned = self._planned_step(stance, self.period_s(), self.command)
+        self.swing_target = self._swing_planned
 
-    def _aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray, xi_meas: np.ndarray) -> None:
+    def aim(self, stance: Side, period: float, elapsed: float, deviation: np.ndarray, xi_meas: np.ndarray) -> None:
+        """Re-aim this step's foothold (``swing_target``): the planned step moved by the capture point's
+        ``deviation`` grown to touchdown, stepped back over the heel when needed, clipped to the step limits."""
         s = self.settings
         planned = self._planned_step(stance, period, self._command_at(period - elapsed))
         # The measured capture point's miss, grown to touchdown by the pendulum, forward and sideways in the
@@ -742,7 +750,7 @@ class WalkController:
         moved = Pose(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
         moved = self._stepping_back_over_the_heel(stance, moved, xi_meas, max(period - elapsed, 0.0))
         self._swing_planned = planned
-        self._swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
+        self.swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
 
     def _stepping_back_over_the_heel(self, stance: Side, target: Pose, xi_meas: np.ndarray, time_left_s: float) -> Pose:
         """Walking forward, a step back when the body falls back over the stance heel.
@@ -753,7 +761,7 @@ class WalkController:
         and the robot fell backward. With the capture point behind the heel the centre of pressure is at the
         heel, and the capture point diverges from there: at touchdown it is the heel plus its offset grown by
         exp(omega t). The foothold goes no further ahead than that (the step limits still hold)."""
-        if self._cmd.vx_m_s <= 0.0:
+        if self.command.vx_m_s <= 0.0:
             return target
         sole = self.feet[stance]
         heading = yaw_matrix(yaw_of(sole.rot))[:2, :2]
@@ -770,7 +778,7 @@ class WalkController:
     def _command_at(self, time_left_s: float) -> WalkCommand:
         """The command the step is for: after a stop, zero if the rate-limited command will have come to rest
         by the touchdown (the step is the closing one), else the command now."""
-        c, s = self._cmd, self.settings
+        c, s = self.command, self.settings
         if c.is_zero or not self._raw.is_zero:
             return c
         a, w = s.speed_command_rate_m_s2 * time_left_s, s.turn_command_rate_rad_s2 * time_left_s
@@ -815,15 +823,17 @@ class WalkController:
         long_by = -float((heading.T @ (aimed.pos_m[:2] - landed.pos_m[:2]))[0])
         return 1.0 if long_by > 0.0 else pace
 
-    def _touch_down(self, swing: Side, state: BodyState, t: float) -> None:
-        target = self._swing_target
+    def touch_down(self, swing: Side, state: BodyState, t: float) -> None:
+        """Record the ``swing`` foot down at ``swing_target`` (its ground-plane position as measured where known),
+        mark the step landed and count it."""
+        target = self.swing_target
         pos = target.pos_m.copy()
         if state.other_sole_m is not None:
             measured = np.asarray(state.other_sole_m, dtype=float)
             pos[:2] = measured[:2]
         self.feet[swing] = Pose(pos, target.rot)
         self._aimed[swing] = target
-        self._landed = True
+        self.swing_landed = True
         self.steps_taken += 1
         self.trace.append((t, swing.value, pos.copy(), yaw_of(target.rot)))
 
@@ -832,8 +842,8 @@ class WalkController:
         period = self.period_s()
         new_stance = st.stance.other
         # The model's capture point moves toward the measured one: each step starts from the real state.
-        self._v = self._v + self.settings.state_blend_gain * self._deviation * self.omega
-        if self._cmd.is_zero and self._feet_together():
+        self.model_v_m_s = self.model_v_m_s + self.settings.state_blend_gain * self._deviation * self.omega
+        if self.command.is_zero and self._feet_together():
             self.status = GaitStatus(GaitMode.STOP, new_stance, st.step_start_s + period, st.steps + 1)
             self.support = new_stance
             return
@@ -849,8 +859,8 @@ class WalkController:
 
     def _to_stand(self, state: BodyState, dt_s: float) -> ControllerOutput:
         """Hand over to a StandController on the feet where they now stand."""
-        yaw = self._feet_yaw()
-        mid = self._mid()
+        yaw = self.feet_yaw()
+        mid = self.mid()
         rot = yaw_matrix(yaw)
         n = self.nominal
 
@@ -883,14 +893,14 @@ class WalkController:
         self, state: BodyState, swing: Pose | None, both_down: bool, dt_s: float, swing_in_plan: bool = False
     ) -> ControllerOutput:
         support = self.support
-        yaw = self._feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
+        yaw = self.feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
         rot = yaw_matrix(yaw)
         offset = rot @ self._pelvis_from_com
         style = self._style()
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         z -= self.catch.crouch_m(state.t_s, self.status.mode in CATCH_MODES)
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
-        lead = self._v * self.settings.body_lead_s
+        lead = self.model_v_m_s * self.settings.body_lead_s
         if self._side_stepping():
             lead = self._side_lead(rot)
         lean = self.trunk_lean_rad()
@@ -899,12 +909,12 @@ class WalkController:
         pelvis = self._upright_on_ground(
             state,
             Pose(
-                np.array([self._x[0] + lead[0] + offset[0], self._x[1] + lead[1] + offset[1], z]),
+                np.array([self.model_x_m[0] + lead[0] + offset[0], self.model_x_m[1] + lead[1] + offset[1], z]),
                 rot @ pitch @ self.nominal.pelvis.rot,
             ),
         )
         com = self._upright_on_ground(
-            state, Pose(np.array([self._x[0], self._x[1], z - self._pelvis_from_com[2]]), np.eye(3))
+            state, Pose(np.array([self.model_x_m[0], self.model_x_m[1], z - self._pelvis_from_com[2]]), np.eye(3))
         ).pos_m
         other = self.feet[support.other]
         # Arms swing against the legs: each hand forward as the other side's foot is ahead.
@@ -916,8 +926,8 @@ class WalkController:
         cap = self.settings.max_arm_swing_leg_fraction * self.hip_height_m
         a = min(max(a, -cap), cap)
         if swing is not None:
-            other = swing if swing_in_plan else self._in_plan(state, self._on_ground(state, swing))
-            self._swing_goal = other
+            other = swing if swing_in_plan else self.in_plan(state, self._on_ground(state, swing))
+            self.swing_goal = other
         return ControllerOutput(
             phase=Phase.DOUBLE_SUPPORT if both_down else Phase.SINGLE_SUPPORT,
             support=support,
@@ -946,13 +956,14 @@ class WalkController:
         backward walking at 0.1 and 0.15 m/s holds 20 s. So the feedback fades out while walking backward (at
         the double-support rate: over a quarter step) and back in for any other command and when stopping."""
         st = self.status
-        goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP, GaitMode.CATCH) and self._cmd.vx_m_s < 0.0 else 1.0
+        goal = 0.0 if st.mode in (GaitMode.START, GaitMode.STEP, GaitMode.CATCH) and self.command.vx_m_s < 0.0 else 1.0
         rate = dt_s / max(self.double_support_s(), 1e-6)
         self._com_feedback_share += min(max(goal - self._com_feedback_share, -rate), rate)
         return self._com_feedback_share
 
     @staticmethod
-    def _in_plan(state: BodyState, pose: Pose) -> Pose:
+    def in_plan(state: BodyState, pose: Pose) -> Pose:
+        """``pose`` from the level (gravity-aligned) frame into a tipped state's plan frame; as it is otherwise."""
         if not isinstance(state, TippedBodyState):
             return pose
         return Pose(state.to_plan(pose.pos_m), state.level_rot.T @ pose.rot)

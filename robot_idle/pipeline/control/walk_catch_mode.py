@@ -28,13 +28,13 @@ def catch_begins(walk: WalkController, state: BodyState) -> bool:
     """STEP -> CATCH, once the swing foot is up and not yet down: the measured capture point past the stance
     sole's outer edge."""
     st = walk.status
-    if walk._landed:
+    if walk.swing_landed:
         return False
     stance = st.stance
     xi = np.asarray(state.capture_point_m, dtype=float)[:2]
     if not walk.catch.starts(stance, walk.feet[stance], walk.robot.feet[stance].width_m, xi):
         return False
-    walk.catch.begin(state.t_s, walk._swing_goal)
+    walk.catch.begin(state.t_s, walk.swing_goal)
     walk.status = GaitStatus(GaitMode.CATCH, st.stance, st.step_start_s, st.steps)
     return True
 
@@ -50,15 +50,15 @@ def catch_tick(
     sole = walk.feet[stance]
     heading = yaw_matrix(yaw_of(sole.rot))[:2, :2]
     across = heading[:, 1]
-    along = float((heading.T @ (walk._swing_target.pos_m[:2] - sole.pos_m[:2]))[0])
+    along = float((heading.T @ (walk.swing_target.pos_m[:2] - sole.pos_m[:2]))[0])
     # Down where the foot really is (the encoders, through the tipped estimate: held out past the leg's reach
     # it stays where the hip's range stopped it), inside the step limits, onto the ground as gravity has it.
     held = walk.catch.held_m
     if isinstance(state, TippedBodyState):
         held = np.asarray(state.other_sole_m, dtype=float)
     spot = clip_step(sole, stance, Pose(np.array([held[0], held[1], sole.pos_m[2]]), sole.rot), walk.limits())
-    ground = walk._in_plan(state, spot)
-    swing = walk.catch.step(state, stance, sole, width, along, ground.pos_m, walk._swing_target.rot, dt_s)
+    ground = walk.in_plan(state, spot)
+    swing = walk.catch.step(state, stance, sole, width, along, ground.pos_m, walk.swing_target.rot, dt_s)
     com = np.asarray(state.com_m, dtype=float)[:2]
     if swing is None:
         # Down on the wide base, the body still over the stance foot: the landed foot is the next stance, and
@@ -66,7 +66,7 @@ def catch_tick(
         # the standing two-step's second step (balance.py). The model goes on as held (its capture point on the
         # measured centre of mass across: started from the measured capture point, still near the stance sole's
         # edge, it ran off the support and took the pelvis with it).
-        walk._touch_down(stance.other, state, state.t_s)
+        walk.touch_down(stance.other, state, state.t_s)
         if isinstance(state, TippedBodyState):
             # Recorded where it lies from the stance sole as that sole really lies (rolled on its edge): in
             # the frame of a sole taken as flat the foot stayed 1-2 cm up, carrying nothing.
@@ -75,16 +75,16 @@ def catch_tick(
         walk.status = GaitStatus(GaitMode.CAUGHT, stance, state.t_s, st.steps)
         return None
     walk.status = GaitStatus(st.mode, st.stance, st.step_start_s + dt_s, st.steps)
-    walk._x = walk._x + across * float(across @ (com - walk._x))
-    walk._v = walk._v - across * float(across @ walk._v)
+    walk.model_x_m = walk.model_x_m + across * float(across @ (com - walk.model_x_m))
+    walk.model_v_m_s = walk.model_v_m_s - across * float(across @ walk.model_v_m_s)
     # The step's clock stopped where the catch began: its foothold is still re-aimed while that is early in the
     # swing, and the plan is the step's.
     s, period, ds = walk.settings, walk.period_s(), walk.double_support_s()
     elapsed = state.t_s - walk.status.step_start_s
     fraction = (elapsed - 0.5 * ds) / (period - ds)
-    if 0.0 <= fraction <= s.retarget_until_fraction and not walk._landed:
-        walk._aim(stance, period, elapsed, deviation, xi_meas)
-    cops, terminal = walk._plan_cops(stance, walk._swing_target, period)
+    if 0.0 <= fraction <= s.retarget_until_fraction and not walk.swing_landed:
+        walk.aim(stance, period, elapsed, deviation, xi_meas)
+    cops, terminal = walk.plan_cops(stance, walk.swing_target, period)
     return swing, dcm_plan(cops, terminal, period - elapsed, period, walk.omega)
 
 
@@ -94,14 +94,14 @@ def after_catch(walk: WalkController, state: BodyState, dt_s: float, xi_meas: np
     foot (the capture point onto it, both feet down, as from standing); STAND once at rest with no command."""
     st = walk.status
     landed = st.stance.other
-    mid = walk._mid()
-    xi_model = walk._x + walk._v / walk.omega
+    mid = walk.mid()
+    xi_model = walk.model_x_m + walk.model_v_m_s / walk.omega
     waited_s = state.t_s - st.step_start_s
     settled = waited_s >= walk.settings.stop_settle_s and float(np.linalg.norm(xi_model - mid)) < 0.004
     _lower_landed(walk, landed, state, dt_s)
-    if not walk._cmd.is_zero and not walk.catch.settling(waited_s, xi_meas, mid, walk._feet_yaw(), landed):
+    if not walk.command.is_zero and not walk.catch.settling(waited_s, xi_meas, mid, walk.feet_yaw(), landed):
         walk.status = GaitStatus(GaitMode.START, landed, state.t_s, st.steps)
-        walk._swing_target = walk.feet[landed.other]
+        walk.swing_target = walk.feet[landed.other]
         return GaitMode.START
     return GaitMode.STAND if settled else GaitMode.CAUGHT
 
