@@ -42,9 +42,6 @@ from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.timing import StageTimer
 
-# The behaviour file's sections an edit changes while the robot runs (``AliveBehaviour.apply_settings``).
-LIVE_SECTIONS = ("feedback", "ik")
-
 
 @dataclass(frozen=True)
 class AliveSettings:
@@ -169,15 +166,20 @@ class AliveBehaviour(Behaviour):
         """Take an edited behaviour file's ``LIVE_SECTIONS`` (IK and feedback) now; the watcher names the rest
         as waiting for the next start."""
         notes = []
-        if new.feedback != old.feedback:
-            self.feedback.settings = new.feedback
-            notes.append("feedback: applied")
-        if new.ik != old.ik:
-            ik = WholeBodyIK(self.robot, new.ik)
-            ik.reset(self.ik.q_rad, self._support[0], self.ik.support_anchor)
-            self.ik = ik
-            notes.append("ik: applied")
+        for name, apply_section in _LIVE_APPLIERS.items():
+            if getattr(new, name) != getattr(old, name):
+                apply_section(self, new)
+                notes.append(f"{name}: applied")
         return notes
+
+    def _apply_feedback(self, new: BehaviourSettings) -> None:
+        self.feedback.settings = new.feedback
+
+    def _apply_ik(self, new: BehaviourSettings) -> None:
+        # A new solver for the new weights and limits, started where the old one stands so the joints do not jump.
+        ik = WholeBodyIK(self.robot, new.ik)
+        ik.reset(self.ik.q_rad, self._support[0], self.ik.support_anchor)
+        self.ik = ik
 
     def reset(self, measured: Measured) -> None:
         support, pose = self.controller.initial_support()
@@ -243,3 +245,12 @@ def alive_settings(
         behaviour=b,
         behaviour_file=behaviour_file,
     )
+
+
+# The behaviour file's sections an edit changes while the robot runs, each with what applies it; the watcher
+# names every other section as waiting for the next start.
+_LIVE_APPLIERS: dict[str, Callable[[AliveBehaviour, BehaviourSettings], None]] = {
+    "feedback": AliveBehaviour._apply_feedback,
+    "ik": AliveBehaviour._apply_ik,
+}
+LIVE_SECTIONS = tuple(_LIVE_APPLIERS)
