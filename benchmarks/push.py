@@ -15,7 +15,9 @@ steps taken (aimed against landed, touchdown against plan), the stance slip (who
 recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
-where it took no step).
+where it took no step); the 2-step bound with the controller's best steps (its own length and time limits,
+``best2``) and the goal that follows (``goal``: 1.2 x hold, or 90 % of ``best2`` where ``best2`` is below
+1.2 x hold).
 
     python benchmarks/push.py --robot default [--json] [--quick] [--config benchmarks/configs/sideways_step_out.yaml]
 
@@ -217,6 +219,12 @@ def achieved_steps(
     return out
 
 
+def stepping_goal_ns(hold_ns: float, best_2_step_ns: float) -> float:
+    """The issue's bar for a direction: 1.2 x hold, or 90 % of the LIPM 2-step bound with the controller's best
+    steps (step_model) where that bound is itself below 1.2 x hold."""
+    return 1.2 * hold_ns if best_2_step_ns >= 1.2 * hold_ns else 0.9 * best_2_step_ns
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--robot", default="default")
@@ -250,12 +258,17 @@ def main() -> None:
         steps = achieved_steps(model, direction, ref, args.config)
         lengths = steps["step_lengths_m"]
         j0, j1, j2 = lipm_bounds_ns(model, direction, (lengths[0], lengths[1]), float(steps["step_time_s"]))
+        best_lengths, best_time_s = step_model(model, direction, args.config)
+        best_2_step = lipm_bounds_ns(model, direction, best_lengths, best_time_s)[2]
         row.update(
             lipm_0_step_ns=round(j0, 3),
             lipm_1_step_ns=round(j1, 3),
             lipm_2_step_ns=round(j2, 3),
+            lipm_2_step_best_ns=round(best_2_step, 3),
             achieved=steps,
         )
+        if "hold" in row:
+            row["goal_ns"] = round(stepping_goal_ns(float(row["hold"]), best_2_step), 4)
         if ref is not None:
             row["peak_com_speed_m_s"] = round(ref.peak_speed_m_s, 3)
             row["stance_slip_mm"] = ref.slip_mm
@@ -282,7 +295,8 @@ def main() -> None:
         f"{body.mass_kg:.2f} kg, commit {result['commit']}, config {result['config']}; 0 deg = forward, 90 = left"
     )
     header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
-    header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
+    header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'best2':>7}{'goal':>7}"
+    header += f"{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
     header += f"{'slip mm':>8}{'after':>6}"
     print(header)
     for direction, row in table.items():
@@ -292,6 +306,7 @@ def main() -> None:
         )
         line = f"{direction:>5}" + "".join(f"{row[c]:>9.2f}" for c in columns) + ratio
         line += f"{row['lipm_0_step_ns']:>7.2f}{row['lipm_1_step_ns']:>7.2f}{row['lipm_2_step_ns']:>7.2f}"
+        line += f"{row['lipm_2_step_best_ns']:>7.2f}{row.get('goal_ns', float('nan')):>7.3f}"
         line += f"{row.get('peak_com_speed_m_s', float('nan')):>8.2f}{a['steps']:>6}"
         line += f"{a.get('aim_error_mm_max', float('nan')):>7.1f}{a.get('late_s_mean', float('nan')):>7.2f}"
         line += (
