@@ -154,9 +154,16 @@ def _unit(direction_deg: float) -> np.ndarray:
 def lipm_bounds_ns(
     model: RobotModel, direction_deg: float, step_lengths_m: tuple[float, float], step_time_s: float
 ) -> tuple[float, float, float]:
-    """J_N = m omega (stance offset + d_N) along the push, N = 0, 1, 2, finite-foot LIPM (Koolen et al.):
-    d_0 = r_max, d_k = (d_(k-1) - r_max + l_k) exp(-omega dt_s) + r_max, l_k the k-th step's ankle-to-ankle
-    displacement along the push (negative for a step in under the body, the first of a sideways two-step).
+    """J_N = m omega (stance offset + d_N) along the push, N = 0, 1, 2, finite-foot LIPM (Koolen et al.), the steps
+    taken in the order given: l_k the k-th step's ankle-to-ankle displacement along the push (negative for a step in
+    under the body, the first of a sideways two-step), each landing step_time_s after the last.
+
+    Koolen's recursion d_N = (d_(N-1) - r_max + l) exp(-omega dt_s) + r_max puts the *first* step outermost:
+    d_(N-1) is what the remaining steps capture from the stance the first one makes. So the steps fold in from the
+    last: D = r_max, then D = max(r_max, (D - r_max + l_k) exp(-omega dt_s) + r_max) for k = N .. 1 (the max: the
+    robot may stop stepping where a further step would not pay). The first step counts with exp(-omega dt_s) and the
+    second with its square; folding them the other way round (as this did before) credited a sideways two-step with
+    its outward second step at the first step's weight, which is the bound of a crossover.
 
     The stance foot is the one the push heads toward; r_max its sole's reach from its centre along the push;
     the CoM starts over the feet's middle."""
@@ -168,10 +175,14 @@ def lipm_bounds_ns(
     r_max = 0.5 * (abs(u[0]) * foot.length_m + abs(u[1]) * foot.width_m)
     offset = float((nominal.feet[stance].pos_m[:2] - nominal.com_m[:2]) @ u)
     decay = math.exp(-body.omega_rad_s * step_time_s)
-    d = [r_max]
-    for length in step_lengths_m:
-        d.append((d[-1] - r_max + length) * decay + r_max)
-    return tuple(body.mass_kg * body.omega_rad_s * (offset + max(dk, r_max)) for dk in d)  # type: ignore[return-value]
+
+    def reach(lengths: tuple[float, ...]) -> float:
+        d = r_max
+        for length in reversed(lengths):
+            d = max(r_max, (d - r_max + length) * decay + r_max)
+        return body.mass_kg * body.omega_rad_s * (offset + d)
+
+    return reach(()), reach(tuple(step_lengths_m[:1])), reach(tuple(step_lengths_m))
 
 
 def step_model(
