@@ -151,6 +151,7 @@ class MujocoSim(Backend):
         self._trunk = self.robot.trunk_body_id
         self._robot_mass = float(np.sum(self.model.body_mass[self.model.body_rootid == self._trunk]))
         self._geom_body = np.ascontiguousarray(self.model.geom_bodyid, dtype=np.int64)
+        self._left_foot_body, self._right_foot_body = self._foot_bodies[Side.LEFT], self._foot_bodies[Side.RIGHT]
         self._pyramidal = int(self.model.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
         # The quantisation's steps per joint, and the identity index for a target vector.
         n = self.robot.n_joints
@@ -230,16 +231,35 @@ class MujocoSim(Backend):
 
     def step_until(self, t_s: float) -> None:
         m, d = self.model, self.data
-        half = 0.5 * m.opt.timestep
-        qacc = d.qacc  # one view for the whole tick (each ``d.qacc`` makes a new array object)
-        while d.time + half < t_s:
-            if self._pushes:
+        timestep = m.opt.timestep
+        half = 0.5 * timestep
+        if self._pushes:
+            # A push's force is set before each step (it starts and ends between a tick's steps).
+            while d.time + half < t_s:
                 self._apply_pushes()
+                mujoco.mj_step(m, d)
+                self._check_finite()
+            return
+        # Without a push the tick's steps are one call: mj_step(m, d, n) is n mj_steps in C, each adding the
+        # timestep to d.time, so counting them with the same float additions gives the same steps as
+        # stepping until d.time reaches t_s (which stays below, should another integrator count time otherwise).
+        t, steps = d.time, 0
+        while t + half < t_s:
+            t += timestep
+            steps += 1
+        if steps:
+            mujoco.mj_step(m, d, steps)
+        while d.time + half < t_s:
             mujoco.mj_step(m, d)
-            # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
-            # would accelerations near 1e308 that overflow it, which have diverged just as surely).
-            if not math.isfinite(float(qacc.sum())):
-                raise BackendError(f"simulation diverged at t={d.time:.3f} s (non-finite accelerations)")
+        # Checked once a tick: MuJoCo resets a state whose accelerations go bad (mj_checkAcc) unless told not to;
+        # what it lets through stays non-finite in the later steps.
+        self._check_finite()
+
+    def _check_finite(self) -> None:
+        # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
+        # would accelerations near 1e308 that overflow it, which have diverged just as surely).
+        if not math.isfinite(float(self.data.qacc.sum())):
+            raise BackendError(f"simulation diverged at t={self.data.time:.3f} s (non-finite accelerations)")
 
     def _apply_pushes(self) -> None:
         if not self._pushes:
@@ -305,12 +325,17 @@ class MujocoSim(Backend):
         constraint forces: with a pyramidal cone the normal force is the sum of the pyramid's
         2 (dim - 1) edge forces, summed in edge order as MuJoCo's mju_decodePyramid does; with an
         elliptic cone (or a frictionless contact) it is the contact's first constraint force.
-        The same floats, without a call per contact (the monitor runs this every tick).
+        The same floats, without a call per contact.
         """
+        left, right = self.foot_normal_force_pair()
+        return {Side.LEFT: left, Side.RIGHT: right}
+
+    def foot_normal_force_pair(self) -> tuple[float, float]:
+        """``foot_normal_forces`` as (left, right), without the dict (the run monitor reads it every tick)."""
         d = self.data
         n = d.ncon
         if n == 0:
-            return {side: 0.0 for side in Side}
+            return 0.0, 0.0
         contact = d.contact
         left, right = _foot_forces(
             contact.geom[:n],
@@ -318,11 +343,11 @@ class MujocoSim(Backend):
             contact.dim[:n],
             d.efc_force,
             self._geom_body,
-            self._foot_bodies[Side.LEFT],
-            self._foot_bodies[Side.RIGHT],
+            self._left_foot_body,
+            self._right_foot_body,
             self._pyramidal,
         )
-        return {Side.LEFT: left, Side.RIGHT: right}
+        return left, right
 
     def truth(self) -> SimTruth:
         d = self.data

@@ -13,6 +13,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
+from robot_idle.compiled import kernel
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import Frame
 from robot_idle.runtime.loop import LoopStats, TickRecord
@@ -41,7 +42,7 @@ class RunMonitor:
         self.fall_time_s: float | None = None
         self.max_stance_slip_m = 0.0
         self.limit_violations = 0
-        self._stance = {side: _FootStance() for side in Side}
+        self._left_stance, self._right_stance = _FootStance(), _FootStance()
         self._load_threshold_n = STANCE_LOAD_FRACTION * sim.robot_mass_kg * 9.81
         robot = sim.robot
         self._lower = robot.lower_rad - 1e-9
@@ -52,13 +53,14 @@ class RunMonitor:
         data, trunk = sim.data, robot.trunk_body_id
         self._trunk_pos = data.xpos[trunk]
         self._trunk_zz = data.xmat[trunk].reshape(3, 3)[2, 2:3]
-        self._foot_pos = {side: _frame_position(data, robot.feet[side].frame) for side in Side}
+        self._left_foot_pos = _frame_position(data, robot.feet[Side.LEFT].frame)
+        self._right_foot_pos = _frame_position(data, robot.feet[Side.RIGHT].frame)
 
     def on_tick(self, tick: TickRecord) -> None:
         sent = tick.q_sent_rad
         # Independent of the safety filter: count what actually reached the backend (NaN fails
         # both comparisons, so the quick test lets no violation through uncounted).
-        if not ((sent >= self._lower).all() and (sent <= self._upper).all()):
+        if not within_bounds(sent, self._lower, self._upper):
             self.limit_violations += int(
                 np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent))
             )
@@ -68,19 +70,31 @@ class RunMonitor:
         if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or tilt > FALL_TILT_RAD):
             self.fell = True
             self.fall_time_s = float(self.sim.data.time)
-        forces = self.sim.foot_normal_forces()
-        for side in Side:
-            state = self._stance[side]
-            if forces[side] >= self._load_threshold_n:
-                x, y = self._foot_pos[side][:2].tolist()
-                if state.anchor_xy is None:
-                    state.anchor_xy = (x, y)
-                else:
-                    dx, dy = x - state.anchor_xy[0], y - state.anchor_xy[1]
-                    slip = math.sqrt(dx * dx + dy * dy)
-                    self.max_stance_slip_m = max(self.max_stance_slip_m, slip)
+        left, right = self.sim.foot_normal_force_pair()
+        self._watch_slip(self._left_stance, left, self._left_foot_pos)
+        self._watch_slip(self._right_stance, right, self._right_foot_pos)
+
+    def _watch_slip(self, state: _FootStance, force_n: float, foot_pos: np.ndarray) -> None:
+        """A loaded foot's drift from where it was first loaded (the run's largest is the slip)."""
+        if force_n >= self._load_threshold_n:
+            x, y = foot_pos[:2].tolist()
+            if state.anchor_xy is None:
+                state.anchor_xy = (x, y)
             else:
-                state.anchor_xy = None
+                dx, dy = x - state.anchor_xy[0], y - state.anchor_xy[1]
+                slip = math.sqrt(dx * dx + dy * dy)
+                self.max_stance_slip_m = max(self.max_stance_slip_m, slip)
+        else:
+            state.anchor_xy = None
+
+
+@kernel()
+def within_bounds(q: np.ndarray, lower: np.ndarray, upper: np.ndarray) -> bool:
+    """``(q >= lower).all() and (q <= upper).all()`` in one pass: false on a NaN, as numpy's comparisons."""
+    for i in range(q.shape[0]):  # noqa: SIM110 (compiled: no generators)
+        if not (q[i] >= lower[i] and q[i] <= upper[i]):
+            return False
+    return True
 
 
 def _frame_position(data: object, frame: Frame) -> np.ndarray:
