@@ -47,3 +47,19 @@ _fma = cast(Callable[[float, float, float], float], intrinsic(_fma_typed))
 def dot2(ax: float, ay: float, bx: float, by: float) -> float:
     """``float(np.array([ax, ay]) @ np.array([bx, by]))`` bit for bit, from floats (no arrays made)."""
     return _fma(ay, by, ax * bx)
+
+
+@kernel()
+def dot3(a: np.ndarray, b: np.ndarray) -> float:
+    """``float(a @ b)`` for two 3-vectors (views or strided columns too), bit for bit: OpenBLAS's ddot sums
+    ``dot = fma(a_i, b_i, dot)`` in order, its first product rounded alone."""
+    return _fma(a[2], b[2], _fma(a[1], b[1], a[0] * b[0]))
+
+
+@kernel(inline="always")
+def matvec3_into(m: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
+    """``out[:] = m @ v`` for a 3x3 matrix and a 3-vector, bit for bit: OpenBLAS's gemv kernel for this shape
+    starts each row from its middle product, then fuses the first and the last (a test checks the order
+    against numpy on the machine it runs on)."""
+    for i in range(3):
+        out[i] = _fma(m[i, 2], v[2], _fma(m[i, 0], v[0], m[i, 1] * v[1]))

@@ -86,6 +86,25 @@ def _rpy_into(r: float, p: float, y: float, out: np.ndarray) -> None:
     out[2, 0], out[2, 1], out[2, 2] = -sp, cp * sr, cp * cr
 
 
+class _GazeBase:
+    """The nominal line of sight's yaw and pitch in the pelvis frame, for the last NominalBody asked (a body's
+    nominal is fixed: computed once, not every tick)."""
+
+    def __init__(self) -> None:
+        self._nominal: NominalBody | None = None
+        self._angles = (0.0, 0.0)
+
+    def angles(self, nominal: NominalBody) -> tuple[float, float]:
+        if nominal is not self._nominal:
+            base = nominal.gaze_in_pelvis
+            self._angles = (math.atan2(base[1], base[0]), -math.asin(max(-1.0, min(1.0, base[2]))))
+            self._nominal = nominal
+        return self._angles
+
+
+_gaze_base = _GazeBase()
+
+
 def compose_targets(
     out: ControllerOutput,
     offsets: GestureOffsets,
@@ -96,9 +115,7 @@ def compose_targets(
     """IK targets: controller pose + gesture offsets + the feedback's pelvis correction (plan frame).
 
     One compiled call (_compose): on 3-vectors numpy's per-call cost was most of this stage."""
-    base = nominal.gaze_in_pelvis
-    base_yaw = math.atan2(base[1], base[0])
-    base_pitch = -math.asin(max(-1.0, min(1.0, base[2])))
+    base_yaw, base_pitch = _gaze_base.angles(nominal)
     swing = out.swing_foot
     move_foot = free_foot and not out.swing_foot_loaded
     points, rot = np.empty((5, 3)), np.empty((3, 3))

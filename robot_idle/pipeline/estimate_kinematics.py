@@ -178,10 +178,6 @@ class PlacedKinematics:
         before the next ``solve``; do not write it)."""
         return self._rot[TRUNK]
 
-    def sole_rotation(self, side: Side) -> np.ndarray:
-        """The sole's rotation (plan frame) at the last pose, a view as ``trunk_rotation``'s."""
-        return self._rot[SOLE_ROW[side]]
-
     def sole_pose(self, side: Side) -> Pose:
         row = SOLE_ROW[side]
         return _frozen_pose(self._pos[row].copy(), self._rot[row].copy())

@@ -20,6 +20,7 @@ import pydantic
 
 from robot_idle.compiled import kernel
 from robot_idle.config.loader import StrictModel
+from robot_idle.geometry.vectors import matvec3_into
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.ik.result import IKResult
 
@@ -41,7 +42,9 @@ class FeedbackState:
 
 @kernel()
 def _integrate(
-    achieved: np.ndarray,
+    support_pos: np.ndarray,
+    support_rot: np.ndarray,
+    com_in_support: np.ndarray,
     desired: np.ndarray,
     shift: np.ndarray,
     corr: np.ndarray,
@@ -50,10 +53,13 @@ def _integrate(
     max_correction: float,
     gap: np.ndarray,
 ) -> None:
-    """``gap`` = desired + shift - achieved over the ground; ``corr`` integrates it, leaks, and is
+    """``gap`` = desired + shift - achieved over the ground, the achieved CoM ``support_pos + support_rot @
+    com_in_support`` (numpy's rounding: vectors.matvec3_into); ``corr`` integrates the gap, leaks, and is
     scaled back onto the bound when its horizontal length passes it (in place)."""
+    turned = np.empty(3)
+    matvec3_into(support_rot, com_in_support, turned)
     for i in range(2):
-        gap[i] = (desired[i] + shift[i]) - achieved[i]
+        gap[i] = (desired[i] + shift[i]) - (support_pos[i] + turned[i])
     for i in range(2):
         corr[i] += gain_dt * gap[i] - leak_dt * corr[i]
     norm = math.sqrt(corr[0] * corr[0] + corr[1] * corr[1])
@@ -84,14 +90,15 @@ class CoMFeedback:
         s = self.settings
         # The support sole on the controller's pose, as for its desired CoM.
         support = out.support_pose
-        achieved = support.pos_m + support.rot @ result.com_in_support_m
         # A controller that owns its CoM (walking) turns the feedback down: no integration, the stored
         # correction fades out of use with the share and back in when it returns.
         self._share = min(max(out.com_feedback_share, 0.0), 1.0)
         gap = np.empty(2)
         # The scalar factors multiplied in the order the array expression did, so the same floats.
         _integrate(
-            achieved,
+            support.pos_m,
+            support.rot,
+            result.com_in_support_m,
             out.com_desired_m,
             intended_shift_m,
             self._correction,

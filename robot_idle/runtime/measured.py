@@ -20,6 +20,14 @@ class ImuReading:
     gyro_rad_s: np.ndarray
     acc_m_s2: np.ndarray
 
+    @classmethod
+    def trusted(cls, quat_wxyz: np.ndarray, gyro_rad_s: np.ndarray, acc_m_s2: np.ndarray) -> ImuReading:
+        """The constructor's reading (it converts nothing) without a frozen dataclass's per-field setattr: a
+        backend makes one every tick."""
+        reading = object.__new__(cls)
+        reading.__dict__.update(quat_wxyz=quat_wxyz, gyro_rad_s=gyro_rad_s, acc_m_s2=acc_m_s2)
+        return reading
+
 
 @dataclass(frozen=True)
 class Measured:
@@ -34,3 +42,11 @@ class Measured:
     q_rad: np.ndarray
     qd_rad_s: np.ndarray
     imu: ImuReading | None
+
+    @classmethod
+    def trusted(cls, t_s: float, q_rad: np.ndarray, qd_rad_s: np.ndarray, imu: ImuReading | None) -> Measured:
+        """The constructor's reading (it converts nothing) without a frozen dataclass's per-field setattr: a
+        backend makes one every tick."""
+        measured = object.__new__(cls)
+        measured.__dict__.update(t_s=t_s, q_rad=q_rad, qd_rad_s=qd_rad_s, imu=imu)
+        return measured

@@ -26,6 +26,16 @@ class SafetyResult:
     n_speed_capped: int
     rejected_non_finite: bool
 
+    @classmethod
+    def trusted(cls, q_rad: np.ndarray, n_limit_clamped: int, n_speed_capped: int) -> SafetyResult:
+        """A let-through result (it converts nothing) without a frozen dataclass's per-field setattr: the
+        filter makes one every tick."""
+        result = object.__new__(cls)
+        result.__dict__.update(
+            q_rad=q_rad, n_limit_clamped=n_limit_clamped, n_speed_capped=n_speed_capped, rejected_non_finite=False
+        )
+        return result
+
 
 class SafetyFilter:
     """Clamp to limits, cap per-tick travel, hold the last good targets on NaN/inf."""
@@ -79,7 +89,7 @@ class SafetyFilter:
             self.non_finite_events += 1
             return SafetyResult(last.copy(), 0, 0, True)
         self._last = capped
-        return SafetyResult(capped.copy(), n_limit, n_speed, False)
+        return SafetyResult.trusted(capped.copy(), n_limit, n_speed)
 
 
 @kernel()

@@ -179,7 +179,7 @@ class MujocoSim(Backend):
             _quantised_into(d.qvel, r.dof_adr, self._velocity_steps, qd_meas)
         else:
             qd_meas = d.qvel[r.dof_adr]
-        return Measured(t_s=float(d.time), q_rad=q_meas, qd_rad_s=qd_meas, imu=self._read_imu())
+        return Measured.trusted(float(d.time), q_meas, qd_meas, self._read_imu())
 
     def write(self, q_target_rad: np.ndarray) -> np.ndarray:
         q = np.asarray(q_target_rad, dtype=float)
@@ -315,7 +315,7 @@ class MujocoSim(Backend):
             out = np.zeros(4)
             mujoco.mju_mulQuat(out, quat, dq)
             quat = out
-        return ImuReading(quat_wxyz=quat, gyro_rad_s=gyro, acc_m_s2=acc)
+        return ImuReading.trusted(quat, gyro, acc)
 
     # -- ground truth --------------------------------------------------------------------
     def foot_normal_forces(self) -> dict[Side, float]:

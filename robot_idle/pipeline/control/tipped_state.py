@@ -20,6 +20,7 @@ import numpy as np
 from robot_idle.compiled import kernel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.geometry.vectors import dot3
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.estimate import FALLEN_TILT_RAD, BodyState, Estimator
 from robot_idle.pipeline.estimate_kinematics import SOLE_ROW, place, work_views
@@ -180,11 +181,12 @@ def _tipped(
     alpha: float,
     dt: float,
     out: np.ndarray,
-) -> tuple[float, float]:
+) -> tuple[float, float, float]:
     """The tipping estimator's tick in one call: ``place`` (estimate_kinematics), ``_tip`` on its
     results, the CoM height's natural frequency, ``_follow``; fills ``out`` (the _COM... layout) and
-    returns the other sole's up component and omega. Each step is the kernel the estimator called
-    from Python before, with the same arguments, so the arithmetic is the same to the bit."""
+    returns the other sole's up component, omega and the cosine between the two soles' normals. Each
+    step is the kernel the estimator called from Python before, with the same arguments, and the
+    cosine is numpy's dot product's (vectors.dot3), so the arithmetic is the same to the bit."""
     place(floats, ints, q, support_frame, anchor_pos, anchor_rot, work)
     views = work_views(work, ints[N_ROBOT_JOINTS], ints[N_FRAMES])
     placed_pos, placed_rot, placed_com = views[5], views[6], views[7]
@@ -207,7 +209,8 @@ def _tipped(
     )
     omega = _natural_frequency(com[2] - pivot[2])
     _follow(com, last_com, vel, follow, alpha, dt, omega, out[_CAPTURE : _CAPTURE + 2])
-    return other_up, omega
+    # The support sole's normal is its plan pose's (the anchor), the other's as posed.
+    return other_up, omega, dot3(anchor_rot[:, 2], placed_rot[other_row][:, 2])
 
 
 @dataclass(frozen=True)
@@ -279,7 +282,7 @@ class TippingEstimator(Estimator):
         dt = t - self._level_t if follow else 1.0
         alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt) if follow else 0.0
         out = np.empty(_OUT_SIZE)
-        other_up, omega = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
+        other_up, omega, soles_cos = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
             *kin.place_arguments(measured.q_rad, support, support_pose),
             SOLE_ROW[support.other],
             imu.quat_wxyz if imu is not None else _NO_IMU,
@@ -312,9 +315,7 @@ class TippingEstimator(Estimator):
             other_sole_m=other,
             heading_slip_rad=heading_slip,
             other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
-            soles_apart_rad=math.acos(
-                max(-1.0, min(1.0, float(support_pose.rot[:, 2] @ kin.sole_rotation(support.other)[:, 2])))
-            ),
+            soles_apart_rad=math.acos(max(-1.0, min(1.0, soles_cos))),
             level_rot=out[_LEVEL : _LEVEL + 9].reshape(3, 3),
             pivot_m=pivot,
         )
