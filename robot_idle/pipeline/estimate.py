@@ -43,10 +43,6 @@ class BodyState:
     heading_slip_rad: float = 0.0
 
 
-def _tilt_of(rot: np.ndarray) -> float:
-    return float(math.acos(max(-1.0, min(1.0, rot[2, 2]))))
-
-
 class Estimator:
     """Turns Measured into BodyState, with the support sole anchored at its plan pose."""
 
@@ -115,8 +111,9 @@ class Estimator:
     def tilts(self, measured: Measured) -> tuple[float, float, float]:
         """From the posed kinematics and ``measured``'s IMU (its mount read): the kinematic and the
         sensed trunk tilt, the heading slip."""
-        trunk_rot = self.kinematics.trunk_rotation()
-        kin_tilt = _tilt_of(trunk_rot)
+        # The trunk rotation's entries as plain floats (the same values; numpy scalars cost more per operation).
+        trunk_rot = self.kinematics.trunk_rotation().tolist()
+        kin_tilt = math.acos(max(-1.0, min(1.0, trunk_rot[2][2])))
         if measured.imu is None:
             return kin_tilt, kin_tilt, 0.0
         # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
@@ -125,10 +122,11 @@ class Estimator:
         zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
         mx, my, mz = self._imu_up_row
         tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
-        return kin_tilt, tilt, self._heading_slip(w, x, y, z, trunk_rot)
+        return kin_tilt, tilt, self._heading_slip(w, x, y, z, trunk_rot[0][0], trunk_rot[1][0])
 
-    def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_rot_plan: np.ndarray) -> float:
-        """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame.
+    def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_xx: float, trunk_yx: float) -> float:
+        """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame (the
+        trunk rotation's first column's x and y there).
 
         The trunk's forward axis in the world is the IMU's rotation applied to the mount's forward row (the first
         column of imu_world @ imu_in_trunk.T); its heading is that axis's direction over the ground. The IMU's own
@@ -139,7 +137,7 @@ class Estimator:
         ax = (1 - 2 * (y * y + z * z)) * fx + 2 * (x * y - w * z) * fy + 2 * (x * z + w * y) * fz
         ay = 2 * (x * y + w * z) * fx + (1 - 2 * (x * x + z * z)) * fy + 2 * (y * z - w * x) * fz
         imu_heading = math.atan2(ay, ax)
-        plan_heading = math.atan2(float(trunk_rot_plan[1, 0]), float(trunk_rot_plan[0, 0]))
+        plan_heading = math.atan2(trunk_yx, trunk_xx)
         if self._heading_offset is None:
             self._heading_offset = plan_heading - imu_heading
         return math.remainder(imu_heading + self._heading_offset - plan_heading, 2.0 * math.pi)
