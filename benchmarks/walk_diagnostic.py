@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
+from pathlib import Path
 
 from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, parse_walk
@@ -32,6 +33,9 @@ def walk_parser(description: str, walk: str, seconds: float) -> argparse.Argumen
     ap.add_argument("--seconds", type=float, default=seconds)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--quick", action="store_true", help=f"a smoke run: {QUICK_S:g} s")
+    ap.add_argument(
+        "--settings", type=Path, default=None, help="a behaviour settings YAML (as robot-idle sim --settings)"
+    )
     return ap
 
 
@@ -56,6 +60,7 @@ def run_walk(
             seconds=seconds,
             seed=args.seed,
             terrain=args.terrain,
+            settings_path=args.settings,
             walk=ConstantCommand(parse_walk(args.walk), start_s=START_S),
         ),
         extra_observers=(observer,),

@@ -92,7 +92,7 @@ def main() -> int:
     seconds = QUICK_S if args.quick else args.seconds
     rec = Recorder()
     outcome = run_walk(args, seconds, rec, rec.ready, rec.behaviour)
-    fell = f"fell at {outcome.report.fall_s:.2f} s" if outcome.report.fell else "no fall"
+    fell = f"fell at {outcome.report.fall_time:.2f} s" if outcome.report.fell else "no fall"
     print(f"{run_label(args)}, {seconds:g} s, {fell}; ticks from {args.from_s:g} s")
     kept = [r for r in rec.rows if r[0] >= args.from_s]
     if not kept:
