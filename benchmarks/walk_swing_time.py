@@ -10,12 +10,16 @@ swings after ``--from-s``: the time the gait gives, the least time at the cap, t
 over the cap and the worst tick's ratio; and the swing's peak lift and the leg's own rise speed at lift-off.
 
     python benchmarks/walk_swing_time.py [--robot default] [--walk 0.15] [--seconds 8] [--seed 0]
-        [--terrain uneven|ramp] [--quick] [--from-s 2]
+        [--terrain uneven|ramp] [--quick] [--from-s 2] [--plot FILE.png]
+
+--plot draws the swings after ``--from-s``: each tick's ask against the cap (the least time over the tick's time) and
+the sole goal's height over the support sole, against the time since lift-off.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 from walk_diagnostic import QUICK_S, run_label, run_walk, walk_parser  # beside this script
@@ -91,6 +95,7 @@ class Recorder:
 def main() -> int:
     ap = walk_parser(__doc__.splitlines()[0], walk="0.15", seconds=8.0)
     ap.add_argument("--from-s", type=float, default=2.0, help="swings lifting before this are left out")
+    ap.add_argument("--plot", type=Path, default=None, help="draw each tick's ask against the cap and the lift (PNG)")
     args = ap.parse_args()
     seconds = QUICK_S if args.quick else args.seconds
     rec = Recorder()
@@ -109,6 +114,7 @@ def main() -> int:
     tick_s = float(np.median(np.diff(swings[0].ts[1:])))
     rows: dict[str, list[tuple[float, float, float, float]]] = {p: [] for p in PARTS}
     lifts, rise_mm_s, first_mm, miss_mm = [], [], [], 0.0
+    drawn: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []  # per swing: time since lift-off, ask / cap, height
     out_of_reach = 0
     for s in swings:
         leg = legs[s.side]
@@ -117,6 +123,8 @@ def main() -> int:
             out_of_reach += 1
             continue
         miss_mm = max(miss_mm, 1000.0 * leg.miss_m)
+        since = np.asarray(s.ts[1:]) - s.ts[0]
+        drawn.append((since, times / tick_s, 1000.0 * np.asarray(s.heights[1:])))
         for k, part in enumerate(PARTS):
             seg = np.array_split(times, len(PARTS))[k]
             rows[part].append((len(seg) * tick_s, float(seg.sum()), float((seg > tick_s).mean()), seg.max() / tick_s))
@@ -144,7 +152,31 @@ def main() -> int:
         f"mm/s from its lift-off pose at the cap; the leg's solve missed a pose by at most {miss_mm:.2f} mm "
         f"({out_of_reach} swings out of its reach left out)"
     )
+    if args.plot is not None:
+        plot(args.plot, f"{run_label(args)}: the swing leg alone at the IK's speed cap", drawn)
     return 0
+
+
+def plot(path: Path, title: str, swings: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (ask, lift) = plt.subplots(2, 1, sharex=True, figsize=(7.0, 5.0))
+    for since, ratio, height in swings:
+        ask.plot(1000.0 * since, ratio, color="tab:red", alpha=0.35, lw=1.0)
+        lift.plot(1000.0 * since, height, color="tab:blue", alpha=0.35, lw=1.0)
+    ask.axhline(1.0, color="k", lw=0.8, ls="--")
+    ask.set_yscale("log")
+    ask.set_ylabel("ask / cap (each tick)")
+    lift.set_ylabel("sole goal height, mm")
+    lift.set_xlabel("ms since lift-off")
+    ask.set_title(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    print(f"wrote {path}")
 
 
 if __name__ == "__main__":
