@@ -7,19 +7,24 @@ trajectory stays the same only if every float and every field does.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 
 import numpy as np
 import pytest
 
 from robot_idle.app.alive import TickTrace
+from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.ankle_strategy import ankle_offset
+from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleTargets
 from robot_idle.pipeline.control.support import lateral_axis
 from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import Push
 
 
 def _vectors(n: int, size: int) -> list[np.ndarray]:
@@ -112,3 +117,65 @@ def test_pose_taking_freezes_without_copying() -> None:
     assert not pos.flags.writeable and not rot.flags.writeable
     with pytest.raises(ValueError):
         pos[0] = 1.0  # the caller cannot change the pose afterwards by accident
+
+
+class _States:
+    """Every tick's estimated body state and the balance controller that read it."""
+
+    def __init__(self) -> None:
+        self.behaviour: object = None
+        self.states: list = []
+
+    def on_tick(self, record: object) -> None:
+        last = getattr(self.behaviour, "last", None)
+        if last is not None:
+            self.states.append(last.state)
+
+
+@pytest.fixture(scope="module")
+def pushed_states() -> tuple[list, BalanceController]:
+    """Real states: quiet stance, a forward push the ankles and a step take, the rebound (sim/default)."""
+    trace = _States()
+    run_simulation(
+        SimOptions(robot="default", seconds=3.0, seed=1, mood="calm", pushes=(Push(1.0, 0.0, 1.0),)),
+        extra_observers=(trace,),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
+    controller = trace.behaviour.controller  # type: ignore[attr-defined]
+    assert isinstance(controller, BalanceController)
+    assert controller.steps_taken > 0  # the states cover a step, not only quiet stance
+    return trace.states, controller
+
+
+def _ankle_offset_numpy(
+    held: np.ndarray, xi: np.ndarray, com: np.ndarray, gain: float, inside: float, max_m: float, width: float
+) -> np.ndarray:
+    """The ankle strategy's offset as balance.py computed it on arrays before the kernel."""
+    lead = np.asarray(xi[:2]) - np.asarray(com[:2])
+    shift = -gain * inside * lead
+    norm = vectors.norm(shift)
+    if norm > max_m:
+        shift *= max_m / norm
+    return play(held, shift, width)
+
+
+def test_ankle_offset_kernel_is_the_numpy_version_on_real_states(pushed_states: tuple[list, BalanceController]) -> None:
+    states, controller = pushed_states
+    max_m = controller.scale.ankle_max_m
+    width = controller.settings.ankle.gain * controller.scale.ankle_play_m
+    branches = {"bounded": 0, "held": 0, "followed": 0}
+    # up to 3x the gain, so the offset also reaches its bound
+    for gain, inside, share in itertools.product(
+        controller.settings.ankle.gain * np.array([1.0, 3.0]), (0.0, 0.37, 1.0), (0.0, 0.6, 1.0)
+    ):
+        held = np.zeros(2)
+        for state in states:
+            xi, com = state.capture_point_m, state.com_m
+            expected = _ankle_offset_numpy(held, xi, com, gain, inside, max_m, share * width)
+            fast = ankle_offset(*held.tolist(), *xi[:2].tolist(), *com[:2].tolist(), gain, inside, max_m, share * width)
+            assert fast == tuple(expected.tolist())
+            shift = -gain * inside * (np.asarray(xi[:2]) - np.asarray(com[:2]))
+            branches["bounded"] += vectors.norm(shift) > max_m
+            branches["held" if np.array_equal(expected, held) else "followed"] += 1
+            held = expected
+    assert all(n > 0 for n in branches.values()), branches  # every branch of the kernel was compared

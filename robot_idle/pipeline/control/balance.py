@@ -48,6 +48,7 @@ import numpy as np
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
@@ -55,7 +56,6 @@ from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
 from robot_idle.pipeline.control.placement import StepLimits, place_step
-from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.recovered_stance import RecoveredStance
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
@@ -173,6 +173,8 @@ class BalanceController:
         self.support = self.stand.support
         self.machine = StepMachine(sc.settle_s, self.settings.trigger.max_steps)
         self._mid_cache: tuple[Pose, Pose, np.ndarray] | None = None
+        self._floats_cache: tuple[Pose, Pose, tuple[float, float, float, float, dict[Side, tuple[float, float]]]] | None
+        self._floats_cache = None
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
         self._pelvis = _Blend(nominal.pelvis.pos_m)
@@ -191,10 +193,10 @@ class BalanceController:
         self._transfer_s = sc.transfer_s  # longer after a step straight ahead (docs/balance.md, "The forward edge")
         self._last: ControllerOutput | None = None
         self._xi_last: tuple[float, float] | None = None
-        self._xi_rate = np.zeros(2)
+        self._xi_rate = (0.0, 0.0)  # the capture point's rate, filtered (m/s, x and y)
         self._last_t = 0.0
-        self._trunk = np.zeros(2)  # roll, pitch offsets (rad)
-        self._ankle_shift = np.zeros(2)  # the ankle strategy's pelvis offset, through the encoders' play (m)
+        self._trunk = (0.0, 0.0)  # roll, pitch offsets (rad)
+        self._ankle_shift = (0.0, 0.0)  # the ankle strategy's pelvis offset (x, y), through the encoders' play (m)
         self._crouch = 0.0  # the pelvis lowered while a sideways counterweight is held out (m)
         self._gesture_gain = 1.0
         self.fall_detected_s: float | None = None
@@ -241,11 +243,22 @@ class BalanceController:
             self._loaded_hull_cache = cached
         return cached[3]
 
+    def _feet_floats(self) -> tuple[float, float, float, float, dict[Side, tuple[float, float]]]:
+        """The mid-feet point and the lateral axis (x and y of each) and each sole's centre, as floats: the trigger
+        asks for them every tick, and they change only when a foot's plan pose does (Poses are immutable)."""
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        cached = self._floats_cache
+        if cached is None or cached[0] is not left or cached[1] is not right:
+            (mx, my), (ax, ay) = self._mid_feet()[:2].tolist(), lateral_axis(self.feet).tolist()
+            centres = {Side.LEFT: tuple(left.pos_m[:2].tolist()), Side.RIGHT: tuple(right.pos_m[:2].tolist())}
+            cached = self._floats_cache = (left, right, (mx, my, ax, ay, centres))
+        return cached[2]
+
     def _lateral_from(self, side: Side, point: np.ndarray) -> float:
         """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
         sign = -side_sign(side)
-        ax, ay = lateral_axis(self.feet).tolist()
-        cx, cy = self.feet[side].pos_m[:2].tolist()
+        _, _, ax, ay, centres = self._feet_floats()
+        cx, cy = centres[side]
         # (point - centre) . (sign * axis) in floats, rounded as numpy rounds it on arrays (vectors.dot2)
         return vectors.dot2(float(point[0]) - cx, float(point[1]) - cy, sign * ax, sign * ay)
 
@@ -260,7 +273,7 @@ class BalanceController:
             self.support = Side.LEFT
 
     def _choose_stance(self, xi: np.ndarray) -> Side:
-        (mx, my), (ax, ay) = self._mid_feet()[:2].tolist(), lateral_axis(self.feet).tolist()
+        mx, my, ax, ay, _ = self._feet_floats()
         offset = vectors.dot2(float(xi[0]) - mx, float(xi[1]) - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
         if abs(offset) > self.scale.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
@@ -279,7 +292,10 @@ class BalanceController:
             # In a recovery's rebound (a step taken, not yet stood settled) the rate is the robot's own rocking,
             # which the ankles stop inside the soles; the look-ahead is for a push's onset (docs/balance.md).
             return np.asarray(state.capture_point_m)
-        return state.capture_point_m + self.scale.trigger_predict_s * self._xi_rate
+        ahead, (rate_x, rate_y) = self.scale.trigger_predict_s, self._xi_rate
+        return np.array(
+            [float(state.capture_point_m[0]) + ahead * rate_x, float(state.capture_point_m[1]) + ahead * rate_y]
+        )
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
         xi = state.capture_point_m
@@ -353,9 +369,10 @@ class BalanceController:
             dt = state.t_s - self._last_t
             alpha = 1.0 - math.exp(-dt * self.body.omega_rad_s)
             last_x, last_y = self._xi_last
-            rate_x, rate_y = float(self._xi_rate[0]), float(self._xi_rate[1])
-            self._xi_rate = np.array(
-                [rate_x + alpha * ((x - last_x) / dt - rate_x), rate_y + alpha * ((y - last_y) / dt - rate_y)]
+            rate_x, rate_y = self._xi_rate
+            self._xi_rate = (
+                rate_x + alpha * ((x - last_x) / dt - rate_x),
+                rate_y + alpha * ((y - last_y) / dt - rate_y),
             )
         self._xi_last, self._last_t = (x, y), state.t_s
 
@@ -795,26 +812,36 @@ class BalanceController:
         recovering = self.machine.status.phase is not StepPhase.STAND
         if not recovering:
             self._sideways = False
-        hull = self._hull()
-        depth = -distance_outside(state.capture_point_m, hull)
-        pelvis_pos, pelvis_rot = out.pelvis.pos_m.copy(), out.pelvis.rot
+        depth = -distance_outside(state.capture_point_m, self._hull())
+        quiet = 0.0 if recovering else self._quiet_share(depth)
+        # The pelvis position in floats (each component by the same operations in the same order as on the array).
+        ox, oy, oz = out.pelvis.pos_m.tolist()
+        px, py, pz = ox, oy, oz
+        pelvis_rot = out.pelvis.rot
         if st.strategies.ankle:
             # Only while the capture point is inside the soles: with the CoP at an edge, more ankle torque tips
             # the foot onto that edge.
             inside = min(max(depth / (0.25 * self.body.sole_width_m), 0.0), 1.0)
-            lead = np.asarray(state.capture_point_m[:2]) - np.asarray(state.com_m[:2])  # v / omega
-            shift = -st.ankle.gain * inside * lead
-            norm = vectors.norm(shift)
-            if norm > self.scale.ankle_max_m:
-                shift *= self.scale.ankle_max_m / norm
             # Through a play of the encoders' resolution while the stance is quiet: v is differenced encoder
             # positions, and a CoM crossing one encoder step in a tick reads as a velocity spike (and the capture
             # point's depth, the gate, as a jump) that, applied at once, zigzagged the hip and ankle targets tick
             # to tick. The play narrows to none as the capture point nears the soles' edge (as the gestures'
             # sway fades) and during a step: a push's offset passes at once, as before.
-            width = st.ankle.gain * self.scale.ankle_play_m * (0.0 if recovering else self._quiet_share(depth))
-            self._ankle_shift = play(self._ankle_shift, shift, width)
-            pelvis_pos[:2] += self._ankle_shift
+            width = st.ankle.gain * self.scale.ankle_play_m * quiet
+            xi, com = state.capture_point_m, state.com_m
+            self._ankle_shift = ankle_offset(
+                *self._ankle_shift,
+                float(xi[0]),
+                float(xi[1]),
+                float(com[0]),
+                float(com[1]),
+                st.ankle.gain,
+                inside,
+                self.scale.ankle_max_m,
+                width,
+            )
+            px += self._ankle_shift[0]
+            py += self._ankle_shift[1]
             tipped = self._tip_share(state) if isinstance(state, TippedBodyState) else 0.0
             # A sideways two-step keeps it: the rocking edge to edge on the new stance after the second step
             # slid the soles 15 mm without it (270 deg, 1.575 N s); sagittal and diagonal early steps lose it.
@@ -834,8 +861,9 @@ class BalanceController:
                 bound = 0.5 * self.body.sole_length_m
                 if norm > bound:
                     back *= bound / norm
-                pelvis_pos[:2] += back
-        target = np.zeros(2)
+                px += float(back[0])
+                py += float(back[1])
+        target_roll, target_pitch = 0.0, 0.0
         if st.strategies.hip and (recovering or depth < self.scale.hip_active_outside_m):
             cop = nearest_in(state.capture_point_m, self._corners(self._loaded_sides()))
             target = vpp_trunk_offset(
@@ -850,30 +878,34 @@ class BalanceController:
                 gain=st.hip.gain,
                 max_rad=st.hip.max_trunk_rad,
             )
+            target_roll, target_pitch = target.tolist()
         # The trunk follows its target at the pendulum's pace, and comes back upright the same way.
         alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - getattr(self, "_finish_t", state.t_s), 0.0))
         self._finish_t = state.t_s
-        self._trunk = self._trunk + alpha * (target - self._trunk)
+        roll, pitch = self._trunk
+        self._trunk = roll, pitch = roll + alpha * (target_roll - roll), pitch + alpha * (target_pitch - pitch)
         # Sideways, while the free foot is held out: the pelvis goes down in the stance sole's tipped frame, which
         # on that sole's edge moves the CoM back inside the edge (and lowers what falls back in the rebound).
         crouch = self.scale.counterweight_crouch_m if self._counterweight_held() else 0.0
         self._crouch += alpha * (crouch - self._crouch)
-        pelvis_pos[2] -= self._crouch
-        if vectors.norm(self._trunk) > 1e-6:
-            pelvis_rot = _roll_pitch(self._trunk[0], self._trunk[1]) @ pelvis_rot
+        pz -= self._crouch
+        if math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # the trunk offset's norm, as numpy's
+            pelvis_rot = _roll_pitch(roll, pitch) @ pelvis_rot
         # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
         # estimate), and are off during a step.
-        goal = 0.0 if recovering else self._quiet_share(depth)
+        goal = quiet
         self._gesture_gain += (
             alpha * (goal - self._gesture_gain) if goal > self._gesture_gain else goal - self._gesture_gain
         )
+        # The desired CoM moves with the pelvis: com + (pelvis - pelvis before), per component.
+        cx, cy, cz = out.com_desired_m.tolist()
         result = ControllerOutput.trusted(
             phase=out.phase,
             support=out.support,
             support_pose=out.support_pose,
             swing_foot=out.swing_foot,
-            pelvis=Pose.taking(pelvis_pos, pelvis_rot),
-            com_desired_m=out.com_desired_m + (pelvis_pos - out.pelvis.pos_m),
+            pelvis=Pose.taking(np.array([px, py, pz]), pelvis_rot),
+            com_desired_m=np.array([cx + (px - ox), cy + (py - oy), cz + (pz - oz)]),
             swing_foot_loaded=out.swing_foot_loaded,
             free_foot_gain=out.free_foot_gain,
             hand_swing_m=out.hand_swing_m,

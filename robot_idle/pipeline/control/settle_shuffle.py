@@ -332,9 +332,9 @@ class SettleShuffle:
         t = state.t_s
         landed: Pose | None = None
         if self.phase is ShufflePhase.QUIET:
-            still = vectors.norm(state.com_vel_m_s[:2]) < s.still_speed_m_s
             rested = t - self._quiet_since_s >= s.quiet_between_s
-            if s.enabled and rested and still and self.source.shuffle_status().due:
+            still = rested and vectors.norm(state.com_vel_m_s[:2]) < s.still_speed_m_s
+            if s.enabled and still and self.source.shuffle_status().due:
                 # Take turns: the foot that stood through the last cycle moves in this one.
                 self._support = support if self.last_moved is None else self.last_moved
                 support = self._support

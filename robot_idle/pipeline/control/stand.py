@@ -58,14 +58,23 @@ class StandController:
         self.shuffles: SettleShuffle | None = None
         # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
         self.pelvis_shift_m = np.zeros(3)
+        self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
         if soles is not None and shuffle_source is not None:
             self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, self.settings.shuffles)
 
     def rebase(self, pelvis_shift_m: np.ndarray) -> None:
         """The feet stand somewhere new (after steps): the pelvis stands over them, shuffles start from there."""
         self.pelvis_shift_m = np.asarray(pelvis_shift_m, dtype=float).copy()
+        self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
         if self.shuffles is not None:
             self.shuffles.rehome(self.feet)
+
+    def _stance(self, pelvis_shift_m: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The stance pelvis position and desired CoM (read-only), made once per rebase rather than every tick."""
+        pelvis, com = self.nominal.pelvis.pos_m + pelvis_shift_m, self.nominal.com_m + pelvis_shift_m
+        pelvis.setflags(write=False)
+        com.setflags(write=False)
+        return pelvis, com
 
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
@@ -81,8 +90,7 @@ class StandController:
             self.support = Side.LEFT
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
-        pelvis = Pose.taking(self.nominal.pelvis.pos_m + self.pelvis_shift_m, self.nominal.pelvis.rot)
-        com = self.nominal.com_m + self.pelvis_shift_m
+        pelvis_m, com = self._stance_pelvis_m, self._stance_com_m
         swing, loaded, gain = self.feet[self.support.other], True, 0.0
         locked = False
         if state is not None and self.shuffles is not None:
@@ -92,7 +100,7 @@ class StandController:
                 self.feet[self.support.other] = landed
             locked = targets.locked
             swing, loaded, gain = targets.swing_foot, targets.loaded, targets.free_foot_gain
-            pelvis = Pose.taking(pelvis.pos_m + targets.pelvis_shift_m, pelvis.rot)
+            pelvis_m = pelvis_m + targets.pelvis_shift_m
             com = com + targets.pelvis_shift_m
         if state is not None and not locked:
             self._update_support(state)
@@ -103,7 +111,7 @@ class StandController:
             support=support,
             support_pose=self.feet[support],
             swing_foot=swing,
-            pelvis=pelvis,
+            pelvis=Pose.taking(pelvis_m, self.nominal.pelvis.rot),
             com_desired_m=com,
             swing_foot_loaded=loaded,
             free_foot_gain=gain,
