@@ -65,6 +65,7 @@ from robot_idle.pipeline.control.support import (
     distance_outside,
     lateral_axis,
     nearest_in,
+    nearest_on,
     side_sign,
     sole_corners,
 )
@@ -202,7 +203,7 @@ class BalanceController:
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
         self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
-        self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray] | None = None
+        self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray, np.ndarray] | None = None
         self.steps: list[StepRecord] = []
         self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
 
@@ -233,15 +234,21 @@ class BalanceController:
         return (Side.LEFT, Side.RIGHT)
 
     def _hull(self) -> np.ndarray:
-        """The loaded soles' hull, rebuilt only when which soles carry weight or their plan poses change
-        (Poses are immutable)."""
+        """The loaded soles' hull (robot_idle/pipeline/control/support.py)."""
+        return self._loaded_soles()[1]
+
+    def _loaded_soles(self) -> tuple[np.ndarray, np.ndarray]:
+        """The loaded soles' corners and their hull, rebuilt only when which soles carry weight or their plan poses
+        change (Poses are immutable)."""
         sides = self._loaded_sides()
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         cached = self._loaded_hull_cache
         if cached is None or cached[0] != sides or cached[1] is not left or cached[2] is not right:
-            cached = (sides, left, right, convex_hull(self._corners(sides)))
+            corners = self._corners(sides)
+            corners.setflags(write=False)
+            cached = (sides, left, right, corners, convex_hull(corners))
             self._loaded_hull_cache = cached
-        return cached[3]
+        return cached[3], cached[4]
 
     def _feet_floats(self) -> tuple[float, float, float, float, dict[Side, tuple[float, float]]]:
         """The mid-feet point and the lateral axis (x and y of each) and each sole's centre, as floats: the trigger
@@ -851,7 +858,7 @@ class BalanceController:
                 # loaded soles in the level frame, so gravity sets the soles down flat again. Not during a step
                 # (unless untip_in_steps): with early steps, pulling the CoM back over the old soles threw the
                 # robot into the rebound (docs/balance.md).
-                corners = self._corners(self._loaded_sides())
+                corners = self._loaded_soles()[0]
                 level = np.array(
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]
                 )
@@ -865,7 +872,7 @@ class BalanceController:
                 py += float(back[1])
         target_roll, target_pitch = 0.0, 0.0
         if st.strategies.hip and (recovering or depth < self.scale.hip_active_outside_m):
-            cop = nearest_in(state.capture_point_m, self._corners(self._loaded_sides()))
+            cop = nearest_on(state.capture_point_m, self._hull())  # nearest_in(point, the loaded soles' corners)
             target = vpp_trunk_offset(
                 com_m=np.asarray(state.com_m, dtype=float),
                 cop_xy_m=cop,

@@ -93,7 +93,11 @@ def _distance_outside(px: float, py: float, hull: np.ndarray) -> float:
 
 def nearest_in(point: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """The point of a convex polygon (its corners in any order) nearest to ``point``."""
-    hull = convex_hull(corners)
+    return nearest_on(point, convex_hull(corners))
+
+
+def nearest_on(point: np.ndarray, hull: np.ndarray) -> np.ndarray:
+    """The point of a convex CCW polygon (``convex_hull``'s result) nearest to ``point``."""
     p = np.asarray(point, dtype=float)[:2]
     if distance_outside(p, hull) <= 0:
         return p.copy()
