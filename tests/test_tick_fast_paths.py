@@ -22,7 +22,8 @@ from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleTargets
-from robot_idle.pipeline.control.support import lateral_axis
+from robot_idle.pipeline.control.support import SoleHulls, convex_hull, lateral_axis, sole_corners
+from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
 
@@ -179,3 +180,17 @@ def test_ankle_offset_kernel_is_the_numpy_version_on_real_states(pushed_states: 
             branches["held" if np.array_equal(expected, held) else "followed"] += 1
             held = expected
     assert all(n > 0 for n in branches.values()), branches  # every branch of the kernel was compared
+
+
+def test_sole_hulls_are_the_hulls_of_the_soles_and_follow_a_new_pose() -> None:
+    robot = RobotModel.load("tall")
+    hulls = SoleHulls(robot.feet)
+    rng = np.random.default_rng(5)
+    for side in Side:
+        for _ in range(20):
+            yaw = rng.uniform(-0.5, 0.5)
+            rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+            pose = Pose(rng.normal(scale=0.1, size=3), rot)  # a new Pose: a step, a shuffle's landing
+            hull = hulls.of(side, pose)
+            assert np.array_equal(hull, convex_hull(sole_corners(pose, robot.feet[side])))
+            assert hulls.of(side, pose) is hull  # the same pose again: not rebuilt

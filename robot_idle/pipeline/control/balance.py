@@ -61,10 +61,10 @@ from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
 from robot_idle.pipeline.control.support import (
+    SoleHulls,
     convex_hull,
     distance_outside,
     lateral_axis,
-    nearest_in,
     nearest_on,
     side_sign,
     sole_corners,
@@ -203,6 +203,7 @@ class BalanceController:
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
         self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
+        self._sole_hulls = SoleHulls(robot.feet)
         self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray, np.ndarray] | None = None
         self.steps: list[StepRecord] = []
         self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
@@ -306,7 +307,7 @@ class BalanceController:
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
         xi = state.capture_point_m
-        cop = nearest_in(xi, sole_corners(self.feet[stance], self.robot.feet[stance]))
+        cop = nearest_on(xi, self._sole_hulls.of(stance, self.feet[stance]))  # nearest_in(xi, the sole's corners)
         xi_td = capture_point_after(xi, cop, state.omega_rad_s, time_to_touchdown_s)
         first = self._step_in
         inward = first and self.settings.trigger.two_step_first == "in"

@@ -47,11 +47,10 @@ from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.support import (
-    convex_hull,
+    SoleHulls,
     distance_outside,
     lateral_axis,
     side_sign,
-    sole_corners,
 )
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.pipeline.gestures.shuffle import ShuffleStatus
@@ -239,6 +238,7 @@ class SettleShuffle:
         self.source = source
         self.home = {side: home[side].pos_m.copy() for side in Side}
         self.soles = soles
+        self._sole_hulls = SoleHulls(soles)
         self.phase = ShufflePhase.QUIET
         self.shuffles_done = 0
         self.aborted = 0
@@ -288,7 +288,7 @@ class SettleShuffle:
 
     def _depth_inside(self, support: Side, feet: dict[Side, Pose], point_xy: np.ndarray) -> float:
         """How deep ``point_xy`` lies inside the support sole (negative: outside)."""
-        hull = convex_hull(sole_corners(feet[support], self.soles[support]))
+        hull = self._sole_hulls.of(support, feet[support])
         return -distance_outside(point_xy, hull)
 
     def _enter(self, phase: ShufflePhase, t_s: float) -> None:

@@ -46,6 +46,23 @@ def sole_corners(pose: Pose, foot: FootGeometry) -> np.ndarray:
     return np.asarray(out)
 
 
+class SoleHulls:
+    """Each sole's ground hull (``convex_hull(sole_corners(pose, foot))``), remade only when that sole's plan pose
+    changes: a step's aim and a settling shuffle's balance check ask for the same one every tick (shared)."""
+
+    def __init__(self, soles: dict[Side, FootGeometry]) -> None:
+        self._soles = soles
+        self._last: dict[Side, tuple[Pose, np.ndarray]] = {}
+
+    def of(self, side: Side, pose: Pose) -> np.ndarray:
+        last = self._last.get(side)
+        if last is None or last[0] is not pose:
+            # Left writable, as the other cached hulls: the compiled distance takes writable arrays only (a
+            # read-only one would be another compilation, in the loop); callers never write into it.
+            last = self._last[side] = (pose, convex_hull(sole_corners(pose, self._soles[side])))
+        return last[1]
+
+
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Counter-clockwise hull (Andrew's monotone chain)."""
     pts = sorted(map(tuple, np.asarray(points, dtype=float)))
