@@ -151,13 +151,15 @@ def pushed_states() -> tuple[list, BalanceController]:
 def _ankle_offset_numpy(
     held: np.ndarray, xi: np.ndarray, com: np.ndarray, gain: float, inside: float, max_m: float, width: float
 ) -> np.ndarray:
-    """The ankle strategy's offset as balance.py computed it on arrays before the kernel."""
+    """The ankle strategy's offset as balance.py computed it on arrays before the kernel (play.py's play then too)."""
     lead = np.asarray(xi[:2]) - np.asarray(com[:2])
     shift = -gain * inside * lead
     norm = vectors.norm(shift)
     if norm > max_m:
         shift *= max_m / norm
-    return play(held, shift, width)
+    gap = shift - held
+    gap_norm = float(np.linalg.norm(gap))
+    return held.copy() if gap_norm <= width else held + gap * (1.0 - width / gap_norm)
 
 
 def test_ankle_offset_kernel_is_the_numpy_version_on_real_states(pushed_states: tuple[list, BalanceController]) -> None:

@@ -17,6 +17,7 @@ import math
 
 from robot_idle.compiled import kernel
 from robot_idle.geometry.vectors import dot2
+from robot_idle.pipeline.control.play import play_xy
 
 
 @kernel()
@@ -33,7 +34,7 @@ def ankle_offset(
     play_half_width_m: float,
 ) -> tuple[float, float]:
     """The new held offset (m, plan x and y): the shift ``-gain * inside * (xi - com)``, scaled down to ``max_m``
-    if longer, then ``play(held, shift, play_half_width_m)``."""
+    if longer, then through the play (``play.play_xy(held, shift, play_half_width_m)``)."""
     k = -gain * inside
     shift_x = k * (xi_x - com_x)
     shift_y = k * (xi_y - com_y)
@@ -42,11 +43,4 @@ def ankle_offset(
         scale = max_m / norm
         shift_x *= scale
         shift_y *= scale
-    # play.play: held while the shift stays within the half width of it, else dragged along at that distance.
-    gap_x = shift_x - held_x
-    gap_y = shift_y - held_y
-    gap = math.sqrt(dot2(gap_x, gap_y, gap_x, gap_y))
-    if gap <= play_half_width_m:
-        return held_x, held_y
-    follow = 1.0 - play_half_width_m / gap
-    return held_x + gap_x * follow, held_y + gap_y * follow
+    return play_xy(held_x, held_y, shift_x, shift_y, play_half_width_m)
