@@ -46,6 +46,23 @@ def sole_corners(pose: Pose, foot: FootGeometry) -> np.ndarray:
     return np.asarray(out)
 
 
+class SoleHulls:
+    """Each sole's ground hull (``convex_hull(sole_corners(pose, foot))``), remade only when that sole's plan pose
+    changes: a step's aim and a settling shuffle's balance check ask for the same one every tick (shared)."""
+
+    def __init__(self, soles: dict[Side, FootGeometry]) -> None:
+        self._soles = soles
+        self._last: dict[Side, tuple[Pose, np.ndarray]] = {}
+
+    def of(self, side: Side, pose: Pose) -> np.ndarray:
+        last = self._last.get(side)
+        if last is None or last[0] is not pose:
+            # Left writable, as the other cached hulls: the compiled distance takes writable arrays only (a
+            # read-only one would be another compilation, in the loop); callers never write into it.
+            last = self._last[side] = (pose, convex_hull(sole_corners(pose, self._soles[side])))
+        return last[1]
+
+
 def convex_hull(points: np.ndarray) -> np.ndarray:
     """Counter-clockwise hull (Andrew's monotone chain)."""
     pts = sorted(map(tuple, np.asarray(points, dtype=float)))
@@ -93,7 +110,11 @@ def _distance_outside(px: float, py: float, hull: np.ndarray) -> float:
 
 def nearest_in(point: np.ndarray, corners: np.ndarray) -> np.ndarray:
     """The point of a convex polygon (its corners in any order) nearest to ``point``."""
-    hull = convex_hull(corners)
+    return nearest_on(point, convex_hull(corners))
+
+
+def nearest_on(point: np.ndarray, hull: np.ndarray) -> np.ndarray:
+    """The point of a convex CCW polygon (``convex_hull``'s result) nearest to ``point``."""
     p = np.asarray(point, dtype=float)[:2]
     if distance_outside(p, hull) <= 0:
         return p.copy()
