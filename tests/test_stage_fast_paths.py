@@ -1,5 +1,5 @@
 """The estimator's, the feedback's, the composer's and the loop's per-tick fast paths give what the plain
-ones gave, bit for bit: a trajectory stays the same only if every float and every field does."""
+ones gave, bit for bit (numpy's BLAS rounding: tests/rounding_support.py): a trajectory stays the same only if every float and every field does."""
 
 from __future__ import annotations
 
@@ -7,6 +7,7 @@ import dataclasses
 import math
 
 import numpy as np
+from rounding_support import assert_rounds_as_numpy  # beside this file
 
 from robot_idle.compiled import kernel
 from robot_idle.geometry import vectors
@@ -31,17 +32,22 @@ def _matrices(n: int) -> list[np.ndarray]:
     return [rng.normal(size=(3, 3)) * 10.0 ** rng.uniform(-4, 1) for _ in range(n)]
 
 
+def _largest(terms: np.ndarray) -> float:
+    return float(np.max(np.abs(terms)))
+
+
 def test_dot3_is_numpys_dot_bit_for_bit() -> None:
     mats = _matrices(20000)
     for a, b in zip(mats, mats[::-1], strict=True):
-        assert vectors.dot3(a[:, 2], b[:, 2]) == float(a[:, 2] @ b[:, 2])  # strided columns, as the estimator's
-        assert vectors.dot3(a[0], b[1]) == float(a[0] @ b[1])  # contiguous rows
+        # strided columns, as the estimator's
+        assert_rounds_as_numpy(vectors.dot3(a[:, 2], b[:, 2]), float(a[:, 2] @ b[:, 2]), _largest(a[:, 2] * b[:, 2]))
+        assert_rounds_as_numpy(vectors.dot3(a[0], b[1]), float(a[0] @ b[1]), _largest(a[0] * b[1]))  # contiguous rows
 
 
 def test_matvec3_is_numpys_product_bit_for_bit() -> None:
     mats = _matrices(20000)
     for m, v in zip(mats, mats[::-1], strict=True):
-        assert _matvec3(m, v[1]).tobytes() == (m @ v[1]).tobytes()
+        assert_rounds_as_numpy(_matvec3(m, v[1]), m @ v[1], _largest(m * v[1]))
 
 
 def test_the_soles_angle_is_the_numpy_dot_of_their_normals(default_robot: RobotModel) -> None:

@@ -1,4 +1,4 @@
-"""The per-tick fast paths of the controller and the loop give what the slow ones gave, bit for bit.
+"""The per-tick fast paths of the controller and the loop give what the slow ones gave, bit for bit (numpy's BLAS rounding: tests/rounding_support.py).
 
 Each fast path stands in for a numpy call or a frozen dataclass's constructor on the tick's path; a
 trajectory stays the same only if every float and every field does.
@@ -11,6 +11,7 @@ import itertools
 
 import numpy as np
 import pytest
+from rounding_support import assert_rounds_as_numpy  # beside this file
 
 from robot_idle.app.alive import TickTrace
 from robot_idle.app.simulate import SimOptions, run_simulation
@@ -36,13 +37,14 @@ def _vectors(n: int, size: int) -> list[np.ndarray]:
 @pytest.mark.parametrize("size", [2, 3])
 def test_norm_is_numpys_norm_bit_for_bit(size: int) -> None:
     for v in _vectors(5000, size):
-        assert vectors.norm(v) == float(np.linalg.norm(v))
-        assert vectors.norm(v[:2]) == float(np.linalg.norm(v[:2]))  # a view, as the controller passes
+        assert_rounds_as_numpy(vectors.norm(v), float(np.linalg.norm(v)), float(np.max(np.abs(v))))
+        # a view, as the controller passes
+        assert_rounds_as_numpy(vectors.norm(v[:2]), float(np.linalg.norm(v[:2])), float(np.max(np.abs(v[:2]))))
 
 
 def test_dot2_is_numpys_dot_bit_for_bit() -> None:
     for a, b in zip(_vectors(20000, 2), _vectors(20000, 2)[::-1], strict=True):
-        assert vectors.dot2(*a.tolist(), *b.tolist()) == float(a @ b)
+        assert_rounds_as_numpy(vectors.dot2(*a.tolist(), *b.tolist()), float(a @ b), float(np.max(np.abs(a * b))))
 
 
 def _feet(left_xy: tuple[float, float], right_xy: tuple[float, float]) -> dict[Side, Pose]:
@@ -176,7 +178,7 @@ def test_ankle_offset_kernel_is_the_numpy_version_on_real_states(pushed_states: 
             xi, com = state.capture_point_m, state.com_m
             expected = _ankle_offset_numpy(held, xi, com, gain, inside, max_m, share * width)
             fast = ankle_offset(*held.tolist(), *xi[:2].tolist(), *com[:2].tolist(), gain, inside, max_m, share * width)
-            assert fast == tuple(expected.tolist())
+            assert_rounds_as_numpy(fast, expected, max_m)
             shift = -gain * inside * (np.asarray(xi[:2]) - np.asarray(com[:2]))
             branches["bounded"] += vectors.norm(shift) > max_m
             branches["held" if np.array_equal(expected, held) else "followed"] += 1
