@@ -61,6 +61,13 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     # And (docs/balance.md "The forward edge"): the step may reach 0.55 leg (the step back's limit), then the robot
     # stands 6 / omega on the new stance before another step may start.
     ahead_max_forward_legs: 0.55
+    # During the swing the pelvis turns forward about the stance sole by 0.2 of that sole's toe-down tilt, so the stance
+    # ankle gives with the body, ramped in from 0.15 to 0.3 of the swing time: from lift-off, the lagging swing hip
+    # also had the lean's turn to make up and sim/tall's swing toe struck the ground (robot_idle/pipeline/control/
+    # ahead_step.py; docs/balance.md "The stance lean from early in the swing").
+    ahead_stance_lean: 0.2
+    ahead_stance_lean_from: 0.15
+    ahead_stance_lean_full: 0.3
     ahead_transfer_pendulum_times: 6.0
     step_gain: 0.7             # r_P: short of the capture point (at 0.8 and above the early steps over-caught: rebound)
     in_past_one_step: true     # a step one step cannot finish (LIPM) goes in under the body (docs/balance.md "The step in under the body")

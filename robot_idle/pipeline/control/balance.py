@@ -48,6 +48,7 @@ import numpy as np
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
@@ -879,6 +880,10 @@ class BalanceController:
             hand_swing_m=out.hand_swing_m,
             gesture_pelvis_gain=out.gesture_pelvis_gain * self._gesture_gain,
         )
+        if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
+            stance = self.feet[self.machine.status.stance]
+            share = lean_share(self.machine.status.elapsed_s(state.t_s) / self.scale.swing_s, st.step)
+            result = stance_lean(result, self._kind, state.level_rot, stance, share)
         self._last = result
         return result
 

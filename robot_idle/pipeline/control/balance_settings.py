@@ -208,6 +208,28 @@ class StepSettings(StrictModel):
         description="a step straight ahead may land this far (in leg lengths) ahead of the stance sole instead of "
         "max_forward_legs (docs/balance.md, 'The forward edge')",
     )
+    ahead_stance_lean: float = pydantic.Field(
+        0.2,
+        ge=0.0,
+        le=1.0,
+        description="during a step straight ahead the pelvis goal turns forward about the stance sole by this share "
+        "of that sole's toe-down tilt (IMU), so the stance ankle gives with the body instead of rolling the sole over "
+        "its toe (robot_idle/pipeline/control/ahead_step.py)",
+    )
+    ahead_stance_lean_from: float = pydantic.Field(
+        0.15,
+        ge=0.0,
+        le=1.0,
+        description="the stance lean starts this far (a share of the swing time) into the swing: from lift-off the "
+        "lean's turn of the pelvis, which the lagging swing hip had to make up, let sim/tall's swing toe strike the "
+        "ground",
+    )
+    ahead_stance_lean_full: float = pydantic.Field(
+        0.3,
+        ge=0.0,
+        le=1.0,
+        description="and is all there from this far into the swing (ramped in linearly between the two)",
+    )
     ahead_transfer_pendulum_times: float = pydantic.Field(
         6.0,
         ge=0.3,
