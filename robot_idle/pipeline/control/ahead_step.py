@@ -6,16 +6,16 @@ servo, held the shank square to a sole that rolled onto its toe (docs/balance.md
 pelvis goal forward about the stance sole by a share of that sole's toe-down tilt (IMU) lets the ankle give with the
 body instead, and the sole rolls less far over its toe.
 
-Turned on from lift-off, it cost sim/tall its forward edge: traced at 2.70 N s, the swing hip (already 0.2-0.25 rad behind
-its goal) had the pelvis's extra turn to make up as well, the swing sole, carried along with the pelvis a servo lag
-late, went 1 mm lower, and its toe, which clears the ground by only 2-3 mm in this step, struck it half way (100 N)
-and stopped the foot 40 mm short. Raising the swing sole instead (by the toe's drop that the trunk's tip causes, or
-turning the swing target with the lean) cleared sim/tall's toe, but sim/default's foot, which meets the ground toe
-first a few ticks before the planned touchdown, then came down 20-80 ms later with the capture point past the new
-toe (docs/balance.md, "The stance lean from early in the swing"). So the lean ramps in over the swing: none up to
-``ahead_stance_lean_from`` of the swing time, all of it from ``ahead_stance_lean_full`` (0.15 and 0.3). Ramped in
-from 0.15-0.3, sim/tall's forward pushes stand as without the lean (11 of 15 at 2.60-2.74 N s, seeds 1-3) and
-sim/default's stand 35 of 36 at 1.19-1.25 N s (seeds 1-4; 28 without the lean). Later ramps (0.2-0.5, 0.4-0.6) let
+Turned on from lift-off, it cost sim/tall its forward edge: traced at 2.70 N s, the swing hip (already 0.2-0.25 rad
+behind its goal) had the pelvis's extra turn to make up as well, the swing sole, carried along with the pelvis a servo
+lag late, went 1 mm lower, and its toe, which clears the ground by only 2-3 mm in this step, struck it half way
+(100 N) and the foot landed 30 mm short. Raising the swing sole instead (by the toe's drop that the trunk's tip
+causes, or turning the swing target with the lean) cleared sim/tall's toe, but sim/default's foot, which meets the
+ground toe first a few ticks before the planned touchdown, then came down 20-80 ms later with the capture point past
+the new toe (docs/balance.md, "The stance lean from early in the swing"). So the lean ramps in over the swing: none
+up to ``ahead_stance_lean_from`` of the swing time, all of it from ``ahead_stance_lean_full`` (0.15 and 0.3). Ramped
+in so, sim/tall's forward pushes stand as without the lean (11 of 15 at 2.60-2.74 N s, seeds 1-3) and sim/default's
+stand 35 of 36 at 1.19-1.25 N s (seeds 1-4; 28 without the lean). Later ramps (0.2-0.5, 0.4-0.6) let
 sim/default fall again at 1.215-1.22 N s, rocking back sideways over the hanging rear foot after the touchdown."""
 
 from __future__ import annotations
