@@ -57,6 +57,7 @@ from robot_idle.pipeline.control.pendulum import capture_point_after
 from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.recovered_stance import RecoveredStance
+from robot_idle.pipeline.control.second_step import SecondStep
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
@@ -203,6 +204,7 @@ class BalanceController:
         self._loaded_hull_cache: tuple[tuple[Side, ...], Pose, Pose, np.ndarray] | None = None
         self.steps: list[StepRecord] = []
         self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
+        self._second_step = SecondStep(self.settings.step.second_step_crouch_legs * self.body.leg_m)
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
@@ -435,6 +437,7 @@ class BalanceController:
         self._pelvis.to(now, t, 1e-3, now)
         self._step_in = self._beyond_outer_edge(stance, xi)
         self._sideways = self._step_in
+        self._second_step.over()
         self.machine.start_step(t, stance)
         self.support = stance
         self._shift_max_s = self.scale.shift_max_s
@@ -703,12 +706,14 @@ class BalanceController:
             # loaded one steps once the weight is off it.
             self._step_in = False
             self._follow_up = True
+            self._second_step.first_landed()
             self._other_was_up = False
             self.machine.start_step(t, swing_side)
             self._shift_max_s = max(sc.follow_up_shift_s, sc.support_hold_s + 1e-3)
             self._shift_toward(swing_side, t, self._shift_max_s)
             return
         self._step_in = False
+        self._second_step.over()
         self._transfer_s = sc.ahead_transfer_s if self._kind is StepKind.AHEAD else sc.transfer_s
         self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
 
@@ -856,7 +861,12 @@ class BalanceController:
         self._trunk = self._trunk + alpha * (target - self._trunk)
         # Sideways, while the free foot is held out: the pelvis goes down in the stance sole's tipped frame, which
         # on that sole's edge moves the CoM back inside the edge (and lowers what falls back in the rebound).
-        crouch = self.scale.counterweight_crouch_m if self._counterweight_held() else 0.0
+        # ... and while the second step of a sideways two-step swings (robot_idle/pipeline/control/second_step.py).
+        crouch = (
+            self.scale.counterweight_crouch_m
+            if self._counterweight_held()
+            else self._second_step.crouch_m(self.machine.status.phase)
+        )
         self._crouch += alpha * (crouch - self._crouch)
         pelvis_pos[2] -= self._crouch
         if vectors.norm(self._trunk) > 1e-6:

@@ -173,6 +173,13 @@ class StepSettings(StrictModel):
         description="meanwhile the pelvis goes this much (in leg lengths) down in the stance sole's tipped frame: on "
         "the sole's edge that moves the CoM back inside it",
     )
+    second_step_crouch_legs: float = pydantic.Field(
+        0.3,
+        ge=0.0,
+        le=0.4,
+        description="sideways two-step: while the second foot swings in, the pelvis goes this much (in leg lengths) "
+        "down, so the body rolls back onto it from lower (0: off)",
+    )
     toe_lead: float = pydantic.Field(
         0.5,
         ge=0.0,
