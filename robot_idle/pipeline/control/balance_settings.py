@@ -174,7 +174,7 @@ class StepSettings(StrictModel):
         "the sole's edge that moves the CoM back inside it",
     )
     second_step_crouch_legs: float = pydantic.Field(
-        0.3,
+        0.25,
         ge=0.0,
         le=0.4,
         description="sideways two-step: while the second foot swings in, the pelvis goes this much (in leg lengths) "

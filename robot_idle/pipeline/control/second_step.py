@@ -8,10 +8,12 @@ outer edge. The swing foot is asked 40 mm below the ground, but it hangs 25 mm u
 body), so it lands only when the body rolls back, at 0.4 m/s with 118 N. The soles then rock edge to edge, and the
 base sole comes down turning on a corner: 5.5 mm of slip after the recovery.
 
-With the stance leg bent while the foot swings, the body rolls back from a lower height onto the landing foot. On
-the 18 two-step pushes (90 and 270 deg, 3.25-3.35 N s, seeds 1-3), the slip after is at least 3 mm in 1 of them,
-against 12 with the leg straight (docs/balance.md). The pelvis goes down at the pendulum's pace, as the
-counterweight's crouch does, and comes back up in the transfer after touchdown.
+With the stance leg bent while the foot swings, the hanging foot is nearer the ground when the body rolls back, and
+it lands softer (270 deg, 3.25 N s, seed 3: 55 N at 0.13 m/s against 113 N at 0.32 m/s). On the 78 sideways pushes
+swept at 2.80-3.39 N s (90 and 270 deg, seeds 1-3), 3 slip 3 mm or more after the recovery (max 3.22 mm), against
+13 (max 6.17 mm) with the leg straight (docs/balance.md). The pelvis goes down at the pendulum's pace, as the
+counterweight's crouch does, and comes back up in the transfer after touchdown. A deeper crouch (0.3 leg) left a
+push at 3.39 N s still rocking 3 s after it.
 """
 
 from __future__ import annotations
