@@ -48,6 +48,7 @@ from robot_idle.pipeline.control.footsteps import (
     yaw_of,
 )
 from robot_idle.pipeline.control.gait_mode import CATCH_MODES, GaitMode, GaitStatus
+from robot_idle.pipeline.control.landing_pitch import descent_share, landing_pitch_rad, pitched_down
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import natural_frequency
@@ -232,6 +233,10 @@ class WalkController:
             s.pace_full_share - s.slow_leg_lean_start_share
         )
         return s.slow_leg_trunk_lean_rad * min(1.0, max(0.0, lean_share)) * (1.0 - self._leg_speed_share())
+
+    def landing_toe_down_rad(self) -> float:
+        """The swing sole's toe-down lead at touchdown walking forward (landing_pitch.py; 0 on legs fast enough)."""
+        return landing_pitch_rad(self.settings.slow_leg_landing_pitch_rad, self.pace_share(), self._leg_speed_share())
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
@@ -487,7 +492,9 @@ class WalkController:
                     carry_ramp=s.carry_ramp_fraction,
                     cruise_share=pace,
                 )
-                swing_out = pose
+                # On legs slow for their pendulum the sole comes down toe up: led toe down (landing_pitch.py).
+                fall_start = s.backward_fall_start_fraction if self._backward() else s.fall_start_fraction
+                swing_out = pitched_down(pose, self.landing_toe_down_rad() * descent_share(lead, fall_start))
 
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
         xi_model = self.model_x_m + self.model_v_m_s / omega

@@ -173,6 +173,14 @@ class WalkSettings(StrictModel):
         "sideways speed range (blended from body_lead_s by the command's share of it): the full lead overshoots "
         "the model's sway",
     )
+    slow_leg_landing_pitch_rad: float = pydantic.Field(
+        0.16,
+        ge=0.0,
+        le=0.4,
+        description="walking forward in the forward swing shape, the swing sole's goal is pitched toe down by this x "
+        "the leg servos' speed shortfall for their pendulum (1 - leg speed share) through its descent: the hip and "
+        "knee at their speed cap trail more than the ankle and the sole came down toe up (landing_pitch.py)",
+    )
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
     )
