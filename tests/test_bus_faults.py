@@ -181,6 +181,74 @@ def test_a_reply_that_lands_in_the_next_transaction_is_counted_late_to_the_byte(
     assert after.late_rx_bytes - before.late_rx_bytes == reply_bytes
 
 
+# Every read() of these rigs makes its monitoring pass right after the tick's read, as a run's does
+# twice a second: the monitor is due again this long after a pass.
+EVERY_TICK_HZ = 100.0
+
+
+def monitor_every_tick(path):
+    return with_changes(path, bus={"fast_sync_read": "off"}, monitoring={"rate_hz": EVERY_TICK_HZ})
+
+
+def read_with_monitoring(rig: Rig):
+    time.sleep(2.0 / EVERY_TICK_HZ)  # the monitoring pass is due: it follows the tick's read in this read()
+    return rig.backend.read()
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_a_late_position_reply_is_not_taken_for_the_monitoring_pass(path, default_robot) -> None:
+    """A status packet does not say which read it answers. A servo's tick reply that comes after the
+    tick's read gave up lands in the monitoring read that follows it; the Feetech monitoring block
+    (voltage .. status register) and the tick's (position, velocity) were both 4 bytes, so the late
+    position reply passed for the servo's health: its velocity's high byte read as the status register,
+    a head turning at 256-511 steps/s as ``input voltage error``, and the run stopped (the 10-minute
+    bus soak, 137 s in). Every read a bus repeats has its own reply length, so the late reply is a
+    stray there (counted late) and the servo's own health reply is taken."""
+    hw = monitor_every_tick(path)
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
+        model = last.model
+        servo = rig.emulator.servo(last.servo_id)
+        servo.drive_externally(True)
+        # A velocity whose raw value has bit 8 set: its high byte, read as a status register, is bit 0.
+        raw_velocity = 300
+        servo.set_external_state(
+            float(last.units.rad_to_ticks_exact(default_robot.stance_rad[last.index])),
+            raw_velocity * model.velocity_unit_rad_s / model.rad_per_tick,
+        )
+        celsius = 41
+        rig.emulator.faults.set_temperature(last.servo_id, celsius)
+        read_with_monitoring(rig)
+        before = rig.backend.stats()
+        # Longer than the tick's read may wait (wire time + margin), shorter than the next read's margin.
+        rig.emulator.faults.delay_status(last.servo_id, 1.5 * hw.bus.status_timeout_ms / 1000.0)
+        read_with_monitoring(rig)
+        after = rig.backend.stats()
+    assert after.missing_status == {last.joint: 1}  # the tick's read gave up on it
+    assert after.last_health[last.joint]["temperature_c"] == celsius
+    assert after.late_rx_bytes > before.late_rx_bytes
+    assert not any("hardware error" in m for m in rig.messages)
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_a_late_monitoring_reply_is_not_taken_for_the_ticks_position(path, default_robot) -> None:
+    """The other way round: a health reply that came after the monitoring read gave up, landing in
+    the next tick's read, is not that servo's position (the Feetech voltage and temperature bytes
+    read as a position 3.5 turns away)."""
+    hw = monitor_every_tick(path)
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]
+        read_with_monitoring(rig)
+        # The next read's tick reply on time, its monitoring reply late (as above: by 1.5 margins).
+        rig.emulator.faults.delay_status(last.servo_id, 1.5 * hw.bus.status_timeout_ms / 1000.0, after=1)
+        read_with_monitoring(rig)
+        measured = rig.backend.read()  # the late health reply lands in this tick's read
+        stats = rig.backend.stats()
+    assert measured.q_rad[last.index] == pytest.approx(default_robot.stance_rad[last.index], abs=0.002)
+    assert stats.missing_status == {}
+    assert stats.late_rx_bytes > 0
+
+
 def test_a_late_reply_that_lands_before_a_fast_sync_read_frame_is_passed_over_not_taken_for_it(default_robot) -> None:
     """The SDK's Fast receive takes any valid status packet for the frame: a late reply of one servo
     arriving first used to fail the frame (a corrupt frame no fault caused, and a Sync Read of all

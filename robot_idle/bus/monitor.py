@@ -69,9 +69,10 @@ class HealthMonitor:
         transactions: Transactions,
         counters: BusCounters,
         warnings: Warnings,
-        tick_io: TickIO | None = None,
+        tick_io: TickIO,
     ) -> None:
-        """``tick_io``: the bus's group read, for a whole pass in one (None: every pass spread)."""
+        """``tick_io``: the bus's reads: its group read, for a whole pass in one (unless the bus has
+        none), and the blocks of its repeated reads."""
         self.channels = tuple(channels)
         self.registers = tuple(registers)
         self._tick_io = tick_io
@@ -115,7 +116,7 @@ class HealthMonitor:
         """Sample the servos due at time ``t``."""
         if not self.registers or self._paused:
             return
-        group = self._tick_io if self._tick_io is not None and self._tick_io.read_mode is not ReadMode.EACH else None
+        group = self._tick_io if self._tick_io.read_mode is not ReadMode.EACH else None
         period = 1.0 / (self._rate_hz * (1 if group is not None else len(self.channels)))
         if self._due_s is None or t - self._due_s > 1.0:
             self._due_s = t  # first tick, or the loop stalled: do not try to catch up
@@ -146,10 +147,11 @@ class HealthMonitor:
 
     def sample(self, ch: ServoChannel) -> HealthReading | None:
         """Read one servo's temperature, voltage and error status and act on them."""
-        link = self._tx.link
         start, length = span(self.registers)
         try:
-            reply = self._tx.transact(lambda: link.read(ch.servo_id, start, length))
+            # As every repeated read, in a block of its own reply length: a late reply of another
+            # read must not pass for this one's (``reply_lengths``).
+            reply = self._tick_io.read_one(ch.servo_id, start, length)
         except StatusError:
             return None  # the per-tick position read counts misses; monitoring just skips a beat
         return self._act_on(ch, reply.data, start)
@@ -187,7 +189,9 @@ class HealthMonitor:
     def _read_hardware_errors(self, ch: ServoChannel) -> tuple[str, ...]:
         if not ch.model.has("hardware_error_status"):
             return ("hardware alert",)
-        value = self._tx.read_value(ch.servo_id, ch.model.register("hardware_error_status"))
+        register = ch.model.register("hardware_error_status")
+        reply = self._tick_io.read_one(ch.servo_id, register.address, register.size_bytes)
+        value = self._tx.link.decode(register, reply.data)
         return self._tx.link.hardware_error_names(value) or ("hardware alert",)
 
     # --- verdicts -----------------------------------------------------------------------

@@ -84,8 +84,7 @@ class RebootCheck:
         reg = self._torque
         if len(ids) == len(self.channels):
             return self._tick_io.group_read(reg.address, reg.size_bytes)
-        link = self._tx.link
-        return self._tx.guard(lambda: link.read_each(reg.address, reg.size_bytes, ids))
+        return self._tick_io.read_each(reg.address, reg.size_bytes, ids)
 
     def _judge(self, result: SyncReadResult) -> None:
         # A missing reply is the tick's to count (and to stop on, five in a row); a corrupt one is counted here.

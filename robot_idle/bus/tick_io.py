@@ -23,7 +23,8 @@ import numpy as np
 
 from robot_idle.bus.channels import BusRegisters, ServoChannel
 from robot_idle.bus.hardware_file import BusConfig
-from robot_idle.bus.link import SyncReadResult
+from robot_idle.bus.link import Reply, SyncReadResult
+from robot_idle.bus.reply_lengths import Block, ReplyLengths
 from robot_idle.bus.stats import BusCounters
 from robot_idle.bus.tick_codec import JointTicks, RegisterCodec
 from robot_idle.bus.transactions import Transactions
@@ -84,6 +85,10 @@ class TickIO:
         self._velocity = None if registers.velocity is None else RegisterCodec(registers.velocity, big_endian)
         self._goal = RegisterCodec(registers.goal, big_endian)
         self._read_mode = ReadMode.SYNC if transactions.link.has_sync_read else ReadMode.EACH
+        #: The blocks of every read the bus repeats (this one's first), each with its own reply length.
+        self.reply_lengths = ReplyLengths(
+            [ch.model for ch in self.channels], (registers.state_start, registers.state_length)
+        )
         self._q = np.zeros(len(self.channels))
         self._qd = np.zeros(len(self.channels))
         self._t_last_read: float | None = None
@@ -206,8 +211,25 @@ class TickIO:
 
     def group_read(self, start: int, length: int) -> SyncReadResult:
         """That block of every servo in one group read, as the tick reads (Fast Sync Read and its
-        fallback, Sync Read, or one read each); missing and corrupt replies named, not retried."""
-        return self._tx.guard(lambda: self._group_read(start, length, self._ids))
+        fallback, Sync Read, or one read each); missing and corrupt replies named, not retried. The
+        servos are asked for the block with its own reply length (``reply_lengths``)."""
+        block = self.reply_lengths.block(start, length)
+        return _wanted(block, self._tx.guard(lambda: self._group_read(block.start, block.length, self._ids)))
+
+    def read_each(self, start: int, length: int, ids: Sequence[int]) -> SyncReadResult:
+        """That block of some servos, one read each (a repeated read spread over the ticks), asked
+        for with its own reply length."""
+        link = self._tx.link
+        block = self.reply_lengths.block(start, length)
+        return _wanted(block, self._tx.guard(lambda: link.read_each(block.start, block.length, ids)))
+
+    def read_one(self, servo_id: int, start: int, length: int) -> Reply:
+        """That block of one servo with the file's retries (``Transactions.transact``), asked for
+        with its own reply length."""
+        link = self._tx.link
+        block = self.reply_lengths.block(start, length)
+        reply = self._tx.transact(lambda: link.read(servo_id, block.start, block.length))
+        return Reply(block.wanted(reply.data), reply.error)
 
     def _group_read(self, start: int, length: int, ids: Sequence[int]) -> SyncReadResult:
         link = self._tx.link
@@ -256,3 +278,11 @@ class TickIO:
         goal = self.registers.goal
         self._tx.guard(lambda: link.sync_write(goal.address, goal.size_bytes, payload))
         return True
+
+
+def _wanted(block: Block, result: SyncReadResult) -> SyncReadResult:
+    """A group read of ``block`` cut back to the block its caller asked for."""
+    if block.wanted_offset == 0 and block.wanted_length == block.length:
+        return result
+    data = {servo_id: block.wanted(reply) for servo_id, reply in result.data.items()}
+    return SyncReadResult(data, result.errors, result.missing, result.corrupt)

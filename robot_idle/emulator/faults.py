@@ -26,7 +26,8 @@ class FaultInjector:
     ``set_rates`` adds random faults on top: each status packet (or piece of one) of any servo
     is dropped or corrupted with the given probabilities, from a seeded generator.
     ``delay_status`` holds that servo's next ``count`` status packets back by ``seconds`` on
-    top of its return delay (a servo answering late: the replies after it wait too, as on a bus).
+    top of its return delay (a servo answering late: the replies after it wait too, as on a bus),
+    or those after the next ``after`` (a reply late to one read and not to the one before it).
     """
 
     def __init__(
@@ -63,12 +64,14 @@ class FaultInjector:
             self._corruptions[servo_id] = self._corruptions.get(servo_id, 0) + count
             self._spare(servo_id, after)
 
-    def delay_status(self, servo_id: int, seconds: float, count: int = 1) -> None:
+    def delay_status(self, servo_id: int, seconds: float, count: int = 1, after: int = 0) -> None:
         if not seconds >= 0.0:
             raise ValueError(f"a status delay must be 0 s or more, got {seconds}")
+        if after < 0:
+            raise ValueError(f"after must be 0 or more status packets, got {after}")
         with self._lock:
             self._servo(servo_id)
-            self._delays.setdefault(servo_id, []).extend([float(seconds)] * count)
+            self._delays.setdefault(servo_id, []).extend([0.0] * after + [float(seconds)] * count)
 
     def take_delay_s(self, servo_id: int) -> float:
         """The extra delay of this servo's status packet being sent now (0 when none is pending)."""
