@@ -28,7 +28,7 @@ process's CPU over the run is measured apart (``/proc``), per tick, and the load
 the host beside it. ``--without-faults-too`` first runs as long without faults, for the
 side-by-side comparison.
 
-    nice python benchmarks/bus_soak.py [--minutes 10] [--bus dynamixel|feetech] [--drop 0.01 --corrupt 0.01]
+    nice python benchmarks/bus_soak.py [--minutes 10] [--bus dynamixel|feetech] [--drop 0.01 --corrupt 0.01] [--log FILE]
     python benchmarks/bus_soak.py --quick      # 20 s
 """
 
@@ -37,6 +37,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -83,6 +84,8 @@ class SoakResult:
     watchdog_rearms: int
     max_rss_mib: float
     status_timeout_ms: float
+    status_timeout_max_ms: float
+    status_margin_highest_ms: float  # the highest margin a read waited with
     period_p50_ms: float
     period_p99_ms: float
     waited_fraction: float
@@ -120,6 +123,8 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
     changes: dict[str, dict[str, float]] = {"imu": {"max_age_s": IMU_MAX_AGE_S}}
     if args.status_timeout_ms is not None:
         changes["bus"] = {"status_timeout_ms": args.status_timeout_ms}
+    if args.status_timeout_max_ms is not None:
+        changes["bus"] = {**changes.get("bus", {}), "status_timeout_max_ms": args.status_timeout_max_ms}
     hardware = hardware_for_robot(
         REPO / "hardware" / BUSES[args.bus], robot_reference(args.robot), workdir / f"{args.bus}.yaml", changes=changes
     )
@@ -184,7 +189,9 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
         watchdog_feeds=bus["watchdog_feeds"],
         watchdog_rearms=bus["watchdog_rearms"],
         max_rss_mib=round(usage.ru_maxrss / 1024.0, 1),
-        status_timeout_ms=_bus_margin(rehearsal),
+        status_timeout_ms=_bus_margin(rehearsal)[0],
+        status_timeout_max_ms=_bus_margin(rehearsal)[1],
+        status_margin_highest_ms=round(bus["status_margin_highest_ms"], 1),
         period_p50_ms=round(data["period_us"]["p50"] / 1000.0, 2),
         period_p99_ms=round(data["period_us"]["p99"] / 1000.0, 2),
         waited_fraction=round(data["waited_fraction"], 3),
@@ -197,16 +204,19 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
     )
 
 
-def _bus_margin(rehearsal: Path) -> float:
+def _bus_margin(rehearsal: Path) -> tuple[float, float]:
+    """The rehearsal file's status margin: its floor and ceiling."""
     import yaml
 
-    return float(yaml.safe_load(rehearsal.read_text())["bus"]["status_timeout_ms"])
+    bus = yaml.safe_load(rehearsal.read_text())["bus"]
+    return float(bus["status_timeout_ms"]), float(bus.get("status_timeout_max_ms", bus["status_timeout_ms"]))
 
 
 def print_result(r: SoakResult) -> None:
     print(
         f"{r.bus} bus, {r.behaviour}, {r.seconds:g} s, drop {r.drop_rate:.1%} + corrupt {r.corrupt_rate:.1%} "
-        f"of status packets; read mode {r.read_mode}, status margin {r.status_timeout_ms:g} ms"
+        f"of status packets; read mode {r.read_mode}, status margin {r.status_timeout_ms:g} ms rising to at most "
+        f"{r.status_timeout_max_ms:g} ms (reached {r.status_margin_highest_ms:g} ms)"
     )
     print(f"  ended: {r.outcome} (exit {r.exit_status}){': ' + r.message if r.message else ''}")
     print(
@@ -252,7 +262,16 @@ def main() -> int:
         "--status-timeout-ms", type=float, default=None, help="the bus's status margin (default: as shipped)"
     )
     parser.add_argument(
+        "--status-timeout-max-ms",
+        type=float,
+        default=None,
+        help="the ceiling the margin may rise to (default: as shipped; at or under the margin: fixed)",
+    )
+    parser.add_argument(
         "--without-faults-too", action="store_true", help="first as long a run without faults, side by side"
+    )
+    parser.add_argument(
+        "--log", type=Path, default=None, help="keep the run's log here (default: kept only if the run fails)"
     )
     parser.add_argument("--quick", action="store_true", help="20 s")
     parser.add_argument("--json", type=Path, default=None, help="also write the result(s) here")
@@ -278,12 +297,33 @@ def soak_once(args: argparse.Namespace, seconds: float, drop: float, corrupt: fl
     for attempt in range(START_ATTEMPTS):
         try:
             with tempfile.TemporaryDirectory() as tmp:
-                return soak(args, seconds, Path(tmp), drop, corrupt)
+                try:
+                    result = soak(args, seconds, Path(tmp), drop, corrupt)
+                except BaseException:
+                    keep_log(args, Path(tmp), failed=True)
+                    raise
+                keep_log(args, Path(tmp), failed=result.outcome != "completed" or not result.every_fault_counted)
+                return result
         except StartRefusedError as refused:
             if attempt == START_ATTEMPTS - 1:
                 raise
             print(f"start refused ({refused}); trying again with a fresh emulator")
     raise AssertionError("unreachable")
+
+
+def keep_log(args: argparse.Namespace, workdir: Path, failed: bool) -> None:
+    """The run's log (its warnings and how it ended, line by line) outlives the soak's temporary
+    directory: always with ``--log``, and on a run that did not complete (or missed a fault), next to
+    the system's temporary files, named by bus and time."""
+    log = workdir / "run.log"
+    if not log.exists() or not (failed or args.log is not None):
+        return
+    if args.log is not None:
+        destination = args.log
+    else:
+        destination = Path(tempfile.gettempdir()) / f"bus_soak_{args.bus}_{time.strftime('%Y%m%d-%H%M%S')}.log"
+    shutil.copyfile(log, destination)
+    print(f"run log kept: {destination}")
 
 
 def print_side_by_side(results: list[SoakResult]) -> None:
@@ -294,6 +334,7 @@ def print_side_by_side(results: list[SoakResult]) -> None:
         ("missed slots (skipped)", lambda r: f"{r.skipped_slots}"),
         ("tick period p50 / p99 ms", lambda r: f"{r.period_p50_ms} / {r.period_p99_ms}"),
         ("read p50 / p99 ms", lambda r: f"{r.read_p50_ms} / {r.read_p99_ms}"),
+        ("margin reached ms", lambda r: f"{r.status_margin_highest_ms}"),
         ("loop asleep", lambda r: f"{r.waited_fraction:.1%}"),
         ("run CPU us per tick", lambda r: f"{r.run_cpu_us_per_tick}"),
         ("emulator CPU us per tick", lambda r: f"{r.emulator_cpu_us_per_tick}"),

@@ -16,6 +16,7 @@ bus:
   baud_bps: 1000000
   return_delay_us: 0          # written by `robot-idle setup`
   status_timeout_ms: 4.0      # silence allowed before/between replies: the SDKs' 2 x latency timer (1 ms) + 2 ms
+  status_timeout_max_ms: 25.0 # ...rising to 1.5x the longest reply silence of the last 10 s, up to this
   retries: 1
   read_velocity: true
   watchdog_ms: 0              # STS servos have no bus watchdog

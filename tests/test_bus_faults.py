@@ -273,6 +273,40 @@ def test_a_late_reply_that_lands_before_a_fast_sync_read_frame_is_passed_over_no
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_the_margin_rises_to_late_replies_and_a_silent_servo_still_stops_the_robot(path, default_robot) -> None:
+    """A loaded host answers late in bursts: a reply 1.5 margins late is missing once, its silence is
+    measured when it comes, and the margin (up to ``status_timeout_max_ms``) then waits for the next
+    one, which is taken, not missing. A servo that stays silent is still missing on every read, and
+    ``max_missed_status_in_a_row`` misses still stop the robot."""
+    floor_ms = 30.0
+    hw = with_changes(
+        path, bus={"fast_sync_read": "off", "status_timeout_ms": floor_ms, "status_timeout_max_ms": 3 * floor_ms}
+    )
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
+        rig.backend.monitor.pause()
+        rig.ticks(1)
+        late_s = 1.5 * floor_ms / 1000.0
+        rig.emulator.faults.delay_status(last.servo_id, late_s)
+        rig.ticks(1)
+        assert rig.backend.stats().missing_status == {last.joint: 1}  # the fixed margin's miss
+        rig.ticks(2)  # the late reply is found, and measured
+        rig.emulator.faults.delay_status(last.servo_id, late_s, count=3)
+        rig.ticks(3)
+        stats = rig.backend.stats()
+        assert stats.missing_status == {last.joint: 1}  # the same lateness is waited for now
+        assert floor_ms < stats.status_margin_highest_ms <= 3 * floor_ms
+        rig.emulator.faults.silence(last.servo_id)
+        limit = rig.hw.safety.max_missed_status_in_a_row
+        for _ in range(limit - 1):
+            rig.ticks(1)
+        with pytest.raises(BusError) as info:
+            rig.ticks(1)
+    assert f"servo {last.servo_id} ({last.joint}" in str(info.value) and f"{limit} times in a row" in str(info.value)
+    assert rig.backend.stats().missing_status == {last.joint: 1 + limit}
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_the_start_up_read_retries_until_every_servo_answered(path, default_robot) -> None:
     hw = with_changes(path, bus={"fast_sync_read": "off"})
     with Rig(path, default_robot, hardware=hw) as rig:

@@ -104,12 +104,19 @@ class DynamixelLink(SdkLink):
     )
     corrupt_detail = "bad CRC/checksum or truncated"
 
-    def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, protocol: float) -> None:
+    def __init__(
+        self,
+        port: str,
+        baud_bps: int,
+        status_timeout_ms: float,
+        protocol: float,
+        status_timeout_max_ms: float | None = None,
+    ) -> None:
         if protocol not in (1.0, 2.0):
             raise BusError(f"{port}: Dynamixel protocol {protocol} is not 1.0 or 2.0")
         # Protocol 2.0: the SDK's handler with its CRC and stuffing loops made cheaper (same packets).
         handler = Protocol2Packets() if protocol == 2.0 else dxl.PacketHandler(protocol)
-        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), handler)
+        super().__init__(port, baud_bps, status_timeout_ms, False, DynamixelPort(port), handler, status_timeout_max_ms)
         self.protocol = protocol
         if protocol == 1.0:
             self.status_layout = P1_STATUS_LAYOUT
@@ -152,7 +159,7 @@ class DynamixelLink(SdkLink):
             packet, result = self.next_status(lambda: self._ph.rxPacket(self._port, True))
             if result != rd.COMM_SUCCESS or packet[P2_ID] == rd.BROADCAST_ID:
                 break
-            self._port.late_rx_bytes += len(packet)
+            self._port.count_late(len(packet))
             if self._expired():
                 packet, result = [], rd.COMM_RX_TIMEOUT
                 break
@@ -221,4 +228,4 @@ def link_for(hardware: HardwareConfig, port: str) -> DynamixelLink:
     bus = hardware.bus
     if bus.protocol is None:  # the file's validation requires it; said again for a hand-built config
         raise BusError(f"{port}: a dynamixel bus needs bus.protocol (1.0 or 2.0)")
-    return DynamixelLink(port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol))
+    return DynamixelLink(port, bus.baud_bps, bus.status_timeout_ms, float(bus.protocol), bus.status_timeout_max_ms)

@@ -87,10 +87,18 @@ class FeetechLink(SdkLink):
     )
     corrupt_detail = "bad checksum or truncated"
 
-    def __init__(self, port: str, baud_bps: int, status_timeout_ms: float, big_endian: bool) -> None:
+    def __init__(
+        self,
+        port: str,
+        baud_bps: int,
+        status_timeout_ms: float,
+        big_endian: bool,
+        status_timeout_max_ms: float | None = None,
+    ) -> None:
         # The SDK's global byte order is set here, but nothing below depends on it.
+        handler = scs.PacketHandler(1 if big_endian else 0)
         super().__init__(
-            port, baud_bps, status_timeout_ms, big_endian, FeetechPort(port), scs.PacketHandler(1 if big_endian else 0)
+            port, baud_bps, status_timeout_ms, big_endian, FeetechPort(port), handler, status_timeout_max_ms
         )
         self.has_sync_read = not big_endian  # STS answers Sync Read, SCS does not
 
@@ -130,4 +138,4 @@ def link_for(hardware: HardwareConfig, port: str) -> FeetechLink:
     as the file's validation ensures)."""
     bus = hardware.bus
     big_endian = hardware.servo_model(next(iter(hardware.joints))).big_endian
-    return FeetechLink(port, bus.baud_bps, bus.status_timeout_ms, big_endian)
+    return FeetechLink(port, bus.baud_bps, bus.status_timeout_ms, big_endian, bus.status_timeout_max_ms)

@@ -17,8 +17,12 @@ Fast Sync Read frame is one stream, so a lost reply (or a chain cut at a silent 
 one margin, not the rest of the packet timeout; the SDK's packet timeout (the wire time of
 everything expected plus the margin) stays the outer bound.
 
+The margin is not fixed: ``reply_margin.ReplyMargin`` sets it from the silences the replies
+really took (and the replies that came after their read gave up), between the file's
+``status_timeout_ms`` and ``status_timeout_max_ms``.
+
 Use: ``class Port(GuardedPortMixin, dynamixel_sdk.PortHandler)`` and call
-``configure(status_timeout_ms)`` before ``openPort()``.
+``configure(status_timeout_ms, status_timeout_max_ms)`` before ``openPort()``.
 """
 
 from __future__ import annotations
@@ -32,6 +36,7 @@ from typing import Protocol
 
 import serial
 
+from robot_idle.bus.reply_margin import ReplyMargin
 from robot_idle.errors import BusError
 
 _PORT_FAILURES: tuple[type[BaseException], ...] = (serial.SerialException, OSError, TypeError)
@@ -76,13 +81,19 @@ class GuardedPort(SdkPortHandler, Protocol):
     """An SDK PortHandler with ``GuardedPortMixin`` mixed in: what ``SdkLink`` is given."""
 
     status_timeout_ms: float
+    margin: ReplyMargin
     tx_bytes: int
     rx_bytes: int
     late_rx_bytes: int
     _rx_ahead: bytearray
     _quiet_from_ms: float | None
+    _gave_up_quiet_from_ms: float | None
 
-    def configure(self, status_timeout_ms: float) -> None: ...
+    def configure(self, status_timeout_ms: float, status_timeout_max_ms: float | None = None) -> None: ...
+
+    def configure_margin(self, status_timeout_ms: float, status_timeout_max_ms: float | None = None) -> None: ...
+
+    def count_late(self, n_bytes: int) -> None: ...
 
     def release(self) -> None: ...
 
@@ -108,16 +119,38 @@ class GuardedPortMixin:
     #: When the line last spoke (the request, then each chunk of replies), on the SDK's clock;
     #: None while a wait is not bounded by silence (a broadcast ping's fixed window).
     _quiet_from_ms: float | None = None
+    #: Where the silence began of a wait that ended without its bytes (a reply owed, maybe late).
+    _gave_up_quiet_from_ms: float | None = None
 
-    def configure(self, status_timeout_ms: float) -> None:
-        """Wait this long for a status packet beyond its own transmission time, and at most
-        this long in silence for the next byte of a transaction's replies."""
-        self.status_timeout_ms = float(status_timeout_ms)
+    def configure(self, status_timeout_ms: float, status_timeout_max_ms: float | None = None) -> None:
+        """Wait at least ``status_timeout_ms`` (at most ``status_timeout_max_ms``, as the replies'
+        measured silences ask: ``ReplyMargin``) for a status packet beyond its own transmission time,
+        and as long in silence for the next byte of a transaction's replies."""
+        self.configure_margin(status_timeout_ms, status_timeout_max_ms)
         self.tx_bytes = 0
         self.rx_bytes = 0
         self.late_rx_bytes = 0
         self._rx_ahead = bytearray()
         self._quiet_from_ms = None
+
+    def configure_margin(self, status_timeout_ms: float, status_timeout_max_ms: float | None = None) -> None:
+        """The margin's floor and ceiling (the ceiling None or under the floor: the floor)."""
+        self.status_timeout_ms = float(status_timeout_ms)
+        ceiling = self.status_timeout_ms if status_timeout_max_ms is None else float(status_timeout_max_ms)
+        self.margin = ReplyMargin(self.status_timeout_ms, max(ceiling, self.status_timeout_ms))
+        self._gave_up_quiet_from_ms = None
+
+    def count_late(self: GuardedPort, n_bytes: int) -> None:
+        """Bytes of a reply that came after its read gave up (found at the clear before the next
+        transaction, or in its stream). The line was quiet at most from the last byte before the
+        give-up to now: that silence is a sample for the margin (``ReplyMargin``), unless it is
+        longer than twice the ceiling (then it is no reply the margin could have waited for)."""
+        self.late_rx_bytes += n_bytes
+        gave_up_from, self._gave_up_quiet_from_ms = self._gave_up_quiet_from_ms, None
+        if gave_up_from is not None:
+            now_ms = self.getCurrentTime()
+            if now_ms - gave_up_from <= 2.0 * self.margin.ceiling_ms:
+                self.margin.observe(now_ms - gave_up_from, now_ms)
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:
@@ -159,7 +192,7 @@ class GuardedPortMixin:
             # port is left as it is: nothing to drop, one system call fewer per packet sent.
             late = len(self._rx_ahead) + ser.in_waiting
             if late:
-                self.late_rx_bytes += late
+                self.count_late(late)
                 self._rx_ahead.clear()
                 ser.reset_input_buffer()
         except _PORT_FAILURES as exc:
@@ -187,7 +220,8 @@ class GuardedPortMixin:
                 now_ms = self.getCurrentTime()
                 packet_left_ms = self.packet_timeout - (now_ms - self.packet_start_time)
                 quiet_from = self._quiet_from_ms
-                silence_left_ms = math.inf if quiet_from is None else quiet_from + self.status_timeout_ms - now_ms
+                margin_ms = self.margin.margin_ms(now_ms)
+                silence_left_ms = math.inf if quiet_from is None else quiet_from + margin_ms - now_ms
                 wait_ms = min(packet_left_ms, silence_left_ms)
                 if not select.select([fd], [], [], max(0.0, wait_ms / 1000.0))[0]:
                     if silence_left_ms < packet_left_ms:
@@ -195,6 +229,8 @@ class GuardedPortMixin:
                         # coming (a lost reply, a Fast Sync Read chain cut short). The SDK's own
                         # timeout check says so from here on (its packet timeout is 0: past).
                         self.packet_timeout = 0.0
+                    if quiet_from is not None:
+                        self._gave_up_quiet_from_ms = quiet_from
                     break  # the packet's time is up: the SDK's timeout check decides what that means
                 try:
                     chunk = os.read(fd, max(_READ_CHUNK, length - len(ahead)))
@@ -205,7 +241,9 @@ class GuardedPortMixin:
                     raise serial.SerialException("the device reports data but returns none (unplugged?)")
                 ahead += chunk
                 if quiet_from is not None:
-                    self._quiet_from_ms = self.getCurrentTime()
+                    came_ms = self.getCurrentTime()
+                    self.margin.observe(came_ms - quiet_from, came_ms)
+                    self._quiet_from_ms = came_ms
         except _PORT_FAILURES as exc:
             raise _vanished(self, exc) from None
         data = bytes(ahead[:length])
@@ -246,7 +284,8 @@ class GuardedPortMixin:
 
     def setPacketTimeout(self: GuardedPort, packet_length: int) -> None:
         self.packet_start_time = self.getCurrentTime()
-        self.packet_timeout = self.tx_time_per_byte * packet_length + self.status_timeout_ms
+        margin_ms = self.margin.margin_ms(self.packet_start_time)
+        self.packet_timeout = self.tx_time_per_byte * packet_length + margin_ms
         self._quiet_from_ms = self.packet_start_time  # the request has just gone out
 
     def setPacketTimeoutMillis(self: GuardedPort, msec: float) -> None:

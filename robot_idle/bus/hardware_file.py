@@ -60,7 +60,14 @@ class BusConfig(StrictModel):
         gt=0.0,
         le=100.0,
         description="silence allowed before a status packet or between the replies of one read (the outer "
-        "bound: their wire time plus this); a lost reply costs this long",
+        "bound: their wire time plus this); a lost reply costs this long on a quiet host",
+    )
+    status_timeout_max_ms: float = pydantic.Field(
+        default=25.0,
+        gt=0.0,
+        le=100.0,
+        description="the silence allowed rises to 1.5x the longest the replies took in the last 10 s, up to "
+        "this (a loaded host); at or under status_timeout_ms the margin stays fixed",
     )
     retries: int = pydantic.Field(
         default=1,

@@ -163,6 +163,11 @@ class ServoLink(abc.ABC):
     def rx_bytes(self) -> int: ...
 
     @property
+    def status_margin_highest_ms(self) -> float:
+        """The longest silence any read was allowed (the margin rises with the replies' measured silences)."""
+        return float(self.status_timeout_ms)
+
+    @property
     def late_rx_bytes(self) -> int:
         """Bytes that arrived after their transaction gave up on them (discarded before the next)."""
         return 0

@@ -91,10 +91,13 @@ class SdkLink(ServoLink):
         big_endian: bool,
         sdk_port: GuardedPort,
         packet_handler: SdkPacketHandler,
+        status_timeout_max_ms: float | None = None,
     ) -> None:
+        """``status_timeout_max_ms``: the margin's ceiling, as measured silences ask (None: the margin
+        stays at ``status_timeout_ms``)."""
         super().__init__(port, baud_bps, status_timeout_ms, big_endian=big_endian)
         self._port = sdk_port
-        self._port.configure(status_timeout_ms)
+        self._port.configure(status_timeout_ms, status_timeout_max_ms)
         self._ph = packet_handler
 
     # --- hooks for the SDK's differing signatures ------------------------------------------
@@ -126,7 +129,12 @@ class SdkLink(ServoLink):
 
     def set_status_timeout_ms(self, timeout_ms: float) -> None:
         self.status_timeout_ms = timeout_ms
-        self._port.status_timeout_ms = float(timeout_ms)
+        margin = self._port.margin
+        self._port.configure_margin(timeout_ms, max(margin.ceiling_ms, timeout_ms))
+
+    @property
+    def status_margin_highest_ms(self) -> float:
+        return self._port.margin.highest_ms
 
     @property
     def tx_bytes(self) -> int:
@@ -169,7 +177,7 @@ class SdkLink(ServoLink):
                 and layout.declared_length(packet) == length + layout.length_overhead
             ):
                 break
-            self._port.late_rx_bytes += len(packet)  # another transaction's reply, come late
+            self._port.count_late(len(packet))  # another transaction's reply, come late
             if self._expired():
                 result = self.codes.rx_timeout
                 break
@@ -222,7 +230,7 @@ class SdkLink(ServoLink):
                     pending.discard(servo_id)
                     continue
                 # A stray, duplicate or late reply (another request's: its length differs).
-                self._port.late_rx_bytes += len(packet)
+                self._port.count_late(len(packet))
                 if self._expired():
                     break
                 continue
@@ -247,7 +255,7 @@ class SdkLink(ServoLink):
         packet, result = receive()
         passed_over = self._port.rx_bytes - rx_before - len(packet)
         if passed_over > 0:
-            self._port.late_rx_bytes += passed_over
+            self._port.count_late(passed_over)
         return packet, result
 
     def count_failed_frame(self, result: int) -> None:

@@ -62,6 +62,8 @@ class BusStats:
     #: Every failed status frame as it happened, retried or not: "missing" / "corrupt".
     failed_status: Mapping[str, int]
     late_rx_bytes: int
+    #: The highest status margin a read waited with (``bus.status_timeout_ms`` .. ``status_timeout_max_ms``).
+    status_margin_highest_ms: float
 
 
 class Warnings:
