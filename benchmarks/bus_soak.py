@@ -86,6 +86,7 @@ class SoakResult:
     status_timeout_ms: float
     status_timeout_max_ms: float
     status_margin_highest_ms: float  # the highest margin a read waited with
+    reply_silences: dict[str, int]  # measured silences before / between replies (and late ones), by ms range
     period_p50_ms: float
     period_p99_ms: float
     waited_fraction: float
@@ -192,6 +193,7 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
         status_timeout_ms=_bus_margin(rehearsal)[0],
         status_timeout_max_ms=_bus_margin(rehearsal)[1],
         status_margin_highest_ms=round(bus["status_margin_highest_ms"], 1),
+        reply_silences=dict(bus.get("reply_silences", {})),
         period_p50_ms=round(data["period_us"]["p50"] / 1000.0, 2),
         period_p99_ms=round(data["period_us"]["p99"] / 1000.0, 2),
         waited_fraction=round(data["waited_fraction"], 3),
@@ -242,6 +244,8 @@ def print_result(r: SoakResult) -> None:
         f"fallbacks, {r.left_missing} joint-ticks left missing after retries, corrupt counted per joint "
         f"{r.corrupt_counted}; watchdog feeds {r.watchdog_feeds}, re-arms {r.watchdog_rearms}"
     )
+    if r.reply_silences:
+        print("  reply silences (ms: count): " + ", ".join(f"{k}: {v}" for k, v in r.reply_silences.items()))
     print(f"  every fault counted: {'yes' if r.every_fault_counted else 'NO'}")
     if r.unexplained_failures:
         print(

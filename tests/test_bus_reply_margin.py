@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from robot_idle.bus.reply_margin import HEADROOM, WINDOW_S, ReplyMargin
+from robot_idle.bus.reply_margin import HEADROOM, WINDOW_S, ReplyMargin, silence_histogram
 
 
 def test_a_quiet_bus_stays_at_the_floor() -> None:
@@ -37,3 +37,12 @@ def test_floor_and_ceiling_are_checked() -> None:
         ReplyMargin(10.0, 5.0)
     with pytest.raises(ValueError):
         ReplyMargin(0.0, 5.0)
+
+
+def test_the_silences_are_counted_by_range_for_the_report() -> None:
+    margin = ReplyMargin(4.0, 25.0)
+    for silence in (0.5, 0.5, 3.0, 30.0, 80.0):
+        margin.observe(silence, now_ms=0.0)
+    counts = silence_histogram(margin.silence_counts)
+    assert counts["<1"] == 2 and counts["2-4"] == 1 and counts["25-50"] == 1 and counts[">50"] == 1
+    assert sum(counts.values()) == 5

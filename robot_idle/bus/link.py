@@ -168,6 +168,11 @@ class ServoLink(abc.ABC):
         return float(self.status_timeout_ms)
 
     @property
+    def reply_silences(self) -> Mapping[str, int]:
+        """How many measured reply silences fell in each range of ms (empty where nothing is measured)."""
+        return {}
+
+    @property
     def late_rx_bytes(self) -> int:
         """Bytes that arrived after their transaction gave up on them (discarded before the next)."""
         return 0

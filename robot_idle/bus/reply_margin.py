@@ -19,6 +19,7 @@ before: a read still waits at most the ceiling, a servo that does not answer is 
 
 from __future__ import annotations
 
+import bisect
 import collections
 import math
 
@@ -28,6 +29,8 @@ HEADROOM = 1.5
 WINDOW_S = 10.0
 #: The window is kept as the longest silence of each of this many slices of it.
 _SLICES = 10
+#: Upper edges (ms) of the bins the measured silences are counted in, for the report (the last bin: longer).
+SILENCE_BINS_MS = (1.0, 2.0, 4.0, 8.0, 16.0, 25.0, 50.0)
 
 
 class ReplyMargin:
@@ -44,11 +47,14 @@ class ReplyMargin:
         self._current_ms = self.floor_ms
         #: The highest margin any read was given (for the report).
         self.highest_ms = self.floor_ms
+        #: How many measured silences fell in each bin of ``SILENCE_BINS_MS`` (and past the last).
+        self.silence_counts = [0] * (len(SILENCE_BINS_MS) + 1)
 
     def observe(self, silence_ms: float, now_ms: float) -> None:
         """A silence the line kept before bytes came (or before a late reply was found), at ``now_ms``."""
         if not silence_ms > 0.0 or math.isinf(silence_ms):
             return
+        self.silence_counts[bisect.bisect_left(SILENCE_BINS_MS, silence_ms)] += 1
         number = int(now_ms // self._slice_ms)
         slices = self._slices
         if slices and slices[-1][0] == number:
@@ -73,3 +79,11 @@ class ReplyMargin:
         longest = max((silence for _, silence in slices), default=0.0)
         self._current_ms = min(self.ceiling_ms, max(self.floor_ms, HEADROOM * longest))
         self.highest_ms = max(self.highest_ms, self._current_ms)
+
+
+def silence_histogram(counts: list[int]) -> dict[str, int]:
+    """The silence counts by bin, named by their range in ms ("<1", "1-2", ..., ">50")."""
+    edges = ("0",) + tuple(f"{edge:g}" for edge in SILENCE_BINS_MS)
+    names = [f"<{edges[1]}"] + [f"{edges[k]}-{edges[k + 1]}" for k in range(1, len(SILENCE_BINS_MS))]
+    names.append(f">{edges[-1]}")
+    return dict(zip(names, counts))

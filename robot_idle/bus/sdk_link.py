@@ -20,6 +20,7 @@ from typing import Protocol
 
 from robot_idle.bus.guarded_port import GuardedPort
 from robot_idle.bus.link import Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
+from robot_idle.bus.reply_margin import silence_histogram
 from robot_idle.errors import BusError
 
 
@@ -135,6 +136,10 @@ class SdkLink(ServoLink):
     @property
     def status_margin_highest_ms(self) -> float:
         return self._port.margin.highest_ms
+
+    @property
+    def reply_silences(self) -> Mapping[str, int]:
+        return silence_histogram(self._port.margin.silence_counts)
 
     @property
     def tx_bytes(self) -> int:

@@ -318,6 +318,7 @@ class ServoBusBackend(Backend):
             failed_status={kind.value: n for kind, n in self.link.failed_status.items()},
             late_rx_bytes=self.link.late_rx_bytes,
             status_margin_highest_ms=self.link.status_margin_highest_ms,
+            reply_silences=dict(self.link.reply_silences),
             tx_bytes=self.link.tx_bytes,
             rx_bytes=self.link.rx_bytes,
             last_health=self.monitor.last_health(),

@@ -64,6 +64,8 @@ class BusStats:
     late_rx_bytes: int
     #: The highest status margin a read waited with (``bus.status_timeout_ms`` .. ``status_timeout_max_ms``).
     status_margin_highest_ms: float
+    #: The reply silences measured (before a reply, between replies, a late reply's), counted by range of ms.
+    reply_silences: Mapping[str, int]
 
 
 class Warnings:
