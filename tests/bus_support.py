@@ -20,6 +20,9 @@ from robot_idle.emulator.coupling import SimCoupling
 from robot_idle.emulator.witmotion import BoardState, level_and_still
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
+from robot_idle.runtime.behaviour import HoldStance
+from robot_idle.runtime.measured import Measured
+from robot_idle.runtime.timing import StageTimer
 from robot_idle.servos.catalogue import servo_model
 
 REPO = Path(__file__).resolve().parents[1]
@@ -159,3 +162,39 @@ def imu_board(coupling: SimCoupling) -> Callable[[], BoardState]:
         return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
 
     return board
+
+
+# --- a loop that holds the stance while a test acts ------------------------------------------------
+class HoldAndAct(HoldStance):
+    """Holds the stance; each tick first calls ``act(tick)`` (ticks counted from 1): what the test
+    does to the emulator or the host then (a power blip, a stall, a cable dropping out...)."""
+
+    def __init__(self, robot: RobotModel, act: Callable[[int], None]) -> None:
+        super().__init__(robot)
+        self.act = act
+        self.ticks = 0
+
+    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
+        self.ticks += 1
+        self.act(self.ticks)
+        return super().cycle(measured, dt_s, timer)
+
+
+def at_tick(n: int, action: Callable[[], None]) -> Callable[[int], None]:
+    """``action`` once, at tick ``n``."""
+
+    def act(tick: int) -> None:
+        if tick == n:
+            action()
+
+    return act
+
+
+def from_tick(n: int, action: Callable[[], None]) -> Callable[[int], None]:
+    """``action`` at tick ``n`` and every tick after it."""
+
+    def act(tick: int) -> None:
+        if tick >= n:
+            action()
+
+    return act

@@ -7,36 +7,26 @@ reboot (EEPROM as persisted, RAM to defaults, the shaft where it was)."""
 
 from __future__ import annotations
 
-import numpy as np
 import pytest
-from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, connected_backend, emulator_for, servo_channels, with_changes
+from bus_support import (
+    DYNAMIXEL_FILE,
+    FEETECH_FILE,
+    HoldAndAct,
+    at_tick,
+    connected_backend,
+    emulator_for,
+    servo_channels,
+    with_changes,
+)
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_safety
 from robot_idle.errors import ServoFault
-from robot_idle.runtime.behaviour import HoldStance
 from robot_idle.runtime.loop import Loop
-from robot_idle.runtime.measured import Measured
-from robot_idle.runtime.timing import StageTimer
 
 RATE_HZ = 100.0
 REBOOT_TICK = 20
 TICKS_AFTER = 400  # 4 s of ticks at least: eight monitoring passes at the shipped 2 Hz
-
-
-class RebootsOneServo(HoldStance):
-    """Holds the stance; at ``REBOOT_TICK`` one servo loses power for an instant."""
-
-    def __init__(self, robot, emulator, servo_id: int) -> None:
-        super().__init__(robot)
-        self.emulator, self.servo_id = emulator, servo_id
-        self.ticks = 0
-
-    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        self.ticks += 1
-        if self.ticks == REBOOT_TICK:
-            self.emulator.faults.power_cycle(self.servo_id)
-        return super().cycle(measured, dt_s, timer)
 
 
 @pytest.mark.parametrize("hardware_file", [DYNAMIXEL_FILE, FEETECH_FILE], ids=["dynamixel", "feetech"])
@@ -49,7 +39,8 @@ def test_a_servo_that_reboots_mid_run_stops_the_robot_naming_it(default_robot, h
         backend.write(robot.stance_rad)
         backend.torque_on()
         backend.arm_watchdog()
-        behaviour = RebootsOneServo(robot, emulator, knee.servo_id)
+        # At REBOOT_TICK the knee's servo loses power for an instant.
+        behaviour = HoldAndAct(robot, at_tick(REBOOT_TICK, lambda: emulator.faults.power_cycle(knee.servo_id)))
         loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
         with pytest.raises(ServoFault, match=rf"servo {knee.servo_id} \(l_knee.*rebooted") as stopped:
             loop.run(None, stop_requested=lambda: behaviour.ticks >= REBOOT_TICK + TICKS_AFTER)

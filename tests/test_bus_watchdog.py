@@ -13,38 +13,26 @@ import subprocess
 import threading
 import time
 
-import numpy as np
 import pytest
-from bus_support import DYNAMIXEL_FILE, connected_backend, emulator_for, servo_channels, with_changes
+from bus_support import (
+    DYNAMIXEL_FILE,
+    HoldAndAct,
+    at_tick,
+    connected_backend,
+    emulator_for,
+    from_tick,
+    servo_channels,
+    with_changes,
+)
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import make_safety
 from robot_idle.errors import BusError
-from robot_idle.runtime.behaviour import HoldStance
 from robot_idle.runtime.loop import Loop
-from robot_idle.runtime.measured import Measured
-from robot_idle.runtime.timing import StageTimer
 
 RATE_HZ = 100.0
 STALL_TICK = 20
 TICKS = 60
-
-
-class StallingHold(HoldStance):
-    """Holds the stance; one tick blocks for ``stall_s`` (a slow stage, a blocking call)."""
-
-    def __init__(self, robot, stall_s: float, on_stall_end=None) -> None:
-        super().__init__(robot)
-        self.stall_s = stall_s
-        self.on_stall_end = on_stall_end or (lambda: None)
-        self.ticks = 0
-
-    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        self.ticks += 1
-        if self.ticks == STALL_TICK:
-            time.sleep(self.stall_s)
-            self.on_stall_end()
-        return super().cycle(measured, dt_s, timer)
 
 
 def _goal_writes(emulator, goal_address: int):
@@ -57,7 +45,13 @@ def _run_with_stall(robot, hardware, stall_s: float, on_stall_end=None):
         backend.write(robot.stance_rad)
         backend.torque_on()
         assert backend.arm_watchdog()
-        behaviour = StallingHold(robot, stall_s, on_stall_end=lambda: (on_stall_end or (lambda _e: None))(emulator))
+
+        def stall() -> None:  # one tick blocks (a slow stage, a blocking call)
+            time.sleep(stall_s)
+            if on_stall_end is not None:
+                on_stall_end(emulator)
+
+        behaviour = HoldAndAct(robot, at_tick(STALL_TICK, stall))
         loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
         # By ticks, not time: on a busy host slots are skipped, and the stall must come.
         stats = loop.run(None, stop_requested=lambda: behaviour.ticks >= TICKS)
@@ -197,31 +191,26 @@ def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(d
 LONG_WATCHDOG_MS = 2000
 
 
-class HoldingTheBus(HoldStance):
-    """Holds the stance; at ``STALL_TICK`` the tick is slow (``stage_s``) and, as it ends, another
-    transaction takes the bus for ``bus_held_s``: the loop's goal write waits behind it."""
+class TakesTheBus:
+    """The tick is slow (``stage_s``) and, as it ends, another transaction takes the bus for
+    ``bus_held_s``: the loop's goal write waits behind it."""
 
-    def __init__(self, robot, backend, stage_s: float, bus_held_s: float) -> None:
-        super().__init__(robot)
+    def __init__(self, backend, stage_s: float, bus_held_s: float) -> None:
         self.backend, self.stage_s, self.bus_held_s = backend, stage_s, bus_held_s
-        self.ticks = 0
         self.resumed_s: float | None = None
 
-    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        self.ticks += 1
-        if self.ticks == STALL_TICK:
-            time.sleep(self.stage_s)
-            taken = threading.Event()
+    def __call__(self) -> None:
+        time.sleep(self.stage_s)
+        taken = threading.Event()
 
-            def hold() -> None:
-                with self.backend.transactions.lock:
-                    taken.set()
-                    time.sleep(self.bus_held_s)
-                self.resumed_s = time.monotonic()
+        def hold() -> None:
+            with self.backend.transactions.lock:
+                taken.set()
+                time.sleep(self.bus_held_s)
+            self.resumed_s = time.monotonic()
 
-            threading.Thread(target=hold, daemon=True).start()
-            taken.wait()
-        return super().cycle(measured, dt_s, timer)
+        threading.Thread(target=hold, daemon=True).start()
+        taken.wait()
 
 
 def _for_a_watchdog_time_after(behaviour, since) -> bool:
@@ -248,9 +237,10 @@ def test_a_stall_between_the_keep_and_the_goal_write_that_fires_the_watchdog_is_
         backend.torque_on()
         assert backend.arm_watchdog()
         watchdog_s = LONG_WATCHDOG_MS / 1000.0
-        behaviour = HoldingTheBus(robot, backend, stage_s=0.5 * watchdog_s, bus_held_s=0.6 * watchdog_s)
+        taker = TakesTheBus(backend, stage_s=0.5 * watchdog_s, bus_held_s=0.6 * watchdog_s)
+        behaviour = HoldAndAct(robot, at_tick(STALL_TICK, taker))
         loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
-        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: behaviour.resumed_s))
+        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: taker.resumed_s))
         snapshots = [emulator.servo(ch.servo_id).snapshot() for ch in backend.channels]
         goals = _goal_writes(emulator, backend.registers.goal.address)
         bus = backend.stats()
@@ -261,26 +251,22 @@ def test_a_stall_between_the_keep_and_the_goal_write_that_fires_the_watchdog_is_
     assert any("bus watchdog had fired" in w for w in bus.warnings)
 
 
-class DroppingOut(HoldStance):
-    """Holds the stance; from ``STALL_TICK`` for ``out_s`` one servo hears nothing (its cable drops
-    out): it does not answer either, and its watchdog runs down on its own clock."""
+class CableDropout:
+    """From ``STALL_TICK`` for ``out_s`` one servo hears nothing (its cable drops out): it does not
+    answer either, and its watchdog runs down on its own clock."""
 
-    def __init__(self, robot, emulator, servo_id: int, out_s: float) -> None:
-        super().__init__(robot)
+    def __init__(self, emulator, servo_id: int, out_s: float) -> None:
         self.emulator, self.servo_id, self.out_s = emulator, servo_id, out_s
-        self.ticks = 0
         self.out_since_s: float | None = None
         self.back_s: float | None = None
 
-    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        self.ticks += 1
-        if self.ticks == STALL_TICK:
+    def __call__(self, tick: int) -> None:
+        if tick == STALL_TICK:
             self.emulator.faults.silence(self.servo_id)
             self.out_since_s = time.monotonic()
         elif self.back_s is None and self.out_since_s is not None and time.monotonic() - self.out_since_s > self.out_s:
             self.emulator.faults.unsilence(self.servo_id)
             self.back_s = time.monotonic()
-        return super().cycle(measured, dt_s, timer)
 
 
 def test_a_servo_whose_watchdog_fired_while_it_heard_nothing_is_found_and_re_armed(default_robot) -> None:
@@ -298,9 +284,10 @@ def test_a_servo_whose_watchdog_fired_while_it_heard_nothing_is_found_and_re_arm
         backend.write(robot.stance_rad)
         backend.torque_on()
         assert backend.arm_watchdog()
-        behaviour = DroppingOut(robot, emulator, knee.servo_id, out_s=1.25 * LONG_WATCHDOG_MS / 1000.0)
+        dropout = CableDropout(emulator, knee.servo_id, out_s=1.25 * LONG_WATCHDOG_MS / 1000.0)
+        behaviour = HoldAndAct(robot, dropout)
         loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
-        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: behaviour.back_s))
+        loop.run(None, stop_requested=lambda: _for_a_watchdog_time_after(behaviour, lambda: dropout.back_s))
         knee_state = emulator.servo(knee.servo_id).snapshot()
         knee_goals = [w for w in _goal_writes(emulator, backend.registers.goal.address) if w.servo_id == knee.servo_id]
         bus = backend.stats()
@@ -308,23 +295,6 @@ def test_a_servo_whose_watchdog_fired_while_it_heard_nothing_is_found_and_re_arm
     assert knee_goals[-1].accepted and knee_state.torque_enabled and not knee_state.watchdog_fired
     assert bus.watchdog_lapses >= 1
     assert any("bus watchdog had fired" in w and "l_knee" in w for w in bus.warnings)
-
-
-class KeepsFiring(HoldStance):
-    """Holds the stance; from ``STALL_TICK`` on, one servo's watchdog reads fired at every tick (as a
-    servo that never hears the goals would have it), however often it is re-armed."""
-
-    def __init__(self, robot, emulator, servo_id: int) -> None:
-        super().__init__(robot)
-        self.emulator, self.servo_id = emulator, servo_id
-        self.ticks = 0
-
-    def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        self.ticks += 1
-        if self.ticks >= STALL_TICK:
-            with self.emulator.lock:
-                self.emulator.servo(self.servo_id).set_value("bus_watchdog", 0xFF)
-        return super().cycle(measured, dt_s, timer)
 
 
 def test_a_servo_whose_watchdog_keeps_firing_after_re_arming_stops_the_robot_naming_it(default_robot) -> None:
@@ -338,7 +308,13 @@ def test_a_servo_whose_watchdog_keeps_firing_after_re_arming_stops_the_robot_nam
         backend.write(robot.stance_rad)
         backend.torque_on()
         assert backend.arm_watchdog()
-        loop = Loop(backend, KeepsFiring(robot, emulator, knee.servo_id), make_safety(robot, load_settings()), RATE_HZ)
+
+        def fire() -> None:  # as a servo that never hears the goals would have it, however often re-armed
+            with emulator.lock:
+                emulator.servo(knee.servo_id).set_value("bus_watchdog", 0xFF)
+
+        behaviour = HoldAndAct(robot, from_tick(STALL_TICK, fire))
+        loop = Loop(backend, behaviour, make_safety(robot, load_settings()), RATE_HZ)
         with pytest.raises(BusError, match=r"servo 4 \(l_knee.*fired at 3 checks in a row") as stopped:
             loop.run(None, stop_requested=lambda: False)
     assert "\n" not in str(stopped.value)
