@@ -28,8 +28,15 @@ def test_a_long_silence_raises_it_with_headroom_for_the_window_then_it_falls_bac
 
 def test_never_above_the_ceiling() -> None:
     margin = ReplyMargin(4.0, 25.0)
-    margin.observe(300.0, now_ms=0.0)  # a host frozen for 300 ms
+    margin.observe(40.0, now_ms=0.0)
     assert margin.margin_ms(0.0) == 25.0
+
+
+def test_a_silence_past_twice_the_ceiling_is_counted_but_moves_nothing() -> None:
+    margin = ReplyMargin(4.0, 25.0)
+    margin.observe(300.0, now_ms=0.0)  # a host frozen for 300 ms: no reply the margin could wait for
+    assert margin.margin_ms(0.0) == 4.0
+    assert silence_histogram(margin.silence_counts)[">50"] == 1
 
 
 def test_floor_and_ceiling_are_checked() -> None:

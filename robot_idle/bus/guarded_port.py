@@ -143,14 +143,12 @@ class GuardedPortMixin:
     def count_late(self: GuardedPort, n_bytes: int) -> None:
         """Bytes of a reply that came after its read gave up (found at the clear before the next
         transaction, or in its stream). The line was quiet at most from the last byte before the
-        give-up to now: that silence is a sample for the margin (``ReplyMargin``), unless it is
-        longer than twice the ceiling (then it is no reply the margin could have waited for)."""
+        give-up to now: that silence is a sample for the margin (``ReplyMargin``)."""
         self.late_rx_bytes += n_bytes
         gave_up_from, self._gave_up_quiet_from_ms = self._gave_up_quiet_from_ms, None
         if gave_up_from is not None:
             now_ms = self.getCurrentTime()
-            if now_ms - gave_up_from <= 2.0 * self.margin.ceiling_ms:
-                self.margin.observe(now_ms - gave_up_from, now_ms)
+            self.margin.observe(now_ms - gave_up_from, now_ms)
 
     # --- overrides of the SDK PortHandler -------------------------------------------
     def setupPort(self: GuardedPort, cflag_baud: int) -> bool:

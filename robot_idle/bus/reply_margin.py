@@ -51,10 +51,14 @@ class ReplyMargin:
         self.silence_counts = [0] * (len(SILENCE_BINS_MS) + 1)
 
     def observe(self, silence_ms: float, now_ms: float) -> None:
-        """A silence the line kept before bytes came (or before a late reply was found), at ``now_ms``."""
+        """A silence the line kept before bytes came (or before a late reply was found), at ``now_ms``.
+        Counted whatever its length; one longer than twice the ceiling is no reply the margin could
+        have waited for, and leaves the margin as it is."""
         if not silence_ms > 0.0 or math.isinf(silence_ms):
             return
         self.silence_counts[bisect.bisect_left(SILENCE_BINS_MS, silence_ms)] += 1
+        if silence_ms > 2.0 * self.ceiling_ms:
+            return
         number = int(now_ms // self._slice_ms)
         slices = self._slices
         if slices and slices[-1][0] == number:
