@@ -6,7 +6,15 @@ import time
 
 import numpy as np
 import pytest
-from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, load_for_tests, with_changes
+from bus_support import (
+    DYNAMIXEL_FILE,
+    FEETECH_FILE,
+    TEST_STATUS_TIMEOUT_MS,
+    backend_on,
+    emulator_for,
+    load_for_tests,
+    with_changes,
+)
 
 from robot_idle.bus.guarded_port import PortLost
 from robot_idle.bus.link import StatusError
@@ -278,10 +286,8 @@ def test_the_margin_rises_to_late_replies_and_a_silent_servo_still_stops_the_rob
     measured when it comes, and the margin (up to ``status_timeout_max_ms``) then waits for the next
     one, which is taken, not missing. A servo that stays silent is still missing on every read, and
     ``max_missed_status_in_a_row`` misses still stop the robot."""
-    floor_ms = 30.0
-    hw = with_changes(
-        path, bus={"fast_sync_read": "off", "status_timeout_ms": floor_ms, "status_timeout_max_ms": 3 * floor_ms}
-    )
+    floor_ms = TEST_STATUS_TIMEOUT_MS  # the rigs' margin: a busy test host's thread switch is not a miss
+    hw = with_changes(path, bus={"fast_sync_read": "off", "status_timeout_max_ms": 2 * floor_ms})
     with Rig(path, default_robot, hardware=hw) as rig:
         last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
         rig.backend.monitor.pause()
@@ -295,7 +301,7 @@ def test_the_margin_rises_to_late_replies_and_a_silent_servo_still_stops_the_rob
         rig.ticks(3)
         stats = rig.backend.stats()
         assert stats.missing_status == {last.joint: 1}  # the same lateness is waited for now
-        assert floor_ms < stats.status_margin_highest_ms <= 3 * floor_ms
+        assert floor_ms < stats.status_margin_highest_ms <= 2 * floor_ms
         rig.emulator.faults.silence(last.servo_id)
         limit = rig.hw.safety.max_missed_status_in_a_row
         for _ in range(limit - 1):
