@@ -16,8 +16,8 @@ recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
 where it took no step); the 2-step bound with the controller's best steps (its own length and time limits,
-``best2``) and the goal that follows (``goal``: 1.2 x hold, or 90 % of ``best2`` where ``best2`` is below
-1.2 x hold).
+``best2``) and the goal that follows (``goal``: ``--goal-ratio`` x hold, 1.2 unless given, or 90 % of ``best2`` where
+``best2`` is below that).
 
     python benchmarks/push.py --robot default [--json] [--quick] [--config benchmarks/configs/sideways_step_out.yaml]
 
@@ -230,10 +230,10 @@ def achieved_steps(
     return out
 
 
-def stepping_goal_ns(hold_ns: float, best_2_step_ns: float) -> float:
-    """The issue's bar for a direction: 1.2 x hold, or 90 % of the LIPM 2-step bound with the controller's best
-    steps (step_model) where that bound is itself below 1.2 x hold."""
-    return 1.2 * hold_ns if best_2_step_ns >= 1.2 * hold_ns else 0.9 * best_2_step_ns
+def stepping_goal_ns(hold_ns: float, best_2_step_ns: float, ratio: float) -> float:
+    """The bar for a direction: ``ratio`` x hold, or 90 % of the LIPM 2-step bound with the controller's best
+    steps (step_model) where that bound is itself below ``ratio`` x hold."""
+    return ratio * hold_ns if best_2_step_ns >= ratio * hold_ns else 0.9 * best_2_step_ns
 
 
 def main() -> None:
@@ -244,6 +244,12 @@ def main() -> None:
     parser.add_argument("--resolution", type=float, default=0.05, help="bisection grid, N s")
     parser.add_argument("--quick", action="store_true", help="CI: 3 directions, hold and default, 0.25 N s grid")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument(
+        "--goal-ratio",
+        type=float,
+        default=1.2,
+        help="the goal column's bar as a multiple of hold (default 1.2)",
+    )
     parser.add_argument("--config", type=Path, default=None, help="behaviour settings YAML (default: shipped)")
     args = parser.parse_args()
     columns = [c for c in args.columns.split(",") if c]
@@ -279,7 +285,7 @@ def main() -> None:
             achieved=steps,
         )
         if "hold" in row:
-            row["goal_ns"] = round(stepping_goal_ns(float(row["hold"]), best_2_step), 4)
+            row["goal_ns"] = round(stepping_goal_ns(float(row["hold"]), best_2_step, args.goal_ratio), 4)
         if ref is not None:
             row["peak_com_speed_m_s"] = round(ref.peak_speed_m_s, 3)
             row["stance_slip_mm"] = ref.slip_mm
@@ -296,6 +302,7 @@ def main() -> None:
         "push_duration_s": 0.1,
         "mood": MOOD,
         "resolution_ns": resolution,
+        "goal_ratio": args.goal_ratio,
         "table": table,
     }
     if args.json:
