@@ -12,10 +12,13 @@ from collections.abc import Sequence
 import robot_idle.commands
 from robot_idle import __version__
 from robot_idle.errors import ConfigError, ModelError, RenderError, RobotIdleError
+from robot_idle.exit_status import Outcome
 
-EXIT_OK = 0
-EXIT_FAILED = 1
-EXIT_USAGE_OR_CONFIG = 2
+# The statuses every command shares are those of `robot-idle run` (robot_idle/exit_status.py).
+EXIT_OK = int(Outcome.COMPLETED)
+EXIT_FAILED = int(Outcome.FAILED)
+EXIT_USAGE_OR_CONFIG = int(Outcome.CONFIG_ERROR)
+EXIT_INTERRUPTED = int(Outcome.INTERRUPTED)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -66,7 +69,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_FAILED
     except KeyboardInterrupt:
         print("robot-idle: interrupted", file=sys.stderr)
-        return 130
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ prints ``str(error)`` as one line, never a traceback, and exits with
   ``BackendError`` and its ``BusError`` and ``ServoFault``, ``RobotFell``).
 
 ``robot-idle run`` catches its own faults to bring the robot down safely and reports why
-it stopped in its exit status (``Outcome`` in robot_idle/bus/bringup.py: 3-7, 130, 143).
+it stopped in its exit status (``Outcome`` in robot_idle/exit_status.py: 3-7, 130, 143).
 """
 
 from __future__ import annotations

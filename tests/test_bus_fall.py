@@ -1,8 +1,11 @@
 """A fall on the real-robot path: the emulated servos coupled to MuJoCo, the WitMotion IMU fed
 from the simulated trunk. A hard push topples the robot; the run must see it through the IMU,
-stop with exit status 7, move to its rest pose and turn torque off."""
+stop with exit status 7, move to its rest pose and turn torque off, and its report must say
+what the controller saw (the fall detected early, the protective pose) as sim's does."""
 
 from __future__ import annotations
+
+import json
 
 import pytest
 from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
@@ -32,7 +35,9 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
                 startup={"stance_move_s": 0.5},
                 shutdown={"rest_move_s": 0.3},
             )
-            options = HardwareOptions(hardware=path, port=bus.port, seconds=8.0, behaviour="alive")
+            options = HardwareOptions(
+                hardware=path, port=bus.port, seconds=8.0, behaviour="alive", report=tmp_path / "report.json"
+            )
             result = run_on_hardware(options, say=messages.append)
         torque = [servo.torque_enabled() for servo in bus.servos]
     assert result.outcome is Outcome.FELL and int(result.outcome) == 7, result.message
@@ -40,3 +45,11 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
     assert result.seconds < 6.0  # stopped soon after the push, not at the end of the run
     assert result.rested and not any(torque)
     assert result.limit_violations == 0
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["outcome"] == "fell" and report["exit_status"] == 7
+    balance = report["balance"]
+    assert balance == result.balance
+    # The controller saw the fall too (its early detection), stopped stepping and crouched.
+    assert isinstance(balance["fall_detected_s"], float) and balance["fall_detected_s"] > 0.0
+    assert balance["fall_reason"] and balance["protective_pose"] is True
+    assert balance["steps"] == len(balance["step_records"])

@@ -5,6 +5,7 @@ joint limits may reach a servo."""
 
 from __future__ import annotations
 
+import json
 import math
 
 import numpy as np
@@ -85,4 +86,11 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
         assert low <= ticks <= high, (ch.joint, ticks, low, high)
         checked += 1
     assert checked >= result.ticks * len(units)
+    # The report carries the controller's balance entry, as sim's does: no fall in quiet stance.
+    report = json.loads((tmp_path / "report.json").read_text())
+    assert report["exit_status"] == 0 and report["strategies"]["step"] is True
+    balance = report["balance"]
+    assert balance == result.balance
+    assert balance["fall_detected_s"] is None and balance["protective_pose"] is False
+    assert balance["steps"] == len(balance["step_records"])
     assert np.isfinite(truth.trunk_pos_m).all()

@@ -9,6 +9,8 @@ from pathlib import Path
 
 from conftest import REPO
 
+from robot_idle.bus.bringup import Outcome
+
 
 def robot_idle(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
@@ -147,10 +149,28 @@ def test_usage_errors_exit_2() -> None:
     assert robot_idle("sim", "--no-such-flag").returncode == 2
 
 
-def test_the_documented_run_statuses_are_the_code_s() -> None:
-    from robot_idle.bus.bringup import Outcome
-
+def _exit_status_table() -> dict[int, str]:
+    """docs/bring-up.md's exit status table: status -> meaning (the row ``130 / 143`` holds two)."""
     text = (REPO / "docs" / "bring-up.md").read_text()
-    line = " ".join(text.split("The exit status says why it stopped:", 1)[1].split(".")[0].split())
-    documented = {int(part.split()[0]) for part in line.split(",")}
-    assert documented == {int(o) for o in Outcome}
+    table = text.split("### Exit status", 1)[1].split("\n## ", 1)[0]
+    rows: dict[int, str] = {}
+    for line in table.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        statuses = cells[0].split("/")
+        if len(cells) == 2 and all(s.strip().isdigit() for s in statuses):
+            rows.update({int(s): cells[1] for s in statuses})
+    return rows
+
+
+def test_the_documented_run_statuses_are_the_code_s() -> None:
+    assert set(_exit_status_table()) == {int(o) for o in Outcome}
+    assert "fell" in _exit_status_table()[int(Outcome.FELL)]
+
+
+def test_run_help_lists_every_exit_status() -> None:
+    r = robot_idle("run", "--help")
+    assert r.returncode == 0, r.stderr
+    text = " ".join(r.stdout.split())  # argparse wraps the description
+    for outcome in Outcome:
+        assert f"{int(outcome)} {outcome.meaning}" in text, outcome
+    assert "7 the robot fell" in text

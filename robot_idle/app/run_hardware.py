@@ -16,7 +16,7 @@ from typing import Any
 
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.app.simulate import make_behaviour, make_safety, with_strategies
+from robot_idle.app.simulate import balance_report, make_behaviour, make_safety, with_strategies
 from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
@@ -70,6 +70,8 @@ class HardwareOutcome:
     loop_stats: LoopStats | None
     bus_stats: BusStats | None
     rested: bool
+    # The controller's steps (aimed against landed) and early fall detection, as in sim's report.
+    balance: dict[str, object] | None = None
     outputs: dict[str, Path] = field(default_factory=dict)
 
 
@@ -185,9 +187,16 @@ def run_on_hardware(
         loop_stats=loop.stats if loop is not None else None,
         bus_stats=backend.stats(),
         rested=down.rested,
+        balance=balance_report(behaviour),
     )
     _write_outputs(
-        options, result, backend, recorder, time.perf_counter() - wall0, getattr(behaviour, "mood", options.mood)
+        options,
+        result,
+        backend,
+        recorder,
+        time.perf_counter() - wall0,
+        getattr(behaviour, "mood", options.mood),
+        settings.balance.strategies.model_dump(),
     )
     if unexpected is not None:
         say("unexpected error (the robot was brought down first):\n" + "".join(traceback.format_exception(unexpected)))
@@ -265,6 +274,7 @@ def _write_outputs(
     recorder: HardwareRecorder | None,
     wall_s: float,
     mood: str | None,
+    strategies: dict[str, object],
 ) -> None:
     if recorder is not None and options.record is not None:
         result.outputs["record"] = recorder.save(options.record, str(options.hardware))
@@ -294,6 +304,8 @@ def _write_outputs(
         "imu": backend.imu_source.describe(),
         "behaviour": options.behaviour,
         "mood": mood,  # the mood in force at the end (a live edit may have changed it)
+        "strategies": strategies,
+        "balance": result.balance,
         "bus": bus_summary(result.bus_stats, result.ticks) if result.bus_stats else None,
     }
     result.outputs["report"] = save_report(options.report, report)

@@ -122,6 +122,25 @@ def with_strategies(settings: BehaviourSettings, overrides: tuple[tuple[str, boo
     return settings.model_copy(update={"balance": balance})
 
 
+def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
+    """The ``balance`` entry of a run's report (sim and hardware alike), if the behaviour keeps one."""
+    report = getattr(behaviour, "balance_report", None)
+    return report() if callable(report) else None
+
+
+def balance_line(balance: dict[str, object]) -> str:
+    """The ``balance`` entry in one line for the CLI: the steps' feet and travel, and a detected fall."""
+    steps = balance.get("step_records")
+    records = steps if isinstance(steps, list) else []
+    line = f"corrective steps: {len(records)}"
+    if records:
+        line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm" for s in records) + ")"
+    fall_s = balance.get("fall_detected_s")
+    if isinstance(fall_s, float):
+        line += f"; fall detected at {fall_s:.2f} s ({balance.get('fall_reason')}): protective pose"
+    return line
+
+
 def make_behaviour(
     name: str,
     robot: RobotModel,
@@ -247,9 +266,9 @@ def run_simulation(
     }
     if video is not None:
         extra["video"] = video.summary()
-    balance = getattr(behaviour, "balance_report", None)
-    if callable(balance):
-        extra["balance"] = balance()
+    balance = balance_report(behaviour)
+    if balance is not None:
+        extra["balance"] = balance
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
     if options.report is not None:
         report.save(options.report)

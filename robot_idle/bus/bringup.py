@@ -10,7 +10,6 @@ SIGTERM) ask the loop to stop between ticks; a second one cuts the rest move sho
 
 from __future__ import annotations
 
-import enum
 import signal
 import threading
 from collections.abc import Callable
@@ -21,6 +20,7 @@ import numpy as np
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.bus.startup import StartupCheck
 from robot_idle.errors import BackendError, RobotIdleError
+from robot_idle.exit_status import Outcome
 from robot_idle.profiles import smootherstep
 from robot_idle.runtime.collector import freeze_long_lived
 
@@ -28,20 +28,6 @@ from robot_idle.runtime.collector import freeze_long_lived
 MIN_JERK_PEAK_SPEED_RATIO = 1.875
 # A joint found this far outside its limits at start-up is refused, not dragged back.
 START_LIMIT_TOLERANCE_RAD = 0.05
-
-
-class Outcome(enum.IntEnum):
-    """How a run on hardware ended; the value is the process exit status."""
-
-    COMPLETED = 0  # ran its time (or until stopped) and shut down normally
-    FAILED = 1  # an unexpected error; rest pose and torque policy still applied
-    SERVO_FAULT = 3  # a servo's temperature, voltage or error bits stopped the robot
-    BUS_FAILURE = 4  # status packets missing, or the port vanished
-    START_REFUSED = 5  # something was wrong before torque on; nothing moved
-    DEVICE_FAILURE = 6  # another device (the IMU) failed
-    FELL = 7  # the IMU saw the robot fall; rest pose and torque policy applied
-    INTERRUPTED = 130  # Ctrl-C: smooth stop
-    TERMINATED = 143  # SIGTERM: smooth stop
 
 
 class StartRefused(BackendError):

@@ -8,10 +8,11 @@ from pathlib import Path
 
 from robot_idle.app.rerun_view import VIEWER, RerunObserver, measured_qpos, open_stream
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
-from robot_idle.app.simulate import BEHAVIOURS
+from robot_idle.app.simulate import BEHAVIOURS, balance_line
 from robot_idle.app.walk_command import KeyCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.exit_status import exit_statuses_text
 from robot_idle.robot.model import RobotModel
 
 
@@ -21,8 +22,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="run the robot on its servo bus (hardware file)",
         description="Bring the robot up (ping every servo, torque on, a smooth move to the stance), run the "
         "behaviour, and bring it down (a smooth move to the rest pose, torque off). Ctrl-C stops "
-        "smoothly; a second Ctrl-C cuts the rest move short. Exit status: 0 done, 3 servo fault, "
-        "4 bus failure, 5 refused to start, 6 IMU failure, 130 Ctrl-C, 143 SIGTERM, 2 bad config.",
+        "smoothly; a second Ctrl-C cuts the rest move short. Exit status: "
+        f"{exit_statuses_text()} (docs/bring-up.md#exit-status).",
     )
     p.add_argument("--hardware", type=Path, required=True, help="hardware file, e.g. hardware/default_dynamixel.yaml")
     p.add_argument(
@@ -123,6 +124,8 @@ def run(args: argparse.Namespace) -> int:
         print(summary)
     else:
         print(f"robot-idle run: {summary}. {result.message}", file=sys.stderr)
+    if result.balance is not None:
+        print(f"  {balance_line(result.balance)}")
     for kind, path in result.outputs.items():
         print(f"  {kind}: {path}")
     return int(result.outcome)

@@ -10,7 +10,7 @@ from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.rerun_view import VIEWER, SimRerun
-from robot_idle.app.simulate import BEHAVIOURS, SimOptions, parse_push, run_simulation
+from robot_idle.app.simulate import BEHAVIOURS, SimOptions, balance_line, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
@@ -157,13 +157,7 @@ def run(args: argparse.Namespace) -> int:
     print(f"  ground: {r.extra.get('terrain')}")
     balance = r.extra.get("balance")
     if isinstance(balance, dict):
-        steps = balance.get("step_records", [])
-        line = f"  corrective steps: {len(steps)}"
-        if steps:
-            line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm" for s in steps) + ")"
-        if balance.get("fall_detected_s") is not None:
-            line += f"; fall detected at {balance['fall_detected_s']:.2f} s ({balance['fall_reason']}): protective pose"
-        print(line)
+        print(f"  {balance_line(balance)}")
     for kind, path in outcome.outputs.items():
         print(f"  {kind}: {path}")
     video = r.extra.get("video")
