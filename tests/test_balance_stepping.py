@@ -175,6 +175,24 @@ def test_pushes_at_nine_tenths_of_the_no_step_envelope_survive_without_a_step(di
     assert r.limit_violations == 0 and r.nan_events == 0
 
 
+# Sideways on the default robot (6140b56): --no-step falls from 1.55 N s (its bisection's 1.51 is the last it stood),
+# the default catches the push with the free foot set down wide, up to 1.5945.
+SIDEWAYS_BEYOND_NO_STEP_NS = 1.55
+
+
+@pytest.mark.parametrize("direction", [90, 270])
+def test_a_sideways_push_the_stance_cannot_ride_out_is_caught_with_a_step(direction: int) -> None:
+    push = (Push(1.0, float(direction), SIDEWAYS_BEYOND_NO_STEP_NS),)
+    no_step, _ = _run(4.0, push, mood="calm", strategies=NO_STEP)
+    assert no_step.report.fell, "--no-step stood: the push does not test the step"
+    outcome, _ = _run(4.0, push, mood="calm", strategies=DEFAULT)
+    r = outcome.report
+    assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
+    steps = r.extra["balance"]["step_records"]
+    assert steps and max(s["travel_mm"] for s in steps) >= 15.0  # the "foot travel >= 15 mm"
+    assert r.limit_violations == 0 and r.nan_events == 0
+
+
 def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
     outcome, trace = _run(3.0, (Push(1.0, BACKWARD_DEG, 3.0),), mood="calm", strategies=DEFAULT)
     r = outcome.report
