@@ -16,7 +16,8 @@ in the figure.
 With ``--compare DIR`` the same runs are made, interleaved, with the host side (``run``)
 from DIR (a checkout of another commit): its code and its data, robots and behaviour settings
 (benchmarks/checkout_child.py); the emulator and the hardware file are always this checkout's,
-so both talk to the same servos. Medians over ``--repeats``.
+so both talk to the same servos (DIR's copy leaves out the bus keys at this checkout's defaults, so a
+checkout older than a key reads it). Medians over ``--repeats``.
 
     python benchmarks/hardware_tick.py [--robot default] [--bus dynamixel|feetech|both] [--compare DIR]
     python benchmarks/hardware_tick.py --quick     # 6 s - 2 s, one repeat, both buses
@@ -35,11 +36,15 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
 
+import yaml
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from checkout_child import child_env, python_command  # noqa: E402
 from hardware_for import hardware_for_robot, robot_reference  # noqa: E402
+
+from robot_idle.bus.hardware_file import BusConfig  # noqa: E402
 
 BUSES = {"dynamixel": "default_dynamixel.yaml", "feetech": "default_feetech.yaml"}
 # The emulator is Python and MuJoCo in another process on the same cores: on a busy host its
@@ -109,12 +114,23 @@ class StartRefusedError(RuntimeError):
     pass
 
 
+def without_defaults(rehearsal: Path) -> None:
+    """Leave out the ``bus`` keys that are at this checkout's defaults, so that a compare checkout older than a key
+    reads the file (its own default then applies; the key did not exist for it)."""
+    data = yaml.safe_load(rehearsal.read_text())
+    defaults = {name: field.default for name, field in BusConfig.model_fields.items() if not field.is_required()}
+    data["bus"] = {key: value for key, value in data["bus"].items() if key not in defaults or value != defaults[key]}
+    rehearsal.write_text(yaml.safe_dump(data, sort_keys=False))
+
+
 def _run_pair(code_dir: Path, hardware: Path, seconds: float, workdir: Path) -> RunCost:
     rehearsal = workdir / "rehearsal.yaml"
     report = workdir / "report.json"
     for stale in (rehearsal, report):
         stale.unlink(missing_ok=True)
     emulator = start_emulator(hardware, rehearsal)
+    if code_dir.resolve() != REPO.resolve():
+        without_defaults(rehearsal)
     try:
         emulator_cpu0 = proc_cpu_s(emulator.pid)
         with open(workdir / "run.log", "w", encoding="utf-8") as log:
