@@ -53,7 +53,7 @@ def test_every_key_of_every_schema_is_documented() -> None:
     # The sections the hand-written tables used to leave out.
     behaviour = _keys_in_doc(text, "Behaviour settings")
     assert {
-        "stand.support_switch_hysteresis_m",
+        "stand.support_switch_hysteresis_soles",
         "balance.step.swing_pendulum_times",
         "stand.shuffles.enabled",
     } <= behaviour
@@ -76,7 +76,7 @@ def test_the_check_fails_on_a_stale_document(tmp_path: Path) -> None:
     assert config_doc.main(["--doc", str(stale), "--check"]) == 1
     assert config_doc.main(["--doc", str(stale)]) == 0  # rewrites it ...
     assert config_doc.main(["--doc", str(stale), "--check"]) == 0  # ... and then it matches
-    assert "| `stand.support_switch_hysteresis_m` |" in stale.read_text()
+    assert "| `stand.support_switch_hysteresis_soles` |" in stale.read_text()
 
 
 def test_a_new_field_shows_up(tmp_path: Path) -> None:

@@ -16,15 +16,15 @@ sim:                           # how the simulator mimics real servos and IMU
   imu_quat_noise_rad: 0.0
 
 stand:                         # quiet stance (robot_idle/pipeline/control/stand.py, settle_shuffle.py)
-  support_switch_hysteresis_m: 0.004  # the IK's base moves to the other foot once the CoM is this far past the middle
+  support_switch_hysteresis_soles: 0.0625  # the IK's base moves to the other foot once the CoM is this far (sole widths) past the middle
   shuffles:                    # settling shuffles: the weight goes onto one foot, the other shuffles (docs/moods.md)
     enabled: true
     shift_s: 1.4               # pelvis glide over the support foot, and back
-    unload_margin_m: 0.015     # free the foot only once the capture point is this deep inside the support sole
-    abort_margin_m: 0.0        # the free foot comes down at once if the capture point leaves the support sole
+    unload_margin_soles: 0.235 # free the foot only once the capture point is this deep (sole widths) inside the support sole
+    abort_margin_soles: 0.0    # the free foot comes down at once if the capture point leaves the support sole
     set_down_s: 0.3            # the foot rests unloaded on its new place while the servos catch up
     quiet_between_s: 2.0       # quiet double stance between two cycles
-    home_radius_m: 0.012       # a foot's new place stays this near its home spot
+    home_radius_soles: 0.19    # a foot's new place stays this near (sole widths) its home spot
 
 balance:                       # the default alive behaviour: ankle, hip (trunk) and stepping strategies against pushes (docs/balance.md)
   # Robot-free: lengths in leg lengths or sole sizes, times in 1/omega (the pendulum's time constant);

@@ -18,4 +18,4 @@ parameters:
   # The CoM feedback (the ankle-torque-like term) and the IK's base switching.
   - {file: behaviour, key: feedback.gain_per_s, low: 0.5, high: 20.0, log: true}
   - {file: behaviour, key: feedback.max_correction_m, low: 0.003, high: 0.03}
-  - {file: behaviour, key: stand.support_switch_hysteresis_m, low: 0.001, high: 0.01}
+  - {file: behaviour, key: stand.support_switch_hysteresis_soles, low: 0.016, high: 0.16}

@@ -168,6 +168,7 @@ class BalanceController:
         )
         self.stand = StandController(
             nominal,
+            self.body,
             stand,
             soles=robot.feet if shuffle_source is not None else None,
             shuffle_source=shuffle_source,

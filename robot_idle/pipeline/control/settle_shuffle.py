@@ -46,6 +46,7 @@ from robot_idle.config.loader import StrictModel
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.support import (
     SoleHulls,
     distance_outside,
@@ -79,33 +80,41 @@ class SettleShuffleSettings(StrictModel):
 
     enabled: bool = pydantic.Field(True, description="free a foot now and then for the gestures' settling shuffles")
     shift_s: float = pydantic.Field(1.4, ge=0.3, le=5.0, description="pelvis glide onto the support foot, and back")
-    com_depth_m: float = pydantic.Field(
-        0.026,
+    # Lengths are the robot's own (the metres of one robot would be wrong for another): a depth or a margin
+    # inside the support sole in sole widths, since the weight shift is sideways and the sole's width is the
+    # room it has; what scales with the legs' geometry (the hips' roll range, the loaded leg's sag) in leg
+    # lengths. ``ShuffleLengths.of`` turns them into one robot's metres.
+    com_depth_soles: float = pydantic.Field(
+        0.41,
         ge=0.0,
-        le=0.1,
-        description="the centre of mass goes this far past the support sole's inner edge (at most over its centre)",
+        le=1.0,
+        description="the centre of mass goes this far (in sole widths) past the support sole's inner edge (at most "
+        "over its centre)",
     )
-    max_shift_m: float = pydantic.Field(
-        0.034,
+    max_shift_legs: float = pydantic.Field(
+        0.15,
         ge=0.0,
-        le=0.1,
-        description="the pelvis moves at most this far sideways: past what the hips' roll range gives, the IK "
-        "would straighten the support knee",
+        le=0.5,
+        description="the pelvis moves at most this far sideways (in leg lengths: a hip roll angle moves the pelvis "
+        "by the leg's length times it): past what the hips' roll range gives, the IK would straighten the support "
+        "knee",
     )
     still_speed_m_s: float = pydantic.Field(
         0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this"
     )
-    unload_margin_m: float = pydantic.Field(
-        0.015,
+    unload_margin_soles: float = pydantic.Field(
+        0.235,
         ge=0.0,
-        le=0.05,
-        description="the capture point must be this deep inside the support sole before the other foot is freed",
+        le=0.5,
+        description="the capture point must be this deep (in sole widths) inside the support sole before the other "
+        "foot is freed",
     )
-    abort_margin_m: float = pydantic.Field(
+    abort_margin_soles: float = pydantic.Field(
         0.0,
         ge=0.0,
-        le=0.05,
-        description="the free foot comes down at once when the capture point is less than this inside the sole",
+        le=0.5,
+        description="the free foot comes down at once when the capture point is less than this (in sole widths) "
+        "inside the sole",
     )
     wait_unloaded_s: float = pydantic.Field(
         0.8, ge=0.0, le=5.0, description="give up a shift that has not unloaded the foot after this long"
@@ -113,12 +122,12 @@ class SettleShuffleSettings(StrictModel):
     wait_shuffle_s: float = pydantic.Field(
         2.0, ge=0.1, le=10.0, description="put the foot back if no shuffle started this long after it was freed"
     )
-    unweight_lift_m: float = pydantic.Field(
-        0.006,
+    unweight_lift_legs: float = pydantic.Field(
+        0.027,
         ge=0.0,
-        le=0.03,
-        description="the freed foot's target rises this much first: a loaded position-servo leg sags, so a foot "
-        "targeted at floor height still presses on the floor",
+        le=0.15,
+        description="the freed foot's target rises this much (in leg lengths: the sag is the joints' error times the "
+        "leg) first: a loaded position-servo leg sags, so a foot targeted at floor height still presses on the floor",
     )
     unweight_s: float = pydantic.Field(0.5, ge=0.05, le=2.0, description="time the freed foot takes to rise")
     set_down_s: float = pydantic.Field(
@@ -134,13 +143,47 @@ class SettleShuffleSettings(StrictModel):
     sag_gain_per_s: float = pydantic.Field(
         8.0, ge=0.0, le=50.0, description="how fast the free foot's sag correction closes the gap"
     )
-    max_sag_correction_m: float = pydantic.Field(0.012, ge=0.0, le=0.05, description="bound of that correction")
-    home_radius_m: float = pydantic.Field(
-        0.012, ge=0.0, le=0.05, description="a new place stays this near the foot's home spot"
+    max_sag_correction_legs: float = pydantic.Field(
+        0.054, ge=0.0, le=0.2, description="bound of that correction, in leg lengths (the sag is the leg's)"
     )
-    inward_limit_m: float = pydantic.Field(
-        0.004, ge=0.0, le=0.03, description="and at most this much nearer the other foot"
+    home_radius_soles: float = pydantic.Field(
+        0.19,
+        ge=0.0,
+        le=1.0,
+        description="a new place stays this near the foot's home spot, in sole widths (the sole's narrower side, "
+        "so no direction moves the stance by more than a fraction of the foot)",
     )
+    inward_limit_soles: float = pydantic.Field(
+        0.062, ge=0.0, le=0.5, description="and at most this much (in sole widths) nearer the other foot"
+    )
+
+
+@dataclass(frozen=True)
+class ShuffleLengths:
+    """The shuffle settings' lengths in one robot's metres (``SettleShuffleSettings`` holds them in its sizes)."""
+
+    com_depth_m: float
+    max_shift_m: float
+    unload_margin_m: float
+    abort_margin_m: float
+    unweight_lift_m: float
+    max_sag_correction_m: float
+    home_radius_m: float
+    inward_limit_m: float
+
+    @staticmethod
+    def of(settings: SettleShuffleSettings, body: BodyScale) -> ShuffleLengths:
+        sole, leg = body.sole_width_m, body.leg_m
+        return ShuffleLengths(
+            com_depth_m=settings.com_depth_soles * sole,
+            max_shift_m=settings.max_shift_legs * leg,
+            unload_margin_m=settings.unload_margin_soles * sole,
+            abort_margin_m=settings.abort_margin_soles * sole,
+            unweight_lift_m=settings.unweight_lift_legs * leg,
+            max_sag_correction_m=settings.max_sag_correction_legs * leg,
+            home_radius_m=settings.home_radius_soles * sole,
+            inward_limit_m=settings.inward_limit_soles * sole,
+        )
 
 
 @dataclass(frozen=True)
@@ -232,9 +275,11 @@ class SettleShuffle:
         home: dict[Side, Pose],
         soles: dict[Side, FootGeometry],
         source: ShuffleSource,
+        body: BodyScale,
         settings: SettleShuffleSettings | None = None,
     ) -> None:
         self.settings = settings or SettleShuffleSettings()
+        self.lengths = ShuffleLengths.of(self.settings, body)
         self.source = source
         self.home = {side: home[side].pos_m.copy() for side in Side}
         self.soles = soles
@@ -298,13 +343,12 @@ class SettleShuffle:
 
     def _new_place(self, moving: Side, excursion_m: np.ndarray) -> np.ndarray:
         """Near home: within ``home_radius_m``, and no more than ``inward_limit_m`` toward the other foot."""
-        s = self.settings
         offset = np.array([excursion_m[0], excursion_m[1], 0.0])
         norm = float(np.linalg.norm(offset))
-        if norm > s.home_radius_m:
-            offset *= s.home_radius_m / norm
+        if norm > self.lengths.home_radius_m:
+            offset *= self.lengths.home_radius_m / norm
         inward = -side_sign(moving)  # toward the other foot, in y
-        offset[1] = inward * min(inward * offset[1], s.inward_limit_m)
+        offset[1] = inward * min(inward * offset[1], self.lengths.inward_limit_m)
         return self.home[moving] + offset
 
     def _over_support(self, support: Side, feet: dict[Side, Pose], from_m: np.ndarray) -> np.ndarray:
@@ -314,8 +358,8 @@ class SettleShuffle:
         outward = side_sign(support) * lateral_axis(feet)  # from the other foot toward the support sole
         centre = float(feet[support].pos_m[:2] @ outward)
         half_width = 0.5 * self.soles[support].width_m
-        goal = centre - half_width + min(self.settings.com_depth_m, half_width)
-        shift = min(max(0.0, goal - float(from_m[:2] @ outward)), self.settings.max_shift_m) * outward
+        goal = centre - half_width + min(self.lengths.com_depth_m, half_width)
+        shift = min(max(0.0, goal - float(from_m[:2] @ outward)), self.lengths.max_shift_m) * outward
         return np.array([shift[0], shift[1], 0.0])
 
     def step(self, state: BodyState, support: Side, feet: dict[Side, Pose]) -> tuple[ShuffleTargets, Pose | None]:
@@ -349,14 +393,14 @@ class SettleShuffle:
             pass
         elif self.phase is ShufflePhase.SHIFT:
             deep = self._depth_inside(support, feet, state.capture_point_m)
-            if self._shift.done(t) and deep >= s.unload_margin_m:
+            if self._shift.done(t) and deep >= self.lengths.unload_margin_m:
                 self._foot = _Glide(feet[moving].pos_m)
                 # The gestures get the foot once it is up (their settle time counts from then).
                 self._gain = _Glide(np.zeros(1))
                 self._gain.to(np.ones(1), t + s.unweight_s, 1e-3)
                 self._aborting = False
                 self._lift = _Glide(np.zeros(1))
-                self._lift.to(np.array([s.unweight_lift_m]), t, s.unweight_s)
+                self._lift.to(np.array([self.lengths.unweight_lift_m]), t, s.unweight_s)
                 self._sag = _Glide(np.zeros(3))
                 self._sag.to(self._learned_sag[support], t, s.unweight_s)
                 self._sag_integral = np.zeros(3)
@@ -425,7 +469,7 @@ class SettleShuffle:
     def _sag_now(self, t_s: float) -> np.ndarray:
         total = self._sag.at(t_s) + self._sag_integral
         norm = float(np.linalg.norm(total))
-        bound = self.settings.max_sag_correction_m
+        bound = self.lengths.max_sag_correction_m
         return total * (bound / norm) if norm > bound else total
 
     def _correct_sag(self, state: BodyState, dt_s: float) -> None:
@@ -452,7 +496,7 @@ class SettleShuffle:
                 status.start_s + _GLIDE_FROM * d,
                 (_GLIDE_TO - _GLIDE_FROM) * d,
             )
-        if not aborting and self._depth_inside(support, feet, state.capture_point_m) < s.abort_margin_m:
+        if not aborting and self._depth_inside(support, feet, state.capture_point_m) < self.lengths.abort_margin_m:
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)
             self._lift.to(np.zeros(1), t, s.abort_s)

@@ -18,6 +18,7 @@ import pydantic
 from robot_idle.config.loader import StrictModel
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.settle_shuffle import (
@@ -32,11 +33,12 @@ from robot_idle.robot.model import FootGeometry
 class StandSettings(StrictModel):
     """configs/behaviour.yaml ``stand:``."""
 
-    support_switch_hysteresis_m: float = pydantic.Field(
-        0.004,
+    support_switch_hysteresis_soles: float = pydantic.Field(
+        0.0625,
         ge=0.0,
-        le=0.05,
-        description="the IK's base moves to the other foot once the CoM is this far past the middle",
+        le=1.0,
+        description="the IK's base moves to the other foot once the CoM is this far (in sole widths: the room the "
+        "weight has sideways) past the middle",
     )
     shuffles: SettleShuffleSettings = SettleShuffleSettings()
 
@@ -47,12 +49,14 @@ class StandController:
     def __init__(
         self,
         nominal: NominalBody,
+        body: BodyScale,
         settings: StandSettings | None = None,
         soles: dict[Side, FootGeometry] | None = None,
         shuffle_source: ShuffleSource | None = None,
     ) -> None:
         self.nominal = nominal
         self.settings = settings or StandSettings()
+        self._hysteresis_m = self.settings.support_switch_hysteresis_soles * body.sole_width_m
         self.feet: dict[Side, Pose] = dict(nominal.feet)
         self.support = Side.LEFT
         self.shuffles: SettleShuffle | None = None
@@ -60,7 +64,7 @@ class StandController:
         self.pelvis_shift_m = np.zeros(3)
         self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
         if soles is not None and shuffle_source is not None:
-            self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, self.settings.shuffles)
+            self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, body, self.settings.shuffles)
 
     def rebase(self, pelvis_shift_m: np.ndarray) -> None:
         """The feet stand somewhere new (after steps): the pelvis stands over them, shuffles start from there."""
@@ -83,7 +87,7 @@ class StandController:
         feet = self.feet
         mid_y = 0.5 * (feet[Side.LEFT].pos_m[1] + feet[Side.RIGHT].pos_m[1])
         offset = float(state.com_m[1] - mid_y)
-        h = self.settings.support_switch_hysteresis_m
+        h = self._hysteresis_m
         if self.support is Side.LEFT and offset < -h:
             self.support = Side.RIGHT
         elif self.support is Side.RIGHT and offset > h:

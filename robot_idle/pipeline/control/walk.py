@@ -37,6 +37,7 @@ import numpy as np
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.backward_lead import lead_share, led_backward_goal
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.footsteps import (
     StepLimits,
     WalkCommand,
@@ -101,7 +102,10 @@ class WalkController:
         self._stand_settings = stand or StandSettings()
         self._shuffle_source = shuffle_source
         self._style = style or WalkStyle
-        self.stand = StandController(nominal, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source)
+        self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
+        self.stand = StandController(
+            nominal, self._body, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source
+        )
         self.feet: dict[Side, Pose] = dict(nominal.feet)
         # Where each foot was aimed when it landed (``feet`` is where it landed): the next step is planned from
         # the aim, so a foot the lagging servos set down long or short does not carry its error into the pace.
@@ -885,7 +889,7 @@ class WalkController:
             head_pos_m=moved(n.head_pos_m),
         )
         self.stand = StandController(
-            nominal, self._stand_settings, soles=self.robot.feet, shuffle_source=self._shuffle_source
+            nominal, self._body, self._stand_settings, soles=self.robot.feet, shuffle_source=self._shuffle_source
         )
         self.stand.support = self.support
         self.status = GaitStatus(GaitMode.STAND, self.support, state.t_s, self.status.steps)
