@@ -26,8 +26,8 @@ from robot_idle.simulation.mujoco_backend import MujocoSim
 from robot_idle.simulation.telemetry import RunMonitor
 
 ROBOTS = Path(__file__).resolve().parent / "data" / "robots"
-IN_SOLE_WIDTHS = ("com_depth_m", "unload_margin_m", "abort_margin_m", "home_radius_m", "inward_limit_m")
-IN_LEG_LENGTHS = ("max_shift_m", "unweight_lift_m", "max_sag_correction_m")
+IN_SOLE_WIDTHS = ("com_depth_m", "max_shift_m", "unload_margin_m", "abort_margin_m", "home_radius_m", "inward_limit_m")
+IN_LEG_LENGTHS = ("unweight_lift_m", "max_sag_correction_m")
 # sim/default's metres from when the settings were fixed metres: the shipped figures keep them within 2 %.
 DEFAULT_METRES = {
     "com_depth_m": 0.026,

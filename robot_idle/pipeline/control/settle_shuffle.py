@@ -80,10 +80,10 @@ class SettleShuffleSettings(StrictModel):
 
     enabled: bool = pydantic.Field(True, description="free a foot now and then for the gestures' settling shuffles")
     shift_s: float = pydantic.Field(1.4, ge=0.3, le=5.0, description="pelvis glide onto the support foot, and back")
-    # Lengths are the robot's own (the metres of one robot would be wrong for another): a depth or a margin
-    # inside the support sole in sole widths, since the weight shift is sideways and the sole's width is the
-    # room it has; what scales with the legs' geometry (the hips' roll range, the loaded leg's sag) in leg
-    # lengths. ``ShuffleLengths.of`` turns them into one robot's metres.
+    # Lengths are the robot's own (the metres of one robot would be wrong for another): the weight shift and
+    # the margins inside the support sole in sole widths, since the shift is sideways and the sole's width is
+    # the room the CoM has; the lifts in leg lengths, since the loaded leg's sag is its joints' error times
+    # the leg. ``ShuffleLengths.of`` turns them into one robot's metres.
     com_depth_soles: float = pydantic.Field(
         0.41,
         ge=0.0,
@@ -91,13 +91,13 @@ class SettleShuffleSettings(StrictModel):
         description="the centre of mass goes this far (in sole widths) past the support sole's inner edge (at most "
         "over its centre)",
     )
-    max_shift_legs: float = pydantic.Field(
-        0.15,
+    max_shift_soles: float = pydantic.Field(
+        0.53,
         ge=0.0,
-        le=0.5,
-        description="the pelvis moves at most this far sideways (in leg lengths: a hip roll angle moves the pelvis "
-        "by the leg's length times it): past what the hips' roll range gives, the IK would straighten the support "
-        "knee",
+        le=1.5,
+        description="the pelvis moves at most this far sideways, in sole widths (the shift carries the CoM onto the "
+        "sole; in leg lengths sim/tall's larger shift made its loaded sole slip 3.3 mm): past it, the IK would "
+        "straighten the support knee",
     )
     still_speed_m_s: float = pydantic.Field(
         0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this"
@@ -176,7 +176,7 @@ class ShuffleLengths:
         sole, leg = body.sole_width_m, body.leg_m
         return ShuffleLengths(
             com_depth_m=settings.com_depth_soles * sole,
-            max_shift_m=settings.max_shift_legs * leg,
+            max_shift_m=settings.max_shift_soles * sole,
             unload_margin_m=settings.unload_margin_soles * sole,
             abort_margin_m=settings.abort_margin_soles * sole,
             unweight_lift_m=settings.unweight_lift_legs * leg,
