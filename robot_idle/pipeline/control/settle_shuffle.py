@@ -312,6 +312,13 @@ class SettleShuffle:
         """A foot is off the ground (or resting unloaded) for a shuffle."""
         return self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
 
+    def free_foot_margin_m(self, capture_point_m: np.ndarray, feet: dict[Side, Pose]) -> float | None:
+        """How deep the capture point lies inside the support sole while a foot is up (negative: outside);
+        None when no foot is up. What the guard watches, for measuring how safe the shuffles are."""
+        if self.phase is not ShufflePhase.FREE or self._support is None:
+            return None
+        return self._depth_inside(self._support, feet, np.asarray(capture_point_m[:2], dtype=float))
+
     def rehome(self, feet: dict[Side, Pose]) -> None:
         """The feet's home spots are where they stand now (after corrective steps)."""
         self.home = {side: feet[side].pos_m.copy() for side in Side}
