@@ -45,11 +45,15 @@ import time
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+import yaml
+
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from checkout_child import child_env, python_command
 from hardware_for import hardware_for_robot, robot_reference
 from hardware_tick import BUSES, IMU_MAX_AGE_S, REPO, StartRefusedError, proc_cpu_s, start_emulator
+
+from robot_idle.bus.hardware_file import BusConfig
 
 START_ATTEMPTS = 3
 
@@ -161,6 +165,7 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
     wire = json.loads(counters.read_text())
     bus = data["bus"]
     ticks = max(int(data["ticks"]), 1)
+    margin = _bus_settings(rehearsal)
     read = data["stage_us"].get("read", {"p50": 0.0, "p99": 0.0}) if data.get("stage_us") else {"p50": 0.0, "p99": 0.0}
     return SoakResult(
         bus=args.bus,
@@ -190,8 +195,8 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
         watchdog_feeds=bus["watchdog_feeds"],
         watchdog_rearms=bus["watchdog_rearms"],
         max_rss_mib=round(usage.ru_maxrss / 1024.0, 1),
-        status_timeout_ms=_bus_margin(rehearsal)[0],
-        status_timeout_max_ms=_bus_margin(rehearsal)[1],
+        status_timeout_ms=margin.status_timeout_ms,
+        status_timeout_max_ms=margin.status_timeout_max_ms,
         status_margin_highest_ms=round(bus["status_margin_highest_ms"], 1),
         reply_silences=dict(bus.get("reply_silences", {})),
         period_p50_ms=round(data["period_us"]["p50"] / 1000.0, 2),
@@ -206,12 +211,9 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
     )
 
 
-def _bus_margin(rehearsal: Path) -> tuple[float, float]:
-    """The rehearsal file's status margin: its floor and ceiling."""
-    import yaml
-
-    bus = yaml.safe_load(rehearsal.read_text())["bus"]
-    return float(bus["status_timeout_ms"]), float(bus.get("status_timeout_max_ms", bus["status_timeout_ms"]))
+def _bus_settings(rehearsal: Path) -> BusConfig:
+    """The rehearsal file's bus section as ``run`` reads it (its defaults for the keys the file leaves out)."""
+    return BusConfig.model_validate(yaml.safe_load(rehearsal.read_text())["bus"])
 
 
 def print_result(r: SoakResult) -> None:
