@@ -180,17 +180,38 @@ def test_pushes_at_nine_tenths_of_the_no_step_envelope_survive_without_a_step(di
 SIDEWAYS_BEYOND_NO_STEP_NS = 1.55
 
 
-@pytest.mark.parametrize("direction", [90, 270])
-def test_a_sideways_push_the_stance_cannot_ride_out_is_caught_with_a_step(direction: int) -> None:
-    push = (Push(1.0, float(direction), SIDEWAYS_BEYOND_NO_STEP_NS),)
+@pytest.mark.parametrize("direction", [90.0, 270.0])
+def test_a_sideways_push_beyond_riding_it_out_is_caught_with_steps(direction: float) -> None:
+    push = (Push(1.0, direction, SIDEWAYS_BEYOND_NO_STEP_NS),)
     no_step, _ = _run(4.0, push, mood="calm", strategies=NO_STEP)
-    assert no_step.report.fell, "--no-step stood: the push does not test the step"
-    outcome, _ = _run(4.0, push, mood="calm", strategies=DEFAULT)
+    assert no_step.report.fell, (
+        f"--no-step stood at {SIDEWAYS_BEYOND_NO_STEP_NS} N s, {direction} deg: the push does not test the step"
+    )
+    outcome, trace = _run(4.0, push, mood="calm", strategies=DEFAULT)
     r = outcome.report
     assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
+    assert r.limit_violations == 0 and r.nan_events == 0
     steps = r.extra["balance"]["step_records"]
     assert steps and max(s["travel_mm"] for s in steps) >= 15.0  # the "foot travel >= 15 mm"
-    assert r.limit_violations == 0 and r.nan_events == 0
+    # The free foot (away from the push) goes first, out against the push: a counterweight, then the wide base.
+    first = steps[0]
+    pushed_toward = "left" if direction == 90.0 else "right"
+    assert first["swing"] != pushed_toward
+    u = np.array([np.cos(np.radians(direction)), np.sin(np.radians(direction))])
+    assert float((np.array(first["landed_m"]) - np.array(first["start_m"])) @ u) < -0.015
+    # Ground truth: the swing foot really moved (not only in the controller's record), and landed on the ground
+    # (touchdown recorded while the sole was down: the record's landed spot is where the truth has the foot later).
+    side = first["swing"]
+    moved = [f[s] for f in trace.feet_xy for s in f if s.value == side]
+    assert float(np.linalg.norm(moved[-1] - moved[0])) > 0.015
+    at_touchdown = next(f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= first["touchdown_s"])
+    landed_truth = next(xy for s, xy in at_touchdown.items() if s.value == side)
+    assert float(np.linalg.norm(landed_truth - np.array(first["landed_m"]))) < 0.015
+    after = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 3.0]
+    assert after, "no ticks after 3 s"
+    # Standing again, the soles hold.
+    slip = max(float(np.linalg.norm(f[s] - after[0][s])) for f in after for s in f)
+    assert 1000.0 * slip < AFTER_RECOVERY_SLIP_MM
 
 
 def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
@@ -265,40 +286,3 @@ def test_nervous_weight_shifts_do_not_roll_the_robot_over_under_a_side_push() ->
     for t in (2.0, 3.3, 4.7):
         outcome, _ = _run(t + 3.0, (Push(t, 90.0, 0.73),), mood="nervous", seed=0, strategies=DEFAULT)
         assert not outcome.report.fell, f"fell with the push at {t} s"
-
-
-# Sideways beyond what riding it out holds (no-step 1.51 N s, hold 1.47 at 845bd63): the default catches it with steps.
-SIDEWAYS_BEYOND_NO_STEP_NS = 1.575
-
-
-@pytest.mark.parametrize("direction", [90.0, 270.0])
-def test_a_sideways_push_beyond_riding_it_out_is_caught_with_steps(direction: float) -> None:
-    push = (Push(1.0, direction, SIDEWAYS_BEYOND_NO_STEP_NS),)
-    no_step = run_simulation(
-        SimOptions(robot="default", seconds=4.0, seed=1, mood="calm", pushes=push, strategies=NO_STEP)
-    )
-    assert no_step.report.fell, f"--no-step stood at {SIDEWAYS_BEYOND_NO_STEP_NS} N s, {direction} deg"
-    outcome, trace = _run(4.0, push, mood="calm", strategies=DEFAULT)
-    r = outcome.report
-    assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
-    assert r.limit_violations == 0 and r.nan_events == 0
-    steps = r.extra["balance"]["step_records"]
-    # The free foot (away from the push) goes first, out against the push: a counterweight, then the wide base.
-    first = steps[0]
-    pushed_toward = "left" if direction == 90.0 else "right"
-    assert first["swing"] != pushed_toward
-    u = np.array([np.cos(np.radians(direction)), np.sin(np.radians(direction))])
-    assert float((np.array(first["landed_m"]) - np.array(first["start_m"])) @ u) < -0.015
-    # Ground truth: the swing foot really moved (not only in the controller's record), and landed on the ground
-    # (touchdown recorded while the sole was down: the record's landed spot is where the truth has the foot later).
-    side = first["swing"]
-    moved = [f[s] for f in trace.feet_xy for s in f if s.value == side]
-    assert float(np.linalg.norm(moved[-1] - moved[0])) > 0.015
-    at_touchdown = next(f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= first["touchdown_s"])
-    landed_truth = next(xy for s, xy in at_touchdown.items() if s.value == side)
-    assert float(np.linalg.norm(landed_truth - np.array(first["landed_m"]))) < 0.015
-    after = [f for t, f in zip(trace.times, trace.feet_xy, strict=False) if t >= 3.0]
-    assert after, "no ticks after 3 s"
-    # Standing again, the soles hold.
-    slip = max(float(np.linalg.norm(f[s] - after[0][s])) for f in after for s in f)
-    assert 1000.0 * slip < AFTER_RECOVERY_SLIP_MM
