@@ -7,7 +7,8 @@ angle it turns through, while the corner that carries it stays put: that is a la
 one of push.py's trials (same push, mood, settle time and slip rule), finds the sole and the loaded stretch that give
 the slip figure, and prints and plots, over that stretch, how far the centre and each corner moved, the corners'
 heights and the sole's roll, pitch and yaw (ground truth). The lowest corner when the sole was first loaded is the
-one it landed on; if that corner moved far less than the centre, the figure is the sole turning about it.
+one it landed on; if that corner moved far less than the centre, the figure is the sole turning about it. It also lists
+every loaded stretch that drifts 0.5 mm or more: a push can slip more than once (its figure is the largest).
 
     python benchmarks/slip_after.py --robot tall --dir 270 --impulse 3.25 --seed 3 --out /tmp/slip.png
 
@@ -88,10 +89,9 @@ def _drift(rows: list[Sample], settled: int, k: int) -> float:
     return float(np.linalg.norm(rows[k].centre_m[:2] - rows[settled].centre_m[:2]))
 
 
-def worst_stretch(samples: dict[Side, list[Sample]], weight_n: float, from_s: float) -> Stretch | None:
-    """push.py's slip-after rule, keeping where the largest drift was (None: no sole was loaded after ``from_s``)."""
-    best: Stretch | None = None
-    best_m = -1.0
+def loaded_stretches(samples: dict[Side, list[Sample]], weight_n: float, from_s: float) -> list[Stretch]:
+    """Every loaded stretch of every sole from ``from_s`` on (push.py's rule), each with where its largest drift was."""
+    found: list[Stretch] = []
     for side, rows in samples.items():
         settled: int | None = None
         worst = 0
@@ -110,11 +110,37 @@ def worst_stretch(samples: dict[Side, list[Sample]], weight_n: float, from_s: fl
                 continue
             else:
                 end = k - 1
-            stretch = Stretch(side, settled, worst, end)
-            if stretch.slip_m(rows) > best_m:
-                best, best_m = stretch, stretch.slip_m(rows)
+            found.append(Stretch(side, settled, worst, end))
             settled = None
+    return found
+
+
+def worst_stretch(samples: dict[Side, list[Sample]], weight_n: float, from_s: float) -> Stretch | None:
+    """push.py's slip-after rule, keeping where the largest drift was (None: no sole was loaded after ``from_s``)."""
+    best: Stretch | None = None
+    best_m = -1.0
+    for stretch in loaded_stretches(samples, weight_n, from_s):
+        if stretch.slip_m(samples[stretch.side]) > best_m:
+            best, best_m = stretch, stretch.slip_m(samples[stretch.side])
     return best
+
+
+def _print_stretches(samples: dict[Side, list[Sample]], weight_n: float, from_s: float) -> None:
+    """Every loaded stretch that drifts 0.5 mm or more: a push can slip in more than one (the figure is the largest)."""
+    print("every loaded stretch after the recovery that drifts 0.5 mm or more (* at 3 mm or more):")
+    print(f"{'sole':>6}{'loaded, s':>14}{'load':>6}{'pitch':>8}{'top mm':>8}{'yaw by worst':>13}{'drift mm':>9}")
+    for st in loaded_stretches(samples, weight_n, from_s):
+        rows = samples[st.side]
+        slip_mm = 1000 * st.slip_m(rows)
+        if slip_mm < 0.5:
+            continue
+        s0, sw = rows[st.settled], rows[st.worst]
+        yaw = sw.roll_pitch_yaw_rad[2] - s0.roll_pitch_yaw_rad[2]
+        mark = " *" if slip_mm >= 3.0 else ""
+        print(
+            f"{st.side.value:>6}{s0.t_s:>7.2f}-{rows[st.end].t_s:<6.2f}{s0.force_n / weight_n:>6.2f}"
+            f"{s0.roll_pitch_yaw_rad[1]:>+8.3f}{1000 * float(s0.corners_m[:, 2].max()):>8.1f}{yaw:>+13.3f}{slip_mm:>9.2f}{mark}"
+        )
 
 
 def _plot(rows: list[Sample], stretch: Stretch, weight_n: float, title: str, out: Path) -> None:
@@ -202,6 +228,7 @@ def main() -> None:
         + ", ".join(f"{CORNERS[c]} {moved[c]:.2f}" for c in range(len(CORNERS)) if c != landed_on)
         + " mm"
     )
+    _print_stretches(trace.samples, weight_n, PUSH_AT_S + RECOVERED_AFTER_S)
     _plot(rows, stretch, weight_n, f"{head}: {stretch.side.value} sole", args.out)
     print(f"wrote {args.out}")
 
