@@ -11,7 +11,8 @@ between survived (no fall within 3 s of the push, and back to quiet stance: CoM 
     no_hip     the default with balance.strategies.hip off
 
 Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
-steps taken (aimed against landed, touchdown against plan), the stance slip (whole run, and after the
+steps taken (aimed against landed, touchdown against plan) and the recovery the controller chose for the push (from
+N-step capturability, robot_idle/pipeline/control/capturability.py, with its LIPM margin), the stance slip (whole run, and after the
 recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
@@ -42,6 +43,7 @@ from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.capturability import StepReach, capturable_distance_m, sole_reach_m
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import TickRecord
@@ -160,28 +162,20 @@ def lipm_bounds_ns(
     taken in the order given: l_k the k-th step's ankle-to-ankle displacement along the push (negative for a step in
     under the body, the first of a sideways two-step), each landing step_time_s after the last.
 
-    Koolen's recursion d_N = (d_(N-1) - r_max + l) exp(-omega dt_s) + r_max puts the *first* step outermost:
-    d_(N-1) is what the remaining steps capture from the stance the first one makes. So the steps fold in from the
-    last: D = r_max, then D = max(r_max, (D - r_max + l_k) exp(-omega dt_s) + r_max) for k = N .. 1 (the max: the
-    robot may stop stepping where a further step would not pay). The first step counts with exp(-omega dt_s) and the
-    second with its square; folding them the other way round (as this did before) credited a sideways two-step with
-    its outward second step at the first step's weight, which is the bound of a crossover.
-
-    The stance foot is the one the push heads toward; r_max its sole's reach from its centre along the push;
-    the CoM starts over the feet's middle."""
+    d_N is the controller's own (robot_idle/pipeline/control/capturability.py, ``capturable_distance_m``: the steps
+    folded in from the last, the first counting with exp(-omega dt), the second with its square; the robot may stop
+    where a further step would not pay). The stance foot is the one the push heads toward; r_max its sole's reach
+    from its centre along the push; the CoM starts over the feet's middle."""
     nominal = NominalBody.of(model)
     body = BodyScale.of(model, nominal)
     u = _unit(direction_deg)
     stance = Side.LEFT if u[1] > 1e-9 else Side.RIGHT
     foot = model.feet[stance]
-    r_max = 0.5 * (abs(u[0]) * foot.length_m + abs(u[1]) * foot.width_m)
+    r_max = sole_reach_m(u, foot.length_m, foot.width_m)
     offset = float((nominal.feet[stance].pos_m[:2] - nominal.com_m[:2]) @ u)
-    decay = math.exp(-body.omega_rad_s * step_time_s)
 
     def reach(lengths: tuple[float, ...]) -> float:
-        d = r_max
-        for length in reversed(lengths):
-            d = max(r_max, (d - r_max + length) * decay + r_max)
+        d = capturable_distance_m(r_max, lengths, step_time_s, body.omega_rad_s)
         return body.mass_kg * body.omega_rad_s * (offset + d)
 
     return reach(()), reach(tuple(step_lengths_m[:1])), reach(tuple(step_lengths_m))
@@ -190,20 +184,21 @@ def lipm_bounds_ns(
 def step_model(
     model: RobotModel, direction_deg: float, config: Path | None = None
 ) -> tuple[tuple[float, float], float]:
-    """The controller's own limits: (l_1, l_2) along the push and the step time (shift + swing).
+    """The controller's own limits (capturability.StepReach): (l_1, l_2) along the push and the step time.
 
-    Sideways the first step can only go in under the body (the soles never cross), the second out."""
+    Sideways the first step can only go in under the body (the soles never cross where the hip roll cannot carry
+    the leg across), the second out; across it, where the legs allow it."""
     settings = load_settings(config).balance
-    body = BodyScale.of(model)
-    scale = BalanceScale.of(settings, body)
+    nominal = NominalBody.of(model)
+    body = BodyScale.of(model, nominal)
+    reach = StepReach.of(model, nominal, BalanceScale.of(settings, body))
     u = _unit(direction_deg)
-    sagittal = abs(float(u[0])) * (scale.max_forward_m if u[0] >= 0 else scale.max_backward_m)
-    in_width = body.sole_width_m + scale.sole_gap_m
-    l1 = sagittal - abs(float(u[1])) * in_width
-    l2 = sagittal + abs(float(u[1])) * scale.max_width_m
-    if abs(float(u[1])) < 1e-9:
-        l1 = l2 = sagittal
-    return (max(l1, sagittal - abs(float(u[1])) * body.stance_width_m), l2), scale.shift_max_s + scale.swing_s
+    sagittal = abs(float(u[0])) * (reach.forward_m if u[0] >= 0 else reach.backward_m)
+    side = abs(float(u[1]))
+    if side < 1e-9:
+        return (sagittal, sagittal), reach.step_time_s
+    first = sagittal + side * (reach.crossover_m if reach.crossover_m is not None else -reach.in_m)
+    return (first, sagittal + side * reach.out_m), reach.step_time_s
 
 
 def achieved_steps(
@@ -215,6 +210,10 @@ def achieved_steps(
     (l1, l2), time_s = step_model(model, direction_deg, config)
     records = (trial_.balance.get("step_records") if trial_ is not None else None) or []
     out: dict[str, object] = {"steps": len(records), "measured": bool(records)}
+    recoveries = (trial_.balance.get("recoveries") if trial_ is not None else None) or []
+    if recoveries:
+        # The controller's choice for the push (capturability.py): the first recovery, its LIPM margin.
+        out.update(recovery=recoveries[0]["recovery"], recovery_margin_mm=recoveries[0]["margin_mm"])
     if records:
         along = [float((np.array(r["landed_m"]) - np.array(r["start_m"])) @ u) for r in records]
         l1 = along[0]
@@ -315,7 +314,7 @@ def main() -> None:
     header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
     header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'best2':>7}{'goal':>7}"
     header += f"{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
-    header += f"{'slip mm':>8}{'after':>6}"
+    header += f"{'slip mm':>8}{'after':>6}  recovery (LIPM margin mm)"
     print(header)
     for direction, row in table.items():
         a = row["achieved"]
@@ -330,6 +329,8 @@ def main() -> None:
         line += (
             f"{row.get('stance_slip_mm', float('nan')):>8.1f}{row.get('slip_after_recovery_mm', float('nan')):>6.1f}"
         )
+        if "recovery" in a:
+            line += f"  {a['recovery']} ({a['recovery_margin_mm']:+.1f})"
         print(line)
 
 

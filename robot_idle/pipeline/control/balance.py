@@ -41,7 +41,7 @@ of the support sole, which tips when the robot rolls onto an edge (TippedBodySta
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, replace
+from dataclasses import replace
 
 import numpy as np
 
@@ -52,6 +52,7 @@ from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner
 from robot_idle.pipeline.control.diagonal_step import goes_in
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
@@ -61,6 +62,7 @@ from robot_idle.pipeline.control.recovered_stance import RecoveredStance
 from robot_idle.pipeline.control.second_step import SecondStep
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
+from robot_idle.pipeline.control.step_record import StepRecord
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
 from robot_idle.pipeline.control.support import (
     SoleHulls,
@@ -96,42 +98,6 @@ class _Blend:
 
     def at(self, t_s: float) -> np.ndarray:
         return self.start + smootherstep((t_s - self.t0) / self.duration_s) * (self.goal - self.start)
-
-
-@dataclass(frozen=True)
-class StepRecord:
-    """One corrective step, aimed against landed (measured from the encoders and IMU)."""
-
-    swing: Side
-    step_in: bool  # the first step of a sideways two-step recovery
-    lift_s: float
-    planned_touchdown_s: float
-    touchdown_s: float
-    start_m: np.ndarray
-    aimed_m: np.ndarray
-    landed_m: np.ndarray
-
-    @property
-    def travel_m(self) -> float:
-        return float(np.linalg.norm((self.landed_m - self.start_m)[:2]))
-
-    @property
-    def error_m(self) -> float:
-        return float(np.linalg.norm((self.landed_m - self.aimed_m)[:2]))
-
-    def as_dict(self) -> dict[str, object]:
-        return {
-            "swing": self.swing.value,
-            "step_in": self.step_in,
-            "lift_s": round(self.lift_s, 3),
-            "touchdown_s": round(self.touchdown_s, 3),
-            "late_s": round(self.touchdown_s - self.planned_touchdown_s, 3),
-            "travel_mm": round(1000 * self.travel_m, 1),
-            "aim_error_mm": round(1000 * self.error_m, 1),
-            "start_m": [round(float(v), 4) for v in self.start_m[:2]],
-            "aimed_m": [round(float(v), 4) for v in self.aimed_m[:2]],
-            "landed_m": [round(float(v), 4) for v in self.landed_m[:2]],
-        }
 
 
 class BalanceController:
@@ -188,6 +154,11 @@ class BalanceController:
         self._descent_from = nominal.feet[Side.RIGHT].pos_m.copy()
         self._swing_now = nominal.feet[Side.RIGHT].pos_m.copy()
         self._step_in = False  # this step is the first of a sideways two-step
+        self._first_out = self.settings.trigger.two_step_first == "out"  # ... its free foot goes out (else in) first
+        self._crossing = False  # this step crosses the free foot over the stance foot
+        fallback = Recovery.OUT_THEN_IN if self._first_out else Recovery.IN_THEN_OUT
+        self.recoveries = RecoveryPlanner(robot, nominal, sc, fallback)  # the choice, from N-step capturability
+        self._recovery = Recovery.STEP  # the recovery the step under way belongs to
         self._sideways = False  # this recovery began as a sideways two-step (until the robot stands again)
         self._follow_up = False  # waiting for the weight to move before the second step
         self._other_was_up = False  # meanwhile the roll lifted the waiting foot off the ground
@@ -314,16 +285,16 @@ class BalanceController:
         cop = nearest_on(xi, self._sole_hulls.of(stance, self.feet[stance]))  # nearest_in(xi, the sole's corners)
         xi_td = capture_point_after(xi, cop, state.omega_rad_s, time_to_touchdown_s)
         first = self._step_in
-        inward = first and self.settings.trigger.two_step_first == "in"
-        outward = first and self.settings.trigger.two_step_first == "out"
+        inward = first and not self._first_out
+        outward = first and self._first_out
         limits = {StepKind.BACKWARD: self._back_limits, StepKind.AHEAD: self._ahead_limits}.get(self._kind, self.limits)
         sign = side_sign(stance.other)
-        if self.settings.step.in_past_one_step and not first and self._kind is StepKind.FORWARD:
+        if self.settings.step.in_past_one_step and not first and not self._crossing and self._kind is StepKind.FORWARD:
             # One step will not do: in under the body, so the weight comes onto it (diagonal_step.py).
             landing = place_step(self.feet[stance], sign, xi_td, limits).target
             feet = self.robot.feet
             inward = goes_in(self.feet[stance], feet[stance], landing, feet[stance.other], xi_td)
-        return place_step(self.feet[stance], sign, xi_td, limits, inward, outward).target
+        return place_step(self.feet[stance], sign, xi_td, limits, inward, outward, self._crossing).target
 
     def _falling(self, state: BodyState) -> str:
         f = self.settings.fall
@@ -431,7 +402,10 @@ class BalanceController:
             outside = distance_outside(xi, self._both_soles_hull()[0])
         if not self.machine.may_step(t):
             return False
-        if not free and self._out_first() and self._beyond_outer_edge(self._choose_stance(xi), xi):
+        stance = self._choose_stance(xi)
+        if not free and self._out_first() and self._beyond_outer_edge(stance, xi):
+            if self.recoveries.evaluate(stance, self.feet[stance], xi).chosen.kind is Recovery.CROSSOVER:
+                return True  # a crossing step captures it (capturability.py): the free foot crosses now, on the rate
             # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
             # counterweight once the capture point itself (not looked at ahead) is past that edge: the look-ahead
             # lifted a foot the roll had not yet unloaded (270 deg at 1.575 N s fell with it).
@@ -462,7 +436,7 @@ class BalanceController:
             shuffles.cancel(t)
         now = self._last.pelvis.pos_m if self._last is not None else self._pelvis.at(t)
         self._pelvis.to(now, t, 1e-3, now)
-        self._step_in = self._beyond_outer_edge(stance, xi)
+        self._choose(t, stance, xi)
         self._sideways = self._step_in
         self._second_step.over()
         self.machine.start_step(t, stance)
@@ -543,7 +517,7 @@ class BalanceController:
                     self._follow_up = False
                     # The rebound heads out past the new stance sole's outer edge: the mirror case, the foot
                     # that lifts is a counterweight again rather than a step in.
-                    self._step_in = self._out_first() and self._beyond_outer_edge(status.stance, xi)
+                    self._choose(t, status.stance, xi, mirror=True)
                     self._lift(state, self.feet[status.stance.other])
                 elif elapsed >= self.scale.follow_up_wait_s:
                     self._follow_up = False
@@ -577,11 +551,23 @@ class BalanceController:
                 self.stand.rebase(self._stance_pelvis() - self.nominal.pelvis.pos_m)
         return self._output(Phase.DOUBLE_SUPPORT, self.feet[self.support.other], True, state)
 
+    def _choose(self, t_s: float, stance: Side, xi: np.ndarray, mirror: bool = False) -> None:
+        """The recovery from N-step capturability (capturability.py): a sideways two-step (in or out first), a crossing
+        step, or one step (the step rule's, or in under the body past its one-step bound: diagonal_step.py).
+        ``mirror``: the second step of a sideways two-step, where only an out-first two-step starts again (the
+        rebound heading out past the new stance sole's outer edge: that foot lifts as a counterweight)."""
+        choice = self.recoveries.choose(t_s, stance, self.feet[stance], xi)
+        kind = choice.chosen.kind
+        self._recovery = kind
+        self._step_in = choice.sideways and kind.steps == 2 and (not mirror or kind is Recovery.OUT_THEN_IN)
+        self._first_out = kind is Recovery.OUT_THEN_IN
+        self._crossing = kind is Recovery.CROSSOVER
+
     def _counterweight_held(self) -> bool:
         return (
             self.machine.status.phase is StepPhase.SWING
             and self._step_in
-            and self.settings.trigger.two_step_first == "out"
+            and self._first_out
             and self._descent_started_s is None
         )
 
@@ -639,7 +625,7 @@ class BalanceController:
         s = self.settings.step
         t = state.t_s
         status = self.machine.status
-        if self._step_in and self.settings.trigger.two_step_first == "out":
+        if self._step_in and self._first_out:
             return self._counterweight_swing(state)
         fraction = status.elapsed_s(t) / sc.swing_s
         if fraction <= s.retarget_until_fraction:
@@ -716,6 +702,7 @@ class BalanceController:
             StepRecord(
                 swing=swing_side,
                 step_in=self._step_in,
+                recovery=self._recovery,
                 lift_s=self._lift_s,
                 planned_touchdown_s=self._lift_s + sc.swing_s,
                 touchdown_s=t,
@@ -961,6 +948,7 @@ class BalanceController:
         return {
             "steps": len(self.steps),
             "step_records": [s.as_dict() for s in self.steps],
+            **self.recoveries.report(),
             "fall_detected_s": self.fall_detected_s,
             "fall_reason": self.fall_reason,
             "protective_pose": self.fall_detected_s is not None,

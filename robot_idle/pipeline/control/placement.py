@@ -55,13 +55,19 @@ def place_step(
     limits: StepLimits,
     step_in: bool = False,
     step_out: bool = False,
+    cross: bool = False,
 ) -> Placement:
-    """The landing pose for the swing foot; ``swing_side_sign`` is +1 when it is the left foot."""
+    """The landing pose for the swing foot; ``swing_side_sign`` is +1 when it is the left foot. ``cross``: a crossing
+    step (capturability.py offers it only where the hip roll carries the leg across), the swing sole on the stance
+    sole's far side, their centres the step in's width apart."""
     heading = heading_of(stance.rot)
     rel = relative_to(stance, capture_at_touchdown_m)
     x = limits.gain * float(rel[0])
     if step_in:
         width = limits.in_width_m
+        w_clip = width
+    elif cross:
+        width = -limits.in_width_m
         w_clip = width
     elif step_out:
         width = limits.max_width_m
