@@ -39,7 +39,7 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     predict_pendulum_times: 1.0
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: true             # sideways, the capture point past the loaded sole's outer edge: two steps (docs/balance.md)
-    two_step_first: out        # the free foot out wide and high first (a counterweight against the roll), then the loaded one
+    two_step_first: out        # where no step captures (LIPM): the free foot out wide and high first (a counterweight), then the loaded one
   shift:
     # The weight shift before a step: the foot lifts once the capture point is past the stance sole's inner edge, at
     # the latest after 0.5 / omega (was 0.75), and the pelvis target then comes back sideways to where the body is:

@@ -8,12 +8,11 @@ separable, in the plane."""
 from __future__ import annotations
 
 import math
-import shutil
-import xml.etree.ElementTree as ET
 from pathlib import Path
 
 import numpy as np
 import pytest
+from robot_variants import widened_hip_roll  # beside the tests
 
 from robot_idle.app.settings import load_settings
 from robot_idle.pipeline.control.balance_settings import BalanceScale
@@ -31,7 +30,6 @@ from robot_idle.robot.model import RobotModel
 
 OMEGA = 6.5
 DT = 0.25
-REPO = Path(__file__).resolve().parent.parent
 
 
 def _stepped_1d(xi0: float, reach: float, lengths: tuple[float, ...], stop_early: bool) -> bool:
@@ -137,23 +135,6 @@ def test_fewer_steps_first_then_the_largest_margin() -> None:
         recovery_options(np.array([0.02, 0.01]), 0.10, 0.064, _reach(), OMEGA), False, Recovery.OUT_THEN_IN
     )
     assert still.chosen.kind is Recovery.IN_PLACE
-
-
-def widened_hip_roll(tmp_path: Path, inward_rad: float) -> Path:
-    """sim/default with its hip roll joints (and their servos' goal range) reaching ``inward_rad`` inward."""
-    target = tmp_path / "wide_hips"
-    shutil.copytree(REPO / "sim" / "default", target)
-    mjcf = target / "humanoid.xml"
-    tree = ET.parse(mjcf)
-    ranges = {"l_hip_roll": f"{-inward_rad} 0.7", "r_hip_roll": f"-0.7 {inward_rad}"}
-    for element in tree.iter():
-        name = element.get("name") or element.get("joint")
-        if name in ranges and element.tag == "joint":
-            element.set("range", ranges[name])
-        if name in ranges and element.tag == "position":
-            element.set("ctrlrange", ranges[name])
-    tree.write(mjcf)
-    return target / "robot.yaml"
 
 
 def _reach_of(model: RobotModel) -> StepReach:

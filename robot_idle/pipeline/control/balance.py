@@ -22,8 +22,10 @@ person uses against a push layered on, in order, each switchable (``balance.stra
      the swing, so the swing sole goes toe down against the stance sole's tilt (level again by touchdown), and
      it lands nearer the capture point (``step.backward_*``); the swing sole's pitch against the stance sole's tilt,
      by the step's kind, is one rule (robot_idle/pipeline/control/swing_pitch.py);
-   - a capture point heading out past the stance sole's outer edge cannot be reached by the other
-     foot (the soles never cross): two steps. The free foot, lifted by the roll onto that edge, is
+   - which recovery (one step, a crossing step, a sideways two-step in or out first) is chosen from N-step
+     capturability with the robot's own steps (robot_idle/pipeline/control/capturability.py). A capture point
+     heading out past the stance sole's outer edge is captured by no step on the free foot's own side, and a
+     crossing step only where the hip roll carries the leg across: else two steps. The free foot, lifted by the roll onto that edge, is
      held out wide and high in the stance sole's tipped frame (a counterweight) until the body rolls
      back, then set straight down (touchdown by the IMU-tipped sole height); once the weight is on it
      the loaded foot, now free, follows (``trigger.two_step_first: in``: the free foot steps in under

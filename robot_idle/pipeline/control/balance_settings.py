@@ -58,9 +58,11 @@ class StepTriggerSettings(StrictModel):
     )
     two_step_first: Literal["in", "out"] = pydantic.Field(
         "out",
-        description="the free foot's first step: in under the body, or out (held out wide and high in the stance "
-        "sole's frame, a counterweight against the roll, while the capture point is past that sole's outer edge, "
-        "then set down wide as the body rolls back); either way the loaded foot follows once the weight is off it",
+        description="the sideways two-step taken where no step the legs allow captures the push in the LIPM "
+        "(capturability.py; a two-step that does capture is taken in its own order): the free foot's first step in "
+        "under the body, or out (held out wide and high in the stance sole's frame, a counterweight against the roll, "
+        "while the capture point is past that sole's outer edge, then set down wide as the body rolls back); either "
+        "way the loaded foot follows once the weight is off it",
     )
     sideways_outside_soles: float = pydantic.Field(
         0.0,

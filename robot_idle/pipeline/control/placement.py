@@ -1,8 +1,9 @@
 """Where a corrective step lands: the capture point at touchdown, inside the step limits.
 
-Everything in the heading frame of the stance sole (x forward, y left). The swing foot only steps
-on its own side of the stance foot (the soles never cross: the legs would have to pass through
-each other), so a capture point heading out over the stance foot's outer edge needs two steps:
+Everything in the heading frame of the stance sole (x forward, y left). The swing foot steps on its
+own side of the stance foot (the soles cross only in a crossing step, which capturability.py offers
+where the hip roll carries the leg across), so a capture point heading out over the stance foot's
+outer edge otherwise needs two steps:
 the swing foot first steps in under the body (``step_in``: its inner edge a gap from the stance
 sole's), the weight moves onto it, and the other foot steps out.
 """
