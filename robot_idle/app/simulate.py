@@ -129,12 +129,13 @@ def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
 
 
 def balance_line(balance: dict[str, object]) -> str:
-    """The ``balance`` entry in one line for the CLI: the steps' feet and travel, and a detected fall."""
+    """The ``balance`` entry in one line for the CLI: the steps' feet, travel and recovery (the one chosen from
+    capturability, robot_idle/pipeline/control/capturability.py), and a detected fall."""
     steps = balance.get("step_records")
     records = steps if isinstance(steps, list) else []
     line = f"corrective steps: {len(records)}"
     if records:
-        line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm" for s in records) + ")"
+        line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm, {s['recovery']}" for s in records) + ")"
     fall_s = balance.get("fall_detected_s")
     if isinstance(fall_s, float):
         line += f"; fall detected at {fall_s:.2f} s ({balance.get('fall_reason')}): protective pose"
