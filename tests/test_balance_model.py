@@ -13,8 +13,9 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
+from robot_idle.pipeline.control.capturability import capturable_distance_m
 from robot_idle.pipeline.control.nominal import NominalBody
-from robot_idle.pipeline.control.pendulum import capturable_distance_m, capture_point_after, natural_frequency
+from robot_idle.pipeline.control.pendulum import capture_point_after, natural_frequency
 from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.support import convex_hull, distance_outside, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
@@ -26,7 +27,7 @@ from robot_idle.robot.model import RobotModel
 def test_capturability_matches_the_notes_example() -> None:
     # z0 0.25 m, dt_s 0.3 s, l_max 0.10 m, r_max 0.02 m: delta-v 0.125 / 0.22 / 0.24 m/s.
     omega = natural_frequency(0.25)
-    dv = [omega * capturable_distance_m(n, 0.02, 0.10, 0.3, omega) for n in (0, 1, 8)]
+    dv = [omega * capturable_distance_m(0.02, (0.10,) * n, 0.3, omega) for n in (0, 1, 8)]
     assert dv == pytest.approx([0.125, 0.22, 0.24], abs=0.01)
 
 

@@ -4,7 +4,7 @@ The legs are a massless telescopic strut from the centre of pressure to the cent
 (LIPM, omega = sqrt(g / z0)); the capture point xi = x + v / omega diverges from the centre
 of pressure as xi' = omega (xi - p). A corrective step must land where xi will be when the
 foot touches down; the same law bounds how far a push can be caught with 0, 1, N steps
-(Koolen et al. 2012, finite-foot LIPM).
+(Koolen et al. 2012, finite-foot LIPM: capturability.py).
 """
 
 from __future__ import annotations
@@ -24,17 +24,3 @@ def natural_frequency(com_height_m: float) -> float:
 def capture_point_after(xi_m: np.ndarray, cop_m: np.ndarray, omega_rad_s: float, t_s: float) -> np.ndarray:
     """Where the capture point is ``t_s`` from now with the centre of pressure held at ``cop_m``."""
     return cop_m + (xi_m - cop_m) * math.exp(omega_rad_s * max(t_s, 0.0))
-
-
-def capturable_distance_m(
-    steps: int, cop_reach_m: float, step_length_m: float, step_time_s: float, omega_rad_s: float
-) -> float:
-    """d_N: how far from the stance ankle the capture point may be for the robot to stop in ``steps`` steps.
-
-    d_0 = r_max, d_N = (d_{N-1} - r_max + l_max) exp(-omega dt_s) + r_max.
-    """
-    d = cop_reach_m
-    decay = math.exp(-omega_rad_s * step_time_s)
-    for _ in range(steps):
-        d = (d - cop_reach_m + step_length_m) * decay + cop_reach_m
-    return d
