@@ -1,8 +1,9 @@
 """Where a corrective step lands: the capture point at touchdown, inside the step limits.
 
-Everything in the heading frame of the stance sole (x forward, y left). The swing foot only steps
-on its own side of the stance foot (the soles never cross: the legs would have to pass through
-each other), so a capture point heading out over the stance foot's outer edge needs two steps:
+Everything in the heading frame of the stance sole (x forward, y left). The swing foot steps on its
+own side of the stance foot (the soles cross only in a crossing step, which capturability.py offers
+where the hip roll carries the leg across), so a capture point heading out over the stance foot's
+outer edge otherwise needs two steps:
 the swing foot first steps in under the body (``step_in``: its inner edge a gap from the stance
 sole's), the weight moves onto it, and the other foot steps out.
 """
@@ -55,13 +56,19 @@ def place_step(
     limits: StepLimits,
     step_in: bool = False,
     step_out: bool = False,
+    cross: bool = False,
 ) -> Placement:
-    """The landing pose for the swing foot; ``swing_side_sign`` is +1 when it is the left foot."""
+    """The landing pose for the swing foot; ``swing_side_sign`` is +1 when it is the left foot. ``cross``: a crossing
+    step (capturability.py offers it only where the hip roll carries the leg across), the swing sole on the stance
+    sole's far side, their centres the step in's width apart."""
     heading = heading_of(stance.rot)
     rel = relative_to(stance, capture_at_touchdown_m)
     x = limits.gain * float(rel[0])
     if step_in:
         width = limits.in_width_m
+        w_clip = width
+    elif cross:
+        width = -limits.in_width_m
         w_clip = width
     elif step_out:
         width = limits.max_width_m
