@@ -3,8 +3,9 @@
 The first line printed is the bus's device path, for ``robot-idle run --port``. The servos
 are the hardware file's (ids, models, baud rate), in their factory state, so ``scan``,
 ``setup`` and ``calibrate`` can be rehearsed too. With the simulation on (the default), the
-servos report the simulated robot's joints and their goal positions drive it; with
-``--no-sim`` each servo follows its goal at its no-load speed.
+servos report the simulated robot's joints and their goal positions drive it, and the robot is
+held up (as on a stand) until its servos have torque and stand it (``--no-hold``: put down
+free, servos off, it folds); with ``--no-sim`` each servo follows its goal at its no-load speed.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ import yaml
 from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.errors import ConfigError
 from robot_idle.runtime.measured import ImuReading
 
@@ -61,6 +63,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--baud", type=int, default=None, help="servos' baud rate (default: the hardware file's)")
     p.add_argument("--no-sim", action="store_true", help="no MuJoCo: servos follow their goals at no-load speed")
+    p.add_argument(
+        "--no-hold",
+        action="store_true",
+        help="put the simulated robot down free at once, servos off, so it folds to the floor (default: held "
+        "up, as on a stand, until its servos have torque and stand it in the stance)",
+    )
     p.add_argument(
         "--return-delay",
         action="store_true",
@@ -174,12 +182,14 @@ def _serve(
             file=sys.stderr,
             flush=True,
         )
+    hold = None if args.no_hold else StartHold.for_sim(sim, on_release=_say_let_go)
     with SimCoupling(
         bus,
         sim,
         links_from_hardware(hardware),
         real_time_factor=args.real_time_factor,
         transmission=sim.robot.transmission,
+        hold=hold,
     ) as coupling:
 
         def check_threads() -> None:
@@ -200,6 +210,14 @@ def _serve(
         file=sys.stderr,
     )
     return 0
+
+
+def _say_let_go(t_s: float) -> None:
+    print(
+        f"emulate: let go of the robot at {t_s:.2f} s simulated (its servos have torque and stand it in the stance)",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def _imu_emulator(hardware: HardwareConfig, coupling: SimCoupling) -> WitMotionEmulator | None:

@@ -6,7 +6,9 @@ backend, advances the backend's clock by ``step_s`` (which steps the physics), t
 the simulated joint angles and velocities into the servos' present-position and
 present-velocity registers (and the simulation's time into their realtime tick, where the
 model has one, so a host reading it sees the time of the motion, however the wall clock ran). A servo with torque off (or shut down) does not drive its
-joint: its target follows the joint's measured angle, so the joint goes slack.
+joint: its target follows the joint's measured angle, so the joint goes slack. With a
+``StartHold`` the trunk is held where it starts until the servos have torque and stand the
+robot in its stance (emulator/start_hold.py), as a real robot is held at start-up.
 
 Units follow the hardware file: servo angle = direction * q + offset_rad, measured from
 the model's centre tick (the same convention as robot_idle.servos.units), where q is the
@@ -26,6 +28,7 @@ import numpy as np
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.emulator.bus import BusEmulator
 from robot_idle.emulator.servo import EmulatedServo
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.errors import BackendError
 from robot_idle.robot.transmission import Transmission
 from robot_idle.runtime.backend import Backend
@@ -61,7 +64,8 @@ class SimCoupling:
 
     ``links``: one per joint driven through the bus; backend joints without a link hold
     the angle they had when the coupling started. ``real_time_factor`` > 1 runs faster
-    than real time (tests), < 1 slower.
+    than real time (tests), < 1 slower. ``hold``: the trunk held from now until the servos stand
+    the robot (None: free from the first step, so a robot whose servos are off folds).
     """
 
     def __init__(
@@ -73,6 +77,7 @@ class SimCoupling:
         step_s: float = 0.002,
         real_time_factor: float = 1.0,
         transmission: Transmission | None = None,
+        hold: StartHold | None = None,
     ) -> None:
         if step_s <= 0.0 or real_time_factor <= 0.0:
             raise BackendError("coupling: step_s and real_time_factor must be > 0")
@@ -100,6 +105,12 @@ class SimCoupling:
         self._stats = CouplingStats(0, 0.0, 0, 0.0)
         self._latest = backend.read()
         self._targets = self._latest.q_rad.astype(float).copy()
+        self._hold = hold
+        if hold is not None:
+            # The stance as the servos turn it, in link order (what the goals are compared with).
+            stance = hold.stance_rad if self._transmission is None else self._transmission.servo_of(hold.stance_rad)
+            self._hold_stance = stance[self._index]
+            hold.begin()
         with bus.lock:
             for servo in self._servos:
                 servo.drive_externally(True)
@@ -157,6 +168,11 @@ class SimCoupling:
         with self._stats_lock:
             return self._stats
 
+    @property
+    def released_s(self) -> float | None:
+        """When (simulated time) the start hold let the robot go; None while held, or without one."""
+        return None if self._hold is None else self._hold.released_s
+
     def latest(self) -> Measured:
         """The last measurement taken from the backend (IMU included), for an IMU emulator."""
         with self._stats_lock:
@@ -200,13 +216,14 @@ class SimCoupling:
             driven = np.array([s.torque_enabled() for s in self._servos], dtype=bool)
         q_goal = self.ticks_to_joint(goals)
         t = self._transmission
+        measured = self._latest.q_rad[self._index] if t is None else t.servo_of(self._latest.q_rad)[self._index]
+        if self._hold is not None:
+            self._hold.update(self._latest.t_s, driven, q_goal, measured, self._hold_stance)
         if t is None:
-            measured = self._latest.q_rad[self._index]
             self._targets[self._index] = np.where(driven, q_goal, measured)
             return self._targets
         # Goals are servo angles: the joints follow from all servos together (a differential).
         servo = t.servo_of(self._targets)
-        measured = t.servo_of(self._latest.q_rad)[self._index]
         servo[self._index] = np.where(driven, q_goal, measured)
         self._targets = t.joints_of(servo)
         return self._targets

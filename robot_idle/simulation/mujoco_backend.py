@@ -67,6 +67,21 @@ def _foot_forces(
     return left, right
 
 
+# The weld that holds the trunk still, as a stand does (MujocoSim.hold_trunk); off unless asked for.
+STAND_NAME = "robot_idle_stand"
+
+
+def _add_stand(spec: mujoco.MjSpec, trunk_body: str) -> None:
+    """An inactive weld of the trunk to the world. Inactive, it is not in the solver at all: the
+    simulation is the same, step for step, as without it."""
+    stand = spec.add_equality()
+    stand.name = STAND_NAME
+    stand.type = mujoco.mjtEq.mjEQ_WELD
+    stand.objtype = mujoco.mjtObj.mjOBJ_BODY
+    stand.name1 = trunk_body
+    stand.active = False
+
+
 @dataclass(frozen=True)
 class SimSettings:
     """How the simulator mimics hardware. Units in the names."""
@@ -136,9 +151,12 @@ class MujocoSim(Backend):
 
     def __init__(self, robot: RobotModel, terrain: Terrain | None = None, settings: SimSettings | None = None) -> None:
         self.settings = settings or SimSettings()
-        self.scene: ComposedScene = compose_scene(
-            robot.mjcf_path, terrain, lambda spec: add_frame_sites(spec, robot.description)
-        )
+
+        def edit(spec: mujoco.MjSpec) -> None:
+            add_frame_sites(spec, robot.description)
+            _add_stand(spec, robot.description.trunk_body)
+
+        self.scene: ComposedScene = compose_scene(robot.mjcf_path, terrain, edit)
         self.model = self.scene.model
         self.data = mujoco.MjData(self.model)
         # Indices re-resolved on the composed model (the scene may add geoms and bodies).
@@ -158,6 +176,7 @@ class MujocoSim(Backend):
         self._encoder_steps = np.ascontiguousarray(np.broadcast_to(self.robot.encoder_step_rad, n), dtype=np.float64)
         self._velocity_steps = np.full(n, float(self.settings.velocity_step_rad_s))
         self._joint_index = np.arange(n)
+        self._stand = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, STAND_NAME)
         self.place_in_stance()
 
     # -- Backend interface -------------------------------------------------------------
@@ -225,6 +244,31 @@ class MujocoSim(Backend):
         self._pushes.clear()
         mujoco.mj_forward(m, d)
         self.nominal_trunk_height_m = float(d.xpos[self._trunk][2])
+
+    @property
+    def trunk_held(self) -> bool:
+        """Whether the stand holds the trunk (``hold_trunk``)."""
+        return bool(self.data.eq_active[self._stand])
+
+    def hold_trunk(self) -> None:
+        """Hold the trunk where it is now, as a stand (or a hand) holds a robot: the free body stays
+        put whatever the joints do, its weight carried by the stand. Until ``release_trunk``, or
+        ``place_in_stance`` (which puts the robot down free)."""
+        d, t = self.data, self._trunk
+        # The weld's reference: the world's origin and axes in the trunk's frame (anchor at the world's origin).
+        rot = d.xmat[t].reshape(3, 3)
+        conjugate = np.zeros(4)
+        mujoco.mju_negQuat(conjugate, d.xquat[t])
+        data = self.model.eq_data[self._stand]
+        data[0:3] = 0.0
+        data[3:6] = -rot.T @ d.xpos[t]
+        data[6:10] = conjugate
+        data[10] = 1.0  # torque scale: the stand holds the attitude as firmly as the position
+        d.eq_active[self._stand] = 1
+
+    def release_trunk(self) -> None:
+        """Let go of the trunk: from the next step the robot stands (or falls) on its own."""
+        self.data.eq_active[self._stand] = 0
 
     def schedule_push(self, push: Push) -> None:
         self._pushes.append(_ActivePush(push))
