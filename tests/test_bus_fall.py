@@ -1,7 +1,8 @@
 """A fall on the real-robot path: the emulated servos coupled to MuJoCo, the WitMotion IMU fed
 from the simulated trunk. A hard push topples the robot; the run must see it through the IMU,
-stop with exit status 7, move to its rest pose and turn torque off, and its report must say
-what the controller saw (the fall detected early, the protective pose) as sim's does."""
+stop with exit status 7, move to its rest pose and turn torque off. With the balance controller
+(``alive``) the stop is its early detection, and the report says what it saw as sim's does;
+under ``hold`` (no controller) it is the IMU's tilt guard."""
 
 from __future__ import annotations
 
@@ -18,7 +19,8 @@ from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 
 @pytest.mark.usefixtures("kernels_loaded")
-def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot) -> None:
+@pytest.mark.parametrize("behaviour", ["alive", "hold"])
+def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot, behaviour) -> None:
     hw = load_for_tests(DYNAMIXEL_FILE)
     sim = MujocoSim(default_robot)
     sim.schedule_push(Push(t_s=1.5, direction_deg=180.0, impulse_ns=6.0))  # after the 0.5 s stance move
@@ -36,12 +38,12 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
                 shutdown={"rest_move_s": 0.3},
             )
             options = HardwareOptions(
-                hardware=path, port=bus.port, seconds=8.0, behaviour="alive", report=tmp_path / "report.json"
+                hardware=path, port=bus.port, seconds=8.0, behaviour=behaviour, report=tmp_path / "report.json"
             )
             result = run_on_hardware(options, say=messages.append)
         torque = [servo.torque_enabled() for servo in bus.servos]
     assert result.outcome is Outcome.FELL and int(result.outcome) == 7, result.message
-    assert "the robot fell" in result.message and "deg" in result.message
+    assert result.message.startswith("the robot fell: ")
     assert result.seconds < 6.0  # stopped soon after the push, not at the end of the run
     assert result.rested and not any(torque)
     assert result.limit_violations == 0
@@ -49,7 +51,12 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
     assert report["outcome"] == "fell" and report["exit_status"] == 7
     balance = report["balance"]
     assert balance == result.balance
-    # The controller saw the fall too (its early detection), stopped stepping and crouched.
+    if behaviour == "hold":  # no controller: the IMU guard's confirmed tilt stopped it
+        assert balance is None and "tilted" in result.message and "deg" in result.message
+        return
+    # The controller saw the fall first (its early detection), stopped stepping, crouched, and that stopped the run.
     assert isinstance(balance["fall_detected_s"], float) and balance["fall_detected_s"] > 0.0
     assert balance["fall_reason"] and balance["protective_pose"] is True
     assert balance["steps"] == len(balance["step_records"])
+    assert f"balance controller detected it at {balance['fall_detected_s']:.2f} s" in result.message
+    assert balance["fall_reason"] in result.message

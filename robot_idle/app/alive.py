@@ -193,6 +193,11 @@ class AliveBehaviour(Behaviour):
         report = getattr(self.controller, "report", None)
         return report() if callable(report) else None
 
+    def fall_detected(self) -> tuple[float, str] | None:
+        """When and why the controller saw a fall (it then holds its protective pose), if it did."""
+        t_s = getattr(self.controller, "fall_detected_s", None)
+        return None if t_s is None else (float(t_s), str(getattr(self.controller, "fall_reason", "")))
+
     @property
     def mood(self) -> str:
         return self.gestures.mood

@@ -29,7 +29,7 @@ from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.dry_tick import compile_note, dry_tick
-from robot_idle.runtime.fall_guard import FallGuard
+from robot_idle.runtime.fall_guard import ControllerFallStop, FallGuard
 from robot_idle.runtime.loop import Loop, LoopStats, TickObserver
 from robot_idle.runtime.safety import SafetyFilter
 
@@ -152,6 +152,10 @@ def run_on_hardware(
     observers: list[TickObserver] = [monitor, *([recorder] if recorder else []), *extra_observers]
     if hw.safety.stop_when_fallen and not isinstance(imu, NoImu):
         observers.append(FallGuard(hw.safety.fall_tilt_deg, hw.safety.fall_confirm_s))
+        detected = getattr(behaviour, "fall_detected", None)
+        if callable(detected):
+            # Only with the IMU, as FallGuard: without it the estimate is kinematic and cannot see a tipping robot.
+            observers.append(ControllerFallStop(detected))
     elif hw.safety.stop_when_fallen:
         say("fall detection: off (it needs the IMU)")
     outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None

@@ -1,15 +1,20 @@
-"""Fall detection on a real robot: a tick observer on the IMU, independent of the behaviour.
+"""Fall detection on a real robot: tick observers that raise ``RobotFell`` (the safe stop, exit 7).
 
-A fallen robot that keeps gesturing flails its servos against the floor. The guard
-compares the IMU's up axis with its attitude in the first tick (the robot started
-standing) and raises ``RobotFell`` once the tilt has stayed past the threshold for the
-confirmation time; the hardware run then moves to its rest pose and applies its torque
-policy. Without an IMU there is nothing to see and the guard says so at start.
+A fallen robot that keeps gesturing flails its servos against the floor. ``FallGuard`` is
+independent of the behaviour: it compares the IMU's up axis with its attitude in the first
+tick (the robot started standing) and raises once the tilt has stayed past the threshold for
+the confirmation time. ``ControllerFallStop`` turns the balance controller's own early
+detection (tilt, trunk height, capture point beyond any reachable step) into the same stop, so
+the stop does not wait for the robot to lie on the floor, and a robot already lying at start
+(whose start-up attitude ``FallGuard`` takes as upright) is stopped too. The hardware run then
+moves to its rest pose and applies its torque policy. Without an IMU there is nothing to see
+and the run says so at start.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 
 import mujoco
 import numpy as np
@@ -52,4 +57,20 @@ class FallGuard:
                 f"the robot fell: trunk tilted {math.degrees(tilt):.0f} deg from its start-up attitude for "
                 f"{tick.t_s - self._since_s:.2f} s (safety.fall_tilt_deg {math.degrees(self.tilt_rad):.0f}); "
                 "bringing it down"
+            )
+
+
+class ControllerFallStop:
+    """Raises ``RobotFell`` on the first tick the behaviour's controller reports a fall."""
+
+    def __init__(self, detected: Callable[[], tuple[float, str] | None]) -> None:
+        self._detected = detected
+
+    def on_tick(self, tick: TickRecord) -> None:
+        seen = self._detected()
+        if seen is not None:
+            t_s, reason = seen
+            raise RobotFell(
+                f"the robot fell: the balance controller detected it at {t_s:.2f} s ({reason}) and took its "
+                "protective pose; bringing it down"
             )
