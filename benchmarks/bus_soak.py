@@ -5,7 +5,10 @@ drops and corrupts status packets at random.
 ``--drop-rate`` and ``--corrupt-rate`` (1 % each by default, every status packet of every servo,
 seeded) in its own process; ``robot-idle run --behaviour alive`` at the loop's 100 Hz against it,
 in another, as on a robot: SDK, bus, retries, monitoring, watchdog, safety, the whole stack.
-Measured: how the run ended (it must not stop), its ticks and rate, and every fault: what the
+The emulator holds the robot up until its servos stand it (docs/emulator.md), as a real robot is
+held at start-up, so the run meets a standing robot; a fall the balance controller detects stops
+the run (exit 7) and fails the soak. Measured: how the run ended (it must not stop), whether the
+controller saw a fall, its ticks and rate, and every fault: what the
 emulator spoilt (dropped, corrupted, and the status frames that made: one per Fast Sync Read
 frame however many pieces) against what the host counted failed as it happened (before
 retries: ``bus.failed_status`` in the run's report), what retries saved, and what was left
@@ -100,6 +103,10 @@ class SoakResult:
     emulator_cpu_us_per_tick: float  # the emulator process over the run, per loop tick
     emulator_cpu_share: float  # of one core, over the run
     load_average: tuple[float, float]  # 1-minute load at the start and at the end
+    # The balance controller's view (None: no controller, --behaviour hold): a fall it detected, and its steps.
+    fall_detected_s: float | None
+    fall_reason: str
+    balance_steps: int | None
 
     @property
     def host_seen(self) -> int:
@@ -167,6 +174,7 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
     ticks = max(int(data["ticks"]), 1)
     margin = _bus_settings(rehearsal)
     read = data["stage_us"].get("read", {"p50": 0.0, "p99": 0.0}) if data.get("stage_us") else {"p50": 0.0, "p99": 0.0}
+    balance = data.get("balance")
     return SoakResult(
         bus=args.bus,
         seconds=seconds,
@@ -208,6 +216,9 @@ def soak(args: argparse.Namespace, seconds: float, workdir: Path, drop: float, c
         emulator_cpu_us_per_tick=round(emulator_cpu / ticks * 1e6),
         emulator_cpu_share=round(emulator_cpu / wall, 3),
         load_average=(round(load_start, 1), round(os.getloadavg()[0], 1)),
+        fall_detected_s=None if balance is None else balance["fall_detected_s"],
+        fall_reason="" if balance is None else balance["fall_reason"],
+        balance_steps=None if balance is None else balance["steps"],
     )
 
 
@@ -223,6 +234,7 @@ def print_result(r: SoakResult) -> None:
         f"{r.status_timeout_max_ms:g} ms (reached {r.status_margin_highest_ms:g} ms)"
     )
     print(f"  ended: {r.outcome} (exit {r.exit_status}){': ' + r.message if r.message else ''}")
+    print(f"  balance: {balance_cell(r)}")
     print(
         f"  ticks {r.ticks} ({r.ticks_per_s} per s), overruns {r.overruns}, skipped slots {r.skipped_slots}, "
         f"max RSS {r.max_rss_mib} MiB"
@@ -332,10 +344,20 @@ def keep_log(args: argparse.Namespace, workdir: Path, failed: bool) -> None:
     print(f"run log kept: {destination}")
 
 
+def balance_cell(r: SoakResult) -> str:
+    """What the balance controller saw over the run: a fall (when, why) or none, and its steps."""
+    if r.balance_steps is None:
+        return "no balance controller (behaviour hold)"
+    if r.fall_detected_s is None:
+        return f"no fall detected, {r.balance_steps} corrective steps"
+    return f"fall detected at {r.fall_detected_s:.2f} s ({r.fall_reason}), {r.balance_steps} corrective steps"
+
+
 def print_side_by_side(results: list[SoakResult]) -> None:
     rows = (
         ("faults (drop + corrupt)", lambda r: f"{r.drop_rate:.0%} + {r.corrupt_rate:.0%}"),
         ("ended", lambda r: r.outcome),
+        ("fall detected at s", lambda r: "-" if r.fall_detected_s is None else f"{r.fall_detected_s:.2f}"),
         ("ticks per s", lambda r: f"{r.ticks_per_s}"),
         ("missed slots (skipped)", lambda r: f"{r.skipped_slots}"),
         ("tick period p50 / p99 ms", lambda r: f"{r.period_p50_ms} / {r.period_p99_ms}"),

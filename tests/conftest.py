@@ -17,9 +17,9 @@ def default_robot() -> RobotModel:
 @pytest.fixture(scope="session")
 def kernels_loaded(default_robot: RobotModel) -> None:
     """The tick's kernels compiled or loaded in this process (one dry tick), for the tests whose
-    emulated robot is coupled to physics: it is limp until torque on and starts to fall the moment
-    the coupling starts, where a real robot is held while the program starts. A run's own dry tick
-    is then a few ms, as in a long-lived process, and the bring-up comes before the robot falls."""
+    emulated robot is coupled to physics: a run's own dry tick is then a few ms, as in a long-lived
+    process, so the bring-up does not keep the coupled robot waiting (held up by the emulator's
+    start hold, or, put down free, limp until torque on and falling)."""
     from robot_idle.app.settings import load_settings
     from robot_idle.app.simulate import make_behaviour
     from robot_idle.runtime.dry_tick import dry_tick

@@ -1,6 +1,7 @@
 """The whole real-robot code path against physics: 10 s of the full loop (controller, IK,
 gestures) through the real SDK, a real pty and the emulated servos coupled to MuJoCo, with the
-WitMotion IMU fed from the simulated trunk. The robot must stand, and no goal outside the
+WitMotion IMU fed from the simulated trunk, the robot held up until its servos stand it (as on a
+stand). The robot must stand, and no goal outside the
 joint limits may reach a servo."""
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, emulator_for, imu_board, l
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -43,7 +45,10 @@ class TiltWatch:
 def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None:
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
-    with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
+    with (
+        emulator_for(hw, base, default_robot) as bus,
+        SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim)) as coupling,
+    ):
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             path = write_hardware(
                 tmp_path,

@@ -21,6 +21,7 @@ from robot_idle.bus.bringup import Outcome
 from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.cli import main
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -101,7 +102,7 @@ def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared
     links = links_from_hardware(hw)
     with (
         emulator_for(hw, staged, robot) as bus,
-        SimCoupling(bus, sim, links, transmission=sim.robot.transmission) as coupling,
+        SimCoupling(bus, sim, links, transmission=sim.robot.transmission, hold=StartHold.for_sim(sim)) as coupling,
         WitMotionEmulator(sample=imu_board(coupling)) as imu,
     ):
         path = _hardware(

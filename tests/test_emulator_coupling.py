@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.emulator import BusEmulator
 from robot_idle.emulator.coupling import JointLink, SimCoupling, links_from_hardware
 from robot_idle.emulator.servo import EmulatedServo
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.errors import BackendError
 from robot_idle.robot.model import RobotModel
 from robot_idle.servos.units import EncoderSpec, JointUnits
@@ -103,3 +105,46 @@ def test_unit_convention_matches_the_hardware_backends() -> None:
             units = JointUnits(encoder, link.direction, link.offset_rad, -3.0, 3.0)
             assert tick == pytest.approx(units.rad_to_ticks_exact(q[sim.joint_names.index(link.joint)]))
         assert coupling.ticks_to_joint(ticks) == pytest.approx([0.5, -0.4])
+
+
+def _tilt_rad(coupling: SimCoupling) -> float:
+    _w, x, y, _z = coupling.latest().imu.quat_wxyz
+    return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))
+
+
+@pytest.mark.parametrize("held", [True, False], ids=["held", "free"])
+def test_the_start_hold_keeps_the_robot_up_until_its_servos_stand_it(held: bool) -> None:
+    """Servos off, the free robot folds to the floor; the held one stays up on its stand (the IMU
+    reads gravity, not a fall) until every servo has torque in the stance, and then stands alone."""
+    hardware = load_hardware(REPO_HARDWARE)
+    links = links_from_hardware(hardware)
+    servos = [
+        EmulatedServo(hardware.servo_model(link.joint), link.servo_id, baud_bps=hardware.bus.baud_bps) for link in links
+    ]
+    sim = MujocoSim(RobotModel.load("default"))
+    hold = StartHold.for_sim(sim) if held else None
+    with BusEmulator(servos) as bus, SimCoupling(bus, sim, links, hold=hold) as coupling:
+        wait_until(lambda: coupling.stats().sim_time_s >= 2.0, timeout_s=60.0, poll_s=0.05)
+        if not held:
+            assert _tilt_rad(coupling) > math.radians(60.0)  # lying: what every run met before the hold
+            return
+        assert _tilt_rad(coupling) < 0.02 and coupling.released_s is None
+        assert coupling.latest().imu.acc_m_s2[2] == pytest.approx(9.81, abs=0.3)  # carried, not falling
+        port = dxl.PortHandler(bus.port)
+        assert port.openPort() and port.setBaudRate(1_000_000)
+        ph = dxl.PacketHandler(2.0)
+        try:
+            ids = [link.servo_id for link in links]
+            for servo_id in ids[:-1]:
+                assert ph.write1ByteTxRx(port, servo_id, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
+            t_most = coupling.stats().sim_time_s
+            wait_until(lambda: coupling.stats().sim_time_s >= t_most + 0.5, timeout_s=30.0, poll_s=0.02)
+            assert coupling.released_s is None  # one servo still off: still held
+            assert ph.write1ByteTxRx(port, ids[-1], TORQUE, 1) == (dxl.COMM_SUCCESS, 0)  # goal := the stance it holds
+            wait_until(lambda: coupling.released_s is not None, timeout_s=30.0, poll_s=0.02)
+            released = coupling.released_s
+            assert released is not None
+            wait_until(lambda: coupling.stats().sim_time_s >= released + 2.0, timeout_s=60.0, poll_s=0.05)
+            assert _tilt_rad(coupling) < 0.1  # stands on its own servos
+        finally:
+            port.closePort()

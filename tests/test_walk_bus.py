@@ -1,7 +1,7 @@
 """Walking on the real-robot code path: 5 s of `robot-idle run --walk` (HardwareOptions.walk) through the
 real SDK, a real pty and the emulated servos coupled to MuJoCo, with the IMU fed from the simulated trunk.
 The robot must walk (steps taken, trunk moved forward) and stay up, and no goal outside the limits may
-reach a servo."""
+reach a servo. The robot is held up until its servos stand it, as on a stand."""
 
 from __future__ import annotations
 
@@ -15,6 +15,7 @@ from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.start_hold import StartHold
 from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -28,7 +29,10 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     start_x = float(sim.truth().com_pos_m[0])
-    with emulator_for(hw, base, default_robot) as bus, SimCoupling(bus, sim, links_from_hardware(hw)) as coupling:
+    with (
+        emulator_for(hw, base, default_robot) as bus,
+        SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim)) as coupling,
+    ):
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             path = write_hardware(
                 tmp_path,
@@ -48,6 +52,7 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
             result = run_on_hardware(options, say=lambda _m: None, extra_observers=(watch,))
     truth = sim.truth()
     assert result.outcome is Outcome.COMPLETED, result.message
+    assert coupling.released_s is not None  # held up until its servos stood it, then let go
     assert result.limit_violations == 0
     assert watch.max_tilt_rad < math.radians(45.0)
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
