@@ -11,7 +11,9 @@ between survived (no fall within 3 s of the push, and back to quiet stance: CoM 
     no_hip     the default with balance.strategies.hip off
 
 Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
-steps taken (aimed against landed, touchdown against plan), the stance slip (whole run, and after the
+steps taken (aimed against landed, touchdown against plan: the controller's own figures from its encoders, and the
+same from the simulator's true sole poses, benchmarks/step_truth.py, with the swing sole's true lift against the
+clearance asked), the stance slip (whole run, and after the
 recovery: loaded soles from 1.5 s after the push on), and the finite-foot
 LIPM bounds for 0, 1 and 2 steps (Koolen et al.) computed with the step length along the push and
 the step time (trigger to touchdown) the robot actually achieved there (the controller's limits
@@ -36,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 from commit_id import git_commit  # beside this script
+from step_truth import SoleTrack, measure_steps, summary  # beside this script
 
 from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import SimOptions, run_simulation
@@ -99,6 +102,7 @@ class Trial:
     slip_mm: float  # whole run (steps included)
     slip_after_mm: float  # loaded soles, from RECOVERED_AFTER_S after the push to the end
     balance: dict = field(default_factory=dict)
+    truth: dict = field(default_factory=dict)  # step_truth.summary: aimed against landed from the true sole poses
 
 
 def trial(
@@ -106,6 +110,11 @@ def trial(
 ) -> Trial:
     behaviour, strategies = COLUMNS[column]
     peak = _Peak()
+    soles = SoleTrack()
+
+    def ready(sim: MujocoSim) -> None:
+        peak.sim = soles.sim = sim
+
     outcome = run_simulation(
         SimOptions(
             robot=robot,
@@ -117,19 +126,36 @@ def trial(
             strategies=strategies,
             settings_path=config if behaviour != "hold" else None,
         ),
-        extra_observers=(peak,),
-        on_sim_ready=lambda sim: setattr(peak, "sim", sim),
+        extra_observers=(peak, soles),
+        on_sim_ready=ready,
     )
     truth = outcome.sim.truth()
     quiet = float(np.linalg.norm(truth.com_vel_m_s[:2])) < QUIET_SPEED_M_S and truth.trunk_tilt_rad < QUIET_TILT_RAD
     r = outcome.report
+    balance = dict(r.extra.get("balance") or {})
+    records = list(balance.get("step_records") or [])
+    landed = []
+    if records:
+        scale = BalanceScale.of(load_settings(config).balance, BodyScale.of(outcome.sim.robot))
+        t_s, pos_m, force_n = soles.arrays()
+        weight = outcome.sim.robot_mass_kg * 9.81
+        landed = measure_steps(
+            records, t_s, pos_m, force_n, weight, direction_deg, scale.lift_m, _step_in_lift_m(scale, config)
+        )
     return Trial(
         not r.fell and quiet,
         peak.speed,
         r.max_stance_slip_mm,
         round(1000.0 * peak.slip_after_m, 2),
-        dict(r.extra.get("balance") or {}),
+        balance,
+        summary(landed),
     )
+
+
+def _step_in_lift_m(scale: BalanceScale, config: Path | None) -> float:
+    """The clearance the first step of a sideways two-step asks: the counterweight's, out first."""
+    out_first = load_settings(config).balance.trigger.two_step_first == "out"
+    return scale.counterweight_lift_m if out_first else scale.lift_m
 
 
 def largest_impulse(
@@ -225,6 +251,7 @@ def achieved_steps(
             aim_error_mm_max=max(r["aim_error_mm"] for r in records),
             late_s_mean=round(float(np.mean([r["late_s"] for r in records])), 3),
             travel_mm_max=max(r["travel_mm"] for r in records),
+            **trial_.truth,  # type: ignore[union-attr]
         )
     out.update(step_lengths_m=[round(l1, 4), round(l2, 4)], step_time_s=round(time_s, 3))
     return out
@@ -315,6 +342,7 @@ def main() -> None:
     header = f"{'dir':>5}" + "".join(f"{c:>9}" for c in columns)
     header += f"{'x hold':>8}{'LIPM0':>7}{'LIPM1':>7}{'LIPM2':>7}{'best2':>7}{'goal':>7}"
     header += f"{'v_peak':>8}{'steps':>6}{'aim mm':>7}{'late s':>7}"
+    header += f"{'true mm':>8}{'along':>6}{'across':>7}{'late':>6}{'lift':>5}"
     header += f"{'slip mm':>8}{'after':>6}"
     print(header)
     for direction, row in table.items():
@@ -327,6 +355,9 @@ def main() -> None:
         line += f"{row['lipm_2_step_best_ns']:>7.2f}{row.get('goal_ns', float('nan')):>7.3f}"
         line += f"{row.get('peak_com_speed_m_s', float('nan')):>8.2f}{a['steps']:>6}"
         line += f"{a.get('aim_error_mm_max', float('nan')):>7.1f}{a.get('late_s_mean', float('nan')):>7.2f}"
+        line += f"{a.get('truth_error_mm_max', float('nan')):>8.1f}{a.get('truth_along_mm', float('nan')):>6.1f}"
+        line += f"{a.get('truth_across_mm', float('nan')):>7.1f}{a.get('truth_late_s_mean', float('nan')):>6.2f}"
+        line += f"{a.get('lift_share_min', float('nan')):>5.2f}"
         line += (
             f"{row.get('stance_slip_mm', float('nan')):>8.1f}{row.get('slip_after_recovery_mm', float('nan')):>6.1f}"
         )
