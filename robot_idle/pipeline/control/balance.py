@@ -72,6 +72,7 @@ from robot_idle.pipeline.control.support import (
     sole_corners,
 )
 from robot_idle.pipeline.control.swing import lift_profile_rise, swing_pose
+from robot_idle.pipeline.control.swing_lift import led_height
 from robot_idle.pipeline.control.swing_pitch import LEVEL, StepKind, SwingPitch, step_kind, swing_pitch
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
@@ -374,8 +375,7 @@ class BalanceController:
         return self.machine.status.phase
 
     def _track_rate(self, state: BodyState) -> None:
-        # In floats, the same operations in the same order as on the (2,) arrays (a numpy call per operation cost
-        # more than the arithmetic).
+        # In floats, the same operations in the same order as on the (2,) arrays (a numpy call each cost more).
         x, y = float(state.capture_point_m[0]), float(state.capture_point_m[1])
         if self._xi_last is not None and state.t_s > self._last_t:
             dt = state.t_s - self._last_t
@@ -488,9 +488,8 @@ class BalanceController:
         self.support = status.stance
         # The weight shift stops where it got to: the stance ankle holds the rest.
         now = self._pelvis.at(t)
-        # Also the second step of a sideways two-step (not the counterweight): a target left ahead there sent the body
-        # onto the stance foot faster, and the soles slid more after the recovery (sim/tall, 90 and 270 deg, 3.30-3.40
-        # N s: mean 3.5 -> 3.2 mm, docs/balance.md).
+        # Also the second step of a sideways two-step (not the counterweight): a target left ahead there slid the soles
+        # more after the recovery (sim/tall, 90 and 270 deg, 3.30-3.40 N s: mean 3.5 -> 3.2 mm, docs/balance.md).
         if self.settings.shift.stop_at_body and not self._step_in:
             now = self._pelvis_back_to_body(state, status.stance, now)
         self._pelvis.to(now, t, 1e-3, now)
@@ -669,6 +668,10 @@ class BalanceController:
         if self._descent_started_s is None:
             # Held up until the foot is over its landing spot: it comes down, not in sideways.
             height = self._swing_target.pos_m[2] + sc.lift_m * lift_profile_rise(ahead)
+            if isinstance(state, TippedBodyState):  # raised by what the measured sole lacks (swing_lift.py)
+                gain = s.ahead_lift_lead_gain if self._kind is StepKind.AHEAD else s.lift_lead_gain
+                rise = float(state.other_sole_m[2]) - self._swing_target.pos_m[2]
+                height = led_height(height, sc.lift_m * lift_profile_rise(fraction), rise, gain, sc.lift_m)
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
@@ -729,8 +732,7 @@ class BalanceController:
         self.machine.touch_down(t)
         two_step = self._step_in
         if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:
-            # Sideways, second step: the foot that just stepped in (or out, the counterweight) carries, the
-            # loaded one steps once the weight is off it.
+            # Sideways, second step: the foot that stepped in (or out) carries, the other steps once unloaded.
             self._step_in = False
             self._follow_up = True
             self._second_step.first_landed()
@@ -834,8 +836,7 @@ class BalanceController:
         px, py, pz = ox, oy, oz
         pelvis_rot = out.pelvis.rot
         if st.strategies.ankle:
-            # Only while the capture point is inside the soles: with the CoP at an edge, more ankle torque tips
-            # the foot onto that edge.
+            # Only while the capture point is inside the soles: with the CoP at an edge, ankle torque tips the foot.
             inside = min(max(depth / (0.25 * self.body.sole_width_m), 0.0), 1.0)
             # Through a play of the encoders' resolution while the stance is quiet: v is differenced encoder
             # positions, and a CoM crossing one encoder step in a tick reads as a velocity spike (and the capture
@@ -911,8 +912,7 @@ class BalanceController:
         pz -= self._crouch
         if math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # the trunk offset's norm, as numpy's
             pelvis_rot = _roll_pitch(roll, pitch) @ pelvis_rot
-        # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
-        # estimate), and are off during a step.
+        # Gestures' sway and weight shifts fade out near the soles' edge (IMU-tipped estimate), off in a step.
         goal = quiet
         self._gesture_gain += (
             alpha * (goal - self._gesture_gain) if goal > self._gesture_gain else goal - self._gesture_gain

@@ -113,6 +113,21 @@ class StepSettings(StrictModel):
         "lag their goal",
     )
     lift_legs: float = pydantic.Field(0.09, ge=0.0, le=0.4, description="swing clearance, in leg lengths")
+    lift_lead_gain: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=4.0,
+        description="while the swing foot rises and travels its height goal is raised by this much of what the "
+        "measured sole lacks of the clearance the swing's clock asks (at most by the clearance): the leg servos "
+        "saturate in a fast swing and hold the sole on the ground (robot_idle/pipeline/control/swing_lift.py)",
+    )
+    ahead_lift_lead_gain: float = pydantic.Field(
+        0.0,
+        ge=0.0,
+        le=4.0,
+        description="lift_lead_gain of a step straight ahead (the same gate as ahead_step_gain): lifted, the default "
+        "robot's forward envelope fell 1.26 -> 1.15 N s (docs/balance.md, Timing against the servos)",
+    )
     backward_step_gain: float = pydantic.Field(
         0.9,
         ge=0.5,
