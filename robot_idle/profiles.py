@@ -179,6 +179,16 @@ class Quintic:
         """Position, velocity and acceleration at ``t_s``: the start state of a move that interrupts this one."""
         return self.position(t_s), self.velocity(t_s), self.acceleration(t_s)
 
+    def pack(self, out: np.ndarray) -> None:
+        """Into ``out`` (``packed_size(n)`` floats for n components): t0_s, duration_s, then each component's
+        c0..c5 (the layout a compiled evaluation reads)."""
+        out[0], out[1] = self.t0_s, self.duration_s
+        out[2:].reshape(-1, 6)[:] = np.array(self.coeffs).T
+
+    @staticmethod
+    def packed_size(components: int) -> int:
+        return 2 + 6 * components
+
 
 def min_jerk_duration_s(distance: float, peak_speed: float, shortest_s: float) -> float:
     """Duration of a rest-to-rest quintic over ``distance`` whose peak speed stays at or below ``peak_speed``."""

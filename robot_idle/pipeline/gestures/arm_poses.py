@@ -70,6 +70,19 @@ class ArmPoses:
         duration = paced_duration_s(target - position, span, low * normal_s, normal_s * self._rng.uniform(low, high))
         self._move = Quintic.between(t_s, duration, position, target, velocity, acceleration)
 
+    # pack's layout: the event stream, then the present move.
+    PACKED_MOVE = EventStream.PACKED_SIZE
+    PACKED_SIZE = PACKED_MOVE + Quintic.packed_size(6)
+
+    def pack(self, out: np.ndarray) -> None:
+        """The state a tick without a new move reads, in the layout above (for the compiled tick)."""
+        self._events.pack(out[: self.PACKED_MOVE])
+        self._move.pack(out[self.PACKED_MOVE : self.PACKED_SIZE])
+
+    @property
+    def events(self) -> EventStream:
+        return self._events
+
     def sample(self, t_s: float, blend: ParamBlend) -> HandPoses:
         while (due := self._events.pop_due(t_s, blend)) is not None:
             self._change(due, blend)

@@ -73,6 +73,17 @@ class ParamBlend:
         u = (t_s - self._t0_s) / self._durations_f[index]
         return a + (self._to_f[index] - a) * smootherstep(u)
 
+    def packed_size(self) -> int:
+        return 2 + 5 * self._from.size
+
+    def pack(self, out: np.ndarray) -> None:
+        """Into ``out`` (``packed_size()`` floats): the glide's start time and end, then its start vector,
+        target, per-slot durations, integral at the start and integral at the end (what a compiled
+        ``value``/``integral``/``integral_of`` reads)."""
+        n = self._from.size
+        out[0], out[1] = self._t0_s, self._end_s
+        out[2:].reshape(5, n)[:] = (self._from, self._to, self._durations_s, self._integral0, self._integral_end)
+
     def retarget(self, target: np.ndarray, t_s: float, durations_s: np.ndarray | float) -> None:
         """From ``t_s`` on, glide from the present value to ``target``, each slot over its duration."""
         value, integral = self.value(t_s), self.integral(t_s)

@@ -72,6 +72,13 @@ class Breathing:
         self._depth = max(float(depth), 0.1)
         self._inhale = float(p[_I_INHALE])
 
+    # pack's layout: started (1.0 or 0.0), the cycle's start, duration, depth and inhale fraction.
+    PACKED_SIZE = 5
+
+    def pack(self, out: np.ndarray) -> None:
+        """The state a tick within the present cycle reads, in the layout above (for the compiled tick)."""
+        out[:] = (float(self._started), self._cycle_start_s, self._cycle_s, self._depth, self._inhale)
+
     def sample(self, t_s: float, blend: ParamBlend) -> float:
         """Advance to ``t_s`` and return the breath level."""
         if not self._started:

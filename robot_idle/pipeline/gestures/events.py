@@ -30,6 +30,10 @@ class EventTimer:
         shape = max(regularity, 1e-3)
         self._threshold = level_now + float(self._rng.gamma(shape, 1.0 / shape))
 
+    @property
+    def threshold(self) -> float:
+        return self._threshold
+
     def make_due(self, level_now: float) -> None:
         self._threshold = level_now
 
@@ -88,6 +92,17 @@ class EventStream:
     @property
     def running(self) -> bool:
         return self._t_last_s is not None
+
+    # pack's layout: running (1.0 or 0.0), the event-time threshold of the next event, the rate's mood slot.
+    PACKED_SIZE = 3
+
+    def pack(self, out: np.ndarray) -> None:
+        out[:] = (float(self.running), self._timer.threshold, float(self._rate_index))
+
+    def passed(self, t_s: float) -> None:
+        """Nothing came due up to ``t_s`` (what ``pop_due`` returning None leaves behind, found elsewhere: a
+        compiled tick that saw the event time short of the threshold, or the event held back)."""
+        self._t_last_s = t_s
 
     def is_due(self, t_s: float, blend: ParamBlend) -> bool:
         """Whether an event is due at ``t_s`` and waiting to be popped (a look, nothing is consumed)."""

@@ -26,6 +26,7 @@ from robot_idle.errors import ConfigError, TargetError
 from robot_idle.pipeline.gestures.arm_poses import ArmPoses, HandPoses
 from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.breathing import Breathing
+from robot_idle.pipeline.gestures.compiled_tick import CompiledTick
 from robot_idle.pipeline.gestures.glances import Glance, Glances
 from robot_idle.pipeline.gestures.limits import GestureLimits, GestureShaping
 from robot_idle.pipeline.gestures.mood_vector import BODY_PARTS, LAYOUT
@@ -104,6 +105,18 @@ class Gestures:
         self._t_last_s = 0.0
         self._last_pelvis_m = np.zeros(3)
         self._pending_blend_s: float | None = None
+        self._compiled = CompiledTick(
+            LAYOUT.size,
+            _I_POSTURE,
+            self._glances,
+            self._breathing,
+            self._weight_shift,
+            self._arm_poses,
+            self._shuffle,
+            self._sway,
+            self._shaping,
+            self._fade_in_s,
+        )
 
     @property
     def mood(self) -> str:
@@ -182,6 +195,11 @@ class Gestures:
             part.start(t_s, blend)
         return blend
 
+    @property
+    def compiled_ticks(self) -> int:
+        """Samples taken by the compiled tick so far (the others ran ``sample_reference``)."""
+        return self._compiled.ticks
+
     def pelvis_offset_m(self) -> np.ndarray:
         """The pelvis offset of the last sample (heading frame): sway and weight shift."""
         return self._last_pelvis_m.copy()
@@ -193,7 +211,21 @@ class Gestures:
         return self._shuffle.status(self._t_last_s, self._blend)
 
     def sample(self, t_s: float, free_foot: bool) -> GestureOffsets:
-        """Offsets at loop time ``t_s`` (non-decreasing); ``free_foot``: a foot carries no weight now."""
+        """Offsets at loop time ``t_s`` (non-decreasing); ``free_foot``: a foot carries no weight now.
+
+        A tick at which nothing starts (no glance, breath, shift, pose or shuffle, no change of mood or of
+        the foot's load: most ticks) is one compiled call, the same to the bit as ``sample_reference``."""
+        if self._blend is not None and self._pending_blend_s is None and t_s >= self._t_last_s:
+            values = self._compiled.sample(t_s, free_foot)
+            if values is not None:
+                self._t_last_s = t_s
+                offsets = GestureOffsets.owning(values)
+                self._last_pelvis_m = offsets.pelvis_pos_m
+                return offsets
+        return self.sample_reference(t_s, free_foot)
+
+    def sample_reference(self, t_s: float, free_foot: bool) -> GestureOffsets:
+        """``sample`` in plain Python and numpy, every tick: the definition the compiled tick follows."""
         if not math.isfinite(t_s):
             raise TargetError(f"gestures: sample time must be finite, got {t_s!r}")
         blend = self._blend if self._blend is not None else self._start(t_s)
@@ -242,4 +274,5 @@ class Gestures:
         values = self._shaping.apply(t_s, raw, presence, free_foot)
         offsets = GestureOffsets.from_vector(values)
         self._last_pelvis_m = offsets.pelvis_pos_m.copy()
+        self._compiled.capture(self._t_first_s, blend)
         return offsets

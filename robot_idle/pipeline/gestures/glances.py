@@ -100,6 +100,23 @@ class Glances:
         self._trunk = Quintic.between(t_s, trunk_duration, position, np.array([trunk_target]), velocity, acceleration)
         self._earliest_next_s = t_s + duration + float(p[_I_FIX_MIN])
 
+    # pack's layout: the event stream, the earliest next glance, the gaze's move (yaw, pitch), the trunk's.
+    PACKED_EARLIEST = EventStream.PACKED_SIZE
+    PACKED_GAZE = PACKED_EARLIEST + 1
+    PACKED_TRUNK = PACKED_GAZE + Quintic.packed_size(2)
+    PACKED_SIZE = PACKED_TRUNK + Quintic.packed_size(1)
+
+    def pack(self, out: np.ndarray) -> None:
+        """The state a tick without a new glance reads, in the layout above (for the compiled tick)."""
+        self._events.pack(out[: self.PACKED_EARLIEST])
+        out[self.PACKED_EARLIEST] = self._earliest_next_s
+        self._gaze.pack(out[self.PACKED_GAZE : self.PACKED_TRUNK])
+        self._trunk.pack(out[self.PACKED_TRUNK : self.PACKED_SIZE])
+
+    @property
+    def events(self) -> EventStream:
+        return self._events
+
     def sample(self, t_s: float, blend: ParamBlend) -> Glance:
         """Advance to ``t_s`` (firing due glances) and return the gaze."""
         while (due := self._events.pop_due(t_s, blend, self._earliest_next_s)) is not None:

@@ -206,6 +206,33 @@ class GestureShaping:
         self._left, self._right = int(left_hand.start), int(right_hand.start)
         self._foot = (int(foot.start), int(foot.stop))
 
+    # packed_constants' layout: each arm's shoulder-to-hand vector and its length; the first channel of
+    # each hand, the foot's channels (start, stop); then per channel the saturation's knee, the room
+    # above it and the speed cap.
+    PACKED_LEFT_ARM, PACKED_RIGHT_ARM, PACKED_CHANNELS, PACKED_KNEE = 0, 4, 8, 12
+    PACKED_ROOM = PACKED_KNEE + len(CHANNEL_NAMES)
+    PACKED_SPEEDS = PACKED_ROOM + len(CHANNEL_NAMES)
+    PACKED_SIZE = PACKED_SPEEDS + len(CHANNEL_NAMES)
+
+    def packed_constants(self) -> np.ndarray:
+        """What ``apply`` shapes with, in the layout above (for a compiled tick that shapes in the same pass)."""
+        return np.concatenate(
+            (
+                self._left_arm,
+                [self._left_reach],
+                self._right_arm,
+                [self._right_reach],
+                [self._left, self._right, *self._foot],
+                self._saturation.knee,
+                self._saturation.room,
+                self._cap.speeds,
+            )
+        )
+
+    @property
+    def speed_cap(self) -> SpeedCap:
+        return self._cap
+
     def apply(self, t_s: float, raw: np.ndarray, presence: float, free_foot: bool) -> np.ndarray:
         """``raw`` (float64, CHANNEL_NAMES order, hands as asked) shaped in place and returned; it is
         the cap's last output from now on (callers copy it before handing it out)."""

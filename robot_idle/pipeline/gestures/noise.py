@@ -147,6 +147,10 @@ class OctaveNoise:
         self._offsets = offsets * 1000.0
         self._scales = LACUNARITY ** np.arange(max_octaves, dtype=np.float64)
 
+    def tables(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Octave scales (K,), lattice offsets (C, K) and stream keys (C, K), for kernels that call ``_octaves``."""
+        return self._scales, self._offsets, self._keys
+
     def sample(self, phase: np.ndarray, weights: np.ndarray) -> np.ndarray:
         """Noise of every channel; ``phase`` (C,) in cycles, ``weights`` (C, K) >= 0."""
         return _octaves(

@@ -88,7 +88,12 @@ class GestureOffsets:
 
     @staticmethod
     def from_vector(values: np.ndarray) -> GestureOffsets:
-        v = np.array(values, dtype=np.float64).reshape(len(CHANNEL_NAMES))
+        return GestureOffsets.owning(np.array(values, dtype=np.float64).reshape(len(CHANNEL_NAMES)))
+
+    @staticmethod
+    def owning(v: np.ndarray) -> GestureOffsets:
+        """Offsets that are views of ``v`` (float64, CHANNEL_NAMES order, held by no one else: it is made
+        read-only here, not copied)."""
         v.setflags(write=False)
         yaw, pitch = v[:2].tolist()
         # Every tick: the fields are already what __post_init__ would make of them (read-only

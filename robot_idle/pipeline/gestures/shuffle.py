@@ -66,6 +66,24 @@ class Shuffle:
         """Whether a shuffle is due at ``t_s``, and the latest one (a look: nothing changes)."""
         return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
 
+    # pack's layout: the event stream; the foot free (1.0 or 0.0) at the last sample; the latest shuffle's
+    # start, duration and excursion (x, y, lift); the earliest next one.
+    PACKED_FREE = EventStream.PACKED_SIZE
+    PACKED_EXCURSION = PACKED_FREE + 3
+    PACKED_EARLIEST = PACKED_EXCURSION + 3
+    PACKED_SIZE = PACKED_EARLIEST + 1
+
+    def pack(self, out: np.ndarray) -> None:
+        """The state a tick without a new shuffle nor a change of the foot's load reads (for the compiled tick)."""
+        self._events.pack(out[: self.PACKED_FREE])
+        out[self.PACKED_FREE : self.PACKED_EXCURSION] = (float(self._free), self._start_s, self._duration_s)
+        out[self.PACKED_EXCURSION : self.PACKED_EARLIEST] = self._excursion_m
+        out[self.PACKED_EARLIEST] = self._earliest_s
+
+    @property
+    def events(self) -> EventStream:
+        return self._events
+
     def sample(self, t_s: float, blend: ParamBlend, free_foot: bool) -> np.ndarray:
         if not self._events.running:
             self._events.start(t_s, blend)

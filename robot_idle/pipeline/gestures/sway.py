@@ -52,8 +52,15 @@ class SwaySample:
 class Sway:
     """All noise channels at once."""
 
+    # Per channel: the mood slots of its frequency, of its octave weights (C, K) and of its amplitude.
+    FREQUENCY_SLOTS, OCTAVE_SLOTS, AMPLITUDE_SLOTS = _I_FREQUENCY, _I_OCTAVES, _I_AMPLITUDE
+
     def __init__(self, seed: int) -> None:
         self._noise = OctaveNoise(seed, len(_CHANNELS), MAX_OCTAVES)
+
+    @property
+    def noise(self) -> OctaveNoise:
+        return self._noise
 
     def sample(self, t_s: float, blend: ParamBlend, p: np.ndarray) -> SwaySample:
         values = self.sample_values(t_s, blend, p)

@@ -82,6 +82,19 @@ class WeightShift:
         duration = paced_duration_s(target - position, 2.0 * np.abs(ranges), low * normal_s, drawn_s)
         self._move = Quintic.between(t_s, duration, position, target, velocity, acceleration)
 
+    # pack's layout: the event stream, then the present move.
+    PACKED_MOVE = EventStream.PACKED_SIZE
+    PACKED_SIZE = PACKED_MOVE + Quintic.packed_size(4)
+
+    def pack(self, out: np.ndarray) -> None:
+        """The state a tick without a new move reads, in the layout above (for the compiled tick)."""
+        self._events.pack(out[: self.PACKED_MOVE])
+        self._move.pack(out[self.PACKED_MOVE : self.PACKED_SIZE])
+
+    @property
+    def events(self) -> EventStream:
+        return self._events
+
     def sample(self, t_s: float, blend: ParamBlend) -> Stance:
         while (due := self._events.pop_due(t_s, blend)) is not None:
             self._shift(due, blend)
