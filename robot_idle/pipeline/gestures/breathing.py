@@ -72,6 +72,8 @@ class Breathing:
         self._depth = max(float(depth), 0.1)
         self._inhale = float(p[_I_INHALE])
 
+    EXHALE_SHARE = _EXHALE_SHARE
+
     # pack's layout: started (1.0 or 0.0), the cycle's start, duration, depth and inhale fraction.
     PACKED_SIZE = 5
 

@@ -20,6 +20,7 @@ disk cache is refreshed when this file changes, not when the mood schema or a pa
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Protocol
 
 import numpy as np
@@ -35,6 +36,7 @@ from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 from robot_idle.pipeline.gestures.shuffle import Shuffle
 from robot_idle.pipeline.gestures.sway import Sway
 from robot_idle.pipeline.gestures.weight_shift import WeightShift
+from robot_idle.profiles import bump, quintic_fade
 
 # Positions in the plan (an int64 array made by TickPlan): sizes, then where each part's state starts in
 # the packed state, then where the index lists start in the plan itself, then the shaping constants' layout.
@@ -67,12 +69,17 @@ from robot_idle.pipeline.gestures.weight_shift import WeightShift
     _C_ROOM,
     _C_SPEEDS,
     _C_FADE_IN,
+    _C_EXHALE_SHARE,
     _HEADER,
-) = range(29)
+) = range(30)
 # The first float of the state: the time of the first sample (the fade-in's start).
 T_FIRST = 0
 # Of the 13 posture slots (Gestures' _I_POSTURE): pelvis xyz, trunk rpy, hands xyz, then these.
 _P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
+# profiles.py's polynomials, compiled into the tick (numba's cache follows this file: a change there
+# shows as a difference from the reference in tests/test_gestures_compiled.py until this file changes too).
+_fade: Callable[[float], float] = kernel(inline="always")(quintic_fade)
+_bump: Callable[[float], float] = kernel(inline="always")(bump)
 
 
 @kernel(inline="always")
@@ -92,7 +99,7 @@ def _smootherstep(u: float) -> float:
         u = 0.0
     if u > 1.0:
         u = 1.0
-    return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
+    return _fade(u)
 
 
 @kernel(inline="always")
@@ -108,6 +115,7 @@ def _integral_of(s: np.ndarray, blend: int, n: int, i: int, t: float) -> float:
     else:
         if u < 0.0:
             u = 0.0
+        # profiles._quintic_fade_integral; its u**4 is libm's pow in Python, math.pow here (numba's ** multiplies).
         fraction = math.pow(u, 4.0) * (u * (u - 3.0) + 2.5)
     gliding = duration * fraction
     a = s[blend + 2 + i]
@@ -125,7 +133,7 @@ def _blend_value_into(s: np.ndarray, blend: int, n: int, t: float, out: np.ndarr
         else:
             c = _clip01_like_numpy((t - t0) / s[blend + 2 + 2 * n + i])
             a = s[blend + 2 + i]
-            out[i] = a + (to - a) * (c * c * c * (c * (c * 6.0 - 15.0) + 10.0))
+            out[i] = a + (to - a) * _fade(c)
 
 
 @kernel(inline="always")
@@ -217,7 +225,7 @@ def common_tick(
     if phase < inhale:
         shape = _smootherstep(phase / inhale)
     else:
-        shape = 1.0 - _smootherstep((phase - inhale) / ((1.0 - inhale) * 0.8))
+        shape = 1.0 - _smootherstep((phase - inhale) / ((1.0 - inhale) * consts[plan[_C_EXHALE_SHARE]]))
     breath = s[breath_at + 3] * shape
     weight = plan[_WEIGHT_MOVE]
     stance_y = _quintic_at(s, weight, 0, t)
@@ -232,12 +240,8 @@ def common_tick(
     foot_x = foot_y = foot_z = 0.0
     if free_foot:
         excursion = plan[_SHUFFLE_EXCURSION]
-        u = (t - s[shuffle_free + 1]) / s[shuffle_free + 2]
-        bump = 0.0
-        if not (u <= 0.0 or u >= 1.0):
-            w = u * (1.0 - u)
-            bump = 64.0 * w * w * w
-        foot_x, foot_y, foot_z = s[excursion] * bump, s[excursion + 1] * bump, s[excursion + 2] * bump
+        up = _bump((t - s[shuffle_free + 1]) / s[shuffle_free + 2])
+        foot_x, foot_y, foot_z = s[excursion] * up, s[excursion + 1] * up, s[excursion + 2] * up
     integral = np.empty(n)
     _blend_integral_into(s, blend, n, t, integral)
     channels, octaves = plan[_SWAY_CHANNELS], plan[_N_OCTAVES]
@@ -335,7 +339,7 @@ class CompiledTick:
         channels, n_octaves = octaves.shape
         lists = (posture_slots, frequency, amplitude, octaves.reshape(-1))
         list_starts = _HEADER + np.cumsum([0] + [len(x) for x in lists[:-1]])
-        fade_in_at = shaping.PACKED_SIZE
+        fade_in_at, exhale_share_at = shaping.PACKED_SIZE, shaping.PACKED_SIZE + 1
         header = np.zeros(_HEADER, dtype=np.int64)
         header[_SLOTS], header[_BLEND] = slots, blend
         header[_GLANCE_EVENTS], header[_GLANCE_EARLIEST] = glance_at, glance_at + glances.PACKED_EARLIEST
@@ -350,9 +354,10 @@ class CompiledTick:
         header[_SWAY_CHANNELS], header[_N_OCTAVES] = channels, n_octaves
         header[_C_LEFT_ARM], header[_C_RIGHT_ARM] = shaping.PACKED_LEFT_ARM, shaping.PACKED_RIGHT_ARM
         header[_C_CHANNELS], header[_C_KNEE] = shaping.PACKED_CHANNELS, shaping.PACKED_KNEE
-        header[_C_ROOM], header[_C_SPEEDS], header[_C_FADE_IN] = shaping.PACKED_ROOM, shaping.PACKED_SPEEDS, fade_in_at
+        header[_C_ROOM], header[_C_SPEEDS] = shaping.PACKED_ROOM, shaping.PACKED_SPEEDS
+        header[_C_FADE_IN], header[_C_EXHALE_SHARE] = fade_in_at, exhale_share_at
         self.plan = np.concatenate([header, *(np.asarray(x, dtype=np.int64) for x in lists)])
-        self.consts = np.concatenate((shaping.packed_constants(), [fade_in_s]))
+        self.consts = np.concatenate((shaping.packed_constants(), [fade_in_s, breathing.EXHALE_SHARE]))
         self._scales, self._offsets, self._keys = sway.noise.tables()
         self._cap = shaping.speed_cap
         self._streams = (glances.events, weight_shift.events, arm_poses.events)
