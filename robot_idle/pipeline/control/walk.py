@@ -49,6 +49,7 @@ from robot_idle.pipeline.control.footsteps import (
     yaw_of,
 )
 from robot_idle.pipeline.control.gait_mode import CATCH_MODES, GaitMode, GaitStatus
+from robot_idle.pipeline.control.landing_overshoot import LandingOvershoot, forward_landing_share
 from robot_idle.pipeline.control.landing_pitch import descent_share, landing_pitch_rad, pitched_down
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
@@ -139,6 +140,12 @@ class WalkController:
         self._heading_cmd = 0.0
         self._heading_plan = 0.0
         self._slip_at_start = 0.0
+        s = self.settings  # the forward landings' learnt overshoot past their aim (landing_overshoot.py)
+        self._overshoot = LandingOvershoot(
+            s.landing_overshoot_gain,
+            s.max_landing_overshoot_leg_fraction * self.hip_height_m,
+            s.landing_overshoot_share,
+        )
         self._turn_planned = 0.0
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
@@ -157,6 +164,16 @@ class WalkController:
         self.catch = SideCatch(
             self.settings.catch, CatchScale.of(self.settings.catch, self.hip_height_m, sole_w, self.omega)
         )
+
+    @property
+    def landing_overshoot(self) -> LandingOvershoot:
+        """The forward landings' learnt overshoot past their aim (landing_overshoot.py), read-only for observers."""
+        return self._overshoot
+
+    def _slow_forward(self) -> bool:
+        """Walking forward on legs slow for their pendulum: the landings' overshoot is learnt and led (on fast legs,
+        sim/default's, taking out its 19 mm at 0.3 m/s fell at 5.4 s)."""
+        return self.command.vx_m_s > 0.0 and self._leg_speed_share() < 1.0
 
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
@@ -220,7 +237,7 @@ class WalkController:
         such a robot walks upright at every speed).
 
         It starts below the forward swing shape (pace_share, from half the top speed): on sim/tall at 0.2 m/s (0.49
-        of its range) with the long landings taken out (_forward_landing_share) but no lean, 1 of 12 seeds walked
+        of its range) with the long landings taken out (landing_overshoot.py) but no lean, 1 of 12 seeds walked
         20 s (the others fell back at 4.5-18 s); leaning from 0.2 of the range, 12 of 12 (0.225-0.229 m/s, slip
         1.7-3.4 mm). Starting at 0.3 or 0.4 of the range it also walked there but 0.25 m/s fell on 2 / 3 of 12
         seeds in its speed-up (from 0.2: 1 of 12, as with the lean from half the range).
@@ -481,7 +498,7 @@ class WalkController:
                 lift = self.lift_m() * style.lift_scale
                 pose = swing_pose(
                     self._swing_start,
-                    self._backward_led(self.swing_target),
+                    self._overshoot.goal(self._backward_led(self.swing_target), self._slow_forward()),
                     lead,
                     lift,
                     s.touchdown_depth_m,
@@ -807,7 +824,7 @@ class WalkController:
         # the forward shape's; sideways it is whole, backward none (below).
         g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
         if cmd.vx_m_s > 0.0:
-            g *= self._forward_landing_share(landed, aimed)
+            g *= forward_landing_share(landed, aimed, self.pace_share(), self._leg_speed_share())
         elif cmd.vx_m_s < 0.0:
             # Backward the rear foot's record is re-taken from the encoders at its lift-off (_rear_as_measured):
             # pacing from its aim on top of that ignored the measurement (-0.15 m/s fell at 6.7 s; from the
@@ -817,23 +834,6 @@ class WalkController:
         planned = next_footstep(base, stance, self._steered(cmd), period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())
 
-    def _forward_landing_share(self, landed: Pose, aimed: Pose) -> float:
-        """Walking forward, the share of the stance foot's landing error the next step takes out: the forward
-        shape's (pace_share), and all of a landing long of its aim on legs slow for their pendulum.
-
-        A short landing in the rest shape is a low swing caught on the floor (see _planned_step). A long one on
-        slow legs is the swing path's lead for the lagging servos carrying the foot past its aim: on sim/tall (leg
-        servos 0.58 omega) at 0.1 m/s every foot landed 58 mm ahead of the stance foot for a 37 mm aim, the gait
-        kept the extra 21 mm each step and walked 0.17 m/s; at 0.15 / 0.2 m/s the same overrun (0.25-0.34 m/s)
-        braked on the next footholds, pitched the trunk back and fell (3.4-7 s). Fast legs (sim/default) land on
-        their aim: their share stays the forward shape's."""
-        pace = self.pace_share()
-        if self._leg_speed_share() >= 1.0:
-            return pace
-        heading = yaw_matrix(yaw_of(aimed.rot))[:2, :2]
-        long_by = -float((heading.T @ (aimed.pos_m[:2] - landed.pos_m[:2]))[0])
-        return 1.0 if long_by > 0.0 else pace
-
     def touch_down(self, swing: Side, state: BodyState, t: float) -> None:
         """Record the ``swing`` foot down at ``swing_target`` (its ground-plane position as measured where known),
         mark the step landed and count it."""
@@ -842,6 +842,7 @@ class WalkController:
         if state.other_sole_m is not None:
             measured = np.asarray(state.other_sole_m, dtype=float)
             pos[:2] = measured[:2]
+        self._overshoot.learn(pos, target, self._slow_forward())
         self.feet[swing] = Pose(pos, target.rot)
         self._aimed[swing] = target
         self.swing_landed = True

@@ -242,6 +242,19 @@ class WalkSettings(StrictModel):
         description="the next step takes out this share of the stance foot's landing error (landed - aimed), so "
         "the pace follows the command (walking forward, as much of it as the forward swing shape is in: pace_start_share)",
     )
+    landing_overshoot_gain: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="walking forward on legs slow for their pendulum, each landing moves the learnt overshoot past "
+        "its goal this share of the way to its own (landing_overshoot.py; 0: never learnt)",
+    )
+    landing_overshoot_share: float = pydantic.Field(
+        0.5, ge=0.0, le=1.0, description="the swing goal ends this share of the learnt overshoot short of the foothold"
+    )
+    max_landing_overshoot_leg_fraction: float = pydantic.Field(
+        0.15, ge=0.0, le=0.5, description="and that overshoot at most this, hip heights"
+    )
     max_step_adjust_m: float = pydantic.Field(
         0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
     )
