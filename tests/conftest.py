@@ -4,13 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from robot_idle.pipeline.gestures.body_units import BodyUnits
 from robot_idle.robot.model import RobotModel
 
 REPO = Path(__file__).resolve().parents[1]
-# Leg length, sole width and arm length of a robot of about 40 cm (sim/default's, rounded): the moods' lengths
-# in metres for the gesture tests that run without a robot model.
-MOOD_UNITS = BodyUnits(leg_m=0.224, sole_width_m=0.064, arm_m=0.15)
 
 
 @pytest.fixture(scope="session")

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MOOD_UNITS
 from test_gestures_coherence import ACCELERATION_BOUND, LOOSE, SPEED_BOUND
 
 from robot_idle.errors import ConfigError
@@ -29,7 +28,7 @@ PAIRS = [
 
 
 def _run_with_switch(first: str, second: str, seed: int, blend_s: float | None = None) -> tuple[np.ndarray, Gestures]:
-    gestures = Gestures(load_mood_library(), first, seed, LOOSE, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), first, seed, LOOSE)
     rows = []
     for k in range(int((SWITCH_S + 12.0) * RATE_HZ)):
         t = k / RATE_HZ
@@ -58,7 +57,7 @@ def test_no_step_at_a_switch(first: str, second: str) -> None:
 
 def test_the_blend_reaches_the_new_mood() -> None:
     _, gestures = _run_with_switch("tired", "alert", seed=2)
-    np.testing.assert_allclose(gestures.mood_parameters(), LAYOUT.vector(load_mood_library().get("alert"), MOOD_UNITS))
+    np.testing.assert_allclose(gestures.mood_parameters(), LAYOUT.vector(load_mood_library().get("alert")))
 
 
 def test_a_blend_takes_time() -> None:
@@ -73,15 +72,15 @@ def test_a_blend_takes_time() -> None:
 
 
 def test_blend_time_must_be_a_blend() -> None:
-    gestures = Gestures(load_mood_library(), "calm", 0, LOOSE, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "calm", 0, LOOSE)
     with pytest.raises(ConfigError, match="blend_s"):
         gestures.set_mood("tired", blend_s=0.0)
     assert gestures.mood == "calm"
 
 
 def test_mood_set_before_the_first_sample_is_the_starting_mood() -> None:
-    a = Gestures(load_mood_library(), "calm", 4, LOOSE, MOOD_UNITS)
+    a = Gestures(load_mood_library(), "calm", 4, LOOSE)
     a.set_mood("nervous")
-    b = Gestures(load_mood_library(), "nervous", 4, LOOSE, MOOD_UNITS)
+    b = Gestures(load_mood_library(), "nervous", 4, LOOSE)
     for k in range(300):
         np.testing.assert_array_equal(a.sample(k * DT_S, False).to_vector(), b.sample(k * DT_S, False).to_vector())

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MOOD_UNITS
 
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
@@ -46,7 +45,7 @@ ACCELERATION_BOUND = _group_bounds({"head": 200.0, "pelvis": 0.5, "trunk": 6.0, 
 def record(
     mood: str, seed: int, rate_hz: float, duration_s: float, limits: GestureLimits = LOOSE, free_foot: bool = False
 ) -> np.ndarray:
-    gestures = Gestures(load_mood_library(), mood, seed, limits, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), mood, seed, limits)
     return np.array([gestures.sample(k / rate_hz, free_foot).to_vector() for k in range(int(duration_s * rate_hz))])
 
 
@@ -86,7 +85,7 @@ def test_offsets_stay_inside_the_robots_limits(mood: str) -> None:
 
 
 def test_gestures_fade_in_from_nothing() -> None:
-    gestures = Gestures(load_mood_library(), "tired", 0, LOOSE, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "tired", 0, LOOSE)
     first = gestures.sample(10.0, free_foot=False).to_vector()
     np.testing.assert_array_equal(first, np.zeros(len(CHANNEL_NAMES)))
     fade_in_s = load_mood_library().settings.fade_in_s

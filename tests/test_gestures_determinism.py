@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MOOD_UNITS
 
 from robot_idle.errors import TargetError
 from robot_idle.pipeline.gestures.gestures import Gestures
@@ -22,7 +21,7 @@ def _record(
     mood: str = "curious",
     limits: GestureLimits = LIMITS,
 ) -> np.ndarray:
-    gestures = Gestures(load_mood_library(), mood, seed, limits, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), mood, seed, limits)
     rows = []
     for k in range(int(duration_s * rate_hz)):
         t = k / rate_hz
@@ -70,7 +69,7 @@ def test_motion_does_not_depend_on_the_tick_rate() -> None:
 
 
 def test_time_must_not_go_back() -> None:
-    gestures = Gestures(load_mood_library(), "calm", 0, LIMITS, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "calm", 0, LIMITS)
     gestures.sample(1.0, False)
     with pytest.raises(TargetError, match="must not go back"):
         gestures.sample(0.5, False)

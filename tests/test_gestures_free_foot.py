@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import MOOD_UNITS
 
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
@@ -19,7 +18,7 @@ def _pattern(t_s: float) -> bool:
 
 def test_free_foot_offset_is_exactly_zero_whenever_the_foot_is_loaded() -> None:
     for mood in ("nervous", "bored", "alert"):
-        gestures = Gestures(load_mood_library(), mood, 3, LIMITS, MOOD_UNITS)
+        gestures = Gestures(load_mood_library(), mood, 3, LIMITS)
         loaded_max, free_max = 0.0, 0.0
         for k in range(12_000):
             t = k * 0.01
@@ -38,11 +37,11 @@ def test_free_foot_offset_is_exactly_zero_whenever_the_foot_is_loaded() -> None:
 
 def test_shuffles_lift_a_little_and_come_back() -> None:
     mood = load_mood_library().get("nervous")
-    gestures = Gestures(load_mood_library(), "nervous", 7, LIMITS, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "nervous", 7, LIMITS)
     feet = np.array([gestures.sample(k * 0.01, free_foot=True).free_foot_pos_m for k in range(20_000)])
     assert feet[:, 2].min() >= 0.0  # up, never into the floor
-    assert feet[:, 2].max() <= mood.shuffle.lift_legs * MOOD_UNITS.leg_m + 1e-12
-    assert np.linalg.norm(feet[:, :2], axis=1).max() <= mood.shuffle.step_soles * MOOD_UNITS.sole_width_m + 1e-12
+    assert feet[:, 2].max() <= mood.shuffle.lift_m + 1e-12
+    assert np.linalg.norm(feet[:, :2], axis=1).max() <= mood.shuffle.step_m + 1e-12
     at_rest = np.all(feet == 0.0, axis=1)
     # Between shuffles the foot is back on its target; it is busy about rate x duration of the time.
     busy = mood.shuffle.shuffles_per_min / 60.0 * mood.shuffle.duration_s
@@ -51,7 +50,7 @@ def test_shuffles_lift_a_little_and_come_back() -> None:
 
 def test_first_shuffle_waits_for_the_foot_to_settle() -> None:
     settle_s = load_mood_library().get("nervous").shuffle.settle_s
-    gestures = Gestures(load_mood_library(), "nervous", 1, LIMITS, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "nervous", 1, LIMITS)
     for k in range(500):
         gestures.sample(k * 0.01, free_foot=False)
     for k in range(500, 500 + int(settle_s * 100)):

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import numpy as np
-from conftest import MOOD_UNITS
 
 from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.gestures import Gestures
@@ -16,7 +15,7 @@ DT_S = 0.005
 
 
 def _glance_track(mood: str, head_speed_rad_s: float, duration_s: float, seed: int = 0) -> np.ndarray:
-    params = LAYOUT.vector(load_mood_library().get(mood), MOOD_UNITS)
+    params = LAYOUT.vector(load_mood_library().get(mood))
     blend = ParamBlend(params, 0.0)
     glances = Glances(np.random.default_rng(seed), head_speed_rad_s)
     glances.start(0.0, blend)
@@ -74,7 +73,7 @@ def test_the_trunk_joins_only_big_glances_and_the_head_turns_back() -> None:
 
 def test_mixed_head_yaw_is_gaze_minus_trunk_and_within_speed() -> None:
     limits = GestureLimits(head_max_speed_rad_s=3.0)
-    gestures = Gestures(load_mood_library(), "curious", 5, limits, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), "curious", 5, limits)
     x = np.array([gestures.sample(k * 0.01, False).to_vector() for k in range(12_000)])
     head_speed = np.abs(np.diff(x[:, :2], axis=0)).max(0) / 0.01
     assert np.all(head_speed <= 3.0 * (1 + 1e-9))

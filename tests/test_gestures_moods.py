@@ -7,7 +7,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import MOOD_UNITS
 from test_gestures_coherence import LOOSE
 
 from robot_idle.errors import ConfigError
@@ -42,19 +41,11 @@ def test_shipped_moods_load() -> None:
 @pytest.mark.parametrize("name", SHIPPED)
 def test_shipped_mood_amplitudes_are_safe_for_a_40_cm_robot(name: str) -> None:
     mood = load_mood_library().get(name)
-    vector = LAYOUT.vector(mood, MOOD_UNITS)  # the lengths in a 40 cm robot's metres
-
-    def metres(slot: str) -> np.ndarray:
-        return vector[LAYOUT.indices(*(f"{slot}[{i}]" for i in range(3)))]
-
-    sway = metres("pelvis_sway.amplitude_xyz_m")
-    weight_shift = vector[LAYOUT.index("weight_shift.range_m")]
-    assert sway.max() <= 0.005  # a few mm of sway
-    assert weight_shift <= 0.015  # weight shifts up to ~1.5 cm
-    assert weight_shift + sway[1] + abs(metres("posture.pelvis_xyz_m")[1]) <= 0.018
-    hands = (
-        metres("arm_poses.range_xyz_m") + metres("hand_sway.amplitude_xyz_m") + np.abs(metres("posture.hands_xyz_m"))
-    )
+    assert max(mood.pelvis_sway.amplitude_xyz_m) <= 0.005  # a few mm of sway
+    assert mood.weight_shift.range_m <= 0.015  # weight shifts up to ~1.5 cm
+    pelvis_y = mood.weight_shift.range_m + mood.pelvis_sway.amplitude_xyz_m[1] + abs(mood.posture.pelvis_xyz_m[1])
+    assert pelvis_y <= 0.018
+    hands = np.add(np.add(mood.arm_poses.range_xyz_m, mood.hand_sway.amplitude_xyz_m), np.abs(mood.posture.hands_xyz_m))
     assert hands.max() <= 0.05  # hands a few cm
     gaze_yaw = mood.gaze.range_yaw_rad + mood.gaze_drift.amplitude_rad
     gaze_pitch = mood.gaze.range_pitch_rad + mood.gaze_drift.amplitude_rad + abs(mood.posture.head_pitch_rad)
@@ -72,7 +63,7 @@ PARTS = {"head": slice(0, 2), "pelvis": slice(2, 5), "trunk": slice(5, 8), "hand
 
 def _motion_features(mood: str, seed: int) -> np.ndarray:
     # Loose speed caps, so the features are the mood's own motion, not the caps.
-    gestures = Gestures(load_mood_library(), mood, seed, LOOSE, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), mood, seed, LOOSE)
     x = np.array(
         [gestures.sample(k / MOTION_HZ, free_foot=False).to_vector() for k in range(int(MOTION_S * MOTION_HZ))]
     )
@@ -146,9 +137,9 @@ def test_unknown_mood_lists_the_valid_ones(tmp_path: Path) -> None:
     library = load_mood_library()
     limits = GestureLimits(head_max_speed_rad_s=4.0)
     with pytest.raises(ConfigError) as error:
-        Gestures(library, "grumpy", 0, limits, MOOD_UNITS)
+        Gestures(library, "grumpy", 0, limits)
     assert "grumpy" in str(error.value) and "calm" in str(error.value) and "nervous" in str(error.value)
-    gestures = Gestures(library, "calm", 0, limits, MOOD_UNITS)
+    gestures = Gestures(library, "calm", 0, limits)
     with pytest.raises(ConfigError, match="valid moods: alert, bored, calm"):
         gestures.set_mood("Calm")
     assert gestures.mood == "calm"
@@ -179,13 +170,10 @@ def test_empty_moods_directory_is_an_error(tmp_path: Path) -> None:
 
 def test_layout_has_a_slot_for_every_number() -> None:
     mood = load_mood_library().get("nervous")
-    vector = LAYOUT.vector(mood, MOOD_UNITS)
+    vector = LAYOUT.vector(mood)
     assert vector.size == LAYOUT.size
     assert vector[LAYOUT.index("gaze.glances_per_min")] == mood.gaze.glances_per_min
-    # A length is the robot's metres: the mood's arm lengths times the arm.
-    assert (
-        vector[LAYOUT.index("hand_sway.amplitude_xyz_m[2]")] == mood.hand_sway.amplitude_xyz_arms[2] * MOOD_UNITS.arm_m
-    )
+    assert vector[LAYOUT.index("hand_sway.amplitude_xyz_m[2]")] == mood.hand_sway.amplitude_xyz_m[2]
     weights = vector[LAYOUT.octave_indices("pelvis_sway")]
     np.testing.assert_allclose(
         weights[: mood.pelvis_sway.octaves], mood.pelvis_sway.persistence ** np.arange(mood.pelvis_sway.octaves)

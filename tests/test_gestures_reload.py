@@ -7,7 +7,6 @@ import shutil
 from pathlib import Path
 
 import numpy as np
-from conftest import MOOD_UNITS
 
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
@@ -33,7 +32,7 @@ class Setup:
         shutil.copytree(default_moods_dir(), self.moods)
         self.settings = tmp_path / "gestures.yaml"
         shutil.copy(default_settings_file(), self.settings)
-        self.gestures = Gestures(load_mood_library(self.moods, self.settings), "calm", seed, LIMITS, MOOD_UNITS)
+        self.gestures = Gestures(load_mood_library(self.moods, self.settings), "calm", seed, LIMITS)
         self.messages: list[str] = []
         self.watcher = MoodWatcher(self.gestures, self.moods, self.settings, report=self.messages.append)
         self.k = 0

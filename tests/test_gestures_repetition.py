@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from conftest import MOOD_UNITS
 
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
@@ -34,7 +33,7 @@ def largest_autocorrelation(x: np.ndarray, rate_hz: float, lags_s: tuple[float, 
 
 @pytest.mark.parametrize("mood", ("alert", "bored", "calm", "curious", "nervous", "tired"))
 def test_motion_does_not_repeat(mood: str) -> None:
-    gestures = Gestures(load_mood_library(), mood, 17, LIMITS, MOOD_UNITS)
+    gestures = Gestures(load_mood_library(), mood, 17, LIMITS)
     x = np.array([gestures.sample(k / RATE_HZ, False).to_vector()[:14] for k in range(int(DURATION_S * RATE_HZ))])
     x = x[int(5 * RATE_HZ) :]  # after the fade-in
     score = largest_autocorrelation(x, RATE_HZ, (10.0, 150.0))

@@ -8,7 +8,6 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
-from conftest import MOOD_UNITS
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import default_settings_path, load_settings
@@ -167,9 +166,7 @@ def test_a_mood_edit_saved_between_the_librarys_load_and_its_watcher_is_applied(
     moods, settings_file = tmp_path / "moods", tmp_path / "gestures.yaml"
     shutil.copytree(default_moods_dir(), moods)
     shutil.copy(default_settings_file(), settings_file)
-    gestures = Gestures(
-        load_mood_library(moods, settings_file), "calm", 0, GestureLimits(head_max_speed_rad_s=4.0), MOOD_UNITS
-    )
+    gestures = Gestures(load_mood_library(moods, settings_file), "calm", 0, GestureLimits(head_max_speed_rad_s=4.0))
     edit(moods / "calm.yaml", "glances_per_min: 10.0", "glances_per_min: 14.0")
     messages: list[str] = []
     watcher = MoodWatcher(gestures, moods, settings_file, report=messages.append)

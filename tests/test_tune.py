@@ -26,8 +26,8 @@ SPACE = Path(__file__).parent / "data" / "tune_push_one_direction.yaml"
 WALK_SPACE = Path(__file__).parent / "data" / "tune_walk_one_parameter.yaml"
 REACH_KEY = "behaviour:walk.max_forward_leg_fraction"
 DETUNED_REACH = 0.05  # hip heights: the swing sole at most this far ahead of the stance sole
-KEY = "moods/calm:posture.pelvis_xyz_legs[0]"
-DETUNED_X = -0.0536  # leg lengths: the pelvis 12 mm behind the soles' middle: the backward envelope shrinks
+KEY = "moods/calm:posture.pelvis_xyz_m[0]"
+DETUNED_X = -0.012  # the pelvis 12 mm behind the soles' middle: the backward envelope shrinks
 CLI = [sys.executable, "-m", "robot_idle.cli"]
 
 
@@ -37,8 +37,8 @@ def detuned_moods(tmp_path: Path) -> Path:
     shutil.copytree(default_moods_dir(), moods)
     calm = moods / "calm.yaml"
     text = calm.read_text(encoding="utf-8")
-    assert "pelvis_xyz_legs: [0.0, 0.0, 0.0]" in text
-    calm.write_text(text.replace("pelvis_xyz_legs: [0.0, 0.0, 0.0]", f"pelvis_xyz_legs: [{DETUNED_X}, 0.0, 0.0]"))
+    assert "pelvis_xyz_m: [0.0, 0.0, 0.0]" in text
+    calm.write_text(text.replace("pelvis_xyz_m: [0.0, 0.0, 0.0]", f"pelvis_xyz_m: [{DETUNED_X}, 0.0, 0.0]"))
     return moods
 
 
@@ -107,10 +107,10 @@ def test_values_are_written_in_place_and_comments_stay() -> None:
     assert sum(a != b for a, b in zip(text.splitlines(), block.splitlines())) == 1
     assert block.count("#") == text.count("#")
     calm = (default_moods_dir() / "calm.yaml").read_text(encoding="utf-8")
-    listed = patch_yaml_text(calm, "pelvis_sway.amplitude_xyz_legs[1]", 0.004)
-    shipped = yaml.safe_load(calm)["pelvis_sway"]["amplitude_xyz_legs"]
+    listed = patch_yaml_text(calm, "pelvis_sway.amplitude_xyz_m[1]", 0.004)
+    shipped = yaml.safe_load(calm)["pelvis_sway"]["amplitude_xyz_m"]
     assert listed is not None
-    assert yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_legs"] == [shipped[0], 0.004, shipped[2]]
+    assert yaml.safe_load(listed)["pelvis_sway"]["amplitude_xyz_m"] == [shipped[0], 0.004, shipped[2]]
 
 
 def test_a_key_outside_the_schema_is_refused_at_start(tmp_path: Path) -> None:
@@ -167,7 +167,7 @@ def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, de
     # The detuned base scores its measured 0.75 N s backward (0.625 before the step back's toe-down sole, 0.5 before
     # the early steps); the study finds a pelvis further forward that takes more.
     assert best.value >= baseline[0].value + 0.125
-    assert best.params[KEY] > DETUNED_X + 0.018  # 4 mm further forward
+    assert best.params[KEY] > DETUNED_X + 0.004
     # Each worker writes its files from the trials complete when it finished (the best feasible one): the other
     # worker may still have finished a better trial after that, so machine0's files name machine0's best.
     summary = json.loads((tmp_path / "machine0" / "summary.json").read_text(encoding="utf-8"))
@@ -176,7 +176,7 @@ def test_two_workers_on_one_storage_improve_a_detuned_posture(tmp_path: Path, de
     tuned = (tmp_path / "machine0" / "tuned" / "moods" / "calm.yaml").read_text(encoding="utf-8")
     assert tuned.startswith("# Tuned by `robot-idle tune` for the push objective")
     assert f"scored {own['score']:.4g}" in tuned
-    assert yaml.safe_load(tuned)["posture"]["pelvis_xyz_legs"][0] == pytest.approx(own["params"][KEY], rel=1e-4)
+    assert yaml.safe_load(tuned)["posture"]["pelvis_xyz_m"][0] == pytest.approx(own["params"][KEY], rel=1e-4)
     for name in ("before_after.md", "history.png", "importance.png", "summary.json"):
         assert (tmp_path / "machine0" / name).stat().st_size > 0
     table = (tmp_path / "machine0" / "before_after.md").read_text(encoding="utf-8")

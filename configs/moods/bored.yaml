@@ -4,8 +4,7 @@
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 83 % (75 % on motion
 # alone), all six 92 % (89 %); before tuning 75 % (58 %), all six 69 % (56 %).
-# Units: rad, Hz, s, events per minute; lengths in the robot's own sizes (_legs: leg lengths, _soles: sole
-# widths, _arms: arm lengths), so any robot moves in proportion. Every parameter: docs/moods.md.
+# Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: nothing holds the attention; lazy glances, long stares, sighs, slow weight shifts, restless arms
 gaze:
   glances_per_min: 5.0
@@ -29,16 +28,16 @@ breathing:
   inhale_fraction: 0.4
   sighs_per_min: 2.5
   sigh_depth_ratio: 2.8
-  pelvis_lift_legs: 0.00669
+  pelvis_lift_m: 0.0015
   trunk_pitch_rad: -0.014
-  hand_lift_arms: 0.0167
-pelvis_sway: {amplitude_xyz_legs: [0.0179, 0.0223, 0.00223], frequency_hz: 0.15, octaves: 3, persistence: 0.5}
+  hand_lift_m: 0.0025
+pelvis_sway: {amplitude_xyz_m: [0.004, 0.005, 0.0005], frequency_hz: 0.15, octaves: 3, persistence: 0.5}
 trunk_sway: {amplitude_rpy_rad: [0.008, 0.01, 0.02], frequency_hz: 0.15, octaves: 2, persistence: 0.5}
-hand_sway: {amplitude_xyz_arms: [0.0535, 0.0334, 0.0167], frequency_hz: 0.15, octaves: 2, persistence: 0.5}
+hand_sway: {amplitude_xyz_m: [0.008, 0.005, 0.0025], frequency_hz: 0.15, octaves: 2, persistence: 0.5}
 weight_shift:
   shifts_per_min: 6.0
   regularity: 2.5
-  range_soles: 0.203
+  range_m: 0.013
   duration_s: 3.5
   centre_fraction: 0.1
   hip_roll_rad: 0.045
@@ -47,14 +46,14 @@ weight_shift:
 arm_poses:
   poses_per_min: 8.0
   regularity: 3.0
-  range_xyz_arms: [0.234, 0.147, 0.12]
+  range_xyz_m: [0.035, 0.022, 0.018]
   transition_s: 4.0
   rest_fraction: 0.2
   mirror_fraction: 0.3
 posture:
   head_pitch_rad: -0.1
-  pelvis_xyz_legs: [0.0, 0.0, -0.0134]
+  pelvis_xyz_m: [0.0, 0.0, -0.003]
   trunk_rpy_rad: [0.0, 0.025, 0.0]
-  hands_xyz_arms: [-0.0201, 0.0, 0.0]
-shuffle: {shuffles_per_min: 0.5, regularity: 3.0, settle_s: 0.3, step_soles: 0.0938, lift_legs: 0.0223, duration_s: 1.0}
+  hands_xyz_m: [-0.003, 0.0, 0.0]
+shuffle: {shuffles_per_min: 0.5, regularity: 3.0, settle_s: 0.3, step_m: 0.006, lift_m: 0.005, duration_s: 1.0}
 walk: {period_scale: 1.15, length_scale: 0.85, lift_scale: 0.8, pelvis_drop_leg_fraction: 0.0}  # dawdling, shuffling

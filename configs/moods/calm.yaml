@@ -4,8 +4,7 @@
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 83 % (75 % on motion
 # alone), all six 92 % (89 %); before tuning 42 % (33 %), all six 69 % (56 %).
-# Units: rad, Hz, s, events per minute; lengths in the robot's own sizes (_legs: leg lengths, _soles: sole
-# widths, _arms: arm lengths), so any robot moves in proportion. Every parameter: docs/moods.md.
+# Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: relaxed and content; unhurried glances, even breathing, gentle sway
 gaze:
   glances_per_min: 10.0
@@ -29,16 +28,16 @@ breathing:
   inhale_fraction: 0.4
   sighs_per_min: 0.3
   sigh_depth_ratio: 2.0
-  pelvis_lift_legs: 0.00446
+  pelvis_lift_m: 0.001
   trunk_pitch_rad: -0.012
-  hand_lift_arms: 0.0134
-pelvis_sway: {amplitude_xyz_legs: [0.0179, 0.0156, 0.00223], frequency_hz: 0.35, octaves: 3, persistence: 0.5}
+  hand_lift_m: 0.002
+pelvis_sway: {amplitude_xyz_m: [0.004, 0.0035, 0.0005], frequency_hz: 0.35, octaves: 3, persistence: 0.5}
 trunk_sway: {amplitude_rpy_rad: [0.006, 0.006, 0.012], frequency_hz: 0.25, octaves: 2, persistence: 0.5}
-hand_sway: {amplitude_xyz_arms: [0.0668, 0.0401, 0.0134], frequency_hz: 0.3, octaves: 2, persistence: 0.5}
+hand_sway: {amplitude_xyz_m: [0.01, 0.006, 0.002], frequency_hz: 0.3, octaves: 2, persistence: 0.5}
 weight_shift:
   shifts_per_min: 1.0
   regularity: 2.0
-  range_soles: 0.156
+  range_m: 0.01
   duration_s: 1.8
   centre_fraction: 0.35
   hip_roll_rad: 0.02
@@ -47,14 +46,14 @@ weight_shift:
 arm_poses:
   poses_per_min: 2.5
   regularity: 2.0
-  range_xyz_arms: [0.134, 0.0802, 0.0802]
+  range_xyz_m: [0.02, 0.012, 0.012]
   transition_s: 2.0
   rest_fraction: 0.35
   mirror_fraction: 0.5
 posture:
   head_pitch_rad: 0.1
-  pelvis_xyz_legs: [0.0, 0.0, 0.0]
+  pelvis_xyz_m: [0.0, 0.0, 0.0]
   trunk_rpy_rad: [0.0, 0.0, 0.0]
-  hands_xyz_arms: [0.0, 0.0, 0.0]
-shuffle: {shuffles_per_min: 0.3, regularity: 2.0, settle_s: 0.5, step_soles: 0.125, lift_legs: 0.0223, duration_s: 0.7}
+  hands_xyz_m: [0.0, 0.0, 0.0]
+shuffle: {shuffles_per_min: 0.3, regularity: 2.0, settle_s: 0.5, step_m: 0.008, lift_m: 0.005, duration_s: 0.7}
 walk: {period_scale: 1.0, length_scale: 1.0, lift_scale: 1.0, pelvis_drop_leg_fraction: 0.0}  # the robot's own gait

@@ -4,8 +4,7 @@
 # the six moods told apart by a nearest-centroid classifier on 10 s windows trained on one seed and
 # tested on another. sim/default, 60 s per mood on seeds 0 and 1: this mood 100 % (100 % on motion
 # alone), all six 92 % (89 %); before tuning 100 % (75 %), all six 69 % (56 %).
-# Units: rad, Hz, s, events per minute; lengths in the robot's own sizes (_legs: leg lengths, _soles: sole
-# widths, _arms: arm lengths), so any robot moves in proportion. Every parameter: docs/moods.md.
+# Units: rad, m, Hz, s, events per minute. Every parameter: docs/moods.md.
 description: low energy; head down, slumped, slow deep breaths and sighs, few slow glances
 gaze:
   glances_per_min: 4.0
@@ -29,16 +28,16 @@ breathing:
   inhale_fraction: 0.45
   sighs_per_min: 1.5
   sigh_depth_ratio: 2.5
-  pelvis_lift_legs: 0.00893
+  pelvis_lift_m: 0.002
   trunk_pitch_rad: -0.018
-  hand_lift_arms: 0.0167
-pelvis_sway: {amplitude_xyz_legs: [0.0179, 0.0179, 0.00446], frequency_hz: 0.12, octaves: 3, persistence: 0.45}
+  hand_lift_m: 0.0025
+pelvis_sway: {amplitude_xyz_m: [0.004, 0.004, 0.001], frequency_hz: 0.12, octaves: 3, persistence: 0.45}
 trunk_sway: {amplitude_rpy_rad: [0.01, 0.008, 0.01], frequency_hz: 0.12, octaves: 2, persistence: 0.5}
-hand_sway: {amplitude_xyz_arms: [0.0201, 0.0134, 0.00668], frequency_hz: 0.15, octaves: 2, persistence: 0.5}
+hand_sway: {amplitude_xyz_m: [0.003, 0.002, 0.001], frequency_hz: 0.15, octaves: 2, persistence: 0.5}
 weight_shift:
   shifts_per_min: 2.0
   regularity: 1.5
-  range_soles: 0.188
+  range_m: 0.012
   duration_s: 4.0
   centre_fraction: 0.3
   hip_roll_rad: 0.03
@@ -47,14 +46,14 @@ weight_shift:
 arm_poses:
   poses_per_min: 0.3
   regularity: 1.5
-  range_xyz_arms: [0.0668, 0.0535, 0.0401]
+  range_xyz_m: [0.01, 0.008, 0.006]
   transition_s: 3.0
   rest_fraction: 0.6
   mirror_fraction: 0.5
 posture:
   head_pitch_rad: 0.25
-  pelvis_xyz_legs: [0.0, 0.0, -0.0179]
+  pelvis_xyz_m: [0.0, 0.0, -0.004]
   trunk_rpy_rad: [0.0, 0.05, 0.0]
-  hands_xyz_arms: [-0.0267, -0.0134, 0.0]
-shuffle: {shuffles_per_min: 0.3, regularity: 1.5, settle_s: 0.8, step_soles: 0.0938, lift_legs: 0.0134, duration_s: 1.0}
+  hands_xyz_m: [-0.004, -0.002, 0.0]
+shuffle: {shuffles_per_min: 0.3, regularity: 1.5, settle_s: 0.8, step_m: 0.006, lift_m: 0.003, duration_s: 1.0}
 walk: {period_scale: 1.25, length_scale: 0.75, lift_scale: 0.75, pelvis_drop_leg_fraction: 0.02}  # slower, shorter, lower steps; walks low

@@ -23,14 +23,12 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.compose import compose_targets
 from robot_idle.pipeline.control.balance import BalanceController
-from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
 from robot_idle.pipeline.estimate import BodyState, Estimator
 from robot_idle.pipeline.feedback import CoMFeedback, FeedbackSettings
 from robot_idle.pipeline.gestures.arm_geometry import neck_joints, shoulder_to_hand_at_stance
-from robot_idle.pipeline.gestures.body_units import BodyUnits
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
 from robot_idle.pipeline.gestures.moods import MoodLibrary, default_moods_dir, default_settings_file, load_mood_library
@@ -84,16 +82,6 @@ def gesture_limits_for(robot: RobotModel, nominal: NominalBody) -> GestureLimits
     return GestureLimits.for_robot_height(float(nominal.head_pos_m[2]), 0.6 * speed, left_arm, right_arm)
 
 
-def body_units_for(robot: RobotModel, nominal: NominalBody, limits: GestureLimits) -> BodyUnits:
-    """The robot's sizes the moods' lengths are multiples of: the balance's own leg length and sole width
-    (BodyScale), and the arms' shoulder-to-hand distance at the stance (the mean of the arms it has; a robot
-    without arms gets the limits' share of its height, which moves no hand)."""
-    body = BodyScale.of(robot, nominal)
-    arms = [a for a in (limits.left_shoulder_to_hand_m, limits.right_shoulder_to_hand_m) if a is not None]
-    arm_m = float(np.mean([np.linalg.norm(a) for a in arms])) if arms else limits.arm_length_m
-    return BodyUnits(leg_m=body.leg_m, sole_width_m=body.sole_width_m, arm_m=arm_m)
-
-
 def gesture_seed(seed: int, robot_name: str) -> int:
     """Same seed, same motion; another robot with the same seed moves differently too."""
     return (seed * 0x9E3779B1 + zlib.crc32(robot_name.encode("utf-8"))) & 0xFFFFFFFFFFFFFFFF
@@ -123,13 +111,11 @@ class AliveBehaviour(Behaviour):
         # The IMU-tipped state: a push that rolls the robot onto a sole's edge shows in the capture point.
         self.estimator = estimator or TippingEstimator(robot)
         library = load_mood_library(settings.moods_dir, settings.gestures_file)
-        limits = gesture_limits_for(robot, self.nominal)
         self.gestures = Gestures(
             library,
             settings.mood or library.settings.mood,
             gesture_seed(seed, robot.name),
-            limits,
-            body_units_for(robot, self.nominal, limits),
+            gesture_limits_for(robot, self.nominal),
         )
         # Quiet stance (settling shuffles now and then), and ankle, hip and (when switched on) stepping strategies
         # against pushes; a caller may hand in another controller, or one built on the gestures (walking).

@@ -45,13 +45,6 @@ SCHEMAS: tuple[tuple[str, str, type[pydantic.BaseModel]], ...] = (
 
 # Unit of a key from its name's suffix, longest first (rad_s before s).
 _UNITS: tuple[tuple[str, str], ...] = (
-    # The robot's own sizes (a key in sole widths or sole lengths says which in its description).
-    ("_xyz_legs", "leg lengths (x, y, z)"),
-    ("_xyz_arms", "arm lengths (x, y, z)"),
-    ("_legs_s", "leg lengths/s"),
-    ("_arms_s", "arm lengths/s"),
-    ("_legs", "leg lengths"),
-    ("_arms", "arm lengths"),
     ("_steps_per_rev", "steps/rev"),
     ("_weight_per_rad", "1/rad"),
     ("_weight_per_m", "1/m"),

@@ -51,7 +51,7 @@ class Parameter(StrictModel):
     @classmethod
     def _key(cls, v: str) -> str:
         if not _KEY.match(v):
-            raise ValueError("expected a dotted key such as feedback.gain_per_s or posture.pelvis_xyz_legs[0]")
+            raise ValueError("expected a dotted key such as feedback.gain_per_s or posture.pelvis_xyz_m[0]")
         return v
 
     @pydantic.model_validator(mode="after")

@@ -10,4 +10,4 @@ push:
   push_at_s: 2.5
   settle_s: 1.5
 parameters:
-  - {file: moods/calm, key: "posture.pelvis_xyz_legs[0]", low: -0.0536, high: 0.0536}  # leg lengths: +-12 mm on sim/default
+  - {file: moods/calm, key: "posture.pelvis_xyz_m[0]", low: -0.012, high: 0.012}

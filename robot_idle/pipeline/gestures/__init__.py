@@ -1,11 +1,9 @@
 """Coherent random motion that makes the robot look alive: offsets on end-effector targets.
 
-Gestures(moods, mood, seed, limits, units).sample(t_s, free_foot) -> GestureOffsets, each tick.
-Moods are data (configs/moods/*.yaml, see docs/moods.md), their lengths in the robot's own sizes
-(BodyUnits); MoodWatcher reloads them live.
+Gestures(moods, mood, seed, limits).sample(t_s, free_foot) -> GestureOffsets, each tick.
+Moods are data (configs/moods/*.yaml, see docs/moods.md); MoodWatcher reloads them live.
 """
 
-from robot_idle.pipeline.gestures.body_units import BodyUnits
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
 from robot_idle.pipeline.gestures.moods import Mood, MoodLibrary, load_mood_library
@@ -14,7 +12,6 @@ from robot_idle.pipeline.gestures.watch import MoodWatcher
 
 __all__ = [
     "CHANNEL_NAMES",
-    "BodyUnits",
     "GestureLimits",
     "GestureOffsets",
     "Gestures",

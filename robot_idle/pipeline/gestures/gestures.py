@@ -25,7 +25,6 @@ import numpy as np
 from robot_idle.errors import ConfigError, TargetError
 from robot_idle.pipeline.gestures.arm_poses import ArmPoses, HandPoses
 from robot_idle.pipeline.gestures.blending import ParamBlend
-from robot_idle.pipeline.gestures.body_units import BodyUnits, Length
 from robot_idle.pipeline.gestures.breathing import Breathing
 from robot_idle.pipeline.gestures.compiled_tick import CompiledTick
 from robot_idle.pipeline.gestures.glances import Glance, Glances
@@ -65,21 +64,14 @@ _P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
 _PART_SLOTS = {part: LAYOUT.part_slots(part) for part in BODY_PARTS}
 
 
-def part_speeds(speeds: BlendSpeeds, units: BodyUnits) -> dict[str, float]:
-    """Each body part's blend speed in the mood vector's units (rad/s; m/s on ``units``' robot)."""
-    return {
+def blend_durations_s(present: np.ndarray, target: np.ndarray, blend_s: float, speeds: BlendSpeeds) -> np.ndarray:
+    """Per-slot blend times: ``blend_s``, or longer where a body part would move faster than its blend speed."""
+    speed_of = {
         "head": speeds.head_rad_s,
         "trunk": speeds.trunk_rad_s,
-        "pelvis": speeds.pelvis_legs_s * units.metres(Length.LEG),
-        "hands": speeds.hands_arms_s * units.metres(Length.ARM),
+        "pelvis": speeds.pelvis_m_s,
+        "hands": speeds.hands_m_s,
     }
-
-
-def blend_durations_s(
-    present: np.ndarray, target: np.ndarray, blend_s: float, speed_of: dict[str, float]
-) -> np.ndarray:
-    """Per-slot blend times: ``blend_s``, or longer where a body part would move faster than its blend speed
-    (``speed_of``: ``part_speeds``)."""
     durations = np.full(present.shape, blend_s)
     for part, (slots, gains) in _PART_SLOTS.items():
         # A smootherstep glide peaks at 1.875 times its mean speed.
@@ -89,17 +81,13 @@ def blend_durations_s(
 
 
 class Gestures:
-    """Coherent, seeded, mood-driven offsets on the five end-effector targets.
+    """Coherent, seeded, mood-driven offsets on the five end-effector targets."""
 
-    ``units``: the robot's leg length, sole width and arm length, which the moods' lengths are
-    multiples of (turned into metres once, in the mood vector)."""
-
-    def __init__(self, moods: MoodLibrary, mood: str, seed: int, limits: GestureLimits, units: BodyUnits) -> None:
+    def __init__(self, moods: MoodLibrary, mood: str, seed: int, limits: GestureLimits) -> None:
         moods.get(mood)
         self._library = moods
         self._mood = mood
         self._limits = limits
-        self._units = units
         self._shaping = GestureShaping(limits, _channels("left_hand"), _channels("right_hand"), _channels("free_foot"))
         self._fade_in_s = moods.settings.fade_in_s
 
@@ -143,13 +131,8 @@ class Gestures:
     def limits(self) -> GestureLimits:
         return self._limits
 
-    @property
-    def units(self) -> BodyUnits:
-        return self._units
-
     def mood_parameters(self) -> np.ndarray:
-        """The blended mood vector at the last sample (slots named by mood_vector.LAYOUT.names, lengths in metres),
-        for telemetry."""
+        """The blended mood vector at the last sample (slots named by mood_vector.LAYOUT.names), for telemetry."""
         if self._blend is None:
             return self._target_vector()
         return self._blend.value(self._t_last_s)
@@ -160,7 +143,7 @@ class Gestures:
         return {name: float(vector[LAYOUT.index(f"walk.{name}")]) for name in Walk.model_fields}
 
     def _target_vector(self) -> np.ndarray:
-        return LAYOUT.vector(self._library.get(self._mood), self._units)
+        return LAYOUT.vector(self._library.get(self._mood))
 
     def set_mood(self, name: str, blend_s: float | None = None) -> None:
         """Blend to mood ``name`` over ``blend_s`` (default: the settings' blend_s), starting at the next sample."""
@@ -186,8 +169,7 @@ class Gestures:
 
     def _blend_to_target(self, t_s: float, blend: ParamBlend, blend_s: float) -> None:
         target = self._target_vector()
-        speeds = part_speeds(self._library.settings.blend_speed, self._units)
-        durations = blend_durations_s(blend.value(t_s), target, blend_s, speeds)
+        durations = blend_durations_s(blend.value(t_s), target, blend_s, self._library.settings.blend_speed)
         blend.retarget(target, t_s, durations)
         # Resettle: the next glance, weight shift and arm pose come now, drawn from the new mood.
         for part in (self._glances, self._weight_shift, self._arm_poses):

@@ -1,10 +1,7 @@
 """A mood as a flat vector of numbers, so moods blend by plain interpolation.
 
 Every number in a Mood gets a slot named by its dotted path ("gaze.glances_per_min",
-"trunk_sway.amplitude_rpy_rad[1]"). A length the mood gives in one of the robot's sizes
-(body_units.Length, "pelvis_sway.amplitude_xyz_legs[1]") is that robot's metres in the
-vector, its slot named so ("pelvis_sway.amplitude_xyz_m[1]"): ``MoodLayout.vector`` turns it
-once, with the robot's ``BodyUnits``, and every part reads metres. Each noise section also gets derived slots
+"pelvis_sway.amplitude_xyz_m[1]"). Each noise section also gets derived slots
 "<section>.octave_weight[k]" (persistence**k for the octaves in use): interpolating
 those, rather than the integer octave count, fades octaves in and out smoothly.
 
@@ -16,53 +13,25 @@ long as it needs instead of jolting.
 
 from __future__ import annotations
 
-from typing import NamedTuple
-
 import numpy as np
 from pydantic import BaseModel
-from pydantic.fields import FieldInfo
 
-from robot_idle.pipeline.gestures.body_units import BodyUnits, Length
 from robot_idle.pipeline.gestures.moods import MAX_OCTAVES, Mood
 from robot_idle.pipeline.gestures.noise import octave_weights
 
 
-class _Slot(NamedTuple):
-    path: str  # where the mood holds it ("shuffle.step_soles")
-    name: str  # the vector's name for it ("shuffle.step_m")
-    length: Length | None  # the robot's size it is a multiple of (None: not a length)
-
-
-def length_of(field: FieldInfo) -> Length | None:
-    """The robot's size a field's length is given in (its ``Length`` marker), None for anything else."""
-    marks = [m for m in field.metadata if isinstance(m, Length)]
-    return marks[0] if marks else None
-
-
-def metres_name(name: str, length: Length) -> str:
-    """A length's key with its size's suffix turned into metres ("step_soles" -> "step_m")."""
-    suffix = f"_{length.value}"
-    if not name.endswith(suffix):
-        # The key's name says its unit (docs/config.md reads it from there): a marker and a suffix that
-        # disagree is a schema written wrong, found when the module loads.
-        raise ValueError(f"mood key {name!r} is in {length.name} but does not end in {suffix!r}")
-    return name.removesuffix(suffix) + "_m"
-
-
-def _numeric_slots(model: type[BaseModel], prefix: str) -> list[_Slot]:
-    slots: list[_Slot] = []
+def _numeric_paths(model: type[BaseModel], prefix: str) -> list[str]:
+    paths: list[str] = []
     for name, field in model.model_fields.items():
         path = f"{prefix}{name}"
         default = field.get_default(call_default_factory=True)
-        length = length_of(field)
-        named = f"{prefix}{metres_name(name, length)}" if length is not None else path
         if isinstance(default, BaseModel):
-            slots += _numeric_slots(type(default), path + ".")
+            paths += _numeric_paths(type(default), path + ".")
         elif isinstance(default, tuple):
-            slots += [_Slot(f"{path}[{i}]", f"{named}[{i}]", length) for i in range(len(default))]
+            paths += [f"{path}[{i}]" for i in range(len(default))]
         elif isinstance(default, (int, float)) and not isinstance(default, bool):
-            slots.append(_Slot(path, named, length))
-    return slots
+            paths.append(path)
+    return paths
 
 
 def _noise_sections(model: type[BaseModel]) -> list[str]:
@@ -102,8 +71,7 @@ class MoodLayout:
 
     def __init__(self) -> None:
         self._noise_sections = _noise_sections(Mood)
-        self._slots = _numeric_slots(Mood, "")
-        names = [slot.name for slot in self._slots]
+        names = _numeric_paths(Mood, "")
         for section in self._noise_sections:
             names += [f"{section}.octave_weight[{k}]" for k in range(MAX_OCTAVES)]
         self.names: tuple[str, ...] = tuple(names)
@@ -129,12 +97,12 @@ class MoodLayout:
     def octave_indices(self, section: str) -> np.ndarray:
         return self.indices(*(f"{section}.octave_weight[{k}]" for k in range(MAX_OCTAVES)))
 
-    def vector(self, mood: Mood, units: BodyUnits) -> np.ndarray:
-        """The mood's numbers in slot order, its lengths in ``units``' robot's metres."""
-        values = [
-            _lookup(mood, slot.path) * (units.metres(slot.length) if slot.length is not None else 1.0)
-            for slot in self._slots
-        ]
+    def vector(self, mood: Mood) -> np.ndarray:
+        values: list[float] = []
+        for name in self.names:
+            if ".octave_weight[" in name:
+                break
+            values.append(_lookup(mood, name))
         for section in self._noise_sections:
             noise = getattr(mood, section)
             values += list(octave_weights(noise.octaves, noise.persistence, MAX_OCTAVES))

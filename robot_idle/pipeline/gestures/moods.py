@@ -1,9 +1,7 @@
 """Moods as data: the schema of configs/moods/*.yaml and configs/gestures.yaml, and their loader.
 
-A mood is a set of channel amplitudes, frequencies, octaves and event rates: angles in
-radians, times in seconds, rates in hertz or events per minute, and lengths in the robot's
-own sizes (leg lengths, sole widths, arm lengths: body_units.py says which is whose and why),
-so one mood moves a small robot and a big one alike. One file per mood; the file's stem is
+A mood is a set of channel amplitudes, frequencies, octaves and event rates in physical
+units (radians, metres, hertz, events per minute). One file per mood; the file's stem is
 the mood's name. Every field has a default, so a mood file may list only what it changes;
 the shipped moods list everything. docs/moods.md explains each parameter.
 
@@ -20,23 +18,15 @@ from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Annotated
 
 from pydantic import Field
 
 from robot_idle.config.loader import StrictModel, load_yaml_model
 from robot_idle.errors import ConfigError
-from robot_idle.pipeline.gestures.body_units import Length
 
 MAX_OCTAVES = 5
 
 _Triple = tuple[float, float, float]
-# Lengths in the robot's sizes (body_units.py): the marker tells the mood vector which size a field is in.
-InLegs = Annotated[float, Length.LEG]
-InSoleWidths = Annotated[float, Length.SOLE_WIDTH]
-InArms = Annotated[float, Length.ARM]
-TripleInLegs = Annotated[_Triple, Length.LEG]
-TripleInArms = Annotated[_Triple, Length.ARM]
 _GAPS = "gamma shape of the gaps: 1 = random (Poisson), higher = steadier"
 _FREQUENCY = "swings per second of the slowest octave"
 _OCTAVES = "noise layers, each LACUNARITY times faster"
@@ -52,28 +42,11 @@ class NoiseRad(StrictModel):
     persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
 
 
-class PelvisNoise(StrictModel):
-    """Coherent noise on the pelvis position: one independent channel per axis."""
+class NoiseXyzM(StrictModel):
+    """Coherent noise on a position: one independent channel per axis."""
 
-    replaced_keys = {"amplitude_xyz_m": "amplitude_xyz_legs (leg lengths; metres / the leg's length)"}
-    # Sway is a lean about the ankles and a give of the knees: an angle times the leg.
-    amplitude_xyz_legs: TripleInLegs = Field(
-        (0.0089, 0.0089, 0.0), description="largest excursion per axis, in leg lengths"
-    )
+    amplitude_xyz_m: _Triple = Field((0.002, 0.002, 0.0), description="largest excursion per axis")
     frequency_hz: float = Field(0.4, gt=0.0, le=5.0, description=_FREQUENCY)
-    octaves: int = Field(3, ge=1, le=MAX_OCTAVES, description=_OCTAVES)
-    persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
-
-
-class HandNoise(StrictModel):
-    """Coherent noise on the hands' positions: one independent channel per axis."""
-
-    replaced_keys = {"amplitude_xyz_m": "amplitude_xyz_arms (arm lengths; metres / the arm's length)"}
-    # A hand moves as the arm swings: the shoulder's angle times the arm.
-    amplitude_xyz_arms: TripleInArms = Field(
-        (0.040, 0.0267, 0.0267), description="largest excursion per axis, in arm lengths"
-    )
-    frequency_hz: float = Field(0.3, gt=0.0, le=5.0, description=_FREQUENCY)
     octaves: int = Field(3, ge=1, le=MAX_OCTAVES, description=_OCTAVES)
     persistence: float = Field(0.5, ge=0.0, le=1.0, description=_PERSISTENCE)
 
@@ -116,19 +89,9 @@ class Breathing(StrictModel):
     inhale_fraction: float = Field(0.4, ge=0.2, le=0.7, description="share of a cycle spent breathing in")
     sighs_per_min: float = Field(0.3, ge=0.0, le=6.0, description="how often a breath is a sigh")
     sigh_depth_ratio: float = Field(2.2, ge=1.0, le=4.0, description="how much deeper (and 1.6x longer) a sigh is")
-    replaced_keys = {
-        "pelvis_lift_m": "pelvis_lift_legs (leg lengths; metres / the leg's length)",
-        "hand_lift_m": "hand_lift_arms (arm lengths; metres / the arm's length)",
-    }
-    # The pelvis rises as the legs straighten (the leg's length times the knees' give), the hands with the
-    # shoulders (the arm's size is the upper body's).
-    pelvis_lift_legs: InLegs = Field(
-        0.00446, ge=0.0, le=0.025, description="pelvis rise at a full breath, in leg lengths"
-    )
+    pelvis_lift_m: float = Field(0.001, ge=0.0, le=0.005, description="pelvis rise at a full breath")
     trunk_pitch_rad: float = Field(-0.012, ge=-0.05, le=0.05, description="trunk pitch at a full breath (+ = forward)")
-    hand_lift_arms: InArms = Field(
-        0.0134, ge=0.0, le=0.07, description="hands rise at a full breath (shoulders lift), in arm lengths"
-    )
+    hand_lift_m: float = Field(0.002, ge=0.0, le=0.01, description="hands rise at a full breath (shoulders lift)")
 
 
 class WeightShift(StrictModel):
@@ -136,12 +99,7 @@ class WeightShift(StrictModel):
 
     shifts_per_min: float = Field(3.0, ge=0.0, le=30.0, description="how often the weight moves")
     regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
-    replaced_keys = {"range_m": "range_soles (sole widths; metres / the sole's width)"}
-    # The weight moves toward a foot: how far it may go before the other sole unloads is a share of the
-    # soles' width (the room sideways), as the stance's own sideways margins are.
-    range_soles: InSoleWidths = Field(
-        0.156, ge=0.0, le=0.3, description="largest pelvis offset toward a foot (y), in sole widths"
-    )
+    range_m: float = Field(0.01, ge=0.0, le=0.02, description="largest pelvis offset toward a foot (y)")
     duration_s: float = Field(1.5, ge=0.3, le=8.0, description="time a shift takes (+-30 % per shift)")
     centre_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of shifts back onto both feet")
     hip_roll_rad: float = Field(
@@ -156,11 +114,7 @@ class ArmPoses(StrictModel):
 
     poses_per_min: float = Field(2.0, ge=0.0, le=30.0, description="how often the arms take a new pose")
     regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
-    replaced_keys = {"range_xyz_m": "range_xyz_arms (arm lengths; metres / the arm's length)"}
-    # A pose is the arm's angles: the hand moves by the arm's length times them.
-    range_xyz_arms: TripleInArms = Field(
-        (0.134, 0.0802, 0.0802), description="largest hand offset forward, outward, up, in arm lengths"
-    )
+    range_xyz_m: _Triple = Field((0.02, 0.012, 0.012), description="largest hand offset forward, outward, up")
     transition_s: float = Field(1.5, ge=0.3, le=8.0, description="time a pose change takes (+-30 %)")
     rest_fraction: float = Field(0.3, ge=0.0, le=1.0, description="share of changes back to the rest pose")
     mirror_fraction: float = Field(0.4, ge=0.0, le=1.0, description="share of poses the same on both arms")
@@ -169,18 +123,10 @@ class ArmPoses(StrictModel):
 class Posture(StrictModel):
     """Steady offsets that give a mood its stance (a slump, a lean, lowered hands)."""
 
-    replaced_keys = {
-        "pelvis_xyz_m": "pelvis_xyz_legs (leg lengths; metres / the leg's length)",
-        "hands_xyz_m": "hands_xyz_arms (arm lengths; metres / the arm's length)",
-    }
     head_pitch_rad: float = Field(0.0, ge=-0.4, le=0.5, description="+ = head down")
-    # A crouch bends the knees and a lean tilts the legs: the leg's length times those angles; the hands
-    # held lower or forward are the arm's angles: the arm's length times them.
-    pelvis_xyz_legs: TripleInLegs = Field((0.0, 0.0, 0.0), description="in leg lengths; z < 0 crouches a little")
+    pelvis_xyz_m: _Triple = Field((0.0, 0.0, 0.0), description="z < 0 crouches a little")
     trunk_rpy_rad: _Triple = Field((0.0, 0.0, 0.0), description="pitch + = lean forward")
-    hands_xyz_arms: TripleInArms = Field(
-        (0.0, 0.0, 0.0), description="in arm lengths: forward, outward, up; mirrored for the right hand"
-    )
+    hands_xyz_m: _Triple = Field((0.0, 0.0, 0.0), description="forward, outward, up; mirrored for the right hand")
 
 
 class Shuffle(StrictModel):
@@ -189,14 +135,8 @@ class Shuffle(StrictModel):
     shuffles_per_min: float = Field(4.0, ge=0.0, le=30.0, description="how often, while the foot carries no weight")
     regularity: float = Field(2.0, ge=0.5, le=20.0, description=_GAPS)
     settle_s: float = Field(0.4, ge=0.0, le=5.0, description="delay after the foot is unloaded before the first")
-    replaced_keys = {
-        "step_m": "step_soles (sole widths; metres / the sole's width)",
-        "lift_m": "lift_legs (leg lengths; metres / the leg's length)",
-    }
-    # A shuffle moves the stance by a share of the foot (the sole's narrower side, as the settling shuffle's
-    # home radius is); the foot's clearance is the leg's (the knee's bend times the leg, as a step's lift).
-    step_soles: InSoleWidths = Field(0.125, ge=0.0, le=0.5, description="largest horizontal excursion, in sole widths")
-    lift_legs: InLegs = Field(0.0223, ge=0.0, le=0.09, description="how high the foot rises, in leg lengths")
+    step_m: float = Field(0.008, ge=0.0, le=0.03, description="largest horizontal excursion")
+    lift_m: float = Field(0.005, ge=0.0, le=0.02, description="how high the foot rises")
     duration_s: float = Field(0.6, ge=0.2, le=3.0, description="time one shuffle takes, lift to set-down")
 
 
@@ -220,9 +160,9 @@ class Mood(StrictModel):
     gaze: Gaze = Gaze()
     gaze_drift: NoiseRad = NoiseRad()
     breathing: Breathing = Breathing()
-    pelvis_sway: PelvisNoise = PelvisNoise()
+    pelvis_sway: NoiseXyzM = NoiseXyzM()
     trunk_sway: NoiseRpyRad = NoiseRpyRad()
-    hand_sway: HandNoise = HandNoise()
+    hand_sway: NoiseXyzM = NoiseXyzM(amplitude_xyz_m=(0.006, 0.004, 0.004), frequency_hz=0.3)
     weight_shift: WeightShift = WeightShift()
     arm_poses: ArmPoses = ArmPoses()
     posture: Posture = Posture()
@@ -237,23 +177,10 @@ class BlendSpeeds(StrictModel):
     trunk_rad_s: float = Field(
         0.025, gt=0.0, le=1.0, description="trunk: sway, lean, turn and roll amplitudes and posture"
     )
-    replaced_keys = {
-        "pelvis_m_s": "pelvis_legs_s (leg lengths per second; m/s / the leg's length)",
-        "hands_m_s": "hands_arms_s (arm lengths per second; m/s / the arm's length)",
-    }
-    # In the sizes the offsets are in, so a blend takes as long on any robot.
-    pelvis_legs_s: InLegs = Field(
-        0.00893,
-        gt=0.0,
-        le=0.5,
-        description="pelvis, in leg lengths per second: sway, weight-shift range, breathing lift, posture",
+    pelvis_m_s: float = Field(
+        0.002, gt=0.0, le=0.1, description="pelvis: sway, weight-shift range, breathing lift, posture"
     )
-    hands_arms_s: InArms = Field(
-        0.0401,
-        gt=0.0,
-        le=3.0,
-        description="hands, in arm lengths per second: sway, arm-pose range, breathing lift, posture",
-    )
+    hands_m_s: float = Field(0.006, gt=0.0, le=0.5, description="hands: sway, arm-pose range, breathing lift, posture")
 
 
 class GestureSettings(StrictModel):
