@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import types
 import typing
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import Any, ClassVar, TypeVar
 
 import pydantic
 import yaml
@@ -26,6 +27,9 @@ class StrictModel(pydantic.BaseModel):
     """Base for config models: frozen, unknown keys rejected, no coercion of str to number."""
 
     model_config = pydantic.ConfigDict(extra="forbid", frozen=True, strict=False)
+    # Keys this section no longer has, each with what replaced it ("range_soles (sole widths)"): an old file
+    # gets a one-line error naming the new key, not only the list of valid ones.
+    replaced_keys: ClassVar[Mapping[str, str]] = {}
 
 
 # libyaml's safe loader where PyYAML was built with it (the wheels are): the same documents as the pure-Python
@@ -74,6 +78,12 @@ def allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[
 
 def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list[str] | None:
     """The keys valid beside the last element of ``loc``, walking nested models (None if unknown)."""
+    section = _section_model(model, loc)
+    return list(section.model_fields) if section is not None else None
+
+
+def _section_model(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> type[pydantic.BaseModel] | None:
+    """The model whose key the last element of ``loc`` is (None if unknown)."""
     current: Any = model
     skip_key = False
     for item in loc[:-1]:
@@ -93,7 +103,7 @@ def _allowed_keys(model: type[pydantic.BaseModel], loc: tuple[Any, ...]) -> list
             options = [a for a in typing.get_args(current) if a is not type(None)]
             current = options[0] if len(options) == 1 else None
     if isinstance(current, type) and issubclass(current, pydantic.BaseModel):
-        return list(current.model_fields)
+        return current
     return None
 
 
@@ -103,6 +113,9 @@ def describe_validation_error(error: ErrorDetails, model: type[pydantic.BaseMode
     value = error.get("input")
     loc = tuple(error.get("loc", ()))
     if kind == "extra_forbidden":
+        section = _section_model(model, loc) if model is not None and loc else None
+        if section is not None and issubclass(section, StrictModel) and str(loc[-1]) in section.replaced_keys:
+            return f"no longer a key: write {section.replaced_keys[str(loc[-1])]} instead"
         allowed = _allowed_keys(model, loc) if model is not None else None
         if allowed:
             return f"unknown key; valid keys here: {', '.join(allowed)}"

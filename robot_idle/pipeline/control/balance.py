@@ -252,7 +252,7 @@ class BalanceController:
     def _update_support_by_com(self, com: np.ndarray) -> None:
         # The IK's base is the foot nearer the centre of mass (hysteresis: no flip-flopping).
         offset = float((com[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
-        h = self.scale.hysteresis_m
+        h = self.stand.hysteresis_m
         if self.support is Side.LEFT and offset < -h:
             self.support = Side.RIGHT
         elif self.support is Side.RIGHT and offset > h:
@@ -261,7 +261,7 @@ class BalanceController:
     def _choose_stance(self, xi: np.ndarray) -> Side:
         mx, my, ax, ay, _ = self._feet_floats()
         offset = vectors.dot2(float(xi[0]) - mx, float(xi[1]) - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
-        if abs(offset) > self.scale.hysteresis_m:
+        if abs(offset) > self.stand.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
         return self.support
 

@@ -394,6 +394,12 @@ class FallSettings(StrictModel):
 class BalanceSettings(StrictModel):
     """configs/behaviour.yaml ``balance:``."""
 
+    # The support foot's switching rule is the stand's (the stand controller is this one's quiet stance):
+    # one key for both.
+    replaced_keys = {
+        "support_switch_hysteresis_soles": "stand.support_switch_hysteresis_soles (one key for quiet stance and "
+        "the balance controller)"
+    }
     strategies: StrategySettings = StrategySettings()
     trigger: StepTriggerSettings = StepTriggerSettings()
     shift: WeightShiftSettings = WeightShiftSettings()
@@ -402,13 +408,6 @@ class BalanceSettings(StrictModel):
     hip: HipSettings = HipSettings()
     fall: FallSettings = FallSettings()
     recovered_stance: RecoveredStanceSettings = RecoveredStanceSettings()
-    support_switch_hysteresis_soles: float = pydantic.Field(
-        0.0625,
-        ge=0.0,
-        le=1.0,
-        description="the support foot switches once the CoM (in a step: the capture point) is this far (in sole "
-        "widths) past the feet's midline",
-    )
 
 
 @dataclass(frozen=True)
@@ -446,7 +445,6 @@ class BalanceScale:
     trigger_outside_m: float
     trigger_predict_s: float
     unloaded_margin_m: float
-    hysteresis_m: float
     ankle_max_m: float
     ankle_play_m: float
     vpp_above_com_m: float
@@ -493,7 +491,6 @@ class BalanceScale:
             trigger_outside_m=settings.trigger.outside_support_soles * sole_w,
             trigger_predict_s=settings.trigger.predict_pendulum_times * t,
             unloaded_margin_m=settings.shift.unloaded_margin_soles * sole_w,
-            hysteresis_m=settings.support_switch_hysteresis_soles * sole_w,
             ankle_max_m=settings.ankle.max_soles * sole_l,
             ankle_play_m=settings.ankle.play_encoder_steps
             * body.encoder_step_rad

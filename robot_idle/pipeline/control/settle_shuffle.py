@@ -84,6 +84,17 @@ class SettleShuffleSettings(StrictModel):
     # the margins inside the support sole in sole widths, since the shift is sideways and the sole's width is
     # the room the CoM has; the lifts in leg lengths, since the loaded leg's sag is its joints' error times
     # the leg. ``ShuffleLengths.of`` turns them into one robot's metres.
+    replaced_keys = {
+        "com_depth_m": "com_depth_soles (sole widths)",
+        "max_shift_m": "max_shift_soles (sole widths)",
+        "max_shift_legs": "max_shift_soles (sole widths)",
+        "unload_margin_m": "unload_margin_soles (sole widths)",
+        "abort_margin_m": "abort_margin_soles (sole widths)",
+        "unweight_lift_m": "unweight_lift_legs (leg lengths)",
+        "max_sag_correction_m": "max_sag_correction_legs (leg lengths)",
+        "home_radius_m": "home_radius_soles (sole widths)",
+        "inward_limit_m": "inward_limit_soles (sole widths)",
+    }
     com_depth_soles: float = pydantic.Field(
         0.41,
         ge=0.0,

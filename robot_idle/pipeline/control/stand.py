@@ -33,12 +33,14 @@ from robot_idle.robot.model import FootGeometry
 class StandSettings(StrictModel):
     """configs/behaviour.yaml ``stand:``."""
 
+    replaced_keys = {"support_switch_hysteresis_m": "support_switch_hysteresis_soles (sole widths)"}
     support_switch_hysteresis_soles: float = pydantic.Field(
         0.0625,
         ge=0.0,
         le=1.0,
-        description="the IK's base moves to the other foot once the CoM is this far (in sole widths: the room the "
-        "weight has sideways) past the middle",
+        description="the support foot (the IK's base) switches once the CoM (in a balance step: the capture point) "
+        "is this far (in sole widths: the room the weight has sideways) past the feet's midline; quiet stance, "
+        "walking and the balance controller all read it",
     )
     shuffles: SettleShuffleSettings = SettleShuffleSettings()
 
@@ -56,7 +58,8 @@ class StandController:
     ) -> None:
         self.nominal = nominal
         self.settings = settings or StandSettings()
-        self._hysteresis_m = self.settings.support_switch_hysteresis_soles * body.sole_width_m
+        # The one support-switch margin, in this robot's metres (the balance controller reads it here too).
+        self.hysteresis_m = self.settings.support_switch_hysteresis_soles * body.sole_width_m
         self.feet: dict[Side, Pose] = dict(nominal.feet)
         self.support = Side.LEFT
         self.shuffles: SettleShuffle | None = None
@@ -87,7 +90,7 @@ class StandController:
         feet = self.feet
         mid_y = 0.5 * (feet[Side.LEFT].pos_m[1] + feet[Side.RIGHT].pos_m[1])
         offset = float(state.com_m[1] - mid_y)
-        h = self._hysteresis_m
+        h = self.hysteresis_m
         if self.support is Side.LEFT and offset < -h:
             self.support = Side.RIGHT
         elif self.support is Side.RIGHT and offset > h:
