@@ -26,9 +26,14 @@ def quintic_fade(u: FloatOrArray) -> FloatOrArray:
     return u * u * u * (u * (u * 6.0 - 15.0) + 10.0)
 
 
-def _quintic_fade_integral(u: FloatOrArray) -> FloatOrArray:
-    """u^6 - 3u^5 + 2.5u^4: the integral of ``quintic_fade`` from 0, not clamped."""
-    return u**4 * (u * (u - 3.0) + 2.5)
+def quintic_fade_integral(u: FloatOrArray) -> FloatOrArray:
+    """u^6 - 3u^5 + 2.5u^4: the integral of ``quintic_fade`` from 0, not clamped.
+
+    u^4 as two squares, not a power: numpy's array power is its own SIMD code on AVX-512 processors and
+    rounds differently from libm's ``pow`` (about 5 % of arguments), products round alike everywhere.
+    """
+    squared = u * u
+    return squared * squared * (u * (u - 3.0) + 2.5)
 
 
 def smootherstep(u: float) -> float:
@@ -45,12 +50,12 @@ def smootherstep_integral(u: float) -> float:
     """Integral of smootherstep from 0 to ``u`` (u >= 0): u^6 - 3u^5 + 2.5u^4, then linear."""
     if u >= 1.0:
         return 0.5 + (u - 1.0)
-    return _quintic_fade_integral(max(u, 0.0))
+    return quintic_fade_integral(max(u, 0.0))
 
 
 def smootherstep_integral_array(u: np.ndarray) -> np.ndarray:
     """``smootherstep_integral`` element-wise."""
-    return _quintic_fade_integral(np.clip(u, 0.0, 1.0)) + np.maximum(u - 1.0, 0.0)
+    return quintic_fade_integral(np.clip(u, 0.0, 1.0)) + np.maximum(u - 1.0, 0.0)
 
 
 def cruise_step(u: float, ramp: float) -> float:

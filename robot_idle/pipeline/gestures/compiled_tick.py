@@ -6,8 +6,8 @@ the foot's load does not change and no mood change is pending. Such a tick reads
 writes nothing back but the event streams' clocks and the speed cap's last output. Its arithmetic
 (Gestures.sample_reference, in plain Python and numpy) runs here in the same operations in the same
 order, so the offsets are the same to the bit: numpy's element-wise arithmetic and Python's are both
-IEEE-754 rounded per operation, as numba's is without fastmath, and powers are libm's ``pow`` in all
-three (``math.pow``, not ``**``, which numba expands into multiplications).
+IEEE-754 rounded per operation, as numba's is without fastmath, and the profiles use no powers (numpy's
+array power is its own SIMD code on some processors, not libm's ``pow``).
 
 The state lives in one float64 array: each part packs its own (``pack``: the layouts are documented
 there) after every tick that ran the reference, which is the only place it changes. A tick that finds
@@ -19,7 +19,6 @@ disk cache is refreshed when this file changes, not when the mood schema or a pa
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 from typing import Protocol
 
@@ -36,7 +35,7 @@ from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 from robot_idle.pipeline.gestures.shuffle import Shuffle
 from robot_idle.pipeline.gestures.sway import Sway
 from robot_idle.pipeline.gestures.weight_shift import WeightShift
-from robot_idle.profiles import bump, quintic_fade
+from robot_idle.profiles import bump, quintic_fade, quintic_fade_integral
 
 # Positions in the plan (an int64 array made by TickPlan): sizes, then where each part's state starts in
 # the packed state, then where the index lists start in the plan itself, then the shaping constants' layout.
@@ -80,6 +79,7 @@ _P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
 # shows as a difference from the reference in tests/test_gestures_compiled.py until this file changes too).
 _fade: Callable[[float], float] = kernel(inline="always")(quintic_fade)
 _bump: Callable[[float], float] = kernel(inline="always")(bump)
+_fade_integral: Callable[[float], float] = kernel(inline="always")(quintic_fade_integral)
 
 
 @kernel(inline="always")
@@ -115,8 +115,7 @@ def _integral_of(s: np.ndarray, blend: int, n: int, i: int, t: float) -> float:
     else:
         if u < 0.0:
             u = 0.0
-        # profiles._quintic_fade_integral; its u**4 is libm's pow in Python, math.pow here (numba's ** multiplies).
-        fraction = math.pow(u, 4.0) * (u * (u - 3.0) + 2.5)
+        fraction = _fade_integral(u)
     gliding = duration * fraction
     a = s[blend + 2 + i]
     return s[blend + 2 + 3 * n + i] + a * elapsed + (s[blend + 2 + n + i] - a) * gliding
@@ -154,7 +153,7 @@ def _blend_integral_into(s: np.ndarray, blend: int, n: int, t: float, out: np.nd
         beyond = u - 1.0
         if not beyond > 0.0 and beyond == beyond:  # np.maximum(u - 1.0, 0.0), NaN passing
             beyond = 0.0
-        gliding = duration * (math.pow(c, 4.0) * (c * (c - 3.0) + 2.5) + beyond)
+        gliding = duration * (_fade_integral(c) + beyond)
         a = s[blend + 2 + i]
         out[i] = s[blend + 2 + 3 * n + i] + a * elapsed + (s[blend + 2 + n + i] - a) * gliding
 
