@@ -73,11 +73,13 @@ class ParamBlend:
         u = (t_s - self._t0_s) / self._durations_f[index]
         return a + (self._to_f[index] - a) * smootherstep(u)
 
-    def packed_size(self) -> int:
-        return 2 + 5 * self._from.size
+    @staticmethod
+    def packed_size(slots: int) -> int:
+        """The floats ``pack`` writes for a blend of ``slots`` parameters."""
+        return 2 + 5 * slots
 
     def pack(self, out: np.ndarray) -> None:
-        """Into ``out`` (``packed_size()`` floats): the glide's start time and end, then its start vector,
+        """Into ``out`` (``packed_size(slots)`` floats): the glide's start time and end, then its start vector,
         target, per-slot durations, integral at the start and integral at the end (what a compiled
         ``value``/``integral``/``integral_of`` reads)."""
         n = self._from.size

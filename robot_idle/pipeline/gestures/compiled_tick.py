@@ -28,6 +28,7 @@ from robot_idle.compiled import kernel
 from robot_idle.pipeline.gestures.arm_poses import ArmPoses
 from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.breathing import Breathing
+from robot_idle.pipeline.gestures.events import EventStream
 from robot_idle.pipeline.gestures.glances import Glances
 from robot_idle.pipeline.gestures.limits import GestureShaping, _shape_into
 from robot_idle.pipeline.gestures.noise import _octaves_gathered
@@ -38,7 +39,8 @@ from robot_idle.pipeline.gestures.weight_shift import WeightShift
 from robot_idle.profiles import bump, quintic_fade, quintic_fade_integral
 
 # Positions in the plan (an int64 array made by TickPlan): sizes, then where each part's state starts in
-# the packed state, then where the index lists start in the plan itself, then the shaping constants' layout.
+# the packed state, then where the index lists start in the plan itself, then the constants' layout, then
+# where in the posture list the breathing's three amplitudes and the head pitch are.
 (
     _SLOTS,
     _BLEND,
@@ -69,12 +71,15 @@ from robot_idle.profiles import bump, quintic_fade, quintic_fade_integral
     _C_SPEEDS,
     _C_FADE_IN,
     _C_EXHALE_SHARE,
+    _C_S_PER_MIN,
+    _P_BREATH_LIFT,
+    _P_BREATH_PITCH,
+    _P_BREATH_HANDS,
+    _P_HEAD_PITCH,
     _HEADER,
-) = range(30)
+) = range(35)
 # The first float of the state: the time of the first sample (the fade-in's start).
 T_FIRST = 0
-# Of the 13 posture slots (Gestures' _I_POSTURE): pelvis xyz, trunk rpy, hands xyz, then these.
-_P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
 # profiles.py's polynomials, compiled into the tick (numba's cache follows this file: a change there
 # shows as a difference from the reference in tests/test_gestures_compiled.py until this file changes too).
 _fade: Callable[[float], float] = kernel(inline="always")(quintic_fade)
@@ -170,12 +175,12 @@ def _quintic_at(s: np.ndarray, move: int, component: int, t: float) -> float:
 
 
 @kernel(inline="always")
-def _quiet(s: np.ndarray, events: int, earliest: float, blend: int, n: int, t: float) -> bool:
+def _quiet(s: np.ndarray, events: int, earliest: float, blend: int, n: int, t: float, s_per_min: float) -> bool:
     """EventStream.pop_due(t, blend, earliest) finds nothing: the event time is short of the threshold, or an
     event is due but held back past ``t`` (running streams only: events packs running, threshold, rate slot)."""
     if s[events] == 0.0:
         return False
-    level = _integral_of(s, blend, n, int(s[events + 2]), t) / 60.0
+    level = _integral_of(s, blend, n, int(s[events + 2]), t) / s_per_min
     # due_time finds a time at or before t, so held back means earliest > t whatever the bisection gives.
     return level < s[events + 1] or earliest > t
 
@@ -202,16 +207,17 @@ def common_tick(
     cycle_start, cycle_s = s[breath_at + 1], s[breath_at + 2]
     if s[breath_at] == 0.0 or t >= cycle_start + cycle_s:
         return False
-    if not _quiet(s, plan[_GLANCE_EVENTS], s[plan[_GLANCE_EARLIEST]], blend, n, t):
+    s_per_min = consts[plan[_C_S_PER_MIN]]
+    if not _quiet(s, plan[_GLANCE_EVENTS], s[plan[_GLANCE_EARLIEST]], blend, n, t, s_per_min):
         return False
-    if not _quiet(s, plan[_WEIGHT_EVENTS], -np.inf, blend, n, t):
+    if not _quiet(s, plan[_WEIGHT_EVENTS], -np.inf, blend, n, t, s_per_min):
         return False
-    if not _quiet(s, plan[_ARM_EVENTS], -np.inf, blend, n, t):
+    if not _quiet(s, plan[_ARM_EVENTS], -np.inf, blend, n, t, s_per_min):
         return False
     shuffle_free = plan[_SHUFFLE_FREE]
     if s[plan[_SHUFFLE_EVENTS]] == 0.0 or (s[shuffle_free] != 0.0) != free_foot:
         return False
-    if free_foot and not _quiet(s, plan[_SHUFFLE_EVENTS], s[plan[_SHUFFLE_EARLIEST]], blend, n, t):
+    if free_foot and not _quiet(s, plan[_SHUFFLE_EVENTS], s[plan[_SHUFFLE_EARLIEST]], blend, n, t, s_per_min):
         return False
     # -- the parts ---------------------------------------------------------------------------------------
     p = np.empty(n)
@@ -257,19 +263,19 @@ def common_tick(
         keys,
     )
     # -- the mix, as Gestures.sample_reference sums it ----------------------------------------------------
-    q = plan[_POSTURE]
+    q = plan[_POSTURE]  # pelvis xyz, trunk rpy, hands xyz, then the four slots at _P_*
     trunk_0 = p[plan[q + 3]] + sway[3] + stance_x
-    trunk_1 = p[plan[q + 4]] + sway[4] + stance_p + breath * p[plan[q + _P_BREATH_PITCH]]
+    trunk_1 = p[plan[q + 4]] + sway[4] + stance_p + breath * p[plan[q + plan[_P_BREATH_PITCH]]]
     trunk_2 = p[plan[q + 5]] + sway[5] + stance_z + glance_trunk
     look_yaw = gaze_yaw + sway[12]
-    look_pitch = p[plan[q + _P_HEAD_PITCH]] + gaze_pitch + sway[13]
+    look_pitch = p[plan[q + plan[_P_HEAD_PITCH]]] + gaze_pitch + sway[13]
     hx, hy, hz = p[plan[q + 6]], p[plan[q + 7]], p[plan[q + 8]]
-    lift = breath * p[plan[q + _P_BREATH_HANDS]]
+    lift = breath * p[plan[q + plan[_P_BREATH_HANDS]]]
     out[0] = look_yaw - trunk_2
     out[1] = look_pitch - trunk_1
     out[2] = p[plan[q]] + sway[0]
     out[3] = p[plan[q + 1]] + sway[1] + stance_y
-    out[4] = p[plan[q + 2]] + sway[2] + breath * p[plan[q + _P_BREATH_LIFT]]
+    out[4] = p[plan[q + 2]] + sway[2] + breath * p[plan[q + plan[_P_BREATH_LIFT]]]
     out[5], out[6], out[7] = trunk_0, trunk_1, trunk_2
     out[8], out[9], out[10] = hx + lx + sway[6] + 0.0, hy + ly + sway[7] + 0.0, hz + lz + sway[8] + lift
     out[11], out[12], out[13] = hx + rx + sway[9] + 0.0, -(hy + ry + sway[10] + 0.0), hz + rz + sway[11] + lift
@@ -311,12 +317,17 @@ class _Packs(Protocol):
 
 
 class CompiledTick:
-    """The packed state, the plan and the constants of one Gestures' compiled tick."""
+    """The packed state, the plan and the constants of one Gestures' compiled tick.
+
+    ``posture_slots``: the mood slots of the posture's pelvis xyz, trunk rpy and hands xyz, then any others;
+    ``posture_reads``: the positions in it of the breathing's pelvis lift, trunk pitch and hand lift, and
+    of the head pitch (Gestures' layout, read from there)."""
 
     def __init__(
         self,
         slots: int,
         posture_slots: np.ndarray,
+        posture_reads: tuple[int, int, int, int],
         glances: Glances,
         breathing: Breathing,
         weight_shift: WeightShift,
@@ -327,7 +338,7 @@ class CompiledTick:
         fade_in_s: float,
     ) -> None:
         self._parts: tuple[_Packs, ...] = (glances, breathing, weight_shift, arm_poses, shuffle)
-        blend_size = 2 + 5 * slots
+        blend_size = ParamBlend.packed_size(slots)
         starts = np.cumsum(
             [1, blend_size, glances.PACKED_SIZE, breathing.PACKED_SIZE, weight_shift.PACKED_SIZE, arm_poses.PACKED_SIZE]
         )
@@ -338,7 +349,7 @@ class CompiledTick:
         channels, n_octaves = octaves.shape
         lists = (posture_slots, frequency, amplitude, octaves.reshape(-1))
         list_starts = _HEADER + np.cumsum([0] + [len(x) for x in lists[:-1]])
-        fade_in_at, exhale_share_at = shaping.PACKED_SIZE, shaping.PACKED_SIZE + 1
+        fade_in_at, exhale_share_at, s_per_min_at = (shaping.PACKED_SIZE + k for k in range(3))
         header = np.zeros(_HEADER, dtype=np.int64)
         header[_SLOTS], header[_BLEND] = slots, blend
         header[_GLANCE_EVENTS], header[_GLANCE_EARLIEST] = glance_at, glance_at + glances.PACKED_EARLIEST
@@ -354,9 +365,12 @@ class CompiledTick:
         header[_C_LEFT_ARM], header[_C_RIGHT_ARM] = shaping.PACKED_LEFT_ARM, shaping.PACKED_RIGHT_ARM
         header[_C_CHANNELS], header[_C_KNEE] = shaping.PACKED_CHANNELS, shaping.PACKED_KNEE
         header[_C_ROOM], header[_C_SPEEDS] = shaping.PACKED_ROOM, shaping.PACKED_SPEEDS
-        header[_C_FADE_IN], header[_C_EXHALE_SHARE] = fade_in_at, exhale_share_at
+        header[_C_FADE_IN], header[_C_EXHALE_SHARE], header[_C_S_PER_MIN] = fade_in_at, exhale_share_at, s_per_min_at
+        header[_P_BREATH_LIFT], header[_P_BREATH_PITCH], header[_P_BREATH_HANDS], header[_P_HEAD_PITCH] = posture_reads
         self.plan = np.concatenate([header, *(np.asarray(x, dtype=np.int64) for x in lists)])
-        self.consts = np.concatenate((shaping.packed_constants(), [fade_in_s, breathing.EXHALE_SHARE]))
+        self.consts = np.concatenate(
+            (shaping.packed_constants(), [fade_in_s, breathing.EXHALE_SHARE, EventStream.S_PER_MIN])
+        )
         self._scales, self._offsets, self._keys = sway.noise.tables()
         self._cap = shaping.speed_cap
         self._streams = (glances.events, weight_shift.events, arm_poses.events)

@@ -77,8 +77,11 @@ class EventStream:
         self._regularity_index = regularity_index
         self._t_last_s: float | None = None
 
+    # Rates are per minute: event time is the rate's integral over seconds divided by this.
+    S_PER_MIN = 60.0
+
     def _level(self, blend: ParamBlend, t_s: float) -> float:
-        return blend.integral_of(self._rate_index, t_s) / 60.0
+        return blend.integral_of(self._rate_index, t_s) / self.S_PER_MIN
 
     def start(self, t_s: float, blend: ParamBlend) -> None:
         self._t_last_s = t_s

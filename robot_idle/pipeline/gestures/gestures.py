@@ -108,6 +108,7 @@ class Gestures:
         self._compiled = CompiledTick(
             LAYOUT.size,
             _I_POSTURE,
+            (_P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH),
             self._glances,
             self._breathing,
             self._weight_shift,
