@@ -30,8 +30,8 @@ from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.breathing import Breathing
 from robot_idle.pipeline.gestures.events import EventStream
 from robot_idle.pipeline.gestures.glances import Glances
-from robot_idle.pipeline.gestures.limits import GestureShaping, _shape_into
-from robot_idle.pipeline.gestures.noise import _octaves_gathered
+from robot_idle.pipeline.gestures.limits import GestureShaping, shape_into
+from robot_idle.pipeline.gestures.noise import octaves_gathered
 from robot_idle.pipeline.gestures.offsets import CHANNEL_NAMES
 from robot_idle.pipeline.gestures.shuffle import Shuffle
 from robot_idle.pipeline.gestures.sway import Sway
@@ -199,7 +199,7 @@ def common_tick(
     last_t: float,
     out: np.ndarray,
 ) -> bool:
-    """Gestures.sample_reference(t, free_foot) into ``out`` (and ``last``, the speed cap's last output), if
+    """Gestures.sample_reference(t, free_foot) into ``out`` (``last``: the speed cap's last output), if
     nothing happens at ``t`` but time passing; else False, with nothing changed."""
     n, blend = plan[_SLOTS], plan[_BLEND]
     # -- is this a quiet tick? ---------------------------------------------------------------------------
@@ -252,7 +252,7 @@ def common_tick(
     channels, octaves = plan[_SWAY_CHANNELS], plan[_N_OCTAVES]
     frequency, amplitude = plan[_SWAY_FREQUENCY], plan[_SWAY_AMPLITUDE]
     weights = plan[plan[_SWAY_OCTAVES] : plan[_SWAY_OCTAVES] + channels * octaves].reshape(channels, octaves)
-    sway = _octaves_gathered(
+    sway = octaves_gathered(
         integral,
         plan[frequency : frequency + channels],
         p,
@@ -290,7 +290,7 @@ def common_tick(
     dt = t - last_t
     if dt < 0.0:
         dt = 0.0
-    _shape_into(
+    shape_into(
         out,
         int(consts[ch]),
         consts[left_arm : left_arm + 3],
@@ -308,7 +308,6 @@ def common_tick(
         True,
         dt,
     )
-    last[:] = out
     return True
 
 
@@ -402,7 +401,7 @@ class CompiledTick:
         out = np.empty(last.size)
         if not self._run(last, t_s, free_foot, cap.last_t_s, out):
             return None
-        cap.last_t_s = t_s
+        cap.advance(t_s, out)
         self.ticks += 1
         for stream in self._streams:
             stream.passed(t_s)

@@ -185,6 +185,11 @@ class SpeedCap:
         self.last, self.last_t_s = out, t_s
         return out
 
+    def advance(self, t_s: float, out: np.ndarray) -> None:
+        """Take ``out`` as the capped output at ``t_s``, for a tick capped elsewhere in the same arithmetic
+        (the gestures' compiled tick shapes and caps in one pass, from ``last``)."""
+        self.last, self.last_t_s = np.array(out, dtype=np.float64), t_s
+
     def reset_channels(self, mask: np.ndarray, values: np.ndarray) -> None:
         """Let the masked channels take ``values`` as their last output (e.g. a foot reloaded to zero)."""
         if self.last is not None:
@@ -238,7 +243,7 @@ class GestureShaping:
         the cap's last output from now on (callers copy it before handing it out)."""
         cap, saturation = self._cap, self._saturation
         last = cap.last
-        _shape_into(
+        shape_into(
             raw,
             self._left,
             self._left_arm,
@@ -300,7 +305,7 @@ def _cap_into(v: np.ndarray, last: np.ndarray, speeds: np.ndarray, dt_s: float) 
 
 
 @kernel()
-def _shape_into(
+def shape_into(
     v: np.ndarray,
     left: int,
     left_arm: np.ndarray,
@@ -318,6 +323,8 @@ def _shape_into(
     has_last: bool,
     dt_s: float,
 ) -> None:
+    """GestureShaping.apply's arithmetic on ``v`` in place (the reach, the fade-in, the saturation, the held
+    foot, the speed cap); ``last``'s held-foot channels are set to zero."""
     _reach_into(v, left, left_arm, left_reach)
     _reach_into(v, right, right_arm, right_reach)
     for k in range(v.size):

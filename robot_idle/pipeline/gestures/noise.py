@@ -104,7 +104,7 @@ def _octaves(
 
 
 @kernel()
-def _octaves_gathered(
+def octaves_gathered(
     source: np.ndarray,
     phase_index: np.ndarray,
     params: np.ndarray,
@@ -171,7 +171,7 @@ class OctaveNoise:
     ) -> np.ndarray:
         """``params[amplitude_index] * sample(source[phase_index], params[weight_index])``, the slots
         gathered inside the kernel (float64 vectors; integer index arrays)."""
-        return _octaves_gathered(
+        return octaves_gathered(
             source, phase_index, params, weight_index, amplitude_index, self._scales, self._offsets, self._keys
         )
 
