@@ -48,6 +48,7 @@ from robot_idle.pipeline.control.balance_settings import BalanceScale
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.capturability import StepReach, capturable_distance_m, sole_reach_m
 from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.pendulum import GRAVITY_M_S2
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
@@ -86,7 +87,7 @@ class _Peak:
         self.speed = max(self.speed, float(np.linalg.norm(truth.com_vel_m_s[:2])))
         if truth.t_s < PUSH_AT_S + RECOVERED_AFTER_S:
             return
-        weight = self.sim.robot_mass_kg * 9.81
+        weight = self.sim.robot_mass_kg * GRAVITY_M_S2
         for side in Side:
             xy = truth.foot_pos_m[side][:2]
             if truth.foot_normal_force_n[side] < 0.15 * weight:
@@ -140,9 +141,9 @@ def trial(
     if records:
         scale = BalanceScale.of(load_settings(config).balance, BodyScale.of(outcome.sim.robot))
         t_s, pos_m, force_n = soles.arrays()
-        weight = outcome.sim.robot_mass_kg * 9.81
+        weight = outcome.sim.robot_mass_kg * GRAVITY_M_S2
         landed = measure_steps(
-            records, t_s, pos_m, force_n, weight, direction_deg, scale.lift_m, _step_in_lift_m(scale, config)
+            records, t_s, pos_m, force_n, weight, direction_deg, scale.lift_m, scale.counterweight_lift_m
         )
     return Trial(
         not r.fell and quiet,
@@ -152,12 +153,6 @@ def trial(
         balance,
         summary(landed),
     )
-
-
-def _step_in_lift_m(scale: BalanceScale, config: Path | None) -> float:
-    """The clearance the first step of a sideways two-step asks: the counterweight's, out first."""
-    out_first = load_settings(config).balance.trigger.two_step_first == "out"
-    return scale.counterweight_lift_m if out_first else scale.lift_m
 
 
 def largest_impulse(

@@ -13,7 +13,8 @@ sites and their normal forces every tick; ``measure_steps`` pairs the two:
   sole that slides moves them (the controller's own figure, kinematics anchored on the stance sole, counts the stance
   sole's slide as a landing error); along and across the push direction;
 - landing time error: true touchdown - the plan's touchdown time;
-- lift: the swing sole's highest point over its lift-off height, against the clearance the plan asked.
+- lift: the swing sole's highest point over its lift-off height, against the clearance the plan asked (the
+  counterweight's for the free foot lifted out first in an ``out_then_in`` two-step, the step's for any other).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.capturability import Recovery
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
@@ -80,10 +82,10 @@ def measure_steps(
     weight_n: float,
     direction_deg: float,
     lift_m: float,
-    step_in_lift_m: float,
+    counterweight_lift_m: float,
 ) -> list[LandedStep]:
     """Each recorded step (``StepRecord.as_dict``) against the true sole track (``SoleTrack.arrays``); the plan
-    asks ``lift_m`` of clearance, ``step_in_lift_m`` of the first step of a sideways two-step."""
+    asks ``lift_m`` of clearance, ``counterweight_lift_m`` of the first step of a recovery taken out first."""
     a = math.radians(direction_deg)
     along_u = np.array([math.cos(a), math.sin(a)])
     across_u = np.array([-along_u[1], along_u[0]])
@@ -110,6 +112,7 @@ def measure_steps(
         aimed = np.asarray(r["aimed_m"], dtype=float) - np.asarray(r["start_m"], dtype=float)
         miss = moved - aimed[:2]
         lift = float(np.max(track[start : touchdown + 1, 2]) - track[start, 2])
+        counterweight = bool(r["step_in"]) and r["recovery"] == Recovery.OUT_THEN_IN.value
         out.append(
             LandedStep(
                 swing=side,
@@ -117,7 +120,7 @@ def measure_steps(
                 across_mm=1000.0 * float(miss @ across_u),
                 late_s=float(t_s[touchdown]) - planned_s,
                 lift_mm=1000.0 * lift,
-                aimed_lift_mm=1000.0 * (step_in_lift_m if r["step_in"] else lift_m),
+                aimed_lift_mm=1000.0 * (counterweight_lift_m if counterweight else lift_m),
                 dragged=dragged,
             )
         )

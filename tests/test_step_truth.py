@@ -38,6 +38,7 @@ def _track(lands: bool) -> tuple[np.ndarray, dict[Side, np.ndarray], dict[Side, 
 RECORD: dict[str, object] = {
     "swing": "right",
     "step_in": False,
+    "recovery": "step",
     "lift_s": 0.3,
     "touchdown_s": 0.55,
     "late_s": 0.05,  # planned at 0.5 s
@@ -59,8 +60,11 @@ def test_a_landed_step_is_measured_from_the_true_sole_not_the_stance_or_the_plan
     (side,) = measure_steps([RECORD], t, pos, force, WEIGHT_N, 90.0, 0.02, 0.03)
     assert side.along_mm == pytest.approx(10.0, abs=1e-6)
     assert side.across_mm == pytest.approx(-10.0, abs=1e-6)
-    first = dict(RECORD, step_in=True)
-    assert measure_steps([first], t, pos, force, WEIGHT_N, 0.0, 0.02, 0.03)[0].aimed_lift_mm == pytest.approx(30.0)
+    # The counterweight's clearance only for the free foot lifted out first; in first, the step's.
+    out_first = dict(RECORD, step_in=True, recovery="out_then_in")
+    assert measure_steps([out_first], t, pos, force, WEIGHT_N, 0.0, 0.02, 0.03)[0].aimed_lift_mm == pytest.approx(30.0)
+    in_first = dict(RECORD, step_in=True, recovery="in_then_out")
+    assert measure_steps([in_first], t, pos, force, WEIGHT_N, 0.0, 0.02, 0.03)[0].aimed_lift_mm == pytest.approx(20.0)
     s = summary([step])
     assert s["truth_error_mm_max"] == pytest.approx(14.1, abs=0.05)
     assert s["lift_share_min"] == pytest.approx(0.6)

@@ -15,6 +15,7 @@ from robot_idle.app.settings import load_settings
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.balance_settings import BalanceScale
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.pendulum import GRAVITY_M_S2
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 sys.path.insert(0, str(REPO / "benchmarks"))
@@ -43,7 +44,7 @@ def test_a_step_back_lifts_its_sole_and_lands_where_aimed() -> None:
     assert records, "the push is stepped"
     scale = BalanceScale.of(load_settings(None).balance, BodyScale.of(outcome.sim.robot))
     t_s, pos_m, force_n = track.arrays()
-    weight = outcome.sim.robot_mass_kg * 9.81
+    weight = outcome.sim.robot_mass_kg * GRAVITY_M_S2
     steps = measure_steps(records, t_s, pos_m, force_n, weight, PUSH_DEG, scale.lift_m, scale.counterweight_lift_m)
     first = steps[0]
     assert not first.dragged
