@@ -9,9 +9,13 @@ import numpy as np
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.footsteps import WalkCommand, yaw_matrix
 from robot_idle.pipeline.control.landing_overshoot import LandingOvershoot
+from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.walk import WalkController
+from robot_idle.pipeline.estimate import BodyState
+from robot_idle.robot.model import RobotModel
 
 
 def _foothold(x: float, y: float, yaw: float) -> Pose:
@@ -40,13 +44,32 @@ def test_a_foot_that_lands_past_its_goal_is_sent_short_of_its_foothold_by_the_le
 
 
 def test_short_landings_are_not_led_and_the_overshoot_is_bounded() -> None:
-    learn = LandingOvershoot(gain=1.0, max_m=0.03)
+    learn = LandingOvershoot(gain=1.0, max_m=0.03, share=0.5)
     foothold = _foothold(0.1, 0.0, 0.0)
     learn.learn(np.array([0.08, 0.0]), foothold, forward=True)  # 20 mm short: a low swing caught on the floor
     assert learn.forward_m == 0.0
     assert learn.goal(foothold, forward=True) is foothold
     learn.learn(np.array([0.2, 0.0]), foothold, forward=True)  # 100 mm past: held at the bound
     assert learn.forward_m == 0.03
+
+
+def test_a_touchdown_without_a_measured_sole_teaches_nothing() -> None:
+    # Walking forward on slow legs (sim/tall's), one landing measured 20 mm past its foothold, then one the
+    # encoders did not see: its recorded position is the aim itself, not a landing.
+    robot = RobotModel.load("tall")
+    walk = WalkController(robot, NominalBody.of(robot), ConstantCommand(WalkCommand(0.25)))
+    walk.command = WalkCommand(0.25)
+
+    def state(sole: np.ndarray | None) -> BodyState:
+        return BodyState(0.0, Side.LEFT, np.zeros(3), np.zeros(3), np.zeros(2), 6.0, 0.0, 0.0, False, sole)
+
+    walk.swing_target = _foothold(0.1, -0.05, 0.0)
+    walk.touch_down(Side.RIGHT, state(np.array([0.12, -0.05, 0.0])), 1.0)
+    learnt = walk.landing_overshoot.forward_m
+    assert learnt > 0.0
+    walk.swing_target = _foothold(0.2, 0.05, 0.0)
+    walk.touch_down(Side.LEFT, state(None), 1.5)
+    assert walk.landing_overshoot.forward_m == learnt
 
 
 class _Behaviour:

@@ -47,7 +47,7 @@ class LandingOvershoot:
 
     gain: float
     max_m: float
-    share: float = 1.0
+    share: float
     forward_m: float = 0.0
     # The latest forward landings: how far past its foothold (its aim) each landed, for the benchmarks and tests.
     past_foothold_m: collections.deque[float] = field(default_factory=lambda: collections.deque(maxlen=64))

@@ -842,7 +842,7 @@ class WalkController:
         if state.other_sole_m is not None:
             measured = np.asarray(state.other_sole_m, dtype=float)
             pos[:2] = measured[:2]
-        self._overshoot.learn(pos, target, self._slow_forward())
+            self._overshoot.learn(pos, target, self._slow_forward())  # unmeasured, pos is the aim: nothing to learn
         self.feet[swing] = Pose(pos, target.rot)
         self._aimed[swing] = target
         self.swing_landed = True
