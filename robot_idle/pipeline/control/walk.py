@@ -117,6 +117,10 @@ class WalkController:
         # The robot's own scales.
         self.z0_m = float(nominal.com_m[2] - nominal.feet[Side.LEFT].pos_m[2])
         self.omega = natural_frequency(self.z0_m)
+        # (leg servo speed / omega / lift_reference_speed_omega)^2, at most 1: how fast the slowest leg servo is for
+        # this robot's pendulum (1: fast enough for the full swing); the IK caps every joint of the swinging leg.
+        reference = self.settings.lift_reference_speed_omega
+        self._leg_speed_share = min(1.0, (self._body.leg_speed_rad_s / self.omega / reference) ** 2)
         self.hip_height_m = float(nominal.pelvis.pos_m[2])
         self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
         self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
@@ -173,7 +177,7 @@ class WalkController:
     def _slow_forward(self) -> bool:
         """Walking forward on legs slow for their pendulum: the landings' overshoot is learnt and led (on fast legs,
         sim/default's, taking out its 19 mm at 0.3 m/s fell at 5.4 s)."""
-        return self.command.vx_m_s > 0.0 and self._leg_speed_share() < 1.0
+        return self.command.vx_m_s > 0.0 and self._leg_speed_share < 1.0
 
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
@@ -221,14 +225,7 @@ class WalkController:
         """Swing clearance: a share of the hip height, less for legs whose servos are slow for their pendulum
         (the foot must get up and down within a fraction of 1/omega; how far a servo turns in that time
         goes with its speed over omega, and the foot's acceleration with its square)."""
-        return self.settings.lift_leg_fraction * self.hip_height_m * self._leg_speed_share()
-
-    def _leg_speed_share(self) -> float:
-        """(leg servo speed / omega / lift_reference_speed_omega)^2, at most 1: how fast the leg servos are for
-        this robot's pendulum (1: fast enough for the full swing)."""
-        legs = [i for i, n in enumerate(self.robot.joint_names) if "knee" in n or "hip_pitch" in n]
-        speed = float(np.min(self.robot.max_speed_rad_s[legs])) if legs else float(np.min(self.robot.max_speed_rad_s))
-        return min(1.0, (speed / self.omega / self.settings.lift_reference_speed_omega) ** 2)
+        return self.settings.lift_leg_fraction * self.hip_height_m * self._leg_speed_share
 
     def trunk_lean_rad(self) -> float:
         """Forward pitch of the pelvis goal walking forward: slow_leg_trunk_lean_rad x its share of the speed range
@@ -253,11 +250,11 @@ class WalkController:
         lean_share = (self._range_share() - s.slow_leg_lean_start_share) / (
             s.pace_full_share - s.slow_leg_lean_start_share
         )
-        return s.slow_leg_trunk_lean_rad * min(1.0, max(0.0, lean_share)) * (1.0 - self._leg_speed_share())
+        return s.slow_leg_trunk_lean_rad * min(1.0, max(0.0, lean_share)) * (1.0 - self._leg_speed_share)
 
     def landing_toe_down_rad(self) -> float:
         """The swing sole's toe-down lead at touchdown walking forward (landing_pitch.py; 0 on legs fast enough)."""
-        return landing_pitch_rad(self.settings.slow_leg_landing_pitch_rad, self.pace_share(), self._leg_speed_share())
+        return landing_pitch_rad(self.settings.slow_leg_landing_pitch_rad, self.pace_share(), self._leg_speed_share)
 
     def limits(self) -> StepLimits:
         s, style = self.settings, self._style()
@@ -715,9 +712,7 @@ class WalkController:
         if not self._backward():
             return target
         s = self.settings
-        share = lead_share(
-            s.backward_swing_lead_lag_share, self._leg_speed_share(), s.backward_lead_min_leg_speed_share
-        )
+        share = lead_share(s.backward_swing_lead_lag_share, self._leg_speed_share, s.backward_lead_min_leg_speed_share)
         return led_backward_goal(target, self.model_v_m_s, s.servo_lag_s, share)
 
     def _rear_as_measured(self, rear: Side, state: BodyState) -> None:
@@ -824,7 +819,7 @@ class WalkController:
         # the forward shape's; sideways it is whole, backward none (below).
         g = 0.0 if cmd.is_zero else self.settings.landing_error_gain
         if cmd.vx_m_s > 0.0:
-            g *= forward_landing_share(landed, aimed, self.pace_share(), self._leg_speed_share())
+            g *= forward_landing_share(landed, aimed, self.pace_share(), self._leg_speed_share)
         elif cmd.vx_m_s < 0.0:
             # Backward the rear foot's record is re-taken from the encoders at its lift-off (_rear_as_measured):
             # pacing from its aim on top of that ignored the measurement (-0.15 m/s fell at 6.7 s; from the
