@@ -13,7 +13,7 @@ from typing import NamedTuple
 import numpy as np
 
 from robot_idle.pipeline.gestures.blending import ParamBlend
-from robot_idle.pipeline.gestures.events import EventStream
+from robot_idle.pipeline.gestures.events import EventStream, pack_events_and_move
 from robot_idle.pipeline.gestures.mood_vector import LAYOUT
 from robot_idle.profiles import Quintic, paced_duration_s
 
@@ -70,14 +70,13 @@ class ArmPoses:
         duration = paced_duration_s(target - position, span, low * normal_s, normal_s * self._rng.uniform(low, high))
         self._move = Quintic.between(t_s, duration, position, target, velocity, acceleration)
 
-    # pack's layout: the event stream, then the present move.
+    # pack's layout (pack_events_and_move): the event stream, then the present move.
     PACKED_MOVE = EventStream.PACKED_SIZE
     PACKED_SIZE = PACKED_MOVE + Quintic.packed_size(6)
 
     def pack(self, out: np.ndarray) -> None:
         """The state a tick without a new move reads, in the layout above (for the compiled tick)."""
-        self._events.pack(out[: self.PACKED_MOVE])
-        self._move.pack(out[self.PACKED_MOVE : self.PACKED_SIZE])
+        pack_events_and_move(out, self._events, self._move)
 
     @property
     def events(self) -> EventStream:

@@ -14,6 +14,7 @@ from collections.abc import Callable
 import numpy as np
 
 from robot_idle.pipeline.gestures.blending import ParamBlend
+from robot_idle.profiles import Quintic
 
 _BISECTIONS = 40
 
@@ -126,3 +127,10 @@ class EventStream:
         self._t_last_s = due
         self._timer.arm(self._level(blend, due), float(blend.value(due)[self._regularity_index]))
         return due
+
+
+def pack_events_and_move(out: np.ndarray, events: EventStream, move: Quintic) -> None:
+    """The packed state of a part that is an event stream and one present move (weight shifts, arm poses): the
+    stream (``EventStream.PACKED_SIZE`` floats), then the move (``Quintic.pack``), for the compiled tick."""
+    events.pack(out[: EventStream.PACKED_SIZE])
+    move.pack(out[EventStream.PACKED_SIZE :])
