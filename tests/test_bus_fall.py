@@ -36,6 +36,21 @@ def _tilt_rad(coupling: SimCoupling) -> float:
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))  # the trunk's z axis from world up
 
 
+def _options(tmp_path: Path, port: str, imu: WitMotionEmulator, seconds: float, behaviour: str) -> HardwareOptions:
+    """A run of ``behaviour`` on the emulated bus at ``port`` with the emulated IMU: a short stance move and rest,
+    the report in ``tmp_path``."""
+    path = write_hardware(
+        tmp_path,
+        DYNAMIXEL_FILE,
+        imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+        startup={"stance_move_s": 0.5},
+        shutdown={"rest_move_s": 0.3},
+    )
+    return HardwareOptions(
+        hardware=path, port=port, seconds=seconds, behaviour=behaviour, report=tmp_path / "report.json"
+    )
+
+
 class BeforeThePush:
     """The trunk's largest tilt over the loop's ticks before the push (simulated time), and their count."""
 
@@ -68,16 +83,7 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
     ):
         before = BeforeThePush(coupling)
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
-            path = write_hardware(
-                tmp_path,
-                DYNAMIXEL_FILE,
-                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-                startup={"stance_move_s": 0.5},
-                shutdown={"rest_move_s": 0.3},
-            )
-            options = HardwareOptions(
-                hardware=path, port=bus.port, seconds=SECONDS, behaviour=behaviour, report=tmp_path / "report.json"
-            )
+            options = _options(tmp_path, bus.port, imu, SECONDS, behaviour)
             result = run_on_hardware(options, say=messages.append, extra_observers=(before,))
         torque = [servo.torque_enabled() for servo in bus.servos]
     assert result.outcome is Outcome.FELL and int(result.outcome) == 7, result.message
@@ -117,16 +123,7 @@ def test_a_robot_lying_at_start_is_stopped_by_the_controller(tmp_path, default_r
             time.sleep(0.05)
         assert _tilt_rad(coupling) >= math.radians(60.0), "the limp robot did not fall over"
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
-            path = write_hardware(
-                tmp_path,
-                DYNAMIXEL_FILE,
-                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-                startup={"stance_move_s": 0.5},
-                shutdown={"rest_move_s": 0.3},
-            )
-            options = HardwareOptions(
-                hardware=path, port=bus.port, seconds=5.0, behaviour="alive", report=tmp_path / "report.json"
-            )
+            options = _options(tmp_path, bus.port, imu, 5.0, "alive")
             result = run_on_hardware(options, say=lambda _m: None)
         torque = [servo.torque_enabled() for servo in bus.servos]
     assert result.outcome is Outcome.FELL, result.message
