@@ -140,20 +140,23 @@ def test_the_emulators_robot_stands_through_a_run_on_a_faulty_bus(tmp_path: Path
     emulator holds the robot up until its servos stand it, so the run completes and the
     controller saw no fall."""
     rehearsal = tmp_path / "rehearsal.yaml"
-    emulator = subprocess.Popen(
-        [sys.executable, "-m", "robot_idle.cli", "emulate", "--hardware", str(DYNAMIXEL_FILE)]
-        + ["--write-hardware", str(rehearsal), "--drop-rate", "0.01", "--corrupt-rate", "0.01"],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+    # Its output to files, not pipes: nothing reads them during the run, and a full pipe would block it.
+    out_log, err_log = tmp_path / "emulate.out", tmp_path / "emulate.err"
+    with out_log.open("w") as out, err_log.open("w") as errors:
+        emulator = subprocess.Popen(
+            [sys.executable, "-m", "robot_idle.cli", "emulate", "--hardware", str(DYNAMIXEL_FILE)]
+            + ["--write-hardware", str(rehearsal), "--drop-rate", "0.01", "--corrupt-rate", "0.01"],
+            stdout=out,
+            stderr=errors,
+            text=True,
+        )
     try:
-        assert emulator.stdout is not None and emulator.stderr is not None
-        port = emulator.stdout.readline().strip()
-        for line in emulator.stderr:
-            if "wrote" in line:
-                break
-        assert port.startswith("/dev/") and rehearsal.exists(), port
+        # The port comes first (stdout), then the rehearsal file's note (stderr); a guard, not a measure.
+        deadline = time.monotonic() + 120.0
+        while "wrote" not in err_log.read_text() and emulator.poll() is None and time.monotonic() < deadline:
+            time.sleep(0.05)
+        port = out_log.read_text().strip()
+        assert port.startswith("/dev/") and rehearsal.exists(), (port, err_log.read_text())
         # A limp robot left free folds to the floor well within this (tests/test_bus_fall.py above).
         time.sleep(2.0)
         data = yaml.safe_load(rehearsal.read_text())
@@ -168,7 +171,8 @@ def test_the_emulators_robot_stands_through_a_run_on_a_faulty_bus(tmp_path: Path
         result = run_on_hardware(options, say=lambda _m: None)
     finally:
         emulator.terminate()
-        _out, err = emulator.communicate(timeout=60)
+        emulator.wait(timeout=60)
+    err = err_log.read_text()
     assert result.outcome is Outcome.COMPLETED, result.message
     assert "let go of the robot" in err, err
     balance = json.loads((tmp_path / "report.json").read_text())["balance"]
