@@ -145,9 +145,13 @@ def _reach_of(model: RobotModel) -> StepReach:
 
 @pytest.mark.parametrize("robot", ["default", "tall"])
 def test_the_shipped_robots_hip_roll_rules_out_a_crossing_step(robot: str) -> None:
-    reach = _reach_of(RobotModel.load(robot))
+    model = RobotModel.load(robot)
+    reach = _reach_of(model)
     assert reach.crossover_m is None
-    assert reach.crossing_roll_available_rad == pytest.approx(0.35)
+    # The hip rolls' room inward from the stance, read from their joint ranges (inward: the left leg's negative roll).
+    left, right = (model.joint_names.index(name) for name in ("l_hip_roll", "r_hip_roll"))
+    inward = min(model.stance_rad[left] - model.lower_rad[left], model.upper_rad[right] - model.stance_rad[right])
+    assert reach.crossing_roll_available_rad == pytest.approx(inward)
     assert reach.crossing_roll_needed_rad > reach.crossing_roll_available_rad
 
 
@@ -159,15 +163,9 @@ def test_a_hip_roll_that_reaches_far_enough_allows_it(tmp_path: Path) -> None:
     assert _reach_of(RobotModel.load(widened_hip_roll(narrow, needed - 0.05))).crossover_m is None
 
 
-def test_the_step_time_is_at_least_what_the_servos_need() -> None:
-    model = RobotModel.load("default")
-    nominal = NominalBody.of(model)
-    body = BodyScale.of(model, nominal)
-    scale = BalanceScale.of(load_settings(None).balance, body)
-    reach = StepReach.of(model, nominal, scale)
-    assert reach.step_time_s >= scale.shift_max_s + scale.swing_s
-    longest = max(scale.max_forward_m, scale.max_backward_m, scale.max_width_m - body.stance_width_m)
-    assert (
-        reach.step_time_s
-        >= scale.shift_max_s + body.servo_lag_s + math.atan2(longest, body.leg_m) / body.leg_speed_rad_s
-    )
+def test_the_step_time_is_what_the_servos_need_on_slow_legs() -> None:
+    # sim/tall by hand: the weight shift 0.093 s (shift.max_pendulum_times 0.5 / omega 5.39), then the swing. Its
+    # longest step (back, 0.55 leg) turns the hip atan(0.55) = 0.503 rad: 0.162 s at the leg servos' 3.1 rad/s, after a
+    # 50 ms servo lag 0.212 s, longer than the pendulum's 0.204 s swing (step.swing_pendulum_times 1.1 / omega).
+    # 0.093 + 0.212 = 0.305 s.
+    assert _reach_of(RobotModel.load("tall")).step_time_s == pytest.approx(0.305, abs=0.002)
