@@ -14,7 +14,7 @@ sim:                           # how the simulator mimics real servos and IMU
   imu_quat_noise_rad: 0.0
 
 stand:                         # quiet stance (robot_idle/pipeline/control/stand.py, settle_shuffle.py)
-  support_switch_hysteresis_soles: 0.0625  # the IK's base moves to the other foot once the CoM is this far (sole widths) past the middle
+  support_switch_hysteresis_soles: 0.0625  # the support foot (the IK's base) switches once the CoM (in a balance step: the capture point) is this far (sole widths) past the feet's midline; stand, walk and balance read it
   shuffles:                    # settling shuffles: the weight goes onto one foot, the other shuffles (docs/moods.md)
     enabled: true
     shift_s: 1.4               # pelvis glide over the support foot, and back
