@@ -6,7 +6,7 @@ uneven and repeated sample times, the foot freed and loaded, mood changes with t
 edits of the moods (amplitudes, frequencies, octaves, posture) and limits tight enough that the reach,
 the saturation and the speed cap all engage. Every offset, the pelvis offset, the shuffle status and the
 blended mood must be the same bytes (numpy's element-wise arithmetic, Python's and numba's are all
-rounded per IEEE operation, and the powers are libm's on all three, so this holds on any hardware).
+rounded per IEEE operation, and the profiles use no powers, so this holds on any hardware).
 """
 
 from __future__ import annotations
@@ -18,33 +18,30 @@ import pytest
 
 from robot_idle.pipeline.gestures.gestures import Gestures
 from robot_idle.pipeline.gestures.limits import GestureLimits
-from robot_idle.pipeline.gestures.moods import MoodLibrary, load_mood_library
+from robot_idle.pipeline.gestures.moods import GestureSettings, Mood, MoodLibrary, load_mood_library
 
 LIBRARY = load_mood_library()
 
 
 def _edited(library: MoodLibrary, rng: np.random.Generator) -> MoodLibrary:
-    """The library with one mood's sway, breathing and posture changed (a live edit), maybe a new mood."""
+    """The library with one mood's sway, breathing and posture changed (a live edit), maybe a new mood.
+
+    Built through validation, so a key the moods no longer have fails here instead of editing nothing."""
     name = str(rng.choice(library.names))
-    mood = library.get(name)
-    mood = mood.model_copy(
-        update={
-            "trunk_sway": mood.trunk_sway.model_copy(
-                update={"frequency_hz": float(rng.uniform(0.1, 2.0)), "octaves": int(rng.integers(1, 6))}
-            ),
-            "hand_sway": mood.hand_sway.model_copy(
-                update={"amplitude_xyz_m": tuple(float(x) for x in rng.uniform(0.0, 0.04, 3))}
-            ),
-            "posture": mood.posture.model_copy(
-                update={"hands_xyz_m": tuple(float(x) for x in rng.uniform(-0.03, 0.03, 3))}
-            ),
-            "breathing": mood.breathing.model_copy(update={"rate_per_min": float(rng.uniform(10.0, 60.0))}),
-        }
-    )
+    data = library.get(name).model_dump()
+    data["trunk_sway"] |= {"frequency_hz": float(rng.uniform(0.1, 2.0)), "octaves": int(rng.integers(1, 6))}
+    data["hand_sway"] |= {"amplitude_xyz_m": tuple(float(x) for x in rng.uniform(0.0, 0.04, 3))}
+    data["posture"] |= {"hands_xyz_m": tuple(float(x) for x in rng.uniform(-0.03, 0.03, 3))}
+    data["breathing"] |= {"rate_per_min": float(rng.uniform(10.0, 60.0))}
+    mood = Mood.model_validate(data)
     settings = library.settings
     if rng.random() < 0.5:
-        settings = settings.model_copy(
-            update={"mood": str(rng.choice(library.names)), "blend_s": float(rng.uniform(1.0, 4.0))}
+        settings = GestureSettings.model_validate(
+            {
+                **settings.model_dump(),
+                "mood": str(rng.choice(library.names)),
+                "blend_s": float(rng.uniform(1.0, 4.0)),
+            }
         )
     return MoodLibrary({**library.moods, name: mood}, settings)
 
