@@ -148,3 +148,36 @@ def test_the_start_hold_keeps_the_robot_up_until_its_servos_stand_it(held: bool)
             assert _tilt_rad(coupling) < 0.1  # stands on its own servos
         finally:
             port.closePort()
+
+
+def test_a_start_hold_that_cannot_let_go_says_which_joint_keeps_it() -> None:
+    """Every servo on, one goal away from the stance: the robot stays held, and the hold says so once, naming the
+    joint, rather than leave a run measuring a robot that hangs on its stand."""
+    hardware = load_hardware(REPO_HARDWARE)
+    links = links_from_hardware(hardware)
+    servos = [
+        EmulatedServo(hardware.servo_model(link.joint), link.servo_id, baud_bps=hardware.bus.baud_bps) for link in links
+    ]
+    sim = MujocoSim(RobotModel.load("default"))
+    said: list[str] = []
+    hold = StartHold.for_sim(sim, on_stuck=said.append)
+    with BusEmulator(servos) as bus, SimCoupling(bus, sim, links, hold=hold) as coupling:
+        port = dxl.PortHandler(bus.port)
+        assert port.openPort() and port.setBaudRate(1_000_000)
+        ph = dxl.PacketHandler(2.0)
+        try:
+            first = links[0].servo_id
+            assert ph.write1ByteTxRx(port, first, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)  # goal := where it is
+            present, result, _ = ph.read4ByteTxRx(port, first, PRESENT)
+            assert result == dxl.COMM_SUCCESS
+            assert ph.write4ByteTxRx(port, first, GOAL, present + 200) == (dxl.COMM_SUCCESS, 0)  # 0.3 rad off
+            for link in links[1:]:
+                assert ph.write1ByteTxRx(port, link.servo_id, TORQUE, 1) == (dxl.COMM_SUCCESS, 0)
+            wait_until(lambda: bool(said), timeout_s=60.0, poll_s=0.05)
+            assert len(said) == 1 and links[0].joint in said[0] and "stays held" in said[0]
+            assert coupling.released_s is None
+            t_said = coupling.stats().sim_time_s
+            wait_until(lambda: coupling.stats().sim_time_s >= t_said + 0.5, timeout_s=30.0, poll_s=0.02)
+            assert len(said) == 1  # once
+        finally:
+            port.closePort()

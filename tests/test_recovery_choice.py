@@ -67,3 +67,13 @@ def test_beyond_every_steps_region_the_free_foot_goes_out_first() -> None:
     assert balance["step_reach"]["crossover_m"] is None
     first = balance["recoveries"][0]
     assert first["recovery"] == "out_then_in" and first["beyond_lipm"] and not first["captures"]
+
+
+def test_the_second_step_of_a_sideways_two_step_keeps_its_recovery() -> None:
+    """sim/tall at 90 deg, 3.3 N s: out, then in; the second step belongs to the same recovery (it was labelled
+    ``in_place``, a new choice made when the weight had come onto the first foot, and counted as a second one)."""
+    fell, balance = _push("tall", 90.0, 3.3)
+    steps = balance["step_records"]
+    assert len(steps) >= 2 and not fell
+    assert {s["recovery"] for s in steps} == {"out_then_in"}
+    assert len(balance["recoveries"]) == 1 and balance["recovery_counts"] == {"out_then_in": 1}

@@ -90,9 +90,16 @@ def gesture_seed(seed: int, robot_name: str) -> int:
 class Controller(Protocol):
     """The base controller's interface (BalanceController; StandController for quiet stance alone)."""
 
+    # Whether the controller sees a fall coming itself (the hardware run's early safe stop rests on it).
+    detects_falls: bool
+
     def initial_support(self) -> tuple[Side, Pose]: ...
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput: ...
+
+    def fall_detected(self) -> tuple[float, str] | None:
+        """When and why the controller saw a fall (it then holds its protective pose), if it did."""
+        ...
 
 
 class AliveBehaviour(Behaviour):
@@ -195,8 +202,11 @@ class AliveBehaviour(Behaviour):
 
     def fall_detected(self) -> tuple[float, str] | None:
         """When and why the controller saw a fall (it then holds its protective pose), if it did."""
-        t_s = getattr(self.controller, "fall_detected_s", None)
-        return None if t_s is None else (float(t_s), str(getattr(self.controller, "fall_reason", "")))
+        return self.controller.fall_detected()
+
+    @property
+    def detects_falls(self) -> bool:
+        return self.controller.detects_falls
 
     @property
     def mood(self) -> str:

@@ -14,6 +14,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.app.simulate import balance_report, make_behaviour, make_safety, with_strategies
@@ -152,10 +153,13 @@ def run_on_hardware(
     observers: list[TickObserver] = [monitor, *([recorder] if recorder else []), *extra_observers]
     if hw.safety.stop_when_fallen and not isinstance(imu, NoImu):
         observers.append(FallGuard(hw.safety.fall_tilt_deg, hw.safety.fall_confirm_s))
-        detected = getattr(behaviour, "fall_detected", None)
-        if callable(detected):
-            # Only with the IMU, as FallGuard: without it the estimate is kinematic and cannot see a tipping robot.
-            observers.append(ControllerFallStop(detected))
+        # Only with the IMU, as FallGuard: without it the estimate is kinematic and cannot see a tipping robot.
+        if isinstance(behaviour, AliveBehaviour) and behaviour.detects_falls:
+            observers.append(ControllerFallStop(behaviour.fall_detected))
+        else:
+            say(
+                "controller fall stop: off (this behaviour's controller has no early fall detection); the IMU tilt guard stays"
+            )
     elif hw.safety.stop_when_fallen:
         say("fall detection: off (it needs the IMU)")
     outcome, message, loop, unexpected = Outcome.COMPLETED, "", None, None

@@ -182,7 +182,7 @@ def _serve(
             file=sys.stderr,
             flush=True,
         )
-    hold = None if args.no_hold else StartHold.for_sim(sim, on_release=_say_let_go)
+    hold = None if args.no_hold else StartHold.for_sim(sim, on_release=_say_let_go, on_stuck=_say_stuck)
     with SimCoupling(
         bus,
         sim,
@@ -210,6 +210,10 @@ def _serve(
         file=sys.stderr,
     )
     return 0
+
+
+def _say_stuck(message: str) -> None:
+    print(f"emulate: {message}", file=sys.stderr, flush=True)
 
 
 def _say_let_go(t_s: float) -> None:

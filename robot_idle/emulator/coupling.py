@@ -110,6 +110,7 @@ class SimCoupling:
             # The stance as the servos turn it, in link order (what the goals are compared with).
             stance = hold.stance_rad if self._transmission is None else self._transmission.servo_of(hold.stance_rad)
             self._hold_stance = stance[self._index]
+            hold.joint_names = tuple(link.joint for link in self._links)
             hold.begin()
         with bus.lock:
             for servo in self._servos:

@@ -23,9 +23,13 @@ from robot_idle.errors import BackendError
 if TYPE_CHECKING:
     from robot_idle.simulation.mujoco_backend import MujocoSim  # MuJoCo only when simulating
 
-# Joints within this of the stance stand in it: a few encoder steps of any servo, well under what
-# a joint sags while its servo takes the weight (the release is a step, not a drop).
+# Joints within this of the stance stand in it: about 20 encoder steps of a 4096-step servo, 2 of a
+# 1024-step one, and well under what a joint sags while its servo takes the weight (the release is a
+# step, not a drop).
 DEFAULT_TOLERANCE_RAD = 0.03
+# Torque on this long and still not standing: said once (a clamped limit, a calibration offset), or
+# the run would measure a robot hanging on its stand and look like one standing.
+STUCK_AFTER_S = 2.0
 
 
 class Stand(Protocol):
@@ -51,6 +55,7 @@ class StartHold:
         *,
         tolerance_rad: float = DEFAULT_TOLERANCE_RAD,
         on_release: Callable[[float], None] | None = None,
+        on_stuck: Callable[[str], None] | None = None,
     ) -> None:
         if not tolerance_rad > 0.0:
             raise BackendError(f"start hold: tolerance_rad must be > 0, got {tolerance_rad}")
@@ -58,7 +63,11 @@ class StartHold:
         self.tolerance_rad = tolerance_rad
         self._stand = stand
         self._on_release = on_release
+        self._on_stuck = on_stuck
         self._held = False
+        self._torque_since_s: float | None = None
+        self._said_stuck = False
+        self.joint_names: tuple[str, ...] = ()  # in update's order, to name a joint that keeps it held
         self.released_s: float | None = None
 
     @classmethod
@@ -68,13 +77,10 @@ class StartHold:
         *,
         tolerance_rad: float = DEFAULT_TOLERANCE_RAD,
         on_release: Callable[[float], None] | None = None,
+        on_stuck: Callable[[str], None] | None = None,
     ) -> StartHold:
         """``sim``'s trunk held until the servos stand it in its robot's stance."""
-        return cls(sim, sim.robot.stance_rad, tolerance_rad=tolerance_rad, on_release=on_release)
-
-    @property
-    def held(self) -> bool:
-        return self._held
+        return cls(sim, sim.robot.stance_rad, tolerance_rad=tolerance_rad, on_release=on_release, on_stuck=on_stuck)
 
     def begin(self) -> None:
         """Hold the trunk where it is now."""
@@ -95,6 +101,7 @@ class StartHold:
             and float(np.max(np.abs(measured_rad - stance_rad), initial=0.0)) <= tol
         )
         if not standing:
+            self._note_stuck(t_s, torque_on, goal_rad, measured_rad, stance_rad)
             return False
         self._stand.release_trunk()
         self._held = False
@@ -102,3 +109,22 @@ class StartHold:
         if self._on_release is not None:
             self._on_release(t_s)
         return True
+
+    def _note_stuck(
+        self, t_s: float, torque_on: np.ndarray, goal_rad: np.ndarray, measured_rad: np.ndarray, stance_rad: np.ndarray
+    ) -> None:
+        if not bool(np.all(torque_on)):
+            self._torque_since_s = None
+            return
+        if self._torque_since_s is None:
+            self._torque_since_s = t_s
+        if self._said_stuck or self._on_stuck is None or t_s - self._torque_since_s < STUCK_AFTER_S:
+            return
+        self._said_stuck = True
+        error = np.maximum(np.abs(goal_rad - stance_rad), np.abs(measured_rad - stance_rad))
+        worst = int(np.argmax(error))
+        name = self.joint_names[worst] if worst < len(self.joint_names) else f"#{worst}"
+        self._on_stuck(
+            f"start hold: every servo has had torque for {t_s - self._torque_since_s:.1f} s but joint {name} is "
+            f"{float(error[worst]):.3f} rad from the stance (tolerance {self.tolerance_rad} rad): the robot stays held"
+        )

@@ -245,11 +245,6 @@ class MujocoSim(Backend):
         mujoco.mj_forward(m, d)
         self.nominal_trunk_height_m = float(d.xpos[self._trunk][2])
 
-    @property
-    def trunk_held(self) -> bool:
-        """Whether the stand holds the trunk (``hold_trunk``)."""
-        return bool(self.data.eq_active[self._stand])
-
     def hold_trunk(self) -> None:
         """Hold the trunk where it is now, as a stand (or a hand) holds a robot: the free body stays
         put whatever the joints do, its weight carried by the stand. Until ``release_trunk``, or

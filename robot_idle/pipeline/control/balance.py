@@ -54,7 +54,7 @@ from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
-from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner
+from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner, longest_step_m
 from robot_idle.pipeline.control.diagonal_step import goes_in
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
@@ -105,6 +105,8 @@ class _Blend:
 
 class BalanceController:
     """``cycle(state, dt) -> ControllerOutput``: quiet stance, and ankle, hip and stepping strategies when pushed."""
+
+    detects_falls = True
 
     def __init__(
         self,
@@ -307,7 +309,7 @@ class BalanceController:
         if height < f.height_fraction * self.body.com_height_m:
             return f"CoM height {height:.3f} m"
         sc = self.scale
-        reach = max(sc.max_forward_m, sc.max_backward_m, sc.max_width_m - sc.min_width_m) + self.body.sole_length_m
+        reach = longest_step_m(sc) + self.body.sole_length_m
         limit = f.beyond_reach_factor * reach
         hull, cx, cy = self._both_soles_hull()
         # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
@@ -333,6 +335,9 @@ class BalanceController:
     # -- the tick ----------------------------------------------------------------------------
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
+
+    def fall_detected(self) -> tuple[float, str] | None:
+        return None if self.fall_detected_s is None else (self.fall_detected_s, self.fall_reason)
 
     @property
     def steps_taken(self) -> int:
@@ -557,10 +562,15 @@ class BalanceController:
         step, or one step (the step rule's, or in under the body past its one-step bound: diagonal_step.py).
         ``mirror``: the second step of a sideways two-step, where only an out-first two-step starts again (the
         rebound heading out past the new stance sole's outer edge: that foot lifts as a counterweight)."""
+        if mirror:  # the same recovery goes on: only its foot's role is decided here, and no new choice recorded
+            again = self.recoveries.evaluate(stance, self.feet[stance], xi)
+            self._first_out = again.chosen.kind is Recovery.OUT_THEN_IN
+            self._step_in = again.sideways and self._first_out
+            return
         choice = self.recoveries.choose(t_s, stance, self.feet[stance], xi)
         kind = choice.chosen.kind
         self._recovery = kind
-        self._step_in = choice.sideways and kind.steps == 2 and (not mirror or kind is Recovery.OUT_THEN_IN)
+        self._step_in = choice.sideways and kind.steps == 2
         self._first_out = kind is Recovery.OUT_THEN_IN
         self._crossing = kind is Recovery.CROSSOVER
 

@@ -22,6 +22,7 @@ hip roll turns the leg far enough inward to carry its sole past the stance sole,
 
 from __future__ import annotations
 
+import collections
 import enum
 import math
 from collections.abc import Sequence
@@ -146,12 +147,16 @@ class StepReach:
         )
 
 
+def longest_step_m(scale: BalanceScale) -> float:
+    """The farthest a swing sole goes from where it stands: ahead, back, or out from the stance to the widest."""
+    return max(scale.max_forward_m, scale.max_backward_m, scale.max_width_m - scale.body.stance_width_m)
+
+
 def step_time_s(scale: BalanceScale) -> float:
     """Trigger to touchdown: the weight shift (at most ``shift_max_s``), then the swing, which takes at least what the
     leg servos need to turn the hip through the longest step at their no-load speed after one servo lag."""
     body = scale.body
-    longest = max(scale.max_forward_m, scale.max_backward_m, scale.max_width_m - body.stance_width_m)
-    servo_swing_s = body.servo_lag_s + math.atan2(longest, body.leg_m) / max(body.leg_speed_rad_s, 1e-6)
+    servo_swing_s = body.servo_lag_s + math.atan2(longest_step_m(scale), body.leg_m) / max(body.leg_speed_rad_s, 1e-6)
     return scale.shift_max_s + max(scale.swing_s, servo_swing_s)
 
 
@@ -167,11 +172,6 @@ class Recovery(enum.Enum):
     @property
     def steps(self) -> int:
         return {Recovery.IN_PLACE: 0, Recovery.STEP: 1, Recovery.CROSSOVER: 1}.get(self, 2)
-
-    @property
-    def first_in(self) -> bool:
-        """The free foot goes in under the body first: the first step of a two-step placed at the step in's width."""
-        return self is Recovery.IN_THEN_OUT
 
 
 @dataclass(frozen=True)
@@ -267,6 +267,9 @@ def choose_recovery(options: Sequence[RecoveryOption], outward: bool, sideways_f
     return RecoveryChoice(next(o for o in options if o.kind is fallback), tuple(options), True, sideways)
 
 
+KEPT_RECORDS = 200  # the report's recoveries: the last this many in full
+
+
 class RecoveryPlanner:
     """The controller's side: the robot's reach once, a choice per recovery, and the choices kept for the report."""
 
@@ -277,7 +280,9 @@ class RecoveryPlanner:
         self.reach = StepReach.of(robot, nominal, scale)
         self.omega_rad_s = scale.body.omega_rad_s
         self.sideways_fallback = sideways_fallback
-        self.records: list[dict[str, object]] = []
+        # The last choices in full and a count of every kind: a robot left running all day must not grow.
+        self.records: collections.deque[dict[str, object]] = collections.deque(maxlen=KEPT_RECORDS)
+        self.counts: collections.Counter[str] = collections.Counter()
 
     def evaluate(self, stance: Side, stance_pose: Pose, capture_point_m: np.ndarray) -> RecoveryChoice:
         """The recovery for the capture point ``capture_point_m`` (ground) with ``stance`` loaded."""
@@ -292,12 +297,14 @@ class RecoveryPlanner:
         """``evaluate``, kept for the report: the recovery a step starts."""
         choice = self.evaluate(stance, stance_pose, capture_point_m)
         self.records.append({"t_s": round(t_s, 3), "stance": stance.value, **choice.as_dict()})
+        self.counts[choice.chosen.kind.value] += 1
         return choice
 
     def report(self) -> dict[str, object]:
         reach = self.reach
         return {
             "recoveries": list(self.records),
+            "recovery_counts": dict(self.counts),
             "step_reach": {
                 "forward_m": round(reach.forward_m, 4),
                 "backward_m": round(reach.backward_m, 4),

@@ -48,6 +48,11 @@ class StandSettings(StrictModel):
 class StandController:
     """``cycle(state, dt) -> ControllerOutput`` for quiet stance."""
 
+    detects_falls = False  # the balance controller around it does
+
+    def fall_detected(self) -> tuple[float, str] | None:
+        return None
+
     def __init__(
         self,
         nominal: NominalBody,

@@ -86,6 +86,11 @@ def _lerp_pose_yaw(a: Pose, b: Pose) -> float:
 class WalkController:
     """``cycle(state, dt) -> ControllerOutput``: stand when told to stand, walk when told to walk."""
 
+    detects_falls = False  # no early fall detection of its own while walking: the IMU tilt guard stops a fall
+
+    def fall_detected(self) -> tuple[float, str] | None:
+        return None
+
     def __init__(
         self,
         robot: RobotModel,
