@@ -70,10 +70,14 @@ def test_beyond_every_steps_region_the_free_foot_goes_out_first() -> None:
 
 
 def test_the_second_step_of_a_sideways_two_step_keeps_its_recovery() -> None:
-    """sim/tall at 90 deg, 3.3 N s: out, then in; the second step belongs to the same recovery (it was labelled
-    ``in_place``, a new choice made when the weight had come onto the first foot, and counted as a second one)."""
-    fell, balance = _push("tall", 90.0, 3.3)
+    """sim/tall at 90 deg, 3.25 N s (seed 2, tests/test_second_step.py): out, then in; the second step belongs to the
+    same recovery (it was labelled ``in_place``, a new choice made once the weight was on the first foot, and counted
+    as a second recovery)."""
+    outcome = run_simulation(
+        SimOptions(robot="tall", seconds=PUSH_AT_S + 2.0, seed=2, mood="calm", pushes=(Push(PUSH_AT_S, 90.0, 3.25),))
+    )
+    balance = outcome.report.extra["balance"]
     steps = balance["step_records"]
-    assert len(steps) >= 2 and not fell
-    assert {s["recovery"] for s in steps} == {"out_then_in"}
+    assert len(steps) == 2 and not outcome.report.fell
+    assert [s["recovery"] for s in steps] == ["out_then_in", "out_then_in"]
     assert len(balance["recoveries"]) == 1 and balance["recovery_counts"] == {"out_then_in": 1}

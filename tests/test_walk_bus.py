@@ -49,10 +49,13 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
                 walk=ConstantCommand(WalkCommand(0.1), start_s=1.0),
                 report=tmp_path / "report.json",
             )
-            result = run_on_hardware(options, say=lambda _m: None, extra_observers=(watch,))
+            said: list[str] = []
+            result = run_on_hardware(options, say=said.append, extra_observers=(watch,))
     truth = sim.truth()
     assert result.outcome is Outcome.COMPLETED, result.message
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
+    # Walking has no early fall detection of the controller's own: the run says so, the IMU guard stays.
+    assert any(m.startswith("controller fall stop: off") for m in said), said
     assert result.limit_violations == 0
     assert watch.max_tilt_rad < math.radians(45.0)
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
