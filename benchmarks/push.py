@@ -9,6 +9,7 @@ between survived (no fall within 3 s of the push, and back to quiet stance: CoM 
     default    the alive behaviour as configs/behaviour.yaml ships it (ankle, hip and steps)
     no_ankle   the default with balance.strategies.ankle off
     no_hip     the default with balance.strategies.hip off
+    ankle_only no_step with the hip strategy off too (no_step against it: what the hip strategy adds)
 
 Beside them, from the default column's largest survived push: peak CoM speed (ground truth), the
 steps taken (aimed against landed, touchdown against plan), the stance slip (whole run, and after the
@@ -62,6 +63,7 @@ COLUMNS: dict[str, tuple[str, tuple[tuple[str, bool], ...]]] = {
     "default": ("alive", ()),
     "no_ankle": ("alive", (("ankle", False),)),
     "no_hip": ("alive", (("hip", False),)),
+    "ankle_only": ("alive", (("step", False), ("hip", False))),
 }
 
 
