@@ -29,7 +29,7 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
   # robot_idle/pipeline/control/balance_settings.py turns them into one robot's metres and seconds.
   strategies:
     ankle: true                # capture-point feedback through the ankles (CoP inside the sole)
-    hip: true                  # the VPP trunk law turns the trunk during a recovery
+    hip: true                  # the trunk leans toward a fall past the soles' edge; the VPP trunk law during a recovery
     step: true                 # corrective steps (robot-idle sim/run --no-step turns them off)
   trigger:
     # Early steps (docs/balance.md): a step starts once the capture point looked at 1 / omega ahead on its rate reaches

@@ -53,6 +53,7 @@ from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
+from robot_idle.pipeline.control.hip_strategy import UPRIGHT, HipStrategy, VppPosture, roll_pitch
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import capture_point_after
@@ -74,7 +75,7 @@ from robot_idle.pipeline.control.support import (
 from robot_idle.pipeline.control.swing import lift_profile_rise, swing_pose
 from robot_idle.pipeline.control.swing_pitch import LEVEL, StepKind, SwingPitch, step_kind, swing_pitch
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
-from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
+from robot_idle.pipeline.control.trunk_inertia import TrunkInertia
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
@@ -199,7 +200,12 @@ class BalanceController:
         self._xi_last: tuple[float, float] | None = None
         self._xi_rate = (0.0, 0.0)  # the capture point's rate, filtered (m/s, x and y)
         self._last_t = 0.0
-        self._trunk = (0.0, 0.0)  # roll, pitch offsets (rad)
+        self._hip = HipStrategy(
+            TrunkInertia.of(robot, nominal),
+            self.settings.hip,
+            VppPosture.of(self.settings.hip, self.body, sc.vpp_above_com_m, sc.hip_active_outside_m),
+            self.body.omega_rad_s,
+        )
         self._ankle_shift = (0.0, 0.0)  # the ankle strategy's pelvis offset (x, y), through the encoders' play (m)
         self._crouch = 0.0  # the pelvis lowered while a sideways counterweight is held out (m)
         self._gesture_gain = 1.0
@@ -327,7 +333,9 @@ class BalanceController:
 
     def _falling(self, state: BodyState) -> str:
         f = self.settings.fall
-        if state.trunk_tilt_rad > self.scale.fall_tilt_rad:
+        # The trunk's lean the hip strategy turns it by on purpose is no fall.
+        tilt = state.trunk_tilt_rad - math.hypot(*self._hip.lean_rad)
+        if tilt > self.scale.fall_tilt_rad:
             return f"trunk tilt {state.trunk_tilt_rad:.2f} rad"
         height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
         if height < f.height_fraction * self.body.com_height_m:
@@ -878,27 +886,22 @@ class BalanceController:
                     back *= bound / norm
                 px += float(back[0])
                 py += float(back[1])
-        target_roll, target_pitch = 0.0, 0.0
-        if st.strategies.hip and (recovering or depth < self.scale.hip_active_outside_m):
-            cop = nearest_on(state.capture_point_m, self._hull())  # nearest_in(point, the loaded soles' corners)
-            target = vpp_trunk_offset(
-                com_m=np.asarray(state.com_m, dtype=float),
-                cop_xy_m=cop,
-                ground_z_m=float(self.feet[self.support].pos_m[2]),
-                hip_m=np.asarray(state.com_m, dtype=float) - self._com_from_pelvis,
-                vpp_above_com_m=self.scale.vpp_above_com_m,
-                mass_kg=self.body.mass_kg,
-                stiffness_nm_rad=(self.body.hip_roll_kp_nm_rad, self.body.hip_pitch_kp_nm_rad),
-                legs=len(self._loaded_sides()),
-                gain=st.hip.gain,
-                max_rad=st.hip.max_trunk_rad,
-            )
-            target_roll, target_pitch = target.tolist()
-        # The trunk follows its target at the pendulum's pace, and comes back upright the same way.
         alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - getattr(self, "_finish_t", state.t_s), 0.0))
         self._finish_t = state.t_s
-        roll, pitch = self._trunk
-        self._trunk = roll, pitch = roll + alpha * (target_roll - roll), pitch + alpha * (target_pitch - pitch)
+        hip = UPRIGHT
+        if st.strategies.hip:  # hip_strategy.py: the trunk turned toward a fall (the hips under it hold the CoM)
+            hip = self._hip.tick(
+                state,
+                self._com_from_pelvis,
+                self._hull(),
+                self._both_soles_hull()[0],
+                float(self.feet[self.support].pos_m[2]),
+                len(self._loaded_sides()),
+                self.machine.status.phase is StepPhase.STAND,
+            )
+        roll, pitch = hip.roll_rad, hip.pitch_rad
+        px += hip.shift_x_m
+        py += hip.shift_y_m
         # Sideways, while the free foot is held out: the pelvis goes down in the stance sole's tipped frame, which
         # on that sole's edge moves the CoM back inside the edge (and lowers what falls back in the rebound).
         # ... and while the second step of a sideways two-step swings (robot_idle/pipeline/control/second_step.py).
@@ -910,7 +913,7 @@ class BalanceController:
         self._crouch += alpha * (crouch - self._crouch)
         pz -= self._crouch
         if math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # the trunk offset's norm, as numpy's
-            pelvis_rot = _roll_pitch(roll, pitch) @ pelvis_rot
+            pelvis_rot = roll_pitch(roll, pitch) @ pelvis_rot
         # Gestures' sway and weight shifts fade out as the capture point nears the soles' edge (the IMU-tipped
         # estimate), and are off during a step.
         goal = quiet
@@ -925,7 +928,7 @@ class BalanceController:
             support_pose=out.support_pose,
             swing_foot=out.swing_foot,
             pelvis=Pose.taking(np.array([px, py, pz]), pelvis_rot),
-            com_desired_m=np.array([cx + (px - ox), cy + (py - oy), cz + (pz - oz)]),
+            com_desired_m=np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)]),
             swing_foot_loaded=out.swing_foot_loaded,
             free_foot_gain=out.free_foot_gain,
             hand_swing_m=out.hand_swing_m,
@@ -970,10 +973,3 @@ class BalanceController:
         self.machine.reset(t_s)
         p = self._pelvis.at(t_s)
         self._pelvis.to(p, t_s, 1e-3, p)
-
-
-def _roll_pitch(roll_rad: float, pitch_rad: float) -> np.ndarray:
-    cr, sr, cp, sp = math.cos(roll_rad), math.sin(roll_rad), math.cos(pitch_rad), math.sin(pitch_rad)
-    rx = np.array([[1.0, 0.0, 0.0], [0.0, cr, -sr], [0.0, sr, cr]])
-    ry = np.array([[cp, 0.0, sp], [0.0, 1.0, 0.0], [-sp, 0.0, cp]])
-    return ry @ rx

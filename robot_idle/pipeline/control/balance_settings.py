@@ -350,6 +350,21 @@ class HipSettings(StrictModel):
         description="the law acts while the capture point is less than this (in sole widths) inside the soles, "
         "or a step is under way",
     )
+    push_share: float = pydantic.Field(
+        1.0,
+        ge=0.0,
+        le=1.0,
+        description="the hip strategy, standing with the capture point past both soles: the trunk's lean is "
+        "accelerated toward it at this share of the most the hip servos give (their stall torque over the trunk's "
+        "inertia, and their speed within their lag); 0: the VPP posture law only",
+    )
+    reach_share: float = pydantic.Field(
+        0.5,
+        ge=0.0,
+        le=1.0,
+        description="the hip strategy's lean uses at most this share of the hip joints' range from the stance, each "
+        "way (the rest is left to the IK for the hips' move back and the steps)",
+    )
 
 
 class FallSettings(StrictModel):
