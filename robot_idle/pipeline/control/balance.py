@@ -333,9 +333,7 @@ class BalanceController:
 
     def _falling(self, state: BodyState) -> str:
         f = self.settings.fall
-        # The trunk's lean the hip strategy turns it by on purpose is no fall.
-        tilt = state.trunk_tilt_rad - math.hypot(*self._hip.lean_rad)
-        if tilt > self.scale.fall_tilt_rad:
+        if state.trunk_tilt_rad > self.scale.fall_tilt_rad:
             return f"trunk tilt {state.trunk_tilt_rad:.2f} rad"
         height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
         if height < f.height_fraction * self.body.com_height_m:

@@ -108,10 +108,6 @@ class HipStrategy:
         self._rate = [0.0, 0.0]
         self._t: float | None = None
 
-    @property
-    def lean_rad(self) -> tuple[float, float]:
-        return self._lean[0], self._lean[1]
-
     def tick(
         self,
         state: BodyState,
