@@ -6,9 +6,9 @@ person uses against a push layered on, in order, each switchable (``balance.stra
 
 1. **ankle**: capture-point feedback through the ankles; the pelvis leans against the capture
    point's lead over the CoM (v / omega), so the stiff ankles move the CoP toward it, inside the sole;
-2. **hip**: the paper's VPP trunk law in its physically consistent form (robot_idle/pipeline/control/
-   trunk_vpp.py) turns the trunk in pitch and roll while the capture point nears the soles' edge
-   or a step is under way;
+2. **hip** (hip_strategy.py): past both soles the trunk leans toward the fall, the CMP beyond the CoP;
+   else the paper's VPP trunk law in its physically consistent form (trunk_vpp.py) turns it in pitch and
+   roll while the capture point nears the soles' edge or a step is under way;
 3. **step**: from the push's onset, when the capture point looked at 1 / omega ahead on its rate reaches the
    loaded soles' edge (``trigger``), landing short of the capture point (r_P 0.7):
    - the foot the capture point heads toward is loaded and stays; the other swings (during a
