@@ -70,8 +70,8 @@ def test_the_array_and_float_profiles_are_the_same_polynomial() -> None:
     assert np.array_equal(quintic_fade(inside), scalar)
     assert smootherstep(-1.0) == 0.0 and smootherstep(2.0) == 1.0
     integral = np.array([smootherstep_integral(float(x)) for x in np.abs(u)])
-    # (numpy's and Python's u**4 may round differently in the last bit)
-    np.testing.assert_allclose(smootherstep_integral_array(np.abs(u)), integral, rtol=1e-15, atol=1e-16)
+    # Bit for bit too: u^4 is multiplied out (numpy's array u**4 rounds apart from Python's libm pow on AVX-512).
+    assert np.array_equal(smootherstep_integral_array(np.abs(u)), integral)
 
 
 def test_param_blend_value_and_exact_integral() -> None:
