@@ -175,9 +175,9 @@ def test_pushes_at_nine_tenths_of_the_no_step_envelope_survive_without_a_step(di
     assert r.limit_violations == 0 and r.nan_events == 0
 
 
-# Sideways on the default robot (6140b56): --no-step falls from 1.55 N s (its bisection's 1.51 is the last it stood),
-# the default catches the push with the free foot set down wide, up to 1.5945.
-SIDEWAYS_BEYOND_NO_STEP_NS = 1.55
+# Sideways on the default robot: --no-step falls from 1.575 N s since the hip strategy (f65a657; it stands 1.55, and
+# fell there at 6140b56), the default catches the push with the free foot set down wide (132 mm), up to 1.5945.
+SIDEWAYS_BEYOND_NO_STEP_NS = 1.575
 
 
 @pytest.mark.parametrize("direction", [90.0, 270.0])
