@@ -416,7 +416,7 @@ class SettleShuffle:
             elif t - self._phase_t0_s > s.shift_s + s.wait_unloaded_s:
                 self._return(t)
         elif self.phase is ShufflePhase.FREE:
-            self._free_step(state, support, feet, moving)
+            landed = self._free_step(state, support, feet, moving)
         elif self.phase is ShufflePhase.SET_DOWN:
             if t - self._phase_t0_s >= 0.5 * s.set_down_s and state.other_sole_m is not None:
                 self._rest_sum = self._rest_sum + np.asarray(state.other_sole_m[:2], dtype=float)
@@ -487,7 +487,8 @@ class SettleShuffle:
         # Anti-windup: the integral never carries the total past its bound.
         self._sag_integral = self._sag_now(state.t_s) - self._sag.at(state.t_s)
 
-    def _free_step(self, state: BodyState, support: Side, feet: dict[Side, Pose], moving: Side) -> None:
+    def _free_step(self, state: BodyState, support: Side, feet: dict[Side, Pose], moving: Side) -> Pose | None:
+        """The free foot's phase; the moving foot's new stance pose if a push has set it down (then the cycle is over)."""
         s = self.settings
         t = state.t_s
         status = self.source.shuffle_status()
@@ -504,6 +505,12 @@ class SettleShuffle:
                 (_GLIDE_TO - _GLIDE_FROM) * d,
             )
         if not aborting and self._depth_inside(support, feet, state.capture_point_m) < self.lengths.abort_margin_m:
+            if self._toward_moving_foot(support, feet, state.capture_point_m):
+                # Pushed toward the free foot: the body falls onto it, which it already carries (it is only a few
+                # millimetres up). The cycle ends at once, that foot down where it is and the weight shift gone, so
+                # the stance (and the IK's base) follows the weight; gliding it down for another half second
+                # held the IK on a support foot that had lifted off and threw the body back over it.
+                return self._caught(t, feet, moving)
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)
             self._lift.to(np.zeros(1), t, s.abort_s)
@@ -513,12 +520,26 @@ class SettleShuffle:
         if aborting:
             if self._gain.done(t):
                 self._enter(ShufflePhase.SET_DOWN, t)
-            return
+            return None
         if self._moving is not None and t >= self._moving.end_s:
             self.shuffles_done += 1
             self._set_down(t)
         elif self._moving is None and t - self._phase_t0_s > s.wait_shuffle_s:
             self._set_down(t)  # nothing came: the foot comes down where it rose
+        return None
+
+    def _toward_moving_foot(self, support: Side, feet: dict[Side, Pose], point_m: np.ndarray) -> bool:
+        """``point_m`` lies past the support sole's inner edge, on the moving foot's side."""
+        inward = -side_sign(support) * lateral_axis(feet)  # from the support sole toward the other foot
+        offset = float((np.asarray(point_m[:2], dtype=float) - feet[support].pos_m[:2]) @ inward)
+        return offset > 0.5 * self.soles[support].width_m
+
+    def _caught(self, t_s: float, feet: dict[Side, Pose], moving: Side) -> Pose:
+        place = self._foot.at(t_s).copy()
+        place[2] = feet[moving].pos_m[2]
+        self.cancel(t_s)
+        self.last_moved = moving
+        return Pose(place, feet[moving].rot)
 
     def _set_down(self, t_s: float) -> None:
         # Down in the first half of the phase, then at rest while the servos settle onto the place.
