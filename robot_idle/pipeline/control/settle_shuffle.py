@@ -16,6 +16,11 @@ this cycle makes a foot free for it, safely, and sets it down again:
 4. SET_DOWN: the foot comes down on its new place and rests there, still unloaded;
 5. RETURN: where the foot came to rest is that foot's stance pose from now on; the pelvis glides back.
 
+A push ends the cycle: in SHIFT or RETURN (both feet down) once the capture point runs ahead of where the shift's own
+glide takes the CoM, the weight then gliding back to the middle within ``abort_s``; in FREE, pushed toward the free
+foot, at once with that foot down where it is (``put_down``: the body lands on it); pushed the other way the guard
+above sets the foot down and a step may take it over.
+
 Where it came to rest, not where it was aimed: a foot set down lands a few millimetres from its
 target (the servos' lag and sag), and a stance pose that differs from where the foot stands makes
 the stiff legs push the soles toward it with the weight on both, so both creep, slowly, until the
@@ -36,6 +41,7 @@ stay the plan's, never an encoder reading: noise fed into a stance target shakes
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -139,6 +145,14 @@ class SettleShuffleSettings(StrictModel):
     abort_s: float = pydantic.Field(
         0.25, ge=0.02, le=1.0, description="an aborted shuffle's foot is down within this long"
     )
+    disturbed_soles: float = pydantic.Field(
+        0.2,
+        gt=0.0,
+        le=2.0,
+        description="a push: the capture point runs this far (in sole widths) ahead of where the weight shift's own "
+        "glide takes the centre of mass; a shift or a return then ends, the weight gliding back to the middle within "
+        "abort_s",
+    )
     quiet_between_s: float = pydantic.Field(2.0, ge=0.0, le=60.0, description="quiet double stance between two cycles")
     sag_gain_per_s: float = pydantic.Field(
         8.0, ge=0.0, le=50.0, description="how fast the free foot's sag correction closes the gap"
@@ -164,6 +178,7 @@ class ShuffleLengths:
 
     com_depth_m: float
     max_shift_m: float
+    disturbed_m: float
     unload_margin_m: float
     abort_margin_m: float
     unweight_lift_m: float
@@ -177,6 +192,7 @@ class ShuffleLengths:
         return ShuffleLengths(
             com_depth_m=settings.com_depth_soles * sole,
             max_shift_m=settings.max_shift_soles * sole,
+            disturbed_m=settings.disturbed_soles * sole,
             unload_margin_m=settings.unload_margin_soles * sole,
             abort_margin_m=settings.abort_margin_soles * sole,
             unweight_lift_m=settings.unweight_lift_legs * leg,
@@ -251,6 +267,9 @@ class _Glide:
     @property
     def goal(self) -> np.ndarray:
         return self._move.target.copy()
+
+    def velocity(self, t_s: float) -> np.ndarray:
+        return self._move.velocity(t_s)
 
     def at(self, t_s: float) -> np.ndarray:
         return self._move.position(t_s).copy()
@@ -396,6 +415,11 @@ class SettleShuffle:
         elif self._support is not None:
             support = self._support
         moving = support.other
+        # SET_DOWN runs on: ending it there too, the foot taken as down where it is, fell in one more of those runs.
+        if self.phase in (ShufflePhase.SHIFT, ShufflePhase.RETURN):
+            ahead = self._ahead(state)
+            if math.hypot(float(ahead[0]), float(ahead[1])) > self.lengths.disturbed_m:
+                self._let_go(t)
         if self.phase is ShufflePhase.QUIET:
             pass
         elif self.phase is ShufflePhase.SHIFT:
@@ -510,7 +534,7 @@ class SettleShuffle:
                 # millimetres up). The cycle ends at once, that foot down where it is and the weight shift gone, so
                 # the stance (and the IK's base) follows the weight; gliding it down for another half second
                 # held the IK on a support foot that had lifted off and threw the body back over it.
-                return self._caught(t, feet, moving)
+                return self.put_down(t, feet)
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)
             self._lift.to(np.zeros(1), t, s.abort_s)
@@ -528,13 +552,35 @@ class SettleShuffle:
             self._set_down(t)  # nothing came: the foot comes down where it rose
         return None
 
+    def _ahead(self, state: BodyState) -> np.ndarray:
+        """How far the capture point runs ahead of where the shift's own glide takes the centre of mass (it leads the
+        CoM by the velocity over omega): a push's, not the shift's."""
+        v = self._shift.velocity(state.t_s)
+        return (np.asarray(state.com_vel_m_s[:2], dtype=float) - v[:2]) / state.omega_rad_s
+
+    def _let_go(self, t_s: float) -> None:
+        """A push while both feet are down (the shift or the return): the cycle ends, the weight glides back to the
+        middle within ``abort_s`` and the stance names the IK's base from the weight again. Held on, the shift freed a
+        foot while the push rocked the body (the support sole tipped 0.15 rad) or carried the CoM out past the support
+        sole's outer edge with the other foot idle. (random_pushes, nervous, 60 s, ten pushes at 0.4-0.8 of the
+        envelope, default seeds 1-6 and tall 1-4: 3 falls in the 10 runs; the glide back over ``shift_s`` unless pushed
+        out over the support sole, 5.)"""
+        shift = self._shift
+        shift.to(np.zeros(3), t_s, self.settings.abort_s)
+        self.cancel(t_s)
+        self._shift = shift
+
     def _toward_moving_foot(self, support: Side, feet: dict[Side, Pose], point_m: np.ndarray) -> bool:
         """``point_m`` lies past the support sole's inner edge, on the moving foot's side."""
         inward = -side_sign(support) * lateral_axis(feet)  # from the support sole toward the other foot
         offset = float((np.asarray(point_m[:2], dtype=float) - feet[support].pos_m[:2]) @ inward)
         return offset > 0.5 * self.soles[support].width_m
 
-    def _caught(self, t_s: float, feet: dict[Side, Pose], moving: Side) -> Pose:
+    def put_down(self, t_s: float, feet: dict[Side, Pose]) -> Pose:
+        """The free foot's stance pose where it is now, on the ground; the cycle is over (a push landed the body on
+        that foot: gliding it down kept the lifted support foot as the IK's base)."""
+        assert self._support is not None, "no foot is free"
+        moving = self._support.other
         place = self._foot.at(t_s).copy()
         place[2] = feet[moving].pos_m[2]
         self.cancel(t_s)
