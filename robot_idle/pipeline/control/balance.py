@@ -449,15 +449,15 @@ class BalanceController:
     def _start_recovery(self, state: BodyState) -> None:
         t = state.t_s
         xi = self._predicted(state)
-        shuffles, stance = self.stand.shuffles, self._choose_stance(xi)
+        shuffles = self.stand.shuffles
         free = shuffles is not None and shuffles.foot_free
-        if shuffles is not None and free and stance is not self.stand.support:
-            # The capture point heads over the shuffle's free foot (a few mm up): the push lands the body on it, so it
-            # is the stance, down where it is, and the loaded foot steps (stepping the free one lifted the body's
-            # next support and threw it back over the old one).
-            self.feet[stance], free = shuffles.put_down(t, self.feet), False
-        # The shuffle's free foot is unloaded already: it steps at once, the support foot is the stance.
-        start = self._last.swing_foot if free and self._last is not None else self.feet[stance.other]
+        if free:
+            # The shuffle's free foot is unloaded already: it steps at once, the support foot is the stance.
+            stance = self.stand.support
+            start = self._last.swing_foot if self._last is not None else self.feet[stance.other]
+        else:
+            stance = self._choose_stance(xi)
+            start = self.feet[stance.other]
         if shuffles is not None:
             shuffles.cancel(t)
         now = self._last.pelvis.pos_m if self._last is not None else self._pelvis.at(t)

@@ -18,9 +18,8 @@ this cycle makes a foot free for it, safely, and sets it down again:
 
 A push ends the cycle: in SHIFT or RETURN (both feet down) once the capture point runs ahead of where the shift's own
 glide takes the CoM, the weight then gliding back to the middle within ``abort_s``; in FREE, pushed toward the free
-foot, at once with that foot down where it is (``put_down``: the body lands on it), as also when the IMU-tipped
-estimate has the support sole off the ground (stand.py) or a recovery step takes the free foot as its stance
-(balance.py); pushed the other way the guard above sets the foot down and a step may take it over.
+foot, at once with that foot down where it is (``put_down``: the body lands on it); pushed the other way the guard
+above sets the foot down and a step may take it over.
 
 Where it came to rest, not where it was aimed: a foot set down lands a few millimetres from its
 target (the servos' lag and sag), and a stance pose that differs from where the foot stands makes

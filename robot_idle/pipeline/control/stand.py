@@ -26,7 +26,6 @@ from robot_idle.pipeline.control.settle_shuffle import (
     SettleShuffleSettings,
     ShuffleSource,
 )
-from robot_idle.pipeline.control.sole_lift import other_sole_below_m
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import FootGeometry
 
@@ -40,14 +39,6 @@ class StandSettings(StrictModel):
         le=1.0,
         description="the IK's base moves to the other foot once the CoM is this far (in sole widths: the room the "
         "weight has sideways) past the middle",
-    )
-    base_lifted_legs: float = pydantic.Field(
-        0.02,
-        gt=0.0,
-        le=0.2,
-        description="the IK's base is the other foot once the IMU-tipped estimate has the other sole this far (in leg "
-        "lengths) below the base sole: the base sole has lifted off and the other foot carries the body (a push onto "
-        "a shuffle's free foot); a shuffle under way then ends with that foot down where it is",
     )
     shuffles: SettleShuffleSettings = SettleShuffleSettings()
 
@@ -66,11 +57,8 @@ class StandController:
         self.nominal = nominal
         self.settings = settings or StandSettings()
         self._hysteresis_m = self.settings.support_switch_hysteresis_soles * body.sole_width_m
-        self._lifted_m = self.settings.base_lifted_legs * body.leg_m
         self.feet: dict[Side, Pose] = dict(nominal.feet)
         self.support = Side.LEFT
-        # The sole the IMU-tipped estimate last had off the ground (the other one carrying the body), if any.
-        self.lifted: Side | None = None
         self.shuffles: SettleShuffle | None = None
         # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
         self.pelvis_shift_m = np.zeros(3)
@@ -95,20 +83,7 @@ class StandController:
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
 
-    def _sense_lifted(self, state: BodyState) -> None:
-        below = other_sole_below_m(state) if state.support is self.support else 0.0
-        self.lifted = None
-        if below > self._lifted_m:
-            self.lifted = state.support
-        elif below < -self._lifted_m:
-            self.lifted = state.support.other
-
     def _update_support(self, state: BodyState) -> None:
-        if self.lifted is self.support:
-            # The base sole is off the ground (the body turns about the other one): the loaded foot is the base,
-            # whatever side of the middle the CoM is on.
-            self.support = self.support.other
-            return
         feet = self.feet
         mid_y = 0.5 * (feet[Side.LEFT].pos_m[1] + feet[Side.RIGHT].pos_m[1])
         offset = float(state.com_m[1] - mid_y)
@@ -122,12 +97,7 @@ class StandController:
         pelvis_m, com = self._stance_pelvis_m, self._stance_com_m
         swing, loaded, gain = self.feet[self.support.other], True, 0.0
         locked = False
-        if state is not None:
-            self._sense_lifted(state)
         if state is not None and self.shuffles is not None:
-            if self.shuffles.foot_free and self.lifted is self.support:
-                # The free foot carries the body: the cycle ends, that foot down where it is (the base from here).
-                self.feet[self.support.other] = self.shuffles.put_down(state.t_s, self.feet)
             targets, landed = self.shuffles.step(state, self.support, self.feet)
             self.support = targets.support  # a cycle under way names its own support foot
             if landed is not None:
