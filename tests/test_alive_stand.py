@@ -188,7 +188,7 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
         assert t < 120.0, "no shuffle cycle reached the free phase"
     assert not stand.cycle(state(t, over, np.zeros(2)), dt).swing_foot_loaded
     toward_free = feet[stand.support.other].pos_m[:2] - over
-    falling = 0.6 * toward_free  # capture point well past the support sole's inner edge
+    falling = -0.6 * toward_free  # capture point well past the support sole's outer edge
     gains = []
     t_abort = t
     while shuffles.phase is ShufflePhase.FREE:
@@ -203,6 +203,47 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
         out = stand.cycle(state(t, over, np.zeros(2)), dt)
         assert t - t_abort < 5.0
     assert out.swing_foot_loaded and out.free_foot_gain == 0.0
+
+
+def test_a_capture_point_toward_the_free_foot_puts_it_down_at_once(default_robot: RobotModel) -> None:
+    """While a foot is free, a push that carries the capture point past the support sole's inner edge (the body falling
+    onto the free foot, only a few mm up) ends the cycle that tick: the foot's stance pose is where it is, on the ground, and the weight
+    shift is gone (no half second more of gliding it down with the lifted support foot as the IK's base)."""
+    settings = load_settings()
+    alive = AliveBehaviour(default_robot, alive_settings(settings, mood="nervous", live_tuning=False), seed=0)
+    stand = alive.controller.stand
+    assert isinstance(stand, StandController) and stand.shuffles is not None
+    shuffles, feet = stand.shuffles, stand.feet
+    t, dt = 0.0, 0.01
+    over = feet[stand.support].pos_m[:2].copy()
+
+    def state(com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
+        return BodyState(
+            t_s=t,
+            support=stand.support,
+            com_m=np.array([com_xy[0], com_xy[1], 0.23]),
+            com_vel_m_s=np.array([*vel_xy, 0.0]),
+            capture_point_m=com_xy + vel_xy / 6.5,
+            omega_rad_s=6.5,
+            trunk_tilt_rad=0.0,
+            kinematic_tilt_rad=0.0,
+            fallen=False,
+            other_sole_m=feet[stand.support.other].pos_m.copy(),
+        )
+
+    while shuffles.phase is not ShufflePhase.FREE or stand.cycle(state(over, np.zeros(2)), dt).free_foot_gain < 1.0:
+        out = stand.cycle(state(over, np.zeros(2)), dt)
+        alive.gestures.sample(t, free_foot=out.free_foot_gain > 0.0 and not out.swing_foot_loaded)
+        t += dt
+        assert t < 120.0, "no shuffle cycle reached the free phase"
+    free = stand.support.other
+    moved = shuffles.moved[free]
+    t += dt
+    # The push's velocity alone carries the capture point 0.6 of the way to the free foot (the CoM still over the sole).
+    out = stand.cycle(state(over, 6.5 * 0.6 * (feet[free].pos_m[:2] - over)), dt)
+    assert shuffles.phase is ShufflePhase.QUIET and shuffles.aborted == 1 and shuffles.moved[free] == moved + 1
+    assert out.swing_foot_loaded and out.free_foot_gain == 0.0
+    assert abs(float(feet[free].pos_m[2]) - float(stand.nominal.feet[free].pos_m[2])) < 1e-9  # on the ground
 
 
 # The edge of hold's push envelope (0.1 s trunk push at 1 s, benchmarks/push.py's setup, refined on a

@@ -529,11 +529,15 @@ class SettleShuffle:
                 (_GLIDE_TO - _GLIDE_FROM) * d,
             )
         if not aborting and self._depth_inside(support, feet, state.capture_point_m) < self.lengths.abort_margin_m:
-            if self._toward_moving_foot(support, feet, state.capture_point_m):
+            pushed = float(np.linalg.norm(self._ahead(state))) > self.lengths.disturbed_m
+            if pushed and self._toward_moving_foot(support, feet, state.capture_point_m):
                 # Pushed toward the free foot: the body falls onto it, which it already carries (it is only a few
                 # millimetres up). The cycle ends at once, that foot down where it is and the weight shift gone, so
                 # the stance (and the IK's base) follows the weight; gliding it down for another half second
-                # held the IK on a support foot that had lifted off and threw the body back over it.
+                # held the IK on a support foot that had lifted off and threw the body back over it. Only for a push
+                # (the capture point ``disturbed_m`` ahead of the CoM): on a slow drift there (sim/default nervous,
+                # no push, once a minute) the foot and the shift gone in a tick hit the servos' speed cap, and the
+                # guard's fade below is soon enough.
                 return self.put_down(t, feet)
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)
@@ -585,6 +589,7 @@ class SettleShuffle:
         place[2] = feet[moving].pos_m[2]
         self.cancel(t_s)
         self.last_moved = moving
+        self.moved[moving] += 1  # down on a new place (where its glide had got to): the feet take turns on
         return Pose(place, feet[moving].rot)
 
     def _set_down(self, t_s: float) -> None:
