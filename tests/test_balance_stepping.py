@@ -227,14 +227,27 @@ def test_a_push_far_beyond_the_envelope_is_reported_as_a_fall() -> None:
     assert after and all(p is StepPhase.STAND for p in after), "stepped after the fall was detected"
 
 
-def test_a_minute_with_a_mood_and_ten_random_pushes_inside_the_envelope() -> None:
-    rng = np.random.default_rng(7)
+# The schedule benchmarks/random_pushes.py draws for its seed (ten pushes at 0.4-0.8 of the envelope, evenly spaced
+# from 3 s to 3 s before the end with a random jitter). The old schedule here (its own draw, seed 7) met no settling
+# shuffle's weak moment and passed by luck while nervous fell in 4 of 6 of the benchmark's; this one pushes during a
+# shuffle (at 41.27 s, its free foot up) and fell at e6c457d. The phase-timed pushes: tests/test_shuffle_push.py.
+RANDOM_PUSHES_SEED = 6
+
+
+def _random_pushes(seed: int, count: int, seconds: float) -> tuple[Push, ...]:
+    rng = np.random.default_rng(seed)
+    spacing = (seconds - 6.0) / count
     pushes = []
-    for k in range(10):
+    for k in range(count):
         direction = int(rng.choice(sorted(ENVELOPE_NS)))
         impulse = float(rng.uniform(0.4, 0.8)) * ENVELOPE_NS[direction]
-        pushes.append(Push(3.0 + 5.5 * k + float(rng.uniform(0.0, 1.0)), float(direction), impulse))
-    outcome, _ = _run(60.0, tuple(pushes), mood="nervous", seed=3, strategies=DEFAULT)
+        pushes.append(Push(3.0 + spacing * k + float(rng.uniform(0.0, 0.2 * spacing)), float(direction), impulse))
+    return tuple(pushes)
+
+
+def test_a_minute_with_a_mood_and_ten_random_pushes_inside_the_envelope() -> None:
+    pushes = _random_pushes(RANDOM_PUSHES_SEED, 10, 60.0)
+    outcome, _ = _run(60.0, pushes, mood="nervous", seed=RANDOM_PUSHES_SEED, strategies=DEFAULT)
     r = outcome.report
     assert not r.fell, f"fell at {r.fall_time} s; pushes {[(p.t_s, p.direction_deg, p.impulse_ns) for p in pushes]}"
     assert r.extra["balance"]["fall_detected_s"] is None

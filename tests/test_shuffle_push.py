@@ -1,0 +1,117 @@
+"""A push in each phase of a settling shuffle is caught (MuJoCo, sim/default, nervous, as configs/behaviour.yaml ships).
+
+The issue's claim, "quiet stance never topples a robot ... a push during a shuffle puts the foot down and recovers",
+with the push timed from the shuffle's own phases instead of a clock: the 60 s random-push test
+(test_balance_stepping) passed at e6c457d only because none of its pushes met a shuffle (benchmarks/random_pushes.py,
+60 s, ten pushes at 0.4-0.8 of the envelope: nervous fell in 4 of 6 schedules there, most after a push during a
+shuffle). Each case waits for the first shuffle to reach its phase, pushes a fraction of the calm envelope part way
+into it, and must stand: no fall, none detected, and quiet double stance at the end.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import Push
+
+# The default robot's calm stepping envelope, N s, as test_balance_stepping.ENVELOPE_NS (benchmarks/push.py).
+ENVELOPE_NS = {0: 1.21, 45: 1.65, 90: 1.59, 135: 1.38, 180: 1.02, 225: 1.43, 270: 1.59, 315: 1.65}
+AFTER_PUSH_S = 3.0  # the run goes on this long after the push
+LATEST_S = 30.0  # a nervous robot's first shuffles come well before this (the run ends AFTER_PUSH_S after the push)
+
+
+class _PushInPhase:
+    """Pushes once, ``into`` (a fraction) through ``phase`` of the first shuffle that reaches it; the phase's length
+    is the shuffle's own (``ShufflePhase``: the shift and the return take ``shift_s``, the free foot ``unweight_s``
+    to rise, the set down ``set_down_s``). The direction is named from the shuffle's feet: ``toward_free`` (the free
+    foot's side), ``outward`` (away from it, over the support sole's outer edge) or degrees from forward."""
+
+    def __init__(self, phase: ShufflePhase, into: float, direction: str | float, fraction: float) -> None:
+        self.phase, self.into, self.direction, self.fraction = phase, into, direction, fraction
+        self.sim = None
+        self.behaviour = None
+        self.entered_s: float | None = None
+        self.push: Push | None = None
+        self.t_s = 0.0
+
+    def done(self) -> bool:
+        """``AFTER_PUSH_S`` after the push: the run can end."""
+        return self.push is not None and self.t_s >= self.push.t_s + AFTER_PUSH_S
+
+    def _length_s(self) -> float:
+        s = self.behaviour.controller.stand.shuffles.settings
+        return {
+            ShufflePhase.SHIFT: s.shift_s,
+            ShufflePhase.FREE: s.unweight_s,
+            ShufflePhase.SET_DOWN: s.set_down_s,
+            ShufflePhase.RETURN: s.shift_s,
+        }[self.phase]
+
+    def _degrees(self, support: Side) -> float:
+        toward_free = 90.0 if support is Side.RIGHT else 270.0  # the free foot is the support's other
+        if self.direction == "toward_free":
+            return toward_free
+        if self.direction == "outward":
+            return (toward_free + 180.0) % 360.0
+        return float(self.direction)
+
+    def on_tick(self, tick: TickRecord) -> None:
+        b = self.behaviour
+        if b is None or b.last is None or self.sim is None:
+            return
+        if self.push is not None:
+            self.t_s = float(b.last.state.t_s)
+            return
+        t = self.t_s = float(b.last.state.t_s)
+        if b.controller.stand.shuffles.phase is not self.phase:
+            self.entered_s = None
+            return
+        if self.entered_s is None:
+            self.entered_s = t
+        if t - self.entered_s >= self.into * self._length_s():
+            degrees = self._degrees(b.last.controller.support)
+            impulse = self.fraction * ENVELOPE_NS[int(degrees)]
+            self.push = Push(t + 0.002, degrees, impulse)
+            self.sim.schedule_push(self.push)
+
+
+# (phase, how far into it in its own length, direction, fraction of the envelope). The free foot's case, pushed toward
+# it, fell at e6c457d (the body lands on that foot, a few mm up, while the shuffle glided it down and kept the lifted
+# support foot as the IK's base); the others stood there too and guard the shuffle's answer to a push while both feet
+# are down. Pushed out over the support sole's outer edge while the weight is over it (the free foot up or just set
+# down), the robot falls from about 0.6-0.7 of the calm envelope, at e6c457d as now (docs/balance.md, Known limits):
+# those cases are at 0.55.
+CASES = [
+    (ShufflePhase.SHIFT, 0.5, "outward", 0.7),
+    (ShufflePhase.FREE, 1.5, "toward_free", 0.75),
+    (ShufflePhase.FREE, 0.8, "outward", 0.55),
+    (ShufflePhase.SET_DOWN, 0.5, 180.0, 0.75),
+    (ShufflePhase.RETURN, 0.3, "outward", 0.55),
+]
+
+
+@pytest.mark.parametrize(("phase", "into", "direction", "fraction"), CASES, ids=lambda v: getattr(v, "name", str(v)))
+def test_a_push_in_a_shuffle_phase_is_caught(phase: ShufflePhase, into: float, direction: str, fraction: float) -> None:
+    pusher = _PushInPhase(phase, into, direction, fraction)
+
+    outcome = run_simulation(
+        SimOptions(robot="default", seconds=LATEST_S, seed=1, mood="nervous"),
+        extra_observers=(pusher,),
+        stop_requested=pusher.done,
+        on_sim_ready=lambda sim: setattr(pusher, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(pusher, "behaviour", behaviour),
+    )
+    assert pusher.push is not None, f"no shuffle reached {phase.name} within {LATEST_S} s"
+    r = outcome.report
+    push = pusher.push
+    assert not r.fell, (
+        f"fell at {r.fall_time} s after {push.impulse_ns:.2f} N s at {push.direction_deg:g} deg, {push.t_s:.2f} s"
+    )
+    assert r.extra["balance"]["fall_detected_s"] is None
+    truth = outcome.sim.truth()
+    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
