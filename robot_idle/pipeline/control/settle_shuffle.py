@@ -18,7 +18,7 @@ this cycle makes a foot free for it, safely, and sets it down again:
 
 A push ends the cycle: in SHIFT or RETURN (both feet down) once the capture point runs ahead of where the shift's own
 glide takes the CoM, the weight then gliding back to the middle within ``abort_s``; in FREE, pushed toward the free
-foot, at once with that foot down where it is (``put_down``: the body lands on it); pushed the other way the guard
+foot, at once with that foot down where it is (``_put_down``: the body lands on it); pushed the other way the guard
 above sets the foot down and a step may take it over.
 
 Where it came to rest, not where it was aimed: a foot set down lands a few millimetres from its
@@ -549,7 +549,7 @@ class SettleShuffle:
                 # (the capture point ``disturbed_m`` ahead of the CoM): on a slow drift there (sim/default nervous,
                 # no push, once a minute) the foot and the shift gone in a tick hit the servos' speed cap, and the
                 # guard's fade below is soon enough.
-                return self.put_down(t, feet)
+                return self._put_down(support, t, feet)
             # Losing balance over the support foot: the foot comes down now, where it is.
             self._gain.to(np.zeros(1), t, s.abort_s)
             self._lift.to(np.zeros(1), t, s.abort_s)
@@ -591,11 +591,10 @@ class SettleShuffle:
         offset = float((np.asarray(point_m[:2], dtype=float) - feet[support].pos_m[:2]) @ inward)
         return offset > 0.5 * self.soles[support].width_m
 
-    def put_down(self, t_s: float, feet: dict[Side, Pose]) -> Pose:
+    def _put_down(self, support: Side, t_s: float, feet: dict[Side, Pose]) -> Pose:
         """The free foot's stance pose where it is now, on the ground; the cycle is over (a push landed the body on
         that foot: gliding it down kept the lifted support foot as the IK's base)."""
-        assert self._support is not None, "no foot is free"
-        moving = self._support.other
+        moving = support.other
         place = self._foot.at(t_s).copy()
         place[2] = feet[moving].pos_m[2]
         self.cancel(t_s)
