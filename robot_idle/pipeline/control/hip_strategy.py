@@ -163,12 +163,15 @@ class HipStrategy:
             lead = self._lean[i] + self._rate[i] * axis.lag_s
             lo, hi = self._reach[i]
             goal[i] = min(max(lead, -lo), hi)
+        # The pelvis holds the CoM under the lean beyond the VPP target only: that target is a hip torque through
+        # the servos' compliance (trunk_vpp.py), not a turn of the trunk that moves the CoM, and it had no pelvis
+        # shift before the hip strategy (with one, up to 0.8 mm sideways in the tall robot's second step).
         fwd, left = self.trunk.forward, self.trunk.left
         return HipCommand(
             roll_rad=-goal[1],
             pitch_rad=goal[0],
-            shift_x_m=-fwd.pelvis_shift_m_per_rad * self._lean[0],
-            shift_y_m=-left.pelvis_shift_m_per_rad * self._lean[1],
+            shift_x_m=-fwd.pelvis_shift_m_per_rad * (self._lean[0] - target[0]),
+            shift_y_m=-left.pelvis_shift_m_per_rad * (self._lean[1] - target[1]),
             pushing=pushing,
         )
 
