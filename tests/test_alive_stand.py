@@ -154,6 +154,23 @@ def test_settling_shuffles_move_only_a_freed_foot(default_robot: RobotModel) -> 
     assert feet.worst_step < 1.0
 
 
+def _plain_state(stand: StandController, t: float, com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
+    """A body state as plain data: the CoM at 0.23 m over ``com_xy``, moving at ``vel_xy``, the other sole where the
+    stand has it (omega 6.5 rad/s)."""
+    return BodyState(
+        t_s=t,
+        support=stand.support,
+        com_m=np.array([com_xy[0], com_xy[1], 0.23]),
+        com_vel_m_s=np.array([*vel_xy, 0.0]),
+        capture_point_m=com_xy + vel_xy / 6.5,
+        omega_rad_s=6.5,
+        trunk_tilt_rad=0.0,
+        kinematic_tilt_rad=0.0,
+        fallen=False,
+        other_sole_m=stand.feet[stand.support.other].pos_m.copy(),
+    )
+
+
 def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel) -> None:
     """While a foot is free, a capture point leaving the support sole fades the shuffle out within
     abort_s and sets the foot down; the weight then returns. (Body states are plain data here.)"""
@@ -165,19 +182,7 @@ def test_the_capture_point_guard_puts_a_free_foot_down(default_robot: RobotModel
     feet = stand.feet
 
     def state(t: float, com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
-        com = np.array([com_xy[0], com_xy[1], 0.23])
-        return BodyState(
-            t_s=t,
-            support=stand.support,
-            com_m=com,
-            com_vel_m_s=np.array([*vel_xy, 0.0]),
-            capture_point_m=com_xy + vel_xy / 6.5,
-            omega_rad_s=6.5,
-            trunk_tilt_rad=0.0,
-            kinematic_tilt_rad=0.0,
-            fallen=False,
-            other_sole_m=feet[stand.support.other].pos_m.copy(),
-        )
+        return _plain_state(stand, t, com_xy, vel_xy)
 
     t, dt = 0.0, 0.01
     over = feet[stand.support].pos_m[:2].copy()  # the centre of mass right over the support sole
@@ -218,18 +223,7 @@ def test_a_capture_point_toward_the_free_foot_puts_it_down_at_once(default_robot
     over = feet[stand.support].pos_m[:2].copy()
 
     def state(com_xy: np.ndarray, vel_xy: np.ndarray) -> BodyState:
-        return BodyState(
-            t_s=t,
-            support=stand.support,
-            com_m=np.array([com_xy[0], com_xy[1], 0.23]),
-            com_vel_m_s=np.array([*vel_xy, 0.0]),
-            capture_point_m=com_xy + vel_xy / 6.5,
-            omega_rad_s=6.5,
-            trunk_tilt_rad=0.0,
-            kinematic_tilt_rad=0.0,
-            fallen=False,
-            other_sole_m=feet[stand.support.other].pos_m.copy(),
-        )
+        return _plain_state(stand, t, com_xy, vel_xy)
 
     while shuffles.phase is not ShufflePhase.FREE or stand.cycle(state(over, np.zeros(2)), dt).free_foot_gain < 1.0:
         out = stand.cycle(state(over, np.zeros(2)), dt)
