@@ -27,6 +27,8 @@ from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 PUSH_AFTER_RELEASE_S = 1.0  # the push comes this long (simulated) after the robot is let go
 SECONDS = 15.0
 

@@ -21,6 +21,8 @@ from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 SECONDS = 10.0
 
 

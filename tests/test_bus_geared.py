@@ -26,6 +26,8 @@ from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 REPO = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / "benchmarks"))
 from hardware_for import hardware_for_robot  # noqa: E402

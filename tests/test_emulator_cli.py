@@ -14,6 +14,8 @@ import scservo_sdk as scs
 import yaml
 from bus_support import patient_sdks
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 REPO = Path(__file__).resolve().parents[1]
 
 

@@ -21,6 +21,8 @@ from robot_idle.robot.model import RobotModel
 from robot_idle.servos.units import EncoderSpec, JointUnits
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 GOAL, PRESENT, TORQUE = 116, 132, 64
 REPO_HARDWARE = Path(__file__).resolve().parents[1] / "hardware" / "default_dynamixel.yaml"
 

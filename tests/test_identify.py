@@ -34,6 +34,8 @@ from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim, SimSettings
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 pytest.importorskip("scipy")
 dynamixel_sdk = pytest.importorskip("dynamixel_sdk")
 

@@ -20,6 +20,8 @@ from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
+pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
+
 SECONDS = 6.0
 
 
