@@ -23,7 +23,7 @@ import numpy as np
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.pendulum import GRAVITY_M_S2
-from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.pipeline.control.stance_kinematics import StanceKinematics
 from robot_idle.robot.model import RobotModel
 
 
@@ -51,11 +51,9 @@ class BodyScale:
     def of(robot: RobotModel, nominal: NominalBody | None = None) -> BodyScale:
         nominal = nominal or NominalBody.of(robot)
         model = robot.model
-        kin = AnchoredKinematics(robot)
-        kin.solve(robot.stance_rad, Side.LEFT, nominal.feet[Side.LEFT])
-        data = kin.data
-        trunk = robot.trunk_body_id
-        ours = {int(j): i for i, j in enumerate(robot.joint_ids)}
+        stance = StanceKinematics.of(robot, nominal)
+        data = stance.data
+        ours = stance.joint_index
         legs: list[float] = []
         lags: list[float] = []
         speeds: list[float] = []
@@ -63,13 +61,7 @@ class BodyScale:
         hip_axes: list[tuple[np.ndarray, int]] = []
         for side in Side:
             sole_pos, _ = robot.feet[side].frame.pose(data)
-            body = robot.feet[side].frame.body_id(model)
-            chain: list[int] = []
-            while body != trunk and body > 0:
-                start, count = int(model.body_jntadr[body]), int(model.body_jntnum[body])
-                chain.extend(range(start, start + count))
-                body = int(model.body_parentid[body])
-            chain = [j for j in chain if j in ours]
+            chain = stance.leg_joints(model, side)
             if not chain:
                 continue
             top = chain[-1]  # the joint nearest the trunk: the hip

@@ -35,8 +35,8 @@ from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.placement import relative_to
+from robot_idle.pipeline.control.stance_kinematics import StanceKinematics
 from robot_idle.pipeline.control.support import side_sign
-from robot_idle.robot.body_kinematics import AnchoredKinematics
 from robot_idle.robot.model import RobotModel
 
 
@@ -74,10 +74,9 @@ def crossing_roll_rad(robot: RobotModel, nominal: NominalBody, in_width_m: float
     toward the other foot; available is what the joint range leaves of that way from the stance angle. The smaller of
     the two legs' (a robot without such a joint has none)."""
     model = robot.model
-    kin = AnchoredKinematics(robot)
-    kin.solve(robot.stance_rad, Side.LEFT, nominal.feet[Side.LEFT])
-    data = kin.data
-    ours = {int(j): i for i, j in enumerate(robot.joint_ids)}
+    stance = StanceKinematics.of(robot, nominal)
+    data = stance.data
+    ours = stance.joint_index
     forward = np.array([1.0, 0.0, 0.0])
     needed: list[float] = []
     available: list[float] = []
@@ -86,14 +85,10 @@ def crossing_roll_rad(robot: RobotModel, nominal: NominalBody, in_width_m: float
         sole, _ = robot.feet[side].frame.pose(data)
         toward = nominal.feet[side.other].pos_m[:2] - nominal.feet[side].pos_m[:2]
         toward = toward / max(float(np.linalg.norm(toward)), 1e-9)
-        body_id = robot.feet[side].frame.body_id(model)
         roll: int | None = None
-        while body_id != robot.trunk_body_id and body_id > 0:
-            start, count = int(model.body_jntadr[body_id]), int(model.body_jntnum[body_id])
-            for j in range(start, start + count):
-                if j in ours and abs(float(data.xaxis[j] @ forward)) > 0.9:
-                    roll = j  # walking up the chain: the last one found is the topmost
-            body_id = int(model.body_parentid[body_id])
+        for j in stance.leg_joints(model, side):
+            if abs(float(data.xaxis[j] @ forward)) > 0.9:
+                roll = j  # walking up the chain: the last one found is the topmost
         if roll is None:
             needed.append(math.pi)
             available.append(0.0)

@@ -32,7 +32,7 @@ import numpy as np
 
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.nominal import NominalBody
-from robot_idle.robot.body_kinematics import AnchoredKinematics
+from robot_idle.pipeline.control.stance_kinematics import StanceKinematics
 from robot_idle.robot.model import RobotModel
 
 # The lean axes in the plan frame: a lean forward is a turn about +y, a lean to the left a turn about -x.
@@ -72,23 +72,17 @@ class TrunkInertia:
     @staticmethod
     def of(robot: RobotModel, nominal: NominalBody) -> TrunkInertia:
         model = robot.model
-        kin = AnchoredKinematics(robot)
-        kin.solve(robot.stance_rad, Side.LEFT, nominal.feet[Side.LEFT])
-        data = kin.data
-        trunk = robot.trunk_body_id
-        ours = {int(j): i for i, j in enumerate(robot.joint_ids)}
+        stance = StanceKinematics.of(robot, nominal)
+        data = stance.data
+        ours = stance.joint_index
         # Each leg: its bodies (the trunk's child subtree that holds the sole), its joints from the trunk down.
         leg_of: dict[int, Side] = {}
         chains: dict[Side, list[int]] = {}
         sole_z: dict[Side, float] = {}
         hip_z: dict[Side, float] = {}
         for side in Side:
-            body = robot.feet[side].frame.body_id(model)
             sole_z[side] = float(robot.feet[side].frame.pose(data)[0][2])
-            path: list[int] = []
-            while body != trunk and body > 0:
-                path.append(body)
-                body = int(model.body_parentid[body])
+            path = stance.leg_bodies[side]
             top = path[-1]
             for b in range(model.nbody):
                 a = b
@@ -96,10 +90,7 @@ class TrunkInertia:
                     a = int(model.body_parentid[a])
                 if a == top:
                     leg_of[b] = side
-            joints: list[int] = []
-            for b in reversed(path):
-                start, count = int(model.body_jntadr[b]), int(model.body_jntnum[b])
-                joints.extend(j for j in range(start, start + count) if j in ours)
+            joints = stance.joints_on(model, reversed(path))  # from the trunk down
             chains[side] = joints
             hip_z[side] = float(data.xanchor[joints[0]][2]) if joints else float(data.xipos[top][2])
         mass = np.asarray(model.body_mass, dtype=float)
