@@ -417,7 +417,7 @@ class BalanceController:
             return False
         stance = self._choose_stance(xi)
         if not free and self._out_first() and self._beyond_outer_edge(stance, xi):
-            if self.recoveries.evaluate(stance, self.feet[stance], xi).chosen.kind is Recovery.CROSSOVER:
+            if self.recoveries.crosses(stance, self.feet[stance], xi):
                 return True  # a crossing step captures it (capturability.py): the free foot crosses now, on the rate
             # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
             # counterweight once the capture point itself (not looked at ahead) is past that edge: the look-ahead
@@ -834,7 +834,8 @@ class BalanceController:
         recovering = self.machine.status.phase is not StepPhase.STAND
         if not recovering:
             self._sideways = False
-        depth = -distance_outside(state.capture_point_m, self._hull())
+        legs, (corners, loaded_hull) = len(self._loaded_sides()), self._loaded_soles()  # once: none change in here
+        depth = -distance_outside(state.capture_point_m, loaded_hull)
         quiet = 0.0 if recovering else self._quiet_share(depth)
         # The pelvis position in floats (each component by the same operations in the same order as on the array).
         ox, oy, oz = out.pelvis.pos_m.tolist()
@@ -863,7 +864,7 @@ class BalanceController:
             )
             px += self._ankle_shift[0]
             py += self._ankle_shift[1]
-            tipped = self._tip_share(state) if isinstance(state, TippedBodyState) else 0.0
+            tipped = self._tip_share(state, legs) if isinstance(state, TippedBodyState) else 0.0
             # A sideways two-step keeps it: the rocking edge to edge on the new stance after the second step
             # slid the soles 15 mm without it (270 deg, 1.575 N s); sagittal and diagonal early steps lose it.
             untip = st.ankle.untip_in_steps or not recovering or self._sideways
@@ -872,7 +873,6 @@ class BalanceController:
                 # loaded soles in the level frame, so gravity sets the soles down flat again. Not during a step
                 # (unless untip_in_steps): with early steps, pulling the CoM back over the old soles threw the
                 # robot into the rebound (docs/balance.md).
-                corners = self._loaded_soles()[0]
                 level = np.array(
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]
                 )
@@ -891,11 +891,12 @@ class BalanceController:
             hip = self._hip.tick(
                 state,
                 self._com_from_pelvis,
-                self._hull(),
+                loaded_hull,
                 self._both_soles_hull()[0],
                 float(self.feet[self.support].pos_m[2]),
-                len(self._loaded_sides()),
+                legs,
                 self.machine.status.phase is StepPhase.STAND,
+                depth,
             )
         roll, pitch = hip.roll_rad, hip.pitch_rad
         px += hip.shift_x_m
@@ -938,7 +939,7 @@ class BalanceController:
         self._last = result
         return result
 
-    def _tip_share(self, state: TippedBodyState) -> float:
+    def _tip_share(self, state: TippedBodyState, legs: int) -> float:
         """How far the body stands rolled onto the soles' edges: 0 up to ``ankle.tipped_rad`` of tilt, 1 from
         twice that; the tilt is the support sole's, and with both feet loaded the smaller of the two soles'.
 
@@ -948,7 +949,7 @@ class BalanceController:
         onto slid 6-7 mm (sim/tall, 45 deg, 3.3 N s)."""
         limit = self.settings.ankle.tipped_rad
         tilt = state.sole_tilt_rad
-        if len(self._loaded_sides()) == 2:
+        if legs == 2:  # both soles loaded (len(_loaded_sides()))
             tilt = min(tilt, state.other_sole_tilt_rad)
         return min(max((tilt - limit) / max(limit, 1e-6), 0.0), 1.0)
 

@@ -293,6 +293,13 @@ class RecoveryPlanner:
         options = recovery_options(xi, foot.length_m, foot.width_m, self.reach, self.omega_rad_s)
         return choose_recovery(options, outward > 0.0, self.sideways_fallback)
 
+    def crosses(self, stance: Side, stance_pose: Pose, capture_point_m: np.ndarray) -> bool:
+        """``evaluate`` chooses the crossing step: never where the hip roll cannot carry the leg across (no crossing
+        option), so the trigger's check past the outer edge skips the options then (it asks every tick there)."""
+        if self.reach.crossover_m is None:
+            return False
+        return self.evaluate(stance, stance_pose, capture_point_m).chosen.kind is Recovery.CROSSOVER
+
     def choose(self, t_s: float, stance: Side, stance_pose: Pose, capture_point_m: np.ndarray) -> RecoveryChoice:
         """``evaluate``, kept for the report: the recovery a step starts."""
         choice = self.evaluate(stance, stance_pose, capture_point_m)

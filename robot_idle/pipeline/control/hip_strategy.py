@@ -49,6 +49,17 @@ class HipCommand:
     shift_y_m: float
     pushing: bool  # the capture point is outside the soles and the trunk is turning against it
 
+    @classmethod
+    def trusted(
+        cls, roll_rad: float, pitch_rad: float, shift_x_m: float, shift_y_m: float, pushing: bool
+    ) -> HipCommand:
+        """The constructor's command without a frozen dataclass's per-field setattr: the hip strategy makes one a tick."""
+        command = object.__new__(cls)
+        command.__dict__.update(
+            roll_rad=roll_rad, pitch_rad=pitch_rad, shift_x_m=shift_x_m, shift_y_m=shift_y_m, pushing=pushing
+        )
+        return command
+
 
 UPRIGHT = HipCommand(0.0, 0.0, 0.0, 0.0, False)  # the hip strategy off
 
@@ -104,6 +115,7 @@ class HipStrategy:
         # no more than the trunk's offset bound.
         share, bound = settings.reach_share, settings.max_trunk_rad
         self._reach = [(min(share * a.reach_rad[0], bound), min(share * a.reach_rad[1], bound)) for a in trunk.axes]
+        self._axes = trunk.axes  # (forward, left), once: a property call a tick otherwise
         self._lean = [0.0, 0.0]
         self._rate = [0.0, 0.0]
         self._t: float | None = None
@@ -117,18 +129,22 @@ class HipStrategy:
         ground_z_m: float,
         legs: int,
         standing: bool,
+        loaded_depth_m: float | None = None,
     ) -> HipCommand:
         """The controller's tick: the VPP posture while recovering or near the loaded soles' edge; the push
         against the capture point past *both* soles (a step's swing has it outside the stance sole by design, on
         the swing side), and only while no step is under way (``standing``): during a step the swing hip needs its
-        speed and range for the swing (a lean back shortened a step back from 94 to 68 mm, docs/balance.md)."""
+        speed and range for the swing (a lean back shortened a step back from 94 to 68 mm, docs/balance.md).
+        ``loaded_depth_m``: ``-distance_outside(xi, loaded_hull)`` if the caller has it already (the same float)."""
         xi = state.capture_point_m
-        depth = -distance_outside(xi, loaded_hull)
+        depth = -distance_outside(xi, loaded_hull) if loaded_depth_m is None else loaded_depth_m
         posture = (0.0, 0.0)
         if not standing or depth < self.posture.active_outside_m:
             posture = self.posture.target(state, com_from_pelvis_m, loaded_hull, ground_z_m, legs)
         outside = distance_outside(xi, both_hull)
-        return self.update(state.t_s, outside, outward(xi, nearest_on(xi, both_hull)), posture, standing)
+        # Inside both soles the nearest point is the capture point itself, so the direction is none (outward's zero).
+        toward = (0.0, 0.0) if outside <= 0.0 else outward(xi, nearest_on(xi, both_hull))
+        return self.update(state.t_s, outside, toward, posture, standing)
 
     def update(
         self,
@@ -147,7 +163,7 @@ class HipStrategy:
         # The VPP target in lean coordinates: forward = pitch, left = -roll.
         target = (posture_rad[1], -posture_rad[0])
         goal = [0.0, 0.0]
-        for i, axis in enumerate(self.trunk.axes):
+        for i, axis in enumerate(self._axes):
             a_max = axis.max_acceleration_rad_s2
             if pushing:
                 accel = self.share * a_max * toward[i]
@@ -166,13 +182,13 @@ class HipStrategy:
         # The pelvis holds the CoM under the lean beyond the VPP target only: that target is a hip torque through
         # the servos' compliance (trunk_vpp.py), not a turn of the trunk that moves the CoM, and it had no pelvis
         # shift before the hip strategy (with one, up to 0.8 mm sideways in the tall robot's second step).
-        fwd, left = self.trunk.forward, self.trunk.left
-        return HipCommand(
-            roll_rad=-goal[1],
-            pitch_rad=goal[0],
-            shift_x_m=-fwd.pelvis_shift_m_per_rad * (self._lean[0] - target[0]),
-            shift_y_m=-left.pelvis_shift_m_per_rad * (self._lean[1] - target[1]),
-            pushing=pushing,
+        fwd, left = self._axes
+        return HipCommand.trusted(
+            -goal[1],
+            goal[0],
+            -fwd.pelvis_shift_m_per_rad * (self._lean[0] - target[0]),
+            -left.pelvis_shift_m_per_rad * (self._lean[1] - target[1]),
+            pushing,
         )
 
 

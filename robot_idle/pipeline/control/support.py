@@ -118,13 +118,17 @@ def nearest_on(point: np.ndarray, hull: np.ndarray) -> np.ndarray:
     p = np.asarray(point, dtype=float)[:2]
     if distance_outside(p, hull) <= 0:
         return p.copy()
-    best, best_d = hull[0], np.inf
-    for i in range(len(hull)):
-        a, b = hull[i], hull[(i + 1) % len(hull)]
-        edge = b - a
-        t = float(np.clip((p - a) @ edge / float(edge @ edge), 0.0, 1.0))
-        q = a + t * edge
-        d = float(np.linalg.norm(p - q))
+    # In floats, each operation as numpy's on the 2-vectors rounds it (vectors.dot2 for their dots and the norm's):
+    # a step's aim and the hip strategy ask every tick of a recovery, and the arrays cost more than the geometry.
+    px, py = p.tolist()
+    corners = hull.tolist()
+    best, best_d = None, math.inf
+    for i, (ax, ay) in enumerate(corners):
+        bx, by = corners[(i + 1) % len(corners)]
+        ex, ey = bx - ax, by - ay
+        t = min(max(vectors.dot2(px - ax, py - ay, ex, ey) / vectors.dot2(ex, ey, ex, ey), 0.0), 1.0)  # np.clip
+        qx, qy = ax + t * ex, ay + t * ey
+        d = math.sqrt(vectors.dot2(px - qx, py - qy, px - qx, py - qy))
         if d < best_d:
-            best, best_d = q, d
-    return np.asarray(best, dtype=float)
+            best, best_d = (qx, qy), d
+    return np.array(best) if best is not None else np.asarray(hull[0], dtype=float)

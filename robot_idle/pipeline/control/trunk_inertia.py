@@ -24,6 +24,7 @@ the CoM. This module measures, in the stance, for a lean forward (pitch) and sid
 
 from __future__ import annotations
 
+import functools
 import math
 from dataclasses import dataclass
 
@@ -52,7 +53,7 @@ class LeanAxis:
     stall_torque_nm: float  # theirs, summed over the legs
     lag_s: float  # the slowest of their lags (damping / kp)
 
-    @property
+    @functools.cached_property  # the hip strategy asks every tick; the fields never change
     def max_acceleration_rad_s2(self) -> float:
         """Torque-bound (all legs' stall torque on the trunk) and servo-bound (full speed within one lag)."""
         return min(self.stall_torque_nm / max(self.hip_inertia_kg_m2, 1e-9), self.speed_rad_s / max(self.lag_s, 1e-3))
@@ -156,8 +157,9 @@ class TrunkInertia:
                 lags.append(float(model.dof_damping[robot.dof_adr[i]]) / kp if kp > 0 else 0.0)
             return LeanAxis(
                 inertia_kg_m2=float(momentum @ turn),
-                hip_inertia_kg_m2=about_hip,
-                pelvis_shift_m_per_rad=k,
+                # Python floats (numpy's float64 scalars round alike and cost ~10x an operation in the hip's tick)
+                hip_inertia_kg_m2=float(about_hip),
+                pelvis_shift_m_per_rad=float(k),
                 reach_rad=(low if hips else 0.0, high if hips else 0.0),
                 speed_rad_s=min(speeds) if speeds else 0.0,
                 stall_torque_nm=float(sum(torques)),

@@ -1,0 +1,184 @@
+"""The controller stage's shortcuts give what the full computation gave: the hip strategy's tick with the depth its
+caller has, the direction it skips inside the soles, the crossing-step check that skips the options where the legs
+cannot cross, the nearest point of the soles in floats, and the trunk's figures as Python floats (the same values as numpy's scalars, at a float's cost)."""
+
+from __future__ import annotations
+
+import copy
+import dataclasses
+
+import numpy as np
+import pytest
+from rounding_support import assert_rounds_as_numpy  # beside this file
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.geometry.pose import Pose
+from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner
+from robot_idle.pipeline.control.hip_strategy import HipCommand, HipStrategy, VppPosture, outward
+from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.support import convex_hull, distance_outside, nearest_on, sole_corners
+from robot_idle.pipeline.control.trunk_inertia import LeanAxis, TrunkInertia
+from robot_idle.robot.model import RobotModel
+from robot_idle.simulation.mujoco_backend import Push
+
+
+class _States:
+    """Every tick's estimated body state, read after the tick."""
+
+    def __init__(self) -> None:
+        self.behaviour: object = None
+        self.states: list = []
+
+    def on_tick(self, record: object) -> None:
+        last = getattr(self.behaviour, "last", None)
+        if last is not None:
+            self.states.append(last.state)
+
+
+@pytest.fixture(scope="module")
+def sideways_push() -> tuple[list, BalanceController]:
+    """Real states of a sideways push the hip strategy pushes against (the capture point past both soles)."""
+    trace = _States()
+    run_simulation(
+        SimOptions(robot="default", seconds=2.5, seed=1, mood="calm", pushes=(Push(1.0, 90.0, 1.6),)),
+        extra_observers=(trace,),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
+    controller = trace.behaviour.controller  # type: ignore[attr-defined]
+    assert isinstance(controller, BalanceController)
+    return trace.states, controller
+
+
+def _hulls(controller: BalanceController) -> tuple[np.ndarray, np.ndarray]:
+    """One sole's hull (a loaded stance in a step) and both soles' hull, of the feet at the stance (before the push)."""
+    feet, soles = controller.nominal.feet, controller.robot.feet
+    one = convex_hull(sole_corners(feet[Side.LEFT], soles[Side.LEFT]))
+    both = convex_hull(np.vstack([sole_corners(feet[s], soles[s]) for s in Side]))
+    return one, both
+
+
+def _hip(controller: BalanceController) -> HipStrategy:
+    """The controller's hip strategy, made as it makes it (balance.py), at rest."""
+    settings, body, scale = controller.settings, controller.body, controller.scale
+    posture = VppPosture.of(settings.hip, body, scale.vpp_above_com_m, scale.hip_active_outside_m)
+    return HipStrategy(TrunkInertia.of(controller.robot, controller.nominal), settings.hip, posture, body.omega_rad_s)
+
+
+def test_hip_tick_with_the_callers_depth_is_the_tick_without(sideways_push: tuple[list, BalanceController]) -> None:
+    states, controller = sideways_push
+    one, both = _hulls(controller)
+    com_from_pelvis = controller.nominal.com_m - controller.nominal.pelvis.pos_m
+    pushing = 0
+    for loaded, legs in ((one, 1), (both, 2)):
+        for standing in (True, False):
+            own, given = _hip(controller), _hip(controller)
+            for state in states:
+                args = (state, com_from_pelvis, loaded, both, 0.0, legs, standing)
+                slow = own.tick(*args)
+                fast = given.tick(*args, -distance_outside(state.capture_point_m, loaded))
+                assert dataclasses.asdict(fast) == dataclasses.asdict(slow)
+                pushing += slow.pushing
+    assert pushing > 0  # the push branch was compared too, not only the posture's
+
+
+def test_no_direction_inside_the_soles(sideways_push: tuple[list, BalanceController]) -> None:
+    """The hip's tick skips ``outward(xi, nearest_on(xi, both))`` where the capture point is not outside: it is
+    (0, 0) there, on real states and on random points about the soles."""
+    states, controller = sideways_push
+    _, both = _hulls(controller)
+    rng = np.random.default_rng(13)
+    centre = both.mean(axis=0)
+    points = [np.asarray(s.capture_point_m, dtype=float) for s in states]
+    points += [centre + rng.normal(scale=0.06, size=2) for _ in range(3000)]
+    points += [both[i % len(both)].copy() for i in range(len(both))]  # on the corners: distance 0
+    inside = 0
+    for xi in points:
+        if distance_outside(xi, both) <= 0.0:
+            inside += 1
+            assert outward(xi, nearest_on(xi, both)) == (0.0, 0.0)
+    assert 0 < inside < len(points)
+
+
+def test_hip_command_trusted_is_the_constructor() -> None:
+    args = (0.01, -0.02, 0.003, -0.004, True)
+    fast, slow = HipCommand.trusted(*args), HipCommand(*args)
+    assert type(fast) is HipCommand and vars(fast) == vars(slow)
+    assert [type(v) for v in vars(fast).values()] == [type(v) for v in vars(slow).values()]
+
+
+@pytest.mark.parametrize("robot_name", ["default", "tall"])
+def test_trunk_inertia_is_python_floats(robot_name: str) -> None:
+    robot = RobotModel.load(robot_name)
+    trunk = TrunkInertia.of(robot, NominalBody.of(robot))
+    for axis in trunk.axes:
+        for field in dataclasses.fields(LeanAxis):
+            value = getattr(axis, field.name)
+            for v in value if isinstance(value, tuple) else (value,):
+                assert type(v) is float, (field.name, type(v))  # np.float64 is a float subclass: `is`, not isinstance
+        expected = min(
+            axis.stall_torque_nm / max(axis.hip_inertia_kg_m2, 1e-9), axis.speed_rad_s / max(axis.lag_s, 1e-3)
+        )
+        assert axis.max_acceleration_rad_s2 == expected
+    assert type(trunk.mass_kg) is float and type(trunk.trunk_mass_kg) is float
+
+
+@pytest.mark.parametrize("robot_name", ["default", "tall"])
+def test_crosses_is_the_evaluated_choice(robot_name: str) -> None:
+    robot = RobotModel.load(robot_name)
+    controller = BalanceController(robot, NominalBody.of(robot))
+    shipped = controller.recoveries
+    crossing = copy.copy(shipped)
+    crossing.reach = dataclasses.replace(shipped.reach, crossover_m=shipped.reach.in_m)  # as if the hips could cross
+    rng = np.random.default_rng(3)
+    crossed = 0
+    for planner in (shipped, crossing):
+        for side in Side:
+            pose: Pose = controller.feet[side]
+            for _ in range(400):
+                xi = pose.pos_m[:2] + rng.normal(scale=0.15, size=2)
+                expected = planner.evaluate(side, pose, xi).chosen.kind is Recovery.CROSSOVER
+                assert planner.crosses(side, pose, xi) is expected
+                crossed += expected
+    assert crossed > 0  # the crossing case was met, not only the shortcut
+    assert isinstance(shipped, RecoveryPlanner)
+
+
+def _nearest_on_numpy(point: np.ndarray, hull: np.ndarray) -> np.ndarray:
+    """support.nearest_on as it was on arrays (the reference its float version must equal)."""
+    p = np.asarray(point, dtype=float)[:2]
+    if distance_outside(p, hull) <= 0:
+        return p.copy()
+    best, best_d = hull[0], np.inf
+    for i in range(len(hull)):
+        a, b = hull[i], hull[(i + 1) % len(hull)]
+        edge = b - a
+        t = float(np.clip((p - a) @ edge / float(edge @ edge), 0.0, 1.0))
+        q = a + t * edge
+        d = float(np.linalg.norm(p - q))
+        if d < best_d:
+            best, best_d = q, d
+    return np.asarray(best, dtype=float)
+
+
+def test_nearest_on_is_the_numpy_version() -> None:
+    robot = RobotModel.load("default")
+    rng = np.random.default_rng(11)
+    corners_met = 0
+    for _ in range(150):
+        feet = {}
+        for side, y in ((Side.LEFT, 0.05), (Side.RIGHT, -0.05)):
+            yaw = rng.uniform(-0.6, 0.6)
+            rot = np.array([[np.cos(yaw), -np.sin(yaw), 0.0], [np.sin(yaw), np.cos(yaw), 0.0], [0.0, 0.0, 1.0]])
+            feet[side] = Pose(np.array([rng.normal(scale=0.05), y + rng.normal(scale=0.03), 0.0]), rot)
+        sides = [Side.LEFT] if rng.uniform() < 0.3 else list(Side)  # one sole's hull or both soles'
+        hull = convex_hull(np.vstack([sole_corners(feet[s], robot.feet[s]) for s in sides]))
+        for _ in range(40):
+            point = hull.mean(axis=0) + rng.normal(scale=0.1, size=2) * 10.0 ** rng.uniform(-2, 0.5)
+            expected = _nearest_on_numpy(point, hull)
+            got = nearest_on(point, hull)
+            assert type(got) is np.ndarray and got.shape == (2,) and got.dtype == np.float64
+            assert_rounds_as_numpy(got, expected, float(np.max(np.abs(hull))))
+            corners_met += any(np.array_equal(expected, c) for c in hull)
+    assert corners_met > 0  # nearest at a corner (the clip's bounds) as well as on edges
