@@ -86,21 +86,37 @@ class _PushInPhase:
 # are down. Pushed out over the support sole's outer edge while the weight is over it (the free foot up or just set
 # down), the robot falls from about 0.6-0.7 of the calm envelope, at e6c457d as now (docs/balance.md, Known limits):
 # those cases are at 0.55.
+# The last case first steps the feet apart, as benchmarks/random_pushes.py's seed-1 schedule does (its first push:
+# 135 deg, 1.116 N s, 0.78 of the push table's 1.4306, at 3.16 s; its second, 0.798 N s from behind): a step leaves the right foot about 21 mm behind the left, and the next shuffle stands on
+# it. Pushed from behind late in its set down (0.78 of the envelope), the body pitches back over the right heel: the
+# return's let-go glided the weight sideways onto the left foot within abort_s, the left foot lifting, and the stance
+# then went over to it, the right foot stepping back too short (fell at 9.82 s at 10e2bb8; the weight glides back over
+# shift_s for a push not onto the other foot since).
+FIRST_PUSH = Push(3.156, 135.0, 1.116)
 CASES = [
-    (ShufflePhase.SHIFT, 0.5, "outward", 0.7),
-    (ShufflePhase.FREE, 1.5, "toward_free", 0.75),
-    (ShufflePhase.FREE, 0.8, "outward", 0.55),
-    (ShufflePhase.SET_DOWN, 0.5, 180.0, 0.75),
-    (ShufflePhase.RETURN, 0.3, "outward", 0.55),
+    (ShufflePhase.SHIFT, 0.5, "outward", 0.7, None),
+    (ShufflePhase.FREE, 1.5, "toward_free", 0.75, None),
+    (ShufflePhase.FREE, 0.8, "outward", 0.55, None),
+    (ShufflePhase.SET_DOWN, 0.5, 180.0, 0.75, None),
+    (ShufflePhase.RETURN, 0.3, "outward", 0.55, None),
+    (ShufflePhase.SET_DOWN, 0.7, 180.0, 0.798 / ENVELOPE_NS[180], FIRST_PUSH),
 ]
 
 
-@pytest.mark.parametrize(("phase", "into", "direction", "fraction"), CASES, ids=lambda v: getattr(v, "name", str(v)))
-def test_a_push_in_a_shuffle_phase_is_caught(phase: ShufflePhase, into: float, direction: str, fraction: float) -> None:
+@pytest.mark.parametrize(
+    ("phase", "into", "direction", "fraction", "first"),
+    CASES,
+    ids=lambda v: "after_a_step" if isinstance(v, Push) else getattr(v, "name", str(v)),
+)
+def test_a_push_in_a_shuffle_phase_is_caught(
+    phase: ShufflePhase, into: float, direction: str, fraction: float, first: Push | None
+) -> None:
     pusher = _PushInPhase(phase, into, direction, fraction)
+    # The first push comes before the first shuffle (nervous seed 1: its shift starts at about 6.5 s).
+    pushes = () if first is None else (first,)
 
     outcome = run_simulation(
-        SimOptions(robot="default", seconds=LATEST_S, seed=1, mood="nervous"),
+        SimOptions(robot="default", seconds=LATEST_S, seed=1, mood="nervous", pushes=pushes),
         extra_observers=(pusher,),
         stop_requested=pusher.done,
         on_sim_ready=lambda sim: setattr(pusher, "sim", sim),

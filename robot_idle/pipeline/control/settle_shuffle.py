@@ -17,7 +17,8 @@ this cycle makes a foot free for it, safely, and sets it down again:
 5. RETURN: where the foot came to rest is that foot's stance pose from now on; the pelvis glides back.
 
 A push ends the cycle: in SHIFT or RETURN (both feet down) once the capture point runs ahead of where the shift's own
-glide takes the CoM, the weight then gliding back to the middle within ``abort_s``; in FREE, pushed toward the free
+glide takes the CoM, the weight then gliding back to the middle, within ``abort_s`` if pushed onto the other foot and
+over ``shift_s`` otherwise; in FREE, pushed toward the free
 foot, at once with that foot down where it is (``_put_down``: the body lands on it); pushed the other way the guard
 above sets the foot down and a step may take it over.
 
@@ -162,7 +163,7 @@ class SettleShuffleSettings(StrictModel):
         le=2.0,
         description="a push: the capture point runs this far (in sole widths) ahead of where the weight shift's own "
         "glide takes the centre of mass; a shift or a return then ends, the weight gliding back to the middle within "
-        "abort_s",
+        "abort_s if pushed onto the other foot, else over shift_s",
     )
     quiet_between_s: float = pydantic.Field(2.0, ge=0.0, le=60.0, description="quiet double stance between two cycles")
     sag_gain_per_s: float = pydantic.Field(
@@ -430,7 +431,8 @@ class SettleShuffle:
         if self.phase in (ShufflePhase.SHIFT, ShufflePhase.RETURN):
             ahead = self._ahead(state)
             if math.hypot(float(ahead[0]), float(ahead[1])) > self.lengths.disturbed_m:
-                self._let_go(t)
+                # Where the push alone carries the body (the CoM plus the push's lead): onto the moving foot or not.
+                self._let_go(t, self._toward_moving_foot(support, feet, state.com_m[:2] + ahead))
         if self.phase is ShufflePhase.QUIET:
             pass
         elif self.phase is ShufflePhase.SHIFT:
@@ -573,15 +575,19 @@ class SettleShuffle:
         v = self._shift.velocity(state.t_s)
         return (np.asarray(state.com_vel_m_s[:2], dtype=float) - v[:2]) / state.omega_rad_s
 
-    def _let_go(self, t_s: float) -> None:
-        """A push while both feet are down (the shift or the return): the cycle ends, the weight glides back to the
-        middle within ``abort_s`` and the stance names the IK's base from the weight again. Held on, the shift freed a
-        foot while the push rocked the body (the support sole tipped 0.15 rad) or carried the CoM out past the support
-        sole's outer edge with the other foot idle. (random_pushes, nervous, 60 s, ten pushes at 0.4-0.8 of the
-        envelope, default seeds 1-6 and tall 1-4: 3 falls in the 10 runs; the glide back over ``shift_s`` unless pushed
-        out over the support sole, 5.)"""
+    def _let_go(self, t_s: float, toward_moving: bool) -> None:
+        """A push while both feet are down (the shift or the return): the cycle ends and the stance names the IK's base
+        from the weight again. Held on, the shift freed a foot while the push rocked the body (the support sole tipped
+        0.15 rad) or carried the CoM out past the support sole's outer edge with the other foot idle.
+
+        The weight glides back to the middle within ``abort_s`` only for a push onto the moving foot (``toward_moving``:
+        the body goes there anyway); for any other push over ``shift_s``, as a shift's own return. Pushed from behind
+        just as the return began (sim/default, nervous, the support foot a step behind the other), the quick glide threw
+        the body sideways onto the other foot while it pitched back over the support heel and lifted that foot: the
+        stance then followed the weight onto it and the support foot, carrying nothing, stepped back too short
+        (random_pushes seed 1, fell at 9.82 s; tests/test_shuffle_push.py's case after a first push)."""
         shift = self._shift
-        shift.to(np.zeros(3), t_s, self.settings.abort_s)
+        shift.to(np.zeros(3), t_s, self.settings.abort_s if toward_moving else self.settings.shift_s)
         self.cancel(t_s)
         self._shift = shift
 
