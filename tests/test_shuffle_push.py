@@ -100,6 +100,11 @@ CASES = [
     (ShufflePhase.SET_DOWN, 0.5, 180.0, 0.75, None),
     (ShufflePhase.RETURN, 0.3, "outward", 0.55, None),
     (ShufflePhase.SET_DOWN, 0.7, 180.0, 0.798 / ENVELOPE_NS[180], FIRST_PUSH),
+    # Out over the support sole as the set-down foot takes weight back and as the return begins: the support leg's sag
+    # went and carried the CoM out past the shift (31-32 mm from the middle at these pushes), and both fell at
+    # 10e2bb8; the shift now glides to where the CoM stands over the set down (27-29 mm).
+    (ShufflePhase.SET_DOWN, 0.7, "outward", 0.6, None),
+    (ShufflePhase.RETURN, 0.1, "outward", 0.65, None),
 ]
 
 

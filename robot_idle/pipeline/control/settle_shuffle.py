@@ -454,6 +454,8 @@ class SettleShuffle:
                 self._return(t)
         elif self.phase is ShufflePhase.FREE:
             landed = self._free_step(state, support, feet, moving)
+            if self.phase is ShufflePhase.SET_DOWN:
+                self._shift_to_body(state, feet, t)
         elif self.phase is ShufflePhase.SET_DOWN:
             if t - self._phase_t0_s >= 0.5 * s.set_down_s and state.other_sole_m is not None:
                 self._rest_sum = self._rest_sum + np.asarray(state.other_sole_m[:2], dtype=float)
@@ -607,6 +609,23 @@ class SettleShuffle:
         self.last_moved = moving
         self.moved[moving] += 1  # down on a new place (where its glide had got to): the feet take turns on
         return Pose(place, feet[moving].rot)
+
+    def _shift_to_body(self, state: BodyState, feet: dict[Side, Pose], t_s: float) -> None:
+        """The shift glides, over the set down, to where the centre of mass stands sideways (never further out).
+
+        A leg carrying the whole robot sags: the pelvis rolls down toward the free side, and the CoM stands short of
+        the shift (nervous seed 0: 25 mm against 34 on sim/default, 31 against 45 on sim/tall). Set down, the free foot
+        takes weight back and the sag goes: with the shift still there the CoM went out past it (34.6 and 51 mm),
+        the least outward margin of the whole cycle, just as the return begins. Where the body already is, the un-sag
+        carries it back only to there."""
+        goal = float(np.linalg.norm(self._shift_goal))
+        if goal < 1e-6:
+            return
+        direction = self._shift_goal / goal
+        mid = 0.5 * (feet[Side.LEFT].pos_m[:2] + feet[Side.RIGHT].pos_m[:2])
+        body = float((np.asarray(state.com_m[:2], dtype=float) - mid) @ direction[:2])
+        now = float(self._shift.at(t_s) @ direction)
+        self._shift.to(min(max(body, 0.0), now) * direction, t_s, self.settings.set_down_s)
 
     def _set_down(self, t_s: float) -> None:
         # Down in the first half of the phase, then at rest while the servos settle onto the place.
