@@ -83,9 +83,10 @@ class _PushInPhase:
 # (phase, how far into it in its own length, direction, fraction of the envelope). The free foot's case, pushed toward
 # it, fell at e6c457d (the body lands on that foot, a few mm up, while the shuffle glided it down and kept the lifted
 # support foot as the IK's base); the others stood there too and guard the shuffle's answer to a push while both feet
-# are down. Pushed out over the support sole's outer edge while the weight is over it (the free foot up or just set
-# down), the robot falls from about 0.6-0.7 of the calm envelope, at e6c457d as now (docs/balance.md, Known limits):
-# those cases are at 0.55.
+# are down. Pushed out over the support sole's outer edge while the weight is over it, the robot falls from about
+# 0.7 of the calm envelope with the free foot up (the sole's width less the CoM's depth past its inner edge is all the
+# margin there is: docs/balance.md, "The outward margin a shift leaves"): the free foot's and the return's outward
+# cases are at 0.55; the two after the first push's case, in the set down and as the return begins, at 0.6-0.65.
 # The last case first steps the feet apart, as benchmarks/random_pushes.py's seed-1 schedule does (its first push:
 # 135 deg, 1.116 N s, 0.78 of the push table's 1.4306, at 3.16 s; its second, 0.798 N s from behind): a step leaves the right foot about 21 mm behind the left, and the next shuffle stands on
 # it. Pushed from behind late in its set down (0.78 of the envelope), the body pitches back over the right heel: the
