@@ -51,6 +51,7 @@ from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
+from robot_idle.pipeline.control.airborne_foot import AirborneFoot
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
@@ -193,6 +194,7 @@ class BalanceController:
         self.steps: list[StepRecord] = []
         self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
         self._second_step = SecondStep(self.settings.step.second_step_crouch_legs * self.body.leg_m)
+        self._airborne = AirborneFoot(self.settings.step.airborne_foot, 2.0 * self.scale.early_contact_height_m)
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
@@ -257,14 +259,17 @@ class BalanceController:
         return vectors.dot2(float(point[0]) - cx, float(point[1]) - cy, sign * ax, sign * ay)
 
     # -- decisions ---------------------------------------------------------------------------
-    def _update_support_by_com(self, com: np.ndarray) -> None:
-        # The IK's base is the foot nearer the centre of mass (hysteresis: no flip-flopping).
-        offset = float((com[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
+    def _update_support_by_com(self, state: BodyState) -> None:
+        # The IK's base is the foot nearer the centre of mass (hysteresis: no flip-flopping), not one in the air.
+        offset = float((state.com_m[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
         h = self.stand.hysteresis_m
+        new = self.support
         if self.support is Side.LEFT and offset < -h:
-            self.support = Side.RIGHT
+            new = Side.RIGHT
         elif self.support is Side.RIGHT and offset > h:
-            self.support = Side.LEFT
+            new = Side.LEFT
+        if not self._base_in_the_air(state, self.support, new):
+            self.support = new
 
     def _choose_stance(self, xi: np.ndarray) -> Side:
         mx, my, ax, ay, _ = self._feet_floats()
@@ -392,7 +397,11 @@ class BalanceController:
             if self._should_step(state):
                 self._start_recovery(state)
             else:
+                base = self.support
                 out = self.stand.cycle(state, dt_s)
+                if self._base_in_the_air(state, base, self.stand.support):  # airborne_foot.py
+                    self.stand.support = base
+                    out = replace(out, support=base, support_pose=self.feet[base], swing_foot=self.feet[base.other])
                 self.support = self.stand.support
                 self._pelvis.to(out.pelvis.pos_m, t, 1e-3, out.pelvis.pos_m)
                 return self._finish(out, state)
@@ -471,6 +480,9 @@ class BalanceController:
 
     def _lift(self, state: BodyState, start: Pose) -> None:
         t = state.t_s
+        # A sagittal or diagonal step's foot in the air swings from where it is (airborne_foot.py).
+        other = not self._sideways and self.support is self.machine.status.stance
+        start = self._airborne.take_off(state, start, self.robot.feet[self.machine.status.stance.other], other)
         status = self.machine.lift(t)
         self.support = status.stance
         # The weight shift stops where it got to: the stance ankle holds the rest.
@@ -482,6 +494,7 @@ class BalanceController:
         self._pelvis.to(now, t, 1e-3, now)
         self._swing_start = start
         stance = status.stance
+        self._airborne.took_off(float(start.pos_m[2] - self.feet[stance].pos_m[2]))
         self._kind = step_kind(
             self._sideways, self.feet[stance], self.robot.feet[stance], self._mid_feet(), state.capture_point_m
         )
@@ -556,7 +569,7 @@ class BalanceController:
             # The IK re-anchors a new base foot where its last solution put it: let it first bring
             # the landed foot onto its recorded pose, or the legs push the soles apart.
             if status.elapsed_s(t) >= sc.support_hold_s:
-                self._update_support_by_com(state.com_m)
+                self._update_support_by_com(state)
             if status.elapsed_s(t) >= self._transfer_s:
                 self.machine.stand(t)
                 self.stand.support = self.support
@@ -676,6 +689,7 @@ class BalanceController:
                 gain = s.ahead_lift_lead_gain if self._kind is StepKind.AHEAD else s.lift_lead_gain
                 rise = float(state.other_sole_m[2]) - self._swing_target.pos_m[2]
                 height = led_height(height, sc.lift_m * lift_profile_rise(fraction), rise, gain, sc.lift_m)
+            height = self._airborne.held(height, float(self._swing_target.pos_m[2]))  # airborne_foot.py
         else:
             k = smootherstep((t - self._descent_started_s + sc.servo_lead_s) / sc.descent_s)
             height = (1 - k) * self._descent_from[2] + k * (self._swing_target.pos_m[2] - sc.touchdown_depth_m)
@@ -761,6 +775,11 @@ class BalanceController:
         if not isinstance(state, TippedBodyState):
             return False
         return float(state.other_sole_m[2]) > 2.0 * self.scale.early_contact_height_m
+
+    def _base_in_the_air(self, state: BodyState, base: Side, new: Side) -> bool:
+        """The IK's base would move onto a foot in the air (airborne_foot.py; not while a shuffle names it)."""
+        free = self.stand.shuffles is not None and self.stand.shuffles.foot_free
+        return new is not base and not free and self._airborne.other_up(state, self.robot.feet[new])
 
     def _sole_on_ground(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):

@@ -197,6 +197,12 @@ class StepSettings(StrictModel):
         description="sideways two-step: while the second foot swings in, the pelvis goes this much (in leg lengths) "
         "down, so the body rolls back onto it from lower (0: off)",
     )
+    airborne_foot: bool = pydantic.Field(
+        True,
+        description="a foot the encoders and IMU have off the ground (its sole centre over twice "
+        "early_contact_legs) never becomes the IK's base, and a step taken with it swings from where it is, never "
+        "lower than that until its descent (robot_idle/pipeline/control/airborne_foot.py)",
+    )
     toe_lead: float = pydantic.Field(
         0.5,
         ge=0.0,
