@@ -54,6 +54,7 @@ from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
 from robot_idle.pipeline.control.airborne_foot import AirborneFoot
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
+from robot_idle.pipeline.control.blend import Blend
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner, longest_step_m
 from robot_idle.pipeline.control.diagonal_step import goes_in
@@ -87,22 +88,6 @@ from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
 
 _SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
-
-
-class _Blend:
-    """A minimum-jerk move of a point from where it is to a goal over a duration."""
-
-    def __init__(self, start: np.ndarray) -> None:
-        self.start = start.copy()
-        self.goal = start.copy()
-        self.t0 = 0.0
-        self.duration_s = 1.0
-
-    def to(self, goal: np.ndarray, t_s: float, duration_s: float, now: np.ndarray) -> None:
-        self.start, self.goal, self.t0, self.duration_s = now.copy(), goal.copy(), t_s, max(duration_s, 1e-3)
-
-    def at(self, t_s: float) -> np.ndarray:
-        return self.start + smootherstep((t_s - self.t0) / self.duration_s) * (self.goal - self.start)
 
 
 class BalanceController:
@@ -154,7 +139,7 @@ class BalanceController:
         self._floats_cache = None
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
-        self._pelvis = _Blend(nominal.pelvis.pos_m)
+        self._pelvis = Blend(nominal.pelvis.pos_m)
         self._swing_start = nominal.feet[Side.RIGHT]
         self._swing_target = nominal.feet[Side.RIGHT]  # level frame
         self._descent_started_s: float | None = None
