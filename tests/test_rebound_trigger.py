@@ -18,8 +18,10 @@ from push_support import SlipAfter
 
 from robot_idle.app.settings import default_settings_path
 from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
+from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.stepping import StepMachine
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import Push
 
@@ -77,9 +79,20 @@ def test_the_bar_alone_does_not_stand_it_without_the_base_kept_off_the_foot_in_t
     assert outcome.report.fell
 
 
-def test_the_rebound_bar_is_in_sole_widths_and_holds_only_after_a_step() -> None:
+def test_the_rebound_bar_is_in_sole_widths_and_holds_only_until_the_robot_stood_settled() -> None:
     body = BodyScale.of(RobotModel.load("default"))
     scale = BalanceScale.of(BalanceSettings(), body)
-    assert scale.trigger_outside_after_m(0) == pytest.approx(scale.trigger_outside_m)
-    assert scale.trigger_outside_after_m(1) == pytest.approx(0.2 * body.sole_width_m)
-    assert scale.trigger_outside_after_m(2) == scale.trigger_outside_after_m(1)
+    assert scale.trigger_outside_for_m(False) == pytest.approx(scale.trigger_outside_m)
+    assert scale.trigger_outside_for_m(True) == pytest.approx(0.2 * body.sole_width_m)
+    machine = StepMachine(settle_s=0.4, max_steps=4)
+    assert not machine.in_rebound(0.0)  # no step yet
+    machine.start_step(1.0, Side.LEFT)
+    machine.lift(1.1)
+    machine.touch_down(1.3)
+    machine.stand(1.5)
+    assert machine.in_rebound(1.6)  # a step taken, not yet quiet for settle_s
+    machine.note_disturbed(1.7)  # still rocking
+    assert machine.in_rebound(2.0)
+    assert not machine.in_rebound(2.2)  # quiet since 1.7: stood settled
+    machine.note_disturbed(2.3)  # a new push
+    assert not machine.in_rebound(2.4)  # an onset again, not the rebound

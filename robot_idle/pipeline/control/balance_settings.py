@@ -482,10 +482,10 @@ class BalanceScale:
     hip_active_outside_m: float
     crouch_m: float
 
-    def trigger_outside_after_m(self, steps_taken: int) -> float:
-        """How far outside the loaded soles the capture point must be for a step, with ``steps_taken`` steps of this
-        recovery already taken: further in the rebound, where the estimate rides a sole rocking on its edge."""
-        return self.rebound_trigger_outside_m if steps_taken > 0 else self.trigger_outside_m
+    def trigger_outside_for_m(self, rebound: bool) -> float:
+        """How far outside the loaded soles the capture point must be for a step: further in a recovery's rebound
+        (StepMachine.in_rebound), where the estimate rides a sole rocking on its edge."""
+        return self.rebound_trigger_outside_m if rebound else self.trigger_outside_m
 
     @staticmethod
     def of(settings: BalanceSettings, body: BodyScale, tick_s: float = 0.01) -> BalanceScale:
