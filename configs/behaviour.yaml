@@ -37,10 +37,6 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     # window) rather than 0.5-0.6 s. (The old trigger, the capture point itself 0.2 sole widths out, paid nowhere.)
     outside_support_soles: 0.0
     predict_pendulum_times: 1.0
-    # In the rebound after a step a stance sole rocks on its edge with the other foot in the air; the capture point read
-    # there is 5-20 mm off, and the rocking brings it back in: a further step waits until it is 0.2 sole widths out
-    # (a second step taken at the edge was carried down by the rock and slid or fell; docs/balance.md).
-    rebound_outside_soles: 0.2
     max_steps: 4               # corrective steps in a row before the robot has stood settled
     two_step: true             # sideways, the capture point past the loaded sole's outer edge: two steps (docs/balance.md)
     two_step_first: out        # where no step captures (LIPM): the free foot out wide and high first (a counterweight), then the loaded one

@@ -55,14 +55,9 @@ def test_a_back_diagonal_push_past_the_old_edge_stands_with_still_soles() -> Non
 
 @pytest.mark.usefixtures("kernels_loaded")
 def test_with_the_base_free_to_move_into_the_air_the_same_push_falls(tmp_path: Path) -> None:
-    """The test above can fail: with step.airborne_foot off the base moves onto the foot in the air and it falls.
-
-    (With the rebound's trigger bar, trigger.rebound_outside_soles, this push no longer takes the second step either
-    way; the bar is set back to the onset's as it was here. tests/test_rebound_trigger.py: at 1.4768 N s it still
-    falls with step.airborne_foot off alone.)"""
+    """The test above can fail: with step.airborne_foot off the base moves onto the foot in the air and it falls."""
     settings = yaml.safe_load(default_settings_path().read_text(encoding="utf-8"))
     settings["balance"]["step"]["airborne_foot"] = False
-    settings["balance"]["trigger"]["rebound_outside_soles"] = settings["balance"]["trigger"]["outside_support_soles"]
     path = tmp_path / "behaviour.yaml"
     path.write_text(yaml.safe_dump(settings), encoding="utf-8")
     outcome, _watch = _push(path)

@@ -421,7 +421,7 @@ class BalanceController:
             return outside_now > self.scale.sideways_trigger_outside_m and self._beyond_outer_edge(
                 self._choose_stance(now), now
             )
-        if outside <= self.scale.trigger_outside_for_m(self.machine.in_rebound(t)):
+        if outside <= self.scale.trigger_outside_m:
             return False
         if free:
             return True

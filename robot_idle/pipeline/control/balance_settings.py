@@ -71,15 +71,6 @@ class StepTriggerSettings(StrictModel):
         description="the out-first sideways recovery starts once the capture point is this far (in sole widths) "
         "outside the loaded soles, past the stance sole's outer edge: the roll has already lifted the free foot",
     )
-    rebound_outside_soles: float = pydantic.Field(
-        0.2,
-        ge=-0.3,
-        le=0.5,
-        description="in a recovery's rebound (a step taken, the robot not yet stood settled) a further step starts "
-        "only once the capture point is this far (in sole widths) outside the loaded soles: there a stance sole "
-        "rocks on its edge with the other foot in the air, and the estimate and the soles' plan poses are off by "
-        "5-20 mm, while the rocking itself brings the capture point back in (docs/balance.md)",
-    )
 
 
 class WeightShiftSettings(StrictModel):
@@ -473,7 +464,6 @@ class BalanceScale:
     fall_tilt_rad: float
     settle_s: float
     trigger_outside_m: float
-    rebound_trigger_outside_m: float
     trigger_predict_s: float
     unloaded_margin_m: float
     ankle_max_m: float
@@ -481,11 +471,6 @@ class BalanceScale:
     vpp_above_com_m: float
     hip_active_outside_m: float
     crouch_m: float
-
-    def trigger_outside_for_m(self, rebound: bool) -> float:
-        """How far outside the loaded soles the capture point must be for a step: further in a recovery's rebound
-        (StepMachine.in_rebound), where the estimate rides a sole rocking on its edge."""
-        return self.rebound_trigger_outside_m if rebound else self.trigger_outside_m
 
     @staticmethod
     def of(settings: BalanceSettings, body: BodyScale, tick_s: float = 0.01) -> BalanceScale:
@@ -525,7 +510,6 @@ class BalanceScale:
             ),
             settle_s=settings.trigger.settle_pendulum_times * t,
             trigger_outside_m=settings.trigger.outside_support_soles * sole_w,
-            rebound_trigger_outside_m=settings.trigger.rebound_outside_soles * sole_w,
             trigger_predict_s=settings.trigger.predict_pendulum_times * t,
             unloaded_margin_m=settings.shift.unloaded_margin_soles * sole_w,
             ankle_max_m=settings.ankle.max_soles * sole_l,

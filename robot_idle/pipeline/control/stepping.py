@@ -43,13 +43,11 @@ class StepMachine:
         self.max_steps = max_steps
         self.status = StepStatus(StepPhase.STAND, Side.LEFT, 0.0, 0)
         self._quiet_since_s = 0.0
-        self._settled_since_step = True  # stood settled since the last step (a new push then is an onset)
         self.total_steps = 0
 
     def reset(self, t_s: float) -> None:
         self.status = StepStatus(StepPhase.STAND, Side.LEFT, t_s, 0)
         self._quiet_since_s = t_s
-        self._settled_since_step = True
 
     def _enter(self, phase: StepPhase, t_s: float, stance: Side | None = None, steps: int | None = None) -> StepStatus:
         s = self.status
@@ -66,11 +64,6 @@ class StepMachine:
             return True
         return s.steps_taken < self.max_steps
 
-    def in_rebound(self, t_s: float) -> bool:
-        """A step taken and the robot not yet stood settled since (steps_taken alone stays until the next step
-        starts, and a new push restarts the settle clock)."""
-        return not self._settled_since_step and t_s - self._quiet_since_s < self.settle_s
-
     def start_step(self, t_s: float, stance: Side) -> StepStatus:
         settled = self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s
         steps = 0 if settled else self.status.steps_taken
@@ -83,7 +76,6 @@ class StepMachine:
         """Both feet down: TRANSFER (``count=False``: a planned step that was not taken)."""
         if count:
             self.total_steps += 1
-            self._settled_since_step = False
         return self._enter(StepPhase.TRANSFER, t_s, steps=self.status.steps_taken + int(count))
 
     def stand(self, t_s: float) -> StepStatus:
@@ -92,6 +84,4 @@ class StepMachine:
 
     def note_disturbed(self, t_s: float) -> None:
         """Standing but not quiet (capture point moving): the settle clock restarts."""
-        if self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s:
-            self._settled_since_step = True
         self._quiet_since_s = t_s
