@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.runtime.loop import TickRecord
-from robot_idle.simulation.mujoco_backend import MujocoSim
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 SETTLED_AFTER_S = 1.5  # after the push: as benchmarks/push.py's "slip after"
 LOAD_FRACTION = 0.15  # of the weight: a sole carrying less may move
@@ -34,3 +36,30 @@ class SlipAfter:
                 self.anchors[side] = xy.copy()
             else:
                 self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
+
+
+class _States:
+    """Every tick's estimated body state, read after the tick from the behaviour's last output."""
+
+    def __init__(self) -> None:
+        self.behaviour: object = None
+        self.states: list = []
+
+    def on_tick(self, record: object) -> None:
+        last = getattr(self.behaviour, "last", None)
+        if last is not None:
+            self.states.append(last.state)
+
+
+def states_of_push(seconds: float, push: Push) -> tuple[list, BalanceController]:
+    """Real estimated states of a calm sim/default run (seed 1) with one push, and its balance controller."""
+    trace = _States()
+    run_simulation(
+        SimOptions(robot="default", seconds=seconds, seed=1, mood="calm", pushes=(push,)),
+        extra_observers=(trace,),
+        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
+    )
+    controller = trace.behaviour.controller  # type: ignore[attr-defined]
+    if not isinstance(controller, BalanceController):
+        raise TypeError(f"the default behaviour's controller is {type(controller).__name__}, not BalanceController")
+    return trace.states, controller

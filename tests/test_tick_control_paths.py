@@ -9,9 +9,9 @@ import dataclasses
 
 import numpy as np
 import pytest
+from push_support import states_of_push
 from rounding_support import assert_rounds_as_numpy  # beside this file
 
-from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance import BalanceController
@@ -24,31 +24,10 @@ from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import Push
 
 
-class _States:
-    """Every tick's estimated body state, read after the tick."""
-
-    def __init__(self) -> None:
-        self.behaviour: object = None
-        self.states: list = []
-
-    def on_tick(self, record: object) -> None:
-        last = getattr(self.behaviour, "last", None)
-        if last is not None:
-            self.states.append(last.state)
-
-
 @pytest.fixture(scope="module")
 def sideways_push() -> tuple[list, BalanceController]:
     """Real states of a sideways push the hip strategy pushes against (the capture point past both soles)."""
-    trace = _States()
-    run_simulation(
-        SimOptions(robot="default", seconds=2.5, seed=1, mood="calm", pushes=(Push(1.0, 90.0, 1.6),)),
-        extra_observers=(trace,),
-        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
-    )
-    controller = trace.behaviour.controller  # type: ignore[attr-defined]
-    assert isinstance(controller, BalanceController)
-    return trace.states, controller
+    return states_of_push(2.5, Push(1.0, 90.0, 1.6))
 
 
 def _hulls(controller: BalanceController) -> tuple[np.ndarray, np.ndarray]:

@@ -11,10 +11,10 @@ import itertools
 
 import numpy as np
 import pytest
+from push_support import states_of_push
 from rounding_support import assert_rounds_as_numpy  # beside this file
 
 from robot_idle.app.alive import TickTrace
-from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
@@ -122,32 +122,12 @@ def test_pose_taking_freezes_without_copying() -> None:
         pos[0] = 1.0  # the caller cannot change the pose afterwards by accident
 
 
-class _States:
-    """Every tick's estimated body state and the balance controller that read it."""
-
-    def __init__(self) -> None:
-        self.behaviour: object = None
-        self.states: list = []
-
-    def on_tick(self, record: object) -> None:
-        last = getattr(self.behaviour, "last", None)
-        if last is not None:
-            self.states.append(last.state)
-
-
 @pytest.fixture(scope="module")
 def pushed_states() -> tuple[list, BalanceController]:
     """Real states: quiet stance, a forward push the ankles and a step take, the rebound (sim/default)."""
-    trace = _States()
-    run_simulation(
-        SimOptions(robot="default", seconds=3.0, seed=1, mood="calm", pushes=(Push(1.0, 0.0, 1.0),)),
-        extra_observers=(trace,),
-        on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
-    )
-    controller = trace.behaviour.controller  # type: ignore[attr-defined]
-    assert isinstance(controller, BalanceController)
+    states, controller = states_of_push(3.0, Push(1.0, 0.0, 1.0))
     assert controller.steps_taken > 0  # the states cover a step, not only quiet stance
-    return trace.states, controller
+    return states, controller
 
 
 def _ankle_offset_numpy(
