@@ -137,3 +137,66 @@ def test_a_push_in_a_shuffle_phase_is_caught(
     assert r.extra["balance"]["fall_detected_s"] is None
     truth = outcome.sim.truth()
     assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
+
+
+# sim/tall's calm stepping envelope sideways, N s (benchmarks/push.py on aa50dc0, as benchmarks/random_pushes.py's).
+TALL_SIDEWAYS_ENVELOPE_NS = 3.3985
+
+
+class _PushInFade:
+    """Pushes once, toward the free foot, ``into`` (a fraction of ``abort_s``) through the first fade of the shuffle's
+    guard (``SettleShuffle.fading``: the capture point neared the support sole's edge and the free foot is coming
+    down), with ``fraction`` of the sideways envelope."""
+
+    def __init__(self, into: float, fraction: float) -> None:
+        self.into, self.fraction = into, fraction
+        self.sim = None
+        self.behaviour = None
+        self.fade_s: float | None = None
+        self.push: Push | None = None
+        self.t_s = 0.0
+
+    def done(self) -> bool:
+        return self.push is not None and self.t_s >= self.push.t_s + AFTER_PUSH_S
+
+    def on_tick(self, tick: TickRecord) -> None:
+        b = self.behaviour
+        if b is None or b.last is None or self.sim is None:
+            return
+        self.t_s = t = float(b.last.state.t_s)
+        shuffles = b.controller.stand.shuffles
+        if self.push is not None or not shuffles.fading:
+            return
+        if self.fade_s is None:
+            self.fade_s = t
+        if t - self.fade_s >= self.into * shuffles.settings.abort_s:
+            toward_free = 90.0 if b.last.controller.support is Side.RIGHT else 270.0
+            self.push = Push(t + 0.002, toward_free, self.fraction * TALL_SIDEWAYS_ENVELOPE_NS)
+            self.sim.schedule_push(self.push)
+
+
+def test_a_push_toward_the_free_foot_during_the_guards_fade_is_caught() -> None:
+    """The guard's fade is under way (sim/tall, nervous seed 2: a drift took the capture point past the support sole's
+    inner edge at about 8.0 s, no push) when a push toward the free foot comes, 0.4 of ``abort_s`` into it, at 0.75 of
+    the sideways envelope. The push is told from a drift only as the fade begins, so it was not put down at once: the
+    body landed on the free foot while the fade held the lifted support foot as the IK's base and threw the body back
+    out over it (fell at 9.1 s at 7995c5a; random_pushes sim/default nervous seed 2 fell so at 52.82 s, its own push
+    starting the fade a tick before the estimate's lead passed the push's bar). Now the capture point past the feet's
+    midline puts the foot down at once in the fade too."""
+    pusher = _PushInFade(0.4, 0.75)
+    outcome = run_simulation(
+        SimOptions(robot="tall", seconds=LATEST_S, seed=2, mood="nervous"),
+        extra_observers=(pusher,),
+        stop_requested=pusher.done,
+        on_sim_ready=lambda sim: setattr(pusher, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(pusher, "behaviour", behaviour),
+    )
+    assert pusher.push is not None, f"no guard's fade within {LATEST_S} s"
+    r = outcome.report
+    push = pusher.push
+    assert not r.fell, (
+        f"fell at {r.fall_time} s after {push.impulse_ns:.2f} N s at {push.direction_deg:g} deg, {push.t_s:.2f} s"
+    )
+    assert r.extra["balance"]["fall_detected_s"] is None
+    truth = outcome.sim.truth()
+    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15

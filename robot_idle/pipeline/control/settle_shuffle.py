@@ -19,8 +19,9 @@ this cycle makes a foot free for it, safely, and sets it down again:
 A push ends the cycle: in SHIFT or RETURN (both feet down) once the capture point runs ahead of where the shift's own
 glide takes the CoM, the weight then gliding back to the middle, within ``abort_s`` if pushed onto the other foot and
 over ``shift_s`` otherwise; in FREE, pushed toward the free
-foot, at once with that foot down where it is (``_put_down``: the body lands on it); pushed the other way the guard
-above sets the foot down and a step may take it over.
+foot, at once with that foot down where it is (``_put_down``: the body lands on it), and so once the capture point is
+past the feet's midline while the guard's fade runs; pushed the other way the guard above sets the foot down and a
+step may take it over.
 
 Where it came to rest, not where it was aimed: a foot set down lands a few millimetres from its
 target (the servos' lag and sag), and a stance pose that differs from where the foot stands makes
@@ -343,6 +344,12 @@ class SettleShuffle:
         """A foot is off the ground (or resting unloaded) for a shuffle."""
         return self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
 
+    @property
+    def fading(self) -> bool:
+        """The guard's fade is under way: the capture point neared the support sole's edge and the free foot is
+        coming down within ``abort_s``."""
+        return self.phase is ShufflePhase.FREE and self._aborting
+
     def free_foot_margin_m(self, capture_point_m: np.ndarray, feet: dict[Side, Pose]) -> float | None:
         """How deep the capture point lies inside the support sole while a foot is up (negative: outside);
         None when no foot is up. What the guard watches, for measuring how safe the shuffles are."""
@@ -560,6 +567,10 @@ class SettleShuffle:
             self._foot.stop(t, s.abort_s)
             self.aborted += 1
             self._aborting = aborting = True
+        if aborting and self._onto_moving_foot(support, feet, state.capture_point_m):
+            # Landing on the free foot while the guard's fade glides it down: the cycle ends at once, as for a push
+            # at the crossing (``_onto_moving_foot``).
+            return self._put_down(support, t, feet)
         if aborting:
             if self._gain.done(t):
                 self._enter(ShufflePhase.SET_DOWN, t)
@@ -595,9 +606,31 @@ class SettleShuffle:
 
     def _toward_moving_foot(self, support: Side, feet: dict[Side, Pose], point_m: np.ndarray) -> bool:
         """``point_m`` lies past the support sole's inner edge, on the moving foot's side."""
+        return self._inward_of(support, feet, point_m) > 0.5 * self.soles[support].width_m
+
+    def _onto_moving_foot(self, support: Side, feet: dict[Side, Pose], point_m: np.ndarray) -> bool:
+        """``point_m`` (the capture point) lies past the feet's midline, on the moving foot's side: the body comes to
+        rest nearer that foot than the support one, so that foot is to carry it.
+
+        Why, while the guard's fade runs: a push is told from a drift once, on the tick the capture point crosses the
+        support sole's inner edge, by its lead over the CoM, and the estimate's velocity trails a push by a tick or two.
+        Pushed toward the free foot (random_pushes sim/default nervous seed 2, 90 deg, 0.71 x, at 51.94 s) the lead
+        read 12.1 mm against the 12.8 mm bar at the crossing and 16.5 mm a tick later, so the fade began: the body
+        landed on the free foot (all of its 26 N 30 ms later), the support foot lifted 2-14 mm but stayed the IK's
+        base and the only loaded sole, the untip (the body rolled on a sole's edge) pulled the pelvis 40 mm further over
+        it, and the body was thrown back out over that sole's outer edge (fell at 52.82 s). Telling a push by its lead
+        on every tick of the fade also put the foot down on drifts (sim/tall seed 2: leads of 13-19 mm about its
+        16 mm bar), and each such put-down changed the rest of the run. Where the capture point goes tells them apart:
+        a drift's stayed within 7 mm past the support sole's inner edge (sim/tall, nervous), the midline 20 mm past
+        it (14 mm on sim/default)."""
+        moving = feet[support.other].pos_m[:2]
+        return self._inward_of(support, feet, point_m) > 0.5 * self._inward_of(support, feet, moving)
+
+    @staticmethod
+    def _inward_of(support: Side, feet: dict[Side, Pose], point_m: np.ndarray) -> float:
+        """How far ``point_m`` lies from the support sole's centre toward the other foot (sideways)."""
         inward = -side_sign(support) * lateral_axis(feet)  # from the support sole toward the other foot
-        offset = float((np.asarray(point_m[:2], dtype=float) - feet[support].pos_m[:2]) @ inward)
-        return offset > 0.5 * self.soles[support].width_m
+        return float((np.asarray(point_m[:2], dtype=float) - feet[support].pos_m[:2]) @ inward)
 
     def _put_down(self, support: Side, t_s: float, feet: dict[Side, Pose]) -> Pose:
         """The free foot's stance pose where it is now, on the ground; the cycle is over (a push landed the body on
