@@ -5,7 +5,8 @@ with the push timed from the shuffle's own phases instead of a clock: the 60 s r
 (test_balance_stepping) passed at e6c457d only because none of its pushes met a shuffle (benchmarks/random_pushes.py,
 60 s, ten pushes at 0.4-0.8 of the envelope: nervous fell in 4 of 6 schedules there, most after a push during a
 shuffle). Each case waits for the first shuffle to reach its phase, pushes a fraction of the calm envelope part way
-into it, and must stand: no fall, none detected, and quiet double stance at the end.
+into it, and must stand: no fall, none detected, and quiet double stance at the end. The last test times its push
+from the shuffle guard's fade instead (on sim/tall, whose nervous shuffles drift into the guard within seconds).
 """
 
 from __future__ import annotations
