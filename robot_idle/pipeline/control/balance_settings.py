@@ -15,6 +15,7 @@ import pydantic
 
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.closing_step import ClosingStepSettings
 from robot_idle.pipeline.control.recovered_stance import RecoveredStanceSettings
 
 
@@ -429,6 +430,7 @@ class BalanceSettings(StrictModel):
     hip: HipSettings = HipSettings()
     fall: FallSettings = FallSettings()
     recovered_stance: RecoveredStanceSettings = RecoveredStanceSettings()
+    closing_step: ClosingStepSettings = ClosingStepSettings()
 
 
 @dataclass(frozen=True)
