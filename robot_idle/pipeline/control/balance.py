@@ -57,7 +57,6 @@ from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSe
 from robot_idle.pipeline.control.blend import Blend
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner, longest_step_m
-from robot_idle.pipeline.control.closing_step import ClosingStep, ClosingStepScale
 from robot_idle.pipeline.control.diagonal_step import goes_in
 from robot_idle.pipeline.control.hip_strategy import UPRIGHT, HipStrategy, VppPosture, roll_pitch
 from robot_idle.pipeline.control.nominal import NominalBody
@@ -181,8 +180,6 @@ class BalanceController:
         self._recovered = RecoveredStance(self.settings.recovered_stance, self.body, self.scale.early_contact_height_m)
         self._second_step = SecondStep(self.settings.step.second_step_crouch_legs * self.body.leg_m)
         self._airborne = AirborneFoot(self.settings.step.airborne_foot, 2.0 * self.scale.early_contact_height_m)
-        cs = ClosingStepScale.of(self.settings.closing_step, self.body.omega_rad_s, self.body.sole_width_m)
-        self._closing = ClosingStep(self.settings.closing_step, cs, nominal.feet)  # closing_step.py
 
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
@@ -285,8 +282,6 @@ class BalanceController:
         )
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
-        if self._closing.target is not None:
-            return self._closing.target
         xi = state.capture_point_m
         cop = nearest_on(xi, self._sole_hulls.of(stance, self.feet[stance]))  # nearest_in(xi, the sole's corners)
         xi_td = capture_point_after(xi, cop, state.omega_rad_s, time_to_touchdown_s)
@@ -386,7 +381,7 @@ class BalanceController:
         if self.machine.status.phase is StepPhase.STAND:
             if self._should_step(state):
                 self._start_recovery(state)
-            elif not self._start_closing(state):
+            else:
                 base = self.support
                 out = self.stand.cycle(state, dt_s)
                 if self._base_in_the_air(state, base, self.stand.support):  # airborne_foot.py
@@ -458,20 +453,6 @@ class BalanceController:
             self._lift(state, Pose(start.pos_m.copy(), self.feet[stance.other].rot))
         else:
             self._shift_toward(stance, t, self.scale.shift_move_s)
-
-    def _start_closing(self, state: BodyState) -> bool:
-        """The closing step after a recovery, when due (closing_step.py): the base foot stays, the other steps."""
-        shuffles, t, stance = self.stand.shuffles, state.t_s, self.support
-        quiet = self.machine.settled(t) and (shuffles is None or shuffles.phase.name == "QUIET")
-        aim = self._closing.due(t, quiet, self.feet, stance)
-        if aim is None:
-            return False
-        self._closing.start(aim)
-        self._recovery, self._step_in, self._crossing, self._sideways = Recovery.STEP, False, False, False
-        self.machine.start_step(t, stance)
-        self._shift_max_s = self._closing.scale.shift_s
-        self._shift_toward(stance, t, self._closing.scale.shift_s)
-        return True
 
     def _shift_toward(self, stance: Side, t: float, duration_s: float) -> None:
         # Sideways only: the sagittal capture point is the step's business.
@@ -753,7 +734,6 @@ class BalanceController:
         self.feet[swing_side] = landed
         self._recovered.landed(t)
         self.machine.touch_down(t)
-        self._closing.recovery_landed()
         two_step = self._step_in
         if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:
             # Sideways, second step: the foot that stepped in (or out) carries, the other steps once unloaded.

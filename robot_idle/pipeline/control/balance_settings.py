@@ -15,7 +15,6 @@ import pydantic
 
 from robot_idle.config.loader import StrictModel
 from robot_idle.pipeline.control.body_scale import BodyScale
-from robot_idle.pipeline.control.closing_step import ClosingStepSettings
 from robot_idle.pipeline.control.recovered_stance import RecoveredStanceSettings
 
 
@@ -430,7 +429,6 @@ class BalanceSettings(StrictModel):
     hip: HipSettings = HipSettings()
     fall: FallSettings = FallSettings()
     recovered_stance: RecoveredStanceSettings = RecoveredStanceSettings()
-    closing_step: ClosingStepSettings = ClosingStepSettings()
 
 
 @dataclass(frozen=True)

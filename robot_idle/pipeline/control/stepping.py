@@ -78,10 +78,6 @@ class StepMachine:
             self.total_steps += 1
         return self._enter(StepPhase.TRANSFER, t_s, steps=self.status.steps_taken + int(count))
 
-    def settled(self, t_s: float) -> bool:
-        """Standing, and quiet for ``settle_s``."""
-        return self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s
-
     def stand(self, t_s: float) -> StepStatus:
         self._quiet_since_s = t_s
         return self._enter(StepPhase.STAND, t_s)
