@@ -51,11 +51,11 @@ class _States:
             self.states.append(last.state)
 
 
-def states_of_push(seconds: float, push: Push) -> tuple[list, BalanceController]:
-    """Real estimated states of a calm sim/default run (seed 1) with one push, and its balance controller."""
+def states_of_push(seconds: float, push: Push, robot: str = "default") -> tuple[list, BalanceController]:
+    """Real estimated states of a calm run of ``robot`` (seed 1) with one push, and its balance controller."""
     trace = _States()
     run_simulation(
-        SimOptions(robot="default", seconds=seconds, seed=1, mood="calm", pushes=(push,)),
+        SimOptions(robot=robot, seconds=seconds, seed=1, mood="calm", pushes=(push,)),
         extra_observers=(trace,),
         on_behaviour=lambda behaviour: setattr(trace, "behaviour", behaviour),
     )

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import copy
 import dataclasses
+import math
 
 import numpy as np
 import pytest
@@ -161,3 +162,78 @@ def test_nearest_on_is_the_numpy_version() -> None:
             assert_rounds_as_numpy(got, expected, float(np.max(np.abs(hull))))
             corners_met += any(np.array_equal(expected, c) for c in hull)
     assert corners_met > 0  # nearest at a corner (the clip's bounds) as well as on edges
+
+
+def _update_in_python(
+    hip: HipStrategy,
+    t_s: float,
+    outside_m: float,
+    toward: tuple[float, float],
+    posture_rad: tuple[float, float],
+    may_push: bool,
+) -> HipCommand:
+    """HipStrategy.update as it was in Python (the reference the compiled lean_tick must equal to the bit). Its
+    state: ``hip._py`` (lean, rate, time), kept apart from the compiled one's."""
+    table = hip._table
+    lean, rate, last_t = hip._py  # type: ignore[attr-defined]
+    dt = 0.0 if last_t is None else max(t_s - last_t, 0.0)
+    pushing = may_push and outside_m > 0.0 and hip.share > 0.0
+    target = (posture_rad[1], -posture_rad[0])
+    goal = [0.0, 0.0]
+    for i in range(2):
+        a_max, inertia, lag, speed, _, lo, hi = table[i].tolist()
+        if pushing:
+            accel = hip.share * a_max * toward[i]
+        else:
+            depth = max(-outside_m, 0.0)
+            a_back = min(hip._weight_n * depth / max(inertia, 1e-9), a_max)
+            w = hip._omega
+            accel = w * w * (target[i] - lean[i]) - 2.0 * w * rate[i]
+            accel = min(max(accel, -a_back), a_back)
+        if dt > 0.0:
+            r = rate[i] + accel * dt
+            up = math.sqrt(2.0 * a_max * max(hi - lean[i], 0.0))
+            down = math.sqrt(2.0 * a_max * max(lean[i] + lo, 0.0))
+            rate[i] = min(max(r, -down, -speed), up, speed)
+            lean[i] = min(max(lean[i] + rate[i] * dt, -lo), hi)
+        goal[i] = min(max(lean[i] + rate[i] * lag, -lo), hi)
+    hip._py = (lean, rate, t_s)  # type: ignore[attr-defined]
+    shift = table[:, 4].tolist()
+    return HipCommand(-goal[1], goal[0], -shift[0] * (lean[0] - target[0]), -shift[1] * (lean[1] - target[1]), pushing)
+
+
+@pytest.mark.parametrize("robot_name", ["default", "tall"])
+def test_compiled_lean_is_the_python_loop(robot_name: str) -> None:
+    """The hip strategy's lean tick (hip_lean.lean_tick, compiled) gives the Python loop's floats to the bit on
+    every tick of a sideways push past both soles (both branches: pushing, and back to the posture), on random
+    states and steps, and with a zero and a repeated time (no step)."""
+    impulse = 1.6 if robot_name == "default" else 3.3
+    states, controller = states_of_push(2.5, Push(1.0, 90.0, impulse), robot=robot_name)
+    _, both = _hulls(controller)
+    rng = np.random.default_rng(7)
+    cases = []
+    for state in states:
+        xi = state.capture_point_m
+        outside = distance_outside(xi, both)
+        toward = (0.0, 0.0) if outside <= 0.0 else outward(xi, nearest_on(xi, both))
+        cases.append((state.t_s, outside, toward, (0.0, 0.0), True))
+    t = states[-1].t_s
+    for _ in range(2000):
+        t += float(rng.choice([0.0, 0.01, rng.uniform(0.0, 0.05)]))
+        angle = rng.uniform(-math.pi, math.pi)
+        posture = (float(rng.normal(scale=0.1)), float(rng.normal(scale=0.1)))
+        cases.append(
+            (t, float(rng.normal(scale=0.05)), (math.cos(angle), math.sin(angle)), posture, bool(rng.random() < 0.5))
+        )
+    hip = _hip(controller)
+    hip._py = ([0.0, 0.0], [0.0, 0.0], None)  # type: ignore[attr-defined]
+    pushed = 0
+    for case in cases:
+        fast = hip.update(*case)
+        slow = _update_in_python(hip, *case)
+        assert dataclasses.asdict(fast) == dataclasses.asdict(slow), case
+        assert [math.copysign(1.0, v) for v in (fast.roll_rad, fast.pitch_rad)] == [
+            math.copysign(1.0, v) for v in (slow.roll_rad, slow.pitch_rad)
+        ]  # the signs of zeros too
+        pushed += fast.pushing
+    assert 0 < pushed < len(cases)

@@ -32,9 +32,10 @@ import numpy as np
 
 from robot_idle.pipeline.control.balance_settings import HipSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.hip_lean import axis_table, lean_tick
 from robot_idle.pipeline.control.pendulum import GRAVITY_M_S2
 from robot_idle.pipeline.control.support import distance_outside, nearest_on
-from robot_idle.pipeline.control.trunk_inertia import LeanAxis, TrunkInertia
+from robot_idle.pipeline.control.trunk_inertia import TrunkInertia
 from robot_idle.pipeline.control.trunk_vpp import vpp_trunk_offset
 from robot_idle.pipeline.estimate import BodyState
 
@@ -114,10 +115,9 @@ class HipStrategy:
         # The lean each way (negative, positive) per axis: a share of the hip joints' range from the stance, and
         # no more than the trunk's offset bound.
         share, bound = settings.reach_share, settings.max_trunk_rad
-        self._reach = [(min(share * a.reach_rad[0], bound), min(share * a.reach_rad[1], bound)) for a in trunk.axes]
-        self._axes = trunk.axes  # (forward, left), once: a property call a tick otherwise
-        self._lean = [0.0, 0.0]
-        self._rate = [0.0, 0.0]
+        reach = [(min(share * a.reach_rad[0], bound), min(share * a.reach_rad[1], bound)) for a in trunk.axes]
+        self._table = axis_table(trunk.axes, reach)  # the compiled tick's fixed figures (hip_lean.py)
+        self._lean = np.zeros((2, 2))  # rows: the lean (forward, left) and its rate
         self._t: float | None = None
 
     def tick(
@@ -160,53 +160,25 @@ class HipStrategy:
         dt = 0.0 if self._t is None else max(t_s - self._t, 0.0)
         self._t = t_s
         pushing = may_push and outside_m > 0.0 and self.share > 0.0
-        # The VPP target in lean coordinates: forward = pitch, left = -roll.
-        target = (posture_rad[1], -posture_rad[0])
-        goal = [0.0, 0.0]
-        for i, axis in enumerate(self._axes):
-            a_max = axis.max_acceleration_rad_s2
-            if pushing:
-                accel = self.share * a_max * toward[i]
-            else:
-                # Back to the posture, no faster than keeps the CMP shift within the capture point's depth.
-                depth = max(-outside_m, 0.0)
-                a_back = min(self._weight_n * depth / max(axis.inertia_kg_m2, 1e-9), a_max)
-                # Critically damped at the pendulum's pace.
-                w = self._omega
-                accel = w * w * (target[i] - self._lean[i]) - 2.0 * w * self._rate[i]
-                accel = min(max(accel, -a_back), a_back)
-            self._lean[i], self._rate[i] = _integrate(self._lean[i], self._rate[i], accel, dt, axis, self._reach[i])
-            lead = self._lean[i] + self._rate[i] * axis.lag_s
-            lo, hi = self._reach[i]
-            goal[i] = min(max(lead, -lo), hi)
-        # The pelvis holds the CoM under the lean beyond the VPP target only: that target is a hip torque through
-        # the servos' compliance (trunk_vpp.py), not a turn of the trunk that moves the CoM, and it had no pelvis
-        # shift before the hip strategy (with one, up to 0.8 mm sideways in the tall robot's second step).
-        fwd, left = self._axes
-        return HipCommand.trusted(
-            -goal[1],
-            goal[0],
-            -fwd.pelvis_shift_m_per_rad * (self._lean[0] - target[0]),
-            -left.pelvis_shift_m_per_rad * (self._lean[1] - target[1]),
+        # The VPP target in lean coordinates: forward = pitch, left = -roll. The pelvis holds the CoM under the
+        # lean beyond the VPP target only: that target is a hip torque through the servos' compliance
+        # (trunk_vpp.py), not a turn of the trunk that moves the CoM, and it had no pelvis shift before the hip
+        # strategy (with one, up to 0.8 mm sideways in the tall robot's second step).
+        roll, pitch, shift_x, shift_y = lean_tick(
+            self._table,
+            self._lean,
+            dt,
             pushing,
+            self.share,
+            self._weight_n,
+            self._omega,
+            outside_m,
+            toward[0],
+            toward[1],
+            posture_rad[1],
+            -posture_rad[0],
         )
-
-
-def _integrate(
-    lean: float, rate: float, accel: float, dt: float, axis: LeanAxis, reach: tuple[float, float]
-) -> tuple[float, float]:
-    """The lean after ``dt`` at ``accel``, its rate within the servos' speed and braked (at the servos' most)
-    so it stops inside its reach."""
-    if dt <= 0.0:
-        return lean, rate
-    a_max = axis.max_acceleration_rad_s2
-    lo, hi = reach
-    rate += accel * dt
-    up = math.sqrt(2.0 * a_max * max(hi - lean, 0.0))
-    down = math.sqrt(2.0 * a_max * max(lean + lo, 0.0))
-    rate = min(max(rate, -down, -axis.speed_rad_s), up, axis.speed_rad_s)
-    lean = min(max(lean + rate * dt, -lo), hi)
-    return lean, rate
+        return HipCommand.trusted(roll, pitch, shift_x, shift_y, pushing)
 
 
 def roll_pitch(roll_rad: float, pitch_rad: float) -> np.ndarray:
