@@ -13,12 +13,14 @@ import pytest
 from push_support import states_of_push
 from rounding_support import assert_rounds_as_numpy  # beside this file
 
+from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner
 from robot_idle.pipeline.control.hip_strategy import HipCommand, HipStrategy, VppPosture, outward
 from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
 from robot_idle.pipeline.control.support import convex_hull, distance_outside, nearest_on, sole_corners
 from robot_idle.pipeline.control.trunk_inertia import LeanAxis, TrunkInertia
 from robot_idle.robot.model import RobotModel
@@ -237,3 +239,52 @@ def test_compiled_lean_is_the_python_loop(robot_name: str) -> None:
         ]  # the signs of zeros too
         pushed += fast.pushing
     assert 0 < pushed < len(cases)
+
+
+class _QuietChecks:
+    """After every tick of a run: the settling shuffle's kept quiet shift, the stance's kept pelvis and CoM and the
+    gestures' ``shuffle_due`` against what they were made from afresh."""
+
+    def __init__(self) -> None:
+        self.behaviour: object = None
+        self.kept = self.fresh = self.due = 0
+        self.phases: set[ShufflePhase] = set()
+
+    def on_tick(self, record: object) -> None:
+        behaviour = self.behaviour
+        stand = behaviour.controller.stand  # type: ignore[attr-defined]
+        shuffles, gestures = stand.shuffles, behaviour.gestures  # type: ignore[attr-defined]
+        t = gestures._t_last_s
+        assert gestures.shuffle_due() == gestures.shuffle_status().due
+        self.due += gestures.shuffle_due()
+        self.phases.add(shuffles.phase)
+        shift = shuffles._pelvis_shift(t)
+        assert np.array_equal(shift, shuffles._shift.at(t) + shuffles._hold_sway(t))
+        again = shuffles._pelvis_shift(t)
+        if shuffles.phase is ShufflePhase.QUIET and shuffles._shift.done(t):
+            assert again is shift and not shift.flags.writeable  # kept, and nobody may change it
+            self.kept += 1
+        else:
+            assert again is not shift  # made afresh while the weight moves
+            self.fresh += 1
+        pelvis, com = stand._shifted(shift)
+        assert np.array_equal(pelvis.pos_m, stand._stance_pelvis_m + shift)
+        assert np.array_equal(com, stand._stance_com_m + shift)
+        assert pelvis.rot is stand.nominal.pelvis.rot
+        if not shift.flags.writeable:
+            assert stand._shifted(shift)[0] is pelvis  # the same Pose tick after tick
+
+
+@pytest.mark.parametrize("robot_name", ["default", "tall"])
+def test_quiet_shuffle_targets_kept_are_the_fresh_ones(robot_name: str) -> None:
+    """A nervous run with settling shuffles: in quiet stance the shuffle's shift and the stance's pelvis and CoM moved
+    by it are kept tick to tick, equal to the sums made afresh; in a cycle they are made afresh; ``shuffle_due`` is
+    ``shuffle_status().due`` on every tick."""
+    checks = _QuietChecks()
+    run_simulation(
+        SimOptions(robot=robot_name, seconds=12.0, seed=1, mood="nervous"),
+        extra_observers=(checks,),
+        on_behaviour=lambda behaviour: setattr(checks, "behaviour", behaviour),
+    )
+    assert ShufflePhase.FREE in checks.phases  # a shuffle cycle ran (the fresh branch), and quiet stance around it
+    assert checks.kept > 100 and checks.fresh > 10 and checks.due > 0

@@ -71,6 +71,8 @@ class ShuffleSource(Protocol):
 
     def shuffle_status(self) -> ShuffleStatus: ...
 
+    def shuffle_due(self) -> bool: ...  # shuffle_status().due
+
     def pelvis_offset_m(self) -> np.ndarray: ...
 
 
@@ -286,6 +288,11 @@ class _Glide:
     def at(self, t_s: float) -> np.ndarray:
         return self._move.position(t_s).copy()
 
+    @property
+    def move(self) -> Quintic:
+        """The present move (immutable; a retarget makes a new one)."""
+        return self._move
+
     def done(self, t_s: float) -> bool:
         return t_s >= self._move.end_s
 
@@ -323,6 +330,7 @@ class SettleShuffle:
         self._quiet_since_s = 0.0
         self._shift = _Glide(np.zeros(3))
         self._shift_goal = np.zeros(3)
+        self._quiet_shift: tuple[Quintic, np.ndarray] | None = None  # _pelvis_shift's, for the shift's move
         self._foot = _Glide(np.zeros(3))
         self._gain = _Glide(np.zeros(1))
         self._aborting = False
@@ -416,7 +424,7 @@ class SettleShuffle:
         if self.phase is ShufflePhase.QUIET:
             rested = t - self._quiet_since_s >= s.quiet_between_s
             still = rested and vectors.norm(state.com_vel_m_s[:2]) < s.still_speed_m_s
-            if s.enabled and still and self.source.shuffle_status().due:
+            if s.enabled and still and self.source.shuffle_due():
                 # Take turns: the foot that stood through the last cycle moves in this one.
                 self._support = support if self.last_moved is None else self.last_moved
                 support = self._support
@@ -485,7 +493,7 @@ class SettleShuffle:
             swing = Pose(swing.pos_m + self._sag_now(t), swing.rot)
         gain = min(max(float(self._gain.at(t)[0]), 0.0), 1.0) if self.phase is ShufflePhase.FREE else 0.0
         targets = ShuffleTargets.trusted(
-            self._shift.at(t) + self._hold_sway(t),
+            self._pelvis_shift(t),
             swing,
             loaded=not unloaded,
             free_foot_gain=gain,
@@ -493,6 +501,21 @@ class SettleShuffle:
             support=support,
         )
         return targets, landed
+
+    def _pelvis_shift(self, t_s: float) -> np.ndarray:
+        """The weight shift plus the sway it holds back (``_hold_sway``). In quiet stance with the shift's move over,
+        that is the move's rest plus none, the same floats every tick: kept (read-only) for the move it belongs to
+        rather than made again each tick."""
+        if self.phase is ShufflePhase.QUIET:
+            move = self._shift.move
+            if not t_s <= move.t0_s and t_s >= move.t0_s + move.duration_s:  # where Quintic.position is its target
+                kept = self._quiet_shift
+                if kept is None or kept[0] is not move:
+                    value = move.target + _NO_SWAY
+                    value.setflags(write=False)
+                    kept = self._quiet_shift = (move, value)
+                return kept[1]
+        return self._shift.at(t_s) + self._hold_sway(t_s)
 
     def _hold_sway(self, t_s: float) -> np.ndarray:
         """Cancels the gestures' sideways pelvis offset (sway, weight shift) in proportion to how far

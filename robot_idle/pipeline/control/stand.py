@@ -71,6 +71,7 @@ class StandController:
         # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
         self.pelvis_shift_m = np.zeros(3)
         self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
+        self._shifted_kept: tuple[np.ndarray, np.ndarray, np.ndarray, Pose, np.ndarray] | None = None
         if soles is not None and shuffle_source is not None:
             self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, body, self.settings.shuffles)
 
@@ -88,6 +89,20 @@ class StandController:
         com.setflags(write=False)
         return pelvis, com
 
+    def _shifted(self, shift_m: np.ndarray) -> tuple[Pose, np.ndarray]:
+        """The stance pelvis (as a Pose) and desired CoM moved by a shuffle's ``shift_m``. A shift the shuffles keep
+        from tick to tick (read-only: quiet stance) gives the same ones, kept; any other is added afresh."""
+        kept = self._shifted_kept
+        stance = (self._stance_pelvis_m, self._stance_com_m)
+        if kept is not None and kept[0] is shift_m and kept[1] is stance[0] and kept[2] is stance[1]:
+            return kept[3], kept[4]
+        pelvis = Pose.taking(stance[0] + shift_m, self.nominal.pelvis.rot)
+        com = stance[1] + shift_m
+        if not shift_m.flags.writeable:
+            com.setflags(write=False)
+            self._shifted_kept = (shift_m, stance[0], stance[1], pelvis, com)
+        return pelvis, com
+
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
 
@@ -102,7 +117,8 @@ class StandController:
             self.support = Side.LEFT
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
-        pelvis_m, com = self._stance_pelvis_m, self._stance_com_m
+        pelvis: Pose | None = None  # the stance pelvis unless a shuffle moves it
+        com = self._stance_com_m
         swing, loaded, gain = self.feet[self.support.other], True, 0.0
         locked = False
         if state is not None and self.shuffles is not None:
@@ -112,8 +128,7 @@ class StandController:
                 self.feet[self.support.other] = landed
             locked = targets.locked
             swing, loaded, gain = targets.swing_foot, targets.loaded, targets.free_foot_gain
-            pelvis_m = pelvis_m + targets.pelvis_shift_m
-            com = com + targets.pelvis_shift_m
+            pelvis, com = self._shifted(targets.pelvis_shift_m)
         if state is not None and not locked:
             self._update_support(state)
             swing = self.feet[self.support.other]
@@ -123,7 +138,7 @@ class StandController:
             support=support,
             support_pose=self.feet[support],
             swing_foot=swing,
-            pelvis=Pose.taking(pelvis_m, self.nominal.pelvis.rot),
+            pelvis=pelvis if pelvis is not None else Pose.taking(self._stance_pelvis_m, self.nominal.pelvis.rot),
             com_desired_m=com,
             swing_foot_loaded=loaded,
             free_foot_gain=gain,

@@ -205,6 +205,10 @@ class Gestures:
         """The pelvis offset of the last sample (heading frame): sway and weight shift."""
         return self._last_pelvis_m.copy()
 
+    def shuffle_due(self) -> bool:
+        """``shuffle_status().due``, without making the status: the settling shuffles ask every quiet tick."""
+        return self._blend is not None and self._shuffle.due(self._t_last_s, self._blend)
+
     def shuffle_status(self) -> ShuffleStatus:
         """At the last sample: is a settling shuffle waiting for a free foot, and the latest one."""
         if self._blend is None:
