@@ -16,6 +16,7 @@ import numpy as np
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.estimate_kinematics import PlacedKinematics
+from robot_idle.pipeline.estimate_tilts import NO_IMU, NO_MOUNT, trunk_tilts
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.measured import Measured
 
@@ -51,8 +52,6 @@ class Estimator:
         self.kinematics = PlacedKinematics(robot)
         self._cutoff_hz = com_velocity_cutoff_hz
         self._imu_in_trunk: np.ndarray | None = None
-        self._imu_up_row: list[float] = [0.0, 0.0, 1.0]
-        self._imu_forward_row: list[float] = [1.0, 0.0, 0.0]
         self._heading_offset: float | None = None  # the IMU's heading reference against the plan frame's
         self._last_com: np.ndarray | None = None
         self._last_t = 0.0
@@ -105,39 +104,25 @@ class Estimator:
     def _mount_imu(self) -> None:
         """Read the IMU's mount (its rotation in the trunk) from the posed kinematics, once."""
         self._imu_in_trunk = self.kinematics.imu_rotation_in_trunk()
-        self._imu_up_row = self._imu_in_trunk[2].tolist()
-        self._imu_forward_row = self._imu_in_trunk[0].tolist()
 
     def tilts(self, measured: Measured) -> tuple[float, float, float]:
         """From the posed kinematics and ``measured``'s IMU (its mount read): the kinematic and the
-        sensed trunk tilt, the heading slip."""
-        # The trunk rotation's entries as plain floats (the same values; numpy scalars cost more per operation).
-        trunk_rot = self.kinematics.trunk_rotation().tolist()
-        kin_tilt = math.acos(max(-1.0, min(1.0, trunk_rot[2][2])))
-        if measured.imu is None:
+        sensed trunk tilt, the heading slip (estimate_tilts.trunk_tilts, compiled)."""
+        imu = measured.imu
+        kin_tilt, tilt, imu_heading, plan_heading = trunk_tilts(
+            self.kinematics.trunk_rotation(),
+            imu.quat_wxyz if imu is not None else NO_IMU,
+            self._imu_in_trunk if self._imu_in_trunk is not None else NO_MOUNT,
+        )
+        if imu is None:
             return kin_tilt, kin_tilt, 0.0
-        # The trunk's tilt: entry (2, 2) of imu_world @ imu_in_trunk.T, the IMU's world rotation's
-        # bottom row (MuJoCo's quaternion-to-matrix, mju_quat2Mat) against the mount's; plain floats.
-        w, x, y, z = measured.imu.quat_wxyz.tolist()
-        zx, zy, zz = 2 * (x * z - w * y), 2 * (y * z + w * x), w * w - x * x - y * y + z * z
-        mx, my, mz = self._imu_up_row
-        tilt = math.acos(max(-1.0, min(1.0, zx * mx + zy * my + zz * mz)))
-        return kin_tilt, tilt, self._heading_slip(w, x, y, z, trunk_rot[0][0], trunk_rot[1][0])
+        return kin_tilt, tilt, self.heading_slip(imu_heading, plan_heading)
 
-    def _heading_slip(self, w: float, x: float, y: float, z: float, trunk_xx: float, trunk_yx: float) -> float:
-        """The trunk's heading seen by the IMU (quaternion w, x, y, z) less its heading in the plan frame (the
-        trunk rotation's first column's x and y there).
+    def heading_slip(self, imu_heading: float, plan_heading: float) -> float:
+        """The trunk's heading seen by the IMU less its heading in the plan frame (``trunk_tilts``' two headings).
 
-        The trunk's forward axis in the world is the IMU's rotation applied to the mount's forward row (the first
-        column of imu_world @ imu_in_trunk.T); its heading is that axis's direction over the ground. The IMU's own
-        heading reference is arbitrary (a gyro's integral on hardware): it is tied to the plan frame at the first
-        reading, so the result is the turn the soles have made on the ground since then."""
-        fx, fy, fz = self._imu_forward_row
-        # Rows 0 and 1 of the quaternion's rotation matrix (mju_quat2Mat) times the forward row.
-        ax = (1 - 2 * (y * y + z * z)) * fx + 2 * (x * y - w * z) * fy + 2 * (x * z + w * y) * fz
-        ay = 2 * (x * y + w * z) * fx + (1 - 2 * (x * x + z * z)) * fy + 2 * (y * z - w * x) * fz
-        imu_heading = math.atan2(ay, ax)
-        plan_heading = math.atan2(trunk_yx, trunk_xx)
+        The IMU's own heading reference is arbitrary (a gyro's integral on hardware): it is tied to the plan frame
+        at the first reading, so the result is the turn the soles have made on the ground since then."""
         if self._heading_offset is None:
             self._heading_offset = plan_heading - imu_heading
         return math.remainder(imu_heading + self._heading_offset - plan_heading, 2.0 * math.pi)

@@ -24,12 +24,11 @@ from robot_idle.geometry.vectors import dot3
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.estimate import FALLEN_TILT_RAD, BodyState, Estimator
 from robot_idle.pipeline.estimate_kinematics import SOLE_ROW, place, work_views
+from robot_idle.pipeline.estimate_tilts import NO_IMU, NO_MOUNT, trunk_tilts
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.tree_kinematics import N_FRAMES, N_ROBOT_JOINTS, _quat_to_mat
 from robot_idle.runtime.measured import Measured
 
-_NO_IMU = np.zeros(0)  # the kernel's "no IMU reading"
-_NO_ROTATION = np.eye(3)
 _natural_frequency = kernel(inline="always")(natural_frequency)  # the same function, compiled for _tipped
 _NO_COM = np.zeros(3)  # the filter's "no last centre of mass" (not read: it does not follow then)
 # The fused kernel's fresh output per tick: the centre of mass, the other sole, the pivot (level
@@ -181,12 +180,13 @@ def _tipped(
     alpha: float,
     dt: float,
     out: np.ndarray,
-) -> tuple[float, float, float]:
+) -> tuple[float, float, float, float, float, float, float]:
     """The tipping estimator's tick in one call: ``place`` (estimate_kinematics), ``_tip`` on its
-    results, the CoM height's natural frequency, ``_follow``; fills ``out`` (the _COM... layout) and
-    returns the other sole's up component, omega and the cosine between the two soles' normals. Each
-    step is the kernel the estimator called from Python before, with the same arguments, and the
-    cosine is numpy's dot product's (vectors.dot3), so the arithmetic is the same to the bit."""
+    results, the CoM height's natural frequency, ``_follow``, the trunk's tilts (estimate_tilts); fills
+    ``out`` (the _COM... layout) and returns the other sole's up component, omega, the cosine between the
+    two soles' normals and ``trunk_tilts``' four figures. Each step is the kernel the estimator called
+    from Python before, with the same arguments, and the cosine is numpy's dot product's (vectors.dot3),
+    so the arithmetic is the same to the bit."""
     place(floats, ints, q, support_frame, anchor_pos, anchor_rot, work)
     views = work_views(work, ints[N_ROBOT_JOINTS], ints[N_FRAMES])
     placed_pos, placed_rot, placed_com = views[5], views[6], views[7]
@@ -210,7 +210,9 @@ def _tipped(
     omega = _natural_frequency(com[2] - pivot[2])
     _follow(com, last_com, vel, follow, alpha, dt, omega, out[_CAPTURE : _CAPTURE + 2])
     # The support sole's normal is its plan pose's (the anchor), the other's as posed.
-    return other_up, omega, dot3(anchor_rot[:, 2], placed_rot[other_row][:, 2])
+    soles_cos = dot3(anchor_rot[:, 2], placed_rot[other_row][:, 2])
+    kin_tilt, tilt, imu_heading, plan_heading = trunk_tilts(placed_rot[0], imu_quat, imu_in_trunk)
+    return other_up, omega, soles_cos, kin_tilt, tilt, imu_heading, plan_heading
 
 
 @dataclass(frozen=True)
@@ -282,11 +284,11 @@ class TippingEstimator(Estimator):
         dt = t - self._level_t if follow else 1.0
         alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt) if follow else 0.0
         out = np.empty(_OUT_SIZE)
-        other_up, omega, soles_cos = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
+        other_up, omega, soles_cos, kin_tilt, tilt, imu_heading, plan_heading = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
             *kin.place_arguments(measured.q_rad, support, support_pose),
             SOLE_ROW[support.other],
-            imu.quat_wxyz if imu is not None else _NO_IMU,
-            self._imu_in_trunk if self._imu_in_trunk is not None else _NO_ROTATION,
+            imu.quat_wxyz if imu is not None else NO_IMU,
+            self._imu_in_trunk if self._imu_in_trunk is not None else NO_MOUNT,
             self._sole_corners[support],
             last_com if last_com is not None else _NO_COM,
             self._level_vel,
@@ -295,7 +297,7 @@ class TippingEstimator(Estimator):
             dt,
             out,
         )
-        kin_tilt, tilt, heading_slip = self.tilts(measured)
+        heading_slip = self.heading_slip(imu_heading, plan_heading) if imu is not None else 0.0
         com, other, pivot = out[_COM : _COM + 3], out[_OTHER : _OTHER + 3], out[_PIVOT : _PIVOT + 3]
         self._level_com = com
         self._level_t = t
