@@ -110,6 +110,7 @@ class BalanceController:
         self.body = BodyScale.of(robot, nominal)
         self.scale = BalanceScale.of(self.settings, self.body, tick_s)
         sc = self.scale
+        self._fall_reach_m = longest_step_m(sc) + self.body.sole_length_m  # _falling's, every tick: fixed figures
         self.limits = StepLimits(
             gain=self.settings.step.step_gain,
             max_forward_m=sc.max_forward_m,
@@ -304,9 +305,7 @@ class BalanceController:
         height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
         if height < f.height_fraction * self.body.com_height_m:
             return f"CoM height {height:.3f} m"
-        sc = self.scale
-        reach = longest_step_m(sc) + self.body.sole_length_m
-        limit = f.beyond_reach_factor * reach
+        limit = f.beyond_reach_factor * self._fall_reach_m
         hull, cx, cy = self._both_soles_hull()
         # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
         # well within the limit (the margin covers rounding), the exact distance cannot exceed it either.
