@@ -210,11 +210,11 @@ class BalanceController:
 
     def _hull(self) -> np.ndarray:
         """The loaded soles' hull (robot_idle/pipeline/control/support.py)."""
-        return self._loaded_soles()[1]
+        return self._loaded_soles()[2]
 
-    def _loaded_soles(self) -> tuple[np.ndarray, np.ndarray]:
-        """The loaded soles' corners and their hull, rebuilt only when which soles carry weight or their plan poses
-        change (Poses are immutable)."""
+    def _loaded_soles(self) -> tuple[int, np.ndarray, np.ndarray]:
+        """How many soles are loaded, their corners and their hull, rebuilt only when which soles carry weight or
+        their plan poses change (Poses are immutable)."""
         sides = self._loaded_sides()
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         cached = self._loaded_hull_cache
@@ -223,7 +223,7 @@ class BalanceController:
             corners.setflags(write=False)
             cached = (sides, left, right, corners, convex_hull(corners))
             self._loaded_hull_cache = cached
-        return cached[3], cached[4]
+        return len(sides), cached[3], cached[4]
 
     def _feet_floats(self) -> tuple[float, float, float, float, dict[Side, tuple[float, float]]]:
         """The mid-feet point and the lateral axis (x and y of each) and each sole's centre, as floats: the trigger
@@ -837,7 +837,7 @@ class BalanceController:
         recovering = self.machine.status.phase is not StepPhase.STAND
         if not recovering:
             self._sideways = False
-        legs, (corners, loaded_hull) = len(self._loaded_sides()), self._loaded_soles()  # once: none change in here
+        legs, corners, loaded_hull = self._loaded_soles()  # once: none change in here
         depth = -distance_outside(state.capture_point_m, loaded_hull)
         quiet = 0.0 if recovering else self._quiet_share(depth)
         # The pelvis position in floats (each component by the same operations in the same order as on the array).
