@@ -110,6 +110,7 @@ class BalanceController:
         self.body = BodyScale.of(robot, nominal)
         self.scale = BalanceScale.of(self.settings, self.body, tick_s)
         sc = self.scale
+        self._fall_reach_m = longest_step_m(sc) + self.body.sole_length_m  # _falling's, every tick: fixed figures
         self.limits = StepLimits(
             gain=self.settings.step.step_gain,
             max_forward_m=sc.max_forward_m,
@@ -209,11 +210,11 @@ class BalanceController:
 
     def _hull(self) -> np.ndarray:
         """The loaded soles' hull (robot_idle/pipeline/control/support.py)."""
-        return self._loaded_soles()[1]
+        return self._loaded_soles()[2]
 
-    def _loaded_soles(self) -> tuple[np.ndarray, np.ndarray]:
-        """The loaded soles' corners and their hull, rebuilt only when which soles carry weight or their plan poses
-        change (Poses are immutable)."""
+    def _loaded_soles(self) -> tuple[int, np.ndarray, np.ndarray]:
+        """How many soles are loaded, their corners and their hull, rebuilt only when which soles carry weight or
+        their plan poses change (Poses are immutable)."""
         sides = self._loaded_sides()
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         cached = self._loaded_hull_cache
@@ -222,7 +223,7 @@ class BalanceController:
             corners.setflags(write=False)
             cached = (sides, left, right, corners, convex_hull(corners))
             self._loaded_hull_cache = cached
-        return cached[3], cached[4]
+        return len(sides), cached[3], cached[4]
 
     def _feet_floats(self) -> tuple[float, float, float, float, dict[Side, tuple[float, float]]]:
         """The mid-feet point and the lateral axis (x and y of each) and each sole's centre, as floats: the trigger
@@ -304,9 +305,7 @@ class BalanceController:
         height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
         if height < f.height_fraction * self.body.com_height_m:
             return f"CoM height {height:.3f} m"
-        sc = self.scale
-        reach = longest_step_m(sc) + self.body.sole_length_m
-        limit = f.beyond_reach_factor * reach
+        limit = f.beyond_reach_factor * self._fall_reach_m
         hull, cx, cy = self._both_soles_hull()
         # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
         # well within the limit (the margin covers rounding), the exact distance cannot exceed it either.
@@ -838,7 +837,7 @@ class BalanceController:
         recovering = self.machine.status.phase is not StepPhase.STAND
         if not recovering:
             self._sideways = False
-        legs, (corners, loaded_hull) = len(self._loaded_sides()), self._loaded_soles()  # once: none change in here
+        legs, corners, loaded_hull = self._loaded_soles()  # once: none change in here
         depth = -distance_outside(state.capture_point_m, loaded_hull)
         quiet = 0.0 if recovering else self._quiet_share(depth)
         # The pelvis position in floats (each component by the same operations in the same order as on the array).
