@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import math
+import os
+import subprocess
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -183,3 +185,21 @@ def test_a_start_hold_that_cannot_let_go_says_which_joint_keeps_it() -> None:
             assert len(said) == 1  # once
         finally:
             port.closePort()
+
+
+def test_a_stop_of_the_whole_process_is_counted_as_a_host_stall() -> None:
+    """The host stops this process (emulator, physics) for 0.3 s (SIGSTOP from outside): the coupling counts
+    one stall of about that long, and its physics catches up after, as a real robot's world runs on."""
+    hardware = load_hardware(REPO_HARDWARE)
+    links = links_from_hardware(hardware)
+    servos = [
+        EmulatedServo(hardware.servo_model(link.joint), link.servo_id, baud_bps=hardware.bus.baud_bps) for link in links
+    ]
+    sim = MujocoSim(RobotModel.load("default"))
+    with BusEmulator(servos) as bus, SimCoupling(bus, sim, links) as coupling:
+        wait_until(lambda: coupling.stats().steps > 50, timeout_s=30.0, poll_s=0.02)
+        subprocess.run(["sh", "-c", f"kill -STOP {os.getpid()}; sleep 0.3; kill -CONT {os.getpid()}"], check=True)
+        stopped = coupling.stats().sim_time_s
+        wait_until(lambda: coupling.stats().sim_time_s > stopped + 0.5, timeout_s=30.0, poll_s=0.02)
+        stalls = coupling.stats().stalls
+    assert stalls.count >= 1 and stalls.worst_s >= 0.25, stalls

@@ -206,7 +206,9 @@ def _serve(
         stats = coupling.stats()
     print(
         f"emulate: stopped after {stats.sim_time_s:.1f} s simulated, {stats.late_steps} of {stats.steps} "
-        f"steps behind real time (worst {1000 * stats.worst_lag_s:.1f} ms)",
+        f"steps behind real time (worst {1000 * stats.worst_lag_s:.1f} ms); the host stopped this process "
+        f"{stats.stalls.count} times ({stats.stalls.total_s:.2f} s in all, "
+        f"worst {1000 * stats.stalls.worst_s:.0f} ms)",
         file=sys.stderr,
     )
     return 0

@@ -10,6 +10,9 @@ joint: its target follows the joint's measured angle, so the joint goes slack. W
 ``StartHold`` the trunk is held where it starts until the servos have torque and stand the
 robot in its stance (emulator/start_hold.py), as a real robot is held at start-up.
 
+Steps that fall behind the wall clock are caught up (run back to back); the stretches in which
+the host ran nothing of this process are counted (``CouplingStats.stalls``, emulator/host_stalls.py).
+
 Units follow the hardware file: servo angle = direction * q + offset_rad, measured from
 the model's centre tick (the same convention as robot_idle.servos.units), where q is the
 angle the servo turns: the joint's own, or with a ``transmission`` (gears, linkages,
@@ -18,6 +21,7 @@ differentials: robot/transmission.py) the servo's side of it, ``M @ q + b``.
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from collections.abc import Sequence
@@ -27,12 +31,15 @@ import numpy as np
 
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.emulator.bus import BusEmulator
+from robot_idle.emulator.host_stalls import HostStalls, StallCounter
 from robot_idle.emulator.servo import EmulatedServo
 from robot_idle.emulator.start_hold import StartHold
 from robot_idle.errors import BackendError
 from robot_idle.robot.transmission import Transmission
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.measured import Measured
+
+CATCH_UP_PUBLISH_STEPS = 5  # while catching up, the servos' registers every 5 steps (10 ms: a 100 Hz tick)
 
 
 @dataclass(frozen=True)
@@ -57,6 +64,8 @@ class CouplingStats:
     sim_time_s: float
     late_steps: int  # steps that finished after their wall-clock deadline
     worst_lag_s: float  # largest amount the simulation ran behind real time
+    # The host stopped this process (its physics caught up after): emulator/host_stalls.py.
+    stalls: HostStalls = dataclasses.field(default_factory=HostStalls)
 
 
 class SimCoupling:
@@ -191,17 +200,23 @@ class SimCoupling:
         clock = self._backend.clock
         sim_start = clock.now()
         wall_start = time.monotonic()
-        steps = late = 0
+        stalls = StallCounter()
+        steps = late = published = 0
         worst_lag = 0.0
         while not self._stop.is_set():
             self._backend.write(self._gather_targets())
             steps += 1
             clock.sleep_until(sim_start + steps * self._step_s)
             measured = self._backend.read()
-            with self._bus.lock:
-                self._publish(measured)
             wall_due = wall_start + (measured.t_s - sim_start) / self._real_time_factor
             ahead = wall_due - time.monotonic()
+            # More than a step behind, catching up: the registers are written every few steps of the burst
+            # only (the servos' half of a step's CPU), so a lagging physics catches up twice as fast.
+            if ahead > -self._step_s / self._real_time_factor or steps - published >= CATCH_UP_PUBLISH_STEPS:
+                with self._bus.lock:
+                    self._publish(measured)
+                published = steps
+            stalled = stalls.mark(ahead)
             if ahead > 0.0:
                 self._stop.wait(ahead)
             else:
@@ -209,7 +224,7 @@ class SimCoupling:
                 worst_lag = max(worst_lag, -ahead)
             with self._stats_lock:
                 self._latest = measured
-                self._stats = CouplingStats(steps, measured.t_s - sim_start, late, worst_lag)
+                self._stats = CouplingStats(steps, measured.t_s - sim_start, late, worst_lag, stalled)
 
     def _gather_targets(self) -> np.ndarray:
         with self._bus.lock:
