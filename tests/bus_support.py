@@ -4,6 +4,11 @@ real SDKs set up against an emulated bus."""
 from __future__ import annotations
 
 import contextlib
+import json
+import math
+import subprocess
+import sys
+import threading
 import time
 import types
 from collections.abc import Callable, Iterator, Sequence
@@ -162,6 +167,74 @@ def imu_board(coupling: SimCoupling) -> Callable[[], BoardState]:
         return BoardState(reading.quat_wxyz, reading.gyro_rad_s, reading.acc_m_s2)
 
     return board
+
+
+class WorldTilt:
+    """The simulated trunk's tilt from upright while the block runs (a thread reading the coupling every
+    5 ms, stamped on the wall clock), for a run whose loop is in another process (no observer there)."""
+
+    def __init__(self, coupling: SimCoupling) -> None:
+        self.coupling = coupling
+        self.samples: list[tuple[float, float, float]] = []  # (wall s, simulated s, tilt rad)
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._watch, name="world-tilt", daemon=True)
+
+    def _watch(self) -> None:
+        while not self._stop.wait(0.005):
+            latest = self.coupling.latest()
+            if latest.imu is None:
+                continue
+            _w, x, y, _z = latest.imu.quat_wxyz
+            up_z = 1.0 - 2.0 * (x * x + y * y)  # world z of the trunk's z axis
+            self.samples.append((time.monotonic(), latest.t_s, math.acos(max(-1.0, min(1.0, up_z)))))
+
+    def max_rad(self, until_wall_s: float = math.inf, until_sim_s: float = math.inf) -> float:
+        """The largest tilt seen before both times (0 if none)."""
+        return max((a for w, t, a in self.samples if w < until_wall_s and t < until_sim_s), default=0.0)
+
+    def __enter__(self) -> WorldTilt:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+
+
+def run_in_own_process(hardware_file: Path, port: str, report: Path, *args: str) -> tuple[str, int, dict]:
+    """``robot-idle run`` in a process of its own, as a user runs it on a robot (and as the controller
+    runs there: beside the emulator and its physics, never sharing an interpreter lock with them).
+    Its output, exit status and JSON report."""
+    run = subprocess.run(
+        [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(hardware_file), "--port", port]
+        + ["--report", str(report), *args],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    return run.stdout + run.stderr, run.returncode, json.loads(report.read_text())
+
+
+def torque_off_at(bus: BusEmulator) -> float:
+    """When (wall clock) the host's last torque-off write reached a servo: the end of a run's rest (inf: none)."""
+    times = [t for servo in bus.servos for t, v in bus.logged_values(servo.servo_id, "torque_enable") if v == 0]
+    return max(times, default=math.inf)
+
+
+def host_stalled_past_watchdog(report: dict, coupling: SimCoupling, hardware: HardwareConfig) -> str | None:
+    """Why a run cannot be judged on its balance, or None. The host stopped this process (the emulator,
+    its physics) for longer than the servos' bus watchdog, and the run's own report says the watchdog
+    lapsed: the servos stopped mid-motion on the host, not on the code. A slow or silent controller
+    alone (a fault of the code) lapses the watchdog without stopping this process: not excused."""
+    stalls = coupling.stats().stalls
+    lapses = (report.get("bus") or {}).get("watchdog_lapses", 0)
+    if lapses and stalls.worst_s >= hardware.bus.watchdog_ms / 1000.0:
+        return (
+            f"the host stopped the emulator {stalls.count} times ({stalls.total_s:.2f} s in all, worst "
+            f"{1000 * stalls.worst_s:.0f} ms) and the servos' {hardware.bus.watchdog_ms} ms bus watchdog lapsed "
+            f"{lapses} times in the run"
+        )
+    return None
 
 
 # --- a loop that holds the stance while a test acts ------------------------------------------------

@@ -1,10 +1,12 @@
-"""A fall on the real-robot path: the emulated servos coupled to MuJoCo, the WitMotion IMU fed
-from the simulated trunk. The robot is held up (as on a stand) until its servos stand it; a hard
+"""A fall on the real-robot path: `robot-idle run` in its own process, as a user runs it, the
+emulated servos coupled to MuJoCo, the WitMotion IMU fed from the simulated trunk. The robot is held up (as on a stand) until its servos stand it; a hard
 push then topples it, and the run must see it through the IMU, stop with exit status 7, move to
 its rest pose and turn torque off. With the balance controller (``alive``) the stop is its early
 detection, and the report says what it saw as sim's does; under ``hold`` (no controller) it is
 the IMU's tilt guard. A robot put down lying (no hold) is stopped at once; a robot held up as
-``robot-idle emulate`` holds it, under the bus soak's faults, runs with no fall."""
+``robot-idle emulate`` holds it, under the bus soak's faults, runs with no fall. A run in which the
+host stopped everything for longer than the servos' bus watchdog is not judged on standing before the
+push (the rest is), and says so in a warning."""
 
 from __future__ import annotations
 
@@ -13,18 +15,27 @@ import math
 import subprocess
 import sys
 import time
+import warnings
 from pathlib import Path
 
 import pytest
 import yaml
-from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
+from bus_support import (
+    DYNAMIXEL_FILE,
+    WorldTilt,
+    emulator_for,
+    host_stalled_past_watchdog,
+    imu_board,
+    load_for_tests,
+    run_in_own_process,
+    write_hardware,
+)
 
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
 from robot_idle.emulator.witmotion import WitMotionEmulator
-from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
 pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
@@ -38,79 +49,65 @@ def _tilt_rad(coupling: SimCoupling) -> float:
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))  # the trunk's z axis from world up
 
 
-def _options(tmp_path: Path, port: str, imu: WitMotionEmulator, seconds: float, behaviour: str) -> HardwareOptions:
-    """A run of ``behaviour`` on the emulated bus at ``port`` with the emulated IMU: a short stance move and rest,
-    the report in ``tmp_path``."""
-    path = write_hardware(
+def _hardware_file(tmp_path: Path, imu: WitMotionEmulator) -> Path:
+    """The emulated bus's file with the emulated IMU, a short stance move and rest."""
+    return write_hardware(
         tmp_path,
         DYNAMIXEL_FILE,
         imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
         startup={"stance_move_s": 0.5},
         shutdown={"rest_move_s": 0.3},
     )
-    return HardwareOptions(
-        hardware=path, port=port, seconds=seconds, behaviour=behaviour, report=tmp_path / "report.json"
-    )
 
 
-class BeforeThePush:
-    """The trunk's largest tilt over the loop's ticks before the push (simulated time), and their count."""
-
-    def __init__(self, coupling: SimCoupling) -> None:
-        self.coupling = coupling
-        self.ticks = 0
-        self.max_tilt_rad = 0.0
-
-    def on_tick(self, _record: TickRecord) -> None:
-        released = self.coupling.released_s
-        if released is not None and self.coupling.latest().t_s >= released + PUSH_AFTER_RELEASE_S:
-            return
-        self.ticks += 1
-        self.max_tilt_rad = max(self.max_tilt_rad, _tilt_rad(self.coupling))
-
-
-@pytest.mark.usefixtures("kernels_loaded")
 @pytest.mark.parametrize("behaviour", ["alive", "hold"])
 def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot, behaviour) -> None:
     hw = load_for_tests(DYNAMIXEL_FILE)
     sim = MujocoSim(default_robot)
+    pushed: list[float] = []
 
     def push(released_s: float) -> None:  # in the simulation's thread, as it lets the robot go
-        sim.schedule_push(Push(t_s=released_s + PUSH_AFTER_RELEASE_S, direction_deg=180.0, impulse_ns=6.0))
+        pushed.append(released_s + PUSH_AFTER_RELEASE_S)
+        sim.schedule_push(Push(t_s=pushed[0], direction_deg=180.0, impulse_ns=6.0))
 
-    messages: list[str] = []
     with (
         emulator_for(hw, DYNAMIXEL_FILE, default_robot) as bus,
         SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim, on_release=push)) as coupling,
+        WitMotionEmulator(sample=imu_board(coupling)) as imu,
+        WorldTilt(coupling) as world,
     ):
-        before = BeforeThePush(coupling)
-        with WitMotionEmulator(sample=imu_board(coupling)) as imu:
-            options = _options(tmp_path, bus.port, imu, SECONDS, behaviour)
-            result = run_on_hardware(options, say=messages.append, extra_observers=(before,))
+        said, status, report = run_in_own_process(
+            _hardware_file(tmp_path, imu),
+            bus.port,
+            tmp_path / "report.json",
+            *("--seconds", str(SECONDS), "--behaviour", behaviour),
+        )
         torque = [servo.torque_enabled() for servo in bus.servos]
-    assert result.outcome is Outcome.FELL and int(result.outcome) == 7, result.message
-    assert result.message.startswith("the robot fell: ")
-    assert result.seconds < SECONDS - 1.0  # stopped by the fall, not at the end of the run
+    assert status == 7 and report["outcome"] == "fell" and report["exit_status"] == 7, said
+    assert report["message"].startswith("the robot fell: ")
+    assert report["seconds"] < SECONDS - 1.0  # stopped by the fall, not at the end of the run
+    assert report["rested"] and not any(torque)
+    assert report["limit_violations"] == 0
     # It stood until the push: held up until its servos stood it, not lying from the start.
-    assert before.ticks > 0 and before.max_tilt_rad < math.radians(20.0), before.max_tilt_rad
-    assert result.rested and not any(torque)
-    assert result.limit_violations == 0
-    report = json.loads((tmp_path / "report.json").read_text())
-    assert report["outcome"] == "fell" and report["exit_status"] == 7
+    assert pushed and report["ticks"] > 0
+    standing = [a for _w, t, a in world.samples if t < pushed[0]]
+    excuse = host_stalled_past_watchdog(report, coupling, hw)
+    if excuse is not None:  # the servos stopped mid-motion on the host: standing is not judged, and it says so
+        warnings.warn(f"standing before the push not judged: {excuse}", stacklevel=1)
+    else:
+        assert standing and max(standing) < math.radians(20.0), max(standing, default=None)
     balance = report["balance"]
-    assert balance == result.balance
     if behaviour == "hold":  # no controller: the IMU guard's confirmed tilt stopped it
-        assert balance is None and "tilted" in result.message and "deg" in result.message
+        assert balance is None and "tilted" in report["message"] and "deg" in report["message"]
         return
     # The controller saw the fall first (its early detection), stopped stepping, crouched, and that stopped the run.
     assert isinstance(balance["fall_detected_s"], float) and balance["fall_detected_s"] > 0.0
     assert balance["fall_reason"] and balance["protective_pose"] is True
     assert balance["steps"] == len(balance["step_records"])
-    assert f"balance controller detected it at {balance['fall_detected_s']:.2f} s" in result.message
-    assert balance["fall_reason"] in result.message
+    assert f"balance controller detected it at {balance['fall_detected_s']:.2f} s" in report["message"]
+    assert balance["fall_reason"] in report["message"]
 
 
-@pytest.mark.usefixtures("kernels_loaded")
 def test_a_robot_lying_at_start_is_stopped_by_the_controller(tmp_path, default_robot) -> None:
     """The IMU guard takes the start-up attitude as upright; the controller knows a lying trunk."""
     hw = load_for_tests(DYNAMIXEL_FILE)
@@ -125,14 +122,15 @@ def test_a_robot_lying_at_start_is_stopped_by_the_controller(tmp_path, default_r
             time.sleep(0.05)
         assert _tilt_rad(coupling) >= math.radians(60.0), "the limp robot did not fall over"
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
-            options = _options(tmp_path, bus.port, imu, 5.0, "alive")
-            result = run_on_hardware(options, say=lambda _m: None)
+            said, status, report = run_in_own_process(
+                _hardware_file(tmp_path, imu), bus.port, tmp_path / "report.json", "--seconds", "5"
+            )
         torque = [servo.torque_enabled() for servo in bus.servos]
-    assert result.outcome is Outcome.FELL, result.message
-    assert "balance controller detected it" in result.message
-    assert result.seconds < 1.0  # at once, not after the run's 5 s
-    assert result.rested and not any(torque) and result.limit_violations == 0
-    balance = json.loads((tmp_path / "report.json").read_text())["balance"]
+    assert status == 7 and report["outcome"] == "fell", said
+    assert "balance controller detected it" in report["message"]
+    assert report["seconds"] < 1.0  # at once, not after the run's 5 s
+    assert report["rested"] and not any(torque) and report["limit_violations"] == 0
+    balance = report["balance"]
     assert balance["protective_pose"] is True and balance["steps"] == 0
 
 

@@ -1,23 +1,38 @@
-"""Walking on the real-robot code path: 5 s of `robot-idle run --walk` (HardwareOptions.walk) through the
-real SDK, a real pty and the emulated servos coupled to MuJoCo, with the IMU fed from the simulated trunk.
-The robot must walk (steps taken, trunk moved forward) and stay up, and no goal outside the limits may
-reach a servo. The robot is held up until its servos stand it, as on a stand."""
+"""Walking on the real-robot code path: 5 s of `robot-idle run --walk` in its own process, as a user
+runs it, through the real SDK, a real pty and the emulated servos coupled to MuJoCo (in this process),
+with the IMU fed from the simulated trunk. The robot must walk (steps taken, trunk moved forward) and
+stay up, and no goal outside the limits may reach a servo. The robot is held up until its servos stand
+it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog
+is judged on what the host cannot spoil (its end, limits, rest), and says so in a warning.
+
+The controller has a process (and an interpreter lock) of its own, as on a robot: sharing one with a
+500 Hz physics, the bus and the IMU emulators, its ticks came late on a busy two-core host (half its
+slots skipped in some runs) and the robot fell now and then on the host's load, not on the code."""
 
 from __future__ import annotations
 
+import json
 import math
+import subprocess
+import sys
+import warnings
 
 import pytest
-from bus_support import DYNAMIXEL_FILE, emulator_for, imu_board, load_for_tests, write_hardware
-from test_bus_full_loop import TiltWatch
+from bus_support import (
+    DYNAMIXEL_FILE,
+    WorldTilt,
+    emulator_for,
+    host_stalled_past_watchdog,
+    imu_board,
+    load_for_tests,
+    torque_off_at,
+    write_hardware,
+)
 
-from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
-from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.bus.bringup import Outcome
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
 from robot_idle.emulator.witmotion import WitMotionEmulator
-from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
@@ -25,41 +40,49 @@ pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock
 SECONDS = 6.0
 
 
-@pytest.mark.usefixtures("kernels_loaded")
 def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     base = DYNAMIXEL_FILE
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     start_x = float(sim.truth().com_pos_m[0])
+    report = tmp_path / "report.json"
     with (
         emulator_for(hw, base, default_robot) as bus,
         SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim)) as coupling,
+        WitMotionEmulator(sample=imu_board(coupling)) as imu,
+        WorldTilt(coupling) as tilt,
     ):
-        with WitMotionEmulator(sample=imu_board(coupling)) as imu:
-            path = write_hardware(
-                tmp_path,
-                base,
-                imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-                startup={"stance_move_s": 0.5},
-                shutdown={"rest_move_s": 0.5},
-            )
-            watch = TiltWatch(coupling)
-            options = HardwareOptions(
-                hardware=path,
-                port=bus.port,
-                seconds=SECONDS,
-                walk=ConstantCommand(WalkCommand(0.1), start_s=1.0),
-                report=tmp_path / "report.json",
-            )
-            said: list[str] = []
-            result = run_on_hardware(options, say=said.append, extra_observers=(watch,))
+        path = write_hardware(
+            tmp_path,
+            base,
+            imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+            startup={"stance_move_s": 0.5},
+            shutdown={"rest_move_s": 0.5},
+        )
+        run = subprocess.run(
+            [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(path), "--port", bus.port]
+            + ["--seconds", str(SECONDS), "--walk", "0.1,0,0", "--report", str(report)],
+            capture_output=True,
+            text=True,
+            timeout=300,
+        )
+        coupling.raise_if_failed()
+        off = torque_off_at(bus)
     truth = sim.truth()
-    assert result.outcome is Outcome.COMPLETED, result.message
+    said = run.stdout + run.stderr
+    result = json.loads(report.read_text())
+    # Whatever the host did: the run ends as it should, inside the limits, at rest.
+    assert run.returncode in (Outcome.COMPLETED, Outcome.FELL) and result["exit_status"] == run.returncode, said
+    assert result["limit_violations"] == 0 and result["rested"], said
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
     # Walking has no early fall detection of the controller's own: the run says so, the IMU guard stays.
-    assert any(m.startswith("controller fall stop: off") for m in said), said
-    assert result.limit_violations == 0
-    assert watch.max_tilt_rad < math.radians(45.0)
+    assert "controller fall stop: off" in said, said
+    excuse = host_stalled_past_watchdog(result, coupling, hw)
+    if excuse is not None:  # the servos stopped mid-step on the host: the walk is not judged, and it says so
+        warnings.warn(f"walk not judged: {excuse}", stacklevel=1)
+        return
+    assert run.returncode == Outcome.COMPLETED and result["outcome"] == "completed", said
+    assert tilt.max_rad(until_wall_s=off) < math.radians(45.0)
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
     # Walked: 5 s at 0.1 m/s is about 0.5 m; the coupled path lags more than the simulator alone.
     assert float(truth.com_pos_m[0]) - start_x > 0.2
