@@ -39,8 +39,6 @@ from robot_idle.robot.transmission import Transmission
 from robot_idle.runtime.backend import Backend
 from robot_idle.runtime.measured import Measured
 
-CATCH_UP_PUBLISH_STEPS = 5  # while catching up, the servos' registers every 5 steps (10 ms: a 100 Hz tick)
-
 
 @dataclass(frozen=True)
 class JointLink:
@@ -201,7 +199,7 @@ class SimCoupling:
         sim_start = clock.now()
         wall_start = time.monotonic()
         stalls = StallCounter()
-        steps = late = published = 0
+        steps = late = 0
         worst_lag = 0.0
         while not self._stop.is_set():
             self._backend.write(self._gather_targets())
@@ -210,12 +208,8 @@ class SimCoupling:
             measured = self._backend.read()
             wall_due = wall_start + (measured.t_s - sim_start) / self._real_time_factor
             ahead = wall_due - time.monotonic()
-            # More than a step behind, catching up: the registers are written every few steps of the burst
-            # only (the servos' half of a step's CPU), so a lagging physics catches up twice as fast.
-            if ahead > -self._step_s / self._real_time_factor or steps - published >= CATCH_UP_PUBLISH_STEPS:
-                with self._bus.lock:
-                    self._publish(measured)
-                published = steps
+            with self._bus.lock:
+                self._publish(measured)
             stalled = stalls.mark(ahead)
             if ahead > 0.0:
                 self._stop.wait(ahead)
