@@ -206,10 +206,10 @@ class SimCoupling:
             steps += 1
             clock.sleep_until(sim_start + steps * self._step_s)
             measured = self._backend.read()
-            wall_due = wall_start + (measured.t_s - sim_start) / self._real_time_factor
-            ahead = wall_due - time.monotonic()
             with self._bus.lock:
                 self._publish(measured)
+            wall_due = wall_start + (measured.t_s - sim_start) / self._real_time_factor
+            ahead = wall_due - time.monotonic()
             stalled = stalls.mark(ahead)
             if ahead > 0.0:
                 self._stop.wait(ahead)
