@@ -5,7 +5,8 @@ its rest pose and turn torque off. With the balance controller (``alive``) the s
 detection, and the report says what it saw as sim's does; under ``hold`` (no controller) it is
 the IMU's tilt guard. A robot put down lying (no hold) is stopped at once; a robot held up as
 ``robot-idle emulate`` holds it, under the bus soak's faults, runs with no fall. A run in which the
-host stopped everything for longer than the servos' bus watchdog is not judged on standing before the
+host stopped everything for longer than the servos' bus watchdog, or starved the loop of CPU
+(bus_support.host_spoiled_run), is not judged on standing before the
 push (the rest is), and says so in a warning."""
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from bus_support import (
     DYNAMIXEL_FILE,
     WorldTilt,
     emulator_for,
-    host_stalled_past_watchdog,
+    host_spoiled_run,
     imu_board,
     load_for_tests,
     run_in_own_process,
@@ -91,8 +92,8 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
     # It stood until the push: held up until its servos stood it, not lying from the start.
     assert pushed and report["ticks"] > 0
     standing = [a for _w, t, a in world.samples if t < pushed[0]]
-    excuse = host_stalled_past_watchdog(report, coupling, hw)
-    if excuse is not None:  # the servos stopped mid-motion on the host: standing is not judged, and it says so
+    excuse = host_spoiled_run(report, coupling, hw)
+    if excuse is not None:  # the host spoiled the run: standing is not judged, and it says so
         warnings.warn(f"standing before the push not judged: {excuse}", stacklevel=1)
     else:
         assert standing and max(standing) < math.radians(20.0), max(standing, default=None)

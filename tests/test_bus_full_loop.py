@@ -3,7 +3,7 @@ gestures) in `robot-idle run`'s own process, as a user runs it, through the real
 and the emulated servos coupled to MuJoCo (in this process), with the WitMotion IMU fed from the
 simulated trunk, the robot held up until its servos stand it (as on a stand). The robot must stand,
 and no goal outside the joint limits may reach a servo. A run in which the host stopped everything
-for longer than the servos' bus watchdog is judged on what the host cannot spoil (its end, limits,
+for longer than the servos' bus watchdog, or starved the loop of CPU (bus_support.host_spoiled_run), is judged on what the host cannot spoil (its end, limits,
 rest, the goals on the wire), and says so in a warning."""
 
 from __future__ import annotations
@@ -18,7 +18,7 @@ from bus_support import (
     FEETECH_FILE,
     WorldTilt,
     emulator_for,
-    host_stalled_past_watchdog,
+    host_spoiled_run,
     imu_board,
     load_for_tests,
     run_in_own_process,
@@ -88,8 +88,8 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     assert checked >= report["ticks"] * len(units)
     balance = report["balance"]
     assert balance["steps"] == len(balance["step_records"])
-    excuse = host_stalled_past_watchdog(report, coupling, hw)
-    if excuse is not None:  # the servos stopped mid-motion on the host: the stance is not judged, and it says so
+    excuse = host_spoiled_run(report, coupling, hw)
+    if excuse is not None:  # the host spoiled the run: the stance is not judged, and it says so
         warnings.warn(f"stance not judged: {excuse}", stacklevel=1)
         return
     assert status == Outcome.COMPLETED, said

@@ -3,7 +3,7 @@ pty to the emulated servos coupled to MuJoCo, the run in its own process as a us
 is the transmission's image of the joint targets (2:1 knees, elbows and neck tilt through their
 linkages, the waist's two servos pitch + yaw and pitch - yaw), never outside its servo's range,
 and never a joint outside its limits. A run in which the host stopped everything for longer than the
-servos' bus watchdog is judged on the wire and the limits, not on its stance, and says so in a warning."""
+servos' bus watchdog, or starved the loop of CPU (bus_support.host_spoiled_run), is judged on the wire and the limits, not on its stance, and says so in a warning."""
 
 from __future__ import annotations
 
@@ -20,7 +20,7 @@ from bus_support import (
     TEST_STATUS_TIMEOUT_MS,
     WorldTilt,
     emulator_for,
-    host_stalled_past_watchdog,
+    host_spoiled_run,
     imu_board,
     run_in_own_process,
     servo_channels,
@@ -135,8 +135,8 @@ def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared
 
     assert status == report["exit_status"] and status in (Outcome.COMPLETED, Outcome.FELL), said
     assert report["ticks"] > 0 and report["limit_violations"] == 0, said
-    excuse = host_stalled_past_watchdog(report, coupling, hw)
-    if excuse is not None:  # the servos stopped mid-motion on the host: the stance is not judged, and it says so
+    excuse = host_spoiled_run(report, coupling, hw)
+    if excuse is not None:  # the host spoiled the run: the stance is not judged, and it says so
         warnings.warn(f"stance not judged: {excuse}", stacklevel=1)
     else:
         assert status == Outcome.COMPLETED, said

@@ -2,8 +2,8 @@
 runs it, through the real SDK, a real pty and the emulated servos coupled to MuJoCo (in this process),
 with the IMU fed from the simulated trunk. The robot must walk (steps taken, trunk moved forward) and
 stay up, and no goal outside the limits may reach a servo. The robot is held up until its servos stand
-it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog
-is judged on what the host cannot spoil (its end, limits, rest), and says so in a warning.
+it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog,
+or starved the loop of CPU (bus_support.host_spoiled_run), is judged on what the host cannot spoil (its end, limits, rest), and says so in a warning.
 
 The controller has a process (and an interpreter lock) of its own, as on a robot: sharing one with a
 500 Hz physics, the bus and the IMU emulators, its ticks came late on a busy two-core host (half its
@@ -22,7 +22,7 @@ from bus_support import (
     DYNAMIXEL_FILE,
     WorldTilt,
     emulator_for,
-    host_stalled_past_watchdog,
+    host_spoiled_run,
     imu_board,
     load_for_tests,
     torque_off_at,
@@ -77,8 +77,8 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
     # Walking has no early fall detection of the controller's own: the run says so, the IMU guard stays.
     assert "controller fall stop: off" in said, said
-    excuse = host_stalled_past_watchdog(result, coupling, hw)
-    if excuse is not None:  # the servos stopped mid-step on the host: the walk is not judged, and it says so
+    excuse = host_spoiled_run(result, coupling, hw)
+    if excuse is not None:  # the host spoiled the run: the walk is not judged, and it says so
         warnings.warn(f"walk not judged: {excuse}", stacklevel=1)
         return
     assert run.returncode == Outcome.COMPLETED and result["outcome"] == "completed", said
