@@ -1,9 +1,11 @@
-"""A geared, linked and differential robot on a real bus: `run` through the Dynamixel SDK and a
-pty to the emulated servos coupled to MuJoCo, the run in its own process as a user runs it. The robot stands, and on the wire every servo goal
-is the transmission's image of the joint targets (2:1 knees, elbows and neck tilt through their
-linkages, the waist's two servos pitch + yaw and pitch - yaw), never outside its servo's range,
-and never a joint outside its limits. A run in which the host stopped everything for longer than the
-servos' bus watchdog, or starved the loop of CPU (bus_support.host_spoiled_run), is judged on the wire and the limits, not on its stance, and says so in a warning."""
+"""A geared, linked and differential robot on a real bus: `run` (in its own process, as a user runs
+it) through the Dynamixel SDK and a pty to the emulated servos coupled to MuJoCo. The robot stands,
+and on the wire every servo goal is the transmission's image of the joint targets (2:1 knees, elbows
+and neck tilt through their linkages, the waist's two servos pitch + yaw and pitch - yaw), never
+outside its servo's range, and never a joint outside its limits. A run in which the host stopped
+everything for longer than the servos' bus watchdog, or starved the loop of CPU
+(bus_support.host_spoiled_run), is judged on the wire and the limits, not on its stance, and says
+so in a warning."""
 
 from __future__ import annotations
 

@@ -3,7 +3,8 @@ runs it, through the real SDK, a real pty and the emulated servos coupled to MuJ
 with the IMU fed from the simulated trunk. The robot must walk (steps taken, trunk moved forward) and
 stay up, and no goal outside the limits may reach a servo. The robot is held up until its servos stand
 it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog,
-or starved the loop of CPU (bus_support.host_spoiled_run), is judged on what the host cannot spoil (its end, limits, rest), and says so in a warning.
+or starved the loop of CPU (bus_support.host_spoiled_run), is judged on what the host cannot spoil
+(its end, limits, rest), and says so in a warning.
 
 The controller has a process (and an interpreter lock) of its own, as on a robot: sharing one with a
 500 Hz physics, the bus and the IMU emulators, its ticks came late on a busy two-core host (half its
@@ -81,8 +82,15 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     if excuse is not None:  # the host spoiled the run: the walk is not judged, and it says so
         warnings.warn(f"walk not judged: {excuse}", stacklevel=1)
         return
+    # What the host gave the run, for a failure's message.
+    host = (
+        f"{result['ticks']} ticks of {result['ticks'] + result['skipped_slots']} slots, a tick "
+        f"{result['tick_us']['p50'] / 1000:.1f} ms for {result['cpu_us_per_tick'] / 1000:.1f} ms of CPU (median), "
+        f"watchdog lapses {result['bus']['watchdog_lapses']}, feeds {result['bus']['watchdog_feeds']}, "
+        f"emulator {coupling.stats()}"
+    )
     assert run.returncode == Outcome.COMPLETED and result["outcome"] == "completed", said
-    assert tilt.max_rad(until_wall_s=off) < math.radians(45.0)
-    assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m
+    assert tilt.max_rad(until_wall_s=off) < math.radians(45.0), (tilt.max_rad(until_wall_s=off), host, said)
+    assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m, host
     # Walked: 5 s at 0.1 m/s is about 0.5 m; the coupled path lags more than the simulator alone.
-    assert float(truth.com_pos_m[0]) - start_x > 0.2
+    assert float(truth.com_pos_m[0]) - start_x > 0.2, host
