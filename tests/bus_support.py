@@ -222,15 +222,12 @@ def torque_off_at(bus: BusEmulator) -> float:
 
 
 def host_spoiled_run(report: dict, coupling: SimCoupling, hardware: HardwareConfig) -> str | None:
-    """Why a run on the emulator cannot be judged on its robot's balance, or None.
-
-    - The host stopped this process (the emulator, its physics) for longer than the servos' bus watchdog,
-      and the run's own report says the watchdog lapsed: the servos stopped mid-motion on the host.
-    - The host starved the run's loop: it ran fewer than 90 % of its slots, and its ticks took more than
-      twice the CPU they used (the process waited for a core for over half of each tick).
-    A slow controller (a fault of the code) skips slots on the CPU it uses, one waiting on the bus shows
-    retries or missing replies, and a silent one lapses the watchdog without stopping this process: none
-    is excused."""
+    """Why a run on the emulator cannot be judged on its robot's balance, or None: the host stopped this
+    process (the emulator, its physics) for longer than the servos' bus watchdog, and the run's own report
+    says the watchdog lapsed. The servos stopped mid-motion on the host. A slow or silent controller (a
+    fault of the code), or one the host starved of CPU, lapses the watchdog without stopping this process
+    that long: not excused. (A rule excusing a loop the host starved of CPU was tried and dropped: at a load
+    of 4-7 on 2 cores it excused 3 of 3 runs of a walk that started 4.5 s late.)"""
     stalls = coupling.stats().stalls
     lapses = (report.get("bus") or {}).get("watchdog_lapses", 0)
     if lapses and stalls.worst_s >= hardware.bus.watchdog_ms / 1000.0:
@@ -238,15 +235,6 @@ def host_spoiled_run(report: dict, coupling: SimCoupling, hardware: HardwareConf
             f"the host stopped the emulator {stalls.count} times ({stalls.total_s:.2f} s in all, worst "
             f"{1000 * stalls.worst_s:.0f} ms) and the servos' {hardware.bus.watchdog_ms} ms bus watchdog lapsed "
             f"{lapses} times in the run"
-        )
-    ticks, skipped = report["ticks"], report["skipped_slots"] or 0
-    tick_us, cpu_us = (report.get("tick_us") or {}).get("p50", 0.0), report.get("cpu_us_per_tick") or 0.0
-    bus = report.get("bus") or {}
-    waited_on_bus = bus.get("retries", 0) or any(bus.get("missing_status", {}).values())
-    if ticks and ticks < 0.9 * (ticks + skipped) and tick_us > 2.0 * cpu_us and not waited_on_bus:
-        return (
-            f"the host starved the loop: {ticks} ticks of {ticks + skipped} slots, a tick taking {tick_us / 1000:.1f} ms "
-            f"for {cpu_us / 1000:.1f} ms of CPU (median)"
         )
     return None
 

@@ -5,9 +5,8 @@ its rest pose and turn torque off. With the balance controller (``alive``) the s
 detection, and the report says what it saw as sim's does; under ``hold`` (no controller) it is
 the IMU's tilt guard. A robot put down lying (no hold) is stopped at once; a robot held up as
 ``robot-idle emulate`` holds it, under the bus soak's faults, runs with no fall. A run in which the
-host stopped everything for longer than the servos' bus watchdog, or starved the loop of CPU
-(bus_support.host_spoiled_run), is not judged on standing before the push (the rest is), and says
-so in a warning."""
+host stopped everything for longer than the servos' bus watchdog (bus_support.host_spoiled_run) is
+not judged on standing before the push (the rest is), and says so in a warning."""
 
 from __future__ import annotations
 

@@ -3,9 +3,8 @@ gestures) in `robot-idle run`'s own process, as a user runs it, through the real
 and the emulated servos coupled to MuJoCo (in this process), with the WitMotion IMU fed from the
 simulated trunk, the robot held up until its servos stand it (as on a stand). The robot must stand,
 and no goal outside the joint limits may reach a servo. A run in which the host stopped everything
-for longer than the servos' bus watchdog, or starved the loop of CPU (bus_support.host_spoiled_run),
-is judged on what the host cannot spoil (its end, limits, rest, the goals on the wire), and says so
-in a warning."""
+for longer than the servos' bus watchdog (bus_support.host_spoiled_run) is judged on what the host
+cannot spoil (its end, limits, rest, the goals on the wire), and says so in a warning."""
 
 from __future__ import annotations
 

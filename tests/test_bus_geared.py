@@ -3,9 +3,8 @@ it) through the Dynamixel SDK and a pty to the emulated servos coupled to MuJoCo
 and on the wire every servo goal is the transmission's image of the joint targets (2:1 knees, elbows
 and neck tilt through their linkages, the waist's two servos pitch + yaw and pitch - yaw), never
 outside its servo's range, and never a joint outside its limits. A run in which the host stopped
-everything for longer than the servos' bus watchdog, or starved the loop of CPU
-(bus_support.host_spoiled_run), is judged on the wire and the limits, not on its stance, and says
-so in a warning."""
+everything for longer than the servos' bus watchdog (bus_support.host_spoiled_run) is judged on the
+wire and the limits, not on its stance, and says so in a warning."""
 
 from __future__ import annotations
 

@@ -2,9 +2,9 @@
 runs it, through the real SDK, a real pty and the emulated servos coupled to MuJoCo (in this process),
 with the IMU fed from the simulated trunk. The robot must walk (steps taken, trunk moved forward) and
 stay up, and no goal outside the limits may reach a servo. The robot is held up until its servos stand
-it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog,
-or starved the loop of CPU (bus_support.host_spoiled_run), is judged on what the host cannot spoil
-(its end, limits, rest), and says so in a warning.
+it, as on a stand. A run in which the host stopped everything for longer than the servos' bus watchdog
+(bus_support.host_spoiled_run) is judged on what the host cannot spoil (its end, limits, rest), and
+says so in a warning.
 
 The controller has a process (and an interpreter lock) of its own, as on a robot: sharing one with a
 500 Hz physics, the bus and the IMU emulators, its ticks came late on a busy two-core host (half its
