@@ -21,14 +21,16 @@ from robot_idle.bus.channels import ServoChannel, build_channels
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
 from robot_idle.bus.servo_bus import ServoBusBackend
 from robot_idle.emulator import BusEmulator, EmulatedServo
-from robot_idle.emulator.coupling import SimCoupling
-from robot_idle.emulator.witmotion import BoardState, level_and_still
+from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
+from robot_idle.emulator.start_hold import StartHold
+from robot_idle.emulator.witmotion import BoardState, WitMotionEmulator, level_and_still
 from robot_idle.imu.sources import ImuSource, NoImu
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import HoldStance
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.timing import StageTimer
 from robot_idle.servos.catalogue import servo_model
+from robot_idle.simulation.mujoco_backend import MujocoSim
 
 REPO = Path(__file__).resolve().parents[1]
 DYNAMIXEL_FILE = REPO / "hardware" / "default_dynamixel.yaml"
@@ -199,6 +201,27 @@ class WorldTilt:
     def __exit__(self, *exc: object) -> None:
         self._stop.set()
         self._thread.join(timeout=5.0)
+
+
+@contextlib.contextmanager
+def coupled_rig(
+    hardware: HardwareConfig,
+    hardware_file: Path,
+    sim: MujocoSim,
+    hold: StartHold | None,
+) -> Iterator[tuple[BusEmulator, SimCoupling, WitMotionEmulator, WorldTilt]]:
+    """The emulated robot a coupled run talks to: the file's servos on an emulated bus driving ``sim`` (through
+    the robot's transmission), an emulated IMU reading its trunk, and the trunk's tilt watched on the wall clock.
+    ``hold``: how the world holds the robot up until its servos stand it (None: put down free)."""
+    with (
+        emulator_for(hardware, hardware_file, sim.robot) as bus,
+        SimCoupling(
+            bus, sim, links_from_hardware(hardware), transmission=sim.robot.transmission, hold=hold
+        ) as coupling,
+        WitMotionEmulator(sample=imu_board(coupling)) as imu,
+        WorldTilt(coupling) as tilt,
+    ):
+        yield bus, coupling, imu, tilt
 
 
 def run_in_own_process(hardware_file: Path, port: str, report: Path, *args: str) -> tuple[str, int, dict]:

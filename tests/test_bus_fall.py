@@ -22,7 +22,7 @@ import pytest
 import yaml
 from bus_support import (
     DYNAMIXEL_FILE,
-    WorldTilt,
+    coupled_rig,
     emulator_for,
     host_spoiled_run,
     imu_board,
@@ -70,12 +70,7 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
         pushed.append(released_s + PUSH_AFTER_RELEASE_S)
         sim.schedule_push(Push(t_s=pushed[0], direction_deg=180.0, impulse_ns=6.0))
 
-    with (
-        emulator_for(hw, DYNAMIXEL_FILE, default_robot) as bus,
-        SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim, on_release=push)) as coupling,
-        WitMotionEmulator(sample=imu_board(coupling)) as imu,
-        WorldTilt(coupling) as world,
-    ):
+    with coupled_rig(hw, DYNAMIXEL_FILE, sim, StartHold.for_sim(sim, on_release=push)) as (bus, coupling, imu, world):
         said, status, report = run_in_own_process(
             _hardware_file(tmp_path, imu),
             bus.port,

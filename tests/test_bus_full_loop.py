@@ -16,10 +16,8 @@ import pytest
 from bus_support import (
     DYNAMIXEL_FILE,
     FEETECH_FILE,
-    WorldTilt,
-    emulator_for,
+    coupled_rig,
     host_spoiled_run,
-    imu_board,
     load_for_tests,
     run_in_own_process,
     torque_off_at,
@@ -27,9 +25,7 @@ from bus_support import (
 )
 
 from robot_idle.bus.bringup import Outcome
-from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
-from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
@@ -42,12 +38,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     record = tmp_path / "run.npz"
-    with (
-        emulator_for(hw, base, default_robot) as bus,
-        SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim)) as coupling,
-        WitMotionEmulator(sample=imu_board(coupling)) as imu,
-        WorldTilt(coupling) as tilt,
-    ):
+    with coupled_rig(hw, base, sim, StartHold.for_sim(sim)) as (bus, coupling, imu, tilt):
         path = write_hardware(
             tmp_path,
             base,

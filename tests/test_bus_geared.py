@@ -19,10 +19,8 @@ import pytest
 from bus_support import (
     DYNAMIXEL_FILE,
     TEST_STATUS_TIMEOUT_MS,
-    WorldTilt,
-    emulator_for,
+    coupled_rig,
     host_spoiled_run,
-    imu_board,
     run_in_own_process,
     servo_channels,
     torque_off_at,
@@ -32,9 +30,7 @@ from robot_idle.app.hardware_factory import load_robot_for
 from robot_idle.bus.bringup import Outcome
 from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.cli import main
-from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
-from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
@@ -111,13 +107,7 @@ def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared
     hw = load_hardware(staged, robot=RobotModel.load(geared))
     robot = load_robot_for(hw, staged)
     sim = MujocoSim(robot)
-    links = links_from_hardware(hw)
-    with (
-        emulator_for(hw, staged, robot) as bus,
-        SimCoupling(bus, sim, links, transmission=sim.robot.transmission, hold=StartHold.for_sim(sim)) as coupling,
-        WitMotionEmulator(sample=imu_board(coupling)) as imu,
-        WorldTilt(coupling) as world,
-    ):
+    with coupled_rig(hw, staged, sim, StartHold.for_sim(sim)) as (bus, coupling, imu, world):
         path = _hardware(
             tmp_path,
             geared,

@@ -14,7 +14,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
 from robot_idle.runtime.loop import TickRecord
@@ -24,6 +24,18 @@ from robot_idle.simulation.mujoco_backend import Push
 ENVELOPE_NS = {0: 1.21, 45: 1.65, 90: 1.59, 135: 1.38, 180: 1.02, 225: 1.43, 270: 1.59, 315: 1.65}
 AFTER_PUSH_S = 3.0  # the run goes on this long after the push
 LATEST_S = 30.0  # a nervous robot's first shuffles come well before this (the run ends AFTER_PUSH_S after the push)
+
+
+def _assert_stood_still(outcome: SimOutcome, push: Push | None) -> None:
+    """The run did not fall after ``push`` (ground truth, and the controller saw no fall) and ended at rest."""
+    assert push is not None
+    r = outcome.report
+    assert not r.fell, (
+        f"fell at {r.fall_time} s after {push.impulse_ns:.2f} N s at {push.direction_deg:g} deg, {push.t_s:.2f} s"
+    )
+    assert r.extra["balance"]["fall_detected_s"] is None
+    truth = outcome.sim.truth()
+    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
 
 
 class _PushInPhase:
@@ -130,14 +142,7 @@ def test_a_push_in_a_shuffle_phase_is_caught(
         on_behaviour=lambda behaviour: setattr(pusher, "behaviour", behaviour),
     )
     assert pusher.push is not None, f"no shuffle reached {phase.name} within {LATEST_S} s"
-    r = outcome.report
-    push = pusher.push
-    assert not r.fell, (
-        f"fell at {r.fall_time} s after {push.impulse_ns:.2f} N s at {push.direction_deg:g} deg, {push.t_s:.2f} s"
-    )
-    assert r.extra["balance"]["fall_detected_s"] is None
-    truth = outcome.sim.truth()
-    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
+    _assert_stood_still(outcome, pusher.push)
 
 
 # sim/tall's calm stepping envelope sideways, N s (benchmarks/push.py on aa50dc0, as benchmarks/random_pushes.py's).
@@ -193,11 +198,4 @@ def test_a_push_toward_the_free_foot_during_the_guards_fade_is_caught() -> None:
         on_behaviour=lambda behaviour: setattr(pusher, "behaviour", behaviour),
     )
     assert pusher.push is not None, f"no guard's fade within {LATEST_S} s"
-    r = outcome.report
-    push = pusher.push
-    assert not r.fell, (
-        f"fell at {r.fall_time} s after {push.impulse_ns:.2f} N s at {push.direction_deg:g} deg, {push.t_s:.2f} s"
-    )
-    assert r.extra["balance"]["fall_detected_s"] is None
-    truth = outcome.sim.truth()
-    assert np.linalg.norm(truth.com_vel_m_s[:2]) < 0.05 and truth.trunk_tilt_rad < 0.15
+    _assert_stood_still(outcome, pusher.push)

@@ -12,28 +12,22 @@ slots skipped in some runs) and the robot fell now and then on the host's load, 
 
 from __future__ import annotations
 
-import json
 import math
-import subprocess
-import sys
 import warnings
 
 import pytest
 from bus_support import (
     DYNAMIXEL_FILE,
-    WorldTilt,
-    emulator_for,
+    coupled_rig,
     host_spoiled_run,
-    imu_board,
     load_for_tests,
+    run_in_own_process,
     torque_off_at,
     write_hardware,
 )
 
 from robot_idle.bus.bringup import Outcome
-from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
-from robot_idle.emulator.witmotion import WitMotionEmulator
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
@@ -46,13 +40,7 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     hw = load_for_tests(base)
     sim = MujocoSim(default_robot)
     start_x = float(sim.truth().com_pos_m[0])
-    report = tmp_path / "report.json"
-    with (
-        emulator_for(hw, base, default_robot) as bus,
-        SimCoupling(bus, sim, links_from_hardware(hw), hold=StartHold.for_sim(sim)) as coupling,
-        WitMotionEmulator(sample=imu_board(coupling)) as imu,
-        WorldTilt(coupling) as tilt,
-    ):
+    with coupled_rig(hw, base, sim, StartHold.for_sim(sim)) as (bus, coupling, imu, tilt):
         path = write_hardware(
             tmp_path,
             base,
@@ -60,20 +48,14 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
             startup={"stance_move_s": 0.5},
             shutdown={"rest_move_s": 0.5},
         )
-        run = subprocess.run(
-            [sys.executable, "-m", "robot_idle.cli", "run", "--hardware", str(path), "--port", bus.port]
-            + ["--seconds", str(SECONDS), "--walk", "0.1,0,0", "--report", str(report)],
-            capture_output=True,
-            text=True,
-            timeout=300,
+        said, status, result = run_in_own_process(
+            path, bus.port, tmp_path / "report.json", "--seconds", str(SECONDS), "--walk", "0.1,0,0"
         )
         coupling.raise_if_failed()
         off = torque_off_at(bus)
     truth = sim.truth()
-    said = run.stdout + run.stderr
-    result = json.loads(report.read_text())
     # Whatever the host did: the run ends as it should, inside the limits, at rest.
-    assert run.returncode in (Outcome.COMPLETED, Outcome.FELL) and result["exit_status"] == run.returncode, said
+    assert status in (Outcome.COMPLETED, Outcome.FELL) and result["exit_status"] == status, said
     assert result["limit_violations"] == 0 and result["rested"], said
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
     # Walking has no early fall detection of the controller's own: the run says so, the IMU guard stays.
@@ -89,7 +71,7 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
         f"watchdog lapses {result['bus']['watchdog_lapses']}, feeds {result['bus']['watchdog_feeds']}, "
         f"emulator {coupling.stats()}"
     )
-    assert run.returncode == Outcome.COMPLETED and result["outcome"] == "completed", said
+    assert status == Outcome.COMPLETED and result["outcome"] == "completed", said
     assert tilt.max_rad(until_wall_s=off) < math.radians(45.0), (tilt.max_rad(until_wall_s=off), host, said)
     assert truth.trunk_pos_m[2] > 0.6 * sim.nominal_trunk_height_m, host
     # Walked: 5 s at 0.1 m/s is about 0.5 m; the coupled path lags more than the simulator alone.
