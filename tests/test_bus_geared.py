@@ -20,6 +20,7 @@ from bus_support import (
     DYNAMIXEL_FILE,
     TEST_STATUS_TIMEOUT_MS,
     WorldTilt,
+    connected_backend,
     emulator_for,
     host_spoiled_run,
     imu_board,
@@ -91,19 +92,67 @@ def _goal_frames(log, channels) -> list[np.ndarray]:  # type: ignore[no-untyped-
 
 
 def _ticks_frames(frames: list[np.ndarray], expected: np.ndarray, step: np.ndarray) -> list[np.ndarray]:
-    """The wire frames that carried each tick's goals, in order. Between them only the watchdog
-    feeder's re-sends may stand, and those repeat the previous frame byte for byte."""
+    """The wire frames that carried each tick's goals, in order. Between them only the watchdog's
+    re-sends of the last goals may stand (the feeder's through a stalled tick, the check's after a
+    re-arm), and those repeat the previous frame byte for byte.
+
+    A tick's frame carries its goals exactly: the loop records the targets it sent, whole ticks, so
+    their servo angles (``expected``) match to rounding, and half a tick (``step``) tells them from
+    any other frame. A whole tick would not: with the goals moving a tick per tick, a re-send of tick
+    k's goals passed for tick k + 1's frame, and the real one after it then matched neither tick
+    k + 2 nor the frame before it."""
     matched: list[np.ndarray] = []
     previous = None
     for frame in frames:
         if len(matched) == len(expected):
             break
-        if np.all(np.abs(frame - expected[len(matched)]) <= step):
+        if np.all(np.abs(frame - expected[len(matched)]) <= 0.5 * step):
             matched.append(frame)
         else:
             assert previous is not None and np.array_equal(frame, previous), (len(matched), frame, previous)
         previous = frame
     return matched
+
+
+def test_a_re_send_after_a_re_arm_is_told_from_the_next_tick_s_goals(tmp_path: Path, geared: Path) -> None:
+    """The knee's goal (a 2:1 gear) moves 1, 1 and 2 ticks a tick; the neck's watchdog fired (a stall
+    the host did not see) when tick 1's goals go out, so the host's check re-arms it and re-sends them. On the wire: tick 0,
+    tick 1, tick 1 again, tick 2, tick 3. The re-send is one tick from tick 2's goals, and the match
+    must not take it for them; and a frame that is neither a tick's goals nor a re-send still fails it."""
+    staged = _hardware(tmp_path, geared, bus={"status_timeout_ms": TEST_STATUS_TIMEOUT_MS, "watchdog_ms": 2000})
+    hw = load_hardware(staged, robot=RobotModel.load(geared))
+    robot = load_robot_for(hw, staged)
+    t = robot.transmission
+    channels = servo_channels(hw, staged, robot)
+    knee, tilt = robot.joint_index("knee_l"), robot.joint_index("neck_tilt")
+    step = np.array([ch.model.rad_per_tick for ch in channels])
+    stance = t.servo_of(robot.stance_rad)
+    targets = [t.joints_of(stance + np.where(np.arange(len(step)) == knee, n * step, 0.0)) for n in (0, 1, 2, 4)]
+    with (
+        emulator_for(hw, staged, robot, q_rad=robot.stance_rad) as bus,
+        connected_backend(bus, hw, staged, robot) as backend,
+    ):
+        sent = [backend.write(targets[0])]
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        neck = channels[tilt]
+        assert backend.read_value(neck.servo_id, neck.model.register("bus_watchdog")) == 100  # armed, heard
+        with bus.lock:
+            bus.servo(neck.servo_id).set_value("bus_watchdog", 0xFF)  # fired, as the servo's own clock says
+        sent += [backend.write(q) for q in targets[1:]]
+        backend.read_value(neck.servo_id, neck.model.register("bus_watchdog"))  # answered: the writes were handled
+        log = bus.write_log()
+        assert any("bus watchdog had fired" in w for w in backend.stats().warnings)  # re-armed, re-sent
+    frames = _goal_frames(log, channels)
+    expected = np.array([t.servo_of(q) for q in sent])
+    assert len(frames) == len(expected) + 1  # the four ticks and the re-send
+    assert np.array_equal(frames[2], frames[1])
+    assert np.array(_ticks_frames(frames, expected, step)) == pytest.approx(expected, abs=1e-9)
+    # Still refused: an older tick's goals, a tick's goals one tick off in another servo, a tick skipped.
+    off = frames[1] + np.where(np.arange(len(step)) == robot.joint_index("hip_yaw_l"), step, 0.0)
+    for wrong in (frames[:2] + [frames[0]] + frames[3:], frames[:2] + [off] + frames[3:], frames[:2] + frames[4:]):
+        with pytest.raises(AssertionError):
+            _ticks_frames(wrong, expected, step)
 
 
 def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared: Path) -> None:
@@ -152,11 +201,11 @@ def test_run_stands_and_the_wire_carries_the_gear_mapping(tmp_path: Path, geared
         q = t.joints_of(servo)
         assert np.all(q >= robot.lower_rad - 1e-9) and np.all(q <= robot.upper_rad + 1e-9)
     # The loop's targets as sent, in joint space, against the goals on the wire: the same ticks
-    # as the gear mapping of each target (a servo's tick, 0.0015 rad, is the tolerance).
+    # as the gear mapping of each target (a servo's tick, 0.0015 rad, is the scale: see _ticks_frames).
     sent = np.load(record)["q_sent"]
     step = np.array([ch.model.rad_per_tick for ch in channels])
     expected = np.array([t.servo_of(q) for q in sent])
-    first = next(i for i, f in enumerate(frames) if np.all(np.abs(f - expected[0]) <= step))
+    first = next(i for i, f in enumerate(frames) if np.all(np.abs(f - expected[0]) <= 0.5 * step))
     wire = np.array(_ticks_frames(frames[first:], expected, step))
     assert wire.shape == expected.shape
     knee, pitch, yaw = (robot.joint_index(n) for n in ("knee_l", "waist_pitch", "waist_yaw"))
