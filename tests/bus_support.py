@@ -203,6 +203,17 @@ class WorldTilt:
         self._thread.join(timeout=5.0)
 
 
+def hardware_with_imu(tmp_path: Path, base: Path, imu: WitMotionEmulator, rest_move_s: float = 0.5) -> Path:
+    """``base`` written for a coupled run: the emulated IMU, a short stance move, a rest move of ``rest_move_s``."""
+    return write_hardware(
+        tmp_path,
+        base,
+        imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
+        startup={"stance_move_s": 0.5},
+        shutdown={"rest_move_s": rest_move_s},
+    )
+
+
 @contextlib.contextmanager
 def coupled_rig(
     hardware: HardwareConfig,

@@ -24,6 +24,7 @@ from bus_support import (
     DYNAMIXEL_FILE,
     coupled_rig,
     emulator_for,
+    hardware_with_imu,
     host_spoiled_run,
     imu_board,
     load_for_tests,
@@ -49,17 +50,6 @@ def _tilt_rad(coupling: SimCoupling) -> float:
     return math.acos(max(-1.0, min(1.0, 1.0 - 2.0 * (x * x + y * y))))  # the trunk's z axis from world up
 
 
-def _hardware_file(tmp_path: Path, imu: WitMotionEmulator) -> Path:
-    """The emulated bus's file with the emulated IMU, a short stance move and rest."""
-    return write_hardware(
-        tmp_path,
-        DYNAMIXEL_FILE,
-        imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-        startup={"stance_move_s": 0.5},
-        shutdown={"rest_move_s": 0.3},
-    )
-
-
 @pytest.mark.parametrize("behaviour", ["alive", "hold"])
 def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, default_robot, behaviour) -> None:
     hw = load_for_tests(DYNAMIXEL_FILE)
@@ -72,7 +62,7 @@ def test_a_fall_is_seen_through_the_imu_and_brings_the_robot_down(tmp_path, defa
 
     with coupled_rig(hw, DYNAMIXEL_FILE, sim, StartHold.for_sim(sim, on_release=push)) as (bus, coupling, imu, world):
         said, status, report = run_in_own_process(
-            _hardware_file(tmp_path, imu),
+            hardware_with_imu(tmp_path, DYNAMIXEL_FILE, imu, rest_move_s=0.3),
             bus.port,
             tmp_path / "report.json",
             *("--seconds", str(SECONDS), "--behaviour", behaviour),
@@ -118,7 +108,11 @@ def test_a_robot_lying_at_start_is_stopped_by_the_controller(tmp_path, default_r
         assert _tilt_rad(coupling) >= math.radians(60.0), "the limp robot did not fall over"
         with WitMotionEmulator(sample=imu_board(coupling)) as imu:
             said, status, report = run_in_own_process(
-                _hardware_file(tmp_path, imu), bus.port, tmp_path / "report.json", "--seconds", "5"
+                hardware_with_imu(tmp_path, DYNAMIXEL_FILE, imu, rest_move_s=0.3),
+                bus.port,
+                tmp_path / "report.json",
+                "--seconds",
+                "5",
             )
         torque = [servo.torque_enabled() for servo in bus.servos]
     assert status == 7 and report["outcome"] == "fell", said

@@ -17,11 +17,11 @@ from bus_support import (
     DYNAMIXEL_FILE,
     FEETECH_FILE,
     coupled_rig,
+    hardware_with_imu,
     host_spoiled_run,
     load_for_tests,
     run_in_own_process,
     torque_off_at,
-    write_hardware,
 )
 
 from robot_idle.bus.bringup import Outcome
@@ -39,13 +39,7 @@ def test_full_loop_stands_through_the_bus(tmp_path, base, default_robot) -> None
     sim = MujocoSim(default_robot)
     record = tmp_path / "run.npz"
     with coupled_rig(hw, base, sim, StartHold.for_sim(sim)) as (bus, coupling, imu, tilt):
-        path = write_hardware(
-            tmp_path,
-            base,
-            imu={"kind": "witmotion", "port": imu.device_path, "max_age_s": 0.5},
-            startup={"stance_move_s": 0.5},
-            shutdown={"rest_move_s": 0.5},
-        )
+        path = hardware_with_imu(tmp_path, base, imu)
         said, status, report = run_in_own_process(
             path, bus.port, tmp_path / "report.json", "--seconds", str(SECONDS), "--record", str(record)
         )
