@@ -68,7 +68,7 @@ class Shuffle:
 
     def status(self, t_s: float, blend: ParamBlend) -> ShuffleStatus:
         """Whether a shuffle is due at ``t_s``, and the latest one (a look: nothing changes)."""
-        return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
+        return ShuffleStatus(self.due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
 
     # pack's layout: the event stream; the foot free (1.0 or 0.0) at the last sample; the latest shuffle's
     # start, duration and excursion (x, y, lift); the earliest next one.
