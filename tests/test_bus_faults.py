@@ -160,6 +160,36 @@ def test_a_late_reply_is_not_taken_for_the_next_reads_answer(path, default_robot
 
 
 @pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
+def test_a_late_reply_that_lands_in_the_next_sync_read_is_not_taken_for_its_answer(path, default_robot) -> None:
+    """A reply that came after its Sync Read gave up, landing in the next one's stream, has the servo's
+    id and the length of its answer. It comes ahead of all of that read's replies, out of their turn
+    (the servos answer in the request's order): it is counted late, and the servo's own answer taken.
+    It used to be taken, and then each read took the one before's answer of that servo, a tick old."""
+    hw = with_changes(path, bus={"fast_sync_read": "off"})
+    with Rig(path, default_robot, hardware=hw) as rig:
+        last = rig.backend.channels[-1]  # the last to answer: the others are not held up behind it
+        rig.ticks(1)
+        rig.backend.monitor.pause()
+        # Longer than the read waits in silence, so it gives up; the reply then comes while the next
+        # read waits for its first reply (or before its request, on a slow host: caught at the clear).
+        rig.emulator.faults.delay_status(last.servo_id, 1.5 * hw.bus.status_timeout_ms / 1000.0)
+        gave_up = rig.backend.read()
+        assert rig.backend.stats().missing_status == {last.joint: 1}
+        late_before = rig.backend.stats().late_rx_bytes
+        moved = default_robot.stance_rad[last.index] + 0.1  # what the late reply does not say
+        servo = rig.emulator.servo(last.servo_id)
+        servo.drive_externally(True)
+        servo.set_external_state(float(last.units.rad_to_ticks_exact(moved)), 0.0)
+        readings = [rig.backend.read() for _ in range(3)]
+        stats = rig.backend.stats()
+    assert gave_up.q_rad[last.index] == pytest.approx(default_robot.stance_rad[last.index], abs=0.002)
+    for measured in readings:
+        assert measured.q_rad[last.index] == pytest.approx(moved, abs=0.002)
+    assert stats.missing_status == {last.joint: 1}
+    assert stats.late_rx_bytes > late_before
+
+
+@pytest.mark.parametrize("path", FILES, ids=lambda p: p.name)
 def test_a_reply_that_lands_in_the_next_transaction_is_counted_late_to_the_byte(path, default_robot) -> None:
     """A failure at the host that no fault caused is a reply that came after its read gave up. Its
     bytes are counted late wherever they land: here past the clear before the next read, in that

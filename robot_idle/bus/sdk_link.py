@@ -221,20 +221,34 @@ class SdkLink(ServoLink):
             return self.read_each(address, length, ids)
         self._status(self.codes.broadcast_id, self._request_sync_read(address, length, ids))
         layout = self.status_layout
+        turn = {servo_id: k for k, servo_id in enumerate(ids)}
         pending = set(ids)
         data: dict[int, bytes] = {}
         errors: dict[int, int] = {}
+        taken_bytes = 0
+        last_turn = -1
         corrupt: list[int] = []
         while pending:
             packet, result = self.next_status(self._receive_status)
             if result == self.codes.success:
                 servo_id = packet[layout.id_index]
-                if servo_id in pending and layout.declared_length(packet) == length + layout.length_overhead:
+                if servo_id in turn and layout.declared_length(packet) == length + layout.length_overhead:
+                    if turn[servo_id] <= last_turn:
+                        # The servos answer in the request's order, and a late reply to the read before
+                        # (the same servos, the same length) comes ahead of all of this read's: a reply
+                        # out of turn shows that every one taken so far was such a late one.
+                        self._port.count_late(taken_bytes)
+                        pending.update(data)
+                        data.clear()
+                        errors.clear()
+                        taken_bytes = 0
                     data[servo_id] = bytes(packet[layout.param_index : layout.param_index + length])
                     errors[servo_id] = int(packet[layout.error_index])
                     pending.discard(servo_id)
+                    taken_bytes += len(packet)
+                    last_turn = turn[servo_id]
                     continue
-                # A stray, duplicate or late reply (another request's: its length differs).
+                # A stray: another request's late reply (its length differs), or a servo not asked.
                 self._port.count_late(len(packet))
                 if self._expired():
                     break
