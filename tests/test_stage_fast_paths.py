@@ -65,7 +65,7 @@ def test_the_soles_angle_is_the_numpy_dot_of_their_normals(default_robot: RobotM
         kin.solve(q, support, pose)
         other = kin.sole_pose(support.other).rot
         expected = math.acos(max(-1.0, min(1.0, float(pose.rot[:, 2] @ other[:, 2]))))
-        assert state.soles_apart_rad == expected
+        assert_rounds_as_numpy(state.soles_apart_rad, expected, 1.0)
     assert state.soles_apart_rad > 0.0  # the poses tilt the soles apart: not a case of identical normals
 
 

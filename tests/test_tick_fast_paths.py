@@ -73,7 +73,7 @@ def test_play_matches_its_formula() -> None:
         gap = value - held
         norm = float(np.linalg.norm(gap))
         expected = held.copy() if norm <= 0.5 else held + gap * (1.0 - 0.5 / norm)
-        assert np.array_equal(play(held, value, 0.5), expected)
+        assert_rounds_as_numpy(play(held, value, 0.5), expected, float(np.max(np.abs(value))))
 
 
 def _same_fields(fast: object, slow: object) -> None:

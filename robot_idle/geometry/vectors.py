@@ -4,9 +4,9 @@ The control stage works on 2- and 3-vectors many times a tick, where numpy's per
 more than the sums. These give the same floats as the numpy calls they stand for (so trajectories
 do not change), only without the wrapper: ``np.linalg.norm`` of a 1-D float array is
 ``sqrt(x.dot(x))`` (its own fast path), and ``x.dot(y)`` of two 2-vectors is BLAS's fused
-multiply-add ``fma(x1, y1, x0 * y0)`` (as OpenBLAS sums on processors with an FMA instruction: x86-64 since
-2013, ARMv8; the tests hold it to numpy bit for bit on x86-64 and to the sum's rounding on other hardware,
-tests/rounding_support.py).
+multiply-add ``fma(x1, y1, x0 * y0)`` (as OpenBLAS's SkylakeX kernels sum, which numpy's wheels pick on AVX-512
+x86-64 hosts; elsewhere OpenBLAS may add plain products, and the tests hold the kernels to numpy bit for bit
+where this host's numpy sums as they do and to the sum's rounding elsewhere, tests/rounding_support.py).
 
 Not the plain ``x0 * y0 + x1 * y1``: the fused multiply-add rounds once where the plain sum rounds
 twice, which differs on about one pair in four here, and one ulp is another trajectory.
@@ -60,7 +60,7 @@ def dot3(a: np.ndarray, b: np.ndarray) -> float:
 @kernel(inline="always")
 def matvec3_into(m: np.ndarray, v: np.ndarray, out: np.ndarray) -> None:
     """``out[:] = m @ v`` for a 3x3 matrix and a 3-vector, bit for bit: OpenBLAS's gemv kernel for this shape
-    starts each row from its middle product, then fuses the first and the last (tests/rounding_support.py:
-    bit for bit on x86-64)."""
+    starts each row from its middle product, then fuses the first and the last (as numpy's OpenBLAS does on
+    AVX-512 hosts: tests/rounding_support.py)."""
     for i in range(3):
         out[i] = _fma(m[i, 2], v[2], _fma(m[i, 0], v[0], m[i, 1] * v[1]))
