@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 from conftest import REPO
 
 from robot_idle.bus.bringup import Outcome
@@ -63,6 +64,45 @@ def test_bad_push_and_unknown_robot(tmp_path: Path) -> None:
     assert r.returncode == 2 and "dir=north" in r.stderr and "Traceback" not in r.stderr
     r = robot_idle("sim", "--headless", "--robot", "nosuchbot")
     assert r.returncode == 2 and "shipped robots: default" in r.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "named"),
+    [
+        (("--seconds", "nan"), "--seconds"),
+        (("--seconds", "-2"), "--seconds"),
+        (("--seconds", "0"), "--seconds"),
+        (("--seed", "-1"), "--seed"),
+        (("--walk", "nan,0,0"), "--walk: vx"),
+        (("--walk", "0.1,inf"), "--walk: vy"),
+        (("--walk", "5,0,0"), "--walk: vx"),  # beyond what a walk script may ask: the same bounds
+    ],
+)
+def test_a_run_length_seed_or_walk_no_run_can_mean_is_one_line_and_exit_2(args: tuple[str, ...], named: str) -> None:
+    r = robot_idle("sim", "--headless", *args)
+    assert r.returncode == 2, r.stdout
+    # One line says what is wrong (after argparse's usage, for the options it checks itself).
+    errors = [line for line in r.stderr.splitlines() if "error:" in line]
+    assert len(errors) == 1 and named in errors[0] and errors[0] == r.stderr.strip().splitlines()[-1], r.stderr
+    assert "Traceback" not in r.stderr
+
+
+def test_run_refuses_a_run_length_of_nan_before_opening_anything(tmp_path: Path) -> None:
+    r = robot_idle("run", "--hardware", str(_hardware_without_adapter(tmp_path)), "--seconds", "nan")
+    assert r.returncode == 2 and "--seconds" in r.stderr and "Traceback" not in r.stderr
+    assert "moving to" not in r.stdout  # nothing was brought up
+
+
+def test_check_and_run_name_the_hardware_file_s_robot_key_when_it_names_no_robot(tmp_path: Path) -> None:
+    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
+    assert "\nrobot: default\n" in text
+    hardware = tmp_path / "robot.yaml"
+    hardware.write_text(text.replace("\nrobot: default\n", "\nrobot: nosuch\n", 1))
+    r = robot_idle("check", "default", "--hardware", str(hardware))
+    assert r.returncode == 2 and "hardware file OK" not in r.stdout, r.stdout
+    assert any(f"{hardware}: robot: bad value 'nosuch'" in line for line in r.stdout.splitlines()), r.stdout
+    r = robot_idle("run", "--hardware", str(hardware), "--seconds", "1")
+    assert r.returncode == 2 and f"{hardware}: robot: bad value 'nosuch'" in r.stderr, r.stderr
 
 
 def test_sim_headless_writes_report(tmp_path: Path) -> None:

@@ -49,6 +49,16 @@ def test_out_of_range_value_names_value_and_bound(tmp_path: Path) -> None:
     assert "safety.speed_scale" in text and "1.5" in text and "less than or equal to 1" in text
 
 
+@pytest.mark.parametrize("value", [".nan", ".inf", "-.inf"])
+def test_a_nan_or_infinity_is_named_as_such_not_by_a_bound(tmp_path: Path, value: str) -> None:
+    # NaN passes no range check: it used to read "must be less than or equal to 1", the bound it is not under.
+    path = write(tmp_path, "b.yaml", f"safety:\n  speed_scale: {value}\n")
+    with pytest.raises(ConfigError) as exc:
+        load_settings(path)
+    text = one_line(exc)
+    assert str(path) in text and "safety.speed_scale" in text and "must be a finite number" in text, text
+
+
 def test_wrong_type(tmp_path: Path) -> None:
     path = write(tmp_path, "b.yaml", "loop:\n  rate_hz: fast\n")
     with pytest.raises(ConfigError) as exc:

@@ -51,6 +51,7 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     # Whatever the host did: the run ends as it should, inside the limits, at rest.
     assert status in (Outcome.COMPLETED, Outcome.FELL) and result["exit_status"] == status, said
     assert result["limit_violations"] == 0 and result["rested"], said
+    assert result["behaviour"] == "walk", result["behaviour"]  # what ran, not --behaviour's default (alive)
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
     # Walking has no early fall detection of the controller's own: the run says so, the IMU guard stays.
     assert "controller fall stop: off" in said, said

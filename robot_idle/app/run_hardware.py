@@ -17,7 +17,7 @@ from typing import Any
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.app.simulate import balance_report, make_behaviour, make_safety, with_strategies
+from robot_idle.app.simulate import balance_report, behaviour_ran, make_behaviour, make_safety, with_strategies
 from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
@@ -310,7 +310,7 @@ def _write_outputs(
         "stage_us": {name: p.as_dict() for name, p in stats.stage_us.items()} if stats else None,
         "rested": result.rested,
         "imu": backend.imu_source.describe(),
-        "behaviour": options.behaviour,
+        "behaviour": behaviour_ran(options.behaviour, options.walk),
         "mood": mood,  # the mood in force at the end (a live edit may have changed it)
         "strategies": strategies,
         "balance": result.balance,

@@ -122,6 +122,11 @@ def with_strategies(settings: BehaviourSettings, overrides: tuple[tuple[str, boo
     return settings.model_copy(update={"balance": balance})
 
 
+def behaviour_ran(behaviour: str, walk: object | None) -> str:
+    """The behaviour a run's report names: a walking command makes it a walk, whatever ``--behaviour`` said."""
+    return "walk" if walk is not None else behaviour
+
+
 def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
     """The ``balance`` entry of a run's report (sim and hardware alike), if the behaviour keeps one."""
     report = getattr(behaviour, "balance_report", None)
@@ -254,7 +259,7 @@ def run_simulation(
         outputs["video"] = Path(options.video)
     simulated = stats.ticks * loop.dt_s
     extra = {
-        "behaviour": "walk" if options.walk is not None else options.behaviour,
+        "behaviour": behaviour_ran(options.behaviour, options.walk),
         "mood": getattr(behaviour, "mood", None),
         "terrain": sim.scene.ground,  # what was simulated, not what was asked
         "seed": options.seed,

@@ -15,7 +15,7 @@ import yaml
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings
-from robot_idle.config.loader import StrictModel
+from robot_idle.config.loader import StrictModel, describe_validation_error
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
@@ -32,10 +32,12 @@ def parse_walk(text: str) -> WalkCommand:
     if not 1 <= len(parts) <= 3:
         raise ConfigError("--walk", text, "expected VX[,VY[,WZ]] in m/s, m/s, rad/s, e.g. 0.2,0,0")
     try:
-        values = [float(p) for p in parts] + [0.0] * (3 - len(parts))
+        vx, vy, wz = [float(p) for p in parts] + [0.0] * (3 - len(parts))
     except ValueError:
         raise ConfigError("--walk", text, "expected numbers: VX[,VY[,WZ]] in m/s, m/s, rad/s") from None
-    return WalkCommand(*values)
+    # The bounds a script's entries have: one place for what a walk may be asked.
+    e = _valid_entry({"t": 0.0, "vx": vx, "vy": vy, "wz": wz}, "--walk", "", "expected VX[,VY[,WZ]] in m/s, m/s, rad/s")
+    return WalkCommand(e.vx, e.vy, e.wz)
 
 
 def stand_still(t_s: float) -> WalkCommand:
@@ -68,11 +70,26 @@ class ConstantCommand(_Elapsed):
         return self.command
 
 
+_SCRIPT_TAKES = "entries take t, vx, vy, wz (s, m/s, m/s, rad/s)"
+
+
 class _ScriptEntry(StrictModel):
     t: float = pydantic.Field(ge=0.0, description="from this time on (s)")
     vx: float = pydantic.Field(0.0, ge=-2.0, le=2.0, description="forward, m/s")
     vy: float = pydantic.Field(0.0, ge=-2.0, le=2.0, description="left, m/s")
     wz: float = pydantic.Field(0.0, ge=-3.0, le=3.0, description="turning left, rad/s")
+
+
+def _valid_entry(data: object, file: str, key_prefix: str, takes: str = _SCRIPT_TAKES) -> _ScriptEntry:
+    """A script entry (or ``--walk``'s velocity) validated, any problem a ConfigError in the config files' words
+    followed by what the input takes."""
+    try:
+        return _ScriptEntry.model_validate(data)
+    except pydantic.ValidationError as error:
+        first = error.errors()[0]
+        where = ".".join(str(x) for x in first["loc"])
+        message = describe_validation_error(first, _ScriptEntry)
+        raise ConfigError(file, f"{key_prefix}{where}", f"{message}; {takes}") from None
 
 
 class ScriptCommand(_Elapsed):
@@ -93,14 +110,7 @@ class ScriptCommand(_Elapsed):
             raise ConfigError(str(path), "", "a walk script is a YAML list of {t, vx, vy, wz} entries")
         entries = []
         for i, item in enumerate(data):
-            try:
-                e = _ScriptEntry.model_validate(item)
-            except pydantic.ValidationError as error:
-                first = error.errors()[0]
-                where = ".".join(str(x) for x in first["loc"])
-                raise ConfigError(
-                    str(path), f"[{i}].{where}", f"{first['msg']}; entries take t, vx, vy, wz (s, m/s, m/s, rad/s)"
-                ) from None
+            e = _valid_entry(item, str(path), f"[{i}].")
             entries.append((e.t, WalkCommand(e.vx, e.vy, e.wz)))
         return ScriptCommand(entries)
 

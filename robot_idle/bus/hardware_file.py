@@ -26,7 +26,7 @@ import pydantic
 from robot_idle.bus.sdk_bauds import SDK_BAUDS
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
-from robot_idle.robot.description import RobotDescription
+from robot_idle.robot.description import RobotDescription, resolve_robot_path
 from robot_idle.robot.validate import load_robot
 from robot_idle.servos.catalogue import Protocol, ServoModel, UnknownServoModel, Vendor, catalogue
 from robot_idle.servos.units import JointUnits, encoder_of
@@ -203,10 +203,15 @@ class HardwareConfig(StrictModel):
 
 
 def robot_reference(hardware: HardwareConfig, hardware_path: Path) -> str | Path:
-    """The robot description the file names: a path relative to the file, or a shipped name."""
+    """The robot description the file names: a path relative to the file, or a shipped name; one that is
+    neither is this file's error, at its ``robot`` key."""
     candidate = (hardware_path.parent / hardware.robot).expanduser()
     if candidate.exists():
         return candidate.resolve()
+    try:
+        resolve_robot_path(hardware.robot)
+    except ConfigError as error:
+        raise ConfigError(str(hardware_path), "robot", f"bad value {hardware.robot!r}: {error.message}") from None
     return hardware.robot
 
 

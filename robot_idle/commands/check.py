@@ -13,8 +13,15 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.bus.hardware_file import HardwareConfig, load_hardware, robot_mismatches, validate_hardware
+from robot_idle.bus.hardware_file import (
+    HardwareConfig,
+    load_hardware,
+    robot_mismatches,
+    robot_reference,
+    validate_hardware,
+)
 from robot_idle.config.loader import read_yaml
+from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import check_robot
@@ -38,6 +45,11 @@ def run(args: argparse.Namespace) -> int:
     problems = [problem.line() for problem in found.problems]
     if hardware is not None and found.description is not None:
         problems += [str(error) for error in robot_mismatches(str(args.hardware), hardware, found.description)]
+    if hardware is not None:
+        try:  # the robot the file names is the one run loads, whichever robot is checked here
+            robot_reference(hardware, Path(args.hardware))
+        except ConfigError as error:
+            problems.append(str(error))
     if problems:
         # Everything sim and run would refuse, all at once (robot/validate.py).
         print(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}:")

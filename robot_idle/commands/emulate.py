@@ -27,6 +27,7 @@ import numpy as np
 import yaml
 
 from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware
+from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
@@ -75,7 +76,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="honour each servo's return delay time (factory 500 us) before it answers",
     )
     p.add_argument(
-        "--seconds", type=float, default=None, help="stop after this many seconds (default: run until stopped)"
+        "--seconds",
+        type=positive_seconds,
+        default=None,
+        help="stop after this many seconds (default: run until stopped)",
     )
     p.add_argument(
         "--real-time-factor",
@@ -97,7 +101,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         metavar="P",
         help="corrupt each status packet (bad CRC/checksum) with this probability",
     )
-    p.add_argument("--fault-seed", type=int, default=0, help="seed of the random faults")
+    p.add_argument("--fault-seed", type=seed_number, default=0, help="seed of the random faults")
     p.add_argument(
         "--counters",
         type=Path,

@@ -12,6 +12,7 @@ from robot_idle.app.simulate import BEHAVIOURS, balance_line
 from robot_idle.app.walk_command import KeyCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
+from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.exit_status import exit_statuses_text
 from robot_idle.robot.model import RobotModel
 
@@ -32,7 +33,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="serial port (overrides the file's bus.port), e.g. the one `robot-idle emulate` prints",
     )
     p.add_argument(
-        "--seconds", type=float, default=None, help="run this long, then shut down normally (default: until Ctrl-C)"
+        "--seconds",
+        type=positive_seconds,
+        default=None,
+        help="run this long, then shut down normally (default: until Ctrl-C)",
     )
     p.add_argument(
         "--imu", choices=["file", "none"], default="file", help="none: run without the IMU the file declares"
@@ -51,7 +55,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="corrective steps on or off (default: the config's balance.strategies.step, on in the shipped "
         "configs/behaviour.yaml: docs/balance.md); the ankle and hip strategies stay on",
     )
-    p.add_argument("--seed", type=int, default=0, help="seed of the gestures")
+    p.add_argument("--seed", type=seed_number, default=0, help="seed of the gestures")
     p.add_argument(
         "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
     )

@@ -12,6 +12,7 @@ from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.rerun_view import VIEWER, SimRerun
 from robot_idle.app.simulate import BEHAVIOURS, SimOptions, balance_line, parse_push, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
+from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -30,12 +31,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML (default: default)")
     p.add_argument(
         "--seconds",
-        type=float,
+        type=positive_seconds,
         default=None,
         help="simulated seconds (default: 10 headless, until closed in the viewer)",
     )
     p.add_argument("--headless", action="store_true", help="no viewer window")
-    p.add_argument("--seed", type=int, default=0, help="seed of everything random (terrain, gestures, noise)")
+    p.add_argument("--seed", type=seed_number, default=0, help="seed of everything random (terrain, gestures, noise)")
     p.add_argument(
         "--terrain",
         default=None,

@@ -8,6 +8,7 @@ from pathlib import Path
 
 from robot_idle.app.tune import TuneOptions, tune
 from robot_idle.app.tune_space import BaseFiles, load_space
+from robot_idle.commands._arg_types import seed_number
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -28,7 +29,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, default=None, help="output directory (default: out/tune-OBJECTIVE)")
     p.add_argument("--config", type=Path, default=None, help="base behaviour YAML (default: the shipped one)")
     p.add_argument("--moods", type=Path, default=None, help="base moods directory (default: the shipped one)")
-    p.add_argument("--seed", type=int, default=0, help="seed of the sampler")
+    p.add_argument("--seed", type=seed_number, default=0, help="seed of the sampler")
     p.add_argument("--study", default=None, help="study name (default: OBJECTIVE-SPACE-ROBOT)")
     p.set_defaults(func=run)
 

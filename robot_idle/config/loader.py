@@ -24,9 +24,11 @@ ModelT = TypeVar("ModelT", bound=pydantic.BaseModel)
 
 
 class StrictModel(pydantic.BaseModel):
-    """Base for config models: frozen, unknown keys rejected, no coercion of str to number."""
+    """Base for config models: frozen, unknown keys rejected, no coercion of str to number, and no NaN or
+    infinity (YAML's .nan and .inf): a NaN passes no range check, so it would be named by the bound it is not
+    under, and no setting here has a use for one."""
 
-    model_config = pydantic.ConfigDict(extra="forbid", frozen=True, strict=False)
+    model_config = pydantic.ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
     # Keys this section no longer has, each with what replaced it ("range_soles (sole widths)"): an old file
     # gets a one-line error naming the new key, not only the list of valid ones.
     replaced_keys: ClassVar[Mapping[str, str]] = {}
