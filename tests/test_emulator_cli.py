@@ -14,6 +14,8 @@ import scservo_sdk as scs
 import yaml
 from bus_support import patient_sdks
 
+from robot_idle.bus.hardware_file import load_hardware
+
 pytestmark = pytest.mark.serial  # physics that must keep up with the wall clock: run alone (pyproject markers)
 
 REPO = Path(__file__).resolve().parents[1]
@@ -74,8 +76,9 @@ def test_dynamixel_bus_coupled_to_mujoco(processes, tmp_path: Path) -> None:
     assert written["bus"]["port"] == port_path and written["imu"]["port"] == imu_line.split(" ", 1)[1]
 
 
-def test_feetech_bus_without_simulation(processes) -> None:
-    process = start("--bus", "feetech", "--no-sim")
+def test_feetech_bus_without_simulation(processes, tmp_path: Path) -> None:
+    rehearsal = tmp_path / "rehearse.yaml"
+    process = start("--bus", "feetech", "--no-sim", "--write-hardware", str(rehearsal))
     processes.append(process)
     assert process.stdout is not None
     port_path = process.stdout.readline().strip()
@@ -87,6 +90,10 @@ def test_feetech_bus_without_simulation(processes) -> None:
     finally:
         port.closePort()
     assert stop(process) == 0
+    # No board is emulated without the simulation: the file it writes runs without an IMU, rather than at the
+    # source file's real IMU port (where `run` of it was refused: no such port).
+    written = load_hardware(rehearsal)
+    assert written.bus.port == port_path and written.imu.kind == "none"
 
 
 def test_mismatched_bus_and_hardware_file_is_a_config_error() -> None:

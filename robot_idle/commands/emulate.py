@@ -281,6 +281,8 @@ def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: s
     data["bus"]["port"] = port
     if imu_port is not None:
         data["imu"]["port"] = imu_port
+    else:  # no board emulated (--no-sim, or the file has none): a run of this file goes without, not at a real port
+        data["imu"] = {"kind": "none"}
     robot = data.get("robot")
     if isinstance(robot, str) and (source.parent / robot).exists():
         data["robot"] = str((source.parent / robot).resolve())  # keep a relative robot path valid
