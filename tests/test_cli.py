@@ -105,6 +105,20 @@ def test_check_and_run_name_the_hardware_file_s_robot_key_when_it_names_no_robot
     assert r.returncode == 2 and f"{hardware}: robot: bad value 'nosuch'" in r.stderr, r.stderr
 
 
+def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it() -> None:
+    hardware = REPO / "hardware" / "default_dynamixel.yaml"
+    r = robot_idle("check", str(hardware))
+    assert r.returncode == 2 and "1 problem" in r.stdout and f"--hardware {hardware}" in r.stdout, r.stdout
+    mjcf = "sim/tall/humanoid.xml"
+    r = robot_idle("sim", "--headless", "--robot", mjcf, cwd=REPO)
+    assert r.returncode == 2 and f"robot-idle init {mjcf}" in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+def test_an_unknown_mood_names_the_option_once() -> None:
+    r = robot_idle("sim", "--headless", "--mood", "grumpy")
+    assert r.returncode == 2 and "error: --mood: unknown mood 'grumpy'; valid moods: alert" in r.stderr, r.stderr
+
+
 def test_sim_headless_writes_report(tmp_path: Path) -> None:
     report = tmp_path / "r.json"
     r = robot_idle(

@@ -60,7 +60,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--config", type=Path, default=None, help="behaviour settings YAML (default: configs/behaviour.yaml)"
     )
     p.add_argument(
-        "--walk", default=None, metavar="VX,VY,WZ", help="walk at this velocity (m/s, m/s, rad/s) from 1 s on"
+        "--walk", default=None, metavar="VX[,VY[,WZ]]", help="walk at this velocity (m/s, m/s, rad/s) from 1 s on"
     )
     p.add_argument("--walk-script", type=Path, default=None, help="walk a YAML list of {t, vx, vy, wz}")
     p.add_argument(

@@ -72,7 +72,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--walk",
         default=None,
-        metavar="VX,VY,WZ",
+        metavar="VX[,VY[,WZ]]",
         help="walk at this velocity (forward m/s, left m/s, turn rad/s) from 1 s on; in the viewer, keys "
         "change it: arrows or W/A/S/D faster/slower/turn, Q/E side steps, space or Backspace stops",
     )

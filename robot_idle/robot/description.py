@@ -171,6 +171,12 @@ def resolve_robot_path(name_or_path: str | Path) -> Path:
     """A shipped robot's name, or a path to a robot YAML (or a folder holding robot.yaml)."""
     text = str(name_or_path)
     path = Path(text).expanduser()
+    if path.suffix.lower() == ".xml":  # read as YAML it fails on its first tag, which says nothing of why
+        raise ConfigError(
+            text,
+            "",
+            f"an MJCF, not a robot description: robot-idle init {text} drafts the robot.yaml that goes beside it",
+        )
     if path.is_dir() and (path / "robot.yaml").is_file():
         return (path / "robot.yaml").resolve()
     if path.is_file():

@@ -76,6 +76,10 @@ def schema_problems(data: Any, path: Path) -> tuple[RobotDescription | None, lis
     retired = retired_servos_section(data)
     if retired is not None:
         return None, [Problem("servos", *retired)]
+    if "bus" in data and "robot" in data:  # a hardware file's own keys: 100-odd unknown-key problems say nothing
+        return None, [
+            Problem("", "a hardware (bus) file, not a robot description", f"robot-idle check ROBOT --hardware {path}")
+        ]
     try:
         return RobotDescription.model_validate(data), []
     except pydantic.ValidationError as exc:

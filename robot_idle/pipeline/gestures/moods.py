@@ -206,10 +206,11 @@ class MoodLibrary:
     def names(self) -> tuple[str, ...]:
         return tuple(sorted(self.moods))
 
-    def get(self, name: str, where: str = "mood") -> Mood:
-        """The mood called ``name``; an unknown name is a ConfigError listing the valid ones."""
+    def get(self, name: str, where: str = "--mood", key: str = "") -> Mood:
+        """The mood called ``name``; an unknown name is a ConfigError listing the valid ones, naming ``where``
+        it was asked (the option, or a file and its ``key``)."""
         if name not in self.moods:
-            raise ConfigError(where, "mood", f"unknown mood {name!r}; valid moods: {', '.join(self.names)}")
+            raise ConfigError(where, key, f"unknown mood {name!r}; valid moods: {', '.join(self.names)}")
         return self.moods[name]
 
 
@@ -240,5 +241,5 @@ def load_mood_library(moods_dir: Path | str | None = None, settings_file: Path |
         moods[path.stem] = load_yaml_model(path, Mood)
     settings = load_yaml_model(settings_path, GestureSettings)
     library = MoodLibrary(MappingProxyType(moods), settings)
-    library.get(settings.mood, where=str(settings_path))
+    library.get(settings.mood, where=str(settings_path), key="mood")
     return library
