@@ -114,6 +114,19 @@ def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it()
     assert r.returncode == 2 and f"robot-idle init {mjcf}" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
+@pytest.mark.parametrize(
+    ("args", "said"),
+    [
+        (("--seconds", "3", "--push", "t=9,dir=0,impulse=1"), "--push: t=9: at or after the run's end (3 s)"),
+        (("--push", "t=-1,dir=0,impulse=1"), "t and impulse must be >= 0"),
+        (("--behaviour", "hold", "--walk", "0.1"), "--behaviour: hold: the position-hold baseline does not walk"),
+    ],
+)
+def test_what_a_run_would_quietly_leave_out_is_refused(args: tuple[str, ...], said: str) -> None:
+    r = robot_idle("sim", "--headless", *args)
+    assert r.returncode == 2 and said in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
 def test_an_unknown_mood_names_the_option_once() -> None:
     r = robot_idle("sim", "--headless", "--mood", "grumpy")
     assert r.returncode == 2 and "error: --mood: unknown mood 'grumpy'; valid moods: alert" in r.stderr, r.stderr

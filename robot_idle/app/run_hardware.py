@@ -112,7 +112,8 @@ def assemble(options: HardwareOptions, say: Callable[[str], None] = print) -> Ha
     # first tick they would come after torque on, past what the servos' watchdog allows. The copy
     # walks on a command of its own: a walk script counts its time from its first query, the loop's.
     copy = build(None if options.walk is None else stand_still)
-    note = compile_note(dry_tick(copy, robot, 1.0 / settings.loop.rate_hz, not isinstance(imu, NoImu)))
+    compile_s = dry_tick(copy, robot, 1.0 / settings.loop.rate_hz, not isinstance(imu, NoImu))
+    note = compile_note(compile_s, "the servos are powered")
     if note is not None:
         say(note)
     backend = make_backend(hw, Path(options.hardware), robot, port=options.port, imu=imu, say=say)

@@ -103,9 +103,18 @@ def parse_push(text: str) -> Push:
         raise ConfigError(
             "--push", text, f"missing {', '.join(missing)}; expected t=SECONDS,dir=DEGREES,impulse=NEWTON_SECONDS"
         )
-    if values.get("duration_s", 0.1) <= 0 or values["impulse_ns"] < 0:
-        raise ConfigError("--push", text, "impulse must be >= 0 and duration > 0")
+    if values.get("duration_s", 0.1) <= 0 or values["impulse_ns"] < 0 or values["t_s"] < 0:
+        raise ConfigError("--push", text, "t and impulse must be >= 0 and duration > 0")
     return Push(**values)
+
+
+def check_pushes_come(pushes: tuple[Push, ...], seconds: float) -> None:
+    """A push timed at or after the run's end would never come: said, rather than a run reported without it."""
+    for push in pushes:
+        if push.t_s >= seconds:
+            raise ConfigError(
+                "--push", f"t={push.t_s:g}", f"at or after the run's end ({seconds:g} s): it would never come"
+            )
 
 
 def with_strategies(settings: BehaviourSettings, overrides: tuple[tuple[str, bool], ...]) -> BehaviourSettings:
@@ -123,8 +132,15 @@ def with_strategies(settings: BehaviourSettings, overrides: tuple[tuple[str, boo
 
 
 def behaviour_ran(behaviour: str, walk: object | None) -> str:
-    """The behaviour a run's report names: a walking command makes it a walk, whatever ``--behaviour`` said."""
+    """The behaviour a run's report names: a walking command makes it a walk (``check_walk_behaviour``)."""
     return "walk" if walk is not None else behaviour
+
+
+def check_walk_behaviour(behaviour: str, walks: bool) -> None:
+    """A walking command walks with the walking controller; asked of the position-hold baseline, which cannot
+    walk, it is refused rather than walked anyway."""
+    if walks and behaviour == "hold":
+        raise ConfigError("--behaviour", "hold", "the position-hold baseline does not walk; leave it out to walk")
 
 
 def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
@@ -222,7 +238,8 @@ def run_simulation(
     # The kernels compile (or load from numba's cache) on a copy of the behaviour, not in the first
     # tick of the run (the same start as on real servos; the tick timings then count ticks only).
     # The copy stands on a command of its own: a walk script counts its time from its first query.
-    note = compile_note(dry_tick(build(stand_still), sim.robot, 1.0 / settings.loop.rate_hz, with_imu=True))
+    compile_s = dry_tick(build(stand_still), sim.robot, 1.0 / settings.loop.rate_hz, with_imu=True)
+    note = compile_note(compile_s, "the simulation starts")
     if note is not None:
         print(note, file=sys.stderr, flush=True)
     monitor = RunMonitor(sim)

@@ -10,7 +10,15 @@ from pathlib import Path
 
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.rerun_view import VIEWER, SimRerun
-from robot_idle.app.simulate import BEHAVIOURS, SimOptions, balance_line, parse_push, run_simulation
+from robot_idle.app.simulate import (
+    BEHAVIOURS,
+    SimOptions,
+    balance_line,
+    check_pushes_come,
+    check_walk_behaviour,
+    parse_push,
+    run_simulation,
+)
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
 from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.runtime.behaviour import Behaviour
@@ -122,6 +130,10 @@ def run(args: argparse.Namespace) -> int:
         print("robot-idle: no display found; running headless (pass --headless to say so)", file=sys.stderr)
         headless = True
     seconds = args.seconds if args.seconds is not None else (10.0 if headless else None)
+    if seconds is not None:
+        check_pushes_come(pushes, seconds)
+    walk = command_from(args.walk, args.walk_script)
+    check_walk_behaviour(args.behaviour, walk is not None)
     options = SimOptions(
         robot=args.robot,
         seconds=seconds if seconds is not None else 1e9,
@@ -135,7 +147,7 @@ def run(args: argparse.Namespace) -> int:
         video_settings=VideoSettings(*VideoSettings.parse_resolution(args.resolution), args.fps, args.camera),
         record=args.record,
         report=args.report,
-        walk=command_from(args.walk, args.walk_script),
+        walk=walk,
         strategies=(("step", args.step),) if args.step is not None else (),
     )
     rerun = SimRerun(args.rerun) if args.rerun is not None else None

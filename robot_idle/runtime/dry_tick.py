@@ -62,11 +62,12 @@ def dry_tick(throwaway: Behaviour, robot: RobotModel, dt_s: float, with_imu: boo
     return time.perf_counter() - start
 
 
-def compile_note(seconds: float) -> str | None:
-    """The line to say after a dry tick of ``seconds``, if it was long enough to have compiled."""
+def compile_note(seconds: float, before: str) -> str | None:
+    """The line to say after a dry tick of ``seconds``, if it was long enough to have compiled; ``before``
+    says what it came ahead of ("the servos are powered", "the simulation starts")."""
     if seconds < SAY_COMPILE_AFTER_S:
         return None
     return (
-        f"compiled the control stack's kernels in {seconds:.1f} s, before the servos are powered "
+        f"compiled the control stack's kernels in {seconds:.1f} s, before {before} "
         "(once: later starts load them from numba's cache where it can be written)"
     )

@@ -87,7 +87,8 @@ class RenderQuality:
     def describe(self) -> str:
         parts = ["shadows" if self.shadows else "no shadows"]
         parts.append(f"{self.multisamples}x antialiasing" if self.multisamples else "no antialiasing")
-        return f"{', '.join(parts)} ({self.drawn_triangles} mesh triangles drawn)"
+        meshes = f" ({self.drawn_triangles} mesh triangles drawn)" if self.drawn_triangles else ""  # none: primitives
+        return f"{', '.join(parts)}{meshes}"
 
 
 def drawn_triangles(model: mujoco.MjModel, option: mujoco.MjvOption) -> int:
