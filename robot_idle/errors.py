@@ -58,3 +58,9 @@ class RobotFell(RobotIdleError):
 
 class RenderError(RobotIdleError):
     """Offscreen rendering is unavailable or failed."""
+
+
+def missing_extra(extra: str) -> str:
+    """What to say of an optional dependency that is not installed: the extra that brings it, installed from
+    PyPI or from a clone (an editable install takes the extra on the path, not the name)."""
+    return f"not installed; pip install 'robot_idle[{extra}]' (in a clone: pip install -e '.[{extra}]')"

@@ -22,7 +22,7 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from robot_idle.errors import ConfigError
+from robot_idle.errors import ConfigError, missing_extra
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.loop import TickRecord
@@ -42,7 +42,7 @@ def open_stream(target: str, application_id: str = "robot_idle") -> Any:
     try:
         import rerun as rr
     except ImportError:
-        raise ConfigError("--rerun", target, "rerun-sdk is not installed; pip install 'robot_idle[rerun]'") from None
+        raise ConfigError("--rerun", target, f"rerun-sdk {missing_extra('rerun')}") from None
     stream = rr.RecordingStream(application_id)
     if target == VIEWER:
         stream.spawn()

@@ -36,7 +36,7 @@ from robot_idle.app.tune_space import (
     set_in_text,
     write_trial_files,
 )
-from robot_idle.errors import ConfigError
+from robot_idle.errors import ConfigError, missing_extra
 
 JOURNAL = "study.journal"
 INTERRUPTED = 130  # a worker's exit status after Ctrl-C
@@ -74,7 +74,7 @@ def _optuna() -> Any:
     try:
         import optuna
     except ImportError:
-        raise ConfigError("robot-idle tune", "optuna", "not installed; pip install 'robot_idle[tune]'") from None
+        raise ConfigError("tune", "optuna", missing_extra("tune")) from None
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     # The heartbeat and constraint interfaces used here are marked experimental or moving; said once, here.
     warnings.filterwarnings("ignore", category=optuna.exceptions.ExperimentalWarning)

@@ -23,13 +23,19 @@ from robot_idle.bus.hardware_file import (
 from robot_idle.config.loader import read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
+from robot_idle.robot.description import shipped_robot_names
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import check_robot
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    p = subparsers.add_parser("check", help="validate a robot description (and hardware file), say what is missing")
-    p.add_argument("robot", help="shipped robot name or path to a robot YAML")
+    p = subparsers.add_parser(
+        "check",
+        help="validate a robot description (and hardware file), say what is missing",
+        description="Validate a robot description and its MJCF, and with --hardware a bus file against it: every "
+        "problem at once, each with its fix; exit 2 if there is any.",
+    )
+    p.add_argument("robot", help=f"shipped robot name ({', '.join(shipped_robot_names())}) or path to a robot YAML")
     p.add_argument("--hardware", type=Path, default=None, help="a hardware (bus) file to validate against the robot")
     p.set_defaults(func=run)
 

@@ -14,6 +14,7 @@ from robot_idle.bus.bringup import Outcome
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.exit_status import exit_statuses_text
+from robot_idle.pipeline.gestures.moods import shipped_mood_names
 from robot_idle.robot.model import RobotModel
 
 
@@ -47,7 +48,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=sorted(BEHAVIOURS),
         help="what the robot does (as in sim)",
     )
-    p.add_argument("--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml)")
+    p.add_argument(
+        "--mood",
+        default=None,
+        help=f"mood of the gestures: {', '.join(shipped_mood_names())} (configs/moods/NAME.yaml)",
+    )
     p.add_argument(
         "--step",
         action=argparse.BooleanOptionalAction,

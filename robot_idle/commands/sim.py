@@ -21,6 +21,8 @@ from robot_idle.app.simulate import (
 )
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
 from robot_idle.commands._arg_types import positive_seconds, seed_number
+from robot_idle.pipeline.gestures.moods import shipped_mood_names
+from robot_idle.robot.description import shipped_robot_names
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -36,7 +38,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run the robot in MuJoCo. With a display it opens the viewer "
         "(drag the robot with Ctrl+right mouse to push it); --headless runs offscreen.",
     )
-    p.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML (default: default)")
+    p.add_argument(
+        "--robot",
+        default="default",
+        help=f"shipped robot name ({', '.join(shipped_robot_names())}) or path to a robot YAML (default: default)",
+    )
     p.add_argument(
         "--seconds",
         type=positive_seconds,
@@ -51,9 +57,16 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         choices=sorted(TERRAINS),
         help="ground to stand on, replacing any floor the MJCF has (default: the MJCF's own floor, else flat)",
     )
-    p.add_argument("--behaviour", default=_default_behaviour(), choices=sorted(BEHAVIOURS), help="what the robot does")
     p.add_argument(
-        "--mood", default=None, help="mood of the gestures (configs/moods/NAME.yaml; default: configs/gestures.yaml's)"
+        "--behaviour",
+        default=_default_behaviour(),
+        choices=sorted(BEHAVIOURS),
+        help=f"what the robot does (default: {_default_behaviour()}: balances, steps and looks alive)",
+    )
+    p.add_argument(
+        "--mood",
+        default=None,
+        help=f"mood of the gestures: {', '.join(shipped_mood_names())} (configs/moods/NAME.yaml; default: configs/gestures.yaml's)",
     )
     p.add_argument(
         "--config", type=Path, default=None, help="behaviour settings YAML (default: shipped configs/behaviour.yaml)"

@@ -7,6 +7,7 @@ import sys
 from pathlib import Path
 
 from robot_idle.app.tune import TuneOptions, tune
+from robot_idle.app.tune_objectives import OBJECTIVES
 from robot_idle.app.tune_space import BaseFiles, load_space
 from robot_idle.commands._arg_types import seed_number
 
@@ -21,7 +22,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "files, a before/after table and history and importance PNGs into --out.",
     )
     p.add_argument("--robot", default="default", help="shipped robot name or path to a robot YAML")
-    p.add_argument("--objective", required=True, choices=["push", "walk", "alive"])
+    p.add_argument(
+        "--objective",
+        required=True,
+        choices=sorted(OBJECTIVES),
+        help="what a trial scores: push (the envelope pushes survive), walk (speed tracking, slip), alive (motion "
+        "quality in quiet stance); docs/tuning.md",
+    )
     p.add_argument("--space", default=None, help="tuning file (default: configs/tuning/OBJECTIVE.yaml)")
     p.add_argument("--trials", type=int, default=20, help="finished trials the study should hold (old ones count)")
     p.add_argument("--jobs", type=int, default=1, help="local worker processes")

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robot_idle.errors import ConfigError
+from robot_idle.errors import ConfigError, missing_extra
 from robot_idle.geometry.side import Side
 from robot_idle.simulation.replay import Record, Replay, footsteps, sole_corners
 
@@ -19,7 +19,7 @@ def _pyplot():
     try:
         import matplotlib
     except ImportError:
-        raise ConfigError("robot-idle plot", "matplotlib", "not installed; pip install 'robot_idle[plot]'") from None
+        raise ConfigError("plot", "matplotlib", missing_extra("plot")) from None
     matplotlib.use("Agg")  # files only: no display needed, none opened
     import matplotlib.pyplot as plt
 

@@ -227,6 +227,11 @@ def mood_files(moods_dir: Path) -> list[Path]:
     return sorted(p for p in Path(moods_dir).glob("*.yaml") if p.is_file())
 
 
+def shipped_mood_names() -> list[str]:
+    """The moods configs/moods/ ships (for help texts: one place that knows them, the folder)."""
+    return [path.stem for path in mood_files(default_moods_dir())]
+
+
 def load_mood_library(moods_dir: Path | str | None = None, settings_file: Path | str | None = None) -> MoodLibrary:
     """Load every ``*.yaml`` in ``moods_dir`` and the settings file; any problem is a one-line ConfigError."""
     moods_dir = default_moods_dir() if moods_dir is None else Path(moods_dir)
