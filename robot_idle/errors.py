@@ -64,3 +64,12 @@ def missing_extra(extra: str) -> str:
     """What to say of an optional dependency that is not installed: the extra that brings it, installed from
     PyPI or from a clone (an editable install takes the extra on the path, not the name)."""
     return f"not installed; pip install 'robot_idle[{extra}]' (in a clone: pip install -e '.[{extra}]')"
+
+
+def one_line(message: str) -> str:
+    """A library's several-line message as one line (MuJoCo's XML errors put the cause on the second)."""
+    lines = [line.strip() for line in message.strip().splitlines() if line.strip()]
+    joined = lines[0] if lines else ""
+    for line in lines[1:]:
+        joined += (" " if joined.endswith(":") else "; ") + line
+    return joined

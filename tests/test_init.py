@@ -84,6 +84,24 @@ def test_init_refuses_to_overwrite(tmp_path: Path, capsys: pytest.CaptureFixture
     assert path.read_text() == before
 
 
+@pytest.mark.parametrize(
+    ("xml", "said"),
+    [
+        # MuJoCo's parse error puts its cause on a second line, which the message once cut off
+        ("<mujoco><worldbody><body name='a'><geom size='1'/></bodi></worldbody></mujoco>", "XML_ERROR_MISMATCHED"),
+        ("<mujoco><worldbody><body name='a'><geom size='1'/></body></worldbody></mujoco>", "has no free joint"),
+    ],
+)
+def test_an_mjcf_init_cannot_draft_from_is_one_line_naming_it(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], xml: str, said: str
+) -> None:
+    mjcf = tmp_path / "robot.xml"
+    mjcf.write_text(xml)
+    assert main(["init", str(mjcf)]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and str(mjcf) in err and said in err, err
+
+
 def test_drafted_humanoid_stands_without_edits(tmp_path: Path) -> None:
     outcome = run_simulation(SimOptions(robot=str(drafted(tmp_path, "kid_unlimited")), seconds=8.0))
     r = outcome.report

@@ -18,7 +18,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.errors import ModelError
+from robot_idle.errors import ModelError, one_line
 from robot_idle.geometry.side import Side
 from robot_idle.robot.actuator_check import FORCE_TOLERANCE
 from robot_idle.robot.limbs import Limb, Limbs, driven_joints, find_limbs, geom_corners, servo_side_joints, subtree
@@ -271,10 +271,13 @@ def draft_description(mjcf_path: Path, output_path: Path) -> Draft:
     try:
         model = mujoco.MjModel.from_xml_path(str(mjcf_path))
     except ValueError as exc:
-        raise ModelError(f"{mjcf_path}: MuJoCo cannot load it: {str(exc).strip().splitlines()[0]}") from None
+        raise ModelError(f"{mjcf_path}: MuJoCo cannot load it: {one_line(str(exc))}") from None
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
-    limbs = find_limbs(model, data)
+    try:
+        limbs = find_limbs(model, data)
+    except ModelError as exc:  # what the tree lacks, said of this file
+        raise ModelError(f"{mjcf_path}: {exc}") from None
     trunk = limbs.trunk_body
     trunk_rot = data.xmat[trunk].reshape(3, 3)
     drive = driven_joints(model)

@@ -14,7 +14,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from robot_idle.errors import ConfigError, ModelError
+from robot_idle.errors import ConfigError, ModelError, one_line
 from robot_idle.simulation.render import MAX_HEIGHT, MAX_WIDTH
 
 
@@ -236,7 +236,7 @@ def compose_scene(
     try:
         spec = mujoco.MjSpec.from_file(str(mjcf_path))
     except ValueError as exc:
-        raise ModelError(f"{mjcf_path}: MuJoCo cannot load it: {str(exc).strip().splitlines()[0]}") from None
+        raise ModelError(f"{mjcf_path}: MuJoCo cannot load it: {one_line(str(exc))}") from None
     # Absolute asset folders, so the composed XML reloads from wherever it is saved.
     base = mjcf_path.parent
     spec.meshdir = str((base / spec.meshdir).resolve()) if spec.meshdir else str(base.resolve())
