@@ -142,6 +142,8 @@ def test_sim_headless_writes_report(tmp_path: Path) -> None:
     assert data["ticks"] == 100 and data["fell"] is False and data["limit_violations"] == 0
     # Steps are on by default (configs/behaviour.yaml); --step and --no-step override the config.
     assert data["strategies"] == {"ankle": True, "hip": True, "step": True}
+    # The summary says what was asked beside what happened, so the run can be repeated from it.
+    assert f"asked: behaviour alive; mood {data['mood']}; seed 0; push at 0.5 s, 180 deg, 0.3 N s" in r.stdout, r.stdout
 
 
 def test_step_and_no_step_switch_the_corrective_steps(tmp_path: Path) -> None:

@@ -181,6 +181,10 @@ def run(args: argparse.Namespace) -> int:
         f"limit violations {r.limit_violations}, NaN events {r.nan_events}, tick p50 {r.tick_us['p50']:.0f} us"
     )
     print(f"  ground: {r.extra.get('terrain')}")
+    # What was asked, beside what happened: a run is repeated from these (and --config's file).
+    asked = [f"behaviour {r.extra.get('behaviour')}", f"mood {r.extra.get('mood') or 'none'}", f"seed {args.seed}"]
+    asked += [f"push at {p.t_s:g} s, {p.direction_deg:g} deg, {p.impulse_ns:g} N s" for p in pushes]
+    print(f"  asked: {'; '.join(asked)}")
     balance = r.extra.get("balance")
     if isinstance(balance, dict):
         print(f"  {balance_line(balance)}")
