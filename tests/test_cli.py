@@ -210,6 +210,7 @@ def test_run_reports_a_refused_start_as_5(tmp_path: Path) -> None:
     r = robot_idle("run", "--hardware", str(_hardware_without_adapter(tmp_path)), "--seconds", "1")
     assert r.returncode == 5, r.stderr
     assert "start refused" in r.stderr and "Traceback" not in r.stderr
+    assert "corrective steps" not in r.stdout  # no tick ran: nothing to count
 
 
 def test_usage_errors_exit_2() -> None:

@@ -135,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
         print(summary)
     else:
         print(f"robot-idle run: {summary}. {result.message}", file=sys.stderr)
-    if result.balance is not None:
+    if result.balance is not None and result.ticks:  # a start refused ran no tick: no steps to count
         print(f"  {balance_line(result.balance)}")
     for kind, path in result.outputs.items():
         print(f"  {kind}: {path}")
