@@ -146,6 +146,15 @@ def test_sim_headless_writes_report(tmp_path: Path) -> None:
     assert f"asked: behaviour alive; mood {data['mood']}; seed 0; push at 0.5 s, 180 deg, 0.3 N s" in r.stdout, r.stdout
 
 
+def test_a_walk_s_summary_says_how_far_it_walked(tmp_path: Path) -> None:
+    report = tmp_path / "walk.json"
+    r = robot_idle("sim", "--headless", "--seconds", "3", "--walk", "0.15", "--report", str(report))
+    assert r.returncode == 0, r.stderr
+    travel_m = json.loads(report.read_text())["com_travel_m"]
+    assert travel_m > 0.1  # it walked from 1 s on
+    assert f"walked: {travel_m:.2f} m" in r.stdout and "walk 0.15" in r.stdout, r.stdout
+
+
 def test_step_and_no_step_switch_the_corrective_steps(tmp_path: Path) -> None:
     for flag, stepping in (("--step", True), ("--no-step", False)):
         report = tmp_path / f"{flag}.json"

@@ -5,6 +5,7 @@ Used by ``robot-idle sim``, the benchmarks and the tests, so all three run the s
 
 from __future__ import annotations
 
+import math
 import re
 import sys
 import time
@@ -260,6 +261,7 @@ def run_simulation(
     if on_behaviour is not None:
         on_behaviour(behaviour)
     loop = Loop(sim, behaviour, make_safety(sim.robot, settings), settings.loop.rate_hz, observers)
+    com_start_m = sim.truth().com_pos_m[:2].copy()
     start = time.perf_counter()
     try:
         stats = loop.run(options.seconds, stop_requested)
@@ -286,6 +288,8 @@ def run_simulation(
         "skipped_slots": stats.skipped_slots,
         "pushes": [p.__dict__ for p in options.pushes],
         "strategies": settings.balance.strategies.model_dump(),
+        # Where the CoM went over the run, on the ground (simulator's truth): how far a walk got.
+        "com_travel_m": round(math.dist(sim.truth().com_pos_m[:2].tolist(), com_start_m.tolist()), 4),
     }
     if video is not None:
         extra["video"] = video.summary()

@@ -184,7 +184,12 @@ def run(args: argparse.Namespace) -> int:
     # What was asked, beside what happened: a run is repeated from these (and --config's file).
     asked = [f"behaviour {r.extra.get('behaviour')}", f"mood {r.extra.get('mood') or 'none'}", f"seed {args.seed}"]
     asked += [f"push at {p.t_s:g} s, {p.direction_deg:g} deg, {p.impulse_ns:g} N s" for p in pushes]
+    asked += [f"walk {args.walk}"] if args.walk else []
+    asked += [f"walk script {args.walk_script}"] if args.walk_script else []
     print(f"  asked: {'; '.join(asked)}")
+    if r.extra.get("behaviour") == "walk":
+        travel_m = float(r.extra["com_travel_m"])
+        print(f"  walked: {travel_m:.2f} m, {travel_m / max(r.seconds, 1e-9):.3f} m/s over the run (CoM, start to end)")
     balance = r.extra.get("balance")
     if isinstance(balance, dict):
         print(f"  {balance_line(balance)}")
