@@ -49,6 +49,19 @@ def test_check_refuses_a_hardware_file_that_run_would_refuse(tmp_path: Path) -> 
     assert "hardware file OK" not in r.stdout
 
 
+def test_check_lists_every_schema_problem_of_a_hardware_file(tmp_path: Path) -> None:
+    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
+    assert "  vendor: dynamixel" in text and "baud_bps: 1000000" in text
+    hardware = tmp_path / "robot.yaml"
+    hardware.write_text(
+        text.replace("  vendor: dynamixel", "  vendr: dynamixel").replace("baud_bps: 1000000", "baud_bps: fast")
+    )
+    r = robot_idle("check", "default", "--hardware", str(hardware))
+    assert r.returncode == 2 and "3 problems" in r.stdout, r.stdout  # it said the first and "(and 2 more)"
+    for key in ("bus.vendr: unknown key", "bus.vendor: required key is missing", "bus.baud_bps: bad value 'fast'"):
+        assert key in r.stdout, r.stdout
+
+
 def test_bad_config_is_one_line_and_exit_2(tmp_path: Path) -> None:
     bad = tmp_path / "behaviour.yaml"
     bad.write_text("loop:\n  rate_hz: 0\n")

@@ -24,7 +24,7 @@ import numpy as np
 import pydantic
 
 from robot_idle.bus.sdk_bauds import SDK_BAUDS
-from robot_idle.config.loader import StrictModel, read_yaml, validate_model
+from robot_idle.config.loader import StrictModel, config_errors_from_validation, read_yaml, validate_model
 from robot_idle.errors import ConfigError
 from robot_idle.robot.description import RobotDescription, resolve_robot_path
 from robot_idle.robot.validate import load_robot
@@ -444,6 +444,20 @@ def joint_units(
             )
         units[joint] = mapping
     return units
+
+
+def schema_problems(file: str, data: object) -> list[ConfigError]:
+    """Every schema problem of a hardware file (validate_hardware stops at the first), for check to list."""
+    if not isinstance(data, dict):
+        try:
+            validate_model(file, data, HardwareConfig)
+        except ConfigError as error:
+            return [error]
+    try:
+        HardwareConfig.model_validate(data)
+    except pydantic.ValidationError as exc:
+        return config_errors_from_validation(file, exc, HardwareConfig)
+    return []
 
 
 def validate_hardware(file: str, data: object) -> HardwareConfig:

@@ -18,6 +18,7 @@ from robot_idle.bus.hardware_file import (
     load_hardware,
     robot_mismatches,
     robot_reference,
+    schema_problems,
     validate_hardware,
 )
 from robot_idle.config.loader import read_yaml
@@ -45,7 +46,14 @@ def run(args: argparse.Namespace) -> int:
     if args.hardware is not None:
         # The file's own schema and catalogue checks stop at the first error; its agreement
         # with the robot is listed with everything else below.
-        hardware = validate_hardware(str(args.hardware), read_yaml(args.hardware))
+        data = read_yaml(args.hardware)
+        schema = schema_problems(str(args.hardware), data)
+        if len(schema) > 1:  # one is said as any other error is; several are all listed, as a robot's are
+            print(f"{args.hardware}: {len(schema)} problems:")
+            for error in schema:
+                print(f"  - {error}")
+            return 2
+        hardware = validate_hardware(str(args.hardware), data)
     found = check_robot(args.robot)
     path, warnings = found.path, found.warnings
     problems = [problem.line() for problem in found.problems]

@@ -139,17 +139,25 @@ def describe_validation_error(error: ErrorDetails, model: type[pydantic.BaseMode
     return f"bad value {shown}: {message}"
 
 
+def config_errors_from_validation(
+    file: str, exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None
+) -> list[ConfigError]:
+    """Every validation problem, one ConfigError each. Unknown keys come first: a misspelt key is
+    usually why a required one is missing."""
+    errors = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")
+    return [ConfigError(file, _key_path(tuple(e.get("loc", ()))), describe_validation_error(e, model)) for e in errors]
+
+
 def config_error_from_validation(
     file: str, exc: pydantic.ValidationError, model: type[pydantic.BaseModel] | None = None
 ) -> ConfigError:
-    """The first validation problem as a one-line ConfigError (more are counted). Unknown keys
-    come first: a misspelt key is usually why a required one is missing."""
-    errors = sorted(exc.errors(), key=lambda e: e.get("type") != "extra_forbidden")
-    first = errors[0]
-    message = describe_validation_error(first, model)
-    if len(errors) > 1:
-        message += f" (and {len(errors) - 1} more problem{'s' if len(errors) > 2 else ''})"
-    return ConfigError(file, _key_path(tuple(first.get("loc", ()))), message)
+    """The first validation problem as a one-line ConfigError (more are counted)."""
+    first, *more = config_errors_from_validation(file, exc, model)
+    if not more:
+        return first
+    return ConfigError(
+        first.file, first.key, f"{first.message} (and {len(more)} more problem{'s' if len(more) > 1 else ''})"
+    )
 
 
 def validate_model(file: str, data: Any, model: type[ModelT]) -> ModelT:
