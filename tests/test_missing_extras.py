@@ -49,3 +49,15 @@ def test_a_missing_extra_is_named_with_its_install_command(
     errors = [line for line in done.stderr.splitlines() if "error:" in line]
     assert len(errors) == 1 and "Traceback" not in done.stderr, done.stderr[-2000:]
     assert f"pip install 'robot_idle[{extra}]'" in errors[0] and f"pip install -e '.[{extra}]'" in errors[0], errors
+
+
+def test_a_missing_vendor_sdk_refuses_the_start_as_status_5(tmp_path: Path) -> None:
+    """Without the vendor's SDK nothing can be opened or moved: run's 'start refused' (5), not a failure (1)."""
+    hardware = Path(__file__).resolve().parents[1] / "hardware" / "default_dynamixel.yaml"
+    args = ("dynamixel_sdk", "run", "--hardware", str(hardware), "--seconds", "1")
+    done = subprocess.run(
+        [sys.executable, "-c", _WITHOUT, *args], cwd=tmp_path, capture_output=True, text=True, timeout=300
+    )
+    assert done.returncode == 5, done.stderr[-2000:]
+    assert "start refused" in done.stderr and "pip install 'robot_idle[dynamixel]'" in done.stderr, done.stderr[-2000:]
+    assert "Traceback" not in done.stderr

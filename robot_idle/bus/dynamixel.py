@@ -18,9 +18,11 @@ try:
     import dynamixel_sdk as dxl
     from dynamixel_sdk import robotis_def as rd
 except ImportError as exc:  # pragma: no cover - depends on the installed extras
-    from robot_idle.errors import BackendError
+    from robot_idle.bus.bringup import StartRefused
+    from robot_idle.errors import missing_extra
 
-    raise BackendError("the Dynamixel backend needs dynamixel-sdk: pip install 'robot_idle[dynamixel]'") from exc
+    # Nothing is opened or moved without the SDK: a start refused (run's status 5), not a failure while running.
+    raise StartRefused(f"dynamixel-sdk (the Dynamixel backend's SDK) {missing_extra('dynamixel')}") from exc
 
 from robot_idle.bus.dynamixel_packets import Protocol2Packets
 from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin

@@ -19,9 +19,11 @@ try:
     import scservo_sdk as scs
     from scservo_sdk import scservo_def as sd
 except ImportError as exc:  # pragma: no cover - depends on the installed extras
-    from robot_idle.errors import BackendError
+    from robot_idle.bus.bringup import StartRefused
+    from robot_idle.errors import missing_extra
 
-    raise BackendError("the Feetech backend needs feetech-servo-sdk: pip install 'robot_idle[feetech]'") from exc
+    # Nothing is opened or moved without the SDK: a start refused (run's status 5), not a failure while running.
+    raise StartRefused(f"feetech-servo-sdk (the Feetech backend's SDK) {missing_extra('feetech')}") from exc
 
 from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig

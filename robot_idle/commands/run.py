@@ -10,7 +10,7 @@ from robot_idle.app.rerun_view import VIEWER, RerunObserver, measured_qpos, open
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.simulate import BEHAVIOURS, balance_line, check_walk_behaviour
 from robot_idle.app.walk_command import KeyCommand, TerminalKeys, command_from
-from robot_idle.bus.bringup import Outcome
+from robot_idle.bus.bringup import Outcome, StartRefused
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.exit_status import exit_statuses_text
@@ -121,6 +121,9 @@ def run(args: argparse.Namespace) -> int:
         rerun = RerunObserver(robot, open_stream(args.rerun), measured_qpos(robot))
     try:
         result = run_on_hardware(options, say=_say, extra_observers=(rerun,) if rerun else ())
+    except StartRefused as exc:  # refused while the run was put together (a vendor SDK missing): nothing opened
+        print(f"robot-idle run: start refused: {exc}", file=sys.stderr)
+        return int(Outcome.START_REFUSED)
     finally:
         if rerun is not None:
             rerun.close()
