@@ -122,6 +122,9 @@ def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it()
     hardware = REPO / "hardware" / "default_dynamixel.yaml"
     r = robot_idle("check", str(hardware))
     assert r.returncode == 2 and "1 problem" in r.stdout and f"--hardware {hardware}" in r.stdout, r.stdout
+    mood = REPO / "configs" / "moods" / "calm.yaml"
+    r = robot_idle("sim", "--headless", "--seconds", "1", "--config", str(mood))
+    assert r.returncode == 2 and "a mood file, not behaviour settings" in r.stderr and len(r.stderr) < 300, r.stderr
     mjcf = "sim/tall/humanoid.xml"
     r = robot_idle("sim", "--headless", "--robot", mjcf, cwd=REPO)
     assert r.returncode == 2 and f"robot-idle init {mjcf}" in r.stderr and "Traceback" not in r.stderr, r.stderr

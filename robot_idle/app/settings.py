@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pydantic
 
-from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.config.loader import StrictModel, load_yaml_model, read_yaml
+from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.pipeline.control.stand import StandSettings
 from robot_idle.pipeline.control.walk_settings import WalkSettings
@@ -73,4 +74,14 @@ def default_settings_path() -> Path:
 
 def load_settings(path: Path | str | None = None) -> BehaviourSettings:
     """Load behaviour settings; ``None`` loads the shipped configs/behaviour.yaml."""
-    return load_yaml_model(Path(path) if path is not None else default_settings_path(), BehaviourSettings)
+    path = Path(path) if path is not None else default_settings_path()
+    try:
+        return load_yaml_model(path, BehaviourSettings)
+    except ConfigError:
+        data = read_yaml(path)
+        if isinstance(data, dict) and "gaze" in data and "gaze" not in BehaviourSettings.model_fields:
+            # A mood file: its keys beside the behaviour's listed every walk key, not what the file is.
+            raise ConfigError(
+                str(path), "", "a mood file, not behaviour settings: give its name to --mood (moods: configs/moods/)"
+            ) from None
+        raise
