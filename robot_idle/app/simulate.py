@@ -160,7 +160,7 @@ def balance_line(balance: dict[str, object]) -> str:
         line += " (" + ", ".join(f"{s['swing']} {s['travel_mm']:.0f} mm, {s['recovery']}" for s in records) + ")"
     fall_s = balance.get("fall_detected_s")
     if isinstance(fall_s, float):
-        line += f"; fall detected at {fall_s:.2f} s ({balance.get('fall_reason')}): protective pose"
+        line += f"; the controller saw the fall at {fall_s:.2f} s ({balance.get('fall_reason')}): protective pose"
     return line
 
 

@@ -174,7 +174,7 @@ def run(args: argparse.Namespace) -> int:
         if rerun is not None:
             rerun.close()
     r = outcome.report
-    state = f"FELL at {r.fall_time:.2f} s" if r.fell else "stayed up"
+    state = f"FELL at {r.fall_time:.2f} s (simulator's truth)" if r.fell else "stayed up"
     print(
         f"{r.robot}: {r.seconds:.1f} s simulated in {outcome.wall_s:.1f} s ({r.extra.get('real_time_factor')}x real time), "
         f"{state}; min trunk height {r.min_trunk_height_m:.3f} m, max stance slip {r.max_stance_slip_mm:.2f} mm, "
