@@ -37,11 +37,19 @@ def test_check_lists_every_missing_name(tmp_path: Path) -> None:
     assert "'l_palm'" in r.stdout and "'l_knee_motor'" in r.stdout and "2 problems" in r.stdout
 
 
-def test_check_refuses_a_hardware_file_that_run_would_refuse(tmp_path: Path) -> None:
+def _hardware_edited(tmp_path: Path, *edits: tuple[str, str]) -> Path:
+    """The shipped Dynamixel hardware file with each (old, new) replaced once (each old must be in it)."""
     text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
-    assert "baud_bps: 1000000" in text
+    for old, new in edits:
+        assert old in text, old
+        text = text.replace(old, new, 1)
     hardware = tmp_path / "robot.yaml"
-    hardware.write_text(text.replace("baud_bps: 1000000", "baud_bps: 1000001", 1))
+    hardware.write_text(text)
+    return hardware
+
+
+def test_check_refuses_a_hardware_file_that_run_would_refuse(tmp_path: Path) -> None:
+    hardware = _hardware_edited(tmp_path, ("baud_bps: 1000000", "baud_bps: 1000001"))
     r = robot_idle("check", "default", "--hardware", str(hardware))
     assert r.returncode == 2, r.stdout
     lines = (r.stdout + r.stderr).strip().splitlines()
@@ -50,12 +58,8 @@ def test_check_refuses_a_hardware_file_that_run_would_refuse(tmp_path: Path) -> 
 
 
 def test_check_lists_every_schema_problem_of_a_hardware_file(tmp_path: Path) -> None:
-    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
-    assert "  vendor: dynamixel" in text and "baud_bps: 1000000" in text
-    hardware = tmp_path / "robot.yaml"
-    hardware.write_text(
-        text.replace("  vendor: dynamixel", "  vendr: dynamixel").replace("baud_bps: 1000000", "baud_bps: fast")
-    )
+    edits = (("  vendor: dynamixel", "  vendr: dynamixel"), ("baud_bps: 1000000", "baud_bps: fast"))
+    hardware = _hardware_edited(tmp_path, *edits)
     r = robot_idle("check", "default", "--hardware", str(hardware))
     assert r.returncode == 2 and "3 problems" in r.stdout, r.stdout  # it said the first and "(and 2 more)"
     for key in ("bus.vendr: unknown key", "bus.vendor: required key is missing", "bus.baud_bps: bad value 'fast'"):
@@ -107,10 +111,7 @@ def test_run_refuses_a_run_length_of_nan_before_opening_anything(tmp_path: Path)
 
 
 def test_check_and_run_name_the_hardware_file_s_robot_key_when_it_names_no_robot(tmp_path: Path) -> None:
-    text = (REPO / "hardware" / "default_dynamixel.yaml").read_text()
-    assert "\nrobot: default\n" in text
-    hardware = tmp_path / "robot.yaml"
-    hardware.write_text(text.replace("\nrobot: default\n", "\nrobot: nosuch\n", 1))
+    hardware = _hardware_edited(tmp_path, ("\nrobot: default\n", "\nrobot: nosuch\n"))
     r = robot_idle("check", "default", "--hardware", str(hardware))
     assert r.returncode == 2 and "hardware file OK" not in r.stdout, r.stdout
     assert any(f"{hardware}: robot: bad value 'nosuch'" in line for line in r.stdout.splitlines()), r.stdout
