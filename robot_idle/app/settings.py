@@ -7,12 +7,13 @@ from pathlib import Path
 
 import pydantic
 
-from robot_idle.config.loader import StrictModel, load_yaml_model, read_yaml
+from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
 from robot_idle.pipeline.control.stand import StandSettings
 from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.feedback import FeedbackSettings
+from robot_idle.pipeline.gestures.moods import Mood
 from robot_idle.pipeline.ik.settings import IKSettings
 
 
@@ -75,13 +76,11 @@ def default_settings_path() -> Path:
 def load_settings(path: Path | str | None = None) -> BehaviourSettings:
     """Load behaviour settings; ``None`` loads the shipped configs/behaviour.yaml."""
     path = Path(path) if path is not None else default_settings_path()
-    try:
-        return load_yaml_model(path, BehaviourSettings)
-    except ConfigError:
-        data = read_yaml(path)
-        if isinstance(data, dict) and "gaze" in data and "gaze" not in BehaviourSettings.model_fields:
+    data = read_yaml(path)
+    if isinstance(data, dict) and data and not set(data) <= set(BehaviourSettings.model_fields):
+        if set(data) <= set(Mood.model_fields):
             # A mood file: its keys beside the behaviour's listed every walk key, not what the file is.
             raise ConfigError(
                 str(path), "", "a mood file, not behaviour settings: give its name to --mood (moods: configs/moods/)"
-            ) from None
-        raise
+            )
+    return validate_model(str(path), data, BehaviourSettings)

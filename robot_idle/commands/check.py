@@ -47,13 +47,16 @@ def run(args: argparse.Namespace) -> int:
         # The file's own schema and catalogue checks stop at the first error; its agreement
         # with the robot is listed with everything else below.
         data = read_yaml(args.hardware)
-        schema = schema_problems(str(args.hardware), data)
-        if len(schema) > 1:  # one is said as any other error is; several are all listed, as a robot's are
+        try:
+            hardware = validate_hardware(str(args.hardware), data)
+        except ConfigError:
+            schema = schema_problems(str(args.hardware), data)
+            if len(schema) < 2:  # one is said as any other error is; several are all listed, as a robot's are
+                raise
             print(f"{args.hardware}: {len(schema)} problems:")
             for error in schema:
                 print(f"  - {error}")
             return 2
-        hardware = validate_hardware(str(args.hardware), data)
     found = check_robot(args.robot)
     path, warnings = found.path, found.warnings
     problems = [problem.line() for problem in found.problems]
