@@ -102,6 +102,16 @@ def test_walk_commands_parse_and_say_what_is_wrong(tmp_path) -> None:
     script.write_text("- {t: 0, speed: 0.1}\n")
     with pytest.raises(ConfigError, match=r"\[0\]"):
         ScriptCommand.load(script)
+    # Out of order (a typo in a time) and empty scripts are refused at the entry, not sorted or walked as standing.
+    script.write_text("- {t: 0, vx: 0.1}\n- {t: 5, vx: 0.2}\n- {t: 3}\n")
+    with pytest.raises(ConfigError, match=r"\[2\]\.t.*not after entry \[1\]'s 5 s"):
+        ScriptCommand.load(script)
+    script.write_text("- {t: 0, vx: 0.1}\n- {t: 0, vx: 0.2}\n")
+    with pytest.raises(ConfigError, match=r"\[1\]\.t"):
+        ScriptCommand.load(script)
+    script.write_text("[]\n")
+    with pytest.raises(ConfigError, match="at least one"):
+        ScriptCommand.load(script)
     keys = KeyCommand()
     keys.press("up")
     keys.press("left")

@@ -93,11 +93,13 @@ def _valid_entry(data: object, file: str, key_prefix: str, takes: str = _SCRIPT_
 
 
 class ScriptCommand(_Elapsed):
-    """Piecewise-constant command from a list of (t, command), sorted by t (t from the loop's first tick)."""
+    """Piecewise-constant command from a list of (t, command), in time order (t from the loop's first tick)."""
 
     def __init__(self, entries: list[tuple[float, WalkCommand]]) -> None:
         super().__init__()
-        self.entries = sorted(entries, key=lambda e: e[0])
+        if any(later[0] <= earlier[0] for earlier, later in zip(entries, entries[1:], strict=False)):
+            raise ValueError("walk script entries must be in strictly increasing time order")
+        self.entries = list(entries)
 
     @staticmethod
     def load(path: Path) -> ScriptCommand:
@@ -106,11 +108,18 @@ class ScriptCommand(_Elapsed):
             data = yaml.safe_load(path.read_text(encoding="utf-8"))
         except (OSError, yaml.YAMLError) as error:
             raise ConfigError(str(path), "", f"cannot read the walk script: {error}") from None
-        if not isinstance(data, list):
-            raise ConfigError(str(path), "", "a walk script is a YAML list of {t, vx, vy, wz} entries")
-        entries = []
+        if not isinstance(data, list) or not data:
+            raise ConfigError(str(path), "", "a walk script is a YAML list of {t, vx, vy, wz} entries, at least one")
+        entries: list[tuple[float, WalkCommand]] = []
         for i, item in enumerate(data):
             e = _valid_entry(item, str(path), f"[{i}].")
+            # An entry out of order is most likely a typo in its time: sorting it would walk another script.
+            if entries and e.t <= entries[-1][0]:
+                raise ConfigError(
+                    str(path),
+                    f"[{i}].t",
+                    f"{e.t:g} s is not after entry [{i - 1}]'s {entries[-1][0]:g} s; entries go in time order",
+                )
             entries.append((e.t, WalkCommand(e.vx, e.vy, e.wz)))
         return ScriptCommand(entries)
 
