@@ -9,7 +9,7 @@ middle of the feet toward the push, in sole widths). The envelope is the ``defau
 ``benchmarks/push.py --json`` file (``--envelope FILE``), or is bisected here first (to ``--resolution``).
 
     python benchmarks/random_pushes.py --robot default [--envelope push.json] [--moods nervous,calm] [--seeds 1,2,3]
-        [--seconds 60] [--pushes 10] [--fraction 0.4,0.8] [--quick]
+        [--seconds 60] [--pushes 10] [--fraction 0.4,0.8] [--config behaviour.yaml] [--quick]
 
 ``--quick`` (CI): the envelope bisected coarsely, one mood, one schedule, 12 s with two pushes.
 """
@@ -99,6 +99,7 @@ def main() -> None:
     parser.add_argument("--pushes", type=int, default=10)
     parser.add_argument("--fraction", default="0.4,0.8", help="LO,HI of the envelope")
     parser.add_argument("--quick", action="store_true", help="CI: coarse envelope, nervous, one schedule, 12 s")
+    parser.add_argument("--config", type=Path, default=None, help="behaviour settings YAML (default: shipped)")
     args = parser.parse_args()
     lo, hi = (float(v) for v in args.fraction.split(","))
     moods = tuple(args.moods.split(","))
@@ -112,13 +113,18 @@ def main() -> None:
         model = RobotModel.load(args.robot)
         envelope = {
             d: largest_impulse(
-                args.robot, "default", d, resolution, max(4.0 * lipm_bounds_ns(model, d, (0.0, 0.0), 1.0)[0], 1.0)
+                args.robot,
+                "default",
+                d,
+                resolution,
+                max(4.0 * lipm_bounds_ns(model, d, (0.0, 0.0), 1.0)[0], 1.0),
+                config=args.config,
             )[0]
             for d in directions
         }
     print(
         f"random pushes, robot {args.robot}, {seconds:g} s, {count} pushes at {lo:g}-{hi:g} of the envelope, "
-        f"commit {git_commit()}",
+        f"commit {git_commit()}, config {args.config or 'configs/behaviour.yaml'}",
         flush=True,
     )
     print("envelope N s: " + ", ".join(f"{d} deg {v:.3f}" for d, v in sorted(envelope.items())), flush=True)
@@ -130,7 +136,9 @@ def main() -> None:
             pushes = schedule(seed, count, seconds, (lo, hi), envelope)
             watcher = _AtPushes(pushes)
             outcome = run_simulation(
-                SimOptions(robot=args.robot, seconds=seconds, seed=seed, mood=mood, pushes=pushes),
+                SimOptions(
+                    robot=args.robot, seconds=seconds, seed=seed, mood=mood, pushes=pushes, settings_path=args.config
+                ),
                 extra_observers=(watcher,),
                 on_sim_ready=lambda sim, w=watcher: setattr(w, "sim", sim),
                 on_behaviour=lambda b, w=watcher: setattr(w, "behaviour", b),
