@@ -29,7 +29,7 @@ from robot_idle.pipeline.control.footsteps import (
     yaw_matrix,
     yaw_of,
 )
-from robot_idle.pipeline.control.walk import GaitMode
+from robot_idle.pipeline.control.walk import GaitMode, WalkStyle
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.gait_probe import GaitProbe
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -198,6 +198,32 @@ def test_the_tired_mood_walks_at_0_15_m_s_in_its_lower_shorter_slower_steps() ->
     assert vx == pytest.approx(0.15, rel=0.25)
     assert probe.max_slip_m < 0.005
     assert controller.steps_taken >= 12
+
+
+def test_a_mood_keeps_at_pace_only_what_asks_no_more_of_the_leg_servos() -> None:
+    tired = WalkStyle(period_scale=1.25, length_scale=0.75, lift_scale=0.75, pelvis_drop_leg_fraction=0.02)
+    assert tired.kept(1.0) == tired
+    assert tired.kept(0.0) == WalkStyle(length_scale=0.75)  # shorter steps stay: they ask less
+    half = tired.kept(0.5)
+    assert half.period_scale == pytest.approx(1.125) and half.lift_scale == pytest.approx(0.875)
+    assert half.pelvis_drop_leg_fraction == pytest.approx(0.01)
+    quick = WalkStyle(period_scale=0.8, length_scale=0.8, lift_scale=1.1)  # nervous and alert: nothing to give up
+    assert quick.kept(0.0) == quick
+
+
+def test_the_tired_mood_hurried_to_0_2_m_s_walks_the_robots_own_cadence_and_height() -> None:
+    # 0.2 m/s is the top of the tired mood's range and 0.6 of the robot's, in the forward swing shape, where the
+    # robot's own gait has its leg servos at their limits. With its slower cadence, lower swing and lower pelvis kept
+    # there it fell at 3.9 / 4.7 / 4.1 s (seeds 0-2); with them glided out (WalkStyle.kept) seeds 0-2 walk 20 s
+    # (slip 4.5-6.3 mm: docs/walking.md, "Moods at pace").
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 8.0, mood="tired")
+    assert not out.report.fell
+    vx, _vy, _wz = probe.velocity(3.0, 8.0)
+    assert vx == pytest.approx(0.2, rel=0.2)
+    style = controller.pace_style()
+    assert (style.period_scale, style.lift_scale, style.pelvis_drop_leg_fraction) == (1.0, 1.0, 0.0)
+    assert style.length_scale == pytest.approx(0.75)
+    assert probe.max_slip_m < 0.008
 
 
 def test_starts_walks_stops_and_stands_within_two_steps() -> None:

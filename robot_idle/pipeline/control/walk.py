@@ -77,6 +77,20 @@ class WalkStyle:
     lift_scale: float = 1.0  # < 1: feet closer to the ground
     pelvis_drop_leg_fraction: float = 0.0  # > 0: walks lower, knees more bent
 
+    def kept(self, keep: float) -> WalkStyle:
+        """The style with what asks more of the leg servos than the robot's own gait kept to ``keep`` (0 .. 1): a
+        slower cadence (longer steps at the speed), a lower swing, a lower pelvis (more bent knees). A quicker
+        cadence, a higher lift and shorter steps ask no more and stay whole."""
+        if keep >= 1.0:
+            return self
+        keep = max(keep, 0.0)
+        return WalkStyle(
+            period_scale=min(self.period_scale, 1.0 + (self.period_scale - 1.0) * keep),
+            length_scale=self.length_scale,
+            lift_scale=max(self.lift_scale, 1.0 + (self.lift_scale - 1.0) * keep),
+            pelvis_drop_leg_fraction=self.pelvis_drop_leg_fraction * keep,
+        )
+
 
 def _lerp_pose_yaw(a: Pose, b: Pose) -> float:
     ya, yb = yaw_of(a.rot), yaw_of(b.rot)
@@ -108,6 +122,13 @@ class WalkController:
         self._stand_settings = stand or StandSettings()
         self._shuffle_source = shuffle_source
         self._style = style or WalkStyle
+        # How much of the mood's demanding factors the gait keeps (WalkStyle.kept): all of them below the forward
+        # swing shape, none in it (pace_share > 0) nor on legs slow for their pendulum (_leg_speed_share < 1), where
+        # the robot's own gait has its leg servos at their speed and torque limits. Measured (docs/walking.md, "Moods
+        # at pace"): on sim/default tired and bored fell at 0.2 m/s with their slower cadence, lower swing and lower
+        # pelvis, and walked with them gone; kept in part over the shape's blend (0.18 m/s) they fell or slid past
+        # 3 mm. On sim/tall tired fell at 0.1 m/s with them and walked without. It glides over one step period.
+        self._style_keep = 1.0
         self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
         self.stand = StandController(
             nominal, self._body, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source
@@ -186,11 +207,24 @@ class WalkController:
 
     # -- the robot's gait numbers ------------------------------------------------------------------
     def period_s(self, cmd: WalkCommand | None = None) -> float:
-        s, style = self.settings, self._style()
-        cmd = cmd or self.command
+        """The step period walking ``cmd`` (default: the command the gait walks), in the style the gait walks."""
+        return self._period_s(cmd or self.command, self.pace_style())
+
+    def _period_s(self, cmd: WalkCommand, style: WalkStyle) -> float:
+        s = self.settings
         share = min(1.0, abs(cmd.vx_m_s) / max(self.max_speed_m_s(), 1e-6))
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
+
+    def pace_style(self) -> WalkStyle:
+        """The mood's walking style as the gait walks it at its pace (WalkStyle.kept, ``_style_keep``)."""
+        return self._style().kept(self._style_keep)
+
+    def _follow_pace(self, dt_s: float) -> None:
+        target = 1.0 if self.pace_share() <= 0.0 and self._leg_speed_share >= 1.0 else 0.0
+        # The robot's own period: the glide's pace must not hang on the style it glides.
+        rate = dt_s * self.omega / self.settings.step_period_omega
+        self._style_keep += min(max(target - self._style_keep, -rate), rate)
 
     def pace_share(self) -> float:
         """How far into the forward speed range the gait is (0 at rest and walking backward, 1 at the top). The
@@ -296,7 +330,8 @@ class WalkController:
     def _limited_command(self, t_s: float) -> WalkCommand:
         raw = self.command_source(t_s)
         lim = self.limits()
-        t_ref = self.period_s(WalkCommand(self.max_speed_m_s()))
+        # The mood's top speed is its own longest step at its own cadence, whatever the cadence at that pace.
+        t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
         raw = raw.clipped(
             lim.max_forward_m / t_ref,
             lim.max_backward_m / self.period_s(WalkCommand()),
@@ -374,6 +409,7 @@ class WalkController:
             return self.stand.cycle(state, dt_s)
         t = state.t_s
         raw = self._limited_command(t)
+        self._follow_pace(dt_s)
         st = self.status
         if st.mode is GaitMode.STAND:
             out = self.stand.cycle(state, dt_s)
@@ -490,7 +526,7 @@ class WalkController:
                 return self._walk(state, dt_s, t)
             if 0.0 <= fraction < 1.0 and not self.swing_landed:
                 both_down = False
-                style = self._style()
+                style = self.pace_style()
                 top = self.top_share()
                 servo_lead = s.servo_lead_s + pace * (s.fast_servo_lead_s - s.servo_lead_s)
                 servo_lead += top * (s.top_servo_lead_s - s.fast_servo_lead_s)
@@ -908,7 +944,7 @@ class WalkController:
         yaw = self.feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
         rot = yaw_matrix(yaw)
         offset = rot @ self._pelvis_from_com
-        style = self._style()
+        style = self.pace_style()
         z = self._ground_z() + self._pelvis_height - style.pelvis_drop_leg_fraction * self.hip_height_m
         z -= self.catch.crouch_m(state.t_s, self.status.mode in CATCH_MODES)
         # Position servos let the body trail its goal: the pelvis goal leads the model by the lag.
