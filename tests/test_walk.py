@@ -224,6 +224,20 @@ def test_the_tired_mood_hurried_to_0_2_m_s_walks_the_robots_own_cadence_and_heig
     assert (style.period_scale, style.lift_scale, style.pelvis_drop_leg_fraction) == (1.0, 1.0, 0.0)
     assert style.length_scale == pytest.approx(0.75)
     assert probe.max_slip_m < 0.008
+    # Its limits stay its own: the top speed (0.199 m/s, the 0.2 asked clipped to it) and the turn at its rest cadence.
+    assert controller.max_speed_m_s() < 0.2
+    assert controller.command.vx_m_s == pytest.approx(controller.max_speed_m_s())
+    rest_period_s = 1.25 * controller.settings.step_period_omega / controller.omega
+    assert controller.max_turn_rad_s() == pytest.approx(0.5 * controller.limits().max_yaw_rad / rest_period_s)
+
+
+def test_legs_slow_for_their_pendulum_walk_a_mood_without_what_asks_more_of_them() -> None:
+    # sim/tall's legs are slow for its pendulum: tired with its slower cadence, lower swing and pelvis fell at 0.1 m/s
+    # (seeds 0-2, 5.9-8.9 s) and walked 20 s without them (docs/walking.md, "Moods at pace").
+    out, _probe, controller = _walk(ConstantCommand(WalkCommand(0.1), start_s=1.0), 1.5, mood="tired", robot="tall")
+    assert not out.report.fell
+    style = controller.pace_style()
+    assert (style.period_scale, style.lift_scale, style.pelvis_drop_leg_fraction) == (1.0, 1.0, 0.0)
 
 
 def test_starts_walks_stops_and_stands_within_two_steps() -> None:

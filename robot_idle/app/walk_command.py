@@ -1,8 +1,8 @@
 """The walking command: a constant velocity (``--walk vx,vy,wz``), a timed script (``--walk-script FILE``),
 or keys (viewer arrows/WASD, a terminal teleop), and the alive behaviour that walks on it.
 
-A script is a YAML list of ``{t, vx, vy, wz}`` (seconds, m/s, m/s, rad/s): each entry holds from its t
-until the next one's (missing velocities are 0). The gait itself rate-limits every change.
+A script is a YAML list of ``{t, vx, vy, wz}`` (seconds, m/s, m/s, rad/s) in time order: each entry holds from
+its t until the next one's (missing velocities are 0). The gait itself rate-limits every change.
 """
 
 from __future__ import annotations
@@ -97,8 +97,8 @@ class ScriptCommand(_Elapsed):
 
     def __init__(self, entries: list[tuple[float, WalkCommand]]) -> None:
         super().__init__()
-        if any(later[0] <= earlier[0] for earlier, later in zip(entries, entries[1:], strict=False)):
-            raise ValueError("walk script entries must be in strictly increasing time order")
+        if not entries or any(later[0] <= earlier[0] for earlier, later in zip(entries, entries[1:], strict=False)):
+            raise ValueError("a walk script has at least one entry, in strictly increasing time order")
         self.entries = list(entries)
 
     @staticmethod

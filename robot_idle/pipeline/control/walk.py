@@ -122,13 +122,6 @@ class WalkController:
         self._stand_settings = stand or StandSettings()
         self._shuffle_source = shuffle_source
         self._style = style or WalkStyle
-        # How much of the mood's demanding factors the gait keeps (WalkStyle.kept): all of them below the forward
-        # swing shape, none in it (pace_share > 0) nor on legs slow for their pendulum (_leg_speed_share < 1), where
-        # the robot's own gait has its leg servos at their speed and torque limits. Measured (docs/walking.md, "Moods
-        # at pace"): on sim/default tired and bored fell at 0.2 m/s with their slower cadence, lower swing and lower
-        # pelvis, and walked with them gone; kept in part over the shape's blend (0.18 m/s) they fell or slid past
-        # 3 mm. On sim/tall tired fell at 0.1 m/s with them and walked without. It glides over one step period.
-        self._style_keep = 1.0
         self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
         self.stand = StandController(
             nominal, self._body, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source
@@ -147,6 +140,14 @@ class WalkController:
         # this robot's pendulum (1: fast enough for the full swing); the IK caps every joint of the swinging leg.
         reference = self.settings.lift_reference_speed_omega
         self._leg_speed_share = min(1.0, (self._body.leg_speed_rad_s / self.omega / reference) ** 2)
+        # How much of the mood's demanding factors the gait keeps (WalkStyle.kept): all of them below the forward
+        # swing shape, none in it (pace_share > 0) nor on legs slow for their pendulum (_leg_speed_share < 1), where
+        # the robot's own gait has its leg servos at their speed and torque limits. Measured (docs/walking.md, "Moods
+        # at pace"): on sim/default tired and bored fell at 0.2 m/s with their slower cadence, lower swing and lower
+        # pelvis, and walked with them gone; kept in part over the shape's blend they fell too (tired at 0.18 m/s, 3
+        # of 3). On sim/tall tired fell at 0.1 m/s with them and walked without. It glides over one step of the
+        # robot's own rest period (_follow_pace), so the period too changes within a step, continuously.
+        self._style_keep = 1.0 if self._leg_speed_share >= 1.0 else 0.0  # at rest: _keep_target before a command
         self.hip_height_m = float(nominal.pelvis.pos_m[2])
         self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
         self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
@@ -216,15 +217,22 @@ class WalkController:
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
 
+    def _rest_period_s(self) -> float:
+        """The mood's own period at rest: the backward, sideways and turning limits are the mood's, like its top
+        speed, whatever the gait keeps of its cadence at a pace."""
+        return self._period_s(WalkCommand(), self._style())
+
     def pace_style(self) -> WalkStyle:
         """The mood's walking style as the gait walks it at its pace (WalkStyle.kept, ``_style_keep``)."""
         return self._style().kept(self._style_keep)
 
+    def _keep_target(self) -> float:
+        return 1.0 if self.pace_share() <= 0.0 and self._leg_speed_share >= 1.0 else 0.0
+
     def _follow_pace(self, dt_s: float) -> None:
-        target = 1.0 if self.pace_share() <= 0.0 and self._leg_speed_share >= 1.0 else 0.0
-        # The robot's own period: the glide's pace must not hang on the style it glides.
+        # Over the robot's own rest period: the glide's pace must not hang on the style it glides.
         rate = dt_s * self.omega / self.settings.step_period_omega
-        self._style_keep += min(max(target - self._style_keep, -rate), rate)
+        self._style_keep += min(max(self._keep_target() - self._style_keep, -rate), rate)
 
     def pace_share(self) -> float:
         """How far into the forward speed range the gait is (0 at rest and walking backward, 1 at the top). The
@@ -334,7 +342,7 @@ class WalkController:
         t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
         raw = raw.clipped(
             lim.max_forward_m / t_ref,
-            lim.max_backward_m / self.period_s(WalkCommand()),
+            lim.max_backward_m / self._rest_period_s(),
             self.max_side_speed_m_s(),
             self.max_turn_rad_s(),
         )
@@ -685,7 +693,7 @@ class WalkController:
 
     def max_turn_rad_s(self) -> float:
         """The fastest turn: the widest turning step opens the feet over two steps at the rest period."""
-        return 0.5 * self.limits().max_yaw_rad / self.period_s(WalkCommand())
+        return 0.5 * self.limits().max_yaw_rad / self._rest_period_s()
 
     def _hold_heading(self, state: BodyState, dt_s: float) -> None:
         """The turn the footsteps are planned for: the command's, plus the heading error over heading_hold_steps.
@@ -725,7 +733,7 @@ class WalkController:
         """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other
         closes over the next."""
         lim = self.limits()
-        return 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self.period_s(WalkCommand())
+        return 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self._rest_period_s()
 
     def side_share(self) -> float:
         """How far into the robot's own sideways speed range the command is (0 .. 1)."""
