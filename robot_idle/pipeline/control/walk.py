@@ -146,8 +146,8 @@ class WalkController:
         # at pace"): on sim/default tired and bored fell at 0.2 m/s with their slower cadence, lower swing and lower
         # pelvis, and walked with them gone; kept in part over the shape's blend they fell too (tired at 0.18 m/s, 3
         # of 3). On sim/tall tired fell at 0.1 m/s with them and walked without. It glides over one step of the
-        # robot's own rest period (_follow_pace), so the period too changes within a step, continuously.
-        self._style_keep = 1.0 if self._leg_speed_share >= 1.0 else 0.0  # at rest: _keep_target before a command
+        # robot's own rest period (_follow_pace), so the period too changes within a step, continuously. Set once
+        # the command is (below).
         self.hip_height_m = float(nominal.pelvis.pos_m[2])
         self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
         self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
@@ -159,6 +159,7 @@ class WalkController:
         self.model_v_m_s = np.zeros(2)
         self._bias = np.zeros(2)
         self.command = WalkCommand()
+        self._style_keep = self._keep_target()
         self._t_last: float | None = None
         self._history: collections.deque[tuple[float, np.ndarray]] = collections.deque()
         self._deviation = np.zeros(2)
