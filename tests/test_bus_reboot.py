@@ -48,4 +48,6 @@ def test_a_servo_that_reboots_mid_run_stops_the_robot_naming_it(default_robot, h
         others = [emulator.servo(ch.servo_id).snapshot() for ch in backend.channels if ch.servo_id != knee.servo_id]
     assert not knee_after.torque_enabled  # it did reboot (and was not turned on again)
     assert all(s.torque_enabled for s in others)  # found by its own register, not by anything the others did
-    assert behaviour.ticks > REBOOT_TICK and "\n" not in str(stopped.value)
+    # Found after the power cycle: that happens in tick REBOOT_TICK's cycle, after its tick count, so a stop counted at
+    # REBOOT_TICK came after it (in that tick's write or the next tick's read, the soonest it can be seen).
+    assert behaviour.ticks >= REBOOT_TICK and "\n" not in str(stopped.value)
