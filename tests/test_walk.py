@@ -11,6 +11,8 @@ pendulum, leaning forward; commit d0e9fa3).
 
 from __future__ import annotations
 
+import contextlib
+import io
 import math
 
 import numpy as np
@@ -18,6 +20,7 @@ import pytest
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, ScriptCommand, parse_walk
+from robot_idle.cli import main
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
@@ -118,6 +121,30 @@ def test_walk_commands_parse_and_say_what_is_wrong(tmp_path) -> None:
     assert keys(0.0) == WalkCommand(0.05, 0.0, 0.2)
     keys.press("space")
     assert keys(0.0).is_zero
+
+
+def _cli(argv: list[str]) -> tuple[int, str]:
+    err = io.StringIO()
+    with contextlib.redirect_stderr(err), contextlib.redirect_stdout(io.StringIO()):
+        code = main(argv)
+    return code, err.getvalue()
+
+
+def test_a_walk_script_the_run_cannot_use_is_refused_in_one_line_before_it_runs(tmp_path) -> None:
+    script = tmp_path / "walk.yaml"
+    # Bad YAML: one line with the place, as the config files get (it was PyYAML's seven-line dump).
+    script.write_text("- {t: 1, vx: 0.1\n")
+    code, err = _cli(["sim", "--headless", "--seconds", "2", "--walk-script", str(script)])
+    assert code == 2 and len(err.strip().splitlines()) == 1, err
+    assert str(script) in err and "invalid YAML at line" in err
+    code, err = _cli(["sim", "--headless", "--seconds", "2", "--walk-script", str(tmp_path / "none.yaml")])
+    assert code == 2 and "file not found" in err and len(err.strip().splitlines()) == 1, err
+    # An entry at or after the run's end would never be walked (it ran 2 s standing and exited 0), as a push there.
+    script.write_text("- {t: 0.5, vx: 0.1}\n- {t: 30, vx: 0.2}\n")
+    code, err = _cli(["sim", "--headless", "--seconds", "2", "--walk-script", str(script)])
+    assert code == 2, err
+    assert "[1].t" in err and "30 s is at or after the run's end (2 s)" in err
+    ScriptCommand.load(script).check_comes(30.5)  # a run long enough takes it
 
 
 class _Watch:

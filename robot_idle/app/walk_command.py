@@ -11,11 +11,10 @@ import threading
 from pathlib import Path
 
 import pydantic
-import yaml
 
 from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings
-from robot_idle.config.loader import StrictModel, describe_validation_error
+from robot_idle.config.loader import StrictModel, describe_validation_error, read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
@@ -95,19 +94,28 @@ def _valid_entry(data: object, file: str, key_prefix: str, takes: str = _SCRIPT_
 class ScriptCommand(_Elapsed):
     """Piecewise-constant command from a list of (t, command), in time order (t from the loop's first tick)."""
 
-    def __init__(self, entries: list[tuple[float, WalkCommand]]) -> None:
+    def __init__(self, entries: list[tuple[float, WalkCommand]], source: str = "--walk-script") -> None:
         super().__init__()
         if not entries or any(later[0] <= earlier[0] for earlier, later in zip(entries, entries[1:], strict=False)):
             raise ValueError("a walk script has at least one entry, in strictly increasing time order")
         self.entries = list(entries)
+        self.source = source  # the file, for the messages
+
+    def check_comes(self, seconds: float) -> None:
+        """An entry timed at or after the run's end would never be walked: said, as for a push, rather than a run
+        reported without it (its time is most likely a typo, or the run too short)."""
+        for i, (t, _) in enumerate(self.entries):
+            if t >= seconds:
+                raise ConfigError(
+                    self.source,
+                    f"[{i}].t",
+                    f"{t:g} s is at or after the run's end ({seconds:g} s): it would never come",
+                )
 
     @staticmethod
     def load(path: Path) -> ScriptCommand:
         path = Path(path)
-        try:
-            data = yaml.safe_load(path.read_text(encoding="utf-8"))
-        except (OSError, yaml.YAMLError) as error:
-            raise ConfigError(str(path), "", f"cannot read the walk script: {error}") from None
+        data = read_yaml(path)  # a missing file or bad syntax: one line with the place, as for the config files
         if not isinstance(data, list) or not data:
             raise ConfigError(str(path), "", "a walk script is a YAML list of {t, vx, vy, wz} entries, at least one")
         entries: list[tuple[float, WalkCommand]] = []
@@ -121,7 +129,7 @@ class ScriptCommand(_Elapsed):
                     f"{e.t:g} s is not after entry [{i - 1}]'s {entries[-1][0]:g} s; entries go in time order",
                 )
             entries.append((e.t, WalkCommand(e.vx, e.vy, e.wz)))
-        return ScriptCommand(entries)
+        return ScriptCommand(entries, str(path))
 
     def __call__(self, t_s: float) -> WalkCommand:
         t_s = self.since_start(t_s)

@@ -9,7 +9,7 @@ from pathlib import Path
 from robot_idle.app.rerun_view import VIEWER, RerunObserver, measured_qpos, open_stream
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
 from robot_idle.app.simulate import BEHAVIOURS, balance_line, check_walk_behaviour
-from robot_idle.app.walk_command import KeyCommand, TerminalKeys, command_from
+from robot_idle.app.walk_command import KeyCommand, ScriptCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome, StartRefused
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
 from robot_idle.commands._arg_types import positive_seconds, seed_number
@@ -90,6 +90,8 @@ def _say(message: str) -> None:
 
 def _walk_command(args: argparse.Namespace):  # type: ignore[no-untyped-def]
     command = command_from(args.walk, args.walk_script)
+    if isinstance(command, ScriptCommand) and args.seconds is not None:
+        command.check_comes(args.seconds)
     if args.walk_keys:
         keys = KeyCommand()
         TerminalKeys(keys, say=_say).start()

@@ -19,7 +19,7 @@ from robot_idle.app.simulate import (
     parse_push,
     run_simulation,
 )
-from robot_idle.app.walk_command import ConstantCommand, KeyCommand, command_from
+from robot_idle.app.walk_command import ConstantCommand, KeyCommand, ScriptCommand, command_from
 from robot_idle.commands._arg_types import positive_seconds, seed_number
 from robot_idle.pipeline.gestures.moods import shipped_mood_names
 from robot_idle.robot.description import shipped_robot_names
@@ -146,6 +146,8 @@ def run(args: argparse.Namespace) -> int:
     if seconds is not None:
         check_pushes_come(pushes, seconds)
     walk = command_from(args.walk, args.walk_script)
+    if isinstance(walk, ScriptCommand) and seconds is not None:
+        walk.check_comes(seconds)
     check_walk_behaviour(args.behaviour, walk is not None)
     options = SimOptions(
         robot=args.robot,
