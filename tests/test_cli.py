@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shutil
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +12,7 @@ import pytest
 from conftest import REPO
 
 from robot_idle.bus.bringup import Outcome
+from robot_idle.robot.description import resolve_robot_path
 
 
 def robot_idle(*args: str, cwd: Path | None = None) -> subprocess.CompletedProcess[str]:
@@ -117,6 +119,34 @@ def test_check_and_run_name_the_hardware_file_s_robot_key_when_it_names_no_robot
     assert any(f"{hardware}: robot: bad value 'nosuch'" in line for line in r.stdout.splitlines()), r.stdout
     r = robot_idle("run", "--hardware", str(hardware), "--seconds", "1")
     assert r.returncode == 2 and f"{hardware}: robot: bad value 'nosuch'" in r.stderr, r.stderr
+
+
+def test_check_refuses_a_hardware_file_that_names_another_robot(tmp_path: Path) -> None:
+    # run takes its robot from the file alone, so a file checked against another robot drives that other one.
+    other = tmp_path / "longlegs"
+    shutil.copytree(REPO / "sim" / "default", other)
+    text = (other / "robot.yaml").read_text()
+    (other / "robot.yaml").write_text(text.replace("\nname: default\n", "\nname: longlegs\n", 1))
+    hardware = _hardware_edited(tmp_path)  # robot: default
+    r = robot_idle("check", str(other / "robot.yaml"), "--hardware", str(hardware))
+    assert r.returncode == Outcome.CONFIG_ERROR and "hardware file OK" not in r.stdout, r.stdout
+    said = f"{hardware}: robot: names 'default' ({resolve_robot_path('default')}), not the robot checked "
+    assert any(said in line and f"{other / 'robot.yaml'}" in line for line in r.stdout.splitlines()), r.stdout
+    feetech = tmp_path / "feetech.yaml"
+    feetech.write_text(
+        (REPO / "hardware" / "default_feetech.yaml").read_text().replace("\nrobot: default\n", "\nrobot: tall\n")
+    )
+    r = robot_idle("check", "default", "--hardware", str(feetech))
+    assert r.returncode == Outcome.CONFIG_ERROR and f"{feetech}: robot: names 'tall'" in r.stdout, r.stdout
+
+
+def test_a_robot_named_by_name_in_one_place_and_by_path_in_the_other_is_the_same_robot(tmp_path: Path) -> None:
+    shipped = resolve_robot_path("default")
+    r = robot_idle("check", str(shipped.parent), "--hardware", str(_hardware_edited(tmp_path)))
+    assert r.returncode == 0 and "hardware file OK" in r.stdout, r.stdout
+    hardware = _hardware_edited(tmp_path, ("\nrobot: default\n", f"\nrobot: {shipped}\n"))
+    r = robot_idle("check", "default", "--hardware", str(hardware))
+    assert r.returncode == 0 and "hardware file OK" in r.stdout, r.stdout
 
 
 def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it() -> None:

@@ -3,7 +3,8 @@
 Every problem is listed at once: what robot/validate.py finds in the description and its MJCF
 (the same problems sim and run refuse, the MJCF's actuators against the servo catalogue among
 them; a far-off kp is a warning), and with ``--hardware`` how the bus file disagrees with the
-robot (its servos neither the description's nor a declared substitute, among others).
+robot (its servos neither the description's nor a declared substitute, its ``robot:`` another
+robot than the one checked, among others).
 """
 
 from __future__ import annotations
@@ -24,7 +25,7 @@ from robot_idle.bus.hardware_file import (
 from robot_idle.config.loader import read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.geometry.side import Side
-from robot_idle.robot.description import shipped_robot_names
+from robot_idle.robot.description import resolve_robot_path, shipped_robot_names
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import check_robot
 
@@ -64,9 +65,12 @@ def run(args: argparse.Namespace) -> int:
         problems += [str(error) for error in robot_mismatches(str(args.hardware), hardware, found.description)]
     if hardware is not None:
         try:  # the robot the file names is the one run loads, whichever robot is checked here
-            robot_reference(hardware, Path(args.hardware))
+            named = resolve_robot_path(robot_reference(hardware, Path(args.hardware)))
         except ConfigError as error:
             problems.append(str(error))
+        else:
+            if named.resolve() != path.resolve():  # a name and a path to the same robot are one robot
+                problems.append(_other_robot(args.hardware, hardware.robot, named, path))
     if problems:
         # Everything sim and run would refuse, all at once (robot/validate.py).
         print(f"{path}: {len(problems)} problem{'s' if len(problems) > 1 else ''}:")
@@ -104,6 +108,15 @@ def run(args: argparse.Namespace) -> int:
         print(f"{args.hardware}: hardware file OK ({config.summary()})")
     _print_warnings(warnings)
     return 0
+
+
+def _other_robot(hardware: Path, named: str, named_path: Path, checked: Path) -> str:
+    """The file names another robot than the one checked; run takes the robot from the file alone."""
+    message = (
+        f"names {named!r} ({named_path}), not the robot checked ({checked}); run would drive the one it names: "
+        "set robot: to the robot checked, or check the robot it names"
+    )
+    return str(ConfigError(str(hardware), "robot", message))
 
 
 def _print_warnings(warnings: list[str]) -> None:
