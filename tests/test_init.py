@@ -15,7 +15,8 @@ from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
-ROBOTS = Path(__file__).resolve().parent / "data" / "robots"
+REPO = Path(__file__).resolve().parents[1]
+ROBOTS = REPO / "tests" / "data" / "robots"
 
 
 def drafted(tmp_path: Path, name: str) -> Path:
@@ -100,6 +101,39 @@ def test_an_mjcf_init_cannot_draft_from_is_one_line_naming_it(
     assert main(["init", str(mjcf)]) == 2
     err = capsys.readouterr().err.strip()
     assert "\n" not in err and str(mjcf) in err and said in err, err
+
+
+@pytest.mark.parametrize("force", [False, True])
+def test_init_given_a_robot_description_says_so_first(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], force: bool
+) -> None:
+    shutil.copytree(REPO / "sim" / "default", tmp_path / "mine")
+    description = tmp_path / "mine" / "robot.yaml"
+    before = description.read_text()
+    # Drafted beside its "MJCF" the output would be the description itself: it said "exists already",
+    # and with --force MuJoCo's XML parse error.
+    assert main(["init", str(description), *(["--force"] if force else [])]) == 2
+    err = capsys.readouterr().err.strip()
+    said = f"{description}: a robot description, not an MJCF: give it to --robot"
+    assert "\n" not in err and said in err and str(tmp_path / "mine" / "humanoid.xml") in err, err
+    assert description.read_text() == before
+
+
+@pytest.mark.parametrize(
+    ("given", "said"),
+    [
+        ("hardware/default_feetech.yaml", "a hardware (bus) file, not an MJCF: robot-idle check ROBOT --hardware"),
+        ("configs/moods/calm.yaml", "not an MJCF (.xml)"),
+    ],
+)
+def test_init_given_another_file_says_what_it_is(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], given: str, said: str
+) -> None:
+    output = tmp_path / "robot.yaml"
+    assert main(["init", str(REPO / given), "-o", str(output), "--force"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "\n" not in err and f"{REPO / given}: {said}" in err and "MuJoCo" not in err, err
+    assert not output.exists()
 
 
 def test_drafted_humanoid_stands_without_edits(tmp_path: Path) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+from robot_idle.config.loader import read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.robot.draft import draft_description
 
@@ -16,7 +17,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Read an MJCF and write a complete robot description: trunk, limbs, soles, hands, gaze, "
         "limits, servos, IMU and a stance. Guesses are marked GUESS in the file; then run `robot-idle check`.",
     )
-    p.add_argument("mjcf", type=Path, help="the robot's MJCF (a URDF converts with MuJoCo's `compile` tool)")
+    p.add_argument("mjcf", type=Path, help="the robot's MJCF, an .xml (a URDF converts with MuJoCo's `compile` tool)")
     p.add_argument(
         "-o", "--output", type=Path, default=None, help="where to write (default: robot.yaml beside the MJCF)"
     )
@@ -28,6 +29,8 @@ def run(args: argparse.Namespace) -> int:
     mjcf: Path = args.mjcf
     if not mjcf.is_file():
         raise ConfigError(str(mjcf), "", "file not found")
+    if mjcf.suffix.lower() != ".xml":  # said before anything else: MuJoCo's XML parse error says nothing of why
+        raise ConfigError(str(mjcf), "", _not_an_mjcf(mjcf))
     output: Path = args.output if args.output is not None else mjcf.parent / "robot.yaml"
     if output.exists() and not args.force:
         raise ConfigError(str(output), "", "exists already; pass --force to overwrite it, or -o another path")
@@ -40,3 +43,24 @@ def run(args: argparse.Namespace) -> int:
         print(f"  GUESS {guess}")
     print(f"next: robot-idle check {output}")
     return 0
+
+
+def _not_an_mjcf(path: Path) -> str:
+    """What the file given as the MJCF is instead, and where it goes."""
+    plain = "not an MJCF (.xml); init drafts a robot description from the robot's MJCF"
+    if path.suffix.lower() == ".urdf":
+        return "a URDF, not an MJCF: convert it to an MJCF (.xml) with MuJoCo's `compile` tool first"
+    if path.suffix.lower() not in (".yaml", ".yml"):
+        return plain
+    try:
+        data = read_yaml(path)
+    except ConfigError:  # not even YAML: that it is no MJCF is all there is to say
+        return plain
+    if isinstance(data, dict) and "bus" in data and "robot" in data:  # a hardware file's keys, as validate.py tells
+        return f"a hardware (bus) file, not an MJCF: robot-idle check ROBOT --hardware {path} validates it"
+    if isinstance(data, dict) and isinstance(data.get("mjcf"), str):
+        return (
+            f"a robot description, not an MJCF: give it to --robot (robot-idle check {path} validates it); "
+            f"its MJCF is {path.parent / data['mjcf']}"
+        )
+    return plain
