@@ -77,6 +77,25 @@ def test_arms_left_out_when_there_are_none(tmp_path: Path) -> None:
     assert "sensors: {quat: body_quat, gyro: body_gyro, acc: body_acc}" in text
 
 
+@pytest.mark.parametrize("name", ["default", "tall"])
+def test_gaze_guess_lies_on_the_head_s_midline(tmp_path: Path, name: str) -> None:
+    # The shipped heads carry two non-colliding eyes mirrored about y = 0 in front of their box:
+    # the first of them gave the guess, 16 mm (20 mm on tall) left of the centre line.
+    (tmp_path / name).mkdir()
+    shutil.copy(REPO / "sim" / name / "humanoid.xml", tmp_path / name / "humanoid.xml")
+    assert main(["init", str(tmp_path / name / "humanoid.xml")]) == 0
+    robot = RobotModel.load(tmp_path / name / "robot.yaml")
+    m = robot.model
+    d = mujoco.MjData(m)
+    mujoco.mj_forward(m, d)
+    guess, _ = robot.effector_frames["head"].pose(d)
+    site = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_SITE, "head_gaze")  # the shipped robot's own gaze frame
+    head_rot = d.xmat[m.site_bodyid[site]].reshape(3, 3)
+    offset = head_rot.T @ (guess - d.site_xpos[site])  # in the head's frame: x forward, y left
+    assert abs(offset[1]) < 0.002, offset
+    assert np.linalg.norm(offset) < 0.015, offset  # at the front of the face, near the eyes
+
+
 def test_init_refuses_to_overwrite(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     path = drafted(tmp_path, "kid_unlimited")
     before = path.read_text()

@@ -36,6 +36,8 @@ SOLE_TOLERANCE_M = 0.003
 PITCH_AXIS_COS = math.cos(math.radians(30.0))
 # Unlimited joints with no ctrlrange either get this much either way of zero, marked a guess.
 GUESSED_HALF_RANGE_RAD = 1.5
+# Geom faces this close to the farthest (m) are equally far: mirrored ones are averaged onto their midplane.
+FAR_TIE_M = 1e-4
 
 
 @dataclass
@@ -128,8 +130,12 @@ def _sole(model: mujoco.MjModel, data: mujoco.MjData, leg: Limb, first_body: int
 def _far_point(
     model: mujoco.MjModel, data: mujoco.MjData, body: int, origin: np.ndarray, away: np.ndarray
 ) -> np.ndarray:
-    """The face centre of ``body``'s geoms farthest along ``away`` from ``origin`` (the body's origin if no geom)."""
-    best, best_score = data.xpos[body].copy(), -math.inf
+    """The face centre of ``body``'s geoms farthest along ``away`` from ``origin`` (the body's origin if no geom).
+
+    Faces as far as the farthest, within FAR_TIE_M, are averaged: a pair of eyes (or fingers) mirrored
+    about the body's midplane gives a point on it, where the first of them put the gaze on the left eye.
+    """
+    faces: list[tuple[float, np.ndarray]] = []
     for g in range(model.ngeom):
         if int(model.geom_bodyid[g]) != body:
             continue
@@ -139,10 +145,11 @@ def _far_point(
         for axis in range(3):
             for sign in (-1.0, 1.0):
                 point = centre + sign * half[axis] * rot[:, axis]
-                score = float(np.dot(point - origin, away))
-                if score > best_score:
-                    best, best_score = point, score
-    return best
+                faces.append((float(np.dot(point - origin, away)), point))
+    if not faces:
+        return data.xpos[body].copy()
+    farthest = max(score for score, _ in faces)
+    return np.mean([point for score, point in faces if score >= farthest - FAR_TIE_M], axis=0)
 
 
 def _pitch_joints(
