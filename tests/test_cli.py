@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import shutil
 import subprocess
 import sys
@@ -172,6 +173,47 @@ def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it()
 def test_what_a_run_would_quietly_leave_out_is_refused(args: tuple[str, ...], said: str) -> None:
     r = robot_idle("sim", "--headless", *args)
     assert r.returncode == 2 and said in r.stderr and "Traceback" not in r.stderr, r.stderr
+
+
+@pytest.mark.parametrize(
+    ("command", "option", "name", "why"),
+    [
+        ("sim", "--report", "v.mp4/x.json", "{tmp}/v.mp4 is a file, not a directory"),
+        ("sim", "--record", "v.mp4/x.npz", "{tmp}/v.mp4 is a file, not a directory"),
+        ("sim", "--video", "v.mp4/more/x.mp4", "{tmp}/v.mp4 is a file, not a directory"),
+        ("sim", "--report", "out", "it is a directory; give the path of a file"),
+        ("run", "--report", "v.mp4/x.json", "{tmp}/v.mp4 is a file, not a directory"),
+        ("run", "--record", "out", "it is a directory; give the path of a file"),
+    ],
+)
+def test_an_output_that_cannot_be_written_is_refused_before_the_run(
+    tmp_path: Path, command: str, option: str, name: str, why: str
+) -> None:
+    (tmp_path / "v.mp4").write_bytes(b"")  # a file where a directory would have to be
+    (tmp_path / "out").mkdir()
+    path = tmp_path / name
+    first = (
+        ("--headless", "--seconds", "3")
+        if command == "sim"
+        else ("--hardware", str(_hardware_without_adapter(tmp_path)))
+    )
+    r = robot_idle(command, *first, option, str(path))
+    assert r.returncode == 2 and r.stdout == "", r.stdout  # refused before anything ran or was opened
+    # One line, after argparse's usage, names the option, the path and why.
+    said = f"robot-idle {command}: error: argument {option}: cannot write {path}: {why.format(tmp=tmp_path)}"
+    errors = [line for line in r.stderr.splitlines() if "error:" in line]
+    assert errors == [said] and r.stderr.strip().splitlines()[-1] == said, r.stderr
+    assert "Traceback" not in r.stderr
+
+
+@pytest.mark.skipif(os.geteuid() == 0, reason="root writes in a directory without write permission")
+def test_an_output_in_a_directory_without_write_permission_is_refused(tmp_path: Path) -> None:
+    (tmp_path / "locked").mkdir(mode=0o555)
+    path = tmp_path / "locked" / "runs" / "r.json"
+    r = robot_idle("sim", "--headless", "--seconds", "3", "--report", str(path))
+    assert r.returncode == 2 and r.stdout == "", r.stdout
+    said = f"robot-idle sim: error: argument --report: cannot write {path}: no permission to write in {path.parents[1]}"
+    assert r.stderr.strip().splitlines()[-1] == said, r.stderr
 
 
 def test_an_unknown_mood_names_the_option_once() -> None:

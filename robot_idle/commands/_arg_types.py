@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import argparse
 import math
+import os
+from pathlib import Path
 
 
 def positive_seconds(text: str) -> float:
@@ -26,3 +28,32 @@ def seed_number(text: str) -> int:
     if value < 0:
         raise argparse.ArgumentTypeError(f"expected a whole number from 0, got {text!r}")
     return value
+
+
+def output_file(text: str) -> Path:
+    """A file a run writes (--video, --record, --report): one that cannot be written is refused now, where
+    found at the end it would lose the run's results. Missing directories above it are made when it is written."""
+    path = Path(text)
+    try:
+        problem = _unwritable(path)
+    except OSError as exc:  # a directory on the way that cannot be looked in
+        problem = exc.strerror or str(exc)
+    if problem is not None:
+        raise argparse.ArgumentTypeError(f"cannot write {text}: {problem}")
+    return path
+
+
+def _unwritable(path: Path) -> str | None:
+    """Why ``path`` cannot be written as a file (with the directories missing above it made), or None if it can."""
+    if path.is_dir():
+        return "it is a directory; give the path of a file"
+    if path.exists():
+        return None if os.access(path, os.W_OK) else "no permission to write it"
+    parent = path.parent
+    while not parent.exists():  # the nearest directory that is there: the rest are made in it
+        parent = parent.parent
+    if not parent.is_dir():
+        return f"{parent} is a file, not a directory"
+    if not os.access(parent, os.W_OK | os.X_OK):
+        return f"no permission to write in {parent}"
+    return None

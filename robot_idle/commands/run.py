@@ -12,7 +12,7 @@ from robot_idle.app.simulate import BEHAVIOURS, balance_line, check_walk_behavio
 from robot_idle.app.walk_command import KeyCommand, ScriptCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome, StartRefused
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
-from robot_idle.commands._arg_types import positive_seconds, seed_number
+from robot_idle.commands._arg_types import output_file, positive_seconds, seed_number
 from robot_idle.exit_status import exit_statuses_text
 from robot_idle.pipeline.gestures.moods import shipped_mood_names
 from robot_idle.robot.model import RobotModel
@@ -71,8 +71,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument(
         "--walk-keys", action="store_true", help="walk on the keyboard: arrows/WASD, q/e side steps, space stops"
     )
-    p.add_argument("--record", type=Path, default=None, help="write an .npz of what was sensed and sent each tick")
-    p.add_argument("--report", type=Path, default=None, help="write a JSON report (bus counters included)")
+    p.add_argument(
+        "--record", type=output_file, default=None, help="write an .npz of what was sensed and sent each tick"
+    )
+    p.add_argument("--report", type=output_file, default=None, help="write a JSON report (bus counters included)")
     p.add_argument(
         "--rerun",
         nargs="?",

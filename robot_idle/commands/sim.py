@@ -20,7 +20,7 @@ from robot_idle.app.simulate import (
     run_simulation,
 )
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, ScriptCommand, command_from
-from robot_idle.commands._arg_types import positive_seconds, seed_number
+from robot_idle.commands._arg_types import output_file, positive_seconds, seed_number
 from robot_idle.pipeline.gestures.moods import shipped_mood_names
 from robot_idle.robot.description import shipped_robot_names
 from robot_idle.runtime.behaviour import Behaviour
@@ -98,7 +98,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "change it: arrows or W/A/S/D faster/slower/turn, Q/E side steps, space or Backspace stops",
     )
     p.add_argument("--walk-script", type=Path, default=None, help="walk a YAML list of {t, vx, vy, wz} (s, m/s, rad/s)")
-    p.add_argument("--video", type=Path, default=None, help="write an MP4 (offscreen rendering)")
+    p.add_argument("--video", type=output_file, default=None, help="write an MP4 (offscreen rendering)")
     p.add_argument("--resolution", default="640x480", metavar="WxH", help="video frame size (default 640x480)")
     p.add_argument("--fps", type=int, default=30, help="video frames per second of simulated time (default 30)")
     p.add_argument(
@@ -106,8 +106,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=TRACKING_CAMERA,
         help=f"video camera: {TRACKING_CAMERA!r} follows the trunk (default), or the name of a camera in the MJCF",
     )
-    p.add_argument("--record", type=Path, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)")
-    p.add_argument("--report", type=Path, default=None, help="write a JSON report")
+    p.add_argument(
+        "--record", type=output_file, default=None, help="write an .npz of t, qpos, ctrl (model saved beside it)"
+    )
+    p.add_argument("--report", type=output_file, default=None, help="write a JSON report")
     p.add_argument(
         "--rerun",
         nargs="?",
