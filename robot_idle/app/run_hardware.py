@@ -17,7 +17,14 @@ from typing import Any
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.hardware_factory import load_robot_for, make_backend, make_imu
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
-from robot_idle.app.simulate import balance_report, behaviour_ran, make_behaviour, make_safety, with_strategies
+from robot_idle.app.simulate import (
+    balance_report,
+    balance_strategies,
+    behaviour_ran,
+    make_behaviour,
+    make_safety,
+    with_strategies,
+)
 from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.bus.bringup import Bringup, Outcome, StartRefused, StopSignals
 from robot_idle.bus.hardware_file import HardwareConfig, load_hardware
@@ -205,7 +212,7 @@ def run_on_hardware(
         recorder,
         time.perf_counter() - wall0,
         getattr(behaviour, "mood", options.mood),
-        settings.balance.strategies.model_dump(),
+        balance_strategies(behaviour),
     )
     if unexpected is not None:
         say("unexpected error (the robot was brought down first):\n" + "".join(traceback.format_exception(unexpected)))
@@ -283,7 +290,7 @@ def _write_outputs(
     recorder: HardwareRecorder | None,
     wall_s: float,
     mood: str | None,
-    strategies: dict[str, object],
+    strategies: dict[str, bool] | None,
 ) -> None:
     if recorder is not None and options.record is not None:
         result.outputs["record"] = recorder.save(options.record, str(options.hardware))

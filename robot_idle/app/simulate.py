@@ -17,6 +17,7 @@ from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings, default_settings_path, load_settings
 from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.errors import ConfigError
+from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.walk import CommandSource
 from robot_idle.robot.model import RobotModel
@@ -148,6 +149,14 @@ def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
     """The ``balance`` entry of a run's report (sim and hardware alike), if the behaviour keeps one."""
     report = getattr(behaviour, "balance_report", None)
     return report() if callable(report) else None
+
+
+def balance_strategies(behaviour: Behaviour) -> dict[str, bool] | None:
+    """The ``strategies`` entry of a run's report (sim and hardware alike): the switches of the balance strategies
+    the behaviour's controller uses, or None for one that uses none (the position-hold baseline, the walking
+    controller), whose config switches would otherwise read as strategies in force."""
+    controller = getattr(behaviour, "controller", None)
+    return controller.settings.strategies.model_dump() if isinstance(controller, BalanceController) else None
 
 
 def balance_line(balance: dict[str, object]) -> str:
@@ -287,7 +296,7 @@ def run_simulation(
         "held_ticks": stats.held_ticks,
         "skipped_slots": stats.skipped_slots,
         "pushes": [p.__dict__ for p in options.pushes],
-        "strategies": settings.balance.strategies.model_dump(),
+        "strategies": balance_strategies(behaviour),
         # Where the CoM went over the run, on the ground (simulator's truth): how far a walk got.
         "com_travel_m": round(math.dist(sim.truth().com_pos_m[:2].tolist(), com_start_m.tolist()), 4),
     }
