@@ -162,17 +162,39 @@ def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it()
     assert r.returncode == 2 and f"robot-idle init {mjcf}" in r.stderr and "Traceback" not in r.stderr, r.stderr
 
 
+# What the position-hold baseline would drop: it has no gestures, and no balance strategy to switch.
+_HOLD_MOOD = "error: --mood: nervous: the position-hold baseline has no gestures to take a mood; leave it out with hold"
+_HOLD_STEP = "the position-hold baseline takes no corrective steps (nor any balance strategy); leave it out with hold"
+
+
 @pytest.mark.parametrize(
     ("args", "said"),
     [
         (("--seconds", "3", "--push", "t=9,dir=0,impulse=1"), "--push: t=9: at or after the run's end (3 s)"),
         (("--push", "t=-1,dir=0,impulse=1"), "t and impulse must be >= 0"),
         (("--behaviour", "hold", "--walk", "0.1"), "--behaviour: hold: the position-hold baseline does not walk"),
+        (("--behaviour", "hold", "--mood", "nervous"), _HOLD_MOOD),
+        (("--behaviour", "hold", "--step"), "error: --step: " + _HOLD_STEP),
+        (("--behaviour", "hold", "--no-step"), "error: --no-step: " + _HOLD_STEP),
     ],
 )
 def test_what_a_run_would_quietly_leave_out_is_refused(args: tuple[str, ...], said: str) -> None:
     r = robot_idle("sim", "--headless", *args)
     assert r.returncode == 2 and said in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert r.stderr.strip().splitlines() == [line for line in r.stderr.splitlines() if said in line], r.stderr
+
+
+@pytest.mark.parametrize(
+    ("args", "said"),
+    [(("--mood", "nervous"), _HOLD_MOOD), (("--no-step",), "error: --no-step: " + _HOLD_STEP)],
+)
+def test_run_refuses_what_hold_would_leave_out_before_opening_anything(
+    tmp_path: Path, args: tuple[str, ...], said: str
+) -> None:
+    hardware = _hardware_without_adapter(tmp_path)
+    r = robot_idle("run", "--hardware", str(hardware), "--seconds", "1", "--behaviour", "hold", *args)
+    assert r.returncode == 2 and said in r.stderr and "Traceback" not in r.stderr, r.stderr
+    assert r.stdout == "", r.stdout  # nothing was brought up
 
 
 @pytest.mark.parametrize(

@@ -145,6 +145,23 @@ def check_walk_behaviour(behaviour: str, walks: bool) -> None:
         raise ConfigError("--behaviour", "hold", "the position-hold baseline does not walk; leave it out to walk")
 
 
+def check_hold_options(behaviour: str, mood: str | None, step: bool | None) -> None:
+    """The position-hold baseline has no gestures to take a mood and no balance strategy to switch: a mood or
+    --step/--no-step asked of it is refused, as a walk is, rather than dropped from the run unsaid."""
+    if behaviour != "hold":
+        return
+    if mood is not None:
+        raise ConfigError(
+            "--mood", mood, "the position-hold baseline has no gestures to take a mood; leave it out with hold"
+        )
+    if step is not None:
+        raise ConfigError(
+            "--step" if step else "--no-step",
+            "",
+            "the position-hold baseline takes no corrective steps (nor any balance strategy); leave it out with hold",
+        )
+
+
 def balance_report(behaviour: Behaviour) -> dict[str, object] | None:
     """The ``balance`` entry of a run's report (sim and hardware alike), if the behaviour keeps one."""
     report = getattr(behaviour, "balance_report", None)

@@ -8,7 +8,7 @@ from pathlib import Path
 
 from robot_idle.app.rerun_view import VIEWER, RerunObserver, measured_qpos, open_stream
 from robot_idle.app.run_hardware import HardwareOptions, run_on_hardware
-from robot_idle.app.simulate import BEHAVIOURS, balance_line, check_walk_behaviour
+from robot_idle.app.simulate import BEHAVIOURS, balance_line, check_hold_options, check_walk_behaviour
 from robot_idle.app.walk_command import KeyCommand, ScriptCommand, TerminalKeys, command_from
 from robot_idle.bus.bringup import Outcome, StartRefused
 from robot_idle.bus.hardware_file import load_hardware, robot_reference
@@ -103,6 +103,7 @@ def _walk_command(args: argparse.Namespace):  # type: ignore[no-untyped-def]
 
 def run(args: argparse.Namespace) -> int:
     check_walk_behaviour(args.behaviour, args.walk is not None or args.walk_script is not None or args.walk_keys)
+    check_hold_options(args.behaviour, args.mood, args.step)
     walk = _walk_command(args)  # before any key is read: the terminal's keys start here
     options = HardwareOptions(
         hardware=args.hardware,

@@ -14,6 +14,7 @@ from robot_idle.app.simulate import (
     BEHAVIOURS,
     SimOptions,
     balance_line,
+    check_hold_options,
     check_pushes_come,
     check_walk_behaviour,
     parse_push,
@@ -151,6 +152,7 @@ def run(args: argparse.Namespace) -> int:
     if isinstance(walk, ScriptCommand) and seconds is not None:
         walk.check_comes(seconds)
     check_walk_behaviour(args.behaviour, walk is not None)
+    check_hold_options(args.behaviour, args.mood, args.step)
     options = SimOptions(
         robot=args.robot,
         seconds=seconds if seconds is not None else 1e9,
