@@ -79,6 +79,19 @@ def test_bad_config_is_one_line_and_exit_2(tmp_path: Path) -> None:
     assert "Traceback" not in r.stderr
 
 
+def test_a_bool_for_a_number_is_a_bad_config_not_a_1_hz_loop(tmp_path: Path) -> None:
+    # It ran with status 0 at 1 Hz (3 ticks in 3 s): true was read as 1.0.
+    text = (REPO / "configs" / "behaviour.yaml").read_text()
+    assert "rate_hz: 100.0" in text
+    bad = tmp_path / "behaviour.yaml"
+    bad.write_text(text.replace("rate_hz: 100.0", "rate_hz: true", 1))
+    r = robot_idle("sim", "--headless", "--seconds", "3", "--config", str(bad))
+    assert r.returncode == 2, r.stdout
+    assert r.stderr.strip().splitlines() == [
+        f"robot-idle: error: {bad}: loop.rate_hz: bad value True: must be a number"
+    ]
+
+
 def test_bad_push_and_unknown_robot(tmp_path: Path) -> None:
     r = robot_idle("sim", "--headless", "--push", "t=1,dir=north,impulse=1")
     assert r.returncode == 2 and "dir=north" in r.stderr and "Traceback" not in r.stderr

@@ -8,12 +8,15 @@ import pytest
 from conftest import REPO
 
 from robot_idle.app.settings import BehaviourSettings, load_settings
-from robot_idle.config.loader import load_yaml_model
+from robot_idle.bus.hardware_file import load_hardware, schema_problems
+from robot_idle.config.loader import load_yaml_model, read_yaml
 from robot_idle.errors import ConfigError, ModelError
+from robot_idle.pipeline.gestures.moods import Mood
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import load_robot
 
 ROBOT_YAML = (REPO / "sim" / "default" / "robot.yaml").read_text()
+BEHAVIOUR_YAML = (REPO / "configs" / "behaviour.yaml").read_text()
 
 
 def write(tmp_path: Path, name: str, text: str) -> Path:
@@ -57,6 +60,88 @@ def test_a_nan_or_infinity_is_named_as_such_not_by_a_bound(tmp_path: Path, value
         load_settings(path)
     text = one_line(exc)
     assert str(path) in text and "safety.speed_scale" in text and "must be a finite number" in text, text
+
+
+def edited(tmp_path: Path, source: Path, old: str, new: str) -> Path:
+    """A copy of the shipped ``source`` with ``old`` (which must be in it) replaced once by ``new``."""
+    text = source.read_text()
+    assert old in text, old
+    return write(tmp_path, source.name, text.replace(old, new, 1))
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "said"),
+    [
+        ("rate_hz: 100.0", "rate_hz: true", "loop.rate_hz: bad value True: must be a number"),
+        ("rate_hz: 100.0", 'rate_hz: "1e9"', "loop.rate_hz: bad value '1e9': must be a number"),
+        ("speed_scale: 0.9", 'speed_scale: "0.9"', "safety.speed_scale: bad value '0.9': must be a number"),
+        ("command_latency_ticks: 1", "command_latency_ticks: false", "sim.command_latency_ticks: bad value False:"),
+    ],
+)
+def test_a_bool_or_a_string_is_no_number_in_behaviour_settings(tmp_path: Path, old: str, new: str, said: str) -> None:
+    # pydantic's lax mode read true as 1.0 (a 1 Hz loop that ran) and "0.9" as 0.9.
+    path = edited(tmp_path, REPO / "configs" / "behaviour.yaml", old, new)
+    with pytest.raises(ConfigError) as exc:
+        load_settings(path)
+    assert one_line(exc).startswith(f"{path}: {said}"), exc.value
+
+
+def test_an_int_where_a_float_goes_is_still_a_number(tmp_path: Path) -> None:
+    path = edited(tmp_path, REPO / "configs" / "behaviour.yaml", "rate_hz: 100.0", "rate_hz: 50")
+    assert load_settings(path).loop.rate_hz == 50.0
+
+
+def test_a_string_is_no_number_in_a_mood_list(tmp_path: Path) -> None:
+    path = edited(
+        tmp_path, REPO / "configs" / "moods" / "calm.yaml", "[0.004, 0.0035, 0.0005]", '[0.004, "0.0035", 0.0005]'
+    )
+    with pytest.raises(ConfigError) as exc:
+        load_yaml_model(path, Mood)
+    assert one_line(exc) == f"{path}: pelvis_sway.amplitude_xyz_m[1]: bad value '0.0035': must be a number"
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "said"),
+    [
+        ("baud_bps: 1000000", 'baud_bps: "1000000"', "bus.baud_bps: bad value '1000000': must be an integer"),
+        ("direction: 1,", "direction: true,", "direction: bad value True: must be one of: 1, -1"),
+    ],
+)
+def test_a_bool_or_a_string_is_no_number_in_a_hardware_file(tmp_path: Path, old: str, new: str, said: str) -> None:
+    path = edited(tmp_path, REPO / "hardware" / "default_feetech.yaml", old, new)
+    with pytest.raises(ConfigError) as exc:
+        load_hardware(path)
+    assert said in one_line(exc) and str(path) in str(exc.value), exc.value
+
+
+def test_a_refused_number_hides_no_other_problem_of_its_section(tmp_path: Path) -> None:
+    # check lists every problem: the bus section's unknown key is named beside its quoted number.
+    path = edited(tmp_path, REPO / "hardware" / "default_feetech.yaml", "baud_bps: 1000000", 'baud_bps: "1000000"')
+    path.write_text(path.read_text().replace("  vendor: feetech", "  vendr: feetech", 1))
+    said = {(error.key, error.message.split(";")[0]) for error in schema_problems(str(path), read_yaml(path))}
+    assert said == {
+        ("bus.vendr", "unknown key"),
+        ("bus.vendor", "required key is missing"),
+        ("bus.baud_bps", "bad value '1000000': must be an integer"),
+    }, said
+
+
+@pytest.mark.parametrize(
+    ("old", "new", "said"),
+    [
+        ("l_knee: 0.70", 'l_knee: "0.70"', "stance_rad.l_knee: bad value '0.70': must be a number"),
+        (
+            "l_knee:           {servo: XM430-W350}",
+            "l_knee: {servo: XM430-W350, limits_rad: [0.1, true]}",
+            "joints.l_knee.limits_rad[1]: bad value True: must be a number",
+        ),
+    ],
+)
+def test_a_bool_or_a_string_is_no_number_in_a_robot_description(tmp_path: Path, old: str, new: str, said: str) -> None:
+    path = edited(tmp_path, REPO / "sim" / "default" / "robot.yaml", old, new)
+    with pytest.raises(ConfigError) as exc:
+        load_robot(path)
+    assert said in one_line(exc), exc.value
 
 
 def test_wrong_type(tmp_path: Path) -> None:

@@ -16,22 +16,119 @@ from typing import Any, ClassVar, TypeVar
 
 import pydantic
 import yaml
-from pydantic_core import ErrorDetails
+from pydantic_core import ErrorDetails, InitErrorDetails, PydanticCustomError
 
 from robot_idle.errors import ConfigError
 
 ModelT = TypeVar("ModelT", bound=pydantic.BaseModel)
 
 
+class _Refused(typing.NamedTuple):
+    inside: tuple[int | str, ...]  # where in the field's value: list indices, mapping keys
+    value: Any
+    kind: str  # the error type
+    message: str
+
+
+def _is_number(option: Any) -> bool:
+    return isinstance(option, (int, float)) and not isinstance(option, bool)
+
+
+def _refused(annotation: Any, value: Any) -> _Refused | None:
+    """What pydantic's lax mode would misread in ``value`` for ``annotation``: a bool or a str where a number goes,
+    in a list or mapping too (it reads True as 1.0 and "1e9" as 1e9). None if there is nothing of the kind;
+    pydantic checks the rest."""
+    origin = typing.get_origin(annotation)
+    args = typing.get_args(annotation)
+    if origin is typing.Annotated:
+        return _refused(args[0], value)
+    if origin in (typing.Union, types.UnionType):
+        if value is None:
+            return None
+        found = [_refused(option, value) for option in args if option is not type(None)]
+        # Refused only where no alternative would take it (a str | float takes a str), in the first one's words.
+        return found[0] if found and all(f is not None for f in found) else None
+    if annotation in (int, float):
+        if isinstance(value, (bool, str)):
+            return _Refused(
+                (), value, "not_a_number", "must be an integer" if annotation is int else "must be a number"
+            )
+        return None
+    if origin is typing.Literal:
+        # True == 1: pydantic takes True for Literal[1, -1], even in strict mode. A str it refuses itself.
+        if isinstance(value, bool) and all(_is_number(option) for option in args):
+            return _Refused((), value, "not_a_number", f"must be one of: {', '.join(repr(a) for a in args)}")
+        return None
+    if origin in (tuple, list) and isinstance(value, (list, tuple)):
+        if origin is tuple and args and args[-1] is not Ellipsis:  # tuple[float, float]: one annotation each
+            items = list(zip(args, value))
+        else:  # tuple[float, ...], list[float]
+            items = [(args[0] if args else Any, item) for item in value]
+        for i, (item_annotation, item) in enumerate(items):
+            inner = _refused(item_annotation, item)
+            if inner is not None:
+                return inner._replace(inside=(i, *inner.inside))
+        return None
+    if origin is dict and isinstance(value, dict) and len(args) == 2:
+        for key, item in value.items():
+            inner = _refused(args[1], item)
+            if inner is not None:
+                return inner._replace(inside=(key, *inner.inside))
+    return None
+
+
 class StrictModel(pydantic.BaseModel):
-    """Base for config models: frozen, unknown keys rejected, no coercion of str to number, and no NaN or
+    """Base for config models: frozen, unknown keys rejected, no bool or str taken for a number, and no NaN or
     infinity (YAML's .nan and .inf): a NaN passes no range check, so it would be named by the bound it is not
     under, and no setting here has a use for one."""
 
+    # Lax, not strict: strict mode would refuse what YAML rightly gives, a list for a tuple. _refuse_misread
+    # keeps numbers to numbers instead.
     model_config = pydantic.ConfigDict(extra="forbid", frozen=True, strict=False, allow_inf_nan=False)
     # Keys this section no longer has, each with what replaced it ("range_soles (sole widths)"): an old file
     # gets a one-line error naming the new key, not only the list of valid ones.
     replaced_keys: ClassVar[Mapping[str, str]] = {}
+
+    # A check of the whole section, not a field validator on every field: pydantic allows none on the field a
+    # tagged union (the hardware file's imu.kind) is told apart by.
+    @pydantic.model_validator(mode="wrap")
+    @classmethod
+    def _refuse_misread(cls, data: Any, handler: pydantic.ModelWrapValidatorHandler[Any]) -> Any:
+        refused = _misread_values(cls, data) if isinstance(data, dict) else []
+        if not refused:
+            return handler(data)
+        # The section's other problems as well, for check to list them all; pydantic's own word on a key
+        # refused here is left out (it took True for 1.0, or says again that 'fast' is no number).
+        keys = {error["loc"][0] for error in refused}
+        others: list[InitErrorDetails] = []
+        try:
+            handler(data)
+        except pydantic.ValidationError as exc:
+            others = [_reraised(e) for e in exc.errors() if not (e["loc"] and e["loc"][0] in keys)]
+        # Raised as a ValidationError, each problem at its own key (pydantic prefixes the section's path).
+        raise pydantic.ValidationError.from_exception_data(cls.__name__, refused + others)
+
+
+def _misread_values(model: type[pydantic.BaseModel], data: dict[Any, Any]) -> list[InitErrorDetails]:
+    """Each value of the section ``data`` that ``_refused`` refuses, as an error at its key."""
+    errors = []
+    for key, value in data.items():
+        field = model.model_fields.get(key)  # an unknown key is extra="forbid"'s to name
+        found = _refused(field.annotation, value) if field is not None else None
+        if found is not None:
+            errors.append(
+                InitErrorDetails(
+                    type=PydanticCustomError(found.kind, found.message), loc=(key, *found.inside), input=found.value
+                )
+            )
+    return errors
+
+
+def _reraised(error: ErrorDetails) -> InitErrorDetails:
+    """One of pydantic's errors, to raise again beside StrictModel's own: its type, words, key and value kept."""
+    return InitErrorDetails(
+        type=PydanticCustomError(error["type"], error["msg"]), loc=error["loc"], input=error["input"]
+    )
 
 
 # libyaml's safe loader where PyYAML was built with it (the wheels are): the same documents as the pure-Python
