@@ -101,6 +101,30 @@ def test_a_string_is_no_number_in_a_mood_list(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize(
+    ("values", "said"),
+    [("[0.004, 0.0035]", "expected 3 values, got 2"), ("[0.004, 0.0035, 0.0005, 0.001]", "expected 3 values, got 4")],
+)
+def test_a_list_of_the_wrong_length_is_named_as_such(tmp_path: Path, values: str, said: str) -> None:
+    # Too short, it read "pelvis_sway.amplitude_xyz_m[2]: required key is missing".
+    path = edited(tmp_path, REPO / "configs" / "moods" / "calm.yaml", "[0.004, 0.0035, 0.0005]", values)
+    with pytest.raises(ConfigError) as exc:
+        load_yaml_model(path, Mood)
+    assert one_line(exc) == f"{path}: pelvis_sway.amplitude_xyz_m: {said}"
+
+
+def test_limits_of_one_value_are_named_as_such(tmp_path: Path) -> None:
+    path = edited(
+        tmp_path,
+        REPO / "sim" / "default" / "robot.yaml",
+        "l_knee:           {servo: XM430-W350}",
+        "l_knee: {servo: XM430-W350, limits_rad: [0.1]}",
+    )
+    with pytest.raises(ConfigError) as exc:
+        load_robot(path)
+    assert "joints.l_knee.limits_rad: expected 2 values, got 1;" in one_line(exc), exc.value
+
+
+@pytest.mark.parametrize(
     ("old", "new", "said"),
     [
         ("baud_bps: 1000000", 'baud_bps: "1000000"', "bus.baud_bps: bad value '1000000': must be an integer"),

@@ -23,6 +23,10 @@ from robot_idle.errors import ConfigError
 ModelT = TypeVar("ModelT", bound=pydantic.BaseModel)
 
 
+# The error type of a list too short or too long for its tuple: its message says it all, with no "bad value".
+_WRONG_LENGTH = "wrong_length"
+
+
 class _Refused(typing.NamedTuple):
     inside: tuple[int | str, ...]  # where in the field's value: list indices, mapping keys
     value: Any
@@ -36,8 +40,9 @@ def _is_number(option: Any) -> bool:
 
 def _refused(annotation: Any, value: Any) -> _Refused | None:
     """What pydantic's lax mode would misread in ``value`` for ``annotation``: a bool or a str where a number goes,
-    in a list or mapping too (it reads True as 1.0 and "1e9" as 1e9). None if there is nothing of the kind;
-    pydantic checks the rest."""
+    in a list or mapping too (it reads True as 1.0 and "1e9" as 1e9), or a list of another length than a fixed
+    tuple's (it names the first absent position a missing key). None if there is nothing of the kind; pydantic
+    checks the rest."""
     origin = typing.get_origin(annotation)
     args = typing.get_args(annotation)
     if origin is typing.Annotated:
@@ -61,6 +66,8 @@ def _refused(annotation: Any, value: Any) -> _Refused | None:
         return None
     if origin in (tuple, list) and isinstance(value, (list, tuple)):
         if origin is tuple and args and args[-1] is not Ellipsis:  # tuple[float, float]: one annotation each
+            if len(value) != len(args):
+                return _Refused((), value, _WRONG_LENGTH, f"expected {len(args)} values, got {len(value)}")
             items = list(zip(args, value))
         else:  # tuple[float, ...], list[float]
             items = [(args[0] if args else Any, item) for item in value]
@@ -221,6 +228,8 @@ def describe_validation_error(error: ErrorDetails, model: type[pydantic.BaseMode
         return "unknown key (check its spelling against docs/config.md)"
     if kind == "missing":
         return "required key is missing"
+    if kind == _WRONG_LENGTH:
+        return str(error.get("msg"))
     shown = repr(value)
     if len(shown) > 60:
         shown = shown[:57] + "..."
