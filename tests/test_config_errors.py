@@ -189,6 +189,24 @@ def test_unsafe_yaml_is_refused(tmp_path: Path) -> None:
     assert "invalid YAML" in one_line(exc)
 
 
+@pytest.mark.parametrize(
+    ("file", "said"),
+    [
+        ("configs/moods/calm.yaml", "a mood file, not behaviour settings: give its name to --mood"),
+        ("hardware/default_feetech.yaml", "a hardware file, not behaviour settings: give it to --hardware"),
+        ("hardware/default_dynamixel.yaml", "a hardware file, not behaviour settings: give it to --hardware"),
+        ("sim/default/robot.yaml", "a robot description, not behaviour settings: give it to --robot"),
+        ("sim/tall/robot.yaml", "a robot description, not behaviour settings: give it to --robot"),
+    ],
+)
+def test_a_file_of_another_kind_given_as_behaviour_settings_says_where_it_goes(file: str, said: str) -> None:
+    # A hardware file read "safety.max_temperature_c: unknown key; ... (and 15 more problems)".
+    path = REPO / file
+    with pytest.raises(ConfigError) as exc:
+        load_settings(path)
+    assert one_line(exc).startswith(f"{path}: {said}"), exc.value
+
+
 def test_empty_and_non_mapping_files(tmp_path: Path) -> None:
     with pytest.raises(ConfigError, match="file is empty"):
         load_settings(write(tmp_path, "e.yaml", ""))

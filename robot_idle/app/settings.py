@@ -7,6 +7,7 @@ from pathlib import Path
 
 import pydantic
 
+from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.config.loader import StrictModel, read_yaml, validate_model
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance_settings import BalanceSettings
@@ -15,6 +16,7 @@ from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.feedback import FeedbackSettings
 from robot_idle.pipeline.gestures.moods import Mood
 from robot_idle.pipeline.ik.settings import IKSettings
+from robot_idle.robot.description import RobotDescription
 
 
 class LoopSettings(StrictModel):
@@ -73,14 +75,29 @@ def default_settings_path() -> Path:
     return Path(str(importlib.resources.files("robot_idle.data.configs") / "behaviour.yaml"))
 
 
+# Other config files, each told by its top-level keys, and where it goes instead. Validated as behaviour
+# settings, their keys read as a list of unknown ones (and 15 more problems), not what the file is.
+_OTHER_FILES: tuple[tuple[type[StrictModel], str], ...] = (
+    (Mood, "a mood file, not behaviour settings: give its name to --mood (moods: configs/moods/)"),
+    (
+        HardwareConfig,
+        "a hardware file, not behaviour settings: give it to --hardware "
+        "(robot-idle run --hardware FILE, robot-idle check ROBOT --hardware FILE)",
+    ),
+    (
+        RobotDescription,
+        "a robot description, not behaviour settings: give it to --robot (robot-idle sim --robot FILE; "
+        "robot-idle run takes it from the hardware file's robot key)",
+    ),
+)
+
+
 def load_settings(path: Path | str | None = None) -> BehaviourSettings:
     """Load behaviour settings; ``None`` loads the shipped configs/behaviour.yaml."""
     path = Path(path) if path is not None else default_settings_path()
     data = read_yaml(path)
     if isinstance(data, dict) and data and not set(data) <= set(BehaviourSettings.model_fields):
-        if set(data) <= set(Mood.model_fields):
-            # A mood file: its keys beside the behaviour's listed every walk key, not what the file is.
-            raise ConfigError(
-                str(path), "", "a mood file, not behaviour settings: give its name to --mood (moods: configs/moods/)"
-            )
+        for model, what in _OTHER_FILES:
+            if set(data) <= set(model.model_fields):
+                raise ConfigError(str(path), "", what)
     return validate_model(str(path), data, BehaviourSettings)
