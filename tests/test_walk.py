@@ -246,14 +246,15 @@ def test_the_tired_mood_hurried_to_0_2_m_s_walks_the_robots_own_cadence_and_heig
     out, probe, controller = _walk(ConstantCommand(WalkCommand(0.2), start_s=1.0), 8.0, mood="tired")
     assert not out.report.fell
     vx, _vy, _wz = probe.velocity(3.0, 8.0)
-    assert vx == pytest.approx(0.2, rel=0.2)
+    assert vx == pytest.approx(0.18, rel=0.2)
     style = controller.pace_style()
     assert (style.period_scale, style.lift_scale, style.pelvis_drop_leg_fraction) == (1.0, 1.0, 0.0)
     assert style.length_scale == pytest.approx(0.75)
     assert probe.max_slip_m < 0.008
-    # Its limits stay its own: the top speed (0.199 m/s, the 0.2 asked clipped to it) and the turn at its rest cadence.
+    # Its limits stay its own: the top speed (0.199 m/s; the walking range, 0.9 of it, clips the 0.2 asked to 0.179)
+    # and the turn at its rest cadence.
     assert controller.max_speed_m_s() < 0.2
-    assert controller.command.vx_m_s == pytest.approx(controller.max_speed_m_s())
+    assert controller.command.vx_m_s == pytest.approx(0.9 * controller.max_speed_m_s())
     rest_period_s = 1.25 * controller.settings.step_period_omega / controller.omega
     assert controller.max_turn_rad_s() == pytest.approx(0.5 * controller.limits().max_yaw_rad / rest_period_s)
 
@@ -265,6 +266,30 @@ def test_legs_slow_for_their_pendulum_walk_a_mood_without_what_asks_more_of_them
     assert not out.report.fell
     style = controller.pace_style()
     assert (style.period_scale, style.lift_scale, style.pelvis_drop_leg_fraction) == (1.0, 1.0, 0.0)
+
+
+def test_a_command_past_the_walking_range_is_scaled_back_along_its_own_direction() -> None:
+    inside = WalkCommand(0.1, 0.02, 0.1)
+    assert inside.clipped(0.3, 0.15, 0.1, 0.6) is inside
+    far = WalkCommand(1.0, 2.0, 0.0).clipped(0.3, 0.15, 0.1, 0.6)
+    assert far.vx_m_s / 0.3 + far.vy_m_s / 0.1 == pytest.approx(1.0)  # the shares of the limits add up to one
+    assert far.vy_m_s / far.vx_m_s == pytest.approx(2.0)  # and the direction is the one asked
+    back = WalkCommand(-1.0, 0.0, -3.0).clipped(0.3, 0.15, 0.1, 0.6)
+    assert back.vx_m_s < 0.0 and back.wz_rad_s < 0.0
+    assert -back.vx_m_s / 0.15 - back.wz_rad_s / 0.6 == pytest.approx(1.0)
+    assert WalkCommand(5.0).clipped(0.3, 0.15, 0.1, 0.6) == WalkCommand(0.3)
+
+
+def test_a_command_far_past_the_walking_range_walks_its_top_without_falling() -> None:
+    # `--walk 0.4` (0.6, 1: the same) fell at 2.96 s: clipped to the longest steps' own speed, 0.331 m/s, where the
+    # gait falls from 0.305 (docs/walking.md, "The walking range"). Clipped to its range it walks the top.
+    out, probe, controller = _walk(ConstantCommand(WalkCommand(5.0), start_s=1.0), 8.0)
+    assert not out.report.fell
+    top, _back, _side, _turn = controller.walking_range()
+    assert controller.command.vx_m_s == pytest.approx(top)
+    assert 0.29 < top < 0.9 * controller.max_speed_m_s() + 1e-9
+    vx, _vy, _wz = probe.velocity(4.0, 8.0)
+    assert vx == pytest.approx(top, rel=0.15)
 
 
 def test_starts_walks_stops_and_stands_within_two_steps() -> None:

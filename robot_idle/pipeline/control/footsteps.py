@@ -34,12 +34,22 @@ class WalkCommand:
     def is_zero(self) -> bool:
         return abs(self.vx_m_s) < 1e-4 and abs(self.vy_m_s) < 1e-4 and abs(self.wz_rad_s) < 1e-4
 
-    def clipped(self, vx_max: float, vx_min: float, vy_max: float, wz_max: float) -> WalkCommand:
-        return WalkCommand(
-            min(max(self.vx_m_s, -vx_min), vx_max),
-            min(max(self.vy_m_s, -vy_max), vy_max),
-            min(max(self.wz_rad_s, -wz_max), wz_max),
-        )
+    def clipped(
+        self, vx_max: float, vx_min: float, vy_max: float, wz_max: float, walk_power: float = 1.0
+    ) -> WalkCommand:
+        """Within the walking range: a command past it is scaled back along its own direction until its reach is one.
+        Its reach is its share of the turning limit plus the walking velocity's, the ``walk_power``-norm of its shares
+        of the forward (or backward) and sideways limits: a step that goes forward, sideways and turns at once takes
+        each from the same reach, and under 1 the power takes more from a diagonal than the shares' sum does (at
+        the shares' sum of one the gait fell diagonally, docs/walking.md, "The walking range")."""
+        vx, vy, wz = self.vx_m_s, self.vy_m_s, self.wz_rad_s
+        x_limit = vx_max if vx >= 0.0 else vx_min
+        p = walk_power
+        walk = ((abs(vx) / max(x_limit, 1e-9)) ** p + (abs(vy) / max(vy_max, 1e-9)) ** p) ** (1.0 / p)
+        reach = walk + abs(wz) / max(wz_max, 1e-9)
+        if reach <= 1.0:
+            return self
+        return WalkCommand(vx / reach, vy / reach, wz / reach)
 
 
 @dataclass(frozen=True)

@@ -326,6 +326,31 @@ class WalkController:
             / (style.period_scale * s.fast_period_omega / self.omega)
         )
 
+    def walking_range(self) -> tuple[float, float, float, float]:
+        """The command's limits (forward, backward, sideways m/s, turning rad/s): shares of what the step limits
+        give at the mood's own cadence (WalkSettings ``range_*``; measured in docs/walking.md, "The walking range")."""
+        s, lim = self.settings, self.limits()
+        # The mood's top speed is its own longest step at its own cadence, whatever the cadence at that pace.
+        t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
+        # Legs slow for the swing swing late, the more so the longer the step (sim/tall fell at 0.283 m/s forward
+        # and 0.193 backward with their speed ratio to the first power, where 0.25 and 0.15 walk). The swing is the
+        # one the gait keeps at its top (WalkStyle.kept): a quicker cadence or a higher lift asks the legs for more
+        # speed (nervous on sim/default fell at 0.298 m/s, 3 of 3; alert at 0.26, curious at 0.265).
+        top = self._style().kept(0.0)
+        legs = self._body.leg_speed_rad_s / (self.omega * s.lift_reference_speed_omega)
+        # The lift squared: with it to the first power alert (lift 1.1) fell at 0.246 m/s on sim/default.
+        mood = top.period_scale / top.lift_scale**2
+        slow_legs = min(1.0, legs * mood) ** s.range_slow_leg_power
+        # Sideways the robot's own legs set the range; a mood's quicker or higher swing takes from it as forward
+        # (nervous on sim/default fell sideways at 0.104 m/s, 1 of 3).
+        quick_mood = (min(1.0, legs * mood) / min(1.0, legs)) ** s.range_slow_leg_power
+        return (
+            s.range_forward_share * slow_legs * lim.max_forward_m / t_ref,
+            s.range_backward_share * slow_legs * lim.max_backward_m / self._rest_period_s(),
+            s.range_side_share * quick_mood * self.max_side_speed_m_s(),
+            s.range_turn_share * self.max_turn_rad_s(),
+        )
+
     def speed_up_rate_m_s2(self) -> float:
         """How fast the forward or backward walking speed may grow: a share of omega^2 times half the sole's
         length, the acceleration the pendulum gets with its centre of pressure at the sole's edge (2.1 m/s^2 on
@@ -337,16 +362,7 @@ class WalkController:
         return self.settings.speed_up_sole_share * self.omega * self.omega * half_sole
 
     def _limited_command(self, t_s: float) -> WalkCommand:
-        raw = self.command_source(t_s)
-        lim = self.limits()
-        # The mood's top speed is its own longest step at its own cadence, whatever the cadence at that pace.
-        t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
-        raw = raw.clipped(
-            lim.max_forward_m / t_ref,
-            lim.max_backward_m / self._rest_period_s(),
-            self.max_side_speed_m_s(),
-            self.max_turn_rad_s(),
-        )
+        raw = self.command_source(t_s).clipped(*self.walking_range(), walk_power=self.settings.range_walk_power)
         dt = 0.0 if self._t_last is None else max(0.0, t_s - self._t_last)
         self._t_last = t_s
         a, w = self.settings.speed_command_rate_m_s2 * dt, self.settings.turn_command_rate_rad_s2 * dt

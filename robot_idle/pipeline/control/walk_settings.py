@@ -291,6 +291,30 @@ class WalkSettings(StrictModel):
     speed_command_rate_m_s2: float = pydantic.Field(
         0.6, gt=0.0, le=10.0, description="how fast the command the gait follows may change (m/s per s)"
     )
+    # The walking range: a command is clipped to these shares of the speed the step limits give at their cadence
+    # (forward: the longest step at the fast period; backward, sideways, turning: at the rest period). At the
+    # limits themselves the gait falls (docs/walking.md, "The walking range"): its steps adjust to the measured
+    # state and need room inside each limit.
+    range_forward_share: float = pydantic.Field(0.9, gt=0.0, le=1.0, description="forward")
+    range_backward_share: float = pydantic.Field(0.8, gt=0.0, le=1.0, description="backward")
+    range_slow_leg_power: float = pydantic.Field(
+        1.5,
+        ge=0.0,
+        le=4.0,
+        description="forward and backward, legs slow for the swing the gait keeps at its top (r = speed / (omega / "
+        "its period_scale x its lift_scale^2 x lift_reference_speed_omega), under 1) scale the range by r to this "
+        "power: they swing late, the more so the longer the step; sideways, a mood's r under the robot's own",
+    )
+    range_side_share: float = pydantic.Field(0.75, gt=0.0, le=1.0, description="sideways")
+    range_turn_share: float = pydantic.Field(0.9, gt=0.0, le=1.0, description="turning")
+    range_walk_power: float = pydantic.Field(
+        0.7,
+        gt=0.0,
+        le=2.0,
+        description="forward (or backward) and sideways at once: the command's shares of the two ranges combine as "
+        "this power's norm (1: their sum; under 1 a diagonal takes more of the range, where the gait fell at the sum "
+        "of one), and the turn's share adds to it; a command past one is scaled back along its own direction",
+    )
     speed_up_sole_share: float = pydantic.Field(
         0.15,
         gt=0.0,
