@@ -173,6 +173,7 @@ def balance_strategies(behaviour: Behaviour) -> dict[str, bool] | None:
     the behaviour's controller uses, or None for one that uses none (the position-hold baseline, the walking
     controller), whose config switches would otherwise read as strategies in force."""
     controller = getattr(behaviour, "controller", None)
+    controller = getattr(controller, "balance", controller)  # steered by keys: the balance controller it stands on
     return controller.settings.strategies.model_dump() if isinstance(controller, BalanceController) else None
 
 

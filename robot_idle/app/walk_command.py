@@ -16,6 +16,7 @@ from robot_idle.app.alive import AliveBehaviour, alive_settings
 from robot_idle.app.settings import BehaviourSettings
 from robot_idle.config.loader import StrictModel, describe_validation_error, read_yaml
 from robot_idle.errors import ConfigError
+from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.tipped_state import TippingEstimator
@@ -245,15 +246,17 @@ def walking_behaviour(
     state estimate, as the balance behaviour uses; without it the sole's tilt goes unseen and 0.2 m/s falls)."""
     nominal = NominalBody.of(robot)
 
-    def controller(gestures: Gestures) -> WalkController:
+    def controller(gestures: Gestures) -> WalkController | BalanceThenWalk:
+        style = lambda: WalkStyle(**gestures.walk_parameters())  # noqa: E731
+        if isinstance(command, KeyCommand):
+            # Steered by a person while it runs (the viewer's keys, run --walk-keys): mostly standing, where a push
+            # must find the balance controller's steps, not the walking controller's stance (balance_then_walk.py).
+            tick_s = 1.0 / settings.loop.rate_hz
+            return BalanceThenWalk(
+                robot, nominal, command, settings.walk, settings.stand, settings.balance, gestures, style, tick_s
+            )
         return WalkController(
-            robot,
-            nominal,
-            command,
-            settings.walk,
-            settings.stand,
-            shuffle_source=gestures,
-            style=lambda: WalkStyle(**gestures.walk_parameters()),
+            robot, nominal, command, settings.walk, settings.stand, shuffle_source=gestures, style=style
         )
 
     return AliveBehaviour(

@@ -961,10 +961,19 @@ class BalanceController:
         w = self.body.sole_width_m
         return min(max((depth_m - 0.1 * w) / (0.25 * w), 0.0), 1.0)
 
+    def quiet(self, t_s: float) -> bool:
+        """Standing settled, no settling shuffle's foot free, no fall seen: another controller may take the feet."""
+        shuffles = self.stand.shuffles
+        free = shuffles is not None and shuffles.foot_free
+        return self.fall_detected_s is None and not free and self.machine.settled(t_s)
+
+    def step_records(self) -> list[dict[str, object]]:
+        return [s.as_dict() for s in self.steps]
+
     def report(self) -> dict[str, object]:
         return {
             "steps": len(self.steps),
-            "step_records": [s.as_dict() for s in self.steps],
+            "step_records": self.step_records(),
             **self.recoveries.report(),
             "fall_detected_s": self.fall_detected_s,
             "fall_reason": self.fall_reason,

@@ -7,12 +7,14 @@ the controller can move the pelvis and the hands follow.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.footsteps import yaw_matrix, yaw_of
 from robot_idle.robot.body_kinematics import AnchoredKinematics
 from robot_idle.robot.model import RobotModel
 
@@ -52,3 +54,27 @@ class NominalBody:
             com_m=kin.com_m(),
             head_pos_m=head.pos_m.copy(),
         )
+
+
+def standing_on(origin: NominalBody, feet: dict[Side, Pose]) -> NominalBody:
+    """``origin`` (the robot's nominal body, in the plan frame's origin) moved onto ``feet``: turned to the heading
+    halfway between theirs, its middle between them, on their mean height."""
+    left, right = feet[Side.LEFT], feet[Side.RIGHT]
+    ya, yb = yaw_of(left.rot), yaw_of(right.rot)
+    rot = yaw_matrix(ya + 0.5 * math.remainder(yb - ya, 2.0 * math.pi))
+    mid = 0.5 * (left.pos_m[:2] + right.pos_m[:2])
+    ground_z = 0.5 * float(left.pos_m[2] + right.pos_m[2])
+
+    def moved(p: np.ndarray) -> np.ndarray:
+        q = rot @ np.array([p[0], p[1], p[2]])
+        return np.array([q[0] + mid[0], q[1] + mid[1], q[2] + ground_z])
+
+    return NominalBody(
+        feet=dict(feet),
+        pelvis=Pose(moved(origin.pelvis.pos_m), rot @ origin.pelvis.rot),
+        left_hand_in_pelvis_m=origin.left_hand_in_pelvis_m,
+        right_hand_in_pelvis_m=origin.right_hand_in_pelvis_m,
+        gaze_in_pelvis=origin.gaze_in_pelvis,
+        com_m=moved(origin.com_m),
+        head_pos_m=moved(origin.head_pos_m),
+    )

@@ -82,6 +82,10 @@ class StepMachine:
         self._quiet_since_s = t_s
         return self._enter(StepPhase.STAND, t_s)
 
+    def settled(self, t_s: float) -> bool:
+        """Standing, quiet for ``settle_s``: no step under way nor just taken, the capture point still."""
+        return self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s
+
     def note_disturbed(self, t_s: float) -> None:
         """Standing but not quiet (capture point moving): the settle clock restarts."""
         self._quiet_since_s = t_s

@@ -51,7 +51,7 @@ from robot_idle.pipeline.control.footsteps import (
 from robot_idle.pipeline.control.gait_mode import CATCH_MODES, GaitMode, GaitStatus
 from robot_idle.pipeline.control.landing_overshoot import LandingOvershoot, forward_landing_share
 from robot_idle.pipeline.control.landing_pitch import descent_share, landing_pitch_rad, pitched_down
-from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.nominal import NominalBody, standing_on
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
@@ -932,32 +932,23 @@ class WalkController:
 
     def _to_stand(self, state: BodyState, dt_s: float) -> ControllerOutput:
         """Hand over to a StandController on the feet where they now stand."""
-        yaw = self.feet_yaw()
-        mid = self.mid()
-        rot = yaw_matrix(yaw)
-        n = self.nominal
-
-        def moved(p: np.ndarray) -> np.ndarray:
-            q = rot @ np.array([p[0], p[1], p[2]])
-            return np.array([q[0] + mid[0], q[1] + mid[1], q[2] + self._ground_z()])
-
-        nominal = NominalBody(
-            feet=dict(self.feet),
-            pelvis=Pose(moved(n.pelvis.pos_m), rot @ n.pelvis.rot),
-            left_hand_in_pelvis_m=n.left_hand_in_pelvis_m,
-            right_hand_in_pelvis_m=n.right_hand_in_pelvis_m,
-            gaze_in_pelvis=n.gaze_in_pelvis,
-            com_m=moved(n.com_m),
-            head_pos_m=moved(n.head_pos_m),
-        )
-        self.stand = StandController(
-            nominal, self._body, self._stand_settings, soles=self.robot.feet, shuffle_source=self._shuffle_source
-        )
-        self.stand.support = self.support
-        self.status = GaitStatus(GaitMode.STAND, self.support, state.t_s, self.status.steps)
+        self.stand_where_the_feet_are(state.t_s)
         out = self.stand.cycle(state, dt_s)
         self.support = out.support
         return out
+
+    def stand_where_the_feet_are(self, t_s: float) -> None:
+        """A StandController on ``feet`` (where they stand), the gait in STAND: at a walk's end, and for a walk
+        begun from feet another controller put down (balance_then_walk.py)."""
+        self.stand = StandController(
+            standing_on(self.nominal, self.feet),
+            self._body,
+            self._stand_settings,
+            soles=self.robot.feet,
+            shuffle_source=self._shuffle_source,
+        )
+        self.stand.support = self.support
+        self.status = GaitStatus(GaitMode.STAND, self.support, t_s, self.status.steps)
 
     def _ground_z(self) -> float:
         return 0.5 * float(self.feet[Side.LEFT].pos_m[2] + self.feet[Side.RIGHT].pos_m[2])

@@ -1,0 +1,67 @@
+"""Steered by keys (the viewer, ``run --walk-keys``), the robot stands on the balance controller and walks on the
+walking controller: a push standing is caught with a step, as in the default behaviour (balance_then_walk.py)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.walk_command import KeyCommand
+from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
+from robot_idle.runtime.loop import TickRecord
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+
+
+class _Keys:
+    """Presses keys at given times, as a person at the viewer would."""
+
+    def __init__(self, keys: KeyCommand, presses: list[tuple[float, str]]) -> None:
+        self.keys, self.presses = keys, list(presses)
+        self.behaviour = None
+        self.sim: MujocoSim | None = None
+
+    def on_tick(self, tick: TickRecord) -> None:
+        while self.presses and tick.t_s >= self.presses[0][0]:
+            self.keys.press(self.presses.pop(0)[1])
+
+    def got(self, behaviour) -> None:  # type: ignore[no-untyped-def]
+        self.behaviour = behaviour
+
+    def ready(self, sim: MujocoSim) -> None:
+        self.sim = sim
+
+
+def test_steered_by_keys_it_stands_as_the_default_behaviour_does(tmp_path) -> None:
+    # Before, the keys' walking controller stood on a stance of its own with no step: the same push fell.
+    push = (Push(1.5, 225.0, 1.4),)
+    run_simulation(SimOptions(seconds=4.0, pushes=push, record=tmp_path / "alive.npz"))
+    keys = run_simulation(SimOptions(seconds=4.0, pushes=push, record=tmp_path / "keys.npz", walk=KeyCommand()))
+    assert not keys.report.fell
+    a, k = np.load(tmp_path / "alive.npz"), np.load(tmp_path / "keys.npz")
+    assert np.array_equal(a["qpos"], k["qpos"]) and np.array_equal(a["q_target"], k["q_target"])
+
+
+@pytest.mark.parametrize(("robot", "impulses"), [("default", (1.4, 1.15)), ("tall", (3.0, 2.5))])
+def test_steered_by_keys_a_push_is_stepped_then_it_walks_stands_and_steps_again(robot, impulses) -> None:
+    # A push at 225 deg standing (0.95 / 0.93 of the push table's envelope), 0.15 m/s from 4 s to 8 s, a push forward
+    # at 12 s on the feet the walk stopped on. Before, the first push toppled both robots.
+    command = KeyCommand()
+    watch = _Keys(command, [(4.0, "up"), (4.0, "up"), (4.0, "up"), (8.0, "space")])
+    out = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=14.0,
+            walk=command,
+            pushes=(Push(1.5, 225.0, impulses[0]), Push(12.0, 0.0, impulses[1])),
+        ),
+        extra_observers=(watch,),
+        on_behaviour=watch.got,
+        on_sim_ready=watch.ready,
+    )
+    assert not out.report.fell
+    controller = watch.behaviour.controller  # type: ignore[union-attr]
+    assert isinstance(controller, BalanceThenWalk)
+    assert controller.walk is None  # standing on the balance controller again
+    assert controller.report()["steps"] >= 2  # a step for each push (the walk's own steps are not in it)
+    assert watch.sim is not None and float(watch.sim.data.qpos[0]) > 0.4  # it walked (0.65 / 0.58 m)
