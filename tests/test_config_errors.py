@@ -91,6 +91,19 @@ def test_an_int_where_a_float_goes_is_still_a_number(tmp_path: Path) -> None:
     assert load_settings(path).loop.rate_hz == 50.0
 
 
+def test_a_number_written_with_an_exponent_is_a_number(tmp_path: Path) -> None:
+    # YAML 1.1 (PyYAML) reads 5e-05 as text, and the number check refused it: docs/config.md prints that default so.
+    path = edited(
+        tmp_path, REPO / "configs" / "behaviour.yaml", "position_tolerance_m: 0.00005", "position_tolerance_m: 5e-05"
+    )
+    assert load_settings(path).ik.position_tolerance_m == 5e-05
+    path = edited(tmp_path, REPO / "configs" / "behaviour.yaml", "rate_hz: 100.0", "rate_hz: 1E2")
+    assert load_settings(path).loop.rate_hz == 100.0
+    path = edited(tmp_path, REPO / "configs" / "behaviour.yaml", "rate_hz: 100.0", 'rate_hz: "1e2"')
+    with pytest.raises(ConfigError, match="must be a number"):  # quoted, it is still text
+        load_settings(path)
+
+
 def test_a_string_is_no_number_in_a_mood_list(tmp_path: Path) -> None:
     path = edited(
         tmp_path, REPO / "configs" / "moods" / "calm.yaml", "[0.004, 0.0035, 0.0005]", '[0.004, "0.0035", 0.0005]'

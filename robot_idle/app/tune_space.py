@@ -18,10 +18,9 @@ from pathlib import Path
 from typing import Any, Literal
 
 import pydantic
-import yaml
 
 from robot_idle.app.settings import default_settings_path, load_settings
-from robot_idle.config.loader import StrictModel, load_yaml_model
+from robot_idle.config.loader import StrictModel, load_yaml_model, parse_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.gestures.moods import default_moods_dir, default_settings_file, load_mood_library
 
@@ -350,7 +349,7 @@ def set_in_text(text: str, where: str, key: str, value: float, integer: bool = F
         raise ConfigError(
             where, key, "not found as a plain value in this file (write it out in the base file to tune it)"
         )
-    read = _get(yaml.safe_load(patched), key)
+    read = _get(parse_yaml(patched), key)
     if not isinstance(read, (int, float)) or not math.isclose(float(read), value, rel_tol=1e-5, abs_tol=1e-12):
         raise ConfigError(where, key, f"could not be rewritten in place (read back {read!r}, wanted {value})")
     return patched
@@ -359,7 +358,7 @@ def set_in_text(text: str, where: str, key: str, value: float, integer: bool = F
 def current_value(base: BaseFiles, parameter: Parameter) -> float | None:
     """The base file's value of a parameter; where the file leaves it out, the value its loader
     gives it (the schema's default). None if neither has a number there."""
-    value = _get(yaml.safe_load(base.source(parameter.file).read_text(encoding="utf-8")), parameter.key)
+    value = _get(parse_yaml(base.source(parameter.file).read_text(encoding="utf-8")), parameter.key)
     if value is None:
         if parameter.file == BEHAVIOUR_FILE:
             value = _attribute(load_settings(base.behaviour), parameter.key)

@@ -28,6 +28,7 @@ import yaml
 
 from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware
 from robot_idle.commands._arg_types import positive_seconds, seed_number
+from robot_idle.config.loader import parse_yaml
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
 from robot_idle.emulator.start_hold import StartHold
@@ -277,7 +278,7 @@ def _rehearsal_note(
 
 
 def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: str | None) -> None:
-    data = yaml.safe_load(source.read_text(encoding="utf-8"))
+    data = parse_yaml(source.read_text(encoding="utf-8"))
     data["bus"]["port"] = port
     if imu_port is not None:
         data["imu"]["port"] = imu_port

@@ -8,6 +8,7 @@ and what is allowed.
 
 from __future__ import annotations
 
+import re
 import types
 import typing
 from collections.abc import Mapping
@@ -143,6 +144,24 @@ def _reraised(error: ErrorDetails) -> InitErrorDetails:
 _SAFE_LOADER = getattr(yaml, "CSafeLoader", yaml.SafeLoader)
 
 
+class _Loader(_SAFE_LOADER):  # type: ignore[misc,valid-type]
+    """The safe loader, reading ``5e-05`` and ``1e9`` as the numbers they are: YAML 1.1 (PyYAML) reads an exponent
+    without a dot and a sign as text, which the number check would then refuse (docs/config.md prints 5e-05)."""
+
+
+yaml.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*(?:\.[0-9_]*)?|\.[0-9_]+)[eE][-+]?[0-9]+$"),
+    list("-+0123456789."),
+    Loader=_Loader,
+)
+
+
+def parse_yaml(text: str) -> Any:
+    """YAML text, safely, as the config files are read (exponents as numbers); errors are yaml's."""
+    return yaml.load(text, Loader=_Loader)
+
+
 def read_yaml(path: Path) -> Any:
     """Parse a YAML file safely; a missing file or bad syntax is a ConfigError."""
     path = Path(path)
@@ -153,7 +172,7 @@ def read_yaml(path: Path) -> Any:
     except OSError as exc:
         raise ConfigError(str(path), "", f"cannot read: {exc.strerror}") from None
     try:
-        return yaml.load(text, Loader=_SAFE_LOADER)
+        return parse_yaml(text)
     except yaml.MarkedYAMLError as exc:
         mark = exc.problem_mark
         where = f"line {mark.line + 1}, column {mark.column + 1}" if mark else "?"

@@ -24,6 +24,7 @@ import yaml
 
 from robot_idle.bus.hardware_file import validate_hardware
 from robot_idle.bus.servo_bus import ServoBusBackend
+from robot_idle.config.loader import parse_yaml
 from robot_idle.errors import BusError, ConfigError
 from robot_idle.robot.model import RobotModel
 from robot_idle.servos.units import JointUnits, offset_for_reference
@@ -136,7 +137,7 @@ def write_offsets(path: Path, offsets: Mapping[str, float]) -> Path:
     path = Path(path)
     original = path.read_text(encoding="utf-8")
     updated = with_offsets(original, offsets, str(path))
-    validate_hardware(str(path), yaml.safe_load(updated))  # never replace a good file with a broken one
+    validate_hardware(str(path), parse_yaml(updated))  # never replace a good file with a broken one
     backup = path.with_name(f"{path.name}.{time.strftime('%Y%m%d-%H%M%S')}.bak")
     shutil.copy2(path, backup)
     fd, temp = tempfile.mkstemp(prefix=f".{path.name}.", dir=str(path.parent))
