@@ -3,12 +3,16 @@ walking controller: a push standing is caught with a step, as in the default beh
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import KeyCommand
 from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
+from robot_idle.pipeline.control.body_scale import BodyScale
+from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push
 
@@ -65,3 +69,31 @@ def test_steered_by_keys_a_push_is_stepped_then_it_walks_stands_and_steps_again(
     assert controller.walk is None  # standing on the balance controller again
     assert controller.report()["steps"] >= 2  # a step for each push (the walk's own steps are not in it)
     assert watch.sim is not None and float(watch.sim.data.qpos[0]) > 0.4  # it walked (0.65 / 0.58 m)
+
+
+def test_after_a_walk_that_turned_the_stance_keeps_the_robots_own_figures() -> None:
+    # The balance controller built on a turned stance read the hips' stiffness by world axes: 1.0 for 21.1 N m/rad
+    # at 45 deg, and the VPP trunk target 21 times too large. Turned about 1.3 rad, a push from the front is caught.
+    command = KeyCommand()
+    watch = _Keys(command, [(3.0, "up"), (3.0, "left"), (3.0, "left"), (6.5, "space")])
+    out = run_simulation(
+        SimOptions(seconds=12.0, walk=command, pushes=(Push(10.5, 180.0, 0.9),)),
+        extra_observers=(watch,),
+        on_behaviour=watch.got,
+        on_sim_ready=watch.ready,
+    )
+    assert not out.report.fell
+    controller = watch.behaviour.controller  # type: ignore[union-attr]
+    assert controller.walk is None
+    own = BodyScale.of(controller.balance.robot)
+    assert controller.balance.body == own
+    turned = controller.balance.nominal.pelvis.rot  # the stance's heading
+    assert abs(math.atan2(turned[1, 0], turned[0, 0])) > 0.8
+    assert controller.report()["steps"] >= 1  # the push is stepped
+
+
+def test_a_command_with_no_range_on_an_axis_keeps_the_others() -> None:
+    # A zero limit (walk.max_yaw_rad: 0) took the whole command with it; a non-finite one stands.
+    assert WalkCommand(0.2, 0.0, 0.1).clipped(0.3, 0.15, 0.1, 0.0) == WalkCommand(0.2, 0.0, 0.0)
+    assert WalkCommand(math.inf, 0.0, 0.0).clipped(0.3, 0.15, 0.1, 0.6).is_zero
+    assert WalkCommand(math.nan, 0.1, 0.0).clipped(0.3, 0.15, 0.1, 0.6).is_zero

@@ -65,7 +65,7 @@ from robot_idle.pipeline.control.pendulum import capture_point_after
 from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.recovered_stance import RecoveredStance
 from robot_idle.pipeline.control.second_step import SecondStep
-from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
+from robot_idle.pipeline.control.settle_shuffle import ShufflePhase, ShuffleSource
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.step_record import StepRecord
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
@@ -103,11 +103,18 @@ class BalanceController:
         stand: StandSettings | None = None,
         shuffle_source: ShuffleSource | None = None,
         tick_s: float = 0.01,
+        origin: NominalBody | None = None,
+        trunk: TrunkInertia | None = None,
     ) -> None:
         self.robot = robot
         self.nominal = nominal
         self.settings = settings or BalanceSettings()
-        self.body = BodyScale.of(robot, nominal)
+        # The robot's own figures (servo stiffness about the hips' axes, the trunk's lean, the hip roll's reach) from
+        # its nominal body at the plan frame's origin: they pick joints by world axes, which a stance turned by a
+        # walk (``nominal`` moved onto its feet, balance_then_walk.py) would turn away from (found in review: at 45
+        # deg the hips' stiffness read 1.0 for 21.1 N m/rad).
+        own = origin or nominal
+        self.body = BodyScale.of(robot, own)
         self.scale = BalanceScale.of(self.settings, self.body, tick_s)
         sc = self.scale
         self._fall_reach_m = longest_step_m(sc) + self.body.sole_length_m  # _falling's, every tick: fixed figures
@@ -150,7 +157,7 @@ class BalanceController:
         self._first_out = self.settings.trigger.two_step_first == "out"  # ... its free foot goes out (else in) first
         self._crossing = False  # this step crosses the free foot over the stance foot
         fallback = Recovery.OUT_THEN_IN if self._first_out else Recovery.IN_THEN_OUT
-        self.recoveries = RecoveryPlanner(robot, nominal, sc, fallback)  # the choice, from N-step capturability
+        self.recoveries = RecoveryPlanner(robot, own, sc, fallback)  # the choice, from N-step capturability
         self._recovery = Recovery.STEP  # the recovery the step under way belongs to
         self._sideways = False  # this recovery began as a sideways two-step (until the robot stands again)
         self._follow_up = False  # waiting for the weight to move before the second step
@@ -164,7 +171,7 @@ class BalanceController:
         self._xi_rate = (0.0, 0.0)  # the capture point's rate, filtered (m/s, x and y)
         self._last_t = 0.0
         self._hip = HipStrategy(
-            TrunkInertia.of(robot, nominal),
+            trunk or TrunkInertia.of(robot, own),  # given: the same figures, made once (5 ms of a 10 ms tick)
             self.settings.hip,
             VppPosture.of(self.settings.hip, self.body, sc.vpp_above_com_m, sc.hip_active_outside_m),
             self.body.omega_rad_s,
@@ -392,13 +399,13 @@ class BalanceController:
         return self._stepping(state)
 
     def _should_step(self, state: BodyState) -> bool:
-        if not self.settings.strategies.step:
-            return False
         t = state.t_s
         xi = self._predicted(state)  # the same all through (nothing here changes the rate or the steps taken)
         outside = distance_outside(xi, self._hull())
         if outside > -0.25 * self.body.sole_width_m:
-            self.machine.note_disturbed(t)
+            self.machine.note_disturbed(t)  # with steps off too: quiet() hands the feet over only once settled
+        if not self.settings.strategies.step:
+            return False
         shuffles = self.stand.shuffles
         free = shuffles is not None and shuffles.foot_free
         if free:
@@ -962,10 +969,11 @@ class BalanceController:
         return min(max((depth_m - 0.1 * w) / (0.25 * w), 0.0), 1.0)
 
     def quiet(self, t_s: float) -> bool:
-        """Standing settled, no settling shuffle's foot free, no fall seen: another controller may take the feet."""
+        """Standing settled (the capture point still for the settle time), no settling shuffle under way (its weight
+        shift moves the pelvis by centimetres), no fall seen: another controller may take the feet."""
         shuffles = self.stand.shuffles
-        free = shuffles is not None and shuffles.foot_free
-        return self.fall_detected_s is None and not free and self.machine.settled(t_s)
+        shuffling = shuffles is not None and shuffles.phase is not ShufflePhase.QUIET
+        return self.fall_detected_s is None and not shuffling and self.machine.settled(t_s)
 
     def step_records(self) -> list[dict[str, object]]:
         return [s.as_dict() for s in self.steps]

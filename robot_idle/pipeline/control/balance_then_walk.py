@@ -21,6 +21,7 @@ from robot_idle.pipeline.control.gait_mode import GaitMode
 from robot_idle.pipeline.control.nominal import NominalBody, standing_on
 from robot_idle.pipeline.control.output import ControllerOutput
 from robot_idle.pipeline.control.stand import ShuffleSource, StandSettings
+from robot_idle.pipeline.control.trunk_inertia import TrunkInertia
 from robot_idle.pipeline.control.walk import CommandSource, WalkController, WalkStyle
 from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.estimate import BodyState
@@ -45,8 +46,12 @@ class BalanceThenWalk:
     ) -> None:
         self._command = command
 
+        trunk = TrunkInertia.of(robot, nominal)  # a new stance's own figures, made once: 5 ms of a tick otherwise
+
         def balancing(on: NominalBody) -> BalanceController:
-            return BalanceController(robot, on, balance, stand, shuffle_source=shuffle_source, tick_s=tick_s)
+            return BalanceController(
+                robot, on, balance, stand, shuffle_source=shuffle_source, tick_s=tick_s, origin=nominal, trunk=trunk
+            )
 
         def walking(on: NominalBody) -> WalkController:
             return WalkController(robot, on, command, walk, stand, shuffle_source=shuffle_source, style=style)
@@ -70,14 +75,16 @@ class BalanceThenWalk:
         if self.walk is None:
             if self._command(state.t_s).is_zero or not self.balance.quiet(state.t_s):
                 return self.balance.cycle(state, dt_s)
-            self._earlier_steps += self.balance.step_records()
             self.walk = self._walking(self._origin)
             self.walk.feet = dict(self.balance.feet)
             self.walk.support = self.balance.support  # the IK's base stays where it is
             self.walk.stand_where_the_feet_are(state.t_s)
             self.detects_falls = False
         out = self.walk.cycle(state, dt_s)
-        if self.walk.mode is GaitMode.STAND and self.walk.command.is_zero and self._command(state.t_s).is_zero:
+        # Back once the walk stands and nothing is asked that it would walk (its own clip of the command: an axis
+        # whose limit is zero asks nothing).
+        if self.walk.mode is GaitMode.STAND and self.walk.command.is_zero and self.walk.asked.is_zero:
+            self._earlier_steps += self.balance.step_records()
             self.balance = self._balancing(standing_on(self._origin, self.walk.feet))
             self.balance.support = self.balance.stand.support = self.walk.support
             self.balance.reset_time(state.t_s)
@@ -86,7 +93,7 @@ class BalanceThenWalk:
         return out
 
     def report(self) -> dict[str, object]:
-        """The balance controller's report, with the steps of every stance so far."""
+        """The balance controller's report (the last stance's), with the steps of every stance so far."""
         report = self.balance.report()
         records = self._earlier_steps + self.balance.step_records()
         return {**report, "steps": len(records), "step_records": records}

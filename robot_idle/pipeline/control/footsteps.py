@@ -43,12 +43,16 @@ class WalkCommand:
         each from the same reach, and under 1 the power takes more from a diagonal than the shares' sum does (at
         the shares' sum of one the gait fell diagonally, docs/walking.md, "The walking range")."""
         vx, vy, wz = self.vx_m_s, self.vy_m_s, self.wz_rad_s
+        if not (math.isfinite(vx) and math.isfinite(vy) and math.isfinite(wz)):
+            return WalkCommand()  # no direction to scale back along: stand
         x_limit = vx_max if vx >= 0.0 else vx_min
+        # An axis with no range asks nothing (a zero limit would otherwise take the whole command with it).
+        vx, vy, wz = (vx if x_limit > 0.0 else 0.0), (vy if vy_max > 0.0 else 0.0), (wz if wz_max > 0.0 else 0.0)
         p = walk_power
         walk = ((abs(vx) / max(x_limit, 1e-9)) ** p + (abs(vy) / max(vy_max, 1e-9)) ** p) ** (1.0 / p)
         reach = walk + abs(wz) / max(wz_max, 1e-9)
         if reach <= 1.0:
-            return self
+            return self if (vx, vy, wz) == (self.vx_m_s, self.vy_m_s, self.wz_rad_s) else WalkCommand(vx, vy, wz)
         return WalkCommand(vx / reach, vy / reach, wz / reach)
 
 

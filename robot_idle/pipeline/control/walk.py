@@ -326,6 +326,11 @@ class WalkController:
             / (style.period_scale * s.fast_period_omega / self.omega)
         )
 
+    @property
+    def asked(self) -> WalkCommand:
+        """The command as last asked of the gait, clipped to its walking range (before the rate limits)."""
+        return self._raw
+
     def walking_range(self) -> tuple[float, float, float, float]:
         """The command's limits (forward, backward, sideways m/s, turning rad/s): shares of what the step limits
         give at the mood's own cadence (WalkSettings ``range_*``; measured in docs/walking.md, "The walking range")."""
