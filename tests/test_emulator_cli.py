@@ -77,13 +77,15 @@ def test_dynamixel_bus_coupled_to_mujoco(processes, tmp_path: Path) -> None:
 
 
 def test_feetech_bus_without_simulation(processes, tmp_path: Path) -> None:
-    rehearsal = tmp_path / "rehearse.yaml"
-    process = start("--bus", "feetech", "--no-sim", "--write-hardware", str(rehearsal))
+    # In a directory not there yet (README's out/rehearse.yaml in a fresh clone: a traceback, after the emulator had
+    # started), at another baud rate than the file's (it wrote the file's 1 Mbps: run was refused).
+    rehearsal = tmp_path / "out" / "rehearse.yaml"
+    process = start("--bus", "feetech", "--no-sim", "--baud", "500000", "--write-hardware", str(rehearsal))
     processes.append(process)
     assert process.stdout is not None
     port_path = process.stdout.readline().strip()
     port = scs.PortHandler(port_path)
-    assert port.openPort() and port.setBaudRate(1_000_000)
+    assert port.openPort() and port.setBaudRate(500_000)
     try:
         ph = scs.PacketHandler(0)
         assert ph.ping(port, 1) == (777, scs.COMM_SUCCESS, 0)
@@ -94,6 +96,7 @@ def test_feetech_bus_without_simulation(processes, tmp_path: Path) -> None:
     # source file's real IMU port (where `run` of it was refused: no such port).
     written = load_hardware(rehearsal)
     assert written.bus.port == port_path and written.imu.kind == "none"
+    assert written.bus.baud_bps == 500_000
 
 
 def test_mismatched_bus_and_hardware_file_is_a_config_error() -> None:

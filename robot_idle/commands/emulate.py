@@ -27,7 +27,7 @@ import numpy as np
 import yaml
 
 from robot_idle.bus.hardware_file import HardwareConfig, WitMotionImuConfig, load_hardware
-from robot_idle.commands._arg_types import positive_seconds, seed_number
+from robot_idle.commands._arg_types import output_file, positive_seconds, seed_number
 from robot_idle.config.loader import parse_yaml
 from robot_idle.emulator import BusEmulator, EmulatedServo
 from robot_idle.emulator.coupling import SimCoupling, links_from_hardware
@@ -112,7 +112,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument(
         "--write-hardware",
-        type=Path,
+        type=output_file,  # refused before the emulators start; missing directories are made
         default=None,
         metavar="FILE",
         help="write a copy of the hardware file with the emulated ports filled in, for `run --hardware`",
@@ -269,7 +269,8 @@ def _rehearsal_note(
         flush=True,
     )
     if args.write_hardware is not None:
-        _write_rehearsal_hardware(path, args.write_hardware, port, imu_port)
+        baud_bps = args.baud if args.baud is not None else hardware.bus.baud_bps
+        _write_rehearsal_hardware(path, args.write_hardware, port, imu_port, baud_bps)
         print(
             f"emulate: wrote {args.write_hardware} (ports filled in): robot-idle run --hardware {args.write_hardware}",
             file=sys.stderr,
@@ -277,9 +278,10 @@ def _rehearsal_note(
         )
 
 
-def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: str | None) -> None:
+def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: str | None, baud_bps: int) -> None:
     data = parse_yaml(source.read_text(encoding="utf-8"))
     data["bus"]["port"] = port
+    data["bus"]["baud_bps"] = baud_bps  # the rate the emulated servos answer at (--baud, else the file's)
     if imu_port is not None:
         data["imu"]["port"] = imu_port
     else:  # no board emulated (--no-sim, or the file has none): a run of this file goes without, not at a real port
@@ -287,6 +289,7 @@ def _write_rehearsal_hardware(source: Path, target: Path, port: str, imu_port: s
     robot = data.get("robot")
     if isinstance(robot, str) and (source.parent / robot).exists():
         data["robot"] = str((source.parent / robot).resolve())  # keep a relative robot path valid
+    target.parent.mkdir(parents=True, exist_ok=True)  # README's out/rehearse.yaml, in a fresh clone
     target.write_text(yaml.safe_dump(data, sort_keys=False), encoding="utf-8")
 
 
