@@ -146,6 +146,8 @@ def test_silent_servo_mid_run_is_a_safe_stop(tmp_path, default_robot) -> None:
     # The rest move is written without waiting for answers; the others still obey it.
     assert result.rested
     assert sum(torque) == 1  # all off but the silent one, which cannot hear
+    # And the ending says so, naming it: it printed "torque off" (a newcomer bring-up trial).
+    assert f"torque may still be on in servos {ankle} (r_ankle_pitch)" in result.message
 
 
 def test_vanished_port_exits_cleanly_naming_it(tmp_path, default_robot) -> None:

@@ -242,7 +242,7 @@ class BroughtDown:
     rested: bool
     #: What cut the rest move short, if anything did (a signal's early stop is not an error).
     error: BaseException | None
-    #: "id (joint)" of every servo whose torque may still be on (the port vanished with it on).
+    #: "id (joint)" of every servo whose torque may still be on (the port vanished with it on, or it did not answer).
     torque_maybe_on: tuple[str, ...]
 
 
@@ -265,7 +265,14 @@ def _bring_down(bringup: Bringup, backend: ServoBusBackend, say: Callable[[str],
         if bringup.torque_is_on:
             holding = tuple(f"{ch.servo_id} ({ch.joint})" for ch in backend.channels)
     elif bringup.torque_is_on:
-        say("torque off" if backend.hardware.shutdown.torque_off else "torque left on (shutdown.torque_off is false)")
+        if not backend.hardware.shutdown.torque_off:
+            say("torque left on (shutdown.torque_off is false)")
+        elif backend.torque_unconfirmed:
+            # Silent servos heard neither the broadcast nor the retries, as far as anyone knows: they may hold on.
+            holding = tuple(f"{ch.servo_id} ({ch.joint})" for ch in backend.torque_unconfirmed)
+            say(f"torque off, but not confirmed on servo(s) {', '.join(holding)}")
+        else:
+            say("torque off")
     return BroughtDown(rested, error, holding)
 
 

@@ -26,7 +26,7 @@ from collections.abc import Callable, Iterator, Sequence
 
 import numpy as np
 
-from robot_idle.bus.channels import BusRegisters, build_channels
+from robot_idle.bus.channels import BusRegisters, ServoChannel, build_channels
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.joint_space import JointSpace
 from robot_idle.bus.link import ServoLink, StatusError
@@ -119,6 +119,7 @@ class ServoBusBackend(Backend):
             self.tick_io,
         )
         self._torque_on = False
+        self.torque_unconfirmed: tuple[ServoChannel, ...] = ()  # the last torque_off's servos that did not answer
         self._connected = False
 
     # --- Backend interface ----------------------------------------------------------------
@@ -248,12 +249,22 @@ class ServoBusBackend(Backend):
         self._torque_on = False
         self.watchdog.torque_went_off()
         torque = self.registers.torque
+        unconfirmed: list[ServoChannel] = []
+        first: StatusError | None = None
         for ch in self.channels:
             try:
                 if self.read_value(ch.servo_id, torque) != 0:
                     self.write_value(ch.servo_id, torque, 0)
             except StatusError as exc:
-                self.warnings.warn(f"{self.port}: could not confirm torque off on {ch.label()}: {exc}")
+                unconfirmed.append(ch)
+                first = first or exc
+        # A servo that did not answer may not have heard the broadcast either: it may still hold torque.
+        self.torque_unconfirmed = tuple(unconfirmed)
+        if first is not None:
+            names = ", ".join(ch.label() for ch in unconfirmed)
+            self.warnings.warn(
+                f"{self.port}: could not confirm torque off on {len(unconfirmed)} servo(s), {names}: {first}"
+            )
 
     def _set_torque(self, on: bool) -> None:
         torque = self.registers.torque

@@ -49,7 +49,7 @@ def _with_file(args: argparse.Namespace) -> int:
         backend.link.close()
     for message in messages:
         say(message)
-    unconfirmed = len(messages)
+    unconfirmed = len(backend.torque_unconfirmed)
     say(
         f"torque off on {backend.port}: {len(backend.channels) - unconfirmed} of {len(backend.channels)} servos confirmed"
     )
