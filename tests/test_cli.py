@@ -163,6 +163,14 @@ def test_a_robot_named_by_name_in_one_place_and_by_path_in_the_other_is_the_same
     assert r.returncode == 0 and "hardware file OK" in r.stdout, r.stdout
 
 
+def test_check_with_a_hardware_file_alone_checks_the_robot_it_names(tmp_path: Path) -> None:
+    # It needed a robot name too, though the file names the robot run drives (a newcomer bring-up trial).
+    r = robot_idle("check", "--hardware", str(REPO / "hardware" / "default_feetech.yaml"))
+    assert r.returncode == 0 and "robot 'default' OK" in r.stdout and "hardware file OK" in r.stdout, r.stdout
+    r = robot_idle("check")
+    assert r.returncode == 2 and "name a robot" in r.stderr and len(r.stderr.strip().splitlines()) == 1, r.stderr
+
+
 def test_a_file_of_another_kind_given_as_the_robot_says_which_command_takes_it() -> None:
     hardware = REPO / "hardware" / "default_dynamixel.yaml"
     r = robot_idle("check", str(hardware))

@@ -37,7 +37,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Validate a robot description and its MJCF, and with --hardware a bus file against it: every "
         "problem at once, each with its fix; exit 2 if there is any.",
     )
-    p.add_argument("robot", help=f"shipped robot name ({', '.join(shipped_robot_names())}) or path to a robot YAML")
+    p.add_argument(
+        "robot",
+        nargs="?",
+        default=None,
+        help=f"shipped robot name ({', '.join(shipped_robot_names())}) or path to a robot YAML; with --hardware, "
+        "the one its robot: names if left out",
+    )
     p.add_argument("--hardware", type=Path, default=None, help="a hardware (bus) file to validate against the robot")
     p.set_defaults(func=run)
 
@@ -58,7 +64,12 @@ def run(args: argparse.Namespace) -> int:
             for error in schema:
                 print(f"  - {error}")
             return 2
-    found = check_robot(args.robot)
+    robot_arg = args.robot
+    if robot_arg is None:
+        if hardware is None:
+            raise ConfigError("check", "robot", "name a robot (or give --hardware FILE, whose robot: names one)")
+        robot_arg = str(resolve_robot_path(robot_reference(hardware, Path(args.hardware))))  # the one run drives
+    found = check_robot(robot_arg)
     path, warnings = found.path, found.warnings
     problems = [problem.line() for problem in found.problems]
     if hardware is not None and found.description is not None:
