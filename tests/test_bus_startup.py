@@ -71,3 +71,14 @@ def test_a_missing_servo_gets_no_baud_rate_hint(default_robot) -> None:
         backend.close()
     message = str(info.value)
     assert f"1 servo(s) not answering: id {knee} (l_knee)" in message and "answers at" not in message
+
+
+def test_a_servo_whose_ping_and_retry_are_both_lost_is_looked_at_again_after_a_pause(default_robot) -> None:
+    # A host stall through a ping and its immediate retry named healthy servos as not answering (a loaded host).
+    hw = load_for_tests(DYNAMIXEL_FILE)
+    knee = hw.joints["l_knee"].id
+    with emulator_for(hw, DYNAMIXEL_FILE, default_robot) as emulator:
+        emulator.faults.drop_status(knee, 2)
+        with connected_backend(emulator, hw, DYNAMIXEL_FILE, default_robot) as backend:
+            assert backend.link.ping(knee) is not None
+        assert emulator.counters().dropped_status == 2

@@ -1,6 +1,7 @@
 """The start-up ping: every servo of the file must answer, with the model the file names.
 
-A ping that gets no answer is tried once more (a glitch is not a missing servo). The
+A ping that gets no answer is tried once more (a glitch is not a missing servo), and the servos still
+missing once more after a pause (a host stall is not one either). The
 model number, and the firmware where the model has the register, are reads like any other:
 a lost or corrupt reply is retried up to ``bus.retries`` times, and if it stays lost the
 error says it happened here, naming the servo. Missing and wrong servos are named in one
@@ -11,6 +12,7 @@ named with the rate it answers at, instead of looking like twenty unplugged serv
 
 from __future__ import annotations
 
+import time
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
@@ -21,6 +23,10 @@ from robot_idle.bus.sdk_bauds import SDK_BAUDS, sdk_baud
 from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import UnknownServoModel, catalogue
+
+# The pause before the missing servos are pinged once more: longer than the host stalls measured on a loaded
+# host (170-290 ms, docs/unattended.md), which lost a ping and its retry together.
+SECOND_LOOK_S = 0.3
 
 
 @dataclass(frozen=True)
@@ -38,28 +44,38 @@ def ping_all(channels: Sequence[ServoChannel], transactions: Transactions, hardw
     firmware: dict[int, int] = {}
     missing: list[ServoChannel] = []
     wrong: list[str] = []
-    for ch in channels:
-        try:
-            number = _model_number(ch, transactions)
-            if number is None:
-                missing.append(ch)
-                continue
-            if number != ch.model.model_number:
-                try:
-                    actual = catalogue().by_number(ch.model.vendor, number).name
-                except UnknownServoModel:
-                    actual = f"model number {number}"
-                wrong.append(f"id {ch.servo_id} ({ch.joint}) is {actual}, the file says {ch.model.name}")
-                continue
-            found[ch.servo_id] = ch.model.name
-            if ch.model.has("firmware_version"):
-                firmware[ch.servo_id] = transactions.read_value(ch.servo_id, ch.model.register("firmware_version"))
-        except StatusError as exc:
-            raise BusError(
-                f"{link.port_name}: during the start-up ping, {ch.label()} answered but its reply to a read was "
-                f"{exc.kind.value} {1 + transactions.retries} time(s) (bus.retries {transactions.retries}); "
-                "check its cable and power"
-            ) from None
+
+    def look(chs: Sequence[ServoChannel]) -> None:
+        for ch in chs:
+            try:
+                number = _model_number(ch, transactions)
+                if number is None:
+                    missing.append(ch)
+                    continue
+                if number != ch.model.model_number:
+                    try:
+                        actual = catalogue().by_number(ch.model.vendor, number).name
+                    except UnknownServoModel:
+                        actual = f"model number {number}"
+                    wrong.append(f"id {ch.servo_id} ({ch.joint}) is {actual}, the file says {ch.model.name}")
+                    continue
+                found[ch.servo_id] = ch.model.name
+                if ch.model.has("firmware_version"):
+                    firmware[ch.servo_id] = transactions.read_value(ch.servo_id, ch.model.register("firmware_version"))
+            except StatusError as exc:
+                raise BusError(
+                    f"{link.port_name}: during the start-up ping, {ch.label()} answered but its reply to a read was "
+                    f"{exc.kind.value} {1 + transactions.retries} time(s) (bus.retries {transactions.retries}); "
+                    "check its cable and power"
+                ) from None
+
+    look(channels)
+    if missing:
+        # One more look after a pause: a host stall through a ping and its retry made healthy servos "missing"
+        # (a newcomer trial, a loaded host: ids 1-3 named with the one really silenced).
+        time.sleep(SECOND_LOOK_S)
+        first_pass, missing[:] = list(missing), []
+        look(first_pass)
     if missing or wrong:
         parts = []
         if missing:
