@@ -71,6 +71,12 @@ def yaw_of(rot: np.ndarray) -> float:
     return math.atan2(float(rot[1, 0]), float(rot[0, 0]))
 
 
+def halfway_yaw(a: Pose, b: Pose) -> float:
+    """The heading halfway between two poses' (rad), the short way round."""
+    ya, yb = yaw_of(a.rot), yaw_of(b.rot)
+    return ya + 0.5 * math.remainder(yb - ya, 2.0 * math.pi)
+
+
 def yaw_matrix(yaw_rad: float) -> np.ndarray:
     c, s = math.cos(yaw_rad), math.sin(yaw_rad)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])

@@ -7,14 +7,13 @@ the controller can move the pelvis and the hands follow.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
-from robot_idle.pipeline.control.footsteps import yaw_matrix, yaw_of
+from robot_idle.pipeline.control.footsteps import halfway_yaw, yaw_matrix
 from robot_idle.robot.body_kinematics import AnchoredKinematics
 from robot_idle.robot.model import RobotModel
 
@@ -60,8 +59,7 @@ def standing_on(origin: NominalBody, feet: dict[Side, Pose]) -> NominalBody:
     """``origin`` (the robot's nominal body, in the plan frame's origin) moved onto ``feet``: turned to the heading
     halfway between theirs, its middle between them, on their mean height."""
     left, right = feet[Side.LEFT], feet[Side.RIGHT]
-    ya, yb = yaw_of(left.rot), yaw_of(right.rot)
-    rot = yaw_matrix(ya + 0.5 * math.remainder(yb - ya, 2.0 * math.pi))
+    rot = yaw_matrix(halfway_yaw(left, right))
     mid = 0.5 * (left.pos_m[:2] + right.pos_m[:2])
     ground_z = 0.5 * float(left.pos_m[2] + right.pos_m[2])
 

@@ -43,6 +43,7 @@ from robot_idle.pipeline.control.footsteps import (
     WalkCommand,
     clip_step,
     dcm_plan,
+    halfway_yaw,
     next_footstep,
     side_sign,
     yaw_matrix,
@@ -90,11 +91,6 @@ class WalkStyle:
             lift_scale=max(self.lift_scale, 1.0 + (self.lift_scale - 1.0) * keep),
             pelvis_drop_leg_fraction=self.pelvis_drop_leg_fraction * keep,
         )
-
-
-def _lerp_pose_yaw(a: Pose, b: Pose) -> float:
-    ya, yb = yaw_of(a.rot), yaw_of(b.rot)
-    return ya + 0.5 * math.remainder(yb - ya, 2.0 * math.pi)
 
 
 class WalkController:
@@ -397,7 +393,7 @@ class WalkController:
 
     def feet_yaw(self) -> float:
         """The heading halfway between the two feet's (rad)."""
-        return _lerp_pose_yaw(self.feet[Side.LEFT], self.feet[Side.RIGHT])
+        return halfway_yaw(self.feet[Side.LEFT], self.feet[Side.RIGHT])
 
     def plan_cops(self, stance: Side, target: Pose, period: float) -> tuple[list[np.ndarray], np.ndarray]:
         """The DCM plan's centres of pressure (the stance foot, ``target``, then the previewed footsteps of the
@@ -962,7 +958,7 @@ class WalkController:
         self, state: BodyState, swing: Pose | None, both_down: bool, dt_s: float, swing_in_plan: bool = False
     ) -> ControllerOutput:
         support = self.support
-        yaw = self.feet_yaw() if swing is None else _lerp_pose_yaw(self.feet[support], swing)
+        yaw = self.feet_yaw() if swing is None else halfway_yaw(self.feet[support], swing)
         rot = yaw_matrix(yaw)
         offset = rot @ self._pelvis_from_com
         style = self.pace_style()
