@@ -135,7 +135,8 @@ class WalkController:
         # (leg servo speed / omega / lift_reference_speed_omega)^2, at most 1: how fast the slowest leg servo is for
         # this robot's pendulum (1: fast enough for the full swing); the IK caps every joint of the swinging leg.
         reference = self.settings.lift_reference_speed_omega
-        self._leg_speed_share = min(1.0, (self._body.leg_speed_rad_s / self.omega / reference) ** 2)
+        self._leg_speed_ratio = self._body.leg_speed_rad_s / self.omega / reference  # over what the full swing wants
+        self._leg_speed_share = min(1.0, self._leg_speed_ratio**2)
         # How much of the mood's demanding factors the gait keeps (WalkStyle.kept): all of them below the forward
         # swing shape, none in it (pace_share > 0) nor on legs slow for their pendulum (_leg_speed_share < 1), where
         # the robot's own gait has its leg servos at their speed and torque limits. Measured (docs/walking.md, "Moods
@@ -338,7 +339,7 @@ class WalkController:
         # one the gait keeps at its top (WalkStyle.kept): a quicker cadence or a higher lift asks the legs for more
         # speed (nervous on sim/default fell at 0.298 m/s, 3 of 3; alert at 0.26, curious at 0.265).
         top = self._style().kept(0.0)
-        legs = self._body.leg_speed_rad_s / (self.omega * s.lift_reference_speed_omega)
+        legs = self._leg_speed_ratio
         # The lift squared: with it to the first power alert (lift 1.1) fell at 0.246 m/s on sim/default.
         mood = top.period_scale / top.lift_scale**2
         slow_legs = min(1.0, legs * mood) ** s.range_slow_leg_power
