@@ -8,6 +8,7 @@ from pathlib import Path
 from robot_idle.config.loader import read_yaml
 from robot_idle.errors import ConfigError
 from robot_idle.robot.draft import draft_description
+from robot_idle.robot.validate import looks_like_a_hardware_file
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -56,7 +57,7 @@ def _not_an_mjcf(path: Path) -> str:
         data = read_yaml(path)
     except ConfigError:  # not even YAML: that it is no MJCF is all there is to say
         return plain
-    if isinstance(data, dict) and "bus" in data and "robot" in data:  # a hardware file's keys, as validate.py tells
+    if looks_like_a_hardware_file(data):
         return f"a hardware (bus) file, not an MJCF: robot-idle check ROBOT --hardware {path} validates it"
     if isinstance(data, dict) and isinstance(data.get("mjcf"), str):
         return (

@@ -68,6 +68,11 @@ def summary(file: str, problems: list[Problem]) -> str:
     return f"{file}: {problems[0].line()}{tail}"
 
 
+def looks_like_a_hardware_file(data: Any) -> bool:
+    """A hardware (bus) file's own top-level keys, where a robot description or an MJCF was asked for."""
+    return isinstance(data, dict) and "bus" in data and "robot" in data
+
+
 def schema_problems(data: Any, path: Path) -> tuple[RobotDescription | None, list[Problem]]:
     """The description validated, or every schema problem (unknown keys first: a typo often
     explains a missing key)."""
@@ -76,7 +81,7 @@ def schema_problems(data: Any, path: Path) -> tuple[RobotDescription | None, lis
     retired = retired_servos_section(data)
     if retired is not None:
         return None, [Problem("servos", *retired)]
-    if "bus" in data and "robot" in data:  # a hardware file's own keys: 100-odd unknown-key problems say nothing
+    if looks_like_a_hardware_file(data):  # 100-odd unknown-key problems would say nothing
         return None, [
             Problem("", "a hardware (bus) file, not a robot description", f"robot-idle check ROBOT --hardware {path}")
         ]
