@@ -127,6 +127,11 @@ def _hardware_path(args: argparse.Namespace) -> Path:
     return Path(str(resources.files("robot_idle.data.hardware").joinpath(f"default_{bus}.yaml")))
 
 
+def _baud_bps(args: argparse.Namespace, hardware: HardwareConfig) -> int:
+    """The rate the emulated servos answer at: --baud, else the hardware file's."""
+    return int(args.baud) if args.baud is not None else hardware.bus.baud_bps
+
+
 def _servos(hardware: HardwareConfig, baud_bps: int) -> list[EmulatedServo]:
     return [
         EmulatedServo(hardware.servo_model(joint), spec.id, baud_bps=baud_bps)
@@ -141,7 +146,7 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(
             str(path), "bus.vendor", f"the file is a {hardware.bus.vendor} bus but --bus {args.bus} was given; drop one"
         )
-    baud_bps = args.baud if args.baud is not None else hardware.bus.baud_bps
+    baud_bps = _baud_bps(args, hardware)
     for joint in hardware.joints:
         hardware.servo_model(joint).baud_register_value(baud_bps)  # a baud the servos cannot do is named
     stop = threading.Event()
@@ -269,8 +274,7 @@ def _rehearsal_note(
         flush=True,
     )
     if args.write_hardware is not None:
-        baud_bps = args.baud if args.baud is not None else hardware.bus.baud_bps
-        _write_rehearsal_hardware(path, args.write_hardware, port, imu_port, baud_bps)
+        _write_rehearsal_hardware(path, args.write_hardware, port, imu_port, _baud_bps(args, hardware))
         print(
             f"emulate: wrote {args.write_hardware} (ports filled in): robot-idle run --hardware {args.write_hardware}",
             file=sys.stderr,
