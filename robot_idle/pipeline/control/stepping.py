@@ -65,8 +65,7 @@ class StepMachine:
         return s.steps_taken < self.max_steps
 
     def start_step(self, t_s: float, stance: Side) -> StepStatus:
-        settled = self.status.phase is StepPhase.STAND and t_s - self._quiet_since_s >= self.settle_s
-        steps = 0 if settled else self.status.steps_taken
+        steps = 0 if self.settled(t_s) else self.status.steps_taken
         return self._enter(StepPhase.SHIFT, t_s, stance, steps)
 
     def lift(self, t_s: float) -> StepStatus:
