@@ -13,6 +13,7 @@ import yaml
 
 from robot_idle.cli import main
 from robot_idle.errors import ModelError
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.validate import check_robot
 from robot_idle.simulation.mujoco_backend import MujocoSim
@@ -186,3 +187,31 @@ def test_a_nonlinear_linkage_is_named_with_its_linear_fit(geared: Path, tmp_path
         yaml_edit=lambda d: d["joints"]["neck_tilt"].pop("limits_rad"),
     )
     assert check_robot(fixed).problems == []
+
+
+def test_joint_stiffness_is_the_servos_through_the_gear(geared: Path) -> None:
+    # What MuJoCo's actuator does to the joint, per radian of goal: g kp (g dq) = g^2 kp dq.
+    robot = RobotModel.load(geared)
+    model = robot.model
+    data = mujoco.MjData(model)
+    robot.set_joint_positions(data, robot.stance_rad)
+    data.ctrl[robot.actuator_ids] = robot.transmission.servo_of(robot.stance_rad)
+    knee = robot.joint_index("knee_l")
+    dq = 0.01
+    goal = robot.stance_rad.copy()
+    goal[knee] += dq
+    data.ctrl[robot.actuator_ids] = robot.transmission.servo_of(goal)
+    mujoco.mj_forward(model, data)
+    torque = float(data.qfrc_actuator[robot.dof_adr[knee]])
+    assert robot.servo_kp_nm_per_rad[knee] == 5.0  # the MJCF's kp, at the servo's shaft
+    assert robot.joint_stiffness_nm_per_rad[knee, knee] == pytest.approx(torque / dq, rel=1e-6)
+    assert robot.joint_stiffness_nm_per_rad[knee, knee] == pytest.approx(20.0)
+
+
+def test_the_servos_lag_is_the_joints_whatever_the_gear(geared: Path, tmp_path: Path) -> None:
+    # geared is own_floor with its knees through a 2:1 gear at a quarter of the kp: the same joints, the same lag.
+    shutil.copy(ROBOTS / "own_floor" / "robot.xml", tmp_path / "robot.xml")
+    assert main(["init", str(tmp_path / "robot.xml")]) == 0
+    direct = BodyScale.of(RobotModel.load(tmp_path / "robot.yaml"))
+    through_gears = BodyScale.of(RobotModel.load(geared))
+    assert through_gears.servo_lag_s == pytest.approx(direct.servo_lag_s, rel=1e-9)

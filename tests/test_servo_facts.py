@@ -113,6 +113,21 @@ def test_bringup_moves_are_timed_by_the_fitted_servo() -> None:
     assert fitted == pytest.approx(described * 6.0 / 4.72)  # the head's XL430 would have moved it sooner
 
 
+def test_a_fitted_servo_holds_its_joint_with_its_own_stiffness() -> None:
+    # The MJCF's kp models the described XM430 (21.1 N m/rad); a hardware file that fits an XL430 on the knee gets
+    # the XL430's 8.0 in every stiffness figure (lag, hips, load offset); one with no stiffness in the catalogue
+    # (STS3215) keeps the MJCF's.
+    described = RobotModel.load("default")
+    knee = described.joint_index("l_knee")
+    assert described.servo_kp_nm_per_rad[knee] == 21.1
+    weaker = RobotModel.load("default", fitted_servos={"l_knee": "XL430-W250"})
+    assert weaker.servo_kp_nm_per_rad[knee] == 8.0
+    assert weaker.joint_stiffness_nm_per_rad[knee, knee] == 8.0
+    assert RobotModel.load("default", fitted_servos={"l_knee": "STS3215"}).servo_kp_nm_per_rad[knee] == 21.1
+    others = np.arange(described.n_joints) != knee
+    assert np.array_equal(weaker.servo_kp_nm_per_rad[others], described.servo_kp_nm_per_rad[others])
+
+
 # --- check: every disagreement at once, in words ------------------------------------------------------
 
 

@@ -28,6 +28,7 @@ from robot_idle.robot.frames import site_name
 from robot_idle.robot.transmission import (
     Transmission,
     actuator_linkage,
+    is_position_actuator,
     joint_speed_caps,
     joint_steps,
     servo_matrix,
@@ -145,6 +146,13 @@ class RobotModel:
         self.servo_matrix = servo_matrix(model, self.joint_ids, self.actuator_ids)
         self.transmission = Transmission(self.servo_matrix, servo_offset(model, self.joint_ids, self.actuator_ids))
         self.one_to_one = self.transmission.identity
+        # Each servo's position gain at its shaft (N m/rad) and, through the transmission, the joints' stiffness
+        # K = M^T diag(kp) M (a gear of g stiffens its joint g^2 times): the one source of every controller figure
+        # that needs a servo's stiffness (its lag, the hips' torque per radian, the legs' load offset).
+        self.servo_kp_nm_per_rad = self._servo_kp(model)
+        self.joint_stiffness_nm_per_rad = self.servo_matrix.T @ np.diag(self.servo_kp_nm_per_rad) @ self.servo_matrix
+        self.servo_kp_nm_per_rad.setflags(write=False)
+        self.joint_stiffness_nm_per_rad.setflags(write=False)
         # A linkage's servo turns a joint of its own, which the MJCF's equality ties to the
         # kinematic joint: placed with it so the model starts with the constraint met.
         self._linkages: list[tuple[int, int, float, float]] = []  # (servo joint's qpos, joint index, ratio, offset)
@@ -231,6 +239,21 @@ class RobotModel:
             except UnknownServoModel as exc:
                 raise ModelError(f"{where}: joints.{joint}: {exc}") from None
         return tuple(models)
+
+    def _servo_kp(self, model: mujoco.MjModel) -> np.ndarray:
+        """(n,): the actuator's kp (0 for one that is no position servo), or, where a hardware file fits another
+        servo than the description names, that servo's catalogue stiffness when the catalogue has one (the MJCF's
+        actuator models the described servo, the fitted one is what holds the joint)."""
+        kp = np.zeros(len(self.actuator_ids))
+        for i, aid in enumerate(self.actuator_ids):
+            described = self.description.joints[self.joint_names[i]].servo
+            refitted = self.fitted_servos.get(self.joint_names[i], described) != described
+            stiffness = self.servo_models[i].position_stiffness_nm_per_rad
+            if refitted and stiffness is not None:
+                kp[i] = stiffness
+            elif is_position_actuator(model, int(aid)):
+                kp[i] = float(model.actuator_gainprm[int(aid), 0])
+        return kp
 
     def with_model(self, model: mujoco.MjModel) -> RobotModel:
         """The same robot and servos bound to another compiled model (e.g. the MJCF in a scene)."""

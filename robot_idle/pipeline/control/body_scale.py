@@ -10,6 +10,7 @@ This module measures those references once, from the robot description and its M
 - the leg servos' lag: a position servo modelled as kp on the error against damping (first order),
   time constant damping / kp, the mean over the leg joints; and their no-load speed (the slowest);
 - the hip pitch servos' stiffness (kp), for turning a hip torque into a goal offset;
+  (each kp the joint's, through its gear: RobotModel.joint_stiffness_nm_per_rad)
 - the leg encoders' step (the coarsest), what the kinematic CoM's resolution scales from.
 """
 
@@ -68,7 +69,7 @@ class BodyScale:
             legs.append(float(data.xanchor[top][2] - sole_pos[2]))
             for j in chain:
                 i = ours[j]
-                kp = float(model.actuator_gainprm[robot.actuator_ids[i], 0])
+                kp = float(robot.joint_stiffness_nm_per_rad[i, i])  # the servo's, through its gear
                 if kp > 0:
                     lags.append(float(model.dof_damping[robot.dof_adr[i]]) / kp)
                 speeds.append(float(robot.max_speed_rad_s[i]))
@@ -79,11 +80,7 @@ class BodyScale:
         width = float(np.linalg.norm((nominal.feet[Side.LEFT].pos_m - nominal.feet[Side.RIGHT].pos_m)[:2]))
 
         def kp_about(axis: np.ndarray) -> float:
-            gains = [
-                float(model.actuator_gainprm[robot.actuator_ids[i], 0])
-                for a, i in hip_axes
-                if abs(float(a @ axis)) > 0.9
-            ]
+            gains = [float(robot.joint_stiffness_nm_per_rad[i, i]) for a, i in hip_axes if abs(float(a @ axis)) > 0.9]
             return max(gains) if gains else 1.0
 
         return BodyScale(

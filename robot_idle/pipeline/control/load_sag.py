@@ -39,10 +39,8 @@ def leg_pitch_stiffness(robot: RobotModel, data: mujoco.MjData) -> tuple[np.ndar
     mask = np.zeros(robot.n_joints, dtype=bool)
     for side in Side:
         mask[pitch_hinges(robot, model, data, side)] = True
-    kp = np.array([float(model.actuator_gainprm[a, 0]) for a in robot.actuator_ids])
-    s = np.asarray(robot.servo_matrix, dtype=float)
-    ok = bool(np.all(kp > 0)) and s.shape == (robot.n_joints, robot.n_joints)
-    return mask, (s.T @ np.diag(kp) @ s if ok else None)
+    ok = bool(np.all(robot.servo_kp_nm_per_rad > 0)) and robot.servo_matrix.shape == (robot.n_joints, robot.n_joints)
+    return mask, (robot.joint_stiffness_nm_per_rad if ok else None)
 
 
 def stiffness_ratio(robot: RobotModel, body: BodyScale) -> float:

@@ -144,7 +144,7 @@ class TrunkInertia:
                 high, low = min(high, room_pos), min(low, room_neg)
                 speeds.append(float(robot.max_speed_rad_s[i]))
                 torques.append(float(robot.servo_models[i].stall_torque_nm))
-                kp = float(model.actuator_gainprm[robot.actuator_ids[i], 0])
+                kp = float(robot.joint_stiffness_nm_per_rad[i, i])  # the servo's, through its gear
                 lags.append(float(model.dof_damping[robot.dof_adr[i]]) / kp if kp > 0 else 0.0)
             return LeanAxis(
                 inertia_kg_m2=float(momentum @ turn),
