@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import types
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import mujoco
@@ -46,15 +46,19 @@ class Frame:
     kind: mujoco.mjtObj
     id: int
     name: str
+    is_site: bool = field(init=False, repr=False, compare=False)  # kind, told once (an enum compare costs a pose's)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "is_site", int(self.kind) == int(mujoco.mjtObj.mjOBJ_SITE))
 
     def pose(self, data: mujoco.MjData) -> tuple[np.ndarray, np.ndarray]:
         """World position (3,) and rotation matrix (3, 3) in ``data``."""
-        if int(self.kind) == int(mujoco.mjtObj.mjOBJ_SITE):
+        if self.is_site:
             return data.site_xpos[self.id].copy(), data.site_xmat[self.id].reshape(3, 3).copy()
         return data.xpos[self.id].copy(), data.xmat[self.id].reshape(3, 3).copy()
 
     def body_id(self, model: mujoco.MjModel) -> int:
-        return int(model.site_bodyid[self.id]) if int(self.kind) == int(mujoco.mjtObj.mjOBJ_SITE) else self.id
+        return int(model.site_bodyid[self.id]) if self.is_site else self.id
 
 
 @dataclass(frozen=True)

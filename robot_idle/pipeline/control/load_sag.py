@@ -21,6 +21,7 @@ import math
 import mujoco
 import numpy as np
 
+from robot_idle.geometry import vectors
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
@@ -72,7 +73,12 @@ class LoadSag:
         self._data = mujoco.MjData(robot.model)
         self._share = 0.0  # ramps in as the walk starts and out as it ends
         self._mask, self._stiffness = mask, stiffness
+        self._pitch_block = stiffness[np.ix_(mask, mask)]  # the pitch hinges' own block, solved every tick
         self._bodies = {side: robot.feet[side].frame.body_id(robot.model) for side in Side}
+        # Buffers the tick fills (a walking tick's offset made them afresh: about a third of its cost).
+        nv = robot.model.nv
+        self._free_qpos, self._free_dof = robot.free_qpos_adr, robot.free_dof_adr
+        self._bias, self._tau, self._jac = np.zeros(nv), np.zeros(nv), np.zeros((6, nv))
 
     @staticmethod
     def needed(robot: RobotModel, settings: WalkSettings) -> LoadSag | None:
@@ -88,41 +94,42 @@ class LoadSag:
     def _trunk_attitude(self, q_measured: np.ndarray, support: Side) -> np.ndarray:
         """The trunk's attitude (quaternion, heading-free) with the support sole flat, from the encoders."""
         m, d, r = self._model, self._data, self.robot
-        fq = r.free_qpos_adr
+        fq = self._free_qpos
         d.qpos[fq + 3 : fq + 7] = [1.0, 0.0, 0.0, 0.0]
         r.set_joint_positions(d, q_measured)
         mujoco.mj_kinematics(m, d)
         _, rot = r.feet[support].frame.pose(d)
-        z = rot[:, 2]  # the sole's up, in the trunk-level frame: turn it onto the world's up
-        axis = np.cross(z, [0.0, 0.0, 1.0])
-        s, c = float(np.linalg.norm(axis)), float(z[2])
+        zx, zy, zz = rot[:, 2].tolist()  # the sole's up, in the trunk-level frame: turn it onto the world's up
+        # z x (0, 0, 1), each component as np.cross computes it (a1 b2 - a2 b1, ...): the same floats.
+        axis = np.array([zy * 1.0 - zz * 0.0, zz * 0.0 - zx * 1.0, zx * 0.0 - zy * 0.0])
+        s, c = vectors.norm(axis), zz
         if s < 1e-9:
             return np.array([1.0, 0.0, 0.0, 0.0])
-        angle = np.arctan2(s, c)
-        return np.concatenate([[np.cos(0.5 * angle)], np.sin(0.5 * angle) * axis / s])
+        half = 0.5 * np.arctan2(s, c)
+        attitude = np.empty(4)
+        attitude[0] = np.cos(half)
+        attitude[1:] = np.sin(half) * axis / s
+        return attitude
 
     def _load_torque(self, q: np.ndarray, attitude: np.ndarray, shares: dict[Side, float]) -> np.ndarray:
         m, d, r = self._model, self._data, self.robot
-        fd = r.free_dof_adr
+        fq, fd = self._free_qpos, self._free_dof
         d.qvel[:] = 0.0
-        d.qpos[r.free_qpos_adr + 3 : r.free_qpos_adr + 7] = attitude
+        d.qpos[fq + 3 : fq + 7] = attitude
         r.set_joint_positions(d, q)
         # Gravity alone (at rest): the recursive Newton-Euler pass with no acceleration, on the pose's kinematics;
         # all of mj_forward (contacts, constraints) cost about 240 us a tick here.
         mujoco.mj_kinematics(m, d)
         mujoco.mj_comPos(m, d)
         mujoco.mj_comVel(m, d)
-        bias = np.zeros(m.nv)
+        bias, tau, jac = self._bias, self._tau, self._jac
         mujoco.mj_rne(m, d, 0, bias)
-        tau = np.zeros(m.nv)
-        jp = np.zeros((3, m.nv))
-        jr = np.zeros((3, m.nv))
+        tau[:] = 0.0
         for side, share in shares.items():
             if share <= 0.0:
                 continue
             pos, _ = r.feet[side].frame.pose(d)
-            mujoco.mj_jac(m, d, jp, jr, pos, self._bodies[side])
-            jac = np.vstack([jp, jr])
+            mujoco.mj_jac(m, d, jac[:3], jac[3:], pos, self._bodies[side])
             wrench = np.linalg.solve(jac[:, fd : fd + 6].T, bias[fd : fd + 6])  # the sole carries it all
             tau += share * (bias - jac.T @ wrench)
         return tau[r.dof_adr]
@@ -141,7 +148,7 @@ class LoadSag:
             b = out.swing_foot.pos_m[:2]
             ab = b - a
             n2 = float(ab @ ab)
-            on_other = 0.0 if n2 < 1e-9 else float(np.clip((out.com_desired_m[:2] - a) @ ab / n2, 0.0, 1.0))
+            on_other = 0.0 if n2 < 1e-9 else min(max(float((out.com_desired_m[:2] - a) @ ab) / n2, 0.0), 1.0)
         else:
             on_other = 0.0
         attitude = self._trunk_attitude(q_measured, support)
@@ -150,5 +157,5 @@ class LoadSag:
         # non-pitch servo at its goal, so only the pitch servos stand off.
         mask = self._mask
         dq = np.zeros_like(q_rad)
-        dq[mask] = np.linalg.solve(self._stiffness[np.ix_(mask, mask)], tau[mask])
+        dq[mask] = np.linalg.solve(self._pitch_block, tau[mask])
         return self.gain * self._share * dq
