@@ -13,6 +13,7 @@ from bus_support import (
     with_changes,
 )
 
+from robot_idle.emulator.packets import Fate
 from robot_idle.errors import BusError
 
 
@@ -107,3 +108,19 @@ def test_one_corrupt_startup_ping_reply_is_pinged_again(default_robot) -> None:
         with connected_backend(emulator, hw, DYNAMIXEL_FILE, default_robot) as backend:
             assert backend.link.ping(knee) is not None
         assert emulator.counters().corrupted_status == 1
+
+
+def test_a_garbled_startup_ping_then_silence_is_named_garbled_not_missing(default_robot) -> None:
+    # Broken bytes are something on the id; the retry timing out did not make it a missing servo.
+    hw = with_changes(DYNAMIXEL_FILE, bus={"retries": 0})
+    knee = hw.joints["l_knee"].id
+    with emulator_for(hw, DYNAMIXEL_FILE, default_robot) as emulator:
+        emulator.faults.script_status(knee, [Fate.CORRUPT] + [Fate.DROP] * 3)  # the second look's pings too
+        backend = backend_on(emulator, hw, DYNAMIXEL_FILE, default_robot)
+        with pytest.raises(BusError) as info:
+            backend.connect()
+        backend.close()
+    message = str(info.value)
+    assert f"servo {knee} (l_knee" in message and "not answering" not in message
+    assert "garbled reply to ping" in message and "1 of 2 tries, no reply to the rest" in message
+    assert message.startswith(emulator.port) and "\n" not in message

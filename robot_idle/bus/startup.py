@@ -1,7 +1,8 @@
 """The start-up ping: every servo of the file must answer, with the model the file names.
 
 A ping that gets no answer is tried once more (a glitch is not a missing servo), and the servos still
-missing once more after a pause (a host stall is not one either). The
+missing once more after a pause (a host stall is not one either); a servo whose pings got broken bytes and no
+model number is named as garbled (two servos on one id), even where a retry then got no reply at all. The
 model number, and the firmware where the model has the register, are reads like any other:
 a lost or corrupt reply is retried up to ``bus.retries`` times, and if it stays lost the
 error says it happened here, naming the servo. Missing and wrong servos are named in one
@@ -62,11 +63,11 @@ def ping_all(channels: Sequence[ServoChannel], transactions: Transactions, hardw
                 found[ch.servo_id] = ch.model.name
                 if ch.model.has("firmware_version"):
                     firmware[ch.servo_id] = transactions.read_value(ch.servo_id, ch.model.register("firmware_version"))
-            except GarbledPing:
+            except _GarbledPings as exc:
                 raise BusError(
                     f"{link.port_name}: during the start-up ping, {ch.label()}: {GARBLED_PING}, "
-                    f"{1 + transactions.retries} time(s) in a row (bus.retries {transactions.retries}); power the "
-                    "servos one at a time to see which share it"
+                    f"{exc.garbled} of {exc.tries} tries{'' if exc.garbled == exc.tries else ', no reply to the rest'} "
+                    f"(bus.retries {transactions.retries}); power the servos one at a time to see which share it"
                 ) from None
             except StatusError as exc:
                 raise BusError(
@@ -134,18 +135,41 @@ def _answers(link: ServoLink, servo_id: int) -> bool:
         return False  # a garbled answer at a wrong rate is no answer
 
 
+class _GarbledPings(BusError):
+    """A servo's start-up pings got no model number and at least one garbled answer."""
+
+    def __init__(self, garbled: int, tries: int) -> None:
+        super().__init__(f"{garbled} of {tries} pings garbled")
+        self.garbled, self.tries = garbled, tries
+
+
 def _model_number(ch: ServoChannel, transactions: Transactions) -> int | None:
-    """The servo's model number; None if it does not answer the ping, twice; GarbledPing if its
-    answers stay corrupt (two servos on its id), retried like a read's.
+    """The servo's model number; None if it does not answer the ping, twice; _GarbledPings if no try got the
+    number and one was answered in broken bytes (two servos on its id), whatever the others did: a garbled answer
+    is something on the id, and a retry that then times out does not make it a missing servo.
 
     On links whose ping reads the model-number register (Feetech), that read's lost reply
     raises StatusError like any read, and is retried here like any read.
     """
     link = transactions.link
-    try:
-        number = transactions.transact(lambda: link.ping(ch.servo_id))
-    except GarbledPing:
-        number = None  # a corrupt reply past the retries gets the same one more try as a lost one
-    if number is None:
-        number = transactions.transact(lambda: link.ping(ch.servo_id))  # one retry: a glitch is not a missing servo
-    return number
+    tries = garbled = 0
+
+    def ping() -> int | None:
+        nonlocal tries, garbled
+        tries += 1
+        try:
+            return link.ping(ch.servo_id)
+        except GarbledPing:
+            garbled += 1
+            raise
+
+    for _ in range(2):  # one retry: a glitch is not a missing servo
+        try:
+            number = transactions.transact(ping)
+        except GarbledPing:
+            number = None  # a corrupt reply past the retries gets the same one more try as a lost one
+        if number is not None:
+            return number
+    if garbled:
+        raise _GarbledPings(garbled, tries)
+    return None

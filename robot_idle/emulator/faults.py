@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import random
 import threading
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING
 
 from robot_idle.emulator.packets import Fate
@@ -25,6 +25,8 @@ class FaultInjector:
     Protocol 1.0 and Feetech: status error byte bits) and stay until set back to 0.
     ``set_rates`` adds random faults on top: each status packet (or piece of one) of any servo
     is dropped or corrupted with the given probabilities, from a seeded generator.
+    ``script_status`` gives that servo's next status packets the listed fates in order, before any
+    other pending fault (a reply corrupt, then lost: a sequence the counts above cannot order).
     ``delay_status`` holds that servo's next ``count`` status packets back by ``seconds`` on
     top of its return delay (a servo answering late: the replies after it wait too, as on a bus),
     or those after the next ``after`` (a reply late to one read and not to the one before it).
@@ -44,6 +46,7 @@ class FaultInjector:
         self._drops: dict[int, int] = {}
         self._corruptions: dict[int, int] = {}
         self._spared: dict[int, int] = {}  # status packets sent as usual before pending faults apply
+        self._scripts: dict[int, list[Fate]] = {}  # servo id -> the fates of its next status packets, in order
         self._silenced: set[int] = set()
         self._delays: dict[int, list[float]] = {}  # servo id -> extra delays of its next status packets
         self._drop_rate = 0.0
@@ -63,6 +66,11 @@ class FaultInjector:
             self._servo(servo_id)
             self._corruptions[servo_id] = self._corruptions.get(servo_id, 0) + count
             self._spare(servo_id, after)
+
+    def script_status(self, servo_id: int, fates: Sequence[Fate]) -> None:
+        with self._lock:
+            self._servo(servo_id)
+            self._scripts.setdefault(servo_id, []).extend(fates)
 
     def delay_status(self, servo_id: int, seconds: float, count: int = 1, after: int = 0) -> None:
         if not seconds >= 0.0:
@@ -108,8 +116,11 @@ class FaultInjector:
             return servo_id in self._silenced
 
     def next_fate(self, servo_id: int) -> Fate:
-        """The bus asks once per status packet; pending drops win over corruptions."""
+        """The bus asks once per status packet; a script first, then pending drops win over corruptions."""
         with self._lock:
+            script = self._scripts.get(servo_id)
+            if script:
+                return script.pop(0)
             if self._spared.get(servo_id, 0) > 0:
                 self._spared[servo_id] -= 1
                 return Fate.SEND
@@ -163,11 +174,12 @@ class FaultInjector:
         self._vanish()
 
     def clear(self) -> None:
-        """Forget pending drops, corruptions and silences (conditions stay as set)."""
+        """Forget pending drops, corruptions, scripts and silences (conditions stay as set)."""
         with self._lock:
             self._drops.clear()
             self._corruptions.clear()
             self._spared.clear()
+            self._scripts.clear()
             self._silenced.clear()
             self._delays.clear()
 
