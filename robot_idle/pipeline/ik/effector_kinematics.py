@@ -22,6 +22,7 @@ from robot_idle.robot.tree_kinematics import KinematicTree, relative_jacobian_ro
 
 EFFECTOR_NAMES: tuple[str, ...] = ("left_foot", "right_foot", "pelvis", "left_hand", "right_hand", "head")
 FOOT_OF_SIDE: dict[Side, str] = {Side.LEFT: "left_foot", Side.RIGHT: "right_foot"}
+_N_FRAMES = len(EFFECTOR_NAMES)
 
 
 class TrunkFrames(NamedTuple):
@@ -50,17 +51,35 @@ class ReachSpheres:
 
 
 class WorldPoses(Mapping[str, Pose]):
-    """The effector frames' world poses, keyed by EFFECTOR_NAMES: the arrays at once, the Pose
-    objects only when someone reads them (the loop does not; tests and tools do)."""
+    """The effector frames' world poses, keyed by EFFECTOR_NAMES, from a read-only array: from
+    ``start`` the positions (6, 3), then the rotations (6, 3, 3). The arrays and the Pose objects are
+    views made when someone reads them (the loop does not; tests and tools do)."""
 
-    __slots__ = ("_poses", "positions", "rotations")
+    __slots__ = ("_poses", "_start", "_values")
 
-    def __init__(self, rotations: np.ndarray, positions: np.ndarray) -> None:
-        rotations.setflags(write=False)  # the Poses are views of these
-        positions.setflags(write=False)
-        self.rotations = rotations  # (6, 3, 3)
-        self.positions = positions  # (6, 3)
+    def __init__(self, values: np.ndarray, start: int) -> None:
+        self._values = values
+        self._start = start
         self._poses: dict[str, Pose] | None = None
+
+    @classmethod
+    def of(cls, rotations: np.ndarray, positions: np.ndarray) -> WorldPoses:
+        """From the (6, 3, 3) rotations and (6, 3) positions (copied)."""
+        values = np.concatenate((positions.ravel(), rotations.ravel()))
+        values.setflags(write=False)
+        return cls(values, 0)
+
+    @property
+    def positions(self) -> np.ndarray:
+        """(6, 3)"""
+        o = self._start
+        return self._values[o : o + 3 * _N_FRAMES].reshape(_N_FRAMES, 3)
+
+    @property
+    def rotations(self) -> np.ndarray:
+        """(6, 3, 3)"""
+        o = self._start + 3 * _N_FRAMES
+        return self._values[o : o + 9 * _N_FRAMES].reshape(_N_FRAMES, 3, 3)
 
     def _all(self) -> dict[str, Pose]:
         if self._poses is None:
@@ -261,7 +280,7 @@ class TrunkKinematics:
         return rot_wt, pos_wt
 
     def world_poses(self, frames: TrunkFrames, rot_wt: np.ndarray, pos_wt: np.ndarray) -> WorldPoses:
-        return WorldPoses(rot_wt @ frames.rot, frames.pos_m @ rot_wt.T + pos_wt)
+        return WorldPoses.of(rot_wt @ frames.rot, frames.pos_m @ rot_wt.T + pos_wt)
 
     def default_trunk_placement(self) -> tuple[np.ndarray, np.ndarray]:
         """The trunk's world pose in the MJCF (its free joint's qpos0)."""

@@ -10,6 +10,18 @@ import numpy as np
 
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.ik.effector_kinematics import EFFECTOR_NAMES
+
+# A solve's one fresh result array (the compiled tick fills it; the IKResult's arrays are views of
+# it, so no one writes it again): the solution's n joints, then at these offsets past them the CoM
+# in the support foot's frame (3), per effector (EFFECTOR_NAMES order) a residual row of
+# RESIDUAL_COLUMNS (position error, angle error, then within, reachable, saturated as 1.0 / 0.0),
+# then the effectors' world positions (6, 3) and rotations (6, 3, 3) (WorldPoses).
+RESIDUAL_COLUMNS = 5
+PACKED_COM = 0
+PACKED_RESIDUALS = 3
+PACKED_WORLD = PACKED_RESIDUALS + RESIDUAL_COLUMNS * len(EFFECTOR_NAMES)
+PACKED_AFTER_Q = PACKED_WORLD + 12 * len(EFFECTOR_NAMES)
 
 
 class EffectorResidual(NamedTuple):
@@ -33,22 +45,21 @@ class EffectorResidual(NamedTuple):
 
 
 class Residuals(Mapping[str, EffectorResidual]):
-    """Each effector's EffectorResidual, keyed by name (``names``' order), made when read: the tick
-    keeps the solver's rows as plain floats and bools, and the loop reads one effector (the
-    pelvis, for the feedback)."""
+    """Each effector's EffectorResidual, keyed by name (``rows``' order), made when read from its row
+    of a read-only result array (see PACKED_RESIDUALS): the loop reads one effector (the pelvis, for
+    the feedback)."""
 
-    __slots__ = ("_errors", "_flags", "_rows")
+    __slots__ = ("_rows", "_start", "_values")
 
-    def __init__(self, rows: Mapping[str, int], errors: list[list[float]], flags: list[list[bool]]) -> None:
-        self._rows = rows  # name -> row of errors (position, angle) and flags (within, reachable, saturated)
-        self._errors = errors
-        self._flags = flags
+    def __init__(self, rows: Mapping[str, int], values: np.ndarray, start: int) -> None:
+        self._rows = rows  # name -> row, RESIDUAL_COLUMNS values each from ``start``
+        self._values = values
+        self._start = start
 
     def __getitem__(self, name: str) -> EffectorResidual:
-        row = self._rows[name]
-        position, angle = self._errors[row]
-        within, reachable, saturated = self._flags[row]
-        return EffectorResidual(position, angle, within, reachable, saturated)
+        o = self._start + RESIDUAL_COLUMNS * self._rows[name]
+        position, angle, within, reachable, saturated = self._values[o : o + RESIDUAL_COLUMNS].tolist()
+        return EffectorResidual(position, angle, within != 0.0, reachable != 0.0, saturated != 0.0)
 
     def __contains__(self, name: object) -> bool:
         return name in self._rows

@@ -19,6 +19,8 @@ are bounds of the QP, never penalties, so no solution leaves them whatever the t
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from robot_idle.errors import TargetError
@@ -42,7 +44,14 @@ from robot_idle.pipeline.ik.iteration import (
     TOL_P,
 )
 from robot_idle.pipeline.ik.residuals import STALL_FRACTION_OF_TOLERANCE
-from robot_idle.pipeline.ik.result import IKResult, Residuals
+from robot_idle.pipeline.ik.result import (
+    PACKED_AFTER_Q,
+    PACKED_COM,
+    PACKED_RESIDUALS,
+    PACKED_WORLD,
+    IKResult,
+    Residuals,
+)
 from robot_idle.pipeline.ik.settings import IKSettings
 from robot_idle.pipeline.ik.targets import IKTargets
 from robot_idle.pipeline.ik.tasks import HEAD_ROW, ROW, TaskLayout
@@ -52,7 +61,6 @@ from robot_idle.robot.model import RobotModel
 
 _IDENTITY = np.eye(3)  # stands in for a hand rotation not asked for (the layout then has no such task)
 SIDES = (Side.LEFT, Side.RIGHT)  # the order of the buffers' per-support fields
-_N_FRAMES = len(EFFECTOR_NAMES)
 _EFFECTOR_ROW = {name: row for row, name in enumerate(EFFECTOR_NAMES)}  # the buffers' rows
 # A tick whose errors are all below this fraction of the tolerance does nothing; above it,
 # it makes at least one step, so slowly moving targets are followed without a dead band.
@@ -69,6 +77,8 @@ MARQUARDT_MAX = 1e6
 # iterating (within its budget) until the next step is estimated below this fraction of each
 # joint's encoder step: invisible to the servo.
 SETTLED_FRACTION_OF_ENCODER_STEP = 0.25
+# solve_tick's leading arguments: the three buffers and their index, the layout's two arrays, the support's side and foot row.
+_Leading = tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray, int, int]
 
 
 class WholeBodyIK:
@@ -128,13 +138,15 @@ class WholeBodyIK:
         stall = STALL_FRACTION_OF_TOLERANCE
         tol_p, tol_o = settings.position_tolerance_m, settings.orientation_tolerance_rad
         v[b.TOLERANCES][:] = (tol_p, tol_o, stall * tol_p, stall * tol_o)
-        self._layouts: dict[tuple[Side, bool, bool], tuple[np.ndarray, np.ndarray]] = {}
-        # What each tick reads back (views of the buffers).
-        self._residuals, self._flags, self._at_limit = v[b.RESIDUALS], v[b.FLAGS], v[b.AT_LIMIT]
-        self._slot_q, self._state = v[b.SLOT_Q], v[b.STATE]
         # Per support side: its index in the buffers' per-support fields and its foot's frame row.
         self._side = {side: (i, ROW[FOOT_OF_SIDE[side]]) for i, side in enumerate(SIDES)}
         self._buffer_arguments = (buffers.real, buffers.whole, buffers.flag, buffers.index)
+        # Per (support, left hand rotation, right hand rotation): the kernel's leading arguments, the
+        # buffers, the task layout (buffers.pack_layout) and the support's side and foot row.
+        self._leading: dict[tuple[Side, bool, bool], _Leading] = {}
+        self._at_limit = v[b.AT_LIMIT]  # read back after a tick
+        self._n, self._names = n, robot.joint_names
+        self._packed_size = n + PACKED_AFTER_Q
         self.reset(self._stance, Side.LEFT)
 
     # -- state -------------------------------------------------------------------------
@@ -190,6 +202,12 @@ class WholeBodyIK:
         """World poses of the effector frames at the last solution."""
         return dict(self._world)
 
+    def _leading_arguments(self, key: tuple[Side, bool, bool]) -> _Leading:
+        """The kernel's leading arguments for a (support, left hand rotation, right hand rotation), made once."""
+        layout = pack_layout(TaskLayout.build(*key, self.settings, self.robot.present_effectors))
+        leading = self._leading[key] = (*self._buffer_arguments, *layout, *self._side[key[0]])
+        return leading
+
     # -- one tick ----------------------------------------------------------------------
     def solve(self, targets: IKTargets, dt_s: float) -> IKResult:
         """One tick: a few iterations from the last solution toward ``targets``.
@@ -198,40 +216,34 @@ class WholeBodyIK:
         state changes: the last good solution stays in place.
         """
         support = targets.support
-        try:
-            dt_s = check_dt(dt_s)
-        except TargetError:
-            check_targets(targets, FOOT_OF_SIDE)  # a bad target is named first
-            raise
+        if not (dt_s.__class__ is float and 0.0 < dt_s < math.inf):  # the loop's: a positive finite float
+            try:
+                dt_s = check_dt(dt_s)
+            except TargetError:
+                check_targets(targets, FOOT_OF_SIDE)  # a bad target is named first
+                raise
         if support is not self._support:
             # Checked before the new support foot is held (where the last solution put it).
             check_targets(targets, FOOT_OF_SIDE)
             self._hold(support)
         left_rot, right_rot = targets.left_hand_rot, targets.right_hand_rot
         key = (support, left_rot is not None, right_rot is not None)
-        layout = self._layouts.get(key)
-        if layout is None:
-            layout = self._layouts[key] = pack_layout(
-                TaskLayout.build(*key, self.settings, self.robot.present_effectors)
-            )
-        world_pos, world_rot, com_in_support = np.empty((_N_FRAMES, 3)), np.empty((_N_FRAMES, 3, 3)), np.empty(3)
+        leading = self._leading.get(key) or self._leading_arguments(key)
+        packed = np.empty(self._packed_size)
+        swing, pelvis = targets.swing_foot, targets.pelvis
         arguments = (
-            *self._buffer_arguments,
-            *layout,
-            *self._side[support],
+            *leading,
             dt_s,
-            targets.swing_foot.pos_m,
-            targets.pelvis.pos_m,
+            swing.pos_m,
+            pelvis.pos_m,
             targets.left_hand_m,
             targets.right_hand_m,
             targets.gaze_dir,
-            targets.swing_foot.rot,
-            targets.pelvis.rot,
+            swing.rot,
+            pelvis.rot,
             _IDENTITY if left_rot is None else left_rot,
             _IDENTITY if right_rot is None else right_rot,
-            world_pos,
-            world_rot,
-            com_in_support,
+            packed,
         )
         iterations, n_at_limit = solve_tick(*arguments, True)
         if iterations == UNUSABLE:
@@ -239,20 +251,17 @@ class WholeBodyIK:
             # compiled one refused (a rotation at the edge of the tolerance), the tick goes on.
             check_targets(targets, FOOT_OF_SIDE)
             iterations, n_at_limit = solve_tick(*arguments, False)
-        # Per effector (the buffers' rows), its two errors and three flags.
-        residuals = Residuals(_EFFECTOR_ROW, self._residuals.tolist(), self._flags.tolist())
-        q_out = self._slot_q[int(self._state[CURRENT])].copy()
-        q_out.setflags(write=False)
-        world = WorldPoses(world_rot, world_pos)
-        self._q = q_out
-        self._world = world
-        names = self.robot.joint_names
+        # Every array of the result is a view of ``packed``, read-only from here on.
+        packed.setflags(write=False)
+        n = self._n
+        self._q = q_out = packed[:n]
+        self._world = world = WorldPoses(packed, n + PACKED_WORLD)
         return IKResult.trusted(
-            q_rad=q_out,
-            support=support,
-            residuals=residuals,
-            joints_at_limit=tuple(names[i] for i in np.flatnonzero(self._at_limit).tolist()) if n_at_limit else (),
-            iterations=iterations,
-            achieved=world,
-            com_in_support_m=com_in_support,
+            q_out,
+            support,
+            Residuals(_EFFECTOR_ROW, packed, n + PACKED_RESIDUALS),
+            tuple(self._names[i] for i in np.flatnonzero(self._at_limit).tolist()) if n_at_limit else (),
+            iterations,
+            world,
+            packed[n + PACKED_COM : n + PACKED_COM + 3],
         )

@@ -1,7 +1,7 @@
 """A whole IK tick as one compiled call: check the targets, move them to the support foot's frame,
 the tick's box, the iterations (iteration.py) and the end of the tick (finish.py).
 
-Everything it reads and writes but the targets and the three fresh result arrays is a view of
+Everything it reads and writes but the targets and the fresh result array is a view of
 the solver's buffers (buffers.py), so that one call from Python unboxes about twenty arrays.
 Each step is the kernel the solver called from Python before, with the same arguments, so the
 arithmetic is the same to the bit.
@@ -16,6 +16,7 @@ from robot_idle.pipeline.ik import buffers as b
 from robot_idle.pipeline.ik.buffers import view1, view2, view3, view4
 from robot_idle.pipeline.ik.finish import finish
 from robot_idle.pipeline.ik.iteration import CURRENT, ITERATIONS, iterate
+from robot_idle.pipeline.ik.result import PACKED_COM, PACKED_RESIDUALS, PACKED_WORLD, RESIDUAL_COLUMNS
 from robot_idle.pipeline.ik.tasks import FARTHEST_TARGET_M, HEAD_ROW, ROW, in_foot_frame
 from robot_idle.pipeline.ik.validation import usable
 from robot_idle.robot.tree_kinematics import unpacked
@@ -46,15 +47,13 @@ def solve_tick(
     pelvis_rot: np.ndarray,
     left_rot: np.ndarray,
     right_rot: np.ndarray,
-    world_pos: np.ndarray,
-    world_rot: np.ndarray,
-    com_in_support: np.ndarray,
+    packed: np.ndarray,
     check: bool,
 ) -> tuple[int, int]:
-    """One tick from the last solution (the current slot) toward the targets; returns the
-    iterations made and how many joints sit on a limit, or (UNUSABLE, 0), before anything
-    changes, when a target is not finite, the gaze is zero or a rotation is not one (with ``check``). ``side`` indexes the per-support
-    fields (solver.SIDES)."""
+    """One tick from the last solution (the current slot) toward the targets, its result into
+    ``packed`` (result.PACKED_*); returns the iterations made and how many joints sit on a limit,
+    or (UNUSABLE, 0), before anything changes, when a target is not finite, the gaze is zero or a
+    rotation is not one (with ``check``). ``side`` indexes the per-support fields (solver.SIDES)."""
     if check and not usable(
         swing_pos, pelvis_pos, left_pos, right_pos, gaze_dir, swing_rot, pelvis_rot, left_rot, right_rot
     ):
@@ -162,6 +161,13 @@ def solve_tick(
     )
     c = int(state[CURRENT])
     at_limit = view1(flag, index, b.AT_LIMIT)
+    n = slot_q.shape[1]
+    n_frames = slot_pos.shape[1]
+    com_in_support = packed[n + PACKED_COM : n + PACKED_COM + 3]
+    o = n + PACKED_WORLD
+    world_pos = packed[o : o + 3 * n_frames].reshape((n_frames, 3))
+    world_rot = packed[o + 3 * n_frames : o + 12 * n_frames].reshape((n_frames, 3, 3))
+    errors, flags = view2(real, index, b.RESIDUALS), view2(flag, index, b.FLAGS)
     finish(
         slot_q[c],
         q_tick,
@@ -191,9 +197,16 @@ def solve_tick(
         view1(real, index, b.TOLERANCES),
         world_pos,
         world_rot,
-        view2(real, index, b.RESIDUALS),
-        view2(flag, index, b.FLAGS),
+        errors,
+        flags,
         at_limit,
         com_in_support,
     )
+    for j in range(n):
+        packed[j] = slot_q[c, j]
+    for f in range(n_frames):
+        o = n + PACKED_RESIDUALS + RESIDUAL_COLUMNS * f
+        packed[o], packed[o + 1] = errors[f, 0], errors[f, 1]
+        for k in range(3):
+            packed[o + 2 + k] = 1.0 if flags[f, k] else 0.0
     return int(state[ITERATIONS]), int(np.count_nonzero(at_limit))
