@@ -144,7 +144,7 @@ def compose_targets(
     # Pose and IKTargets make for arrays from outside (every tick).
     points.setflags(write=False)
     rot.setflags(write=False)
-    pelvis_pos, left, right, gaze, swing_pos = points
     if move_foot:
-        swing = Pose._trusted(swing_pos, swing.rot)
-    return IKTargets.trusted(out.support, swing, Pose._trusted(pelvis_pos, rot), left, right, gaze)
+        swing = Pose._trusted(points[4], swing.rot)
+    # Rows by index: cheaper than unpacking the array (its iterator).
+    return IKTargets.trusted(out.support, swing, Pose._trusted(points[0], rot), points[1], points[2], points[3])

@@ -13,7 +13,7 @@ bounded, and leaks away when the gap closes.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from collections.abc import Mapping
 
 import numpy as np
 import pydantic
@@ -22,7 +22,7 @@ from robot_idle.compiled import kernel
 from robot_idle.config.loader import StrictModel
 from robot_idle.geometry.vectors import matvec3_into
 from robot_idle.pipeline.control.output import ControllerOutput
-from robot_idle.pipeline.ik.result import IKResult
+from robot_idle.pipeline.ik.result import EffectorResidual, IKResult
 
 
 class FeedbackSettings(StrictModel):
@@ -33,11 +33,35 @@ class FeedbackSettings(StrictModel):
     leak_per_s: float = pydantic.Field(0.2, ge=0, le=100, description="how fast an unneeded correction decays")
 
 
-@dataclass(frozen=True)
+# A tick's fresh state array (_integrate fills it): the pelvis correction (3,), the CoM gap (2,),
+# the correction scaled by the controller's share (3,), what the next tick's targets take.
+_CORRECTION, _GAP, _SHARED, _STATE_SIZE = 0, 3, 5, 8
+
+
 class FeedbackState:
-    pelvis_correction_m: np.ndarray  # (3,), plan frame, z always 0
-    com_gap_m: np.ndarray  # (2,) desired - achieved CoM, ground plane
-    ik_pelvis_error_m: float
+    """One update's outcome. Views of its read-only state array, and the pelvis error read from the IK's
+    residuals, made when read (the loop reads none)."""
+
+    __slots__ = ("_residuals", "_values")
+
+    def __init__(self, values: np.ndarray, residuals: Mapping[str, EffectorResidual]) -> None:
+        self._values = values  # (_STATE_SIZE,), read-only
+        self._residuals = residuals
+
+    @property
+    def pelvis_correction_m(self) -> np.ndarray:
+        """(3,), plan frame, z always 0"""
+        return self._values[_CORRECTION : _CORRECTION + 3]
+
+    @property
+    def com_gap_m(self) -> np.ndarray:
+        """(2,) desired - achieved CoM, ground plane"""
+        return self._values[_GAP : _GAP + 2]
+
+    @property
+    def ik_pelvis_error_m(self) -> float:
+        residuals = self._residuals
+        return float(residuals["pelvis"].position_error_m) if "pelvis" in residuals else 0.0
 
 
 @kernel()
@@ -48,16 +72,19 @@ def _integrate(
     desired: np.ndarray,
     shift: np.ndarray,
     corr: np.ndarray,
+    share: float,
     gain_dt: float,
     leak_dt: float,
     max_correction: float,
-    gap: np.ndarray,
+    values: np.ndarray,
 ) -> None:
-    """``gap`` = desired + shift - achieved over the ground, the achieved CoM ``support_pos + support_rot @
+    """The gap = desired + shift - achieved over the ground, the achieved CoM ``support_pos + support_rot @
     com_in_support`` (numpy's rounding: vectors.matvec3_into); ``corr`` integrates the gap, leaks, and is
-    scaled back onto the bound when its horizontal length passes it (in place)."""
+    scaled back onto the bound when its horizontal length passes it (in place). Into ``values`` (_STATE_SIZE):
+    the correction, the gap, ``share`` times the correction."""
     turned = np.empty(3)
     matvec3_into(support_rot, com_in_support, turned)
+    gap = values[_GAP : _GAP + 2]
     for i in range(2):
         gap[i] = (desired[i] + shift[i]) - (support_pos[i] + turned[i])
     for i in range(2):
@@ -67,22 +94,25 @@ def _integrate(
         scale = max_correction / norm
         corr[0] *= scale
         corr[1] *= scale
+    for i in range(3):
+        values[_CORRECTION + i] = corr[i]
+        values[_SHARED + i] = share * corr[i]
 
 
 class CoMFeedback:
     def __init__(self, settings: FeedbackSettings | None = None) -> None:
         self.settings = settings or FeedbackSettings()
-        self._correction = np.zeros(3)
-        self._share = 1.0  # the controller's com_feedback_share, as of the last update
-        self.state = FeedbackState(np.zeros(3), np.zeros(2), 0.0)
+        self.reset()
+        self.state = FeedbackState(_resting_values(), {})
 
     def reset(self) -> None:
         self._correction = np.zeros(3)
-        self._share = 1.0
+        self._shared = _resting_values()[_SHARED : _SHARED + 3]
 
     @property
     def pelvis_correction_m(self) -> np.ndarray:
-        return self._share * self._correction
+        """The correction times the controller's share, as of the last update (read-only)."""
+        return self._shared
 
     def update(
         self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
@@ -92,8 +122,8 @@ class CoMFeedback:
         support = out.support_pose
         # A controller that owns its CoM (walking) turns the feedback down: no integration, the stored
         # correction fades out of use with the share and back in when it returns.
-        self._share = min(max(out.com_feedback_share, 0.0), 1.0)
-        gap = np.empty(2)
+        share = float(min(max(out.com_feedback_share, 0.0), 1.0))  # a float: one compiled _integrate
+        values = np.empty(_STATE_SIZE)
         # The scalar factors multiplied in the order the array expression did, so the same floats.
         _integrate(
             support.pos_m,
@@ -102,12 +132,20 @@ class CoMFeedback:
             out.com_desired_m,
             intended_shift_m,
             self._correction,
-            self._share * s.gain_per_s * dt_s,
+            share,
+            share * s.gain_per_s * dt_s,
             s.leak_per_s * dt_s,
             s.max_correction_m,
-            gap,
+            values,
         )
-        corr = self._correction
-        pelvis_err = result.residuals["pelvis"].position_error_m if "pelvis" in result.residuals else 0.0
-        self.state = FeedbackState(corr.copy(), gap, float(pelvis_err))
-        return self.state
+        values.setflags(write=False)
+        self._shared = values[_SHARED : _SHARED + 3]
+        self.state = state = FeedbackState(values, result.residuals)
+        return state
+
+
+def _resting_values() -> np.ndarray:
+    """A state array with no correction and no gap."""
+    values = np.zeros(_STATE_SIZE)
+    values.setflags(write=False)
+    return values
