@@ -165,8 +165,7 @@ def gauss_newton(
     along the line of sight (the roll about it is free), then each row is scaled by its weight.
     Each effector's error is clamped to the per-iteration maximum (``max_p``, ``max_o``).
     ``curvature`` (per joint) is added to the Hessian's diagonal with ``regularisation``.
-    Each product sums over the rows in order; the loops run along a row so that the sums of
-    different entries proceed side by side.
+    Each product sums over the rows in order.
     """
     n_rows, n_joints = jac.shape
     if gaze:
@@ -189,18 +188,31 @@ def gauss_newton(
         scale = min(1.0, limit / max(norms[t], 1e-300)) if norms[t] > limit else 1.0
         for i in range(3):
             target[3 * t + i] = errors[t, i] * scale * row_weights[3 * t + i]
-    hessian[:, :] = 0.0
+    # The upper triangle, four entries of a row at a time summed in registers: each still from 0.0
+    # over the rows in order, twice as fast as adding each row into the matrix in memory.
+    for a in range(n_joints):
+        b = a
+        while b + 4 <= n_joints:
+            s0 = s1 = s2 = s3 = 0.0
+            for r in range(n_rows):
+                v = jac[r, a]
+                s0 += v * jac[r, b]
+                s1 += v * jac[r, b + 1]
+                s2 += v * jac[r, b + 2]
+                s3 += v * jac[r, b + 3]
+            hessian[a, b], hessian[a, b + 1], hessian[a, b + 2], hessian[a, b + 3] = s0, s1, s2, s3
+            b += 4
+        while b < n_joints:
+            s0 = 0.0
+            for r in range(n_rows):
+                s0 += jac[r, a] * jac[r, b]
+            hessian[a, b] = s0
+            b += 1
     projected = np.zeros(n_joints)
     for r in range(n_rows):
-        jr = jac[r]
-        for a in range(n_joints):
-            v = jr[a]
-            ha = hessian[a]
-            for b in range(a, n_joints):
-                ha[b] += v * jr[b]
         t = target[r]
         for j in range(n_joints):
-            projected[j] += t * jr[j]
+            projected[j] += t * jac[r, j]
     for a in range(n_joints):
         for b in range(a + 1, n_joints):
             hessian[b, a] = hessian[a, b]
