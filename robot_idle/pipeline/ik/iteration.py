@@ -342,12 +342,29 @@ def advance(
     along = 0.0
     for j in range(n):
         along += gradient[j] * step[j]
+    # step' H step: each column's sum over the rows in order, four columns at a time in registers
+    # (the same sums as one column at a time), added into the total column by column.
     curve = 0.0
-    for b in range(n):
-        row = 0.0
+    b = 0
+    while b + 4 <= n:
+        r0 = r1 = r2 = r3 = 0.0
         for a in range(n):
-            row += step[a] * hessian[a, b]
-        curve += row * step[b]
+            s = step[a]
+            r0 += s * hessian[a, b]
+            r1 += s * hessian[a, b + 1]
+            r2 += s * hessian[a, b + 2]
+            r3 += s * hessian[a, b + 3]
+        curve += r0 * step[b]
+        curve += r1 * step[b + 1]
+        curve += r2 * step[b + 2]
+        curve += r3 * step[b + 3]
+        b += 4
+    while b < n:
+        r0 = 0.0
+        for a in range(n):
+            r0 += step[a] * hessian[a, b]
+        curve += r0 * step[b]
+        b += 1
     predicted = -(2.0 * along + curve)
     actual = state[COST] - candidate_cost
     gain_ratio = actual / predicted if predicted > 0.0 else 0.0
