@@ -22,6 +22,7 @@ from robot_idle.pipeline.control.hip_strategy import HipCommand, HipStrategy, Vp
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
 from robot_idle.pipeline.control.support import convex_hull, distance_outside, nearest_on, sole_corners
+from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_inertia import LeanAxis, TrunkInertia
 from robot_idle.robot.model import RobotModel
 from robot_idle.simulation.mujoco_backend import Push
@@ -55,12 +56,14 @@ def test_hip_tick_with_the_callers_depth_is_the_tick_without(sideways_push: tupl
     pushing = 0
     for loaded, legs in ((one, 1), (both, 2)):
         for standing in (True, False):
-            own, given = _hip(controller), _hip(controller)
+            own, given, given_both = _hip(controller), _hip(controller), _hip(controller)
             for state in states:
                 args = (state, com_from_pelvis, loaded, both, 0.0, legs, standing)
                 slow = own.tick(*args)
                 fast = given.tick(*args, -distance_outside(state.capture_point_m, loaded))
                 assert dataclasses.asdict(fast) == dataclasses.asdict(slow)
+                both_given = given_both.tick(*args, None, distance_outside(state.capture_point_m, both))
+                assert dataclasses.asdict(both_given) == dataclasses.asdict(slow)
                 pushing += slow.pushing
     assert pushing > 0  # the push branch was compared too, not only the posture's
 
@@ -288,3 +291,33 @@ def test_quiet_shuffle_targets_kept_are_the_fresh_ones(robot_name: str) -> None:
     )
     assert ShufflePhase.FREE in checks.phases  # a shuffle cycle ran (the fresh branch), and quiet stance around it
     assert checks.kept > 100 and checks.fresh > 10 and checks.due > 0
+
+
+def test_tip_share_is_its_formula(sideways_push: tuple[list, BalanceController]) -> None:
+    """``_tip_share`` skips the support sole's tilt where the other sole's is within the limit (both loaded): the
+    share is the formula's on real states of a push, which roll the soles onto their edges."""
+    states, controller = sideways_push
+    limit = controller.settings.ankle.tipped_rad
+    tipped = 0
+    for state in states:
+        if not isinstance(state, TippedBodyState):
+            continue
+        for legs in (1, 2):
+            tilt = state.sole_tilt_rad if legs == 1 else min(state.sole_tilt_rad, state.other_sole_tilt_rad)
+            expected = min(max((tilt - limit) / max(limit, 1e-6), 0.0), 1.0)
+            share = controller._tip_share(state, legs)
+            assert math.copysign(1.0, share) == math.copysign(1.0, expected) and share == expected
+            tipped += legs == 2 and share > 0.0
+    assert tipped > 0  # the full branch with both soles loaded was compared too
+
+
+def test_both_soles_loaded_share_the_both_soles_hull() -> None:
+    """With both soles loaded the loaded hull is the both-soles hull itself (the hip strategy then reuses the
+    controller's distance to it), equal to the hull of the soles' corners."""
+    robot = RobotModel.load("default")
+    controller = BalanceController(robot, NominalBody.of(robot))
+    legs, _, loaded = controller._loaded_soles()
+    both = controller._both_soles_hull()[0]
+    assert legs == 2 and loaded is both
+    _, expected = _hulls(controller)
+    assert np.array_equal(loaded, expected)

@@ -20,6 +20,7 @@ from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
 from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.blend import Blend
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.play import play
 from robot_idle.pipeline.control.settle_shuffle import ShuffleTargets
@@ -99,6 +100,34 @@ def test_controller_output_trusted_is_the_constructor() -> None:
     _same_fields(ControllerOutput.trusted(**given), ControllerOutput(**given))  # the defaults too
     more = dict(given, free_foot_gain=0.5, hand_swing_m=(0.01, -0.01), gesture_pelvis_gain=0.3, com_feedback_share=0.2)
     _same_fields(ControllerOutput.trusted(**more), ControllerOutput(**more))
+
+
+def test_with_body_is_replace() -> None:
+    pose = Pose(np.array([0.0, 0.1, 0.0]), np.eye(3))
+    out = ControllerOutput.trusted(
+        Phase.SINGLE_SUPPORT, Side.RIGHT, pose, pose, pose, np.zeros(3), False, 0.5, (0.01, -0.01), 0.7, 0.2
+    )
+    pelvis, com = Pose(np.array([0.0, 0.0, 0.4]), np.eye(3)), np.array([0.0, 0.0, 0.3])
+    _same_fields(
+        out.with_body(pelvis, com, 0.3),
+        dataclasses.replace(out, pelvis=pelvis, com_desired_m=com, gesture_pelvis_gain=0.3),
+    )
+
+
+def test_blend_hold_is_a_millisecond_move_to_the_point() -> None:
+    point = np.array([0.01, -0.02, 0.3])
+    point.setflags(write=False)
+    held, moved = Blend(np.zeros(3)), Blend(np.zeros(3))
+    held.hold(point, 1.0)
+    moved.to(point, 1.0, 1e-3, point)
+    for t in (1.0, 1.0005, 1.001, 2.0):
+        assert held.at(t).tobytes() == moved.at(t).tobytes()
+    assert held.start is point  # read-only: taken, not copied
+
+
+def test_side_other_is_the_other_side() -> None:
+    assert Side.LEFT.other is Side.RIGHT and Side.RIGHT.other is Side.LEFT
+    assert Side.LEFT.other.other is Side.LEFT
 
 
 def test_shuffle_targets_trusted_is_the_constructor() -> None:

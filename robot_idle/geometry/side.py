@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import enum
+from functools import cached_property
 
 
 class Side(enum.Enum):
@@ -15,6 +16,7 @@ class Side(enum.Enum):
     # per process too.)
     __hash__ = object.__hash__
 
-    @property
+    # Cached on the member (a plain attribute read after the first, not a property call): asked a dozen times a tick.
+    @cached_property
     def other(self) -> Side:
         return Side.RIGHT if self is Side.LEFT else Side.LEFT

@@ -73,6 +73,7 @@ from robot_idle.pipeline.control.support import (
     SoleHulls,
     convex_hull,
     distance_outside,
+    distance_outside_xy,
     lateral_axis,
     nearest_on,
     side_sign,
@@ -88,6 +89,7 @@ from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
 
 _SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
+_BOTH = (Side.LEFT, Side.RIGHT)
 
 
 class BalanceController:
@@ -156,6 +158,8 @@ class BalanceController:
         self._swing_now = nominal.feet[Side.RIGHT].pos_m.copy()
         self._step_in = False  # this step is the first of a sideways two-step
         self._first_out = self.settings.trigger.two_step_first == "out"  # ... its free foot goes out (else in) first
+        # The trigger's sideways rule: two-steps on, the free foot out first (asked every tick; the settings are fixed).
+        self._out_first = self.settings.trigger.two_step and self._first_out
         self._crossing = False  # this step crosses the free foot over the stance foot
         fallback = Recovery.OUT_THEN_IN if self._first_out else Recovery.IN_THEN_OUT
         self.recoveries = RecoveryPlanner(robot, own, sc, fallback)  # the choice, from N-step capturability
@@ -180,6 +184,7 @@ class BalanceController:
         self._ankle_shift = (0.0, 0.0)  # the ankle strategy's pelvis offset (x, y), through the encoders' play (m)
         self._crouch = 0.0  # the pelvis lowered while a sideways counterweight is held out (m)
         self._gesture_gain = 1.0
+        self._finish_t: float | None = None  # the last tick's time (_finish's own clock)
         self.fall_detected_s: float | None = None
         self.fall_reason = ""
         self._hull_cache: tuple[Pose, Pose, np.ndarray, float, float] | None = None
@@ -209,12 +214,13 @@ class BalanceController:
         return np.vstack([sole_corners(self.feet[s], self.robot.feet[s]) for s in sides])
 
     def _loaded_sides(self) -> tuple[Side, ...]:
-        if self.machine.status.phase is StepPhase.SWING:
-            return (self.machine.status.stance,)
+        status = self.machine.status
+        if status.phase is StepPhase.SWING:
+            return (status.stance,)
         shuffles = self.stand.shuffles
-        if self.machine.status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
+        if status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
             return (self.stand.support,)
-        return (Side.LEFT, Side.RIGHT)
+        return _BOTH
 
     def _hull(self) -> np.ndarray:
         """The loaded soles' hull (robot_idle/pipeline/control/support.py)."""
@@ -229,7 +235,9 @@ class BalanceController:
         if cached is None or cached[0] != sides or cached[1] is not left or cached[2] is not right:
             corners = self._corners(sides)
             corners.setflags(write=False)
-            cached = (sides, left, right, corners, convex_hull(corners))
+            # Both soles loaded: their hull is the both-soles one, the same array (_finish tells it by identity).
+            hull = self._both_soles_hull()[0] if sides == _BOTH else convex_hull(corners)
+            cached = (sides, left, right, corners, hull)
             self._loaded_hull_cache = cached
         return len(sides), cached[3], cached[4]
 
@@ -244,13 +252,13 @@ class BalanceController:
             cached = self._floats_cache = (left, right, (mx, my, ax, ay, centres))
         return cached[2]
 
-    def _lateral_from(self, side: Side, point: np.ndarray) -> float:
-        """How far ``point`` lies from ``side``'s sole centre toward the other foot."""
+    def _lateral_from(self, side: Side, x: float, y: float) -> float:
+        """How far the point (x, y) lies from ``side``'s sole centre toward the other foot."""
         sign = -side_sign(side)
         _, _, ax, ay, centres = self._feet_floats()
         cx, cy = centres[side]
         # (point - centre) . (sign * axis) in floats, rounded as numpy rounds it on arrays (vectors.dot2)
-        return vectors.dot2(float(point[0]) - cx, float(point[1]) - cy, sign * ax, sign * ay)
+        return vectors.dot2(x - cx, y - cy, sign * ax, sign * ay)
 
     # -- decisions ---------------------------------------------------------------------------
     def _update_support_by_com(self, state: BodyState) -> None:
@@ -265,30 +273,31 @@ class BalanceController:
         if not self._base_in_the_air(state, self.support, new):
             self.support = new
 
-    def _choose_stance(self, xi: np.ndarray) -> Side:
+    def _choose_stance(self, x: float, y: float) -> Side:
+        """The foot the capture point (x, y) heads toward (past the hysteresis), else the support foot."""
         mx, my, ax, ay, _ = self._feet_floats()
-        offset = vectors.dot2(float(xi[0]) - mx, float(xi[1]) - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
+        offset = vectors.dot2(x - mx, y - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
         if abs(offset) > self.stand.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
         return self.support
 
-    def _beyond_outer_edge(self, stance: Side, xi: np.ndarray) -> bool:
-        """The capture point heads out past the stance sole's outer edge: the other foot cannot reach it."""
-        return self._lateral_from(stance, xi) < -0.5 * self.robot.feet[stance].width_m
+    def _beyond_outer_edge(self, stance: Side, x: float, y: float) -> bool:
+        """The capture point (x, y) heads out past the stance sole's outer edge: the other foot cannot reach it."""
+        return self._lateral_from(stance, x, y) < -0.5 * self.robot.feet[stance].width_m
 
     def _swing_unloaded(self, stance: Side, xi: np.ndarray) -> bool:
         half_width = 0.5 * self.robot.feet[stance].width_m
-        return self._lateral_from(stance, xi) <= half_width - self.scale.unloaded_margin_m
+        return self._lateral_from(stance, float(xi[0]), float(xi[1])) <= half_width - self.scale.unloaded_margin_m
 
-    def _predicted(self, state: BodyState) -> np.ndarray:
+    def _predicted(self, state: BodyState) -> tuple[float, float]:
+        """The capture point the trigger looks at, (x, y): 1 / omega ahead on its rate before a recovery's steps."""
+        x, y = float(state.capture_point_m[0]), float(state.capture_point_m[1])
         if self.machine.status.steps_taken > 0:
             # In a recovery's rebound (a step taken, not yet stood settled) the rate is the robot's own rocking,
             # which the ankles stop inside the soles; the look-ahead is for a push's onset (docs/balance.md).
-            return np.asarray(state.capture_point_m)
+            return x, y
         ahead, (rate_x, rate_y) = self.scale.trigger_predict_s, self._xi_rate
-        return np.array(
-            [float(state.capture_point_m[0]) + ahead * rate_x, float(state.capture_point_m[1]) + ahead * rate_y]
-        )
+        return x + ahead * rate_x, y + ahead * rate_y
 
     def _aim(self, stance: Side, state: BodyState, time_to_touchdown_s: float) -> Pose:
         xi = state.capture_point_m
@@ -310,7 +319,7 @@ class BalanceController:
         f = self.settings.fall
         if state.trunk_tilt_rad > self.scale.fall_tilt_rad:
             return f"trunk tilt {state.trunk_tilt_rad:.2f} rad"
-        height = float(state.com_m[2] - self.feet[self.support].pos_m[2])
+        height = float(state.com_m[2]) - float(self.feet[self.support].pos_m[2])
         if height < f.height_fraction * self.body.com_height_m:
             return f"CoM height {height:.3f} m"
         limit = f.beyond_reach_factor * self._fall_reach_m
@@ -395,14 +404,14 @@ class BalanceController:
                     self.stand.support = base
                     out = replace(out, support=base, support_pose=self.feet[base], swing_foot=self.feet[base.other])
                 self.support = self.stand.support
-                self._pelvis.to(out.pelvis.pos_m, t, 1e-3, out.pelvis.pos_m)
+                self._pelvis.hold(out.pelvis.pos_m, t)  # a Pose's: read-only
                 return self._finish(out, state)
         return self._stepping(state)
 
     def _should_step(self, state: BodyState) -> bool:
         t = state.t_s
-        xi = self._predicted(state)  # the same all through (nothing here changes the rate or the steps taken)
-        outside = distance_outside(xi, self._hull())
+        x, y = self._predicted(state)  # the same all through (nothing here changes the rate or the steps taken)
+        outside = distance_outside_xy(x, y, self._hull())
         if outside > -0.25 * self.body.sole_width_m:
             self.machine.note_disturbed(t)  # with steps off too: quiet() hands the feet over only once settled
         if not self.settings.strategies.step:
@@ -413,30 +422,31 @@ class BalanceController:
             # The shuffle's own guard sets its free foot down as soon as the capture point leaves the support
             # sole; a step takes the foot over only past what both soles (that foot down) ride out. Taking it
             # over at the support sole's edge stepped in quiet stance (kid_unlimited, calm: 3.2 mm slip).
-            outside = distance_outside(xi, self._both_soles_hull()[0])
+            outside = distance_outside_xy(x, y, self._both_soles_hull()[0])
         if not self.machine.may_step(t):
             return False
-        stance = self._choose_stance(xi)
-        if not free and self._out_first() and self._beyond_outer_edge(stance, xi):
-            if self.recoveries.crosses(stance, self.feet[stance], xi):
+        stance = self._choose_stance(x, y)
+        if not free and self._out_first and self._beyond_outer_edge(stance, x, y):
+            if self.recoveries.crosses(stance, self.feet[stance], np.array([x, y])):
                 return True  # a crossing step captures it (capturability.py): the free foot crosses now, on the rate
             # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
             # counterweight once the capture point itself (not looked at ahead) is past that edge: the look-ahead
             # lifted a foot the roll had not yet unloaded (270 deg at 1.575 N s fell with it).
-            now = state.capture_point_m
-            outside_now = distance_outside(now, self._hull())
+            nx, ny = float(state.capture_point_m[0]), float(state.capture_point_m[1])
+            outside_now = distance_outside_xy(nx, ny, self._hull())
             return outside_now > self.scale.sideways_trigger_outside_m and self._beyond_outer_edge(
-                self._choose_stance(now), now
+                self._choose_stance(nx, ny), nx, ny
             )
         if outside <= self.scale.trigger_outside_m:
             return False
         if free:
             return True
-        return self.settings.trigger.two_step or not self._beyond_outer_edge(self._choose_stance(xi), xi)
+        return self.settings.trigger.two_step or not self._beyond_outer_edge(stance, x, y)
 
     def _start_recovery(self, state: BodyState) -> None:
         t = state.t_s
-        xi = self._predicted(state)
+        x, y = self._predicted(state)
+        xi = np.array([x, y])
         shuffles = self.stand.shuffles
         free = shuffles is not None and shuffles.foot_free
         if free:
@@ -444,7 +454,7 @@ class BalanceController:
             stance = self.stand.support
             start = self._last.swing_foot if self._last is not None else self.feet[stance.other]
         else:
-            stance = self._choose_stance(xi)
+            stance = self._choose_stance(x, y)
             start = self.feet[stance.other]
         if shuffles is not None:
             shuffles.cancel(t)
@@ -593,9 +603,6 @@ class BalanceController:
             and self._descent_started_s is None
         )
 
-    def _out_first(self) -> bool:
-        return self.settings.trigger.two_step and self.settings.trigger.two_step_first == "out"
-
     def _counterweight_swing(self, state: BodyState) -> ControllerOutput | None:
         """Sideways, out first: the free foot is a counterweight while the body rolls out, then the wide base.
 
@@ -612,7 +619,8 @@ class BalanceController:
         if self._descent_started_s is None:
             self._swing_target = self._aim(stance, state, sc.swing_s * max(1.0 - elapsed / sc.swing_s, 0.0))
         # Held out until the capture point is back a quarter sole inside that edge (no flip-flopping at the edge).
-        inside = self._lateral_from(stance, state.capture_point_m) + 0.5 * self.robot.feet[stance].width_m
+        xi = state.capture_point_m
+        inside = self._lateral_from(stance, float(xi[0]), float(xi[1])) + 0.5 * self.robot.feet[stance].width_m
         back = 0.25 * self.robot.feet[stance].width_m
         # ... and the stance sole is nearly flat again (IMU): on the edge, balanced there, the foot stays out.
         tilted = isinstance(state, TippedBodyState) and state.sole_tilt_rad > self.settings.step.counterweight_until_rad
@@ -895,19 +903,22 @@ class BalanceController:
                     back *= bound / norm
                 px += float(back[0])
                 py += float(back[1])
-        alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - getattr(self, "_finish_t", state.t_s), 0.0))
+        last_t = self._finish_t
+        alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - (state.t_s if last_t is None else last_t), 0.0))
         self._finish_t = state.t_s
         hip = UPRIGHT
         if st.strategies.hip:  # hip_strategy.py: the trunk turned toward a fall (the hips under it hold the CoM)
+            both_hull = self._both_soles_hull()[0]
             hip = self._hip.tick(
                 state,
                 self._com_from_pelvis,
                 loaded_hull,
-                self._both_soles_hull()[0],
+                both_hull,
                 float(self.feet[self.support].pos_m[2]),
                 legs,
-                self.machine.status.phase is StepPhase.STAND,
+                not recovering,
                 depth,
+                -depth if loaded_hull is both_hull else None,  # both soles loaded: the same distance
             )
         roll, pitch = hip.roll_rad, hip.pitch_rad
         px += hip.shift_x_m
@@ -922,7 +933,7 @@ class BalanceController:
         )
         self._crouch += alpha * (crouch - self._crouch)
         pz -= self._crouch
-        if math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # the trunk offset's norm, as numpy's
+        if (roll != 0.0 or pitch != 0.0) and math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # as numpy's
             pelvis_rot = roll_pitch(roll, pitch) @ pelvis_rot
         # Gestures' sway and weight shifts fade out near the soles' edge (IMU-tipped estimate), off in a step.
         goal = quiet
@@ -931,17 +942,10 @@ class BalanceController:
         )
         # The desired CoM moves with the pelvis: com + (pelvis - pelvis before), per component.
         cx, cy, cz = out.com_desired_m.tolist()
-        result = ControllerOutput.trusted(
-            phase=out.phase,
-            support=out.support,
-            support_pose=out.support_pose,
-            swing_foot=out.swing_foot,
-            pelvis=Pose.taking(np.array([px, py, pz]), pelvis_rot),
-            com_desired_m=np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)]),
-            swing_foot_loaded=out.swing_foot_loaded,
-            free_foot_gain=out.free_foot_gain,
-            hand_swing_m=out.hand_swing_m,
-            gesture_pelvis_gain=out.gesture_pelvis_gain * self._gesture_gain,
+        result = out.with_body(
+            Pose.taking(np.array([px, py, pz]), pelvis_rot),
+            np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)]),
+            out.gesture_pelvis_gain * self._gesture_gain,
         )
         if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
             stance = self.feet[self.machine.status.stance]
@@ -959,9 +963,13 @@ class BalanceController:
         threshold sent the CoM half a sole length toward the soles' middle in one tick: the foot it came
         onto slid 6-7 mm (sim/tall, 45 deg, 3.3 N s)."""
         limit = self.settings.ankle.tipped_rad
-        tilt = state.sole_tilt_rad
         if legs == 2:  # both soles loaded (len(_loaded_sides()))
-            tilt = min(tilt, state.other_sole_tilt_rad)
+            other = state.other_sole_tilt_rad
+            if other <= limit:  # the smaller tilt is within the limit: none (the support sole's acos unneeded)
+                return 0.0
+            tilt = min(state.sole_tilt_rad, other)
+        else:
+            tilt = state.sole_tilt_rad
         return min(max((tilt - limit) / max(limit, 1e-6), 0.0), 1.0)
 
     def _quiet_share(self, depth_m: float) -> float:

@@ -130,18 +130,20 @@ class HipStrategy:
         legs: int,
         standing: bool,
         loaded_depth_m: float | None = None,
+        both_outside_m: float | None = None,
     ) -> HipCommand:
         """The controller's tick: the VPP posture while recovering or near the loaded soles' edge; the push
         against the capture point past *both* soles (a step's swing has it outside the stance sole by design, on
         the swing side), and only while no step is under way (``standing``): during a step the swing hip needs its
         speed and range for the swing (a lean back shortened a step back from 94 to 68 mm, docs/balance.md).
-        ``loaded_depth_m``: ``-distance_outside(xi, loaded_hull)`` if the caller has it already (the same float)."""
+        ``loaded_depth_m``: ``-distance_outside(xi, loaded_hull)`` if the caller has it already (the same float), and
+        ``both_outside_m`` ``distance_outside(xi, both_hull)``."""
         xi = state.capture_point_m
         depth = -distance_outside(xi, loaded_hull) if loaded_depth_m is None else loaded_depth_m
         posture = (0.0, 0.0)
         if not standing or depth < self.posture.active_outside_m:
             posture = self.posture.target(state, com_from_pelvis_m, loaded_hull, ground_z_m, legs)
-        outside = distance_outside(xi, both_hull)
+        outside = distance_outside(xi, both_hull) if both_outside_m is None else both_outside_m
         # Inside both soles the nearest point is the capture point itself, so the direction is none (outward's zero).
         toward = (0.0, 0.0) if outside <= 0.0 else outward(xi, nearest_on(xi, both_hull))
         return self.update(state.t_s, outside, toward, posture, standing)

@@ -71,3 +71,12 @@ class ControllerOutput:
             com_feedback_share=com_feedback_share,
         )
         return out
+
+    def with_body(self, pelvis: Pose, com_desired_m: np.ndarray, gesture_pelvis_gain: float) -> ControllerOutput:
+        """This output with another pelvis, desired CoM and gestures' pelvis share (what the balance strategies on
+        top of a stance change), the rest the same: the fields' dict copied whole, not passed one by one."""
+        out = object.__new__(ControllerOutput)
+        fields = self.__dict__.copy()
+        fields.update(pelvis=pelvis, com_desired_m=com_desired_m, gesture_pelvis_gain=gesture_pelvis_gain)
+        out.__dict__.update(fields)
+        return out

@@ -350,7 +350,8 @@ class SettleShuffle:
     @property
     def foot_free(self) -> bool:
         """A foot is off the ground (or resting unloaded) for a shuffle."""
-        return self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
+        phase = self.phase  # by identity: asked several times a tick
+        return phase is ShufflePhase.FREE or phase is ShufflePhase.SET_DOWN
 
     @property
     def fading(self) -> bool:
@@ -430,8 +431,8 @@ class SettleShuffle:
         landed: Pose | None = None
         if self.phase is ShufflePhase.QUIET:
             rested = t - self._quiet_since_s >= s.quiet_between_s
-            still = rested and vectors.norm(state.com_vel_m_s[:2]) < s.still_speed_m_s
-            if s.enabled and still and self.source.shuffle_due():
+            # Due asked before still: both are looks, and a shuffle is seldom due (the speed's norm then unneeded).
+            if s.enabled and rested and self.source.shuffle_due() and self._still(state):
                 # Take turns: the foot that stood through the last cycle moves in this one.
                 self._support = support if self.last_moved is None else self.last_moved
                 support = self._support
@@ -439,6 +440,11 @@ class SettleShuffle:
                 self._shift_goal = self._over_support(support, feet, mid)
                 self._shift.to(self._shift_goal, t, s.shift_s)
                 self._enter(ShufflePhase.SHIFT, t)
+            else:
+                # Quiet on: both feet loaded where they stand, no shift beyond the last one's rest, nothing locked
+                # (what the rest of this tick comes to in this phase, without walking through it).
+                targets = ShuffleTargets.trusted(self._pelvis_shift(t), feet[support.other], True, 0.0, False, support)
+                return targets, None
         elif self._support is not None:
             support = self._support
         moving = support.other
@@ -508,6 +514,10 @@ class SettleShuffle:
             support=support,
         )
         return targets, landed
+
+    def _still(self, state: BodyState) -> bool:
+        """The centre of mass moves slower than ``still_speed_m_s`` (a cycle may start)."""
+        return vectors.norm(state.com_vel_m_s[:2]) < self.settings.still_speed_m_s
 
     def _pelvis_shift(self, t_s: float) -> np.ndarray:
         """The weight shift plus the sway it holds back (``_hold_sway``). In quiet stance with the shift's move over,

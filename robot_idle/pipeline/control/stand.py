@@ -73,6 +73,7 @@ class StandController:
         self.pelvis_shift_m = np.zeros(3)
         self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
         self._shifted_kept: tuple[np.ndarray, np.ndarray, np.ndarray, Pose, np.ndarray] | None = None
+        self._mid_y_kept: tuple[Pose, Pose, float] | None = None
         if soles is not None and shuffle_source is not None:
             self.shuffles = SettleShuffle(nominal.feet, soles, shuffle_source, body, self.settings.shuffles)
 
@@ -107,10 +108,16 @@ class StandController:
     def initial_support(self) -> tuple[Side, Pose]:
         return self.support, self.feet[self.support]
 
+    def _mid_y(self) -> float:
+        """The feet's midline (y), made again only when a foot's plan pose changes (Poses are immutable)."""
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        kept = self._mid_y_kept
+        if kept is None or kept[0] is not left or kept[1] is not right:
+            kept = self._mid_y_kept = (left, right, 0.5 * (float(left.pos_m[1]) + float(right.pos_m[1])))
+        return kept[2]
+
     def _update_support(self, state: BodyState) -> None:
-        feet = self.feet
-        mid_y = 0.5 * (feet[Side.LEFT].pos_m[1] + feet[Side.RIGHT].pos_m[1])
-        offset = float(state.com_m[1] - mid_y)
+        offset = float(state.com_m[1]) - self._mid_y()
         h = self.hysteresis_m
         if self.support is Side.LEFT and offset < -h:
             self.support = Side.RIGHT

@@ -85,11 +85,12 @@ def convex_hull(points: np.ndarray) -> np.ndarray:
 
 def distance_outside(point: np.ndarray, hull: np.ndarray) -> float:
     """Signed distance of ``point`` from a convex CCW polygon: > 0 outside, < 0 inside (depth)."""
-    return _distance_outside(float(point[0]), float(point[1]), np.asarray(hull, dtype=float))
+    return distance_outside_xy(float(point[0]), float(point[1]), np.asarray(hull, dtype=float))
 
 
 @kernel()
-def _distance_outside(px: float, py: float, hull: np.ndarray) -> float:
+def distance_outside_xy(px: float, py: float, hull: np.ndarray) -> float:
+    """``distance_outside`` of the point (px, py) from a float hull array (writable: the compiled signature)."""
     # Compiled: the control stage asks this twice a tick, and a numpy call per edge cost more than the geometry.
     n = hull.shape[0]
     inside_depth = np.inf
