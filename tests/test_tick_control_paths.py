@@ -20,7 +20,9 @@ from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.capturability import Recovery, RecoveryPlanner
 from robot_idle.pipeline.control.hip_strategy import HipCommand, HipStrategy, VppPosture, outward
 from robot_idle.pipeline.control.nominal import NominalBody
+from robot_idle.pipeline.control.output import Phase
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
+from robot_idle.pipeline.control.stepping import StepPhase
 from robot_idle.pipeline.control.support import convex_hull, distance_outside, nearest_on, sole_corners
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
 from robot_idle.pipeline.control.trunk_inertia import LeanAxis, TrunkInertia
@@ -250,7 +252,8 @@ class _QuietChecks:
 
     def __init__(self) -> None:
         self.behaviour: object = None
-        self.kept = self.fresh = self.due = 0
+        self.kept = self.fresh = self.due = self.outputs_kept = 0
+        self._last_out: object = None
         self.phases: set[ShufflePhase] = set()
 
     def on_tick(self, record: object) -> None:
@@ -276,6 +279,19 @@ class _QuietChecks:
         assert pelvis.rot is stand.nominal.pelvis.rot
         if not shift.flags.writeable:
             assert stand._shifted(shift)[0] is pelvis  # the same Pose tick after tick
+        out = stand._last  # the stance's output, kept while its parts are the same: what it was made of
+        controller = behaviour.controller  # type: ignore[attr-defined]
+        if controller.phase is StepPhase.STAND and controller.steps_taken == 0 and out is not None:  # made this tick
+            assert out.support is stand.support and out.support_pose is stand.feet[out.support]
+            assert out.phase is (Phase.DOUBLE_SUPPORT if out.swing_foot_loaded else Phase.SINGLE_SUPPORT)
+            if shuffles.phase is ShufflePhase.QUIET:
+                assert out.swing_foot is stand.feet[out.support.other] and out.free_foot_gain == 0.0
+                assert np.array_equal(out.pelvis.pos_m, pelvis.pos_m) and np.array_equal(out.com_desired_m, com)
+                targets = shuffles._quiet_targets
+                if targets is not None and targets.pelvis_shift_m is shift:  # the quiet phase's own, this tick
+                    assert targets.swing_foot is out.swing_foot and targets.loaded and not targets.locked
+            self.outputs_kept += out is self._last_out
+            self._last_out = out
 
 
 @pytest.mark.parametrize("robot_name", ["default", "tall"])
@@ -290,7 +306,7 @@ def test_quiet_shuffle_targets_kept_are_the_fresh_ones(robot_name: str) -> None:
         on_behaviour=lambda behaviour: setattr(checks, "behaviour", behaviour),
     )
     assert ShufflePhase.FREE in checks.phases  # a shuffle cycle ran (the fresh branch), and quiet stance around it
-    assert checks.kept > 100 and checks.fresh > 10 and checks.due > 0
+    assert checks.kept > 100 and checks.fresh > 10 and checks.due > 0 and checks.outputs_kept > 100
 
 
 def test_tip_share_is_its_formula(sideways_push: tuple[list, BalanceController]) -> None:

@@ -174,6 +174,7 @@ class BalanceController:
         self._last: ControllerOutput | None = None
         self._xi_last: tuple[float, float] | None = None
         self._xi_rate = (0.0, 0.0)  # the capture point's rate, filtered (m/s, x and y)
+        self._rate_dt, self._rate_alpha = math.nan, 0.0  # the last tick length and the rate filter's gain for it
         self._last_t = 0.0
         self._hip = HipStrategy(
             trunk or TrunkInertia.of(robot, own),  # given: the same figures, made once (5 ms of a 10 ms tick)
@@ -326,10 +327,10 @@ class BalanceController:
         hull, cx, cy = self._both_soles_hull()
         # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
         # well within the limit (the margin covers rounding), the exact distance cannot exceed it either.
-        xi = state.capture_point_m
-        if math.hypot(float(xi[0]) - cx, float(xi[1]) - cy) < limit * (1.0 - 1e-9):
+        x, y = state.capture_point_m.tolist()
+        if math.hypot(x - cx, y - cy) < limit * (1.0 - 1e-9):
             return ""
-        outside = distance_outside(xi, hull)
+        outside = distance_outside_xy(x, y, hull)
         if outside > limit:
             return f"capture point {outside:.3f} m outside the soles"
         return ""
@@ -366,10 +367,12 @@ class BalanceController:
 
     def _track_rate(self, state: BodyState) -> None:
         # In floats, the same operations in the same order as on the (2,) arrays (a numpy call each cost more).
-        x, y = float(state.capture_point_m[0]), float(state.capture_point_m[1])
+        x, y = state.capture_point_m.tolist()
         if self._xi_last is not None and state.t_s > self._last_t:
             dt = state.t_s - self._last_t
-            alpha = 1.0 - math.exp(-dt * self.body.omega_rad_s)
+            if dt != self._rate_dt:  # the filter's gain for this tick length, made again only when it changes
+                self._rate_dt, self._rate_alpha = dt, 1.0 - math.exp(-dt * self.body.omega_rad_s)
+            alpha = self._rate_alpha
             last_x, last_y = self._xi_last
             rate_x, rate_y = self._xi_rate
             self._xi_rate = (
@@ -778,8 +781,10 @@ class BalanceController:
 
     def _base_in_the_air(self, state: BodyState, base: Side, new: Side) -> bool:
         """The IK's base would move onto a foot in the air (airborne_foot.py; not while a shuffle names it)."""
+        if new is base:
+            return False
         free = self.stand.shuffles is not None and self.stand.shuffles.foot_free
-        return new is not base and not free and self._airborne.other_up(state, self.robot.feet[new])
+        return not free and self._airborne.other_up(state, self.robot.feet[new])
 
     def _sole_on_ground(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):
@@ -869,13 +874,14 @@ class BalanceController:
             # to tick. The play narrows to none as the capture point nears the soles' edge (as the gestures'
             # sway fades) and during a step: a push's offset passes at once, as before.
             width = st.ankle.gain * self.scale.ankle_play_m * quiet
-            xi, com = state.capture_point_m, state.com_m
+            xi_x, xi_y = state.capture_point_m.tolist()
+            com_x, com_y, _ = state.com_m.tolist()
             self._ankle_shift = ankle_offset(
                 *self._ankle_shift,
-                float(xi[0]),
-                float(xi[1]),
-                float(com[0]),
-                float(com[1]),
+                xi_x,
+                xi_y,
+                com_x,
+                com_y,
                 st.ankle.gain,
                 inside,
                 self.scale.ankle_max_m,
@@ -926,11 +932,13 @@ class BalanceController:
         # Sideways, while the free foot is held out: the pelvis goes down in the stance sole's tipped frame, which
         # on that sole's edge moves the CoM back inside the edge (and lowers what falls back in the rebound).
         # ... and while the second step of a sideways two-step swings (robot_idle/pipeline/control/second_step.py).
-        crouch = (
-            self.scale.counterweight_crouch_m
-            if self._counterweight_held()
-            else self._second_step.crouch_m(self.machine.status.phase)
-        )
+        crouch = 0.0  # standing: neither (both ask for a swing under way)
+        if recovering:
+            crouch = (
+                self.scale.counterweight_crouch_m
+                if self._counterweight_held()
+                else self._second_step.crouch_m(self.machine.status.phase)
+            )
         self._crouch += alpha * (crouch - self._crouch)
         pz -= self._crouch
         if (roll != 0.0 or pitch != 0.0) and math.sqrt(vectors.dot2(roll, pitch, roll, pitch)) > 1e-6:  # as numpy's

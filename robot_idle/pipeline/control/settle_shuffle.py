@@ -332,6 +332,7 @@ class SettleShuffle:
         self._shift = _Glide(np.zeros(3))
         self._shift_goal = np.zeros(3)
         self._quiet_shift: tuple[Quintic, np.ndarray] | None = None  # _pelvis_shift's, for the shift's move
+        self._quiet_targets: ShuffleTargets | None = None  # the quiet phase's last targets
         self._foot = _Glide(np.zeros(3))
         self._gain = _Glide(np.zeros(1))
         self._aborting = False
@@ -443,8 +444,16 @@ class SettleShuffle:
             else:
                 # Quiet on: both feet loaded where they stand, no shift beyond the last one's rest, nothing locked
                 # (what the rest of this tick comes to in this phase, without walking through it).
-                targets = ShuffleTargets.trusted(self._pelvis_shift(t), feet[support.other], True, 0.0, False, support)
-                return targets, None
+                # Kept while its parts are the same (immutable, by identity): quiet stance's, tick after tick.
+                shift, swing, kept = self._pelvis_shift(t), feet[support.other], self._quiet_targets
+                if (
+                    kept is None
+                    or kept.pelvis_shift_m is not shift
+                    or kept.swing_foot is not swing
+                    or kept.support is not support
+                ):
+                    kept = self._quiet_targets = ShuffleTargets.trusted(shift, swing, True, 0.0, False, support)
+                return kept, None
         elif self._support is not None:
             support = self._support
         moving = support.other

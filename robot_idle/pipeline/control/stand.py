@@ -72,6 +72,8 @@ class StandController:
         # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
         self.pelvis_shift_m = np.zeros(3)
         self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
+        self._stance_pose = Pose.taking(self._stance_pelvis_m, self.nominal.pelvis.rot)
+        self._last: ControllerOutput | None = None  # the last output: the next is it again if made of the same parts
         self._shifted_kept: tuple[np.ndarray, np.ndarray, np.ndarray, Pose, np.ndarray] | None = None
         self._mid_y_kept: tuple[Pose, Pose, float] | None = None
         if soles is not None and shuffle_source is not None:
@@ -81,6 +83,7 @@ class StandController:
         """The feet stand somewhere new (after steps): the pelvis stands over them, shuffles start from there."""
         self.pelvis_shift_m = np.asarray(pelvis_shift_m, dtype=float).copy()
         self._stance_pelvis_m, self._stance_com_m = self._stance(self.pelvis_shift_m)
+        self._stance_pose = Pose.taking(self._stance_pelvis_m, self.nominal.pelvis.rot)
         if self.shuffles is not None:
             self.shuffles.rehome(self.feet)
 
@@ -141,13 +144,31 @@ class StandController:
             self._update_support(state)
             swing = self.feet[self.support.other]
         support = self.support
-        return ControllerOutput.trusted(
+        support_pose = self.feet[support]
+        if pelvis is None:
+            pelvis = self._stance_pose
+        last = self._last
+        # The same parts (immutable, by identity; the gain too: a float made anew is never taken for the last one)
+        # make the same output: quiet stance's, tick after tick.
+        if (
+            last is not None
+            and last.support is support
+            and last.support_pose is support_pose
+            and last.swing_foot is swing
+            and last.pelvis is pelvis
+            and last.com_desired_m is com
+            and last.swing_foot_loaded is loaded
+            and last.free_foot_gain is gain
+        ):
+            return last
+        self._last = out = ControllerOutput.trusted(
             phase=Phase.DOUBLE_SUPPORT if loaded else Phase.SINGLE_SUPPORT,
             support=support,
-            support_pose=self.feet[support],
+            support_pose=support_pose,
             swing_foot=swing,
-            pelvis=pelvis if pelvis is not None else Pose.taking(self._stance_pelvis_m, self.nominal.pelvis.rot),
+            pelvis=pelvis,
             com_desired_m=com,
             swing_foot_loaded=loaded,
             free_foot_gain=gain,
         )
+        return out
