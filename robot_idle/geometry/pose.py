@@ -42,13 +42,20 @@ class Pose:
         poses a controller computes every tick. Anything else goes through the constructor."""
         pos_m.setflags(write=False)
         rot.setflags(write=False)
-        return cls._trusted(pos_m, rot)
+        pose = object.__new__(cls)
+        fields = pose.__dict__  # as _trusted (inline: a call less, every tick)
+        fields["pos_m"] = pos_m
+        fields["rot"] = rot
+        return pose
 
     @classmethod
     def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:
         """A Pose of read-only float arrays of the right shapes, taken as they are (no copy)."""
         pose = object.__new__(cls)
         # Straight into the instance dict: what a frozen dataclass's own __init__ ends up doing,
-        # without two object.__setattr__ calls (this runs six times per IK solve).
-        pose.__dict__.update(pos_m=pos_m, rot=rot)
+        # without two object.__setattr__ calls (this runs six times per IK solve); item by item, which
+        # costs less than an update() with keywords.
+        fields = pose.__dict__
+        fields["pos_m"] = pos_m
+        fields["rot"] = rot
         return pose

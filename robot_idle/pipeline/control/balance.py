@@ -89,7 +89,7 @@ from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
 
 _SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
-_BOTH = (Side.LEFT, Side.RIGHT)
+_BOTH: tuple[Side, ...] = (Side.LEFT, Side.RIGHT)  # both soles loaded
 
 
 class BalanceController:
@@ -214,23 +214,21 @@ class BalanceController:
     def _corners(self, sides: tuple[Side, ...]) -> np.ndarray:
         return np.vstack([sole_corners(self.feet[s], self.robot.feet[s]) for s in sides])
 
-    def _loaded_sides(self) -> tuple[Side, ...]:
-        status = self.machine.status
-        if status.phase is StepPhase.SWING:
-            return (status.stance,)
-        shuffles = self.stand.shuffles
-        if status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
-            return (self.stand.support,)
-        return _BOTH
-
     def _hull(self) -> np.ndarray:
         """The loaded soles' hull (robot_idle/pipeline/control/support.py)."""
         return self._loaded_soles()[2]
 
     def _loaded_soles(self) -> tuple[int, np.ndarray, np.ndarray]:
-        """How many soles are loaded, their corners and their hull, rebuilt only when which soles carry weight or
-        their plan poses change (Poses are immutable)."""
-        sides = self._loaded_sides()
+        """How many soles are loaded (the stance sole in a swing, the support sole while a shuffle frees the other, else
+        both), their corners and their hull, rebuilt only when which soles carry weight or their plan poses change
+        (Poses are immutable)."""
+        status = self.machine.status
+        shuffles = self.stand.shuffles
+        sides = _BOTH
+        if status.phase is StepPhase.SWING:
+            sides = (status.stance,)
+        elif status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
+            sides = (self.stand.support,)
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         cached = self._loaded_hull_cache
         if cached is None or cached[0] != sides or cached[1] is not left or cached[2] is not right:
@@ -971,7 +969,7 @@ class BalanceController:
         threshold sent the CoM half a sole length toward the soles' middle in one tick: the foot it came
         onto slid 6-7 mm (sim/tall, 45 deg, 3.3 N s)."""
         limit = self.settings.ankle.tipped_rad
-        if legs == 2:  # both soles loaded (len(_loaded_sides()))
+        if legs == 2:  # both soles loaded (_loaded_soles' count)
             other = state.other_sole_tilt_rad
             if other <= limit:  # the smaller tilt is within the limit: none (the support sole's acos unneeded)
                 return 0.0

@@ -56,9 +56,12 @@ class HipCommand:
     ) -> HipCommand:
         """The constructor's command without a frozen dataclass's per-field setattr: the hip strategy makes one a tick."""
         command = object.__new__(cls)
-        command.__dict__.update(
-            roll_rad=roll_rad, pitch_rad=pitch_rad, shift_x_m=shift_x_m, shift_y_m=shift_y_m, pushing=pushing
-        )
+        fields = command.__dict__  # item by item: less than an update() with keywords
+        fields["roll_rad"] = roll_rad
+        fields["pitch_rad"] = pitch_rad
+        fields["shift_x_m"] = shift_x_m
+        fields["shift_y_m"] = shift_y_m
+        fields["pushing"] = pushing
         return command
 
 

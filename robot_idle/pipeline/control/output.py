@@ -57,26 +57,27 @@ class ControllerOutput:
         """The same output as the constructor's (it converts nothing), without a frozen dataclass's per-field
         ``object.__setattr__``: a controller makes two of these every tick. Same fields, same defaults."""
         out = object.__new__(cls)
-        out.__dict__.update(
-            phase=phase,
-            support=support,
-            support_pose=support_pose,
-            swing_foot=swing_foot,
-            pelvis=pelvis,
-            com_desired_m=com_desired_m,
-            swing_foot_loaded=swing_foot_loaded,
-            free_foot_gain=free_foot_gain,
-            hand_swing_m=hand_swing_m,
-            gesture_pelvis_gain=gesture_pelvis_gain,
-            com_feedback_share=com_feedback_share,
-        )
+        fields = out.__dict__  # item by item: less than an update() with keywords
+        fields["phase"] = phase
+        fields["support"] = support
+        fields["support_pose"] = support_pose
+        fields["swing_foot"] = swing_foot
+        fields["pelvis"] = pelvis
+        fields["com_desired_m"] = com_desired_m
+        fields["swing_foot_loaded"] = swing_foot_loaded
+        fields["free_foot_gain"] = free_foot_gain
+        fields["hand_swing_m"] = hand_swing_m
+        fields["gesture_pelvis_gain"] = gesture_pelvis_gain
+        fields["com_feedback_share"] = com_feedback_share
         return out
 
     def with_body(self, pelvis: Pose, com_desired_m: np.ndarray, gesture_pelvis_gain: float) -> ControllerOutput:
         """This output with another pelvis, desired CoM and gestures' pelvis share (what the balance strategies on
         top of a stance change), the rest the same: the fields' dict copied whole, not passed one by one."""
         out = object.__new__(ControllerOutput)
-        fields = self.__dict__.copy()
-        fields.update(pelvis=pelvis, com_desired_m=com_desired_m, gesture_pelvis_gain=gesture_pelvis_gain)
-        out.__dict__.update(fields)
+        fields = out.__dict__
+        fields.update(self.__dict__)
+        fields["pelvis"] = pelvis
+        fields["com_desired_m"] = com_desired_m
+        fields["gesture_pelvis_gain"] = gesture_pelvis_gain
         return out

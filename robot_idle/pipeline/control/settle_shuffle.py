@@ -241,14 +241,13 @@ class ShuffleTargets:
         """The constructor's targets (it converts nothing) without a frozen dataclass's per-field setattr: made
         every tick."""
         targets = object.__new__(cls)
-        targets.__dict__.update(
-            pelvis_shift_m=pelvis_shift_m,
-            swing_foot=swing_foot,
-            loaded=loaded,
-            free_foot_gain=free_foot_gain,
-            locked=locked,
-            support=support,
-        )
+        fields = targets.__dict__  # item by item: less than an update() with keywords
+        fields["pelvis_shift_m"] = pelvis_shift_m
+        fields["swing_foot"] = swing_foot
+        fields["loaded"] = loaded
+        fields["free_foot_gain"] = free_foot_gain
+        fields["locked"] = locked
+        fields["support"] = support
         return targets
 
 
@@ -349,10 +348,15 @@ class SettleShuffle:
         self.moved = {side: 0 for side in Side}  # cycles that set each foot down on a new place
 
     @property
-    def foot_free(self) -> bool:
-        """A foot is off the ground (or resting unloaded) for a shuffle."""
-        phase = self.phase  # by identity: asked several times a tick
-        return phase is ShufflePhase.FREE or phase is ShufflePhase.SET_DOWN
+    def phase(self) -> ShufflePhase:
+        return self._phase
+
+    @phase.setter
+    def phase(self, phase: ShufflePhase) -> None:
+        self._phase = phase
+        # A foot is off the ground (or resting unloaded) for a shuffle: set with the phase, read as a plain attribute
+        # (the balance controller asks several times a tick).
+        self.foot_free = phase is ShufflePhase.FREE or phase is ShufflePhase.SET_DOWN
 
     @property
     def fading(self) -> bool:
