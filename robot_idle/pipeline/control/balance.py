@@ -72,7 +72,6 @@ from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
 from robot_idle.pipeline.control.support import (
     SoleHulls,
     convex_hull,
-    distance_outside,
     distance_outside_xy,
     lateral_axis,
     nearest_on,
@@ -857,7 +856,8 @@ class BalanceController:
         if not recovering:
             self._sideways = False
         legs, corners, loaded_hull = self._loaded_soles()  # once: none change in here
-        depth = -distance_outside(state.capture_point_m, loaded_hull)
+        xi_x, xi_y = state.capture_point_m.tolist()
+        depth = -distance_outside_xy(xi_x, xi_y, loaded_hull)
         quiet = 0.0 if recovering else self._quiet_share(depth)
         # The pelvis position in floats (each component by the same operations in the same order as on the array).
         ox, oy, oz = out.pelvis.pos_m.tolist()
@@ -872,7 +872,6 @@ class BalanceController:
             # to tick. The play narrows to none as the capture point nears the soles' edge (as the gestures'
             # sway fades) and during a step: a push's offset passes at once, as before.
             width = st.ankle.gain * self.scale.ankle_play_m * quiet
-            xi_x, xi_y = state.capture_point_m.tolist()
             com_x, com_y, _ = state.com_m.tolist()
             self._ankle_shift = ankle_offset(
                 *self._ankle_shift,
