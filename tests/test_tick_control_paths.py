@@ -337,3 +337,38 @@ def test_both_soles_loaded_share_the_both_soles_hull() -> None:
     assert legs == 2 and loaded is both
     _, expected = _hulls(controller)
     assert np.array_equal(loaded, expected)
+
+
+@pytest.mark.parametrize("robot_name", ["default", "tall"])
+def test_within_outer_edges_is_past_neither_edge(robot_name: str) -> None:
+    """The trigger skips ``_beyond_outer_edge`` for an offset along the feet's axis within ``_within_outer_edges``:
+    there it is False for both soles, on points about the soles and right at the bounds, for feet moved and turned;
+    and the bounds lie within a micrometre of where the edge check turns."""
+    robot = RobotModel.load(robot_name)
+    controller = BalanceController(robot, NominalBody.of(robot))
+    rng = np.random.default_rng(5)
+    home = dict(controller.feet)
+    within = beyond = 0
+    for trial in range(40):
+        for side in Side:
+            pos = home[side].pos_m + (np.zeros(3) if trial == 0 else np.append(rng.normal(scale=0.02, size=2), 0.0))
+            yaw = 0.0 if trial == 0 else float(rng.normal(scale=0.3))
+            c, s = math.cos(yaw), math.sin(yaw)
+            controller.feet[side] = Pose(pos, np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ home[side].rot)
+        mx, my, ax, ay, _, (low, high) = controller._feet_floats()
+        offsets = list(rng.uniform(low - 0.02, high + 0.02, size=200))
+        offsets += [np.nextafter(low, high), np.nextafter(high, low), low, high]
+        for offset in offsets:
+            along = float(rng.normal(scale=0.05))
+            x, y = mx + offset * ax - along * ay, my + offset * ay + along * ax
+            if controller._within_outer_edges(controller._axis_offset(x, y)):
+                within += 1
+                assert not controller._beyond_outer_edge(Side.LEFT, x, y)
+                assert not controller._beyond_outer_edge(Side.RIGHT, x, y)
+            else:
+                beyond += any(controller._beyond_outer_edge(side, x, y) for side in Side)
+        for side, bound, out in ((Side.LEFT, high, 1.0), (Side.RIGHT, low, -1.0)):
+            past = bound + out * 1e-6  # a micrometre past the bound: past that sole's outer edge
+            x, y = mx + past * ax, my + past * ay
+            assert controller._beyond_outer_edge(side, x, y)
+    assert within > 1000 and beyond > 1000

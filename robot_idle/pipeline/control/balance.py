@@ -89,6 +89,9 @@ from robot_idle.robot.model import RobotModel
 
 _SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
 _BOTH: tuple[Side, ...] = (Side.LEFT, Side.RIGHT)  # both soles loaded
+# _feet_floats': the mid-feet point and the lateral axis (x, y each), each sole's centre, the outer edges' offsets.
+_FeetFloats = tuple[float, float, float, float, dict[Side, tuple[float, float]], tuple[float, float]]
+_FLOAT = np.dtype(float)  # given to np.array of Python floats: the same array without the type's discovery
 
 
 class BalanceController:
@@ -145,7 +148,7 @@ class BalanceController:
         self.support = self.stand.support
         self.machine = StepMachine(sc.settle_s, self.settings.trigger.max_steps)
         self._mid_cache: tuple[Pose, Pose, np.ndarray] | None = None
-        self._floats_cache: tuple[Pose, Pose, tuple[float, float, float, float, dict[Side, tuple[float, float]]]] | None
+        self._floats_cache: tuple[Pose, Pose, _FeetFloats] | None
         self._floats_cache = None
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
@@ -239,21 +242,31 @@ class BalanceController:
             self._loaded_hull_cache = cached
         return len(sides), cached[3], cached[4]
 
-    def _feet_floats(self) -> tuple[float, float, float, float, dict[Side, tuple[float, float]]]:
-        """The mid-feet point and the lateral axis (x and y of each) and each sole's centre, as floats: the trigger
-        asks for them every tick, and they change only when a foot's plan pose does (Poses are immutable)."""
+    def _feet_floats(self) -> _FeetFloats:
+        """The mid-feet point and the lateral axis (x and y of each), each sole's centre and where the soles' outer
+        edges lie along that axis, as floats: the trigger asks for them every tick, and they change only when a foot's
+        plan pose does (Poses are immutable)."""
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         cached = self._floats_cache
         if cached is None or cached[0] is not left or cached[1] is not right:
             (mx, my), (ax, ay) = self._mid_feet()[:2].tolist(), lateral_axis(self.feet).tolist()
-            centres = {Side.LEFT: tuple(left.pos_m[:2].tolist()), Side.RIGHT: tuple(right.pos_m[:2].tolist())}
-            cached = self._floats_cache = (left, right, (mx, my, ax, ay, centres))
+            (lx, ly), (rx, ry) = left.pos_m[:2].tolist(), right.pos_m[:2].tolist()
+            centres = {Side.LEFT: (lx, ly), Side.RIGHT: (rx, ry)}
+            # The outer edges' offsets from the mid-feet point along the axis (the right sole's below, the left's above:
+            # (centre - mid) . axis -/+ half its width), each a nanometre inward, far more than any rounding of these
+            # or of _lateral_from: an offset strictly between them is past neither outer edge (_beyond_outer_edge).
+            soles = self.robot.feet
+            edges = (
+                (rx - mx) * ax + (ry - my) * ay - 0.5 * soles[Side.RIGHT].width_m + 1e-9,
+                (lx - mx) * ax + (ly - my) * ay + 0.5 * soles[Side.LEFT].width_m - 1e-9,
+            )
+            cached = self._floats_cache = (left, right, (mx, my, ax, ay, centres, edges))
         return cached[2]
 
     def _lateral_from(self, side: Side, x: float, y: float) -> float:
         """How far the point (x, y) lies from ``side``'s sole centre toward the other foot."""
         sign = -side_sign(side)
-        _, _, ax, ay, centres = self._feet_floats()
+        _, _, ax, ay, centres, _ = self._feet_floats()
         cx, cy = centres[side]
         # (point - centre) . (sign * axis) in floats, rounded as numpy rounds it on arrays (vectors.dot2)
         return vectors.dot2(x - cx, y - cy, sign * ax, sign * ay)
@@ -271,13 +284,26 @@ class BalanceController:
         if not self._base_in_the_air(state, self.support, new):
             self.support = new
 
-    def _choose_stance(self, x: float, y: float) -> Side:
-        """The foot the capture point (x, y) heads toward (past the hysteresis), else the support foot."""
-        mx, my, ax, ay, _ = self._feet_floats()
-        offset = vectors.dot2(x - mx, y - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
+    def _axis_offset(self, x: float, y: float) -> float:
+        """How far the point (x, y) lies from the mid-feet point along the lateral axis (toward the left sole)."""
+        mx, my, ax, ay, _, _ = self._feet_floats()
+        return vectors.dot2(x - mx, y - my, ax, ay)  # (xi - mid) . axis, as numpy rounds it
+
+    def _stance_at(self, offset: float) -> Side:
+        """The foot a capture point ``offset`` along the axis heads toward (past the hysteresis), else the support."""
         if abs(offset) > self.stand.hysteresis_m:
             return Side.LEFT if offset > 0 else Side.RIGHT
         return self.support
+
+    def _choose_stance(self, x: float, y: float) -> Side:
+        """The foot the capture point (x, y) heads toward (past the hysteresis), else the support foot."""
+        return self._stance_at(self._axis_offset(x, y))
+
+    def _within_outer_edges(self, offset: float) -> bool:
+        """A capture point ``offset`` along the axis is surely past neither sole's outer edge (without asking
+        _beyond_outer_edge: the bounds hold a margin over the rounding, _feet_floats)."""
+        low, high = self._feet_floats()[5]
+        return low < offset < high
 
     def _beyond_outer_edge(self, stance: Side, x: float, y: float) -> bool:
         """The capture point (x, y) heads out past the stance sole's outer edge: the other foot cannot reach it."""
@@ -425,8 +451,10 @@ class BalanceController:
             outside = distance_outside_xy(x, y, self._both_soles_hull()[0])
         if not self.machine.may_step(t):
             return False
-        stance = self._choose_stance(x, y)
-        if not free and self._out_first and self._beyond_outer_edge(stance, x, y):
+        offset = self._axis_offset(x, y)
+        stance = self._stance_at(offset)
+        sideways = not free and self._out_first and not self._within_outer_edges(offset)
+        if sideways and self._beyond_outer_edge(stance, x, y):
             if self.recoveries.crosses(stance, self.feet[stance], np.array([x, y])):
                 return True  # a crossing step captures it (capturability.py): the free foot crosses now, on the rate
             # Sideways, out first: the roll onto the stance sole's outer edge lifts the free foot; it goes out as a
@@ -948,8 +976,8 @@ class BalanceController:
         # The desired CoM moves with the pelvis: com + (pelvis - pelvis before), per component.
         cx, cy, cz = out.com_desired_m.tolist()
         result = out.with_body(
-            Pose.taking(np.array([px, py, pz]), pelvis_rot),
-            np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)]),
+            Pose.taking(np.array([px, py, pz], _FLOAT), pelvis_rot),
+            np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)], _FLOAT),
             out.gesture_pelvis_gain * self._gesture_gain,
         )
         if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
