@@ -37,6 +37,14 @@ def test_speed_cap_per_tick() -> None:
     assert r.n_speed_capped == 3
 
 
+def test_the_travel_per_tick_follows_a_change_of_dt() -> None:
+    f = make()
+    assert np.allclose(f.filter(np.array([0.9, 1.0, -1.0]), DT).q_rad, [0.05, 0.07, -0.02])
+    assert np.allclose(f.filter(np.array([0.9, 1.0, -1.0]), 2 * DT).q_rad, [0.15, 0.17, -0.06])
+    assert np.allclose(f.filter(np.array([0.9, 1.0, -1.0]), DT).q_rad, [0.2, 0.22, -0.08])
+    assert not f.max_speed_rad_s.flags.writeable  # the cap the travel is worked out from stays put
+
+
 def test_nan_holds_last_good() -> None:
     f = make()
     good = f.filter(np.array([0.01, 0.03, 0.0]), DT).q_rad

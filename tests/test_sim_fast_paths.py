@@ -1,18 +1,23 @@
 """The simulator's and the run monitor's per-tick fast paths give what the plain ones gave, bit for bit.
 
-A tick's physics steps are one MuJoCo call without a push, the monitor's limit check is one compiled
-pass: a run's trajectory and its report stay the same only if every step and every count does.
+A tick's physics steps are one MuJoCo call without a push, its divergence check, its reading and its
+servo commands one compiled pass each, the monitor's limit check too: a run's trajectory and its report
+stay the same only if every step and every count does.
 """
 
 from __future__ import annotations
+
+import math
 
 import mujoco
 import numpy as np
 import pytest
 
+from robot_idle.errors import BackendError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push
+from robot_idle.robot.transmission import Transmission
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings, _pairwise_sum, _sum_is_finite
 from robot_idle.simulation.telemetry import within_bounds
 
 
@@ -75,3 +80,69 @@ def test_foot_force_pair_is_the_dicts(default_robot: RobotModel) -> None:
     forces = sim.foot_normal_forces()
     assert sim.foot_normal_force_pair() == (forces[Side.LEFT], forces[Side.RIGHT])
     assert min(forces.values()) > 0.0  # both feet carry the robot: the pair is not the empty case
+
+
+def test_the_divergence_check_is_numpys_sum_overflow_included() -> None:
+    rng = np.random.default_rng(13)
+    with np.errstate(over="ignore", invalid="ignore"):
+        for _ in range(3000):
+            n = int(rng.integers(0, 400))
+            values = rng.uniform(-1.0, 1.0, n) * rng.choice([1.0, 4e307]) + rng.uniform(0.0, 3e307)
+            if rng.uniform() < 0.05 and n:
+                values[rng.integers(n)] = rng.choice([np.nan, np.inf, -np.inf])
+            assert _sum_is_finite(values) is math.isfinite(float(values.sum()))
+            # The sum itself, float for float: numpy's pairwise order, blocks of 128 halved past that.
+            small = rng.standard_normal(n) * 10.0 ** rng.integers(-5, 5, n)
+            assert _pairwise_sum(small) == small.sum() or (n == 0 and _pairwise_sum(small) == 0.0)
+
+
+def test_a_diverged_state_is_refused(default_robot: RobotModel) -> None:
+    sim = MujocoSim(default_robot)
+    sim.data.qacc[3] = np.nan
+    with pytest.raises(BackendError, match="diverged"):
+        sim._check_finite()
+
+
+def test_a_reading_is_the_quantised_state_and_the_imus_sensors(default_robot: RobotModel) -> None:
+    sim = MujocoSim(default_robot)
+    sim.place_in_stance()
+    sim.step_until(0.05)
+    r, d = sim.robot, sim.data
+    measured = sim.read()
+    steps = np.broadcast_to(r.encoder_step_rad, r.n_joints)
+    assert measured.q_rad.tobytes() == (np.round(d.qpos[r.qpos_adr] / steps) * steps).tobytes()
+    v = sim.settings.velocity_step_rad_s
+    assert measured.qd_rad_s.tobytes() == (np.round(d.qvel[r.dof_adr] / v) * v).tobytes()
+    assert r.imu_sensor_adr is not None and measured.imu is not None
+    qa, ga, aa = r.imu_sensor_adr
+    assert measured.imu.quat_wxyz.tobytes() == d.sensordata[qa : qa + 4].tobytes()
+    assert measured.imu.gyro_rad_s.tobytes() == d.sensordata[ga : ga + 3].tobytes()
+    assert measured.imu.acc_m_s2.tobytes() == d.sensordata[aa : aa + 3].tobytes()
+    unquantised = MujocoSim(default_robot, settings=SimSettings(velocity_step_rad_s=0.0))
+    unquantised.step_until(0.05)
+    assert unquantised.read().qd_rad_s.tobytes() == unquantised.data.qvel[r.dof_adr].tobytes()
+
+
+def test_a_servo_per_joint_is_the_matrix_product_bit_for_bit() -> None:
+    rng = np.random.default_rng(13)
+    n = 12
+    for trial in range(300):
+        columns = rng.permutation(n)
+        matrix = np.zeros((n, n))
+        matrix[np.arange(n), columns] = rng.choice([1.0, -1.0, 2.5, rng.uniform(-3.0, 3.0)], n)
+        offset = rng.uniform(-0.5, 0.5, n) * (trial % 2)
+        transmission = Transmission(matrix, offset)
+        q = rng.uniform(-2.0, 2.0, n) * (rng.uniform(size=n) < 0.8)  # zeros too: the sign of a zero
+        q[rng.integers(n)] = -0.0
+        expected = np.asarray(matrix @ q + offset, dtype=float)
+        assert transmission.servo_of(q).tobytes() == expected.tobytes()
+        ctrl = np.full(n + 2, 7.0)
+        index = rng.permutation(n + 2)[:n]
+        transmission.servo_into(q, ctrl, index)
+        assert ctrl[index].tobytes() == expected.tobytes()
+        q[rng.integers(n)] = rng.choice([np.nan, np.inf])  # the product's own spread of a non-finite target
+        with np.errstate(invalid="ignore"):
+            np.testing.assert_array_equal(transmission.servo_of(q), matrix @ q + offset)
+    coupled = Transmission(np.array([[1.0, 0.5], [0.5, -1.0]]), np.zeros(2))  # a differential: the product
+    q2 = np.array([0.3, -0.7])
+    assert coupled.servo_of(q2).tobytes() == (coupled.matrix @ q2 + coupled.offset).tobytes()

@@ -20,6 +20,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
+from robot_idle.compiled import kernel
+
 
 @dataclass(frozen=True)
 class TendonDrive:
@@ -275,8 +277,43 @@ class Transmission:
         n = self.matrix.shape[0]
         return bool(np.allclose(self.matrix, np.eye(n)) and np.allclose(self.offset, 0.0))
 
+    @functools.cached_property
+    def _single_columns(self) -> np.ndarray | None:
+        """Each servo's one joint, when every row of the matrix has a single nonzero entry (a servo per
+        joint, no tendon) and no offset is -0.0; else None. Then ``matrix[i, c] * q[c] + offset[i]`` is
+        the matrix product's row for a finite ``q``, to the bit: the row's other terms are exact zeros,
+        and adding the offset gives an exact zero its sign whatever order (or fused multiply-add)
+        the product summed in."""
+        nonzero = self.matrix != 0.0
+        negative_zero = (self.offset == 0.0) & np.signbit(self.offset)
+        if not (nonzero.sum(axis=1) == 1).all() or negative_zero.any():
+            return None
+        return np.ascontiguousarray(np.argmax(nonzero, axis=1), dtype=np.int64)
+
+    @functools.cached_property
+    def _rows(self) -> np.ndarray:
+        return np.arange(self.matrix.shape[0])
+
     def servo_of(self, q_rad: np.ndarray) -> np.ndarray:
+        out = np.empty(self.matrix.shape[0])
+        if self._single_entries_into(q_rad, out, self._rows):
+            return out
         return np.asarray(self.matrix @ q_rad + self.offset, dtype=float)
+
+    def servo_into(self, q_rad: np.ndarray, out: np.ndarray, index: np.ndarray) -> None:
+        """``out[index] = servo_of(q_rad)``, without the intermediate arrays where the matrix allows (the
+        simulator sets its actuators' controls this way every tick)."""
+        if not self._single_entries_into(q_rad, out, index):
+            out[index] = self.servo_of(q_rad)
+
+    def _single_entries_into(self, q_rad: np.ndarray, out: np.ndarray, index: np.ndarray) -> bool:
+        """``servo_into`` through ``_single_columns`` when it applies to the matrix and to ``q_rad`` (one finite
+        target per joint)."""
+        columns = self._single_columns
+        if columns is None:
+            return False
+        q = np.asarray(q_rad, dtype=float)
+        return q.shape == columns.shape and bool(_single_entry_into(self.matrix, columns, self.offset, q, out, index))
 
     def joints_of(self, servo_rad: np.ndarray) -> np.ndarray:
         return np.asarray(np.linalg.solve(self.matrix, np.asarray(servo_rad, dtype=float) - self.offset), dtype=float)
@@ -321,3 +358,19 @@ def servo_range_of_box(matrix: np.ndarray, rows: list[int], lower: np.ndarray, u
         out[k, 0] = float(np.sum(np.minimum(row * lower, row * upper)))
         out[k, 1] = float(np.sum(np.maximum(row * lower, row * upper)))
     return out
+
+
+@kernel()
+def _single_entry_into(
+    matrix: np.ndarray, columns: np.ndarray, offset: np.ndarray, q: np.ndarray, out: np.ndarray, index: np.ndarray
+) -> bool:
+    """``out[index[i]] = matrix[i, columns[i]] * q[columns[i]] + offset[i]`` (Transmission._single_columns);
+    false, with ``out`` untouched, when ``q`` holds a NaN or an infinity (the product spreads those to other
+    rows through the zeros)."""
+    for i in range(q.size):
+        if not math.isfinite(q[i]):
+            return False
+    for i in range(columns.size):
+        c = columns[i]
+        out[index[i]] = matrix[i, c] * q[c] + offset[i]
+    return True

@@ -123,53 +123,63 @@ class Loop:
         n_slots = None if seconds is None else int(round(seconds / self.dt_s))
         k = 0
         slot = 0
-        read_timer, write_timer = self.timer.stage("read"), self.timer.stage("write")
-        safety_timer = self.timer.stage("safety")
-        loop_start = previous_start = time.perf_counter_ns()
+        # Locals: the loop reads each of these several times a tick.
+        backend, behaviour, safety, stats, dt_s = self.backend, self.behaviour, self.safety, self.stats, self.dt_s
+        observers, timer = self.observers, self.timer
+        # The loop's own stages timed inline (a `with timer.stage(...)` is two more calls each, every tick).
+        read_hist, write_hist, safety_hist = timer.histograms_of("read", "write", "safety")
+        tick_hist, period_hist = self.tick_hist, self.period_hist
+        perf_counter_ns = time.perf_counter_ns
+        loop_start = previous_start = perf_counter_ns()
         cpu_start = time.process_time()
         waited_ns = 0
         try:
             while (n_slots is None or slot < n_slots) and not stop_requested():
-                start = time.perf_counter_ns()
+                start = perf_counter_ns()
                 if k:
-                    self.period_hist.add((start - previous_start) / 1000.0)
+                    period_hist.add((start - previous_start) / 1000.0)
                 previous_start = start
                 if k == 0:
                     measured = first
                 else:
-                    with read_timer:
-                        measured = self.backend.read()
-                self.behaviour.poll_config()
+                    began = perf_counter_ns()
+                    measured = backend.read()
+                    read_hist.add((perf_counter_ns() - began) / 1000.0)
+                behaviour.poll_config()
                 try:
-                    q_desired = self.behaviour.cycle(measured, self.dt_s, self.timer)
+                    q_desired = behaviour.cycle(measured, dt_s, timer)
                 except TargetError as exc:
                     # A stage refused its input: hold the last good targets, and say why in the report.
-                    self.stats.held_ticks += 1
-                    self.stats.last_error = str(exc)
-                    q_desired = self.safety.last_rad
-                with safety_timer:
-                    result = self.safety.filter(q_desired, self.dt_s)
-                with write_timer:
-                    sent = self.backend.write(result.q_rad)
-                compute_us = (time.perf_counter_ns() - start) / 1000.0
-                self.tick_hist.add(compute_us)
-                self._account(result)
+                    stats.held_ticks += 1
+                    stats.last_error = str(exc)
+                    q_desired = safety.last_rad
+                began = perf_counter_ns()
+                result = safety.filter(q_desired, dt_s)
+                filtered = perf_counter_ns()
+                safety_hist.add((filtered - began) / 1000.0)
+                sent = backend.write(result.q_rad)
+                written = perf_counter_ns()
+                write_hist.add((written - filtered) / 1000.0)
+                compute_us = (written - start) / 1000.0
+                tick_hist.add(compute_us)
+                stats.limit_clamps += result.n_limit_clamped
+                stats.speed_caps += result.n_speed_capped
                 record = TickRecord.trusted(k, measured.t_s, measured, q_desired, result, sent, compute_us)
-                for observer in self.observers:
+                for observer in observers:
                     observer.on_tick(record)
                 k += 1
                 slot += 1
-                t_next = t0 + slot * self.dt_s
+                t_next = t0 + slot * dt_s
                 if clock.now() > t_next:
                     # Late: skip the missed slots rather than run ticks back to back.
-                    self.stats.overruns += 1
-                    late_slot = int(math.floor((clock.now() - t0) / self.dt_s)) + 1
-                    self.stats.skipped_slots += late_slot - slot
+                    stats.overruns += 1
+                    late_slot = int(math.floor((clock.now() - t0) / dt_s)) + 1
+                    stats.skipped_slots += late_slot - slot
                     slot = late_slot
-                    t_next = t0 + slot * self.dt_s
-                asleep = time.perf_counter_ns()
+                    t_next = t0 + slot * dt_s
+                asleep = perf_counter_ns()
                 clock.sleep_until(t_next)
-                waited_ns += time.perf_counter_ns() - asleep
+                waited_ns += perf_counter_ns() - asleep
         finally:
             # Also when a fault ends the run: the report says how far it got.
             self.stats.ticks = k
@@ -180,7 +190,3 @@ class Loop:
             self.stats.process_cpu_s = time.process_time() - cpu_start
             self.stats.stage_us = self.timer.summary()
         return self.stats
-
-    def _account(self, result: SafetyResult) -> None:
-        self.stats.limit_clamps += result.n_limit_clamped
-        self.stats.speed_caps += result.n_speed_capped

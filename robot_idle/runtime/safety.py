@@ -61,13 +61,21 @@ class SafetyFilter:
             )
         self.lower_rad = lower + margin_rad
         self.upper_rad = upper - margin_rad
-        self.max_speed_rad_s = np.asarray(max_speed_rad_s, dtype=float) * speed_scale
+        self._max_speed = np.asarray(max_speed_rad_s, dtype=float) * speed_scale
+        self._max_speed.setflags(write=False)  # the per-tick travel below is worked out from it once per dt
+        self._step_dt: float | None = None
+        self._step = self._max_speed
         self._last: np.ndarray | None = None
         self.non_finite_events = 0
 
     def reset(self, q_rad: np.ndarray) -> None:
         """Start from the robot's present targets (clamped into the safe range)."""
         self._last = np.clip(np.asarray(q_rad, dtype=float), self.lower_rad, self.upper_rad)
+
+    @property
+    def max_speed_rad_s(self) -> np.ndarray:
+        """Each joint's speed cap (rad/s, the speed scale applied; read-only)."""
+        return self._max_speed
 
     @property
     def last_rad(self) -> np.ndarray:
@@ -83,8 +91,11 @@ class SafetyFilter:
         if q.shape != last.shape:
             self.non_finite_events += 1
             return SafetyResult(last.copy(), 0, 0, True)
+        if dt_s != self._step_dt:  # the loop's dt is fixed: the travel per tick is the same product every tick
+            self._step = self._max_speed * dt_s
+            self._step_dt = dt_s
         capped = np.empty_like(last)
-        n_limit, n_speed = _clamp_and_cap(q, self.lower_rad, self.upper_rad, self.max_speed_rad_s * dt_s, last, capped)
+        n_limit, n_speed = _clamp_and_cap(q, self.lower_rad, self.upper_rad, self._step, last, capped)
         if n_limit < 0:  # a NaN or an infinity: hold the last good targets
             self.non_finite_events += 1
             return SafetyResult(last.copy(), 0, 0, True)

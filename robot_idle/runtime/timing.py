@@ -106,7 +106,7 @@ class _Stage:
     """``with timer.stage(name):`` for one name, reused every tick.
 
     A plain class rather than ``@contextmanager``: a generator-based context costs about
-    1.5 us per use, and the loop times seven stages every tick.
+    1.5 us per use, and a tick times several stages.
     """
 
     __slots__ = ("_hist", "_start")
@@ -140,6 +140,10 @@ class StageTimer:
 
     def add(self, name: str, us: float) -> None:
         self._histogram(name).add(us)
+
+    def histograms_of(self, *names: str) -> tuple[StreamingPercentiles, ...]:
+        """The histograms of ``names`` (made now if new), for a caller that times those stages itself."""
+        return tuple(self._histogram(name) for name in names)
 
     def _histogram(self, name: str) -> StreamingPercentiles:
         hist = self._stages.get(name)

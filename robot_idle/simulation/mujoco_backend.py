@@ -35,6 +35,110 @@ def _quantised_into(values: np.ndarray, index: np.ndarray, steps: np.ndarray, ou
 
 
 @kernel()
+def _sensed_into(
+    qpos: np.ndarray,
+    qvel: np.ndarray,
+    sensordata: np.ndarray,
+    qpos_adr: np.ndarray,
+    dof_adr: np.ndarray,
+    encoder_steps: np.ndarray,
+    velocity_steps: np.ndarray,
+    imu_adr: np.ndarray,
+    out: np.ndarray,
+) -> None:
+    """A tick's reading in one pass, into ``out`` (q, qd, then the IMU's quat, gyro, acc): the encoders in whole steps, the
+    servos' velocities in whole steps (as MuJoCo has them when ``velocity_steps`` is empty), and the IMU's
+    sensors (quaternion, gyro, accelerometer at ``imu_adr``; left to the caller when it is empty)."""
+    n = qpos_adr.size
+    _quantised_into(qpos, qpos_adr, encoder_steps, out[:n])
+    if velocity_steps.size:
+        _quantised_into(qvel, dof_adr, velocity_steps, out[n : 2 * n])
+    else:
+        for i in range(n):
+            out[n + i] = qvel[dof_adr[i]]
+    if imu_adr.size:
+        w = 2 * n
+        for k, count in enumerate((4, 3, 3)):
+            for i in range(count):
+                out[w + i] = sensordata[imu_adr[k] + i]
+            w += count
+
+
+@kernel()
+def _sum_is_finite(values: np.ndarray) -> bool:
+    """``math.isfinite(values.sum())`` for a contiguous float64 vector, summed in numpy's own order
+    (``_pairwise_sum``): the same sum, an overflow included."""
+    return math.isfinite(_pairwise_sum(values))
+
+
+@kernel()
+def _block_sum(values: np.ndarray, start: int, n: int) -> float:
+    """numpy's sum of a block of ``n <= 128`` floats from ``start`` (DOUBLE_pairwise_sum in numpy/_core:
+    in order below 8, else eight accumulators, then the rest in order)."""
+    if n < 8:
+        total = 0.0
+        for i in range(start, start + n):
+            total += values[i]
+        return total
+    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
+    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
+    i = 8
+    while i < n - n % 8:
+        j = start + i
+        r0 += values[j]
+        r1 += values[j + 1]
+        r2 += values[j + 2]
+        r3 += values[j + 3]
+        r4 += values[j + 4]
+        r5 += values[j + 5]
+        r6 += values[j + 6]
+        r7 += values[j + 7]
+        i += 8
+    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
+    while i < n:
+        total += values[start + i]
+        i += 1
+    return total
+
+
+@kernel()
+def _pairwise_sum(values: np.ndarray) -> float:
+    """numpy's pairwise sum of ``values``: blocks of up to 128 (``_block_sum``), a longer run halved on a
+    multiple of 8 and its halves' sums added. The halving walked with a stack (a recursive kernel
+    crashes when numba loads it from its cache)."""
+    if values.size <= 128:
+        return _block_sum(values, 0, values.size)
+    starts = np.empty(64, dtype=np.int64)  # depth <= log2(size / 64) + 1
+    sizes = np.empty(64, dtype=np.int64)
+    left = np.empty(64)  # a run's left half's sum, once known
+    right_pending = np.zeros(64, dtype=np.bool_)
+    depth, starts[0], sizes[0] = 0, 0, values.size
+    total = 0.0
+    while True:
+        n = sizes[depth]
+        if n > 128:  # descend into the left half
+            half = n // 2
+            half -= half % 8
+            right_pending[depth] = False
+            starts[depth + 1], sizes[depth + 1] = starts[depth], half
+            depth += 1
+            continue
+        total = _block_sum(values, starts[depth], n)
+        # Hand the sum up: a left half's waits for its right half; a right half's completes its run.
+        depth -= 1
+        while depth >= 0 and right_pending[depth]:
+            total = left[depth] + total
+            depth -= 1
+        if depth < 0:
+            return total
+        left[depth], right_pending[depth] = total, True
+        half = sizes[depth] // 2
+        half -= half % 8
+        starts[depth + 1], sizes[depth + 1] = starts[depth] + half, sizes[depth] - half
+        depth += 1
+
+
+@kernel()
 def _foot_forces(
     geom: np.ndarray,
     efc_address: np.ndarray,
@@ -174,8 +278,21 @@ class MujocoSim(Backend):
         # The quantisation's steps per joint, and the identity index for a target vector.
         n = self.robot.n_joints
         self._encoder_steps = np.ascontiguousarray(np.broadcast_to(self.robot.encoder_step_rad, n), dtype=np.float64)
-        self._velocity_steps = np.full(n, float(self.settings.velocity_step_rad_s))
+        # No steps: the velocities as MuJoCo has them (a step of 0 would divide by it).
+        velocity_step = float(self.settings.velocity_step_rad_s)
+        self._velocity_steps = np.full(n if velocity_step > 0 else 0, velocity_step)
         self._joint_index = np.arange(n)
+        self._qpos_adr = np.ascontiguousarray(self.robot.qpos_adr, dtype=np.int64)
+        self._dof_adr = np.ascontiguousarray(self.robot.dof_adr, dtype=np.int64)
+        # The IMU's sensors read with the joints (none: read_imu works it out from its frame).
+        adr = self.robot.imu_sensor_adr
+        self._imu_adr = np.array(adr if adr is not None else (), dtype=np.int64)
+        self._actuator_ids = np.ascontiguousarray(self.robot.actuator_ids, dtype=np.int64)
+        # Views of the simulator's state, valid for the life of ``data`` (MjData allocates them once):
+        # the bindings build a fresh view at every attribute read.
+        d = self.data
+        self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
+        self._sensordata, self._ctrl = d.sensordata, d.ctrl
         self._stand = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, STAND_NAME)
         self.place_in_stance()
 
@@ -189,16 +306,23 @@ class MujocoSim(Backend):
         return self._clock
 
     def read(self) -> Measured:
-        r, d = self.robot, self.data
-        # Whole encoder steps (np.round(q / step) * step, in one pass each).
-        q_meas = np.empty(r.n_joints)
-        _quantised_into(d.qpos, r.qpos_adr, self._encoder_steps, q_meas)
-        if self.settings.velocity_step_rad_s > 0:
-            qd_meas = np.empty(r.n_joints)
-            _quantised_into(d.qvel, r.dof_adr, self._velocity_steps, qd_meas)
-        else:
-            qd_meas = d.qvel[r.dof_adr]
-        return Measured.trusted(float(d.time), q_meas, qd_meas, self._read_imu())
+        n = self.robot.n_joints
+        # One buffer, one pass: whole encoder and velocity steps (np.round(x / step) * step), the IMU's sensors.
+        sensed = np.empty(2 * n + 10)
+        _sensed_into(
+            self._qpos,
+            self._qvel,
+            self._sensordata,
+            self._qpos_adr,
+            self._dof_adr,
+            self._encoder_steps,
+            self._velocity_steps,
+            self._imu_adr,
+            sensed,
+        )
+        w = 2 * n
+        imu = self._read_imu(sensed[w : w + 4], sensed[w + 4 : w + 7], sensed[w + 7 : w + 10])
+        return Measured.trusted(float(self.data.time), sensed[:n], sensed[n:w], imu)
 
     def write(self, q_target_rad: np.ndarray) -> np.ndarray:
         q = np.asarray(q_target_rad, dtype=float)
@@ -207,9 +331,10 @@ class MujocoSim(Backend):
         # A servo's goal register holds whole encoder steps.
         sent = np.empty(self.robot.n_joints)
         _quantised_into(q, self._joint_index, self._encoder_steps, sent)
-        self._pending.append(sent)
-        while len(self._pending) > self.settings.command_latency_ticks:
-            self.data.ctrl[self.robot.actuator_ids] = self.robot.transmission.servo_of(self._pending.popleft())
+        pending = self._pending
+        pending.append(sent)
+        while len(pending) > self.settings.command_latency_ticks:
+            self.robot.transmission.servo_into(pending.popleft(), self._ctrl, self._actuator_ids)
         return sent.copy()
 
     # -- simulation control ------------------------------------------------------------
@@ -297,7 +422,7 @@ class MujocoSim(Backend):
     def _check_finite(self) -> None:
         # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
         # would accelerations near 1e308 that overflow it, which have diverged just as surely).
-        if not math.isfinite(float(self.data.qacc.sum())):
+        if not _sum_is_finite(self._qacc):
             raise BackendError(f"simulation diverged at t={self.data.time:.3f} s (non-finite accelerations)")
 
     def _apply_pushes(self) -> None:
@@ -323,25 +448,21 @@ class MujocoSim(Backend):
         rot = self.data.xmat[self._trunk].reshape(3, 3)
         return float(np.arctan2(rot[1, 0], rot[0, 0]))
 
-    def _read_imu(self) -> ImuReading:
+    def _read_imu(self, quat: np.ndarray, gyro: np.ndarray, acc: np.ndarray) -> ImuReading:
+        """The IMU's reading in ``quat``, ``gyro``, ``acc``: its sensors' as ``read`` copied them there, else
+        worked out from its frame; then the noise the settings ask for."""
         m, d, r, s = self.model, self.data, self.robot, self.settings
-        if r.imu_sensor_adr is not None:
-            qa, ga, aa = r.imu_sensor_adr
-            quat = d.sensordata[qa : qa + 4].copy()
-            gyro = d.sensordata[ga : ga + 3].copy()
-            acc = d.sensordata[aa : aa + 3].copy()
-        else:
+        if r.imu_sensor_adr is None:
             frame = r.imu_frame
             _, rot = frame.pose(d)
-            quat = np.zeros(4)
             mujoco.mju_mat2Quat(quat, rot.flatten())
             vel = np.zeros(6)
             mujoco.mj_objectVelocity(m, d, frame.kind, frame.id, vel, 1)
-            gyro = vel[:3].copy()
+            gyro[:] = vel[:3]
             mujoco.mj_rnePostConstraint(m, d)
             accel = np.zeros(6)
             mujoco.mj_objectAcceleration(m, d, frame.kind, frame.id, accel, 1)
-            acc = accel[3:].copy()
+            acc[:] = accel[3:]
         if s.imu_gyro_noise_rad_s > 0:
             gyro += self._rng.normal(0.0, s.imu_gyro_noise_rad_s, 3)
         if s.imu_acc_noise_m_s2 > 0:
@@ -372,14 +493,13 @@ class MujocoSim(Backend):
     def foot_normal_force_pair(self) -> tuple[float, float]:
         """``foot_normal_forces`` as (left, right), without the dict (the run monitor reads it every tick)."""
         d = self.data
-        n = d.ncon
-        if n == 0:
+        if d.ncon == 0:
             return 0.0, 0.0
-        contact = d.contact
+        contact = d.contact  # the ncon contacts, their fields as long
         left, right = _foot_forces(
-            contact.geom[:n],
-            contact.efc_address[:n],
-            contact.dim[:n],
+            contact.geom,
+            contact.efc_address,
+            contact.dim,
             d.efc_force,
             self._geom_body,
             self._left_foot_body,
