@@ -14,7 +14,7 @@ from robot_idle.geometry import vectors
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.compose import _GazeBase
 from robot_idle.pipeline.control.nominal import NominalBody
-from robot_idle.pipeline.control.tipped_state import TippingEstimator
+from robot_idle.pipeline.control.tipped_state import TippingEstimator, _angle_of_cosine
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.measured import ImuReading, Measured
 from robot_idle.runtime.safety import SafetyResult
@@ -67,6 +67,14 @@ def test_the_soles_angle_is_the_numpy_dot_of_their_normals(default_robot: RobotM
         expected = math.acos(max(-1.0, min(1.0, float(pose.rot[:, 2] @ other[:, 2]))))
         assert_rounds_as_numpy(state.soles_apart_rad, expected, 1.0)
     assert state.soles_apart_rad > 0.0  # the poses tilt the soles apart: not a case of identical normals
+
+
+def test_the_kernels_angle_of_a_cosine_is_pythons_clamped_acos() -> None:
+    rng = np.random.default_rng(13)
+    cosines = [*rng.uniform(-1.2, 1.2, 3000), *(1.0 - rng.uniform(0.0, 1e-6, 1000)), math.nan, 1.0, -1.0, math.inf]
+    for c in cosines:
+        expected = math.acos(max(-1.0, min(1.0, float(c))))
+        assert np.float64(_angle_of_cosine(float(c))).tobytes() == np.float64(expected).tobytes()
 
 
 def test_gaze_base_is_computed_for_each_nominal(default_robot: RobotModel) -> None:

@@ -161,6 +161,14 @@ def _follow(
         capture[i] = com[i] + vel[i] / omega
 
 
+@kernel(inline="always")
+def _angle_of_cosine(cosine: float) -> float:
+    """``math.acos(max(-1.0, min(1.0, cosine)))`` as Python evaluates it (a NaN compares false: 1.0, angle 0)."""
+    clamped = cosine if cosine < 1.0 else 1.0
+    clamped = clamped if clamped > -1.0 else -1.0
+    return math.acos(clamped)
+
+
 @kernel()
 def _tipped(
     floats: np.ndarray,
@@ -183,10 +191,11 @@ def _tipped(
 ) -> tuple[float, float, float, float, float, float, float]:
     """The tipping estimator's tick in one call: ``place`` (estimate_kinematics), ``_tip`` on its
     results, the CoM height's natural frequency, ``_follow``, the trunk's tilts (estimate_tilts); fills
-    ``out`` (the _COM... layout) and returns the other sole's up component, omega, the cosine between the
-    two soles' normals and ``trunk_tilts``' four figures. Each step is the kernel the estimator called
-    from Python before, with the same arguments, and the cosine is numpy's dot product's (vectors.dot3),
-    so the arithmetic is the same to the bit."""
+    ``out`` (the _COM... layout) and returns the other sole's tilt from level, omega, the angle between the
+    two soles' planes and ``trunk_tilts``' four figures. Each step is the kernel the estimator called
+    from Python before, with the same arguments, the cosine between the soles' normals is numpy's dot
+    product's (vectors.dot3) and the angles libm's acos as math.acos, so the arithmetic is the same to
+    the bit."""
     place(floats, ints, q, support_frame, anchor_pos, anchor_rot, work)
     views = work_views(work, ints[N_ROBOT_JOINTS], ints[N_FRAMES])
     placed_pos, placed_rot, placed_com = views[5], views[6], views[7]
@@ -212,7 +221,7 @@ def _tipped(
     # The support sole's normal is its plan pose's (the anchor), the other's as posed.
     soles_cos = dot3(anchor_rot[:, 2], placed_rot[other_row][:, 2])
     kin_tilt, tilt, imu_heading, plan_heading = trunk_tilts(placed_rot[0], imu_quat, imu_in_trunk)
-    return other_up, omega, soles_cos, kin_tilt, tilt, imu_heading, plan_heading
+    return _angle_of_cosine(other_up), omega, _angle_of_cosine(soles_cos), kin_tilt, tilt, imu_heading, plan_heading
 
 
 @dataclass(frozen=True)
@@ -259,6 +268,8 @@ class TippingEstimator(Estimator):
             ).T
             for side, foot in robot.feet.items()
         }
+        # What ``_tipped`` takes per support side besides the pose: the other sole's row, the support sole's corners.
+        self._per_support = {side: (SOLE_ROW[side.other], self._sole_corners[side]) for side in self._sole_corners}
 
     def reset(self) -> None:
         super().reset()
@@ -284,12 +295,13 @@ class TippingEstimator(Estimator):
         dt = t - self._level_t if follow else 1.0
         alpha = 1.0 - math.exp(-2.0 * math.pi * self._cutoff_hz * dt) if follow else 0.0
         out = np.empty(_OUT_SIZE)
-        other_up, omega, soles_cos, kin_tilt, tilt, imu_heading, plan_heading = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
+        other_row, corners = self._per_support[support]
+        other_tilt, omega, soles_apart, kin_tilt, tilt, imu_heading, plan_heading = _tipped(  # type: ignore[call-arg]  # numba's Dispatcher stub takes no varargs
             *kin.place_arguments(measured.q_rad, support, support_pose),
-            SOLE_ROW[support.other],
+            other_row,
             imu.quat_wxyz if imu is not None else NO_IMU,
             self._imu_in_trunk if self._imu_in_trunk is not None else NO_MOUNT,
-            self._sole_corners[support],
+            corners,
             last_com if last_com is not None else _NO_COM,
             self._level_vel,
             follow,
@@ -316,8 +328,8 @@ class TippingEstimator(Estimator):
             fallen=tilt > FALLEN_TILT_RAD,
             other_sole_m=other,
             heading_slip_rad=heading_slip,
-            other_sole_tilt_rad=math.acos(max(-1.0, min(1.0, other_up))),
-            soles_apart_rad=math.acos(max(-1.0, min(1.0, soles_cos))),
+            other_sole_tilt_rad=other_tilt,
+            soles_apart_rad=soles_apart,
             level_rot=out[_LEVEL : _LEVEL + 9].reshape(3, 3),
             pivot_m=pivot,
         )
