@@ -18,7 +18,7 @@ from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.transmission import Transmission
 from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings, _pairwise_sum, _sum_is_finite
-from robot_idle.simulation.telemetry import within_bounds
+from robot_idle.simulation.telemetry import _watch_slips, within_bounds
 
 
 def _state(sim: MujocoSim) -> bytes:
@@ -146,3 +146,28 @@ def test_a_servo_per_joint_is_the_matrix_product_bit_for_bit() -> None:
     coupled = Transmission(np.array([[1.0, 0.5], [0.5, -1.0]]), np.zeros(2))  # a differential: the product
     q2 = np.array([0.3, -0.7])
     assert coupled.servo_of(q2).tobytes() == (coupled.matrix @ q2 + coupled.offset).tobytes()
+
+
+def test_the_slip_watch_is_the_python_one() -> None:
+    """_watch_slips against the per-foot Python it replaced: anchor on the first loaded tick, drift from it."""
+    rng = np.random.default_rng(13)
+    anchors = np.zeros((2, 3))
+    reference: list[tuple[float, float] | None] = [None, None]
+    slip = expected = 0.0
+    for _ in range(3000):
+        forces = rng.choice([0.0, 5.0, 50.0, np.nan], 2, p=[0.1, 0.1, 0.75, 0.05])
+        positions = [rng.normal(0.0, 0.01, 3), rng.normal(0.0, 0.01, 3)]
+        slip = _watch_slips(forces[0], forces[1], 10.0, positions[0], positions[1], anchors, slip)
+        for row in range(2):
+            if forces[row] >= 10.0:
+                x, y = positions[row][:2].tolist()
+                anchor = reference[row]
+                if anchor is None:
+                    reference[row] = (x, y)
+                else:
+                    dx, dy = x - anchor[0], y - anchor[1]
+                    expected = max(expected, math.sqrt(dx * dx + dy * dy))
+            else:
+                reference[row] = None
+        assert slip == expected
+    assert slip > 0.0

@@ -276,7 +276,7 @@ class MujocoSim(Backend):
         self._left_foot_body, self._right_foot_body = self._foot_bodies[Side.LEFT], self._foot_bodies[Side.RIGHT]
         self._pyramidal = int(self.model.opt.cone) == int(mujoco.mjtCone.mjCONE_PYRAMIDAL)
         # The quantisation's steps per joint, and the identity index for a target vector.
-        n = self.robot.n_joints
+        n = self._n_joints = self.robot.n_joints
         self._encoder_steps = np.ascontiguousarray(np.broadcast_to(self.robot.encoder_step_rad, n), dtype=np.float64)
         # No steps: the velocities as MuJoCo has them (a step of 0 would divide by it).
         velocity_step = float(self.settings.velocity_step_rad_s)
@@ -306,7 +306,7 @@ class MujocoSim(Backend):
         return self._clock
 
     def read(self) -> Measured:
-        n = self.robot.n_joints
+        n = self._n_joints
         # One buffer, one pass: whole encoder and velocity steps (np.round(x / step) * step), the IMU's sensors.
         sensed = np.empty(2 * n + 10)
         _sensed_into(
@@ -326,10 +326,11 @@ class MujocoSim(Backend):
 
     def write(self, q_target_rad: np.ndarray) -> np.ndarray:
         q = np.asarray(q_target_rad, dtype=float)
-        if q.shape != (self.robot.n_joints,):
-            raise BackendError(f"write: expected {self.robot.n_joints} joint targets, got shape {q.shape}")
+        n = self._n_joints
+        if q.shape != (n,):
+            raise BackendError(f"write: expected {n} joint targets, got shape {q.shape}")
         # A servo's goal register holds whole encoder steps.
-        sent = np.empty(self.robot.n_joints)
+        sent = np.empty(n)
         _quantised_into(q, self._joint_index, self._encoder_steps, sent)
         pending = self._pending
         pending.append(sent)

@@ -31,11 +31,6 @@ UPRIGHT_HEIGHT_FRACTION = 0.8
 STANCE_LOAD_FRACTION = 0.15
 
 
-@dataclass
-class _FootStance:
-    anchor_xy: tuple[float, float] | None = None
-
-
 class RunMonitor:
     """Ground-truth watch of a simulated run: falls, trunk height, stance-foot slip, limits."""
 
@@ -47,7 +42,8 @@ class RunMonitor:
         self.fall_time_s: float | None = None
         self.max_stance_slip_m = 0.0
         self.limit_violations = 0
-        self._left_stance, self._right_stance = _FootStance(), _FootStance()
+        # Per foot (left, right): whether it is loaded, and where it was first loaded (x, y).
+        self._anchors = np.zeros((2, 3))
         self._load_threshold_n = STANCE_LOAD_FRACTION * sim.robot_mass_kg * 9.81
         robot = sim.robot
         self._lower = robot.lower_rad - 1e-9
@@ -78,30 +74,51 @@ class RunMonitor:
         self.min_trunk_height_m = min(self.min_trunk_height_m, height)
         if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or tilt > FALL_TILT_RAD):
             self.fell = True
-            self.fall_time_s = float(self.sim.data.time)
+            self.fall_time_s = tick.t_s  # the simulator's time: it steps after the observers
         elif (
             not self.fell
             and tilt < UPRIGHT_TILT_RAD
             and height >= UPRIGHT_HEIGHT_FRACTION * self.nominal_trunk_height_m
         ):
             self.upright_com_xy = (float(self._com_pos[0]), float(self._com_pos[1]))
-            self.upright_time_s = float(self.sim.data.time)
+            self.upright_time_s = tick.t_s
         left, right = self.sim.foot_normal_force_pair()
-        self._watch_slip(self._left_stance, left, self._left_foot_pos)
-        self._watch_slip(self._right_stance, right, self._right_foot_pos)
+        self.max_stance_slip_m = _watch_slips(
+            left,
+            right,
+            self._load_threshold_n,
+            self._left_foot_pos,
+            self._right_foot_pos,
+            self._anchors,
+            self.max_stance_slip_m,
+        )
 
-    def _watch_slip(self, state: _FootStance, force_n: float, foot_pos: np.ndarray) -> None:
-        """A loaded foot's drift from where it was first loaded (the run's largest is the slip)."""
-        if force_n >= self._load_threshold_n:
-            x, y = foot_pos[:2].tolist()
-            if state.anchor_xy is None:
-                state.anchor_xy = (x, y)
-            else:
-                dx, dy = x - state.anchor_xy[0], y - state.anchor_xy[1]
-                slip = math.sqrt(dx * dx + dy * dy)
-                self.max_stance_slip_m = max(self.max_stance_slip_m, slip)
+
+@kernel()
+def _watch_slips(
+    left_n: float,
+    right_n: float,
+    threshold_n: float,
+    left_pos: np.ndarray,
+    right_pos: np.ndarray,
+    anchors: np.ndarray,
+    max_slip_m: float,
+) -> float:
+    """Each loaded foot's drift on the ground from where it was first loaded (``anchors``' rows, updated:
+    loaded or not, x, y); returns the largest drift so far (``max_slip_m`` or more: the run's slip)."""
+    for row in range(2):
+        force, pos = (left_n, left_pos) if row == 0 else (right_n, right_pos)
+        anchor = anchors[row]
+        if not force >= threshold_n:  # unloaded (or NaN): the next load anchors anew
+            anchor[0] = 0.0
+        elif anchor[0] == 0.0:
+            anchor[0], anchor[1], anchor[2] = 1.0, pos[0], pos[1]
         else:
-            state.anchor_xy = None
+            dx, dy = pos[0] - anchor[1], pos[1] - anchor[2]
+            slip = math.sqrt(dx * dx + dy * dy)
+            if slip > max_slip_m:  # as Python's max(max_slip_m, slip): a NaN drift is no maximum
+                max_slip_m = slip
+    return max_slip_m
 
 
 @kernel()
