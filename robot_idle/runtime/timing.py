@@ -1,9 +1,9 @@
 """Per-stage wall-time accounting for the loop (microseconds, median / p99 / max).
 
 A robot left running for hours must not grow: every tick adds one sample per stage, so
-samples are not kept. Each stage feeds a fixed-size logarithmic histogram
-(`StreamingPercentiles`): bins 1 % wide from 0.1 us to 100 s, about 2,100 counters
-whatever the length of the run. The count, minimum and maximum are exact; a percentile is
+samples are not kept (beyond a batch of 256 waiting to be binned). Each stage feeds a
+fixed-size logarithmic histogram (`StreamingPercentiles`): bins 1 % wide from 0.1 us to
+100 s, about 2,100 counters whatever the length of the run. The count, minimum and maximum are exact; a percentile is
 the geometric centre of the bin holding its rank, so it lies within 0.5 % (relative) of
 a sample at that rank (below 0.1 us or above 100 s: clamped to those bounds, then to the
 exact min / max).
@@ -45,33 +45,72 @@ class Percentiles:
 
 
 class StreamingPercentiles:
-    """Percentiles of a stream of durations in fixed memory (see the module's note on precision)."""
+    """Percentiles of a stream of durations in fixed memory (see the module's note on precision).
 
-    __slots__ = ("_counts", "count", "max_us", "min_us", "total_us")
+    ``add`` only appends: the samples are binned ``BATCH`` at a time, in numpy (a tick adds about ten,
+    and a Python add that bins each one costs several times the append). Every reading bins the
+    samples held first, so what it reads counts every sample added.
+    """
+
+    __slots__ = ("_count", "_counts", "_max_us", "_min_us", "_pending", "_total_us")
+
+    BATCH = 256  # samples held at most (a few kB per histogram)
 
     def __init__(self) -> None:
-        # A plain list: `counts[i] += 1` is several times cheaper than on a numpy array.
-        self._counts = [0] * N_BINS
-        self.count = 0
-        self.min_us = math.inf
-        self.max_us = -math.inf
-        self.total_us = 0.0
+        self._counts = np.zeros(N_BINS, dtype=np.int64)
+        self._pending: list[float] = []
+        self._count = 0
+        self._min_us = math.inf
+        self._max_us = -math.inf
+        self._total_us = 0.0
 
     def add(self, us: float) -> None:
-        # NaN/negative durations cannot come from perf_counter_ns; clamp them into bin 0 anyway.
-        if us > LOW_US:
-            i = int(math.log(us / LOW_US) * _INV_LOG_RATIO)
-            if i >= N_BINS:
-                i = N_BINS - 1
-        else:
-            i = 0
-        self._counts[i] += 1
-        self.count += 1
-        self.total_us += us
-        if us > self.max_us:
-            self.max_us = us
-        if us < self.min_us:
-            self.min_us = us
+        pending = self._pending
+        pending.append(us)
+        if len(pending) >= self.BATCH:
+            self._bin_pending()
+
+    def _bin_pending(self) -> None:
+        pending = self._pending
+        if not pending:
+            return
+        samples = np.array(pending, dtype=float)
+        self._count += samples.size
+        self._total_us = sum(pending, self._total_us)  # left to right, as one += per sample
+        pending.clear()
+        # NaN/negative durations cannot come from perf_counter_ns; they go to bin 0 and not into the
+        # extremes anyway (fmin/fmax pass over a NaN); past 100 s, the last bin.
+        bins = np.zeros(samples.size, dtype=np.int64)
+        above = samples > LOW_US
+        with np.errstate(over="ignore"):
+            position = np.minimum(np.log(samples[above] / LOW_US) * _INV_LOG_RATIO, N_BINS - 1)
+        bins[above] = position.astype(np.int64)
+        self._counts += np.bincount(bins, minlength=N_BINS)
+        high, low = float(np.fmax.reduce(samples)), float(np.fmin.reduce(samples))
+        if high > self._max_us:
+            self._max_us = high
+        if low < self._min_us:
+            self._min_us = low
+
+    @property
+    def count(self) -> int:
+        self._bin_pending()
+        return self._count
+
+    @property
+    def min_us(self) -> float:
+        self._bin_pending()
+        return self._min_us
+
+    @property
+    def max_us(self) -> float:
+        self._bin_pending()
+        return self._max_us
+
+    @property
+    def total_us(self) -> float:
+        self._bin_pending()
+        return self._total_us
 
     @property
     def n_bins(self) -> int:
@@ -80,26 +119,25 @@ class StreamingPercentiles:
 
     def percentile(self, q: float) -> float:
         """The q-th percentile (0-100), numpy's rank convention, to the histogram's precision."""
-        if self.count == 0:
+        self._bin_pending()
+        if self._count == 0:
             return 0.0
         if q >= 100.0:
-            return self.max_us
+            return self._max_us
         if q <= 0.0:
-            return self.min_us
-        rank = q / 100.0 * (self.count - 1)  # 0-based, as np.percentile's default (linear)
+            return self._min_us
+        rank = q / 100.0 * (self._count - 1)  # 0-based, as np.percentile's default (linear)
         target = int(math.floor(rank)) + 1  # the sample at floor(rank), counted from 1
-        seen = 0
-        for i, c in enumerate(self._counts):
-            seen += c
-            if seen >= target:
-                centre = LOW_US * RATIO ** (i + 0.5)
-                return min(max(centre, self.min_us), self.max_us)
-        return self.max_us
+        i = int(np.searchsorted(np.cumsum(self._counts), target))  # the first bin that many samples fill
+        if i >= N_BINS:
+            return self._max_us
+        centre = LOW_US * RATIO ** (i + 0.5)
+        return min(max(centre, self._min_us), self._max_us)
 
     def summary(self) -> Percentiles:
         if self.count == 0:
             return Percentiles(0.0, 0.0, 0.0)
-        return Percentiles(self.percentile(50.0), self.percentile(99.0), self.max_us)
+        return Percentiles(self.percentile(50.0), self.percentile(99.0), self._max_us)
 
 
 class _Stage:
@@ -118,7 +156,7 @@ class _Stage:
     def __enter__(self) -> None:
         self._start = time.perf_counter_ns()
 
-    def __exit__(self, *exc: object) -> None:
+    def __exit__(self, exc_type: object, exc: object, traceback: object) -> None:
         self._hist.add((time.perf_counter_ns() - self._start) / 1000.0)
 
 
