@@ -94,7 +94,7 @@ class SafetyFilter:
         if dt_s != self._step_dt:  # the loop's dt is fixed: the travel per tick is the same product every tick
             self._step = self._max_speed * dt_s
             self._step_dt = dt_s
-        capped = np.empty_like(last)
+        capped = np.empty(last.shape)  # last is float64 (np.empty_like is a Python-level wrapper: twice the cost)
         n_limit, n_speed = _clamp_and_cap(q, self.lower_rad, self.upper_rad, self._step, last, capped)
         if n_limit < 0:  # a NaN or an infinity: hold the last good targets
             self.non_finite_events += 1
