@@ -295,6 +295,14 @@ class MujocoSim(Backend):
         self._sensordata, self._ctrl = d.sensordata, d.ctrl
         self._stand = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, STAND_NAME)
         self.place_in_stance()
+        self._load_tick_kernels()
+
+    def _load_tick_kernels(self) -> None:
+        """Call each kernel a tick calls from here once, on the stance: numba loads it from its cache (or compiles
+        it) at its first call, a few ms each, which would otherwise land in the run's first tick."""
+        _quantised_into(self.robot.stance_rad, self._joint_index, self._encoder_steps, np.empty(self._n_joints))
+        self._check_finite()  # placed at rest: finite
+        self.foot_normal_force_pair()
 
     # -- Backend interface -------------------------------------------------------------
     @property

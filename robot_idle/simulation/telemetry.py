@@ -60,6 +60,9 @@ class RunMonitor:
         self.upright_time_s = float(data.time)
         self._left_foot_pos = _frame_position(data, robot.feet[Side.LEFT].frame)
         self._right_foot_pos = _frame_position(data, robot.feet[Side.RIGHT].frame)
+        # The per-tick kernels loaded from numba's cache now, on throwaway state, not in the run's first tick.
+        within_bounds(robot.stance_rad, self._lower, self._upper)
+        _watch_slips(0.0, 0.0, self._load_threshold_n, self._left_foot_pos, self._right_foot_pos, np.zeros((2, 3)), 0.0)
 
     def on_tick(self, tick: TickRecord) -> None:
         sent = tick.q_sent_rad
