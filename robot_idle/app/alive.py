@@ -76,7 +76,11 @@ class TickTrace:
     ) -> TickTrace:
         """The constructor's trace (it converts nothing) without a frozen dataclass's per-field setattr."""
         trace = object.__new__(cls)
-        trace.__dict__.update(state=state, controller=controller, offsets=offsets, ik=ik)
+        fields = trace.__dict__  # item by item: less than an update() with keywords
+        fields["state"] = state
+        fields["controller"] = controller
+        fields["offsets"] = offsets
+        fields["ik"] = ik
         return trace
 
 

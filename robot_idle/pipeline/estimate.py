@@ -76,19 +76,18 @@ class Estimator:
         # Straight into the instance (what the frozen dataclass's __init__ ends up doing, without
         # ten object.__setattr__ calls): this runs every tick.
         state = object.__new__(BodyState)
-        state.__dict__.update(
-            t_s=measured.t_s,
-            support=support,
-            com_m=com,
-            com_vel_m_s=self._com_vel.copy(),
-            capture_point_m=capture,
-            omega_rad_s=omega,
-            trunk_tilt_rad=tilt,
-            kinematic_tilt_rad=kin_tilt,
-            fallen=tilt > FALLEN_TILT_RAD,
-            other_sole_m=self.kinematics.sole_position(support.other),
-            heading_slip_rad=heading_slip,
-        )
+        fields = state.__dict__  # item by item: less than an update() with keywords
+        fields["t_s"] = measured.t_s
+        fields["support"] = support
+        fields["com_m"] = com
+        fields["com_vel_m_s"] = self._com_vel.copy()
+        fields["capture_point_m"] = capture
+        fields["omega_rad_s"] = omega
+        fields["trunk_tilt_rad"] = tilt
+        fields["kinematic_tilt_rad"] = kin_tilt
+        fields["fallen"] = tilt > FALLEN_TILT_RAD
+        fields["other_sole_m"] = self.kinematics.sole_position(support.other)
+        fields["heading_slip_rad"] = heading_slip
         return state
 
     def observe(self, measured: Measured, support: Side, support_pose: Pose) -> tuple[np.ndarray, float, float, float]:

@@ -50,15 +50,14 @@ class TickRecord:
         """The constructor's record (it converts nothing) without a frozen dataclass's per-field setattr: the
         loop makes one every tick."""
         record = object.__new__(cls)
-        record.__dict__.update(
-            index=index,
-            t_s=t_s,
-            measured=measured,
-            q_desired_rad=q_desired_rad,
-            safety=safety,
-            q_sent_rad=q_sent_rad,
-            compute_us=compute_us,
-        )
+        fields = record.__dict__  # item by item: less than an update() with keywords
+        fields["index"] = index
+        fields["t_s"] = t_s
+        fields["measured"] = measured
+        fields["q_desired_rad"] = q_desired_rad
+        fields["safety"] = safety
+        fields["q_sent_rad"] = q_sent_rad
+        fields["compute_us"] = compute_us
         return record
 
 

@@ -25,7 +25,10 @@ class ImuReading:
         """The constructor's reading (it converts nothing) without a frozen dataclass's per-field setattr: a
         backend makes one every tick."""
         reading = object.__new__(cls)
-        reading.__dict__.update(quat_wxyz=quat_wxyz, gyro_rad_s=gyro_rad_s, acc_m_s2=acc_m_s2)
+        fields = reading.__dict__  # item by item: less than an update() with keywords
+        fields["quat_wxyz"] = quat_wxyz
+        fields["gyro_rad_s"] = gyro_rad_s
+        fields["acc_m_s2"] = acc_m_s2
         return reading
 
 
@@ -48,5 +51,9 @@ class Measured:
         """The constructor's reading (it converts nothing) without a frozen dataclass's per-field setattr: a
         backend makes one every tick."""
         measured = object.__new__(cls)
-        measured.__dict__.update(t_s=t_s, q_rad=q_rad, qd_rad_s=qd_rad_s, imu=imu)
+        fields = measured.__dict__  # item by item: less than an update() with keywords
+        fields["t_s"] = t_s
+        fields["q_rad"] = q_rad
+        fields["qd_rad_s"] = qd_rad_s
+        fields["imu"] = imu
         return measured

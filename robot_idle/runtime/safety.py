@@ -31,9 +31,11 @@ class SafetyResult:
         """A let-through result (it converts nothing) without a frozen dataclass's per-field setattr: the
         filter makes one every tick."""
         result = object.__new__(cls)
-        result.__dict__.update(
-            q_rad=q_rad, n_limit_clamped=n_limit_clamped, n_speed_capped=n_speed_capped, rejected_non_finite=False
-        )
+        fields = result.__dict__  # item by item: less than an update() with keywords
+        fields["q_rad"] = q_rad
+        fields["n_limit_clamped"] = n_limit_clamped
+        fields["n_speed_capped"] = n_speed_capped
+        fields["rejected_non_finite"] = False
         return result
 
 

@@ -316,21 +316,20 @@ class TippingEstimator(Estimator):
         # Built directly (what a frozen dataclass's own __init__ ends up doing) rather than through
         # dataclasses.fields and keyword arguments: this runs every tick.
         tipped = object.__new__(TippedBodyState)
-        tipped.__dict__.update(
-            t_s=t,
-            support=support,
-            com_m=com,
-            com_vel_m_s=self._level_vel.copy(),
-            capture_point_m=out[_CAPTURE : _CAPTURE + 2],
-            omega_rad_s=omega,
-            trunk_tilt_rad=tilt,
-            kinematic_tilt_rad=kin_tilt,
-            fallen=tilt > FALLEN_TILT_RAD,
-            other_sole_m=other,
-            heading_slip_rad=heading_slip,
-            other_sole_tilt_rad=other_tilt,
-            soles_apart_rad=soles_apart,
-            level_rot=out[_LEVEL : _LEVEL + 9].reshape(3, 3),
-            pivot_m=pivot,
-        )
+        fields = tipped.__dict__  # item by item: less than an update() with keywords
+        fields["t_s"] = t
+        fields["support"] = support
+        fields["com_m"] = com
+        fields["com_vel_m_s"] = self._level_vel.copy()
+        fields["capture_point_m"] = out[_CAPTURE : _CAPTURE + 2]
+        fields["omega_rad_s"] = omega
+        fields["trunk_tilt_rad"] = tilt
+        fields["kinematic_tilt_rad"] = kin_tilt
+        fields["fallen"] = tilt > FALLEN_TILT_RAD
+        fields["other_sole_m"] = other
+        fields["heading_slip_rad"] = heading_slip
+        fields["other_sole_tilt_rad"] = other_tilt
+        fields["soles_apart_rad"] = soles_apart
+        fields["level_rot"] = out[_LEVEL : _LEVEL + 9].reshape(3, 3)
+        fields["pivot_m"] = pivot
         return tipped

@@ -99,13 +99,12 @@ class GestureOffsets:
         # Every tick: the fields are already what __post_init__ would make of them (read-only
         # float64 views of shape (3,), plain floats), so they go in without its checks.
         offsets = object.__new__(GestureOffsets)
-        offsets.__dict__.update(
-            head_yaw_rad=yaw,
-            head_pitch_rad=pitch,
-            pelvis_pos_m=v[2:5],
-            pelvis_rpy_rad=v[5:8],
-            left_hand_pos_m=v[8:11],
-            right_hand_pos_m=v[11:14],
-            free_foot_pos_m=v[14:17],
-        )
+        fields = offsets.__dict__  # item by item: less than an update() with keywords
+        fields["head_yaw_rad"] = yaw
+        fields["head_pitch_rad"] = pitch
+        fields["pelvis_pos_m"] = v[2:5]
+        fields["pelvis_rpy_rad"] = v[5:8]
+        fields["left_hand_pos_m"] = v[8:11]
+        fields["right_hand_pos_m"] = v[11:14]
+        fields["free_foot_pos_m"] = v[14:17]
         return offsets

@@ -103,15 +103,14 @@ class IKResult:
         """The solver's own result, every field already what it should be: straight into the
         instance, without the frozen dataclass's seven object.__setattr__ calls (every tick)."""
         result = object.__new__(cls)
-        result.__dict__.update(
-            q_rad=q_rad,
-            support=support,
-            residuals=residuals,
-            joints_at_limit=joints_at_limit,
-            iterations=iterations,
-            achieved=achieved,
-            com_in_support_m=com_in_support_m,
-        )
+        fields = result.__dict__  # item by item: less than an update() with keywords
+        fields["q_rad"] = q_rad
+        fields["support"] = support
+        fields["residuals"] = residuals
+        fields["joints_at_limit"] = joints_at_limit
+        fields["iterations"] = iterations
+        fields["achieved"] = achieved
+        fields["com_in_support_m"] = com_in_support_m
         return result
 
     @property

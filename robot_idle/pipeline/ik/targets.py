@@ -43,16 +43,15 @@ class IKTargets:
         For a caller that built them itself every tick (compose_targets); the IK still checks
         that they are finite. Anything else goes through the constructor."""
         targets = object.__new__(cls)
-        targets.__dict__.update(
-            support=support,
-            swing_foot=swing_foot,
-            pelvis=pelvis,
-            left_hand_m=left_hand_m,
-            right_hand_m=right_hand_m,
-            gaze_dir=gaze_dir,
-            left_hand_rot=None,
-            right_hand_rot=None,
-        )
+        fields = targets.__dict__  # item by item: less than an update() with keywords
+        fields["support"] = support
+        fields["swing_foot"] = swing_foot
+        fields["pelvis"] = pelvis
+        fields["left_hand_m"] = left_hand_m
+        fields["right_hand_m"] = right_hand_m
+        fields["gaze_dir"] = gaze_dir
+        fields["left_hand_rot"] = None
+        fields["right_hand_rot"] = None
         return targets
 
     def __post_init__(self) -> None:
