@@ -7,6 +7,7 @@ targets; the IK's achieved centre of mass is fed back to the pelvis target.
 
 from __future__ import annotations
 
+import time
 import zlib
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,7 +47,7 @@ from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.measured import Measured
 from robot_idle.runtime.tell import tell
-from robot_idle.runtime.timing import StageTimer
+from robot_idle.runtime.timing import StageTimer, StreamingPercentiles
 
 
 @dataclass(frozen=True)
@@ -117,6 +118,10 @@ class Controller(Protocol):
         ...
 
 
+# The stages AliveBehaviour.cycle times, in its order (load_sag, only where servos sag, is timed apart).
+_STAGES = ("estimate", "control", "gestures", "ik", "feedback")
+
+
 class AliveBehaviour(Behaviour):
     def __init__(
         self,
@@ -159,6 +164,7 @@ class AliveBehaviour(Behaviour):
         self.load_sag = LoadSag.needed(robot, behaviour.walk)  # None: stiff servos
         self.feedback = CoMFeedback(settings.feedback)
         self.last: TickTrace | None = None
+        self._timed: tuple[StageTimer, tuple[StreamingPercentiles, ...]] | None = None  # cycle's stage histograms
         self._support: tuple[Side, Pose] = self.controller.initial_support()
         self._requested_mood: str | None = None
         self._start_warnings = library.warnings()
@@ -241,24 +247,37 @@ class AliveBehaviour(Behaviour):
     def reload_moods(self, library: MoodLibrary) -> None:
         self.gestures.reload(library)
 
+    def _stage_histograms(self, timer: StageTimer) -> tuple[StreamingPercentiles, ...]:
+        """The histograms of the stages ``cycle`` times, of ``timer`` (fetched again only for another timer)."""
+        if self._timed is None or self._timed[0] is not timer:
+            self._timed = (timer, timer.histograms_of(*_STAGES))
+        return self._timed[1]
+
     def cycle(self, measured: Measured, dt_s: float, timer: StageTimer) -> np.ndarray:
-        with timer.stage("estimate"):
-            # The support sole is where the controller last put it (a stepping controller moves it).
-            state = self.estimator.update(measured, *self._support)
-        with timer.stage("control"):
-            out = self.controller.cycle(state, dt_s)
-            self._support = (out.support, out.support_pose)
-        with timer.stage("gestures"):
-            # A foot the controller freed for them (never one that carries weight, nor a step's swing).
-            free_foot = out.free_foot_gain > 0.0 and not out.swing_foot_loaded
-            offsets = self.gestures.sample(measured.t_s, free_foot=free_foot)
-        with timer.stage("ik"):
-            targets = compose_targets(
-                out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot
-            )
-            result = self.ik.solve(targets, dt_s)
-        with timer.stage("feedback"):
-            self.feedback.update(out, out.gesture_pelvis_gain * offsets.pelvis_pos_m, result, dt_s)
+        # The stages timed inline, each from where the last one ended (a `with timer.stage(...)` is three more
+        # calls each, every tick); a stage that raises is not counted.
+        estimate_us, control_us, gestures_us, ik_us, feedback_us = self._stage_histograms(timer)
+        clock = time.perf_counter_ns
+        began = clock()
+        # The support sole is where the controller last put it (a stepping controller moves it).
+        state = self.estimator.update(measured, *self._support)
+        estimated = clock()
+        estimate_us.add((estimated - began) / 1000.0)
+        out = self.controller.cycle(state, dt_s)
+        self._support = (out.support, out.support_pose)
+        controlled = clock()
+        control_us.add((controlled - estimated) / 1000.0)
+        # A foot the controller freed for them (never one that carries weight, nor a step's swing).
+        free_foot = out.free_foot_gain > 0.0 and not out.swing_foot_loaded
+        offsets = self.gestures.sample(measured.t_s, free_foot=free_foot)
+        gestured = clock()
+        gestures_us.add((gestured - controlled) / 1000.0)
+        targets = compose_targets(out, offsets, self.nominal, self.feedback.pelvis_correction_m, free_foot=free_foot)
+        result = self.ik.solve(targets, dt_s)
+        solved = clock()
+        ik_us.add((solved - gestured) / 1000.0)
+        self.feedback.update(out, out.gesture_pelvis_gain * offsets.pelvis_pos_m, result, dt_s)
+        feedback_us.add((clock() - solved) / 1000.0)
         self.last = TickTrace.trusted(state, out, offsets, result)
         if self.load_sag is None:  # stiff servos: the targets as the IK solved them
             return result.q_rad
