@@ -62,7 +62,9 @@ class ParamBlend:
         return self._integral0 + self._from * elapsed + (self._to - self._from) * gliding
 
     def integral_of(self, index: int, t_s: float) -> float:
-        elapsed = max(t_s - self._t0_s, 0.0)
+        elapsed = t_s - self._t0_s
+        if elapsed < 0.0:  # max(elapsed, 0.0) without the call (the event clocks ask several times a tick)
+            elapsed = 0.0
         duration = self._durations_f[index]
         gliding = duration * smootherstep_integral(elapsed / duration)
         a = self._from_f[index]

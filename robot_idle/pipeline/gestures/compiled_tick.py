@@ -379,7 +379,19 @@ class CompiledTick:
         # on real servos that tick comes after torque on. Nothing is packed yet (breathing has not
         # started), so the call returns at its first test and changes nothing.
         channels_out = len(CHANNEL_NAMES)
-        self._run(np.zeros(channels_out), 0.0, False, 0.0, np.empty(channels_out))
+        common_tick(
+            self.state,
+            self.plan,
+            self.consts,
+            self._scales,
+            self._offsets,
+            self._keys,
+            np.zeros(channels_out),
+            0.0,
+            False,
+            0.0,
+            np.empty(channels_out),
+        )
 
     def capture(self, t_first_s: float, blend: ParamBlend) -> None:
         """Pack the parts' state: after every tick the reference ran (the only ticks that change it)."""
@@ -399,18 +411,8 @@ class CompiledTick:
         if last is None:
             return None
         out = np.empty(last.size)
-        if not self._run(last, t_s, free_foot, cap.last_t_s, out):
-            return None
-        cap.advance(t_s, out)
-        self.ticks += 1
-        for stream in self._streams:
-            stream.passed(t_s)
-        if free_foot:
-            self._shuffle_events.passed(t_s)
-        return out
-
-    def _run(self, last: np.ndarray, t_s: float, free_foot: bool, last_t_s: float, out: np.ndarray) -> bool:
-        return common_tick(
+        # The kernel called here, not through a method of its own: one Python call less every tick.
+        if not common_tick(
             self.state,
             self.plan,
             self.consts,
@@ -420,6 +422,14 @@ class CompiledTick:
             last,
             t_s,
             free_foot,
-            last_t_s,
+            cap.last_t_s,
             out,
-        )
+        ):
+            return None
+        cap.advance(t_s, out)
+        self.ticks += 1
+        for stream in self._streams:
+            stream.passed(t_s)
+        if free_foot:
+            self._shuffle_events.passed(t_s)
+        return out

@@ -99,6 +99,7 @@ class Gestures:
         self._weight_shift = WeightShift(stream(3))
         self._arm_poses = ArmPoses(stream(4))
         self._shuffle = Shuffle(stream(5))
+        self._shuffle_events = self._shuffle.events  # asked every quiet tick (shuffle_due): one call less
         self._sway = Sway(seed & _MASK64)
         self._blend: ParamBlend | None = None
         self._t_first_s = 0.0
@@ -211,7 +212,7 @@ class Gestures:
 
     def shuffle_due(self) -> bool:
         """``shuffle_status().due``, without making the status: the settling shuffles ask every quiet tick."""
-        return self._blend is not None and self._shuffle.due(self._t_last_s, self._blend)
+        return self._blend is not None and self._shuffle_events.is_due(self._t_last_s, self._blend)
 
     def shuffle_status(self) -> ShuffleStatus:
         """At the last sample: is a settling shuffle waiting for a free foot, and the latest one."""

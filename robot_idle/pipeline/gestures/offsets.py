@@ -95,7 +95,7 @@ class GestureOffsets:
         """Offsets that are views of ``v`` (float64, CHANNEL_NAMES order, held by no one else: it is made
         read-only here, not copied)."""
         v.setflags(write=False)
-        yaw, pitch = v[:2].tolist()
+        yaw, pitch = v.item(0), v.item(1)
         # Every tick: the fields are already what __post_init__ would make of them (read-only
         # float64 views of shape (3,), plain floats), so they go in without its checks.
         offsets = object.__new__(GestureOffsets)

@@ -62,13 +62,9 @@ class Shuffle:
         self._duration_s = float(p[_I_DURATION])
         self._earliest_s = t_s + self._duration_s
 
-    def due(self, t_s: float, blend: ParamBlend) -> bool:
-        """``status(t_s, blend).due`` without the rest of the status (a settling shuffle asks every quiet tick)."""
-        return self._events.is_due(t_s, blend)
-
     def status(self, t_s: float, blend: ParamBlend) -> ShuffleStatus:
         """Whether a shuffle is due at ``t_s``, and the latest one (a look: nothing changes)."""
-        return ShuffleStatus(self.due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
+        return ShuffleStatus(self._events.is_due(t_s, blend), self._start_s, self._duration_s, self._excursion_m.copy())
 
     # pack's layout: the event stream; the foot free (1.0 or 0.0) at the last sample; the latest shuffle's
     # start, duration and excursion (x, y, lift); the earliest next one.
