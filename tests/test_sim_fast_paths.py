@@ -1,6 +1,6 @@
 """The simulator's and the run monitor's per-tick fast paths give what the plain ones gave, bit for bit.
 
-A tick's physics steps are one MuJoCo call without a push, its divergence check, its reading and its
+A tick's physics steps are one MuJoCo call without a push, its reading and its
 servo commands one compiled pass each, the monitor's limit check too: a run's trajectory and its report
 stay the same only if every step and every count does.
 """
@@ -17,7 +17,7 @@ from robot_idle.errors import BackendError
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import RobotModel
 from robot_idle.robot.transmission import Transmission
-from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings, _pairwise_sum, _sum_is_finite
+from robot_idle.simulation.mujoco_backend import MujocoSim, Push, SimSettings
 from robot_idle.simulation.telemetry import _watch_slips, within_bounds
 
 
@@ -80,20 +80,6 @@ def test_foot_force_pair_is_the_dicts(default_robot: RobotModel) -> None:
     forces = sim.foot_normal_forces()
     assert sim.foot_normal_force_pair() == (forces[Side.LEFT], forces[Side.RIGHT])
     assert min(forces.values()) > 0.0  # both feet carry the robot: the pair is not the empty case
-
-
-def test_the_divergence_check_is_numpys_sum_overflow_included() -> None:
-    rng = np.random.default_rng(13)
-    with np.errstate(over="ignore", invalid="ignore"):
-        for _ in range(3000):
-            n = int(rng.integers(0, 400))
-            values = rng.uniform(-1.0, 1.0, n) * rng.choice([1.0, 4e307]) + rng.uniform(0.0, 3e307)
-            if rng.uniform() < 0.05 and n:
-                values[rng.integers(n)] = rng.choice([np.nan, np.inf, -np.inf])
-            assert _sum_is_finite(values) is math.isfinite(float(values.sum()))
-            # The sum itself, float for float: numpy's pairwise order, blocks of 128 halved past that.
-            small = rng.standard_normal(n) * 10.0 ** rng.integers(-5, 5, n)
-            assert _pairwise_sum(small) == small.sum() or (n == 0 and _pairwise_sum(small) == 0.0)
 
 
 def test_a_diverged_state_is_refused(default_robot: RobotModel) -> None:

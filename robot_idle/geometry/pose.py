@@ -42,11 +42,7 @@ class Pose:
         poses a controller computes every tick. Anything else goes through the constructor."""
         pos_m.setflags(write=False)
         rot.setflags(write=False)
-        pose = object.__new__(cls)
-        fields = pose.__dict__  # as _trusted (inline: a call less, every tick)
-        fields["pos_m"] = pos_m
-        fields["rot"] = rot
-        return pose
+        return cls._trusted(pos_m, rot)
 
     @classmethod
     def _trusted(cls, pos_m: np.ndarray, rot: np.ndarray) -> Pose:

@@ -65,80 +65,6 @@ def _sensed_into(
 
 
 @kernel()
-def _sum_is_finite(values: np.ndarray) -> bool:
-    """``math.isfinite(values.sum())`` for a contiguous float64 vector, summed in numpy's own order
-    (``_pairwise_sum``): the same sum, an overflow included."""
-    return math.isfinite(_pairwise_sum(values))
-
-
-@kernel()
-def _block_sum(values: np.ndarray, start: int, n: int) -> float:
-    """numpy's sum of a block of ``n <= 128`` floats from ``start`` (DOUBLE_pairwise_sum in numpy/_core:
-    in order below 8, else eight accumulators, then the rest in order)."""
-    if n < 8:
-        total = 0.0
-        for i in range(start, start + n):
-            total += values[i]
-        return total
-    r0, r1, r2, r3 = values[start], values[start + 1], values[start + 2], values[start + 3]
-    r4, r5, r6, r7 = values[start + 4], values[start + 5], values[start + 6], values[start + 7]
-    i = 8
-    while i < n - n % 8:
-        j = start + i
-        r0 += values[j]
-        r1 += values[j + 1]
-        r2 += values[j + 2]
-        r3 += values[j + 3]
-        r4 += values[j + 4]
-        r5 += values[j + 5]
-        r6 += values[j + 6]
-        r7 += values[j + 7]
-        i += 8
-    total = ((r0 + r1) + (r2 + r3)) + ((r4 + r5) + (r6 + r7))
-    while i < n:
-        total += values[start + i]
-        i += 1
-    return total
-
-
-@kernel()
-def _pairwise_sum(values: np.ndarray) -> float:
-    """numpy's pairwise sum of ``values``: blocks of up to 128 (``_block_sum``), a longer run halved on a
-    multiple of 8 and its halves' sums added. The halving walked with a stack (a recursive kernel
-    crashes when numba loads it from its cache)."""
-    if values.size <= 128:
-        return _block_sum(values, 0, values.size)
-    starts = np.empty(64, dtype=np.int64)  # depth <= log2(size / 64) + 1
-    sizes = np.empty(64, dtype=np.int64)
-    left = np.empty(64)  # a run's left half's sum, once known
-    right_pending = np.zeros(64, dtype=np.bool_)
-    depth, starts[0], sizes[0] = 0, 0, values.size
-    total = 0.0
-    while True:
-        n = sizes[depth]
-        if n > 128:  # descend into the left half
-            half = n // 2
-            half -= half % 8
-            right_pending[depth] = False
-            starts[depth + 1], sizes[depth + 1] = starts[depth], half
-            depth += 1
-            continue
-        total = _block_sum(values, starts[depth], n)
-        # Hand the sum up: a left half's waits for its right half; a right half's completes its run.
-        depth -= 1
-        while depth >= 0 and right_pending[depth]:
-            total = left[depth] + total
-            depth -= 1
-        if depth < 0:
-            return total
-        left[depth], right_pending[depth] = total, True
-        half = sizes[depth] // 2
-        half -= half % 8
-        starts[depth + 1], sizes[depth + 1] = starts[depth] + half, sizes[depth] - half
-        depth += 1
-
-
-@kernel()
 def _foot_forces(
     geom: np.ndarray,
     efc_address: np.ndarray,
@@ -295,13 +221,13 @@ class MujocoSim(Backend):
         self._sensordata, self._ctrl = d.sensordata, d.ctrl
         self._stand = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, STAND_NAME)
         self.place_in_stance()
+        self._check_finite()  # the placed stance: a model that diverges at rest stops here, not in the first tick
         self._load_tick_kernels()
 
     def _load_tick_kernels(self) -> None:
         """Call each kernel a tick calls from here once, on the stance: numba loads it from its cache (or compiles
         it) at its first call, a few ms each, which would otherwise land in the run's first tick."""
         _quantised_into(self.robot.stance_rad, self._joint_index, self._encoder_steps, np.empty(self._n_joints))
-        self._check_finite()  # placed at rest: finite
         self.foot_normal_force_pair()
 
     # -- Backend interface -------------------------------------------------------------
@@ -431,7 +357,7 @@ class MujocoSim(Backend):
     def _check_finite(self) -> None:
         # One reduction instead of isfinite + all: a NaN or inf makes the sum non-finite (so
         # would accelerations near 1e308 that overflow it, which have diverged just as surely).
-        if not _sum_is_finite(self._qacc):
+        if not math.isfinite(float(self._qacc.sum())):
             raise BackendError(f"simulation diverged at t={self.data.time:.3f} s (non-finite accelerations)")
 
     def _apply_pushes(self) -> None:

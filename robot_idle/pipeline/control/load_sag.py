@@ -40,7 +40,7 @@ def leg_pitch_stiffness(robot: RobotModel, data: mujoco.MjData) -> tuple[np.ndar
     mask = np.zeros(robot.n_joints, dtype=bool)
     for side in Side:
         mask[pitch_hinges(robot, model, data, side)] = True
-    ok = bool(np.all(robot.servo_kp_nm_per_rad > 0)) and robot.servo_matrix.shape == (robot.n_joints, robot.n_joints)
+    ok = bool(np.all(robot.servo_kp_nm_per_rad > 0))  # every joint held by a position servo
     return mask, (robot.joint_stiffness_nm_per_rad if ok else None)
 
 
