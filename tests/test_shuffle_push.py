@@ -16,6 +16,7 @@ import pytest
 
 from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
 from robot_idle.geometry.side import Side
+from robot_idle.pipeline.control.capturability import Recovery
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import Push
@@ -44,8 +45,16 @@ class _PushInPhase:
     to rise, the set down ``set_down_s``). The direction is named from the shuffle's feet: ``toward_free`` (the free
     foot's side), ``outward`` (away from it, over the support sole's outer edge) or degrees from forward."""
 
-    def __init__(self, phase: ShufflePhase, into: float, direction: str | float, fraction: float) -> None:
+    def __init__(
+        self,
+        phase: ShufflePhase,
+        into: float,
+        direction: str | float,
+        fraction: float,
+        envelope_ns: dict[int, float] = ENVELOPE_NS,
+    ) -> None:
         self.phase, self.into, self.direction, self.fraction = phase, into, direction, fraction
+        self.envelope_ns = envelope_ns
         self.sim = None
         self.behaviour = None
         self.entered_s: float | None = None
@@ -88,7 +97,7 @@ class _PushInPhase:
             self.entered_s = t
         if t - self.entered_s >= self.into * self._length_s():
             degrees = self._degrees(b.last.controller.support)
-            impulse = self.fraction * ENVELOPE_NS[int(degrees)]
+            impulse = self.fraction * self.envelope_ns[int(degrees)]
             self.push = Push(t + 0.002, degrees, impulse)
             self.sim.schedule_push(self.push)
 
@@ -199,3 +208,29 @@ def test_a_push_toward_the_free_foot_during_the_guards_fade_is_caught() -> None:
     )
     assert pusher.push is not None, f"no guard's fade within {LATEST_S} s"
     _assert_stood_still(outcome, pusher.push)
+
+
+def test_a_push_the_put_down_foot_rides_out_takes_no_second_step() -> None:
+    """Pushed out over the support sole while the shuffle's foot is free (sim/tall, nervous seed 1, 0.9 into the free
+    phase, 0.6 of the sideways envelope): the recovery chosen from the push's look-ahead is the out-first two-step,
+    whose first step here is the free foot put down where it is. Its touchdown leaves the capture point inside the
+    support sole, which then holds it: no second step. A second step there shifted the weight onto the put-down foot
+    and lifted the loaded one: at e0f4175 for 0.01 s here, the body still moving at 54 mm/s 3 s after the push; in
+    benchmarks/random_pushes.py's 30-min nervous run, seed 2 at 1139.7 s, that shift threw the body over the put-down
+    foot and the robot fell (docs/balance.md, "A second step only where the stance cannot hold")."""
+    pusher = _PushInPhase(
+        ShufflePhase.FREE, 0.9, "outward", 0.6, {90: TALL_SIDEWAYS_ENVELOPE_NS, 270: TALL_SIDEWAYS_ENVELOPE_NS}
+    )
+    outcome = run_simulation(
+        SimOptions(robot="tall", seconds=LATEST_S, seed=1, mood="nervous"),
+        extra_observers=(pusher,),
+        stop_requested=pusher.done,
+        on_sim_ready=lambda sim: setattr(pusher, "sim", sim),
+        on_behaviour=lambda behaviour: setattr(pusher, "behaviour", behaviour),
+    )
+    assert pusher.push is not None, f"no shuffle reached its free phase within {LATEST_S} s"
+    _assert_stood_still(outcome, pusher.push)
+    steps = [s for s in pusher.behaviour.controller.steps if s.lift_s >= pusher.push.t_s]
+    assert [s.recovery for s in steps] == [Recovery.OUT_THEN_IN], steps
+    assert steps[0].step_in  # the first of a two-step ...
+    assert np.linalg.norm(steps[0].landed_m[:2] - steps[0].start_m[:2]) < 0.02  # ... the free foot put down

@@ -777,7 +777,10 @@ class BalanceController:
         self.feet[swing_side] = landed
         self._recovered.landed(t)
         self.machine.touch_down(t)
-        two_step = self._step_in
+        # The second step of a two-step only where the sole that stayed still cannot hold the capture point: a push
+        # the first step's counterweight (or a shuffle's free foot put down) has ridden out needs no second step, and
+        # the weight shift onto the landed foot then threw the body over that foot (docs/balance.md).
+        two_step = self._step_in and not self._stance_holds(state, status.stance)
         if two_step and self.machine.status.steps_taken < self.settings.trigger.max_steps:
             # Sideways, second step: the foot that stepped in (or out) carries, the other steps once unloaded.
             self._step_in = False
@@ -792,6 +795,11 @@ class BalanceController:
         self._second_step.over()
         self._transfer_s = sc.ahead_transfer_s if self._kind is StepKind.AHEAD else sc.transfer_s
         self._pelvis.to(self._stance_pelvis(), t, sc.transfer_s, self._pelvis.at(t))
+
+    def _stance_holds(self, state: BodyState, stance: Side) -> bool:
+        """The ``stance`` sole alone holds the capture point (LIPM: in place, no step)."""
+        held = self.recoveries.evaluate(stance, self.feet[stance], state.capture_point_m)
+        return held.chosen.kind is Recovery.IN_PLACE
 
     def _over_target(self, state: BodyState) -> bool:
         if not isinstance(state, TippedBodyState):
