@@ -1,6 +1,6 @@
 """The simulator's and the run monitor's per-tick fast paths give what the plain ones gave, bit for bit.
 
-A tick's physics steps are one MuJoCo call without a push, its reading and its
+A tick's physics steps are one MuJoCo call without a push (the sensors computed in the last only), its reading and its
 servo commands one compiled pass each, the monitor's limit check too: a run's trajectory and its report
 stay the same only if every step and every count does.
 """
@@ -23,7 +23,7 @@ from robot_idle.simulation.telemetry import _watch_slips, within_bounds
 
 def _state(sim: MujocoSim) -> bytes:
     d = sim.data
-    return np.concatenate([[d.time], d.qpos, d.qvel, d.qacc, d.act, d.ctrl]).tobytes()
+    return np.concatenate([[d.time], d.qpos, d.qvel, d.qacc, d.act, d.ctrl, d.sensordata]).tobytes()
 
 
 def _step_one_by_one(sim: MujocoSim, t_s: float) -> None:
@@ -47,6 +47,7 @@ def test_a_ticks_steps_in_one_call_are_the_steps_one_by_one(default_robot: Robot
         batched.step_until(k * dt)
         _step_one_by_one(single, k * dt)
         assert _state(batched) == _state(single), f"tick {k}"
+        assert batched.model.opt.disableflags == single.model.opt.disableflags, "the sensors are on again after a tick"
     assert batched.data.time == pytest.approx(119 * dt)
 
 

@@ -25,6 +25,8 @@ from robot_idle.runtime.measured import ImuReading, Measured
 from robot_idle.simulation.scene import ComposedScene, Terrain, compose_scene
 
 GRAVITY_M_S2 = 9.81
+# MuJoCo's flag that skips computing the sensors in a step.
+_NO_SENSORS = int(mujoco.mjtDisableBit.mjDSBL_SENSOR)
 
 
 @kernel()
@@ -219,6 +221,7 @@ class MujocoSim(Backend):
         d = self.data
         self._qpos, self._qvel, self._qacc = d.qpos, d.qvel, d.qacc
         self._sensordata, self._ctrl = d.sensordata, d.ctrl
+        self._opt = self.model.opt  # the model's options, a view as well
         self._stand = mujoco.mj_name2id(self.model, mujoco.mjtObj.mjOBJ_EQUALITY, STAND_NAME)
         self.place_in_stance()
         self._check_finite()  # the placed stance: a model that diverges at rest stops here, not in the first tick
@@ -346,8 +349,19 @@ class MujocoSim(Backend):
         while t + half < t_s:
             t += timestep
             steps += 1
+        if steps > 1:
+            # The sensors are read after the tick's last step, which computes them as always; the steps before it
+            # skip them (nothing in a step reads them back): the accelerometer's pass over the bodies among them,
+            # ~5 us a tick on the default robot.
+            opt = self._opt
+            flags = opt.disableflags
+            opt.disableflags = flags | _NO_SENSORS
+            try:
+                mujoco.mj_step(m, d, steps - 1)
+            finally:
+                opt.disableflags = flags
         if steps:
-            mujoco.mj_step(m, d, steps)
+            mujoco.mj_step(m, d)
         while d.time + half < t_s:
             mujoco.mj_step(m, d)
         # Checked once a tick: MuJoCo resets a state whose accelerations go bad (mj_checkAcc) unless told not to;
