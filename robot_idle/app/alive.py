@@ -177,11 +177,12 @@ class AliveBehaviour(Behaviour):
                 )
 
     def poll_config(self) -> None:
-        warnings, self._start_warnings = self._start_warnings, []
-        for warning in warnings:
-            tell(warning)
-        requested, self._requested_mood = self._requested_mood, None
-        if requested is not None:
+        if self._start_warnings:  # told once, at the first tick
+            warnings, self._start_warnings = self._start_warnings, []
+            for warning in warnings:
+                tell(warning)
+        if self._requested_mood is not None:
+            requested, self._requested_mood = self._requested_mood, None
             try:
                 self.gestures.set_mood(requested)
                 tell(f"mood {requested!r} blends in")
@@ -276,7 +277,7 @@ class AliveBehaviour(Behaviour):
         result = self.ik.solve(targets, dt_s)
         solved = clock()
         ik_us.add((solved - gestured) / 1000.0)
-        self.feedback.update(out, out.gesture_pelvis_gain * offsets.pelvis_pos_m, result, dt_s)
+        self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)
         feedback_us.add((clock() - solved) / 1000.0)
         self.last = TickTrace.trusted(state, out, offsets, result)
         if self.load_sag is None:  # stiff servos: the targets as the IK solved them

@@ -70,7 +70,8 @@ def _integrate(
     support_rot: np.ndarray,
     com_in_support: np.ndarray,
     desired: np.ndarray,
-    shift: np.ndarray,
+    shift_gain: float,
+    gesture_pelvis: np.ndarray,
     corr: np.ndarray,
     share: float,
     gain_dt: float,
@@ -78,15 +79,16 @@ def _integrate(
     max_correction: float,
     values: np.ndarray,
 ) -> None:
-    """The gap = desired + shift - achieved over the ground, the achieved CoM ``support_pos + support_rot @
-    com_in_support`` (numpy's rounding: vectors.matvec3_into); ``corr`` integrates the gap, leaks, and is
+    """The gap = desired + shift - achieved over the ground, the shift ``shift_gain * gesture_pelvis`` (as numpy
+    scales the array), the achieved CoM ``support_pos + support_rot @ com_in_support`` (numpy's rounding:
+    vectors.matvec3_into); ``corr`` integrates the gap, leaks, and is
     scaled back onto the bound when its horizontal length passes it (in place). Into ``values`` (_STATE_SIZE):
     the correction, the gap, ``share`` times the correction."""
     turned = np.empty(3)
     matvec3_into(support_rot, com_in_support, turned)
     gap = values[_GAP : _GAP + 2]
     for i in range(2):
-        gap[i] = (desired[i] + shift[i]) - (support_pos[i] + turned[i])
+        gap[i] = (desired[i] + shift_gain * gesture_pelvis[i]) - (support_pos[i] + turned[i])
     for i in range(2):
         corr[i] += gain_dt * gap[i] - leak_dt * corr[i]
     norm = math.sqrt(corr[0] * corr[0] + corr[1] * corr[1])
@@ -115,8 +117,10 @@ class CoMFeedback:
         return self._shared
 
     def update(
-        self, out: ControllerOutput, intended_shift_m: np.ndarray, result: IKResult, dt_s: float
+        self, out: ControllerOutput, gesture_pelvis_m: np.ndarray, result: IKResult, dt_s: float
     ) -> FeedbackState:
+        """``gesture_pelvis_m``: the gestures' pelvis offset; the controller's ``gesture_pelvis_gain`` share of it is
+        the weight shift asked for on purpose."""
         s = self.settings
         # The support sole on the controller's pose, as for its desired CoM.
         support = out.support_pose
@@ -130,7 +134,8 @@ class CoMFeedback:
             support.rot,
             result.com_in_support_m,
             out.com_desired_m,
-            intended_shift_m,
+            out.gesture_pelvis_gain,
+            gesture_pelvis_m,
             self._correction,
             share,
             share * s.gain_per_s * dt_s,

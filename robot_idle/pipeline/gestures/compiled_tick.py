@@ -199,8 +199,8 @@ def common_tick(
     last_t: float,
     out: np.ndarray,
 ) -> bool:
-    """Gestures.sample_reference(t, free_foot) into ``out`` (``last``: the speed cap's last output), if
-    nothing happens at ``t`` but time passing; else False, with nothing changed."""
+    """Gestures.sample_reference(t, free_foot) into ``out`` (``last``: the speed cap's last output, then a copy
+    of ``out``), if nothing happens at ``t`` but time passing; else False, with nothing changed."""
     n, blend = plan[_SLOTS], plan[_BLEND]
     # -- is this a quiet tick? ---------------------------------------------------------------------------
     breath_at = plan[_BREATH]
@@ -308,6 +308,7 @@ def common_tick(
         True,
         dt,
     )
+    last[:] = out  # the cap's last output from now on (SpeedCap.advance)
     return True
 
 
@@ -426,7 +427,7 @@ class CompiledTick:
             out,
         ):
             return None
-        cap.advance(t_s, out)
+        cap.advance(t_s)
         self.ticks += 1
         for stream in self._streams:
             stream.passed(t_s)

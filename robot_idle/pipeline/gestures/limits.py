@@ -185,10 +185,11 @@ class SpeedCap:
         self.last, self.last_t_s = out, t_s
         return out
 
-    def advance(self, t_s: float, out: np.ndarray) -> None:
-        """Take ``out`` as the capped output at ``t_s``, for a tick capped elsewhere in the same arithmetic
-        (the gestures' compiled tick shapes and caps in one pass, from ``last``)."""
-        self.last, self.last_t_s = np.array(out, dtype=np.float64), t_s
+    def advance(self, t_s: float) -> None:
+        """Take ``last``, written in place, as the capped output at ``t_s``, for a tick capped elsewhere in the
+        same arithmetic (the gestures' compiled tick shapes and caps in one pass, from ``last``, then copies its
+        output into it)."""
+        self.last_t_s = t_s
 
     def reset_channels(self, mask: np.ndarray, values: np.ndarray) -> None:
         """Let the masked channels take ``values`` as their last output (e.g. a foot reloaded to zero)."""
