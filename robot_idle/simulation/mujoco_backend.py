@@ -215,6 +215,10 @@ class MujocoSim(Backend):
         # The IMU's sensors read with the joints (none: read_imu works it out from its frame).
         adr = self.robot.imu_sensor_adr
         self._imu_adr = np.array(adr if adr is not None else (), dtype=np.int64)
+        # Sensors and no noise: the reading is the sensors' values as read copies them (what _read_imu returns then).
+        st = self.settings
+        noisy = st.imu_gyro_noise_rad_s > 0 or st.imu_acc_noise_m_s2 > 0 or st.imu_quat_noise_rad > 0
+        self._imu_as_sensed = adr is not None and not noisy
         self._actuator_ids = np.ascontiguousarray(self.robot.actuator_ids, dtype=np.int64)
         # Views of the simulator's state, valid for the life of ``data`` (MjData allocates them once):
         # the bindings build a fresh view at every attribute read.
@@ -258,7 +262,8 @@ class MujocoSim(Backend):
             sensed,
         )
         w = 2 * n
-        imu = self._read_imu(sensed[w : w + 4], sensed[w + 4 : w + 7], sensed[w + 7 : w + 10])
+        quat, gyro, acc = sensed[w : w + 4], sensed[w + 4 : w + 7], sensed[w + 7 : w + 10]
+        imu = ImuReading.trusted(quat, gyro, acc) if self._imu_as_sensed else self._read_imu(quat, gyro, acc)
         return Measured.trusted(float(self.data.time), sensed[:n], sensed[n:w], imu)
 
     def write(self, q_target_rad: np.ndarray) -> np.ndarray:

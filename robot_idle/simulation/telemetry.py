@@ -37,11 +37,12 @@ class RunMonitor:
     def __init__(self, sim: MujocoSim) -> None:
         self.sim = sim
         self.nominal_trunk_height_m = sim.nominal_trunk_height_m
-        self.min_trunk_height_m = math.inf
         self.fell = False
         self.fall_time_s: float | None = None
-        self.max_stance_slip_m = 0.0
         self.limit_violations = 0
+        # The running figures _watch_tick keeps (_MIN_HEIGHT...): the lowest trunk height, the largest slip, the CoM's
+        # ground point and the time at the last tick the trunk was upright.
+        self._track = np.array([math.inf, 0.0, 0.0, 0.0, float(sim.data.time)])
         # Per foot (left, right): whether it is loaded, and where it was first loaded (x, y).
         self._anchors = np.zeros((2, 3))
         self._load_threshold_n = STANCE_LOAD_FRACTION * sim.robot_mass_kg * 9.81
@@ -55,46 +56,109 @@ class RunMonitor:
         self._trunk_pos = data.xpos[trunk]
         self._trunk_zz = data.xmat[trunk].reshape(3, 3)[2, 2:3]
         self._com_pos = data.subtree_com[trunk]
-        # The CoM's ground point and the time at the last tick the trunk was upright (before any fall).
-        self.upright_com_xy = (float(self._com_pos[0]), float(self._com_pos[1]))
-        self.upright_time_s = float(data.time)
+        self._track[_UPRIGHT_X], self._track[_UPRIGHT_Y] = self._com_pos[0], self._com_pos[1]
+        self._fall_height_m = FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m
+        self._upright_height_m = UPRIGHT_HEIGHT_FRACTION * self.nominal_trunk_height_m
         self._left_foot_pos = _frame_position(data, robot.feet[Side.LEFT].frame)
         self._right_foot_pos = _frame_position(data, robot.feet[Side.RIGHT].frame)
         # The per-tick kernels loaded from numba's cache now, on throwaway state, not in the run's first tick.
-        within_bounds(robot.stance_rad, self._lower, self._upper)
-        _watch_slips(0.0, 0.0, self._load_threshold_n, self._left_foot_pos, self._right_foot_pos, np.zeros((2, 3)), 0.0)
+        # (no load on either foot: the anchors stay unset; the figures go to a copy).
+        self._watch(float(data.time), np.array(robot.stance_rad, dtype=np.float64), 0.0, 0.0, self._track.copy())
 
-    def on_tick(self, tick: TickRecord) -> None:
-        sent = tick.q_sent_rad
-        # Independent of the safety filter: count what actually reached the backend (NaN fails
-        # both comparisons, so the quick test lets no violation through uncounted).
-        if not within_bounds(sent, self._lower, self._upper):
-            self.limit_violations += int(
-                np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent))
-            )
-        height = float(self._trunk_pos[2])
-        tilt = math.acos(max(-1.0, min(1.0, float(self._trunk_zz[0]))))  # as MujocoSim.truth()
-        self.min_trunk_height_m = min(self.min_trunk_height_m, height)
-        if not self.fell and (height < FALL_HEIGHT_FRACTION * self.nominal_trunk_height_m or tilt > FALL_TILT_RAD):
-            self.fell = True
-            self.fall_time_s = tick.t_s  # the simulator's time: it steps after the observers
-        elif (
-            not self.fell
-            and tilt < UPRIGHT_TILT_RAD
-            and height >= UPRIGHT_HEIGHT_FRACTION * self.nominal_trunk_height_m
-        ):
-            self.upright_com_xy = (float(self._com_pos[0]), float(self._com_pos[1]))
-            self.upright_time_s = tick.t_s
-        left, right = self.sim.foot_normal_force_pair()
-        self.max_stance_slip_m = _watch_slips(
-            left,
-            right,
+    @property
+    def min_trunk_height_m(self) -> float:
+        return float(self._track[_MIN_HEIGHT])
+
+    @property
+    def max_stance_slip_m(self) -> float:
+        return float(self._track[_MAX_SLIP])
+
+    @property
+    def upright_com_xy(self) -> tuple[float, float]:
+        """The CoM's ground point at the last tick the trunk was upright (before any fall)."""
+        return float(self._track[_UPRIGHT_X]), float(self._track[_UPRIGHT_Y])
+
+    @property
+    def upright_time_s(self) -> float:
+        return float(self._track[_UPRIGHT_T])
+
+    def _watch(self, t_s: float, sent: np.ndarray, left_n: float, right_n: float, track: np.ndarray) -> int:
+        return _watch_tick(
+            t_s,
+            sent,
+            self._lower,
+            self._upper,
+            self._trunk_pos,
+            self._trunk_zz,
+            self._com_pos,
+            self._fall_height_m,
+            self._upright_height_m,
+            self.fell,
+            left_n,
+            right_n,
             self._load_threshold_n,
             self._left_foot_pos,
             self._right_foot_pos,
             self._anchors,
-            self.max_stance_slip_m,
+            track,
         )
+
+    def on_tick(self, tick: TickRecord) -> None:
+        sent = tick.q_sent_rad
+        left, right = self.sim.foot_normal_force_pair()
+        seen = self._watch(tick.t_s, sent, left, right, self._track)
+        if seen & _OUT_OF_BOUNDS:
+            # Independent of the safety filter: count what actually reached the backend.
+            self.limit_violations += int(
+                np.count_nonzero((sent < self._lower) | (sent > self._upper) | ~np.isfinite(sent))
+            )
+        if seen & _FALLS:
+            self.fell = True
+            self.fall_time_s = tick.t_s  # the simulator's time: it steps after the observers
+
+
+# What _watch_tick saw (bits) and the running figures it keeps (RunMonitor._track).
+_OUT_OF_BOUNDS, _FALLS = 1, 2
+_MIN_HEIGHT, _MAX_SLIP, _UPRIGHT_X, _UPRIGHT_Y, _UPRIGHT_T = range(5)
+
+
+@kernel()
+def _watch_tick(
+    t_s: float,
+    sent: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    trunk_pos: np.ndarray,
+    trunk_zz: np.ndarray,
+    com_pos: np.ndarray,
+    fall_height_m: float,
+    upright_height_m: float,
+    fell: bool,
+    left_n: float,
+    right_n: float,
+    threshold_n: float,
+    left_pos: np.ndarray,
+    right_pos: np.ndarray,
+    anchors: np.ndarray,
+    track: np.ndarray,
+) -> int:
+    """The monitor's tick in one call: the sent targets against the limits (NaN fails both comparisons, so the
+    quick test lets no violation through uncounted), the trunk's height and tilt (as MujocoSim.truth(): Python's
+    clamp, libm's acos) against a fall or for the upright point, the feet's slips (``_watch_slips``); ``track``
+    updated in place, the bits of what the caller counts returned (_OUT_OF_BOUNDS, _FALLS: not yet fallen)."""
+    seen = 0 if within_bounds(sent, lower, upper) else _OUT_OF_BOUNDS
+    height = trunk_pos[2]
+    cosine = trunk_zz[0] if trunk_zz[0] < 1.0 else 1.0  # max(-1.0, min(1.0, zz)), a NaN taken as 1.0
+    cosine = cosine if cosine > -1.0 else -1.0
+    tilt = math.acos(cosine)
+    if height < track[_MIN_HEIGHT]:  # as Python's min(lowest, height)
+        track[_MIN_HEIGHT] = height
+    if not fell and (height < fall_height_m or tilt > FALL_TILT_RAD):
+        seen |= _FALLS
+    elif not fell and tilt < UPRIGHT_TILT_RAD and height >= upright_height_m:
+        track[_UPRIGHT_X], track[_UPRIGHT_Y], track[_UPRIGHT_T] = com_pos[0], com_pos[1], t_s
+    track[_MAX_SLIP] = _watch_slips(left_n, right_n, threshold_n, left_pos, right_pos, anchors, track[_MAX_SLIP])
+    return seen
 
 
 @kernel()
