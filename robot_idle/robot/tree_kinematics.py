@@ -333,13 +333,11 @@ def _forward(
     n_joints = joint_kind.shape[0]
     xpos = np.zeros((n_bodies, 3))
     xquat = np.zeros((n_bodies, 4))
-    xmat = np.empty((n_bodies, 3, 3))
     xanchor = np.empty((n_joints, 3))
     xaxis = np.empty((n_joints, 3))
     qloc = np.empty(4)
     vec = np.empty(3)
     xquat[0, 0] = 1.0  # the trunk at the origin, level
-    _quat_to_mat(xmat[0], xquat[0])
     for b in range(1, n_bodies):
         p = parent[b]
         _rot_vec_quat(xpos[b], body_pos[b], xquat[p])
@@ -376,7 +374,6 @@ def _forward(
             for i in range(3):
                 xpos[b, i] = xanchor[j, i] - vec[i]
         _normalize4(xquat[b])
-        _quat_to_mat(xmat[b], xquat[b])
     quat = np.empty(4)
     for f in range(frame_body.shape[0]):
         b = frame_body[f]
