@@ -78,6 +78,9 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     backward_toe_down_tilts: 1.5
     max_backward_legs: 0.55
     max_forward_legs: 0.45
+  recovered_stance:
+    keep_leg_reach: true       # the stance pelvis goes down over feet a step apart fore and aft: each leg keeps its stance length (straight legs rocked the robot, docs/balance.md)
+    leg_reach_slack_legs: 0.01 # less this: not the fraction of a millimetre a sideways two-step's feet ask
 
 ik:                            # whole-body IK (docs/ik.md); saved edits apply while running
   iterations_per_tick: 4       # at most; a tick usually needs 1

@@ -66,6 +66,7 @@ from robot_idle.pipeline.control.placement import StepLimits, place_step
 from robot_idle.pipeline.control.recovered_stance import RecoveredStance
 from robot_idle.pipeline.control.second_step import SecondStep
 from robot_idle.pipeline.control.settle_shuffle import ShufflePhase, ShuffleSource
+from robot_idle.pipeline.control.stance_reach import StanceReach
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.step_record import StepRecord
 from robot_idle.pipeline.control.stepping import StepMachine, StepPhase
@@ -151,6 +152,9 @@ class BalanceController:
         self._floats_cache: tuple[Pose, Pose, _FeetFloats] | None
         self._floats_cache = None
         self._pelvis_over_feet = nominal.pelvis.pos_m - self._mid_feet()
+        stance = self.settings.recovered_stance
+        leg = self.body.leg_m
+        self._reach = StanceReach(stance.keep_leg_reach, nominal, leg, stance.leg_reach_slack_legs * leg)
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
         self._pelvis = Blend(nominal.pelvis.pos_m)
         self._swing_start = nominal.feet[Side.RIGHT]
@@ -211,7 +215,10 @@ class BalanceController:
         return cached[2]
 
     def _stance_pelvis(self) -> np.ndarray:
-        return self._mid_feet() + self._pelvis_over_feet
+        """Over the middle of the feet, lowered where a sole stands ahead of or behind its hip (stance_reach.py)."""
+        pelvis = self._mid_feet() + self._pelvis_over_feet
+        pelvis[2] -= self._reach.drop_m(self.feet, pelvis[:2])
+        return pelvis
 
     def _corners(self, sides: tuple[Side, ...]) -> np.ndarray:
         return np.vstack([sole_corners(self.feet[s], self.robot.feet[s]) for s in sides])

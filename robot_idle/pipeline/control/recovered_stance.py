@@ -53,6 +53,19 @@ class RecoveredStanceSettings(StrictModel):
         le=0.1,
         description="and stops this far (in leg lengths) short of it: the servos' own errors under load, not a squeeze",
     )
+    keep_leg_reach: bool = pydantic.Field(
+        True,
+        description="the stance pelvis after steps goes down so that a leg whose sole stands ahead of or behind its hip "
+        "keeps its stance hip-to-sole length: straight legs near their singularity rocked the robot from sole to sole "
+        "(robot_idle/pipeline/control/stance_reach.py)",
+    )
+    leg_reach_slack_legs: float = pydantic.Field(
+        0.01,
+        ge=0.0,
+        le=0.1,
+        description="that drop less this (in leg lengths): the fraction of a millimetre a sideways two-step's feet "
+        "apart fore and aft ask is not made",
+    )
     flat_within_rad: float = pydantic.Field(
         0.05,
         ge=0.0,
