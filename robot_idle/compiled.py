@@ -26,6 +26,12 @@ from typing import Any, Literal, TypeVar, cast
 
 import numba
 import numba.core.config
+import numpy as np
+from numba import types
+from numba.core import cgutils
+from numba.core.imputils import impl_ret_borrowed
+from numba.extending import intrinsic
+from numba.np.arrayobj import make_array, populate_array
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -122,3 +128,55 @@ def _note_no_cache(function: Callable[..., Any]) -> None:
         file=sys.stderr,
         flush=True,
     )
+
+
+@intrinsic
+def _view_as(typingctx: Any, flat: Any, shape: Any) -> Any:
+    """``flat[...].reshape(shape)`` inside a kernel, for a 1-D C-contiguous ``flat``: the same view
+    (C order, ``flat``'s memory), ValueError unless ``shape`` holds exactly its elements.
+
+    numba's reshape goes through a general helper that costs about 30 ns a call; the IK's and the
+    estimator's kernels make some fifty views of their packed buffers a tick, each of a
+    contiguous run, which need only their shape and strides: about 2 ns each here."""
+    if not (isinstance(flat, types.Array) and flat.ndim == 1 and flat.layout == "C"):
+        return None
+    if not isinstance(shape, types.BaseTuple):
+        return None
+    dim_types: tuple[Any, ...] = tuple(cast(Any, shape))
+    if not all(isinstance(d, types.Integer) for d in dim_types):
+        return None
+    ndim = len(dim_types)
+    result = types.Array(flat.dtype, ndim, "C")
+
+    def codegen(context: Any, builder: Any, signature: Any, args: Any) -> Any:
+        source = make_array(signature.args[0])(context, builder, args[0])
+        dims = [
+            context.cast(builder, d, t, types.intp)
+            for d, t in zip(cgutils.unpack_tuple(builder, args[1], ndim), dim_types)
+        ]
+        size = context.get_constant(types.intp, 1)
+        for d in dims:
+            size = builder.mul(size, d)
+        (n_items,) = cgutils.unpack_tuple(builder, source.shape, 1)
+        with cgutils.if_unlikely(builder, builder.icmp_signed("!=", size, n_items)):
+            context.call_conv.return_user_exc(builder, ValueError, ("a view's shape must hold its buffer's elements",))
+        strides = [source.itemsize] * ndim
+        for i in range(ndim - 2, -1, -1):
+            strides[i] = builder.mul(strides[i + 1], dims[i + 1])
+        view = make_array(result)(context, builder)
+        populate_array(
+            view,
+            data=source.data,
+            shape=cgutils.pack_array(builder, dims),
+            strides=cgutils.pack_array(builder, strides),
+            itemsize=source.itemsize,
+            meminfo=source.meminfo,
+            parent=source.parent,
+        )
+        return impl_ret_borrowed(context, builder, result, view._getvalue())
+
+    return result(flat, shape), codegen
+
+
+# As the kernels call it (numba supplies the typing context).
+view_as = cast(Callable[[np.ndarray, tuple[int, ...]], np.ndarray], _view_as)

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.robot.model import Frame, RobotModel
@@ -34,19 +34,19 @@ def work_views(work: np.ndarray, n: int, nf: int) -> tuple:
     """frame_pos (nf, 3), frame_rot (nf, 3, 3), joint_anchor (n, 3), joint_axis (n, 3), com_trunk (3,),
     placed_pos (nf + 1, 3), placed_rot (nf + 1, 3, 3), placed_com (3,): views of ``work``."""
     w = 0
-    frame_pos = work[w : w + 3 * nf].reshape((nf, 3))
+    frame_pos = view_as(work[w : w + 3 * nf], (nf, 3))
     w += 3 * nf
-    frame_rot = work[w : w + 9 * nf].reshape((nf, 3, 3))
+    frame_rot = view_as(work[w : w + 9 * nf], (nf, 3, 3))
     w += 9 * nf
-    joint_anchor = work[w : w + 3 * n].reshape((n, 3))
+    joint_anchor = view_as(work[w : w + 3 * n], (n, 3))
     w += 3 * n
-    joint_axis = work[w : w + 3 * n].reshape((n, 3))
+    joint_axis = view_as(work[w : w + 3 * n], (n, 3))
     w += 3 * n
     com_trunk = work[w : w + 3]
     w += 3
-    placed_pos = work[w : w + 3 * (nf + 1)].reshape((nf + 1, 3))
+    placed_pos = view_as(work[w : w + 3 * (nf + 1)], (nf + 1, 3))
     w += 3 * (nf + 1)
-    placed_rot = work[w : w + 9 * (nf + 1)].reshape((nf + 1, 3, 3))
+    placed_rot = view_as(work[w : w + 9 * (nf + 1)], (nf + 1, 3, 3))
     w += 9 * (nf + 1)
     placed_com = work[w : w + 3]
     return frame_pos, frame_rot, joint_anchor, joint_axis, com_trunk, placed_pos, placed_rot, placed_com

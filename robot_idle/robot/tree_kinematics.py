@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.robot.model import Frame, RobotModel
 
 HINGE, SLIDE, BALL = 0, 1, 2
@@ -207,25 +207,25 @@ def unpacked(floats: np.ndarray, ints: np.ndarray) -> tuple:
     i += n
     frame_body = ints[i : i + nf]
     f = 0
-    body_pos = floats[f : f + 3 * nb].reshape((nb, 3))
+    body_pos = view_as(floats[f : f + 3 * nb], (nb, 3))
     f += 3 * nb
-    body_quat = floats[f : f + 4 * nb].reshape((nb, 4))
+    body_quat = view_as(floats[f : f + 4 * nb], (nb, 4))
     f += 4 * nb
-    body_ipos = floats[f : f + 3 * nb].reshape((nb, 3))
+    body_ipos = view_as(floats[f : f + 3 * nb], (nb, 3))
     f += 3 * nb
-    body_iquat = floats[f : f + 4 * nb].reshape((nb, 4))
+    body_iquat = view_as(floats[f : f + 4 * nb], (nb, 4))
     f += 4 * nb
     mass_share = floats[f : f + nb]
     f += nb
-    joint_pos = floats[f : f + 3 * nj].reshape((nj, 3))
+    joint_pos = view_as(floats[f : f + 3 * nj], (nj, 3))
     f += 3 * nj
-    joint_axis = floats[f : f + 3 * nj].reshape((nj, 3))
+    joint_axis = view_as(floats[f : f + 3 * nj], (nj, 3))
     f += 3 * nj
-    joint_q0 = floats[f : f + 4 * nj].reshape((nj, 4))
+    joint_q0 = view_as(floats[f : f + 4 * nj], (nj, 4))
     f += 4 * nj
-    frame_pos = floats[f : f + 3 * nf].reshape((nf, 3))
+    frame_pos = view_as(floats[f : f + 3 * nf], (nf, 3))
     f += 3 * nf
-    frame_quat = floats[f : f + 4 * nf].reshape((nf, 4))
+    frame_quat = view_as(floats[f : f + 4 * nf], (nf, 4))
     return (
         parent,
         body_pos,

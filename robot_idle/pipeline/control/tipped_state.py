@@ -17,7 +17,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.geometry.vectors import dot3
@@ -200,7 +200,7 @@ def _tipped(
     views = work_views(work, ints[N_ROBOT_JOINTS], ints[N_FRAMES])
     placed_pos, placed_rot, placed_com = views[5], views[6], views[7]
     com, other, pivot = out[_COM : _COM + 3], out[_OTHER : _OTHER + 3], out[_PIVOT : _PIVOT + 3]
-    level = out[_LEVEL : _LEVEL + 9].reshape((3, 3))
+    level = view_as(out[_LEVEL : _LEVEL + 9], (3, 3))
     other_up = _tip(
         imu_quat,
         imu_in_trunk,

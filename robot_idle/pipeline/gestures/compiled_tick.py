@@ -24,7 +24,7 @@ from typing import Protocol
 
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.pipeline.gestures.arm_poses import ArmPoses
 from robot_idle.pipeline.gestures.blending import ParamBlend
 from robot_idle.pipeline.gestures.breathing import Breathing
@@ -251,7 +251,7 @@ def common_tick(
     _blend_integral_into(s, blend, n, t, integral)
     channels, octaves = plan[_SWAY_CHANNELS], plan[_N_OCTAVES]
     frequency, amplitude = plan[_SWAY_FREQUENCY], plan[_SWAY_AMPLITUDE]
-    weights = plan[plan[_SWAY_OCTAVES] : plan[_SWAY_OCTAVES] + channels * octaves].reshape(channels, octaves)
+    weights = view_as(plan[plan[_SWAY_OCTAVES] : plan[_SWAY_OCTAVES] + channels * octaves], (channels, octaves))
     sway = octaves_gathered(
         integral,
         plan[frequency : frequency + channels],

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.pipeline.ik.iteration import PARAMS_SIZE, STATE_SIZE
 from robot_idle.pipeline.ik.tasks import TaskLayout
 from robot_idle.robot.tree_kinematics import KinematicTree
@@ -166,16 +166,16 @@ def view1(buffer: np.ndarray, index: np.ndarray, field: int) -> np.ndarray:
 @kernel(inline="always")
 def view2(buffer: np.ndarray, index: np.ndarray, field: int) -> np.ndarray:
     o, a, b = index[field, 0], index[field, 1], index[field, 2]
-    return buffer[o : o + a * b].reshape((a, b))
+    return view_as(buffer[o : o + a * b], (a, b))
 
 
 @kernel(inline="always")
 def view3(buffer: np.ndarray, index: np.ndarray, field: int) -> np.ndarray:
     o, a, b, c = index[field, 0], index[field, 1], index[field, 2], index[field, 3]
-    return buffer[o : o + a * b * c].reshape((a, b, c))
+    return view_as(buffer[o : o + a * b * c], (a, b, c))
 
 
 @kernel(inline="always")
 def view4(buffer: np.ndarray, index: np.ndarray, field: int) -> np.ndarray:
     o, a, b, c, d = index[field, 0], index[field, 1], index[field, 2], index[field, 3], index[field, 4]
-    return buffer[o : o + a * b * c * d].reshape((a, b, c, d))
+    return view_as(buffer[o : o + a * b * c * d], (a, b, c, d))

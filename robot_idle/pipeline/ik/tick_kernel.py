@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from robot_idle.compiled import kernel
+from robot_idle.compiled import kernel, view_as
 from robot_idle.pipeline.ik import buffers as b
 from robot_idle.pipeline.ik.buffers import view1, view2, view3, view4
 from robot_idle.pipeline.ik.finish import finish
@@ -87,9 +87,9 @@ def solve_tick(
     tree = unpacked(view1(real, index, b.TREE_FLOATS), view1(whole, index, b.TREE_INTS))
     anchor_pos, anchor_rot = view1(real, index, b.ANCHOR_POS), view2(real, index, b.ANCHOR_ROT)
     o = index[b.POINTS, 0]
-    points = real[o : o + 3 * (n_pos + 2)].reshape((3, n_pos + 2))
+    points = view_as(real[o : o + 3 * (n_pos + 2)], (3, n_pos + 2))
     o = index[b.ROTATIONS, 0]
-    rotations = real[o : o + 9 * n_rot].reshape((n_rot, 3, 3))
+    rotations = view_as(real[o : o + 9 * n_rot], (n_rot, 3, 3))
     in_foot_frame(
         anchor_pos,
         anchor_rot,
@@ -165,8 +165,8 @@ def solve_tick(
     n_frames = slot_pos.shape[1]
     com_in_support = packed[n + PACKED_COM : n + PACKED_COM + 3]
     o = n + PACKED_WORLD
-    world_pos = packed[o : o + 3 * n_frames].reshape((n_frames, 3))
-    world_rot = packed[o + 3 * n_frames : o + 12 * n_frames].reshape((n_frames, 3, 3))
+    world_pos = view_as(packed[o : o + 3 * n_frames], (n_frames, 3))
+    world_rot = view_as(packed[o + 3 * n_frames : o + 12 * n_frames], (n_frames, 3, 3))
     errors, flags = view2(real, index, b.RESIDUALS), view2(flag, index, b.FLAGS)
     finish(
         slot_q[c],
