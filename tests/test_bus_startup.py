@@ -11,6 +11,7 @@ from bus_support import (
     emulator_for,
     load_for_tests,
     with_changes,
+    write_hardware,
 )
 
 from robot_idle.emulator.packets import Fate
@@ -124,3 +125,38 @@ def test_a_garbled_startup_ping_then_silence_is_named_garbled_not_missing(defaul
     assert f"servo {knee} (l_knee" in message and "not answering" not in message
     assert "garbled reply to ping" in message and "1 of 2 tries, no reply to the rest" in message
     assert message.startswith(emulator.port) and "\n" not in message
+
+
+def _protocol_1_file(tmp_path):
+    """The default robot's Dynamixel file on MX-28 servos, Protocol 1.0 (no bus watchdog there)."""
+    import yaml
+
+    joints = yaml.safe_load(DYNAMIXEL_FILE.read_text())["joints"]
+    swapped = sorted({j["model"] for j in joints.values()})
+    return write_hardware(
+        tmp_path,
+        DYNAMIXEL_FILE,
+        bus={"protocol": 1.0, "watchdog_ms": 0},
+        joints={name: {**j, "model": "MX-28"} for name, j in joints.items()},
+        servo_substitutions={model: "MX-28" for model in swapped},
+    )
+
+
+def test_a_protocol_1_ping_retried_after_a_late_model_number_reply_reads_the_number(tmp_path, default_robot) -> None:
+    """Protocol 1.0's ping reads the model number after the ping. When that read's reply comes late, the
+    retried ping is answered by it and the retry's own ping reply comes during the next read: that read
+    must pass over it (another length) and not take it for its answer (the SDK's readTxRx did, and
+    indexed past the ping reply's end: IndexError)."""
+    path = _protocol_1_file(tmp_path)
+    hw = load_for_tests(path)
+    knee = hw.joints["l_knee"].id
+    margin_s = hw.bus.status_timeout_ms / 1000.0
+    with emulator_for(hw, path, default_robot) as emulator:
+        emulator.faults.delay_status(knee, 1.5 * margin_s, after=1)  # the first model-number read's reply
+        emulator.faults.delay_status(knee, 0.3 * margin_s)  # then the retried ping's
+        with connected_backend(emulator, hw, path, default_robot) as backend:
+            stats = backend.stats()
+            passed_over = backend.link.late_rx_bytes
+            assert backend.link.ping(knee) == backend.channels[0].model.model_number  # MX-28's, read afresh
+    assert stats.retries == 1
+    assert passed_over == 6  # the retried ping's own reply (FF FF id 2 error checksum), passed over by the read

@@ -89,6 +89,7 @@ class Protocol1PacketHandler(Protocol):
 P1_STATUS_LAYOUT = StatusLayout(
     id_index=2, length_index=3, length_size_bytes=1, error_index=4, param_index=5, length_overhead=2
 )
+P1_INSTRUCTION_INDEX = 4  # an instruction packet: FF FF id length instruction params checksum
 
 
 class DynamixelLink(SdkLink):
@@ -134,7 +135,14 @@ class DynamixelLink(SdkLink):
         return self._ph.rxPacket(self._port, False)
 
     def ping(self, servo_id: int) -> int | None:
-        model, result, _ = self._ph.ping(self._port, servo_id)
+        if self.protocol == 1.0:  # its SDK ping reads the model number with readTxRx: see ping_then_read_model
+            packet = [0] * 6
+            packet[P1_STATUS_LAYOUT.id_index] = servo_id
+            packet[P1_STATUS_LAYOUT.length_index] = 2
+            packet[P1_INSTRUCTION_INDEX] = rd.INST_PING
+            raw = self.ping_then_read_model(servo_id, packet)
+            return None if raw is None else int.from_bytes(raw, "little")
+        model, result, _ = self._ph.ping(self._port, servo_id)  # Protocol 2.0's ping reply holds the number
         return int(model) if self._ping_answered(servo_id, result) else None
 
     def broadcast_ping(self) -> dict[int, int] | None:

@@ -11,7 +11,6 @@ bus reads one servo after the other (the fastest correct alternative on that pro
 
 from __future__ import annotations
 
-import functools
 from collections.abc import Sequence
 from typing import Protocol
 
@@ -29,8 +28,7 @@ from robot_idle.bus.guarded_port import GuardedPort, GuardedPortMixin
 from robot_idle.bus.hardware_file import HardwareConfig
 from robot_idle.bus.link import ErrorByte
 from robot_idle.bus.sdk_link import SdkCodes, SdkLink, SdkPacketHandler, StatusLayout, bit_names
-from robot_idle.errors import BusError
-from robot_idle.servos.catalogue import Vendor, catalogue
+from robot_idle.servos.catalogue import Vendor
 
 # Packet layout (scservo_sdk.protocol_packet_handler).
 PKT_ID, PKT_LENGTH, PKT_INSTRUCTION, PKT_ERROR, PKT_PARAM = 2, 3, 4, 4, 5
@@ -46,20 +44,6 @@ FEETECH_FAULT_BITS = {
 
 class FeetechPort(GuardedPortMixin, scs.PortHandler):
     """scservo_sdk's PortHandler with bounded waits, named failures and a real input clear."""
-
-
-@functools.lru_cache(maxsize=1)
-def model_number_register() -> tuple[int, int]:
-    """(address, size) of the model-number register, at the same place on every Feetech table in the catalogue."""
-    registers = {
-        (m.register("model_number").address, m.register("model_number").size_bytes)
-        for m in catalogue().models.values()
-        if m.vendor is Vendor.FEETECH
-    }
-    if len(registers) != 1:
-        raise BusError(f"the catalogue's Feetech models disagree on the model-number register: {sorted(registers)}")
-    address, size = registers.pop()
-    return address, size
 
 
 class FeetechPacketHandler(SdkPacketHandler, Protocol):
@@ -116,11 +100,7 @@ class FeetechLink(SdkLink):
         packet[PKT_ID] = servo_id
         packet[PKT_LENGTH] = 2
         packet[PKT_INSTRUCTION] = sd.INST_PING
-        _, result, _ = self._ph.txRxPacket(self._port, packet)
-        if not self._ping_answered(servo_id, result):
-            return None
-        address, size = model_number_register()
-        return self.read(servo_id, address, size).data
+        return self.ping_then_read_model(servo_id, packet)
 
     def ping(self, servo_id: int) -> int | None:
         raw = self.ping_raw(servo_id)

@@ -14,6 +14,7 @@ other ids, so one absent servo would lose every reply after it.
 from __future__ import annotations
 
 import abc
+import functools
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Protocol
@@ -22,6 +23,7 @@ from robot_idle.bus.guarded_port import GuardedPort
 from robot_idle.bus.link import GarbledPing, Reply, ServoLink, StatusError, StatusFailure, SyncReadResult
 from robot_idle.bus.reply_margin import silence_histogram
 from robot_idle.errors import BusError
+from robot_idle.servos.catalogue import Vendor, catalogue
 
 
 @dataclass(frozen=True)
@@ -58,6 +60,8 @@ class SdkPacketHandler(Protocol):
 
     def readTx(self, port: GuardedPort, servo_id: int, address: int, length: int) -> int: ...
 
+    def txRxPacket(self, port: GuardedPort, txpacket: list[int]) -> tuple[list[int] | None, int, int]: ...
+
     def writeTxRx(
         self, port: GuardedPort, servo_id: int, address: int, length: int, data: list[int]
     ) -> tuple[int, int]: ...
@@ -69,6 +73,21 @@ class SdkPacketHandler(Protocol):
     ) -> int: ...
 
     def getTxRxResult(self, result: int) -> str: ...
+
+
+@functools.cache
+def model_number_register(vendor: Vendor) -> tuple[int, int]:
+    """(address, size) of the model-number register, at one place on every table of the vendor's in the catalogue."""
+    registers = {
+        (m.register("model_number").address, m.register("model_number").size_bytes)
+        for m in catalogue().models.values()
+        if m.vendor is vendor
+    }
+    if len(registers) != 1:
+        raise BusError(
+            f"the catalogue's {vendor.value} models disagree on the model-number register: {sorted(registers)}"
+        )
+    return next(iter(registers))
 
 
 def bit_names(value: int, names: Mapping[int, str]) -> tuple[str, ...]:
@@ -193,6 +212,19 @@ class SdkLink(ServoLink):
             self.failed_status[StatusFailure.CORRUPT] += 1
             raise StatusError(self.port_name, servo_id, StatusFailure.CORRUPT, f"{len(data)} bytes, expected {length}")
         return Reply(data, int(packet[layout.error_index]))
+
+    def ping_then_read_model(self, servo_id: int, ping_packet: list[int]) -> bytes | None:
+        """The ping instruction (``ping_packet``), then the model-number bytes as stored (byte order not
+        applied) through ``read``; None when the ping is not answered in time.
+
+        Not the SDKs' ping of these protocols: its model-number read takes the first packet from the id
+        as its answer, and after a retried ping that is the retry's own ping reply, come late (a ping
+        answered by the read's late reply before it): the SDK then indexes past that reply's end."""
+        _, result, _ = self._ph.txRxPacket(self._port, ping_packet)
+        if not self._ping_answered(servo_id, result):
+            return None
+        address, size = model_number_register(self.vendor)
+        return self.read(servo_id, address, size).data
 
     def write(self, servo_id: int, address: int, data: bytes) -> Reply:
         result, error = self._ph.writeTxRx(self._port, servo_id, address, len(data), list(data))
