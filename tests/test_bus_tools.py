@@ -12,6 +12,7 @@ from bus_support import DYNAMIXEL_FILE, FEETECH_FILE, backend_on, emulator_for, 
 from robot_idle.bus.hardware_file import load_hardware
 from robot_idle.cli import main
 from robot_idle.emulator import BusEmulator, EmulatedServo
+from robot_idle.emulator.packets import Fate
 from robot_idle.servos.catalogue import servo_model
 
 
@@ -291,4 +292,19 @@ def test_setup_assign_pings_again_after_one_corrupt_reply(tmp_path, capsys) -> N
         emulator.faults.corrupt_status(1)
         assert main(["setup", "--hardware", str(path), "--port", emulator.port, "--assign", "l_knee", "--yes"]) == 0
         assert emulator.counters().corrupted_status == 1
+    assert fresh.servo_id == load_hardware(path).joints["l_knee"].id
+
+
+def test_setup_assign_tries_a_write_again_after_a_lost_and_a_spoilt_reply(tmp_path, capsys) -> None:
+    # A reply lost or spoilt on the way (line noise; on a loaded host, an answer later than the tool's short
+    # margin) stopped the set-up at once: `status packet missing`. The servo is known there: its writes
+    # (torque off, Lock) are tried again, as start-up's reads are.
+    path = write_hardware(tmp_path, FEETECH_FILE)
+    fresh = EmulatedServo(servo_model("STS3215"), 1, baud_bps=1_000_000)
+    with BusEmulator([fresh]) as emulator:
+        # the search's ping and model-number read answered; the torque-off write's reply lost, then corrupt
+        emulator.faults.script_status(1, [Fate.SEND, Fate.SEND, Fate.DROP, Fate.CORRUPT])
+        assert main(["setup", "--hardware", str(path), "--port", emulator.port, "--assign", "l_knee", "--yes"]) == 0
+        counts = emulator.counters()
+    assert (counts.dropped_status, counts.corrupted_status) == (1, 1)
     assert fresh.servo_id == load_hardware(path).joints["l_knee"].id

@@ -12,16 +12,43 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import TypeVar
 
 from robot_idle.bus.hardware_file import HardwareConfig
-from robot_idle.bus.link import GarbledPing, ServoLink
-from robot_idle.bus.tools.scan import ScanPass, ping_tries, scan_passes
+from robot_idle.bus.link import GarbledPing, ServoLink, StatusError
+from robot_idle.bus.tools.scan import PING_TRIES, ScanPass, ping_tries, scan_passes
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import EepromGuard, Protocol, Register, ServoModel, Vendor
 
 MAX_ID = 252
 # After a write nobody waits an answer for: long enough for one to pass.
 SETTLE_S = 0.02
+
+
+T = TypeVar("T")
+
+
+def _tried_again(action: Callable[[], T]) -> T:
+    """A transaction with a servo known to be there: a reply lost or spoilt on the way (line noise; on a
+    loaded host, an answer later than the tool's short margin) is tried again, up to PING_TRIES in all.
+    Every action given is one that may be repeated (a write of the same value, a ping)."""
+    for _ in range(PING_TRIES - 1):
+        try:
+            return action()
+        except StatusError:
+            continue  # counted by the link; the last try's failure is the one raised
+    return action()
+
+
+def _ping_back(link: ServoLink, servo_id: int) -> int | GarbledPing | None:
+    """The model number of a servo that should now answer at ``servo_id``: a ping without an answer is
+    tried again (the servo is expected there), up to PING_TRIES in all."""
+    number: int | GarbledPing | None = None
+    for _ in range(PING_TRIES):
+        number = _tried_again(lambda: ping_tries(servo_id, link.ping))
+        if number is not None:
+            return number
+    return number
 
 
 @dataclass(frozen=True)
@@ -99,7 +126,8 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     feetech_lock = lock if lock is not None and model.vendor is Vendor.FEETECH else None
 
     def write(link: ServoLink, servo_id: int, register: Register, value: int) -> None:
-        reply = link.write(servo_id, register.address, link.encode(register, value))
+        data = link.encode(register, value)
+        reply = _tried_again(lambda: link.write(servo_id, register.address, data))
         refused = link.decode_error_byte(reply.error).refused
         if refused:
             raise BusError(f"{port}: servo {servo_id} refused {register.name} = {value}: {refused}")
@@ -118,7 +146,7 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
         if target_id != servo_id:
             write_blind(link, servo_id, id_register, target_id)
             servo_id = target_id
-            if ping_tries(servo_id, link.ping) != model.model_number:
+            if _ping_back(link, servo_id) != model.model_number:
                 raise BusError(f"{port}: the servo did not take id {target_id}")
         if found.baud_bps != target_baud:
             write_blind(link, servo_id, baud_register, model.baud_register_value(target_baud))
@@ -129,7 +157,7 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     try:
         if feetech_lock is not None:
             write(link, target_id, feetech_lock, 1)
-        number = ping_tries(target_id, link.ping)
+        number = _ping_back(link, target_id)
     finally:
         link.close()
     if number != model.model_number:
