@@ -14,6 +14,11 @@ Two measurements for docs/walking.md ("Sideways pushes at 0.2 m/s, traced again"
 
     python benchmarks/walk_push_side.py [--robot default] [--impulse 0.74] [--dirs 90,270] [--window 0.4]
     python benchmarks/walk_push_side.py --reach [--robot default]
+
+Without ``--impulse`` each direction's push is half the robot's own standing ``hold`` envelope there
+(benchmarks/push.py's bisection, ``--resolution``), the issue's bar; the push times are benchmarks/walk.py's
+(its unpushed walk's step period). ``--quick`` (CI): one direction, one push time, a coarse envelope, 2000
+reach samples.
 """
 
 from __future__ import annotations
@@ -23,6 +28,9 @@ import dataclasses
 
 import mujoco
 import numpy as np
+from commit_id import git_commit  # beside this script
+from push import largest_impulse, lipm_bounds_ns  # beside this script
+from walk import push_times  # beside this script
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import ConstantCommand
@@ -125,13 +133,20 @@ class _Watch:
             )
 
 
-def phases(robot: str, impulse: float, dirs: list[float], times: list[float], window_s: float, speed: float) -> None:
+def half_hold_envelope_ns(robot: str, direction_deg: float, resolution_ns: float) -> float:
+    """Half the robot's standing ``hold`` envelope in this direction (the issue's bar for pushes while walking)."""
+    zero, _, _ = lipm_bounds_ns(RobotModel.load(robot), direction_deg, (0.0, 0.0), 1.0)
+    hold, _ = largest_impulse(robot, "hold", direction_deg, resolution_ns, max(4.0 * zero, 1.0))
+    return round(0.5 * hold, 3)
+
+
+def phases(robot: str, impulses: dict[float, float], times: list[float], window_s: float, speed: float) -> None:
     print(
-        "| dir | t (s) | mode | stance | swing fraction | capture point y (m) | CoM vy (m/s) | pushed sole's edge y | "
+        "| dir | N s | t (s) | mode | stance | swing fraction | capture point y (m) | CoM vy (m/s) | pushed sole's edge y | "
         "most past the edge, estimate / true (mm) | catches | fell at (s) |"
     )
-    print("|---|---|---|---|---|---|---|---|---|---|---|")
-    for d in dirs:
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for d, impulse in impulses.items():
         side = Side.LEFT if d < 180.0 else Side.RIGHT
         for t in times:
             push = Push(t_s=t, direction_deg=d, impulse_ns=impulse)
@@ -149,7 +164,7 @@ def phases(robot: str, impulse: float, dirs: list[float], times: list[float], wi
             catches = watch.behaviour.controller.walk.catch.catches  # type: ignore[union-attr]
             fell = f"{outcome.report.fall_time:.2f}" if outcome.report.fell else "-"
             print(
-                f"| {d:.0f} | {t} | {watch.at_push} | {1000 * watch.past_est_m:+.0f} / {1000 * watch.past_true_m:+.0f} "
+                f"| {d:.0f} | {impulse:.3f} | {t} | {watch.at_push} | {1000 * watch.past_est_m:+.0f} / {1000 * watch.past_true_m:+.0f} "
                 f"| {catches} | {fell} |",
                 flush=True,
             )
@@ -160,18 +175,28 @@ def main() -> int:
     ap.add_argument("--robot", default="default")
     ap.add_argument("--reach", action="store_true", help="the free sole's reach toward the stance sole's edge")
     ap.add_argument("--samples", type=int, default=100000, help="--reach: joint samples per side")
-    ap.add_argument("--impulse", type=float, default=0.74, help="N s (half sim/default's standing hold envelope)")
+    ap.add_argument("--impulse", type=float, default=None, help="N s (default: half the robot's hold envelope)")
+    ap.add_argument("--resolution", type=float, default=0.05, help="the hold envelope's bisection grid, N s")
     ap.add_argument("--dirs", default="90,270", help="push directions, degrees (90 = the robot's left)")
     ap.add_argument("--speed", type=float, default=0.2, help="walking speed, m/s")
-    ap.add_argument("--period", type=float, default=0.31, help="the walk's step period (s): the push times' spread")
     ap.add_argument("--phases", type=int, default=6, help="push times through one stride (two steps)")
     ap.add_argument("--window", type=float, default=0.4, help="s after the push the edge is watched")
+    ap.add_argument("--quick", action="store_true", help="CI: one direction, one push time, coarse, few samples")
     args = ap.parse_args()
+    print(f"robot {args.robot}, commit {git_commit()}")
     if args.reach:
-        reach(args.robot, args.samples, 0)
+        reach(args.robot, 2000 if args.quick else args.samples, 0)
         return 0
-    times = [round(4.0 + k * 2.0 * args.period / args.phases, 3) for k in range(args.phases)]
-    phases(args.robot, args.impulse, [float(d) for d in args.dirs.split(",")], times, args.window, args.speed)
+    dirs = [float(d) for d in args.dirs.split(",") if d]
+    resolution = args.resolution
+    if args.quick:
+        dirs, resolution = dirs[:1], 0.25
+    impulses = {
+        d: args.impulse if args.impulse is not None else half_hold_envelope_ns(args.robot, d, resolution) for d in dirs
+    }
+    base, times = push_times(args.robot, args.phases, args.speed)
+    print(f"push times from the unpushed walk's step period {base.period_s:.3f} s")
+    phases(args.robot, impulses, times[:1] if args.quick else times, args.window, args.speed)
     return 0
 
 
