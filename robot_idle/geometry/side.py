@@ -20,3 +20,10 @@ class Side(enum.Enum):
     @cached_property
     def other(self) -> Side:
         return Side.RIGHT if self is Side.LEFT else Side.LEFT
+
+
+# The members as module globals, for the tick's paths: on Python 3.10 and 3.11 (Raspberry Pi OS's) every read of an
+# enum class's attribute, Side.LEFT, goes through the slot hook EnumType.__getattr__ puts on the class (about 0.18 us
+# here, a global about 0.01 us; 3.12 has no such hook). The controller's quiet tick made some thirty such reads.
+LEFT = Side.LEFT
+RIGHT = Side.RIGHT

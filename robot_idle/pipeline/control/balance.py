@@ -49,7 +49,7 @@ import numpy as np
 
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.side import Side
+from robot_idle.geometry.side import LEFT, RIGHT, Side
 from robot_idle.pipeline.control.ahead_step import lean_share, stance_lean
 from robot_idle.pipeline.control.airborne_foot import AirborneFoot
 from robot_idle.pipeline.control.ankle_strategy import ankle_offset
@@ -88,8 +88,10 @@ from robot_idle.pipeline.estimate import BodyState
 from robot_idle.profiles import smootherstep
 from robot_idle.robot.model import RobotModel
 
-_SET_DOWN = (StepPhase.TRANSFER, StepPhase.STAND)  # both feet meant to be down: recovered_stance.py may follow them
-_BOTH: tuple[Side, ...] = (Side.LEFT, Side.RIGHT)  # both soles loaded
+# The step machine's phases the tick asks for, as globals (robot_idle/geometry/side.py says why).
+_STAND, _SWING = StepPhase.STAND, StepPhase.SWING
+_SET_DOWN = (StepPhase.TRANSFER, _STAND)  # both feet meant to be down: recovered_stance.py may follow them
+_BOTH: tuple[Side, ...] = (LEFT, RIGHT)  # both soles loaded
 # _feet_floats': the mid-feet point and the lateral axis (x, y each), each sole's centre, the outer edges' offsets.
 _FeetFloats = tuple[float, float, float, float, dict[Side, tuple[float, float]], tuple[float, float]]
 _FLOAT = np.dtype(float)  # given to np.array of Python floats: the same array without the type's discovery
@@ -157,11 +159,11 @@ class BalanceController:
         self._reach = StanceReach(stance.keep_leg_reach, nominal, leg, stance.leg_reach_slack_legs * leg)
         self._com_from_pelvis = nominal.com_m - nominal.pelvis.pos_m
         self._pelvis = Blend(nominal.pelvis.pos_m)
-        self._swing_start = nominal.feet[Side.RIGHT]
-        self._swing_target = nominal.feet[Side.RIGHT]  # level frame
+        self._swing_start = nominal.feet[RIGHT]
+        self._swing_target = nominal.feet[RIGHT]  # level frame
         self._descent_started_s: float | None = None
-        self._descent_from = nominal.feet[Side.RIGHT].pos_m.copy()
-        self._swing_now = nominal.feet[Side.RIGHT].pos_m.copy()
+        self._descent_from = nominal.feet[RIGHT].pos_m.copy()
+        self._swing_now = nominal.feet[RIGHT].pos_m.copy()
         self._step_in = False  # this step is the first of a sideways two-step
         self._first_out = self.settings.trigger.two_step_first == "out"  # ... its free foot goes out (else in) first
         # The trigger's sideways rule: two-steps on, the free foot out first (asked every tick; the settings are fixed).
@@ -205,7 +207,7 @@ class BalanceController:
     # -- geometry --------------------------------------------------------------------------
     def _mid_feet(self) -> np.ndarray:
         """The point on the ground between the soles (read-only), rebuilt only when a foot's plan pose changes."""
-        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        left, right = self.feet[LEFT], self.feet[RIGHT]
         cached = self._mid_cache
         if cached is None or cached[0] is not left or cached[1] is not right:
             mid = 0.5 * (left.pos_m + right.pos_m)
@@ -234,11 +236,11 @@ class BalanceController:
         status = self.machine.status
         shuffles = self.stand.shuffles
         sides = _BOTH
-        if status.phase is StepPhase.SWING:
+        if status.phase is _SWING:
             sides = (status.stance,)
-        elif status.phase is StepPhase.STAND and shuffles is not None and shuffles.foot_free:
+        elif status.phase is _STAND and shuffles is not None and shuffles.foot_free:
             sides = (self.stand.support,)
-        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        left, right = self.feet[LEFT], self.feet[RIGHT]
         cached = self._loaded_hull_cache
         if cached is None or cached[0] != sides or cached[1] is not left or cached[2] is not right:
             corners = self._corners(sides)
@@ -253,19 +255,19 @@ class BalanceController:
         """The mid-feet point and the lateral axis (x and y of each), each sole's centre and where the soles' outer
         edges lie along that axis, as floats: the trigger asks for them every tick, and they change only when a foot's
         plan pose does (Poses are immutable)."""
-        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        left, right = self.feet[LEFT], self.feet[RIGHT]
         cached = self._floats_cache
         if cached is None or cached[0] is not left or cached[1] is not right:
             (mx, my), (ax, ay) = self._mid_feet()[:2].tolist(), lateral_axis(self.feet).tolist()
             (lx, ly), (rx, ry) = left.pos_m[:2].tolist(), right.pos_m[:2].tolist()
-            centres = {Side.LEFT: (lx, ly), Side.RIGHT: (rx, ry)}
+            centres = {LEFT: (lx, ly), RIGHT: (rx, ry)}
             # The outer edges' offsets from the mid-feet point along the axis (the right sole's below, the left's above:
             # (centre - mid) . axis -/+ half its width), each a nanometre inward, far more than any rounding of these
             # or of _lateral_from: an offset strictly between them is past neither outer edge (_beyond_outer_edge).
             soles = self.robot.feet
             edges = (
-                (rx - mx) * ax + (ry - my) * ay - 0.5 * soles[Side.RIGHT].width_m + 1e-9,
-                (lx - mx) * ax + (ly - my) * ay + 0.5 * soles[Side.LEFT].width_m - 1e-9,
+                (rx - mx) * ax + (ry - my) * ay - 0.5 * soles[RIGHT].width_m + 1e-9,
+                (lx - mx) * ax + (ly - my) * ay + 0.5 * soles[LEFT].width_m - 1e-9,
             )
             cached = self._floats_cache = (left, right, (mx, my, ax, ay, centres, edges))
         return cached[2]
@@ -284,10 +286,10 @@ class BalanceController:
         offset = float((state.com_m[:2] - self._mid_feet()[:2]) @ lateral_axis(self.feet))
         h = self.stand.hysteresis_m
         new = self.support
-        if self.support is Side.LEFT and offset < -h:
-            new = Side.RIGHT
-        elif self.support is Side.RIGHT and offset > h:
-            new = Side.LEFT
+        if self.support is LEFT and offset < -h:
+            new = RIGHT
+        elif self.support is RIGHT and offset > h:
+            new = LEFT
         if not self._base_in_the_air(state, self.support, new):
             self.support = new
 
@@ -299,7 +301,7 @@ class BalanceController:
     def _stance_at(self, offset: float) -> Side:
         """The foot a capture point ``offset`` along the axis heads toward (past the hysteresis), else the support."""
         if abs(offset) > self.stand.hysteresis_m:
-            return Side.LEFT if offset > 0 else Side.RIGHT
+            return LEFT if offset > 0 else RIGHT
         return self.support
 
     def _choose_stance(self, x: float, y: float) -> Side:
@@ -367,10 +369,10 @@ class BalanceController:
 
     def _both_soles_hull(self) -> tuple[np.ndarray, float, float]:
         """Both soles' hull and its corners' mean, rebuilt only when a foot's plan pose changes (Poses are immutable)."""
-        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        left, right = self.feet[LEFT], self.feet[RIGHT]
         cached = self._hull_cache
         if cached is None or cached[0] is not left or cached[1] is not right:
-            hull = convex_hull(self._corners((Side.LEFT, Side.RIGHT)))
+            hull = convex_hull(self._corners((LEFT, RIGHT)))
             cached = (left, right, hull, float(hull[:, 0].mean()), float(hull[:, 1].mean()))
             self._hull_cache = cached
         return cached[2], cached[3], cached[4]
@@ -427,7 +429,7 @@ class BalanceController:
         shuffle = self.stand.shuffles
         if self.machine.status.phase in _SET_DOWN and not (shuffle is not None and shuffle.foot_free):
             self._recovered.follow(state, self.feet, dt_s)  # the rocking after a step set a sole down elsewhere
-        if self.machine.status.phase is StepPhase.STAND:
+        if self.machine.status.phase is _STAND:
             if self._should_step(state):
                 self._start_recovery(state)
             else:
@@ -597,7 +599,7 @@ class BalanceController:
             elif self.support is status.stance and (unloaded or elapsed >= self._shift_max_s):
                 self._lift(state, self.feet[status.stance.other])
         status = self.machine.status
-        if status.phase is StepPhase.SWING:
+        if status.phase is _SWING:
             out = self._swing(state)
             if out is not None:
                 return out
@@ -632,7 +634,7 @@ class BalanceController:
 
     def _counterweight_held(self) -> bool:
         return (
-            self.machine.status.phase is StepPhase.SWING
+            self.machine.status.phase is _SWING
             and self._step_in
             and self._first_out
             and self._descent_started_s is None
@@ -860,8 +862,8 @@ class BalanceController:
     def _protective(self, state: BodyState) -> ControllerOutput:
         """Fallen (or about to): no more steps; both feet down where they are, crouched low."""
         status = self.machine.status
-        if status.phase is not StepPhase.STAND:
-            if status.phase is StepPhase.SWING:
+        if status.phase is not _STAND:
+            if status.phase is _SWING:
                 self.feet[status.stance.other] = self._landed(state)
             self.machine.stand(state.t_s)
         base = self._pelvis.at(state.t_s)
@@ -895,7 +897,7 @@ class BalanceController:
     def _finish(self, out: ControllerOutput, state: BodyState) -> ControllerOutput:
         """The ankle and hip strategies on top of the stance or step, and the gestures' share of the pelvis."""
         st = self.settings
-        recovering = self.machine.status.phase is not StepPhase.STAND
+        recovering = self.machine.status.phase is not _STAND
         if not recovering:
             self._sideways = False
         legs, corners, loaded_hull = self._loaded_soles()  # once: none change in here
@@ -995,7 +997,7 @@ class BalanceController:
             np.array([cx + (px - hip.shift_x_m - ox), cy + (py - hip.shift_y_m - oy), cz + (pz - oz)], _FLOAT),
             out.gesture_pelvis_gain * self._gesture_gain,
         )
-        if self.machine.status.phase is StepPhase.SWING and isinstance(state, TippedBodyState):
+        if self.machine.status.phase is _SWING and isinstance(state, TippedBodyState):
             stance = self.feet[self.machine.status.stance]
             share = lean_share(self.machine.status.elapsed_s(state.t_s) / self.scale.swing_s, st.step)
             result = stance_lean(result, self._kind, state.level_rot, stance, share)

@@ -53,7 +53,7 @@ import pydantic
 from robot_idle.config.loader import StrictModel
 from robot_idle.geometry import vectors
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.side import Side
+from robot_idle.geometry.side import LEFT, RIGHT, Side
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.support import (
     SoleHulls,
@@ -83,6 +83,9 @@ class ShufflePhase(enum.Enum):
     FREE = "free"
     SET_DOWN = "set_down"
     RETURN = "return"
+
+
+_QUIET = ShufflePhase.QUIET  # as a global: asked every tick (robot_idle/geometry/side.py says why)
 
 
 class SettleShuffleSettings(StrictModel):
@@ -322,7 +325,7 @@ class SettleShuffle:
         self.home = {side: home[side].pos_m.copy() for side in Side}
         self.soles = soles
         self._sole_hulls = SoleHulls(soles)
-        self.phase = ShufflePhase.QUIET
+        self.phase = _QUIET
         self.shuffles_done = 0
         self.aborted = 0
         self._phase_t0_s = -np.inf
@@ -377,9 +380,9 @@ class SettleShuffle:
 
     def cancel(self, t_s: float) -> None:
         """A push: the balance controller takes the feet over; the cycle starts again from quiet."""
-        if self.phase is not ShufflePhase.QUIET:
+        if self.phase is not _QUIET:
             self.aborted += 1
-        self.phase = ShufflePhase.QUIET
+        self.phase = _QUIET
         self._quiet_since_s = t_s
         self._shift = _Glide(np.zeros(3))
         self._shift_goal = np.zeros(3)
@@ -434,14 +437,14 @@ class SettleShuffle:
         s = self.settings
         t = state.t_s
         landed: Pose | None = None
-        if self.phase is ShufflePhase.QUIET:
+        if self.phase is _QUIET:
             rested = t - self._quiet_since_s >= s.quiet_between_s
             # Due asked before still: both are looks, and a shuffle is seldom due (the speed's norm then unneeded).
             if s.enabled and rested and self.source.shuffle_due() and self._still(state):
                 # Take turns: the foot that stood through the last cycle moves in this one.
                 self._support = support if self.last_moved is None else self.last_moved
                 support = self._support
-                mid = 0.5 * (feet[Side.LEFT].pos_m + feet[Side.RIGHT].pos_m)
+                mid = 0.5 * (feet[LEFT].pos_m + feet[RIGHT].pos_m)
                 self._shift_goal = self._over_support(support, feet, mid)
                 self._shift.to(self._shift_goal, t, s.shift_s)
                 self._enter(ShufflePhase.SHIFT, t)
@@ -467,7 +470,7 @@ class SettleShuffle:
             if math.hypot(float(ahead[0]), float(ahead[1])) > self.lengths.disturbed_m:
                 # Where the push alone carries the body (the CoM plus the push's lead): onto the moving foot or not.
                 self._let_go(t, self._toward_moving_foot(support, feet, state.com_m[:2] + ahead))
-        if self.phase is ShufflePhase.QUIET:
+        if self.phase is _QUIET:
             pass
         elif self.phase is ShufflePhase.SHIFT:
             deep = self._depth_inside(support, feet, state.capture_point_m)
@@ -507,7 +510,7 @@ class SettleShuffle:
                 self._sag, self._sag_integral = _Glide(total), np.zeros(3)
                 self._sag.to(np.zeros(3), t, s.shift_s)  # the sag goes as the weight returns
         elif self.phase is ShufflePhase.RETURN and self._shift.done(t):
-            self.phase = ShufflePhase.QUIET
+            self.phase = _QUIET
             self._quiet_since_s = t
             self._support = None
         unloaded = self.phase in (ShufflePhase.FREE, ShufflePhase.SET_DOWN)
@@ -523,7 +526,7 @@ class SettleShuffle:
             swing,
             loaded=not unloaded,
             free_foot_gain=gain,
-            locked=self.phase is not ShufflePhase.QUIET,
+            locked=self.phase is not _QUIET,
             support=support,
         )
         return targets, landed
@@ -536,7 +539,7 @@ class SettleShuffle:
         """The weight shift plus the sway it holds back (``_hold_sway``). In quiet stance with the shift's move over,
         that is the move's rest plus none, the same floats every tick: kept (read-only) for the move it belongs to
         rather than made again each tick."""
-        if self.phase is ShufflePhase.QUIET:
+        if self.phase is _QUIET:
             move = self._shift.move
             if not t_s <= move.t0_s and t_s >= move.t0_s + move.duration_s:  # where Quintic.position is its target
                 kept = self._quiet_shift
@@ -551,7 +554,7 @@ class SettleShuffle:
         """Cancels the gestures' sideways pelvis offset (sway, weight shift) in proportion to how far
         the cycle has shifted the weight: over one foot, a sway toward the free foot would take the
         centre of mass off the support sole."""
-        if self.phase is ShufflePhase.QUIET:
+        if self.phase is _QUIET:
             return _NO_SWAY
         goal = float(np.linalg.norm(self._shift_goal))
         if goal < 1e-6:
@@ -701,7 +704,7 @@ class SettleShuffle:
         if goal < 1e-6:
             return
         direction = self._shift_goal / goal
-        mid = 0.5 * (feet[Side.LEFT].pos_m[:2] + feet[Side.RIGHT].pos_m[:2])
+        mid = 0.5 * (feet[LEFT].pos_m[:2] + feet[RIGHT].pos_m[:2])
         body = float((np.asarray(state.com_m[:2], dtype=float) - mid) @ direction[:2])
         now = float(self._shift.at(t_s) @ direction)
         self._shift.to(min(max(body, 0.0), now) * direction, t_s, self.settings.set_down_s)

@@ -17,7 +17,7 @@ import pydantic
 
 from robot_idle.config.loader import StrictModel
 from robot_idle.geometry.pose import Pose
-from robot_idle.geometry.side import Side
+from robot_idle.geometry.side import LEFT, RIGHT, Side
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
@@ -67,7 +67,7 @@ class StandController:
         # The one support-switch margin, in this robot's metres (the balance controller reads it here too).
         self.hysteresis_m = self.settings.support_switch_hysteresis_soles * body.sole_width_m
         self.feet: dict[Side, Pose] = dict(nominal.feet)
-        self.support = Side.LEFT
+        self.support = LEFT
         self.shuffles: SettleShuffle | None = None
         # Where the stance pelvis stands relative to the nominal one (corrective steps move the feet).
         self.pelvis_shift_m = np.zeros(3)
@@ -113,7 +113,7 @@ class StandController:
 
     def _mid_y(self) -> float:
         """The feet's midline (y), made again only when a foot's plan pose changes (Poses are immutable)."""
-        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        left, right = self.feet[LEFT], self.feet[RIGHT]
         kept = self._mid_y_kept
         if kept is None or kept[0] is not left or kept[1] is not right:
             kept = self._mid_y_kept = (left, right, 0.5 * (float(left.pos_m[1]) + float(right.pos_m[1])))
@@ -122,10 +122,10 @@ class StandController:
     def _update_support(self, state: BodyState) -> None:
         offset = float(state.com_m[1]) - self._mid_y()
         h = self.hysteresis_m
-        if self.support is Side.LEFT and offset < -h:
-            self.support = Side.RIGHT
-        elif self.support is Side.RIGHT and offset > h:
-            self.support = Side.LEFT
+        if self.support is LEFT and offset < -h:
+            self.support = RIGHT
+        elif self.support is RIGHT and offset > h:
+            self.support = LEFT
 
     def cycle(self, state: BodyState | None, dt_s: float) -> ControllerOutput:
         pelvis: Pose | None = None  # the stance pelvis unless a shuffle moves it

@@ -26,6 +26,9 @@ class StepPhase(enum.Enum):
     TRANSFER = "transfer"  # double support after touchdown, weight moving to the new stance
 
 
+_STAND = StepPhase.STAND  # as a global: asked every tick (robot_idle/geometry/side.py says why)
+
+
 @dataclass(frozen=True)
 class StepStatus:
     phase: StepPhase
@@ -58,7 +61,7 @@ class StepMachine:
 
     def may_step(self, t_s: float) -> bool:
         s = self.status
-        if s.phase is not StepPhase.STAND:
+        if s.phase is not _STAND:
             return False
         if t_s - self._quiet_since_s >= self.settle_s:
             return True
