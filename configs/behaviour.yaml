@@ -52,6 +52,10 @@ balance:                       # the default alive behaviour: ankle, hip (trunk)
     swing_pendulum_times: 1.1  # lift-off to touchdown (1.3 left holes at 1.2-1.25 N s at 45 and 315 deg)
     lift_legs: 0.09            # swing clearance
     toe_lead: 0.5              # swing sole toe up by half the stance's toe-down tilt beyond level (a stubbed toe turned the body)
+    # While a recovery's rocking holds the IK's base sole in the air, its ankle pitch goal is turned by twice the pitch
+    # that would level it: it hung toe up on the lagging leg servos, came down on its heel corner and the body turned
+    # about that corner (robot_idle/pipeline/control/airborne_base.py; docs/balance.md "The base sole levelled in the air").
+    airborne_base_level: 2.0
     # A step straight ahead (the capture point ahead of the stance toe, within the sole's diagonal of straight ahead
     # seen from between the feet; docs/history/balance.md "The step straight ahead"): it lands nearer the capture point, its sole
     # goes further toe up and is raised by half the heel's drop that turn causes. 45/315 deg keep step_gain and toe_lead.

@@ -22,7 +22,9 @@ from robot_idle.errors import ConfigError
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.compose import compose_targets
+from robot_idle.pipeline.control.airborne_base import AirborneBase
 from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.load_sag import LoadSag
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.output import ControllerOutput
@@ -160,6 +162,14 @@ class AliveBehaviour(Behaviour):
             tick_s=1.0 / behaviour.loop.rate_hz,
         )
         self.ik = WholeBodyIK(robot, settings.ik)
+        # The base sole levelled while a recovery's rocking holds it in the air (airborne_base.py; None: off).
+        step = behaviour.balance.step
+        self.airborne_base = AirborneBase.of(
+            robot,
+            self.nominal,
+            step.airborne_base_level,
+            2.0 * step.early_contact_legs * BodyScale.of(robot, self.nominal).leg_m,
+        )
         # The leg servos' sag under the body's weight, taken out of their goals while the robot walks.
         self.load_sag = LoadSag.needed(robot, behaviour.walk)  # None: stiff servos
         self.feedback = CoMFeedback(settings.feedback)
@@ -280,11 +290,14 @@ class AliveBehaviour(Behaviour):
         self.feedback.update(out, offsets.pelvis_pos_m, result, dt_s)
         feedback_us.add((clock() - solved) / 1000.0)
         self.last = TickTrace.trusted(state, out, offsets, result)
+        q = result.q_rad
+        if self.airborne_base is not None and not self.controller.walking:
+            q = self.airborne_base.offset(q, state, out.support, out.support_pose)
         if self.load_sag is None:  # stiff servos: the targets as the IK solved them
-            return result.q_rad
+            return q
         with timer.stage("load_sag"):
             sag = self.load_sag.offset(result.q_rad, measured.q_rad, out, self.controller.walking, dt_s)
-            return result.q_rad + sag
+            return q + sag
 
 
 def alive_settings(

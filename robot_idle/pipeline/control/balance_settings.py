@@ -203,6 +203,15 @@ class StepSettings(StrictModel):
         "early_contact_legs) never becomes the IK's base, and a step taken with it swings from where it is, never "
         "lower than that until its descent (robot_idle/pipeline/control/airborne_foot.py)",
     )
+    airborne_base_level: float = pydantic.Field(
+        2.0,
+        ge=0.0,
+        le=4.0,
+        description="while the IK's base sole is in the air (the other sole, on the ground, read over twice "
+        "early_contact_legs below it by the encoders and IMU), the base leg's ankle pitch goal is turned by this many "
+        "times the pitch that would level that sole, so it comes down flat rather than on its heel corner "
+        "(robot_idle/pipeline/control/airborne_base.py; 0: off)",
+    )
     toe_lead: float = pydantic.Field(
         0.5,
         ge=0.0,
