@@ -3,9 +3,11 @@ measures its "slip after" column."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.runtime.loop import TickRecord
@@ -36,6 +38,32 @@ class SlipAfter:
                 self.anchors[side] = xy.copy()
             else:
                 self.slip_m = max(self.slip_m, float(np.linalg.norm(xy - self.anchors[side])))
+
+
+def calm_push(
+    robot: str,
+    direction_deg: float,
+    impulse_ns: float,
+    seed: int = 1,
+    push_at_s: float = 1.0,
+    seconds: float = 4.0,
+    settings_path: Path | None = None,
+) -> tuple[SimOutcome, SlipAfter]:
+    """A calm run of ``robot`` with one 0.1 s trunk push (as benchmarks/push.py's), watched for the slip after it."""
+    watch = SlipAfter(push_at_s)
+    outcome = run_simulation(
+        SimOptions(
+            robot=robot,
+            seconds=seconds,
+            seed=seed,
+            mood="calm",
+            settings_path=settings_path,
+            pushes=(Push(push_at_s, direction_deg, impulse_ns),),
+        ),
+        extra_observers=(watch,),
+        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
+    )
+    return outcome, watch
 
 
 class _States:

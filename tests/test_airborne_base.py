@@ -9,14 +9,12 @@ goal levelling that sole in the air (robot_idle/pipeline/control/airborne_base.p
 from __future__ import annotations
 
 import pytest
-from push_support import SlipAfter
+from push_support import calm_push
 
 from robot_idle.app.settings import BehaviourSettings
-from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.pipeline.control.airborne_base import AirborneBase
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.mujoco_backend import Push
 
 PUSH_AT_S = 1.0
 SLIP_AFTER_LIMIT_MM = 3.0  # the figure
@@ -24,14 +22,7 @@ SLIP_AFTER_LIMIT_MM = 3.0  # the issue's figure
 
 @pytest.mark.parametrize(("direction_deg", "impulse_ns", "seed"), [(90.0, 3.25, 3), (270.0, 3.25, 5)])
 def test_base_sole_comes_down_flatter(direction_deg: float, impulse_ns: float, seed: int) -> None:
-    watch = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(
-            robot="tall", seconds=4.0, seed=seed, mood="calm", pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),)
-        ),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
+    outcome, watch = calm_push("tall", direction_deg, impulse_ns, seed=seed, push_at_s=PUSH_AT_S)
     balance = outcome.report.extra["balance"]
     assert not outcome.report.fell
     assert balance["steps"] == 2  # the sideways two-step, whose second landing rocks the base sole up

@@ -15,12 +15,11 @@ from pathlib import Path
 
 import pytest
 import yaml
-from push_support import SlipAfter
+from push_support import SlipAfter, calm_push
 
 from robot_idle.app.settings import default_settings_path
-from robot_idle.app.simulate import SimOptions, SimOutcome, run_simulation
+from robot_idle.app.simulate import SimOutcome
 from robot_idle.pipeline.control.airborne_foot import AirborneFoot, lowest_point_m
-from robot_idle.simulation.mujoco_backend import Push
 
 PUSH_AT_S = 1.0
 PUSH_DEG = 225.0  # back and to the right: the step back and in, then the rocking on its heel
@@ -29,20 +28,7 @@ SLIP_AFTER_LIMIT_MM = 3.0  # the issue's figure
 
 
 def _push(settings_path: Path | None) -> tuple[SimOutcome, SlipAfter]:
-    watch = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(
-            robot="default",
-            seconds=4.0,
-            seed=1,
-            mood="calm",
-            settings_path=settings_path,
-            pushes=(Push(PUSH_AT_S, PUSH_DEG, PUSH_NS),),
-        ),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
-    return outcome, watch
+    return calm_push("default", PUSH_DEG, PUSH_NS, push_at_s=PUSH_AT_S, settings_path=settings_path)
 
 
 @pytest.mark.usefixtures("kernels_loaded")

@@ -9,16 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from push_support import SlipAfter
+from push_support import calm_push
 
-from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.pose import Pose
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.balance_settings import BalanceScale, BalanceSettings
 from robot_idle.pipeline.control.body_scale import BodyScale
 from robot_idle.pipeline.control.diagonal_step import goes_in, one_step_short
 from robot_idle.robot.model import RobotModel
-from robot_idle.simulation.mujoco_backend import Push
 
 PUSH_AT_S = 1.0
 QUIET_SPEED_M_S = 0.02  # as benchmarks/push.py: back to quiet stance
@@ -28,14 +26,7 @@ QUIET_TILT_RAD = 0.15
 def _push(direction: float, impulse: float) -> tuple[bool, list[dict], float, float]:
     """Stood (no fall, quiet at the end), the step records, the stance slip after, and how much narrower than the
     stance width the step in's width is (m)."""
-    slip = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(
-            robot="default", seconds=PUSH_AT_S + 3.0, seed=1, mood="calm", pushes=(Push(PUSH_AT_S, direction, impulse),)
-        ),
-        extra_observers=(slip,),
-        on_sim_ready=lambda sim: setattr(slip, "sim", sim),
-    )
+    outcome, slip = calm_push("default", direction, impulse, push_at_s=PUSH_AT_S, seconds=PUSH_AT_S + 3.0)
     truth = outcome.sim.truth()
     quiet = float(np.linalg.norm(truth.com_vel_m_s[:2])) < QUIET_SPEED_M_S and truth.trunk_tilt_rad < QUIET_TILT_RAD
     body = BodyScale.of(outcome.sim.robot)

@@ -10,22 +10,14 @@ robot_idle/pipeline/control/recovered_stance.py has the plan follow the encoders
 from __future__ import annotations
 
 import pytest
-from push_support import SlipAfter
-
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.simulation.mujoco_backend import Push
+from push_support import calm_push
 
 PUSH_AT_S = 1.0
 
 
 @pytest.mark.parametrize(("impulse_ns", "seed"), [(2.05, 1), (2.10, 3)])
 def test_soles_hold_after_a_backward_step_and_its_rocking(impulse_ns: float, seed: int) -> None:
-    watch = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(robot="tall", seconds=4.0, seed=seed, mood="calm", pushes=(Push(PUSH_AT_S, 180.0, impulse_ns),)),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
+    outcome, watch = calm_push("tall", 180.0, impulse_ns, seed=seed, push_at_s=PUSH_AT_S)
     balance = outcome.report.extra["balance"]
     assert not outcome.report.fell and balance["steps"] == 1
     assert 1000.0 * watch.slip_m < 2.0  # 3.13 and 3.03 mm at 0bc94ae; 0.63 and 0.64 with the plan following

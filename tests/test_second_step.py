@@ -10,10 +10,7 @@ while the second foot swings in, and it lands from lower and softer (2.10 and 1.
 from __future__ import annotations
 
 import pytest
-from push_support import SlipAfter
-
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.simulation.mujoco_backend import Push
+from push_support import calm_push
 
 PUSH_AT_S = 1.0
 SLIP_AFTER_LIMIT_MM = 3.0  # the figure
@@ -22,14 +19,7 @@ MIN_TRAVEL_MM = 15.0  # and its "the recovery steps in the record"
 
 @pytest.mark.parametrize(("direction_deg", "impulse_ns", "seed"), [(90.0, 3.25, 2), (270.0, 3.35, 2)])
 def test_soles_hold_after_the_sideways_two_step(direction_deg: float, impulse_ns: float, seed: int) -> None:
-    watch = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(
-            robot="tall", seconds=4.0, seed=seed, mood="calm", pushes=(Push(PUSH_AT_S, direction_deg, impulse_ns),)
-        ),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
+    outcome, watch = calm_push("tall", direction_deg, impulse_ns, seed=seed, push_at_s=PUSH_AT_S)
     balance = outcome.report.extra["balance"]
     assert not outcome.report.fell
     records = balance["step_records"]

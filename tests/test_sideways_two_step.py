@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from push_support import SlipAfter
+from push_support import calm_push
 
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.geometry.side import Side
@@ -67,12 +67,7 @@ def test_the_soles_hold_after_a_two_step_recovery_at_the_envelope(direction_deg:
     pulled back, and the wide sole slid under the turned-round swing leg. 2.35 and 1.9 mm at 514d1c2, with the swing
     target taken from the measured body and the second step's weight shift stopped at the body (docs/balance.md).
     Kept at the issue's 3 mm: this figure moves by a millimetre with a push 0.001 N s stronger."""
-    watch = SlipAfter(1.0)
-    outcome = run_simulation(
-        SimOptions(robot=ROBOT, seconds=4.0, seed=1, mood="calm", pushes=(Push(1.0, direction_deg, 3.4),)),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
+    outcome, watch = calm_push(ROBOT, direction_deg, 3.4)
     r = outcome.report
     assert not r.fell and r.extra["balance"]["fall_detected_s"] is None
     assert len(r.extra["balance"]["step_records"]) == 2

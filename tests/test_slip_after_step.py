@@ -10,22 +10,14 @@ The untip now counts the smaller of the two loaded soles' tilts and comes in wit
 from __future__ import annotations
 
 import pytest
-from push_support import SlipAfter
-
-from robot_idle.app.simulate import SimOptions, run_simulation
-from robot_idle.simulation.mujoco_backend import Push
+from push_support import calm_push
 
 PUSH_AT_S = 1.0
 
 
 @pytest.mark.parametrize("direction_deg", [45.0, 315.0])
 def test_soles_hold_after_a_diagonal_step(direction_deg: float) -> None:
-    watch = SlipAfter(PUSH_AT_S)
-    outcome = run_simulation(
-        SimOptions(robot="tall", seconds=4.0, seed=1, mood="calm", pushes=(Push(PUSH_AT_S, direction_deg, 3.3),)),
-        extra_observers=(watch,),
-        on_sim_ready=lambda sim: setattr(watch, "sim", sim),
-    )
+    outcome, watch = calm_push("tall", direction_deg, 3.3, push_at_s=PUSH_AT_S)
     balance = outcome.report.extra["balance"]
     assert not outcome.report.fell and balance["steps"] >= 1
     assert 1000.0 * watch.slip_m < 3.0  # 9.5 (45 deg) and 9.9 mm (315 deg) at eea02c9
