@@ -12,11 +12,12 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TypeVar
 
 from robot_idle.bus.hardware_file import HardwareConfig
-from robot_idle.bus.link import GarbledPing, ServoLink, StatusError
+from robot_idle.bus.link import GarbledPing, ServoLink
+from robot_idle.bus.stats import BusCounters
 from robot_idle.bus.tools.scan import PING_TRIES, ScanPass, ping_tries, scan_passes
+from robot_idle.bus.transactions import Transactions
 from robot_idle.errors import BusError
 from robot_idle.servos.catalogue import EepromGuard, Protocol, Register, ServoModel, Vendor
 
@@ -25,27 +26,20 @@ MAX_ID = 252
 SETTLE_S = 0.02
 
 
-T = TypeVar("T")
+def _transactions(link: ServoLink) -> Transactions:
+    """The link's transactions with a servo known to be there: a reply lost or spoilt on the way (line noise; on
+    a loaded host, an answer later than the tool's short margin) is tried again, up to PING_TRIES in all, as the
+    run's reads and writes are. Every action given is one that may be repeated (a write of the same value, a
+    ping)."""
+    return Transactions(link, PING_TRIES - 1, BusCounters(), ())
 
 
-def _tried_again(action: Callable[[], T]) -> T:
-    """A transaction with a servo known to be there: a reply lost or spoilt on the way (line noise; on a
-    loaded host, an answer later than the tool's short margin) is tried again, up to PING_TRIES in all.
-    Every action given is one that may be repeated (a write of the same value, a ping)."""
-    for _ in range(PING_TRIES - 1):
-        try:
-            return action()
-        except StatusError:
-            continue  # counted by the link; the last try's failure is the one raised
-    return action()
-
-
-def _ping_back(link: ServoLink, servo_id: int) -> int | GarbledPing | None:
+def _ping_back(bus: Transactions, servo_id: int) -> int | GarbledPing | None:
     """The model number of a servo that should now answer at ``servo_id``: a ping without an answer is
     tried again (the servo is expected there), up to PING_TRIES in all."""
     number: int | GarbledPing | None = None
     for _ in range(PING_TRIES):
-        number = _tried_again(lambda: ping_tries(servo_id, link.ping))
+        number = bus.transact(lambda: ping_tries(servo_id, bus.link.ping))
         if number is not None:
             return number
     return number
@@ -125,13 +119,6 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     # Feetech keeps EEPROM writes past a power cycle only with Lock cleared meanwhile.
     feetech_lock = lock if lock is not None and model.vendor is Vendor.FEETECH else None
 
-    def write(link: ServoLink, servo_id: int, register: Register, value: int) -> None:
-        data = link.encode(register, value)
-        reply = _tried_again(lambda: link.write(servo_id, register.address, data))
-        refused = link.decode_error_byte(reply.error).refused
-        if refused:
-            raise BusError(f"{port}: servo {servo_id} refused {register.name} = {value}: {refused}")
-
     def write_blind(link: ServoLink, servo_id: int, register: Register, value: int) -> None:
         link.write_no_reply(servo_id, register.address, link.encode(register, value))
         time.sleep(SETTLE_S)  # let an answer from the new id / at the new rate go by
@@ -139,14 +126,15 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     link = scan.make_link(port, found.baud_bps, status_timeout_ms, model.big_endian)
     link.open()
     try:
-        write(link, found.servo_id, model.register("torque_enable"), 0)
+        bus = _transactions(link)
+        bus.write_value(found.servo_id, model.register("torque_enable"), 0)
         if feetech_lock is not None:
-            write(link, found.servo_id, feetech_lock, 0)
+            bus.write_value(found.servo_id, feetech_lock, 0)
         servo_id = found.servo_id
         if target_id != servo_id:
             write_blind(link, servo_id, id_register, target_id)
             servo_id = target_id
-            if _ping_back(link, servo_id) != model.model_number:
+            if _ping_back(bus, servo_id) != model.model_number:
                 raise BusError(f"{port}: the servo did not take id {target_id}")
         if found.baud_bps != target_baud:
             write_blind(link, servo_id, baud_register, model.baud_register_value(target_baud))
@@ -155,9 +143,10 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
     link = scan.make_link(port, target_baud, status_timeout_ms, model.big_endian)
     link.open()
     try:
+        bus = _transactions(link)
         if feetech_lock is not None:
-            write(link, target_id, feetech_lock, 1)
-        number = _ping_back(link, target_id)
+            bus.write_value(target_id, feetech_lock, 1)
+        number = _ping_back(bus, target_id)
     finally:
         link.close()
     if number != model.model_number:
