@@ -124,6 +124,18 @@ class ImuSpec(FrameRef):
     )
 
 
+class WalkRange(StrictModel):
+    """The walking range measured on the robot's own simulation by ``robot-idle walk-range``: in each direction the
+    fastest command it walked without a fall or a loaded sole sliding. A walking command is clipped to the lesser of
+    this and the range the gait works out from the robot's dimensions and servos (docs/walking.md, "The walking
+    range"): the gait's figure is a fit over the robots it was measured on, this one the robot's own."""
+
+    forward_m_s: float = pydantic.Field(ge=0.0, le=5.0, description="forward")
+    backward_m_s: float = pydantic.Field(ge=0.0, le=5.0, description="backward (a speed: not negative)")
+    sideways_m_s: float = pydantic.Field(ge=0.0, le=5.0, description="sideways, the lesser of left and right")
+    turn_rad_s: float = pydantic.Field(ge=0.0, le=20.0, description="turning, the lesser of left and right")
+
+
 class RobotDescription(StrictModel):
     """sim/<robot>/robot.yaml: what a robot is, beside its MJCF."""
 
@@ -140,6 +152,11 @@ class RobotDescription(StrictModel):
     stance_rad: dict[str, float] = pydantic.Field(
         default_factory=dict,
         description="the nominal stance per joint (others: 0, clamped into the limits); keep knees bent off their limit",
+    )
+    walk_range: WalkRange | None = pydantic.Field(
+        None,
+        description="the walking range measured on this robot (`robot-idle walk-range --write` fills it in); without "
+        "it the gait's own range from the robot's dimensions and servos applies",
     )
     # Declared, so check can name every other joint the description forgot.
     passive_joints: list[str] = pydantic.Field(

@@ -114,6 +114,7 @@ class WalkController:
     ) -> None:
         self.robot = robot
         self.nominal = nominal
+        self._measured_range = robot.description.walk_range  # read each tick; the description is frozen
         self.command_source = command
         self.settings = settings or WalkSettings()
         self._stand_settings = stand or StandSettings()
@@ -339,8 +340,22 @@ class WalkController:
         return command.clipped(*self.walking_range(), walk_power=self.settings.range_walk_power)
 
     def walking_range(self) -> tuple[float, float, float, float]:
-        """The command's limits (forward, backward, sideways m/s, turning rad/s): shares of what the step limits
-        give at the mood's own cadence (WalkSettings ``range_*``; measured in docs/walking.md, "The walking range")."""
+        """The command's limits (forward, backward, sideways m/s, turning rad/s): the gait's own range (gait_range),
+        each no more than the robot's measured one where its description has it (``walk_range``)."""
+        ranges = self.gait_range()
+        measured = self._measured_range
+        if measured is None:
+            return ranges
+        return (
+            min(ranges[0], measured.forward_m_s),
+            min(ranges[1], measured.backward_m_s),
+            min(ranges[2], measured.sideways_m_s),
+            min(ranges[3], measured.turn_rad_s),
+        )
+
+    def gait_range(self) -> tuple[float, float, float, float]:
+        """The range the gait works out for this robot and mood: shares of what the step limits give at the mood's
+        own cadence (WalkSettings ``range_*``; measured in docs/walking.md, "The walking range")."""
         s, lim = self.settings, self.limits()
         # The mood's top speed is its own longest step at its own cadence, whatever the cadence at that pace.
         t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
