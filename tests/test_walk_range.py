@@ -62,8 +62,7 @@ def test_a_measured_walk_range_caps_the_command_below_the_gaits_own(tmp_path: Pa
 def test_a_walk_range_out_of_bounds_is_named(tmp_path: Path) -> None:
     path = _default_copy(tmp_path)
     path.write_text(
-        path.read_text()
-        + "walk_range: {forward_m_s: 0.1, backward_m_s: -0.05, sideways_m_s: 0.04, turn_rad_s: 0.2}\n"
+        path.read_text() + "walk_range: {forward_m_s: 0.1, backward_m_s: -0.05, sideways_m_s: 0.04, turn_rad_s: 0.2}\n"
     )
     with pytest.raises(ConfigError, match=r"walk_range\.backward_m_s"):
         RobotModel.load(path)

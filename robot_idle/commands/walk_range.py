@@ -61,10 +61,13 @@ def run(args: argparse.Namespace) -> int:
     result = measure(search, tuple(Direction(d) for d in args.directions), progress=_say)
     for edge in result.edges:
         unit = _unit(edge.direction)
-        past = "" if edge.failed is None else f" (not at {edge.failed:.3f})"
-        print(
-            f"{edge.direction.value:<10} walked {edge.walked:.3f} {unit}{past}; the gait's own top {edge.gait_top:.3f}"
-        )
+        if edge.failed is None:
+            verdict = f"walked the gait's own top, {edge.walked:.3f} {unit}"
+        elif edge.walked > 0.0:
+            verdict = f"walked {edge.walked:.3f} {unit}, not {edge.failed:.3f} (the gait's own top {edge.gait_top:.3f})"
+        else:
+            verdict = f"walked none of the speeds tried, down to {edge.failed:.3f} {unit}: it stands there instead"
+        print(f"{edge.direction.value:<10} {verdict}")
     measured = result.walk_range(RobotModel.load(path).description.walk_range)
     print(
         f"walk_range: forward {measured.forward_m_s:.3f}, backward {measured.backward_m_s:.3f}, sideways "
