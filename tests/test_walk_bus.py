@@ -52,6 +52,8 @@ def test_walks_5_s_through_the_bus(tmp_path, default_robot) -> None:
     assert status in (Outcome.COMPLETED, Outcome.FELL) and result["exit_status"] == status, said
     assert result["limit_violations"] == 0 and result["rested"], said
     assert result["behaviour"] == "walk", result["behaviour"]  # what ran, not --behaviour's default (alive)
+    # The range its commands were clipped to, as `sim` reports it: the gait's own (sim/default has no walk_range).
+    assert result["walking_range"]["measured"] is False and result["walking_range"]["forward_m_s"] > 0.1, result
     assert coupling.released_s is not None  # held up until its servos stood it, then let go
     # The walk stands on the balance controller, whose early fall detection stops a fall; walking has none of
     # its own: the run says so, the IMU guard stays.

@@ -33,6 +33,11 @@ def _default_copy(tmp_path: Path) -> Path:
 
 
 def _walk(robot: Path, command: WalkCommand, seconds: float) -> tuple[bool, BalanceThenWalk]:
+    fell, controller, _report = _walk_report(robot, command, seconds)
+    return fell, controller
+
+
+def _walk_report(robot: Path, command: WalkCommand, seconds: float) -> tuple[bool, BalanceThenWalk, dict[str, object]]:
     behaviours: list[Behaviour] = []
     out = run_simulation(
         SimOptions(robot=str(robot), seconds=seconds, walk=ConstantCommand(command, start_s=1.0)),
@@ -40,14 +45,22 @@ def _walk(robot: Path, command: WalkCommand, seconds: float) -> tuple[bool, Bala
     )
     behaviour = behaviours[0]
     assert isinstance(behaviour, AliveBehaviour) and isinstance(behaviour.controller, BalanceThenWalk)
-    return out.report.fell, behaviour.controller
+    return out.report.fell, behaviour.controller, out.report.extra
 
 
 def test_a_measured_walk_range_caps_the_command_below_the_gaits_own(tmp_path: Path) -> None:
     path = _default_copy(tmp_path)
     write_walk_range(path, WalkRange(forward_m_s=0.1, backward_m_s=0.05, sideways_m_s=0.04, turn_rad_s=0.2), "a test")
-    fell, controller = _walk(path, WalkCommand(5.0), 3.0)
+    fell, controller, extra = _walk_report(path, WalkCommand(5.0), 3.0)
     assert not fell
+    # The report says what the commands were clipped to, and that the measured range is in force.
+    assert extra["walking_range"] == {
+        "forward_m_s": 0.1,
+        "backward_m_s": 0.05,
+        "sideways_m_s": 0.04,
+        "turn_rad_s": 0.2,
+        "measured": True,
+    }
     walk = controller.walk
     assert walk.walking_range() == pytest.approx((0.1, 0.05, 0.04, 0.2))
     assert walk.gait_range()[0] > 0.29  # the gait's own top, which the measured range is under

@@ -23,6 +23,7 @@ from robot_idle.app.simulate import (
     behaviour_for,
     behaviour_ran,
     make_safety,
+    walking_range_report,
     with_strategies,
 )
 from robot_idle.app.walk_command import stand_still
@@ -212,6 +213,7 @@ def run_on_hardware(
         time.perf_counter() - wall0,
         getattr(behaviour, "mood", options.mood),
         balance_strategies(behaviour),
+        walking_range_report(behaviour),
     )
     if unexpected is not None:
         say("unexpected error (the robot was brought down first):\n" + "".join(traceback.format_exception(unexpected)))
@@ -297,6 +299,7 @@ def _write_outputs(
     wall_s: float,
     mood: str | None,
     strategies: dict[str, bool] | None,
+    walking_range: dict[str, object] | None,
 ) -> None:
     if recorder is not None and options.record is not None:
         result.outputs["record"] = recorder.save(options.record, str(options.hardware))
@@ -328,6 +331,7 @@ def _write_outputs(
         "mood": mood,  # the mood in force at the end (a live edit may have changed it)
         "strategies": strategies,
         "balance": result.balance,
+        "walking_range": walking_range,
         "bus": bus_summary(result.bus_stats, result.ticks) if result.bus_stats else None,
     }
     result.outputs["report"] = save_report(options.report, report)

@@ -19,6 +19,7 @@ from robot_idle.app.settings import BehaviourSettings, default_settings_path, lo
 from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance import BalanceController
+from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
 from robot_idle.pipeline.control.walk import CommandSource
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour, HoldStance
@@ -178,6 +179,36 @@ def balance_strategies(behaviour: Behaviour) -> dict[str, bool] | None:
     controller = getattr(behaviour, "controller", None)
     controller = getattr(controller, "balance", controller)  # a walk's: the balance controller it stands on
     return controller.settings.strategies.model_dump() if isinstance(controller, BalanceController) else None
+
+
+def walking_range_report(behaviour: Behaviour) -> dict[str, object] | None:
+    """The ``walking_range`` entry of a walking run's report (sim and hardware alike): the range its commands are
+    clipped to, and whether the robot's description has a measured ``walk_range`` in it; None standing."""
+    controller = behaviour.controller if isinstance(behaviour, AliveBehaviour) else None
+    if not isinstance(controller, BalanceThenWalk):
+        return None
+    walk = controller.walk
+    forward, backward, sideways, turn = walk.walking_range()
+    return {
+        "forward_m_s": round(forward, 4),
+        "backward_m_s": round(backward, 4),
+        "sideways_m_s": round(sideways, 4),
+        "turn_rad_s": round(turn, 4),
+        "measured": walk.robot.description.walk_range is not None,
+    }
+
+
+def walking_range_line(entry: dict[str, object]) -> str:
+    """The ``walking_range`` entry in one line for the CLI."""
+    source = (
+        "the lesser of the gait's own and the robot's measured walk_range"
+        if entry["measured"]
+        else "the gait's own, from the robot's dimensions and servos; `robot-idle walk-range --write` measures the robot's"
+    )
+    return (
+        f"walking range: forward {entry['forward_m_s']}, backward {entry['backward_m_s']}, sideways "
+        f"{entry['sideways_m_s']} m/s, turning {entry['turn_rad_s']} rad/s ({source})"
+    )
 
 
 def balance_line(balance: dict[str, object]) -> str:
@@ -348,6 +379,9 @@ def run_simulation(
     balance = balance_report(behaviour)
     if balance is not None:
         extra["balance"] = balance
+    walking_range = walking_range_report(behaviour)
+    if walking_range is not None:
+        extra["walking_range"] = walking_range
     report = build_report(robot.name, model_path, round(simulated, 6), stats, monitor, extra)
     if options.report is not None:
         report.save(options.report)

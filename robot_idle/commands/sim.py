@@ -19,6 +19,7 @@ from robot_idle.app.simulate import (
     check_walk_behaviour,
     parse_push,
     run_simulation,
+    walking_range_line,
 )
 from robot_idle.app.walk_command import ConstantCommand, KeyCommand, ScriptCommand, command_from
 from robot_idle.commands._arg_types import add_moods_argument, output_file, positive_seconds, seed_number
@@ -205,6 +206,9 @@ def run(args: argparse.Namespace) -> int:
             )
         else:
             print(f"  walked: {travel_m:.2f} m, {speed} over the run (CoM, start to end)")
+        walking_range = r.extra.get("walking_range")
+        if isinstance(walking_range, dict):
+            print(f"  {walking_range_line(walking_range)}")
     balance = r.extra.get("balance")
     if isinstance(balance, dict):
         print(f"  {balance_line(balance)}")
