@@ -14,7 +14,7 @@ import pytest
 from robot_idle.app.alive import AliveBehaviour
 from robot_idle.app.simulate import SimOptions, run_simulation
 from robot_idle.app.walk_command import ConstantCommand
-from robot_idle.app.walk_range import write_walk_range
+from robot_idle.app.walk_range import Direction, RangeSearch, measure, write_walk_range
 from robot_idle.cli import main
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
@@ -70,6 +70,17 @@ def test_a_measured_walk_range_caps_the_command_below_the_gaits_own(tmp_path: Pa
     assert path.read_text().count("walk_range:") == 1
     measured = RobotModel.load(path).description.walk_range
     assert measured is not None and measured.forward_m_s == pytest.approx(0.2)
+
+
+def test_a_range_measured_before_does_not_clip_the_trials_of_a_new_measurement(tmp_path: Path) -> None:
+    path = _default_copy(tmp_path)
+    write_walk_range(path, WalkRange(forward_m_s=0.05, backward_m_s=0.05, sideways_m_s=0.04, turn_rad_s=0.2), "old")
+    result = measure(RangeSearch(robot=str(path), seconds=3.0, seeds=(0,), bisections=1), (Direction.FORWARD,))
+    first = result.trials[0]
+    # The gait's own top was walked (sim/default: 0.298 m/s), not the 0.05 written before.
+    assert first.speed == pytest.approx(result.gait_tops[0]) and first.speed > 0.29
+    assert first.walked_command.vx_m_s == pytest.approx(first.speed)
+    assert sorted(p.name for p in path.parent.iterdir()) == ["humanoid.xml", "robot.yaml"]  # the trials' copy is gone
 
 
 def test_a_walk_range_out_of_bounds_is_named(tmp_path: Path) -> None:

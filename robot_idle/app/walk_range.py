@@ -13,9 +13,13 @@ walked and one above it that did not, not a guarantee for every speed below.
 
 from __future__ import annotations
 
+import contextlib
+import dataclasses
 import math
+import os
 import re
-from collections.abc import Callable
+import tempfile
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
@@ -26,7 +30,8 @@ from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
 from robot_idle.pipeline.control.footsteps import WalkCommand
-from robot_idle.robot.description import WalkRange
+from robot_idle.pipeline.control.walk import WalkController
+from robot_idle.robot.description import WalkRange, resolve_robot_path
 from robot_idle.runtime.behaviour import Behaviour
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.gait_probe import GaitProbe
@@ -82,6 +87,7 @@ class Trial:
     seed: int
     fell: bool
     slip_mm: float
+    walked_command: WalkCommand  # what the gait followed at the end: the command asked, inside the gait's range
 
     def walked(self, max_slip_mm: float) -> bool:
         return not self.fell and self.slip_mm <= max_slip_mm
@@ -133,10 +139,34 @@ def gait_range(search: RangeSearch) -> tuple[float, float, float, float]:
         SimOptions(robot=search.robot, seconds=0.01, mood=search.mood, walk=ConstantCommand(WalkCommand())),
         on_behaviour=behaviours.append,
     )
-    behaviour = behaviours[0]
+    return _walking(behaviours[0]).gait_range()
+
+
+def _walking(behaviour: Behaviour) -> WalkController:
     if not (isinstance(behaviour, AliveBehaviour) and isinstance(behaviour.controller, BalanceThenWalk)):
         raise TypeError(f"a walking run made a {type(behaviour).__name__}, not a walking behaviour")
-    return behaviour.controller.walk.gait_range()
+    return behaviour.controller.walk
+
+
+# The block: its key at the top level and the indented lines under it.
+_BLOCK = re.compile(r"^walk_range:.*\n(?:[ \t]+.*\n)*", re.MULTILINE)
+
+
+@contextlib.contextmanager
+def _gait_range_only(description: Path) -> Iterator[Path]:
+    """The description without a ``walk_range`` it has (a copy beside it, so that its relative paths hold, removed
+    after): trials past a range measured before must walk what they ask, not be clipped to the old figures."""
+    text = description.read_text()
+    if not _BLOCK.search(text):
+        yield description
+        return
+    handle, name = tempfile.mkstemp(prefix=".walk-range-", suffix=".yaml", dir=description.parent)
+    try:
+        with os.fdopen(handle, "w") as copy:
+            copy.write(_BLOCK.sub("", text, count=1))
+        yield Path(name)
+    finally:
+        os.unlink(name)
 
 
 class _Probe:
@@ -157,6 +187,7 @@ def trial(search: RangeSearch, direction: Direction, speed: float, seed: int) ->
     """One walk at ``speed`` in ``direction``: did it fall, and how far did a loaded sole slide."""
     (ux, uy, uz), _ = _UNIT[direction]
     watch = _Probe()
+    behaviours: list[Behaviour] = []
     out = run_simulation(
         SimOptions(
             robot=search.robot,
@@ -167,9 +198,10 @@ def trial(search: RangeSearch, direction: Direction, speed: float, seed: int) ->
         ),
         extra_observers=(watch,),
         on_sim_ready=watch.ready,
+        on_behaviour=behaviours.append,
     )
     slip_m = watch.probe.max_slip_m if watch.probe is not None else math.inf
-    return Trial(direction, speed, seed, out.report.fell, 1000.0 * slip_m)
+    return Trial(direction, speed, seed, out.report.fell, 1000.0 * slip_m, _walking(behaviours[0]).command)
 
 
 def measure(
@@ -177,7 +209,13 @@ def measure(
     directions: tuple[Direction, ...] = tuple(Direction),
     progress: Callable[[Trial], None] = lambda _t: None,
 ) -> RangeResult:
-    """Each direction's edge: the gait's top first; where a seed fails there, bisection on the share of it."""
+    """Each direction's edge: the gait's top first; where a seed fails there, bisection on the share of it. A
+    ``walk_range`` the description has already is left out of the trials (it would clip them)."""
+    with _gait_range_only(resolve_robot_path(search.robot)) as trial_robot:
+        return _measure(dataclasses.replace(search, robot=str(trial_robot)), directions, progress)
+
+
+def _measure(search: RangeSearch, directions: tuple[Direction, ...], progress: Callable[[Trial], None]) -> RangeResult:
     tops = gait_range(search)
     trials: list[Trial] = []
 
@@ -205,10 +243,6 @@ def measure(
                 high = share
         edges.append(DirectionEdge(direction, top, low * top, high * top))
     return RangeResult(tops, tuple(edges), tuple(trials))
-
-
-# The block: its key at the top level and the indented lines under it.
-_BLOCK = re.compile(r"^walk_range:.*\n(?:[ \t]+.*\n)*", re.MULTILINE)
 
 
 def _down(value: float) -> float:
