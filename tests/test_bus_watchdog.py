@@ -159,6 +159,32 @@ def test_a_register_write_after_a_stall_past_the_watchdog_is_taken(default_robot
         assert backend.stats().watchdog_lapses >= 1
 
 
+def test_a_run_of_register_transactions_with_one_servo_keeps_the_others_fed(default_robot) -> None:
+    """Register reads and writes outside the ticks go to one servo each (identify's output limits: three
+    a servo, one servo after another): the others hear none of them. A run of them longer than the
+    watchdog, the host busy throughout, fired the last servo's watchdog: it refused its write (sent
+    again after a re-arm, so written twice) and a lapse was counted. The others now hear the last goals."""
+    # No feeder: the transactions' own keep must feed. A long watchdog: a late wake-up of a loaded host
+    # between the transactions stays far inside it.
+    hardware = with_changes(DYNAMIXEL_FILE, bus={"watchdog_ms": 400, "stall_ride_through_ms": 0})
+    emulator = emulator_for(hardware, DYNAMIXEL_FILE, default_robot, q_rad=default_robot.stance_rad)
+    with emulator, connected_backend(emulator, hardware, DYNAMIXEL_FILE, default_robot) as backend:
+        backend.write(default_robot.stance_rad)
+        backend.torque_on()
+        assert backend.arm_watchdog()
+        knee = backend.channels[default_robot.joint_index("l_knee")]
+        head = backend.channels[default_robot.joint_index("head_tilt")]
+        position = knee.model.register("present_position")
+        watchdog_s = hardware.bus.watchdog_ms / 1000.0
+        end = time.monotonic() + 3 * watchdog_s
+        while time.monotonic() < end:
+            backend.read_value(knee.servo_id, position)
+            time.sleep(0.05 * watchdog_s)  # the host busy between them
+        backend.write_value(head.servo_id, head.model.register("goal_pwm"), 400)
+        assert [v for _t, v in emulator.logged_values(head.servo_id, "goal_pwm")] == [400]
+        assert backend.stats().watchdog_lapses == 0
+
+
 def test_a_write_refused_by_a_watchdog_that_fired_after_the_keep_is_sent_again(default_robot) -> None:
     """A stall between the last keep and a register write (the host's check saw no quiet yet) fires the
     watchdog and the servo refuses the write: its watchdog register reads fired, so it is re-armed and

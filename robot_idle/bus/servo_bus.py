@@ -294,15 +294,16 @@ class ServoBusBackend(Backend):
     # --- single registers and the report ----------------------------------------------------
     def read_value(self, servo_id: int, register: Register) -> int:
         """One register of one servo (retried like any read), decoded."""
-        self.watchdog.keep(self._clock.now())  # after a stall the servos would refuse the writes around it
+        self.watchdog.keep_one(self._clock.now())  # after a stall the servos would refuse the writes around it
         return self.transactions.read_value(servo_id, register)
 
     def write_value(self, servo_id: int, register: Register, value: int) -> None:
         """Write one register and wait for the servo's answer; a refusal is a BusError naming it.
 
-        The watchdog is kept first, as before a tick's traffic: a host stall since the last packet
-        may have fired it, and a fired watchdog refuses goal and output-limit writes."""
-        self.watchdog.keep(self._clock.now())
+        The watchdog is kept first (``BusWatchdog.keep_one``: only this servo hears the write): a host
+        stall since the last packet may have fired it, and a fired watchdog refuses goal and output-limit
+        writes."""
+        self.watchdog.keep_one(self._clock.now())
         try:
             self.transactions.write_value(servo_id, register, value)
         except BusError:

@@ -55,7 +55,8 @@ class BusWatchdog:
     ``resend`` sends the last goals again (False before there were any); ``read_group(address,
     length)`` reads that block of every servo in one group read (the tick's read mode). ``keep``
     is the loop's side (before each tick's traffic), ``check`` too (after a tick's goals),
-    ``feed`` the feeder thread's; all under the bus lock.
+    ``keep_one`` before a transaction with one servo, ``feed`` the feeder thread's; all under the
+    bus lock.
     """
 
     def __init__(
@@ -162,6 +163,41 @@ class BusWatchdog:
             self._warnings.warn(
                 f"{self._tx.link.port_name}: the host went quiet for longer than {WATCHDOG_REARM_FRACTION:.0%} of the "
                 f"{self.watchdog_ms} ms bus watchdog (a slow tick?); re-armed it, the servos may have paused"
+            )
+
+    def keep_one(self, now_s: float) -> None:
+        """Called before a transaction only one servo hears (a register read or write outside the ticks:
+        identify's output limits, start-up and shutdown settings): the others hear nothing of it.
+
+        ``keep`` takes the host's traffic as every servo's, which a tick's is; a run of these is not:
+        identify's output limits take three transactions a servo, one servo after another (65 ms for
+        twenty on the busy two-core test host), and the last servo hears nothing for all of it. Past the
+        100 ms watchdog its watchdog fired and it refused its write (re-armed and written again: twice).
+        So the quiet here is the servos' (since the last packet they all heard): past
+        ``WATCHDOG_FEED_FRACTION`` of the watchdog they are sent the last goals (the feeder's feed, sent
+        in line: the loop is busy, not stalled, and the feeder's thread would have to win the bus lock
+        between back-to-back transactions); past ``WATCHDOG_REARM_FRACTION`` (a stall) the watchdog is
+        re-armed first, as ``keep`` does."""
+        if self._feeder is not None:
+            self._feeder.raise_if_failed()
+        with self._tx.lock:
+            self._last_tick_s = now_s  # the loop is alive: the feeder's ride-through counts from here
+            heard = self._last_heard_s
+            if not self._armed or heard is None:
+                return
+            quiet_ms = 1000.0 * (now_s - heard)
+            if quiet_ms < WATCHDOG_FEED_FRACTION * self.watchdog_ms:
+                return
+            stalled = quiet_ms > WATCHDOG_REARM_FRACTION * self.watchdog_ms
+            if stalled:
+                self._rearm(stopped=quiet_ms > self.watchdog_ms)  # arm() resets the quiet
+            if self._resend():
+                self._last_heard_s = now_s
+        if stalled:
+            self._warnings.warn(
+                f"{self._tx.link.port_name}: the servos heard nothing for longer than {WATCHDOG_REARM_FRACTION:.0%} "
+                f"of the {self.watchdog_ms} ms bus watchdog before a register transaction (a stall?); re-armed it, "
+                "the servos may have paused"
             )
 
     def feed(self) -> bool:
