@@ -125,7 +125,17 @@ class BalanceController:
         self.body = BodyScale.of(robot, own)
         self.scale = BalanceScale.of(self.settings, self.body, tick_s)
         sc = self.scale
-        self._fall_reach_m = longest_step_m(sc) + self.body.sole_length_m  # _falling's, every tick: fixed figures
+        # What the tick reads of the settings (frozen), once: a pydantic model's attribute read goes through
+        # BaseModel.__getattr__'s slot hook (about 0.13 us against 0.03), and a quiet tick made some twenty.
+        st = self.settings
+        self._ankle_on, self._hip_on, self._step_on = st.strategies.ankle, st.strategies.hip, st.strategies.step
+        self._ankle_gain, self._ankle_tipped_rad = st.ankle.gain, st.ankle.tipped_rad
+        self._untip_in_steps = st.ankle.untip_in_steps
+        self._ankle_play_gain_m = st.ankle.gain * sc.ankle_play_m  # (gain * play) * quiet: _finish's order
+        # _falling's, every tick: fixed figures (each the product _falling made, the same floats)
+        self._fall_reach_m = longest_step_m(sc) + self.body.sole_length_m
+        self._fall_height_m = st.fall.height_fraction * self.body.com_height_m
+        self._fall_limit_m = st.fall.beyond_reach_factor * self._fall_reach_m
         self.limits = StepLimits(
             gain=self.settings.step.step_gain,
             max_forward_m=sc.max_forward_m,
@@ -349,13 +359,12 @@ class BalanceController:
         return place_step(self.feet[stance], sign, xi_td, limits, inward, outward, self._crossing).target
 
     def _falling(self, state: BodyState) -> str:
-        f = self.settings.fall
         if state.trunk_tilt_rad > self.scale.fall_tilt_rad:
             return f"trunk tilt {state.trunk_tilt_rad:.2f} rad"
         height = float(state.com_m[2]) - float(self.feet[self.support].pos_m[2])
-        if height < f.height_fraction * self.body.com_height_m:
+        if height < self._fall_height_m:
             return f"CoM height {height:.3f} m"
-        limit = f.beyond_reach_factor * self._fall_reach_m
+        limit = self._fall_limit_m
         hull, cx, cy = self._both_soles_hull()
         # The hull holds its corners' mean, so the point lies at most its distance from that mean outside:
         # well within the limit (the margin covers rounding), the exact distance cannot exceed it either.
@@ -449,7 +458,7 @@ class BalanceController:
         outside = distance_outside_xy(x, y, self._hull())
         if outside > -0.25 * self.body.sole_width_m:
             self.machine.note_disturbed(t)  # with steps off too: quiet() hands the feet over only once settled
-        if not self.settings.strategies.step:
+        if not self._step_on:
             return False
         shuffles = self.stand.shuffles
         free = shuffles is not None and shuffles.foot_free
@@ -896,7 +905,6 @@ class BalanceController:
 
     def _finish(self, out: ControllerOutput, state: BodyState) -> ControllerOutput:
         """The ankle and hip strategies on top of the stance or step, and the gestures' share of the pelvis."""
-        st = self.settings
         recovering = self.machine.status.phase is not _STAND
         if not recovering:
             self._sideways = False
@@ -908,7 +916,7 @@ class BalanceController:
         ox, oy, oz = out.pelvis.pos_m.tolist()
         px, py, pz = ox, oy, oz
         pelvis_rot = out.pelvis.rot
-        if st.strategies.ankle:
+        if self._ankle_on:
             # Only while the capture point is inside the soles: with the CoP at an edge, ankle torque tips the foot.
             inside = min(max(depth / (0.25 * self.body.sole_width_m), 0.0), 1.0)
             # Through a play of the encoders' resolution while the stance is quiet: v is differenced encoder
@@ -916,7 +924,7 @@ class BalanceController:
             # point's depth, the gate, as a jump) that, applied at once, zigzagged the hip and ankle targets tick
             # to tick. The play narrows to none as the capture point nears the soles' edge (as the gestures'
             # sway fades) and during a step: a push's offset passes at once, as before.
-            width = st.ankle.gain * self.scale.ankle_play_m * quiet
+            width = self._ankle_play_gain_m * quiet
             com_x, com_y, _ = state.com_m.tolist()
             self._ankle_shift = ankle_offset(
                 *self._ankle_shift,
@@ -924,7 +932,7 @@ class BalanceController:
                 xi_y,
                 com_x,
                 com_y,
-                st.ankle.gain,
+                self._ankle_gain,
                 inside,
                 self.scale.ankle_max_m,
                 width,
@@ -934,7 +942,7 @@ class BalanceController:
             tipped = self._tip_share(state, legs) if isinstance(state, TippedBodyState) else 0.0
             # A sideways two-step keeps it: the rocking edge to edge on the new stance after the second step
             # slid the soles 15 mm without it (270 deg, 1.575 N s); sagittal and diagonal early steps lose it.
-            untip = st.ankle.untip_in_steps or not recovering or self._sideways
+            untip = self._untip_in_steps or not recovering or self._sideways
             if untip and isinstance(state, TippedBodyState) and tipped > 0.0:
                 # Rolled onto the soles' edges (the IMU sees it): bring the CoM back over the middle of the
                 # loaded soles in the level frame, so gravity sets the soles down flat again. Not during a step
@@ -944,7 +952,7 @@ class BalanceController:
                     [state.pivot_m + state.level_rot @ (np.array([c[0], c[1], 0.0]) - state.pivot_m) for c in corners]
                 )
                 centre = level[:, :2].mean(axis=0)
-                back = tipped * st.ankle.untip_gain * (centre - np.asarray(state.com_m[:2]))
+                back = tipped * self.settings.ankle.untip_gain * (centre - np.asarray(state.com_m[:2]))
                 norm = float(np.linalg.norm(back))
                 bound = 0.5 * self.body.sole_length_m
                 if norm > bound:
@@ -955,7 +963,7 @@ class BalanceController:
         alpha = min(1.0, self.body.omega_rad_s * max(state.t_s - (state.t_s if last_t is None else last_t), 0.0))
         self._finish_t = state.t_s
         hip = UPRIGHT
-        if st.strategies.hip:  # hip_strategy.py: the trunk turned toward a fall (the hips under it hold the CoM)
+        if self._hip_on:  # hip_strategy.py: the trunk turned toward a fall (the hips under it hold the CoM)
             both_hull = self._both_soles_hull()[0]
             hip = self._hip.tick(
                 state,
@@ -999,7 +1007,7 @@ class BalanceController:
         )
         if self.machine.status.phase is _SWING and isinstance(state, TippedBodyState):
             stance = self.feet[self.machine.status.stance]
-            share = lean_share(self.machine.status.elapsed_s(state.t_s) / self.scale.swing_s, st.step)
+            share = lean_share(self.machine.status.elapsed_s(state.t_s) / self.scale.swing_s, self.settings.step)
             result = stance_lean(result, self._kind, state.level_rot, stance, share)
         self._last = result
         return result
@@ -1012,7 +1020,7 @@ class BalanceController:
         once it is the IK's base, the body not rolled at all; and a share that switched fully on at a
         threshold sent the CoM half a sole length toward the soles' middle in one tick: the foot it came
         onto slid 6-7 mm (sim/tall, 45 deg, 3.3 N s)."""
-        limit = self.settings.ankle.tipped_rad
+        limit = self._ankle_tipped_rad
         if legs == 2:  # both soles loaded (_loaded_soles' count)
             other = state.other_sole_tilt_rad
             if other <= limit:  # the smaller tilt is within the limit: none (the support sole's acos unneeded)

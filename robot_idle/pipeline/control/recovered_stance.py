@@ -103,7 +103,7 @@ class RecoveredStance:
 
     def follow(self, state: BodyState, feet: dict[Side, Pose], dt_s: float) -> None:
         """Moves ``feet[state.support.other]`` toward where the encoders have it (in place: the one set of feet)."""
-        if not self.settings.follow or self._landed_s is None or not isinstance(state, TippedBodyState):
+        if self._landed_s is None or not self.settings.follow or not isinstance(state, TippedBodyState):
             return
         if state.t_s - self._landed_s > self._scale.window_s:
             self._landed_s = None

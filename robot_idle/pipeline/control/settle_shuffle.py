@@ -320,6 +320,8 @@ class SettleShuffle:
         settings: SettleShuffleSettings | None = None,
     ) -> None:
         self.settings = settings or SettleShuffleSettings()
+        # What the quiet tick reads of the settings (frozen), once: a pydantic attribute read costs a slot hook.
+        self._enabled, self._quiet_between_s = self.settings.enabled, self.settings.quiet_between_s
         self.lengths = ShuffleLengths.of(self.settings, body)
         self.source = source
         self.home = {side: home[side].pos_m.copy() for side in Side}
@@ -438,9 +440,9 @@ class SettleShuffle:
         t = state.t_s
         landed: Pose | None = None
         if self.phase is _QUIET:
-            rested = t - self._quiet_since_s >= s.quiet_between_s
+            rested = t - self._quiet_since_s >= self._quiet_between_s
             # Due asked before still: both are looks, and a shuffle is seldom due (the speed's norm then unneeded).
-            if s.enabled and rested and self.source.shuffle_due() and self._still(state):
+            if self._enabled and rested and self.source.shuffle_due() and self._still(state):
                 # Take turns: the foot that stood through the last cycle moves in this one.
                 self._support = support if self.last_moved is None else self.last_moved
                 support = self._support
