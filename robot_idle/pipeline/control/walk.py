@@ -57,6 +57,7 @@ from robot_idle.pipeline.control.nominal import NominalBody, standing_on
 from robot_idle.pipeline.control.output import ControllerOutput, Phase
 from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
+from robot_idle.pipeline.control.stance_yaw_hold import StanceYawHold
 from robot_idle.pipeline.control.stand import StandController, StandSettings
 from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
@@ -183,6 +184,9 @@ class WalkController:
             s.landing_overshoot_share,
         )
         self._turn_planned = 0.0
+        # The stance sole's yaw held by its hip (stance_yaw_hold.py): on legs slow for their pendulum, walking forward.
+        self._yaw_hold_gain_per_s = s.slow_leg_stance_yaw_hold_gain_omega * self.omega
+        self._yaw_hold = StanceYawHold(s.stance_yaw_hold_leak_omega / self.omega, s.max_stance_yaw_hold_rad)
 
         self._swing_start: Pose = nominal.feet[Side.RIGHT]
         self.swing_target: Pose = nominal.feet[Side.RIGHT]  # where this step's swing foot is aimed, plan frame
@@ -1025,7 +1029,7 @@ class WalkController:
             state,
             Pose(
                 np.array([self.model_x_m[0] + lead[0] + offset[0], self.model_x_m[1] + lead[1] + offset[1], z]),
-                rot @ pitch @ self.nominal.pelvis.rot,
+                self._yaw_held(state, dt_s, rot) @ pitch @ self.nominal.pelvis.rot,
             ),
         )
         com = self._upright_on_ground(
@@ -1058,6 +1062,15 @@ class WalkController:
             gesture_pelvis_gain=0.0,
             com_feedback_share=self._feedback_share(dt_s),
         )
+
+    def _yaw_held(self, state: BodyState, dt_s: float, rot: np.ndarray) -> np.ndarray:
+        """The pelvis goal's heading ``rot`` turned against the stance sole's turn on the ground (stance_yaw_hold.py):
+        walking forward on legs slow for their pendulum, at a gain x the forward swing shape's share (pace_share);
+        otherwise ``rot`` itself once the offset has relaxed to zero, so every other walk is as without it."""
+        active = self.status.mode in (GaitMode.START, GaitMode.STEP) and self._slow_forward()
+        gain = self._yaw_hold_gain_per_s * self.pace_share() if active else 0.0
+        turn = self._yaw_hold.update(state.support, state.heading_slip_rad, dt_s, gain)
+        return yaw_matrix(turn) @ rot if turn != 0.0 else rot
 
     def _feedback_share(self, dt_s: float) -> float:
         """How much of the IK's CoM feedback (pipeline/feedback.py) is in force while walking.

@@ -258,6 +258,24 @@ class WalkSettings(StrictModel):
     max_step_adjust_m: float = pydantic.Field(
         0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
     )
+    slow_leg_stance_yaw_hold_gain_omega: float = pydantic.Field(
+        2.5,
+        ge=0.0,
+        le=10.0,
+        description="walking forward on leg servos slow for their pendulum, the pelvis goal's yaw turns against the "
+        "stance sole's turn on the ground (its heading slip since it took the weight) at this integral gain "
+        "(omega per second) x the forward swing shape's share, so the stance hip's yaw turns the robot back "
+        "(stance_yaw_hold.py; 0: off)",
+    )
+    stance_yaw_hold_leak_omega: float = pydantic.Field(
+        4.0,
+        ge=0.0,
+        le=100.0,
+        description="and that offset relaxes back to the plan's heading over this (units of 1/omega; 0: not at all)",
+    )
+    max_stance_yaw_hold_rad: float = pydantic.Field(
+        0.15, ge=0.0, le=0.5, description="the pelvis goal's yaw offset against the stance sole's turn, at most"
+    )
     max_lift_hold_omega: float = pydantic.Field(
         2.0,
         ge=0.0,
