@@ -1,4 +1,4 @@
-"""The stance sole's turn on the ground taken back by its hip yaw: the pelvis goal's yaw turned against it.
+"""The stance sole's turn on the ground answered by its hip yaw: the pelvis goal's yaw turned against it.
 
 A sole that carries the body on one heel corner (a point contact: the MJCF's contacts are condim 3, no torsional
 grip) turns freely in yaw about that corner, and the ground's force there, beside and behind the body, turns the
@@ -7,13 +7,15 @@ is such a phase: sim/tall's sole comes down heel first and the robot turned abou
 while the sole rolled flat (docs/walking.md, sim/tall at 0.25 m/s).
 
 The sole cannot turn about the leg's own axis without its heel corner sliding (the corner's friction, a few cm from
-that axis, holds it), so a torque of the stance hip's yaw servo reacts on the ground there: an outside yaw moment on
-the whole robot. The turn is read as the estimator's heading slip (the trunk's heading from the IMU less the one the
-encoders give with the support sole at its record: the support sole's own turn on the ground) since the support foot
-took over (a landing's own yaw error is the anchor, not a turn), and the pelvis goal's yaw offset integrates it the
-other way: the hip then turns the robot back, and the sole with it about its corner. Turned the same way as the sole
-(the pelvis goal following the body), the hip drove the robot further round: sim/default at 0.3 m/s, the sole's
-reading went from -0.02 to -0.10 rad in 0.3 s with the offset at its bound, and 1-2 of 8 seeds fell (docs/walking.md).
+that axis, holds it), so a torque of the stance hip's yaw servo reacts on the ground there. The turn is read as the
+estimator's heading slip (the trunk's heading from the IMU less the one the encoders give with the support sole at
+its record: the support sole's own turn on the ground) since the support foot took over (a landing's own yaw error
+is the anchor, not a turn), and the pelvis goal's yaw offset integrates it the other way. Measured (docs/walking.md,
+sim/tall at 0.25 m/s: the stance sole's turn answered by its hip): over 16 seeds the largest slip is lower and no
+seed falls, though on seed 0 the sliding phases turn no less (2.9 degrees median against 2.4): what it changes is
+shown on the distribution, not yet per phase. Turned the same way as the sole (the pelvis goal following the body),
+the hip drove the robot further round: sim/default at 0.3 m/s, the sole's reading went from -0.02 to -0.10 rad in
+0.3 s with the offset at its bound, and 1-2 of 8 seeds fell.
 
 The offset relaxes toward zero over ``leak_s`` (the heading comes back through soles that lie flat) and stays within
 ``max_rad``. With no gain it relaxes to zero and stays there: the pelvis goal is as without it."""
