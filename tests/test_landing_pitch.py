@@ -87,7 +87,9 @@ def test_slow_legs_set_the_sole_down_nearly_level_walking_0_25_m_s() -> None:
     controller = getattr(getattr(landings.behaviour, "controller", None), "walk", None)
     assert controller is not None and 0.05 < controller.landing_toe_down_rad() < 0.08  # 0.062 rad at 0.25 m/s
     steady = [p for t, p in landings.pitches if t > 3.5]
-    assert len(steady) >= 12
+    # About one landing a step (0.36-0.37 s) in the 3 s after 3.5 s: 8 at f07d72c's steps, each then counted twice
+    # as the sole came down, lifted again and landed (16); with the stance yaw hold (58aa161) it lands once (9).
+    assert len(steady) >= 7
     # Without the lead: -4.0 degrees (median, toe up; seed 0, 28ce7e7). With it: -1.8.
     assert np.median(steady) > -3.0
 
