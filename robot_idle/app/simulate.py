@@ -20,7 +20,7 @@ from robot_idle.app.walk_command import stand_still, walking_behaviour
 from robot_idle.errors import ConfigError
 from robot_idle.pipeline.control.balance import BalanceController
 from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
-from robot_idle.pipeline.control.walk import CommandSource
+from robot_idle.pipeline.control.walk import CommandSource, WalkController
 from robot_idle.robot.model import RobotModel
 from robot_idle.runtime.behaviour import Behaviour, HoldStance
 from robot_idle.runtime.dry_tick import compile_note, dry_tick
@@ -181,13 +181,18 @@ def balance_strategies(behaviour: Behaviour) -> dict[str, bool] | None:
     return controller.settings.strategies.model_dump() if isinstance(controller, BalanceController) else None
 
 
+def walking_controller(behaviour: Behaviour) -> WalkController | None:
+    """The walking controller of a walking behaviour (None for any other)."""
+    controller = behaviour.controller if isinstance(behaviour, AliveBehaviour) else None
+    return controller.walk if isinstance(controller, BalanceThenWalk) else None
+
+
 def walking_range_report(behaviour: Behaviour) -> dict[str, object] | None:
     """The ``walking_range`` entry of a walking run's report (sim and hardware alike): the range its commands are
     clipped to, and whether the robot's description has a measured ``walk_range`` in it; None standing."""
-    controller = behaviour.controller if isinstance(behaviour, AliveBehaviour) else None
-    if not isinstance(controller, BalanceThenWalk):
+    walk = walking_controller(behaviour)
+    if walk is None:
         return None
-    walk = controller.walk
     forward, backward, sideways, turn = walk.walking_range()
     return {
         "forward_m_s": round(forward, 4),

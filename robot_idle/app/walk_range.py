@@ -24,11 +24,9 @@ from dataclasses import dataclass
 from enum import Enum
 from pathlib import Path
 
-from robot_idle.app.alive import AliveBehaviour
-from robot_idle.app.simulate import SimOptions, run_simulation
+from robot_idle.app.simulate import SimOptions, run_simulation, walking_controller
 from robot_idle.app.walk_command import ConstantCommand
 from robot_idle.errors import ConfigError
-from robot_idle.pipeline.control.balance_then_walk import BalanceThenWalk
 from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.walk import WalkController
 from robot_idle.robot.description import WalkRange, resolve_robot_path
@@ -107,9 +105,6 @@ class RangeResult:
     edges: tuple[DirectionEdge, ...]  # of the directions measured
     trials: tuple[Trial, ...]
 
-    def edge(self, direction: Direction) -> DirectionEdge:
-        return next(e for e in self.edges if e.direction is direction)
-
     def walk_range(self, previous: WalkRange | None = None) -> WalkRange:
         """The range to write: left and right (and the two turns) as the lesser of the two. A figure none of whose
         directions was measured keeps ``previous``'s (a range written before), else the gait's own top."""
@@ -143,9 +138,10 @@ def gait_range(search: RangeSearch) -> tuple[float, float, float, float]:
 
 
 def _walking(behaviour: Behaviour) -> WalkController:
-    if not (isinstance(behaviour, AliveBehaviour) and isinstance(behaviour.controller, BalanceThenWalk)):
+    walk = walking_controller(behaviour)
+    if walk is None:
         raise TypeError(f"a walking run made a {type(behaviour).__name__}, not a walking behaviour")
-    return behaviour.controller.walk
+    return walk
 
 
 # The block: its key at the top level and the indented lines under it.
