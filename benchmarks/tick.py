@@ -23,6 +23,7 @@ over ``--repeats``.
 
     python benchmarks/tick.py [--robot default] [--long 25 --short 5] [--repeats 5] [--compare DIR] [--json]
     python benchmarks/tick.py --quick       # 10 s - 2 s, 1 repeat
+    python benchmarks/tick.py --walk 0.15   # the same while walking (the hold runs and the physics stand)
 
 Then the hardware path's CPU per tick, ``robot-idle run`` against ``robot-idle emulate``
 (benchmarks/hardware_tick.py, its options ``--hardware-*``; ``--hardware-bus none`` skips it),
@@ -44,6 +45,9 @@ import hardware_tick  # the hardware path's table (benchmarks/hardware_tick.py)
 from checkout_child import child_env, python_command
 from commit_id import git_commit
 
+from robot_idle.app.walk_command import parse_walk
+from robot_idle.errors import ConfigError
+
 # Runs in a fresh interpreter: one simulation, then (hold only) mj_step alone. Prints JSON.
 # Uses only run_simulation / SimOptions, so it runs against older checkouts too.
 _CHILD = r"""
@@ -51,7 +55,11 @@ import json, sys, time
 import mujoco
 from robot_idle.app.simulate import SimOptions, run_simulation
 robot, behaviour, seconds, physics_periods = sys.argv[1], sys.argv[2], float(sys.argv[3]), int(sys.argv[4])
-outcome = run_simulation(SimOptions(robot=robot, seconds=seconds, behaviour=behaviour, mood="calm"))
+walk = None
+if len(sys.argv) > 5:  # a walking command, as `robot-idle sim --walk` takes it (from 1 s)
+    from robot_idle.app.walk_command import command_from
+    walk = command_from(sys.argv[5], None)
+outcome = run_simulation(SimOptions(robot=robot, seconds=seconds, behaviour=behaviour, mood="calm", walk=walk))
 cpu_run = time.process_time()
 out = {"cpu_s": cpu_run, "ticks": outcome.report.ticks, "fell": outcome.report.fell,
        "rtf_wall": outcome.report.extra.get("real_time_factor"),
@@ -74,11 +82,14 @@ print(json.dumps(out))
 """
 
 
-def child(code_dir: Path | None, robot: str, behaviour: str, seconds: float, physics_periods: int) -> dict[str, Any]:
+def child(
+    code_dir: Path | None, robot: str, behaviour: str, seconds: float, physics_periods: int, walk: str | None = None
+) -> dict[str, Any]:
     code_dir = code_dir or Path(__file__).resolve().parents[1]  # this checkout
+    walking = [] if walk is None else [walk]
     proc = subprocess.run(
         # The checkout's code and its data (robots, configs), not the venv's checkout's: checkout_child.py.
-        python_command(code_dir, "-c", _CHILD, robot, behaviour, str(seconds), str(physics_periods)),
+        python_command(code_dir, "-c", _CHILD, robot, behaviour, str(seconds), str(physics_periods), *walking),
         env=child_env(code_dir),
         capture_output=True,
         text=True,
@@ -88,9 +99,9 @@ def child(code_dir: Path | None, robot: str, behaviour: str, seconds: float, phy
     return json.loads(proc.stdout.strip().splitlines()[-1])
 
 
-def one_repeat(code_dir: Path | None, robot: str, long_s: float, short_s: float) -> dict[str, Any]:
-    a_long = child(code_dir, robot, "alive", long_s, 0)
-    a_short = child(code_dir, robot, "alive", short_s, 0)
+def one_repeat(code_dir: Path | None, robot: str, long_s: float, short_s: float, walk: str | None) -> dict[str, Any]:
+    a_long = child(code_dir, robot, "alive", long_s, 0, walk)
+    a_short = child(code_dir, robot, "alive", short_s, 0, walk)
     h_long = child(code_dir, robot, "hold", long_s, 2000)
     h_short = child(code_dir, robot, "hold", short_s, 0)
     ticks = a_long["ticks"] - a_short["ticks"]
@@ -135,8 +146,20 @@ def main() -> None:
     parser.add_argument("--compare", type=Path, default=None, help="another checkout, measured interleaved")
     parser.add_argument("--quick", action="store_true", help="10 s - 2 s, one repeat")
     parser.add_argument("--json", action="store_true")
+    parser.add_argument(
+        "--walk",
+        default=None,
+        metavar="VX[,VY,WZ]",
+        help="the alive runs walk this command from 1 s (as `robot-idle sim --walk`): the walking tick's cost "
+        "against the same standing physics",
+    )
     hardware_tick.add_arguments(parser)
     args = parser.parse_args()
+    if args.walk is not None:
+        try:
+            parse_walk(args.walk)  # a bad command in one line here, not a traceback from the first child
+        except ConfigError as exc:
+            raise SystemExit(f"tick.py: {exc}") from None
     long_s, short_s, repeats = (10.0, 2.0, 1) if args.quick else (args.long, args.short, args.repeats)
     variants: dict[str, Path | None] = {"this": None}
     if args.compare is not None:
@@ -148,7 +171,7 @@ def main() -> None:
         child(code, args.robot, "alive", 0.05, 0)
     for _ in range(repeats):
         for name, code in variants.items():  # interleaved: both see the same stretch of host load
-            rows[name].append(one_repeat(code, args.robot, long_s, short_s))
+            rows[name].append(one_repeat(code, args.robot, long_s, short_s, args.walk))
     result = {name: medians(r) for name, r in rows.items()}
     commits = {name: git_commit(code) if code is not None else git_commit() for name, code in variants.items()}
     if args.json:
@@ -157,6 +180,7 @@ def main() -> None:
             json.dumps(
                 {
                     "robot": args.robot,
+                    "walk": args.walk,
                     "long_s": long_s,
                     "short_s": short_s,
                     "commits": commits,
@@ -170,7 +194,9 @@ def main() -> None:
     names = list(result)
     print(
         f"robot {args.robot}; CPU per tick from ({long_s:g} s - {short_s:g} s) runs, alive - hold; "
-        f"median of {repeats}" + (f"; compare = {args.compare}" if args.compare else "")
+        + (f"alive walking {args.walk} from 1 s; " if args.walk else "")
+        + f"median of {repeats}"
+        + (f"; compare = {args.compare}" if args.compare else "")
     )
     print(f"{'':<36}" + "".join(f"{n:>14}" for n in names))
     print(f"{'commit':<36}" + "".join(f"{commits[n]:>14}" for n in names))

@@ -8,6 +8,7 @@ its t until the next one's (missing velocities are 0). The gait itself rate-limi
 from __future__ import annotations
 
 import threading
+from collections.abc import Mapping
 from pathlib import Path
 
 import pydantic
@@ -232,6 +233,22 @@ def command_from(walk: str | None, walk_script: Path | None) -> ConstantCommand 
     return None
 
 
+class MoodWalkStyle:
+    """The blended mood's walking style (``() -> WalkStyle``), made anew only when its factors change: the walking
+    controller asks for it many times a tick, and the same style object lets it keep what it works out from one."""
+
+    def __init__(self, gestures: Gestures) -> None:
+        self._gestures = gestures
+        self._factors: Mapping[str, float] | None = None
+        self._style = WalkStyle()
+
+    def __call__(self) -> WalkStyle:
+        factors = self._gestures.walk_parameters()
+        if factors is not self._factors:
+            self._factors, self._style = factors, WalkStyle(**factors)
+        return self._style
+
+
 def walking_behaviour(
     robot: RobotModel,
     settings: BehaviourSettings,
@@ -249,7 +266,7 @@ def walking_behaviour(
     def controller(gestures: Gestures) -> BalanceThenWalk:
         # Standing (before a walk, after it, and while a person steering it leaves the keys alone), a push must find
         # the balance controller's steps, not the walking controller's stance (balance_then_walk.py).
-        style = lambda: WalkStyle(**gestures.walk_parameters())  # noqa: E731
+        style = MoodWalkStyle(gestures)
         tick_s = 1.0 / settings.loop.rate_hz
         return BalanceThenWalk(
             robot, nominal, command, settings.walk, settings.stand, settings.balance, gestures, style, tick_s

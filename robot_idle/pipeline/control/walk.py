@@ -59,7 +59,7 @@ from robot_idle.pipeline.control.pendulum import natural_frequency
 from robot_idle.pipeline.control.settle_shuffle import ShuffleSource
 from robot_idle.pipeline.control.stance_yaw_hold import StanceYawHold
 from robot_idle.pipeline.control.stand import StandController, StandSettings
-from robot_idle.pipeline.control.support import convex_hull, nearest_in, sole_corners
+from robot_idle.pipeline.control.support import convex_hull, nearest_on, sole_corners
 from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState, level_rotation
 from robot_idle.pipeline.control.walk_catch import CatchScale, SideCatch
@@ -95,6 +95,32 @@ class WalkStyle:
         )
 
 
+@dataclass(frozen=True)
+class _StyleFigures:
+    """The gait's figures for one walking style (WalkController._figures)."""
+
+    style: WalkStyle
+    limits: StepLimits
+    max_speed_m_s: float
+    rest_period_s: float
+    gait_range: tuple[float, float, float, float]
+
+
+def _same_pose(a: Pose, b: Pose) -> bool:
+    return a is b or (np.array_equal(a.pos_m, b.pos_m) and np.array_equal(a.rot, b.rot))
+
+
+def _turn_rate(limits: StepLimits, rest_period_s: float) -> float:
+    """The fastest turn: the widest turning step opens the feet over two steps at the rest period."""
+    return 0.5 * limits.max_yaw_rad / rest_period_s
+
+
+def _side_speed(limits: StepLimits, half_width_m: float, rest_period_s: float) -> float:
+    """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other closes
+    over the next."""
+    return 0.5 * (limits.max_width_m - 2.0 * half_width_m) / rest_period_s
+
+
 class WalkController:
     """``cycle(state, dt) -> ControllerOutput``: stand when told to stand, walk when told to walk."""
 
@@ -121,6 +147,19 @@ class WalkController:
         self._stand_settings = stand or StandSettings()
         self._shuffle_source = shuffle_source
         self._style = style or WalkStyle
+        self._style_figures: _StyleFigures | None = None
+        # The DCM preview and the support polygon of the last tick, with what they were made from (plan_cops,
+        # _support_polygon).
+        self._preview: tuple[tuple[object, ...], Pose, Pose, tuple[list[np.ndarray], np.ndarray]] | None = None
+        self._polygon: tuple[Pose, Pose, tuple[bool, Side], np.ndarray] | None = None
+        self._planned: tuple[tuple[object, ...], Pose, Pose, Pose] | None = None  # _planned_step's
+        m = self.settings.cop_margin_m
+        self._shrunk_soles = {
+            side: dataclasses.replace(
+                foot, length_m=max(foot.length_m - 2 * m, 0.004), width_m=max(foot.width_m - 2 * m, 0.004)
+            )
+            for side, foot in robot.feet.items()
+        }
         self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
         self.stand = StandController(
             nominal, self._body, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source
@@ -221,15 +260,18 @@ class WalkController:
         return self._period_s(cmd or self.command, self.pace_style())
 
     def _period_s(self, cmd: WalkCommand, style: WalkStyle) -> float:
+        return self._period_at(cmd.vx_m_s, self.max_speed_m_s(), style)
+
+    def _period_at(self, vx_m_s: float, max_speed_m_s: float, style: WalkStyle) -> float:
         s = self.settings
-        share = min(1.0, abs(cmd.vx_m_s) / max(self.max_speed_m_s(), 1e-6))
+        share = min(1.0, abs(vx_m_s) / max(max_speed_m_s, 1e-6))
         periods = s.step_period_omega + share * (s.fast_period_omega - s.step_period_omega)
         return style.period_scale * periods / self.omega
 
     def _rest_period_s(self) -> float:
         """The mood's own period at rest: the backward, sideways and turning limits are the mood's, like its top
         speed, whatever the gait keeps of its cadence at a pace."""
-        return self._period_s(WalkCommand(), self._style())
+        return self._figures().rest_period_s
 
     def pace_style(self) -> WalkStyle:
         """The mood's walking style as the gait walks it at its pace (WalkStyle.kept, ``_style_keep``)."""
@@ -313,26 +355,43 @@ class WalkController:
         return landing_pitch_rad(self.settings.slow_leg_landing_pitch_rad, self.pace_share(), self._leg_speed_share)
 
     def limits(self) -> StepLimits:
-        s, style = self.settings, self._style()
+        return self._figures().limits
+
+    def _figures(self) -> _StyleFigures:
+        """What the mood's style sets of the gait (its step limits, top speed, rest period, walking range), worked out
+        once per style: the mood's factors hold between its blends, and the tick asks for these many times."""
+        style = self._style()
+        figures = self._style_figures
+        if figures is None or figures.style is not style:
+            figures = self._style_figures = self._work_out(style)
+        return figures
+
+    def _work_out(self, style: WalkStyle) -> _StyleFigures:
+        s = self.settings
         foot_w = max(f.width_m for f in self.robot.feet.values())
         leg = self.hip_height_m * style.length_scale
-        return StepLimits(
+        limits = StepLimits(
             max_forward_m=s.max_forward_leg_fraction * leg,
             max_backward_m=s.max_backward_leg_fraction * leg,
             min_width_m=foot_w + s.width_margin_m,
             max_width_m=2.0 * self.half_width_m + s.max_extra_width_leg_fraction * leg,
             max_yaw_rad=s.max_yaw_rad,
         )
-
-    def max_speed_m_s(self) -> float:
-        """Forward speed at the longest step and the fastest cadence."""
-        s, style = self.settings, self._style()
-        return (
+        # Forward speed at the longest step and the fastest cadence.
+        max_speed = (
             s.max_forward_leg_fraction
             * self.hip_height_m
             * style.length_scale
             / (style.period_scale * s.fast_period_omega / self.omega)
         )
+        rest_period = self._period_at(0.0, max_speed, style)
+        return _StyleFigures(
+            style, limits, max_speed, rest_period, self._gait_range_of(style, limits, max_speed, rest_period)
+        )
+
+    def max_speed_m_s(self) -> float:
+        """Forward speed at the longest step and the fastest cadence."""
+        return self._figures().max_speed_m_s
 
     @property
     def asked(self) -> WalkCommand:
@@ -360,14 +419,19 @@ class WalkController:
     def gait_range(self) -> tuple[float, float, float, float]:
         """The range the gait works out for this robot and mood: shares of what the step limits give at the mood's
         own cadence (WalkSettings ``range_*``; measured in docs/walking.md, "The walking range")."""
-        s, lim = self.settings, self.limits()
+        return self._figures().gait_range
+
+    def _gait_range_of(
+        self, style: WalkStyle, lim: StepLimits, max_speed_m_s: float, rest_period_s: float
+    ) -> tuple[float, float, float, float]:
+        s = self.settings
         # The mood's top speed is its own longest step at its own cadence, whatever the cadence at that pace.
-        t_ref = self._period_s(WalkCommand(self.max_speed_m_s()), self._style())
+        t_ref = self._period_at(max_speed_m_s, max_speed_m_s, style)
         # Legs slow for the swing swing late, the more so the longer the step (sim/tall fell at 0.283 m/s forward
         # and 0.193 backward with their speed ratio to the first power, where 0.25 and 0.15 walk). The swing is the
         # one the gait keeps at its top (WalkStyle.kept): a quicker cadence or a higher lift asks the legs for more
         # speed (nervous on sim/default fell at 0.298 m/s, 3 of 3; alert at 0.26, curious at 0.265).
-        top = self._style().kept(0.0)
+        top = style.kept(0.0)
         legs = self._leg_speed_ratio
         # The lift squared: with it to the first power alert (lift 1.1) fell at 0.246 m/s on sim/default.
         mood = top.period_scale / top.lift_scale**2
@@ -377,9 +441,9 @@ class WalkController:
         quick_mood = (min(1.0, legs * mood) / min(1.0, legs)) ** s.range_slow_leg_power
         ranges = (
             s.range_forward_share * slow_legs * lim.max_forward_m / t_ref,
-            s.range_backward_share * slow_legs * lim.max_backward_m / self._rest_period_s(),
-            s.range_side_share * quick_mood * self.max_side_speed_m_s(),
-            s.range_turn_share * self.max_turn_rad_s(),
+            s.range_backward_share * slow_legs * lim.max_backward_m / rest_period_s,
+            s.range_side_share * quick_mood * _side_speed(lim, self.half_width_m, rest_period_s),
+            s.range_turn_share * _turn_rate(lim, rest_period_s),
         )
         if self._soft_servos >= 1.0:
             return ranges
@@ -436,30 +500,41 @@ class WalkController:
 
     def plan_cops(self, stance: Side, target: Pose, period: float) -> tuple[list[np.ndarray], np.ndarray]:
         """The DCM plan's centres of pressure (the stance foot, ``target``, then the previewed footsteps of the
-        command) and its terminal capture point; with no command, just the stance foot and ``target`` (terminal: their midpoint)."""
-        cops = [self.feet[stance].pos_m[:2], target.pos_m[:2]]
-        if self.command.is_zero:
-            return cops, 0.5 * (cops[0] + cops[1])
+        command) and its terminal capture point; with no command, just the stance foot and ``target`` (terminal: their midpoint).
+
+        The preview is kept while its inputs hold (most ticks of a step: the same feet, aim, command and period)."""
+        sole = self.feet[stance]
+        cmd = WalkCommand() if self.command.is_zero else self._steered(self.command)
         lim = self.limits()
-        prev, side, pose = self.feet[stance], stance.other, target
-        cmd = self._steered(self.command)
-        for _ in range(self.settings.preview_steps):
-            nxt = next_footstep(pose, side, cmd, period, self.half_width_m, lim)
-            prev, pose, side = pose, nxt, side.other
-            cops.append(nxt.pos_m[:2])
-        return cops, 0.5 * (prev.pos_m[:2] + pose.pos_m[:2])
+        key = (stance, lim, cmd, period)
+        kept = self._preview
+        if kept is not None and kept[0] == key and kept[1] is sole and _same_pose(kept[2], target):
+            return kept[3]
+        cops = [sole.pos_m[:2], target.pos_m[:2]]
+        if cmd.is_zero:
+            plan = (cops, 0.5 * (cops[0] + cops[1]))
+        else:
+            prev, side, pose = sole, stance.other, target
+            for _ in range(self.settings.preview_steps):
+                nxt = next_footstep(pose, side, cmd, period, self.half_width_m, lim)
+                prev, pose, side = pose, nxt, side.other
+                cops.append(nxt.pos_m[:2])
+            plan = (cops, 0.5 * (prev.pos_m[:2] + pose.pos_m[:2]))
+        self._preview = (key, sole, target, plan)
+        return plan
 
     def _support_polygon(self, both: bool, stance: Side) -> np.ndarray:
+        """The soles' hull (counter-clockwise, convex_hull's), each sole shrunk by ``cop_margin_m``: kept while the feet
+        stand where they are."""
+        left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
+        kept = self._polygon
+        if kept is not None and kept[0] is left and kept[1] is right and kept[2] == (both, stance):
+            return kept[3]
         sides = list(Side) if both else [stance]
-        pts = []
-        for side in sides:
-            foot = self.robot.feet[side]
-            m = self.settings.cop_margin_m
-            shrunk = dataclasses.replace(
-                foot, length_m=max(foot.length_m - 2 * m, 0.004), width_m=max(foot.width_m - 2 * m, 0.004)
-            )
-            pts.append(sole_corners(self.feet[side], shrunk))
-        return convex_hull(np.vstack(pts))
+        # Left writable, as support.py's cached hulls: the compiled distance takes writable arrays only.
+        hull = convex_hull(np.vstack([sole_corners(self.feet[side], self._shrunk_soles[side]) for side in sides]))
+        self._polygon = (left, right, (both, stance), hull)
+        return hull
 
     # -- the tick ------------------------------------------------------------------------------------
     def initial_support(self) -> tuple[Side, Pose]:
@@ -628,7 +703,7 @@ class WalkController:
         # The pendulum model: its centre of pressure tracks the DCM plan inside the support.
         xi_model = self.model_x_m + self.model_v_m_s / omega
         cop = plan.cop_ref_m + s.dcm_gain * (xi_model - plan.xi_ref_m)
-        cop = nearest_in(cop, self._support_polygon(both_down, st.stance))
+        cop = nearest_on(cop, self._support_polygon(both_down, st.stance))
         self.cop_m, self.xi_ref_m = cop, plan.xi_ref_m
         if not held:
             # A held lift-off stops the model with the gait's clock: on its own it would run on toward the
@@ -755,7 +830,8 @@ class WalkController:
 
     def max_turn_rad_s(self) -> float:
         """The fastest turn: the widest turning step opens the feet over two steps at the rest period."""
-        return 0.5 * self.limits().max_yaw_rad / self._rest_period_s()
+        figures = self._figures()
+        return _turn_rate(figures.limits, figures.rest_period_s)
 
     def _hold_heading(self, state: BodyState, dt_s: float) -> None:
         """The turn the footsteps are planned for: the command's, plus the heading error over heading_hold_steps.
@@ -794,8 +870,8 @@ class WalkController:
     def max_side_speed_m_s(self) -> float:
         """Sideways speed at the widest side step: the leading foot opens it over one period at rest, the other
         closes over the next."""
-        lim = self.limits()
-        return 0.5 * (lim.max_width_m - 2.0 * self.half_width_m) / self._rest_period_s()
+        figures = self._figures()
+        return _side_speed(figures.limits, self.half_width_m, figures.rest_period_s)
 
     def side_share(self) -> float:
         """How far into the robot's own sideways speed range the command is (0 .. 1)."""
@@ -921,8 +997,18 @@ class WalkController:
 
     def _planned_step(self, stance: Side, period: float, cmd: WalkCommand) -> Pose:
         """The foothold for ``cmd``, paced from where the stance foot was aimed (less ``landing_error_gain`` of its
-        landing error) and kept inside the step limits from where it landed."""
+        landing error) and kept inside the step limits from where it landed; kept while its inputs hold (a step's
+        aim asks every tick)."""
         landed, aimed = self.feet[stance], self._aimed[stance]
+        key = (stance, period, cmd, self._steered(cmd), self.limits(), self.pace_share())
+        kept = self._planned
+        if kept is not None and kept[0] == key and kept[1] is landed and kept[2] is aimed:
+            return kept[3]
+        step = self._plan_step(stance, landed, aimed, period, cmd)
+        self._planned = (key, landed, aimed, step)
+        return step
+
+    def _plan_step(self, stance: Side, landed: Pose, aimed: Pose, period: float, cmd: WalkCommand) -> Pose:
         # A closing step (zero command) goes beside the foot where it stands. Walking forward in the rest shape
         # (the foot arrives early in the swing and dwells) a landing short of its aim is not the servos' lag but
         # a low swing caught on the floor: taking it out asks the next, equally low swing for a longer step

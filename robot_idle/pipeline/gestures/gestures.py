@@ -19,6 +19,8 @@ only on the seed, the sample times and the history of set_mood/reload calls.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
+from types import MappingProxyType
 
 import numpy as np
 
@@ -61,6 +63,7 @@ _I_POSTURE = LAYOUT.indices(
     "posture.head_pitch_rad",
 )
 _P_BREATH_LIFT, _P_BREATH_PITCH, _P_BREATH_HANDS, _P_HEAD_PITCH = 9, 10, 11, 12
+_WALK_SLOTS = tuple((name, LAYOUT.index(f"walk.{name}")) for name in Walk.model_fields)
 _PART_SLOTS = {part: LAYOUT.part_slots(part) for part in BODY_PARTS}
 
 
@@ -106,6 +109,10 @@ class Gestures:
         self._t_last_s = 0.0
         self._last_pelvis_m = np.zeros(3)
         self._pending_blend_s: float | None = None
+        # Bumped by whatever changes the mood vector other than the time: a mood set or reloaded, a blend started or
+        # retargeted (the key of walk_parameters' cache, with the blend's time).
+        self._generation = 0
+        self._walk_cache: tuple[tuple[int, float], Mapping[str, float]] | None = None
         self._compiled = CompiledTick(
             LAYOUT.size,
             _I_POSTURE,
@@ -139,10 +146,18 @@ class Gestures:
             return self._target_vector()
         return self._blend.value(self._t_last_s)
 
-    def walk_parameters(self) -> dict[str, float]:
-        """The blended mood's walking factors (moods.Walk's fields), blended like every other parameter."""
+    def walk_parameters(self) -> Mapping[str, float]:
+        """The blended mood's walking factors (moods.Walk's fields), blended like every other parameter: the same
+        mapping until they change (the walking controller asks many times a tick; past a blend's end they hold)."""
+        blend = self._blend
+        key = (self._generation, 0.0 if blend is None else min(self._t_last_s, blend.blend_end_s))
+        cache = self._walk_cache
+        if cache is not None and cache[0] == key:
+            return cache[1]
         vector = self.mood_parameters()
-        return {name: float(vector[LAYOUT.index(f"walk.{name}")]) for name in Walk.model_fields}
+        factors = MappingProxyType({name: float(vector[index]) for name, index in _WALK_SLOTS})
+        self._walk_cache = (key, factors)
+        return factors
 
     def _target_vector(self) -> np.ndarray:
         return LAYOUT.vector(self._library.get(self._mood))
@@ -157,6 +172,7 @@ class Gestures:
             )
         self._mood = name
         self._pending_blend_s = blend
+        self._generation += 1
 
     def reload(self, moods: MoodLibrary) -> None:
         """Take new mood parameters (a live edit); from the next sample they blend in over the new blend_s.
@@ -172,11 +188,13 @@ class Gestures:
             moods.require(mood, where="reloaded moods")  # the running mood's own file broken: its own error
         self._library, self._mood = moods, mood
         self._pending_blend_s = moods.settings.blend_s
+        self._generation += 1
 
     def _blend_to_target(self, t_s: float, blend: ParamBlend, blend_s: float) -> None:
         target = self._target_vector()
         durations = blend_durations_s(blend.value(t_s), target, blend_s, self._library.settings.blend_speed)
         blend.retarget(target, t_s, durations)
+        self._generation += 1
         # Resettle: the next glance, weight shift and arm pose come now, drawn from the new mood.
         for part in (self._glances, self._weight_shift, self._arm_poses):
             part.expedite(t_s, blend)
@@ -196,6 +214,7 @@ class Gestures:
     def _start(self, t_s: float) -> ParamBlend:
         blend = ParamBlend(self._target_vector(), t_s)
         self._blend, self._t_first_s, self._t_last_s = blend, t_s, t_s
+        self._generation += 1
         self._pending_blend_s = None  # a mood set before the start is simply the starting mood
         for part in (self._glances, self._weight_shift, self._arm_poses):
             part.start(t_s, blend)
