@@ -115,7 +115,7 @@ def next_footstep(
     frame = origin + heading @ np.array([dx, dy])
     foot = frame + s * half_width_m * np.array([-math.sin(new_yaw), math.cos(new_yaw)])
     return clip_step(
-        stance, stance_side, Pose(np.array([foot[0], foot[1], stance.pos_m[2]]), yaw_matrix(new_yaw)), limits
+        stance, stance_side, Pose.taking(np.array([foot[0], foot[1], stance.pos_m[2]]), yaw_matrix(new_yaw)), limits
     )
 
 
@@ -133,7 +133,7 @@ def clip_step(stance: Pose, stance_side: Side, target: Pose, limits: StepLimits)
     w = min(max(s * float(rel[1]), limits.min_width_m), limits.max_width_m)
     pos = stance.pos_m + h @ np.array([x, s * w, 0.0])
     pos[2] = target.pos_m[2]
-    return Pose(pos, yaw_matrix(yaw + rel_yaw))
+    return Pose.taking(pos, yaw_matrix(yaw + rel_yaw))
 
 
 @dataclass(frozen=True)

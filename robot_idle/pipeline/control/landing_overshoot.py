@@ -58,7 +58,7 @@ class LandingOvershoot:
         if not forward or self.forward_m == 0.0 or self.share == 0.0:
             return foothold
         back = _heading(foothold) * (self.share * self.forward_m)
-        return Pose(foothold.pos_m - np.array([back[0], back[1], 0.0]), foothold.rot)
+        return Pose.taking(foothold.pos_m - np.array([back[0], back[1], 0.0]), foothold.rot)
 
     def learn(self, landed_m: np.ndarray, foothold: Pose, forward: bool) -> None:
         """One landing at ``landed_m`` (ground plane) for ``foothold``, whose goal was ``goal(foothold, forward)``."""

@@ -50,4 +50,4 @@ def pitched_down(goal: Pose, pitch_rad: float) -> Pose:
     if pitch_rad == 0.0:
         return goal
     c, s = math.cos(pitch_rad), math.sin(pitch_rad)
-    return Pose(goal.pos_m, goal.rot @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))
+    return Pose.taking(goal.pos_m, goal.rot @ np.array([[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]))

@@ -62,7 +62,7 @@ def swing_pose(
     pos = pos + np.array([0.0, 0.0, height])
     c = float(carry_s)
     rot = target.rot if c >= 1.0 else (start.rot if c <= 0.0 else _blend_yaw(start.rot, target.rot, c))
-    return Pose(pos, rot)
+    return Pose.taking(pos, rot)
 
 
 def _blend_yaw(a: np.ndarray, b: np.ndarray, t: float) -> np.ndarray:

@@ -776,7 +776,7 @@ class WalkController:
             return pose
         back = ground.T
         pivot = self._ground_pivot(state)
-        return Pose(pivot + back @ (pose.pos_m - pivot), back @ pose.rot)
+        return Pose.taking(pivot + back @ (pose.pos_m - pivot), back @ pose.rot)
 
     def _on_ground(self, state: BodyState, pose: Pose) -> Pose:
         """A pose given in the plan frame (on the ground as followed) in gravity's frame about the stance sole: the
@@ -787,7 +787,7 @@ class WalkController:
             return pose
         # About the point _in_plan turns about, so that on the ground as followed the two turns cancel.
         pivot = self._ground_pivot(state)
-        return Pose(pivot + ahead @ (pose.pos_m - pivot), ahead @ pose.rot)
+        return Pose.taking(pivot + ahead @ (pose.pos_m - pivot), ahead @ pose.rot)
 
     def _hold_lift(self, swing: Side, elapsed: float, lift_at: float, xi_meas: np.ndarray, dt_s: float) -> bool:
         """The foot about to lift still carries the body: both feet stay down (the gait's clock and its model stop)
@@ -957,7 +957,7 @@ class WalkController:
         n = float(np.linalg.norm(miss))
         if n > s.max_step_adjust_m:
             miss *= s.max_step_adjust_m / n
-        moved = Pose(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
+        moved = Pose.taking(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
         moved = self._stepping_back_over_the_heel(stance, moved, xi_meas, max(period - elapsed, 0.0))
         self._swing_planned = planned
         self.swing_target = clip_step(self.feet[stance], stance, moved, self.limits())
@@ -983,7 +983,7 @@ class WalkController:
         rel = heading.T @ (target.pos_m[:2] - heel)
         rel[0] = min(float(rel[0]), reach)
         xy = heel + heading @ rel
-        return Pose(np.array([xy[0], xy[1], target.pos_m[2]]), target.rot)
+        return Pose.taking(np.array([xy[0], xy[1], target.pos_m[2]]), target.rot)
 
     def _command_at(self, time_left_s: float) -> WalkCommand:
         """The command the step is for: after a stop, zero if the rate-limited command will have come to rest
@@ -1022,7 +1022,7 @@ class WalkController:
             # pacing from its aim on top of that ignored the measurement (-0.15 m/s fell at 6.7 s; from the
             # landing: -0.185 m/s, slip 1.3 mm over 10 s).
             g = 0.0
-        base = Pose(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
+        base = Pose.taking(landed.pos_m + g * (aimed.pos_m - landed.pos_m), landed.rot)
         planned = next_footstep(base, stance, self._steered(cmd), period, self.half_width_m, self.limits())
         return clip_step(landed, stance, planned, self.limits())
 
@@ -1113,13 +1113,14 @@ class WalkController:
         pitch = np.array([[c, 0.0, sn], [0.0, 1.0, 0.0], [-sn, 0.0, c]])  # about the heading's left axis, nose down
         pelvis = self._upright_on_ground(
             state,
-            Pose(
+            Pose.taking(
                 np.array([self.model_x_m[0] + lead[0] + offset[0], self.model_x_m[1] + lead[1] + offset[1], z]),
                 self._yaw_held(state, dt_s, rot) @ pitch @ self.nominal.pelvis.rot,
             ),
         )
         com = self._upright_on_ground(
-            state, Pose(np.array([self.model_x_m[0], self.model_x_m[1], z - self._pelvis_from_com[2]]), np.eye(3))
+            state,
+            Pose.taking(np.array([self.model_x_m[0], self.model_x_m[1], z - self._pelvis_from_com[2]]), np.eye(3)),
         ).pos_m
         other = self.feet[support.other]
         # Arms swing against the legs: each hand forward as the other side's foot is ahead.
@@ -1180,4 +1181,4 @@ class WalkController:
         """``pose`` from the level (gravity-aligned) frame into a tipped state's plan frame; as it is otherwise."""
         if not isinstance(state, TippedBodyState):
             return pose
-        return Pose(state.to_plan(pose.pos_m), state.level_rot.T @ pose.rot)
+        return Pose.taking(state.to_plan(pose.pos_m), state.level_rot.T @ pose.rot)
