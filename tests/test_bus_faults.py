@@ -477,8 +477,17 @@ def test_watchdog_stops_servos_when_the_host_goes_quiet_and_is_rearmed(default_r
 )
 def test_every_random_fault_is_counted_by_the_host(path, fast, default_robot) -> None:
     """Random drops and corruptions (5 % each): every status frame the emulator spoilt is one the
-    host counted failed, before retries (a Fast Sync Read frame counts once however many pieces)."""
-    hardware = with_changes(path, bus={"fast_sync_read": fast}, monitoring={"rate_hz": 5.0})
+    host counted failed, before retries (a Fast Sync Read frame counts once however many pieces).
+
+    The count is the subject, not the stop: on a loaded host the starved emulator thread's late replies add misses
+    to the injected ones, and five in a row of one servo stopped the run (a CI run beside other jobs: servo 16, Sync
+    Read without Fast), so the run may miss more in a row here than the shipped files allow."""
+    hardware = with_changes(
+        path,
+        bus={"fast_sync_read": fast},
+        monitoring={"rate_hz": 5.0},
+        safety={"max_missed_status_in_a_row": 1000},
+    )
     with Rig(path, default_robot, hardware=hardware) as rig:
         rig.emulator.reset_counters()
         rig.emulator.faults.set_rates(drop=0.05, corrupt=0.05, seed=3)
