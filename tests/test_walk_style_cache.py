@@ -10,6 +10,7 @@ import pytest
 from test_gestures_coherence import LOOSE
 
 from robot_idle.app.walk_command import MoodWalkStyle, stand_still
+from robot_idle.pipeline.control.footsteps import WalkCommand
 from robot_idle.pipeline.control.nominal import NominalBody
 from robot_idle.pipeline.control.walk import WalkController, WalkStyle
 from robot_idle.pipeline.gestures.gestures import Gestures
@@ -89,3 +90,20 @@ def test_a_live_reload_of_the_moods_reaches_the_walking_style(tmp_path: Path) ->
     _sample_until(gestures, t, 30.0)
     assert style().period_scale == pytest.approx(1.2, abs=1e-12)
     assert before.period_scale == pytest.approx(1.0)
+
+
+def test_the_kept_preview_of_a_turn_held_to_nothing_still_previews_its_steps() -> None:
+    """The DCM preview is kept by its inputs; a command turning the robot, whose turn the heading hold has taken to
+    zero, is still a walk (its footsteps previewed), not the closing step of a zero command."""
+    robot = RobotModel.load("default")
+    walk = WalkController(robot, NominalBody.of(robot), stand_still)
+    walk.command = WalkCommand(wz_rad_s=0.0002)  # a walk (past is_zero's 1e-4) ...
+    walk._turn_planned = 0.0  # ... whose planned turn the heading hold has cancelled
+    stance = walk.status.stance
+    target = walk.feet[stance.other]
+    cops, _ = walk.plan_cops(stance, target, walk.period_s())
+    assert len(cops) == 2 + walk.settings.preview_steps
+    walk.command = WalkCommand()  # standing: the stance foot and the target only, made anew
+    cops, terminal = walk.plan_cops(stance, target, walk.period_s())
+    assert len(cops) == 2
+    assert terminal == pytest.approx(0.5 * (walk.feet[stance].pos_m[:2] + target.pos_m[:2]))

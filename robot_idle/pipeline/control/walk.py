@@ -362,7 +362,8 @@ class WalkController:
         once per style: the mood's factors hold between its blends, and the tick asks for these many times."""
         style = self._style()
         figures = self._style_figures
-        if figures is None or figures.style is not style:
+        # By value when not the same object: a controller given no style source makes a new default one each ask.
+        if figures is None or (figures.style is not style and figures.style != style):
             figures = self._style_figures = self._work_out(style)
         return figures
 
@@ -504,14 +505,15 @@ class WalkController:
 
         The preview is kept while its inputs hold (most ticks of a step: the same feet, aim, command and period)."""
         sole = self.feet[stance]
-        cmd = WalkCommand() if self.command.is_zero else self._steered(self.command)
+        resting = self.command.is_zero  # the command's, not the steered one's (a turn held to nothing still previews)
+        cmd = WalkCommand() if resting else self._steered(self.command)
         lim = self.limits()
-        key = (stance, lim, cmd, period)
+        key = (stance, resting, lim, cmd, period)
         kept = self._preview
         if kept is not None and kept[0] == key and kept[1] is sole and _same_pose(kept[2], target):
             return kept[3]
         cops = [sole.pos_m[:2], target.pos_m[:2]]
-        if cmd.is_zero:
+        if resting:
             plan = (cops, 0.5 * (cops[0] + cops[1]))
         else:
             prev, side, pose = sole, stance.other, target
