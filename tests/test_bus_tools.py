@@ -295,6 +295,18 @@ def test_setup_assign_pings_again_after_one_corrupt_reply(tmp_path, capsys) -> N
     assert fresh.servo_id == load_hardware(path).joints["l_knee"].id
 
 
+def test_setup_assign_pings_again_after_a_lost_model_number_reply(tmp_path, capsys) -> None:
+    # The ping answered, the model-number read after it lost (on a loaded host, later than the tool's short margin):
+    # the search stopped with `servo 1: status packet missing` (a CI run).
+    path = write_hardware(tmp_path, FEETECH_FILE)
+    fresh = EmulatedServo(servo_model("STS3215"), 1, baud_bps=1_000_000)
+    with BusEmulator([fresh]) as emulator:
+        emulator.faults.drop_status(1, count=1, after=1)  # the ping's reply goes, the read's is lost
+        assert main(["setup", "--hardware", str(path), "--port", emulator.port, "--assign", "l_knee", "--yes"]) == 0
+        assert emulator.counters().dropped_status == 1
+    assert fresh.servo_id == load_hardware(path).joints["l_knee"].id
+
+
 def test_setup_assign_tries_a_write_again_after_a_lost_and_a_spoilt_reply(tmp_path, capsys) -> None:
     # A reply lost or spoilt on the way (line noise; on a loaded host, an answer later than the tool's short
     # margin) stopped the set-up at once: `status packet missing`. The servo is known there: its writes

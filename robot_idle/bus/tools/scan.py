@@ -120,13 +120,20 @@ def _firmware(link: ServoLink, model: ServoModel | None, servo_id: int) -> int |
 
 
 def ping_tries(servo_id: int, ping: Callable[[int], T]) -> T | GarbledPing | None:
-    """``ping(servo_id)``'s answer; None if nothing answered; GarbledPing if every try came back corrupt."""
+    """``ping(servo_id)``'s answer; None if nothing answered; GarbledPing if every try came back corrupt. A ping
+    answered whose model-number read then went missing or corrupt is tried again as well (a servo is there); the
+    last try's StatusError is raised."""
     garbled: GarbledPing | None = None
-    for _ in range(PING_TRIES):
+    for attempt in range(PING_TRIES):
         try:
             return ping(servo_id)
         except GarbledPing as exc:
             garbled = exc  # line noise, or two servos: a second try tells
+        except StatusError:
+            # The read's reply lost or spoilt (line noise; on a loaded host, later than the tool's short margin):
+            # `setup --assign` stopped on one such reply at the factory id (CI, a loaded host).
+            if attempt == PING_TRIES - 1:
+                raise
     return garbled
 
 
