@@ -29,17 +29,17 @@ SETTLE_S = 0.02
 def _transactions(link: ServoLink) -> Transactions:
     """The link's transactions with a servo known to be there: a reply lost or spoilt on the way (line noise; on
     a loaded host, an answer later than the tool's short margin) is tried again, up to PING_TRIES in all, as the
-    run's reads and writes are. Every action given is one that may be repeated (a write of the same value, a
-    ping)."""
+    run's reads and writes are. Every action given is one that may be repeated (a write of the same value)."""
     return Transactions(link, PING_TRIES - 1, BusCounters(), ())
 
 
-def _ping_back(bus: Transactions, servo_id: int) -> int | GarbledPing | None:
+def _ping_back(link: ServoLink, servo_id: int) -> int | GarbledPing | None:
     """The model number of a servo that should now answer at ``servo_id``: a ping without an answer is
-    tried again (the servo is expected there), up to PING_TRIES in all."""
+    tried again (the servo is expected there), up to PING_TRIES in all (ping_tries tries a lost or spoilt
+    model-number read again itself)."""
     number: int | GarbledPing | None = None
     for _ in range(PING_TRIES):
-        number = bus.transact(lambda: ping_tries(servo_id, bus.link.ping))
+        number = ping_tries(servo_id, link.ping)
         if number is not None:
             return number
     return number
@@ -134,7 +134,7 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
         if target_id != servo_id:
             write_blind(link, servo_id, id_register, target_id)
             servo_id = target_id
-            if _ping_back(bus, servo_id) != model.model_number:
+            if _ping_back(link, servo_id) != model.model_number:
                 raise BusError(f"{port}: the servo did not take id {target_id}")
         if found.baud_bps != target_baud:
             write_blind(link, servo_id, baud_register, model.baud_register_value(target_baud))
@@ -146,7 +146,7 @@ def assign(port: str, hardware: HardwareConfig, joint: str, found: FoundAt, stat
         bus = _transactions(link)
         if feetech_lock is not None:
             bus.write_value(target_id, feetech_lock, 1)
-        number = _ping_back(bus, target_id)
+        number = _ping_back(link, target_id)
     finally:
         link.close()
     if number != model.model_number:
