@@ -40,13 +40,11 @@ from robot_idle.app.walk_command import ConstantCommand, parse_walk
 from robot_idle.app.walk_measure import START_S
 from robot_idle.geometry.side import Side
 from robot_idle.pipeline.control.tipped_state import TippedBodyState
-from robot_idle.pipeline.control.walk_settings import WalkSettings
 from robot_idle.pipeline.ik.effector_kinematics import FOOT_OF_SIDE
 from robot_idle.runtime.loop import TickRecord
 from robot_idle.simulation.mujoco_backend import MujocoSim
 
 LOADED_FRACTION = 0.10  # as the gait probe counts a loaded sole
-TOUCHDOWN_DEPTH_M = WalkSettings().touchdown_depth_m  # the swing path ends this far below the aimed ground
 
 
 def pitch_deg(rot: np.ndarray) -> float:
@@ -156,7 +154,7 @@ def servo_report(sim: MujocoSim, joints: list[int], rows: np.ndarray, first_tip:
     print(f"free leg servos while the foot is up ({int(up.sum())} ticks; median / max lag): " + "; ".join(parts))
 
 
-def lag_chain(t: np.ndarray, a: np.ndarray, touchdowns: list, first_tip: int) -> None:
+def lag_chain(t: np.ndarray, a: np.ndarray, touchdowns: list, first_tip: int, touchdown_depth_m: float) -> None:
     """Print, for the swings before the first tip-over, when each link of the chain goal -> IK -> servo -> sole is down.
 
     Against each timed touchdown (controller.trace): when the swing goal first comes within 1 mm of its lowest
@@ -187,7 +185,7 @@ def lag_chain(t: np.ndarray, a: np.ndarray, touchdowns: list, first_tip: int) ->
         low = float(a[top:i_td, 19].min())
         g = np.nonzero(a[top:i_td, 19] - low < 0.001)[0]
         # The IK's solution at the ground it was aimed at (the goal's lowest is the touchdown depth below it).
-        k = np.nonzero(a[top : end + 1, 20] - (low + TOUCHDOWN_DEPTH_M) < 0.001)[0]
+        k = np.nonzero(a[top : end + 1, 20] - (low + touchdown_depth_m) < 0.001)[0]
         goal.append(float(t[top + g[0]] - t_td))
         ik.append(float(t[top + k[0]] - t_td) if len(k) else math.nan)
         rest = float(a[after, col_true].min())
@@ -276,7 +274,8 @@ def main() -> int:
             f"{max(heights):.1f}) above where it came to rest, within 1 mm of it {1000 * np.median(delays):.0f} ms "
             f"later (median, max {1000 * max(delays):.0f}); {len(heights)} touchdowns"
         )
-    lag_chain(t, a, getattr(walking_controller(trace.behaviour), "trace", []), first_tip)
+    walk = walking_controller(trace.behaviour)
+    lag_chain(t, a, getattr(walk, "trace", []), first_tip, walk.lengths.touchdown_depth_m)
     servo_report(trace.sim, trace.sagittal[Side.LEFT], np.array(trace.servo_rows), first_tip)
     shown = (t >= args.t_from) & (np.arange(len(t)) <= min(first_tip + 30, len(t) - 1))
     a, t = a[shown], t[shown]

@@ -61,5 +61,5 @@ ik:                            # whole-body IK (docs/ik.md); saved edits apply w
 
 feedback:                      # IK -> controller: the CoM of the achieved pose is pulled back over the feet
   gain_per_s: 4.0
-  max_correction_m: 0.015
+  max_correction_soles: 0.234375
   leak_per_s: 0.2

@@ -17,5 +17,5 @@ parameters:
   - {file: moods/calm, key: "posture.trunk_rpy_rad[1]", low: -0.06, high: 0.06}
   # The CoM feedback (the ankle-torque-like term) and the IK's base switching.
   - {file: behaviour, key: feedback.gain_per_s, low: 0.5, high: 20.0, log: true}
-  - {file: behaviour, key: feedback.max_correction_m, low: 0.003, high: 0.03}
+  - {file: behaviour, key: feedback.max_correction_soles, low: 0.047, high: 0.47}
   - {file: behaviour, key: stand.support_switch_hysteresis_soles, low: 0.016, high: 0.16}

@@ -3,7 +3,8 @@
 # measured as benchmarks/walk.py measures it (robot_idle/app/walk_measure.py): each command held from 1 s,
 # the centre of mass's velocity averaged from 3 s to the end, the error of the largest commanded component
 # relative to it. Constraints: no fall, no joint-limit violation, no loaded sole sliding past max_slip_mm.
-# The walk settings are robot-free (times in 1/omega, lengths in hip heights), so one space serves any robot;
+# The walk settings are robot-free (times in 1/omega, lengths in hip heights or sole widths; the deadband below is
+# one of three left in metres by measurement, docs/walking.md), so one space serves any robot;
 # keys the base file leaves to their defaults are written in (under walk:) by the trial's copy.
 description: the walking controller's gait timing and its measured-state feedback
 objective: walk

@@ -164,15 +164,13 @@ class AliveBehaviour(Behaviour):
         self.ik = WholeBodyIK(robot, settings.ik)
         # The base sole levelled while a recovery's rocking holds it in the air (airborne_base.py; None: off).
         step = behaviour.balance.step
+        body = BodyScale.of(robot, self.nominal)
         self.airborne_base = AirborneBase.of(
-            robot,
-            self.nominal,
-            step.airborne_base_level,
-            2.0 * step.early_contact_legs * BodyScale.of(robot, self.nominal).leg_m,
+            robot, self.nominal, step.airborne_base_level, 2.0 * step.early_contact_legs * body.leg_m
         )
         # The leg servos' sag under the body's weight, taken out of their goals while the robot walks.
         self.load_sag = LoadSag.needed(robot, behaviour.walk)  # None: stiff servos
-        self.feedback = CoMFeedback(settings.feedback)
+        self.feedback = CoMFeedback(body.sole_width_m, settings.feedback)
         self.last: TickTrace | None = None
         self._timed: tuple[StageTimer, tuple[StreamingPercentiles, ...]] | None = None  # cycle's stage histograms
         self._support: tuple[Side, Pose] = self.controller.initial_support()

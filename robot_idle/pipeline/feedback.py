@@ -29,7 +29,9 @@ class FeedbackSettings(StrictModel):
     """configs/behaviour.yaml ``feedback:``."""
 
     gain_per_s: float = pydantic.Field(4.0, ge=0, le=100, description="integral gain on the CoM gap")
-    max_correction_m: float = pydantic.Field(0.015, ge=0, le=0.1, description="bound on the pelvis correction")
+    max_correction_soles: float = pydantic.Field(
+        0.234375, ge=0, le=2.0, description="bound on the pelvis correction, in sole widths"
+    )
     leak_per_s: float = pydantic.Field(0.2, ge=0, le=100, description="how fast an unneeded correction decays")
 
 
@@ -102,7 +104,8 @@ def _integrate(
 
 
 class CoMFeedback:
-    def __init__(self, settings: FeedbackSettings | None = None) -> None:
+    def __init__(self, sole_width_m: float, settings: FeedbackSettings | None = None) -> None:
+        self.sole_width_m = sole_width_m  # the correction's bound scales from it
         self.settings = settings or FeedbackSettings()
         self.reset()
         self.state = FeedbackState(_resting_values(), {})
@@ -140,7 +143,7 @@ class CoMFeedback:
             share,
             share * s.gain_per_s * dt_s,
             s.leak_per_s * dt_s,
-            s.max_correction_m,
+            s.max_correction_soles * self.sole_width_m,
             values,
         )
         values.setflags(write=False)

@@ -123,8 +123,12 @@ class SettleShuffleSettings(StrictModel):
         "sole; in leg lengths sim/tall's larger shift made its loaded sole slip 3.3 mm): past it, the IK would "
         "straighten the support knee",
     )
-    still_speed_m_s: float = pydantic.Field(
-        0.03, gt=0.0, le=0.5, description="a cycle starts only while the centre of mass moves slower than this"
+    still_soles: float = pydantic.Field(
+        0.0724946,
+        gt=0.0,
+        le=2.0,
+        description="a cycle starts only while the centre of mass's speed over omega (how far ahead of it the "
+        "capture point runs) is under this many sole widths",
     )
     unload_margin_soles: float = pydantic.Field(
         0.235,
@@ -203,6 +207,7 @@ class ShuffleLengths:
     max_sag_correction_m: float
     home_radius_m: float
     inward_limit_m: float
+    still_speed_m_s: float  # the centre of mass counts as still under this speed
 
     @staticmethod
     def of(settings: SettleShuffleSettings, body: BodyScale) -> ShuffleLengths:
@@ -217,6 +222,7 @@ class ShuffleLengths:
             max_sag_correction_m=settings.max_sag_correction_legs * leg,
             home_radius_m=settings.home_radius_soles * sole,
             inward_limit_m=settings.inward_limit_soles * sole,
+            still_speed_m_s=settings.still_soles * sole * body.omega_rad_s,
         )
 
 
@@ -534,8 +540,8 @@ class SettleShuffle:
         return targets, landed
 
     def _still(self, state: BodyState) -> bool:
-        """The centre of mass moves slower than ``still_speed_m_s`` (a cycle may start)."""
-        return vectors.norm(state.com_vel_m_s[:2]) < self.settings.still_speed_m_s
+        """The centre of mass moves slower than the still speed (a cycle may start)."""
+        return vectors.norm(state.com_vel_m_s[:2]) < self.lengths.still_speed_m_s
 
     def _pelvis_shift(self, t_s: float) -> np.ndarray:
         """The weight shift plus the sway it holds back (``_hold_sway``). In quiet stance with the shift's move over,

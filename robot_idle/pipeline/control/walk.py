@@ -64,7 +64,7 @@ from robot_idle.pipeline.control.swing import swing_pose
 from robot_idle.pipeline.control.tipped_state import TippedBodyState, level_rotation
 from robot_idle.pipeline.control.walk_catch import CatchScale, SideCatch
 from robot_idle.pipeline.control.walk_catch_mode import after_catch, catch_begins, catch_tick
-from robot_idle.pipeline.control.walk_settings import WalkSettings
+from robot_idle.pipeline.control.walk_settings import WalkLengths, WalkSettings
 from robot_idle.pipeline.estimate import BodyState
 from robot_idle.robot.model import RobotModel
 
@@ -153,14 +153,16 @@ class WalkController:
         self._preview: tuple[tuple[object, ...], Pose, Pose, tuple[list[np.ndarray], np.ndarray]] | None = None
         self._polygon: tuple[Pose, Pose, tuple[bool, Side], np.ndarray] | None = None
         self._planned: tuple[tuple[object, ...], Pose, Pose, Pose] | None = None  # _planned_step's
-        m = self.settings.cop_margin_m
+        self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
+        # The margins and bands in metres, from this robot's hip height.
+        self.lengths = WalkLengths.of(self.settings, float(nominal.pelvis.pos_m[2]))
+        m = self.lengths.cop_margin_m
         self._shrunk_soles = {
             side: dataclasses.replace(
                 foot, length_m=max(foot.length_m - 2 * m, 0.004), width_m=max(foot.width_m - 2 * m, 0.004)
             )
             for side, foot in robot.feet.items()
         }
-        self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
         self.stand = StandController(
             nominal, self._body, self._stand_settings, soles=robot.feet, shuffle_source=shuffle_source
         )
@@ -374,7 +376,7 @@ class WalkController:
         limits = StepLimits(
             max_forward_m=s.max_forward_leg_fraction * leg,
             max_backward_m=s.max_backward_leg_fraction * leg,
-            min_width_m=foot_w + s.width_margin_m,
+            min_width_m=foot_w + self.lengths.width_margin_m,
             max_width_m=2.0 * self.half_width_m + s.max_extra_width_leg_fraction * leg,
             max_yaw_rad=s.max_yaw_rad,
         )
@@ -526,7 +528,7 @@ class WalkController:
         return plan
 
     def _support_polygon(self, both: bool, stance: Side) -> np.ndarray:
-        """The soles' hull (counter-clockwise, convex_hull's), each sole shrunk by ``cop_margin_m``: kept while the feet
+        """The soles' hull (counter-clockwise, convex_hull's), each sole shrunk by the CoP margin: kept while the feet
         stand where they are."""
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         kept = self._polygon
@@ -603,7 +605,7 @@ class WalkController:
         # what a normal step shows is taken as a disturbance.
         heading = yaw_matrix(self.feet_yaw())[:2, :2]
         local = heading.T @ deviation
-        band = np.array([s.deviation_deadband_m, s.lateral_deadband_m])
+        band = np.array(self.lengths.deadband_m)
         local = np.sign(local) * np.maximum(0.0, np.abs(local) - band)
         deviation = heading @ local
         self._deviation = deviation
@@ -686,7 +688,7 @@ class WalkController:
                     self._overshoot.goal(self._backward_led(self.swing_target), self._slow_forward()),
                     lead,
                     lift,
-                    s.touchdown_depth_m,
+                    self.lengths.touchdown_depth_m,
                     carry=(
                         s.carry_start_fraction + pace * (s.fast_carry_start_fraction - s.carry_start_fraction),
                         carry_end,
@@ -957,8 +959,8 @@ class WalkController:
         local = heading.T @ deviation * math.exp(self.omega * max(period - elapsed, 0.0))
         miss = heading @ (local * np.array([s.forward_step_adjust_gain, s.step_adjust_gain]))
         n = float(np.linalg.norm(miss))
-        if n > s.max_step_adjust_m:
-            miss *= s.max_step_adjust_m / n
+        if n > self.lengths.max_step_adjust_m:
+            miss *= self.lengths.max_step_adjust_m / n
         moved = Pose.taking(planned.pos_m + np.array([miss[0], miss[1], 0.0]), planned.rot)
         moved = self._stepping_back_over_the_heel(stance, moved, xi_meas, max(period - elapsed, 0.0))
         self._swing_planned = planned
@@ -1060,7 +1062,7 @@ class WalkController:
         left, right = self.feet[Side.LEFT], self.feet[Side.RIGHT]
         rel = yaw_matrix(yaw_of(right.rot)).T @ (left.pos_m - right.pos_m)
         yaw = abs(math.remainder(yaw_of(left.rot) - yaw_of(right.rot), 2 * math.pi))
-        tol = self.settings.together_tolerance_m
+        tol = self.lengths.together_tolerance_m
         return abs(rel[0]) < tol and abs(rel[1] - 2 * self.half_width_m) < tol and yaw < 0.08
 
     def _to_stand(self, state: BodyState, dt_s: float) -> ControllerOutput:

@@ -1,10 +1,13 @@
 """WalkSettings: the walking controller's tuning (configs/behaviour.yaml ``walk:``).
 
-Lengths are given as fractions of the robot's own dimensions and times in units of its pendulum
-time constant 1/omega = sqrt(z0 / g), so one set of numbers walks every robot.
+Lengths are given as fractions of the robot's own dimensions (WalkLengths turns them into its metres) and times in
+units of its pendulum time constant 1/omega = sqrt(z0 / g), so one set of numbers walks every robot; the five
+lengths still in metres are so by measurement (docs/walking.md, "The walk's margins in the robot's own lengths").
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import pydantic
 
@@ -65,6 +68,9 @@ class WalkSettings(StrictModel):
     max_backward_leg_fraction: float = pydantic.Field(
         0.25, ge=0.0, le=1.0, description="swing sole behind the stance sole, at most, as a fraction of hip height"
     )
+    # Five lengths stay in metres, measured so (docs/walking.md, "The walk's margins in the robot's own lengths"):
+    # scaled with the sole's width the two margins made soft_servos fall (4 of 16 seeds at its range's top), the
+    # touchdown depth and the deadbands scaled with the hip height made sim/tall fall at 0.25 m/s.
     width_margin_m: float = pydantic.Field(
         0.012, ge=0.0, le=0.05, description="the soles' inner edges stay at least this far apart"
     )
@@ -181,6 +187,8 @@ class WalkSettings(StrictModel):
         "the leg servos' speed shortfall for their pendulum (1 - leg speed share) through its descent: the hip and "
         "knee at their speed cap trail more than the ankle and the sole came down toe up (landing_pitch.py)",
     )
+    # In metres (see width_margin_m): scaled with the hip height, this and the deadbands below made sim/tall fall at
+    # 0.25 m/s (2 of 8 seeds); scaled with the leg servos' travel within their lag it slid more and ran fast.
     touchdown_depth_m: float = pydantic.Field(
         0.003, ge=0.0, le=0.02, description="the swing target ends this far below the ground so the foot lands"
     )
@@ -255,8 +263,11 @@ class WalkSettings(StrictModel):
     max_landing_overshoot_leg_fraction: float = pydantic.Field(
         0.15, ge=0.0, le=0.5, description="and that overshoot at most this, hip heights"
     )
-    max_step_adjust_m: float = pydantic.Field(
-        0.04, ge=0.0, le=0.2, description="the most a foothold moves from its plan to follow the measured state"
+    max_step_adjust_leg_fraction: float = pydantic.Field(
+        0.163876,
+        ge=0.0,
+        le=0.8,
+        description="the most a foothold moves from its plan to follow the measured state, a fraction of hip height",
     )
     slow_leg_stance_yaw_hold_gain_omega: float = pydantic.Field(
         2.5,
@@ -389,8 +400,11 @@ class WalkSettings(StrictModel):
     stop_settle_s: float = pydantic.Field(
         0.3, ge=0.0, le=5.0, description="after the last step, both feet down this long before standing quietly"
     )
-    together_tolerance_m: float = pydantic.Field(
-        0.015, ge=0.0, le=0.1, description="feet this close to their standing places count as together"
+    together_tolerance_leg_fraction: float = pydantic.Field(
+        0.0614535,
+        ge=0.0,
+        le=0.4,
+        description="feet this close to their standing places (a fraction of hip height) count as together",
     )
 
     @pydantic.model_validator(mode="after")
@@ -406,3 +420,27 @@ class WalkSettings(StrictModel):
                 f"({self.slow_leg_lean_start_share})"
             )
         return self
+
+
+@dataclass(frozen=True)
+class WalkLengths:
+    """The walk's margins and bands in metres on one robot: its settings' fractions of the hip height, and the five
+    the settings give in metres."""
+
+    width_margin_m: float
+    cop_margin_m: float
+    touchdown_depth_m: float
+    deadband_m: tuple[float, float]  # forward, sideways: measured - model capture point taken as the body's lag
+    max_step_adjust_m: float
+    together_tolerance_m: float
+
+    @staticmethod
+    def of(s: WalkSettings, hip_height_m: float) -> WalkLengths:
+        return WalkLengths(
+            width_margin_m=s.width_margin_m,
+            cop_margin_m=s.cop_margin_m,
+            touchdown_depth_m=s.touchdown_depth_m,
+            deadband_m=(s.deviation_deadband_m, s.lateral_deadband_m),
+            max_step_adjust_m=s.max_step_adjust_leg_fraction * hip_height_m,
+            together_tolerance_m=s.together_tolerance_leg_fraction * hip_height_m,
+        )
