@@ -24,8 +24,9 @@ _CONTROLLER_SECTIONS = ("stand.", "balance.", "walk.", "feedback.")
 # pendulum's scaling (lengths with the leg, times with sqrt(leg / g)) it is the same on robots of any size.
 _FIXED_UNITS = ("m", "m/s", "m (x, y, z)")
 # Left in metres because the measurement says so (docs/walking.md, "The walk's margins in the robot's own lengths"):
-# scaled with the hip height or with the leg servos' travel, sim/tall walked worse or fell. A new key in metres
-# needs the same: a measurement on two robots, recorded there.
+# the two margins scaled with the sole's width made soft_servos fall; the touchdown depth and the deadbands scaled
+# with the hip height made sim/tall fall, and with the leg servos' travel it slid more. A new key in metres needs the
+# same: a measurement on two robots, recorded there.
 _MEASURED_IN_METRES = {
     "walk.width_margin_m",
     "walk.cop_margin_m",
@@ -53,7 +54,6 @@ def test_the_walk_s_margins_are_the_robot_s_own(name: str) -> None:
     hip = float(nominal.pelvis.pos_m[2])
     sole = max(f.width_m for f in robot.feet.values())
     assert lengths.max_step_adjust_m == pytest.approx(s.max_step_adjust_leg_fraction * hip)
-
     assert lengths.together_tolerance_m == pytest.approx(s.together_tolerance_leg_fraction * hip)
     # The limits the gait clips its steps to: the soles' own width apart, and the margin.
     assert walk.limits().min_width_m == pytest.approx(sole + s.width_margin_m)

@@ -154,8 +154,9 @@ class WalkController:
         self._polygon: tuple[Pose, Pose, tuple[bool, Side], np.ndarray] | None = None
         self._planned: tuple[tuple[object, ...], Pose, Pose, Pose] | None = None  # _planned_step's
         self._body = BodyScale.of(robot, nominal)  # the quiet stance's lengths scale from it
+        self.hip_height_m = float(nominal.pelvis.pos_m[2])
         # The margins and bands in metres, from this robot's hip height.
-        self.lengths = WalkLengths.of(self.settings, float(nominal.pelvis.pos_m[2]))
+        self.lengths = WalkLengths.of(self.settings, self.hip_height_m)
         m = self.lengths.cop_margin_m
         self._shrunk_soles = {
             side: dataclasses.replace(
@@ -194,7 +195,6 @@ class WalkController:
         # of 3). On sim/tall tired fell at 0.1 m/s with them and walked without. It glides over one step of the
         # robot's own rest period (_follow_pace), so the period too changes within a step, continuously. Set once
         # the command is (below).
-        self.hip_height_m = float(nominal.pelvis.pos_m[2])
         self.half_width_m = 0.5 * float(abs(nominal.feet[Side.LEFT].pos_m[1] - nominal.feet[Side.RIGHT].pos_m[1]))
         self._pelvis_from_com = nominal.pelvis.pos_m - nominal.com_m
         self._pelvis_height = float(nominal.pelvis.pos_m[2])
